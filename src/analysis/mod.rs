@@ -1,0 +1,6 @@
+//! Analysis of packings: what the paper measures (its Figs. 15–19) and what a granular-mechanics
+//! user expects next to it.
+
+mod contacts;
+
+pub use contacts::{detect_contacts, DEFAULT_CONTACT_TOLERANCE};

@@ -1,0 +1,156 @@
+//! The command line (clap derive only; the work is in `commands/` and the library).
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use grainpack::rng::RngKind;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "grainpack",
+    version,
+    about = "Loose 2D packings of disks by sequential deposition (Konishi 1971), cross-checked against rigid-body physics. All lengths in mm."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Draw particles (size and drop point per trial) and write a draws file.
+    Sample(SampleArgs),
+    /// Form a packing by sequential deposition.
+    Pack(PackArgs),
+    /// Check that a packing is overlap-free and inside its box (exit 1 when not).
+    Check(CheckArgs),
+    /// Draw a packing as SVG, like the paper's Figs. 5-13.
+    Render(RenderArgs),
+}
+
+/// Where the particle draws come from: a grading and a generator, or a draws file.
+#[derive(Debug, Args)]
+pub struct DrawArgs {
+    /// Grading: a preset (A, B, C: reconstructions of the paper's Fig. 2) or a grading JSON file.
+    #[arg(
+        long,
+        value_name = "PRESET|FILE",
+        required_unless_present = "draws",
+        conflicts_with = "draws"
+    )]
+    pub grading: Option<String>,
+    /// Seed: N for --rng pcg, X0,X1 (each 0-999999) for --rng konishi.
+    #[arg(
+        long,
+        value_name = "SEED",
+        required_unless_present = "draws",
+        conflicts_with = "draws"
+    )]
+    pub seed: Option<String>,
+    /// Random number generator.
+    #[arg(long, value_enum, default_value_t = RngKind::Pcg, conflicts_with = "draws")]
+    pub rng: RngKind,
+    /// Consume this draws file (from `grainpack sample`) instead of drawing.
+    #[arg(long, value_name = "FILE")]
+    pub draws: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct SampleArgs {
+    /// Grading: a preset (A, B, C: reconstructions of the paper's Fig. 2) or a grading JSON file.
+    #[arg(long, value_name = "PRESET|FILE")]
+    pub grading: String,
+    /// Seed: N for --rng pcg, X0,X1 (each 0-999999) for --rng konishi.
+    #[arg(long)]
+    pub seed: String,
+    /// Random number generator.
+    #[arg(long, value_enum, default_value_t = RngKind::Pcg)]
+    pub rng: RngKind,
+    /// Box width B the drop points span, mm.
+    #[arg(long, value_name = "MM", default_value_t = 250.0)]
+    pub width: f64,
+    /// Number of draws (trials) to write.
+    #[arg(long, value_name = "N")]
+    pub count: usize,
+    /// Output file (default: standard output).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+/// The box and the stop rule.
+#[derive(Debug, Args)]
+pub struct BoxArgs {
+    /// Box width B, mm [default: 250, or the draws file's width].
+    #[arg(long, value_name = "MM")]
+    pub width: Option<f64>,
+    /// Prescribed height H, mm.
+    #[arg(long, value_name = "MM", default_value_t = 125.0)]
+    pub height: f64,
+    /// ΔH: a disk whose top would rise more than this above H is discarded, mm.
+    #[arg(long, value_name = "MM", default_value_t = 10.0)]
+    pub overfill: f64,
+    /// Stop after this many discarded disks.
+    #[arg(long, value_name = "N", default_value_t = 10)]
+    pub max_discards: usize,
+    /// Stop after this many deposited disks [default: no limit].
+    #[arg(long, value_name = "N")]
+    pub max_particles: Option<usize>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Method {
+    /// The paper's highest boundary line on a grid.
+    Envelope,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PackingFormat {
+    /// The packing file, grainpack-packing/1.
+    Json,
+    /// x,y,r per line with a header.
+    Csv,
+}
+
+#[derive(Debug, Args)]
+pub struct PackArgs {
+    /// Deposition strategy.
+    #[arg(long, value_enum, default_value_t = Method::Envelope)]
+    pub method: Method,
+    #[command(flatten)]
+    pub draws: DrawArgs,
+    #[command(flatten)]
+    pub box_args: BoxArgs,
+    /// Grid spacing Δx of the envelope, mm.
+    #[arg(long, value_name = "MM", default_value_t = grainpack::deposition::DEFAULT_DX)]
+    pub dx: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = PackingFormat::Json)]
+    pub format: PackingFormat,
+    /// Output file (default: standard output).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// A packing file.
+    pub file: PathBuf,
+    /// Largest overlap (and reach outside the box) still accepted, mm.
+    #[arg(long, value_name = "MM", default_value_t = 1e-6)]
+    pub tolerance: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// A packing file.
+    pub file: PathBuf,
+    /// The SVG file to write.
+    #[arg(short, long, value_name = "FILE.svg")]
+    pub output: PathBuf,
+    /// Draw contacts (from the file, or detected with the default tolerance).
+    #[arg(long)]
+    pub contacts: bool,
+    /// Pixels per mm.
+    #[arg(long, value_name = "PX", default_value_t = 3.0)]
+    pub scale: f64,
+}

@@ -1,0 +1,143 @@
+//! The paper's method: the highest boundary line on a grid, and the walk along it.
+//!
+//! Every boundary (floor, walls) and every deposited disk k is offset outward by the new disk's
+//! radius r; for each grid point x_m = m·Δx the highest of these offset curves is kept:
+//!
+//! env(m) = max(r, max over k with |x_m − x_k| ≤ r + r_k of y_k + sqrt((r + r_k)² − (x_m − x_k)²)).
+//!
+//! The disk starts at the grid point nearest its drop point (halves up), after the wall rule
+//! clamps it to [ceil(r/Δx), floor((B − r)/Δx)], and walks downhill one grid point at a time: to
+//! the strictly lower neighbour; to the lower one when both are lower (to the right when they are
+//! equal); it stops where neither is, a neighbour beyond the wall limit counting as +∞. Its centre
+//! is then (x_m, env(m)). Deposited disks never move.
+//!
+//! Because the line keeps only the highest point of each offset circle, a disk's offset curve acts
+//! as a vertical wall hanging down from its widest point: the space under an overhang is covered
+//! by a "lid" and a disk can stop against that imaginary wall. This is the paper's own Fig. 14
+//! artifact, reproduced here on purpose.
+//!
+//! This file is the readable reference: each envelope value is evaluated from scratch over the
+//! whole pile. A faster strategy must give bit-identical results; the maximum over disks does not
+//! depend on the order in which they are visited, so any index that visits the same candidate
+//! disks (all k with |x_m − x_k| ≤ r + r_k) and evaluates the same expression will do.
+//!
+//! ## References
+//! Konishi (1971) §3 ("highest boundary line", the walk, the wall rule) and Fig. 14 (the lid);
+//! `shared/PAPER.md` for the grid reading of "rises / falls to the right".
+
+use serde::{Deserialize, Serialize};
+
+use super::{Deposition, Pile, Rest};
+use crate::error::{Error, Result};
+use crate::geometry::Disk;
+use crate::packing::BoxSpec;
+use crate::Mm;
+
+/// The paper's grid spacing, mm (500 intervals over 250 mm).
+pub const DEFAULT_DX: Mm = 0.5;
+
+/// Parameters of the envelope strategy.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EnvelopeParams {
+    /// Grid spacing Δx, mm (`--dx`, default 0.5, the paper's).
+    pub dx: Mm,
+}
+
+impl Default for EnvelopeParams {
+    fn default() -> Self {
+        EnvelopeParams { dx: DEFAULT_DX }
+    }
+}
+
+impl EnvelopeParams {
+    pub fn validate(&self) -> Result<()> {
+        if !(self.dx.is_finite() && self.dx > 0.0) {
+            return Err(Error::flag(
+                "--dx",
+                format!("must be a positive number of mm, got {}", self.dx),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The paper's envelope deposition (`--method envelope`).
+#[derive(Clone, Debug, Default)]
+pub struct EnvelopeDeposition {
+    pub params: EnvelopeParams,
+}
+
+impl EnvelopeDeposition {
+    pub fn new(params: EnvelopeParams) -> Result<Self> {
+        params.validate()?;
+        Ok(EnvelopeDeposition { params })
+    }
+}
+
+/// The grid indices a disk of radius `r` may occupy between the walls:
+/// [ceil(r/Δx), floor((B − r)/Δx)]. `None` when no grid point fits.
+pub fn grid_limits(box_spec: &BoxSpec, r: Mm, dx: Mm) -> Option<(i64, i64)> {
+    let lo = (r / dx).ceil() as i64;
+    let hi = ((box_spec.width - r) / dx).floor() as i64;
+    (lo <= hi).then_some((lo, hi))
+}
+
+/// The highest boundary line for a disk of radius `r` at abscissa `x`: the floor offset r, or
+/// the highest offset circle of the deposited disks that reach x.
+pub fn highest_boundary_line(disks: &[Disk], r: Mm, x: Mm) -> Mm {
+    disks.iter().fold(r, |highest, k| {
+        let reach = r + k.r;
+        let dx = x - k.x;
+        if dx.abs() <= reach {
+            highest.max(k.y + (reach * reach - dx * dx).sqrt())
+        } else {
+            highest
+        }
+    })
+}
+
+impl Deposition for EnvelopeDeposition {
+    fn name(&self) -> &'static str {
+        "envelope"
+    }
+
+    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
+        let dx = self.params.dx;
+        let (lo, hi) = grid_limits(&pile.box_spec, r, dx).ok_or_else(|| {
+            Error::deposition(format!(
+                "a disk of radius {r} mm has no grid point between the walls (--width {}, --dx {dx})",
+                pile.box_spec.width
+            ))
+        })?;
+        let env = |m: i64| -> Mm {
+            if (lo..=hi).contains(&m) {
+                highest_boundary_line(&pile.disks, r, m as f64 * dx)
+            } else {
+                f64::INFINITY
+            }
+        };
+        let mut m = ((drop_x / dx + 0.5).floor() as i64).clamp(lo, hi);
+        let mut here = env(m);
+        loop {
+            let (left, right) = (env(m - 1), env(m + 1));
+            let step = match (left < here, right < here) {
+                (true, true) if right <= left => 1,
+                (true, true) => -1,
+                (true, false) => -1,
+                (false, true) => 1,
+                (false, false) => break,
+            };
+            m += step;
+            here = if step < 0 { left } else { right };
+        }
+        Ok(Rest {
+            x: m as f64 * dx,
+            y: here,
+            settled: true,
+        })
+    }
+
+    fn parameters(&self) -> serde_json::Value {
+        serde_json::to_value(self.params).expect("plain struct serialises")
+    }
+}

@@ -1,0 +1,187 @@
+//! Sequential deposition: one trait for the strategies, one driver loop for the paper's stop rule.
+//!
+//! A strategy answers one question, [`Deposition::settle`]: where does a disk of radius r, dropped
+//! at x, come to rest on this pile, which it does not move (the paper's assumption 1, §2.2)? The
+//! driver [`deposit`] applies the draws in order, asks the strategy, and applies the stop rule of
+//! §3: a disk whose top would rise more than ΔH above H is discarded, and the run stops once
+//! `max_discards` disks have been discarded (10 in the paper), when the draws run out, or at
+//! `max_particles`. Keeping the loop out of the strategies is what lets the comparison harness
+//! ask any strategy about any pile (the one-step replay) and run every strategy on identical
+//! draws.
+//!
+//! ## References
+//! Konishi (1971) §2.2 (assumptions), §3 (the algorithm and its stop rule).
+
+mod envelope;
+
+pub use envelope::{
+    grid_limits, highest_boundary_line, EnvelopeDeposition, EnvelopeParams, DEFAULT_DX,
+};
+
+use serde::{Deserialize, Serialize};
+
+use crate::draws::Draw;
+use crate::error::{Error, Result};
+use crate::geometry::Disk;
+use crate::packing::{BoxSpec, Packing, Particle, RunInfo, StopReason};
+use crate::Mm;
+
+/// The deposited disks a new disk falls onto, in deposition order, and their box.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pile {
+    pub box_spec: BoxSpec,
+    pub disks: Vec<Disk>,
+}
+
+impl Pile {
+    pub fn empty(box_spec: BoxSpec) -> Self {
+        Pile {
+            box_spec,
+            disks: Vec::new(),
+        }
+    }
+
+    /// The first `count` disks of a packing, as the pile its next disk fell onto.
+    pub fn from_packing_prefix(packing: &Packing, count: usize) -> Self {
+        Pile {
+            box_spec: packing.box_spec,
+            disks: packing.particles[..count]
+                .iter()
+                .map(Particle::disk)
+                .collect(),
+        }
+    }
+}
+
+/// Where a strategy put a disk.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rest {
+    /// Centre, mm.
+    pub x: Mm,
+    pub y: Mm,
+    /// False when the strategy gave up before the disk came to rest (rigid-body strategies'
+    /// step limit); the disk is recorded where it was.
+    pub settled: bool,
+}
+
+/// A deposition strategy.
+pub trait Deposition {
+    /// Stable id used in files, reports and `--method`.
+    fn name(&self) -> &'static str;
+
+    /// Where a disk of radius `r`, dropped at `drop_x` (before any snapping or wall rule), comes to
+    /// rest on `pile`, which it does not move. Strategies may cache what they learn from a pile
+    /// that only grows, but must give the same answer for the same pile.
+    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest>;
+
+    /// The strategy's parameters, recorded in packing files.
+    fn parameters(&self) -> serde_json::Value {
+        serde_json::Value::Null
+    }
+}
+
+/// The stop rule's limits (`--max-discards`, `--max-particles`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StopRule {
+    /// Stop once this many disks have been discarded (default 10, the paper's).
+    pub max_discards: usize,
+    /// Stop once this many disks have been deposited (default: no limit).
+    pub max_particles: Option<usize>,
+}
+
+impl Default for StopRule {
+    fn default() -> Self {
+        StopRule {
+            max_discards: 10,
+            max_particles: None,
+        }
+    }
+}
+
+impl StopRule {
+    pub fn validate(&self) -> Result<()> {
+        if self.max_discards == 0 {
+            return Err(Error::flag("--max-discards", "must be at least 1"));
+        }
+        if self.max_particles == Some(0) {
+            return Err(Error::flag("--max-particles", "must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// The stop rule's test for one rest position: is the disk's top above H + ΔH?
+pub fn exceeds_ceiling(box_spec: &BoxSpec, rest_y: Mm, r: Mm) -> bool {
+    rest_y + r > box_spec.ceiling()
+}
+
+/// Runs `strategy` on `draws` in `box_spec` until the stop rule ends it. The packing's `run` is
+/// filled except for where the draws came from, which the caller knows.
+pub fn deposit<I>(
+    strategy: &mut dyn Deposition,
+    box_spec: BoxSpec,
+    draws: I,
+    stop_rule: &StopRule,
+) -> Result<Packing>
+where
+    I: IntoIterator<Item = Result<Draw>>,
+{
+    box_spec.validate()?;
+    stop_rule.validate()?;
+    let mut packing = Packing::new(strategy.name(), box_spec);
+    let mut pile = Pile::empty(box_spec);
+    let mut draws = draws.into_iter().enumerate();
+    let mut trials = 0;
+    let stop_reason = loop {
+        if stop_rule
+            .max_particles
+            .is_some_and(|max| packing.particles.len() >= max)
+        {
+            break StopReason::MaxParticles;
+        }
+        let Some((index, draw)) = draws.next() else {
+            break StopReason::DrawsExhausted;
+        };
+        let draw = draw?;
+        trials += 1;
+        let r = draw.radius();
+        if draw.diameter >= box_spec.width {
+            return Err(Error::deposition(format!(
+                "diameter {} mm is not narrower than the box (--width {})",
+                draw.diameter, box_spec.width
+            ))
+            .with_draw(index));
+        }
+        let rest = strategy
+            .settle(&pile, r, draw.drop_x)
+            .map_err(|e| e.with_draw(index))?;
+        if exceeds_ceiling(&box_spec, rest.y, r) {
+            packing.discarded.push(index);
+            if packing.discarded.len() >= stop_rule.max_discards {
+                break StopReason::MaxDiscards;
+            }
+            continue;
+        }
+        if !rest.settled {
+            packing.unsettled.push(index);
+        }
+        packing.particles.push(Particle {
+            x: rest.x,
+            y: rest.y,
+            r,
+            drop_x: draw.drop_x,
+            draw: index,
+        });
+        pile.disks.push(Disk::new(rest.x, rest.y, r));
+    };
+    packing.run = Some(RunInfo {
+        generator: crate::io::generator_string(),
+        draws: None,
+        draws_file: None,
+        stop_rule: *stop_rule,
+        parameters: strategy.parameters(),
+        stop_reason,
+        trials,
+    });
+    Ok(packing)
+}

@@ -1,0 +1,169 @@
+//! The Monte Carlo particle draws: one size and one drop point per trial.
+//!
+//! ## References
+//! Konishi (1971) §2.1 and §3: per trial the first uniform number u picks the size through the
+//! number-based grading curve, the second the drop point x_j = u·B, uniform over the width of the
+//! box. A trial whose disk is later discarded (the stop rule) has consumed its two numbers too, so
+//! a sequence of draws is a property of (grading, generator, seed, width) alone and every
+//! strategy can be run on the very same sequence.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::grading::Grading;
+use crate::rng::{RngKind, Seed, UniformSource};
+use crate::Mm;
+
+/// The `format` value of draws files.
+pub const DRAWS_FORMAT: &str = "grainpack-draws/1";
+
+/// One trial: a disk size and where it is dropped.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Draw {
+    /// Diameter, mm.
+    pub diameter: Mm,
+    /// Drop point x_j, mm, before snapping or the wall rule.
+    pub drop_x: Mm,
+}
+
+impl Draw {
+    pub fn radius(&self) -> Mm {
+        self.diameter / 2.0
+    }
+}
+
+/// Where a sequence of draws came from, recorded in draws and packing files so that a run can be
+/// repeated.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DrawOrigin {
+    pub grading: Grading,
+    pub rng: RngKind,
+    /// The seed as given to `--seed` (normalised).
+    pub seed: String,
+    /// The box width the drop points span, mm.
+    pub width: Mm,
+}
+
+/// Generates draws lazily from a grading and a uniform source.
+pub struct DrawSource {
+    origin: DrawOrigin,
+    cumulative: Vec<f64>,
+    uniforms: Box<dyn UniformSource + Send>,
+}
+
+impl DrawSource {
+    /// Validates the grading against the box width and starts the generator.
+    pub fn new(grading: Grading, kind: RngKind, seed: Seed, width: Mm) -> Result<Self> {
+        grading.validate()?;
+        grading.check_fits_width(width)?;
+        let cumulative = grading.cumulative_number_fractions();
+        Ok(DrawSource {
+            origin: DrawOrigin {
+                grading,
+                rng: kind,
+                seed: seed.to_string(),
+                width,
+            },
+            cumulative,
+            uniforms: seed.generator(),
+        })
+    }
+
+    pub fn origin(&self) -> &DrawOrigin {
+        &self.origin
+    }
+
+    /// The next trial: first u for the size, then u for the drop point.
+    pub fn next_draw(&mut self) -> Result<Draw> {
+        let size_u = self.next_u()?;
+        let drop_u = self.next_u()?;
+        Ok(Draw {
+            diameter: self.origin.grading.diameter_for(size_u, &self.cumulative),
+            drop_x: drop_u * self.origin.width,
+        })
+    }
+
+    fn next_u(&mut self) -> Result<f64> {
+        self.uniforms.next_uniform().map_err(|e| match e {
+            Error::DegenerateGenerator { numbers, what, .. } => Error::DegenerateGenerator {
+                seed: self.origin.seed.clone(),
+                numbers,
+                what,
+            },
+            other => other,
+        })
+    }
+
+    /// The first `count` draws.
+    pub fn next_draws(&mut self, count: usize) -> Result<Vec<Draw>> {
+        (0..count).map(|_| self.next_draw()).collect()
+    }
+}
+
+impl Iterator for DrawSource {
+    type Item = Result<Draw>;
+    fn next(&mut self) -> Option<Self::Item> {
+        Some(self.next_draw())
+    }
+}
+
+/// A draws file: `{"format": "grainpack-draws/1", "draws": [...], ...}`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DrawsFile {
+    pub format: String,
+    /// The program and version that wrote the file.
+    #[serde(default)]
+    pub generator: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<DrawOrigin>,
+    pub draws: Vec<Draw>,
+}
+
+impl DrawsFile {
+    pub fn new(origin: DrawOrigin, draws: Vec<Draw>) -> Self {
+        DrawsFile {
+            format: DRAWS_FORMAT.to_string(),
+            generator: crate::io::generator_string(),
+            origin: Some(origin),
+            draws,
+        }
+    }
+
+    /// Checks the format tag and every draw: positive finite diameters, drop points within the
+    /// width the file was drawn for (when it says).
+    pub fn validate(&self, path: &std::path::Path) -> Result<()> {
+        if self.format != DRAWS_FORMAT {
+            return Err(Error::file(
+                path,
+                "format",
+                format!("expected \"{DRAWS_FORMAT}\", got \"{}\"", self.format),
+            ));
+        }
+        let width = self.origin.as_ref().map(|o| o.width);
+        for (i, d) in self.draws.iter().enumerate() {
+            if !(d.diameter.is_finite() && d.diameter > 0.0) {
+                return Err(Error::file(
+                    path,
+                    format!("draws[{i}].diameter"),
+                    format!("must be a positive number of mm, got {}", d.diameter),
+                ));
+            }
+            let in_range =
+                d.drop_x.is_finite() && d.drop_x >= 0.0 && width.is_none_or(|w| d.drop_x <= w);
+            if !in_range {
+                return Err(Error::file(
+                    path,
+                    format!("draws[{i}].drop_x"),
+                    format!(
+                        "{} is outside the box width [0, {}]",
+                        d.drop_x,
+                        width.unwrap_or(f64::INFINITY)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,99 @@
+//! Typed errors. Every message names what the user has to fix: the flag, the file and field, or
+//! the disk, in one line.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in grainpack.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A command-line value is out of range or inconsistent: `--dx: must be positive, got -1`.
+    #[error("{flag}: {reason}")]
+    InvalidFlag { flag: &'static str, reason: String },
+
+    /// A grading (preset or file) is not usable.
+    #[error("grading {source_name}: {field}: {reason}")]
+    InvalidGrading {
+        /// The preset name or file path.
+        source_name: String,
+        /// The offending field, e.g. `classes[2].diameter`.
+        field: String,
+        reason: String,
+    },
+
+    /// A file (draws, packing, grading, scenario) is malformed or inconsistent.
+    #[error("{}: {field}: {reason}", path.display())]
+    InvalidFile {
+        path: PathBuf,
+        /// The offending field, e.g. `particles[3].r`; `-` when the file as a whole is wrong.
+        field: String,
+        reason: String,
+    },
+
+    /// Reading or writing a file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// The paper's middle-product generator fell into a fixed point or a cycle; continuing would
+    /// give a packing of repeated draws.
+    #[error("--seed {seed}: the middle-product generator degenerated after {numbers} numbers ({what}); choose other seeds")]
+    DegenerateGenerator {
+        seed: String,
+        numbers: u64,
+        what: String,
+    },
+
+    /// A strategy could not place a disk; `draw` is filled in by the driver, which knows it.
+    #[error("{}{reason}", draw.map(|d| format!("draw {d}: ")).unwrap_or_default())]
+    Deposition { draw: Option<usize>, reason: String },
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidFlag`].
+    pub fn flag(flag: &'static str, reason: impl Into<String>) -> Self {
+        Error::InvalidFlag {
+            flag,
+            reason: reason.into(),
+        }
+    }
+
+    /// Shorthand for [`Error::InvalidFile`].
+    pub fn file(
+        path: impl Into<PathBuf>,
+        field: impl Into<String>,
+        reason: impl Into<String>,
+    ) -> Self {
+        Error::InvalidFile {
+            path: path.into(),
+            field: field.into(),
+            reason: reason.into(),
+        }
+    }
+}
+
+impl Error {
+    /// A strategy's failure to place a disk, before the driver names the draw.
+    pub fn deposition(reason: impl Into<String>) -> Self {
+        Error::Deposition {
+            draw: None,
+            reason: reason.into(),
+        }
+    }
+
+    /// Names the draw in a [`Error::Deposition`]; other errors pass unchanged.
+    pub fn with_draw(self, index: usize) -> Self {
+        match self {
+            Error::Deposition { reason, .. } => Error::Deposition {
+                draw: Some(index),
+                reason,
+            },
+            other => other,
+        }
+    }
+}
+
+/// `Result` with [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;

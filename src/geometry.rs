@@ -1,0 +1,39 @@
+//! Plane geometry of disks in millimetres: the disk type, overlaps, and the box's walls.
+
+use serde::{Deserialize, Serialize};
+
+use crate::Mm;
+
+/// A disk (the paper's circular cylinder seen end-on): centre and radius, all in mm.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Disk {
+    pub x: Mm,
+    pub y: Mm,
+    pub r: Mm,
+}
+
+impl Disk {
+    pub fn new(x: Mm, y: Mm, r: Mm) -> Self {
+        Disk { x, y, r }
+    }
+
+    /// Distance between centres.
+    pub fn centre_distance(&self, other: &Disk) -> Mm {
+        (self.x - other.x).hypot(self.y - other.y)
+    }
+
+    /// Gap between the two surfaces: negative when they overlap.
+    pub fn gap(&self, other: &Disk) -> Mm {
+        self.centre_distance(other) - self.r - other.r
+    }
+
+    /// Height of the top of the disk.
+    pub fn top(&self) -> Mm {
+        self.y + self.r
+    }
+
+    /// Area in mm².
+    pub fn area(&self) -> f64 {
+        std::f64::consts::PI * self.r * self.r
+    }
+}

@@ -1,0 +1,20 @@
+//! The draws file, `grainpack-draws/1` (JSON): the particle draws alone, so that every strategy
+//! can be run on the identical sequence.
+
+use std::path::Path;
+
+use crate::draws::DrawsFile;
+use crate::error::Result;
+
+/// Reads and validates a draws file.
+pub fn read_draws(path: &Path) -> Result<DrawsFile> {
+    let file: DrawsFile = super::read_json(path)?;
+    file.validate(path)?;
+    Ok(file)
+}
+
+pub fn draws_to_json(file: &DrawsFile) -> String {
+    let mut text = serde_json::to_string_pretty(file).expect("draws serialise");
+    text.push('\n');
+    text
+}

@@ -1,0 +1,107 @@
+//! Reading and writing files: JSON with field-naming errors, atomic writes, one file per format.
+//!
+//! Every writer goes through [`write_output`]: the content is rendered in memory first and then
+//! written to a temporary file beside the target that is renamed over it, so a failed run never
+//! leaves a truncated file behind.
+
+mod draws_json;
+mod packing_csv;
+mod packing_json;
+
+pub use draws_json::{draws_to_json, read_draws};
+pub use packing_csv::packing_to_csv;
+pub use packing_json::{packing_to_json, read_packing};
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde::de::DeserializeOwned;
+
+use crate::error::{Error, Result};
+
+/// `grainpack <version>`, recorded in every file written.
+pub fn generator_string() -> String {
+    format!("grainpack {}", env!("CARGO_PKG_VERSION"))
+}
+
+/// Reads a JSON file; a parse error names the field path (`particles[3].r`) and the reason.
+pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_json(path, &text)
+}
+
+/// Parses JSON text read from `path` (used in messages only).
+pub fn parse_json<T: DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let field = e.path().to_string();
+        let field = if field == "." { "-".to_string() } else { field };
+        let mut reason = e.into_inner().to_string();
+        // serde_json appends " at line L column C"; keep it, it helps with hand-edited files.
+        if reason.is_empty() {
+            reason = "malformed JSON".into();
+        }
+        Error::file(path, field, reason)
+    })
+}
+
+/// Where a command's output goes: `-o FILE` or standard output.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Output {
+    Stdout,
+    File(PathBuf),
+}
+
+impl Output {
+    pub fn from_option(path: Option<PathBuf>) -> Self {
+        match path {
+            Some(p) if p.as_os_str() != "-" => Output::File(p),
+            _ => Output::Stdout,
+        }
+    }
+}
+
+/// Writes `content` to `output`; a file is replaced atomically (temporary file + rename).
+pub fn write_output(output: &Output, content: &[u8]) -> Result<()> {
+    match output {
+        Output::Stdout => {
+            let mut out = std::io::stdout().lock();
+            out.write_all(content)
+                .and_then(|_| out.flush())
+                .map_err(|source| Error::Io {
+                    path: PathBuf::from("<stdout>"),
+                    source,
+                })
+        }
+        Output::File(path) => write_atomically(path, content),
+    }
+}
+
+/// Writes `content` to a temporary file in `path`'s folder and renames it over `path`.
+pub fn write_atomically(path: &Path, content: &[u8]) -> Result<()> {
+    let io_err = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| Error::file(path, "-", "is not a file name"))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(".tmp-{}", std::process::id()));
+    let tmp = dir.join(tmp_name);
+    let result = std::fs::File::create(&tmp)
+        .and_then(|mut f| f.write_all(content).and_then(|_| f.sync_all()))
+        .and_then(|_| std::fs::rename(&tmp, path));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(io_err)
+}

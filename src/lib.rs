@@ -1,0 +1,47 @@
+//! # grainpack
+//!
+//! Loose 2D packings of disks formed by sequential deposition, after
+//!
+//! > J. Konishi (1971), *Simulation of the deformation process of granular medium (1st report):
+//! > formation of granular medium using the Monte Carlo method* (in Japanese).
+//!
+//! The pipeline mirrors the paper and the file tree:
+//!
+//! 1. [`grading`]: a weight-based grading curve, turned into number fractions (§2.1);
+//! 2. [`rng`] and [`draws`]: the Monte Carlo particle draws, one size and one drop point per trial;
+//! 3. [`deposition`]: one [`Deposition`](deposition::Deposition) trait, the driver loop with the
+//!    paper's stop rule, and one file per strategy (the paper's highest boundary line first);
+//! 4. [`packing`]: the result, with its file format ([`io`] reads and writes it);
+//! 5. [`validate`]: is a packing overlap-free and inside its box?
+//! 6. [`render`]: pictures like the paper's Figs. 5–13.
+//!
+//! All lengths are millimetres ([`Mm`]).
+
+pub mod analysis;
+pub mod deposition;
+pub mod draws;
+pub mod error;
+pub mod geometry;
+pub mod grading;
+pub mod io;
+pub mod packing;
+pub mod render;
+pub mod rng;
+pub mod validate;
+
+pub use error::Error;
+
+/// A length in millimetres, the unit of every length in files, flags and the API.
+pub type Mm = f64;
+
+/// The commonly used items in one import.
+pub mod prelude {
+    pub use crate::deposition::{
+        deposit, Deposition, EnvelopeDeposition, EnvelopeParams, StopRule,
+    };
+    pub use crate::draws::{Draw, DrawSource};
+    pub use crate::geometry::Disk;
+    pub use crate::grading::Grading;
+    pub use crate::packing::{BoxSpec, Packing, Particle};
+    pub use crate::Mm;
+}

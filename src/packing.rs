@@ -1,0 +1,308 @@
+//! The packing: the box, the deposited disks in deposition order, and the file format that other
+//! tools rely on (`grainpack-packing/1`).
+//!
+//! ## References
+//! Konishi (1971) §3: the box has its origin at the bottom-left corner, x to the right and y up,
+//! width B = 250 mm and prescribed height H = 125 mm; disks may stick out above H by up to ΔH
+//! before they are discarded (the stop rule, see [`crate::deposition`]).
+
+use serde::{Deserialize, Serialize};
+
+use crate::draws::DrawOrigin;
+use crate::error::{Error, Result};
+use crate::geometry::Disk;
+use crate::Mm;
+
+/// The `format` value of packing files.
+pub const PACKING_FORMAT: &str = "grainpack-packing/1";
+
+/// The box: floor at y = 0, walls at x = 0 and x = width; H and ΔH of the stop rule.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    /// B, mm (default 250, the paper's).
+    pub width: Mm,
+    /// H, the prescribed height, mm (default 125).
+    pub height: Mm,
+    /// ΔH: how far above H a disk's top may reach before it is discarded, mm (default 10).
+    pub overfill: Mm,
+}
+
+impl Default for BoxSpec {
+    fn default() -> Self {
+        BoxSpec {
+            width: 250.0,
+            height: 125.0,
+            overfill: 10.0,
+        }
+    }
+}
+
+impl BoxSpec {
+    /// Checks each dimension is positive and finite, naming the flag.
+    pub fn validate(&self) -> Result<()> {
+        for (flag, value, allow_zero) in [
+            ("--width", self.width, false),
+            ("--height", self.height, false),
+            ("--overfill", self.overfill, true),
+        ] {
+            let ok = value.is_finite() && (value > 0.0 || (allow_zero && value == 0.0));
+            if !ok {
+                let what = if allow_zero {
+                    "non-negative"
+                } else {
+                    "positive"
+                };
+                return Err(Error::flag(
+                    flag,
+                    format!("must be a {what} number of mm, got {value}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The highest a disk's top may reach: H + ΔH.
+    pub fn ceiling(&self) -> Mm {
+        self.height + self.overfill
+    }
+
+    /// The wall rule of §3: a disk whose drop point is within r of a wall slides down the wall.
+    pub fn clamp_to_walls(&self, x: Mm, r: Mm) -> Mm {
+        x.clamp(r, self.width - r)
+    }
+}
+
+/// A deposited disk with where it came from.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Particle {
+    /// Centre, mm.
+    pub x: Mm,
+    pub y: Mm,
+    /// Radius, mm.
+    pub r: Mm,
+    /// The drop point of its draw, mm (before snapping and the wall rule).
+    pub drop_x: Mm,
+    /// Index of its draw in the draw sequence (counting discarded trials).
+    pub draw: usize,
+}
+
+impl Particle {
+    pub fn disk(&self) -> Disk {
+        Disk::new(self.x, self.y, self.r)
+    }
+}
+
+/// What a contact's second body is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum ContactTarget {
+    /// Another particle, by its index in `particles`.
+    Particle(usize),
+    Floor,
+    Left,
+    Right,
+}
+
+impl Serialize for ContactTarget {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            ContactTarget::Particle(j) => s.serialize_u64(*j as u64),
+            ContactTarget::Floor => s.serialize_str("floor"),
+            ContactTarget::Left => s.serialize_str("left"),
+            ContactTarget::Right => s.serialize_str("right"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for ContactTarget {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Index(usize),
+            Name(String),
+        }
+        match Raw::deserialize(d)? {
+            Raw::Index(j) => Ok(ContactTarget::Particle(j)),
+            Raw::Name(n) => match n.as_str() {
+                "floor" => Ok(ContactTarget::Floor),
+                "left" => Ok(ContactTarget::Left),
+                "right" => Ok(ContactTarget::Right),
+                other => Err(serde::de::Error::custom(format!(
+                    "expected a particle index, \"floor\", \"left\" or \"right\", got \"{other}\""
+                ))),
+            },
+        }
+    }
+}
+
+/// A contact between particle `a` and `b`, with the unit normal from `a` towards `b` and the gap
+/// between the surfaces (negative: overlap).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Contact {
+    pub a: usize,
+    pub b: ContactTarget,
+    pub normal: [f64; 2],
+    /// mm; negative means overlap.
+    pub gap: Mm,
+}
+
+/// Why a deposition run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopReason {
+    /// `--max-discards` disks were discarded (the paper's rule).
+    MaxDiscards,
+    /// A draws file ran out.
+    DrawsExhausted,
+    /// `--max-particles` were deposited.
+    MaxParticles,
+}
+
+/// How a packing was made: enough to repeat the run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunInfo {
+    /// The program and version that wrote the file, e.g. `grainpack 0.1.0`.
+    pub generator: String,
+    /// Grading, generator and seed of the draws, when known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub draws: Option<DrawOrigin>,
+    /// The draws file the run consumed, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub draws_file: Option<String>,
+    pub stop_rule: crate::deposition::StopRule,
+    /// The strategy's parameters (`--dx`, time step, ...).
+    pub parameters: serde_json::Value,
+    pub stop_reason: StopReason,
+    /// Trials consumed (deposited + discarded).
+    pub trials: usize,
+}
+
+/// A packing file's content.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Packing {
+    pub format: String,
+    /// The strategy that made it (`envelope`, `rapier`, ...).
+    pub method: String,
+    #[serde(rename = "box")]
+    pub box_spec: BoxSpec,
+    /// In deposition order.
+    pub particles: Vec<Particle>,
+    /// Draw indices of discarded trials.
+    #[serde(default)]
+    pub discarded: Vec<usize>,
+    /// Draw indices of disks that did not come to rest (rigid-body strategies).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unsettled: Vec<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub run: Option<RunInfo>,
+    /// Detected contacts, when a contact detection has been run on the packing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contacts: Option<Vec<Contact>>,
+    /// The gap below which two surfaces counted as touching in `contacts`, mm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_tolerance: Option<Mm>,
+}
+
+impl Packing {
+    /// An empty packing of `method` in `box_spec`.
+    pub fn new(method: &str, box_spec: BoxSpec) -> Self {
+        Packing {
+            format: PACKING_FORMAT.to_string(),
+            method: method.to_string(),
+            box_spec,
+            particles: Vec::new(),
+            discarded: Vec::new(),
+            unsettled: Vec::new(),
+            run: None,
+            contacts: None,
+            contact_tolerance: None,
+        }
+    }
+
+    /// The disks, in deposition order.
+    pub fn disks(&self) -> Vec<Disk> {
+        self.particles.iter().map(Particle::disk).collect()
+    }
+
+    /// Checks what a file could get wrong: the format tag, the box, finite positive numbers,
+    /// unique draw indices, contacts that refer to existing particles.
+    pub fn validate(&self, path: &std::path::Path) -> Result<()> {
+        let bad = |field: String, reason: String| Error::file(path, field, reason);
+        if self.format != PACKING_FORMAT {
+            return Err(bad(
+                "format".into(),
+                format!("expected \"{PACKING_FORMAT}\", got \"{}\"", self.format),
+            ));
+        }
+        for (field, v) in [
+            ("box.width", self.box_spec.width),
+            ("box.height", self.box_spec.height),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(
+                    field.into(),
+                    format!("must be a positive number of mm, got {v}"),
+                ));
+            }
+        }
+        if !(self.box_spec.overfill.is_finite() && self.box_spec.overfill >= 0.0) {
+            return Err(bad(
+                "box.overfill".into(),
+                format!(
+                    "must be a non-negative number of mm, got {}",
+                    self.box_spec.overfill
+                ),
+            ));
+        }
+        let mut draws = std::collections::HashSet::new();
+        for (i, p) in self.particles.iter().enumerate() {
+            for (name, v) in [("x", p.x), ("y", p.y), ("drop_x", p.drop_x)] {
+                if !v.is_finite() {
+                    return Err(bad(
+                        format!("particles[{i}].{name}"),
+                        format!("must be finite, got {v}"),
+                    ));
+                }
+            }
+            if !(p.r.is_finite() && p.r > 0.0) {
+                return Err(bad(
+                    format!("particles[{i}].r"),
+                    format!("must be a positive number of mm, got {}", p.r),
+                ));
+            }
+            if !draws.insert(p.draw) {
+                return Err(bad(
+                    format!("particles[{i}].draw"),
+                    format!("draw {} appears twice", p.draw),
+                ));
+            }
+        }
+        for (i, d) in self.discarded.iter().enumerate() {
+            if draws.contains(d) {
+                return Err(bad(
+                    format!("discarded[{i}]"),
+                    format!("draw {d} is also a deposited particle"),
+                ));
+            }
+        }
+        if let Some(contacts) = &self.contacts {
+            let n = self.particles.len();
+            for (i, c) in contacts.iter().enumerate() {
+                let b_ok = match c.b {
+                    ContactTarget::Particle(j) => j < n && j != c.a,
+                    _ => true,
+                };
+                if c.a >= n || !b_ok {
+                    return Err(bad(
+                        format!("contacts[{i}]"),
+                        format!("refers to a particle that is not in the file ({n} particles)"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}

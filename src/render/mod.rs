@@ -1,0 +1,6 @@
+//! Pictures of packings, like the paper's Figs. 5–13: the box, the H line, the disks and,
+//! optionally, their contacts.
+
+mod packing_svg;
+
+pub use packing_svg::{packing_svg, RenderOptions};
