@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use grainpack::deposition::PileMode;
 use grainpack::rng::RngKind;
 
 #[derive(Debug, Parser)]
@@ -26,26 +27,20 @@ pub enum Command {
     Check(CheckArgs),
     /// Draw a packing as SVG, like the paper's Figs. 5-13.
     Render(RenderArgs),
+    /// Detect contacts (disk pairs, floor, walls) and write the packing with them.
+    Contacts(ContactsArgs),
 }
 
 /// Where the particle draws come from: a grading and a generator, or a draws file.
 #[derive(Debug, Args)]
 pub struct DrawArgs {
     /// Grading: a preset (A, B, C: reconstructions of the paper's Fig. 2) or a grading JSON file.
-    #[arg(
-        long,
-        value_name = "PRESET|FILE",
-        required_unless_present = "draws",
-        conflicts_with = "draws"
-    )]
+    // Not `required_unless_present`: `pack --replay` needs no draws; `open_draws` names the
+    // missing flag instead.
+    #[arg(long, value_name = "PRESET|FILE", conflicts_with = "draws")]
     pub grading: Option<String>,
     /// Seed: N for --rng pcg, X0,X1 (each 0-999999) for --rng konishi.
-    #[arg(
-        long,
-        value_name = "SEED",
-        required_unless_present = "draws",
-        conflicts_with = "draws"
-    )]
+    #[arg(long, value_name = "SEED", conflicts_with = "draws")]
     pub seed: Option<String>,
     /// Random number generator.
     #[arg(long, value_enum, default_value_t = RngKind::Pcg, conflicts_with = "draws")]
@@ -101,6 +96,8 @@ pub struct BoxArgs {
 pub enum Method {
     /// The paper's highest boundary line on a grid.
     Envelope,
+    /// Rigid-body physics (rapier2d): each disk falls gently, as in water, until it rests.
+    Rapier,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -123,6 +120,22 @@ pub struct PackArgs {
     /// Grid spacing Δx of the envelope, mm.
     #[arg(long, value_name = "MM", default_value_t = grainpack::deposition::DEFAULT_DX)]
     pub dx: f64,
+    /// Friction coefficient of every pair (--method rapier).
+    #[arg(long, value_name = "F", default_value_t = 0.0)]
+    pub friction: f64,
+    /// Deposited disks stay fixed (the paper's assumption) or stay dynamic (--method rapier).
+    #[arg(long, value_enum, default_value_t = PileMode::Fixed)]
+    pub pile: PileMode,
+    /// Steps after which a disk that has not come to rest is recorded as unsettled (--method rapier).
+    #[arg(long, value_name = "N", default_value_t = grainpack::deposition::RigidBodyParams::default().max_steps)]
+    pub max_steps: usize,
+    /// One-step cross-check: place each disk of this packing on its own earlier disks with
+    /// --method and write per-disk distances and a summary instead of a packing.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["grading", "seed", "draws", "contacts"])]
+    pub replay: Option<PathBuf>,
+    /// Add detected contacts (default tolerance) to the packing file.
+    #[arg(long)]
+    pub contacts: bool,
     /// Output format.
     #[arg(long, value_enum, default_value_t = PackingFormat::Json)]
     pub format: PackingFormat,
@@ -138,6 +151,34 @@ pub struct CheckArgs {
     /// Largest overlap (and reach outside the box) still accepted, mm.
     #[arg(long, value_name = "MM", default_value_t = 1e-6)]
     pub tolerance: f64,
+    /// Check physical stability instead: every disk dynamic under gravity (rapier2d) until rest
+    /// or --time-limit; disks that move more than --threshold are unstable (exit 1).
+    #[arg(long)]
+    pub physics: bool,
+    /// Friction coefficient of every pair (--physics).
+    #[arg(long, value_name = "F", default_value_t = 0.0, requires = "physics")]
+    pub friction: f64,
+    /// A disk that moves more than this is unstable, mm (--physics).
+    #[arg(long, value_name = "MM", default_value_t = 0.5, requires = "physics")]
+    pub threshold: f64,
+    /// Simulated time limit, s (--physics).
+    #[arg(long, value_name = "S", default_value_t = 2.0, requires = "physics")]
+    pub time_limit: f64,
+    /// Write the physics report (every disk's displacement) as JSON (--physics).
+    #[arg(short, long, value_name = "FILE", requires = "physics")]
+    pub output: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct ContactsArgs {
+    /// A packing file (from any strategy).
+    pub file: PathBuf,
+    /// Surfaces closer than this count as touching, mm (negative gaps are overlaps).
+    #[arg(long, value_name = "MM", default_value_t = grainpack::analysis::DEFAULT_CONTACT_TOLERANCE)]
+    pub tolerance: f64,
+    /// Output file (default: standard output).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

@@ -1,14 +1,18 @@
-//! `grainpack check`: the geometric verdict (exit 0 ok, 1 not).
+//! `grainpack check`: the geometric verdict, or with `--physics` the stability verdict (exit 0
+//! ok, 1 not).
 
 use std::process::ExitCode;
 
 use grainpack::error::Error;
-use grainpack::io::read_packing;
-use grainpack::validate::check_geometry;
+use grainpack::io::{read_packing, write_output, Output};
+use grainpack::validate::{check_geometry, check_physics, PhysicsCheckParams};
 
 use crate::cli::CheckArgs;
 
 pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
+    if args.physics {
+        return run_physics(args);
+    }
     if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
         return Err(Error::flag(
             "--tolerance",
@@ -21,6 +25,29 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
     }
     let packing = read_packing(&args.file)?;
     let report = check_geometry(&packing, args.tolerance);
+    println!("{}", report.verdict());
+    Ok(if report.passes() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+fn run_physics(args: CheckArgs) -> anyhow::Result<ExitCode> {
+    let params = PhysicsCheckParams {
+        friction: args.friction,
+        threshold: args.threshold,
+        time_limit: args.time_limit,
+        ..PhysicsCheckParams::default()
+    };
+    params.validate()?;
+    let packing = read_packing(&args.file)?;
+    let report = check_physics(&packing, &params)?;
+    if let Some(path) = args.output {
+        let mut text = serde_json::to_string_pretty(&report)?;
+        text.push('\n');
+        write_output(&Output::from_option(Some(path)), text.as_bytes())?;
+    }
     println!("{}", report.verdict());
     Ok(if report.passes() {
         ExitCode::SUCCESS

@@ -1,6 +1,7 @@
 //! One file per subcommand: each turns parsed flags into library calls and writes the output.
 
 mod check;
+mod contacts;
 mod pack;
 mod render;
 mod sample;
@@ -21,6 +22,7 @@ pub fn run(command: Command) -> anyhow::Result<ExitCode> {
         Command::Pack(args) => pack::run(args),
         Command::Check(args) => check::run(args),
         Command::Render(args) => render::run(args),
+        Command::Contacts(args) => contacts::run(args),
     }
 }
 

@@ -1,14 +1,23 @@
-//! `grainpack pack`: form a packing with one strategy.
+//! `grainpack pack`: form a packing with one strategy, or replay a packing one disk at a time.
 
 use std::process::ExitCode;
 
-use grainpack::deposition::{deposit, EnvelopeDeposition, EnvelopeParams, StopRule};
-use grainpack::io::{packing_to_csv, packing_to_json, write_output, Output};
+use grainpack::analysis::{detect_contacts, DEFAULT_CONTACT_TOLERANCE};
+use grainpack::deposition::{
+    deposit, replay, Deposition, EnvelopeDeposition, EnvelopeParams, PileMode, RigidBodyDeposition,
+    RigidBodyParams, StopRule,
+};
+use grainpack::error::Error;
+use grainpack::io::{packing_to_csv, packing_to_json, read_packing, write_output, Output};
 use grainpack::packing::BoxSpec;
 
 use crate::cli::{Method, PackArgs, PackingFormat};
 
 pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
+    let mut strategy = strategy(&args)?;
+    if let Some(path) = &args.replay {
+        return run_replay(&args, strategy.as_mut(), path);
+    }
     let (input, width) = super::open_draws(&args.draws, args.box_args.width)?;
     let box_spec = BoxSpec {
         width,
@@ -20,18 +29,70 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
         max_discards: args.box_args.max_discards,
         max_particles: args.box_args.max_particles,
     };
-    let mut strategy = match args.method {
-        Method::Envelope => EnvelopeDeposition::new(EnvelopeParams { dx: args.dx })?,
-    };
-    let mut packing = deposit(&mut strategy, box_spec, input.draws, &stop_rule)?;
+    let mut packing = deposit(strategy.as_mut(), box_spec, input.draws, &stop_rule)?;
     if let Some(run) = packing.run.as_mut() {
         run.draws = input.origin;
         run.draws_file = input.draws_file;
+    }
+    if args.contacts {
+        packing.contacts = Some(detect_contacts(&packing, DEFAULT_CONTACT_TOLERANCE));
+        packing.contact_tolerance = Some(DEFAULT_CONTACT_TOLERANCE);
+    }
+    if !packing.unsettled.is_empty() {
+        eprintln!(
+            "warning: {} disk(s) did not come to rest within --max-steps {} (draws {:?}); recorded in \"unsettled\"",
+            packing.unsettled.len(),
+            args.max_steps,
+            packing.unsettled
+        );
     }
     let text = match args.format {
         PackingFormat::Json => packing_to_json(&packing),
         PackingFormat::Csv => packing_to_csv(&packing),
     };
-    write_output(&Output::from_option(args.output), text.as_bytes())?;
+    write_output(&Output::from_option(args.output.clone()), text.as_bytes())?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition>> {
+    Ok(match args.method {
+        Method::Envelope => Box::new(EnvelopeDeposition::new(EnvelopeParams { dx: args.dx })?),
+        Method::Rapier => Box::new(RigidBodyDeposition::new(RigidBodyParams {
+            friction: args.friction,
+            pile: args.pile,
+            max_steps: args.max_steps,
+            ..RigidBodyParams::default()
+        })?),
+    })
+}
+
+/// `pack --replay FILE`: the one-step cross-check, written as a replay report.
+fn run_replay(
+    args: &PackArgs,
+    strategy: &mut dyn Deposition,
+    path: &std::path::Path,
+) -> anyhow::Result<ExitCode> {
+    if args.method == Method::Rapier && args.pile == PileMode::Dynamic {
+        return Err(Error::flag(
+            "--pile",
+            "dynamic cannot be used with --replay, which holds the file's pile fixed",
+        )
+        .into());
+    }
+    if args.format != PackingFormat::Json {
+        return Err(Error::flag("--format", "a replay report is JSON only").into());
+    }
+    let packing = read_packing(path)?;
+    let report = replay(strategy, &packing)?;
+    eprintln!(
+        "replay of {} ({}) by {}: {}",
+        path.display(),
+        report.reference_method,
+        report.method,
+        report.summary.line()
+    );
+    let mut text = serde_json::to_string_pretty(&report)?;
+    text.push('\n');
+    write_output(&Output::from_option(args.output.clone()), text.as_bytes())?;
     Ok(ExitCode::SUCCESS)
 }

@@ -13,10 +13,15 @@
 //! Konishi (1971) §2.2 (assumptions), §3 (the algorithm and its stop rule).
 
 mod envelope;
+mod replay;
+mod rigid_body;
 
 pub use envelope::{
     grid_limits, highest_boundary_line, EnvelopeDeposition, EnvelopeParams, DEFAULT_DX,
 };
+pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
+pub(crate) use rigid_body::World;
+pub use rigid_body::{PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY};
 
 use serde::{Deserialize, Serialize};
 
@@ -73,6 +78,12 @@ pub trait Deposition {
     /// rest on `pile`, which it does not move. Strategies may cache what they learn from a pile
     /// that only grows, but must give the same answer for the same pile.
     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest>;
+
+    /// Called by the driver after each trial that `settle` placed, with whether the disk was kept
+    /// (`pile` then already holds it) or discarded. A strategy whose deposited disks move (the
+    /// rigid-body strategy's dynamic pile) moves the disks of `pile` to where they now are; the
+    /// default changes nothing, as the paper's deposited disks never move.
+    fn commit(&mut self, _kept: bool, _pile: &mut Pile) {}
 
     /// The strategy's parameters, recorded in packing files.
     fn parameters(&self) -> serde_json::Value {
@@ -156,6 +167,7 @@ where
             .settle(&pile, r, draw.drop_x)
             .map_err(|e| e.with_draw(index))?;
         if exceeds_ceiling(&box_spec, rest.y, r) {
+            strategy.commit(false, &mut pile);
             packing.discarded.push(index);
             if packing.discarded.len() >= stop_rule.max_discards {
                 break StopReason::MaxDiscards;
@@ -173,7 +185,13 @@ where
             draw: index,
         });
         pile.disks.push(Disk::new(rest.x, rest.y, r));
+        strategy.commit(true, &mut pile);
     };
+    // A moving pile (rigid-body `--pile dynamic`) records where its disks ended.
+    for (p, d) in packing.particles.iter_mut().zip(&pile.disks) {
+        p.x = d.x;
+        p.y = d.y;
+    }
     packing.run = Some(RunInfo {
         generator: crate::io::generator_string(),
         draws: None,

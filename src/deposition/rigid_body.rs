@@ -1,0 +1,477 @@
+//! The rigid-body reference: each disk is dropped into a rapier2d world and falls "gently, as in
+//! water" until it rests (`--method rapier`).
+//!
+//! The box is three fixed walls (floor, left, right). A disk is released at rest at its drop
+//! point, clamped by the wall rule, just above the highest boundary line there (so it starts
+//! clear of every disk and its first contact is the one straight below), with no bounce
+//! (restitution 0), a strong linear damping so that inertia does not carry it past a rest point,
+//! and friction 0 unless asked. It has settled when it has neither moved more than
+//! [`RigidBodyParams::settle_distance`] nor been faster than [`RigidBodyParams::settle_speed`]
+//! for [`RigidBodyParams::settle_window`] consecutive steps: the velocity alone is not enough,
+//! because after an impact the solver pushes a disk out of overlap while `linvel()` reads 0
+//! (`shared/RAPIER.md`).
+//!
+//! Two piles:
+//! - [`PileMode::Fixed`] (default, the paper's assumption 1, §2.2): deposited disks never move. The
+//!   world persists between calls; each deposited disk enters as a fresh parentless (fixed)
+//!   collider, never through `set_body_type(Fixed)`, which keeps the body in the active set and
+//!   made the step cost grow with the pile (66 µs to 500 µs per step by N ≈ 3,400, RAPIER.md).
+//!   Only the falling disk is simulated, so the cost per disk does not grow with the pile (see
+//!   `benches/deposition.rs`). Fixed–fixed pairs cost nothing.
+//! - [`PileMode::Dynamic`]: every disk stays a dynamic body and the pile may rearrange; a step ends
+//!   when the new disk and the whole pile are at rest, and the driver takes the moved positions
+//!   through [`Deposition::commit`].
+//!
+//! Rapier settings, all measured on the paper's box and presets (`shared/RAPIER.md` lists the
+//! traps): millimetres with `length_unit` 1 (1000 scales the sleep threshold and the contact
+//! recycling distance so that disks fall asleep or stall before rest), contact recycling off (its
+//! distances can be stale), sleeping off for the falling disk, and contacts much stiffer than the
+//! default 30/60 Hz, which leave resting disks overlapping by millimetres.
+//!
+//! ## References
+//! Konishi (1971) §2.2 (assumptions: slow vertical descent, deposited disks fixed, slopes are
+//! descended), §3 (the wall rule); `shared/RAPIER.md` (rapier2d 0.36 facts).
+
+use rapier2d::prelude::{
+    ColliderBuilder, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, SpringCoefficients, Vector,
+};
+use serde::{Deserialize, Serialize};
+
+use super::{envelope::highest_boundary_line, Deposition, Pile, Rest};
+use crate::error::{Error, Result};
+use crate::geometry::Disk;
+use crate::packing::BoxSpec;
+use crate::Mm;
+
+/// Standard gravity in mm/s².
+pub const GRAVITY: f64 = 9810.0;
+
+/// Whether deposited disks stay put (`--pile`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum PileMode {
+    /// Deposited disks never move (the paper's assumption 1).
+    Fixed,
+    /// Every disk stays a dynamic body; the pile may rearrange under each new disk.
+    Dynamic,
+}
+
+/// The rigid-body strategy's parameters, recorded in the packing file's `run.parameters`.
+///
+/// Figures quoted below were measured on sequential deposition in the paper's 250 × 125 mm box
+/// (ΔH 10 mm, stop after 10 discards) with presets A, B and C, 60 seeds each, unless stated.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigidBodyParams {
+    /// Time step, s. Default 1/480. The contact stiffness below needs it: at 1/240 s, 960 Hz
+    /// contacts let one disk in 60 packings of C squeeze 0.04 mm into a floor gap 0.05 mm narrower
+    /// than itself, and stiffer contacts at 1/240 s jitter and never settle. 1/480 s costs about
+    /// twice the steps of 1/240 s (≈ 450–575 steps per trial).
+    pub dt: f64,
+    /// Solver iterations (substeps) per step. Default 4 (rapier's); 8 changed no overlap figure.
+    pub substeps: usize,
+    /// Natural frequency of the contact constraints, Hz, for disk–disk and disk–wall contacts.
+    /// Default 960. Max disk–disk overlap after settling, fixed pile, dt 1/480 s: 240 Hz 0.037 mm,
+    /// 480 Hz 0.028 mm, **960 Hz 0.0045 mm** (walls 0.0041 mm), 1200 Hz 0.0027 mm; 1440 Hz and
+    /// above left disks jittering past `--max-steps`. Rapier's default is 30/60 Hz (≈ 4 mm).
+    pub contact_hz: f64,
+    /// Damping ratio ζ of the contact constraints. Default 10 (rapier's). ζ 1–5 gave no smaller
+    /// overlaps and, at ζ 1, left disks unsettled.
+    pub contact_damping_ratio: f64,
+    /// Linear (and angular) damping, 1/s, applied as v ← v / (1 + dt·c): the "water". Default
+    /// 300, terminal speed g/c ≈ 33 mm/s. One-step agreement with the envelope was the same at
+    /// 100, 300 and 1000 (within 0.5 mm: 90–92 %), but 100 left 9 of 2,700 disks jittering
+    /// unsettled and 1000 took 1.6 times the steps.
+    pub linear_damping: f64,
+    /// Coulomb friction coefficient of every pair (`--friction`). Default 0, as the paper's disks
+    /// slide down any slope (assumption 2).
+    pub friction: f64,
+    /// Fixed or dynamic pile (`--pile`). Default fixed, the paper's assumption 1.
+    pub pile: PileMode,
+    /// Settled after this many consecutive quiet steps. Default 24 (0.05 s at 1/480 s); 48 changed
+    /// no position.
+    pub settle_window: usize,
+    /// A quiet step: the disk is within this distance of where the quiet window began, mm.
+    /// Default 0.002 (0.04 mm/s over the window, a slope of about 1e-6 at the default damping);
+    /// 0.0005 changed the one-step agreement by less than 0.1 %.
+    pub settle_distance: Mm,
+    /// A quiet step: the disk's speed is below this, mm/s. Default 0.5.
+    pub settle_speed: f64,
+    /// Give up after this many steps and record the disk as unsettled (`--max-steps`). Default
+    /// 20,000 (41.7 s); the slowest disk in 60 seeds × 3 presets took 3,600.
+    pub max_steps: usize,
+    /// How far above the highest boundary line at the drop point the disk is released, mm.
+    /// Default 0.5.
+    pub release_gap: Mm,
+}
+
+impl Default for RigidBodyParams {
+    fn default() -> Self {
+        RigidBodyParams {
+            dt: 1.0 / 480.0,
+            substeps: 4,
+            contact_hz: 960.0,
+            contact_damping_ratio: 10.0,
+            linear_damping: 300.0,
+            friction: 0.0,
+            pile: PileMode::Fixed,
+            settle_window: 24,
+            settle_distance: 0.002,
+            settle_speed: 0.5,
+            max_steps: 20_000,
+            release_gap: 0.5,
+        }
+    }
+}
+
+impl RigidBodyParams {
+    /// Checks every field; the message names the flag, or the field for those without one.
+    pub fn validate(&self) -> Result<()> {
+        let positive = |name: &'static str, v: f64| -> Result<()> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::flag(
+                    name,
+                    format!("must be a positive number, got {v}"),
+                ))
+            }
+        };
+        let non_negative = |name: &'static str, v: f64| -> Result<()> {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(Error::flag(
+                    name,
+                    format!("must be a non-negative number, got {v}"),
+                ))
+            }
+        };
+        positive("rigid-body parameter dt", self.dt)?;
+        positive("rigid-body parameter contact_hz", self.contact_hz)?;
+        positive(
+            "rigid-body parameter contact_damping_ratio",
+            self.contact_damping_ratio,
+        )?;
+        non_negative("rigid-body parameter linear_damping", self.linear_damping)?;
+        non_negative("--friction", self.friction)?;
+        non_negative("rigid-body parameter settle_distance", self.settle_distance)?;
+        non_negative("rigid-body parameter settle_speed", self.settle_speed)?;
+        non_negative("rigid-body parameter release_gap", self.release_gap)?;
+        if self.substeps == 0 {
+            return Err(Error::flag(
+                "rigid-body parameter substeps",
+                "must be at least 1",
+            ));
+        }
+        if self.settle_window == 0 {
+            return Err(Error::flag(
+                "rigid-body parameter settle_window",
+                "must be at least 1",
+            ));
+        }
+        if self.max_steps == 0 {
+            return Err(Error::flag("--max-steps", "must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// Why a simulated disk could not be placed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Escape {
+    NonFinite,
+    LeftBox { x: f64, y: f64 },
+}
+
+/// A rapier world holding the box and disks, in mm and seconds: the harness shared by the
+/// deposition strategy and the physical validation (`validate::physics`).
+pub(crate) struct World {
+    physics: PhysicsWorld,
+    params: RigidBodyParams,
+    box_spec: BoxSpec,
+}
+
+impl World {
+    /// The box's three walls as thick fixed colliders. The walls reach far above H + ΔH so that a
+    /// disk released over a full pile cannot pass over them; thick, so that nothing but a
+    /// grossly unstable step tunnels through.
+    pub(crate) fn new(params: RigidBodyParams, box_spec: BoxSpec) -> Self {
+        let mut physics = PhysicsWorld {
+            gravity: Vector::new(0.0, -GRAVITY as f32),
+            ..PhysicsWorld::default()
+        };
+        let ip = &mut physics.integration_parameters;
+        ip.dt = params.dt as f32;
+        ip.num_solver_iterations = params.substeps;
+        // Millimetres with length_unit 1: the tolerances become 0.005 mm (allowed error),
+        // 0.02 mm (prediction) and 3 mm/s (max push-out speed); 1000 scaled the sleep threshold
+        // and recycling distance too, and disks slept or stalled before rest (RAPIER.md).
+        ip.length_unit = 1.0;
+        ip.contact_recycling = false;
+        let soft = SpringCoefficients::new(
+            params.contact_hz as f32,
+            params.contact_damping_ratio as f32,
+        );
+        // Contacts with fixed bodies use `static_contact_softness`; in a fixed pile those are the
+        // only contacts, so both get the measured stiffness.
+        ip.contact_softness = soft;
+        ip.static_contact_softness = soft;
+        let (b, top) = (
+            box_spec.width as f32,
+            (box_spec.ceiling() * 10.0 + 1000.0) as f32,
+        );
+        let t = (b / 2.0).max(50.0);
+        for (hx, hy, x, y) in [
+            (b / 2.0 + 2.0 * t, t, b / 2.0, -t),
+            (t, top / 2.0 + t, -t, top / 2.0),
+            (t, top / 2.0 + t, b + t, top / 2.0),
+        ] {
+            let wall = ColliderBuilder::cuboid(hx, hy)
+                .translation(Vector::new(x, y))
+                .friction(params.friction as f32)
+                .restitution(0.0)
+                .build();
+            physics.insert_collider(wall, None);
+        }
+        World {
+            physics,
+            params,
+            box_spec,
+        }
+    }
+
+    /// An immovable disk: a parentless collider, so that it never enters the active set.
+    pub(crate) fn add_fixed(&mut self, d: &Disk) {
+        let c = ColliderBuilder::ball(d.r as f32)
+            .translation(Vector::new(d.x as f32, d.y as f32))
+            .friction(self.params.friction as f32)
+            .restitution(0.0)
+            .build();
+        self.physics.insert_collider(c, None);
+    }
+
+    /// A dynamic disk at rest at its centre; it never sleeps (the sleep threshold is a speed that
+    /// a disk creeping down a gentle slope stays under, RAPIER.md).
+    pub(crate) fn add_dynamic(&mut self, d: &Disk) -> RigidBodyHandle {
+        let c = self.params.linear_damping as f32;
+        let body = RigidBodyBuilder::dynamic()
+            .translation(Vector::new(d.x as f32, d.y as f32))
+            .linear_damping(c)
+            .angular_damping(c)
+            .can_sleep(false)
+            .build();
+        let collider = ColliderBuilder::ball(d.r as f32)
+            .friction(self.params.friction as f32)
+            .restitution(0.0)
+            .density(1.0)
+            .build();
+        self.physics.insert(body, collider).0
+    }
+
+    pub(crate) fn remove(&mut self, h: RigidBodyHandle) {
+        self.physics.remove_body(h);
+    }
+
+    pub(crate) fn position(&self, h: RigidBodyHandle) -> (f64, f64) {
+        let t = self.physics.bodies[h].translation();
+        (t.x as f64, t.y as f64)
+    }
+
+    /// Steps until every body of `tracked` has been quiet for the settle window, or `max_steps`.
+    /// Returns (settled, steps), or the index in `tracked` of a body that escaped.
+    pub(crate) fn run_until_quiet(
+        &mut self,
+        tracked: &[RigidBodyHandle],
+        max_steps: usize,
+    ) -> std::result::Result<(bool, usize), (usize, Escape)> {
+        let p = self.params;
+        let mut anchors: Vec<(f64, f64)> = tracked.iter().map(|h| self.position(*h)).collect();
+        let mut quiet = 0;
+        for step in 1..=max_steps {
+            self.physics.step();
+            let mut still = true;
+            for (i, h) in tracked.iter().enumerate() {
+                let body = &self.physics.bodies[*h];
+                let (t, v) = (body.translation(), body.linvel());
+                let (x, y) = (t.x as f64, t.y as f64);
+                if !(x.is_finite() && y.is_finite()) {
+                    return Err((i, Escape::NonFinite));
+                }
+                // The centre beyond a wall or below the floor: only a disk that tunnelled.
+                if x < 0.0 || x > self.box_spec.width || y < 0.0 {
+                    return Err((i, Escape::LeftBox { x, y }));
+                }
+                let a = &mut anchors[i];
+                if (x - a.0).hypot(y - a.1) > p.settle_distance {
+                    *a = (x, y);
+                    still = false;
+                } else if (v.x as f64).hypot(v.y as f64) > p.settle_speed {
+                    still = false;
+                }
+            }
+            quiet = if still { quiet + 1 } else { 0 };
+            if quiet >= p.settle_window {
+                return Ok((true, step));
+            }
+        }
+        Ok((false, max_steps))
+    }
+}
+
+impl Escape {
+    pub(crate) fn describe(&self) -> String {
+        match self {
+            Escape::NonFinite => "got a non-finite position".to_string(),
+            Escape::LeftBox { x, y } => {
+                format!("left the box (centre at x = {x:.3}, y = {y:.3} mm)")
+            }
+        }
+    }
+}
+
+/// The rigid-body deposition (`--method rapier`).
+pub struct RigidBodyDeposition {
+    params: RigidBodyParams,
+    /// The persistent world and the pile disks already in it (fixed pile: as colliders; dynamic
+    /// pile: as bodies, with their handles).
+    world: Option<World>,
+    in_world: Vec<Disk>,
+    bodies: Vec<RigidBodyHandle>,
+    /// Dynamic pile: the body of the disk the last `settle` placed, until the driver commits it.
+    pending: Option<(RigidBodyHandle, Disk)>,
+    /// Steps the last `settle` took (benchmarks and reports).
+    last_steps: usize,
+}
+
+impl RigidBodyDeposition {
+    pub fn new(params: RigidBodyParams) -> Result<Self> {
+        params.validate()?;
+        Ok(RigidBodyDeposition {
+            params,
+            world: None,
+            in_world: Vec::new(),
+            bodies: Vec::new(),
+            pending: None,
+            last_steps: 0,
+        })
+    }
+
+    pub fn params(&self) -> &RigidBodyParams {
+        &self.params
+    }
+
+    /// Steps the last [`Deposition::settle`] call simulated.
+    pub fn last_steps(&self) -> usize {
+        self.last_steps
+    }
+
+    /// Brings the world in line with `pile`: reuses it when the pile only grew since the last
+    /// call (the driver and the one-step replay both grow it one disk at a time), rebuilds it
+    /// otherwise, so the answer depends only on the pile.
+    fn sync(&mut self, pile: &Pile) {
+        let same_box = self
+            .world
+            .as_ref()
+            .is_some_and(|w| w.box_spec == pile.box_spec);
+        let prefix = self.in_world.len() <= pile.disks.len()
+            && pile.disks[..self.in_world.len()] == self.in_world[..];
+        if !(same_box && prefix) {
+            self.world = Some(World::new(self.params, pile.box_spec));
+            self.in_world.clear();
+            self.bodies.clear();
+        }
+        let world = self.world.as_mut().expect("built above");
+        for d in &pile.disks[self.in_world.len()..] {
+            match self.params.pile {
+                PileMode::Fixed => world.add_fixed(d),
+                PileMode::Dynamic => self.bodies.push(world.add_dynamic(d)),
+            }
+            self.in_world.push(*d);
+        }
+    }
+}
+
+impl Deposition for RigidBodyDeposition {
+    fn name(&self) -> &'static str {
+        "rapier"
+    }
+
+    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
+        if !(r.is_finite() && r > 0.0 && 2.0 * r < pile.box_spec.width) {
+            return Err(Error::deposition(format!(
+                "a disk of radius {r} mm does not fit between the walls (--width {})",
+                pile.box_spec.width
+            )));
+        }
+        if let Some((h, _)) = self.pending.take() {
+            // A settle without a commit: drop the uncommitted disk so the pile stays the driver's.
+            if let Some(w) = self.world.as_mut() {
+                w.remove(h);
+            }
+        }
+        self.sync(pile);
+        let x0 = pile.box_spec.clamp_to_walls(drop_x, r);
+        let y0 = highest_boundary_line(&pile.disks, r, x0) + self.params.release_gap;
+        let disk = Disk::new(x0, y0, r);
+        let world = self.world.as_mut().expect("synced");
+        let h = world.add_dynamic(&disk);
+        let mut tracked = vec![h];
+        if self.params.pile == PileMode::Dynamic {
+            tracked.extend(self.bodies.iter().copied());
+        }
+        let outcome = world.run_until_quiet(&tracked, self.params.max_steps);
+        let (settled, steps) = match outcome {
+            Ok(ok) => ok,
+            Err((i, escape)) => {
+                let what = if i == 0 {
+                    format!(
+                        "the disk of radius {r} mm dropped at x = {drop_x} mm {}",
+                        escape.describe()
+                    )
+                } else {
+                    format!(
+                        "pile disk {} {} while a disk of radius {r} mm settled",
+                        i - 1,
+                        escape.describe()
+                    )
+                };
+                // The world is no longer the pile: rebuild it on the next call.
+                self.world = None;
+                self.in_world.clear();
+                self.bodies.clear();
+                return Err(Error::deposition(what));
+            }
+        };
+        self.last_steps = steps;
+        let (x, y) = world.position(h);
+        match self.params.pile {
+            PileMode::Fixed => world.remove(h),
+            PileMode::Dynamic => self.pending = Some((h, Disk::new(x, y, r))),
+        }
+        Ok(Rest { x, y, settled })
+    }
+
+    fn commit(&mut self, kept: bool, pile: &mut Pile) {
+        let Some((h, _)) = self.pending.take() else {
+            return;
+        };
+        let world = self.world.as_mut().expect("a pending disk has a world");
+        if kept {
+            self.bodies.push(h);
+        } else {
+            world.remove(h);
+        }
+        // The driver's pile now holds the kept disk; move every disk to where the bodies are.
+        for (d, b) in pile.disks.iter_mut().zip(&self.bodies) {
+            let (x, y) = world.position(*b);
+            d.x = x;
+            d.y = y;
+        }
+        self.in_world.clone_from(&pile.disks);
+    }
+
+    fn parameters(&self) -> serde_json::Value {
+        serde_json::to_value(self.params).expect("plain struct serialises")
+    }
+}
