@@ -161,6 +161,9 @@ pub struct CheckArgs {
     /// A disk that moves more than this is unstable, mm (--physics).
     #[arg(long, value_name = "MM", default_value_t = 0.5, requires = "physics")]
     pub threshold: f64,
+    /// Free all disks at once (dynamic) or each alone on the others held fixed (--physics).
+    #[arg(long, value_enum, default_value_t = PileMode::Dynamic, requires = "physics")]
+    pub pile: PileMode,
     /// Simulated time limit, s (--physics).
     #[arg(long, value_name = "S", default_value_t = 2.0, requires = "physics")]
     pub time_limit: f64,

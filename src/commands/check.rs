@@ -38,6 +38,7 @@ fn run_physics(args: CheckArgs) -> anyhow::Result<ExitCode> {
         friction: args.friction,
         threshold: args.threshold,
         time_limit: args.time_limit,
+        pile: args.pile,
         ..PhysicsCheckParams::default()
     };
     params.validate()?;

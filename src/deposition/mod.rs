@@ -20,7 +20,7 @@ pub use envelope::{
     grid_limits, highest_boundary_line, EnvelopeDeposition, EnvelopeParams, DEFAULT_DX,
 };
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
-pub(crate) use rigid_body::World;
+pub(crate) use rigid_body::{Escape, World};
 pub use rigid_body::{PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY};
 
 use serde::{Deserialize, Serialize};

@@ -33,7 +33,8 @@
 //! descended), §3 (the wall rule); `shared/RAPIER.md` (rapier2d 0.36 facts).
 
 use rapier2d::prelude::{
-    ColliderBuilder, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, SpringCoefficients, Vector,
+    ColliderBuilder, ColliderHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
+    SpringCoefficients, Vector,
 };
 use serde::{Deserialize, Serialize};
 
@@ -179,7 +180,7 @@ impl RigidBodyParams {
 
 /// Why a simulated disk could not be placed.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Escape {
+pub enum Escape {
     NonFinite,
     LeftBox { x: f64, y: f64 },
 }
@@ -242,13 +243,17 @@ impl World {
     }
 
     /// An immovable disk: a parentless collider, so that it never enters the active set.
-    pub(crate) fn add_fixed(&mut self, d: &Disk) {
+    pub(crate) fn add_fixed(&mut self, d: &Disk) -> ColliderHandle {
         let c = ColliderBuilder::ball(d.r as f32)
             .translation(Vector::new(d.x as f32, d.y as f32))
             .friction(self.params.friction as f32)
             .restitution(0.0)
             .build();
-        self.physics.insert_collider(c, None);
+        self.physics.insert_collider(c, None)
+    }
+
+    pub(crate) fn remove_fixed(&mut self, h: ColliderHandle) {
+        self.physics.remove_collider(h);
     }
 
     /// A dynamic disk at rest at its centre; it never sleeps (the sleep threshold is a speed that
@@ -384,7 +389,9 @@ impl RigidBodyDeposition {
         let world = self.world.as_mut().expect("built above");
         for d in &pile.disks[self.in_world.len()..] {
             match self.params.pile {
-                PileMode::Fixed => world.add_fixed(d),
+                PileMode::Fixed => {
+                    world.add_fixed(d);
+                }
                 PileMode::Dynamic => self.bodies.push(world.add_dynamic(d)),
             }
             self.in_world.push(*d);

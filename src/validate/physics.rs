@@ -6,6 +6,14 @@
 //! unstable. For envelope packings this finds the paper's Fig. 14 artifact: a disk resting
 //! against the imaginary wall that the highest boundary line hangs from an overhang rolls off.
 //!
+//! Two questions, by [`PhysicsCheckParams::pile`]:
+//! - `dynamic` (default): all disks free at once. A frictionless loose pile is not stable this
+//!   way: disks on the floor are pushed apart by the disks they carry and the pile spreads, so
+//!   use `--friction` (measured: at 1.0 a fixed-pile rapier packing of A passes, an envelope one
+//!   shows its lid disks).
+//! - `fixed`: each disk alone is set free while all others are held fixed, the paper's assumption
+//!   1. This isolates disks resting against nothing (the lid artifact) even without friction.
+//!
 //! Stable disks still move a little: the soft contacts compress under the pile's weight (about
 //! 0.005 mm per contact at the default 960 Hz), which is why the threshold is far above that.
 //!
@@ -14,7 +22,7 @@
 
 use serde::Serialize;
 
-use crate::deposition::{RigidBodyParams, World};
+use crate::deposition::{Escape, PileMode, RigidBodyParams, World};
 use crate::error::{Error, Result};
 use crate::packing::Packing;
 use crate::Mm;
@@ -30,6 +38,9 @@ pub struct PhysicsCheckParams {
     /// Simulated time limit, s (`--time-limit`, default 2: at the damping of 300 /s a disk on a
     /// 5° slope moves 5 mm in that time).
     pub time_limit: f64,
+    /// All disks free at once (`dynamic`, default) or one at a time on the others held fixed
+    /// (`--pile fixed`).
+    pub pile: PileMode,
     /// The solver settings (time step, contact stiffness, damping, settle window).
     pub solver: RigidBodyParams,
 }
@@ -40,6 +51,7 @@ impl Default for PhysicsCheckParams {
             friction: 0.0,
             threshold: 0.5,
             time_limit: 2.0,
+            pile: PileMode::Dynamic,
             solver: RigidBodyParams::default(),
         }
     }
@@ -87,7 +99,7 @@ pub struct PhysicsReport {
     pub params: PhysicsCheckParams,
     /// Whether every disk came to rest before the time limit.
     pub settled: bool,
-    /// Simulated time, s.
+    /// Simulated time, s (with `--pile fixed`: the longest of the one-disk runs).
     pub time: f64,
     /// Indices (in `particles`) of the disks that moved more than the threshold.
     pub unstable: Vec<usize>,
@@ -129,28 +141,57 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
     let mut solver = params.solver;
     solver.friction = params.friction;
     let mut world = World::new(solver, packing.box_spec);
-    let handles: Vec<_> = packing
-        .particles
-        .iter()
-        .map(|p| world.add_dynamic(&p.disk()))
-        .collect();
     let max_steps = ((params.time_limit / solver.dt).ceil() as usize).max(1);
-    let (settled, steps) = world
-        .run_until_quiet(&handles, max_steps)
-        .map_err(|(i, e)| {
-            Error::deposition(format!(
-                "check --physics: particle {i} (draw {}) {}",
-                packing.particles[i].draw,
-                e.describe()
-            ))
-        })?;
+    let escaped = |i: usize, e: Escape| {
+        Error::deposition(format!(
+            "check --physics: particle {i} (draw {}) {}",
+            packing.particles[i].draw,
+            e.describe()
+        ))
+    };
+    let mut final_positions = Vec::with_capacity(packing.particles.len());
+    let (settled, steps) = match params.pile {
+        PileMode::Dynamic => {
+            let handles: Vec<_> = packing
+                .particles
+                .iter()
+                .map(|p| world.add_dynamic(&p.disk()))
+                .collect();
+            let outcome = world
+                .run_until_quiet(&handles, max_steps)
+                .map_err(|(i, e)| escaped(i, e))?;
+            final_positions.extend(handles.iter().map(|h| world.position(*h)));
+            outcome
+        }
+        PileMode::Fixed => {
+            let mut fixed: Vec<_> = packing
+                .particles
+                .iter()
+                .map(|p| world.add_fixed(&p.disk()))
+                .collect();
+            let (mut all_settled, mut longest) = (true, 0);
+            for (i, p) in packing.particles.iter().enumerate() {
+                world.remove_fixed(fixed[i]);
+                let h = world.add_dynamic(&p.disk());
+                let (settled, steps) = world
+                    .run_until_quiet(&[h], max_steps)
+                    .map_err(|(_, e)| escaped(i, e))?;
+                all_settled &= settled;
+                longest = longest.max(steps);
+                final_positions.push(world.position(h));
+                // Back where the file has it, fixed, before the next disk is freed.
+                world.remove(h);
+                fixed[i] = world.add_fixed(&p.disk());
+            }
+            (all_settled, longest)
+        }
+    };
     let displacements: Vec<Displacement> = packing
         .particles
         .iter()
-        .zip(&handles)
+        .zip(&final_positions)
         .enumerate()
-        .map(|(i, (p, h))| {
-            let (x, y) = world.position(*h);
+        .map(|(i, (p, &(x, y)))| {
             let (dx, dy) = (x - p.x, y - p.y);
             Displacement {
                 particle: i,
