@@ -1,1 +1,87 @@
-fn main() {}
+//! Cost per disk of the rapier strategy as the pile grows (`cargo bench --bench deposition`).
+//!
+//! Issue 3 asks that placing one disk cost no more with 5,000 disks deposited than with none
+//! ("model no more than a scene needs"): settled disks are parentless colliders, outside the
+//! solver's active set, and only the falling disk is simulated. This deposits 5,500 disks of
+//! grading A in a box 5,000 mm wide (tall enough that none is discarded) and prints the time and
+//! steps per disk for the first 500 and for disks 5,000–5,500. Plain `Instant` timing, one run.
+
+use std::time::{Duration, Instant};
+
+use grainpack::deposition::{
+    deposit, Deposition, Pile, Rest, RigidBodyDeposition, RigidBodyParams, StopRule,
+};
+use grainpack::draws::DrawSource;
+use grainpack::grading::Grading;
+use grainpack::packing::BoxSpec;
+use grainpack::rng::{RngKind, Seed};
+use grainpack::Mm;
+
+/// Times every `settle` of the wrapped strategy.
+struct Timed {
+    inner: RigidBodyDeposition,
+    per_disk: Vec<(Duration, usize)>,
+}
+
+impl Deposition for Timed {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+
+    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> grainpack::error::Result<Rest> {
+        let start = Instant::now();
+        let rest = self.inner.settle(pile, r, drop_x)?;
+        self.per_disk
+            .push((start.elapsed(), self.inner.last_steps()));
+        Ok(rest)
+    }
+}
+
+fn main() {
+    let n = 5_500;
+    let box_spec = BoxSpec {
+        width: 5_000.0,
+        height: 3_000.0,
+        overfill: 10.0,
+    };
+    let source = DrawSource::new(
+        Grading::preset("A").expect("preset A"),
+        RngKind::Pcg,
+        Seed::Pcg(1),
+        box_spec.width,
+    )
+    .expect("draws");
+    let mut timed = Timed {
+        inner: RigidBodyDeposition::new(RigidBodyParams::default()).expect("defaults are valid"),
+        per_disk: Vec::with_capacity(n),
+    };
+    let stop = StopRule {
+        max_discards: 10,
+        max_particles: Some(n),
+    };
+    let start = Instant::now();
+    let packing = deposit(&mut timed, box_spec, source, &stop).expect("deposition runs");
+    let total = start.elapsed();
+    assert!(packing.discarded.is_empty(), "the box is tall enough");
+    let report = |label: &str, range: std::ops::Range<usize>| {
+        let slice = &timed.per_disk[range];
+        let time: Duration = slice.iter().map(|(t, _)| *t).sum();
+        let steps: usize = slice.iter().map(|(_, s)| *s).sum();
+        let k = slice.len() as f64;
+        println!(
+            "rapier, {label}: {:.3} ms per disk, {:.0} steps per disk, {:.2} µs per step",
+            time.as_secs_f64() * 1e3 / k,
+            steps as f64 / k,
+            time.as_secs_f64() * 1e6 / steps as f64
+        );
+    };
+    println!(
+        "{} disks in a {} mm box in {:.1} s ({} unsettled)",
+        packing.particles.len(),
+        box_spec.width,
+        total.as_secs_f64(),
+        packing.unsettled.len()
+    );
+    report("disks 0-500", 0..500);
+    report("disks 5,000-5,500", 5_000..n);
+}
