@@ -38,6 +38,45 @@ impl Deposition for Timed {
 }
 
 fn main() {
+    paper_box();
+    wide_box();
+}
+
+/// The paper's 250 × 125 mm box, presets A–C, 20 seeds each: time and steps per trial.
+fn paper_box() {
+    for preset in ["A", "B", "C"] {
+        let mut timed = Timed {
+            inner: RigidBodyDeposition::new(RigidBodyParams::default()).expect("valid"),
+            per_disk: Vec::new(),
+        };
+        let mut max_overlap: f64 = 0.0;
+        for seed in 1..=20 {
+            let box_spec = BoxSpec::default();
+            let source = DrawSource::new(
+                Grading::preset(preset).expect("preset"),
+                RngKind::Pcg,
+                Seed::Pcg(seed),
+                box_spec.width,
+            )
+            .expect("draws");
+            let packing =
+                deposit(&mut timed, box_spec, source, &StopRule::default()).expect("runs");
+            let report = grainpack::validate::check_geometry(&packing, 0.02);
+            max_overlap = max_overlap.max(report.max_overlap);
+        }
+        let time: Duration = timed.per_disk.iter().map(|(t, _)| *t).sum();
+        let steps: usize = timed.per_disk.iter().map(|(_, s)| *s).sum();
+        let k = timed.per_disk.len() as f64;
+        println!(
+            "rapier, paper box, preset {preset}, 20 seeds: {:.3} ms per trial, {:.0} steps per trial, max overlap {:.4} mm",
+            time.as_secs_f64() * 1e3 / k,
+            steps as f64 / k,
+            max_overlap
+        );
+    }
+}
+
+fn wide_box() {
     let n = 5_500;
     let box_spec = BoxSpec {
         width: 5_000.0,

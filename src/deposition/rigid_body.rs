@@ -260,12 +260,17 @@ impl World {
     /// a disk creeping down a gentle slope stays under, RAPIER.md).
     pub(crate) fn add_dynamic(&mut self, d: &Disk) -> RigidBodyHandle {
         let c = self.params.linear_damping as f32;
-        let body = RigidBodyBuilder::dynamic()
+        let mut body = RigidBodyBuilder::dynamic()
             .translation(Vector::new(d.x as f32, d.y as f32))
             .linear_damping(c)
             .angular_damping(c)
-            .can_sleep(false)
-            .build();
+            .can_sleep(false);
+        if self.params.friction == 0.0 {
+            // Frictionless contacts between disks exert no torque; locking rotation only spares
+            // the solver its angular rows.
+            body = body.lock_rotations();
+        }
+        let body = body.build();
         let collider = ColliderBuilder::ball(d.r as f32)
             .friction(self.params.friction as f32)
             .restitution(0.0)
