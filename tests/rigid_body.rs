@@ -50,17 +50,35 @@ fn settle(disks: &[(f64, f64, f64)], r: f64, drop_x: f64) -> (f64, f64) {
     (rest.x, rest.y)
 }
 
-fn rapier_packing(preset: &str, seed: u64, params: RigidBodyParams, stop: StopRule) -> Packing {
-    let box_spec = BoxSpec::default();
-    let source = DrawSource::new(
+/// The paper's stop rule, or at most `n` disks.
+fn up_to(n: usize) -> StopRule {
+    StopRule {
+        max_particles: Some(n),
+        ..StopRule::default()
+    }
+}
+
+/// The pcg draws of a preset for the paper's box.
+fn draws(preset: &str, seed: u64) -> DrawSource {
+    let width = BoxSpec::default().width;
+    DrawSource::new(
         Grading::preset(preset).unwrap(),
         RngKind::Pcg,
         Seed::Pcg(seed),
-        box_spec.width,
+        width,
     )
-    .unwrap();
+    .unwrap()
+}
+
+fn rapier_packing(preset: &str, seed: u64, params: RigidBodyParams, stop: StopRule) -> Packing {
     let mut strategy = RigidBodyDeposition::new(params).unwrap();
-    deposit(&mut strategy, box_spec, source, &stop).unwrap()
+    deposit(
+        &mut strategy,
+        BoxSpec::default(),
+        draws(preset, seed),
+        &stop,
+    )
+    .unwrap()
 }
 
 fn packing_of(box_spec: BoxSpec, disks: &[(f64, f64, f64)]) -> Packing {
@@ -144,10 +162,7 @@ fn a_disk_that_does_not_rest_within_max_steps_is_recorded_as_unsettled_not_waite
         max_steps: 3,
         ..RigidBodyParams::default()
     };
-    let stop = StopRule {
-        max_discards: 10,
-        max_particles: Some(3),
-    };
+    let stop = up_to(3);
     let p = rapier_packing("A", 1, params, stop);
     assert_eq!(p.particles.len(), 3);
     assert_eq!(p.unsettled.len(), 3, "three steps are too few for any disk");
@@ -281,10 +296,7 @@ fn a_dynamic_pile_records_where_its_disks_ended_and_its_mode() {
         pile: PileMode::Dynamic,
         ..RigidBodyParams::default()
     };
-    let stop = StopRule {
-        max_discards: 10,
-        max_particles: Some(12),
-    };
+    let stop = up_to(12);
     let p = rapier_packing("B", 2, params, stop);
     assert_eq!(p.particles.len(), 12);
     assert_eq!(p.run.as_ref().unwrap().parameters["pile"], "dynamic");
@@ -296,10 +308,7 @@ fn a_dynamic_pile_records_where_its_disks_ended_and_its_mode() {
 
 #[test]
 fn rapier_replaying_its_own_packing_puts_every_disk_back_where_it_was() {
-    let stop = StopRule {
-        max_discards: 10,
-        max_particles: Some(15),
-    };
+    let stop = up_to(15);
     let p = rapier_packing("A", 3, RigidBodyParams::default(), stop);
     let report = replay(&mut rapier(), &p).unwrap();
     assert_eq!(report.disks.len(), 15);
@@ -362,10 +371,7 @@ fn replays_run_both_ways_and_report_agreement_per_disk_and_in_summary() {
 
 #[test]
 fn detected_contacts_agree_with_parry2d_and_serialise_with_named_walls() {
-    let stop = StopRule {
-        max_discards: 10,
-        max_particles: Some(25),
-    };
+    let stop = up_to(25);
     let p = rapier_packing("C", 5, RigidBodyParams::default(), stop);
     let tolerance = 0.05;
     let contacts = detect_contacts(&p, tolerance);
@@ -522,20 +528,12 @@ fn check_physics_with_a_fixed_pile_finds_envelope_disks_resting_against_nothing(
         pile: PileMode::Fixed,
         ..PhysicsCheckParams::default()
     };
-    let box_spec = BoxSpec::default();
     let mut found = 0;
     for seed in 1..=3 {
-        let source = DrawSource::new(
-            Grading::preset("A").unwrap(),
-            RngKind::Pcg,
-            Seed::Pcg(seed),
-            box_spec.width,
-        )
-        .unwrap();
         let e = deposit(
             &mut EnvelopeDeposition::default(),
-            box_spec,
-            source,
+            BoxSpec::default(),
+            draws("A", seed),
             &StopRule::default(),
         )
         .unwrap();
