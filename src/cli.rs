@@ -56,6 +56,7 @@ pub struct DrawArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct SampleArgs {
     /// Grading: a preset (A, B, C: reconstructions of the paper's Fig. 2) or a grading JSON file.
     #[arg(long, value_name = "PRESET|FILE")]
@@ -112,6 +113,7 @@ pub enum PackingFormat {
 }
 
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct PackArgs {
     /// Deposition strategy.
     #[arg(long, value_enum, default_value_t = Method::Envelope)]
@@ -132,6 +134,7 @@ pub struct PackArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct CheckArgs {
     /// A packing file.
     pub file: PathBuf,
@@ -141,6 +144,7 @@ pub struct CheckArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct RenderArgs {
     /// A packing file.
     pub file: PathBuf,

@@ -24,13 +24,16 @@ fn main() -> ExitCode {
                 }
                 _ => {}
             }
-            // clap's message is several lines (usage, tips); keep the first, which names the flag.
+            // clap's message spans several lines (the missing flags, tips, usage): fold what comes
+            // before the usage into one line, which names the flag.
             let rendered = e.render().to_string();
-            let first = rendered
+            let message: Vec<&str> = rendered
                 .lines()
-                .next()
-                .unwrap_or("error: invalid arguments");
-            eprintln!("{first}");
+                .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+                .map(str::trim)
+                .filter(|l| !l.is_empty())
+                .collect();
+            eprintln!("{}", message.join(" "));
             return ExitCode::from(2);
         }
     };

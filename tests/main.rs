@@ -1,1 +1,9 @@
+//! The one integration-test binary (one link of rapier instead of one per file, as parry does).
 
+mod common;
+
+mod cli;
+mod driver;
+mod envelope;
+mod grading_and_draws;
+mod middle_product;

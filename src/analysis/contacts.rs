@@ -48,6 +48,6 @@ pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Vec<Contact> {
             }
         }
     }
-    contacts.sort_by(|p, q| (p.a, p.b).cmp(&(q.a, q.b)));
+    contacts.sort_by_key(|c| (c.a, c.b));
     contacts
 }

@@ -1,0 +1,456 @@
+//! The command line end to end: outputs, determinism, and every class of bad input (exit 2 with a
+//! one-line message naming the flag or field, no file left behind).
+
+use std::fs;
+
+use grainpack::io::read_packing;
+use tempfile::TempDir;
+
+use crate::common::{grainpack, stderr, stdout};
+
+fn ok(dir: &TempDir, args: &[&str]) -> String {
+    let out = grainpack(dir.path(), args);
+    assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+    stdout(&out)
+}
+
+/// Runs `args`, expects exit 2 and a one-line message containing `needle`.
+fn fails_with(dir: &TempDir, args: &[&str], needle: &str) {
+    let out = grainpack(dir.path(), args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{args:?} should exit 2: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "{args:?}: one line, got {err:?}"
+    );
+    assert!(
+        err.contains(needle),
+        "{args:?}: expected '{needle}' in {err:?}"
+    );
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+}
+
+#[test]
+fn pack_then_check_succeeds_on_the_papers_default_scenario() {
+    let dir = TempDir::new().unwrap();
+    ok(
+        &dir,
+        &[
+            "pack",
+            "--method",
+            "envelope",
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "-o",
+            "a.json",
+        ],
+    );
+    let verdict = ok(&dir, &["check", "a.json"]);
+    assert!(verdict.starts_with("ok: "), "{verdict}");
+    let packing = read_packing(&dir.path().join("a.json")).unwrap();
+    assert_eq!(packing.method, "envelope");
+    assert!((25..=45).contains(&packing.particles.len()));
+    let text = fs::read_to_string(dir.path().join("a.json")).unwrap();
+    for key in [
+        "\"format\": \"grainpack-packing/1\"",
+        "\"box\"",
+        "\"width\": 250.0",
+        "\"drop_x\"",
+        "\"draw\"",
+        "\"discarded\"",
+        "\"dx\": 0.5",
+        "\"seed\": \"1\"",
+    ] {
+        assert!(text.contains(key), "missing {key}");
+    }
+}
+
+#[test]
+fn the_same_inputs_give_byte_identical_packing_files() {
+    let dir = TempDir::new().unwrap();
+    for name in ["1.json", "2.json"] {
+        ok(
+            &dir,
+            &["pack", "--grading", "C", "--seed", "42", "-o", name],
+        );
+    }
+    let (a, b) = (
+        fs::read(dir.path().join("1.json")).unwrap(),
+        fs::read(dir.path().join("2.json")).unwrap(),
+    );
+    assert_eq!(a, b);
+    let stdout_run = ok(&dir, &["pack", "--grading", "C", "--seed", "42"]);
+    assert_eq!(stdout_run.as_bytes(), a.as_slice(), "stdout and -o agree");
+}
+
+#[test]
+fn a_draws_file_reproduces_the_packing_drawn_on_the_fly() {
+    let dir = TempDir::new().unwrap();
+    fails_with(
+        &dir,
+        &[
+            "sample",
+            "--grading",
+            "B",
+            "--seed",
+            "5",
+            "--rng",
+            "konishi",
+            "--count",
+            "5",
+        ],
+        "--seed",
+    );
+    ok(
+        &dir,
+        &[
+            "sample",
+            "--grading",
+            "B",
+            "--seed",
+            "123456,654321",
+            "--rng",
+            "konishi",
+            "--count",
+            "500",
+            "-o",
+            "d.json",
+        ],
+    );
+    let draws: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(dir.path().join("d.json")).unwrap()).unwrap();
+    assert_eq!(draws["format"], "grainpack-draws/1");
+    assert_eq!(draws["draws"].as_array().unwrap().len(), 500);
+    ok(&dir, &["pack", "--draws", "d.json", "-o", "from_file.json"]);
+    ok(
+        &dir,
+        &[
+            "pack",
+            "--grading",
+            "B",
+            "--seed",
+            "123456,654321",
+            "--rng",
+            "konishi",
+            "-o",
+            "direct.json",
+        ],
+    );
+    let a = read_packing(&dir.path().join("from_file.json")).unwrap();
+    let b = read_packing(&dir.path().join("direct.json")).unwrap();
+    assert_eq!(a.particles, b.particles);
+    assert_eq!(a.discarded, b.discarded);
+    assert_eq!(
+        a.run.unwrap().draws,
+        b.run.unwrap().draws,
+        "the draws' origin travels with them"
+    );
+}
+
+#[test]
+fn csv_output_has_a_header_and_one_disk_per_line() {
+    let dir = TempDir::new().unwrap();
+    let csv = ok(
+        &dir,
+        &["pack", "--grading", "A", "--seed", "3", "--format", "csv"],
+    );
+    let json = ok(&dir, &["pack", "--grading", "A", "--seed", "3"]);
+    let packing: grainpack::packing::Packing = serde_json::from_str(&json).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], "x,y,r");
+    assert_eq!(lines.len(), packing.particles.len() + 1);
+    let first: Vec<f64> = lines[1].split(',').map(|v| v.parse().unwrap()).collect();
+    let p = packing.particles[0];
+    assert_eq!(first, [p.x, p.y, p.r]);
+}
+
+#[test]
+fn check_exits_1_with_the_worst_pair_when_disks_overlap() {
+    let dir = TempDir::new().unwrap();
+    ok(
+        &dir,
+        &["pack", "--grading", "A", "--seed", "1", "-o", "a.json"],
+    );
+    let mut packing = read_packing(&dir.path().join("a.json")).unwrap();
+    packing.particles[1].x = packing.particles[0].x + 0.5;
+    packing.particles[1].y = packing.particles[0].y;
+    fs::write(
+        dir.path().join("bad.json"),
+        grainpack::io::packing_to_json(&packing),
+    )
+    .unwrap();
+    let out = grainpack(dir.path(), &["check", "bad.json"]);
+    assert_eq!(out.status.code(), Some(1));
+    let verdict = stdout(&out);
+    assert!(
+        verdict.starts_with("FAIL") && verdict.contains("particles 0 and 1"),
+        "{verdict}"
+    );
+}
+
+#[test]
+fn render_writes_an_svg_with_one_circle_per_disk() {
+    let dir = TempDir::new().unwrap();
+    ok(
+        &dir,
+        &["pack", "--grading", "A", "--seed", "1", "-o", "a.json"],
+    );
+    ok(&dir, &["render", "a.json", "-o", "a.svg", "--contacts"]);
+    let svg = fs::read_to_string(dir.path().join("a.svg")).unwrap();
+    let packing = read_packing(&dir.path().join("a.json")).unwrap();
+    assert!(svg.starts_with("<svg"));
+    assert_eq!(svg.matches("<circle").count(), packing.particles.len());
+    assert!(
+        svg.matches("<line").count() > packing.particles.len(),
+        "the H line and contacts"
+    );
+}
+
+#[test]
+fn bad_flag_values_exit_2_naming_the_flag() {
+    let dir = TempDir::new().unwrap();
+    let pack = |extra: &[&str]| -> Vec<String> {
+        let mut a: Vec<String> = ["pack", "--grading", "A", "--seed", "1"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (pack(&["--dx", "0"]), "--dx"),
+        (pack(&["--dx", "-0.5"]), "--dx"),
+        (pack(&["--dx", "NaN"]), "--dx"),
+        (pack(&["--width", "-1"]), "--width"),
+        (pack(&["--height", "0"]), "--height"),
+        (pack(&["--overfill", "-1"]), "--overfill"),
+        (pack(&["--max-discards", "0"]), "--max-discards"),
+        (pack(&["--max-particles", "0"]), "--max-particles"),
+        (pack(&["--width", "40"]), "--width 40"),
+        (pack(&["--dx", "abc"]), "--dx"),
+        (pack(&["--method", "magic"]), "--method"),
+        (pack(&["--rng", "dice"]), "--rng"),
+        (pack(&["--bogus"]), "--bogus"),
+        (
+            vec![
+                "pack".into(),
+                "--grading".into(),
+                "Z".into(),
+                "--seed".into(),
+                "1".into(),
+            ],
+            "--grading",
+        ),
+        (
+            vec![
+                "pack".into(),
+                "--grading".into(),
+                "A".into(),
+                "--seed".into(),
+                "x".into(),
+            ],
+            "--seed",
+        ),
+        (
+            vec!["pack".into(), "--grading".into(), "A".into()],
+            "--seed",
+        ),
+        (
+            vec![
+                "pack".into(),
+                "--grading".into(),
+                "A".into(),
+                "--seed".into(),
+                "1000000,1".into(),
+                "--rng".into(),
+                "konishi".into(),
+            ],
+            "--seed",
+        ),
+        (
+            vec![
+                "sample".into(),
+                "--grading".into(),
+                "A".into(),
+                "--seed".into(),
+                "1".into(),
+                "--count".into(),
+                "0".into(),
+            ],
+            "--count",
+        ),
+        (vec!["check".into(), "missing.json".into()], "missing.json"),
+        (
+            vec![
+                "check".into(),
+                "x.json".into(),
+                "--tolerance".into(),
+                "-1".into(),
+            ],
+            "--tolerance",
+        ),
+        (
+            vec![
+                "render".into(),
+                "x.json".into(),
+                "-o".into(),
+                "x.svg".into(),
+                "--scale".into(),
+                "0".into(),
+            ],
+            "--scale",
+        ),
+    ];
+    for (args, needle) in cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        fails_with(&dir, &args, needle);
+    }
+}
+
+#[test]
+fn a_degenerate_middle_product_seed_is_an_error_and_leaves_no_file() {
+    let dir = TempDir::new().unwrap();
+    let args = [
+        "pack",
+        "--grading",
+        "A",
+        "--rng",
+        "konishi",
+        "--seed",
+        "775114,922652",
+        "-o",
+        "p.json",
+    ];
+    fails_with(&dir, &args, "degenerated after 18 numbers");
+    assert!(
+        !dir.path().join("p.json").exists(),
+        "no half-written output"
+    );
+    assert_eq!(
+        fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "no temporary file either"
+    );
+}
+
+#[test]
+fn malformed_grading_draws_and_packing_files_exit_2_naming_the_field() {
+    let dir = TempDir::new().unwrap();
+    let write = |name: &str, text: &str| fs::write(dir.path().join(name), text).unwrap();
+    write("notjson.json", "{ not json");
+    write(
+        "g_order.json",
+        r#"{"name": "g", "classes": [{"diameter": 30, "percent": 50}, {"diameter": 20, "percent": 50}]}"#,
+    );
+    write(
+        "g_sum.json",
+        r#"{"name": "g", "classes": [{"diameter": 20, "percent": 50}, {"diameter": 30, "percent": 40}]}"#,
+    );
+    write(
+        "g_neg.json",
+        r#"{"name": "g", "classes": [{"diameter": 20, "percent": 110}, {"diameter": 30, "percent": -10}]}"#,
+    );
+    write(
+        "g_wide.json",
+        r#"{"name": "g", "classes": [{"diameter": 20, "percent": 50}, {"diameter": 300, "percent": 50}]}"#,
+    );
+    write(
+        "g_type.json",
+        r#"{"name": "g", "classes": [{"diameter": "big", "percent": 100}]}"#,
+    );
+    write(
+        "g_ok.json",
+        r#"{"name": "mine", "classes": [{"diameter": 20, "percent": 60}, {"diameter": 30, "percent": 40}]}"#,
+    );
+    write("d_format.json", r#"{"format": "other/1", "draws": []}"#);
+    write(
+        "d_drop.json",
+        r#"{"format": "grainpack-draws/1", "draws": [{"diameter": 20, "drop_x": -3}]}"#,
+    );
+    write(
+        "d_diam.json",
+        r#"{"format": "grainpack-draws/1", "draws": [{"diameter": 0, "drop_x": 3}]}"#,
+    );
+    write(
+        "d_ok.json",
+        r#"{"format": "grainpack-draws/1", "draws": [{"diameter": 20, "drop_x": 30}]}"#,
+    );
+    let packing_with = |particles: &str| {
+        format!(
+            r#"{{"format": "grainpack-packing/1", "method": "envelope", "box": {{"width": 250.0, "height": 125.0, "overfill": 10.0}}, "particles": [{particles}], "discarded": []}}"#
+        )
+    };
+    write(
+        "p_r.json",
+        &packing_with(r#"{"x": 10, "y": 10, "r": -1, "drop_x": 3, "draw": 0}"#),
+    );
+    write(
+        "p_missing.json",
+        &packing_with(r#"{"x": 10, "y": 10, "drop_x": 3, "draw": 0}"#),
+    );
+    write(
+        "p_draw.json",
+        &packing_with(
+            r#"{"x": 10, "y": 10, "r": 10, "drop_x": 3, "draw": 0}, {"x": 40, "y": 10, "r": 10, "drop_x": 3, "draw": 0}"#,
+        ),
+    );
+    let cases: [(&[&str], &str); 13] = [
+        (
+            &["pack", "--grading", "notjson.json", "--seed", "1"],
+            "notjson.json",
+        ),
+        (
+            &["pack", "--grading", "g_order.json", "--seed", "1"],
+            "classes[1].diameter",
+        ),
+        (
+            &["pack", "--grading", "g_sum.json", "--seed", "1"],
+            "sum to 100",
+        ),
+        (
+            &["pack", "--grading", "g_neg.json", "--seed", "1"],
+            "classes[1].percent",
+        ),
+        (
+            &["pack", "--grading", "g_wide.json", "--seed", "1"],
+            "classes[1].diameter",
+        ),
+        (
+            &["pack", "--grading", "g_type.json", "--seed", "1"],
+            "classes[0].diameter",
+        ),
+        (&["pack", "--draws", "d_format.json"], "format"),
+        (&["pack", "--draws", "d_drop.json"], "draws[0].drop_x"),
+        (&["pack", "--draws", "d_diam.json"], "draws[0].diameter"),
+        (&["pack", "--draws", "d_ok.json", "--seed", "1"], "--seed"),
+        (&["check", "p_r.json"], "particles[0].r"),
+        (&["check", "p_missing.json"], "particles[0]"),
+        (&["check", "p_draw.json"], "particles[1].draw"),
+    ];
+    for (args, needle) in cases {
+        fails_with(&dir, args, needle);
+    }
+    ok(
+        &dir,
+        &[
+            "pack",
+            "--grading",
+            "g_ok.json",
+            "--seed",
+            "1",
+            "-o",
+            "mine.json",
+        ],
+    );
+    ok(&dir, &["pack", "--draws", "d_ok.json", "-o", "one.json"]);
+    assert_eq!(
+        read_packing(&dir.path().join("one.json"))
+            .unwrap()
+            .particles
+            .len(),
+        1
+    );
+}

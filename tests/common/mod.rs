@@ -1,0 +1,43 @@
+//! Helpers shared by the test modules.
+
+#![allow(dead_code)]
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use grainpack::deposition::{deposit, EnvelopeDeposition, StopRule};
+use grainpack::draws::DrawSource;
+use grainpack::grading::Grading;
+use grainpack::packing::{BoxSpec, Packing};
+use grainpack::rng::{RngKind, Seed};
+
+/// The built `grainpack` binary with `args`, run in `dir`.
+pub fn grainpack(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_grainpack"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("the grainpack binary runs")
+}
+
+pub fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+pub fn stdout(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// An envelope packing of a preset in the paper's box with the pcg generator.
+pub fn envelope_packing(preset: &str, seed: u64) -> Packing {
+    let grading = Grading::preset(preset).expect("preset exists");
+    let box_spec = BoxSpec::default();
+    let source = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(seed), box_spec.width).unwrap();
+    deposit(
+        &mut EnvelopeDeposition::default(),
+        box_spec,
+        source,
+        &StopRule::default(),
+    )
+    .unwrap()
+}

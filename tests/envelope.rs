@@ -1,0 +1,177 @@
+//! The paper's highest boundary line and walk (§3): hand-worked cases, the Fig. 14 lid, and
+//! properties over many packings.
+
+use grainpack::deposition::{
+    grid_limits, highest_boundary_line, Deposition, EnvelopeDeposition, EnvelopeParams, Pile,
+};
+use grainpack::geometry::Disk;
+use grainpack::grading::PRESETS;
+use grainpack::packing::BoxSpec;
+use grainpack::validate::check_geometry;
+
+use crate::common::envelope_packing;
+
+fn pile(disks: &[(f64, f64, f64)]) -> Pile {
+    Pile {
+        box_spec: BoxSpec::default(),
+        disks: disks.iter().map(|&(x, y, r)| Disk::new(x, y, r)).collect(),
+    }
+}
+
+fn settle(disks: &[(f64, f64, f64)], r: f64, drop_x: f64) -> (f64, f64) {
+    let rest = EnvelopeDeposition::default()
+        .settle(&pile(disks), r, drop_x)
+        .unwrap();
+    assert!(rest.settled);
+    (rest.x, rest.y)
+}
+
+#[test]
+fn the_first_disk_rests_on_the_floor_below_the_nearest_grid_point() {
+    assert_eq!(settle(&[], 10.0, 100.2), (100.0, 10.0));
+    // Halves snap up: 100.25 / 0.5 + 0.5 = 201.
+    assert_eq!(settle(&[], 10.0, 100.25), (100.5, 10.0));
+    assert_eq!(settle(&[], 10.0, 100.24), (100.0, 10.0));
+}
+
+#[test]
+fn a_disk_dropped_onto_a_floor_disk_rolls_off_to_the_floor_beside_it() {
+    let floor_disk = [(100.0, 10.0, 10.0)];
+    // Right of the top it falls to the right and stops where the offset circle meets the floor.
+    assert_eq!(settle(&floor_disk, 10.0, 105.0), (120.0, 10.0));
+    assert_eq!(settle(&floor_disk, 10.0, 95.0), (80.0, 10.0));
+    // Exactly on the top, both neighbours are lower and equal: the walk goes right.
+    assert_eq!(settle(&floor_disk, 10.0, 100.0), (120.0, 10.0));
+}
+
+#[test]
+fn a_disk_settles_in_the_valley_between_two_floor_disks_at_the_analytic_height() {
+    // Symmetric valley: the analytic centre x = 115 lies on the grid.
+    let (x, y) = settle(&[(100.0, 10.0, 10.0), (130.0, 10.0, 10.0)], 10.0, 112.0);
+    assert_eq!(x, 115.0);
+    assert!((y - (10.0 + 175f64.sqrt())).abs() < 1e-12, "y = {y}");
+
+    // Asymmetric valley: r = 10 between (100, 10, 10) and (137, 15, 15). The analytic centre
+    // is at distance 20 and 25 from the two centres; the grid puts it within one step of it.
+    let (a, b) = (Disk::new(100.0, 10.0, 10.0), Disk::new(137.0, 15.0, 15.0));
+    let (d, ra, rb) = (a.centre_distance(&b), 20.0, 25.0);
+    let along = (d * d + ra * ra - rb * rb) / (2.0 * d);
+    let across = (ra * ra - along * along).sqrt();
+    let (ux, uy) = ((b.x - a.x) / d, (b.y - a.y) / d);
+    let (xa, ya) = (
+        a.x + along * ux - across * uy,
+        a.y + along * uy + across * ux,
+    );
+    let (x, y) = settle(&[(a.x, a.y, a.r), (b.x, b.y, b.r)], 10.0, 118.0);
+    assert!((x - xa).abs() <= 0.5, "x = {x}, analytic {xa}");
+    assert!((y - ya).abs() <= 0.5, "y = {y}, analytic {ya}");
+    let new = Disk::new(x, y, 10.0);
+    let gaps = [new.gap(&a), new.gap(&b)];
+    assert!(gaps.iter().all(|&g| g >= -1e-9), "no overlap: {gaps:?}");
+    assert!(
+        gaps.iter().any(|&g| g.abs() < 1e-9),
+        "touches one support exactly: {gaps:?}"
+    );
+    assert!(
+        gaps.iter().all(|&g| g < 0.5),
+        "within grid error of both: {gaps:?}"
+    );
+}
+
+#[test]
+fn a_disk_dropped_near_a_wall_slides_down_it() {
+    let b = BoxSpec::default();
+    assert_eq!(settle(&[], 10.0, 3.0), (10.0, 10.0));
+    assert_eq!(settle(&[], 10.0, b.width - 1.0), (b.width - 10.0, 10.0));
+    // Sliding down the wall onto a disk near it: it stays against the wall, held by the disk.
+    let expected_y = 10.0 + (400.0f64 - 225.0).sqrt();
+    let (x, y) = settle(&[(25.0, 10.0, 10.0)], 10.0, 1.0);
+    assert_eq!(x, 10.0);
+    assert!((y - expected_y).abs() < 1e-12);
+    let (x, y) = settle(&[(b.width - 25.0, 10.0, 10.0)], 10.0, b.width - 1.0);
+    assert_eq!(x, b.width - 10.0);
+    assert!((y - expected_y).abs() < 1e-12);
+}
+
+#[test]
+fn a_disk_stops_against_the_imaginary_wall_under_an_overhang_as_in_the_papers_fig_14() {
+    // A large disk K held high (think of it as resting on a column to its left) overhangs the
+    // floor; a small floor disk F stands to its right. Physically a disk rolling left off F would
+    // pass under K. The highest boundary line keeps only K's widest point: its offset curve
+    // drops vertically at x = 135, a "lid" over the space under K.
+    let k = (100.0, 60.0, 25.0);
+    let f = (150.0, 10.0, 10.0);
+    let (x, y) = settle(&[k, f], 10.0, 140.0);
+    assert_eq!(x, 135.5, "it stops one grid step short of the lid");
+    let new = Disk::new(x, y, 10.0);
+    let (kd, fd) = (Disk::new(k.0, k.1, k.2), Disk::new(f.0, f.1, f.2));
+    assert!(new.gap(&fd).abs() < 1e-9, "it rests on F's slope");
+    assert!(
+        new.gap(&kd) > 10.0,
+        "and does not touch K: nothing holds it from the left"
+    );
+    assert!(
+        y - 10.0 > 10.0,
+        "it hangs on the slope well above the floor it could roll to"
+    );
+    // A disk dropped over the space under K meets K's top, not the space beneath it, rolls off
+    // K and ends at the same imaginary wall.
+    let disks = [Disk::new(k.0, k.1, k.2), fd];
+    assert!(
+        highest_boundary_line(&disks, 10.0, 110.0) > k.1,
+        "the space under K is covered"
+    );
+    assert_eq!(settle(&[k, f], 10.0, 110.0), (x, y));
+}
+
+#[test]
+fn a_grid_too_coarse_for_a_disk_between_the_walls_is_an_error_not_a_panic() {
+    let pile = Pile::empty(BoxSpec {
+        width: 21.0,
+        ..BoxSpec::default()
+    });
+    let mut strategy = EnvelopeDeposition::new(EnvelopeParams { dx: 4.0 }).unwrap();
+    let err = strategy.settle(&pile, 10.2, 10.0).unwrap_err();
+    assert!(err.to_string().contains("no grid point"), "{err}");
+}
+
+#[test]
+fn envelope_packings_of_every_preset_are_overlap_free_inside_the_box_and_at_local_minima() {
+    let dx = EnvelopeParams::default().dx;
+    for preset in PRESETS {
+        for seed in 1..=12 {
+            let packing = envelope_packing(preset, seed);
+            let report = check_geometry(&packing, 1e-9);
+            assert!(
+                report.passes(),
+                "{preset} seed {seed}: {}",
+                report.verdict()
+            );
+            let disks = packing.disks();
+            for (i, d) in disks.iter().enumerate() {
+                let pile = &disks[..i];
+                let m = (d.x / dx).round() as i64;
+                assert_eq!(
+                    m as f64 * dx,
+                    d.x,
+                    "{preset}/{seed} disk {i} is on the grid"
+                );
+                assert_eq!(
+                    highest_boundary_line(pile, d.r, d.x),
+                    d.y,
+                    "{preset}/{seed} disk {i} on the line"
+                );
+                let (lo, hi) = grid_limits(&packing.box_spec, d.r, dx).unwrap();
+                for n in [m - 1, m + 1] {
+                    if (lo..=hi).contains(&n) {
+                        let neighbour = highest_boundary_line(pile, d.r, n as f64 * dx);
+                        assert!(
+                            neighbour >= d.y,
+                            "{preset}/{seed} disk {i}: neighbour {n} is lower"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
