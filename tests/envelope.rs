@@ -175,3 +175,40 @@ fn envelope_packings_of_every_preset_are_overlap_free_inside_the_box_and_at_loca
         }
     }
 }
+
+#[test]
+fn the_lid_disk_of_fig_14_is_found_unsupported_and_valley_disks_are_not() {
+    use grainpack::packing::{Packing, Particle};
+    use grainpack::validate::unsupported_disks;
+    let mut packing = Packing::new("envelope", BoxSpec::default());
+    let mut add = |x: f64, y: f64, r: f64| {
+        let draw = packing.particles.len();
+        packing.particles.push(Particle {
+            x,
+            y,
+            r,
+            drop_x: x,
+            draw,
+        });
+    };
+    // K hangs in the air here (it has no supports: flagged with 0), F stands on the floor, the
+    // Fig. 14 disk rests on F's slope against K's imaginary wall, and a disk sits in the valley
+    // between two floor disks.
+    let k = (100.0, 60.0, 25.0);
+    let f = (150.0, 10.0, 10.0);
+    let (x, y) = settle(&[k, f], 10.0, 140.0);
+    for (x, y, r) in [k, f, (x, y, 10.0), (200.0, 10.0, 10.0), (230.0, 10.0, 10.0)] {
+        add(x, y, r);
+    }
+    add(215.0, 10.0 + 175f64.sqrt(), 10.0);
+    let unsupported = unsupported_disks(&packing, 0.5);
+    let lids: Vec<(usize, usize)> = unsupported
+        .iter()
+        .map(|u| (u.particle, u.supports))
+        .collect();
+    assert_eq!(
+        lids,
+        [(0, 0), (2, 1)],
+        "K floats; the Fig. 14 disk has one support"
+    );
+}

@@ -10,10 +10,32 @@ use crate::packing::{Contact, ContactTarget, Packing};
 use crate::validate::for_each_close_pair;
 use crate::Mm;
 
-/// Default contact tolerance, mm: one grid step of the paper's envelope (Δx = 0.5 mm) on a
-/// support sloped at most 45° leaves a gap below 0.05 mm in practice (measured over presets
-/// A–C); 0.05 mm is also above the rigid-body overlap bound.
+/// Contact tolerance for packings whose disks touch to within solver accuracy (rigid-body
+/// strategies, hand-built packings), mm: above the rigid-body overlap bound (0.02 mm) with room
+/// for the settle threshold.
 pub const DEFAULT_CONTACT_TOLERANCE: Mm = 0.05;
+
+/// The tolerance a packing's contacts are best detected with, mm.
+///
+/// For the envelope it is the grid spacing Δx: a disk stops on the grid point next to the true
+/// valley, touching one support exactly and the other only to within about slope × Δx. Measured
+/// on 60 envelope packings (presets A–C, seeds 1–20, Δx = 0.5 mm), the gap to the second-nearest
+/// support had median 0.145 mm, 75th percentile 0.33 mm, and 84.5 % of disks had it within
+/// 0.5 mm, after which the distribution flattens (89 % within 1 mm; the rest rest on the floor,
+/// a wall or a lid). At Δx = 0.1 mm the median fell to 0.033 mm and the plateau began at 0.1 mm,
+/// so the gap scales with Δx. Other methods get [`DEFAULT_CONTACT_TOLERANCE`].
+pub fn default_contact_tolerance(packing: &Packing) -> Mm {
+    if packing.method == "envelope" {
+        packing
+            .run
+            .as_ref()
+            .and_then(|run| run.parameters.get("dx"))
+            .and_then(serde_json::Value::as_f64)
+            .unwrap_or(crate::deposition::DEFAULT_DX)
+    } else {
+        DEFAULT_CONTACT_TOLERANCE
+    }
+}
 
 /// Every contact with a gap below `tolerance`: particle pairs (a < b), then floor and walls, each
 /// with the unit normal from `a` towards `b` and the gap (negative: overlap). Sorted by (a, b).

@@ -3,4 +3,4 @@
 
 mod contacts;
 
-pub use contacts::{detect_contacts, DEFAULT_CONTACT_TOLERANCE};
+pub use contacts::{default_contact_tolerance, detect_contacts, DEFAULT_CONTACT_TOLERANCE};

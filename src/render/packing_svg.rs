@@ -43,7 +43,7 @@ fn fill_for(r: f64, r_min: f64, r_max: f64) -> String {
 }
 
 /// The packing as an SVG document. Contacts are taken from the file when it has them, otherwise
-/// detected geometrically with the default tolerance.
+/// detected geometrically with the packing's default tolerance.
 pub fn packing_svg(packing: &Packing, options: &RenderOptions) -> String {
     let b = &packing.box_spec;
     let s = options.scale;
