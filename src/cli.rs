@@ -26,6 +26,8 @@ pub enum Command {
     Check(CheckArgs),
     /// Draw a packing as SVG, like the paper's Figs. 5-13.
     Render(RenderArgs),
+    /// Void ratio, contacts, contact-plane fabric and grading of a packing (the paper's Figs. 15-19).
+    Analyze(AnalyzeArgs),
 }
 
 /// Where the particle draws come from: a grading and a generator, or a draws file.
@@ -157,4 +159,26 @@ pub struct RenderArgs {
     /// Pixels per mm.
     #[arg(long, value_name = "PX", default_value_t = 3.0)]
     pub scale: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct AnalyzeArgs {
+    /// A packing file.
+    pub file: PathBuf,
+    /// Print one JSON object instead of the summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Window of the void ratio, mm, inside the box [default: the box, 0,0,B,H].
+    #[arg(long, value_name = "X0,Y0,X1,Y1", allow_hyphen_values = true)]
+    pub window: Option<grainpack::analysis::Window>,
+    /// Gap below which surfaces touch, mm; given, it re-detects contacts even when the file has its
+    /// own [default: the file's contacts, else 0.05].
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub contact_tolerance: Option<f64>,
+    /// Write the rose diagram of contact-plane angles (SVG), like the paper's Figs. 17-19.
+    #[arg(long, value_name = "FILE.svg")]
+    pub rose: Option<PathBuf>,
+    /// Write the grading plot, target and result percent finer by mass (SVG).
+    #[arg(long, value_name = "FILE.svg")]
+    pub grading_plot: Option<PathBuf>,
 }

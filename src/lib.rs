@@ -26,6 +26,7 @@ pub mod grading;
 pub mod io;
 pub mod packing;
 pub mod render;
+pub mod report;
 pub mod rng;
 pub mod validate;
 

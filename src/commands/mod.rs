@@ -1,5 +1,6 @@
 //! One file per subcommand: each turns parsed flags into library calls and writes the output.
 
+mod analyze;
 mod check;
 mod pack;
 mod render;
@@ -21,6 +22,7 @@ pub fn run(command: Command) -> anyhow::Result<ExitCode> {
         Command::Pack(args) => pack::run(args),
         Command::Check(args) => check::run(args),
         Command::Render(args) => render::run(args),
+        Command::Analyze(args) => analyze::run(args),
     }
 }
 

@@ -1,0 +1,135 @@
+//! `grainpack analyze`: void ratio, contacts, fabric and grading of a packing, as a summary or
+//! JSON, with the rose diagram and the grading plot on request.
+
+use std::fmt::Write;
+use std::process::ExitCode;
+
+use grainpack::analysis::{
+    analyze, analyze_detected, Analysis, ContactSource, Window, DEFAULT_CONTACT_TOLERANCE,
+};
+use grainpack::error::Error;
+use grainpack::io::{read_packing, write_atomically, write_output, Output};
+use grainpack::report::{
+    grading_plot_svg, rose_svg, GradingPlotOptions, GradingSeries, RoseOptions, RoseSeries,
+};
+
+use crate::cli::AnalyzeArgs;
+
+pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
+    let packing = read_packing(&args.file)?;
+    if packing.particles.is_empty() {
+        return Err(Error::file(
+            &args.file,
+            "particles",
+            "the packing has no particles; there is nothing to analyse",
+        )
+        .into());
+    }
+    let window = args
+        .window
+        .unwrap_or_else(|| Window::of_box(&packing.box_spec));
+    // An explicit tolerance is a request for geometric detection; otherwise the file's own
+    // contacts (a strategy's parry/rapier detection) take precedence.
+    let analysis = match args.contact_tolerance {
+        Some(tolerance) => analyze_detected(&packing, &window, tolerance)?,
+        None => analyze(&packing, &window, DEFAULT_CONTACT_TOLERANCE)?,
+    };
+    let name = args.file.display().to_string();
+    if let Some(path) = &args.rose {
+        let label = format!("{}, {} contacts", packing.method, analysis.contacts);
+        let svg = rose_svg(
+            &[RoseSeries {
+                label: &label,
+                histogram: &analysis.contact_angle_histogram,
+            }],
+            &RoseOptions {
+                title: format!("Contact plane angles: {name}"),
+                ..RoseOptions::default()
+            },
+        );
+        write_atomically(path, svg.as_bytes())?;
+    }
+    if let Some(path) = &args.grading_plot {
+        let label = format!(
+            "result ({}, {} particles)",
+            packing.method, analysis.particles
+        );
+        let svg = grading_plot_svg(
+            &[GradingSeries {
+                label: &label,
+                grading: &analysis.grading,
+            }],
+            &GradingPlotOptions {
+                title: format!("Grading by mass: {name}"),
+                ..GradingPlotOptions::default()
+            },
+        );
+        write_atomically(path, svg.as_bytes())?;
+    }
+    let text = if args.json {
+        let mut json = serde_json::to_string_pretty(&analysis)?;
+        json.push('\n');
+        json
+    } else {
+        summary(&name, &packing.method, &analysis)
+    };
+    write_output(&Output::Stdout, text.as_bytes())?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A few lines a researcher reads at a glance.
+fn summary(name: &str, method: &str, a: &Analysis) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "{name}: {} particles ({method})", a.particles);
+    let _ = writeln!(
+        s,
+        "void ratio {:.4}, porosity {:.4} in window {} mm",
+        a.void_ratio, a.porosity, a.window
+    );
+    let source = match (a.contact_source, a.contact_tolerance_mm) {
+        (ContactSource::File, Some(t)) => format!("from the file, tolerance {t} mm"),
+        (ContactSource::File, None) => "from the file, tolerance not recorded".to_string(),
+        (ContactSource::Geometric, t) => {
+            format!("detected, tolerance {} mm", t.unwrap_or_default())
+        }
+    };
+    let _ = writeln!(
+        s,
+        "contacts ({source}): {} particle-particle, {} wall/floor; coordination number {:.3}",
+        a.contacts, a.wall_contacts, a.coordination_number
+    );
+    let bins: Vec<String> = a
+        .contact_angle_histogram
+        .bins
+        .iter()
+        .map(|b| format!("{}:{}", b.center_deg, b.count))
+        .collect();
+    let _ = writeln!(s, "contact planes (deg:count): {}", bins.join(" "));
+    let f = &a.fabric;
+    let direction = match f.principal_direction_deg {
+        Some(t) => format!("{t:.1}° (of the normals)"),
+        None => "none (isotropic)".to_string(),
+    };
+    let _ = writeln!(
+        s,
+        "fabric: eigenvalues {:.4}, {:.4}; anisotropy {:.4}; principal direction {direction}",
+        f.eigenvalues[0], f.eigenvalues[1], f.anisotropy
+    );
+    let target = a
+        .grading
+        .target
+        .as_deref()
+        .unwrap_or("not recorded in the file");
+    let _ = writeln!(s, "grading, percent finer by mass (target {target}):");
+    for p in &a.grading.points {
+        let t = p
+            .target_percent_finer
+            .map_or("-".to_string(), |t| format!("{t:.1}"));
+        let _ = writeln!(
+            s,
+            "  d {:>5} mm: result {:>5.1}, target {:>5}  ({} particles)",
+            p.diameter_mm, p.result_percent_finer, t, p.count
+        );
+    }
+    s
+}

@@ -1,0 +1,152 @@
+//! The grading plot: percent finer by mass against diameter on a log axis, target and result, like
+//! Konishi (1971) Fig. 15 and the usual geotechnical grading curve.
+
+use plotters::prelude::*;
+
+use super::{draw_legend, PALETTE, SVG_INFALLIBLE};
+use crate::analysis::GradingComparison;
+
+/// One result curve and its legend entry; the target curve is taken from the first series that
+/// records one.
+#[derive(Clone, Copy, Debug)]
+pub struct GradingSeries<'a> {
+    /// Legend text, e.g. `result (envelope, 34 particles)`.
+    pub label: &'a str,
+    pub grading: &'a GradingComparison,
+}
+
+/// How to draw a grading plot.
+#[derive(Clone, Debug)]
+pub struct GradingPlotOptions {
+    /// Caption (default `Grading by mass`).
+    pub title: String,
+    /// Figure size, px (default 720 × 480).
+    pub width: u32,
+    pub height: u32,
+}
+
+impl Default for GradingPlotOptions {
+    fn default() -> Self {
+        GradingPlotOptions {
+            title: "Grading by mass".to_string(),
+            width: 720,
+            height: 480,
+        }
+    }
+}
+
+/// The grading plot of `series` as an SVG document.
+pub fn grading_plot_svg(series: &[GradingSeries<'_>], options: &GradingPlotOptions) -> String {
+    let mut svg = String::new();
+    draw_grading(&mut svg, series, options).expect(SVG_INFALLIBLE);
+    svg
+}
+
+/// A log range with some room around every diameter (a 20–50 mm grading gets 14–70 mm), so the
+/// curve fills the plot; the axis stays logarithmic as geotechnical practice has it.
+fn diameter_range(series: &[GradingSeries<'_>]) -> (f64, f64) {
+    let diameters = series
+        .iter()
+        .flat_map(|s| s.grading.points.iter().map(|p| p.diameter_mm));
+    let (lo, hi) = diameters.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| {
+        (lo.min(d), hi.max(d))
+    });
+    if !(lo.is_finite() && hi.is_finite() && lo > 0.0) {
+        return (1.0, 100.0);
+    }
+    (lo / 1.4, hi * 1.4)
+}
+
+/// 1, 2, …, 9 × 10^k inside [lo, hi]: the ticks of a log grading chart (plotters finds none in
+/// a range narrower than a decade).
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let mut ticks = Vec::new();
+    let mut decade = 10f64.powf(lo.log10().floor());
+    while decade <= hi {
+        ticks.extend(
+            (1..10)
+                .map(|m| m as f64 * decade)
+                .filter(|&t| t >= lo && t <= hi),
+        );
+        decade *= 10.0;
+    }
+    ticks
+}
+
+fn draw_grading(
+    svg: &mut String,
+    series: &[GradingSeries<'_>],
+    options: &GradingPlotOptions,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let root = SVGBackend::with_string(svg, (options.width, options.height)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (lo, hi) = diameter_range(series);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(options.title.as_str(), ("sans-serif", 18))
+        .margin(16)
+        .x_label_area_size(48)
+        .y_label_area_size(60)
+        .build_cartesian_2d(
+            (lo..hi).log_scale().with_key_points(log_ticks(lo, hi)),
+            0.0..100.0,
+        )?;
+    chart
+        .configure_mesh()
+        .x_desc("diameter d (mm, log scale)")
+        .y_desc("percent finer by mass (%)")
+        .x_label_formatter(&|d| format!("{d}"))
+        .y_label_formatter(&|p| format!("{p:.0}"))
+        .y_labels(11)
+        .max_light_lines(1)
+        .light_line_style(RGBColor(240, 240, 240))
+        .bold_line_style(RGBColor(200, 200, 200))
+        .axis_desc_style(("sans-serif", 15))
+        .label_style(("sans-serif", 13))
+        .draw()?;
+
+    let target = series.iter().find_map(|s| {
+        let label = s.grading.target.as_deref()?;
+        let points: Vec<(f64, f64)> = s
+            .grading
+            .points
+            .iter()
+            .filter_map(|p| Some((p.diameter_mm, p.target_percent_finer?)))
+            .collect();
+        Some((label, points))
+    });
+    if let Some((label, points)) = target {
+        let style = BLACK.stroke_width(2);
+        chart
+            .draw_series(DashedLineSeries::new(points.clone(), 8, 5, style))?
+            .label(format!("target: {label}"))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        chart.draw_series(
+            points
+                .iter()
+                .map(|&p| EmptyElement::at(p) + Rectangle::new([(-4, -4), (4, 4)], WHITE.filled())),
+        )?;
+        chart.draw_series(points.iter().map(|&p| {
+            EmptyElement::at(p) + Rectangle::new([(-4, -4), (4, 4)], BLACK.stroke_width(2))
+        }))?;
+    }
+    for (i, s) in series.iter().enumerate() {
+        let colour = PALETTE[i % PALETTE.len()];
+        let points: Vec<(f64, f64)> = s
+            .grading
+            .points
+            .iter()
+            .filter(|p| p.count > 0 || p.result_percent_finer > 0.0)
+            .map(|p| (p.diameter_mm, p.result_percent_finer))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))?
+            .label(s.label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
+        chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))?;
+    }
+    draw_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+    root.present()?;
+    Ok(())
+}

@@ -1,0 +1,41 @@
+//! Figures and reports of analyses, one file per output. Figures are SVG drawn with `plotters`;
+//! write them with [`crate::io::write_atomically`].
+
+mod grading_plot;
+mod rose;
+
+pub use grading_plot::{grading_plot_svg, GradingPlotOptions, GradingSeries};
+pub use rose::{rose_svg, RoseOptions, RoseSeries};
+
+use plotters::chart::{ChartContext, SeriesLabelPosition};
+use plotters::coord::CoordTranslate;
+use plotters::drawing::DrawingAreaErrorKind;
+use plotters::prelude::{Color, DrawingBackend, WHITE};
+use plotters::style::RGBColor;
+
+/// Series colours shared by the figures, so one strategy has one colour in every figure of a
+/// report: a muted blue, a brick red, then green and purple.
+pub(crate) const PALETTE: [RGBColor; 4] = [
+    RGBColor(52, 101, 164),
+    RGBColor(204, 85, 51),
+    RGBColor(78, 154, 6),
+    RGBColor(117, 80, 123),
+];
+
+/// The message of the one way drawing to an in-memory SVG can fail.
+pub(crate) const SVG_INFALLIBLE: &str =
+    "drawing into an in-memory SVG string with plotters' naive font layout does not fail";
+
+/// The legend box of every figure: white, thin grey border, 14 px labels, at `position`.
+pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.9))
+        .border_style(RGBColor(160, 160, 160))
+        .label_font(("sans-serif", 14))
+        .draw()
+}
