@@ -7,3 +7,4 @@ mod driver;
 mod envelope;
 mod grading_and_draws;
 mod middle_product;
+mod analysis;
