@@ -2,6 +2,7 @@
 
 mod analyze;
 mod check;
+mod contacts;
 mod pack;
 mod render;
 mod sample;
@@ -23,6 +24,7 @@ pub fn run(command: Command) -> anyhow::Result<ExitCode> {
         Command::Check(args) => check::run(args),
         Command::Render(args) => render::run(args),
         Command::Analyze(args) => analyze::run(args),
+        Command::Contacts(args) => contacts::run(args),
     }
 }
 
