@@ -27,6 +27,8 @@ pub enum Command {
     Check(CheckArgs),
     /// Draw a packing as SVG, like the paper's Figs. 5-13.
     Render(RenderArgs),
+    /// Run every strategy on identical draws and write the comparison report.
+    Compare(CompareArgs),
     /// Void ratio, contacts, contact-plane fabric and grading of a packing (the paper's Figs. 15-19).
     Analyze(AnalyzeArgs),
     /// Detect contacts (disk pairs, floor, walls) and write the packing with them.
@@ -222,4 +224,17 @@ pub struct AnalyzeArgs {
     /// Write the grading plot, target and result percent finer by mass (SVG).
     #[arg(long, value_name = "FILE.svg")]
     pub grading_plot: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct CompareArgs {
+    /// The scenario file [default: compare/paper.toml].
+    pub scenario: Option<PathBuf>,
+    /// Report folder [default: the scenario's `output`, beside the scenario file].
+    #[arg(short, long, value_name = "DIR")]
+    pub output: Option<PathBuf>,
+    /// Worker threads [default: all cores]; the report is the same for any count.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
 }

@@ -18,6 +18,7 @@
 //! All lengths are millimetres ([`Mm`]).
 
 pub mod analysis;
+pub mod compare;
 pub mod deposition;
 pub mod draws;
 pub mod error;

@@ -2,9 +2,9 @@
 
 mod common;
 
+mod analysis;
 mod cli;
 mod driver;
 mod envelope;
 mod grading_and_draws;
 mod middle_product;
-mod analysis;

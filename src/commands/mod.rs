@@ -2,6 +2,7 @@
 
 mod analyze;
 mod check;
+mod compare;
 mod contacts;
 mod pack;
 mod render;
@@ -25,6 +26,7 @@ pub fn run(command: Command) -> anyhow::Result<ExitCode> {
         Command::Render(args) => render::run(args),
         Command::Analyze(args) => analyze::run(args),
         Command::Contacts(args) => contacts::run(args),
+        Command::Compare(args) => compare::run(args),
     }
 }
 

@@ -3,4 +3,4 @@
 
 mod packing_svg;
 
-pub use packing_svg::{packing_svg, RenderOptions};
+pub use packing_svg::{packing_panel, packing_svg, panels_svg, Panel, RenderOptions};

@@ -3,6 +3,7 @@
 
 use std::fmt::Write;
 
+use crate::geometry::Disk;
 use crate::packing::{ContactTarget, Packing};
 
 /// What to draw besides the box and the disks.
@@ -17,6 +18,9 @@ pub struct RenderOptions {
     pub title: Option<String>,
     /// Particle indices to draw in a highlight colour (default none).
     pub highlight: Vec<usize>,
+    /// Extra disks drawn as coloured outlines over the packing, e.g. two methods' rest positions
+    /// of one disk (default none).
+    pub outlines: Vec<(Disk, &'static str)>,
 }
 
 impl Default for RenderOptions {
@@ -26,6 +30,7 @@ impl Default for RenderOptions {
             scale: 3.0,
             title: None,
             highlight: Vec::new(),
+            outlines: Vec::new(),
         }
     }
 }
@@ -45,6 +50,62 @@ fn fill_for(r: f64, r_min: f64, r_max: f64) -> String {
 /// The packing as an SVG document. Contacts are taken from the file when it has them, otherwise
 /// detected geometrically with the packing's default tolerance.
 pub fn packing_svg(packing: &Packing, options: &RenderOptions) -> String {
+    let panel = packing_panel(packing, options);
+    let mut svg = String::new();
+    let _ = writeln!(
+        svg,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.1} {h:.1}">"#,
+        w = panel.width,
+        h = panel.height
+    );
+    svg.push_str(&panel.body);
+    svg.push_str("</svg>\n");
+    svg
+}
+
+/// Panels side by side, in rows of `per_row`, as one SVG document.
+pub fn panels_svg(panels: &[Panel], per_row: usize) -> String {
+    let per_row = per_row.max(1);
+    let rows: Vec<&[Panel]> = panels.chunks(per_row).collect();
+    let width = rows
+        .iter()
+        .map(|r| r.iter().map(|p| p.width).sum::<f64>())
+        .fold(0.0, f64::max);
+    let height: f64 = rows
+        .iter()
+        .map(|r| r.iter().map(|p| p.height).fold(0.0, f64::max))
+        .sum();
+    let mut svg = String::new();
+    let _ = writeln!(
+        svg,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.1} {height:.1}">"#
+    );
+    let mut y = 0.0;
+    for row in rows {
+        let mut x = 0.0;
+        for p in row {
+            let _ = writeln!(svg, r#"<g transform="translate({x:.1},{y:.1})">"#);
+            svg.push_str(&p.body);
+            svg.push_str("</g>\n");
+            x += p.width;
+        }
+        y += row.iter().map(|p| p.height).fold(0.0, f64::max);
+    }
+    svg.push_str("</svg>\n");
+    svg
+}
+
+/// A drawn packing without the document around it, to be placed beside others.
+#[derive(Clone, Debug)]
+pub struct Panel {
+    pub body: String,
+    /// px.
+    pub width: f64,
+    pub height: f64,
+}
+
+/// The packing drawn as a [`Panel`].
+pub fn packing_panel(packing: &Packing, options: &RenderOptions) -> Panel {
     let b = &packing.box_spec;
     let s = options.scale;
     let margin = 20.0;
@@ -60,9 +121,8 @@ pub fn packing_svg(packing: &Packing, options: &RenderOptions) -> String {
     let mut svg = String::new();
     let _ = writeln!(
         svg,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.1} {h:.1}">"#
+        r#"<rect width="{w:.1}" height="{h:.1}" fill="white"/>"#
     );
-    let _ = writeln!(svg, r#"<rect width="100%" height="100%" fill="white"/>"#);
     if let Some(title) = &options.title {
         let _ = writeln!(
             svg,
@@ -143,8 +203,20 @@ pub fn packing_svg(packing: &Packing, options: &RenderOptions) -> String {
             );
         }
     }
-    svg.push_str("</svg>\n");
-    svg
+    for (d, colour) in &options.outlines {
+        let _ = writeln!(
+            svg,
+            r#"<circle cx="{:.2}" cy="{:.2}" r="{:.2}" fill="none" stroke="{colour}" stroke-width="2.5"/>"#,
+            px(d.x),
+            py(d.y),
+            d.r * s
+        );
+    }
+    Panel {
+        body: svg,
+        width: w,
+        height: h,
+    }
 }
 
 fn xml_escape(text: &str) -> String {

@@ -1,10 +1,17 @@
-//! Figures and reports of analyses, one file per output. Figures are SVG drawn with `plotters`;
-//! write them with [`crate::io::write_atomically`].
+//! Figures and reports of analyses and comparisons, one file per output. Figures are SVG drawn
+//! with `plotters`; write them with [`crate::io::write_atomically`].
 
+mod comparison;
+pub mod figures;
 mod grading_plot;
+mod json;
+pub mod markdown;
 mod rose;
 
+pub use comparison::write_comparison;
 pub use grading_plot::{grading_plot_svg, GradingPlotOptions, GradingSeries};
+pub use json::{report_json, timings_json};
+pub use markdown::report_markdown;
 pub use rose::{rose_svg, RoseOptions, RoseSeries};
 
 use plotters::chart::{ChartContext, SeriesLabelPosition};

@@ -1,0 +1,33 @@
+//! `grainpack compare`: run a scenario and write its report.
+
+use std::process::ExitCode;
+
+use grainpack::compare::{run_scenario, Progress, Scenario, DEFAULT_SCENARIO};
+use grainpack::error::Error;
+use grainpack::report::write_comparison;
+
+use crate::cli::CompareArgs;
+
+pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
+    let path = args.scenario.unwrap_or_else(|| DEFAULT_SCENARIO.into());
+    let scenario = Scenario::load(&path)?;
+    let output = args.output.unwrap_or_else(|| scenario.output_dir());
+    let threads = match args.threads {
+        Some(0) => return Err(Error::flag("--threads", "must be at least 1").into()),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::flag("--threads", e.to_string()))?;
+    let progress = Progress::on_terminal();
+    let comparison = pool.install(|| run_scenario(&scenario, &progress))?;
+    write_comparison(&comparison, &output)?;
+    eprintln!(
+        "wrote {} ({:.1} s on {threads} threads)",
+        output.join("report.md").display(),
+        comparison.timings.total_seconds
+    );
+    Ok(ExitCode::SUCCESS)
+}

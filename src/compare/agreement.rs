@@ -1,0 +1,198 @@
+//! One-step agreement on identical piles (report part 2): each disk of a packing is placed again
+//! by the other strategy on that packing's own earlier disks, from the same drop point, so the
+//! two methods answer the same question and their chaotic divergence over a whole run drops out.
+//!
+//! Each disagreement (rest positions more than 0.5 mm apart, the paper's grid step) is put in one
+//! class, tested in this order:
+//! - **wall**: either rest touches a wall;
+//! - **under an overhang (lid)**: the rigid-body rest lies below the pile's highest boundary line
+//!   at its x, in the space under an overhang that the paper's line covers with a lid (Fig. 14),
+//!   or the envelope's rest is a disk its supports cannot hold up;
+//! - **grid error**: both rests touch the same supports — the same valley, apart only by the
+//!   grid (or the solver's settling tolerance);
+//! - **different valley**: anything else, the walk and the fall chose different rest points.
+
+use serde::Serialize;
+
+use super::stats::{quantile, sorted};
+use crate::deposition::{highest_boundary_line, replay, Deposition};
+use crate::error::Result;
+use crate::geometry::Disk;
+use crate::packing::{BoxSpec, Packing};
+use crate::validate::{holds_up, support_angles};
+use crate::Mm;
+
+/// Disagreement: rests further apart than this, mm (the paper's grid step).
+pub const AGREEMENT_DISTANCE: Mm = 0.5;
+
+/// Supports within this gap count for the classification, mm: the envelope's second support can
+/// be this far off (see `analysis::default_contact_tolerance`).
+const SUPPORT_TOLERANCE: Mm = 0.5;
+
+/// Why two rest positions differ.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Disagreement {
+    Wall,
+    UnderOverhang,
+    GridError,
+    DifferentValley,
+}
+
+impl Disagreement {
+    pub const ALL: [Disagreement; 4] = [
+        Disagreement::Wall,
+        Disagreement::UnderOverhang,
+        Disagreement::GridError,
+        Disagreement::DifferentValley,
+    ];
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Disagreement::Wall => "wall",
+            Disagreement::UnderOverhang => "under an overhang (the paper's lid)",
+            Disagreement::GridError => "grid error (same valley)",
+            Disagreement::DifferentValley => "different valley",
+        }
+    }
+}
+
+/// Which supports (pile indices; floor −1, left −2, right −3) touch `disk` within the tolerance.
+fn supports(disk: &Disk, pile: &[Disk], box_spec: &BoxSpec) -> Vec<i64> {
+    let mut s: Vec<i64> = pile
+        .iter()
+        .enumerate()
+        .filter(|(_, k)| disk.gap(k) < SUPPORT_TOLERANCE)
+        .map(|(i, _)| i as i64)
+        .collect();
+    if disk.y - disk.r < SUPPORT_TOLERANCE {
+        s.push(-1);
+    }
+    if disk.x - disk.r < SUPPORT_TOLERANCE {
+        s.push(-2);
+    }
+    if box_spec.width - disk.x - disk.r < SUPPORT_TOLERANCE {
+        s.push(-3);
+    }
+    s
+}
+
+fn touches_wall(disk: &Disk, box_spec: &BoxSpec) -> bool {
+    disk.x - disk.r < SUPPORT_TOLERANCE || box_spec.width - disk.x - disk.r < SUPPORT_TOLERANCE
+}
+
+/// Classifies the disagreement between the envelope's rest and the rigid body's rest of one disk
+/// on `pile`.
+pub fn classify(envelope: &Disk, rigid: &Disk, pile: &[Disk], box_spec: &BoxSpec) -> Disagreement {
+    if touches_wall(envelope, box_spec) || touches_wall(rigid, box_spec) {
+        return Disagreement::Wall;
+    }
+    let line = highest_boundary_line(pile, rigid.r, rigid.x);
+    let envelope_held = holds_up(&support_angles(envelope, pile, box_spec, SUPPORT_TOLERANCE));
+    if rigid.y < line - SUPPORT_TOLERANCE || !envelope_held {
+        return Disagreement::UnderOverhang;
+    }
+    if supports(envelope, pile, box_spec) == supports(rigid, pile, box_spec) {
+        Disagreement::GridError
+    } else {
+        Disagreement::DifferentValley
+    }
+}
+
+/// One disk of a replay with both rests.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ReplayedDisk {
+    pub grading_index: usize,
+    pub seed: u64,
+    /// Index in the reference packing.
+    pub particle: usize,
+    pub distance: Mm,
+    /// The envelope's and the rigid body's rest.
+    pub envelope: Disk,
+    pub rigid: Disk,
+    pub class: Option<Disagreement>,
+}
+
+/// The replay of one packing by the other strategy, classified disk by disk.
+/// `reference_is_envelope`: the packing is the envelope's and `strategy` the rigid body.
+pub fn replay_classified(
+    strategy: &mut dyn Deposition,
+    packing: &Packing,
+    reference_is_envelope: bool,
+    grading_index: usize,
+    seed: u64,
+) -> Result<Vec<ReplayedDisk>> {
+    let report = replay(strategy, packing)?;
+    let disks = packing.disks();
+    Ok(report
+        .disks
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            let file = disks[i];
+            let replayed = Disk::new(file.x + d.dx, file.y + d.dy, file.r);
+            let (envelope, rigid) = if reference_is_envelope {
+                (file, replayed)
+            } else {
+                (replayed, file)
+            };
+            let class = (d.distance > AGREEMENT_DISTANCE)
+                .then(|| classify(&envelope, &rigid, &disks[..i], &packing.box_spec));
+            ReplayedDisk {
+                grading_index,
+                seed,
+                particle: i,
+                distance: d.distance,
+                envelope,
+                rigid,
+                class,
+            }
+        })
+        .collect())
+}
+
+/// Agreement over many replayed disks.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AgreementSummary {
+    pub disks: usize,
+    pub within_0_5_mm: f64,
+    pub within_0_05_mm: f64,
+    /// Distance quantiles, mm: median, 90 %, 99 %, max.
+    pub median: Mm,
+    pub p90: Mm,
+    pub p99: Mm,
+    pub max: Mm,
+    /// Counts of distances in [0, 0.05), [0.05, 0.5), [0.5, 5), [5, 50), [50, ∞) mm.
+    pub histogram: [usize; 5],
+    /// Disagreements per class, in [`Disagreement::ALL`] order.
+    pub classes: Vec<(Disagreement, usize)>,
+}
+
+/// Upper edges of the distance histogram, mm.
+pub const DISTANCE_EDGES: [Mm; 4] = [0.05, 0.5, 5.0, 50.0];
+
+impl AgreementSummary {
+    pub fn of(disks: &[ReplayedDisk]) -> AgreementSummary {
+        let n = disks.len().max(1) as f64;
+        let d = sorted(disks.iter().map(|d| d.distance));
+        let mut histogram = [0; 5];
+        for &x in &d {
+            histogram[DISTANCE_EDGES.iter().take_while(|&&e| x >= e).count()] += 1;
+        }
+        let classes = Disagreement::ALL
+            .iter()
+            .map(|&c| (c, disks.iter().filter(|d| d.class == Some(c)).count()))
+            .collect();
+        AgreementSummary {
+            disks: disks.len(),
+            within_0_5_mm: d.iter().filter(|&&x| x <= AGREEMENT_DISTANCE).count() as f64 / n,
+            within_0_05_mm: d.iter().filter(|&&x| x <= 0.05).count() as f64 / n,
+            median: quantile(&d, 0.5),
+            p90: quantile(&d, 0.9),
+            p99: quantile(&d, 0.99),
+            max: d.last().copied().unwrap_or(0.0),
+            histogram,
+            classes,
+        }
+    }
+}

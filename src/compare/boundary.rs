@@ -1,0 +1,147 @@
+//! The boundary effect (report part 6), the paper's open question: how many particles make the
+//! walls negligible?
+//!
+//! For each box width the void ratio is measured in a central window of fixed width (the full
+//! height H) and in the whole box. The wall effect on the interior at width B is the distance of
+//! its mean interior void ratio from that of the widest box; it is negligible once it falls below
+//! the seed-to-seed standard deviation at that width.
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::ensemble::{build_strategy, make_packing};
+use super::scenario::{Scenario, StrategyName};
+use super::stats::Summary;
+use crate::analysis::{void_ratio, Window};
+use crate::deposition::StopRule;
+use crate::error::Result;
+use crate::packing::BoxSpec;
+use crate::rng::Seed;
+use crate::Mm;
+
+/// One width of the study, for one strategy.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BoundaryRow {
+    pub strategy: StrategyName,
+    pub width: Mm,
+    pub particles: Summary,
+    /// Void ratio of the central window.
+    pub interior: Summary,
+    /// Void ratio of the whole box [0, B] × [0, H].
+    pub whole_box: Summary,
+    /// |mean interior − mean interior of the widest box|.
+    pub wall_effect: f64,
+    /// wall_effect below the interior's standard deviation.
+    pub negligible: bool,
+}
+
+/// The study, and per strategy the first width (and its mean particle count) at which the wall
+/// effect is negligible.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BoundaryStudy {
+    pub grading: String,
+    pub window_width: Mm,
+    pub rows: Vec<BoundaryRow>,
+    /// (strategy, width, mean particles); `None` width when no width below the widest qualifies.
+    pub threshold: Vec<(StrategyName, Option<Mm>, Option<f64>)>,
+}
+
+pub fn run_boundary(scenario: &Scenario) -> Result<BoundaryStudy> {
+    let settings = &scenario.boundary;
+    let grading = scenario.grading(&settings.grading)?;
+    let stop_rule = StopRule {
+        max_discards: scenario.max_discards,
+        max_particles: None,
+    };
+    let tasks: Vec<(StrategyName, Mm, u64)> = settings
+        .strategies
+        .iter()
+        .flat_map(|&s| {
+            settings
+                .widths
+                .iter()
+                .flat_map(move |&w| settings.seeds.seeds().map(move |seed| (s, w, seed)))
+        })
+        .collect();
+    let measured: Vec<(usize, f64, f64)> = tasks
+        .par_iter()
+        .map(|&(strategy, width, seed)| {
+            let box_spec = BoxSpec {
+                width,
+                ..scenario.box_spec
+            };
+            let packing = make_packing(
+                build_strategy(strategy)?.as_mut(),
+                &grading,
+                scenario.rng,
+                Seed::Pcg(seed),
+                box_spec,
+                &stop_rule,
+            )?;
+            let centre = width / 2.0;
+            let interior = Window {
+                x0: centre - settings.window_width / 2.0,
+                y0: 0.0,
+                x1: centre + settings.window_width / 2.0,
+                y1: box_spec.height,
+            };
+            let e_interior = void_ratio(&packing, &interior)?.void_ratio;
+            let e_box = void_ratio(&packing, &Window::of_box(&box_spec))?.void_ratio;
+            Ok((packing.particles.len(), e_interior, e_box))
+        })
+        .collect::<Result<_>>()?;
+    let per_width = settings.seeds.count;
+    let mut rows = Vec::new();
+    let mut threshold = Vec::new();
+    for (s_index, &strategy) in settings.strategies.iter().enumerate() {
+        let mut strategy_rows: Vec<BoundaryRow> = settings
+            .widths
+            .iter()
+            .enumerate()
+            .map(|(w_index, &width)| {
+                let start = (s_index * settings.widths.len() + w_index) * per_width;
+                let chunk = &measured[start..start + per_width];
+                let pick = |f: fn(&(usize, f64, f64)) -> f64| {
+                    Summary::of(&chunk.iter().map(f).collect::<Vec<_>>()).expect("seeds ≥ 2")
+                };
+                BoundaryRow {
+                    strategy,
+                    width,
+                    particles: pick(|m| m.0 as f64),
+                    interior: pick(|m| m.1),
+                    whole_box: pick(|m| m.2),
+                    wall_effect: 0.0,
+                    negligible: false,
+                }
+            })
+            .collect();
+        let reference = strategy_rows
+            .last()
+            .expect("widths non-empty")
+            .interior
+            .mean;
+        for row in &mut strategy_rows {
+            row.wall_effect = (row.interior.mean - reference).abs();
+            row.negligible = row.wall_effect < row.interior.sd;
+        }
+        let n = strategy_rows.len();
+        let first = strategy_rows[..n.saturating_sub(1)]
+            .iter()
+            .position(|r| {
+                r.negligible
+                    && strategy_rows
+                        .iter()
+                        .skip_while(|q| q.width < r.width)
+                        .all(|q| q.negligible)
+            })
+            .map(|i| (strategy_rows[i].width, strategy_rows[i].particles.mean));
+        threshold.push((strategy, first.map(|f| f.0), first.map(|f| f.1)));
+        rows.extend(strategy_rows);
+    }
+    Ok(BoundaryStudy {
+        grading: grading.label(),
+        window_width: settings.window_width,
+        rows,
+        threshold,
+    })
+}

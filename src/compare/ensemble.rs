@@ -1,0 +1,200 @@
+//! The ensemble: every strategy on identical particle draws, for every grading and seed, with
+//! each packing analysed and validated (report part 1).
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::progress::Progress;
+use super::scenario::{Scenario, StrategyName};
+use crate::analysis::{analyze_detected, default_contact_tolerance, AngleHistogram, Window};
+use crate::deposition::{
+    deposit, Deposition, EnvelopeDeposition, PileMode, RigidBodyDeposition, RigidBodyParams,
+    StopRule,
+};
+use crate::draws::DrawSource;
+use crate::error::Result;
+use crate::grading::Grading;
+use crate::packing::{BoxSpec, Packing};
+use crate::rng::{RngKind, Seed};
+use crate::validate::{check_geometry, check_physics, unsupported_disks, PhysicsCheckParams};
+
+/// The strategy a scenario names, with its default parameters.
+pub fn build_strategy(name: StrategyName) -> Result<Box<dyn Deposition>> {
+    Ok(match name {
+        StrategyName::Envelope => Box::new(EnvelopeDeposition::default()),
+        StrategyName::RapierFixed => Box::new(RigidBodyDeposition::new(RigidBodyParams {
+            pile: PileMode::Fixed,
+            ..RigidBodyParams::default()
+        })?),
+        StrategyName::RapierDynamic => Box::new(RigidBodyDeposition::new(RigidBodyParams {
+            pile: PileMode::Dynamic,
+            ..RigidBodyParams::default()
+        })?),
+    })
+}
+
+/// One packing, made from `grading`'s draws with pcg `seed`, by `strategy`.
+pub fn make_packing(
+    strategy: &mut dyn Deposition,
+    grading: &Grading,
+    rng: RngKind,
+    seed: Seed,
+    box_spec: BoxSpec,
+    stop_rule: &StopRule,
+) -> Result<Packing> {
+    let draws = DrawSource::new(grading.clone(), rng, seed, box_spec.width)?;
+    let origin = draws.origin().clone();
+    let mut packing = deposit(strategy, box_spec, draws, stop_rule)?;
+    if let Some(run) = packing.run.as_mut() {
+        run.draws = Some(origin);
+    }
+    Ok(packing)
+}
+
+/// What the report keeps of one packing (everything but its time).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunRecord {
+    pub grading: String,
+    pub seed: u64,
+    pub strategy: StrategyName,
+    pub particles: usize,
+    pub discarded: usize,
+    pub void_ratio: f64,
+    pub coordination_number: f64,
+    /// The contact tolerance the analysis used, mm (the method's default).
+    pub contact_tolerance: f64,
+    pub anisotropy: f64,
+    pub principal_direction_deg: Option<f64>,
+    /// Deepest disk–disk overlap, mm.
+    pub max_overlap: f64,
+    pub unsettled: usize,
+    /// Particles (indices) that moved under `check --physics`; `None` when not run.
+    pub unstable: Option<Vec<usize>>,
+    /// Particles (indices) the disks before them cannot hold up (the Fig. 14 lid).
+    pub unsupported: Vec<usize>,
+    pub contact_angles: AngleHistogram,
+}
+
+/// An ensemble's records, packings (same order) and wall-clock seconds per packing.
+pub struct Ensemble {
+    pub records: Vec<RunRecord>,
+    pub packings: Vec<Packing>,
+    pub seconds: Vec<f64>,
+}
+
+impl Ensemble {
+    /// The packing of (grading, seed, strategy), if the ensemble made it.
+    pub fn packing(&self, grading: &str, seed: u64, strategy: StrategyName) -> Option<&Packing> {
+        self.records
+            .iter()
+            .position(|r| r.grading == grading && r.seed == seed && r.strategy == strategy)
+            .map(|i| &self.packings[i])
+    }
+}
+
+/// Analyses and validates one packing into its record; `physics_friction`: run `check --physics`
+/// with this friction coefficient.
+pub fn record_of(
+    packing: &Packing,
+    grading: &str,
+    seed: u64,
+    strategy: StrategyName,
+    physics_friction: Option<f64>,
+) -> Result<RunRecord> {
+    let tolerance = default_contact_tolerance(packing);
+    let analysis = analyze_detected(packing, &Window::of_box(&packing.box_spec), tolerance)?;
+    let geometry = check_geometry(packing, 0.0);
+    let unstable = match physics_friction {
+        Some(friction) => {
+            let params = PhysicsCheckParams {
+                friction,
+                ..PhysicsCheckParams::default()
+            };
+            Some(check_physics(packing, &params)?.unstable)
+        }
+        None => None,
+    };
+    Ok(RunRecord {
+        grading: grading.to_string(),
+        seed,
+        strategy,
+        particles: packing.particles.len(),
+        discarded: packing.discarded.len(),
+        void_ratio: analysis.void_ratio,
+        coordination_number: analysis.coordination_number,
+        contact_tolerance: tolerance,
+        anisotropy: analysis.fabric.anisotropy,
+        principal_direction_deg: analysis.fabric.principal_direction_deg,
+        max_overlap: geometry.max_overlap,
+        unsettled: packing.unsettled.len(),
+        unstable,
+        unsupported: unsupported_disks(
+            packing,
+            tolerance.max(crate::analysis::DEFAULT_CONTACT_TOLERANCE),
+        )
+        .into_iter()
+        .map(|u| u.particle)
+        .collect(),
+        contact_angles: analysis.contact_angle_histogram,
+    })
+}
+
+/// Runs the scenario's ensemble, in parallel over (grading, seed) and deterministic whatever the
+/// thread count: each task builds its own strategies and the results are collected in order.
+pub fn run_ensemble(scenario: &Scenario, progress: &Progress) -> Result<Ensemble> {
+    let gradings: Vec<(String, Grading)> = scenario
+        .gradings
+        .iter()
+        .map(|g| Ok((g.clone(), scenario.grading(g)?)))
+        .collect::<Result<_>>()?;
+    let tasks: Vec<(usize, u64)> = (0..gradings.len())
+        .flat_map(|g| scenario.seeds.seeds().map(move |s| (g, s)))
+        .collect();
+    let stop_rule = StopRule {
+        max_discards: scenario.max_discards,
+        max_particles: None,
+    };
+    progress.start("ensemble", tasks.len());
+    let results: Vec<Vec<(RunRecord, Packing, f64)>> = tasks
+        .par_iter()
+        .map(|&(g, seed)| {
+            let (name, grading) = &gradings[g];
+            let runs = scenario
+                .strategies
+                .iter()
+                .map(|&strategy| {
+                    let mut deposition = build_strategy(strategy)?;
+                    let start = Instant::now();
+                    let packing = make_packing(
+                        deposition.as_mut(),
+                        grading,
+                        scenario.rng,
+                        Seed::Pcg(seed),
+                        scenario.box_spec,
+                        &stop_rule,
+                    )?;
+                    let seconds = start.elapsed().as_secs_f64();
+                    let friction = scenario.physics_check.then_some(scenario.physics_friction);
+                    let record = record_of(&packing, name, seed, strategy, friction)?;
+                    Ok((record, packing, seconds))
+                })
+                .collect::<Result<Vec<_>>>();
+            progress.tick();
+            runs
+        })
+        .collect::<Result<_>>()?;
+    progress.finish();
+    let mut ensemble = Ensemble {
+        records: Vec::new(),
+        packings: Vec::new(),
+        seconds: Vec::new(),
+    };
+    for (record, packing, seconds) in results.into_iter().flatten() {
+        ensemble.records.push(record);
+        ensemble.packings.push(packing);
+        ensemble.seconds.push(seconds);
+    }
+    Ok(ensemble)
+}

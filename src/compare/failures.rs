@@ -1,0 +1,345 @@
+//! Where methods fail (report part 5), each mode provoked on purpose and detected:
+//! - the envelope's lid (Fig. 14): disks the disks before them cannot hold up, counted per
+//!   grading and confirmed by `check --physics`;
+//! - rapier with too coarse a time step and too soft contacts: deep overlaps;
+//! - rapier with too small a step limit: disks recorded as unsettled;
+//! - extreme size ratios: small disks among large ones, for both strategies;
+//! - the middle-product generator falling to 0 or into a cycle.
+
+use serde::Serialize;
+
+use super::agreement::{replay_classified, AgreementSummary};
+use super::ensemble::{make_packing, Ensemble};
+use super::scenario::{Scenario, SolverSetting, StrategyName};
+use crate::deposition::{EnvelopeDeposition, RigidBodyDeposition, RigidBodyParams, StopRule};
+use crate::draws::DrawSource;
+use crate::error::{Error, Result};
+use crate::grading::{Grading, SizeClass};
+use crate::packing::Packing;
+use crate::rng::{MiddleProduct, RngKind, Seed};
+use crate::validate::{check_geometry, unsupported_disks};
+use crate::Mm;
+
+/// Lid disks of the envelope in one grading's ensemble.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LidCount {
+    pub grading: String,
+    pub packings: usize,
+    pub disks: usize,
+    /// Envelope disks the disks before them cannot hold up.
+    pub lids: usize,
+    /// Of those, how many `check --physics` saw move (`None` when not run).
+    pub confirmed_by_physics: Option<usize>,
+    /// Envelope disks `check --physics` saw move in all (lids and their dependants).
+    pub unstable_envelope: Option<usize>,
+    /// The same for the fixed-pile rigid-body packings of the same draws (for contrast).
+    pub unstable_rapier_fixed: Option<usize>,
+}
+
+/// A rigid-body probe with a deliberately bad setting.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SolverProbe {
+    pub setting: String,
+    pub packings: usize,
+    pub disks: usize,
+    /// Deepest disk–disk overlap, mm.
+    pub max_overlap: Mm,
+    /// Disk pairs overlapping by more than 0.1 mm.
+    pub deep_overlaps: usize,
+    pub unsettled: usize,
+    /// Runs that stopped with an error (a disk left the box, a non-finite position).
+    pub errors: Vec<String>,
+}
+
+/// Both strategies on an extreme grading.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ExtremeGrading {
+    pub grading: String,
+    pub size_ratio: f64,
+    pub envelope_disks: usize,
+    pub envelope_lids: usize,
+    pub rapier_disks: usize,
+    pub rapier_max_overlap: Mm,
+    pub rapier_unsettled: usize,
+    /// Rapier replaying the envelope packings.
+    pub agreement: AgreementSummary,
+}
+
+/// The middle-product generator over random seed pairs.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GeneratorDegeneration {
+    pub seed_pairs: usize,
+    /// Numbers a paper-sized packing draws.
+    pub numbers_needed: u64,
+    /// Pairs that degenerate before that many numbers.
+    pub degenerate_early: usize,
+    /// Pairs that fell to 0 / entered a cycle within 200,000 numbers.
+    pub fell_to_zero: usize,
+    pub cycled: usize,
+    /// Median count of numbers before degeneration (over pairs that degenerate in the limit).
+    pub median_life: Option<u64>,
+    /// What `pack` says for the shortest-lived pair.
+    pub example_error: Option<String>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FailureModes {
+    pub lids: Vec<LidCount>,
+    pub coarse_solver: SolverProbe,
+    pub short_step_limit: SolverProbe,
+    pub extreme: ExtremeGrading,
+    pub generator: GeneratorDegeneration,
+}
+
+/// Counts the envelope's lid disks per grading of an ensemble.
+pub fn lid_counts(scenario: &Scenario, ensemble: &Ensemble) -> Vec<LidCount> {
+    scenario
+        .gradings
+        .iter()
+        .map(|g| {
+            let of = |s: StrategyName| {
+                ensemble
+                    .records
+                    .iter()
+                    .filter(move |r| &r.grading == g && r.strategy == s)
+            };
+            let envelope: Vec<_> = of(StrategyName::Envelope).collect();
+            let confirmed = envelope.iter().try_fold(0, |acc, r| {
+                let unstable = r.unstable.as_ref()?;
+                Some(
+                    acc + r
+                        .unsupported
+                        .iter()
+                        .filter(|i| unstable.contains(i))
+                        .count(),
+                )
+            });
+            let unstable = |rs: Vec<&super::ensemble::RunRecord>| {
+                (!rs.is_empty())
+                    .then(|| {
+                        rs.iter()
+                            .map(|r| r.unstable.as_ref().map(Vec::len))
+                            .sum::<Option<usize>>()
+                    })
+                    .flatten()
+            };
+            LidCount {
+                grading: g.clone(),
+                packings: envelope.len(),
+                disks: envelope.iter().map(|r| r.particles).sum(),
+                lids: envelope.iter().map(|r| r.unsupported.len()).sum(),
+                confirmed_by_physics: confirmed.filter(|_| !envelope.is_empty()),
+                unstable_envelope: unstable(envelope.clone()),
+                unstable_rapier_fixed: unstable(of(StrategyName::RapierFixed).collect()),
+            }
+        })
+        .collect()
+}
+
+fn probe(
+    scenario: &Scenario,
+    grading: &Grading,
+    params: RigidBodyParams,
+    setting: String,
+) -> Result<SolverProbe> {
+    let stop_rule = StopRule {
+        max_discards: scenario.max_discards,
+        max_particles: None,
+    };
+    let mut result = SolverProbe {
+        setting,
+        packings: 0,
+        disks: 0,
+        max_overlap: 0.0,
+        deep_overlaps: 0,
+        unsettled: 0,
+        errors: Vec::new(),
+    };
+    for seed in scenario.failures.seeds.seeds() {
+        let mut strategy = RigidBodyDeposition::new(params)?;
+        match make_packing(
+            &mut strategy,
+            grading,
+            scenario.rng,
+            Seed::Pcg(seed),
+            scenario.box_spec,
+            &stop_rule,
+        ) {
+            Ok(p) => {
+                result.packings += 1;
+                result.disks += p.particles.len();
+                result.max_overlap = result.max_overlap.max(check_geometry(&p, 0.0).max_overlap);
+                result.deep_overlaps += deep_overlaps(&p, 0.1);
+                result.unsettled += p.unsettled.len();
+            }
+            Err(e @ Error::Deposition { .. }) => result.errors.push(format!("seed {seed}: {e}")),
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(result)
+}
+
+/// Disk pairs overlapping by more than `depth`, mm.
+fn deep_overlaps(packing: &Packing, depth: Mm) -> usize {
+    let disks = packing.disks();
+    let mut n = 0;
+    for (i, a) in disks.iter().enumerate() {
+        n += disks[i + 1..].iter().filter(|b| -a.gap(b) > depth).count();
+    }
+    n
+}
+
+fn degeneration(settings: &super::scenario::FailureSettings) -> GeneratorDegeneration {
+    const LIMIT: u64 = 200_000;
+    // Seed pairs drawn from pcg seed 0: reproducible, and independent of the generator tested.
+    let mut pairs = Seed::Pcg(0).generator();
+    let mut lives = Vec::new();
+    let (mut zero, mut cycle) = (0, 0);
+    let mut shortest: Option<(u64, u32, u32)> = None;
+    for _ in 0..settings.konishi_seed_pairs {
+        let x0 = (pairs.next_uniform().expect("pcg does not degenerate") * 1e6) as u32;
+        let x1 = (pairs.next_uniform().expect("pcg does not degenerate") * 1e6) as u32;
+        let mut g = MiddleProduct::new(x0, x1);
+        if let Some(Error::DegenerateGenerator { numbers, what, .. }) =
+            (0..LIMIT).find_map(|_| g.next_number().err())
+        {
+            if what.contains("cycle") {
+                cycle += 1;
+            } else {
+                zero += 1;
+            }
+            lives.push(numbers);
+            if shortest.is_none_or(|s| numbers < s.0) {
+                shortest = Some((numbers, x0, x1));
+            }
+        }
+    }
+    lives.sort_unstable();
+    let example_error = shortest.and_then(|(_, x0, x1)| {
+        let grading = Grading::preset("A").expect("preset");
+        let seed = Seed::Konishi(x0, x1);
+        let mut source = DrawSource::new(grading, RngKind::Konishi, seed, 250.0).ok()?;
+        source
+            .next_draws(settings.konishi_numbers_needed as usize / 2)
+            .err()
+            .map(|e| e.to_string())
+    });
+    GeneratorDegeneration {
+        seed_pairs: settings.konishi_seed_pairs,
+        numbers_needed: settings.konishi_numbers_needed,
+        degenerate_early: lives
+            .iter()
+            .filter(|&&n| n < settings.konishi_numbers_needed)
+            .count(),
+        fell_to_zero: zero,
+        cycled: cycle,
+        median_life: (!lives.is_empty()).then(|| lives[lives.len() / 2]),
+        example_error,
+    }
+}
+
+/// Runs every failure-mode probe of the scenario.
+pub fn run_failures(scenario: &Scenario, ensemble: &Ensemble) -> Result<FailureModes> {
+    let settings = &scenario.failures;
+    let base = scenario.grading(&scenario.gradings[0])?;
+    let coarse = |s: &SolverSetting| RigidBodyParams {
+        dt: 1.0 / s.steps_per_second,
+        contact_hz: s.contact_hz,
+        ..RigidBodyParams::default()
+    };
+    let coarse_solver = probe(
+        scenario,
+        &base,
+        coarse(&settings.coarse_solver),
+        format!(
+            "{}, grading {}",
+            super::sweep::solver_label(&settings.coarse_solver),
+            base.name
+        ),
+    )?;
+    let short_step_limit = probe(
+        scenario,
+        &base,
+        RigidBodyParams {
+            max_steps: settings.short_max_steps,
+            ..RigidBodyParams::default()
+        },
+        format!(
+            "max_steps {}, grading {}",
+            settings.short_max_steps, base.name
+        ),
+    )?;
+
+    let extreme_grading = Grading {
+        name: "extreme".into(),
+        description: Some("size-ratio probe".into()),
+        classes: settings
+            .extreme_grading
+            .iter()
+            .map(|&(diameter, percent)| SizeClass { diameter, percent })
+            .collect(),
+    };
+    extreme_grading.validate()?;
+    let stop_rule = StopRule {
+        max_discards: scenario.max_discards,
+        max_particles: None,
+    };
+    let (mut envelope_disks, mut envelope_lids, mut rapier_disks, mut rapier_unsettled) =
+        (0, 0, 0, 0);
+    let mut rapier_max_overlap: Mm = 0.0;
+    let mut replayed = Vec::new();
+    for seed in settings.seeds.seeds() {
+        let envelope = make_packing(
+            &mut EnvelopeDeposition::default(),
+            &extreme_grading,
+            scenario.rng,
+            Seed::Pcg(seed),
+            scenario.box_spec,
+            &stop_rule,
+        )?;
+        envelope_disks += envelope.particles.len();
+        envelope_lids += unsupported_disks(
+            &envelope,
+            crate::analysis::default_contact_tolerance(&envelope),
+        )
+        .len();
+        let mut rigid = RigidBodyDeposition::new(RigidBodyParams::default())?;
+        let rapier = make_packing(
+            &mut rigid,
+            &extreme_grading,
+            scenario.rng,
+            Seed::Pcg(seed),
+            scenario.box_spec,
+            &stop_rule,
+        )?;
+        rapier_disks += rapier.particles.len();
+        rapier_unsettled += rapier.unsettled.len();
+        rapier_max_overlap = rapier_max_overlap.max(check_geometry(&rapier, 0.0).max_overlap);
+        let mut rigid = RigidBodyDeposition::new(RigidBodyParams::default())?;
+        replayed.extend(replay_classified(&mut rigid, &envelope, true, 0, seed)?);
+    }
+    let diameters: Vec<Mm> = extreme_grading.classes.iter().map(|c| c.diameter).collect();
+    let extreme = ExtremeGrading {
+        grading: settings
+            .extreme_grading
+            .iter()
+            .map(|(d, p)| format!("{d} mm {p} %"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        size_ratio: diameters.last().copied().unwrap_or(1.0)
+            / diameters.first().copied().unwrap_or(1.0),
+        envelope_disks,
+        envelope_lids,
+        rapier_disks,
+        rapier_max_overlap,
+        rapier_unsettled,
+        agreement: AgreementSummary::of(&replayed),
+    };
+    Ok(FailureModes {
+        lids: lid_counts(scenario, ensemble),
+        coarse_solver,
+        short_step_limit,
+        extreme,
+        generator: degeneration(settings),
+    })
+}

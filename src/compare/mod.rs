@@ -1,0 +1,374 @@
+//! The comparison harness: every strategy on identical particle draws, and what their
+//! differences mean. `grainpack compare` is a thin shell over [`run_scenario`] and the writers
+//! in [`crate::report`].
+//!
+//! The report answers "how far can the paper's fast kinematic method be trusted, against
+//! physics?" in six parts: the ensemble per grading and strategy ([`ensemble`]); the one-step
+//! agreement on identical piles ([`agreement`]); figures; speed against accuracy ([`sweep`]);
+//! where methods fail ([`failures`]); and the boundary effect the paper asks about
+//! ([`boundary`]).
+//!
+//! Everything in [`ComparisonReport`] is deterministic whatever the thread count; wall-clock
+//! times are kept apart in [`Timings`].
+//!
+//! ## References
+//! Konishi (1971) §4–5 (the packings, their grading, void ratio and contact angles; the lid of
+//! Fig. 14; the open questions of boundary effect and particle numbers).
+
+pub mod agreement;
+pub mod boundary;
+pub mod ensemble;
+pub mod failures;
+mod progress;
+pub mod scenario;
+pub mod stats;
+pub mod sweep;
+
+pub use progress::Progress;
+pub use scenario::{Scenario, StrategyName, DEFAULT_SCENARIO};
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::deposition::EnvelopeDeposition;
+use crate::error::Result;
+use crate::packing::BoxSpec;
+use crate::rng::RngKind;
+use agreement::{replay_classified, AgreementSummary, ReplayedDisk};
+use boundary::BoundaryStudy;
+use ensemble::{build_strategy, Ensemble, RunRecord};
+use failures::FailureModes;
+use stats::Summary;
+use sweep::SweepPoint;
+
+/// The `format` of report.json.
+pub const REPORT_FORMAT: &str = "grainpack-comparison/1";
+
+/// The particle counts the paper reports for its gradings (§4).
+pub fn paper_particle_range(grading: &str) -> Option<&'static str> {
+    match grading {
+        "A" => Some("28–37"),
+        "B" => Some("32–43"),
+        "C" => Some("about 60"),
+        _ => None,
+    }
+}
+
+/// What the scenario was.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ScenarioSummary {
+    pub name: String,
+    pub title: String,
+    #[serde(rename = "box")]
+    pub box_spec: BoxSpec,
+    /// Grading labels (presets say they are reconstructions).
+    pub gradings: Vec<String>,
+    pub seeds: [u64; 2],
+    pub rng: RngKind,
+    pub strategies: Vec<StrategyName>,
+    pub max_discards: usize,
+}
+
+/// One grading × strategy line of the ensemble table.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EnsembleRow {
+    pub grading: String,
+    pub strategy: StrategyName,
+    pub paper_particles: Option<&'static str>,
+    pub particles: Summary,
+    pub void_ratio: Summary,
+    pub coordination_number: Summary,
+    pub anisotropy: Summary,
+    /// Over the packings that have a principal direction.
+    pub principal_direction_deg: Option<Summary>,
+    pub max_overlap: f64,
+    pub unsettled: usize,
+    /// Disks that moved under `check --physics`, over all packings; `None` when not run.
+    pub unstable: Option<usize>,
+    /// Disks their predecessors cannot hold up (the lid).
+    pub unsupported: usize,
+    pub contact_tolerance: f64,
+}
+
+/// One-step agreement in one direction.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AgreementRow {
+    /// `rapier-fixed replaying envelope` or the reverse.
+    pub direction: String,
+    /// A grading name, or `all`.
+    pub grading: String,
+    pub summary: AgreementSummary,
+}
+
+/// Report part 2.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AgreementSection {
+    pub rows: Vec<AgreementRow>,
+    /// The worst disagreements of rapier replaying the envelope, worst first.
+    pub worst: Vec<ReplayedDisk>,
+}
+
+/// Everything deterministic a comparison found: `report.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ComparisonReport {
+    pub format: &'static str,
+    pub generator: String,
+    pub scenario: ScenarioSummary,
+    pub ensemble: Vec<EnsembleRow>,
+    pub runs: Vec<RunRecord>,
+    pub agreement: Option<AgreementSection>,
+    pub sweep: Option<Vec<SweepPoint>>,
+    pub failures: Option<FailureModes>,
+    pub boundary: Option<BoundaryStudy>,
+}
+
+/// Wall-clock time of one packing.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunTiming {
+    pub grading: String,
+    pub seed: u64,
+    pub strategy: StrategyName,
+    pub seconds: f64,
+    pub seconds_per_disk: f64,
+}
+
+/// Mean time per packing and per disk of one strategy.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StrategyTiming {
+    pub strategy: StrategyName,
+    pub seconds_per_packing: f64,
+    pub seconds_per_disk: f64,
+}
+
+/// Machine-dependent figures: `timings.json`, and the last section of report.md.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Timings {
+    pub threads: usize,
+    pub total_seconds: f64,
+    pub strategies: Vec<StrategyTiming>,
+    pub runs: Vec<RunTiming>,
+    /// Per sweep point, in the report's sweep order.
+    pub sweep_seconds_per_disk: Vec<f64>,
+}
+
+/// A finished comparison: the report, its timings, and what the figures are drawn from.
+pub struct Comparison {
+    pub report: ComparisonReport,
+    pub timings: Timings,
+    pub ensemble: Ensemble,
+    /// Rapier replaying each envelope packing (for the gallery).
+    pub replayed: Vec<ReplayedDisk>,
+}
+
+fn ensemble_rows(scenario: &Scenario, ensemble: &Ensemble) -> Vec<EnsembleRow> {
+    let mut rows = Vec::new();
+    for g in &scenario.gradings {
+        for &strategy in &scenario.strategies {
+            let rs: Vec<&RunRecord> = ensemble
+                .records
+                .iter()
+                .filter(|r| &r.grading == g && r.strategy == strategy)
+                .collect();
+            let summary = |f: &dyn Fn(&RunRecord) -> f64| {
+                Summary::of(&rs.iter().map(|r| f(r)).collect::<Vec<_>>()).expect("seeds ≥ 1")
+            };
+            let directions: Vec<f64> = rs
+                .iter()
+                .filter_map(|r| r.principal_direction_deg)
+                .collect();
+            rows.push(EnsembleRow {
+                grading: g.clone(),
+                strategy,
+                paper_particles: paper_particle_range(g),
+                particles: summary(&|r| r.particles as f64),
+                void_ratio: summary(&|r| r.void_ratio),
+                coordination_number: summary(&|r| r.coordination_number),
+                anisotropy: summary(&|r| r.anisotropy),
+                principal_direction_deg: Summary::of(&directions),
+                max_overlap: rs.iter().map(|r| r.max_overlap).fold(0.0, f64::max),
+                unsettled: rs.iter().map(|r| r.unsettled).sum(),
+                unstable: rs.iter().map(|r| r.unstable.as_ref().map(Vec::len)).sum(),
+                unsupported: rs.iter().map(|r| r.unsupported.len()).sum(),
+                contact_tolerance: rs.first().map_or(0.0, |r| r.contact_tolerance),
+            });
+        }
+    }
+    rows
+}
+
+/// Both one-step replays on every (grading, seed) of the ensemble.
+fn run_agreement(
+    scenario: &Scenario,
+    ensemble: &Ensemble,
+    progress: &Progress,
+) -> Result<(AgreementSection, Vec<ReplayedDisk>)> {
+    let tasks: Vec<(usize, u64)> = (0..scenario.gradings.len())
+        .flat_map(|g| scenario.seeds.seeds().map(move |s| (g, s)))
+        .collect();
+    progress.start("replays", tasks.len());
+    let results: Vec<(Vec<ReplayedDisk>, Vec<ReplayedDisk>)> = tasks
+        .par_iter()
+        .map(|&(g, seed)| {
+            let name = &scenario.gradings[g];
+            let envelope = ensemble
+                .packing(name, seed, StrategyName::Envelope)
+                .expect("ensemble has the envelope");
+            let rapier = ensemble
+                .packing(name, seed, StrategyName::RapierFixed)
+                .expect("ensemble has rapier-fixed");
+            let mut rigid = build_strategy(StrategyName::RapierFixed)?;
+            let forward = replay_classified(rigid.as_mut(), envelope, true, g, seed)?;
+            let backward =
+                replay_classified(&mut EnvelopeDeposition::default(), rapier, false, g, seed)?;
+            progress.tick();
+            Ok((forward, backward))
+        })
+        .collect::<Result<_>>()?;
+    progress.finish();
+    let (forward, backward): (Vec<_>, Vec<_>) = results.into_iter().unzip();
+    let mut rows = Vec::new();
+    for (direction, per_task) in [
+        ("rapier-fixed replaying envelope", &forward),
+        ("envelope replaying rapier-fixed", &backward),
+    ] {
+        for (g, name) in scenario.gradings.iter().enumerate() {
+            let disks: Vec<ReplayedDisk> = per_task
+                .iter()
+                .flatten()
+                .filter(|d| d.grading_index == g)
+                .copied()
+                .collect();
+            rows.push(AgreementRow {
+                direction: direction.into(),
+                grading: name.clone(),
+                summary: AgreementSummary::of(&disks),
+            });
+        }
+        let all: Vec<ReplayedDisk> = per_task.iter().flatten().copied().collect();
+        rows.push(AgreementRow {
+            direction: direction.into(),
+            grading: "all".into(),
+            summary: AgreementSummary::of(&all),
+        });
+    }
+    let replayed: Vec<ReplayedDisk> = forward.into_iter().flatten().collect();
+    let mut worst = replayed.clone();
+    worst.sort_by(|a, b| b.distance.total_cmp(&a.distance));
+    worst.truncate(scenario.agreement.gallery);
+    Ok((AgreementSection { rows, worst }, replayed))
+}
+
+/// Runs a scenario: the ensemble, then each enabled study. Deterministic whatever rayon's thread
+/// count, apart from [`Timings`].
+pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparison> {
+    let start = Instant::now();
+    let ensemble = ensemble::run_ensemble(scenario, progress)?;
+    let has = |s| scenario.strategies.contains(&s);
+    let (agreement, replayed) = if scenario.agreement.enabled
+        && has(StrategyName::Envelope)
+        && has(StrategyName::RapierFixed)
+    {
+        let (section, replayed) = run_agreement(scenario, &ensemble, progress)?;
+        (Some(section), replayed)
+    } else {
+        (None, Vec::new())
+    };
+    let sweep = if scenario.sweep.enabled {
+        progress.start("sweeps", 1);
+        let s = sweep::run_sweep(scenario)?;
+        progress.finish();
+        Some(s)
+    } else {
+        None
+    };
+    let failures = if scenario.failures.enabled {
+        progress.start("failures", 1);
+        let f = failures::run_failures(scenario, &ensemble)?;
+        progress.finish();
+        Some(f)
+    } else {
+        None
+    };
+    let boundary = if scenario.boundary.enabled {
+        progress.start("boundary", 1);
+        let b = boundary::run_boundary(scenario)?;
+        progress.finish();
+        Some(b)
+    } else {
+        None
+    };
+
+    let runs: Vec<RunTiming> = ensemble
+        .records
+        .iter()
+        .zip(&ensemble.seconds)
+        .map(|(r, &seconds)| RunTiming {
+            grading: r.grading.clone(),
+            seed: r.seed,
+            strategy: r.strategy,
+            seconds,
+            seconds_per_disk: seconds / r.particles.max(1) as f64,
+        })
+        .collect();
+    let strategies = scenario
+        .strategies
+        .iter()
+        .map(|&strategy| {
+            let of: Vec<&RunTiming> = runs.iter().filter(|t| t.strategy == strategy).collect();
+            let seconds: f64 = of.iter().map(|t| t.seconds).sum();
+            let disks: usize = ensemble
+                .records
+                .iter()
+                .filter(|r| r.strategy == strategy)
+                .map(|r| r.particles)
+                .sum();
+            StrategyTiming {
+                strategy,
+                seconds_per_packing: seconds / of.len().max(1) as f64,
+                seconds_per_disk: seconds / disks.max(1) as f64,
+            }
+        })
+        .collect();
+    let report = ComparisonReport {
+        format: REPORT_FORMAT,
+        generator: crate::io::generator_string(),
+        scenario: ScenarioSummary {
+            name: scenario.name.clone(),
+            title: scenario.title.clone(),
+            box_spec: scenario.box_spec,
+            gradings: scenario
+                .gradings
+                .iter()
+                .map(|g| scenario.grading(g).map(|g| g.label()))
+                .collect::<Result<_>>()?,
+            seeds: [
+                scenario.seeds.first,
+                scenario.seeds.first + scenario.seeds.count as u64 - 1,
+            ],
+            rng: scenario.rng,
+            strategies: scenario.strategies.clone(),
+            max_discards: scenario.max_discards,
+        },
+        ensemble: ensemble_rows(scenario, &ensemble),
+        runs: ensemble.records.clone(),
+        agreement,
+        sweep: sweep.as_ref().map(|s| s.points.clone()),
+        failures,
+        boundary,
+    };
+    let timings = Timings {
+        threads: rayon::current_num_threads(),
+        total_seconds: start.elapsed().as_secs_f64(),
+        strategies,
+        runs,
+        sweep_seconds_per_disk: sweep.map(|s| s.seconds_per_disk).unwrap_or_default(),
+    };
+    Ok(Comparison {
+        report,
+        timings,
+        ensemble,
+        replayed,
+    })
+}

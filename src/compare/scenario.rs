@@ -1,0 +1,396 @@
+//! Scenario files: what a comparison runs (`compare/*.toml`).
+//!
+//! A scenario names the box, the gradings, the seeds and the strategies of the ensemble, and the
+//! settings of the one-step replays, the speed–accuracy sweeps, the failure modes and the
+//! boundary-effect study. Every table has defaults, so a scenario need only say what differs from
+//! the paper's set-up.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::error::{Error, Result};
+use crate::grading::Grading;
+use crate::packing::BoxSpec;
+use crate::rng::RngKind;
+use crate::Mm;
+
+/// A strategy of the ensemble, as a scenario names it.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Deserialize, serde::Serialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum StrategyName {
+    /// The paper's highest boundary line.
+    Envelope,
+    /// rapier2d, deposited disks fixed (the paper's assumption 1).
+    RapierFixed,
+    /// rapier2d, every disk dynamic.
+    RapierDynamic,
+}
+
+impl StrategyName {
+    pub fn label(self) -> &'static str {
+        match self {
+            StrategyName::Envelope => "envelope",
+            StrategyName::RapierFixed => "rapier-fixed",
+            StrategyName::RapierDynamic => "rapier-dynamic",
+        }
+    }
+}
+
+/// Seeds `first`, `first + 1`, …, `first + count − 1` of the pcg generator.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeedRange {
+    pub first: u64,
+    pub count: usize,
+}
+
+impl SeedRange {
+    pub fn seeds(&self) -> impl Iterator<Item = u64> {
+        self.first..self.first + self.count as u64
+    }
+}
+
+/// The one-step replays (report part 2).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AgreementSettings {
+    /// Run them (default true).
+    pub enabled: bool,
+    /// How many of the worst disagreements the gallery draws (default 6).
+    pub gallery: usize,
+}
+
+impl Default for AgreementSettings {
+    fn default() -> Self {
+        AgreementSettings {
+            enabled: true,
+            gallery: 6,
+        }
+    }
+}
+
+/// A rigid-body setting of the sweep: time step and contact stiffness.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSetting {
+    /// Time steps per simulated second (dt = 1 / steps_per_second).
+    pub steps_per_second: f64,
+    /// Contact natural frequency, Hz.
+    pub contact_hz: f64,
+}
+
+/// The speed–accuracy sweeps (report part 4).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SweepSettings {
+    pub enabled: bool,
+    /// The grading whose envelope packings serve as the replayed piles (default "A").
+    pub grading: String,
+    /// Seeds of those piles (default 1–3).
+    pub seeds: SeedRange,
+    /// Envelope grid spacings, mm (default 2, 1, 0.5, 0.25, 0.1, 0.05).
+    pub dx: Vec<Mm>,
+    /// The converged envelope reference, mm (default 0.01).
+    pub dx_reference: Mm,
+    /// Rigid-body settings, coarse to fine (default 120/120, 240/240, 240/480, 480/960,
+    /// 960/1920 steps per s / Hz).
+    pub rapier: Vec<SolverSetting>,
+    /// The converged rigid-body reference (default 1920 steps per s, 1920 Hz).
+    pub rapier_reference: SolverSetting,
+}
+
+impl Default for SweepSettings {
+    fn default() -> Self {
+        let s = |steps_per_second, contact_hz| SolverSetting {
+            steps_per_second,
+            contact_hz,
+        };
+        SweepSettings {
+            enabled: true,
+            grading: "A".into(),
+            seeds: SeedRange { first: 1, count: 3 },
+            dx: vec![2.0, 1.0, 0.5, 0.25, 0.1, 0.05],
+            dx_reference: 0.01,
+            rapier: vec![
+                s(120.0, 120.0),
+                s(240.0, 240.0),
+                s(240.0, 480.0),
+                s(480.0, 960.0),
+                s(960.0, 1920.0),
+            ],
+            rapier_reference: s(1920.0, 1920.0),
+        }
+    }
+}
+
+/// The failure modes (report part 5).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FailureSettings {
+    pub enabled: bool,
+    /// Seeds for the rigid-body and extreme-grading probes (default 1–3).
+    pub seeds: SeedRange,
+    /// Too coarse a time step and too soft contacts (default 30 steps per s, 30 Hz).
+    pub coarse_solver: SolverSetting,
+    /// A step limit too small for disks to settle (default 60).
+    pub short_max_steps: usize,
+    /// The extreme grading: (diameter mm, mass %) pairs (default 2 mm 0.2 %, 50 mm 99.8 %: a
+    /// 25:1 size ratio with about as many small disks as large ones).
+    pub extreme_grading: Vec<(Mm, f64)>,
+    /// How many random seed pairs of the middle-product generator to try (default 2000).
+    pub konishi_seed_pairs: usize,
+    /// How many numbers a paper-sized packing needs (default 400: 200 trials).
+    pub konishi_numbers_needed: u64,
+}
+
+impl Default for FailureSettings {
+    fn default() -> Self {
+        FailureSettings {
+            enabled: true,
+            seeds: SeedRange { first: 1, count: 3 },
+            coarse_solver: SolverSetting {
+                steps_per_second: 30.0,
+                contact_hz: 30.0,
+            },
+            short_max_steps: 60,
+            extreme_grading: vec![(2.0, 0.2), (50.0, 99.8)],
+            konishi_seed_pairs: 2000,
+            konishi_numbers_needed: 400,
+        }
+    }
+}
+
+/// The boundary-effect study (report part 6).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BoundarySettings {
+    pub enabled: bool,
+    /// Grading (default "B").
+    pub grading: String,
+    /// Seeds per width (default 1–10).
+    pub seeds: SeedRange,
+    /// Box widths, mm, ascending (default 250, 500, 1000, 2000); the height stays the scenario's.
+    pub widths: Vec<Mm>,
+    /// Width of the central window whose void ratio is compared across widths, mm (default 150).
+    pub window_width: Mm,
+    /// Strategies to run (default envelope only).
+    pub strategies: Vec<StrategyName>,
+}
+
+impl Default for BoundarySettings {
+    fn default() -> Self {
+        BoundarySettings {
+            enabled: true,
+            grading: "B".into(),
+            seeds: SeedRange {
+                first: 1,
+                count: 10,
+            },
+            widths: vec![250.0, 500.0, 1000.0, 2000.0],
+            window_width: 150.0,
+            strategies: vec![StrategyName::Envelope],
+        }
+    }
+}
+
+/// A comparison scenario.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name, used in file names.
+    pub name: String,
+    /// One line for the report's title.
+    pub title: String,
+    /// Where the report goes, relative to the scenario file's folder (default: the name).
+    #[serde(default)]
+    pub output: Option<PathBuf>,
+    /// Gradings: presets or grading files (relative to the scenario file).
+    pub gradings: Vec<String>,
+    /// The pcg seeds of the ensemble.
+    pub seeds: SeedRange,
+    /// Default pcg.
+    #[serde(default = "default_rng")]
+    pub rng: RngKind,
+    pub strategies: Vec<StrategyName>,
+    #[serde(default, rename = "box")]
+    pub box_spec: BoxSpec,
+    /// Default 10, the paper's.
+    #[serde(default = "default_max_discards")]
+    pub max_discards: usize,
+    /// Run `check --physics` on every packing (default true).
+    #[serde(default = "default_true")]
+    pub physics_check: bool,
+    /// Friction coefficient of that check (default 0.5). Frictionless, every packing made on a
+    /// fixed pile spreads (floor disks slide apart under the disks they carry), so the check would
+    /// flag the paper's assumption rather than its lid; with sand-like friction a disk held by
+    /// supports on both sides stays and one resting against nothing still rolls.
+    #[serde(default = "default_physics_friction")]
+    pub physics_friction: f64,
+    #[serde(default)]
+    pub agreement: AgreementSettings,
+    #[serde(default)]
+    pub sweep: SweepSettings,
+    #[serde(default)]
+    pub failures: FailureSettings,
+    #[serde(default)]
+    pub boundary: BoundarySettings,
+    /// The folder of the scenario file (grading files and the output are relative to it).
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+}
+
+fn default_rng() -> RngKind {
+    RngKind::Pcg
+}
+fn default_max_discards() -> usize {
+    10
+}
+fn default_physics_friction() -> f64 {
+    0.5
+}
+fn default_true() -> bool {
+    true
+}
+
+/// The scenario `grainpack compare` runs without an argument.
+pub const DEFAULT_SCENARIO: &str = "compare/paper.toml";
+
+impl Scenario {
+    /// Reads and validates a scenario file.
+    pub fn load(path: &Path) -> Result<Scenario> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut scenario: Scenario = toml::from_str(&text).map_err(|e| {
+            let reason = e.message().to_string();
+            let field = e
+                .span()
+                .map(|s| {
+                    let line = text[..s.start].lines().count().max(1);
+                    format!("line {line}")
+                })
+                .unwrap_or_else(|| "-".into());
+            Error::file(path, field, reason)
+        })?;
+        scenario.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        scenario.validate(path)?;
+        Ok(scenario)
+    }
+
+    /// The report folder.
+    pub fn output_dir(&self) -> PathBuf {
+        self.base_dir.join(
+            self.output
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(&self.name)),
+        )
+    }
+
+    /// Resolves a grading name of the scenario: a preset, or a file relative to the scenario.
+    pub fn grading(&self, spec: &str) -> Result<Grading> {
+        if let Some(g) = Grading::preset(spec) {
+            return Ok(g);
+        }
+        Grading::from_preset_or_file(&self.base_dir.join(spec).to_string_lossy())
+    }
+
+    fn validate(&self, path: &Path) -> Result<()> {
+        let bad = |field: &str, reason: String| Error::file(path, field, reason);
+        if self.name.is_empty() || self.name.contains(['/', '\\']) {
+            return Err(bad("name", "must be a plain non-empty name".into()));
+        }
+        if self.gradings.is_empty() {
+            return Err(bad("gradings", "needs at least one grading".into()));
+        }
+        if self.seeds.count == 0 {
+            return Err(bad("seeds.count", "must be at least 1".into()));
+        }
+        if self.strategies.is_empty() {
+            return Err(bad("strategies", "needs at least one strategy".into()));
+        }
+        if !(self.physics_friction.is_finite() && self.physics_friction >= 0.0) {
+            return Err(bad(
+                "physics_friction",
+                format!(
+                    "must be a non-negative number, got {}",
+                    self.physics_friction
+                ),
+            ));
+        }
+        if self.max_discards == 0 {
+            return Err(bad("max_discards", "must be at least 1".into()));
+        }
+        self.box_spec
+            .validate()
+            .map_err(|e| bad("box", e.to_string()))?;
+        for g in self
+            .gradings
+            .iter()
+            .chain([&self.sweep.grading, &self.boundary.grading])
+        {
+            let grading = self.grading(g)?;
+            grading.check_fits_width(self.box_spec.width)?;
+        }
+        let positive = |field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(bad(field, format!("must be positive, got {v}")))
+            }
+        };
+        for &dx in self.sweep.dx.iter().chain([&self.sweep.dx_reference]) {
+            positive("sweep.dx", dx)?;
+        }
+        for s in self
+            .sweep
+            .rapier
+            .iter()
+            .chain([&self.sweep.rapier_reference, &self.failures.coarse_solver])
+        {
+            positive("sweep.rapier.steps_per_second", s.steps_per_second)?;
+            positive("sweep.rapier.contact_hz", s.contact_hz)?;
+        }
+        if self.sweep.enabled && (self.sweep.seeds.count == 0 || self.sweep.dx.is_empty()) {
+            return Err(bad("sweep", "needs seeds and at least one dx".into()));
+        }
+        let widths = &self.boundary.widths;
+        if self.boundary.enabled {
+            if widths.is_empty() || widths.windows(2).any(|w| w[1] <= w[0]) {
+                return Err(bad(
+                    "boundary.widths",
+                    "must be a non-empty ascending list".into(),
+                ));
+            }
+            for &w in widths {
+                positive("boundary.widths", w)?;
+                if self.boundary.window_width >= w {
+                    return Err(bad(
+                        "boundary.window_width",
+                        format!(
+                            "{} mm does not fit inside a {w} mm box",
+                            self.boundary.window_width
+                        ),
+                    ));
+                }
+            }
+            if self.boundary.seeds.count < 2 {
+                return Err(bad(
+                    "boundary.seeds.count",
+                    "needs at least 2 seeds for a scatter".into(),
+                ));
+            }
+        }
+        let total: f64 = self.failures.extreme_grading.iter().map(|c| c.1).sum();
+        if self.failures.enabled && (total - 100.0).abs() > crate::grading::PERCENT_SUM_TOLERANCE {
+            return Err(bad(
+                "failures.extreme_grading",
+                format!("percents must sum to 100, got {total}"),
+            ));
+        }
+        Ok(())
+    }
+}

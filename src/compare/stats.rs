@@ -1,0 +1,78 @@
+//! Summary statistics of an ensemble: mean, sample standard deviation, Student-t 95 % confidence
+//! interval of the mean, range, quantiles.
+
+use serde::Serialize;
+
+/// Two-sided 97.5 % quantiles of Student's t for 1–30 degrees of freedom.
+const T_975: [f64; 30] = [
+    12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+    2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+    2.052, 2.048, 2.045, 2.042,
+];
+
+/// t(0.975, dof); the normal 1.96 beyond 30 degrees of freedom is within 4 % of it.
+fn t_975(dof: usize) -> f64 {
+    match dof {
+        0 => f64::NAN,
+        1..=30 => T_975[dof - 1],
+        _ => 1.96,
+    }
+}
+
+/// Mean, spread and range of a sample.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    pub n: usize,
+    pub mean: f64,
+    /// Sample standard deviation (n − 1); 0 for a single value.
+    pub sd: f64,
+    /// Half-width of the 95 % confidence interval of the mean (Student t); 0 for a single value.
+    pub ci95: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Summary {
+    /// `None` for an empty sample.
+    pub fn of(values: &[f64]) -> Option<Summary> {
+        let n = values.len();
+        if n == 0 {
+            return None;
+        }
+        let mean = values.iter().sum::<f64>() / n as f64;
+        let (sd, ci95) = if n > 1 {
+            let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+            let sd = var.sqrt();
+            (sd, t_975(n - 1) * sd / (n as f64).sqrt())
+        } else {
+            (0.0, 0.0)
+        };
+        let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Some(Summary {
+            n,
+            mean,
+            sd,
+            ci95,
+            min,
+            max,
+        })
+    }
+}
+
+/// The q-quantile (0 ≤ q ≤ 1) of `sorted` by linear interpolation; `NaN` when empty.
+pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let pos = q.clamp(0.0, 1.0) * (sorted.len() - 1) as f64;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    sorted[lo] + (sorted[hi] - sorted[lo]) * (pos - lo as f64)
+}
+
+/// Sorts a copy of `values` (NaN-free) ascending.
+pub fn sorted(values: impl IntoIterator<Item = f64>) -> Vec<f64> {
+    let mut v: Vec<f64> = values.into_iter().collect();
+    v.sort_by(f64::total_cmp);
+    v
+}

@@ -1,0 +1,247 @@
+//! Speed against accuracy (report part 4): each strategy over its resolution settings, on the
+//! same replayed piles, each setting a (cost, error) point.
+//!
+//! The error of a setting is the one-step distance of its rests to those of a converged
+//! reference of the same method (the envelope at a much finer Δx, rapier at a much smaller time
+//! step and stiffer contacts), and the deepest overlap of its rests with their piles. The knee is
+//! chosen on a deterministic cost (grid points per mm for the envelope, solver steps per disk for
+//! rapier), so that the choice does not depend on the machine; the chart plots measured time.
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::ensemble::make_packing;
+use super::scenario::{Scenario, SolverSetting};
+use super::stats::{quantile, sorted};
+use crate::deposition::{
+    replay, Deposition, EnvelopeDeposition, EnvelopeParams, Pile, Rest, RigidBodyDeposition,
+    RigidBodyParams, StopRule,
+};
+use crate::error::Result;
+use crate::geometry::Disk;
+use crate::packing::Packing;
+use crate::rng::Seed;
+use crate::Mm;
+
+/// One setting of a sweep.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SweepPoint {
+    /// `envelope` or `rapier`.
+    pub method: String,
+    /// e.g. `dx 0.5 mm` or `1/480 s, 960 Hz`.
+    pub setting: String,
+    /// The deterministic cost the knee is chosen on.
+    pub cost: f64,
+    /// Median, 95 % and max one-step distance to the converged reference, mm.
+    pub median_error: Mm,
+    pub p95_error: Mm,
+    pub max_error: Mm,
+    /// Deepest overlap of a replayed disk with its pile, mm.
+    pub max_overlap: Mm,
+    /// Disks the setting could not settle.
+    pub unsettled: usize,
+    /// Whether this point is the knee of its curve.
+    pub knee: bool,
+    /// Whether this is the strategy's default setting.
+    pub default: bool,
+}
+
+/// A sweep's points and the wall-clock time per disk of each (kept apart: machine-dependent).
+pub struct Sweep {
+    pub points: Vec<SweepPoint>,
+    pub seconds_per_disk: Vec<f64>,
+}
+
+/// A rigid-body strategy that counts the solver steps of its settles.
+struct Metered {
+    inner: RigidBodyDeposition,
+    steps: usize,
+}
+
+impl Deposition for Metered {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
+        let rest = self.inner.settle(pile, r, drop_x)?;
+        self.steps += self.inner.last_steps();
+        Ok(rest)
+    }
+}
+
+/// The rests of a replay of `piles` by `strategy`, with the time taken and unsettled count.
+fn rests(strategy: &mut dyn Deposition, piles: &[Packing]) -> Result<(Vec<Disk>, f64, usize)> {
+    let start = Instant::now();
+    let mut out = Vec::new();
+    let mut unsettled = 0;
+    for packing in piles {
+        let report = replay(strategy, packing)?;
+        unsettled += report.summary.unsettled;
+        for (p, d) in packing.particles.iter().zip(&report.disks) {
+            out.push(Disk::new(p.x + d.dx, p.y + d.dy, p.r));
+        }
+    }
+    Ok((out, start.elapsed().as_secs_f64(), unsettled))
+}
+
+/// Deepest overlap of each replayed disk with the pile it was replayed on.
+fn max_overlap(rests: &[Disk], piles: &[Packing]) -> Mm {
+    let mut k = 0;
+    let mut deepest: Mm = 0.0;
+    for packing in piles {
+        let disks = packing.disks();
+        for i in 0..disks.len() {
+            for pile_disk in &disks[..i] {
+                deepest = deepest.max(-rests[k].gap(pile_disk));
+            }
+            k += 1;
+        }
+    }
+    deepest
+}
+
+fn errors(rests: &[Disk], reference: &[Disk]) -> (Mm, Mm, Mm) {
+    let d = sorted(
+        rests
+            .iter()
+            .zip(reference)
+            .map(|(a, b)| a.centre_distance(b)),
+    );
+    (
+        quantile(&d, 0.5),
+        quantile(&d, 0.95),
+        d.last().copied().unwrap_or(0.0),
+    )
+}
+
+/// Marks the knee of a curve of (cost, error) points ordered from coarse to fine: the point
+/// furthest below the chord from the first to the last point in log–log coordinates (the
+/// "kneedle" construction).
+pub fn mark_knee(points: &mut [SweepPoint]) {
+    let floor = 1e-6;
+    let xy: Vec<(f64, f64)> = points
+        .iter()
+        .map(|p| (p.cost.max(floor).ln(), p.p95_error.max(floor).ln()))
+        .collect();
+    if xy.len() < 3 {
+        return;
+    }
+    let (first, last) = (xy[0], xy[xy.len() - 1]);
+    let (dx, dy) = (last.0 - first.0, last.1 - first.1);
+    let norm = dx.hypot(dy);
+    if norm == 0.0 {
+        return;
+    }
+    // Signed distance below the chord (positive: the curve bends towards low cost and error).
+    let below = |(x, y): (f64, f64)| ((x - first.0) * dy - (y - first.1) * dx) / norm;
+    let (knee, best) = xy.iter().enumerate().map(|(i, &p)| (i, below(p))).fold(
+        (0, f64::NEG_INFINITY),
+        |acc, (i, d)| if d > acc.1 { (i, d) } else { acc },
+    );
+    if best > 0.0 {
+        points[knee].knee = true;
+    }
+}
+
+fn solver_params(s: &SolverSetting) -> RigidBodyParams {
+    RigidBodyParams {
+        dt: 1.0 / s.steps_per_second,
+        contact_hz: s.contact_hz,
+        ..RigidBodyParams::default()
+    }
+}
+
+/// `1/480 s, 960 Hz`.
+pub fn solver_label(s: &SolverSetting) -> String {
+    format!("1/{} s, {} Hz", s.steps_per_second, s.contact_hz)
+}
+
+/// Runs both sweeps on the envelope packings of the sweep's grading and seeds.
+pub fn run_sweep(scenario: &Scenario) -> Result<Sweep> {
+    let settings = &scenario.sweep;
+    let grading = scenario.grading(&settings.grading)?;
+    let stop_rule = StopRule {
+        max_discards: scenario.max_discards,
+        max_particles: None,
+    };
+    let piles: Vec<Packing> = settings
+        .seeds
+        .seeds()
+        .map(|seed| {
+            make_packing(
+                &mut EnvelopeDeposition::default(),
+                &grading,
+                scenario.rng,
+                Seed::Pcg(seed),
+                scenario.box_spec,
+                &stop_rule,
+            )
+        })
+        .collect::<Result<_>>()?;
+    let disks: usize = piles
+        .iter()
+        .map(|p| p.particles.len())
+        .sum::<usize>()
+        .max(1);
+    let mut points = Vec::new();
+    let mut seconds_per_disk = Vec::new();
+
+    let envelope = |dx: Mm| EnvelopeDeposition::new(EnvelopeParams { dx });
+    let (reference, _, _) = rests(&mut envelope(settings.dx_reference)?, &piles)?;
+    let mut envelope_points = Vec::new();
+    for &dx in &settings.dx {
+        let (r, seconds, unsettled) = rests(&mut envelope(dx)?, &piles)?;
+        let (median_error, p95_error, max_error) = errors(&r, &reference);
+        envelope_points.push(SweepPoint {
+            method: "envelope".into(),
+            setting: format!("dx {dx} mm"),
+            cost: 1.0 / dx,
+            median_error,
+            p95_error,
+            max_error,
+            max_overlap: max_overlap(&r, &piles),
+            unsettled,
+            knee: false,
+            default: dx == EnvelopeParams::default().dx,
+        });
+        seconds_per_disk.push(seconds / disks as f64);
+    }
+    mark_knee(&mut envelope_points);
+    points.extend(envelope_points);
+
+    let rigid = |s: &SolverSetting| -> Result<Metered> {
+        Ok(Metered {
+            inner: RigidBodyDeposition::new(solver_params(s))?,
+            steps: 0,
+        })
+    };
+    let (reference, _, _) = rests(&mut rigid(&settings.rapier_reference)?, &piles)?;
+    let defaults = RigidBodyParams::default();
+    let mut rapier_points = Vec::new();
+    for s in &settings.rapier {
+        let mut strategy = rigid(s)?;
+        let (r, seconds, unsettled) = rests(&mut strategy, &piles)?;
+        let (median_error, p95_error, max_error) = errors(&r, &reference);
+        let p = solver_params(s);
+        rapier_points.push(SweepPoint {
+            method: "rapier".into(),
+            setting: solver_label(s),
+            cost: strategy.steps as f64 / disks as f64,
+            median_error,
+            p95_error,
+            max_error,
+            max_overlap: max_overlap(&r, &piles),
+            unsettled,
+            knee: false,
+            default: (p.dt - defaults.dt).abs() < 1e-12 && p.contact_hz == defaults.contact_hz,
+        });
+        seconds_per_disk.push(seconds / disks as f64);
+    }
+    mark_knee(&mut rapier_points);
+    points.extend(rapier_points);
+    Ok(Sweep {
+        points,
+        seconds_per_disk,
+    })
+}

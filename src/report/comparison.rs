@@ -1,0 +1,161 @@
+//! Writes a finished comparison into its folder: report.md, report.json, timings.json and the
+//! SVG figures, each file atomically.
+
+use std::path::Path;
+
+use super::figures::{
+    boundary_svg, gallery_svg, side_by_side_svg, speed_accuracy_svg, void_ratio_per_seed_svg,
+};
+use super::markdown::{
+    grading_figure, packings_figure, report_markdown, rose_figure, BOUNDARY_FIGURE, GALLERY_FIGURE,
+    SPEED_ACCURACY_FIGURE, VOID_RATIO_FIGURE,
+};
+use super::{
+    grading_plot_svg, rose_svg, GradingPlotOptions, GradingSeries, RoseOptions, RoseSeries,
+};
+use crate::analysis::{grading_comparison, AngleHistogram};
+use crate::compare::Comparison;
+use crate::error::{Error, Result};
+use crate::io::write_atomically;
+
+/// Writes every file of the report into `dir` (created if missing).
+pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let report = &comparison.report;
+    let ensemble = &comparison.ensemble;
+    let write = |name: &str, text: String| write_atomically(&dir.join(name), text.as_bytes());
+
+    let gradings: Vec<String> =
+        report
+            .ensemble
+            .iter()
+            .map(|r| r.grading.clone())
+            .fold(Vec::new(), |mut v, g| {
+                if !v.contains(&g) {
+                    v.push(g);
+                }
+                v
+            });
+    let first_seed = report.scenario.seeds[0];
+    for g in &gradings {
+        let panels: Vec<(&str, &crate::packing::Packing)> = report
+            .scenario
+            .strategies
+            .iter()
+            .filter_map(|&s| ensemble.packing(g, first_seed, s).map(|p| (s.label(), p)))
+            .collect();
+        let titled: Vec<(String, &crate::packing::Packing)> = panels
+            .iter()
+            .map(|(s, p)| (format!("{g}, seed {first_seed}, {s}"), *p))
+            .collect();
+        let refs: Vec<(&str, &crate::packing::Packing)> =
+            titled.iter().map(|(t, p)| (t.as_str(), *p)).collect();
+        write(&packings_figure(g), side_by_side_svg(&refs))?;
+
+        let mut histograms = Vec::new();
+        let mut pooled = Vec::new();
+        for &s in &report.scenario.strategies {
+            let records: Vec<usize> = (0..ensemble.records.len())
+                .filter(|&i| &ensemble.records[i].grading == g && ensemble.records[i].strategy == s)
+                .collect();
+            let mut sum = AngleHistogram::empty();
+            for &i in &records {
+                for (total, bin) in sum
+                    .bins
+                    .iter_mut()
+                    .zip(&ensemble.records[i].contact_angles.bins)
+                {
+                    total.count += bin.count;
+                }
+            }
+            histograms.push((format!("{} ({} contacts)", s.label(), sum.total()), sum));
+            // All seeds' particles together: the grading of the ensemble's result.
+            if let Some(&first) = records.first() {
+                let mut all = ensemble.packings[first].clone();
+                for &i in &records[1..] {
+                    all.particles
+                        .extend(ensemble.packings[i].particles.iter().copied());
+                }
+                pooled.push((
+                    format!("result, {} (all seeds)", s.label()),
+                    grading_comparison(&all, None),
+                ));
+            }
+        }
+        let series: Vec<RoseSeries<'_>> = histograms
+            .iter()
+            .map(|(label, h)| RoseSeries {
+                label,
+                histogram: h,
+            })
+            .collect();
+        write(
+            &rose_figure(g),
+            rose_svg(
+                &series,
+                &RoseOptions {
+                    title: format!("Contact plane angles, grading {g}"),
+                    ..RoseOptions::default()
+                },
+            ),
+        )?;
+        let series: Vec<GradingSeries<'_>> = pooled
+            .iter()
+            .map(|(label, grading)| GradingSeries { label, grading })
+            .collect();
+        write(
+            &grading_figure(g),
+            grading_plot_svg(
+                &series,
+                &GradingPlotOptions {
+                    title: format!("Grading by mass, {g}: target and result"),
+                    ..GradingPlotOptions::default()
+                },
+            ),
+        )?;
+    }
+    write(VOID_RATIO_FIGURE, void_ratio_per_seed_svg(report))?;
+    if let Some(points) = &report.sweep {
+        write(
+            SPEED_ACCURACY_FIGURE,
+            speed_accuracy_svg(points, &comparison.timings.sweep_seconds_per_disk),
+        )?;
+    }
+    if let Some(agreement) = &report.agreement {
+        let worst: Vec<_> = agreement
+            .worst
+            .iter()
+            .filter_map(|d| {
+                let g = &gradings[d.grading_index];
+                let packing =
+                    ensemble.packing(g, d.seed, crate::compare::StrategyName::Envelope)?;
+                let cause = d.class.map_or("agrees", |c| c.label());
+                Some((
+                    format!(
+                        "{g} seed {} disk {}: {:.1} mm, {cause}",
+                        d.seed, d.particle, d.distance
+                    ),
+                    packing,
+                    d,
+                ))
+            })
+            .collect();
+        write(GALLERY_FIGURE, gallery_svg(&worst))?;
+    }
+    if let Some(boundary) = &report.boundary {
+        write(BOUNDARY_FIGURE, boundary_svg(boundary))?;
+    }
+    write("report.json", super::json::report_json(report))?;
+    write(
+        "timings.json",
+        super::json::timings_json(&comparison.timings),
+    )?;
+    write(
+        "report.md",
+        report_markdown(report, Some(&comparison.timings)),
+    )?;
+    Ok(())
+}
