@@ -27,6 +27,10 @@ pub enum Command {
     Check(CheckArgs),
     /// Draw a packing as SVG, like the paper's Figs. 5-13.
     Render(RenderArgs),
+    /// Run every strategy on identical draws and write the comparison report.
+    Compare(CompareArgs),
+    /// Void ratio, contacts, contact-plane fabric and grading of a packing (the paper's Figs. 15-19).
+    Analyze(AnalyzeArgs),
     /// Detect contacts (disk pairs, floor, walls) and write the packing with them.
     Contacts(ContactsArgs),
 }
@@ -51,6 +55,7 @@ pub struct DrawArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct SampleArgs {
     /// Grading: a preset (A, B, C: reconstructions of the paper's Fig. 2) or a grading JSON file.
     #[arg(long, value_name = "PRESET|FILE")]
@@ -109,6 +114,7 @@ pub enum PackingFormat {
 }
 
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct PackArgs {
     /// Deposition strategy.
     #[arg(long, value_enum, default_value_t = Method::Envelope)]
@@ -145,6 +151,7 @@ pub struct PackArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct CheckArgs {
     /// A packing file.
     pub file: PathBuf,
@@ -185,6 +192,7 @@ pub struct ContactsArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct RenderArgs {
     /// A packing file.
     pub file: PathBuf,
@@ -197,4 +205,39 @@ pub struct RenderArgs {
     /// Pixels per mm.
     #[arg(long, value_name = "PX", default_value_t = 3.0)]
     pub scale: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct AnalyzeArgs {
+    /// A packing file.
+    pub file: PathBuf,
+    /// Print one JSON object instead of the summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Window of the void ratio, mm, inside the box [default: the box, 0,0,B,H].
+    #[arg(long, value_name = "X0,Y0,X1,Y1", allow_hyphen_values = true)]
+    pub window: Option<grainpack::analysis::Window>,
+    /// Gap below which surfaces touch, mm; given, it re-detects contacts even when the file has its
+    /// own [default: the file's contacts, else 0.05].
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub contact_tolerance: Option<f64>,
+    /// Write the rose diagram of contact-plane angles (SVG), like the paper's Figs. 17-19.
+    #[arg(long, value_name = "FILE.svg")]
+    pub rose: Option<PathBuf>,
+    /// Write the grading plot, target and result percent finer by mass (SVG).
+    #[arg(long, value_name = "FILE.svg")]
+    pub grading_plot: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct CompareArgs {
+    /// The scenario file [default: compare/paper.toml].
+    pub scenario: Option<PathBuf>,
+    /// Report folder [default: the scenario's `output`, beside the scenario file].
+    #[arg(short, long, value_name = "DIR")]
+    pub output: Option<PathBuf>,
+    /// Worker threads [default: all cores]; the report is the same for any count.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
 }

@@ -18,6 +18,7 @@
 //! All lengths are millimetres ([`Mm`]).
 
 pub mod analysis;
+pub mod compare;
 pub mod deposition;
 pub mod draws;
 pub mod error;
@@ -26,6 +27,7 @@ pub mod grading;
 pub mod io;
 pub mod packing;
 pub mod render;
+pub mod report;
 pub mod rng;
 pub mod validate;
 

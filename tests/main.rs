@@ -1,3 +1,11 @@
-//! The one integration-test binary (one link of rapier instead of one per file).
+//! The one integration-test binary (one link of rapier instead of one per file, as parry does).
 
+mod common;
+
+mod analysis;
+mod cli;
+mod driver;
+mod envelope;
+mod grading_and_draws;
+mod middle_product;
 mod rigid_body;

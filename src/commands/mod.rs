@@ -1,6 +1,8 @@
 //! One file per subcommand: each turns parsed flags into library calls and writes the output.
 
+mod analyze;
 mod check;
+mod compare;
 mod contacts;
 mod pack;
 mod render;
@@ -22,7 +24,9 @@ pub fn run(command: Command) -> anyhow::Result<ExitCode> {
         Command::Pack(args) => pack::run(args),
         Command::Check(args) => check::run(args),
         Command::Render(args) => render::run(args),
+        Command::Analyze(args) => analyze::run(args),
         Command::Contacts(args) => contacts::run(args),
+        Command::Compare(args) => compare::run(args),
     }
 }
 

@@ -1,9 +1,12 @@
-//! Validation of packings: geometric (overlap-free and inside the box) in `overlap`, physical
-//! stability under gravity (rapier2d, every disk dynamic) in `physics`.
+//! Validation of packings: geometric (overlap-free and inside the box) in `overlap`, static
+//! support of each disk by the disks before it (the lid count) in `support`, physical stability
+//! under gravity (rapier2d, every disk dynamic) in `physics`.
 
 mod overlap;
 mod physics;
+mod support;
 
 pub(crate) use overlap::for_each_close_pair;
 pub use overlap::{check_geometry, GeometryReport, WorstPair};
 pub use physics::{check_physics, Displacement, PhysicsCheckParams, PhysicsReport};
+pub use support::{holds_up, support_angles, unsupported_disks, Unsupported};
