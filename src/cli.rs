@@ -139,7 +139,7 @@ pub struct PackArgs {
     /// --method and write per-disk distances and a summary instead of a packing.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["grading", "seed", "draws", "contacts"])]
     pub replay: Option<PathBuf>,
-    /// Add detected contacts (default tolerance) to the packing file.
+    /// Add detected contacts to the packing file (tolerance as `grainpack contacts` defaults it).
     #[arg(long)]
     pub contacts: bool,
     /// Output format.
@@ -183,9 +183,10 @@ pub struct CheckArgs {
 pub struct ContactsArgs {
     /// A packing file (from any strategy).
     pub file: PathBuf,
-    /// Surfaces closer than this count as touching, mm (negative gaps are overlaps).
-    #[arg(long, value_name = "MM", default_value_t = grainpack::analysis::DEFAULT_CONTACT_TOLERANCE)]
-    pub tolerance: f64,
+    /// Surfaces closer than this count as touching, mm (negative gaps are overlaps)
+    /// [default: the envelope's Δx for envelope packings, 0.05 for others].
+    #[arg(long, value_name = "MM")]
+    pub tolerance: Option<f64>,
     /// Output file (default: standard output).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,

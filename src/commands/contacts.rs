@@ -2,26 +2,28 @@
 
 use std::process::ExitCode;
 
-use grainpack::analysis::detect_contacts;
+use grainpack::analysis::{default_contact_tolerance, detect_contacts};
 use grainpack::error::Error;
 use grainpack::io::{packing_to_json, read_packing, write_output, Output};
 
 use crate::cli::ContactsArgs;
 
 pub fn run(args: ContactsArgs) -> anyhow::Result<ExitCode> {
-    if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
-        return Err(Error::flag(
-            "--tolerance",
-            format!(
-                "must be a non-negative number of mm, got {}",
-                args.tolerance
-            ),
-        )
-        .into());
+    if let Some(t) = args.tolerance {
+        if !(t.is_finite() && t >= 0.0) {
+            return Err(Error::flag(
+                "--tolerance",
+                format!("must be a non-negative number of mm, got {t}"),
+            )
+            .into());
+        }
     }
     let mut packing = read_packing(&args.file)?;
-    packing.contacts = Some(detect_contacts(&packing, args.tolerance));
-    packing.contact_tolerance = Some(args.tolerance);
+    let tolerance = args
+        .tolerance
+        .unwrap_or_else(|| default_contact_tolerance(&packing));
+    packing.contacts = Some(detect_contacts(&packing, tolerance));
+    packing.contact_tolerance = Some(tolerance);
     write_output(
         &Output::from_option(args.output),
         packing_to_json(&packing).as_bytes(),

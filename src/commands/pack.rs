@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use grainpack::analysis::{detect_contacts, DEFAULT_CONTACT_TOLERANCE};
+use grainpack::analysis::{default_contact_tolerance, detect_contacts};
 use grainpack::deposition::{
     deposit, replay, Deposition, EnvelopeDeposition, EnvelopeParams, PileMode, RigidBodyDeposition,
     RigidBodyParams, StopRule,
@@ -35,8 +35,9 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
         run.draws_file = input.draws_file;
     }
     if args.contacts {
-        packing.contacts = Some(detect_contacts(&packing, DEFAULT_CONTACT_TOLERANCE));
-        packing.contact_tolerance = Some(DEFAULT_CONTACT_TOLERANCE);
+        let tolerance = default_contact_tolerance(&packing);
+        packing.contacts = Some(detect_contacts(&packing, tolerance));
+        packing.contact_tolerance = Some(tolerance);
     }
     if !packing.unsettled.is_empty() {
         eprintln!(
