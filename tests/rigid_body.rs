@@ -307,17 +307,23 @@ fn a_dynamic_pile_records_where_its_disks_ended_and_its_mode() {
 }
 
 #[test]
-fn rapier_replaying_its_own_packing_puts_every_disk_back_where_it_was() {
-    let stop = up_to(15);
-    let p = rapier_packing("A", 3, RigidBodyParams::default(), stop);
-    let report = replay(&mut rapier(), &p).unwrap();
-    assert_eq!(report.disks.len(), 15);
-    assert!(
-        report.summary.max_distance < 1e-6,
+fn rapier_replaying_its_own_packing_file_puts_every_disk_back_bit_for_bit() {
+    // A full run (with discarded disks that entered and left the world), written and read back:
+    // the replay grows a fresh world one disk at a time and must give the same answers.
+    let p = rapier_packing("A", 3, RigidBodyParams::default(), StopRule::default());
+    assert!(!p.discarded.is_empty());
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("r.json");
+    std::fs::write(&path, grainpack::io::packing_to_json(&p)).unwrap();
+    let read = grainpack::io::read_packing(&path).unwrap();
+    let report = replay(&mut rapier(), &read).unwrap();
+    assert_eq!(report.disks.len(), p.particles.len());
+    assert_eq!(
+        report.summary.max_distance,
+        0.0,
         "{}",
         report.summary.line()
     );
-    assert_eq!(report.summary.within_0_05_mm, 1.0);
 }
 
 #[test]
