@@ -87,7 +87,11 @@ pub struct RigidBodyParams {
     /// Coulomb friction coefficient of every pair (`--friction`). Default 0, as the paper's disks
     /// slide down any slope (assumption 2).
     pub friction: f64,
-    /// Fixed or dynamic pile (`--pile`). Default fixed, the paper's assumption 1.
+    /// Fixed or dynamic pile (`--pile`). Default fixed, the paper's assumption 1. Measured with a
+    /// dynamic pile (A–C, seeds 1–5, 0.6–1.8 s per packing): max overlap 0.004–0.009 mm in 14 of
+    /// 15 packings but 0.43 mm in one (two floor disks squeezed together under a wedge), and in 4
+    /// of 15 a deposited disk was lifted up to 0.46 mm above H + ΔH by later ones (the stop rule
+    /// only tests the new disk).
     pub pile: PileMode,
     /// Settled after this many consecutive quiet steps. Default 24 (0.05 s at 1/480 s); 48 changed
     /// no position.
