@@ -126,18 +126,27 @@ pub struct PackArgs {
     /// Grid spacing Δx of the envelope, mm.
     #[arg(long, value_name = "MM", default_value_t = grainpack::deposition::DEFAULT_DX)]
     pub dx: f64,
-    /// Friction coefficient of every pair (--method rapier).
-    #[arg(long, value_name = "F", default_value_t = 0.0)]
-    pub friction: f64,
-    /// Deposited disks stay fixed (the paper's assumption) or stay dynamic (--method rapier).
-    #[arg(long, value_enum, default_value_t = PileMode::Fixed)]
-    pub pile: PileMode,
-    /// Steps after which a disk that has not come to rest is recorded as unsettled (--method rapier).
-    #[arg(long, value_name = "N", default_value_t = grainpack::deposition::RigidBodyParams::default().max_steps)]
-    pub max_steps: usize,
+    /// Friction coefficient of every pair (--method rapier only) [default: 0].
+    #[arg(long, value_name = "F")]
+    pub friction: Option<f64>,
+    /// Deposited disks stay fixed (the paper's assumption) or stay dynamic (--method rapier only)
+    /// [default: fixed].
+    #[arg(long, value_enum)]
+    pub pile: Option<PileMode>,
+    /// Steps after which a disk that has not come to rest is recorded as unsettled (--method
+    /// rapier only) [default: 20000].
+    #[arg(long, value_name = "N")]
+    pub max_steps: Option<usize>,
     /// One-step cross-check: place each disk of this packing on its own earlier disks with
     /// --method and write per-disk distances and a summary instead of a packing.
-    #[arg(long, value_name = "FILE", conflicts_with_all = ["grading", "seed", "draws", "contacts"])]
+    #[arg(
+        long,
+        value_name = "FILE",
+        conflicts_with_all = [
+            "grading", "seed", "rng", "draws", "contacts", "width", "height", "overfill",
+            "max_discards", "max_particles", "format",
+        ]
+    )]
     pub replay: Option<PathBuf>,
     /// Add detected contacts to the packing file (tolerance as `grainpack contacts` defaults it).
     #[arg(long)]

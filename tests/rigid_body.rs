@@ -249,20 +249,40 @@ fn invalid_rapier_flags_are_one_line_errors_naming_the_flag() {
         assert_eq!(err.lines().count(), 1, "{err}");
         assert!(err.contains(flag), "{err}");
     }
-    let out = run(
-        dir.path(),
-        &[
-            "pack",
-            "--method",
-            "rapier",
+    for (args, flag) in [
+        (
+            vec![
+                "--method",
+                "rapier",
+                "--pile",
+                "dynamic",
+                "--replay",
+                "missing.json",
+            ],
             "--pile",
-            "dynamic",
-            "--replay",
-            "missing.json",
-        ],
-    );
-    assert_eq!(out.status.code(), Some(2));
-    assert!(stderr(&out).contains("--pile"), "{}", stderr(&out));
+        ),
+        (
+            vec!["--friction", "0.3", "--grading", "A", "--seed", "1"],
+            "--friction",
+        ),
+        (
+            vec!["--max-steps", "9", "--grading", "A", "--seed", "1"],
+            "--max-steps",
+        ),
+        (
+            vec!["--replay", "missing.json", "--width", "300"],
+            "--width",
+        ),
+        (vec!["--replay", "missing.json"], "missing.json"),
+    ] {
+        let mut all = vec!["pack"];
+        all.extend(args);
+        let out = run(dir.path(), &all);
+        assert_eq!(out.status.code(), Some(2), "{all:?}");
+        let err = stderr(&out);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(flag), "{err}");
+    }
 }
 
 #[test]

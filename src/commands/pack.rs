@@ -41,9 +41,8 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     }
     if !packing.unsettled.is_empty() {
         eprintln!(
-            "warning: {} disk(s) did not come to rest within --max-steps {} (draws {:?}); recorded in \"unsettled\"",
+            "warning: {} disk(s) did not come to rest within --max-steps (draws {:?}); recorded in \"unsettled\"",
             packing.unsettled.len(),
-            args.max_steps,
             packing.unsettled
         );
     }
@@ -57,13 +56,27 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
 
 fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition>> {
     Ok(match args.method {
-        Method::Envelope => Box::new(EnvelopeDeposition::new(EnvelopeParams { dx: args.dx })?),
-        Method::Rapier => Box::new(RigidBodyDeposition::new(RigidBodyParams {
-            friction: args.friction,
-            pile: args.pile,
-            max_steps: args.max_steps,
-            ..RigidBodyParams::default()
-        })?),
+        Method::Envelope => {
+            for (flag, given) in [
+                ("--friction", args.friction.is_some()),
+                ("--pile", args.pile.is_some()),
+                ("--max-steps", args.max_steps.is_some()),
+            ] {
+                if given {
+                    return Err(Error::flag(flag, "applies to --method rapier only"));
+                }
+            }
+            Box::new(EnvelopeDeposition::new(EnvelopeParams { dx: args.dx })?)
+        }
+        Method::Rapier => {
+            let defaults = RigidBodyParams::default();
+            Box::new(RigidBodyDeposition::new(RigidBodyParams {
+                friction: args.friction.unwrap_or(defaults.friction),
+                pile: args.pile.unwrap_or(defaults.pile),
+                max_steps: args.max_steps.unwrap_or(defaults.max_steps),
+                ..defaults
+            })?)
+        }
     })
 }
 
@@ -73,15 +86,12 @@ fn run_replay(
     strategy: &mut dyn Deposition,
     path: &std::path::Path,
 ) -> anyhow::Result<ExitCode> {
-    if args.method == Method::Rapier && args.pile == PileMode::Dynamic {
+    if args.pile == Some(PileMode::Dynamic) {
         return Err(Error::flag(
             "--pile",
             "dynamic cannot be used with --replay, which holds the file's pile fixed",
         )
         .into());
-    }
-    if args.format != PackingFormat::Json {
-        return Err(Error::flag("--format", "a replay report is JSON only").into());
     }
     let packing = read_packing(path)?;
     let report = replay(strategy, &packing)?;
