@@ -4,7 +4,8 @@
 //! ("model no more than a scene needs"): settled disks are parentless colliders, outside the
 //! solver's active set, and only the falling disk is simulated. This deposits 5,500 disks of
 //! grading A in a box 5,000 mm wide (tall enough that none is discarded) and prints the time and
-//! steps per disk for the first 500 and for disks 5,000–5,500. Plain `Instant` timing, one run.
+//! steps per disk for the first 500 and for disks 5,000–5,500, then the same drop beside piles of
+//! 0, 5,000 and 20,000 disks (the scene held constant). Plain `Instant` timing, one run.
 
 use std::time::{Duration, Instant};
 
@@ -40,6 +41,41 @@ impl Deposition for Timed {
 fn main() {
     paper_box();
     wide_box();
+    same_drop_beside_a_growing_pile();
+}
+
+/// The same drop (a 20 mm disk onto the bare floor) beside a block of N settled disks it never
+/// touches: the cost of one drop with the scene held constant, so only the pile's size varies.
+fn same_drop_beside_a_growing_pile() {
+    let box_spec = BoxSpec {
+        width: 5_000.0,
+        height: 3_000.0,
+        overfill: 10.0,
+    };
+    for n in [0usize, 5_000, 20_000] {
+        let disks = (0..n)
+            .map(|k| {
+                let (i, j) = ((k % 100) as f64, (k / 100) as f64);
+                grainpack::geometry::Disk::new(2_610.0 + 20.0 * i, 10.0 + 20.0 * j, 10.0)
+            })
+            .collect();
+        let pile = Pile { box_spec, disks };
+        let mut strategy = RigidBodyDeposition::new(RigidBodyParams::default()).expect("valid");
+        strategy.settle(&pile, 10.0, 100.0).expect("settles");
+        let (start, mut steps) = (Instant::now(), 0);
+        for k in 0..100 {
+            strategy
+                .settle(&pile, 10.0, 100.0 + k as f64)
+                .expect("settles");
+            steps += strategy.last_steps();
+        }
+        let time = start.elapsed().as_secs_f64();
+        println!(
+            "rapier, one drop beside {n:>6} settled disks: {:.1} µs per drop, {:.2} µs per step",
+            time * 1e4,
+            time * 1e6 / steps as f64
+        );
+    }
 }
 
 /// The paper's 250 × 125 mm box, presets A–C, 20 seeds each: time and steps per trial.

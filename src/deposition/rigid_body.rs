@@ -33,7 +33,7 @@
 //! descended), §3 (the wall rule); `shared/RAPIER.md` (rapier2d 0.36 facts).
 
 use rapier2d::prelude::{
-    ColliderBuilder, ColliderHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
+    ColliderBuilder, ColliderHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, SharedShape,
     SpringCoefficients, Vector,
 };
 use serde::{Deserialize, Serialize};
@@ -195,6 +195,8 @@ pub(crate) struct World {
     physics: PhysicsWorld,
     params: RigidBodyParams,
     box_spec: BoxSpec,
+    /// Where an idle body waits, above the walls and out of every disk's reach.
+    parking: (f32, f32),
 }
 
 impl World {
@@ -243,6 +245,7 @@ impl World {
             physics,
             params,
             box_spec,
+            parking: (b / 2.0, top + 2.0 * t),
         }
     }
 
@@ -281,6 +284,32 @@ impl World {
             .density(1.0)
             .build();
         self.physics.insert(body, collider).0
+    }
+
+    /// Moves dynamic body `h` to the centre of `d`, resized to its radius and at rest.
+    ///
+    /// The fixed-pile strategy drops every disk with one such body rather than inserting and
+    /// removing one per disk: any collider removal makes rapier's broad phase refit its whole
+    /// tree (`must_full_refit` in rapier's `broad_phase_bvh/update.rs`), measured at 100 µs per
+    /// drop with 5,000 pile disks and 385 µs with 20,000, against 3 µs with none.
+    pub(crate) fn reset_dynamic(&mut self, h: RigidBodyHandle, d: &Disk) {
+        let collider = self.physics.bodies[h].colliders()[0];
+        self.physics.colliders[collider].set_shape(SharedShape::ball(d.r as f32));
+        let body = &mut self.physics.bodies[h];
+        body.set_translation(Vector::new(d.x as f32, d.y as f32), true);
+        body.set_linvel(Vector::ZERO, true);
+        body.set_angvel(0.0, true);
+        body.recompute_mass_properties_from_colliders(&self.physics.colliders);
+    }
+
+    /// Puts body `h` out of reach above the walls and steps once, so that the narrow phase drops
+    /// its contact pairs: the next disk starts without warm-start impulses of the last one, as a
+    /// fresh body would.
+    pub(crate) fn park(&mut self, h: RigidBodyHandle) {
+        let body = &mut self.physics.bodies[h];
+        body.set_translation(Vector::new(self.parking.0, self.parking.1), true);
+        body.set_linvel(Vector::ZERO, true);
+        self.physics.step();
     }
 
     pub(crate) fn remove(&mut self, h: RigidBodyHandle) {
@@ -344,14 +373,68 @@ impl Escape {
     }
 }
 
+/// Width of the columns the pile is indexed by, mm: about a disk, so a release height reads a
+/// few columns rather than the whole pile.
+const COLUMN: Mm = 25.0;
+
+/// The pile disks already in the world, indexed by column of x so that the release height (the
+/// highest boundary line at the drop point) costs the same on any pile.
+#[derive(Default)]
+struct KnownPile {
+    count: usize,
+    first: Option<Disk>,
+    last: Option<Disk>,
+    r_max: Mm,
+    columns: Vec<Vec<Disk>>,
+}
+
+impl KnownPile {
+    fn push(&mut self, d: Disk) {
+        let c = ((d.x / COLUMN).floor().max(0.0)) as usize;
+        if self.columns.len() <= c {
+            self.columns.resize_with(c + 1, Vec::new);
+        }
+        self.columns[c].push(d);
+        self.r_max = self.r_max.max(d.r);
+        self.first.get_or_insert(d);
+        self.last = Some(d);
+        self.count += 1;
+    }
+
+    /// Whether `pile` starts with the disks already known. The driver and the one-step replay
+    /// only ever grow a pile, which the trait allows strategies to rely on; first and last disk
+    /// and the count tell a grown pile from another one in O(1).
+    fn is_prefix_of(&self, pile: &[Disk]) -> bool {
+        self.count <= pile.len()
+            && (self.count == 0
+                || (Some(pile[0]) == self.first && Some(pile[self.count - 1]) == self.last))
+    }
+
+    /// The highest boundary line for radius `r` at `x`, from the columns within reach only: the
+    /// same maximum over the same disks as `highest_boundary_line` on the whole pile.
+    fn release_height(&self, r: Mm, x: Mm) -> Mm {
+        let reach = r + self.r_max;
+        let lo = ((x - reach) / COLUMN).floor().max(0.0) as usize;
+        let hi = ((x + reach) / COLUMN).floor().max(0.0) as usize;
+        self.columns
+            .iter()
+            .take(hi + 1)
+            .skip(lo)
+            .map(|column| highest_boundary_line(column, r, x))
+            .fold(r, f64::max)
+    }
+}
+
 /// The rigid-body deposition (`--method rapier`).
 pub struct RigidBodyDeposition {
     params: RigidBodyParams,
     /// The persistent world and the pile disks already in it (fixed pile: as colliders; dynamic
     /// pile: as bodies, with their handles).
     world: Option<World>,
-    in_world: Vec<Disk>,
+    in_world: KnownPile,
     bodies: Vec<RigidBodyHandle>,
+    /// Fixed pile: the one dynamic body every disk falls as (see [`World::reset_dynamic`]).
+    probe: Option<RigidBodyHandle>,
     /// Dynamic pile: the body of the disk the last `settle` placed, until the driver commits it.
     pending: Option<(RigidBodyHandle, Disk)>,
     /// Steps the last `settle` took (benchmarks and reports).
@@ -364,8 +447,9 @@ impl RigidBodyDeposition {
         Ok(RigidBodyDeposition {
             params,
             world: None,
-            in_world: Vec::new(),
+            in_world: KnownPile::default(),
             bodies: Vec::new(),
+            probe: None,
             pending: None,
             last_steps: 0,
         })
@@ -388,15 +472,20 @@ impl RigidBodyDeposition {
             .world
             .as_ref()
             .is_some_and(|w| w.box_spec == pile.box_spec);
-        let prefix = self.in_world.len() <= pile.disks.len()
-            && pile.disks[..self.in_world.len()] == self.in_world[..];
+        let prefix = self.in_world.is_prefix_of(&pile.disks);
         if !(same_box && prefix) {
-            self.world = Some(World::new(self.params, pile.box_spec));
-            self.in_world.clear();
+            let mut world = World::new(self.params, pile.box_spec);
+            // Created first, so that its handles come before the pile's in every world.
+            self.probe = (self.params.pile == PileMode::Fixed).then(|| {
+                let parked = Disk::new(world.parking.0 as f64, world.parking.1 as f64, 1.0);
+                world.add_dynamic(&parked)
+            });
+            self.world = Some(world);
+            self.in_world = KnownPile::default();
             self.bodies.clear();
         }
         let world = self.world.as_mut().expect("built above");
-        for d in &pile.disks[self.in_world.len()..] {
+        for d in &pile.disks[self.in_world.count..] {
             match self.params.pile {
                 PileMode::Fixed => {
                     world.add_fixed(d);
@@ -428,10 +517,16 @@ impl Deposition for RigidBodyDeposition {
         }
         self.sync(pile);
         let x0 = pile.box_spec.clamp_to_walls(drop_x, r);
-        let y0 = highest_boundary_line(&pile.disks, r, x0) + self.params.release_gap;
+        let y0 = self.in_world.release_height(r, x0) + self.params.release_gap;
         let disk = Disk::new(x0, y0, r);
         let world = self.world.as_mut().expect("synced");
-        let h = world.add_dynamic(&disk);
+        let h = match self.probe {
+            Some(probe) => {
+                world.reset_dynamic(probe, &disk);
+                probe
+            }
+            None => world.add_dynamic(&disk),
+        };
         let mut tracked = vec![h];
         if self.params.pile == PileMode::Dynamic {
             tracked.extend(self.bodies.iter().copied());
@@ -454,7 +549,8 @@ impl Deposition for RigidBodyDeposition {
                 };
                 // The world is no longer the pile: rebuild it on the next call.
                 self.world = None;
-                self.in_world.clear();
+                self.probe = None;
+                self.in_world = KnownPile::default();
                 self.bodies.clear();
                 return Err(Error::deposition(what));
             }
@@ -462,7 +558,7 @@ impl Deposition for RigidBodyDeposition {
         self.last_steps = steps;
         let (x, y) = world.position(h);
         match self.params.pile {
-            PileMode::Fixed => world.remove(h),
+            PileMode::Fixed => world.park(h),
             PileMode::Dynamic => self.pending = Some((h, Disk::new(x, y, r))),
         }
         Ok(Rest { x, y, settled })
@@ -484,7 +580,10 @@ impl Deposition for RigidBodyDeposition {
             d.x = x;
             d.y = y;
         }
-        self.in_world.clone_from(&pile.disks);
+        self.in_world = KnownPile::default();
+        for d in &pile.disks {
+            self.in_world.push(*d);
+        }
     }
 
     fn parameters(&self) -> serde_json::Value {
