@@ -16,8 +16,11 @@
 //!   world persists between calls; each deposited disk enters as a fresh parentless (fixed)
 //!   collider, never through `set_body_type(Fixed)`, which keeps the body in the active set and
 //!   made the step cost grow with the pile (66 µs to 500 µs per step by N ≈ 3,400, RAPIER.md).
-//!   Only the falling disk is simulated, so the cost per disk does not grow with the pile (see
-//!   `benches/deposition.rs`). Fixed–fixed pairs cost nothing.
+//!   Only the falling disk is simulated, and every disk falls as the same reused body: removing
+//!   a body (or any collider) makes rapier's broad phase refit its whole tree, which made a drop
+//!   cost 20 ns per pile disk. Fixed–fixed pairs cost nothing. So the cost of a drop does not
+//!   grow with the pile (`benches/deposition.rs`: 2.1 µs per step beside 0, 5,000 or 20,000
+//!   settled disks).
 //! - [`PileMode::Dynamic`]: every disk stays a dynamic body and the pile may rearrange; a step ends
 //!   when the new disk and the whole pile are at rest, and the driver takes the moved positions
 //!   through [`Deposition::commit`].
