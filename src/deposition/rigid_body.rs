@@ -262,8 +262,11 @@ impl World {
         self.physics.insert_collider(c, None)
     }
 
-    pub(crate) fn remove_fixed(&mut self, h: ColliderHandle) {
-        self.physics.remove_collider(h);
+    /// Moves fixed disk `h` to the centre of `d`, or out of reach above the walls with `None`
+    /// (moving it, unlike removing it, spares the broad phase a refit of its whole tree).
+    pub(crate) fn move_fixed(&mut self, h: ColliderHandle, d: Option<&Disk>) {
+        let (x, y) = d.map_or(self.parking, |d| (d.x as f32, d.y as f32));
+        self.physics.colliders[h].set_translation(Vector::new(x, y));
     }
 
     /// A dynamic disk at rest at its centre; it never sleeps (the sleep threshold is a speed that

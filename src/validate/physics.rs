@@ -164,24 +164,31 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
             outcome
         }
         PileMode::Fixed => {
-            let mut fixed: Vec<_> = packing
+            let fixed: Vec<_> = packing
                 .particles
                 .iter()
                 .map(|p| world.add_fixed(&p.disk()))
                 .collect();
+            // One body is freed in turn as each disk, its fixed twin moved out of the way.
+            let probe = world.add_dynamic(
+                &packing
+                    .particles
+                    .first()
+                    .map_or(crate::geometry::Disk::new(0.0, 0.0, 1.0), |p| p.disk()),
+            );
+            world.park(probe);
             let (mut all_settled, mut longest) = (true, 0);
             for (i, p) in packing.particles.iter().enumerate() {
-                world.remove_fixed(fixed[i]);
-                let h = world.add_dynamic(&p.disk());
+                world.move_fixed(fixed[i], None);
+                world.reset_dynamic(probe, &p.disk());
                 let (settled, steps) = world
-                    .run_until_quiet(&[h], max_steps)
+                    .run_until_quiet(&[probe], max_steps)
                     .map_err(|(_, e)| escaped(i, e))?;
                 all_settled &= settled;
                 longest = longest.max(steps);
-                final_positions.push(world.position(h));
-                // Back where the file has it, fixed, before the next disk is freed.
-                world.remove(h);
-                fixed[i] = world.add_fixed(&p.disk());
+                final_positions.push(world.position(probe));
+                world.park(probe);
+                world.move_fixed(fixed[i], Some(&p.disk()));
             }
             (all_settled, longest)
         }
