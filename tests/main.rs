@@ -4,6 +4,7 @@ mod common;
 
 mod analysis;
 mod cli;
+mod compare;
 mod driver;
 mod envelope;
 mod grading_and_draws;

@@ -4,18 +4,23 @@
 //!
 //! Each disagreement (rest positions more than 0.5 mm apart, the paper's grid step) is put in one
 //! class, tested in this order:
-//! - **wall**: either rest touches a wall;
 //! - **under an overhang (lid)**: the rigid-body rest lies below the pile's highest boundary line
 //!   at its x, in the space under an overhang that the paper's line covers with a lid (Fig. 14),
 //!   or the envelope's rest is a disk its supports cannot hold up;
+//! - **grid: snapped across a peak**: the drop point lands near the top of a disk, and snapping it
+//!   to the grid put the envelope's start on the other side of the peak, so the walk goes
+//!   downhill the other way from the fall;
 //! - **grid error**: both rests touch the same supports — the same valley, apart only by the
 //!   grid (or the solver's settling tolerance);
+//! - **wall**: either rest touches a wall (mostly rapier balancing a disk on the top of a
+//!   same-size disk at the wall: the wall rule puts both at x = r exactly, a perfect but unstable
+//!   column, where the envelope's walk rolls off);
 //! - **different valley**: anything else, the walk and the fall chose different rest points.
 
 use serde::Serialize;
 
 use super::stats::{quantile, sorted};
-use crate::deposition::{highest_boundary_line, replay, Deposition};
+use crate::deposition::{grid_limits, highest_boundary_line, replay, Deposition};
 use crate::error::Result;
 use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Packing};
@@ -33,27 +38,64 @@ const SUPPORT_TOLERANCE: Mm = 0.5;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Disagreement {
-    Wall,
     UnderOverhang,
+    SnappedAcrossPeak,
     GridError,
+    Wall,
     DifferentValley,
 }
 
 impl Disagreement {
-    pub const ALL: [Disagreement; 4] = [
-        Disagreement::Wall,
+    pub const ALL: [Disagreement; 5] = [
         Disagreement::UnderOverhang,
+        Disagreement::SnappedAcrossPeak,
         Disagreement::GridError,
+        Disagreement::Wall,
         Disagreement::DifferentValley,
     ];
 
     pub fn label(self) -> &'static str {
         match self {
-            Disagreement::Wall => "wall",
             Disagreement::UnderOverhang => "under an overhang (the paper's lid)",
+            Disagreement::SnappedAcrossPeak => "grid: drop point snapped across a peak",
             Disagreement::GridError => "grid error (same valley)",
+            Disagreement::Wall => "wall",
             Disagreement::DifferentValley => "different valley",
         }
+    }
+}
+
+/// Which way is downhill at the start, −1 (left), +1 (right) or 0 (neither), for the exact drop
+/// point (`None`) or the envelope's snapped grid start (`Some(dx)`), a wall counting as uphill.
+fn first_step(pile: &[Disk], box_spec: &BoxSpec, r: Mm, drop_x: Mm, grid: Option<Mm>) -> i32 {
+    let (x, h, lo, hi) = match grid {
+        Some(dx) => match grid_limits(box_spec, r, dx) {
+            Some((lo, hi)) => {
+                let m = ((drop_x / dx + 0.5).floor() as i64).clamp(lo, hi);
+                (m as f64 * dx, dx, lo as f64 * dx, hi as f64 * dx)
+            }
+            None => return 0,
+        },
+        None => (
+            box_spec.clamp_to_walls(drop_x, r),
+            1e-6,
+            r,
+            box_spec.width - r,
+        ),
+    };
+    let line = |x: Mm| {
+        if x < lo - 1e-12 || x > hi + 1e-12 {
+            f64::INFINITY
+        } else {
+            highest_boundary_line(pile, r, x)
+        }
+    };
+    let (left, here, right) = (line(x - h), line(x), line(x + h));
+    match (left < here, right < here) {
+        (true, true) if right <= left => 1,
+        (true, true) | (true, false) => -1,
+        (false, true) => 1,
+        (false, false) => 0,
     }
 }
 
@@ -82,21 +124,32 @@ fn touches_wall(disk: &Disk, box_spec: &BoxSpec) -> bool {
 }
 
 /// Classifies the disagreement between the envelope's rest and the rigid body's rest of one disk
-/// on `pile`.
-pub fn classify(envelope: &Disk, rigid: &Disk, pile: &[Disk], box_spec: &BoxSpec) -> Disagreement {
-    if touches_wall(envelope, box_spec) || touches_wall(rigid, box_spec) {
-        return Disagreement::Wall;
-    }
+/// dropped at `drop_x` on `pile`; `dx` is the envelope's grid.
+pub fn classify(
+    envelope: &Disk,
+    rigid: &Disk,
+    pile: &[Disk],
+    box_spec: &BoxSpec,
+    drop_x: Mm,
+    dx: Mm,
+) -> Disagreement {
     let line = highest_boundary_line(pile, rigid.r, rigid.x);
     let envelope_held = holds_up(&support_angles(envelope, pile, box_spec, SUPPORT_TOLERANCE));
     if rigid.y < line - SUPPORT_TOLERANCE || !envelope_held {
         return Disagreement::UnderOverhang;
     }
-    if supports(envelope, pile, box_spec) == supports(rigid, pile, box_spec) {
-        Disagreement::GridError
-    } else {
-        Disagreement::DifferentValley
+    let exact = first_step(pile, box_spec, rigid.r, drop_x, None);
+    let snapped = first_step(pile, box_spec, rigid.r, drop_x, Some(dx));
+    if exact * snapped < 0 {
+        return Disagreement::SnappedAcrossPeak;
     }
+    if supports(envelope, pile, box_spec) == supports(rigid, pile, box_spec) {
+        return Disagreement::GridError;
+    }
+    if touches_wall(envelope, box_spec) || touches_wall(rigid, box_spec) {
+        return Disagreement::Wall;
+    }
+    Disagreement::DifferentValley
 }
 
 /// One disk of a replay with both rests.
@@ -122,6 +175,7 @@ pub fn replay_classified(
     grading_index: usize,
     seed: u64,
 ) -> Result<Vec<ReplayedDisk>> {
+    let dx = crate::deposition::EnvelopeParams::default().dx;
     let report = replay(strategy, packing)?;
     let disks = packing.disks();
     Ok(report
@@ -136,8 +190,17 @@ pub fn replay_classified(
             } else {
                 (replayed, file)
             };
-            let class = (d.distance > AGREEMENT_DISTANCE)
-                .then(|| classify(&envelope, &rigid, &disks[..i], &packing.box_spec));
+            let drop_x = packing.particles[i].drop_x;
+            let class = (d.distance > AGREEMENT_DISTANCE).then(|| {
+                classify(
+                    &envelope,
+                    &rigid,
+                    &disks[..i],
+                    &packing.box_spec,
+                    drop_x,
+                    dx,
+                )
+            });
             ReplayedDisk {
                 grading_index,
                 seed,

@@ -82,7 +82,7 @@ fn section_ensemble(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(md, "## 1. Packings per grading and strategy\n");
     let _ = writeln!(
         md,
-        "Void ratio e = (window − solid) / solid in the box [0, B] × [0, H] (disks clipped at H), mean ± sd with the 95 % confidence interval of the mean. Coordination number = 2 × disk–disk contacts / disks, contacts within the method's tolerance (envelope: Δx, its grid leaves second supports up to about slope × Δx apart; rapier: 0.05 mm). Fabric: Satake's tensor of contact normals, anisotropy a = 2(λ1 − λ2)/(λ1 + λ2), principal direction of the normals (90° = vertical). Unstable: disks that moved more than 0.5 mm under `check --physics` (all disks dynamic, frictionless). Lids: disks the disks before them cannot hold up without friction (the paper's Fig. 14).\n"
+        "Void ratio e = (window − solid) / solid in the box [0, B] × [0, H] (disks clipped at H), mean ± sd with the 95 % confidence interval of the mean. Coordination number = 2 × disk–disk contacts / disks, contacts within the method's tolerance (envelope: Δx, its grid leaves second supports up to about slope × Δx apart; rapier: 0.05 mm). Fabric: Satake's tensor of contact normals, anisotropy a = 2(λ1 − λ2)/(λ1 + λ2), principal direction of the normals (90° = vertical). Unstable: disks that moved more than 0.5 mm under `check --physics` with every disk dynamic and friction 0.5 (frictionless, any packing made on a fixed pile spreads, because floor disks slide apart under the disks they carry). Lids: disks the disks before them cannot hold up without friction (the paper's Fig. 14).\n"
     );
     let _ = writeln!(md, "| grading | strategy | particles (min–max) | paper | void ratio e | 95 % CI | coordination | anisotropy | principal dir. | max overlap | unsettled | unstable | lids |");
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
@@ -189,7 +189,7 @@ fn section_agreement(md: &mut String, report: &ComparisonReport) {
     }
     let _ = writeln!(
         md,
-        "\nWall: either rest touches a wall. Under an overhang: the rigid body came to rest below the pile's highest boundary line, in a space the paper's line covers with a lid, or the envelope's rest cannot be held up by its supports. Grid error: both rests touch the same supports. Different valley: the walk and the fall chose different rest points.\n"
+        "\nUnder an overhang: the rigid body came to rest below the pile's highest boundary line, in a space the paper's line covers with a lid (Fig. 14), or the envelope's rest cannot be held up by its supports. Snapped across a peak: the drop point fell near the top of a disk and snapping it to the 0.5 mm grid put the envelope's start on the other side of the peak, so the walk went downhill the other way. Grid error: both rests touch the same supports (same valley). Wall: either rest touches a wall — mostly rapier balancing a disk on top of a same-size disk at the wall, where the wall rule puts both centres at x = r exactly (a perfect, unstable column) and the envelope's walk rolls off. Different valley: the walk and the fall chose different rest points.\n"
     );
     if !a.worst.is_empty() {
         let _ = writeln!(md, "The worst disagreements of rapier replaying the envelope ([{GALLERY_FIGURE}]({GALLERY_FIGURE}), envelope rest blue, rapier rest red):\n");

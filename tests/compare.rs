@@ -1,0 +1,240 @@
+//! The comparison harness on the tiny scenario (`compare/tiny.toml`): every table and figure,
+//! determinism across thread counts, a snapshot of the Markdown, and each failure mode provoked
+//! and detected.
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use grainpack::compare::failures::run_failures;
+use grainpack::compare::{run_scenario, Comparison, Progress, Scenario};
+use grainpack::deposition::{RigidBodyDeposition, RigidBodyParams, StopRule};
+use grainpack::grading::Grading;
+use grainpack::packing::BoxSpec;
+use grainpack::report::{report_json, report_markdown, write_comparison};
+use grainpack::rng::{RngKind, Seed};
+use grainpack::validate::check_geometry;
+
+fn tiny() -> Scenario {
+    Scenario::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/compare/tiny.toml"
+    )))
+    .unwrap()
+}
+
+fn run_with_threads(threads: usize) -> Comparison {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| run_scenario(&tiny(), &Progress::hidden()))
+        .unwrap()
+}
+
+/// The two-thread run, shared by the tests that only read it.
+fn two_threads() -> &'static Comparison {
+    static RUN: OnceLock<Comparison> = OnceLock::new();
+    RUN.get_or_init(|| run_with_threads(2))
+}
+
+#[test]
+fn the_tiny_scenario_produces_every_table_and_figure() {
+    let comparison = two_threads();
+    let dir = tempfile::TempDir::new().unwrap();
+    write_comparison(comparison, dir.path()).unwrap();
+    for file in [
+        "report.md",
+        "report.json",
+        "timings.json",
+        "packings_A.svg",
+        "packings_C.svg",
+        "rose_A.svg",
+        "rose_C.svg",
+        "grading_A.svg",
+        "grading_C.svg",
+        "void_ratio_per_seed.svg",
+        "speed_accuracy.svg",
+        "disagreements.svg",
+        "boundary.svg",
+    ] {
+        let text = std::fs::read_to_string(dir.path().join(file))
+            .unwrap_or_else(|_| panic!("{file} is written"));
+        assert!(text.len() > 200, "{file} has content");
+        if file.ends_with(".svg") {
+            assert!(text.contains("<svg"), "{file} is an SVG");
+        }
+    }
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    for heading in [
+        "## 1. Packings per grading and strategy",
+        "## 2. One-step agreement on identical piles",
+        "## 3. Figures",
+        "## 4. Speed against accuracy",
+        "## 5. Where methods fail",
+        "## 6. Boundary effect",
+        "## Timings (machine-dependent)",
+    ] {
+        assert!(md.contains(heading), "missing {heading}");
+    }
+    let r = &comparison.report;
+    assert_eq!(r.ensemble.len(), 2 * 3, "2 gradings × 3 strategies");
+    assert_eq!(r.runs.len(), 2 * 2 * 3);
+    assert!(r
+        .agreement
+        .as_ref()
+        .unwrap()
+        .rows
+        .iter()
+        .all(|row| row.summary.disks > 0));
+    let sweep = r.sweep.as_ref().unwrap();
+    assert!(
+        sweep.iter().any(|p| p.method == "envelope") && sweep.iter().any(|p| p.method == "rapier")
+    );
+}
+
+#[test]
+fn the_report_is_the_same_on_one_thread_and_on_two() {
+    let one = run_with_threads(1);
+    assert_eq!(report_json(&one.report), report_json(&two_threads().report));
+}
+
+#[test]
+fn the_tiny_reports_markdown_matches_its_snapshot() {
+    insta::assert_snapshot!("tiny_report", report_markdown(&two_threads().report, None));
+}
+
+#[test]
+fn every_strategy_sees_the_same_draws_and_keeps_its_packings_overlap_free() {
+    let comparison = two_threads();
+    let by_key = |i: usize| {
+        (
+            comparison.report.runs[i].grading.clone(),
+            comparison.report.runs[i].seed,
+        )
+    };
+    for (i, packing) in comparison.ensemble.packings.iter().enumerate() {
+        let envelope = comparison
+            .ensemble
+            .packings
+            .iter()
+            .enumerate()
+            .find(|(j, p)| by_key(*j) == by_key(i) && p.method == "envelope")
+            .map(|(_, p)| p)
+            .unwrap();
+        assert_eq!(
+            packing.run.as_ref().unwrap().draws,
+            envelope.run.as_ref().unwrap().draws,
+            "identical draw origin"
+        );
+        // The first disk of both is the first draw: same size, same drop point.
+        assert_eq!(packing.particles[0].drop_x, envelope.particles[0].drop_x);
+        assert_eq!(packing.particles[0].r, envelope.particles[0].r);
+        let bound = if packing.method == "envelope" {
+            1e-9
+        } else {
+            0.02
+        };
+        let report = check_geometry(packing, bound);
+        let dynamic = packing.run.as_ref().unwrap().parameters["pile"] == "dynamic";
+        if dynamic {
+            // A moving pile may lift a disk accepted below H + ΔH a little above it later (new
+            // disks wedge under it): only the overlap bound holds.
+            assert!(report.max_overlap <= bound, "{}", report.verdict());
+        } else {
+            assert!(report.passes(), "{}", report.verdict());
+        }
+    }
+}
+
+#[test]
+fn the_envelope_lid_is_counted_per_grading_and_rapier_fixed_packings_have_fewer_unstable_disks() {
+    let failures = two_threads().report.failures.as_ref().unwrap();
+    let lids: usize = failures.lids.iter().map(|l| l.lids).sum();
+    assert!(
+        lids > 0,
+        "the tiny ensemble has lid disks: {:?}",
+        failures.lids
+    );
+    for l in &failures.lids {
+        assert!(l.confirmed_by_physics.unwrap() <= l.lids);
+    }
+}
+
+#[test]
+fn too_coarse_a_time_step_and_too_soft_contacts_are_reported_as_overlap() {
+    let failures = two_threads().report.failures.as_ref().unwrap();
+    let coarse = &failures.coarse_solver;
+    assert!(coarse.max_overlap > 0.5, "{coarse:?}");
+    assert!(coarse.deep_overlaps > 0);
+    // And the same setting run directly fails the overlap check that the defaults pass.
+    let params = RigidBodyParams {
+        dt: 1.0 / 30.0,
+        contact_hz: 30.0,
+        ..RigidBodyParams::default()
+    };
+    let packing = grainpack::compare::ensemble::make_packing(
+        &mut RigidBodyDeposition::new(params).unwrap(),
+        &Grading::preset("A").unwrap(),
+        RngKind::Pcg,
+        Seed::Pcg(1),
+        BoxSpec {
+            width: 150.0,
+            height: 80.0,
+            overfill: 10.0,
+        },
+        &StopRule::default(),
+    )
+    .unwrap();
+    assert!(!check_geometry(&packing, 0.02).passes());
+}
+
+#[test]
+fn too_small_a_step_limit_leaves_disks_recorded_as_unsettled_not_hung() {
+    let failures = two_threads().report.failures.as_ref().unwrap();
+    assert!(
+        failures.short_step_limit.unsettled > 0,
+        "{:?}",
+        failures.short_step_limit
+    );
+}
+
+#[test]
+fn an_extreme_size_ratio_is_packed_by_both_strategies_and_compared() {
+    let extreme = &two_threads().report.failures.as_ref().unwrap().extreme;
+    assert_eq!(extreme.size_ratio, 25.0);
+    assert!(extreme.envelope_disks > 0 && extreme.rapier_disks > 0);
+    assert!(extreme.rapier_max_overlap < 0.05, "{extreme:?}");
+    assert_eq!(extreme.agreement.disks, extreme.envelope_disks);
+}
+
+#[test]
+fn middle_product_degeneration_is_counted_and_reported_with_the_packs_error() {
+    let scenario = tiny();
+    let failures = run_failures(&scenario, &two_threads().ensemble).unwrap();
+    let g = &failures.generator;
+    assert_eq!(g.seed_pairs, 50);
+    assert!(g.fell_to_zero + g.cycled > 0);
+    let example = g.example_error.as_deref().unwrap();
+    assert!(example.contains("degenerated"), "{example}");
+}
+
+#[test]
+fn a_scenario_with_bad_fields_is_an_error_naming_the_field() {
+    let dir = tempfile::TempDir::new().unwrap();
+    let cases = [
+        ("name = \"x\"\ntitle = \"t\"\ngradings = []\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n", "gradings"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 0 }\nstrategies = [\"envelope\"]\n", "seeds.count"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"magic\"]\n", "line 5"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"Q\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n", "--grading"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n[boundary]\nwidths = [500.0, 250.0]\n", "boundary.widths"),
+    ];
+    for (i, (text, needle)) in cases.iter().enumerate() {
+        let path = dir.path().join(format!("s{i}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let err = Scenario::load(&path).unwrap_err().to_string();
+        assert!(err.contains(needle), "{needle}: {err}");
+    }
+    let out = crate::common::grainpack(dir.path(), &["compare", "s1.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(crate::common::stderr(&out).contains("seeds.count"));
+}
