@@ -205,6 +205,7 @@ pub struct RenderArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct AnalyzeArgs {
     /// A packing file.
     pub file: PathBuf,
@@ -214,9 +215,9 @@ pub struct AnalyzeArgs {
     /// Window of the void ratio, mm, inside the box [default: the box, 0,0,B,H].
     #[arg(long, value_name = "X0,Y0,X1,Y1", allow_hyphen_values = true)]
     pub window: Option<grainpack::analysis::Window>,
-    /// Gap below which surfaces touch, mm; given, it re-detects contacts even when the file has its
-    /// own [default: the file's contacts, else 0.05].
-    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    /// Gap below which surfaces touch, mm; given, contacts are detected with it even when the file
+    /// has its own [default: the file's contacts, else Δx for envelope packings, 0.05 otherwise].
+    #[arg(long, value_name = "MM")]
     pub contact_tolerance: Option<f64>,
     /// Write the rose diagram of contact-plane angles (SVG), like the paper's Figs. 17-19.
     #[arg(long, value_name = "FILE.svg")]

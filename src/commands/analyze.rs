@@ -5,7 +5,7 @@ use std::fmt::Write;
 use std::process::ExitCode;
 
 use grainpack::analysis::{
-    analyze, analyze_detected, Analysis, ContactSource, Window, DEFAULT_CONTACT_TOLERANCE,
+    analyze, analyze_detected, default_contact_tolerance, Analysis, ContactSource, Window,
 };
 use grainpack::error::Error;
 use grainpack::io::{read_packing, write_atomically, write_output, Output};
@@ -32,7 +32,7 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
     // contacts (a strategy's parry/rapier detection) take precedence.
     let analysis = match args.contact_tolerance {
         Some(tolerance) => analyze_detected(&packing, &window, tolerance)?,
-        None => analyze(&packing, &window, DEFAULT_CONTACT_TOLERANCE)?,
+        None => analyze(&packing, &window, default_contact_tolerance(&packing))?,
     };
     let name = args.file.display().to_string();
     if let Some(path) = &args.rose {

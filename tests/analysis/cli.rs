@@ -1,46 +1,35 @@
 //! `grainpack analyze` as a user runs it: the `--json` contract, the figures, the errors.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use serde_json::Value;
 
-fn grainpack(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_grainpack"))
-        .args(args)
-        .output()
-        .expect("the grainpack binary runs")
-}
+use crate::common::{grainpack, stderr, stdout};
 
 /// Packs preset `grading` with `seed` into `dir` and returns the file.
 fn pack(dir: &Path, grading: &str, seed: &str) -> PathBuf {
     let file = dir.join(format!("{grading}-{seed}.json"));
-    let out = grainpack(&[
-        "pack",
-        "--grading",
-        grading,
-        "--seed",
-        seed,
-        "-o",
-        file.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = grainpack(
+        dir,
+        &[
+            "pack",
+            "--grading",
+            grading,
+            "--seed",
+            seed,
+            "-o",
+            file.to_str().unwrap(),
+        ],
     );
+    assert!(out.status.success(), "{}", stderr(&out));
     file
 }
 
 fn analyze_json(file: &Path, extra: &[&str]) -> Value {
     let mut args = vec!["analyze", file.to_str().unwrap(), "--json"];
     args.extend_from_slice(extra);
-    let out = grainpack(&args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = grainpack(file.parent().unwrap(), &args);
+    assert!(out.status.success(), "{}", stderr(&out));
     serde_json::from_slice(&out.stdout).expect("--json prints one JSON object")
 }
 
@@ -67,7 +56,8 @@ fn analyze_json_parses_and_carries_every_key_of_the_contract() {
     let particles = v["particles"].as_u64().unwrap();
     assert!(particles > 0);
     assert_eq!(v["window"], serde_json::json!([0.0, 0.0, 250.0, 125.0]));
-    assert_eq!(v["contact_tolerance_mm"].as_f64(), Some(0.05));
+    // An envelope packing's contacts are detected with its grid spacing Δx.
+    assert_eq!(v["contact_tolerance_mm"].as_f64(), Some(0.5));
     let e = v["void_ratio"].as_f64().unwrap();
     assert!((v["porosity"].as_f64().unwrap() - e / (1.0 + e)).abs() < 1e-12);
     let contacts = v["contacts"].as_u64().unwrap();
@@ -150,20 +140,19 @@ fn analyze_writes_the_rose_and_the_grading_plot_with_the_reconstruction_label() 
     let file = pack(dir.path(), "C", "3");
     let rose = dir.path().join("rose.svg");
     let plot = dir.path().join("grading.svg");
-    let out = grainpack(&[
-        "analyze",
-        file.to_str().unwrap(),
-        "--rose",
-        rose.to_str().unwrap(),
-        "--grading-plot",
-        plot.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = grainpack(
+        dir.path(),
+        &[
+            "analyze",
+            file.to_str().unwrap(),
+            "--rose",
+            rose.to_str().unwrap(),
+            "--grading-plot",
+            plot.to_str().unwrap(),
+        ],
     );
-    let summary = String::from_utf8(out.stdout).unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary = stdout(&out);
     assert!(summary.contains("void ratio"), "{summary}");
     let rose = std::fs::read_to_string(rose).unwrap();
     assert!(
@@ -196,10 +185,10 @@ fn analyze_refuses_bad_windows_tolerances_and_empty_files_in_one_line_with_exit_
         (&["analyze", empty.to_str().unwrap()], "particles"),
     ];
     for (args, names) in cases {
-        let out = grainpack(args);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
-        assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
-        assert!(stderr.contains(names), "{args:?}: {stderr}");
+        let out = grainpack(dir.path(), args);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(names), "{args:?}: {err}");
     }
 }
