@@ -170,7 +170,10 @@ fn draw_rose(
             .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
             .label(s.label)
             .legend(move |(x, y)| {
-                Rectangle::new([(x, y - 6), (x + 16, y + 6)], colour.mix(0.55).filled())
+                let corners = [(x, y - 6), (x + 16, y + 6)];
+                EmptyElement::at((0, 0))
+                    + Rectangle::new(corners, fill)
+                    + Rectangle::new(corners, line)
             });
     }
     // Ring values along the 97.5° direction, between the 90° spoke and the first bar edge.
