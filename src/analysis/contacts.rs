@@ -23,7 +23,13 @@ pub const DEFAULT_CONTACT_TOLERANCE: Mm = 0.05;
 /// support had median 0.145 mm, 75th percentile 0.33 mm, and 84.5 % of disks had it within
 /// 0.5 mm, after which the distribution flattens (89 % within 1 mm; the rest rest on the floor,
 /// a wall or a lid). At Δx = 0.1 mm the median fell to 0.033 mm and the plateau began at 0.1 mm,
-/// so the gap scales with Δx. Other methods get [`DEFAULT_CONTACT_TOLERANCE`].
+/// so the gap scales with Δx. Δx also separates supports from chance neighbours: over the same
+/// 60 packings, of the disk pairs with a gap in (0, 0.5) mm 97 % were a first or second support
+/// of the later disk, against 66 % in [0.5, 1) mm and 19 % in [1, 3) mm. With 0.05 mm instead,
+/// 64 % of the second supports of disks off the floor are missed and the coordination number
+/// falls from about 3 to about 2. Other methods get [`DEFAULT_CONTACT_TOLERANCE`]: on rapier
+/// packings (fixed pile, friction 0, presets A–C, seeds 1–20) raising it to 0.5 mm adds only
+/// about 0.1 to the coordination number (A: 3.01 → 3.12), so their contacts are tight.
 pub fn default_contact_tolerance(packing: &Packing) -> Mm {
     if packing.method == "envelope" {
         packing
