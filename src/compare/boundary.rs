@@ -1,10 +1,15 @@
 //! The boundary effect (report part 6), the paper's open question: how many particles make the
 //! walls negligible?
 //!
-//! For each box width the void ratio is measured in a central window of fixed width (the full
-//! height H) and in the whole box. The wall effect on the interior at width B is the distance of
+//! For each box width the void ratio is measured in the whole box and in its interior (the box
+//! less a band at each wall, full height H). The interior of the widest box is the bulk value,
+//! free of side walls but with the same floor and top as every box. The wall effect at width B
+//! is the distance of the whole box's mean void ratio from the bulk value; it is negligible once
+//! it falls below the seed-to-seed standard deviation of the whole box's void ratio at B, and the
+//! report gives the particle count from which on it stays so. The paper's stop rule (10 discards) is scaled with the width
+//! (10 × B / 250 mm): with a fixed count a wide box stops as soon as a few local heaps reach
+//! H + ΔH, half empty elsewhere, and the study would measure that instead of the walls. The wall effect on the interior at width B is the distance of
 //! its mean interior void ratio from that of the widest box; it is negligible once it falls below
-//! the seed-to-seed standard deviation at that width.
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -25,13 +30,13 @@ pub struct BoundaryRow {
     pub strategy: StrategyName,
     pub width: Mm,
     pub particles: Summary,
-    /// Void ratio of the central window.
+    /// Void ratio of the interior [band, B − band] × [0, H].
     pub interior: Summary,
     /// Void ratio of the whole box [0, B] × [0, H].
     pub whole_box: Summary,
-    /// |mean interior − mean interior of the widest box|.
+    /// |mean whole-box void ratio − the bulk value (interior of the widest box)|.
     pub wall_effect: f64,
-    /// wall_effect below the interior's standard deviation.
+    /// wall_effect below the whole box's standard deviation.
     pub negligible: bool,
 }
 
@@ -40,7 +45,7 @@ pub struct BoundaryRow {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BoundaryStudy {
     pub grading: String,
-    pub window_width: Mm,
+    pub wall_band: Mm,
     pub rows: Vec<BoundaryRow>,
     /// (strategy, width, mean particles); `None` width when no width below the widest qualifies.
     pub threshold: Vec<(StrategyName, Option<Mm>, Option<f64>)>,
@@ -49,8 +54,10 @@ pub struct BoundaryStudy {
 pub fn run_boundary(scenario: &Scenario) -> Result<BoundaryStudy> {
     let settings = &scenario.boundary;
     let grading = scenario.grading(&settings.grading)?;
-    let stop_rule = StopRule {
-        max_discards: scenario.max_discards,
+    let stop_rule = |width: Mm| StopRule {
+        max_discards: ((scenario.max_discards as f64 * width / scenario.box_spec.width).round()
+            as usize)
+            .max(1),
         max_particles: None,
     };
     let tasks: Vec<(StrategyName, Mm, u64)> = settings
@@ -76,13 +83,12 @@ pub fn run_boundary(scenario: &Scenario) -> Result<BoundaryStudy> {
                 scenario.rng,
                 Seed::Pcg(seed),
                 box_spec,
-                &stop_rule,
+                &stop_rule(width),
             )?;
-            let centre = width / 2.0;
             let interior = Window {
-                x0: centre - settings.window_width / 2.0,
+                x0: settings.wall_band,
                 y0: 0.0,
-                x1: centre + settings.window_width / 2.0,
+                x1: width - settings.wall_band,
                 y1: box_spec.height,
             };
             let e_interior = void_ratio(&packing, &interior)?.void_ratio;
@@ -115,32 +121,25 @@ pub fn run_boundary(scenario: &Scenario) -> Result<BoundaryStudy> {
                 }
             })
             .collect();
-        let reference = strategy_rows
+        let bulk = strategy_rows
             .last()
             .expect("widths non-empty")
             .interior
             .mean;
         for row in &mut strategy_rows {
-            row.wall_effect = (row.interior.mean - reference).abs();
-            row.negligible = row.wall_effect < row.interior.sd;
+            row.wall_effect = (row.whole_box.mean - bulk).abs();
+            row.negligible = row.wall_effect < row.whole_box.sd;
         }
-        let n = strategy_rows.len();
-        let first = strategy_rows[..n.saturating_sub(1)]
-            .iter()
-            .position(|r| {
-                r.negligible
-                    && strategy_rows
-                        .iter()
-                        .skip_while(|q| q.width < r.width)
-                        .all(|q| q.negligible)
-            })
+        // The first width from which on every wider box is negligible too.
+        let first = (0..strategy_rows.len())
+            .find(|&i| strategy_rows[i..].iter().all(|r| r.negligible))
             .map(|i| (strategy_rows[i].width, strategy_rows[i].particles.mean));
         threshold.push((strategy, first.map(|f| f.0), first.map(|f| f.1)));
         rows.extend(strategy_rows);
     }
     Ok(BoundaryStudy {
         grading: grading.label(),
-        window_width: settings.window_width,
+        wall_band: settings.wall_band,
         rows,
         threshold,
     })

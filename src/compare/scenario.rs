@@ -174,8 +174,9 @@ pub struct BoundarySettings {
     pub seeds: SeedRange,
     /// Box widths, mm, ascending (default 250, 500, 1000, 2000); the height stays the scenario's.
     pub widths: Vec<Mm>,
-    /// Width of the central window whose void ratio is compared across widths, mm (default 150).
-    pub window_width: Mm,
+    /// The interior window leaves out a band this wide at each wall, mm (default 50, the largest
+    /// preset diameter).
+    pub wall_band: Mm,
     /// Strategies to run (default envelope only).
     pub strategies: Vec<StrategyName>,
 }
@@ -190,7 +191,7 @@ impl Default for BoundarySettings {
                 count: 10,
             },
             widths: vec![250.0, 500.0, 1000.0, 2000.0],
-            window_width: 150.0,
+            wall_band: 50.0,
             strategies: vec![StrategyName::Envelope],
         }
     }
@@ -367,13 +368,11 @@ impl Scenario {
             }
             for &w in widths {
                 positive("boundary.widths", w)?;
-                if self.boundary.window_width >= w {
+                let band = self.boundary.wall_band;
+                if !(band >= 0.0 && 2.0 * band < w) {
                     return Err(bad(
-                        "boundary.window_width",
-                        format!(
-                            "{} mm does not fit inside a {w} mm box",
-                            self.boundary.window_width
-                        ),
+                        "boundary.wall_band",
+                        format!("two bands of {band} mm leave no interior in a {w} mm box"),
                     ));
                 }
             }

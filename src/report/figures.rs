@@ -108,9 +108,14 @@ fn draw_void_ratio(
             .margin(10)
             .x_label_area_size(36)
             .y_label_area_size(50)
-            .build_cartesian_2d(first as f64 - 0.5..last as f64 + 0.5, lo - pad..hi + pad)?;
+            // Room above the data for the legend.
+            .build_cartesian_2d(
+                first as f64 - 0.5..last as f64 + 0.5,
+                lo - pad..hi + 4.0 * pad,
+            )?;
         chart
             .configure_mesh()
+            .x_label_formatter(&|x| format!("{x:.0}"))
             .x_desc("seed")
             .y_desc("void ratio e")
             .light_line_style(WHITE.mix(0.0))
@@ -264,6 +269,7 @@ fn draw_boundary(
         .build_cartesian_2d((w_lo / 1.3..w_hi * 1.3).log_scale(), lo - pad..hi + pad)?;
     chart
         .configure_mesh()
+        .x_label_formatter(&|x| format!("{x:.0}"))
         .x_desc("box width B, mm")
         .y_desc("void ratio e (mean ± sd)")
         .draw()?;
@@ -307,15 +313,15 @@ fn draw_boundary(
                     rows.iter().map(|r| (r.width, pick(r).mean)),
                     style,
                 ))?
-                .label(format!(
-                    "{} {what} ({} mm window)",
-                    strategy.label(),
-                    if dashed {
-                        "B".to_string()
-                    } else {
-                        study.window_width.to_string()
-                    }
-                ))
+                .label(if dashed {
+                    format!("{} {what}", strategy.label())
+                } else {
+                    format!(
+                        "{} {what} (less {} mm at each wall)",
+                        strategy.label(),
+                        study.wall_band
+                    )
+                })
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
             chart.draw_series(rows.iter().map(|r| {
                 let s = pick(r);

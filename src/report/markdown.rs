@@ -36,6 +36,17 @@ fn mean_sd(s: &Summary, digits: usize) -> String {
     format!("{:.*} ± {:.*}", digits, s.mean, digits, s.sd)
 }
 
+/// Three significant figures, without a trailing ".0" for whole numbers.
+fn format_cost(c: f64) -> String {
+    if c >= 100.0 {
+        format!("{c:.0}")
+    } else if c >= 10.0 {
+        format!("{c:.1}")
+    } else {
+        format!("{c:.2}")
+    }
+}
+
 fn pct(f: f64) -> String {
     format!("{:.1} %", 100.0 * f)
 }
@@ -262,10 +273,10 @@ fn section_sweep(md: &mut String, report: &ComparisonReport) {
         }
         let _ = writeln!(
             md,
-            "| {} | {} | {:.0} | {:.4} | {:.4} | {:.3} | {:.2e} | {} | {} |",
+            "| {} | {} | {} | {:.4} | {:.4} | {:.3} | {:.2e} | {} | {} |",
             p.method,
             p.setting,
-            p.cost,
+            format_cost(p.cost),
             p.median_error,
             p.p95_error,
             p.max_error,
@@ -372,8 +383,8 @@ fn section_boundary(md: &mut String, report: &ComparisonReport) {
     };
     let _ = writeln!(
         md,
-        "Grading {}. Void ratio in a central window {} mm wide (full height H) and in the whole box, against box width; the wall effect is the distance of the interior mean from the widest box's, negligible once below the seed-to-seed standard deviation ([{BOUNDARY_FIGURE}]({BOUNDARY_FIGURE})).\n",
-        b.grading, b.window_width
+        "Grading {}. Void ratio in the whole box and in its interior (less a {} mm band at each wall, full height H) against box width, the stop rule's discard count scaled with the width (10 × B / 250 mm, so that wide boxes fill as the paper's does). The interior of the widest box is the bulk value; the wall effect at width B is the distance of the whole box's mean from it, negligible once below the seed-to-seed standard deviation of the whole box at B ([{BOUNDARY_FIGURE}]({BOUNDARY_FIGURE})).\n",
+        b.grading, b.wall_band
     );
     let _ = writeln!(
         md,
@@ -395,7 +406,7 @@ fn section_boundary(md: &mut String, report: &ComparisonReport) {
     }
     for (strategy, width, particles) in &b.threshold {
         let text = match (width, particles) {
-            (Some(w), Some(n)) => format!("the wall effect on the interior void ratio is below the scatter from a {w} mm wide box on, about {n:.0} particles."),
+            (Some(w), Some(n)) => format!("the wall effect on the void ratio stays below the seed-to-seed scatter from a {w} mm wide box on, about {n:.0} particles."),
             _ => "the wall effect does not drop below the scatter before the widest box.".into(),
         };
         let _ = writeln!(md, "\n- **{}**: {text}", strategy.label());
