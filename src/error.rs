@@ -60,6 +60,18 @@ impl Error {
         }
     }
 
+    /// Checks a length flag that may be zero: `--tolerance: must be a non-negative number of mm`.
+    pub fn check_non_negative_mm(flag: &'static str, value: f64) -> Result<()> {
+        if value.is_finite() && value >= 0.0 {
+            Ok(())
+        } else {
+            Err(Error::flag(
+                flag,
+                format!("must be a non-negative number of mm, got {value}"),
+            ))
+        }
+    }
+
     /// Shorthand for [`Error::InvalidFile`].
     pub fn file(
         path: impl Into<PathBuf>,

@@ -99,14 +99,7 @@ pub fn analyze_detected(packing: &Packing, window: &Window, tolerance: Mm) -> Re
 }
 
 fn check_tolerance(tolerance: Mm) -> Result<()> {
-    if tolerance.is_finite() && tolerance >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::flag(
-            "--contact-tolerance",
-            format!("must be a non-negative number of mm, got {tolerance}"),
-        ))
-    }
+    Error::check_non_negative_mm("--contact-tolerance", tolerance)
 }
 
 fn analyze_with_contacts(

@@ -13,16 +13,7 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
     if args.physics {
         return run_physics(args);
     }
-    if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
-        return Err(Error::flag(
-            "--tolerance",
-            format!(
-                "must be a non-negative number of mm, got {}",
-                args.tolerance
-            ),
-        )
-        .into());
-    }
+    Error::check_non_negative_mm("--tolerance", args.tolerance)?;
     let packing = read_packing(&args.file)?;
     let report = check_geometry(&packing, args.tolerance);
     println!("{}", report.verdict());

@@ -9,16 +9,7 @@ use grainpack::io::{packing_to_json, read_packing, write_output, Output};
 use crate::cli::ContactsArgs;
 
 pub fn run(args: ContactsArgs) -> anyhow::Result<ExitCode> {
-    if !(args.tolerance.is_finite() && args.tolerance >= 0.0) {
-        return Err(Error::flag(
-            "--tolerance",
-            format!(
-                "must be a non-negative number of mm, got {}",
-                args.tolerance
-            ),
-        )
-        .into());
-    }
+    Error::check_non_negative_mm("--tolerance", args.tolerance)?;
     let mut packing = read_packing(&args.file)?;
     packing.contacts = Some(detect_contacts(&packing, args.tolerance));
     packing.contact_tolerance = Some(args.tolerance);

@@ -152,10 +152,7 @@ pub fn run_ensemble(scenario: &Scenario, progress: &Progress) -> Result<Ensemble
     let tasks: Vec<(usize, u64)> = (0..gradings.len())
         .flat_map(|g| scenario.seeds.seeds().map(move |s| (g, s)))
         .collect();
-    let stop_rule = StopRule {
-        max_discards: scenario.max_discards,
-        max_particles: None,
-    };
+    let stop_rule = scenario.stop_rule();
     progress.start("ensemble", tasks.len());
     let results: Vec<Vec<(RunRecord, Packing, f64)>> = tasks
         .par_iter()

@@ -10,8 +10,8 @@ use serde::Serialize;
 
 use super::agreement::{replay_classified, AgreementSummary};
 use super::ensemble::{make_packing, Ensemble};
-use super::scenario::{Scenario, SolverSetting, StrategyName};
-use crate::deposition::{EnvelopeDeposition, RigidBodyDeposition, RigidBodyParams, StopRule};
+use super::scenario::{Scenario, StrategyName};
+use crate::deposition::{EnvelopeDeposition, RigidBodyDeposition, RigidBodyParams};
 use crate::draws::DrawSource;
 use crate::error::{Error, Result};
 use crate::grading::{Grading, SizeClass};
@@ -142,10 +142,7 @@ fn probe(
     params: RigidBodyParams,
     setting: String,
 ) -> Result<SolverProbe> {
-    let stop_rule = StopRule {
-        max_discards: scenario.max_discards,
-        max_particles: None,
-    };
+    let stop_rule = scenario.stop_rule();
     let mut result = SolverProbe {
         setting,
         packings: 0,
@@ -242,20 +239,11 @@ fn degeneration(settings: &super::scenario::FailureSettings) -> GeneratorDegener
 pub fn run_failures(scenario: &Scenario, ensemble: &Ensemble) -> Result<FailureModes> {
     let settings = &scenario.failures;
     let base = scenario.grading(&scenario.gradings[0])?;
-    let coarse = |s: &SolverSetting| RigidBodyParams {
-        dt: 1.0 / s.steps_per_second,
-        contact_hz: s.contact_hz,
-        ..RigidBodyParams::default()
-    };
     let coarse_solver = probe(
         scenario,
         &base,
-        coarse(&settings.coarse_solver),
-        format!(
-            "{}, grading {}",
-            super::sweep::solver_label(&settings.coarse_solver),
-            base.name
-        ),
+        settings.coarse_solver.params(),
+        format!("{}, grading {}", settings.coarse_solver.label(), base.name),
     )?;
     let short_step_limit = probe(
         scenario,
@@ -280,10 +268,7 @@ pub fn run_failures(scenario: &Scenario, ensemble: &Ensemble) -> Result<FailureM
             .collect(),
     };
     extreme_grading.validate()?;
-    let stop_rule = StopRule {
-        max_discards: scenario.max_discards,
-        max_particles: None,
-    };
+    let stop_rule = scenario.stop_rule();
     let (mut envelope_disks, mut envelope_lids, mut rapier_disks, mut rapier_unsettled) =
         (0, 0, 0, 0);
     let mut rapier_max_overlap: Mm = 0.0;

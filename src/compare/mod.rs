@@ -124,6 +124,19 @@ pub struct ComparisonReport {
     pub boundary: Option<BoundaryStudy>,
 }
 
+impl ComparisonReport {
+    /// The scenario's grading names (presets or file names), in the scenario's order.
+    pub fn grading_names(&self) -> Vec<&str> {
+        let mut names: Vec<&str> = Vec::new();
+        for row in &self.ensemble {
+            if !names.contains(&row.grading.as_str()) {
+                names.push(&row.grading);
+            }
+        }
+        names
+    }
+}
+
 /// Wall-clock time of one packing.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RunTiming {

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use crate::deposition::StopRule;
 use crate::error::{Error, Result};
 use crate::grading::Grading;
 use crate::packing::BoxSpec;
@@ -80,6 +81,22 @@ pub struct SolverSetting {
     pub steps_per_second: f64,
     /// Contact natural frequency, Hz.
     pub contact_hz: f64,
+}
+
+impl SolverSetting {
+    /// The default rigid-body parameters with this time step and contact stiffness.
+    pub fn params(&self) -> crate::deposition::RigidBodyParams {
+        crate::deposition::RigidBodyParams {
+            dt: 1.0 / self.steps_per_second,
+            contact_hz: self.contact_hz,
+            ..Default::default()
+        }
+    }
+
+    /// `1/480 s, 960 Hz`.
+    pub fn label(&self) -> String {
+        format!("1/{} s, {} Hz", self.steps_per_second, self.contact_hz)
+    }
 }
 
 /// The speed–accuracy sweeps (report part 4).
@@ -280,6 +297,14 @@ impl Scenario {
         scenario.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         scenario.validate(path)?;
         Ok(scenario)
+    }
+
+    /// The paper's stop rule with the scenario's discard count.
+    pub fn stop_rule(&self) -> StopRule {
+        StopRule {
+            max_discards: self.max_discards,
+            max_particles: None,
+        }
     }
 
     /// The report folder.

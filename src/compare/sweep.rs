@@ -16,7 +16,7 @@ use super::scenario::{Scenario, SolverSetting};
 use super::stats::{quantile, sorted};
 use crate::deposition::{
     replay, Deposition, EnvelopeDeposition, EnvelopeParams, Pile, Rest, RigidBodyDeposition,
-    RigidBodyParams, StopRule,
+    RigidBodyParams,
 };
 use crate::error::Result;
 use crate::geometry::Disk;
@@ -144,27 +144,11 @@ pub fn mark_knee(points: &mut [SweepPoint]) {
     }
 }
 
-fn solver_params(s: &SolverSetting) -> RigidBodyParams {
-    RigidBodyParams {
-        dt: 1.0 / s.steps_per_second,
-        contact_hz: s.contact_hz,
-        ..RigidBodyParams::default()
-    }
-}
-
-/// `1/480 s, 960 Hz`.
-pub fn solver_label(s: &SolverSetting) -> String {
-    format!("1/{} s, {} Hz", s.steps_per_second, s.contact_hz)
-}
-
 /// Runs both sweeps on the envelope packings of the sweep's grading and seeds.
 pub fn run_sweep(scenario: &Scenario) -> Result<Sweep> {
     let settings = &scenario.sweep;
     let grading = scenario.grading(&settings.grading)?;
-    let stop_rule = StopRule {
-        max_discards: scenario.max_discards,
-        max_particles: None,
-    };
+    let stop_rule = scenario.stop_rule();
     let piles: Vec<Packing> = settings
         .seeds
         .seeds()
@@ -212,7 +196,7 @@ pub fn run_sweep(scenario: &Scenario) -> Result<Sweep> {
 
     let rigid = |s: &SolverSetting| -> Result<Metered> {
         Ok(Metered {
-            inner: RigidBodyDeposition::new(solver_params(s))?,
+            inner: RigidBodyDeposition::new(s.params())?,
             steps: 0,
         })
     };
@@ -223,10 +207,10 @@ pub fn run_sweep(scenario: &Scenario) -> Result<Sweep> {
         let mut strategy = rigid(s)?;
         let (r, seconds, unsettled) = rests(&mut strategy, &piles)?;
         let (median_error, p95_error, max_error) = errors(&r, &reference);
-        let p = solver_params(s);
+        let p = s.params();
         rapier_points.push(SweepPoint {
             method: "rapier".into(),
-            setting: solver_label(s),
+            setting: s.label(),
             cost: strategy.steps as f64 / disks as f64,
             median_error,
             p95_error,

@@ -28,17 +28,7 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
     let ensemble = &comparison.ensemble;
     let write = |name: &str, text: String| write_atomically(&dir.join(name), text.as_bytes());
 
-    let gradings: Vec<String> =
-        report
-            .ensemble
-            .iter()
-            .map(|r| r.grading.clone())
-            .fold(Vec::new(), |mut v, g| {
-                if !v.contains(&g) {
-                    v.push(g);
-                }
-                v
-            });
+    let gradings = report.grading_names();
     let first_seed = report.scenario.seeds[0];
     for g in &gradings {
         let panels: Vec<(&str, &crate::packing::Packing)> = report

@@ -73,17 +73,7 @@ fn draw_void_ratio(
     svg: &mut String,
     report: &ComparisonReport,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let gradings: Vec<String> =
-        report
-            .ensemble
-            .iter()
-            .map(|r| r.grading.clone())
-            .fold(Vec::new(), |mut v, g| {
-                if !v.contains(&g) {
-                    v.push(g);
-                }
-                v
-            });
+    let gradings = report.grading_names();
     let width = 420 * gradings.len().max(1) as u32;
     let root = SVGBackend::with_string(svg, (width, 380)).into_drawing_area();
     root.fill(&WHITE)?;

@@ -227,17 +227,7 @@ fn section_agreement(md: &mut String, report: &ComparisonReport) {
 fn section_figures(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(md, "## 3. Figures\n");
     let _ = writeln!(md, "The same draws packed by each strategy (first seed; like the paper's Figs. 5–13), the contact-plane rose of all seeds (Figs. 17–19), the grading of the result against the target (Fig. 15), and the void ratio per seed (Fig. 16).\n");
-    let names: Vec<&str> =
-        report
-            .ensemble
-            .iter()
-            .map(|r| r.grading.as_str())
-            .fold(Vec::new(), |mut v, g| {
-                if !v.contains(&g) {
-                    v.push(g);
-                }
-                v
-            });
+    let names = report.grading_names();
     for g in names {
         let _ = writeln!(md, "### Grading {g}\n");
         let _ = writeln!(md, "![packings {g}]({})\n", packings_figure(g));
