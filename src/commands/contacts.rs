@@ -10,13 +10,7 @@ use crate::cli::ContactsArgs;
 
 pub fn run(args: ContactsArgs) -> anyhow::Result<ExitCode> {
     if let Some(t) = args.tolerance {
-        if !(t.is_finite() && t >= 0.0) {
-            return Err(Error::flag(
-                "--tolerance",
-                format!("must be a non-negative number of mm, got {t}"),
-            )
-            .into());
-        }
+        Error::check_non_negative_mm("--tolerance", t)?;
     }
     let mut packing = read_packing(&args.file)?;
     let tolerance = args

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use crate::deposition::StopRule;
 use crate::error::{Error, Result};
 use crate::grading::Grading;
 use crate::packing::BoxSpec;
@@ -80,6 +81,22 @@ pub struct SolverSetting {
     pub steps_per_second: f64,
     /// Contact natural frequency, Hz.
     pub contact_hz: f64,
+}
+
+impl SolverSetting {
+    /// The default rigid-body parameters with this time step and contact stiffness.
+    pub fn params(&self) -> crate::deposition::RigidBodyParams {
+        crate::deposition::RigidBodyParams {
+            dt: 1.0 / self.steps_per_second,
+            contact_hz: self.contact_hz,
+            ..Default::default()
+        }
+    }
+
+    /// `1/480 s, 960 Hz`.
+    pub fn label(&self) -> String {
+        format!("1/{} s, {} Hz", self.steps_per_second, self.contact_hz)
+    }
 }
 
 /// The speed–accuracy sweeps (report part 4).
@@ -174,8 +191,9 @@ pub struct BoundarySettings {
     pub seeds: SeedRange,
     /// Box widths, mm, ascending (default 250, 500, 1000, 2000); the height stays the scenario's.
     pub widths: Vec<Mm>,
-    /// Width of the central window whose void ratio is compared across widths, mm (default 150).
-    pub window_width: Mm,
+    /// The interior window leaves out a band this wide at each wall, mm (default 50, the largest
+    /// preset diameter).
+    pub wall_band: Mm,
     /// Strategies to run (default envelope only).
     pub strategies: Vec<StrategyName>,
 }
@@ -190,7 +208,7 @@ impl Default for BoundarySettings {
                 count: 10,
             },
             widths: vec![250.0, 500.0, 1000.0, 2000.0],
-            window_width: 150.0,
+            wall_band: 50.0,
             strategies: vec![StrategyName::Envelope],
         }
     }
@@ -281,6 +299,14 @@ impl Scenario {
         Ok(scenario)
     }
 
+    /// The paper's stop rule with the scenario's discard count.
+    pub fn stop_rule(&self) -> StopRule {
+        StopRule {
+            max_discards: self.max_discards,
+            max_particles: None,
+        }
+    }
+
     /// The report folder.
     pub fn output_dir(&self) -> PathBuf {
         self.base_dir.join(
@@ -367,13 +393,11 @@ impl Scenario {
             }
             for &w in widths {
                 positive("boundary.widths", w)?;
-                if self.boundary.window_width >= w {
+                let band = self.boundary.wall_band;
+                if !(band >= 0.0 && 2.0 * band < w) {
                     return Err(bad(
-                        "boundary.window_width",
-                        format!(
-                            "{} mm does not fit inside a {w} mm box",
-                            self.boundary.window_width
-                        ),
+                        "boundary.wall_band",
+                        format!("two bands of {band} mm leave no interior in a {w} mm box"),
                     ));
                 }
             }

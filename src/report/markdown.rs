@@ -36,6 +36,17 @@ fn mean_sd(s: &Summary, digits: usize) -> String {
     format!("{:.*} ± {:.*}", digits, s.mean, digits, s.sd)
 }
 
+/// Three significant figures, without a trailing ".0" for whole numbers.
+fn format_cost(c: f64) -> String {
+    if c >= 100.0 {
+        format!("{c:.0}")
+    } else if c >= 10.0 {
+        format!("{c:.1}")
+    } else {
+        format!("{c:.2}")
+    }
+}
+
 fn pct(f: f64) -> String {
     format!("{:.1} %", 100.0 * f)
 }
@@ -82,7 +93,7 @@ fn section_ensemble(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(md, "## 1. Packings per grading and strategy\n");
     let _ = writeln!(
         md,
-        "Void ratio e = (window − solid) / solid in the box [0, B] × [0, H] (disks clipped at H), mean ± sd with the 95 % confidence interval of the mean. Coordination number = 2 × disk–disk contacts / disks, contacts within the method's tolerance (envelope: Δx, its grid leaves second supports up to about slope × Δx apart; rapier: 0.05 mm). Fabric: Satake's tensor of contact normals, anisotropy a = 2(λ1 − λ2)/(λ1 + λ2), principal direction of the normals (90° = vertical). Unstable: disks that moved more than 0.5 mm under `check --physics` (all disks dynamic, frictionless). Lids: disks the disks before them cannot hold up without friction (the paper's Fig. 14).\n"
+        "Void ratio e = (window − solid) / solid in the box [0, B] × [0, H] (disks clipped at H), mean ± sd with the 95 % confidence interval of the mean. Coordination number = 2 × disk–disk contacts / disks, contacts within the method's tolerance (envelope: Δx, its grid leaves second supports up to about slope × Δx apart; rapier: 0.05 mm). Fabric: Satake's tensor of contact normals, anisotropy a = 2(λ1 − λ2)/(λ1 + λ2), principal direction of the normals (90° = vertical). Unstable: disks that moved more than 0.5 mm under `check --physics` with every disk dynamic and friction 0.5 (frictionless, any packing made on a fixed pile spreads, because floor disks slide apart under the disks they carry). Lids: disks the disks before them cannot hold up without friction (the paper's Fig. 14).\n"
     );
     let _ = writeln!(md, "| grading | strategy | particles (min–max) | paper | void ratio e | 95 % CI | coordination | anisotropy | principal dir. | max overlap | unsettled | unstable | lids |");
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
@@ -189,7 +200,7 @@ fn section_agreement(md: &mut String, report: &ComparisonReport) {
     }
     let _ = writeln!(
         md,
-        "\nWall: either rest touches a wall. Under an overhang: the rigid body came to rest below the pile's highest boundary line, in a space the paper's line covers with a lid, or the envelope's rest cannot be held up by its supports. Grid error: both rests touch the same supports. Different valley: the walk and the fall chose different rest points.\n"
+        "\nUnder an overhang: the rigid body came to rest below the pile's highest boundary line, in a space the paper's line covers with a lid (Fig. 14), or the envelope's rest cannot be held up by its supports. Snapped across a peak: the drop point fell near the top of a disk and snapping it to the 0.5 mm grid put the envelope's start on the other side of the peak, so the walk went downhill the other way. Grid error: both rests touch the same supports (same valley). Wall: either rest touches a wall — mostly rapier balancing a disk on top of a same-size disk at the wall, where the wall rule puts both centres at x = r exactly (a perfect, unstable column) and the envelope's walk rolls off. Different valley: the walk and the fall chose different rest points.\n"
     );
     if !a.worst.is_empty() {
         let _ = writeln!(md, "The worst disagreements of rapier replaying the envelope ([{GALLERY_FIGURE}]({GALLERY_FIGURE}), envelope rest blue, rapier rest red):\n");
@@ -216,17 +227,7 @@ fn section_agreement(md: &mut String, report: &ComparisonReport) {
 fn section_figures(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(md, "## 3. Figures\n");
     let _ = writeln!(md, "The same draws packed by each strategy (first seed; like the paper's Figs. 5–13), the contact-plane rose of all seeds (Figs. 17–19), the grading of the result against the target (Fig. 15), and the void ratio per seed (Fig. 16).\n");
-    let names: Vec<&str> =
-        report
-            .ensemble
-            .iter()
-            .map(|r| r.grading.as_str())
-            .fold(Vec::new(), |mut v, g| {
-                if !v.contains(&g) {
-                    v.push(g);
-                }
-                v
-            });
+    let names = report.grading_names();
     for g in names {
         let _ = writeln!(md, "### Grading {g}\n");
         let _ = writeln!(md, "![packings {g}]({})\n", packings_figure(g));
@@ -262,10 +263,10 @@ fn section_sweep(md: &mut String, report: &ComparisonReport) {
         }
         let _ = writeln!(
             md,
-            "| {} | {} | {:.0} | {:.4} | {:.4} | {:.3} | {:.2e} | {} | {} |",
+            "| {} | {} | {} | {:.4} | {:.4} | {:.3} | {:.2e} | {} | {} |",
             p.method,
             p.setting,
-            p.cost,
+            format_cost(p.cost),
             p.median_error,
             p.p95_error,
             p.max_error,
@@ -372,8 +373,8 @@ fn section_boundary(md: &mut String, report: &ComparisonReport) {
     };
     let _ = writeln!(
         md,
-        "Grading {}. Void ratio in a central window {} mm wide (full height H) and in the whole box, against box width; the wall effect is the distance of the interior mean from the widest box's, negligible once below the seed-to-seed standard deviation ([{BOUNDARY_FIGURE}]({BOUNDARY_FIGURE})).\n",
-        b.grading, b.window_width
+        "Grading {}. Void ratio in the whole box and in its interior (less a {} mm band at each wall, full height H) against box width, the stop rule's discard count scaled with the width (10 × B / 250 mm, so that wide boxes fill as the paper's does). The interior of the widest box is the bulk value; the wall effect at width B is the distance of the whole box's mean from it, negligible once below the seed-to-seed standard deviation of the whole box at B ([{BOUNDARY_FIGURE}]({BOUNDARY_FIGURE})).\n",
+        b.grading, b.wall_band
     );
     let _ = writeln!(
         md,
@@ -395,7 +396,7 @@ fn section_boundary(md: &mut String, report: &ComparisonReport) {
     }
     for (strategy, width, particles) in &b.threshold {
         let text = match (width, particles) {
-            (Some(w), Some(n)) => format!("the wall effect on the interior void ratio is below the scatter from a {w} mm wide box on, about {n:.0} particles."),
+            (Some(w), Some(n)) => format!("the wall effect on the void ratio stays below the seed-to-seed scatter from a {w} mm wide box on, about {n:.0} particles."),
             _ => "the wall effect does not drop below the scatter before the widest box.".into(),
         };
         let _ = writeln!(md, "\n- **{}**: {text}", strategy.label());
