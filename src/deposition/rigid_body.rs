@@ -63,7 +63,12 @@ pub enum PileMode {
 /// The rigid-body strategy's parameters, recorded in the packing file's `run.parameters`.
 ///
 /// Figures quoted below were measured on sequential deposition in the paper's 250 × 125 mm box
-/// (ΔH 10 mm, stop after 10 discards) with presets A, B and C, 60 seeds each, unless stated.
+/// (ΔH 10 mm, stop after 10 discards) with presets A, B and C, in a prototype with the same world
+/// set-up and its own random draws, 60 seeds per preset, unless stated. Re-measured in grainpack
+/// with the defaults (pcg seeds 1–20 per preset, `cargo bench --bench deposition`): deepest
+/// disk–disk overlap 0.0018 / 0.0037 / 0.0068 mm (A / B / C), 461 / 419 / 374 steps and
+/// 1.2–1.8 ms per trial, no disk unsettled; one-step agreement with the envelope within 0.5 mm
+/// 89–90 % both ways (README).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RigidBodyParams {
