@@ -191,6 +191,9 @@ fn a_disk_that_does_not_rest_within_max_steps_is_recorded_as_unsettled_not_waite
     let file: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(file["unsettled"].as_array().unwrap().len(), 2);
     assert_eq!(file["run"]["parameters"]["max_steps"], 3);
+    let out = run(dir.path(), &["check", "u.json", "--tolerance", "100"]);
+    assert_eq!(out.status.code(), Some(1), "unsettled disks fail the check");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("2 disk(s) did not come to rest"));
 }
 
 #[test]

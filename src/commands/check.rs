@@ -17,6 +17,16 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
     let packing = read_packing(&args.file)?;
     let report = check_geometry(&packing, args.tolerance);
     println!("{}", report.verdict());
+    // A disk a rigid-body strategy gave up on is not at rest where the file has it: the packing
+    // is not a finished deposition whatever its geometry.
+    if !packing.unsettled.is_empty() {
+        println!(
+            "FAIL: {} disk(s) did not come to rest (unsettled draws {:?})",
+            packing.unsettled.len(),
+            packing.unsettled
+        );
+        return Ok(ExitCode::from(1));
+    }
     Ok(if report.passes() {
         ExitCode::SUCCESS
     } else {
