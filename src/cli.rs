@@ -123,9 +123,9 @@ pub struct PackArgs {
     pub draws: DrawArgs,
     #[command(flatten)]
     pub box_args: BoxArgs,
-    /// Grid spacing Δx of the envelope, mm.
-    #[arg(long, value_name = "MM", default_value_t = grainpack::deposition::DEFAULT_DX)]
-    pub dx: f64,
+    /// Grid spacing Δx of the envelope, mm (--method envelope only) [default: 0.5].
+    #[arg(long, value_name = "MM")]
+    pub dx: Option<f64>,
     /// Friction coefficient of every pair (--method rapier only) [default: 0].
     #[arg(long, value_name = "F")]
     pub friction: Option<f64>,

@@ -66,9 +66,13 @@ fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition>> {
                     return Err(Error::flag(flag, "applies to --method rapier only"));
                 }
             }
-            Box::new(EnvelopeDeposition::new(EnvelopeParams { dx: args.dx })?)
+            let dx = args.dx.unwrap_or(grainpack::deposition::DEFAULT_DX);
+            Box::new(EnvelopeDeposition::new(EnvelopeParams { dx })?)
         }
         Method::Rapier => {
+            if args.dx.is_some() {
+                return Err(Error::flag("--dx", "applies to --method envelope only"));
+            }
             let defaults = RigidBodyParams::default();
             Box::new(RigidBodyDeposition::new(RigidBodyParams {
                 friction: args.friction.unwrap_or(defaults.friction),
