@@ -330,6 +330,19 @@ fn a_dynamic_pile_records_where_its_disks_ended_and_its_mode() {
 }
 
 #[test]
+fn a_dynamic_pile_refuses_to_answer_one_disk_questions_without_the_driver() {
+    let stop = up_to(3);
+    let p = rapier_packing("A", 1, RigidBodyParams::default(), stop);
+    let mut dynamic = RigidBodyDeposition::new(RigidBodyParams {
+        pile: PileMode::Dynamic,
+        ..RigidBodyParams::default()
+    })
+    .unwrap();
+    let err = replay(&mut dynamic, &p).unwrap_err().to_string();
+    assert!(err.contains("need --pile fixed"), "{err}");
+}
+
+#[test]
 fn rapier_replaying_its_own_packing_file_puts_every_disk_back_bit_for_bit() {
     // A full run (with discarded disks that entered and left the world), written and read back:
     // the replay grows a fresh world one disk at a time and must give the same answers.

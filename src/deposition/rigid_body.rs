@@ -520,11 +520,19 @@ impl Deposition for RigidBodyDeposition {
                 pile.box_spec.width
             )));
         }
-        if let Some((h, _)) = self.pending.take() {
-            // A settle without a commit: drop the uncommitted disk so the pile stays the driver's.
-            if let Some(w) = self.world.as_mut() {
-                w.remove(h);
-            }
+        if self.pending.is_some() {
+            // Only a driver that commits each disk (`deposit`) can run a moving pile: a caller
+            // that asks one-disk questions on its own pile (the one-step replay) would get
+            // answers from a pile that moved under the last question.
+            self.world = None;
+            self.probe = None;
+            self.pending = None;
+            self.in_world = KnownPile::default();
+            self.bodies.clear();
+            return Err(Error::deposition(
+                "--pile dynamic: the last disk was never committed to the pile; one-disk questions \
+                 on a given pile (the one-step replay) need --pile fixed",
+            ));
         }
         self.sync(pile);
         let x0 = pile.box_spec.clamp_to_walls(drop_x, r);
