@@ -493,14 +493,17 @@ fn unstable_packing() -> Packing {
     )
 }
 
+fn with_pile(pile: PileMode) -> PhysicsCheckParams {
+    PhysicsCheckParams {
+        pile,
+        ..PhysicsCheckParams::default()
+    }
+}
+
 #[test]
 fn check_physics_flags_a_disk_resting_on_a_slope_against_nothing() {
     for pile in [PileMode::Dynamic, PileMode::Fixed] {
-        let params = PhysicsCheckParams {
-            pile,
-            ..PhysicsCheckParams::default()
-        };
-        let report = check_physics(&unstable_packing(), &params).unwrap();
+        let report = check_physics(&unstable_packing(), &with_pile(pile)).unwrap();
         // All free, the small disk also pushes the floor disk along the frictionless floor.
         let expected: &[usize] = match pile {
             PileMode::Fixed => &[1],
@@ -514,11 +517,7 @@ fn check_physics_flags_a_disk_resting_on_a_slope_against_nothing() {
 #[test]
 fn check_physics_passes_a_hand_built_stable_packing() {
     for pile in [PileMode::Dynamic, PileMode::Fixed] {
-        let params = PhysicsCheckParams {
-            pile,
-            ..PhysicsCheckParams::default()
-        };
-        let report = check_physics(&stable_packing(), &params).unwrap();
+        let report = check_physics(&stable_packing(), &with_pile(pile)).unwrap();
         assert!(report.passes(), "{pile:?}: {}", report.verdict());
         assert!(report.max_distance < 0.05, "{}", report.verdict());
     }
@@ -566,10 +565,7 @@ fn check_physics_with_a_fixed_pile_finds_envelope_disks_resting_against_nothing(
     // Envelope packings carry the paper's Fig. 14 lid: some disk stops against the imaginary
     // wall under an overhang. Freed alone on the others held fixed, it rolls away; rapier's own
     // packings have no such disk.
-    let params = PhysicsCheckParams {
-        pile: PileMode::Fixed,
-        ..PhysicsCheckParams::default()
-    };
+    let params = with_pile(PileMode::Fixed);
     let mut found = 0;
     for seed in 1..=3 {
         let e = deposit(
