@@ -67,7 +67,7 @@ pub enum PileMode {
 /// set-up and its own random draws, 60 seeds per preset, unless stated. Re-measured in grainpack
 /// with the defaults (pcg seeds 1–20 per preset, `cargo bench --bench deposition`): deepest
 /// disk–disk overlap 0.0018 / 0.0037 / 0.0068 mm (A / B / C), 461 / 419 / 374 steps and
-/// 1.2–1.8 ms per trial, no disk unsettled; one-step agreement with the envelope within 0.5 mm
+/// 0.95–1.3 ms per trial, no disk unsettled; one-step agreement with the envelope within 0.5 mm
 /// 89–90 % both ways (README).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
