@@ -72,8 +72,10 @@ pub struct RunRecord {
     pub unsettled: usize,
     /// Particles (indices) that moved under `check --physics`; `None` when not run.
     pub unstable: Option<Vec<usize>>,
-    /// Particles (indices) the disks before them cannot hold up (the Fig. 14 lid).
-    pub unsupported: Vec<usize>,
+    /// Particles (indices) the disks before them cannot hold up without friction: for the
+    /// envelope the Fig. 14 lid, for rapier-fixed disks balanced on a single disk's top; `None`
+    /// for a moving pile, whose disks are no longer where their predecessors held them.
+    pub unsupported: Option<Vec<usize>>,
     pub contact_angles: AngleHistogram,
 }
 
@@ -94,26 +96,20 @@ impl Ensemble {
     }
 }
 
-/// Analyses and validates one packing into its record; `physics_friction`: run `check --physics`
-/// with this friction coefficient.
+/// Analyses and validates one packing into its record; `physics`: run `check --physics` with
+/// these settings.
 pub fn record_of(
     packing: &Packing,
     grading: &str,
     seed: u64,
     strategy: StrategyName,
-    physics_friction: Option<f64>,
+    physics: Option<&PhysicsCheckParams>,
 ) -> Result<RunRecord> {
     let tolerance = default_contact_tolerance(packing);
     let analysis = analyze_detected(packing, &Window::of_box(&packing.box_spec), tolerance)?;
     let geometry = check_geometry(packing, 0.0);
-    let unstable = match physics_friction {
-        Some(friction) => {
-            let params = PhysicsCheckParams {
-                friction,
-                ..PhysicsCheckParams::default()
-            };
-            Some(check_physics(packing, &params)?.unstable)
-        }
+    let unstable = match physics {
+        Some(params) => Some(check_physics(packing, params)?.unstable),
         None => None,
     };
     Ok(RunRecord {
@@ -130,13 +126,16 @@ pub fn record_of(
         max_overlap: geometry.max_overlap,
         unsettled: packing.unsettled.len(),
         unstable,
-        unsupported: unsupported_disks(
-            packing,
-            tolerance.max(crate::analysis::DEFAULT_CONTACT_TOLERANCE),
-        )
-        .into_iter()
-        .map(|u| u.particle)
-        .collect(),
+        // Against the disks before them only where those stayed put.
+        unsupported: (strategy != StrategyName::RapierDynamic).then(|| {
+            unsupported_disks(
+                packing,
+                tolerance.max(crate::analysis::DEFAULT_CONTACT_TOLERANCE),
+            )
+            .into_iter()
+            .map(|u| u.particle)
+            .collect()
+        }),
         contact_angles: analysis.contact_angle_histogram,
     })
 }
@@ -153,6 +152,11 @@ pub fn run_ensemble(scenario: &Scenario, progress: &Progress) -> Result<Ensemble
         .flat_map(|g| scenario.seeds.seeds().map(move |s| (g, s)))
         .collect();
     let stop_rule = scenario.stop_rule();
+    let physics = scenario.physics_check.then(|| PhysicsCheckParams {
+        pile: scenario.physics_pile,
+        friction: scenario.physics_friction,
+        ..PhysicsCheckParams::default()
+    });
     progress.start("ensemble", tasks.len());
     let results: Vec<Vec<(RunRecord, Packing, f64)>> = tasks
         .par_iter()
@@ -173,8 +177,7 @@ pub fn run_ensemble(scenario: &Scenario, progress: &Progress) -> Result<Ensemble
                         &stop_rule,
                     )?;
                     let seconds = start.elapsed().as_secs_f64();
-                    let friction = scenario.physics_check.then_some(scenario.physics_friction);
-                    let record = record_of(&packing, name, seed, strategy, friction)?;
+                    let record = record_of(&packing, name, seed, strategy, physics.as_ref())?;
                     Ok((record, packing, seconds))
                 })
                 .collect::<Result<Vec<_>>>();

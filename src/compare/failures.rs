@@ -110,6 +110,7 @@ pub fn lid_counts(scenario: &Scenario, ensemble: &Ensemble) -> Vec<LidCount> {
                     acc + r
                         .unsupported
                         .iter()
+                        .flatten()
                         .filter(|i| unstable.contains(i))
                         .count(),
                 )
@@ -127,7 +128,10 @@ pub fn lid_counts(scenario: &Scenario, ensemble: &Ensemble) -> Vec<LidCount> {
                 grading: g.clone(),
                 packings: envelope.len(),
                 disks: envelope.iter().map(|r| r.particles).sum(),
-                lids: envelope.iter().map(|r| r.unsupported.len()).sum(),
+                lids: envelope
+                    .iter()
+                    .flat_map(|r| r.unsupported.iter().flatten())
+                    .count(),
                 confirmed_by_physics: confirmed.filter(|_| !envelope.is_empty()),
                 unstable_envelope: unstable(envelope.clone()),
                 unstable_rapier_fixed: unstable(of(StrategyName::RapierFixed).collect()),

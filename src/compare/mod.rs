@@ -87,8 +87,8 @@ pub struct EnsembleRow {
     pub unsettled: usize,
     /// Disks that moved under `check --physics`, over all packings; `None` when not run.
     pub unstable: Option<usize>,
-    /// Disks their predecessors cannot hold up (the lid).
-    pub unsupported: usize,
+    /// Disks their predecessors cannot hold up (the lid); `None` for a moving pile.
+    pub unsupported: Option<usize>,
     pub contact_tolerance: f64,
 }
 
@@ -203,7 +203,10 @@ fn ensemble_rows(scenario: &Scenario, ensemble: &Ensemble) -> Vec<EnsembleRow> {
                 max_overlap: rs.iter().map(|r| r.max_overlap).fold(0.0, f64::max),
                 unsettled: rs.iter().map(|r| r.unsettled).sum(),
                 unstable: rs.iter().map(|r| r.unstable.as_ref().map(Vec::len)).sum(),
-                unsupported: rs.iter().map(|r| r.unsupported.len()).sum(),
+                unsupported: rs
+                    .iter()
+                    .map(|r| r.unsupported.as_ref().map(Vec::len))
+                    .sum(),
                 contact_tolerance: rs.first().map_or(0.0, |r| r.contact_tolerance),
             });
         }

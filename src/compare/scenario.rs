@@ -241,11 +241,14 @@ pub struct Scenario {
     /// Run `check --physics` on every packing (default true).
     #[serde(default = "default_true")]
     pub physics_check: bool,
-    /// Friction coefficient of that check (default 0.5). Frictionless, every packing made on a
-    /// fixed pile spreads (floor disks slide apart under the disks they carry), so the check would
-    /// flag the paper's assumption rather than its lid; with sand-like friction a disk held by
-    /// supports on both sides stays and one resting against nothing still rolls.
-    #[serde(default = "default_physics_friction")]
+    /// How that check frees the disks (default `fixed`: each disk alone, the others held, the
+    /// paper's assumption 1). With `dynamic` every disk is freed at once, and frictionless every
+    /// packing made on a fixed pile spreads (floor disks slide apart under the disks they carry),
+    /// so the check would flag the fixed-pile assumption itself rather than the lid.
+    #[serde(default = "default_physics_pile")]
+    pub physics_pile: crate::deposition::PileMode,
+    /// Friction coefficient of that check (default 0, as the deposition).
+    #[serde(default)]
     pub physics_friction: f64,
     #[serde(default)]
     pub agreement: AgreementSettings,
@@ -266,8 +269,8 @@ fn default_rng() -> RngKind {
 fn default_max_discards() -> usize {
     10
 }
-fn default_physics_friction() -> f64 {
-    0.5
+fn default_physics_pile() -> crate::deposition::PileMode {
+    crate::deposition::PileMode::Fixed
 }
 fn default_true() -> bool {
     true

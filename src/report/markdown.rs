@@ -93,9 +93,9 @@ fn section_ensemble(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(md, "## 1. Packings per grading and strategy\n");
     let _ = writeln!(
         md,
-        "Void ratio e = (window − solid) / solid in the box [0, B] × [0, H] (disks clipped at H), mean ± sd with the 95 % confidence interval of the mean. Coordination number = 2 × disk–disk contacts / disks, contacts within the method's tolerance (envelope: Δx, its grid leaves second supports up to about slope × Δx apart; rapier: 0.05 mm). Fabric: Satake's tensor of contact normals, anisotropy a = 2(λ1 − λ2)/(λ1 + λ2), principal direction of the normals (90° = vertical). Unstable: disks that moved more than 0.5 mm under `check --physics` with every disk dynamic and friction 0.5 (frictionless, any packing made on a fixed pile spreads, because floor disks slide apart under the disks they carry). Lids: disks the disks before them cannot hold up without friction (the paper's Fig. 14).\n"
+        "Void ratio e = (window − solid) / solid in the box [0, B] × [0, H] (disks clipped at H), mean ± sd with the 95 % confidence interval of the mean. Coordination number = 2 × disk–disk contacts / disks, contacts within the method's tolerance (envelope: Δx, its grid leaves second supports up to about slope × Δx apart; rapier: 0.05 mm). Fabric: Satake's tensor of contact normals, anisotropy a = 2(λ1 − λ2)/(λ1 + λ2), principal direction of the normals (90° = vertical). Unstable: disks that moved more than 0.5 mm under `check --physics --pile fixed`, each disk freed alone on the others held fixed, frictionless (the paper's assumption 1; with every disk freed at once, any packing made on a fixed pile spreads, because frictionless floor disks slide apart under the disks they carry). Unsupported: disks the disks before them cannot hold up without friction — for the envelope the paper's Fig. 14 lid; for rapier-fixed disks left balanced on the very top of a single disk (mostly at a wall, where the wall rule puts a disk exactly above the same-size disk below it), an equilibrium no physics check disturbs; not counted for the moving pile.\n"
     );
-    let _ = writeln!(md, "| grading | strategy | particles (min–max) | paper | void ratio e | 95 % CI | coordination | anisotropy | principal dir. | max overlap | unsettled | unstable | lids |");
+    let _ = writeln!(md, "| grading | strategy | particles (min–max) | paper | void ratio e | 95 % CI | coordination | anisotropy | principal dir. | max overlap | unsettled | unstable | unsupported |");
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in &report.ensemble {
         let _ = writeln!(
@@ -116,7 +116,7 @@ fn section_ensemble(md: &mut String, report: &ComparisonReport) {
             r.max_overlap,
             r.unsettled,
             r.unstable.map_or("—".into(), |u| u.to_string()),
-            r.unsupported,
+            r.unsupported.map_or("—".into(), |u| u.to_string()),
         );
     }
     let _ = writeln!(md);
@@ -289,7 +289,11 @@ fn section_sweep(md: &mut String, report: &ComparisonReport) {
                 if method == "envelope" {
                     ", the paper's grid, kept so the method stays the paper's"
                 } else {
-                    ""
+                    // Measured in issue 3 over 60 packings per preset (RigidBodyParams docs):
+                    // one-step replays on 3 piles do not load contacts as deep piles do.
+                    ", kept because the deepest overlap of whole packings at softer contacts \
+                     (480 Hz: 0.028 mm over 60 packings per preset) exceeds the 0.02 mm bound \
+                     the fixed pile must meet; 960 Hz gives 0.0045 mm"
                 }
             ),
             (Some(k), None) => format!("the knee is {}.", k.setting),
