@@ -43,6 +43,9 @@ pub struct SweepPoint {
     pub unsettled: usize,
     /// Whether this point is the knee of its curve.
     pub knee: bool,
+    /// Whether this is the cheapest setting of its method that meets [`ERROR_TARGET`] and
+    /// [`OVERLAP_BOUND`].
+    pub cheapest_on_target: bool,
     /// Whether this is the strategy's default setting.
     pub default: bool,
 }
@@ -115,14 +118,43 @@ fn errors(rests: &[Disk], reference: &[Disk]) -> (Mm, Mm, Mm) {
     )
 }
 
-/// Marks the knee of a curve of (cost, error) points ordered from coarse to fine: the point
-/// furthest below the chord from the first to the last point in log–log coordinates (the
-/// "kneedle" construction).
+/// The accuracy a setting should reach: 95 % of one-step rests within 0.05 mm of the converged
+/// reference (a tenth of the paper's grid step, the report's finer agreement threshold).
+pub const ERROR_TARGET: Mm = 0.05;
+
+/// The deepest overlap a setting may leave, mm (issue 3's bound for the fixed pile).
+pub const OVERLAP_BOUND: Mm = 0.02;
+
+/// Marks the cheapest point that meets the error target and the overlap bound.
+pub fn mark_cheapest_on_target(points: &mut [SweepPoint]) {
+    let best = points
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| {
+            p.p95_error <= ERROR_TARGET && p.max_overlap <= OVERLAP_BOUND && p.unsettled == 0
+        })
+        .min_by(|a, b| a.1.cost.total_cmp(&b.1.cost))
+        .map(|(i, _)| i);
+    if let Some(i) = best {
+        points[i].cheapest_on_target = true;
+    }
+}
+
+/// Marks the knee of a curve of (cost, error) points: the point furthest below the chord from
+/// the cheapest to the dearest point in log–log coordinates (the "kneedle" construction), if any
+/// lies below it.
 pub fn mark_knee(points: &mut [SweepPoint]) {
     let floor = 1e-6;
-    let xy: Vec<(f64, f64)> = points
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| points[a].cost.total_cmp(&points[b].cost));
+    let xy: Vec<(f64, f64)> = order
         .iter()
-        .map(|p| (p.cost.max(floor).ln(), p.p95_error.max(floor).ln()))
+        .map(|&i| {
+            (
+                points[i].cost.max(floor).ln(),
+                points[i].p95_error.max(floor).ln(),
+            )
+        })
         .collect();
     if xy.len() < 3 {
         return;
@@ -140,7 +172,7 @@ pub fn mark_knee(points: &mut [SweepPoint]) {
         |acc, (i, d)| if d > acc.1 { (i, d) } else { acc },
     );
     if best > 0.0 {
-        points[knee].knee = true;
+        points[order[knee]].knee = true;
     }
 }
 
@@ -187,11 +219,13 @@ pub fn run_sweep(scenario: &Scenario) -> Result<Sweep> {
             max_overlap: max_overlap(&r, &piles),
             unsettled,
             knee: false,
+            cheapest_on_target: false,
             default: dx == EnvelopeParams::default().dx,
         });
         seconds_per_disk.push(seconds / disks as f64);
     }
     mark_knee(&mut envelope_points);
+    mark_cheapest_on_target(&mut envelope_points);
     points.extend(envelope_points);
 
     let rigid = |s: &SolverSetting| -> Result<Metered> {
@@ -218,11 +252,13 @@ pub fn run_sweep(scenario: &Scenario) -> Result<Sweep> {
             max_overlap: max_overlap(&r, &piles),
             unsettled,
             knee: false,
+            cheapest_on_target: false,
             default: (p.dt - defaults.dt).abs() < 1e-12 && p.contact_hz == defaults.contact_hz,
         });
         seconds_per_disk.push(seconds / disks as f64);
     }
     mark_knee(&mut rapier_points);
+    mark_cheapest_on_target(&mut rapier_points);
     points.extend(rapier_points);
     Ok(Sweep {
         points,

@@ -4,6 +4,7 @@ use std::fmt::Write;
 
 use crate::compare::agreement::{Disagreement, DISTANCE_EDGES};
 use crate::compare::stats::Summary;
+use crate::compare::sweep::{SweepPoint, ERROR_TARGET, OVERLAP_BOUND};
 use crate::compare::{ComparisonReport, StrategyName, Timings};
 
 /// Names of the figure files the Markdown links to (written by [`super::figures`]).
@@ -258,6 +259,9 @@ fn section_sweep(md: &mut String, report: &ComparisonReport) {
         if p.knee {
             marks.push("knee");
         }
+        if p.cheapest_on_target {
+            marks.push("cheapest on target");
+        }
         if p.default {
             marks.push("default");
         }
@@ -275,31 +279,35 @@ fn section_sweep(md: &mut String, report: &ComparisonReport) {
             marks.join(", ")
         );
     }
+    let _ = writeln!(
+        md,
+        "\nTarget: 95 % of rests within {ERROR_TARGET} mm of the converged reference, deepest overlap at most {OVERLAP_BOUND} mm, nothing unsettled."
+    );
     for method in ["envelope", "rapier"] {
-        let knee = points.iter().find(|p| p.method == method && p.knee);
-        let default = points.iter().find(|p| p.method == method && p.default);
-        let text = match (knee, default) {
-            (Some(k), Some(d)) if k.setting == d.setting => {
-                format!("the knee ({}) is the default.", k.setting)
-            }
-            (Some(k), Some(d)) => format!(
-                "the knee is {}; the default is {}{}.",
-                k.setting,
-                d.setting,
-                if method == "envelope" {
-                    ", the paper's grid, kept so the method stays the paper's"
-                } else {
-                    // Measured in issue 3 over 60 packings per preset (RigidBodyParams docs):
-                    // one-step replays on 3 piles do not load contacts as deep piles do.
-                    ", kept because the deepest overlap of whole packings at softer contacts \
-                     (480 Hz: 0.028 mm over 60 packings per preset) exceeds the 0.02 mm bound \
-                     the fixed pile must meet; 960 Hz gives 0.0045 mm"
-                }
-            ),
-            (Some(k), None) => format!("the knee is {}.", k.setting),
-            (None, _) => "no knee: the curve has no bend.".into(),
+        let find = |pick: fn(&SweepPoint) -> bool| {
+            points
+                .iter()
+                .find(|p| p.method == method && pick(p))
+                .map(|p| p.setting.as_str())
         };
-        let _ = writeln!(md, "\n- **{method}**: {text}");
+        let knee = find(|p| p.knee).map_or(
+            "no knee (the error keeps falling as fast as the cost rises)".to_string(),
+            |k| format!("the knee is {k}"),
+        );
+        let target = find(|p| p.cheapest_on_target)
+            .map_or("no setting meets the target".to_string(), |t| {
+                format!("the cheapest setting on target is {t}")
+            });
+        let default = find(|p| p.default).unwrap_or("not in the sweep");
+        let why = if method == "envelope" {
+            "the default is the paper's grid, kept so that the method stays the paper's; a finer Δx costs little (the envelope is cheap at any Δx) and is one flag away (`--dx`)"
+        } else if find(|p| p.default) == find(|p| p.cheapest_on_target) {
+            "the default is that setting"
+        } else {
+            // Whole packings load contacts more deeply than a few one-step replays.
+            "the default also keeps whole packings within the overlap bound (at 480 Hz contacts the deepest overlap over 60 packings per preset reached 0.028 mm; see `RigidBodyParams`)"
+        };
+        let _ = writeln!(md, "\n- **{method}**: {knee}; {target}; {why} ({default}).");
     }
     let _ = writeln!(md, "\n![speed against accuracy]({SPEED_ACCURACY_FIGURE})\n");
 }
