@@ -161,11 +161,15 @@ fn the_envelope_lid_is_counted_per_grading_and_rapier_fixed_packings_have_fewer_
 }
 
 #[test]
-fn too_coarse_a_time_step_and_too_soft_contacts_are_reported_as_overlap() {
+fn too_coarse_a_time_step_and_too_soft_contacts_are_reported_as_overlap_and_tunnelling() {
     let failures = two_threads().report.failures.as_ref().unwrap();
     let coarse = &failures.coarse_solver;
     assert!(coarse.max_overlap > 0.5, "{coarse:?}");
     assert!(coarse.deep_overlaps > 0);
+    assert!(
+        coarse.interpenetrations > 0,
+        "a disk passed into another: {coarse:?}"
+    );
     // And the same setting run directly fails the overlap check that the defaults pass.
     let params = RigidBodyParams {
         dt: 1.0 / 30.0,
@@ -186,6 +190,30 @@ fn too_coarse_a_time_step_and_too_soft_contacts_are_reported_as_overlap() {
     )
     .unwrap();
     assert!(!check_geometry(&packing, 0.02).passes());
+}
+
+#[test]
+fn a_disk_sinking_through_the_floor_stops_the_run_with_an_error_naming_it() {
+    // 10 steps per second and 10 Hz contacts: the first disk sinks through the floor.
+    let params = RigidBodyParams {
+        dt: 0.1,
+        contact_hz: 10.0,
+        ..RigidBodyParams::default()
+    };
+    let err = grainpack::compare::ensemble::make_packing(
+        &mut RigidBodyDeposition::new(params).unwrap(),
+        &Grading::preset("A").unwrap(),
+        RngKind::Pcg,
+        Seed::Pcg(2),
+        BoxSpec::default(),
+        &StopRule::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.starts_with("draw 0:") && err.contains("left the box"),
+        "{err}"
+    );
 }
 
 #[test]

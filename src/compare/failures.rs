@@ -14,6 +14,7 @@ use super::scenario::{Scenario, StrategyName};
 use crate::deposition::{EnvelopeDeposition, RigidBodyDeposition, RigidBodyParams};
 use crate::draws::DrawSource;
 use crate::error::{Error, Result};
+use crate::geometry::Disk;
 use crate::grading::{Grading, SizeClass};
 use crate::packing::Packing;
 use crate::rng::{MiddleProduct, RngKind, Seed};
@@ -46,6 +47,9 @@ pub struct SolverProbe {
     pub max_overlap: Mm,
     /// Disk pairs overlapping by more than 0.1 mm.
     pub deep_overlaps: usize,
+    /// Disk pairs overlapping by more than half the smaller radius: one disk has passed into the
+    /// other (tunnelling), not merely compressed a soft contact.
+    pub interpenetrations: usize,
     pub unsettled: usize,
     /// Runs that stopped with an error (a disk left the box, a non-finite position).
     pub errors: Vec<String>,
@@ -153,6 +157,7 @@ fn probe(
         disks: 0,
         max_overlap: 0.0,
         deep_overlaps: 0,
+        interpenetrations: 0,
         unsettled: 0,
         errors: Vec::new(),
     };
@@ -170,7 +175,8 @@ fn probe(
                 result.packings += 1;
                 result.disks += p.particles.len();
                 result.max_overlap = result.max_overlap.max(check_geometry(&p, 0.0).max_overlap);
-                result.deep_overlaps += deep_overlaps(&p, 0.1);
+                result.deep_overlaps += overlapping_pairs(&p, |_, _| 0.1);
+                result.interpenetrations += overlapping_pairs(&p, |a, b| 0.5 * a.r.min(b.r));
                 result.unsettled += p.unsettled.len();
             }
             Err(e @ Error::Deposition { .. }) => result.errors.push(format!("seed {seed}: {e}")),
@@ -180,12 +186,15 @@ fn probe(
     Ok(result)
 }
 
-/// Disk pairs overlapping by more than `depth`, mm.
-fn deep_overlaps(packing: &Packing, depth: Mm) -> usize {
+/// Disk pairs overlapping by more than `depth(a, b)`, mm.
+fn overlapping_pairs(packing: &Packing, depth: impl Fn(&Disk, &Disk) -> Mm) -> usize {
     let disks = packing.disks();
     let mut n = 0;
     for (i, a) in disks.iter().enumerate() {
-        n += disks[i + 1..].iter().filter(|b| -a.gap(b) > depth).count();
+        n += disks[i + 1..]
+            .iter()
+            .filter(|b| -a.gap(b) > depth(a, b))
+            .count();
     }
     n
 }

@@ -357,8 +357,8 @@ fn section_failures(md: &mut String, report: &ComparisonReport) {
         };
         let _ = writeln!(
             md,
-            "| {mode} | {}, {} packings | {} disks: max overlap {:.2} mm, {} pairs deeper than 0.1 mm, {} unsettled{errors} | `check --tolerance`; `unsettled` in the packing file |",
-            p.setting, p.packings, p.disks, p.max_overlap, p.deep_overlaps, p.unsettled
+            "| {mode} | {}, {} packings | {} disks: max overlap {:.2} mm, {} pairs deeper than 0.1 mm, {} pairs passed into each other (deeper than half the smaller radius), {} unsettled{errors} | `check --tolerance`; the centre-outside-the-box guard; `unsettled` in the packing file |",
+            p.setting, p.packings, p.disks, p.max_overlap, p.deep_overlaps, p.interpenetrations, p.unsettled
         );
     }
     let e = &f.extreme;
