@@ -165,7 +165,12 @@ pub struct CheckArgs {
     /// A packing file.
     pub file: PathBuf,
     /// Largest overlap (and reach outside the box) still accepted, mm.
-    #[arg(long, value_name = "MM", default_value_t = 1e-6)]
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 1e-6,
+        conflicts_with = "physics"
+    )]
     pub tolerance: f64,
     /// Check physical stability instead: every disk dynamic under gravity (rapier2d) until rest
     /// or --time-limit; disks that move more than --threshold are unstable (exit 1).

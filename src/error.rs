@@ -21,10 +21,10 @@ pub enum Error {
     },
 
     /// A file (draws, packing, grading, scenario) is malformed or inconsistent.
-    #[error("{}: {field}: {reason}", path.display())]
+    #[error("{}: {}{reason}", path.display(), field_prefix(field))]
     InvalidFile {
         path: PathBuf,
-        /// The offending field, e.g. `particles[3].r`; `-` when the file as a whole is wrong.
+        /// The offending field, e.g. `particles[3].r`; empty when the file as a whole is wrong.
         field: String,
         reason: String,
     },
@@ -49,6 +49,15 @@ pub enum Error {
     /// A strategy could not place a disk; `draw` is filled in by the driver, which knows it.
     #[error("{}{reason}", draw.map(|d| format!("draw {d}: ")).unwrap_or_default())]
     Deposition { draw: Option<usize>, reason: String },
+}
+
+/// `field: ` before a reason, or nothing for a reason about the whole file.
+fn field_prefix(field: &str) -> String {
+    if field.is_empty() {
+        String::new()
+    } else {
+        format!("{field}: ")
+    }
 }
 
 impl Error {

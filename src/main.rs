@@ -40,7 +40,9 @@ fn main() -> ExitCode {
     match commands::run(cli.command) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // Our errors are one-level messages that already name their cause; `{:#}` would
+            // repeat an I/O error's source.
+            eprintln!("error: {e}");
             ExitCode::from(2)
         }
     }

@@ -454,3 +454,61 @@ fn malformed_grading_draws_and_packing_files_exit_2_naming_the_field() {
         1
     );
 }
+
+#[test]
+fn a_file_of_the_wrong_kind_is_named_as_such() {
+    let dir = TempDir::new().unwrap();
+    ok(
+        &dir,
+        &[
+            "sample",
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "--count",
+            "3",
+            "-o",
+            "d.json",
+        ],
+    );
+    ok(
+        &dir,
+        &["pack", "--grading", "A", "--seed", "1", "-o", "p.json"],
+    );
+    fs::write(dir.path().join("x.svg"), "<svg/>").unwrap();
+    fails_with(
+        &dir,
+        &["check", "d.json"],
+        "is a grainpack-draws/1 file, not a grainpack-packing/1 file",
+    );
+    fails_with(
+        &dir,
+        &["pack", "--draws", "p.json"],
+        "is a grainpack-packing/1 file, not a grainpack-draws/1 file",
+    );
+    fails_with(&dir, &["check", "x.svg"], "x.svg: is not a JSON file");
+    fails_with(&dir, &["check", "nope.json"], "nope.json: No such file");
+    let err = stderr(&grainpack(dir.path(), &["check", "nope.json"]));
+    assert_eq!(
+        err.matches("No such file").count(),
+        1,
+        "the cause once: {err}"
+    );
+}
+
+#[test]
+fn flags_that_would_be_ignored_or_mislabel_the_output_are_errors() {
+    let dir = TempDir::new().unwrap();
+    ok(
+        &dir,
+        &["pack", "--grading", "A", "--seed", "1", "-o", "p.json"],
+    );
+    fails_with(
+        &dir,
+        &["check", "--physics", "p.json", "--tolerance", "0.02"],
+        "--tolerance",
+    );
+    fails_with(&dir, &["render", "p.json", "-o", "p.png"], "--output");
+    assert!(!dir.path().join("p.png").exists());
+}

@@ -25,9 +25,10 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     let comparison = pool.install(|| run_scenario(&scenario, &progress))?;
     write_comparison(&comparison, &output)?;
     eprintln!(
-        "wrote {} ({:.1} s on {threads} threads)",
+        "wrote {} ({:.1} s on {threads} thread{})",
         output.join("report.md").display(),
-        comparison.timings.total_seconds
+        comparison.timings.total_seconds,
+        if threads == 1 { "" } else { "s" }
     );
     Ok(ExitCode::SUCCESS)
 }

@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use grainpack::error::Error;
 use grainpack::io::{read_packing, write_atomically};
-use grainpack::render::{packing_svg, RenderOptions};
+use grainpack::render::{packing_svg, particle_count, RenderOptions};
 
 use crate::cli::RenderArgs;
 
@@ -19,14 +19,28 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         )
         .into());
     }
+    let is_svg = args
+        .output
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
+    if !is_svg {
+        return Err(Error::flag(
+            "--output",
+            format!(
+                "{}: the picture is SVG; name the file *.svg",
+                args.output.display()
+            ),
+        )
+        .into());
+    }
     let packing = read_packing(&args.file)?;
     let options = RenderOptions {
         contacts: args.contacts,
         scale: args.scale,
         title: Some(format!(
-            "{} ({} particles)",
+            "{} ({})",
             args.file.display(),
-            packing.particles.len()
+            particle_count(packing.particles.len())
         )),
         ..RenderOptions::default()
     };

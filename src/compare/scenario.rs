@@ -286,16 +286,31 @@ impl Scenario {
             path: path.to_path_buf(),
             source,
         })?;
-        let mut scenario: Scenario = toml::from_str(&text).map_err(|e| {
-            let reason = e.message().to_string();
-            let field = e
-                .span()
-                .map(|s| {
-                    let line = text[..s.start].lines().count().max(1);
-                    format!("line {line}")
-                })
-                .unwrap_or_else(|| "-".into());
-            Error::file(path, field, reason)
+        let line_of = |e: &toml::de::Error| {
+            e.span()
+                .map(|s| format!(" (line {})", text[..s.start].matches('\n').count() + 1))
+                .unwrap_or_default()
+        };
+        let de = toml::Deserializer::parse(&text).map_err(|e| {
+            Error::file(
+                path,
+                "",
+                format!("is not TOML: {}{}", e.message(), line_of(&e)),
+            )
+        })?;
+        let mut scenario: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
+            let field = e.path().to_string();
+            let field = if field == "." || field == "?" {
+                String::new()
+            } else {
+                field
+            };
+            let inner = e.into_inner();
+            Error::file(
+                path,
+                field,
+                format!("{}{}", inner.message(), line_of(&inner)),
+            )
         })?;
         scenario.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         scenario.validate(path)?;

@@ -8,7 +8,7 @@ use crate::error::Result;
 
 /// Reads and validates a draws file.
 pub fn read_draws(path: &Path) -> Result<DrawsFile> {
-    let file: DrawsFile = super::read_json(path)?;
+    let file: DrawsFile = super::read_tagged_json(path, crate::draws::DRAWS_FORMAT)?;
     file.validate(path)?;
     Ok(file)
 }

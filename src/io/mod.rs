@@ -26,26 +26,70 @@ pub fn generator_string() -> String {
 
 /// Reads a JSON file; a parse error names the field path (`particles[3].r`) and the reason.
 pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    parse_json(path, &read_text(path)?)
+}
+
+/// Reads a grainpack JSON file whose `format` must be `expected` (e.g. `grainpack-packing/1`);
+/// another grainpack file, or no JSON at all, is named as such before any field is looked at.
+pub fn read_tagged_json<T: DeserializeOwned>(path: &Path, expected: &str) -> Result<T> {
+    let value: serde_json::Value = serde_json::from_str(&read_text(path)?)
+        .map_err(|e| Error::file(path, "", format!("is not a JSON file ({e})")))?;
+    match value.get("format").and_then(serde_json::Value::as_str) {
+        Some(tag) if tag == expected => {}
+        Some(tag) if tag.starts_with("grainpack-") && kind(tag) != kind(expected) => {
+            return Err(Error::file(
+                path,
+                "",
+                format!("is a {tag} file, not a {expected} file"),
+            ))
+        }
+        Some(tag) => {
+            return Err(Error::file(
+                path,
+                "format",
+                format!("expected \"{expected}\", got \"{tag}\""),
+            ))
+        }
+        None => {
+            return Err(Error::file(
+                path,
+                "format",
+                format!("missing: not a grainpack file (expected \"{expected}\")"),
+            ))
+        }
+    }
+    serde_path_to_error::deserialize(value).map_err(|e| field_error(path, e))
+}
+
+/// `grainpack-packing` of `grainpack-packing/1`.
+fn kind(tag: &str) -> &str {
+    tag.split('/').next().unwrap_or(tag)
+}
+
+fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
-    })?;
-    parse_json(path, &text)
+    })
 }
 
 /// Parses JSON text read from `path` (used in messages only).
 pub fn parse_json<T: DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
     let de = &mut serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(de).map_err(|e| {
-        let field = e.path().to_string();
-        let field = if field == "." { "-".to_string() } else { field };
-        let mut reason = e.into_inner().to_string();
-        // serde_json appends " at line L column C"; keep it, it helps with hand-edited files.
-        if reason.is_empty() {
-            reason = "malformed JSON".into();
-        }
-        Error::file(path, field, reason)
-    })
+    serde_path_to_error::deserialize(de).map_err(|e| field_error(path, e))
+}
+
+/// A deserialisation error as the file, the field path and the reason; serde_json's " at line L
+/// column C" is kept, it helps with hand-edited files.
+fn field_error(path: &Path, e: serde_path_to_error::Error<serde_json::Error>) -> Error {
+    let field = e.path().to_string();
+    // `.` is the whole document, `?` a position serde could not name (truncated input).
+    let field = if field == "." || field == "?" {
+        String::new()
+    } else {
+        field
+    };
+    Error::file(path, field, e.into_inner().to_string())
 }
 
 /// Where a command's output goes: `-o FILE` or standard output.
@@ -92,7 +136,7 @@ pub fn write_atomically(path: &Path, content: &[u8]) -> Result<()> {
     };
     let name = path
         .file_name()
-        .ok_or_else(|| Error::file(path, "-", "is not a file name"))?;
+        .ok_or_else(|| Error::file(path, "", "is not a file name"))?;
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);
     tmp_name.push(format!(".tmp-{}", std::process::id()));

@@ -7,7 +7,7 @@ use crate::packing::Packing;
 
 /// Reads and validates a packing file.
 pub fn read_packing(path: &Path) -> Result<Packing> {
-    let packing: Packing = super::read_json(path)?;
+    let packing: Packing = super::read_tagged_json(path, crate::packing::PACKING_FORMAT)?;
     packing.validate(path)?;
     Ok(packing)
 }

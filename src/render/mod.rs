@@ -4,3 +4,8 @@
 mod packing_svg;
 
 pub use packing_svg::{packing_panel, packing_svg, panels_svg, Panel, RenderOptions};
+
+/// `1 particle`, `39 particles`: the count in a picture's caption.
+pub fn particle_count(n: usize) -> String {
+    format!("{n} particle{}", if n == 1 { "" } else { "s" })
+}

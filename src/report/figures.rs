@@ -11,7 +11,7 @@ use crate::compare::boundary::BoundaryStudy;
 use crate::compare::sweep::SweepPoint;
 use crate::compare::{ComparisonReport, StrategyName};
 use crate::packing::Packing;
-use crate::render::{packing_panel, panels_svg, RenderOptions};
+use crate::render::{packing_panel, panels_svg, particle_count, RenderOptions};
 
 /// The palette index of a strategy, the same in every figure.
 pub fn strategy_colour(s: StrategyName) -> RGBColor {
@@ -32,7 +32,10 @@ pub fn side_by_side_svg(panels: &[(&str, &Packing)]) -> String {
                 &RenderOptions {
                     contacts: true,
                     scale: 2.0,
-                    title: Some(format!("{title} ({} particles)", packing.particles.len())),
+                    title: Some(format!(
+                        "{title} ({})",
+                        particle_count(packing.particles.len())
+                    )),
                     ..RenderOptions::default()
                 },
             )
