@@ -247,6 +247,19 @@ fn middle_product_degeneration_is_counted_and_reported_with_the_packs_error() {
 }
 
 #[test]
+fn principal_directions_are_averaged_as_axes_not_as_numbers() {
+    use grainpack::compare::stats::AxialMean;
+    // 89° and −89° are 2° apart across the vertical: their mean is 90°, not 0°.
+    let m = AxialMean::of(&[89.0, -89.0]).unwrap();
+    assert!((m.mean_deg - 90.0).abs() < 1e-9, "{m:?}");
+    assert!(m.resultant > 0.99);
+    let m = AxialMean::of(&[0.0, 90.0]).unwrap();
+    assert!(m.resultant < 1e-9, "perpendicular axes cancel: {m:?}");
+    let m = AxialMean::of(&[10.0, 20.0, 30.0]).unwrap();
+    assert!((m.mean_deg - 20.0).abs() < 1e-9);
+}
+
+#[test]
 fn a_scenario_with_bad_fields_is_an_error_naming_the_field() {
     let dir = tempfile::TempDir::new().unwrap();
     let cases = [
@@ -255,6 +268,13 @@ fn a_scenario_with_bad_fields_is_an_error_naming_the_field() {
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"magic\"]\n", "line 5"),
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"Q\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n", "--grading"),
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n[boundary]\nwidths = [500.0, 250.0]\n", "boundary.widths"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\nrng = \"konishi\"\n", "rng"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\", \"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n", "gradings[1]"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 18446744073709551615, count = 2 }\nstrategies = [\"envelope\"]\n", "seeds.first"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n[boundary]\nstrategies = []\n", "boundary.strategies"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"Z\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n", "gradings[0]"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\nmax_discards = \"x\"\n", "max_discards: invalid type"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n[box]\nwidth = -5.0\nheight = 125.0\noverfill = 10.0\n", "box.width"),
     ];
     for (i, (text, needle)) in cases.iter().enumerate() {
         let path = dir.path().join(format!("s{i}.toml"));

@@ -60,3 +60,26 @@ fn konishi_seeds_are_two_six_digit_numbers() {
     }
     assert!(Seed::parse(RngKind::Pcg, "1,2").is_err());
 }
+
+#[test]
+fn a_cycle_is_caught_at_its_first_repeated_state_so_no_draw_repeats() {
+    // 857107, 632407 enters a 3-cycle: its state first repeats at the 9,605th number (worked out
+    // independently by listing the states).
+    let mut g = MiddleProduct::new(857107, 632407);
+    let mut numbers = Vec::new();
+    let err = loop {
+        match g.next_number() {
+            Ok(x) => numbers.push(x),
+            Err(e) => break e,
+        }
+    };
+    assert_eq!(numbers.len(), 9604);
+    assert!(err.to_string().contains("cycle of 3 numbers"), "{err}");
+    let states: std::collections::HashSet<(u64, u64)> =
+        numbers.windows(2).map(|w| (w[0], w[1])).collect();
+    assert_eq!(
+        states.len(),
+        numbers.len() - 1,
+        "no pair of consecutive numbers repeats"
+    );
+}

@@ -6,7 +6,8 @@
 //! Geometry is evaluated in f64 (the packings carry 1e-9 mm resolution; parry2d's ball–ball
 //! contact is the same formula in f32).
 
-use crate::packing::{Contact, ContactTarget, Packing};
+use crate::geometry::Disk;
+use crate::packing::{BoxSpec, Contact, ContactTarget, Packing};
 use crate::validate::for_each_close_pair;
 use crate::Mm;
 
@@ -63,14 +64,8 @@ pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Vec<Contact> {
             gap,
         });
     });
-    let width = packing.box_spec.width;
     for (a, d) in disks.iter().enumerate() {
-        let walls: [(ContactTarget, Mm, [f64; 2]); 3] = [
-            (ContactTarget::Floor, d.y - d.r, [0.0, -1.0]),
-            (ContactTarget::Left, d.x - d.r, [-1.0, 0.0]),
-            (ContactTarget::Right, width - d.x - d.r, [1.0, 0.0]),
-        ];
-        for (b, gap, normal) in walls {
+        for (b, gap, normal) in boundary_contacts(d, &packing.box_spec) {
             if gap < tolerance {
                 contacts.push(Contact { a, b, normal, gap });
             }
@@ -78,4 +73,18 @@ pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Vec<Contact> {
     }
     contacts.sort_by_key(|c| (c.a, c.b));
     contacts
+}
+
+/// The floor and the two walls as seen from `disk`: each with the gap to it (mm, negative =
+/// overlap) and the unit normal from the disk towards it.
+pub fn boundary_contacts(disk: &Disk, box_spec: &BoxSpec) -> [(ContactTarget, Mm, [f64; 2]); 3] {
+    [
+        (ContactTarget::Floor, disk.y - disk.r, [0.0, -1.0]),
+        (ContactTarget::Left, disk.x - disk.r, [-1.0, 0.0]),
+        (
+            ContactTarget::Right,
+            box_spec.width - disk.x - disk.r,
+            [1.0, 0.0],
+        ),
+    ]
 }

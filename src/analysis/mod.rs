@@ -10,7 +10,9 @@ mod fabric;
 mod gradation;
 mod void_ratio;
 
-pub use contacts::{default_contact_tolerance, detect_contacts, DEFAULT_CONTACT_TOLERANCE};
+pub use contacts::{
+    boundary_contacts, default_contact_tolerance, detect_contacts, DEFAULT_CONTACT_TOLERANCE,
+};
 pub use fabric::{
     bin_center_deg, contact_plane_angle_deg, fold_axial_deg, particle_normals, AngleBin,
     AngleHistogram, Fabric, BIN_COUNT, BIN_WIDTH_DEG, ISOTROPY_TOLERANCE,

@@ -20,10 +20,13 @@
 use serde::Serialize;
 
 use super::stats::{quantile, sorted};
-use crate::deposition::{grid_limits, highest_boundary_line, replay, Deposition};
+use crate::analysis::boundary_contacts;
+use crate::deposition::{
+    downhill_step, grid_limits, highest_boundary_line, replay, start_index, Deposition,
+};
 use crate::error::Result;
 use crate::geometry::Disk;
-use crate::packing::{BoxSpec, Packing};
+use crate::packing::{BoxSpec, ContactTarget, Packing};
 use crate::validate::{holds_up, support_angles};
 use crate::Mm;
 
@@ -67,13 +70,15 @@ impl Disagreement {
 
 /// Which way is downhill at the start, −1 (left), +1 (right) or 0 (neither), for the exact drop
 /// point (`None`) or the envelope's snapped grid start (`Some(dx)`), a wall counting as uphill.
-fn first_step(pile: &[Disk], box_spec: &BoxSpec, r: Mm, drop_x: Mm, grid: Option<Mm>) -> i32 {
+fn first_step(pile: &[Disk], box_spec: &BoxSpec, r: Mm, drop_x: Mm, grid: Option<Mm>) -> i64 {
     let (x, h, lo, hi) = match grid {
         Some(dx) => match grid_limits(box_spec, r, dx) {
-            Some((lo, hi)) => {
-                let m = ((drop_x / dx + 0.5).floor() as i64).clamp(lo, hi);
-                (m as f64 * dx, dx, lo as f64 * dx, hi as f64 * dx)
-            }
+            Some(limits) => (
+                start_index(drop_x, dx, limits) as f64 * dx,
+                dx,
+                limits.0 as f64 * dx,
+                limits.1 as f64 * dx,
+            ),
             None => return 0,
         },
         None => (
@@ -90,37 +95,27 @@ fn first_step(pile: &[Disk], box_spec: &BoxSpec, r: Mm, drop_x: Mm, grid: Option
             highest_boundary_line(pile, r, x)
         }
     };
-    let (left, here, right) = (line(x - h), line(x), line(x + h));
-    match (left < here, right < here) {
-        (true, true) if right <= left => 1,
-        (true, true) | (true, false) => -1,
-        (false, true) => 1,
-        (false, false) => 0,
-    }
+    downhill_step(line(x - h), line(x), line(x + h))
 }
 
-/// Which supports (pile indices; floor −1, left −2, right −3) touch `disk` within the tolerance.
-fn supports(disk: &Disk, pile: &[Disk], box_spec: &BoxSpec) -> Vec<i64> {
-    let mut s: Vec<i64> = pile
+/// Which supports touch `disk` within the tolerance: pile indices, then the box's.
+fn supports(disk: &Disk, pile: &[Disk], box_spec: &BoxSpec) -> Vec<ContactTarget> {
+    let disks = pile
         .iter()
         .enumerate()
         .filter(|(_, k)| disk.gap(k) < SUPPORT_TOLERANCE)
-        .map(|(i, _)| i as i64)
-        .collect();
-    if disk.y - disk.r < SUPPORT_TOLERANCE {
-        s.push(-1);
-    }
-    if disk.x - disk.r < SUPPORT_TOLERANCE {
-        s.push(-2);
-    }
-    if box_spec.width - disk.x - disk.r < SUPPORT_TOLERANCE {
-        s.push(-3);
-    }
-    s
+        .map(|(i, _)| ContactTarget::Particle(i));
+    let walls = boundary_contacts(disk, box_spec)
+        .into_iter()
+        .filter(|c| c.1 < SUPPORT_TOLERANCE)
+        .map(|c| c.0);
+    disks.chain(walls).collect()
 }
 
 fn touches_wall(disk: &Disk, box_spec: &BoxSpec) -> bool {
-    disk.x - disk.r < SUPPORT_TOLERANCE || box_spec.width - disk.x - disk.r < SUPPORT_TOLERANCE
+    boundary_contacts(disk, box_spec)
+        .iter()
+        .any(|c| c.0 != ContactTarget::Floor && c.1 < SUPPORT_TOLERANCE)
 }
 
 /// Classifies the disagreement between the envelope's rest and the rigid body's rest of one disk
@@ -167,15 +162,16 @@ pub struct ReplayedDisk {
 }
 
 /// The replay of one packing by the other strategy, classified disk by disk.
-/// `reference_is_envelope`: the packing is the envelope's and `strategy` the rigid body.
+/// `reference_is_envelope`: the packing is the envelope's and `strategy` the rigid body; `dx` is
+/// the envelope's grid spacing, whichever side it is on.
 pub fn replay_classified(
     strategy: &mut dyn Deposition,
     packing: &Packing,
     reference_is_envelope: bool,
+    dx: Mm,
     grading_index: usize,
     seed: u64,
 ) -> Result<Vec<ReplayedDisk>> {
-    let dx = crate::deposition::EnvelopeParams::default().dx;
     let report = replay(strategy, packing)?;
     let disks = packing.disks();
     Ok(report
@@ -225,7 +221,8 @@ pub struct AgreementSummary {
     pub p90: Mm,
     pub p99: Mm,
     pub max: Mm,
-    /// Counts of distances in [0, 0.05), [0.05, 0.5), [0.5, 5), [5, 50), [50, ∞) mm.
+    /// Counts of distances in [0, 0.05], (0.05, 0.5], (0.5, 5], (5, 50], (50, ∞) mm: the same
+    /// closed upper edges as the "within" fractions.
     pub histogram: [usize; 5],
     /// Disagreements per class, in [`Disagreement::ALL`] order.
     pub classes: Vec<(Disagreement, usize)>,
@@ -240,7 +237,7 @@ impl AgreementSummary {
         let d = sorted(disks.iter().map(|d| d.distance));
         let mut histogram = [0; 5];
         for &x in &d {
-            histogram[DISTANCE_EDGES.iter().take_while(|&&e| x >= e).count()] += 1;
+            histogram[DISTANCE_EDGES.iter().take_while(|&&e| x > e).count()] += 1;
         }
         let classes = Disagreement::ALL
             .iter()

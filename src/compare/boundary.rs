@@ -6,10 +6,14 @@
 //! free of side walls but with the same floor and top as every box. The wall effect at width B
 //! is the distance of the whole box's mean void ratio from the bulk value; it is negligible once
 //! it falls below the seed-to-seed standard deviation of the whole box's void ratio at B, and the
-//! report gives the particle count from which on it stays so. The paper's stop rule (10 discards) is scaled with the width
-//! (10 × B / 250 mm): with a fixed count a wide box stops as soon as a few local heaps reach
-//! H + ΔH, half empty elsewhere, and the study would measure that instead of the walls. The wall effect on the interior at width B is the distance of
-//! its mean interior void ratio from that of the widest box; it is negligible once it falls below
+//! report gives the particle count from which on it stays so.
+//!
+//! The paper's stop rule (10 discards) is scaled with the width (10 × B / 250 mm): with a fixed
+//! count a wide box stops as soon as a few local heaps reach H + ΔH, half empty elsewhere, and
+//! the study would measure that instead of the walls.
+//!
+//! ## References
+//! Konishi (1971) §5 (the boundary effect and the number of particles it asks for).
 
 use rayon::prelude::*;
 use serde::Serialize;

@@ -15,10 +15,10 @@ use crate::deposition::{EnvelopeDeposition, RigidBodyDeposition, RigidBodyParams
 use crate::draws::DrawSource;
 use crate::error::{Error, Result};
 use crate::geometry::Disk;
-use crate::grading::{Grading, SizeClass};
+use crate::grading::Grading;
 use crate::packing::Packing;
 use crate::rng::{MiddleProduct, RngKind, Seed};
-use crate::validate::{check_geometry, unsupported_disks};
+use crate::validate::{check_geometry, for_each_close_pair, unsupported_disks};
 use crate::Mm;
 
 /// Lid disks of the envelope in one grading's ensemble.
@@ -190,12 +190,11 @@ fn probe(
 fn overlapping_pairs(packing: &Packing, depth: impl Fn(&Disk, &Disk) -> Mm) -> usize {
     let disks = packing.disks();
     let mut n = 0;
-    for (i, a) in disks.iter().enumerate() {
-        n += disks[i + 1..]
-            .iter()
-            .filter(|b| -a.gap(b) > depth(a, b))
-            .count();
-    }
+    for_each_close_pair(&disks, 0.0, |i, j, gap| {
+        if -gap > depth(&disks[i], &disks[j]) {
+            n += 1;
+        }
+    });
     n
 }
 
@@ -239,7 +238,9 @@ fn degeneration(settings: &super::scenario::FailureSettings) -> GeneratorDegener
         numbers_needed: settings.konishi_numbers_needed,
         degenerate_early: lives
             .iter()
-            .filter(|&&n| n < settings.konishi_numbers_needed)
+            // `numbers` counts the failing number too: a pair that fails at the last number a
+            // packing needs has failed that packing.
+            .filter(|&&n| n <= settings.konishi_numbers_needed)
             .count(),
         fell_to_zero: zero,
         cycled: cycle,
@@ -271,16 +272,7 @@ pub fn run_failures(scenario: &Scenario, ensemble: &Ensemble) -> Result<FailureM
         ),
     )?;
 
-    let extreme_grading = Grading {
-        name: "extreme".into(),
-        description: Some("size-ratio probe".into()),
-        classes: settings
-            .extreme_grading
-            .iter()
-            .map(|&(diameter, percent)| SizeClass { diameter, percent })
-            .collect(),
-    };
-    extreme_grading.validate()?;
+    let extreme_grading = scenario.extreme_grading();
     let stop_rule = scenario.stop_rule();
     let (mut envelope_disks, mut envelope_lids, mut rapier_disks, mut rapier_unsettled) =
         (0, 0, 0, 0);
@@ -314,7 +306,8 @@ pub fn run_failures(scenario: &Scenario, ensemble: &Ensemble) -> Result<FailureM
         rapier_unsettled += rapier.unsettled.len();
         rapier_max_overlap = rapier_max_overlap.max(check_geometry(&rapier, 0.0).max_overlap);
         let mut rigid = RigidBodyDeposition::new(RigidBodyParams::default())?;
-        replayed.extend(replay_classified(&mut rigid, &envelope, true, 0, seed)?);
+        let dx = crate::deposition::EnvelopeParams::default().dx;
+        replayed.extend(replay_classified(&mut rigid, &envelope, true, dx, 0, seed)?);
     }
     let diameters: Vec<Mm> = extreme_grading.classes.iter().map(|c| c.diameter).collect();
     let extreme = ExtremeGrading {

@@ -32,7 +32,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::deposition::EnvelopeDeposition;
+use crate::deposition::{EnvelopeDeposition, EnvelopeParams};
 use crate::error::Result;
 use crate::packing::BoxSpec;
 use crate::rng::RngKind;
@@ -40,7 +40,7 @@ use agreement::{replay_classified, AgreementSummary, ReplayedDisk};
 use boundary::BoundaryStudy;
 use ensemble::{build_strategy, Ensemble, RunRecord};
 use failures::FailureModes;
-use stats::Summary;
+use stats::{AxialMean, Summary};
 use sweep::SweepPoint;
 
 /// The `format` of report.json.
@@ -82,7 +82,7 @@ pub struct EnsembleRow {
     pub coordination_number: Summary,
     pub anisotropy: Summary,
     /// Over the packings that have a principal direction.
-    pub principal_direction_deg: Option<Summary>,
+    pub principal_direction_deg: Option<AxialMean>,
     pub max_overlap: f64,
     pub unsettled: usize,
     /// Disks that moved under `check --physics`, over all packings; `None` when not run.
@@ -199,7 +199,7 @@ fn ensemble_rows(scenario: &Scenario, ensemble: &Ensemble) -> Vec<EnsembleRow> {
                 void_ratio: summary(&|r| r.void_ratio),
                 coordination_number: summary(&|r| r.coordination_number),
                 anisotropy: summary(&|r| r.anisotropy),
-                principal_direction_deg: Summary::of(&directions),
+                principal_direction_deg: AxialMean::of(&directions),
                 max_overlap: rs.iter().map(|r| r.max_overlap).fold(0.0, f64::max),
                 unsettled: rs.iter().map(|r| r.unsettled).sum(),
                 unstable: rs.iter().map(|r| r.unstable.as_ref().map(Vec::len)).sum(),
@@ -235,9 +235,16 @@ fn run_agreement(
                 .packing(name, seed, StrategyName::RapierFixed)
                 .expect("ensemble has rapier-fixed");
             let mut rigid = build_strategy(StrategyName::RapierFixed)?;
-            let forward = replay_classified(rigid.as_mut(), envelope, true, g, seed)?;
-            let backward =
-                replay_classified(&mut EnvelopeDeposition::default(), rapier, false, g, seed)?;
+            let envelope_dx = EnvelopeParams::default().dx;
+            let forward = replay_classified(rigid.as_mut(), envelope, true, envelope_dx, g, seed)?;
+            let backward = replay_classified(
+                &mut EnvelopeDeposition::default(),
+                rapier,
+                false,
+                envelope_dx,
+                g,
+                seed,
+            )?;
             progress.tick();
             Ok((forward, backward))
         })

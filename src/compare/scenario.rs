@@ -342,19 +342,99 @@ impl Scenario {
         Grading::from_preset_or_file(&self.base_dir.join(spec).to_string_lossy())
     }
 
+    /// The failure probe's extreme grading as a [`Grading`].
+    pub fn extreme_grading(&self) -> Grading {
+        Grading {
+            name: "extreme".into(),
+            description: Some("size-ratio probe".into()),
+            classes: self
+                .failures
+                .extreme_grading
+                .iter()
+                .map(|&(diameter, percent)| crate::grading::SizeClass { diameter, percent })
+                .collect(),
+        }
+    }
+
     fn validate(&self, path: &Path) -> Result<()> {
         let bad = |field: &str, reason: String| Error::file(path, field, reason);
+        // A library error (it names a flag or a grading field) restated under the scenario's field.
+        let under = |field: String| move |e: Error| bad(&field, e.to_string());
         if self.name.is_empty() || self.name.contains(['/', '\\']) {
             return Err(bad("name", "must be a plain non-empty name".into()));
+        }
+        if self.rng != RngKind::Pcg {
+            return Err(bad(
+                "rng",
+                "scenarios draw with pcg seeds (a konishi seed is a pair of 6-digit numbers, and \
+                 most pairs degenerate); run konishi packings with `pack --rng konishi`"
+                    .into(),
+            ));
         }
         if self.gradings.is_empty() {
             return Err(bad("gradings", "needs at least one grading".into()));
         }
-        if self.seeds.count == 0 {
-            return Err(bad("seeds.count", "must be at least 1".into()));
-        }
         if self.strategies.is_empty() {
             return Err(bad("strategies", "needs at least one strategy".into()));
+        }
+        for (field, list) in [
+            ("gradings", self.gradings.clone()),
+            (
+                "strategies",
+                self.strategies
+                    .iter()
+                    .map(|s| s.label().to_string())
+                    .collect(),
+            ),
+            (
+                "boundary.strategies",
+                self.boundary
+                    .strategies
+                    .iter()
+                    .map(|s| s.label().to_string())
+                    .collect(),
+            ),
+        ] {
+            if let Some(i) = (1..list.len()).find(|&i| list[..i].contains(&list[i])) {
+                return Err(bad(
+                    &format!("{field}[{i}]"),
+                    format!(
+                        "\"{}\" is listed twice (its runs would count twice)",
+                        list[i]
+                    ),
+                ));
+            }
+        }
+        for (field, range, min) in [
+            ("seeds", self.seeds, 1),
+            (
+                "sweep.seeds",
+                self.sweep.seeds,
+                usize::from(self.sweep.enabled),
+            ),
+            (
+                "failures.seeds",
+                self.failures.seeds,
+                usize::from(self.failures.enabled),
+            ),
+            (
+                "boundary.seeds",
+                self.boundary.seeds,
+                if self.boundary.enabled { 2 } else { 0 },
+            ),
+        ] {
+            if range.count < min {
+                return Err(bad(
+                    &format!("{field}.count"),
+                    format!("must be at least {min}"),
+                ));
+            }
+            if range.first.checked_add(range.count as u64).is_none() {
+                return Err(bad(
+                    &format!("{field}.first"),
+                    "the range runs past the largest seed".into(),
+                ));
+            }
         }
         if !(self.physics_friction.is_finite() && self.physics_friction >= 0.0) {
             return Err(bad(
@@ -365,19 +445,42 @@ impl Scenario {
                 ),
             ));
         }
-        if self.max_discards == 0 {
-            return Err(bad("max_discards", "must be at least 1".into()));
+        if self.max_discards == 0 || self.max_discards > 1_000_000 {
+            return Err(bad("max_discards", "must be within 1-1000000".into()));
         }
-        self.box_spec
-            .validate()
-            .map_err(|e| bad("box", e.to_string()))?;
-        for g in self
+        self.box_spec.validate().map_err(|e| {
+            let field = match &e {
+                Error::InvalidFlag { flag, .. } => format!("box.{}", flag.trim_start_matches('-')),
+                _ => "box".into(),
+            };
+            bad(&field, e.to_string())
+        })?;
+        let narrowest = self
+            .boundary
+            .widths
+            .first()
+            .copied()
+            .unwrap_or(self.box_spec.width);
+        let gradings = self
             .gradings
             .iter()
-            .chain([&self.sweep.grading, &self.boundary.grading])
-        {
-            let grading = self.grading(g)?;
-            grading.check_fits_width(self.box_spec.width)?;
+            .enumerate()
+            .map(|(i, g)| (format!("gradings[{i}]"), g, self.box_spec.width));
+        let studies = [
+            (
+                "sweep.grading".to_string(),
+                &self.sweep.grading,
+                self.box_spec.width,
+            ),
+            (
+                "boundary.grading".to_string(),
+                &self.boundary.grading,
+                narrowest.min(self.box_spec.width),
+            ),
+        ];
+        for (field, g, width) in gradings.chain(studies) {
+            let grading = self.grading(g).map_err(under(field.clone()))?;
+            grading.check_fits_width(width).map_err(under(field))?;
         }
         let positive = |field: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
@@ -386,31 +489,57 @@ impl Scenario {
                 Err(bad(field, format!("must be positive, got {v}")))
             }
         };
-        for &dx in self.sweep.dx.iter().chain([&self.sweep.dx_reference]) {
-            positive("sweep.dx", dx)?;
+        if self.sweep.enabled {
+            if self.sweep.dx.is_empty() {
+                return Err(bad("sweep.dx", "needs at least one grid spacing".into()));
+            }
+            for (i, &dx) in self.sweep.dx.iter().enumerate() {
+                positive(&format!("sweep.dx[{i}]"), dx)?;
+            }
+            positive("sweep.dx_reference", self.sweep.dx_reference)?;
         }
-        for s in self
+        let solvers = self
             .sweep
             .rapier
             .iter()
-            .chain([&self.sweep.rapier_reference, &self.failures.coarse_solver])
-        {
-            positive("sweep.rapier.steps_per_second", s.steps_per_second)?;
-            positive("sweep.rapier.contact_hz", s.contact_hz)?;
+            .enumerate()
+            .map(|(i, s)| (format!("sweep.rapier[{i}]"), s));
+        let others = [
+            (
+                "sweep.rapier_reference".to_string(),
+                &self.sweep.rapier_reference,
+            ),
+            (
+                "failures.coarse_solver".to_string(),
+                &self.failures.coarse_solver,
+            ),
+        ];
+        for (field, s) in solvers.chain(others) {
+            positive(&format!("{field}.steps_per_second"), s.steps_per_second)?;
+            positive(&format!("{field}.contact_hz"), s.contact_hz)?;
+            s.params().validate().map_err(under(field))?;
         }
-        if self.sweep.enabled && (self.sweep.seeds.count == 0 || self.sweep.dx.is_empty()) {
-            return Err(bad("sweep", "needs seeds and at least one dx".into()));
-        }
-        let widths = &self.boundary.widths;
         if self.boundary.enabled {
+            let widths = &self.boundary.widths;
             if widths.is_empty() || widths.windows(2).any(|w| w[1] <= w[0]) {
                 return Err(bad(
                     "boundary.widths",
                     "must be a non-empty ascending list".into(),
                 ));
             }
-            for &w in widths {
-                positive("boundary.widths", w)?;
+            if self.boundary.strategies.is_empty() {
+                return Err(bad(
+                    "boundary.strategies",
+                    "needs at least one strategy".into(),
+                ));
+            }
+            for (i, &w) in widths.iter().enumerate() {
+                if !(w.is_finite() && w > 0.0 && w <= 1e6) {
+                    return Err(bad(
+                        &format!("boundary.widths[{i}]"),
+                        format!("must be within (0, 1e6] mm, got {w}"),
+                    ));
+                }
                 let band = self.boundary.wall_band;
                 if !(band >= 0.0 && 2.0 * band < w) {
                     return Err(bad(
@@ -419,19 +548,18 @@ impl Scenario {
                     ));
                 }
             }
-            if self.boundary.seeds.count < 2 {
-                return Err(bad(
-                    "boundary.seeds.count",
-                    "needs at least 2 seeds for a scatter".into(),
-                ));
-            }
         }
-        let total: f64 = self.failures.extreme_grading.iter().map(|c| c.1).sum();
-        if self.failures.enabled && (total - 100.0).abs() > crate::grading::PERCENT_SUM_TOLERANCE {
-            return Err(bad(
-                "failures.extreme_grading",
-                format!("percents must sum to 100, got {total}"),
-            ));
+        if self.failures.enabled {
+            if self.failures.short_max_steps == 0 {
+                return Err(bad("failures.short_max_steps", "must be at least 1".into()));
+            }
+            let extreme = self.extreme_grading();
+            extreme
+                .validate()
+                .map_err(under("failures.extreme_grading".into()))?;
+            extreme
+                .check_fits_width(self.box_spec.width)
+                .map_err(under("failures.extreme_grading".into()))?;
         }
         Ok(())
     }

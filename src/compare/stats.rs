@@ -10,12 +10,17 @@ const T_975: [f64; 30] = [
     2.052, 2.048, 2.045, 2.042,
 ];
 
-/// t(0.975, dof); the normal 1.96 beyond 30 degrees of freedom is within 4 % of it.
+/// t(0.975, dof): the table up to 30 degrees of freedom, then the Cornish–Fisher expansion about
+/// the normal quantile (within 2e-4 of the exact value at 30 and closer beyond).
 fn t_975(dof: usize) -> f64 {
     match dof {
         0 => f64::NAN,
         1..=30 => T_975[dof - 1],
-        _ => 1.96,
+        _ => {
+            let (z, v) = (1.959_964_f64, dof as f64);
+            z + (z.powi(3) + z) / (4.0 * v)
+                + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * v * v)
+        }
     }
 }
 
@@ -26,8 +31,9 @@ pub struct Summary {
     pub mean: f64,
     /// Sample standard deviation (n − 1); 0 for a single value.
     pub sd: f64,
-    /// Half-width of the 95 % confidence interval of the mean (Student t); 0 for a single value.
-    pub ci95: f64,
+    /// Half-width of the 95 % confidence interval of the mean (Student t); `None` (null) for a
+    /// single value, which has no spread to estimate it from.
+    pub ci95: Option<f64>,
     pub min: f64,
     pub max: f64,
 }
@@ -43,9 +49,9 @@ impl Summary {
         let (sd, ci95) = if n > 1 {
             let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
             let sd = var.sqrt();
-            (sd, t_975(n - 1) * sd / (n as f64).sqrt())
+            (sd, Some(t_975(n - 1) * sd / (n as f64).sqrt()))
         } else {
-            (0.0, 0.0)
+            (0.0, None)
         };
         let min = values.iter().copied().fold(f64::INFINITY, f64::min);
         let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -75,4 +81,39 @@ pub fn sorted(values: impl IntoIterator<Item = f64>) -> Vec<f64> {
     let mut v: Vec<f64> = values.into_iter().collect();
     v.sort_by(f64::total_cmp);
     v
+}
+
+/// The mean of axial directions (θ and θ + 180° are the same direction, as for fabric principal
+/// axes): half the angle of the mean of e^{2iθ}. An arithmetic mean of angles folded into
+/// (−90°, 90°] is wrong near ±90°, where 89° and −89° are 2° apart, not 178°.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct AxialMean {
+    pub n: usize,
+    /// Mean direction, degrees in (−90°, 90°].
+    pub mean_deg: f64,
+    /// Length of the mean of e^{2iθ}: 1 when all directions agree, 0 when they cancel.
+    pub resultant: f64,
+}
+
+impl AxialMean {
+    /// `None` for an empty sample.
+    pub fn of(angles_deg: &[f64]) -> Option<AxialMean> {
+        if angles_deg.is_empty() {
+            return None;
+        }
+        let n = angles_deg.len() as f64;
+        let (s, c) = angles_deg.iter().fold((0.0, 0.0), |(s, c), a| {
+            let t = 2.0 * a.to_radians();
+            (s + t.sin(), c + t.cos())
+        });
+        let mut mean = 0.5 * s.atan2(c).to_degrees();
+        if mean <= -90.0 {
+            mean += 180.0;
+        }
+        Some(AxialMean {
+            n: angles_deg.len(),
+            mean_deg: mean,
+            resultant: s.hypot(c) / n,
+        })
+    }
 }

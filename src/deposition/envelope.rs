@@ -82,6 +82,24 @@ pub fn grid_limits(box_spec: &BoxSpec, r: Mm, dx: Mm) -> Option<(i64, i64)> {
     (lo <= hi).then_some((lo, hi))
 }
 
+/// Where the walk starts: the grid point nearest the drop point (halves up), clamped by the wall
+/// rule to `limits` (from [`grid_limits`]).
+pub fn start_index(drop_x: Mm, dx: Mm, limits: (i64, i64)) -> i64 {
+    ((drop_x / dx + 0.5).floor() as i64).clamp(limits.0, limits.1)
+}
+
+/// The walk's rule at one point, from the line's heights there and at the two neighbours (a wall
+/// counting as +∞): −1 or +1 to step to the strictly lower neighbour (the lower one if both are,
+/// to the right when they are equal), 0 to stop.
+pub fn downhill_step(left: Mm, here: Mm, right: Mm) -> i64 {
+    match (left < here, right < here) {
+        (true, true) if right <= left => 1,
+        (true, _) => -1,
+        (false, true) => 1,
+        (false, false) => 0,
+    }
+}
+
 /// The highest boundary line for a disk of radius `r` at abscissa `x`: the floor offset r, or
 /// the highest offset circle of the deposited disks that reach x.
 pub fn highest_boundary_line(disks: &[Disk], r: Mm, x: Mm) -> Mm {
@@ -116,17 +134,14 @@ impl Deposition for EnvelopeDeposition {
                 f64::INFINITY
             }
         };
-        let mut m = ((drop_x / dx + 0.5).floor() as i64).clamp(lo, hi);
+        let mut m = start_index(drop_x, dx, (lo, hi));
         let mut here = env(m);
         loop {
             let (left, right) = (env(m - 1), env(m + 1));
-            let step = match (left < here, right < here) {
-                (true, true) if right <= left => 1,
-                (true, true) => -1,
-                (true, false) => -1,
-                (false, true) => 1,
-                (false, false) => break,
-            };
+            let step = downhill_step(left, here, right);
+            if step == 0 {
+                break;
+            }
             m += step;
             here = if step < 0 { left } else { right };
         }

@@ -17,7 +17,8 @@ mod replay;
 mod rigid_body;
 
 pub use envelope::{
-    grid_limits, highest_boundary_line, EnvelopeDeposition, EnvelopeParams, DEFAULT_DX,
+    downhill_step, grid_limits, highest_boundary_line, start_index, EnvelopeDeposition,
+    EnvelopeParams, DEFAULT_DX,
 };
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
 pub(crate) use rigid_body::{Escape, World};

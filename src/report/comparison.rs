@@ -1,5 +1,5 @@
 //! Writes a finished comparison into its folder: report.md, report.json, timings.json and the
-//! SVG figures, each file atomically.
+//! SVG figures, all drawn before the first is written, each file atomically.
 
 use std::path::Path;
 
@@ -26,7 +26,13 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
     })?;
     let report = &comparison.report;
     let ensemble = &comparison.ensemble;
-    let write = |name: &str, text: String| write_atomically(&dir.join(name), text.as_bytes());
+    // Everything is drawn first and written last, so a failure while drawing leaves no report
+    // half-written.
+    let mut files: Vec<(String, String)> = Vec::new();
+    let mut write = |name: &str, text: String| -> Result<()> {
+        files.push((name.to_string(), text));
+        Ok(())
+    };
 
     let gradings = report.grading_names();
     let first_seed = report.scenario.seeds[0];
@@ -147,5 +153,8 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
         "report.md",
         report_markdown(report, Some(&comparison.timings)),
     )?;
+    for (name, text) in &files {
+        write_atomically(&dir.join(name), text.as_bytes())?;
+    }
     Ok(())
 }

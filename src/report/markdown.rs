@@ -94,14 +94,14 @@ fn section_ensemble(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(md, "## 1. Packings per grading and strategy\n");
     let _ = writeln!(
         md,
-        "Void ratio e = (window − solid) / solid in the box [0, B] × [0, H] (disks clipped at H), mean ± sd with the 95 % confidence interval of the mean. Coordination number = 2 × disk–disk contacts / disks, contacts within the method's tolerance (envelope: Δx, its grid leaves second supports up to about slope × Δx apart; rapier: 0.05 mm). Fabric: Satake's tensor of contact normals, anisotropy a = 2(λ1 − λ2)/(λ1 + λ2), principal direction of the normals (90° = vertical). Unstable: disks that moved more than 0.5 mm under `check --physics --pile fixed`, each disk freed alone on the others held fixed, frictionless (the paper's assumption 1; with every disk freed at once, any packing made on a fixed pile spreads, because frictionless floor disks slide apart under the disks they carry). Unsupported: disks the disks before them cannot hold up without friction — for the envelope the paper's Fig. 14 lid; for rapier-fixed disks left balanced on the very top of a single disk (mostly at a wall, where the wall rule puts a disk exactly above the same-size disk below it), an equilibrium no physics check disturbs; not counted for the moving pile.\n"
+        "Void ratio e = (window − solid) / solid in the box [0, B] × [0, H] (disks clipped at H), mean ± sd with the 95 % confidence interval of the mean. Coordination number = 2 × disk–disk contacts / disks, contacts within the method's tolerance (envelope: Δx, its grid leaves second supports up to about slope × Δx apart; rapier: 0.05 mm). Fabric: Satake's tensor of contact normals, anisotropy a = 2(λ1 − λ2)/(λ1 + λ2), principal direction of the normals (90° = vertical), averaged over the packings as axial directions, with R the length of the mean resultant (1: all packings agree, 0: no common direction). Unstable: disks that moved more than 0.5 mm under `check --physics --pile fixed`, each disk freed alone on the others held fixed, frictionless (the paper's assumption 1; with every disk freed at once, any packing made on a fixed pile spreads, because frictionless floor disks slide apart under the disks they carry). Unsupported: disks the disks before them cannot hold up without friction — for the envelope the paper's Fig. 14 lid; for rapier-fixed disks left balanced on the very top of a single disk (mostly at a wall, where the wall rule puts a disk exactly above the same-size disk below it), an equilibrium no physics check disturbs; not counted for the moving pile.\n"
     );
     let _ = writeln!(md, "| grading | strategy | particles (min–max) | paper | void ratio e | 95 % CI | coordination | anisotropy | principal dir. | max overlap | unsettled | unstable | unsupported |");
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in &report.ensemble {
         let _ = writeln!(
             md,
-            "| {} | {} | {:.1} ({:.0}–{:.0}) | {} | {} | {:.3}–{:.3} | {} | {} | {} | {:.2e} | {} | {} | {} |",
+            "| {} | {} | {:.1} ({:.0}–{:.0}) | {} | {} | {} | {} | {} | {} | {:.2e} | {} | {} | {} |",
             r.grading,
             r.strategy.label(),
             r.particles.mean,
@@ -109,11 +109,15 @@ fn section_ensemble(md: &mut String, report: &ComparisonReport) {
             r.particles.max,
             r.paper_particles.unwrap_or("—"),
             mean_sd(&r.void_ratio, 3),
-            r.void_ratio.mean - r.void_ratio.ci95,
-            r.void_ratio.mean + r.void_ratio.ci95,
+            r.void_ratio.ci95.map_or("—".into(), |h| format!(
+                "{:.3}–{:.3}",
+                r.void_ratio.mean - h,
+                r.void_ratio.mean + h
+            )),
             mean_sd(&r.coordination_number, 2),
             mean_sd(&r.anisotropy, 2),
-            r.principal_direction_deg.map_or("—".into(), |d| format!("{:.0}°", d.mean)),
+            r.principal_direction_deg
+                .map_or("—".into(), |d| format!("{:.0}° (R {:.2})", d.mean_deg, d.resultant)),
             r.max_overlap,
             r.unsettled,
             r.unstable.map_or("—".into(), |u| u.to_string()),
@@ -163,7 +167,12 @@ fn section_agreement(md: &mut String, report: &ComparisonReport) {
                 .map(|e| e.to_string())
                 .chain(["∞".to_string()]),
         )
-        .map(|(lo, hi)| format!("[{lo}, {hi})"))
+        .enumerate()
+        .map(|(i, (lo, hi))| match (i, hi.as_str()) {
+            (0, _) => format!("≤ {hi} mm"),
+            (_, "∞") => format!("> {lo}"),
+            _ => format!("({lo}, {hi}]"),
+        })
         .collect();
     let _ = writeln!(md, "| direction | {} |", edges.join(" | "));
     let _ = writeln!(md, "|---|{}", "---|".repeat(edges.len()));

@@ -17,6 +17,7 @@
 
 use serde::Serialize;
 
+use crate::analysis::boundary_contacts;
 use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Packing};
 use crate::Mm;
@@ -33,15 +34,13 @@ pub fn support_angles(disk: &Disk, pile: &[Disk], box_spec: &BoxSpec, tolerance:
         .filter(|k| disk.gap(k) < tolerance)
         .map(|k| (disk.x - k.x).atan2(disk.y - k.y))
         .collect();
-    if disk.y - disk.r < tolerance {
-        angles.push(0.0);
-    }
-    if disk.x - disk.r < tolerance {
-        angles.push(std::f64::consts::FRAC_PI_2); // the left wall pushes to the right
-    }
-    if box_spec.width - disk.x - disk.r < tolerance {
-        angles.push(-std::f64::consts::FRAC_PI_2);
-    }
+    // The floor and walls push against their outward normal (the floor straight up: 0).
+    angles.extend(
+        boundary_contacts(disk, box_spec)
+            .into_iter()
+            .filter(|c| c.1 < tolerance)
+            .map(|(_, _, n)| (-n[0]).atan2(-n[1])),
+    );
     angles
 }
 
