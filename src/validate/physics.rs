@@ -138,8 +138,11 @@ impl PhysicsReport {
 pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<PhysicsReport> {
     params.validate()?;
     packing.box_spec.validate()?;
+    // The check's own friction and pile mode rule; the solver records them too, so the report
+    // does not carry two contradicting values.
     let mut solver = params.solver;
     solver.friction = params.friction;
+    solver.pile = params.pile;
     let mut world = World::new(solver, packing.box_spec);
     let max_steps = ((params.time_limit / solver.dt).ceil() as usize).max(1);
     let escaped = |i: usize, e: Escape| {
@@ -215,7 +218,7 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
         .map(|d| d.particle)
         .collect();
     Ok(PhysicsReport {
-        params: *params,
+        params: PhysicsCheckParams { solver, ..*params },
         settled,
         time: steps as f64 * solver.dt,
         unstable,
