@@ -9,8 +9,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
-use crate::grading::Grading;
+use crate::error::{length_problem, num, Error, Result};
+use crate::grading::{diameter_problem, Grading};
 use crate::rng::{RngKind, Seed, UniformSource};
 use crate::Mm;
 
@@ -131,8 +131,9 @@ impl DrawsFile {
         }
     }
 
-    /// Checks the format tag and every draw: positive finite diameters, drop points within the
-    /// width the file was drawn for (when it says).
+    /// Checks the format tag, the origin (width, grading) when the file has one, and every draw:
+    /// at least one, diameters as a grading's, drop points within the width the file was drawn
+    /// for (when it says).
     pub fn validate(&self, path: &std::path::Path) -> Result<()> {
         if self.format != DRAWS_FORMAT {
             return Err(Error::file(
@@ -141,25 +142,50 @@ impl DrawsFile {
                 format!("expected \"{DRAWS_FORMAT}\", got \"{}\"", self.format),
             ));
         }
-        let width = self.origin.as_ref().map(|o| o.width);
-        for (i, d) in self.draws.iter().enumerate() {
-            if !(d.diameter.is_finite() && d.diameter > 0.0) {
-                return Err(Error::file(
-                    path,
-                    format!("draws[{i}].diameter"),
-                    format!("must be a positive number of mm, got {}", d.diameter),
-                ));
+        if let Some(origin) = &self.origin {
+            if let Some(reason) = length_problem(origin.width, false) {
+                return Err(Error::file(path, "origin.width", reason));
             }
-            let in_range =
-                d.drop_x.is_finite() && d.drop_x >= 0.0 && width.is_none_or(|w| d.drop_x <= w);
-            if !in_range {
+            origin
+                .grading
+                .validate()
+                .and_then(|_| origin.grading.check_fits_width(origin.width))
+                .map_err(|e| match e {
+                    Error::InvalidGrading { field, reason, .. } => {
+                        Error::file(path, format!("origin.grading.{field}"), reason)
+                    }
+                    other => other,
+                })?;
+        }
+        if self.draws.is_empty() {
+            return Err(Error::file(
+                path,
+                "draws",
+                "the file has no draws; there is nothing to deposit",
+            ));
+        }
+        for (i, d) in self.draws.iter().enumerate() {
+            if let Some(reason) = diameter_problem(d.diameter) {
+                return Err(Error::file(path, format!("draws[{i}].diameter"), reason));
+            }
+        }
+        match &self.origin {
+            Some(origin) => self.check_drop_points(path, origin.width),
+            None => self.check_drop_points(path, f64::INFINITY),
+        }
+    }
+
+    /// Checks that every drop point lies in [0, `width`], the box the draws are used in.
+    pub fn check_drop_points(&self, path: &std::path::Path, width: Mm) -> Result<()> {
+        for (i, d) in self.draws.iter().enumerate() {
+            if !(d.drop_x.is_finite() && d.drop_x >= 0.0 && d.drop_x <= width) {
                 return Err(Error::file(
                     path,
                     format!("draws[{i}].drop_x"),
                     format!(
                         "{} is outside the box width [0, {}]",
-                        d.drop_x,
-                        width.unwrap_or(f64::INFINITY)
+                        num(d.drop_x),
+                        num(width)
                     ),
                 ));
             }

@@ -51,6 +51,40 @@ pub enum Error {
     Deposition { draw: Option<usize>, reason: String },
 }
 
+/// The largest length any input may give, mm (1 km): box sizes beyond it only saturate grids
+/// and loops.
+pub const MAX_MM: f64 = 1e6;
+
+/// A number as messages show it: `{}` for ordinary magnitudes, `{:e}` for huge or tiny ones, so
+/// that 1e300 prints as `1e300`, not 301 digits.
+pub fn num(v: f64) -> String {
+    let a = v.abs();
+    if v != 0.0 && a.is_finite() && !(1e-6..1e9).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// Why `value` is not a length in (0, [`MAX_MM`]] mm (or [0, MAX_MM] with `allow_zero`), or
+/// `None` when it is.
+pub fn length_problem(value: f64, allow_zero: bool) -> Option<String> {
+    let positive = value > 0.0 || (allow_zero && value == 0.0);
+    if value.is_finite() && positive && value <= MAX_MM {
+        return None;
+    }
+    let what = if allow_zero {
+        "non-negative"
+    } else {
+        "positive"
+    };
+    Some(format!(
+        "must be a {what} number of mm up to {}, got {}",
+        num(MAX_MM),
+        num(value)
+    ))
+}
+
 /// `field: ` before a reason, or nothing for a reason about the whole file.
 fn field_prefix(field: &str) -> String {
     if field.is_empty() {
@@ -76,8 +110,17 @@ impl Error {
         } else {
             Err(Error::flag(
                 flag,
-                format!("must be a non-negative number of mm, got {value}"),
+                format!("must be a non-negative number of mm, got {}", num(value)),
             ))
+        }
+    }
+
+    /// Checks a length flag against [`length_problem`]: `--width: must be a positive number of mm
+    /// up to 1e6, got 1e300`.
+    pub fn check_length(flag: &'static str, value: f64, allow_zero: bool) -> Result<()> {
+        match length_problem(value, allow_zero) {
+            Some(reason) => Err(Error::flag(flag, reason)),
+            None => Ok(()),
         }
     }
 

@@ -14,11 +14,29 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::error::{num, Error, Result, MAX_MM};
 use crate::Mm;
 
 /// Percent sums may differ from 100 by this much (rounding in hand-made files).
 pub const PERCENT_SUM_TOLERANCE: f64 = 0.01;
+
+/// The smallest diameter a grading or draws file may give, mm: below it d² (the mass of a disk
+/// of unit length) heads for underflow and the class silently vanishes from the draw.
+pub const MIN_DIAMETER: Mm = 0.001;
+
+/// Why `d` is not a diameter in [[`MIN_DIAMETER`], [`MAX_MM`]] mm, or `None` when it is.
+pub fn diameter_problem(d: Mm) -> Option<String> {
+    if (MIN_DIAMETER..=MAX_MM).contains(&d) {
+        None
+    } else {
+        Some(format!(
+            "must be a number of mm from {} to {}, got {}",
+            num(MIN_DIAMETER),
+            num(MAX_MM),
+            num(d)
+        ))
+    }
+}
 
 /// One size class: every particle of the class has this diameter.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -103,7 +121,8 @@ impl Grading {
         }
     }
 
-    /// Checks the classes: at least one, diameters positive, finite and strictly increasing,
+    /// Checks the classes: at least one, diameters in [[`MIN_DIAMETER`], [`MAX_MM`]] and strictly
+    /// increasing,
     /// percents finite and non-negative summing to 100 ± [`PERCENT_SUM_TOLERANCE`].
     pub fn validate(&self) -> Result<()> {
         let bad = |field: String, reason: String| Error::InvalidGrading {
@@ -119,19 +138,17 @@ impl Grading {
         }
         let mut previous: Option<Mm> = None;
         for (i, class) in self.classes.iter().enumerate() {
-            if !(class.diameter.is_finite() && class.diameter > 0.0) {
-                return Err(bad(
-                    format!("classes[{i}].diameter"),
-                    format!("must be a positive number of mm, got {}", class.diameter),
-                ));
+            if let Some(reason) = diameter_problem(class.diameter) {
+                return Err(bad(format!("classes[{i}].diameter"), reason));
             }
             if let Some(p) = previous {
                 if class.diameter <= p {
                     return Err(bad(
                         format!("classes[{i}].diameter"),
                         format!(
-                            "diameters must increase strictly, got {} after {p}",
-                            class.diameter
+                            "diameters must increase strictly, got {} after {}",
+                            num(class.diameter),
+                            num(p)
                         ),
                     ));
                 }
@@ -140,7 +157,7 @@ impl Grading {
             if !(class.percent.is_finite() && class.percent >= 0.0) {
                 return Err(bad(
                     format!("classes[{i}].percent"),
-                    format!("must be a non-negative percent, got {}", class.percent),
+                    format!("must be a non-negative percent, got {}", num(class.percent)),
                 ));
             }
         }
@@ -148,7 +165,7 @@ impl Grading {
         if (sum - 100.0).abs() > PERCENT_SUM_TOLERANCE {
             return Err(bad(
                 "classes[].percent".into(),
-                format!("percents must sum to 100, got {sum}"),
+                format!("percents must sum to 100, got {}", num(sum)),
             ));
         }
         Ok(())
@@ -162,8 +179,9 @@ impl Grading {
                 source_name: self.name.clone(),
                 field: format!("classes[{i}].diameter"),
                 reason: format!(
-                    "{} mm is not narrower than the box (--width {width})",
-                    self.classes[i].diameter
+                    "{} mm is not narrower than the box (--width {})",
+                    num(self.classes[i].diameter),
+                    num(width)
                 ),
             }),
             None => Ok(()),

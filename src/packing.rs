@@ -9,12 +9,15 @@
 use serde::{Deserialize, Serialize};
 
 use crate::draws::DrawOrigin;
-use crate::error::{Error, Result};
+use crate::error::{length_problem, num, Error, Result};
 use crate::geometry::Disk;
 use crate::Mm;
 
 /// The `format` value of packing files.
 pub const PACKING_FORMAT: &str = "grainpack-packing/1";
+
+/// How far a contact normal's length may differ from 1.
+pub const NORMAL_LENGTH_TOLERANCE: f64 = 1e-6;
 
 /// The box: floor at y = 0, walls at x = 0 and x = width; H and ΔH of the stop rule.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -39,27 +42,12 @@ impl Default for BoxSpec {
 }
 
 impl BoxSpec {
-    /// Checks each dimension is positive and finite, naming the flag.
+    /// Checks each dimension is positive (ΔH: non-negative), finite and at most
+    /// [`MAX_MM`](crate::error::MAX_MM), naming the flag.
     pub fn validate(&self) -> Result<()> {
-        for (flag, value, allow_zero) in [
-            ("--width", self.width, false),
-            ("--height", self.height, false),
-            ("--overfill", self.overfill, true),
-        ] {
-            let ok = value.is_finite() && (value > 0.0 || (allow_zero && value == 0.0));
-            if !ok {
-                let what = if allow_zero {
-                    "non-negative"
-                } else {
-                    "positive"
-                };
-                return Err(Error::flag(
-                    flag,
-                    format!("must be a {what} number of mm, got {value}"),
-                ));
-            }
-        }
-        Ok(())
+        Error::check_length("--width", self.width, false)?;
+        Error::check_length("--height", self.height, false)?;
+        Error::check_length("--overfill", self.overfill, true)
     }
 
     /// The highest a disk's top may reach: H + ΔH.
@@ -228,7 +216,8 @@ impl Packing {
     }
 
     /// Checks what a file could get wrong: the format tag, the box, finite positive numbers,
-    /// unique draw indices, contacts that refer to existing particles.
+    /// unique draw indices, unsettled draws that are particles, contacts that refer to existing
+    /// particles with unit normals and finite gaps, and a positive `run.parameters.dx`.
     pub fn validate(&self, path: &std::path::Path) -> Result<()> {
         let bad = |field: String, reason: String| Error::file(path, field, reason);
         if self.format != PACKING_FORMAT {
@@ -237,25 +226,14 @@ impl Packing {
                 format!("expected \"{PACKING_FORMAT}\", got \"{}\"", self.format),
             ));
         }
-        for (field, v) in [
-            ("box.width", self.box_spec.width),
-            ("box.height", self.box_spec.height),
+        for (field, v, allow_zero) in [
+            ("box.width", self.box_spec.width, false),
+            ("box.height", self.box_spec.height, false),
+            ("box.overfill", self.box_spec.overfill, true),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(bad(
-                    field.into(),
-                    format!("must be a positive number of mm, got {v}"),
-                ));
+            if let Some(reason) = length_problem(v, allow_zero) {
+                return Err(bad(field.into(), reason));
             }
-        }
-        if !(self.box_spec.overfill.is_finite() && self.box_spec.overfill >= 0.0) {
-            return Err(bad(
-                "box.overfill".into(),
-                format!(
-                    "must be a non-negative number of mm, got {}",
-                    self.box_spec.overfill
-                ),
-            ));
         }
         let mut draws = std::collections::HashSet::new();
         for (i, p) in self.particles.iter().enumerate() {
@@ -263,14 +241,14 @@ impl Packing {
                 if !v.is_finite() {
                     return Err(bad(
                         format!("particles[{i}].{name}"),
-                        format!("must be finite, got {v}"),
+                        format!("must be finite, got {}", num(v)),
                     ));
                 }
             }
             if !(p.r.is_finite() && p.r > 0.0) {
                 return Err(bad(
                     format!("particles[{i}].r"),
-                    format!("must be a positive number of mm, got {}", p.r),
+                    format!("must be a positive number of mm, got {}", num(p.r)),
                 ));
             }
             if !draws.insert(p.draw) {
@@ -288,6 +266,14 @@ impl Packing {
                 ));
             }
         }
+        for (i, d) in self.unsettled.iter().enumerate() {
+            if !draws.contains(d) {
+                return Err(bad(
+                    format!("unsettled[{i}]"),
+                    format!("draw {d} is not a particle in the file"),
+                ));
+            }
+        }
         if let Some(contacts) = &self.contacts {
             let n = self.particles.len();
             for (i, c) in contacts.iter().enumerate() {
@@ -301,6 +287,35 @@ impl Packing {
                         format!("refers to a particle that is not in the file ({n} particles)"),
                     ));
                 }
+                let [nx, ny] = c.normal;
+                let length = nx.hypot(ny);
+                if !(length.is_finite() && (length - 1.0).abs() <= NORMAL_LENGTH_TOLERANCE) {
+                    return Err(bad(
+                        format!("contacts[{i}].normal"),
+                        format!(
+                            "must be a unit vector, got [{}, {}] of length {}",
+                            num(nx),
+                            num(ny),
+                            num(length)
+                        ),
+                    ));
+                }
+                if !c.gap.is_finite() {
+                    return Err(bad(
+                        format!("contacts[{i}].gap"),
+                        format!("must be finite, got {}", num(c.gap)),
+                    ));
+                }
+            }
+        }
+        // The envelope's Δx is the default contact tolerance of its packings.
+        if let Some(dx) = self.run.as_ref().and_then(|r| r.parameters.get("dx")) {
+            let problem = match dx.as_f64() {
+                Some(v) => length_problem(v, false),
+                None => Some(format!("must be a positive number of mm, got {dx}")),
+            };
+            if let Some(reason) = problem {
+                return Err(bad("run.parameters.dx".into(), reason));
             }
         }
         Ok(())
