@@ -35,6 +35,22 @@ pub enum Command {
     Contacts(ContactsArgs),
 }
 
+/// The largest `sample --count`.
+pub const MAX_COUNT: u64 = 10_000_000;
+/// The largest `--max-discards`.
+pub const MAX_DISCARDS: u64 = 1_000_000;
+/// The largest `--max-particles`.
+pub const MAX_PARTICLES: u64 = 10_000_000;
+/// The largest `pack --max-steps`.
+pub const MAX_STEPS: u64 = 1_000_000;
+/// The largest `compare --threads`.
+pub const MAX_THREADS: u64 = 256;
+
+/// A count flag's parser: an integer in `min..=max`, so that clap names the flag when it is not.
+fn count_in(min: u64, max: u64) -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::<usize>::new().range(min..=max)
+}
+
 /// Where the particle draws come from: a grading and a generator, or a draws file.
 #[derive(Debug, Args)]
 pub struct DrawArgs {
@@ -67,10 +83,20 @@ pub struct SampleArgs {
     #[arg(long, value_enum, default_value_t = RngKind::Pcg)]
     pub rng: RngKind,
     /// Box width B the drop points span, mm.
-    #[arg(long, value_name = "MM", default_value_t = 250.0)]
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 250.0,
+        allow_hyphen_values = true
+    )]
     pub width: f64,
-    /// Number of draws (trials) to write.
-    #[arg(long, value_name = "N")]
+    /// Number of draws (trials) to write (at most 10,000,000).
+    #[arg(
+        long,
+        value_name = "N",
+        allow_hyphen_values = true,
+        value_parser = count_in(1, MAX_COUNT)
+    )]
     pub count: usize,
     /// Output file (default: standard output).
     #[arg(short, long, value_name = "FILE")]
@@ -81,19 +107,40 @@ pub struct SampleArgs {
 #[derive(Debug, Args)]
 pub struct BoxArgs {
     /// Box width B, mm [default: 250, or the draws file's width].
-    #[arg(long, value_name = "MM")]
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub width: Option<f64>,
     /// Prescribed height H, mm.
-    #[arg(long, value_name = "MM", default_value_t = 125.0)]
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 125.0,
+        allow_hyphen_values = true
+    )]
     pub height: f64,
     /// ΔH: a disk whose top would rise more than this above H is discarded, mm.
-    #[arg(long, value_name = "MM", default_value_t = 10.0)]
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 10.0,
+        allow_hyphen_values = true
+    )]
     pub overfill: f64,
-    /// Stop after this many discarded disks.
-    #[arg(long, value_name = "N", default_value_t = 10)]
+    /// Stop after this many discarded disks (at most 1,000,000).
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 10,
+        allow_hyphen_values = true,
+        value_parser = count_in(1, MAX_DISCARDS)
+    )]
     pub max_discards: usize,
-    /// Stop after this many deposited disks [default: no limit].
-    #[arg(long, value_name = "N")]
+    /// Stop after this many deposited disks (at most 10,000,000) [default: no limit].
+    #[arg(
+        long,
+        value_name = "N",
+        allow_hyphen_values = true,
+        value_parser = count_in(1, MAX_PARTICLES)
+    )]
     pub max_particles: Option<usize>,
 }
 
@@ -124,18 +171,23 @@ pub struct PackArgs {
     #[command(flatten)]
     pub box_args: BoxArgs,
     /// Grid spacing Δx of the envelope, mm (--method envelope only) [default: 0.5].
-    #[arg(long, value_name = "MM")]
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub dx: Option<f64>,
     /// Friction coefficient of every pair (--method rapier only) [default: 0].
-    #[arg(long, value_name = "F")]
+    #[arg(long, value_name = "F", allow_hyphen_values = true)]
     pub friction: Option<f64>,
     /// Deposited disks stay fixed (the paper's assumption) or stay dynamic (--method rapier only)
     /// [default: fixed].
     #[arg(long, value_enum)]
     pub pile: Option<PileMode>,
     /// Steps after which a disk that has not come to rest is recorded as unsettled (--method
-    /// rapier only) [default: 20000].
-    #[arg(long, value_name = "N")]
+    /// rapier only; at most 1,000,000) [default: 20000].
+    #[arg(
+        long,
+        value_name = "N",
+        allow_hyphen_values = true,
+        value_parser = count_in(1, MAX_STEPS)
+    )]
     pub max_steps: Option<usize>,
     /// One-step cross-check: place each disk of this packing on its own earlier disks with
     /// --method and write per-disk distances and a summary instead of a packing.
@@ -169,7 +221,8 @@ pub struct CheckArgs {
         long,
         value_name = "MM",
         default_value_t = 1e-6,
-        conflicts_with = "physics"
+        conflicts_with = "physics",
+        allow_hyphen_values = true
     )]
     pub tolerance: f64,
     /// Check physical stability instead: every disk dynamic under gravity (rapier2d) until rest
@@ -177,16 +230,34 @@ pub struct CheckArgs {
     #[arg(long)]
     pub physics: bool,
     /// Friction coefficient of every pair (--physics).
-    #[arg(long, value_name = "F", default_value_t = 0.0, requires = "physics")]
+    #[arg(
+        long,
+        value_name = "F",
+        default_value_t = 0.0,
+        requires = "physics",
+        allow_hyphen_values = true
+    )]
     pub friction: f64,
     /// A disk that moves more than this is unstable, mm (--physics).
-    #[arg(long, value_name = "MM", default_value_t = 0.5, requires = "physics")]
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 0.5,
+        requires = "physics",
+        allow_hyphen_values = true
+    )]
     pub threshold: f64,
     /// Free all disks at once (dynamic) or each alone on the others held fixed (--physics).
     #[arg(long, value_enum, default_value_t = PileMode::Dynamic, requires = "physics")]
     pub pile: PileMode,
     /// Simulated time limit, s (--physics).
-    #[arg(long, value_name = "S", default_value_t = 2.0, requires = "physics")]
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 2.0,
+        requires = "physics",
+        allow_hyphen_values = true
+    )]
     pub time_limit: f64,
     /// Write the physics report (every disk's displacement) as JSON (--physics).
     #[arg(short, long, value_name = "FILE", requires = "physics")]
@@ -194,12 +265,13 @@ pub struct CheckArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct ContactsArgs {
     /// A packing file (from any strategy).
     pub file: PathBuf,
     /// Surfaces closer than this count as touching, mm (negative gaps are overlaps)
     /// [default: the envelope's Δx for envelope packings, 0.05 for others].
-    #[arg(long, value_name = "MM")]
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
     /// Output file (default: standard output).
     #[arg(short, long, value_name = "FILE")]
@@ -218,7 +290,12 @@ pub struct RenderArgs {
     #[arg(long)]
     pub contacts: bool,
     /// Pixels per mm.
-    #[arg(long, value_name = "PX", default_value_t = 3.0)]
+    #[arg(
+        long,
+        value_name = "PX",
+        default_value_t = 3.0,
+        allow_hyphen_values = true
+    )]
     pub scale: f64,
 }
 
@@ -235,7 +312,7 @@ pub struct AnalyzeArgs {
     pub window: Option<grainpack::analysis::Window>,
     /// Gap below which surfaces touch, mm; given, contacts are detected with it even when the file
     /// has its own [default: the file's contacts, else Δx for envelope packings, 0.05 otherwise].
-    #[arg(long, value_name = "MM")]
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub contact_tolerance: Option<f64>,
     /// Write the rose diagram of contact-plane angles (SVG), like the paper's Figs. 17-19.
     #[arg(long, value_name = "FILE.svg")]
@@ -253,7 +330,12 @@ pub struct CompareArgs {
     /// Report folder [default: the scenario's `output`, beside the scenario file].
     #[arg(short, long, value_name = "DIR")]
     pub output: Option<PathBuf>,
-    /// Worker threads [default: all cores]; the report is the same for any count.
-    #[arg(long, value_name = "N")]
+    /// Worker threads, 1-256 [default: all cores]; the report is the same for any count.
+    #[arg(
+        long,
+        value_name = "N",
+        allow_hyphen_values = true,
+        value_parser = count_in(1, MAX_THREADS)
+    )]
     pub threads: Option<usize>,
 }

@@ -512,3 +512,318 @@ fn flags_that_would_be_ignored_or_mislabel_the_output_are_errors() {
     fails_with(&dir, &["render", "p.json", "-o", "p.png"], "--output");
     assert!(!dir.path().join("p.png").exists());
 }
+
+/// Writes `name`: the JSON file `source` in `dir` after `change`.
+fn write_edited(dir: &TempDir, source: &str, name: &str, change: &dyn Fn(&mut serde_json::Value)) {
+    let text = fs::read_to_string(dir.path().join(source)).unwrap();
+    let mut value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    change(&mut value);
+    fs::write(dir.path().join(name), value.to_string()).unwrap();
+}
+
+/// `base` followed by `extra`.
+fn with(base: &[&'static str], extra: &[&'static str]) -> Vec<&'static str> {
+    [base, extra].concat()
+}
+
+/// `pack --grading A --seed 1` followed by `extra`.
+fn pack_a(extra: &[&'static str]) -> Vec<&'static str> {
+    with(&["pack", "--grading", "A", "--seed", "1"], extra)
+}
+
+/// `sample --grading A --seed 1` followed by `extra`.
+fn sample_a(extra: &[&'static str]) -> Vec<&'static str> {
+    with(&["sample", "--grading", "A", "--seed", "1"], extra)
+}
+
+#[test]
+fn absurd_sizes_and_counts_are_refused_before_any_work_naming_the_flag() {
+    let dir = TempDir::new().unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (pack_a(&["--width", "1e300"]), "--width"),
+        (pack_a(&["--height", "2e6"]), "--height"),
+        (pack_a(&["--overfill", "1e7"]), "--overfill"),
+        (pack_a(&["--max-discards", "1000001"]), "--max-discards"),
+        (pack_a(&["--max-particles", "10000001"]), "--max-particles"),
+        (pack_a(&["--dx", "1e-9"]), "--dx"),
+        (
+            pack_a(&["--method", "rapier", "--max-steps", "1000001"]),
+            "--max-steps",
+        ),
+        (sample_a(&["--count", "10000001"]), "--count"),
+        (sample_a(&["--count", "2", "--width", "1e7"]), "--width"),
+        (vec!["compare", "--threads", "0"], "--threads"),
+        (vec!["compare", "--threads", "257"], "--threads"),
+        (
+            vec!["render", "x.json", "-o", "x.svg", "--scale", "1001"],
+            "--scale",
+        ),
+    ];
+    for (args, needle) in cases {
+        fails_with(&dir, &args, needle);
+    }
+    ok(
+        &dir,
+        &pack_a(&["--max-discards", "1000000", "--max-particles", "3"]),
+    );
+}
+
+#[test]
+fn a_number_too_large_or_too_small_is_shown_in_exponent_form() {
+    let dir = TempDir::new().unwrap();
+    fs::write(
+        dir.path().join("g_tiny.json"),
+        r#"{"name": "g", "classes": [{"diameter": 1e-200, "percent": 50}, {"diameter": 20, "percent": 50}]}"#,
+    )
+    .unwrap();
+    fails_with(&dir, &pack_a(&["--width", "1e300"]), "got 1e300");
+    fails_with(
+        &dir,
+        &["pack", "--grading", "g_tiny.json", "--seed", "1"],
+        "got 1e-200",
+    );
+    let err = stderr(&grainpack(dir.path(), &pack_a(&["--width", "1e300"])));
+    assert!(err.len() < 120, "no 300 digits: {err}");
+}
+
+#[test]
+fn grading_diameters_must_lie_between_a_micrometre_and_a_kilometre() {
+    let dir = TempDir::new().unwrap();
+    for (name, diameters) in [
+        ("g_tiny.json", ["1e-200", "20"]),
+        ("g_huge.json", ["20", "2e6"]),
+    ] {
+        fs::write(
+            dir.path().join(name),
+            format!(
+                r#"{{"name": "g", "classes": [{{"diameter": {}, "percent": 50}}, {{"diameter": {}, "percent": 50}}]}}"#,
+                diameters[0], diameters[1]
+            ),
+        )
+        .unwrap();
+    }
+    fails_with(
+        &dir,
+        &["pack", "--grading", "g_tiny.json", "--seed", "1"],
+        "classes[0].diameter",
+    );
+    fails_with(
+        &dir,
+        &[
+            "sample",
+            "--grading",
+            "g_huge.json",
+            "--seed",
+            "1",
+            "--count",
+            "3",
+        ],
+        "classes[1].diameter",
+    );
+}
+
+#[test]
+fn an_output_that_is_one_of_the_inputs_is_refused_and_the_input_survives() {
+    let dir = TempDir::new().unwrap();
+    ok(&dir, &pack_a(&["-o", "p.json"]));
+    ok(&dir, &sample_a(&["--count", "50", "-o", "d.json"]));
+    fs::write(
+        dir.path().join("g.json"),
+        r#"{"name": "g", "classes": [{"diameter": 20, "percent": 60}, {"diameter": 30, "percent": 40}]}"#,
+    )
+    .unwrap();
+    let before: Vec<Vec<u8>> = ["p.json", "d.json", "g.json"]
+        .iter()
+        .map(|f| fs::read(dir.path().join(f)).unwrap())
+        .collect();
+    let cases: [(&[&str], &str); 10] = [
+        (&["render", "p.json", "-o", "p.json"], "--output"),
+        (&["pack", "--draws", "d.json", "-o", "d.json"], "--output"),
+        (
+            &["pack", "--replay", "p.json", "-o", "./p.json"],
+            "--output",
+        ),
+        (&["contacts", "p.json", "-o", "p.json"], "--output"),
+        (
+            &["check", "--physics", "p.json", "-o", "p.json"],
+            "--output",
+        ),
+        (&["analyze", "p.json", "--rose", "p.json"], "--rose"),
+        (
+            &["analyze", "./p.json", "--grading-plot", "p.json"],
+            "--grading-plot",
+        ),
+        (
+            &[
+                "analyze",
+                "p.json",
+                "--rose",
+                "a.svg",
+                "--grading-plot",
+                "./a.svg",
+            ],
+            "--grading-plot",
+        ),
+        (
+            &["pack", "--grading", "g.json", "--seed", "1", "-o", "g.json"],
+            "--output",
+        ),
+        (
+            &[
+                "sample",
+                "--grading",
+                "g.json",
+                "--seed",
+                "1",
+                "--count",
+                "3",
+                "-o",
+                "g.json",
+            ],
+            "--output",
+        ),
+    ];
+    for (args, needle) in cases {
+        fails_with(&dir, args, needle);
+    }
+    let after: Vec<Vec<u8>> = ["p.json", "d.json", "g.json"]
+        .iter()
+        .map(|f| fs::read(dir.path().join(f)).unwrap())
+        .collect();
+    assert!(before == after, "the inputs are untouched");
+    assert!(!dir.path().join("a.svg").exists());
+}
+
+#[test]
+fn a_missing_output_folder_fails_before_any_output_is_written() {
+    let dir = TempDir::new().unwrap();
+    ok(&dir, &pack_a(&["-o", "p.json"]));
+    let analyze = |plot: &'static str| {
+        with(
+            &["analyze", "p.json", "--rose", "ok.svg", "--grading-plot"],
+            &[plot],
+        )
+    };
+    fails_with(&dir, &analyze("nope/g.svg"), "--grading-plot");
+    fails_with(&dir, &pack_a(&["-o", "nope/p.json"]), "--output");
+    fails_with(&dir, &["render", "p.json", "-o", "nope/p.svg"], "--output");
+    let left: Vec<_> = fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, ["p.json"], "no partial output, no temporary file");
+    ok(&dir, &analyze("g.svg"));
+    assert!(dir.path().join("ok.svg").exists() && dir.path().join("g.svg").exists());
+}
+
+#[test]
+fn draws_files_without_draws_or_with_a_bad_origin_or_drop_point_are_refused_naming_the_field() {
+    let dir = TempDir::new().unwrap();
+    ok(&dir, &sample_a(&["--count", "5", "-o", "d.json"]));
+    let write_with = |name: &str, change: &dyn Fn(&mut serde_json::Value)| {
+        write_edited(&dir, "d.json", name, change)
+    };
+    write_with("empty.json", &|v| v["draws"] = serde_json::json!([]));
+    write_with("width.json", &|v| {
+        v["origin"]["width"] = serde_json::json!(0)
+    });
+    write_with("grading.json", &|v| {
+        v["origin"]["grading"]["classes"][0]["percent"] = serde_json::json!(90)
+    });
+    write_with("no_origin.json", &|v| {
+        v.as_object_mut().unwrap().remove("origin");
+        v["draws"][0]["drop_x"] = serde_json::json!(300.0);
+    });
+    let cases: [(&[&str], &str); 5] = [
+        (
+            &["pack", "--draws", "empty.json"],
+            "draws: the file has no draws",
+        ),
+        (&["pack", "--draws", "width.json"], "origin.width"),
+        (
+            &["pack", "--draws", "grading.json"],
+            "origin.grading.classes[].percent",
+        ),
+        (&["pack", "--draws", "no_origin.json"], "draws[0].drop_x"),
+        (
+            &["pack", "--draws", "no_origin.json", "--width", "280"],
+            "draws[0].drop_x",
+        ),
+    ];
+    for (args, needle) in cases {
+        fails_with(&dir, args, needle);
+    }
+    ok(
+        &dir,
+        &["pack", "--draws", "no_origin.json", "--width", "300"],
+    );
+}
+
+#[test]
+fn packing_files_with_a_bad_dx_normal_or_unsettled_draw_are_refused_naming_the_field() {
+    let dir = TempDir::new().unwrap();
+    ok(&dir, &pack_a(&["--contacts", "-o", "p.json"]));
+    let write_with = |name: &str, change: &dyn Fn(&mut serde_json::Value)| {
+        write_edited(&dir, "p.json", name, change)
+    };
+    write_with("dx0.json", &|v| {
+        v["run"]["parameters"]["dx"] = serde_json::json!(0)
+    });
+    write_with("dx_text.json", &|v| {
+        v["run"]["parameters"]["dx"] = serde_json::json!("fine")
+    });
+    write_with("normal.json", &|v| {
+        v["contacts"][1]["normal"] = serde_json::json!([2.0, 0.0])
+    });
+    write_with("unsettled.json", &|v| {
+        v["unsettled"] = serde_json::json!([9999])
+    });
+    let cases: [(&[&str], &str); 5] = [
+        (&["check", "dx0.json"], "run.parameters.dx"),
+        (&["analyze", "dx_text.json"], "run.parameters.dx"),
+        (&["contacts", "dx0.json"], "run.parameters.dx"),
+        (&["analyze", "normal.json"], "contacts[1].normal"),
+        (&["check", "unsettled.json"], "unsettled[0]"),
+    ];
+    for (args, needle) in cases {
+        fails_with(&dir, args, needle);
+    }
+}
+
+#[test]
+fn negative_values_reach_the_validator_which_names_the_flag() {
+    let dir = TempDir::new().unwrap();
+    ok(&dir, &pack_a(&["-o", "p.json"]));
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["contacts", "p.json", "--tolerance", "-1"],
+            "--tolerance: must be",
+        ),
+        (
+            vec!["analyze", "p.json", "--contact-tolerance", "-1"],
+            "--contact-tolerance: must be",
+        ),
+        (pack_a(&["--width", "-inf"]), "--width: must be"),
+        (pack_a(&["--dx", "-inf"]), "--dx: must be"),
+        (pack_a(&["--max-discards", "-1"]), "'--max-discards <N>'"),
+        (
+            pack_a(&["--method", "rapier", "--friction", "-1"]),
+            "--friction: must be",
+        ),
+        (
+            vec!["check", "p.json", "--physics", "--threshold", "-1"],
+            "--threshold: must be",
+        ),
+        (
+            vec!["render", "p.json", "-o", "p.svg", "--scale", "-1"],
+            "--scale: must be",
+        ),
+        (
+            sample_a(&["--count", "2", "--width", "-1"]),
+            "--width: must be",
+        ),
+    ];
+    for (args, needle) in cases {
+        fails_with(&dir, &args, needle);
+    }
+}

@@ -8,14 +8,22 @@ use grainpack::analysis::{
     analyze, analyze_detected, default_contact_tolerance, Analysis, ContactSource, Window,
 };
 use grainpack::error::Error;
-use grainpack::io::{read_packing, write_atomically, write_output, Output};
+use grainpack::io::{read_packing, Output};
 use grainpack::report::{
     grading_plot_svg, rose_svg, GradingPlotOptions, GradingSeries, RoseOptions, RoseSeries,
 };
 
+use super::OutputFlag;
 use crate::cli::AnalyzeArgs;
 
 pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
+    let rose_output = args.rose.clone().map(Output::File);
+    let plot_output = args.grading_plot.clone().map(Output::File);
+    let files: Vec<OutputFlag> = [("--rose", &rose_output), ("--grading-plot", &plot_output)]
+        .into_iter()
+        .filter_map(|(flag, output)| output.as_ref().map(|o| (flag, o)))
+        .collect();
+    super::check_outputs(&files, &[&args.file])?;
     let packing = read_packing(&args.file)?;
     if packing.particles.is_empty() {
         return Err(Error::file(
@@ -35,9 +43,9 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
         None => analyze(&packing, &window, default_contact_tolerance(&packing))?,
     };
     let name = args.file.display().to_string();
-    if let Some(path) = &args.rose {
+    let rose = rose_output.as_ref().map(|_| {
         let label = format!("{}, {} contacts", packing.method, analysis.contacts);
-        let svg = rose_svg(
+        rose_svg(
             &[RoseSeries {
                 label: &label,
                 histogram: &analysis.contact_angle_histogram,
@@ -46,15 +54,14 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
                 title: format!("Contact plane angles: {name}"),
                 ..RoseOptions::default()
             },
-        );
-        write_atomically(path, svg.as_bytes())?;
-    }
-    if let Some(path) = &args.grading_plot {
+        )
+    });
+    let plot = plot_output.as_ref().map(|_| {
         let label = format!(
             "result ({}, {} particles)",
             packing.method, analysis.particles
         );
-        let svg = grading_plot_svg(
+        grading_plot_svg(
             &[GradingSeries {
                 label: &label,
                 grading: &analysis.grading,
@@ -63,9 +70,8 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
                 title: format!("Grading by mass: {name}"),
                 ..GradingPlotOptions::default()
             },
-        );
-        write_atomically(path, svg.as_bytes())?;
-    }
+        )
+    });
     let text = if args.json {
         let mut json = serde_json::to_string_pretty(&analysis)?;
         json.push('\n');
@@ -73,7 +79,14 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
     } else {
         summary(&name, &packing.method, &analysis)
     };
-    write_output(&Output::Stdout, text.as_bytes())?;
+    let mut outputs = vec![("standard output", &Output::Stdout, text.as_bytes())];
+    if let (Some(output), Some(svg)) = (&rose_output, &rose) {
+        outputs.push(("--rose", output, svg.as_bytes()));
+    }
+    if let (Some(output), Some(svg)) = (&plot_output, &plot) {
+        outputs.push(("--grading-plot", output, svg.as_bytes()));
+    }
+    super::write_outputs(&outputs)?;
     Ok(ExitCode::SUCCESS)
 }
 

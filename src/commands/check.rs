@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 
 use grainpack::error::Error;
-use grainpack::io::{read_packing, write_output, Output};
+use grainpack::io::{read_packing, Output};
 use grainpack::validate::{check_geometry, check_physics, PhysicsCheckParams};
 
 use crate::cli::CheckArgs;
@@ -43,12 +43,16 @@ fn run_physics(args: CheckArgs) -> anyhow::Result<ExitCode> {
         ..PhysicsCheckParams::default()
     };
     params.validate()?;
+    let output = args.output.map(|path| Output::from_option(Some(path)));
+    if let Some(output) = &output {
+        super::check_outputs(&[("--output", output)], &[&args.file])?;
+    }
     let packing = read_packing(&args.file)?;
     let report = check_physics(&packing, &params)?;
-    if let Some(path) = args.output {
+    if let Some(output) = &output {
         let mut text = serde_json::to_string_pretty(&report)?;
         text.push('\n');
-        write_output(&Output::from_option(Some(path)), text.as_bytes())?;
+        super::write_outputs(&[("--output", output, text.as_bytes())])?;
     }
     println!("{}", report.verdict());
     Ok(if report.passes() {

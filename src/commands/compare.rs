@@ -12,11 +12,9 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     let path = args.scenario.unwrap_or_else(|| DEFAULT_SCENARIO.into());
     let scenario = Scenario::load(&path)?;
     let output = args.output.unwrap_or_else(|| scenario.output_dir());
-    let threads = match args.threads {
-        Some(0) => return Err(Error::flag("--threads", "must be at least 1").into()),
-        Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use grainpack::analysis::{default_contact_tolerance, detect_contacts};
 use grainpack::error::Error;
-use grainpack::io::{packing_to_json, read_packing, write_output, Output};
+use grainpack::io::{packing_to_json, read_packing, Output};
 
 use crate::cli::ContactsArgs;
 
@@ -12,15 +12,14 @@ pub fn run(args: ContactsArgs) -> anyhow::Result<ExitCode> {
     if let Some(t) = args.tolerance {
         Error::check_non_negative_mm("--tolerance", t)?;
     }
+    let output = Output::from_option(args.output);
+    super::check_outputs(&[("--output", &output)], &[&args.file])?;
     let mut packing = read_packing(&args.file)?;
     let tolerance = args
         .tolerance
         .unwrap_or_else(|| default_contact_tolerance(&packing));
     packing.contacts = Some(detect_contacts(&packing, tolerance));
     packing.contact_tolerance = Some(tolerance);
-    write_output(
-        &Output::from_option(args.output),
-        packing_to_json(&packing).as_bytes(),
-    )?;
+    super::write_outputs(&[("--output", &output, packing_to_json(&packing).as_bytes())])?;
     Ok(ExitCode::SUCCESS)
 }

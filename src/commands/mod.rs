@@ -8,11 +8,13 @@ mod pack;
 mod render;
 mod sample;
 
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use grainpack::draws::{Draw, DrawOrigin, DrawSource};
+use grainpack::error::{num, Error, Result};
 use grainpack::grading::Grading;
-use grainpack::io::read_draws;
+use grainpack::io::{read_draws, stage, write_output, Output};
 use grainpack::rng::Seed;
 use grainpack::Mm;
 
@@ -39,8 +41,10 @@ pub struct DrawInput {
 
 /// Opens the draws `--grading/--seed/--rng` or `--draws` name, for a box of `width` (the draws
 /// file's own width when `width` is `None`). Returns the draws and the width to use.
-pub fn open_draws(args: &DrawArgs, width: Option<Mm>) -> grainpack::error::Result<(DrawInput, Mm)> {
-    use grainpack::error::Error;
+pub fn open_draws(args: &DrawArgs, width: Option<Mm>) -> Result<(DrawInput, Mm)> {
+    if let Some(w) = width {
+        Error::check_length("--width", w, false)?;
+    }
     if let Some(path) = &args.draws {
         let file = read_draws(path)?;
         let file_width = file.origin.as_ref().map(|o| o.width);
@@ -49,7 +53,9 @@ pub fn open_draws(args: &DrawArgs, width: Option<Mm>) -> grainpack::error::Resul
                 return Err(Error::flag(
                     "--width",
                     format!(
-                        "{w} differs from the width {fw} the draws file {} was drawn for",
+                        "{} differs from the width {} the draws file {} was drawn for",
+                        num(w),
+                        num(fw),
                         path.display()
                     ),
                 ))
@@ -58,6 +64,9 @@ pub fn open_draws(args: &DrawArgs, width: Option<Mm>) -> grainpack::error::Resul
             (None, Some(fw)) => fw,
             (None, None) => 250.0,
         };
+        // A file without its origin says nothing of the width its drop points span: they must
+        // fit the box they are used in.
+        file.check_drop_points(path, width)?;
         let input = DrawInput {
             draws: Box::new(file.draws.into_iter().map(Ok)),
             origin: file.origin,
@@ -87,20 +96,132 @@ pub fn open_draws(args: &DrawArgs, width: Option<Mm>) -> grainpack::error::Resul
     ))
 }
 
+/// The grading file `--grading` names, if it names a file rather than a preset: an input that
+/// no output may overwrite.
+pub fn grading_file(grading: Option<&str>) -> Option<&Path> {
+    grading
+        .filter(|g| Grading::preset(g).is_none())
+        .map(Path::new)
+}
+
 /// A draw source from the flags' text.
 pub fn draw_source(
     grading: &str,
     rng: grainpack::rng::RngKind,
     seed: &str,
     width: Mm,
-) -> grainpack::error::Result<DrawSource> {
-    if !(width.is_finite() && width > 0.0) {
-        return Err(grainpack::error::Error::flag(
-            "--width",
-            format!("must be a positive number of mm, got {width}"),
-        ));
-    }
+) -> Result<DrawSource> {
+    Error::check_length("--width", width, false)?;
     let grading = Grading::from_preset_or_file(grading)?;
     let seed = Seed::parse(rng, seed)?;
     DrawSource::new(grading, rng, seed, width)
+}
+
+/// One output of a command: the flag that names it and where it goes.
+pub type OutputFlag<'a> = (&'static str, &'a Output);
+
+/// Checks the outputs before any work is done: each file must differ from every input and from
+/// the other outputs, and its folder must exist. Inputs that do not exist are ignored (reading
+/// them fails with its own message).
+pub fn check_outputs(outputs: &[OutputFlag], inputs: &[&Path]) -> Result<()> {
+    let files: Vec<(&'static str, &Path)> = outputs
+        .iter()
+        .filter_map(|(flag, output)| match output {
+            Output::File(path) => Some((*flag, path.as_path())),
+            Output::Stdout => None,
+        })
+        .collect();
+    for (k, (flag, path)) in files.iter().enumerate() {
+        check_folder(flag, path)?;
+        if let Some(input) = inputs.iter().find(|input| same_file(path, input)) {
+            let same_name = path.as_os_str() == input.as_os_str();
+            let input = if same_name {
+                String::new()
+            } else {
+                format!(" {}", input.display())
+            };
+            return Err(Error::flag(
+                flag,
+                format!(
+                    "{} is the input file{input}; writing it would destroy the input, choose another file",
+                    path.display()
+                ),
+            ));
+        }
+        if let Some((other, _)) = files[..k].iter().find(|(_, p)| same_file(path, p)) {
+            return Err(Error::flag(
+                flag,
+                format!("{} is also the file of {other}", path.display()),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Writes every output, all or none of the files: each is staged beside its target (its folder
+/// checked first) before any is renamed into place; standard output comes last.
+pub fn write_outputs(outputs: &[(&'static str, &Output, &[u8])]) -> Result<()> {
+    let mut staged = Vec::new();
+    for (flag, output, content) in outputs {
+        if let Output::File(path) = output {
+            check_folder(flag, path)?;
+            staged.push(stage(path, content)?);
+        }
+    }
+    for file in staged {
+        file.commit()?;
+    }
+    for (_, output, content) in outputs {
+        if **output == Output::Stdout {
+            write_output(output, content)?;
+        }
+    }
+    Ok(())
+}
+
+/// The folder of an output file must exist, and the path must name a file.
+fn check_folder(flag: &'static str, path: &Path) -> Result<()> {
+    if path.file_name().is_none() {
+        return Err(Error::flag(
+            flag,
+            format!("{} is not a file name", path.display()),
+        ));
+    }
+    let dir = folder_of(path);
+    if !dir.is_dir() {
+        return Err(Error::flag(
+            flag,
+            format!(
+                "{}: the folder {} does not exist",
+                path.display(),
+                dir.display()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The folder a file is in (`.` for a bare name).
+fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// Whether `a` and `b` are the same file once symlinks and `..` are resolved; a file that does
+/// not exist yet is its folder's canonical path joined with its name.
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (canonical(a), canonical(b)) {
+        (Some(a), Some(b)) => a == b,
+        _ => false,
+    }
+}
+
+fn canonical(path: &Path) -> Option<PathBuf> {
+    if let Ok(p) = path.canonicalize() {
+        return Some(p);
+    }
+    let dir = folder_of(path).canonicalize().ok()?;
+    Some(dir.join(path.file_name()?))
 }

@@ -1,5 +1,6 @@
 //! `grainpack pack`: form a packing with one strategy, or replay a packing one disk at a time.
 
+use std::path::Path;
 use std::process::ExitCode;
 
 use grainpack::analysis::{default_contact_tolerance, detect_contacts};
@@ -7,16 +8,27 @@ use grainpack::deposition::{
     deposit, replay, Deposition, EnvelopeDeposition, EnvelopeParams, PileMode, RigidBodyDeposition,
     RigidBodyParams, StopRule,
 };
-use grainpack::error::Error;
-use grainpack::io::{packing_to_csv, packing_to_json, read_packing, write_output, Output};
+use grainpack::error::{num, Error};
+use grainpack::io::{packing_to_csv, packing_to_json, read_packing, Output};
 use grainpack::packing::BoxSpec;
+use grainpack::Mm;
 
 use crate::cli::{Method, PackArgs, PackingFormat};
 
 pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
+    let output = Output::from_option(args.output.clone());
+    let inputs: Vec<&Path> = [
+        args.replay.as_deref(),
+        args.draws.draws.as_deref(),
+        super::grading_file(args.draws.grading.as_deref()),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    super::check_outputs(&[("--output", &output)], &inputs)?;
     let mut strategy = strategy(&args)?;
     if let Some(path) = &args.replay {
-        return run_replay(&args, strategy.as_mut(), path);
+        return run_replay(&args, strategy.as_mut(), path, &output);
     }
     let (input, width) = super::open_draws(&args.draws, args.box_args.width)?;
     let box_spec = BoxSpec {
@@ -25,6 +37,7 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
         overfill: args.box_args.overfill,
     };
     box_spec.validate()?;
+    check_grid(&args, width)?;
     let stop_rule = StopRule {
         max_discards: args.box_args.max_discards,
         max_particles: args.box_args.max_particles,
@@ -50,8 +63,33 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
         PackingFormat::Json => packing_to_json(&packing),
         PackingFormat::Csv => packing_to_csv(&packing),
     };
-    write_output(&Output::from_option(args.output.clone()), text.as_bytes())?;
+    super::write_outputs(&[("--output", &output, text.as_bytes())])?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The most grid points the envelope may have across the box: each disk scans them all, so a
+/// tiny `--dx` would run for hours.
+pub const MAX_GRID_POINTS: f64 = 1e6;
+
+/// Checks that `--dx` gives at most [`MAX_GRID_POINTS`] across a box of `width`.
+fn check_grid(args: &PackArgs, width: Mm) -> grainpack::error::Result<()> {
+    let dx = match args.method {
+        Method::Envelope => args.dx.unwrap_or(grainpack::deposition::DEFAULT_DX),
+        Method::Rapier => return Ok(()),
+    };
+    if width / dx > MAX_GRID_POINTS {
+        return Err(Error::flag(
+            "--dx",
+            format!(
+                "{} mm puts more than {} grid points across the {} mm box; use --dx {} or more",
+                num(dx),
+                num(MAX_GRID_POINTS),
+                num(width),
+                num(width / MAX_GRID_POINTS)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition>> {
@@ -88,7 +126,8 @@ fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition>> {
 fn run_replay(
     args: &PackArgs,
     strategy: &mut dyn Deposition,
-    path: &std::path::Path,
+    path: &Path,
+    output: &Output,
 ) -> anyhow::Result<ExitCode> {
     if args.pile == Some(PileMode::Dynamic) {
         return Err(Error::flag(
@@ -98,6 +137,7 @@ fn run_replay(
         .into());
     }
     let packing = read_packing(path)?;
+    check_grid(args, packing.box_spec.width)?;
     let report = replay(strategy, &packing)?;
     eprintln!(
         "replay of {} ({}) by {}: {}",
@@ -108,6 +148,6 @@ fn run_replay(
     );
     let mut text = serde_json::to_string_pretty(&report)?;
     text.push('\n');
-    write_output(&Output::from_option(args.output.clone()), text.as_bytes())?;
+    super::write_outputs(&[("--output", output, text.as_bytes())])?;
     Ok(ExitCode::SUCCESS)
 }

@@ -2,19 +2,25 @@
 
 use std::process::ExitCode;
 
-use grainpack::error::Error;
-use grainpack::io::{read_packing, write_atomically};
+use grainpack::error::{num, Error};
+use grainpack::io::{read_packing, Output};
 use grainpack::render::{packing_svg, particle_count, RenderOptions};
 
 use crate::cli::RenderArgs;
 
+/// The largest `--scale`, px/mm: beyond it a 250 mm box is a picture of more than 250,000 px.
+pub const MAX_SCALE: f64 = 1000.0;
+
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
-    if !(args.scale.is_finite() && args.scale > 0.0) {
+    let output = Output::File(args.output.clone());
+    super::check_outputs(&[("--output", &output)], &[&args.file])?;
+    if !(args.scale.is_finite() && args.scale > 0.0 && args.scale <= MAX_SCALE) {
         return Err(Error::flag(
             "--scale",
             format!(
-                "must be a positive number of pixels per mm, got {}",
-                args.scale
+                "must be a positive number of pixels per mm up to {}, got {}",
+                num(MAX_SCALE),
+                num(args.scale)
             ),
         )
         .into());
@@ -44,6 +50,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         )),
         ..RenderOptions::default()
     };
-    write_atomically(&args.output, packing_svg(&packing, &options).as_bytes())?;
+    let svg = packing_svg(&packing, &options);
+    super::write_outputs(&[("--output", &output, svg.as_bytes())])?;
     Ok(ExitCode::SUCCESS)
 }

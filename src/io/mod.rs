@@ -126,10 +126,21 @@ pub fn write_output(output: &Output, content: &[u8]) -> Result<()> {
 
 /// Writes `content` to a temporary file in `path`'s folder and renames it over `path`.
 pub fn write_atomically(path: &Path, content: &[u8]) -> Result<()> {
-    let io_err = |source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    };
+    stage(path, content)?.commit()
+}
+
+/// Content written to a temporary file beside its target, not yet in place: [`Staged::commit`]
+/// renames it over the target; dropped uncommitted, the temporary file is removed. Staging every
+/// output of a command before committing any keeps a failure from leaving some written.
+#[derive(Debug)]
+pub struct Staged {
+    tmp: PathBuf,
+    path: PathBuf,
+    committed: bool,
+}
+
+/// Writes `content` to a temporary file in `path`'s folder (see [`Staged`]).
+pub fn stage(path: &Path, content: &[u8]) -> Result<Staged> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
@@ -140,12 +151,36 @@ pub fn write_atomically(path: &Path, content: &[u8]) -> Result<()> {
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);
     tmp_name.push(format!(".tmp-{}", std::process::id()));
-    let tmp = dir.join(tmp_name);
-    let result = std::fs::File::create(&tmp)
+    let staged = Staged {
+        tmp: dir.join(tmp_name),
+        path: path.to_path_buf(),
+        committed: false,
+    };
+    std::fs::File::create(&staged.tmp)
         .and_then(|mut f| f.write_all(content).and_then(|_| f.sync_all()))
-        .and_then(|_| std::fs::rename(&tmp, path));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+        .map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    Ok(staged)
+}
+
+impl Staged {
+    /// Renames the temporary file over the target.
+    pub fn commit(mut self) -> Result<()> {
+        std::fs::rename(&self.tmp, &self.path).map_err(|source| Error::Io {
+            path: self.path.clone(),
+            source,
+        })?;
+        self.committed = true;
+        Ok(())
     }
-    result.map_err(io_err)
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }
