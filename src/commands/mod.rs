@@ -133,7 +133,10 @@ pub fn check_outputs(outputs: &[OutputFlag], inputs: &[&Path]) -> Result<()> {
         .collect();
     for (k, (flag, path)) in files.iter().enumerate() {
         check_folder(flag, path)?;
-        if let Some(input) = inputs.iter().find(|input| same_file(path, input)) {
+        if let Some(input) = inputs
+            .iter()
+            .find(|input| input.exists() && same_file(path, input))
+        {
             let same_name = path.as_os_str() == input.as_os_str();
             let input = if same_name {
                 String::new()
