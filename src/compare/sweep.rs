@@ -73,8 +73,15 @@ impl Deposition for Metered {
     }
 }
 
+/// A setting's replay of the piles.
+struct Run {
+    rests: Vec<Disk>,
+    seconds: f64,
+    unsettled: usize,
+}
+
 /// The rests of a replay of `piles` by `strategy`, with the time taken and unsettled count.
-fn rests(strategy: &mut dyn Deposition, piles: &[Packing]) -> Result<(Vec<Disk>, f64, usize)> {
+fn rests(strategy: &mut dyn Deposition, piles: &[Packing]) -> Result<Run> {
     let start = Instant::now();
     let mut out = Vec::new();
     let mut unsettled = 0;
@@ -85,7 +92,11 @@ fn rests(strategy: &mut dyn Deposition, piles: &[Packing]) -> Result<(Vec<Disk>,
             out.push(Disk::new(p.x + d.dx, p.y + d.dy, p.r));
         }
     }
-    Ok((out, start.elapsed().as_secs_f64(), unsettled))
+    Ok(Run {
+        rests: out,
+        seconds: start.elapsed().as_secs_f64(),
+        unsettled,
+    })
 }
 
 /// Deepest overlap of each replayed disk with the pile it was replayed on.
@@ -203,30 +214,47 @@ pub fn run_sweep(scenario: &Scenario) -> Result<Sweep> {
     let mut points = Vec::new();
     let mut seconds_per_disk = Vec::new();
 
+    // One point: the setting's rests against the reference's, on the same piles.
+    let mut point =
+        |method: &str, setting: String, cost: f64, default: bool, run: Run, reference: &[Disk]| {
+            let (median_error, p95_error, max_error) = errors(&run.rests, reference);
+            seconds_per_disk.push(run.seconds / disks as f64);
+            SweepPoint {
+                method: method.into(),
+                setting,
+                cost,
+                median_error,
+                p95_error,
+                max_error,
+                max_overlap: max_overlap(&run.rests, &piles),
+                unsettled: run.unsettled,
+                knee: false,
+                cheapest_on_target: false,
+                default,
+            }
+        };
+    let finish = |mut curve: Vec<SweepPoint>| {
+        mark_knee(&mut curve);
+        mark_cheapest_on_target(&mut curve);
+        curve
+    };
+
     let envelope = |dx: Mm| EnvelopeDeposition::new(EnvelopeParams { dx });
-    let (reference, _, _) = rests(&mut envelope(settings.dx_reference)?, &piles)?;
-    let mut envelope_points = Vec::new();
+    let reference = rests(&mut envelope(settings.dx_reference)?, &piles)?.rests;
+    let mut curve = Vec::new();
     for &dx in &settings.dx {
-        let (r, seconds, unsettled) = rests(&mut envelope(dx)?, &piles)?;
-        let (median_error, p95_error, max_error) = errors(&r, &reference);
-        envelope_points.push(SweepPoint {
-            method: "envelope".into(),
-            setting: format!("dx {dx} mm"),
-            cost: 1.0 / dx,
-            median_error,
-            p95_error,
-            max_error,
-            max_overlap: max_overlap(&r, &piles),
-            unsettled,
-            knee: false,
-            cheapest_on_target: false,
-            default: dx == EnvelopeParams::default().dx,
-        });
-        seconds_per_disk.push(seconds / disks as f64);
+        let run = rests(&mut envelope(dx)?, &piles)?;
+        let default = dx == EnvelopeParams::default().dx;
+        curve.push(point(
+            "envelope",
+            format!("dx {dx} mm"),
+            1.0 / dx,
+            default,
+            run,
+            &reference,
+        ));
     }
-    mark_knee(&mut envelope_points);
-    mark_cheapest_on_target(&mut envelope_points);
-    points.extend(envelope_points);
+    points.extend(finish(curve));
 
     let rigid = |s: &SolverSetting| -> Result<Metered> {
         Ok(Metered {
@@ -234,32 +262,18 @@ pub fn run_sweep(scenario: &Scenario) -> Result<Sweep> {
             steps: 0,
         })
     };
-    let (reference, _, _) = rests(&mut rigid(&settings.rapier_reference)?, &piles)?;
+    let reference = rests(&mut rigid(&settings.rapier_reference)?, &piles)?.rests;
     let defaults = RigidBodyParams::default();
-    let mut rapier_points = Vec::new();
+    let mut curve = Vec::new();
     for s in &settings.rapier {
         let mut strategy = rigid(s)?;
-        let (r, seconds, unsettled) = rests(&mut strategy, &piles)?;
-        let (median_error, p95_error, max_error) = errors(&r, &reference);
+        let run = rests(&mut strategy, &piles)?;
         let p = s.params();
-        rapier_points.push(SweepPoint {
-            method: "rapier".into(),
-            setting: s.label(),
-            cost: strategy.steps as f64 / disks as f64,
-            median_error,
-            p95_error,
-            max_error,
-            max_overlap: max_overlap(&r, &piles),
-            unsettled,
-            knee: false,
-            cheapest_on_target: false,
-            default: (p.dt - defaults.dt).abs() < 1e-12 && p.contact_hz == defaults.contact_hz,
-        });
-        seconds_per_disk.push(seconds / disks as f64);
+        let default = (p.dt - defaults.dt).abs() < 1e-12 && p.contact_hz == defaults.contact_hz;
+        let cost = strategy.steps as f64 / disks as f64;
+        curve.push(point("rapier", s.label(), cost, default, run, &reference));
     }
-    mark_knee(&mut rapier_points);
-    mark_cheapest_on_target(&mut rapier_points);
-    points.extend(rapier_points);
+    points.extend(finish(curve));
     Ok(Sweep {
         points,
         seconds_per_disk,
