@@ -339,7 +339,7 @@ fn section_failures(md: &mut String, report: &ComparisonReport) {
     for lid in &f.lids {
         let confirmed = match (lid.confirmed_by_physics, lid.unstable_envelope) {
             (Some(c), Some(u)) => format!(
-                "; `check --physics` moves {c} of them ({u} envelope disks move in all{})",
+                "; `check --physics --pile fixed` moves {c} of them ({u} envelope disks move in all{})",
                 lid.unstable_rapier_fixed.map_or(String::new(), |r| format!(
                     ", against {r} in the rapier-fixed packings"
                 ))
@@ -348,7 +348,7 @@ fn section_failures(md: &mut String, report: &ComparisonReport) {
         };
         let _ = writeln!(
             md,
-            "| envelope lid (Fig. 14) | grading {}, {} packings | {} of {} disks ({}) rest against an imaginary wall{} | static support check; `check --physics` |",
+            "| envelope lid (Fig. 14) | grading {}, {} packings | {} of {} disks ({}) rest against an imaginary wall{} | static support check; `check --physics --pile fixed` |",
             lid.grading, lid.packings, lid.lids, lid.disks, pct(lid.lids as f64 / lid.disks.max(1) as f64), confirmed
         );
     }
@@ -379,7 +379,7 @@ fn section_failures(md: &mut String, report: &ComparisonReport) {
     let g = &f.generator;
     let _ = writeln!(
         md,
-        "| middle-product generator degenerates | {} random seed pairs | {} fall to 0 and {} enter a cycle within 200,000 numbers (median life {}); {} degenerate within the {} numbers a packing needs | Brent cycle detection; `pack` stops: “{}” |",
+        "| middle-product generator degenerates | {} random seed pairs | {} fall to 0 and {} enter a cycle within 200,000 numbers (median life {}); {} degenerate within the {} numbers a packing needs | every pair state remembered, the first repeat caught; `pack` stops: “{}” |",
         g.seed_pairs, g.fell_to_zero, g.cycled, g.median_life.map_or("—".into(), |m| m.to_string()), g.degenerate_early, g.numbers_needed,
         g.example_error.as_deref().unwrap_or("—")
     );
