@@ -16,6 +16,18 @@
 //! 6. [`render`]: pictures like the paper's Figs. 5–13.
 //!
 //! All lengths are millimetres ([`Mm`]).
+//!
+//! ```
+//! use grainpack::prelude::*;
+//! use grainpack::rng::{RngKind, Seed};
+//!
+//! let box_spec = BoxSpec::default(); // 250 × 125 mm, ΔH 10 mm
+//! let grading = Grading::preset("A").expect("A is a preset");
+//! let draws = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(1), box_spec.width)?;
+//! let packing = deposit(&mut EnvelopeDeposition::default(), box_spec, draws, &StopRule::default())?;
+//! assert_eq!(packing.particles.len(), 39);
+//! # Ok::<(), grainpack::Error>(())
+//! ```
 
 pub mod analysis;
 pub mod compare;
