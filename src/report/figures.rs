@@ -170,7 +170,7 @@ fn draw_speed_accuracy(
         .x_label_area_size(44)
         .y_label_area_size(64)
         .build_cartesian_2d(
-            (x_lo / 2.0..x_hi * 2.0).log_scale(),
+            (x_lo / 2.0..x_hi * 5.0).log_scale(),
             (y_lo / 2.0..y_hi * 2.0).log_scale(),
         )?;
     chart
@@ -204,12 +204,15 @@ fn draw_speed_accuracy(
                 .filter(|s| s.1.knee)
                 .map(|s| Circle::new(s.0, 10, colour.stroke_width(2))),
         )?;
-        chart.draw_series(series.iter().map(|s| {
-            Text::new(
-                format!("  {}", s.1.setting),
-                s.0,
-                ("sans-serif", 12).into_font().color(&colour),
-            )
+        // Labels alternate above and below their points, so neighbours do not overprint.
+        chart.draw_series(series.iter().enumerate().map(|(i, s)| {
+            let dy = if i % 2 == 0 { -16 } else { 4 };
+            EmptyElement::at(s.0)
+                + Text::new(
+                    s.1.setting.clone(),
+                    (8, dy),
+                    ("sans-serif", 12).into_font().color(&colour),
+                )
         }))?;
     }
     draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
@@ -241,12 +244,18 @@ fn draw_boundary(
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
         (lo.min(v), hi.max(v))
     });
-    let (w_lo, w_hi) = study
-        .rows
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), r| {
-            (lo.min(r.width), hi.max(r.width))
-        });
+    // The widths double from one to the next: equal steps on the axis, labelled with the width.
+    let mut widths: Vec<f64> = study.rows.iter().map(|r| r.width).collect();
+    widths.sort_by(f64::total_cmp);
+    widths.dedup();
+    let at = |width: f64| widths.iter().position(|&w| w == width).unwrap_or(0) as f64;
+    let label = |x: &f64| {
+        let i = x.round();
+        match widths.get(i as usize) {
+            Some(w) if (x - i).abs() < 1e-6 && i >= 0.0 => format!("{w:.0}"),
+            _ => String::new(),
+        }
+    };
     let pad = ((hi - lo) * 0.1).max(0.01);
     let mut chart = ChartBuilder::on(&root)
         .caption(
@@ -259,10 +268,11 @@ fn draw_boundary(
         .margin(14)
         .x_label_area_size(44)
         .y_label_area_size(60)
-        .build_cartesian_2d((w_lo / 1.3..w_hi * 1.3).log_scale(), lo - pad..hi + pad)?;
+        .build_cartesian_2d(-0.5..widths.len() as f64 - 0.5, lo - pad..hi + pad)?;
     chart
         .configure_mesh()
-        .x_label_formatter(&|x| format!("{x:.0}"))
+        .x_labels(widths.len())
+        .x_label_formatter(&label)
         .x_desc("box width B, mm")
         .y_desc("void ratio e (mean ± sd)")
         .draw()?;
@@ -277,7 +287,9 @@ fn draw_boundary(
                 }
                 v
             });
-    for strategy in strategies {
+    for (k, &strategy) in strategies.iter().enumerate() {
+        // A small sideways shift per strategy keeps their error bars apart.
+        let shift = 0.06 * (k as f64 - (strategies.len() as f64 - 1.0) / 2.0);
         let colour = strategy_colour(strategy);
         let rows: Vec<_> = study
             .rows
@@ -303,7 +315,7 @@ fn draw_boundary(
             };
             chart
                 .draw_series(LineSeries::new(
-                    rows.iter().map(|r| (r.width, pick(r).mean)),
+                    rows.iter().map(|r| (at(r.width) + shift, pick(r).mean)),
                     style,
                 ))?
                 .label(if dashed {
@@ -318,7 +330,14 @@ fn draw_boundary(
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
             chart.draw_series(rows.iter().map(|r| {
                 let s = pick(r);
-                ErrorBar::new_vertical(r.width, s.mean - s.sd, s.mean, s.mean + s.sd, style, 8)
+                ErrorBar::new_vertical(
+                    at(r.width) + shift,
+                    s.mean - s.sd,
+                    s.mean,
+                    s.mean + s.sd,
+                    style,
+                    8,
+                )
             }))?;
         }
     }
