@@ -75,7 +75,7 @@ pub struct GeneratorDegeneration {
     pub seed_pairs: usize,
     /// Numbers a paper-sized packing draws.
     pub numbers_needed: u64,
-    /// Pairs that degenerate before that many numbers.
+    /// Pairs that degenerate within that many numbers (the failing number counted).
     pub degenerate_early: usize,
     /// Pairs that fell to 0 / entered a cycle within 200,000 numbers.
     pub fell_to_zero: usize,
