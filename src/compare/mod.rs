@@ -283,6 +283,22 @@ fn run_agreement(
     Ok((AgreementSection { rows, worst }, replayed))
 }
 
+/// Runs one optional study of the report as its own progress phase; `None` when disabled.
+fn phase<T>(
+    progress: &Progress,
+    name: &str,
+    enabled: bool,
+    run: impl FnOnce() -> Result<T>,
+) -> Result<Option<T>> {
+    if !enabled {
+        return Ok(None);
+    }
+    progress.start(name, 1);
+    let result = run();
+    progress.finish();
+    result.map(Some)
+}
+
 /// Runs a scenario: the ensemble, then each enabled study. Deterministic whatever rayon's thread
 /// count, apart from [`Timings`].
 pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparison> {
@@ -298,30 +314,15 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
     } else {
         (None, Vec::new())
     };
-    let sweep = if scenario.sweep.enabled {
-        progress.start("sweeps", 1);
-        let s = sweep::run_sweep(scenario)?;
-        progress.finish();
-        Some(s)
-    } else {
-        None
-    };
-    let failures = if scenario.failures.enabled {
-        progress.start("failures", 1);
-        let f = failures::run_failures(scenario, &ensemble)?;
-        progress.finish();
-        Some(f)
-    } else {
-        None
-    };
-    let boundary = if scenario.boundary.enabled {
-        progress.start("boundary", 1);
-        let b = boundary::run_boundary(scenario)?;
-        progress.finish();
-        Some(b)
-    } else {
-        None
-    };
+    let sweep = phase(progress, "sweeps", scenario.sweep.enabled, || {
+        sweep::run_sweep(scenario)
+    })?;
+    let failures = phase(progress, "failures", scenario.failures.enabled, || {
+        failures::run_failures(scenario, &ensemble)
+    })?;
+    let boundary = phase(progress, "boundary", scenario.boundary.enabled, || {
+        boundary::run_boundary(scenario)
+    })?;
 
     let runs: Vec<RunTiming> = ensemble
         .records

@@ -29,27 +29,21 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
     // Everything is drawn first and written last, so a failure while drawing leaves no report
     // half-written.
     let mut files: Vec<(String, String)> = Vec::new();
-    let mut write = |name: &str, text: String| -> Result<()> {
-        files.push((name.to_string(), text));
-        Ok(())
-    };
+    let mut write = |name: &str, text: String| files.push((name.to_string(), text));
 
     let gradings = report.grading_names();
     let first_seed = report.scenario.seeds[0];
     for g in &gradings {
-        let panels: Vec<(&str, &crate::packing::Packing)> = report
+        let panels: Vec<(String, &crate::packing::Packing)> = report
             .scenario
             .strategies
             .iter()
-            .filter_map(|&s| ensemble.packing(g, first_seed, s).map(|p| (s.label(), p)))
+            .filter_map(|&s| {
+                let title = format!("{g}, seed {first_seed}, {}", s.label());
+                ensemble.packing(g, first_seed, s).map(|p| (title, p))
+            })
             .collect();
-        let titled: Vec<(String, &crate::packing::Packing)> = panels
-            .iter()
-            .map(|(s, p)| (format!("{g}, seed {first_seed}, {s}"), *p))
-            .collect();
-        let refs: Vec<(&str, &crate::packing::Packing)> =
-            titled.iter().map(|(t, p)| (t.as_str(), *p)).collect();
-        write(&packings_figure(g), side_by_side_svg(&refs))?;
+        write(&packings_figure(g), side_by_side_svg(&panels));
 
         let mut histograms = Vec::new();
         let mut pooled = Vec::new();
@@ -97,7 +91,7 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
                     ..RoseOptions::default()
                 },
             ),
-        )?;
+        );
         let series: Vec<GradingSeries<'_>> = pooled
             .iter()
             .map(|(label, grading)| GradingSeries { label, grading })
@@ -111,14 +105,14 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
                     ..GradingPlotOptions::default()
                 },
             ),
-        )?;
+        );
     }
-    write(VOID_RATIO_FIGURE, void_ratio_per_seed_svg(report))?;
+    write(VOID_RATIO_FIGURE, void_ratio_per_seed_svg(report));
     if let Some(points) = &report.sweep {
         write(
             SPEED_ACCURACY_FIGURE,
             speed_accuracy_svg(points, &comparison.timings.sweep_seconds_per_disk),
-        )?;
+        );
     }
     if let Some(agreement) = &report.agreement {
         let worst: Vec<_> = agreement
@@ -139,20 +133,20 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
                 ))
             })
             .collect();
-        write(GALLERY_FIGURE, gallery_svg(&worst))?;
+        write(GALLERY_FIGURE, gallery_svg(&worst));
     }
     if let Some(boundary) = &report.boundary {
-        write(BOUNDARY_FIGURE, boundary_svg(boundary))?;
+        write(BOUNDARY_FIGURE, boundary_svg(boundary));
     }
-    write("report.json", super::json::report_json(report))?;
+    write("report.json", super::json::report_json(report));
     write(
         "timings.json",
         super::json::timings_json(&comparison.timings),
-    )?;
+    );
     write(
         "report.md",
         report_markdown(report, Some(&comparison.timings)),
-    )?;
+    );
     for (name, text) in &files {
         write_atomically(&dir.join(name), text.as_bytes())?;
     }

@@ -23,7 +23,7 @@ pub fn strategy_colour(s: StrategyName) -> RGBColor {
 }
 
 /// The same draws packed by each strategy, side by side (the paper's Figs. 5–13).
-pub fn side_by_side_svg(panels: &[(&str, &Packing)]) -> String {
+pub fn side_by_side_svg(panels: &[(String, &Packing)]) -> String {
     let drawn: Vec<_> = panels
         .iter()
         .map(|(title, packing)| {
