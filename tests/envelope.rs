@@ -12,10 +12,10 @@ use grainpack::validate::check_geometry;
 use crate::common::envelope_packing;
 
 fn pile(disks: &[(f64, f64, f64)]) -> Pile {
-    Pile {
-        box_spec: BoxSpec::default(),
-        disks: disks.iter().map(|&(x, y, r)| Disk::new(x, y, r)).collect(),
-    }
+    Pile::from_disks(
+        BoxSpec::default(),
+        disks.iter().map(|&(x, y, r)| Disk::new(x, y, r)),
+    )
 }
 
 fn settle(disks: &[(f64, f64, f64)], r: f64, drop_x: f64) -> (f64, f64) {

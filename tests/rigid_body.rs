@@ -32,10 +32,7 @@ fn stderr(out: &Output) -> String {
 }
 
 fn pile(box_spec: BoxSpec, disks: &[(f64, f64, f64)]) -> Pile {
-    Pile {
-        box_spec,
-        disks: disks.iter().map(|&(x, y, r)| Disk::new(x, y, r)).collect(),
-    }
+    Pile::from_disks(box_spec, disks.iter().map(|&(x, y, r)| Disk::new(x, y, r)))
 }
 
 fn rapier() -> RigidBodyDeposition {

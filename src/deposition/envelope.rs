@@ -27,9 +27,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Deposition, Pile, Rest};
+use super::{highest_boundary_line, Deposition, Pile, Rest};
 use crate::error::{Error, Result};
-use crate::geometry::Disk;
 use crate::packing::BoxSpec;
 use crate::Mm;
 
@@ -100,20 +99,6 @@ pub fn downhill_step(left: Mm, here: Mm, right: Mm) -> i64 {
     }
 }
 
-/// The highest boundary line for a disk of radius `r` at abscissa `x`: the floor offset r, or
-/// the highest offset circle of the deposited disks that reach x.
-pub fn highest_boundary_line(disks: &[Disk], r: Mm, x: Mm) -> Mm {
-    disks.iter().fold(r, |highest, k| {
-        let reach = r + k.r;
-        let dx = x - k.x;
-        if dx.abs() <= reach {
-            highest.max(k.y + (reach * reach - dx * dx).sqrt())
-        } else {
-            highest
-        }
-    })
-}
-
 impl Deposition for EnvelopeDeposition {
     fn name(&self) -> &'static str {
         "envelope"
@@ -129,7 +114,7 @@ impl Deposition for EnvelopeDeposition {
         })?;
         let env = |m: i64| -> Mm {
             if (lo..=hi).contains(&m) {
-                highest_boundary_line(&pile.disks, r, m as f64 * dx)
+                highest_boundary_line(pile.disks(), r, m as f64 * dx)
             } else {
                 f64::INFINITY
             }

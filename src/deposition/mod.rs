@@ -13,13 +13,14 @@
 //! Konishi (1971) §2.2 (assumptions), §3 (the algorithm and its stop rule).
 
 mod envelope;
+mod pile;
 mod replay;
 mod rigid_body;
 
 pub use envelope::{
-    downhill_step, grid_limits, highest_boundary_line, start_index, EnvelopeDeposition,
-    EnvelopeParams, DEFAULT_DX,
+    downhill_step, grid_limits, start_index, EnvelopeDeposition, EnvelopeParams, DEFAULT_DX,
 };
+pub use pile::{highest_boundary_line, offset_circle_height, Pile, MAX_COLUMNS};
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
 pub(crate) use rigid_body::{Escape, World};
 pub use rigid_body::{PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY};
@@ -31,33 +32,6 @@ use crate::error::{Error, Result};
 use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Packing, Particle, RunInfo, StopReason};
 use crate::Mm;
-
-/// The deposited disks a new disk falls onto, in deposition order, and their box.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Pile {
-    pub box_spec: BoxSpec,
-    pub disks: Vec<Disk>,
-}
-
-impl Pile {
-    pub fn empty(box_spec: BoxSpec) -> Self {
-        Pile {
-            box_spec,
-            disks: Vec::new(),
-        }
-    }
-
-    /// The first `count` disks of a packing, as the pile its next disk fell onto.
-    pub fn from_packing_prefix(packing: &Packing, count: usize) -> Self {
-        Pile {
-            box_spec: packing.box_spec,
-            disks: packing.particles[..count]
-                .iter()
-                .map(Particle::disk)
-                .collect(),
-        }
-    }
-}
 
 /// Where a strategy put a disk.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -185,11 +159,11 @@ where
             drop_x: draw.drop_x,
             draw: index,
         });
-        pile.disks.push(Disk::new(rest.x, rest.y, r));
+        pile.push(Disk::new(rest.x, rest.y, r));
         strategy.commit(true, &mut pile);
     };
     // A moving pile (rigid-body `--pile dynamic`) records where its disks ended.
-    for (p, d) in packing.particles.iter_mut().zip(&pile.disks) {
+    for (p, d) in packing.particles.iter_mut().zip(pile.disks()) {
         p.x = d.x;
         p.y = d.y;
     }

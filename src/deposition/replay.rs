@@ -99,7 +99,7 @@ pub fn replay(strategy: &mut dyn Deposition, packing: &Packing) -> Result<Replay
         });
         // The file's disk, not the replayed one, joins the pile: every question is asked on the
         // file's own pile.
-        pile.disks.push(p.disk());
+        pile.push(p.disk());
     }
     Ok(ReplayReport {
         format: REPLAY_FORMAT.to_string(),

@@ -41,7 +41,7 @@ use rapier2d::prelude::{
 };
 use serde::{Deserialize, Serialize};
 
-use super::{envelope::highest_boundary_line, Deposition, Pile, Rest};
+use super::{Deposition, Pile, Rest};
 use crate::error::{Error, Result};
 use crate::geometry::Disk;
 use crate::packing::BoxSpec;
@@ -384,29 +384,16 @@ impl Escape {
     }
 }
 
-/// Width of the columns the pile is indexed by, mm: about a disk, so a release height reads a
-/// few columns rather than the whole pile.
-const COLUMN: Mm = 25.0;
-
-/// The pile disks already in the world, indexed by column of x so that the release height (the
-/// highest boundary line at the drop point) costs the same on any pile.
+/// Which disks of the driver's pile are already in the world.
 #[derive(Default)]
 struct KnownPile {
     count: usize,
     first: Option<Disk>,
     last: Option<Disk>,
-    r_max: Mm,
-    columns: Vec<Vec<Disk>>,
 }
 
 impl KnownPile {
     fn push(&mut self, d: Disk) {
-        let c = ((d.x / COLUMN).floor().max(0.0)) as usize;
-        if self.columns.len() <= c {
-            self.columns.resize_with(c + 1, Vec::new);
-        }
-        self.columns[c].push(d);
-        self.r_max = self.r_max.max(d.r);
         self.first.get_or_insert(d);
         self.last = Some(d);
         self.count += 1;
@@ -419,20 +406,6 @@ impl KnownPile {
         self.count <= pile.len()
             && (self.count == 0
                 || (Some(pile[0]) == self.first && Some(pile[self.count - 1]) == self.last))
-    }
-
-    /// The highest boundary line for radius `r` at `x`, from the columns within reach only: the
-    /// same maximum over the same disks as `highest_boundary_line` on the whole pile.
-    fn release_height(&self, r: Mm, x: Mm) -> Mm {
-        let reach = r + self.r_max;
-        let lo = ((x - reach) / COLUMN).floor().max(0.0) as usize;
-        let hi = ((x + reach) / COLUMN).floor().max(0.0) as usize;
-        self.columns
-            .iter()
-            .take(hi + 1)
-            .skip(lo)
-            .map(|column| highest_boundary_line(column, r, x))
-            .fold(r, f64::max)
     }
 }
 
@@ -483,7 +456,7 @@ impl RigidBodyDeposition {
             .world
             .as_ref()
             .is_some_and(|w| w.box_spec == pile.box_spec);
-        let prefix = self.in_world.is_prefix_of(&pile.disks);
+        let prefix = self.in_world.is_prefix_of(pile.disks());
         if !(same_box && prefix) {
             let mut world = World::new(self.params, pile.box_spec);
             // Created first, so that its handles come before the pile's in every world.
@@ -496,7 +469,7 @@ impl RigidBodyDeposition {
             self.bodies.clear();
         }
         let world = self.world.as_mut().expect("built above");
-        for d in &pile.disks[self.in_world.count..] {
+        for d in &pile.disks()[self.in_world.count..] {
             match self.params.pile {
                 PileMode::Fixed => {
                     world.add_fixed(d);
@@ -536,7 +509,7 @@ impl Deposition for RigidBodyDeposition {
         }
         self.sync(pile);
         let x0 = pile.box_spec.clamp_to_walls(drop_x, r);
-        let y0 = self.in_world.release_height(r, x0) + self.params.release_gap;
+        let y0 = pile.highest_boundary_line(r, x0) + self.params.release_gap;
         let disk = Disk::new(x0, y0, r);
         let world = self.world.as_mut().expect("synced");
         let h = match self.probe {
@@ -594,13 +567,10 @@ impl Deposition for RigidBodyDeposition {
             world.remove(h);
         }
         // The driver's pile now holds the kept disk; move every disk to where the bodies are.
-        for (d, b) in pile.disks.iter_mut().zip(&self.bodies) {
-            let (x, y) = world.position(*b);
-            d.x = x;
-            d.y = y;
-        }
+        let bodies = &self.bodies;
+        pile.move_disks(|i, d| (d.x, d.y) = world.position(bodies[i]));
         self.in_world = KnownPile::default();
-        for d in &pile.disks {
+        for d in pile.disks() {
             self.in_world.push(*d);
         }
     }

@@ -1,0 +1,336 @@
+//! The pile a new disk falls onto, and the one spatial index every strategy queries it through.
+//!
+//! Deposited disks are kept in deposition order and indexed by **columns of x**, each column
+//! holding its disks sorted by the height of their tops. Two facts make a query cost a handful of
+//! disks in wide and tall boxes alike:
+//! - a disk of radius r at abscissa x can only touch disks whose centres lie within r + r_max of
+//!   x, so only the few columns within that reach are read (wide boxes);
+//! - a pile disk k can raise the highest boundary line at most to top_k + r (its offset circle's
+//!   crest), so each column is read from its highest top downwards and left as soon as no lower
+//!   top can beat the best value found: in a tall box only the column's top surface is read.
+//!
+//! The maximum over disks does not depend on the order they are visited in, and every candidate
+//! is evaluated with the very expression of [`highest_boundary_line`], so the indexed
+//! [`Pile::highest_boundary_line`] is bit-identical to that full scan (a test checks it).
+//!
+//! Memory is O(N + B / w) for N disks and columns of width w (the first disk's diameter, but no
+//! more than [`MAX_COLUMNS`] columns across the box).
+//!
+//! ## References
+//! Konishi (1971) §3 ("highest boundary line": every deposited disk offset outward by the new
+//! disk's radius, the highest of the offset curves kept at each x).
+
+use crate::geometry::Disk;
+use crate::packing::{BoxSpec, Packing, Particle};
+use crate::Mm;
+
+/// The most columns the index lays across a box: bounds its memory (about 6 MB of empty
+/// columns) whatever the box and disk sizes.
+pub const MAX_COLUMNS: usize = 1 << 18;
+
+/// The highest boundary line for a disk of radius `r` at abscissa `x`, by a full scan of `disks`:
+/// the floor offset r, or the highest offset circle
+/// y_k + sqrt((r + r_k)² − (x − x_k)²) of the disks with |x − x_k| ≤ r + r_k.
+///
+/// This is the readable specification; [`Pile::highest_boundary_line`] is the indexed version
+/// the strategies use, bit-identical to it.
+pub fn highest_boundary_line(disks: &[Disk], r: Mm, x: Mm) -> Mm {
+    disks
+        .iter()
+        .filter_map(|k| offset_circle_height(k, r, x))
+        .fold(r, f64::max)
+}
+
+/// The height of disk `k`'s offset circle (radius r + r_k, upper half) at abscissa `x`, where it
+/// reaches x: the height at which a disk of radius `r` centred on x touches `k` from above.
+#[inline]
+pub fn offset_circle_height(k: &Disk, r: Mm, x: Mm) -> Option<Mm> {
+    let reach = r + k.r;
+    let dx = x - k.x;
+    (dx.abs() <= reach).then(|| k.y + (reach * reach - dx * dx).sqrt())
+}
+
+/// One disk in a column of the index: its top, for the pruning, and where it is in the pile.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Entry {
+    top: Mm,
+    index: usize,
+    disk: Disk,
+}
+
+/// Columns of x, each sorted by ascending top.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct ColumnIndex {
+    /// Column width, mm; 0 until the first disk sets it.
+    width: Mm,
+    columns: Vec<Vec<Entry>>,
+    /// The largest radius indexed, mm.
+    r_max: Mm,
+}
+
+impl ColumnIndex {
+    fn column_of(&self, x: Mm) -> usize {
+        let c = (x / self.width).floor();
+        if c <= 0.0 {
+            0
+        } else {
+            (c as usize).min(self.columns.len() - 1)
+        }
+    }
+
+    fn insert(&mut self, box_spec: &BoxSpec, index: usize, disk: Disk) {
+        if self.columns.is_empty() {
+            let count = (box_spec.width / (2.0 * disk.r))
+                .ceil()
+                .clamp(1.0, MAX_COLUMNS as f64);
+            self.width = box_spec.width / count;
+            self.columns = vec![Vec::new(); count as usize];
+        }
+        self.r_max = self.r_max.max(disk.r);
+        let top = disk.top();
+        let column = self.column_of(disk.x);
+        let column = &mut self.columns[column];
+        // Later disks mostly lie on top: the insertion point is near the end.
+        let at = column.partition_point(|e| e.top <= top);
+        column.insert(at, Entry { top, index, disk });
+    }
+
+    /// The columns that hold every disk whose centre lies in [x0, x1].
+    fn columns_over(&self, x0: Mm, x1: Mm) -> &[Vec<Entry>] {
+        if self.columns.is_empty() || x1 < x0 {
+            return &[];
+        }
+        &self.columns[self.column_of(x0)..=self.column_of(x1)]
+    }
+}
+
+/// Whether `best` is beyond anything a disk with crest `crest` could reach, with a margin far
+/// above rounding so the pruning never drops a candidate the full scan would pick.
+#[inline]
+fn beyond(best: Mm, crest: Mm) -> bool {
+    best > crest + crest.abs() * 1e-12
+}
+
+/// The deposited disks a new disk falls onto, in deposition order, their box, and the index.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pile {
+    pub box_spec: BoxSpec,
+    disks: Vec<Disk>,
+    index: ColumnIndex,
+}
+
+impl Pile {
+    pub fn empty(box_spec: BoxSpec) -> Self {
+        Pile {
+            box_spec,
+            disks: Vec::new(),
+            index: ColumnIndex::default(),
+        }
+    }
+
+    /// A pile of `disks`, in that order.
+    pub fn from_disks(box_spec: BoxSpec, disks: impl IntoIterator<Item = Disk>) -> Self {
+        let mut pile = Pile::empty(box_spec);
+        for d in disks {
+            pile.push(d);
+        }
+        pile
+    }
+
+    /// The first `count` disks of a packing, as the pile its next disk fell onto.
+    pub fn from_packing_prefix(packing: &Packing, count: usize) -> Self {
+        Pile::from_disks(
+            packing.box_spec,
+            packing.particles[..count].iter().map(Particle::disk),
+        )
+    }
+
+    /// The disks, in deposition order.
+    pub fn disks(&self) -> &[Disk] {
+        &self.disks
+    }
+
+    pub fn len(&self) -> usize {
+        self.disks.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.disks.is_empty()
+    }
+
+    /// The largest radius in the pile, mm (0 when empty).
+    pub fn r_max(&self) -> Mm {
+        self.index.r_max
+    }
+
+    /// Deposits `disk` on top of the pile.
+    pub fn push(&mut self, disk: Disk) {
+        self.index.insert(&self.box_spec, self.disks.len(), disk);
+        self.disks.push(disk);
+    }
+
+    /// Moves disks (a pile that rearranges: the rigid-body strategy's dynamic pile): `f` is given
+    /// each disk with its index, and the index is rebuilt.
+    pub fn move_disks(&mut self, mut f: impl FnMut(usize, &mut Disk)) {
+        for (i, d) in self.disks.iter_mut().enumerate() {
+            f(i, d);
+        }
+        self.index = ColumnIndex::default();
+        for (i, d) in self.disks.iter().enumerate() {
+            self.index.insert(&self.box_spec, i, *d);
+        }
+    }
+
+    /// The highest boundary line for a disk of radius `r` at abscissa `x`: bit-identical to
+    /// [`highest_boundary_line`] over [`Pile::disks`], from the columns within reach only.
+    pub fn highest_boundary_line(&self, r: Mm, x: Mm) -> Mm {
+        self.first_contact_below(r, x, f64::INFINITY)
+            .map_or(r, |(y, _)| y.max(r))
+    }
+
+    /// The highest centre height at most `ceiling` at which a disk of radius `r` centred on
+    /// abscissa `x` touches a pile disk from above (the first disk a disk falling down the line x
+    /// from `ceiling` meets), with that disk's index in [`Pile::disks`]; `None` when the fall
+    /// meets no disk. Among disks touched at exactly the same height, the first in column order
+    /// is returned. The floor is the caller's.
+    pub fn first_contact_below(&self, r: Mm, x: Mm, ceiling: Mm) -> Option<(Mm, usize)> {
+        let reach = r + self.index.r_max;
+        let mut best: Option<(Mm, usize)> = None;
+        for column in self.index.columns_over(x - reach, x + reach) {
+            // A disk whose centre is above the ceiling cannot be met from it: only tops up to
+            // ceiling + r_max can belong to disks with y_k ≤ ceiling.
+            let end = if ceiling.is_finite() {
+                column.partition_point(|e| e.top <= ceiling + self.index.r_max)
+            } else {
+                column.len()
+            };
+            for e in column[..end].iter().rev() {
+                if best.is_some_and(|(b, _)| beyond(b, e.top + r)) {
+                    break;
+                }
+                let Some(y) = offset_circle_height(&e.disk, r, x) else {
+                    continue;
+                };
+                if y <= ceiling && best.is_none_or(|(b, _)| y > b) {
+                    best = Some((y, e.index));
+                }
+            }
+        }
+        best
+    }
+
+    /// Calls `f` with every disk (index and disk) that reaches into the rectangle
+    /// [x0, x1] × [y0, y1], mm, by its bounding square: a superset of the disks that meet it,
+    /// for the caller's exact test. Disks come column by column, each column bottom to top.
+    pub fn for_each_near(&self, x0: Mm, x1: Mm, y0: Mm, y1: Mm, mut f: impl FnMut(usize, &Disk)) {
+        let r_max = self.index.r_max;
+        for column in self.index.columns_over(x0 - r_max, x1 + r_max) {
+            // A disk reaches above y0 when its top does, and below y1 only if its top is within
+            // a diameter (at most 2 r_max) of y1.
+            let start = column.partition_point(|e| e.top < y0);
+            let end = column.partition_point(|e| e.top <= y1 + 2.0 * r_max);
+            for e in column[start..end.max(start)].iter() {
+                let d = &e.disk;
+                if d.x + d.r >= x0 && d.x - d.r <= x1 && d.y - d.r <= y1 {
+                    f(e.index, d);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A reproducible scatter of disks (a small LCG, no dependency).
+    fn scatter(n: usize, width: Mm, height: Mm, seed: u64) -> Vec<Disk> {
+        let mut s = seed;
+        let mut u = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..n)
+            .map(|_| {
+                let r = 1.0 + 24.0 * u();
+                Disk::new(r + (width - 2.0 * r) * u(), r + height * u(), r)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn indexed_highest_boundary_line_is_bit_identical_to_the_full_scan() {
+        for (width, height, seed) in [(250.0, 125.0, 1), (250.0, 20_000.0, 2), (9_000.0, 50.0, 3)] {
+            let box_spec = BoxSpec {
+                width,
+                height,
+                overfill: 10.0,
+            };
+            let disks = scatter(1500, width, height, seed);
+            let pile = Pile::from_disks(box_spec, disks.iter().copied());
+            for i in 0..4000 {
+                let x = width * (i as f64 + 0.37) / 4000.0;
+                for r in [0.5, 10.0, 25.0] {
+                    let full = highest_boundary_line(&disks, r, x);
+                    let fast = pile.highest_boundary_line(r, x);
+                    assert_eq!(full.to_bits(), fast.to_bits(), "x = {x}, r = {r}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn first_contact_below_a_ceiling_skips_disks_above_it() {
+        let box_spec = BoxSpec::default();
+        // An overhang: a disk high up, and one below it to the side.
+        let pile = Pile::from_disks(
+            box_spec,
+            [Disk::new(100.0, 80.0, 10.0), Disk::new(120.0, 10.0, 10.0)],
+        );
+        let (top, k) = pile
+            .first_contact_below(10.0, 110.0, f64::INFINITY)
+            .unwrap();
+        assert_eq!(k, 0);
+        assert!((top - (80.0 + 300f64.sqrt())).abs() < 1e-12);
+        // From under the overhang, the fall meets the lower disk.
+        let (y, k) = pile.first_contact_below(10.0, 110.0, 60.0).unwrap();
+        assert_eq!(k, 1);
+        assert!((y - (10.0 + 300f64.sqrt())).abs() < 1e-12);
+        assert_eq!(pile.first_contact_below(10.0, 110.0, 5.0), None);
+    }
+
+    #[test]
+    fn for_each_near_finds_every_disk_that_meets_a_rectangle() {
+        let box_spec = BoxSpec {
+            width: 1000.0,
+            height: 1000.0,
+            overfill: 0.0,
+        };
+        let disks = scatter(3000, 1000.0, 1000.0, 7);
+        let pile = Pile::from_disks(box_spec, disks.iter().copied());
+        for (x0, x1, y0, y1) in [
+            (100.0, 180.0, 40.0, 90.0),
+            (0.0, 5.0, 0.0, 1000.0),
+            (500.0, 500.0, 500.0, 500.0),
+        ] {
+            let mut found = Vec::new();
+            pile.for_each_near(x0, x1, y0, y1, |i, _| found.push(i));
+            found.sort_unstable();
+            for (i, d) in disks.iter().enumerate() {
+                let meets =
+                    d.x + d.r >= x0 && d.x - d.r <= x1 && d.y + d.r >= y0 && d.y - d.r <= y1;
+                assert_eq!(meets, found.binary_search(&i).is_ok(), "disk {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn moved_disks_are_reindexed() {
+        let mut pile = Pile::from_disks(BoxSpec::default(), [Disk::new(50.0, 10.0, 10.0)]);
+        pile.move_disks(|_, d| d.x = 200.0);
+        assert_eq!(pile.highest_boundary_line(10.0, 50.0), 10.0);
+        assert_eq!(pile.highest_boundary_line(10.0, 200.0), 30.0);
+    }
+}
