@@ -53,13 +53,11 @@ fn same_drop_beside_a_growing_pile() {
         overfill: 10.0,
     };
     for n in [0usize, 5_000, 20_000] {
-        let disks = (0..n)
-            .map(|k| {
-                let (i, j) = ((k % 100) as f64, (k / 100) as f64);
-                grainpack::geometry::Disk::new(2_610.0 + 20.0 * i, 10.0 + 20.0 * j, 10.0)
-            })
-            .collect();
-        let pile = Pile { box_spec, disks };
+        let disks = (0..n).map(|k| {
+            let (i, j) = ((k % 100) as f64, (k / 100) as f64);
+            grainpack::geometry::Disk::new(2_610.0 + 20.0 * i, 10.0 + 20.0 * j, 10.0)
+        });
+        let pile = Pile::from_disks(box_spec, disks);
         let mut strategy = RigidBodyDeposition::new(RigidBodyParams::default()).expect("valid");
         strategy.settle(&pile, 10.0, 100.0).expect("settles");
         let (start, mut steps) = (Instant::now(), 0);
