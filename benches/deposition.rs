@@ -10,7 +10,8 @@
 use std::time::{Duration, Instant};
 
 use grainpack::deposition::{
-    deposit, Deposition, Pile, Rest, RigidBodyDeposition, RigidBodyParams, StopRule,
+    crest_nudge_direction, deposit, Deposition, Pile, Rest, RigidBodyDeposition, RigidBodyParams,
+    StopRule,
 };
 use grainpack::draws::DrawSource;
 use grainpack::grading::Grading;
@@ -22,6 +23,9 @@ use grainpack::Mm;
 struct Timed {
     inner: RigidBodyDeposition,
     per_disk: Vec<(Duration, usize)>,
+    /// Crest nudges given, and the trials that needed one.
+    nudges: usize,
+    nudged_trials: usize,
 }
 
 impl Deposition for Timed {
@@ -34,6 +38,8 @@ impl Deposition for Timed {
         let rest = self.inner.settle(pile, r, drop_x)?;
         self.per_disk
             .push((start.elapsed(), self.inner.last_steps()));
+        self.nudges += self.inner.last_nudges();
+        self.nudged_trials += usize::from(self.inner.last_nudges() > 0);
         Ok(rest)
     }
 }
@@ -76,14 +82,24 @@ fn same_drop_beside_a_growing_pile() {
     }
 }
 
-/// The paper's 250 × 125 mm box, presets A–C, 20 seeds each: time and steps per trial.
+/// The paper's 250 × 125 mm box, presets A–C, 20 seeds each: time and steps per trial, with the
+/// crest nudge (default) and without (`crest_nudge` 0, which accepts crest balances).
 fn paper_box() {
-    for preset in ["A", "B", "C"] {
-        let mut timed = Timed {
-            inner: RigidBodyDeposition::new(RigidBodyParams::default()).expect("valid"),
-            per_disk: Vec::new(),
+    for (preset, crest_nudge) in ["A", "B", "C"]
+        .into_iter()
+        .flat_map(|p| [(p, RigidBodyParams::default().crest_nudge), (p, 0.0)])
+    {
+        let params = RigidBodyParams {
+            crest_nudge,
+            ..RigidBodyParams::default()
         };
-        let mut max_overlap: f64 = 0.0;
+        let mut timed = Timed {
+            inner: RigidBodyDeposition::new(params).expect("valid"),
+            per_disk: Vec::new(),
+            nudges: 0,
+            nudged_trials: 0,
+        };
+        let (mut max_overlap, mut on_crest): (f64, usize) = (0.0, 0);
         for seed in 1..=20 {
             let box_spec = BoxSpec::default();
             let source = DrawSource::new(
@@ -97,15 +113,26 @@ fn paper_box() {
                 deposit(&mut timed, box_spec, source, &StopRule::default()).expect("runs");
             let report = grainpack::validate::check_geometry(&packing, 0.02);
             max_overlap = max_overlap.max(report.max_overlap);
+            // Rests the settle's crest test would nudge, on the disks before each.
+            on_crest += (0..packing.particles.len())
+                .filter(|&i| {
+                    let pile = Pile::from_packing_prefix(&packing, i);
+                    crest_nudge_direction(&packing.particles[i].disk(), &pile).is_some()
+                })
+                .count();
         }
         let time: Duration = timed.per_disk.iter().map(|(t, _)| *t).sum();
         let steps: usize = timed.per_disk.iter().map(|(_, s)| *s).sum();
         let k = timed.per_disk.len() as f64;
         println!(
-            "rapier, paper box, preset {preset}, 20 seeds: {:.3} ms per trial, {:.0} steps per trial, max overlap {:.4} mm",
+            "rapier, paper box, preset {preset}, 20 seeds, crest_nudge {crest_nudge}: {:.3} ms per trial, {:.0} steps per trial, max overlap {:.4} mm, {} rests on a crest, {} nudges in {} of {} trials",
             time.as_secs_f64() * 1e3 / k,
             steps as f64 / k,
-            max_overlap
+            max_overlap,
+            on_crest,
+            timed.nudges,
+            timed.nudged_trials,
+            timed.per_disk.len()
         );
     }
 }
@@ -127,6 +154,8 @@ fn wide_box() {
     let mut timed = Timed {
         inner: RigidBodyDeposition::new(RigidBodyParams::default()).expect("defaults are valid"),
         per_disk: Vec::with_capacity(n),
+        nudges: 0,
+        nudged_trials: 0,
     };
     let stop = StopRule {
         max_discards: 10,

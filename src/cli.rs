@@ -259,6 +259,16 @@ pub struct CheckArgs {
         allow_hyphen_values = true
     )]
     pub time_limit: f64,
+    /// Also start each disk this far to the right and to the left of where it is, mm, so that a
+    /// disk balanced on a crest is reported unstable; 0 turns it off (--physics).
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 0.1,
+        requires = "physics",
+        allow_hyphen_values = true
+    )]
+    pub nudge: f64,
     /// Write the physics report (every disk's displacement) as JSON (--physics).
     #[arg(short, long, value_name = "FILE", requires = "physics")]
     pub output: Option<PathBuf>,

@@ -5,6 +5,7 @@ mod common;
 mod analysis;
 mod cli;
 mod compare;
+mod crest;
 mod driver;
 mod envelope;
 mod grading_and_draws;

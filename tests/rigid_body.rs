@@ -516,7 +516,9 @@ fn check_physics_passes_a_hand_built_stable_packing() {
     for pile in [PileMode::Dynamic, PileMode::Fixed] {
         let report = check_physics(&stable_packing(), &with_pile(pile)).unwrap();
         assert!(report.passes(), "{pile:?}: {}", report.verdict());
-        assert!(report.max_distance < 0.05, "{}", report.verdict());
+        // A free floor disk travels the sideways nudge; nothing moves much farther.
+        let bound = PhysicsCheckParams::default().nudge + 0.05;
+        assert!(report.max_distance < bound, "{}", report.verdict());
     }
 }
 

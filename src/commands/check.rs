@@ -39,6 +39,7 @@ fn run_physics(args: CheckArgs) -> anyhow::Result<ExitCode> {
         friction: args.friction,
         threshold: args.threshold,
         time_limit: args.time_limit,
+        nudge: args.nudge,
         pile: args.pile,
         ..PhysicsCheckParams::default()
     };

@@ -22,8 +22,11 @@ pub use envelope::{
 };
 pub use pile::{highest_boundary_line, offset_circle_height, Pile, MAX_COLUMNS};
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
+pub use rigid_body::{
+    crest_nudge_direction, PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY,
+    MAX_CREST_NUDGES,
+};
 pub(crate) use rigid_body::{Escape, World};
-pub use rigid_body::{PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY};
 
 use serde::{Deserialize, Serialize};
 

@@ -9,7 +9,13 @@
 //! [`RigidBodyParams::settle_distance`] nor been faster than [`RigidBodyParams::settle_speed`]
 //! for [`RigidBodyParams::settle_window`] consecutive steps: the velocity alone is not enough,
 //! because after an impact the solver pushes a disk out of overlap while `linvel()` reads 0
-//! (`shared/RAPIER.md`).
+//! (`shared/RAPIER.md`). Nor is a quiet disk always at rest: frictionless, one balanced on the
+//! top of a single disk (a crest) creeps off it too slowly for that test, or not at all on an
+//! exact top (the wall column: a disk clamped to x = r on a same-size disk at x = r), and
+//! would be accepted in an unstable balance. So a quiet disk on a crest
+//! ([`crest_nudge_direction`]) is nudged sideways ([`RigidBodyParams::crest_nudge`]) and the
+//! simulation goes on until it is quiet somewhere stable; the side is downhill if it creeps, else
+//! away from the wall, else to the right (the tie rule of `shared/ROLLING.md`).
 //!
 //! Two piles:
 //! - [`PileMode::Fixed`] (default, the paper's assumption 1, §2.2): deposited disks never move. The
@@ -45,6 +51,7 @@ use super::{Deposition, Pile, Rest};
 use crate::error::{Error, Result};
 use crate::geometry::Disk;
 use crate::packing::BoxSpec;
+use crate::validate::holds_up;
 use crate::Mm;
 
 /// Standard gravity in mm/s².
@@ -66,8 +73,8 @@ pub enum PileMode {
 /// (ΔH 10 mm, stop after 10 discards) with presets A, B and C, in a prototype with the same world
 /// set-up and its own random draws, 60 seeds per preset, unless stated. Re-measured in grainpack
 /// with the defaults (pcg seeds 1–20 per preset, `cargo bench --bench deposition`): deepest
-/// disk–disk overlap 0.0018 / 0.0037 / 0.0068 mm (A / B / C), 461 / 419 / 374 steps and
-/// 0.95–1.3 ms per trial, no disk unsettled; one-step agreement with the envelope within 0.5 mm
+/// disk–disk overlap 0.0018 / 0.0037 / 0.0068 mm (A / B / C), 496 / 459 / 415 steps per trial
+/// (461 / 419 / 374 before the crest nudge), no disk unsettled; one-step agreement with the envelope within 0.5 mm
 /// 89–90 % both ways (README).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -116,7 +123,33 @@ pub struct RigidBodyParams {
     /// How far above the highest boundary line at the drop point the disk is released, mm.
     /// Default 0.5.
     pub release_gap: Mm,
+    /// The nudge that tips a disk off a crest, mm; 0 accepts a crest balance as rest (fixed pile
+    /// only, see [`crest_nudge_direction`]). Default 0.05: a sideways speed that the damping
+    /// stops after this distance of free travel, given again (up to [`MAX_CREST_NUDGES`] times)
+    /// while the disk is quiet on a crest, so that a disk of any size leaves the slope on which
+    /// it creeps too slowly for the settle test. Measured, pcg seeds 1–20 of A / B / C
+    /// (`cargo bench --bench deposition`): rests on a crest 15 / 21 / 36 with 0, none with the
+    /// default, one nudge in each of 17 / 27 / 52 trials (of 893 / 1,026 / 1,422); steps per
+    /// trial 461 / 419 / 374 → 496 / 459 / 415, the deepest overlap unchanged.
+    #[serde(default = "default_crest_nudge")]
+    pub crest_nudge: Mm,
 }
+
+fn default_crest_nudge() -> Mm {
+    RigidBodyParams::default().crest_nudge
+}
+
+/// A disk nudged off a crest this many times and still on one is recorded as unsettled.
+pub const MAX_CREST_NUDGES: usize = 20;
+
+/// Supports within this gap count for [`crest_nudge_direction`], mm: above the deepest resting
+/// overlap of the soft contacts (0.0068 mm) and below any gap a disk rests across.
+const CREST_CONTACT_TOLERANCE: Mm = 0.005;
+
+/// A disk held by one disk and a wall is on a crest when its centre is within this horizontal
+/// distance of that disk's centre, mm: the soft wall contact lets a disk sink up to 0.0041 mm into
+/// a wall, so a wall column tips towards the wall by about that much and looks wedged.
+const CREST_OFFSET: Mm = 0.01;
 
 impl Default for RigidBodyParams {
     fn default() -> Self {
@@ -133,6 +166,7 @@ impl Default for RigidBodyParams {
             settle_speed: 0.5,
             max_steps: 20_000,
             release_gap: 0.5,
+            crest_nudge: 0.05,
         }
     }
 }
@@ -171,6 +205,13 @@ impl RigidBodyParams {
         non_negative("rigid-body parameter settle_distance", self.settle_distance)?;
         non_negative("rigid-body parameter settle_speed", self.settle_speed)?;
         non_negative("rigid-body parameter release_gap", self.release_gap)?;
+        non_negative("rigid-body parameter crest_nudge", self.crest_nudge)?;
+        if self.crest_nudge > 0.0 && self.linear_damping == 0.0 {
+            return Err(Error::flag(
+                "rigid-body parameter crest_nudge",
+                "needs a positive linear_damping, which turns the nudge into a distance",
+            ));
+        }
         if self.substeps == 0 {
             return Err(Error::flag(
                 "rigid-body parameter substeps",
@@ -327,6 +368,16 @@ impl World {
         self.physics.remove_body(h);
     }
 
+    /// Nudges dynamic body `h` sideways: a speed that the water's damping brings to rest after
+    /// `dx` mm of free travel, so the nudge injects no overlap the way moving the disk into a
+    /// neighbour would (the solver meets it as a slow contact). Each step moves the disk by v·dt,
+    /// then damps v by 1 / (1 + dt·c), so the travel is v·(1 + dt·c) / c (measured on the floor).
+    pub(crate) fn nudge(&mut self, h: RigidBodyHandle, dx: Mm) {
+        let (c, dt) = (self.params.linear_damping, self.params.dt);
+        let v = (dx * c / (1.0 + dt * c)) as f32;
+        self.physics.bodies[h].set_linvel(Vector::new(v, 0.0), true);
+    }
+
     pub(crate) fn position(&self, h: RigidBodyHandle) -> (f64, f64) {
         let t = self.physics.bodies[h].translation();
         (t.x as f64, t.y as f64)
@@ -384,6 +435,73 @@ impl Escape {
     }
 }
 
+/// Whether a disk the settle test found quiet at `disk` on `pile` is on a crest, an unstable
+/// balance, and if so which way to nudge it (+1 right, −1 left).
+///
+/// Frictionless, a disk on a single support within about 0.07° of its top creeps more slowly than
+/// the settle test sees (at the default damping, speed g·sin θ / c below 0.04 mm/s), and a disk
+/// on an exact top does not move at all: in 20 packings each of A / B / C, 13 / 15 / 20 disks were
+/// accepted there, all within 0.05° (`shared/RAPIER.md`), most of them a wall column (a disk
+/// clamped to x = r on a same-size disk at x = r). Two cases, on the supports within
+/// [`CREST_CONTACT_TOLERANCE`] (the floor holds, the walls and earlier disks are tested):
+/// - the supports cannot hold the disk up ([`holds_up`]): it is creeping, nudge it downhill, to
+///   the side of the support nearest the vertical (an exact top: as below);
+/// - it is held only by one disk whose centre is within [`CREST_OFFSET`] of its own, and walls:
+///   a wall column, which the soft wall contact tipped into the wall. Nudge it away from the
+///   wall (on an exact top with no wall: to the right, as the envelope's walk goes).
+///
+/// Any other rest is accepted, narrow valleys included: the test only catches balances that are
+/// ties within the solver's precision, so it does not move disks the exact geometry holds.
+pub fn crest_nudge_direction(disk: &Disk, pile: &Pile) -> Option<f64> {
+    let tol = CREST_CONTACT_TOLERANCE;
+    let width = pile.box_spec.width;
+    if disk.y - disk.r < tol {
+        return None;
+    }
+    let (left_wall, right_wall) = (disk.x - disk.r < tol, width - disk.x - disk.r < tol);
+    // Support normal angles from the upward vertical, positive to the right (`validate::support`).
+    let mut supports: Vec<(f64, Mm)> = Vec::new();
+    let reach = disk.r + tol;
+    pile.for_each_near(
+        disk.x - reach,
+        disk.x + reach,
+        disk.y - reach,
+        disk.y + reach,
+        |_, k| {
+            if disk.gap(k) < tol {
+                supports.push(((disk.x - k.x).atan2(disk.y - k.y), disk.x - k.x));
+            }
+        },
+    );
+    let mut angles: Vec<f64> = supports.iter().map(|s| s.0).collect();
+    if left_wall {
+        angles.push(std::f64::consts::FRAC_PI_2);
+    }
+    if right_wall {
+        angles.push(-std::f64::consts::FRAC_PI_2);
+    }
+    let away_from_wall = if right_wall && !left_wall { -1.0 } else { 1.0 };
+    if !holds_up(&angles) {
+        // Creeping: downhill is the side of the support nearest the vertical.
+        let nearest = supports
+            .iter()
+            .min_by(|a, b| a.0.abs().total_cmp(&b.0.abs()))?;
+        return Some(if nearest.1 == 0.0 {
+            away_from_wall
+        } else {
+            nearest.1.signum()
+        });
+    }
+    match supports.as_slice() {
+        [(_, offset)]
+            if offset.abs() < CREST_OFFSET && (left_wall || right_wall || *offset == 0.0) =>
+        {
+            Some(away_from_wall)
+        }
+        _ => None,
+    }
+}
+
 /// Which disks of the driver's pile are already in the world.
 #[derive(Default)]
 struct KnownPile {
@@ -423,6 +541,8 @@ pub struct RigidBodyDeposition {
     pending: Option<(RigidBodyHandle, Disk)>,
     /// Steps the last `settle` took (benchmarks and reports).
     last_steps: usize,
+    /// Crest nudges the last `settle` gave (benchmarks and reports).
+    last_nudges: usize,
 }
 
 impl RigidBodyDeposition {
@@ -436,6 +556,7 @@ impl RigidBodyDeposition {
             probe: None,
             pending: None,
             last_steps: 0,
+            last_nudges: 0,
         })
     }
 
@@ -446,6 +567,11 @@ impl RigidBodyDeposition {
     /// Steps the last [`Deposition::settle`] call simulated.
     pub fn last_steps(&self) -> usize {
         self.last_steps
+    }
+
+    /// Crest nudges the last [`Deposition::settle`] call gave (see [`crest_nudge_direction`]).
+    pub fn last_nudges(&self) -> usize {
+        self.last_nudges
     }
 
     /// Brings the world in line with `pile`: reuses it when the pile only grew since the last
@@ -523,9 +649,35 @@ impl Deposition for RigidBodyDeposition {
         if self.params.pile == PileMode::Dynamic {
             tracked.extend(self.bodies.iter().copied());
         }
-        let outcome = world.run_until_quiet(&tracked, self.params.max_steps);
-        let (settled, steps) = match outcome {
-            Ok(ok) => ok,
+        let (mut settled, mut steps, mut nudges) = (false, 0, 0);
+        let outcome = loop {
+            let left = self.params.max_steps - steps;
+            match world.run_until_quiet(&tracked, left) {
+                Ok((quiet, run)) => {
+                    (settled, steps) = (quiet, steps + run);
+                    if !quiet
+                        || self.params.pile != PileMode::Fixed
+                        || self.params.crest_nudge == 0.0
+                    {
+                        break Ok(());
+                    }
+                    let (x, y) = world.position(h);
+                    let Some(side) = crest_nudge_direction(&Disk::new(x, y, r), pile) else {
+                        break Ok(());
+                    };
+                    if nudges == MAX_CREST_NUDGES || steps >= self.params.max_steps {
+                        settled = false;
+                        break Ok(());
+                    }
+                    world.nudge(h, side * self.params.crest_nudge);
+                    nudges += 1;
+                }
+                Err(e) => break Err(e),
+            }
+        };
+        self.last_nudges = nudges;
+        match outcome {
+            Ok(()) => {}
             Err((i, escape)) => {
                 let what = if i == 0 {
                     format!(
@@ -546,7 +698,7 @@ impl Deposition for RigidBodyDeposition {
                 self.bodies.clear();
                 return Err(Error::deposition(what));
             }
-        };
+        }
         self.last_steps = steps;
         let (x, y) = world.position(h);
         match self.params.pile {

@@ -17,6 +17,35 @@
 //! Stable disks still move a little: the soft contacts compress under the pile's weight (about
 //! 0.005 mm per contact at the default 960 Hz), which is why the threshold is far above that.
 //!
+//! ## The nudge: unstable balances
+//! A disk exactly on the top of a single support (a crest; for instance the wall column, a disk
+//! clamped to x = r on a same-size disk at x = r) is in equilibrium, but an unstable one: any real
+//! disturbance topples it, yet let go from where it is it never moves. So besides the run from
+//! where the file has it, each disk is let go twice more, nudged sideways by ε
+//! ([`PhysicsCheckParams::nudge`], default 0.1 mm) to the right and to the left, and its
+//! displacement is the largest of the three (`Displacement::nudge` says which run). The nudge is a
+//! sideways speed that the damping stops after ε of free travel, not a jump, so it pushes into no
+//! neighbour: a disk in a valley climbs back to its bottom, one on the floor (neutral) stays ε
+//! away, one on a crest rolls off. In `dynamic` mode, where one run per disk would cost N runs of
+//! the whole pile, all disks are nudged at once, alternately right and left by index, and then
+//! the mirror of that: each disk is nudged both ways, and away from its neighbours.
+//!
+//! Why 0.1 mm, measured with `--pile fixed` on packings of presets A–C (pcg seeds 1–20 each: 2,742
+//! rapier disks, made before its settle test learned to reject crests, and 2,711 envelope disks):
+//! - it must beat the settle test: a disk nudged x off a crest of radius R = r + r_k creeps at
+//!   g·x / (c·R) (damping c = 300 /s), and the run stops as quiet below 0.04 mm/s, so a crest is
+//!   only seen for R < 82 mm at ε = 0.1 (the presets' largest R is 50 mm). At 0.05 two of the 15
+//!   crest disks found at 0.1 (R = 30 and 40 mm) were missed; 0.15 and 0.2 found no more crests.
+//! - it must not move stable disks: the envelope's unstable disks stay 51 / 55 / 72 with and
+//!   without the nudge, and of the rapier disks only one in a valley is flagged beside the 15
+//!   crests (3 / 6 / 6): its centre is 0.046 mm from the crest of one support, wedged there by
+//!   a side contact, so a 0.1 mm nudge does tip it (0.15 mm adds one at 0.12 mm, 0.2 mm two more).
+//!   The nudge therefore reads as "unstable to a sideways nudge of ε"; `--nudge 0` turns it off.
+//! - a shift of the disk's start by ε instead (a jump into its neighbours) made a disk wedged
+//!   between two disks at ±88° squeeze through them: the speed form does not.
+//!
+//! It costs three runs per stable disk (a packing of C: 8 ms without, 27 ms with).
+//!
 //! ## References
 //! Konishi (1971) Fig. 14 (unrealistic packings); `shared/RAPIER.md`.
 
@@ -24,7 +53,8 @@ use serde::Serialize;
 
 use crate::deposition::{Escape, PileMode, RigidBodyParams, World};
 use crate::error::{Error, Result};
-use crate::packing::Packing;
+use crate::geometry::Disk;
+use crate::packing::{Packing, Particle};
 use crate::Mm;
 
 /// Settings of [`check_physics`].
@@ -38,6 +68,11 @@ pub struct PhysicsCheckParams {
     /// Simulated time limit, s (`--time-limit`, default 2: at the damping of 300 /s a disk on a
     /// 5° slope moves 5 mm in that time).
     pub time_limit: f64,
+    /// The sideways nudge ε, mm (`--nudge`, default 0.1; 0 turns it off): besides the run from
+    /// where it was recorded, each disk is let go with a sideways speed that carries it ε to the
+    /// right, then ε to the left, so that a disk balanced on a crest rolls off (module doc). Less
+    /// than the threshold, which a neutral disk on the floor would otherwise pass.
+    pub nudge: Mm,
     /// All disks free at once (`dynamic`, default) or one at a time on the others held fixed
     /// (`--pile fixed`).
     pub pile: PileMode,
@@ -51,6 +86,7 @@ impl Default for PhysicsCheckParams {
             friction: 0.0,
             threshold: 0.5,
             time_limit: 2.0,
+            nudge: 0.1,
             pile: PileMode::Dynamic,
             solver: RigidBodyParams::default(),
         }
@@ -77,7 +113,31 @@ impl PhysicsCheckParams {
                 format!("must be a positive number of s, got {}", self.time_limit),
             ));
         }
+        if self.nudge > 0.0 && self.solver.linear_damping <= 0.0 {
+            return Err(Error::flag(
+                "--nudge",
+                "needs a positive linear damping, which turns the nudge into a distance",
+            ));
+        }
+        if !(self.nudge.is_finite() && self.nudge >= 0.0 && self.nudge < self.threshold) {
+            return Err(Error::flag(
+                "--nudge",
+                format!(
+                    "must be a non-negative number of mm below --threshold ({}), got {}",
+                    self.threshold, self.nudge
+                ),
+            ));
+        }
         self.solver.validate()
+    }
+
+    /// The nudged runs' offsets of a disk's start in x: +ε and −ε, none with ε = 0.
+    fn nudge_offsets(&self) -> Vec<Mm> {
+        if self.nudge > 0.0 {
+            vec![self.nudge, -self.nudge]
+        } else {
+            Vec::new()
+        }
     }
 }
 
@@ -88,9 +148,30 @@ pub struct Displacement {
     pub particle: usize,
     /// Its draw index.
     pub draw: usize,
+    /// Displacement in the run that moved it most, mm.
     pub dx: Mm,
     pub dy: Mm,
     pub distance: Mm,
+    /// That run's sideways nudge of the disk's start, mm: 0 as recorded, +ε or −ε.
+    pub nudge: Mm,
+}
+
+impl Displacement {
+    /// Takes the run that ended at `(x, y)` from a start nudged by `nudge` if it moved the disk
+    /// farther than the runs before (the un-nudged run comes first and is always taken).
+    fn keep_larger(&mut self, p: &Particle, nudge: Mm, (x, y): (f64, f64)) {
+        let (dx, dy) = (x - p.x, y - p.y);
+        let distance = dx.hypot(dy);
+        if nudge == 0.0 || distance > self.distance {
+            *self = Displacement {
+                dx,
+                dy,
+                distance,
+                nudge,
+                ..*self
+            };
+        }
+    }
 }
 
 /// The result of [`check_physics`].
@@ -152,19 +233,50 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
             e.describe()
         ))
     };
-    let mut final_positions = Vec::with_capacity(packing.particles.len());
-    let (settled, steps) = match params.pile {
+    // Runs: every disk as recorded, then each disk nudged sideways by +ε and by −ε; a disk's
+    // displacement is the largest over the runs that free it.
+    let offsets = params.nudge_offsets();
+    let mut displacements: Vec<Displacement> = packing
+        .particles
+        .iter()
+        .enumerate()
+        .map(|(i, p)| Displacement {
+            particle: i,
+            draw: p.draw,
+            dx: 0.0,
+            dy: 0.0,
+            distance: 0.0,
+            nudge: 0.0,
+        })
+        .collect();
+    let (mut settled, mut steps) = (true, 0);
+    match params.pile {
         PileMode::Dynamic => {
             let handles: Vec<_> = packing
                 .particles
                 .iter()
                 .map(|p| world.add_dynamic(&p.disk()))
                 .collect();
-            let outcome = world
-                .run_until_quiet(&handles, max_steps)
-                .map_err(|(i, e)| escaped(i, e))?;
-            final_positions.extend(handles.iter().map(|h| world.position(*h)));
-            outcome
+            // All free, one run per nudged disk would cost N runs of the whole pile: instead
+            // every disk is nudged at once, alternately right and left by its index, then the
+            // mirror of that, so that each is nudged both ways and against its neighbours.
+            for offset in std::iter::once(0.0).chain(offsets.iter().copied()) {
+                for (p, h) in packing.particles.iter().zip(&handles) {
+                    world.reset_dynamic(*h, &p.disk());
+                }
+                for (j, h) in handles.iter().enumerate() {
+                    world.nudge(*h, if j % 2 == 0 { offset } else { -offset });
+                }
+                let (run_settled, run_steps) = world
+                    .run_until_quiet(&handles, max_steps)
+                    .map_err(|(i, e)| escaped(i, e))?;
+                settled &= run_settled;
+                steps = steps.max(run_steps);
+                for (j, h) in handles.iter().enumerate() {
+                    let own = if j % 2 == 0 { offset } else { -offset };
+                    displacements[j].keep_larger(&packing.particles[j], own, world.position(*h));
+                }
+            }
         }
         PileMode::Fixed => {
             let fixed: Vec<_> = packing
@@ -177,41 +289,30 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
                 &packing
                     .particles
                     .first()
-                    .map_or(crate::geometry::Disk::new(0.0, 0.0, 1.0), |p| p.disk()),
+                    .map_or(Disk::new(0.0, 0.0, 1.0), |p| p.disk()),
             );
             world.park(probe);
-            let (mut all_settled, mut longest) = (true, 0);
             for (i, p) in packing.particles.iter().enumerate() {
                 world.move_fixed(fixed[i], None);
-                world.reset_dynamic(probe, &p.disk());
-                let (settled, steps) = world
-                    .run_until_quiet(&[probe], max_steps)
-                    .map_err(|(_, e)| escaped(i, e))?;
-                all_settled &= settled;
-                longest = longest.max(steps);
-                final_positions.push(world.position(probe));
-                world.park(probe);
+                for offset in std::iter::once(0.0).chain(offsets.iter().copied()) {
+                    world.reset_dynamic(probe, &p.disk());
+                    world.nudge(probe, offset);
+                    let (run_settled, run_steps) = world
+                        .run_until_quiet(&[probe], max_steps)
+                        .map_err(|(_, e)| escaped(i, e))?;
+                    settled &= run_settled;
+                    steps = steps.max(run_steps);
+                    displacements[i].keep_larger(p, offset, world.position(probe));
+                    // The next run starts without this one's contact pairs.
+                    world.park(probe);
+                    if displacements[i].distance > params.threshold {
+                        break; // unstable already: a nudge cannot say more
+                    }
+                }
                 world.move_fixed(fixed[i], Some(&p.disk()));
             }
-            (all_settled, longest)
         }
-    };
-    let displacements: Vec<Displacement> = packing
-        .particles
-        .iter()
-        .zip(&final_positions)
-        .enumerate()
-        .map(|(i, (p, &(x, y)))| {
-            let (dx, dy) = (x - p.x, y - p.y);
-            Displacement {
-                particle: i,
-                draw: p.draw,
-                dx,
-                dy,
-                distance: dx.hypot(dy),
-            }
-        })
-        .collect();
+    }
     let unstable = displacements
         .iter()
         .filter(|d| d.distance > params.threshold)
