@@ -39,7 +39,8 @@
 //! - it must not move stable disks: the envelope's unstable disks stay 51 / 55 / 72 with and
 //!   without the nudge, and of the rapier disks only one in a valley is flagged beside the 15
 //!   crests (3 / 6 / 6): its centre is 0.046 mm from the crest of one support, wedged there by
-//!   a side contact, so a 0.1 mm nudge does tip it (0.15 mm adds one at 0.12 mm, 0.2 mm two more).
+//!   a side contact, so a 0.1 mm nudge does tip it (0.15 mm adds one at 0.12 mm, 0.2 mm one at
+//!   0.15 mm).
 //!   The nudge therefore reads as "unstable to a sideways nudge of ε"; `--nudge 0` turns it off.
 //! - a shift of the disk's start by ε instead (a jump into its neighbours) made a disk wedged
 //!   between two disks at ±88° squeeze through them: the speed form does not.
