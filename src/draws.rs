@@ -109,8 +109,10 @@ impl Iterator for DrawSource {
     }
 }
 
-/// A draws file: `{"format": "grainpack-draws/1", "draws": [...], ...}`.
+/// A draws file: `{"format": "grainpack-draws/1", "draws": [...], ...}`. Unknown fields are
+/// refused at every level.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DrawsFile {
     pub format: String,
     /// The program and version that wrote the file.

@@ -66,6 +66,16 @@ pub fn num(v: f64) -> String {
     }
 }
 
+/// A number with `decimals` fixed decimals, as reports print them, but in exponent form when it
+/// is huge (a 1e300 mean would print 300 digits).
+pub fn fixed(v: f64, decimals: usize) -> String {
+    if v.is_finite() && v.abs() >= 1e9 {
+        format!("{v:.decimals$e}")
+    } else {
+        format!("{v:.decimals$}")
+    }
+}
+
 /// Why `value` is not a length in (0, [`MAX_MM`]] mm (or [0, MAX_MM] with `allow_zero`), or
 /// `None` when it is.
 pub fn length_problem(value: f64, allow_zero: bool) -> Option<String> {
@@ -121,6 +131,15 @@ impl Error {
         match length_problem(value, allow_zero) {
             Some(reason) => Err(Error::flag(flag, reason)),
             None => Ok(()),
+        }
+    }
+
+    /// The same complaint about a value given under another flag's name (a library check that
+    /// says `--tolerance` for `analyze --contact-tolerance`); other errors pass unchanged.
+    pub fn for_flag(self, flag: &'static str) -> Self {
+        match self {
+            Error::InvalidFlag { reason, .. } => Error::InvalidFlag { flag, reason },
+            other => other,
         }
     }
 

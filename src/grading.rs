@@ -162,7 +162,9 @@ impl Grading {
             }
         }
         let sum: f64 = self.classes.iter().map(|c| c.percent).sum();
-        if (sum - 100.0).abs() > PERCENT_SUM_TOLERANCE {
+        // The bound is included: 60.005 + 40.005 is 100.01 to the user, 100.01000000000001 in
+        // binary, so the comparison allows rounding of the sum (a relative 1e-9 of the bound).
+        if (sum - 100.0).abs() > PERCENT_SUM_TOLERANCE * (1.0 + 1e-9) {
             return Err(bad(
                 "classes[].percent".into(),
                 format!("percents must sum to 100, got {}", num(sum)),

@@ -19,7 +19,15 @@ fn main() -> ExitCode {
                     return ExitCode::SUCCESS;
                 }
                 ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
-                    let _ = e.print();
+                    use clap::CommandFactory;
+                    let names: Vec<String> = cli::Cli::command()
+                        .get_subcommands()
+                        .map(|c| c.get_name().to_string())
+                        .collect();
+                    eprintln!(
+                        "error: no command given; choose one of {} (grainpack --help)",
+                        names.join(", ")
+                    );
                     return ExitCode::from(2);
                 }
                 _ => {}
@@ -33,7 +41,7 @@ fn main() -> ExitCode {
                 .map(str::trim)
                 .filter(|l| !l.is_empty())
                 .collect();
-            eprintln!("{}", message.join(" "));
+            eprintln!("{}", one_line(&message.join(" ")));
             return ExitCode::from(2);
         }
     };
@@ -42,8 +50,23 @@ fn main() -> ExitCode {
         Err(e) => {
             // Our errors are one-level messages that already name their cause; `{:#}` would
             // repeat an I/O error's source.
-            eprintln!("error: {e}");
+            eprintln!("error: {}", one_line(&e.to_string()));
             ExitCode::from(2)
         }
     }
+}
+
+/// A message on one line whatever it quotes: a newline or other control character in a path or
+/// value is shown escaped (`\n`), as Rust's `{:?}` would.
+fn one_line(message: &str) -> String {
+    message
+        .chars()
+        .flat_map(|c| {
+            if c.is_control() {
+                c.escape_default().collect::<Vec<_>>()
+            } else {
+                vec![c]
+            }
+        })
+        .collect()
 }

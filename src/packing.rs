@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::draws::DrawOrigin;
-use crate::error::{length_problem, num, Error, Result};
+use crate::error::{length_problem, num, Error, Result, MAX_MM};
 use crate::geometry::Disk;
 use crate::Mm;
 
@@ -151,6 +151,7 @@ pub enum StopReason {
 
 /// How a packing was made: enough to repeat the run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RunInfo {
     /// The program and version that wrote the file, e.g. `grainpack 0.1.0`.
     pub generator: String,
@@ -168,8 +169,9 @@ pub struct RunInfo {
     pub trials: usize,
 }
 
-/// A packing file's content.
+/// A packing file's content. Unknown fields are refused at every level, as in the other files.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Packing {
     pub format: String,
     /// The strategy that made it (`envelope`, `rapier`, ...).
@@ -237,19 +239,22 @@ impl Packing {
         }
         let mut draws = std::collections::HashSet::new();
         for (i, p) in self.particles.iter().enumerate() {
+            // The command line's limit on lengths holds for coordinates too: beyond it the
+            // solver's index and the pictures overflow.
             for (name, v) in [("x", p.x), ("y", p.y), ("drop_x", p.drop_x)] {
-                if !v.is_finite() {
+                if !(v.is_finite() && v.abs() <= MAX_MM) {
                     return Err(bad(
                         format!("particles[{i}].{name}"),
-                        format!("must be finite, got {}", num(v)),
+                        format!(
+                            "must be a finite number of mm within ±{}, got {}",
+                            num(MAX_MM),
+                            num(v)
+                        ),
                     ));
                 }
             }
-            if !(p.r.is_finite() && p.r > 0.0) {
-                return Err(bad(
-                    format!("particles[{i}].r"),
-                    format!("must be a positive number of mm, got {}", num(p.r)),
-                ));
+            if let Some(reason) = length_problem(p.r, false) {
+                return Err(bad(format!("particles[{i}].r"), reason));
             }
             if !draws.insert(p.draw) {
                 return Err(bad(
@@ -277,8 +282,14 @@ impl Packing {
         if let Some(contacts) = &self.contacts {
             let n = self.particles.len();
             for (i, c) in contacts.iter().enumerate() {
+                if c.b == ContactTarget::Particle(c.a) {
+                    return Err(bad(
+                        format!("contacts[{i}]"),
+                        format!("is a contact of particle {} with itself", c.a),
+                    ));
+                }
                 let b_ok = match c.b {
-                    ContactTarget::Particle(j) => j < n && j != c.a,
+                    ContactTarget::Particle(j) => j < n,
                     _ => true,
                 };
                 if c.a >= n || !b_ok {
@@ -306,6 +317,11 @@ impl Packing {
                         format!("must be finite, got {}", num(c.gap)),
                     ));
                 }
+            }
+        }
+        if let Some(t) = self.contact_tolerance {
+            if let Some(reason) = length_problem(t, true) {
+                return Err(bad("contact_tolerance".into(), reason));
             }
         }
         // The envelope's Δx is the default contact tolerance of its packings.

@@ -194,9 +194,15 @@ fn too_coarse_a_time_step_and_too_soft_contacts_are_reported_as_overlap_and_tunn
 
 #[test]
 fn a_disk_sinking_through_the_floor_stops_the_run_with_an_error_naming_it() {
-    // 10 steps per second and 10 Hz contacts: the first disk sinks through the floor.
-    let params = RigidBodyParams {
+    // The coarsest step allowed (30 per second) and 10 Hz contacts: the first disk sinks
+    // through the floor. Coarser steps are refused before any work.
+    let too_coarse = RigidBodyParams {
         dt: 0.1,
+        ..RigidBodyParams::default()
+    };
+    assert!(RigidBodyDeposition::new(too_coarse).is_err());
+    let params = RigidBodyParams {
+        dt: grainpack::deposition::MAX_DT,
         contact_hz: 10.0,
         ..RigidBodyParams::default()
     };

@@ -197,7 +197,7 @@ fn a_disk_that_does_not_rest_within_max_steps_is_recorded_as_unsettled_not_waite
 }
 
 #[test]
-fn a_disk_that_leaves_the_box_is_an_error_naming_the_disk() {
+fn a_disk_that_leaves_the_box_is_an_error_in_deposition_and_unstable_in_the_physics_check() {
     // Rapier's speculative contacts stop even a 9.8 m step at the floor, so the escape is staged
     // with a pile disk whose centre is beyond the right wall: freed in a dynamic pile, it is
     // reported at the first step instead of being simulated.
@@ -212,15 +212,22 @@ fn a_disk_that_leaves_the_box_is_an_error_naming_the_disk() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("pile disk 0 left the box"), "{err}");
+    // In the physics check a disk leaving the box is a verdict on the packing: unstable.
     let report = check_physics(
         &packing_of(
             BoxSpec::default(),
             &[(50.0, 10.0, 10.0), (-1.0, 30.0, 10.0)],
         ),
         &PhysicsCheckParams::default(),
+    )
+    .unwrap();
+    assert!(!report.passes());
+    assert_eq!(report.unstable, vec![1]);
+    let verdict = report.verdict();
+    assert!(
+        verdict.starts_with("FAIL") && verdict.contains("first particle 1 (draw 1): left the box"),
+        "{verdict}"
     );
-    let err = report.unwrap_err().to_string();
-    assert!(err.contains("particle 1 (draw 1) left the box"), "{err}");
     // The strategy is usable again afterwards: its world is rebuilt from the next pile.
     let rest = strategy
         .settle(&pile(BoxSpec::default(), &[]), 10.0, 50.0)
@@ -416,7 +423,7 @@ fn detected_contacts_agree_with_parry2d_and_serialise_with_named_walls() {
     let stop = up_to(25);
     let p = rapier_packing("C", 5, RigidBodyParams::default(), stop);
     let tolerance = 0.05;
-    let contacts = detect_contacts(&p, tolerance);
+    let contacts = detect_contacts(&p, tolerance).unwrap();
     let mut pairs = 0;
     for c in &contacts {
         if let ContactTarget::Particle(b) = c.b {

@@ -6,6 +6,7 @@
 //! Geometry is evaluated in f64 (the packings carry 1e-9 mm resolution; parry2d's ball–ball
 //! contact is the same formula in f32).
 
+use crate::error::{num, Error, Result};
 use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Contact, ContactTarget, Packing};
 use crate::validate::for_each_close_pair;
@@ -31,8 +32,10 @@ pub const DEFAULT_CONTACT_TOLERANCE: Mm = 0.05;
 /// falls from about 3 to about 2. Other methods get [`DEFAULT_CONTACT_TOLERANCE`]: on rapier
 /// packings (fixed pile, friction 0, presets A–C, seeds 1–20) raising it to 0.5 mm adds only
 /// about 0.1 to the coordination number (A: 3.01 → 3.12), so their contacts are tight.
+///
+/// It is never more than [`max_contact_tolerance`], so detection with it always runs.
 pub fn default_contact_tolerance(packing: &Packing) -> Mm {
-    if packing.method == "envelope" {
+    let tolerance = if packing.method == "envelope" {
         packing
             .run
             .as_ref()
@@ -41,15 +44,49 @@ pub fn default_contact_tolerance(packing: &Packing) -> Mm {
             .unwrap_or(crate::deposition::DEFAULT_DX)
     } else {
         DEFAULT_CONTACT_TOLERANCE
-    }
+    };
+    tolerance.min(max_contact_tolerance(packing))
 }
+
+/// The largest contact tolerance, mm: the largest diameter in the packing (surfaces a whole disk
+/// apart do not touch). It keeps the search local: each disk has a bounded number of candidates.
+pub fn max_contact_tolerance(packing: &Packing) -> Mm {
+    2.0 * packing.particles.iter().map(|p| p.r).fold(0.0, f64::max)
+}
+
+/// The most contacts [`detect_contacts`] lists per disk on average: a packing of non-overlapping
+/// disks has at most about 10 within one diameter; more means a heavily overlapping file, and the
+/// list would grow as N².
+pub const MAX_CONTACTS_PER_DISK: usize = 32;
 
 /// Every contact with a gap below `tolerance`: particle pairs (a < b), then floor and walls, each
 /// with the unit normal from `a` towards `b` and the gap (negative: overlap). Sorted by (a, b).
-pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Vec<Contact> {
+///
+/// Fails, naming `--tolerance`, on a tolerance that is negative, non-finite or above
+/// [`max_contact_tolerance`], and when the packing has more than [`MAX_CONTACTS_PER_DISK`]
+/// contacts per disk (memory stays linear in the disks).
+pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Result<Vec<Contact>> {
+    Error::check_non_negative_mm("--tolerance", tolerance)?;
+    let most = max_contact_tolerance(packing);
+    if tolerance > most && !packing.particles.is_empty() {
+        return Err(Error::flag(
+            "--tolerance",
+            format!(
+                "{} mm is more than the largest diameter in the packing ({} mm); surfaces that far apart do not touch",
+                num(tolerance),
+                num(most)
+            ),
+        ));
+    }
     let disks = packing.disks();
+    let limit = MAX_CONTACTS_PER_DISK * disks.len().max(1);
     let mut contacts = Vec::new();
+    let mut overflow = false;
     for_each_close_pair(&disks, tolerance, |a, b, gap| {
+        if contacts.len() >= limit {
+            overflow = true;
+            return;
+        }
         let (da, db) = (&disks[a], &disks[b]);
         let d = da.centre_distance(db);
         let normal = if d > 0.0 {
@@ -64,6 +101,15 @@ pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Vec<Contact> {
             gap,
         });
     });
+    if overflow {
+        return Err(Error::flag(
+            "--tolerance",
+            format!(
+                "more than {MAX_CONTACTS_PER_DISK} contacts per disk within {} mm: the packing overlaps heavily; use a smaller tolerance or `check` it",
+                num(tolerance)
+            ),
+        ));
+    }
     for (a, d) in disks.iter().enumerate() {
         for (b, gap, normal) in boundary_contacts(d, &packing.box_spec) {
             if gap < tolerance {
@@ -72,7 +118,7 @@ pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Vec<Contact> {
         }
     }
     contacts.sort_by_key(|c| (c.a, c.b));
-    contacts
+    Ok(contacts)
 }
 
 /// The floor and the two walls as seen from `disk`: each with the gap to it (mm, negative =

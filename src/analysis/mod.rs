@@ -11,7 +11,8 @@ mod gradation;
 mod void_ratio;
 
 pub use contacts::{
-    boundary_contacts, default_contact_tolerance, detect_contacts, DEFAULT_CONTACT_TOLERANCE,
+    boundary_contacts, default_contact_tolerance, detect_contacts, max_contact_tolerance,
+    DEFAULT_CONTACT_TOLERANCE, MAX_CONTACTS_PER_DISK,
 };
 pub use fabric::{
     bin_center_deg, contact_plane_angle_deg, fold_axial_deg, particle_normals, AngleBin,
@@ -90,7 +91,8 @@ pub fn analyze(packing: &Packing, window: &Window, tolerance: Mm) -> Result<Anal
 /// the file has its own: the way to compare strategies under one contact definition.
 pub fn analyze_detected(packing: &Packing, window: &Window, tolerance: Mm) -> Result<Analysis> {
     check_tolerance(tolerance)?;
-    let contacts = detect_contacts(packing, tolerance);
+    let contacts =
+        detect_contacts(packing, tolerance).map_err(|e| e.for_flag("--contact-tolerance"))?;
     analyze_with_contacts(
         packing,
         window,

@@ -11,7 +11,7 @@ use std::str::FromStr;
 
 use serde::{Serialize, Serializer};
 
-use crate::error::{Error, Result};
+use crate::error::{num, Error, Result};
 use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Packing};
 use crate::Mm;
@@ -56,7 +56,9 @@ impl Window {
         let (b, h) = (box_spec.width, box_spec.height);
         if x0 < 0.0 || y0 < 0.0 || x1 > b || y1 > h {
             return bad(format!(
-                "{self} is not inside the box [0, 0, {b}, {h}] (walls, floor and H)"
+                "{self} is not inside the box [0, 0, {}, {}] (walls, floor and H)",
+                num(b),
+                num(h)
             ));
         }
         Ok(())
@@ -70,7 +72,14 @@ impl Window {
 
 impl std::fmt::Display for Window {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "[{}, {}, {}, {}]", self.x0, self.y0, self.x1, self.y1)
+        write!(
+            f,
+            "[{}, {}, {}, {}]",
+            num(self.x0),
+            num(self.y0),
+            num(self.x1),
+            num(self.y1)
+        )
     }
 }
 

@@ -7,8 +7,8 @@ use std::process::ExitCode;
 use grainpack::analysis::{
     analyze, analyze_detected, default_contact_tolerance, Analysis, ContactSource, Window,
 };
-use grainpack::error::Error;
-use grainpack::io::{read_packing, Output};
+use grainpack::error::{fixed, num};
+use grainpack::io::Output;
 use grainpack::report::{
     grading_plot_svg, rose_svg, GradingPlotOptions, GradingSeries, RoseOptions, RoseSeries,
 };
@@ -24,15 +24,7 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
         .filter_map(|(flag, output)| output.as_ref().map(|o| (flag, o)))
         .collect();
     super::check_outputs(&files, &[&args.file])?;
-    let packing = read_packing(&args.file)?;
-    if packing.particles.is_empty() {
-        return Err(Error::file(
-            &args.file,
-            "particles",
-            "the packing has no particles; there is nothing to analyse",
-        )
-        .into());
-    }
+    let packing = super::read_nonempty_packing(&args.file)?;
     let window = args
         .window
         .unwrap_or_else(|| Window::of_box(&packing.box_spec));
@@ -42,6 +34,7 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
         Some(tolerance) => analyze_detected(&packing, &window, tolerance)?,
         None => analyze(&packing, &window, default_contact_tolerance(&packing))?,
     };
+    warn_if_overlapping(&packing, analysis.void_ratio);
     let name = args.file.display().to_string();
     let rose = rose_output.as_ref().map(|_| {
         let label = format!("{}, {} contacts", packing.method, analysis.contacts);
@@ -90,6 +83,26 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Overlapping disks count their shared area twice: the void ratio is too low, negative when the
+/// solid exceeds the window. Said on stderr, so the JSON keys stay as documented.
+fn warn_if_overlapping(packing: &grainpack::packing::Packing, void_ratio: f64) {
+    let report = grainpack::validate::check_geometry(packing, OVERLAP_WARNING_MM);
+    if let (Some(pair), true) = (report.worst_pair, report.max_overlap > OVERLAP_WARNING_MM) {
+        eprintln!(
+            "warning: disks overlap by up to {} mm (particles {} and {}); the void ratio counts overlaps twice",
+            fixed(report.max_overlap, 3),
+            pair.a,
+            pair.b
+        );
+    } else if void_ratio < 0.0 {
+        eprintln!("warning: the void ratio is negative: the disks hold more area than the window");
+    }
+}
+
+/// The overlap beyond which `analyze` warns, mm: the rigid-body strategies' bound (0.02 mm) is
+/// within it.
+const OVERLAP_WARNING_MM: f64 = grainpack::analysis::DEFAULT_CONTACT_TOLERANCE;
+
 /// A few lines a researcher reads at a glance.
 fn summary(name: &str, method: &str, a: &Analysis) -> String {
     let mut s = String::new();
@@ -100,10 +113,10 @@ fn summary(name: &str, method: &str, a: &Analysis) -> String {
         a.void_ratio, a.porosity, a.window
     );
     let source = match (a.contact_source, a.contact_tolerance_mm) {
-        (ContactSource::File, Some(t)) => format!("from the file, tolerance {t} mm"),
+        (ContactSource::File, Some(t)) => format!("from the file, tolerance {} mm", num(t)),
         (ContactSource::File, None) => "from the file, tolerance not recorded".to_string(),
         (ContactSource::Geometric, t) => {
-            format!("detected, tolerance {} mm", t.unwrap_or_default())
+            format!("detected, tolerance {} mm", num(t.unwrap_or_default()))
         }
     };
     let _ = writeln!(

@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 
 use grainpack::error::Error;
-use grainpack::io::{read_packing, Output};
+use grainpack::io::Output;
 use grainpack::validate::{check_geometry, check_physics, PhysicsCheckParams};
 
 use crate::cli::CheckArgs;
@@ -14,17 +14,17 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
         return run_physics(args);
     }
     Error::check_non_negative_mm("--tolerance", args.tolerance)?;
-    let packing = read_packing(&args.file)?;
+    let packing = super::read_nonempty_packing(&args.file)?;
     let report = check_geometry(&packing, args.tolerance);
-    println!("{}", report.verdict());
+    super::print(&format!("{}\n", report.verdict()))?;
     // A disk a rigid-body strategy gave up on is not at rest where the file has it: the packing
     // is not a finished deposition whatever its geometry.
     if !packing.unsettled.is_empty() {
-        println!(
-            "FAIL: {} disk(s) did not come to rest (unsettled draws {:?})",
+        super::print(&format!(
+            "FAIL: {} disk(s) did not come to rest (unsettled draws {:?})\n",
             packing.unsettled.len(),
             packing.unsettled
-        );
+        ))?;
         return Ok(ExitCode::from(1));
     }
     Ok(if report.passes() {
@@ -47,14 +47,14 @@ fn run_physics(args: CheckArgs) -> anyhow::Result<ExitCode> {
     if let Some(output) = &output {
         super::check_outputs(&[("--output", output)], &[&args.file])?;
     }
-    let packing = read_packing(&args.file)?;
+    let packing = super::read_nonempty_packing(&args.file)?;
     let report = check_physics(&packing, &params)?;
     if let Some(output) = &output {
         let mut text = serde_json::to_string_pretty(&report)?;
         text.push('\n');
         super::write_outputs(&[("--output", output, text.as_bytes())])?;
     }
-    println!("{}", report.verdict());
+    super::print(&format!("{}\n", report.verdict()))?;
     Ok(if report.passes() {
         ExitCode::SUCCESS
     } else {

@@ -4,7 +4,8 @@ use std::process::ExitCode;
 
 use grainpack::compare::{run_scenario, Progress, Scenario, DEFAULT_SCENARIO};
 use grainpack::error::Error;
-use grainpack::report::write_comparison;
+use grainpack::io::{check_report_folder, Output};
+use grainpack::report::{comparison_files, write_comparison};
 
 use crate::cli::CompareArgs;
 
@@ -12,6 +13,7 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     let path = args.scenario.unwrap_or_else(|| DEFAULT_SCENARIO.into());
     let scenario = Scenario::load(&path)?;
     let output = args.output.unwrap_or_else(|| scenario.output_dir());
+    check_report_outputs(&scenario, &path, &output)?;
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -29,4 +31,29 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
         if threads == 1 { "" } else { "s" }
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// Before any work: the report folder can be swapped in whole, and none of the files the report
+/// writes is the scenario or one of its grading files.
+fn check_report_outputs(
+    scenario: &Scenario,
+    path: &std::path::Path,
+    dir: &std::path::Path,
+) -> grainpack::error::Result<()> {
+    check_report_folder("--output", dir)?;
+    let gradings: Vec<std::path::PathBuf> = scenario
+        .gradings
+        .iter()
+        .chain([&scenario.sweep.grading, &scenario.boundary.grading])
+        .filter(|g| grainpack::grading::Grading::preset(g).is_none())
+        .map(|g| scenario.base_dir.join(g))
+        .collect();
+    let mut inputs: Vec<&std::path::Path> = vec![path];
+    inputs.extend(gradings.iter().map(|g| g.as_path()));
+    let outputs: Vec<Output> = comparison_files(scenario)
+        .iter()
+        .map(|name| Output::File(dir.join(name)))
+        .collect();
+    let flags: Vec<super::OutputFlag> = outputs.iter().map(|o| ("--output", o)).collect();
+    super::check_not_inputs(&flags, &inputs)
 }

@@ -18,7 +18,7 @@ pub fn run(args: ContactsArgs) -> anyhow::Result<ExitCode> {
     let tolerance = args
         .tolerance
         .unwrap_or_else(|| default_contact_tolerance(&packing));
-    packing.contacts = Some(detect_contacts(&packing, tolerance));
+    packing.contacts = Some(detect_contacts(&packing, tolerance)?);
     packing.contact_tolerance = Some(tolerance);
     super::write_outputs(&[("--output", &output, packing_to_json(&packing).as_bytes())])?;
     Ok(ExitCode::SUCCESS)

@@ -14,7 +14,7 @@ use std::process::ExitCode;
 use grainpack::draws::{Draw, DrawOrigin, DrawSource};
 use grainpack::error::{num, Error, Result};
 use grainpack::grading::Grading;
-use grainpack::io::{read_draws, stage, write_output, Output};
+use grainpack::io::{folder_of, read_draws, stage, write_output, Output};
 use grainpack::rng::Seed;
 use grainpack::Mm;
 
@@ -96,6 +96,20 @@ pub fn open_draws(args: &DrawArgs, width: Option<Mm>) -> Result<(DrawInput, Mm)>
     ))
 }
 
+/// Reads a packing that `check` or `analyze` can judge: one with particles (an empty box has
+/// neither a void ratio nor a verdict).
+pub fn read_nonempty_packing(path: &Path) -> Result<grainpack::packing::Packing> {
+    let packing = grainpack::io::read_packing(path)?;
+    if packing.particles.is_empty() {
+        return Err(Error::file(
+            path,
+            "particles",
+            "the packing has no particles; there is nothing to check or analyse",
+        ));
+    }
+    Ok(packing)
+}
+
 /// The grading file `--grading` names, if it names a file rather than a preset: an input that
 /// no output may overwrite.
 pub fn grading_file(grading: Option<&str>) -> Option<&Path> {
@@ -124,6 +138,16 @@ pub type OutputFlag<'a> = (&'static str, &'a Output);
 /// the other outputs, and its folder must exist. Inputs that do not exist are ignored (reading
 /// them fails with its own message).
 pub fn check_outputs(outputs: &[OutputFlag], inputs: &[&Path]) -> Result<()> {
+    for (flag, output) in outputs {
+        if let Output::File(path) = output {
+            check_folder(flag, path)?;
+        }
+    }
+    check_not_inputs(outputs, inputs)
+}
+
+/// Checks that each output file differs from every input and from the other outputs.
+pub fn check_not_inputs(outputs: &[OutputFlag], inputs: &[&Path]) -> Result<()> {
     let files: Vec<(&'static str, &Path)> = outputs
         .iter()
         .filter_map(|(flag, output)| match output {
@@ -132,7 +156,6 @@ pub fn check_outputs(outputs: &[OutputFlag], inputs: &[&Path]) -> Result<()> {
         })
         .collect();
     for (k, (flag, path)) in files.iter().enumerate() {
-        check_folder(flag, path)?;
         if let Some(input) = inputs
             .iter()
             .find(|input| input.exists() && same_file(path, input))
@@ -162,7 +185,8 @@ pub fn check_outputs(outputs: &[OutputFlag], inputs: &[&Path]) -> Result<()> {
 }
 
 /// Writes every output, all or none of the files: each is staged beside its target (its folder
-/// checked first) before any is renamed into place; standard output comes last.
+/// checked first) before any is renamed into place; devices, FIFOs and symlinks are written in
+/// place after the renames, and standard output comes last.
 pub fn write_outputs(outputs: &[(&'static str, &Output, &[u8])]) -> Result<()> {
     let mut staged = Vec::new();
     for (flag, output, content) in outputs {
@@ -171,7 +195,8 @@ pub fn write_outputs(outputs: &[(&'static str, &Output, &[u8])]) -> Result<()> {
             staged.push(stage(path, content)?);
         }
     }
-    for file in staged {
+    let (renamed, in_place): (Vec<_>, Vec<_>) = staged.into_iter().partition(|s| s.is_rename());
+    for file in renamed.into_iter().chain(in_place) {
         file.commit()?;
     }
     for (_, output, content) in outputs {
@@ -180,6 +205,11 @@ pub fn write_outputs(outputs: &[(&'static str, &Output, &[u8])]) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Prints `text` on standard output; a failed write (a closed or full stdout) is an error.
+pub fn print(text: &str) -> Result<()> {
+    grainpack::io::write_stdout(text.as_bytes())
 }
 
 /// The folder of an output file must exist, and the path must name a file.
@@ -202,14 +232,6 @@ fn check_folder(flag: &'static str, path: &Path) -> Result<()> {
         ));
     }
     Ok(())
-}
-
-/// The folder a file is in (`.` for a bare name).
-fn folder_of(path: &Path) -> PathBuf {
-    match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    }
 }
 
 /// Whether `a` and `b` are the same file once symlinks and `..` are resolved; a file that does

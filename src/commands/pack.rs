@@ -4,11 +4,12 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use grainpack::analysis::{default_contact_tolerance, detect_contacts};
+use grainpack::compare::Progress;
 use grainpack::deposition::{
     deposit, replay, Deposition, EnvelopeDeposition, EnvelopeParams, PileMode, RigidBodyDeposition,
     RigidBodyParams, StopRule,
 };
-use grainpack::error::{num, Error};
+use grainpack::error::Error;
 use grainpack::io::{packing_to_csv, packing_to_json, read_packing, Output};
 use grainpack::packing::BoxSpec;
 use grainpack::Mm;
@@ -26,6 +27,13 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     .flatten()
     .collect();
     super::check_outputs(&[("--output", &output)], &inputs)?;
+    if args.contacts && args.format == PackingFormat::Csv {
+        return Err(Error::flag(
+            "--contacts",
+            "the CSV format has no contacts (x,y,r per disk); use --format json",
+        )
+        .into());
+    }
     let mut strategy = strategy(&args)?;
     if let Some(path) = &args.replay {
         return run_replay(&args, strategy.as_mut(), path, &output);
@@ -42,14 +50,23 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
         max_discards: args.box_args.max_discards,
         max_particles: args.box_args.max_particles,
     };
-    let mut packing = deposit(strategy.as_mut(), box_spec, input.draws, &stop_rule)?;
+    // Long runs (a tall box, tiny disks) show how far they are on a terminal; --max-particles
+    // bounds them.
+    let progress = std::sync::Arc::new(Progress::on_terminal());
+    progress.start_open("packing", "trials");
+    let ticker = progress.clone();
+    let draws = input.draws.inspect(move |_| ticker.tick());
+    let packing = deposit(strategy.as_mut(), box_spec, draws, &stop_rule);
+    progress.finish();
+    let mut packing = packing?;
     if let Some(run) = packing.run.as_mut() {
         run.draws = input.origin;
         run.draws_file = input.draws_file;
     }
     if args.contacts {
         let tolerance = default_contact_tolerance(&packing);
-        packing.contacts = Some(detect_contacts(&packing, tolerance));
+        packing.contacts =
+            Some(detect_contacts(&packing, tolerance).map_err(|e| e.for_flag("--contacts"))?);
         packing.contact_tolerance = Some(tolerance);
     }
     if !packing.unsettled.is_empty() {
@@ -67,29 +84,16 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The most grid points the envelope may have across the box: each disk scans them all, so a
-/// tiny `--dx` would run for hours.
-pub const MAX_GRID_POINTS: f64 = 1e6;
-
-/// Checks that `--dx` gives at most [`MAX_GRID_POINTS`] across a box of `width`.
+/// Checks that `--dx` gives at most [`grainpack::deposition::MAX_GRID_POINTS`] across a box of
+/// `width`.
 fn check_grid(args: &PackArgs, width: Mm) -> grainpack::error::Result<()> {
-    let dx = match args.method {
-        Method::Envelope => args.dx.unwrap_or(grainpack::deposition::DEFAULT_DX),
-        Method::Rapier => return Ok(()),
-    };
-    if width / dx > MAX_GRID_POINTS {
-        return Err(Error::flag(
-            "--dx",
-            format!(
-                "{} mm puts more than {} grid points across the {} mm box; use --dx {} or more",
-                num(dx),
-                num(MAX_GRID_POINTS),
-                num(width),
-                num(width / MAX_GRID_POINTS)
-            ),
-        ));
+    match args.method {
+        Method::Envelope => EnvelopeParams {
+            dx: args.dx.unwrap_or(grainpack::deposition::DEFAULT_DX),
+        }
+        .check_grid(width),
+        Method::Rapier => Ok(()),
     }
-    Ok(())
 }
 
 fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition>> {

@@ -39,7 +39,15 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         )
         .into());
     }
-    let packing = read_packing(&args.file)?;
+    let mut packing = read_packing(&args.file)?;
+    if args.contacts && packing.contacts.is_none() {
+        let tolerance = grainpack::analysis::DEFAULT_CONTACT_TOLERANCE
+            .min(grainpack::analysis::max_contact_tolerance(&packing));
+        packing.contacts = Some(
+            grainpack::analysis::detect_contacts(&packing, tolerance)
+                .map_err(|e| e.for_flag("--contacts"))?,
+        );
+    }
     let options = RenderOptions {
         contacts: args.contacts,
         scale: args.scale,

@@ -1,4 +1,5 @@
-//! A progress bar on a terminal (indicatif), silent elsewhere; one per phase of a comparison.
+//! A progress bar on a terminal (indicatif), silent elsewhere; one per phase of a comparison, or
+//! an open-ended count for a run whose length is not known beforehand (`pack`).
 
 use std::sync::Mutex;
 
@@ -37,6 +38,20 @@ impl Progress {
             ProgressStyle::with_template("{prefix:>12} [{bar:40}] {pos}/{len} {elapsed}")
                 .expect("valid template")
                 .progress_chars("=> "),
+        );
+        bar.set_prefix(phase.to_string());
+        *self.bar.lock().expect("progress lock") = Some(bar);
+    }
+
+    /// Starts a phase of unknown length: a running count of `unit` and the elapsed time.
+    pub fn start_open(&self, phase: &str, unit: &str) {
+        if !self.visible {
+            return;
+        }
+        let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+        bar.set_style(
+            ProgressStyle::with_template(&format!("{{prefix:>12}} {{pos}} {unit} {{elapsed}}"))
+                .expect("valid template"),
         );
         bar.set_prefix(phase.to_string());
         *self.bar.lock().expect("progress lock") = Some(bar);

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::deposition::StopRule;
-use crate::error::{Error, Result};
+use crate::error::{num, Error, Result};
 use crate::grading::Grading;
 use crate::packing::BoxSpec;
 use crate::rng::RngKind;
@@ -220,7 +220,8 @@ impl Default for BoundarySettings {
 pub struct Scenario {
     /// Short name, used in file names.
     pub name: String,
-    /// One line for the report's title.
+    /// One line for the report's title (default: the name).
+    #[serde(default)]
     pub title: String,
     /// Where the report goes, relative to the scenario file's folder (default: the name).
     #[serde(default)]
@@ -282,10 +283,7 @@ pub const DEFAULT_SCENARIO: &str = "compare/paper.toml";
 impl Scenario {
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Scenario> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::io::read_text(path)?;
         let line_of = |e: &toml::de::Error| {
             e.span()
                 .map(|s| format!(" (line {})", text[..s.start].matches('\n').count() + 1))
@@ -313,6 +311,9 @@ impl Scenario {
             )
         })?;
         scenario.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        if scenario.title.is_empty() {
+            scenario.title = scenario.name.clone();
+        }
         scenario.validate(path)?;
         Ok(scenario)
     }
@@ -441,7 +442,7 @@ impl Scenario {
                 "physics_friction",
                 format!(
                     "must be a non-negative number, got {}",
-                    self.physics_friction
+                    num(self.physics_friction)
                 ),
             ));
         }
@@ -486,17 +487,26 @@ impl Scenario {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(bad(field, format!("must be positive, got {v}")))
+                Err(bad(field, format!("must be positive, got {}", num(v))))
             }
         };
         if self.sweep.enabled {
             if self.sweep.dx.is_empty() {
                 return Err(bad("sweep.dx", "needs at least one grid spacing".into()));
             }
-            for (i, &dx) in self.sweep.dx.iter().enumerate() {
-                positive(&format!("sweep.dx[{i}]"), dx)?;
+            let dxs = self
+                .sweep
+                .dx
+                .iter()
+                .enumerate()
+                .map(|(i, &dx)| (format!("sweep.dx[{i}]"), dx));
+            for (field, dx) in
+                dxs.chain([("sweep.dx_reference".to_string(), self.sweep.dx_reference)])
+            {
+                crate::deposition::EnvelopeParams { dx }
+                    .check_grid(self.box_spec.width)
+                    .map_err(under(field))?;
             }
-            positive("sweep.dx_reference", self.sweep.dx_reference)?;
         }
         let solvers = self
             .sweep
@@ -537,14 +547,18 @@ impl Scenario {
                 if !(w.is_finite() && w > 0.0 && w <= 1e6) {
                     return Err(bad(
                         &format!("boundary.widths[{i}]"),
-                        format!("must be within (0, 1e6] mm, got {w}"),
+                        format!("must be within (0, 1e6] mm, got {}", num(w)),
                     ));
                 }
                 let band = self.boundary.wall_band;
                 if !(band >= 0.0 && 2.0 * band < w) {
                     return Err(bad(
                         "boundary.wall_band",
-                        format!("two bands of {band} mm leave no interior in a {w} mm box"),
+                        format!(
+                            "two bands of {} mm leave no interior in a {} mm box",
+                            num(band),
+                            num(w)
+                        ),
                     ));
                 }
             }

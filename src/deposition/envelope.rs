@@ -28,7 +28,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Deposition, Pile, Rest};
-use crate::error::{Error, Result};
+use crate::error::{num, Error, Result};
 use crate::geometry::Disk;
 use crate::packing::BoxSpec;
 use crate::Mm;
@@ -54,12 +54,34 @@ impl EnvelopeParams {
         if !(self.dx.is_finite() && self.dx > 0.0) {
             return Err(Error::flag(
                 "--dx",
-                format!("must be a positive number of mm, got {}", self.dx),
+                format!("must be a positive number of mm, got {}", num(self.dx)),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Checks that Δx puts at most [`MAX_GRID_POINTS`] across a box of `width`: each disk scans
+    /// the grid, so a tiny Δx would run for hours. Used by `--dx` and the scenario's `sweep.dx`.
+    pub fn check_grid(&self, width: Mm) -> Result<()> {
+        self.validate()?;
+        if width / self.dx > MAX_GRID_POINTS {
+            return Err(Error::flag(
+                "--dx",
+                format!(
+                    "{} mm puts more than {} grid points across the {} mm box; use --dx {} or more",
+                    num(self.dx),
+                    num(MAX_GRID_POINTS),
+                    num(width),
+                    num(width / MAX_GRID_POINTS)
+                ),
             ));
         }
         Ok(())
     }
 }
+
+/// The most grid points the envelope may have across the box.
+pub const MAX_GRID_POINTS: f64 = 1e6;
 
 /// The paper's envelope deposition (`--method envelope`).
 #[derive(Clone, Debug, Default)]

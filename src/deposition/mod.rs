@@ -18,11 +18,11 @@ mod rigid_body;
 
 pub use envelope::{
     downhill_step, grid_limits, highest_boundary_line, start_index, EnvelopeDeposition,
-    EnvelopeParams, DEFAULT_DX,
+    EnvelopeParams, DEFAULT_DX, MAX_GRID_POINTS,
 };
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
-pub(crate) use rigid_body::{Escape, World};
-pub use rigid_body::{PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY};
+pub(crate) use rigid_body::World;
+pub use rigid_body::{PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY, MAX_DT, MIN_DT};
 
 use serde::{Deserialize, Serialize};
 
@@ -94,6 +94,7 @@ pub trait Deposition {
 
 /// The stop rule's limits (`--max-discards`, `--max-particles`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct StopRule {
     /// Stop once this many disks have been discarded (default 10, the paper's).
     pub max_discards: usize,

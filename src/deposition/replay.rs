@@ -142,12 +142,12 @@ impl ReplaySummary {
     /// The one-line summary the CLI prints.
     pub fn line(&self) -> String {
         format!(
-            "{} disks: {:.1} % within 0.5 mm, {:.1} % within 0.05 mm, mean {:.3} mm, max {:.3} mm, {} unsettled",
+            "{} disks: {:.1} % within 0.5 mm, {:.1} % within 0.05 mm, mean {} mm, max {} mm, {} unsettled",
             self.disks,
             100.0 * self.within_0_5_mm,
             100.0 * self.within_0_05_mm,
-            self.mean_distance,
-            self.max_distance,
+            crate::error::fixed(self.mean_distance, 3),
+            crate::error::fixed(self.max_distance, 3),
             self.unsettled
         )
     }

@@ -161,6 +161,18 @@ impl RigidBodyParams {
             }
         };
         positive("rigid-body parameter dt", self.dt)?;
+        // One validator for flags and scenario fields alike: a step beyond these bounds either
+        // skips whole disks per step or never lets a disk fall within the step limit.
+        if !(MIN_DT..=MAX_DT).contains(&self.dt) {
+            return Err(Error::flag(
+                "rigid-body parameter dt",
+                format!(
+                    "must be within {} to 1/30 s (30 to 1e6 steps per second), got {}",
+                    crate::error::num(MIN_DT),
+                    crate::error::num(self.dt)
+                ),
+            ));
+        }
         positive("rigid-body parameter contact_hz", self.contact_hz)?;
         positive(
             "rigid-body parameter contact_damping_ratio",
@@ -189,6 +201,12 @@ impl RigidBodyParams {
         Ok(())
     }
 }
+
+/// The shortest time step, s (10⁶ steps per second; a disk's fall then outlasts any step limit).
+pub const MIN_DT: f64 = 1e-6;
+/// The longest time step, s (30 steps per second, the failure study's coarse solver: coarser
+/// steps let a falling disk pass through the pile and leave the box).
+pub const MAX_DT: f64 = 1.0 / 30.0;
 
 /// Why a simulated disk could not be placed.
 #[derive(Clone, Copy, Debug, PartialEq)]

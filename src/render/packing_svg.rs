@@ -180,10 +180,14 @@ pub fn packing_panel(packing: &Packing, options: &RenderOptions) -> Panel {
         let contacts = match &packing.contacts {
             Some(c) => c,
             None => {
+                // The default tolerance is within the detection's bound, so this never fails;
+                // an impossible failure draws no contact lines rather than panicking.
                 detected = crate::analysis::detect_contacts(
                     packing,
-                    crate::analysis::DEFAULT_CONTACT_TOLERANCE,
-                );
+                    crate::analysis::DEFAULT_CONTACT_TOLERANCE
+                        .min(crate::analysis::max_contact_tolerance(packing)),
+                )
+                .unwrap_or_default();
                 &detected
             }
         };

@@ -1,5 +1,6 @@
 //! Writes a finished comparison into its folder: report.md, report.json, timings.json and the
-//! SVG figures, all drawn before the first is written, each file atomically.
+//! SVG figures, all drawn before the first is written, the folder swapped in as a whole
+//! ([`crate::io::write_folder`]).
 
 use std::path::Path;
 
@@ -14,16 +15,34 @@ use super::{
     grading_plot_svg, rose_svg, GradingPlotOptions, GradingSeries, RoseOptions, RoseSeries,
 };
 use crate::analysis::{grading_comparison, AngleHistogram};
-use crate::compare::Comparison;
-use crate::error::{Error, Result};
-use crate::io::write_atomically;
+use crate::compare::{Comparison, Scenario, StrategyName};
+use crate::error::Result;
+use crate::io::write_folder;
 
-/// Writes every file of the report into `dir` (created if missing).
+/// The names of the files a comparison of `scenario` writes, known before it runs (so that no
+/// output can be an input, checked before any work).
+pub fn comparison_files(scenario: &Scenario) -> Vec<String> {
+    let mut names = Vec::new();
+    for g in &scenario.gradings {
+        names.extend([packings_figure(g), rose_figure(g), grading_figure(g)]);
+    }
+    names.push(VOID_RATIO_FIGURE.into());
+    if scenario.sweep.enabled {
+        names.push(SPEED_ACCURACY_FIGURE.into());
+    }
+    let has = |s| scenario.strategies.contains(&s);
+    if scenario.agreement.enabled && has(StrategyName::Envelope) && has(StrategyName::RapierFixed) {
+        names.push(GALLERY_FIGURE.into());
+    }
+    if scenario.boundary.enabled {
+        names.push(BOUNDARY_FIGURE.into());
+    }
+    names.extend(["report.json", "timings.json", "report.md"].map(String::from));
+    names
+}
+
+/// Writes every file of the report as the folder `dir` (created if missing), all or nothing.
 pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
     let report = &comparison.report;
     let ensemble = &comparison.ensemble;
     // Everything is drawn first and written last, so a failure while drawing leaves no report
@@ -147,8 +166,5 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
         "report.md",
         report_markdown(report, Some(&comparison.timings)),
     );
-    for (name, text) in &files {
-        write_atomically(&dir.join(name), text.as_bytes())?;
-    }
-    Ok(())
+    write_folder(dir, &files)
 }

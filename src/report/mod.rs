@@ -8,7 +8,7 @@ mod json;
 pub mod markdown;
 mod rose;
 
-pub use comparison::write_comparison;
+pub use comparison::{comparison_files, write_comparison};
 pub use grading_plot::{grading_plot_svg, GradingPlotOptions, GradingSeries};
 pub use json::{report_json, timings_json};
 pub use markdown::report_markdown;

@@ -8,5 +8,7 @@ mod support;
 
 pub(crate) use overlap::for_each_close_pair;
 pub use overlap::{check_geometry, GeometryReport, WorstPair};
-pub use physics::{check_physics, Displacement, PhysicsCheckParams, PhysicsReport};
+pub use physics::{
+    check_physics, Displacement, LeftBox, PhysicsCheckParams, PhysicsReport, MAX_TIME_LIMIT,
+};
 pub use support::{holds_up, support_angles, unsupported_disks, Unsupported};

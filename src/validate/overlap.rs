@@ -58,7 +58,9 @@ impl GeometryReport {
         };
         format!(
             "{status}: {} particles, max overlap {:.3e} mm (worst pair: {pair}){outside}, tolerance {} mm",
-            self.particles, self.max_overlap, self.tolerance
+            self.particles,
+            self.max_overlap,
+            crate::error::num(self.tolerance)
         )
     }
 }

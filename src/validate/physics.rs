@@ -22,8 +22,8 @@
 
 use serde::Serialize;
 
-use crate::deposition::{Escape, PileMode, RigidBodyParams, World};
-use crate::error::{Error, Result};
+use crate::deposition::{PileMode, RigidBodyParams, World};
+use crate::error::{num, Error, Result};
 use crate::packing::Packing;
 use crate::Mm;
 
@@ -57,24 +57,38 @@ impl Default for PhysicsCheckParams {
     }
 }
 
+/// The longest simulated time of `check --physics`, s: a loose pile settles or shows its unstable
+/// disks within a few seconds (the default is 2), and each second costs a pass over every disk
+/// per time step.
+pub const MAX_TIME_LIMIT: f64 = 60.0;
+
 impl PhysicsCheckParams {
     pub fn validate(&self) -> Result<()> {
         if !(self.friction.is_finite() && self.friction >= 0.0) {
             return Err(Error::flag(
                 "--friction",
-                format!("must be a non-negative number, got {}", self.friction),
+                format!("must be a non-negative number, got {}", num(self.friction)),
             ));
         }
         if !(self.threshold.is_finite() && self.threshold > 0.0) {
             return Err(Error::flag(
                 "--threshold",
-                format!("must be a positive number of mm, got {}", self.threshold),
+                format!(
+                    "must be a positive number of mm, got {}",
+                    num(self.threshold)
+                ),
             ));
         }
-        if !(self.time_limit.is_finite() && self.time_limit > 0.0) {
+        if !(self.time_limit.is_finite()
+            && self.time_limit > 0.0
+            && self.time_limit <= MAX_TIME_LIMIT)
+        {
             return Err(Error::flag(
                 "--time-limit",
-                format!("must be a positive number of s, got {}", self.time_limit),
+                format!(
+                    "must be a positive number of s up to {MAX_TIME_LIMIT}, got {}",
+                    num(self.time_limit)
+                ),
             ));
         }
         self.solver.validate()
@@ -106,6 +120,20 @@ pub struct PhysicsReport {
     pub max_distance: Mm,
     /// Every disk, in file order.
     pub displacements: Vec<Displacement>,
+    /// Disks whose centre left the box (they count as unstable). With `--pile dynamic` the first
+    /// one stops the run (`settled` false, `time` the limit).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub left_box: Vec<LeftBox>,
+}
+
+/// A disk that left the box during the check.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LeftBox {
+    /// Index in `particles`.
+    pub particle: usize,
+    pub draw: usize,
+    /// Where it went, e.g. `left the box (centre at x = 12.000, y = -0.001 mm)`.
+    pub how: String,
 }
 
 impl PhysicsReport {
@@ -123,13 +151,23 @@ impl PhysicsReport {
             listed.join(", ")
         };
         format!(
-            "{status}: {} particles, {} unstable (moved more than {} mm): {unstable}; max displacement {:.3} mm after {:.2} s{}",
+            "{status}: {} particles, {} unstable (moved more than {} mm): {unstable}; max displacement {} mm after {:.2} s{}",
             self.displacements.len(),
             self.unstable.len(),
-            self.params.threshold,
-            self.max_distance,
+            num(self.params.threshold),
+            crate::error::fixed(self.max_distance, 3),
             self.time,
-            if self.settled { "" } else { " (time limit, still moving)" }
+            match (self.left_box.first(), self.settled) {
+                (Some(first), _) => format!(
+                    "; {} disk(s) left the box, first particle {} (draw {}): {}",
+                    self.left_box.len(),
+                    first.particle,
+                    first.draw,
+                    first.how
+                ),
+                (None, true) => String::new(),
+                (None, false) => " (time limit, still moving)".to_string(),
+            }
         )
     }
 }
@@ -145,13 +183,9 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
     solver.pile = params.pile;
     let mut world = World::new(solver, packing.box_spec);
     let max_steps = ((params.time_limit / solver.dt).ceil() as usize).max(1);
-    let escaped = |i: usize, e: Escape| {
-        Error::deposition(format!(
-            "check --physics: particle {i} (draw {}) {}",
-            packing.particles[i].draw,
-            e.describe()
-        ))
-    };
+    // A disk that leaves the box (through the floor of a deep pile of small disks, or tunnelling
+    // past a wall) is a verdict on the packing, not a failed run: it is unstable.
+    let mut left_box = Vec::new();
     let mut final_positions = Vec::with_capacity(packing.particles.len());
     let (settled, steps) = match params.pile {
         PileMode::Dynamic => {
@@ -160,9 +194,13 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
                 .iter()
                 .map(|p| world.add_dynamic(&p.disk()))
                 .collect();
-            let outcome = world
-                .run_until_quiet(&handles, max_steps)
-                .map_err(|(i, e)| escaped(i, e))?;
+            let outcome = match world.run_until_quiet(&handles, max_steps) {
+                Ok(outcome) => outcome,
+                Err((i, escape)) => {
+                    left_box.push((i, escape));
+                    (false, max_steps)
+                }
+            };
             final_positions.extend(handles.iter().map(|h| world.position(*h)));
             outcome
         }
@@ -184,9 +222,13 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
             for (i, p) in packing.particles.iter().enumerate() {
                 world.move_fixed(fixed[i], None);
                 world.reset_dynamic(probe, &p.disk());
-                let (settled, steps) = world
-                    .run_until_quiet(&[probe], max_steps)
-                    .map_err(|(_, e)| escaped(i, e))?;
+                let (settled, steps) = match world.run_until_quiet(&[probe], max_steps) {
+                    Ok(outcome) => outcome,
+                    Err((_, escape)) => {
+                        left_box.push((i, escape));
+                        (false, max_steps)
+                    }
+                };
                 all_settled &= settled;
                 longest = longest.max(steps);
                 final_positions.push(world.position(probe));
@@ -214,15 +256,28 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
         .collect();
     let unstable = displacements
         .iter()
-        .filter(|d| d.distance > params.threshold)
+        .filter(|d| d.distance > params.threshold || left_box.iter().any(|(i, _)| *i == d.particle))
         .map(|d| d.particle)
+        .collect();
+    let left_box = left_box
+        .into_iter()
+        .map(|(i, escape)| LeftBox {
+            particle: i,
+            draw: packing.particles[i].draw,
+            how: escape.describe(),
+        })
         .collect();
     Ok(PhysicsReport {
         params: PhysicsCheckParams { solver, ..*params },
         settled,
         time: steps as f64 * solver.dt,
         unstable,
-        max_distance: displacements.iter().map(|d| d.distance).fold(0.0, f64::max),
+        max_distance: displacements
+            .iter()
+            .map(|d| d.distance)
+            .filter(|d| d.is_finite())
+            .fold(0.0, f64::max),
         displacements,
+        left_box,
     })
 }
