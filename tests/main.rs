@@ -8,5 +8,6 @@ mod compare;
 mod driver;
 mod envelope;
 mod grading_and_draws;
+mod hostile;
 mod middle_product;
 mod rigid_body;
