@@ -399,7 +399,8 @@ fn input_files_are_read_up_to_a_documented_size_and_dev_zero_fails_at_once() {
 }
 
 /// Runs `args` in `dir` and returns its exit code and peak memory (resident set, KiB), measured
-/// by wait4(2) for this child alone.
+/// by wait4(2) for this child alone (which reaps it: std's `wait` would find it gone).
+#[allow(clippy::zombie_processes)]
 fn peak_memory_kib(dir: &Path, args: &[&str]) -> (i32, i64) {
     let child = Command::new(env!("CARGO_BIN_EXE_grainpack"))
         .current_dir(dir)

@@ -44,7 +44,7 @@ fn too_large(path: &Path, cap: u64) -> Error {
 struct Capped<R> {
     inner: R,
     left: u64,
-    exceeded: Rc<Cell<bool>>,
+    exceeded: Exceeded,
 }
 
 impl<R: Read> Read for Capped<R> {
@@ -66,7 +66,10 @@ impl<R: Read> Read for Capped<R> {
 }
 
 /// Opens `path` for reading at most `cap` bytes; a regular file beyond it is refused at once.
-fn open_capped(path: &Path, cap: u64) -> Result<(Capped<BufReader<File>>, Rc<Cell<bool>>)> {
+/// Set once a [`Capped`] reader has been asked for more than its cap.
+type Exceeded = Rc<Cell<bool>>;
+
+fn open_capped(path: &Path, cap: u64) -> Result<(Capped<BufReader<File>>, Exceeded)> {
     let file = File::open(path).map_err(io_error(path))?;
     let meta = file.metadata().map_err(io_error(path))?;
     if meta.is_dir() {
