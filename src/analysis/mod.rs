@@ -66,6 +66,10 @@ pub struct Analysis {
     /// Where the contacts came from (not serialised: the JSON keys are fixed; the summary says).
     #[serde(skip)]
     pub contact_source: ContactSource,
+    /// The deepest particle–particle overlap among the contacts, mm, with its pair (not
+    /// serialised; `analyze` warns on it: overlaps count twice in the void ratio).
+    #[serde(skip)]
+    pub deepest_overlap: Option<(Mm, usize, usize)>,
 }
 
 /// Analyses `packing`: void ratio in `window`, contacts from the file when it has them (else
@@ -140,5 +144,12 @@ fn analyze_with_contacts(
         fabric: Fabric::from_normals(particle_normals(contacts)),
         grading: grading_comparison(packing, None),
         contact_source: source,
+        deepest_overlap: contacts
+            .iter()
+            .filter_map(|c| match c.b {
+                ContactTarget::Particle(b) if c.gap < 0.0 => Some((-c.gap, c.a, b)),
+                _ => None,
+            })
+            .max_by(|x, y| x.0.total_cmp(&y.0)),
     })
 }

@@ -34,7 +34,7 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
         Some(tolerance) => analyze_detected(&packing, &window, tolerance)?,
         None => analyze(&packing, &window, default_contact_tolerance(&packing))?,
     };
-    warn_if_overlapping(&packing, analysis.void_ratio);
+    warn_if_overlapping(&analysis);
     let name = args.file.display().to_string();
     let rose = rose_output.as_ref().map(|_| {
         let label = format!("{}, {} contacts", packing.method, analysis.contacts);
@@ -85,17 +85,16 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
 
 /// Overlapping disks count their shared area twice: the void ratio is too low, negative when the
 /// solid exceeds the window. Said on stderr, so the JSON keys stay as documented.
-fn warn_if_overlapping(packing: &grainpack::packing::Packing, void_ratio: f64) {
-    let report = grainpack::validate::check_geometry(packing, OVERLAP_WARNING_MM);
-    if let (Some(pair), true) = (report.worst_pair, report.max_overlap > OVERLAP_WARNING_MM) {
-        eprintln!(
-            "warning: disks overlap by up to {} mm (particles {} and {}); the void ratio counts overlaps twice",
-            fixed(report.max_overlap, 3),
-            pair.a,
-            pair.b
-        );
-    } else if void_ratio < 0.0 {
-        eprintln!("warning: the void ratio is negative: the disks hold more area than the window");
+fn warn_if_overlapping(analysis: &Analysis) {
+    match analysis.deepest_overlap {
+        Some((depth, a, b)) if depth > OVERLAP_WARNING_MM => eprintln!(
+            "warning: disks overlap by up to {} mm (particles {a} and {b}); the void ratio counts overlaps twice",
+            fixed(depth, 3)
+        ),
+        _ if analysis.void_ratio < 0.0 => {
+            eprintln!("warning: the void ratio is negative: the disks hold more area than the window")
+        }
+        _ => {}
     }
 }
 
