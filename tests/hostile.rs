@@ -200,12 +200,14 @@ fn a_report_is_swapped_in_whole_and_a_failed_write_leaves_the_old_one_whole() {
     ok(d, &["compare", "s.toml"]);
     let report = d.join("q");
     fs::write(report.join("notes.txt"), "mine").unwrap();
-    let old_md = fs::read_to_string(report.join("report.md")).unwrap();
+    // The report without its wall-clock section, the same on every run.
+    let deterministic = |text: String| text.split("## Timings").next().unwrap().to_string();
+    let old_md = deterministic(fs::read_to_string(report.join("report.md")).unwrap());
     // The next run swaps in a whole new folder and keeps the file it does not write.
     fs::write(report.join("report.md"), "stale").unwrap();
     ok(d, &["compare", "s.toml"]);
     assert_eq!(
-        fs::read_to_string(report.join("report.md")).unwrap(),
+        deterministic(fs::read_to_string(report.join("report.md")).unwrap()),
         old_md
     );
     assert_eq!(
@@ -220,6 +222,7 @@ fn a_report_is_swapped_in_whole_and_a_failed_write_leaves_the_old_one_whole() {
     assert!(leftovers.is_empty(), "{leftovers:?}");
     // A write that fails half-way (a file name the staging folder cannot hold) leaves the old
     // report exactly as it was and no staging folder.
+    let before = fs::read_to_string(report.join("report.md")).unwrap();
     let files = vec![
         ("report.md".to_string(), "new".to_string()),
         ("no/such/folder.svg".to_string(), "x".to_string()),
@@ -227,7 +230,7 @@ fn a_report_is_swapped_in_whole_and_a_failed_write_leaves_the_old_one_whole() {
     assert!(grainpack::io::write_folder(&report, &files).is_err());
     assert_eq!(
         fs::read_to_string(report.join("report.md")).unwrap(),
-        old_md
+        before
     );
     assert_eq!(fs::read_dir(d).unwrap().count(), 2, "only s.toml and q/");
     // A folder holding folders is refused before any work.
@@ -398,25 +401,19 @@ fn input_files_are_read_up_to_a_documented_size_and_dev_zero_fails_at_once() {
     );
 }
 
-/// Runs `args` in `dir` and returns its exit code and peak memory (resident set, KiB), measured
-/// by wait4(2) for this child alone (which reaps it: std's `wait` would find it gone).
-#[allow(clippy::zombie_processes)]
-fn peak_memory_kib(dir: &Path, args: &[&str]) -> (i32, i64) {
-    let child = Command::new(env!("CARGO_BIN_EXE_grainpack"))
+/// Runs `args` in `dir` with its data segment (heap and anonymous maps, RLIMIT_DATA) limited to
+/// `kib`, and returns the exit code: an allocation beyond the limit aborts the run.
+fn code_within_memory(dir: &Path, kib: u64, args: &str) -> Option<i32> {
+    let bin = env!("CARGO_BIN_EXE_grainpack");
+    Command::new("sh")
         .current_dir(dir)
-        .args(args)
+        .arg("-c")
+        .arg(format!("ulimit -d {kib} && exec '{bin}' {args}"))
         .stdout(Stdio::null())
         .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut status = 0;
-    // SAFETY: wait4 on our own child, writing into locals.
-    let usage = unsafe {
-        let mut usage: libc::rusage = std::mem::zeroed();
-        libc::wait4(child.id() as i32, &mut status, 0, &mut usage);
-        usage
-    };
-    (libc::WEXITSTATUS(status), usage.ru_maxrss)
+        .status()
+        .unwrap()
+        .code()
 }
 
 #[test]
@@ -437,24 +434,20 @@ fn a_large_file_is_read_in_a_fraction_of_its_size_and_a_wrong_kind_is_named_from
             "d.json",
         ],
     );
-    let file_kib = (fs::metadata(d.join("d.json")).unwrap().len() / 1024) as i64;
     fails_with(
         d,
         &["check", "d.json"],
         "d.json: is a grainpack-draws/1 file, not a grainpack-packing/1 file",
     );
     // A JSON tree of the file took about 11 times its size (162 MB for this 14 MB file);
-    // typed parsing keeps the draws alone (16 bytes each, a fifth of the text), beside the
-    // program's own few MB.
-    let (code, wrong_kind) = peak_memory_kib(d, &["check", "d.json"]);
-    assert_eq!(code, 2);
-    assert!(
-        wrong_kind < file_kib,
-        "{wrong_kind} KiB for a {file_kib} KiB file"
+    // typed parsing keeps the draws alone (16 bytes each, a fifth of the text): both runs fit
+    // in less memory than the file's size.
+    let file_kib = fs::metadata(d.join("d.json")).unwrap().len() / 1024;
+    assert_eq!(code_within_memory(d, file_kib, "check d.json"), Some(2));
+    assert_eq!(
+        code_within_memory(d, file_kib, "pack --draws d.json --max-particles 1"),
+        Some(0)
     );
-    let (code, read) = peak_memory_kib(d, &["pack", "--draws", "d.json", "--max-particles", "1"]);
-    assert_eq!(code, 0);
-    assert!(read < 2 * file_kib, "{read} KiB for a {file_kib} KiB file");
     // A hand-made file with its tag last reads the same as one with it first.
     let mut p = packing_json(d);
     let tag = p.as_object_mut().unwrap().remove("format").unwrap();
