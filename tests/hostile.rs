@@ -117,6 +117,26 @@ fn an_output_that_is_a_fifo_a_device_or_a_symlink_is_written_in_place_not_replac
     assert!(fs::read_to_string(d.join("real.json"))
         .unwrap()
         .contains("grainpack-draws/1"));
+    // `-o /dev/stdout` (a link to /proc/self/fd/1) goes to standard output; the link stays.
+    let out = ok(
+        d,
+        &[
+            "sample",
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "--count",
+            "3",
+            "-o",
+            "/dev/stdout",
+        ],
+    );
+    assert!(stdout(&out).contains("grainpack-draws/1"));
+    assert!(fs::symlink_metadata("/dev/stdout")
+        .unwrap()
+        .file_type()
+        .is_symlink());
     // A null device of our own (root can make one): written, still a character device.
     let null = d.join("null");
     let made = is_root()
@@ -417,7 +437,8 @@ fn code_within_memory(dir: &Path, kib: u64, args: &str) -> Option<i32> {
 }
 
 #[test]
-fn a_large_file_is_read_in_a_fraction_of_its_size_and_a_wrong_kind_is_named_from_its_tag() {
+fn a_large_file_is_read_and_written_in_a_fraction_of_its_size_and_a_wrong_kind_is_named_from_its_tag(
+) {
     let dir = TempDir::new().unwrap();
     let d = dir.path();
     ok(
@@ -444,6 +465,19 @@ fn a_large_file_is_read_in_a_fraction_of_its_size_and_a_wrong_kind_is_named_from
     // in less memory than the file's size.
     let file_kib = fs::metadata(d.join("d.json")).unwrap().len() / 1024;
     assert_eq!(code_within_memory(d, file_kib, "check d.json"), Some(2));
+    // Written as streamed, the same file needs less memory than its size too.
+    assert_eq!(
+        code_within_memory(
+            d,
+            file_kib,
+            "sample --grading A --seed 1 --count 200000 -o again.json"
+        ),
+        Some(0)
+    );
+    assert_eq!(
+        fs::read(d.join("again.json")).unwrap(),
+        fs::read(d.join("d.json")).unwrap()
+    );
     assert_eq!(
         code_within_memory(d, file_kib, "pack --draws d.json --max-particles 1"),
         Some(0)

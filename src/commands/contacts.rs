@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use grainpack::analysis::{default_contact_tolerance, detect_contacts};
 use grainpack::error::Error;
-use grainpack::io::{packing_to_json, read_packing, Output};
+use grainpack::io::{read_packing, write_packing_json, Content, Output};
 
 use crate::cli::ContactsArgs;
 
@@ -20,6 +20,7 @@ pub fn run(args: ContactsArgs) -> anyhow::Result<ExitCode> {
         .unwrap_or_else(|| default_contact_tolerance(&packing));
     packing.contacts = Some(detect_contacts(&packing, tolerance)?);
     packing.contact_tolerance = Some(tolerance);
-    super::write_outputs(&[("--output", &output, packing_to_json(&packing).as_bytes())])?;
+    let write = |w: &mut dyn std::io::Write| write_packing_json(&packing, w);
+    super::write_contents(&[("--output", &output, Content::Streamed(&write))])?;
     Ok(ExitCode::SUCCESS)
 }

@@ -14,7 +14,7 @@ use std::process::ExitCode;
 use grainpack::draws::{Draw, DrawOrigin, DrawSource};
 use grainpack::error::{num, Error, Result};
 use grainpack::grading::Grading;
-use grainpack::io::{folder_of, read_draws, stage, write_output, Output};
+use grainpack::io::{folder_of, read_draws, stage, write_output_content, Content, Output};
 use grainpack::rng::Seed;
 use grainpack::Mm;
 
@@ -184,15 +184,24 @@ pub fn check_not_inputs(outputs: &[OutputFlag], inputs: &[&Path]) -> Result<()> 
     Ok(())
 }
 
+/// Writes every output, all or none of the files (see [`write_contents`]).
+pub fn write_outputs(outputs: &[(&'static str, &Output, &[u8])]) -> Result<()> {
+    let contents: Vec<(&'static str, &Output, Content)> = outputs
+        .iter()
+        .map(|(flag, output, bytes)| (*flag, *output, Content::Bytes(bytes)))
+        .collect();
+    write_contents(&contents)
+}
+
 /// Writes every output, all or none of the files: each is staged beside its target (its folder
 /// checked first) before any is renamed into place; devices, FIFOs and symlinks are written in
 /// place after the renames, and standard output comes last.
-pub fn write_outputs(outputs: &[(&'static str, &Output, &[u8])]) -> Result<()> {
+pub fn write_contents(outputs: &[(&'static str, &Output, Content)]) -> Result<()> {
     let mut staged = Vec::new();
     for (flag, output, content) in outputs {
         if let Output::File(path) = output {
             check_folder(flag, path)?;
-            staged.push(stage(path, content)?);
+            staged.push(stage(path, *content)?);
         }
     }
     let (renamed, in_place): (Vec<_>, Vec<_>) = staged.into_iter().partition(|s| s.is_rename());
@@ -201,7 +210,7 @@ pub fn write_outputs(outputs: &[(&'static str, &Output, &[u8])]) -> Result<()> {
     }
     for (_, output, content) in outputs {
         if **output == Output::Stdout {
-            write_output(output, content)?;
+            write_output_content(output, *content)?;
         }
     }
     Ok(())

@@ -10,7 +10,7 @@ use grainpack::deposition::{
     RigidBodyParams, StopRule,
 };
 use grainpack::error::Error;
-use grainpack::io::{packing_to_csv, packing_to_json, read_packing, Output};
+use grainpack::io::{read_packing, write_packing_csv, write_packing_json, Content, Output};
 use grainpack::packing::BoxSpec;
 use grainpack::Mm;
 
@@ -76,11 +76,12 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
             packing.unsettled
         );
     }
-    let text = match args.format {
-        PackingFormat::Json => packing_to_json(&packing),
-        PackingFormat::Csv => packing_to_csv(&packing),
+    let format = args.format;
+    let write = |w: &mut dyn std::io::Write| match format {
+        PackingFormat::Json => write_packing_json(&packing, w),
+        PackingFormat::Csv => write_packing_csv(&packing, w),
     };
-    super::write_outputs(&[("--output", &output, text.as_bytes())])?;
+    super::write_contents(&[("--output", &output, Content::Streamed(&write))])?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use grainpack::draws::DrawsFile;
-use grainpack::io::{draws_to_json, Output};
+use grainpack::io::{write_draws_json, Content, Output};
 
 use crate::cli::SampleArgs;
 
@@ -16,6 +16,8 @@ pub fn run(args: SampleArgs) -> anyhow::Result<ExitCode> {
     let mut source = super::draw_source(&args.grading, args.rng, &args.seed, args.width)?;
     let draws = source.next_draws(args.count)?;
     let file = DrawsFile::new(source.origin().clone(), draws);
-    super::write_outputs(&[("--output", &output, draws_to_json(&file).as_bytes())])?;
+    // Streamed: 10⁷ draws are 715 MB of text.
+    let write = |w: &mut dyn std::io::Write| write_draws_json(&file, w);
+    super::write_contents(&[("--output", &output, Content::Streamed(&write))])?;
     Ok(ExitCode::SUCCESS)
 }

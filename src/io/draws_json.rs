@@ -13,6 +13,12 @@ pub fn read_draws(path: &Path) -> Result<DrawsFile> {
     Ok(file)
 }
 
+/// Streams the draws file as pretty JSON with a final newline, the bytes of [`draws_to_json`].
+pub fn write_draws_json(file: &DrawsFile, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+    serde_json::to_writer_pretty(&mut *w, file)?;
+    w.write_all(b"\n")
+}
+
 pub fn draws_to_json(file: &DrawsFile) -> String {
     let mut text = serde_json::to_string_pretty(file).expect("draws serialise");
     text.push('\n');

@@ -13,17 +13,17 @@ mod output;
 mod packing_csv;
 mod packing_json;
 
-pub use draws_json::{draws_to_json, read_draws};
+pub use draws_json::{draws_to_json, read_draws, write_draws_json};
 pub use folder::{check_report_folder, write_folder};
 pub use input::{
     parse_json, read_json, read_tagged_json, read_text, MAX_DATA_FILE_BYTES, MAX_SMALL_FILE_BYTES,
 };
 pub use output::{
-    folder_of, is_replaced_by_rename, stage, write_atomically, write_output, write_stdout, Output,
-    Staged,
+    folder_of, is_replaced_by_rename, stage, write_atomically, write_output, write_output_content,
+    write_stdout, write_stdout_content, Content, Output, Staged,
 };
-pub use packing_csv::packing_to_csv;
-pub use packing_json::{packing_to_json, read_packing};
+pub use packing_csv::{packing_to_csv, write_packing_csv};
+pub use packing_json::{packing_to_json, read_packing, write_packing_json};
 
 /// `grainpack <version>`, recorded in every file written.
 pub fn generator_string() -> String {

@@ -37,10 +37,44 @@ fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
     }
 }
 
+/// What an output holds: bytes already rendered, or a writer that streams them (a 10⁷-draw file
+/// is 715 MB of text that need not be held in memory).
+#[derive(Clone, Copy)]
+pub enum Content<'a> {
+    Bytes(&'a [u8]),
+    Streamed(&'a (dyn Fn(&mut dyn Write) -> std::io::Result<()> + Sync)),
+}
+
+impl std::fmt::Debug for Content<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Content::Bytes(b) => write!(f, "Bytes({} bytes)", b.len()),
+            Content::Streamed(_) => f.write_str("Streamed"),
+        }
+    }
+}
+
+impl Content<'_> {
+    /// Writes the content to `w` through a buffer, and flushes it.
+    fn write_to(&self, w: impl Write) -> std::io::Result<()> {
+        let mut w = std::io::BufWriter::with_capacity(1 << 16, w);
+        match self {
+            Content::Bytes(b) => w.write_all(b)?,
+            Content::Streamed(f) => f(&mut w)?,
+        }
+        w.flush()
+    }
+}
+
 /// Writes `content` to standard output through a duplicate of descriptor 1, so that a closed
 /// stdout (`>&-`, where Rust's own `stdout()` silently drops the bytes) or a full disk is an
 /// error, not a success with the output lost.
 pub fn write_stdout(content: &[u8]) -> Result<()> {
+    write_stdout_content(Content::Bytes(content))
+}
+
+/// [`write_stdout`] of any [`Content`].
+pub fn write_stdout_content(content: Content) -> Result<()> {
     let stdout_path = Path::new("<stdout>");
     if stdout_was_closed() {
         return Err(Error::Io {
@@ -55,9 +89,8 @@ pub fn write_stdout(content: &[u8]) -> Result<()> {
         .as_fd()
         .try_clone_to_owned()
         .map_err(io_error(stdout_path))?;
-    let mut file = File::from(fd);
-    file.write_all(content)
-        .and_then(|_| file.flush())
+    content
+        .write_to(File::from(fd))
         .map_err(io_error(stdout_path))
 }
 
@@ -87,16 +120,21 @@ fn stdout_was_closed() -> bool {
 
 /// Writes `content` to `output` (see [`stage`] for how a file is written).
 pub fn write_output(output: &Output, content: &[u8]) -> Result<()> {
+    write_output_content(output, Content::Bytes(content))
+}
+
+/// [`write_output`] of any [`Content`].
+pub fn write_output_content(output: &Output, content: Content) -> Result<()> {
     match output {
-        Output::Stdout => write_stdout(content),
-        Output::File(path) => write_atomically(path, content),
+        Output::Stdout => write_stdout_content(content),
+        Output::File(path) => stage(path, content)?.commit(),
     }
 }
 
 /// Writes `content` to `path`: atomically for a regular file or a new path, in place for a
 /// device, FIFO or symlink.
 pub fn write_atomically(path: &Path, content: &[u8]) -> Result<()> {
-    stage(path, content)?.commit()
+    stage(path, Content::Bytes(content))?.commit()
 }
 
 /// Whether `path` is replaced by a rename: it does not exist yet, or is a regular file (not a
@@ -122,7 +160,7 @@ pub struct Staged<'a> {
 #[derive(Debug)]
 enum How<'a> {
     Rename { tmp: PathBuf, committed: bool },
-    InPlace { content: &'a [u8] },
+    InPlace { content: Content<'a> },
 }
 
 /// The folder a file is in (`.` for a bare name).
@@ -145,7 +183,7 @@ pub(crate) fn temp_beside(path: &Path) -> Result<PathBuf> {
 }
 
 /// Stages `content` for `path` (see [`Staged`]).
-pub fn stage<'a>(path: &Path, content: &'a [u8]) -> Result<Staged<'a>> {
+pub fn stage<'a>(path: &Path, content: Content<'a>) -> Result<Staged<'a>> {
     if !is_replaced_by_rename(path) {
         return Ok(Staged {
             path: path.to_path_buf(),
@@ -162,7 +200,10 @@ pub fn stage<'a>(path: &Path, content: &'a [u8]) -> Result<Staged<'a>> {
     };
     remove_on_signal(&tmp);
     File::create(&tmp)
-        .and_then(|mut f| f.write_all(content).and_then(|_| f.sync_all()))
+        .and_then(|f| {
+            content.write_to(&f)?;
+            f.sync_all()
+        })
         .map_err(io_error(path))?;
     Ok(staged)
 }
@@ -187,7 +228,7 @@ impl Staged<'_> {
                 .write(true)
                 .truncate(true)
                 .open(&self.path)
-                .and_then(|mut f| f.write_all(content).and_then(|_| f.flush()))
+                .and_then(|f| content.write_to(f))
                 .map_err(io_error(&self.path)),
         }
     }

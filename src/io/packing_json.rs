@@ -12,6 +12,12 @@ pub fn read_packing(path: &Path) -> Result<Packing> {
     Ok(packing)
 }
 
+/// Streams the packing as pretty JSON with a final newline, the bytes of [`packing_to_json`].
+pub fn write_packing_json(packing: &Packing, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+    serde_json::to_writer_pretty(&mut *w, packing)?;
+    w.write_all(b"\n")
+}
+
 /// The packing as pretty JSON with a final newline. Numbers are written in their shortest exact
 /// form, so the same packing gives byte-identical files.
 pub fn packing_to_json(packing: &Packing) -> String {
