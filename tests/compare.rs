@@ -64,6 +64,15 @@ fn the_tiny_scenario_produces_every_table_and_figure() {
             assert!(text.contains("<svg"), "{file} is an SVG");
         }
     }
+    // The list `compare` checks against its inputs before any work is exactly what it writes.
+    let mut written: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let mut listed = grainpack::report::comparison_files(&tiny());
+    written.sort();
+    listed.sort();
+    assert_eq!(written, listed);
     let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     for heading in [
         "## 1. Packings per grading and strategy",
