@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use grainpack::deposition::PileMode;
+use grainpack::deposition::{PileMode, RollOff};
 use grainpack::rng::RngKind;
 
 #[derive(Debug, Parser)]
@@ -43,6 +43,8 @@ pub const MAX_DISCARDS: u64 = 1_000_000;
 pub const MAX_PARTICLES: u64 = 10_000_000;
 /// The largest `pack --max-steps`.
 pub const MAX_STEPS: u64 = 1_000_000;
+/// The largest `pack --max-events`.
+pub const MAX_EVENTS: u64 = 1_000_000;
 /// The largest `compare --threads`.
 pub const MAX_THREADS: u64 = 256;
 
@@ -150,6 +152,9 @@ pub enum Method {
     Envelope,
     /// Rigid-body physics (rapier2d): each disk falls gently, as in water, until it rests.
     Rapier,
+    /// Exact frictionless deposition in closed form: each disk falls and rolls on the fixed pile
+    /// to a stable equilibrium (no lid, no soft contacts).
+    Rolling,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -189,6 +194,19 @@ pub struct PackArgs {
         value_parser = count_in(1, MAX_STEPS)
     )]
     pub max_steps: Option<usize>,
+    /// Where an unstable balance (one support straight below) rolls off when neither side is
+    /// blocked (--method rolling only) [default: right].
+    #[arg(long, value_enum)]
+    pub roll_off: Option<RollOff>,
+    /// Events per disk after which the walk fails with an error naming the draw (--method
+    /// rolling only; at most 1,000,000) [default: 10000].
+    #[arg(
+        long,
+        value_name = "N",
+        allow_hyphen_values = true,
+        value_parser = count_in(1, MAX_EVENTS)
+    )]
+    pub max_events: Option<usize>,
     /// One-step cross-check: place each disk of this packing on its own earlier disks with
     /// --method and write per-disk distances and a summary instead of a packing.
     #[arg(

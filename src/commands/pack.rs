@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use grainpack::analysis::{default_contact_tolerance, detect_contacts};
 use grainpack::deposition::{
     deposit, replay, Deposition, EnvelopeDeposition, EnvelopeParams, PileMode, RigidBodyDeposition,
-    RigidBodyParams, StopRule,
+    RigidBodyParams, RollingDeposition, RollingParams, StopRule,
 };
 use grainpack::error::{num, Error};
 use grainpack::io::{packing_to_csv, packing_to_json, read_packing, Output};
@@ -75,7 +75,7 @@ pub const MAX_GRID_POINTS: f64 = 1e6;
 fn check_grid(args: &PackArgs, width: Mm) -> grainpack::error::Result<()> {
     let dx = match args.method {
         Method::Envelope => args.dx.unwrap_or(grainpack::deposition::DEFAULT_DX),
-        Method::Rapier => return Ok(()),
+        Method::Rapier | Method::Rolling => return Ok(()),
     };
     if width / dx > MAX_GRID_POINTS {
         return Err(Error::flag(
@@ -93,29 +93,47 @@ fn check_grid(args: &PackArgs, width: Mm) -> grainpack::error::Result<()> {
 }
 
 fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition>> {
+    // Each strategy's own flags, refused with the others.
+    let own: &[(&'static str, bool, Method)] = &[
+        ("--dx", args.dx.is_some(), Method::Envelope),
+        ("--friction", args.friction.is_some(), Method::Rapier),
+        ("--pile", args.pile.is_some(), Method::Rapier),
+        ("--max-steps", args.max_steps.is_some(), Method::Rapier),
+        ("--roll-off", args.roll_off.is_some(), Method::Rolling),
+        ("--max-events", args.max_events.is_some(), Method::Rolling),
+    ];
+    for &(flag, given, method) in own {
+        if given && method != args.method {
+            let name = match method {
+                Method::Envelope => "envelope",
+                Method::Rapier => "rapier",
+                Method::Rolling => "rolling",
+            };
+            return Err(Error::flag(
+                flag,
+                format!("applies to --method {name} only"),
+            ));
+        }
+    }
     Ok(match args.method {
         Method::Envelope => {
-            for (flag, given) in [
-                ("--friction", args.friction.is_some()),
-                ("--pile", args.pile.is_some()),
-                ("--max-steps", args.max_steps.is_some()),
-            ] {
-                if given {
-                    return Err(Error::flag(flag, "applies to --method rapier only"));
-                }
-            }
             let dx = args.dx.unwrap_or(grainpack::deposition::DEFAULT_DX);
             Box::new(EnvelopeDeposition::new(EnvelopeParams { dx })?)
         }
         Method::Rapier => {
-            if args.dx.is_some() {
-                return Err(Error::flag("--dx", "applies to --method envelope only"));
-            }
             let defaults = RigidBodyParams::default();
             Box::new(RigidBodyDeposition::new(RigidBodyParams {
                 friction: args.friction.unwrap_or(defaults.friction),
                 pile: args.pile.unwrap_or(defaults.pile),
                 max_steps: args.max_steps.unwrap_or(defaults.max_steps),
+                ..defaults
+            })?)
+        }
+        Method::Rolling => {
+            let defaults = RollingParams::default();
+            Box::new(RollingDeposition::new(RollingParams {
+                roll_off: args.roll_off.unwrap_or(defaults.roll_off),
+                max_events: args.max_events.unwrap_or(defaults.max_events),
                 ..defaults
             })?)
         }

@@ -16,6 +16,7 @@ mod envelope;
 mod pile;
 mod replay;
 mod rigid_body;
+mod rolling;
 
 pub use envelope::{
     downhill_step, grid_limits, start_index, EnvelopeDeposition, EnvelopeParams, DEFAULT_DX,
@@ -24,6 +25,7 @@ pub use pile::{highest_boundary_line, offset_circle_height, Pile, MAX_COLUMNS};
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
 pub(crate) use rigid_body::{Escape, World};
 pub use rigid_body::{PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY};
+pub use rolling::{RollOff, RollingDeposition, RollingParams};
 
 use serde::{Deserialize, Serialize};
 

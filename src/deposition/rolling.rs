@@ -1,0 +1,526 @@
+//! Exact frictionless quasi-static deposition in closed form: the disk falls and rolls on the
+//! fixed pile, event by event, to a stable equilibrium (`--method rolling`).
+//!
+//! Under the paper's assumptions (§2.2: very slow, deposited disks fixed; frictionless, as the
+//! other strategies are by default) the centre p of a new disk of radius r moves on three kinds
+//! of closed-form path:
+//! - a **fall**: straight down from the drop point (after the wall rule,
+//!   [`BoxSpec::clamp_to_walls`]) or from wherever it left a support; a disk touching a wall
+//!   falls along it (the wall's normal is horizontal), which is the paper's slide down the wall;
+//! - a **roll** on disk k: p = c_k + ρ (sin φ, cos φ) on the arc of radius ρ = r + r_k, φ measured
+//!   from the upward vertical (positive to the right), always downhill (|φ| growing);
+//! - a **rest**, when no motion is allowed.
+//!
+//! Each motion ends at the first **event** along it, found in closed form as an advance of the
+//! fall's height or of the roll's angle: touching a disk (circle–circle; on any part of it, its
+//! underside included, which is how a disk gets under an overhang), the floor or a wall
+//! (circle–line), or, for a roll, reaching k's equator (φ = ±90°), where the support falls away.
+//!
+//! At every event the walk gathers **every** obstacle within the contact tolerance δ and decides
+//! the next motion once for the whole set (so three disks touched at once, as in the lattice
+//! regions of equal disks, are one decision, not three). With n_j the unit contact normals (from
+//! each obstacle towards p) a direction v is allowed when v·n_j ≥ −δ_a for every j. The candidate
+//! motions are the fall and, for every disk touched on its upper half, the downhill roll on it;
+//! the walk takes the allowed one that descends fastest (the fall, or the roll with the largest
+//! |n_x|). This is gravity projected on the cone of allowed directions, and by Farkas' lemma no
+//! allowed descent is exactly frictionless static equilibrium: the floor; two supports on either
+//! side of the vertical through the centre; a wall and a support; a support and a disk above
+//! (a wedge under an overhang).
+//!
+//! **Unstable balance.** A single support straight below the centre (|n_x| ≤ δ_a: a disk
+//! dropped on another's crest, or the wall column, a disk clamped to x = r on a same-size disk
+//! at x = r) has no descent at first order but a roll either way descends at second order, so
+//! it is not a rest: the disk rolls off to the side [`RollingParams::roll_off`] names (right by
+//! default, like the envelope's walk when both neighbours are equal) unless that side is blocked
+//! (a wall or another contact), then to the other side; only when both are blocked does it stay.
+//! So a wall column rolls off away from the wall.
+//!
+//! **Termination.** Every path is monotone downhill and every event point is computed as an
+//! exact contact (snapped: the floor at y = r, a wall at x = r, circle–circle intersections), so
+//! rounding cannot leave the disk inside an obstacle it has met. An event that lowers the centre
+//! by less than η ([`RollingParams::min_drop`]) from the last committed height is not committed:
+//! the obstacle it met is kept in the contact set until a move lowers the centre by η, and
+//! obstacles in the contact set never stop a motion within η of where it started (they are being
+//! left or grazed). Each uncommitted event adds an obstacle, so between two committed moves there
+//! are at most as many events as obstacles near the disk, and committed moves lower the centre by
+//! η each: the walk ends. [`RollingParams::max_events`] is the loud backstop, an error naming the
+//! draw, and a last check refuses a rest overlapping the pile by more than 100 δ.
+//!
+//! The cost of a trial does not grow with the pile: falls query the shared [`Pile`] index
+//! ([`Pile::first_contact_below`]), rolls and contact gathering only the disks near the arc
+//! ([`Pile::for_each_near`]).
+//!
+//! ## References
+//! - Konishi (1971) §2.2 (assumptions: slow vertical descent, deposited disks fixed, stable
+//!   positions in concave places), §3 (drop point, wall rule), Fig. 14 (the lid this method does
+//!   not have).
+//! - W. M. Visscher, M. Bolsterli (1972), Random packing of equal and unequal spheres in two and
+//!   three dimensions, Nature 239, 504–507 (the method).
+//! - K. Topic, T. Pöschel (2016), Dense packing of spheres by sequential deposition (SALTED),
+//!   J. Comput. Phys. 308, 421–437 (event-driven, gather-every-contact decisions).
+//! - `shared/ROLLING.md` (design notes and how a published implementation fails).
+
+use serde::{Deserialize, Serialize};
+
+use super::{Deposition, Pile, Rest};
+use crate::error::{num, Error, Result};
+use crate::Mm;
+
+/// The side an unstable balance (one support straight below) rolls off to when both are free.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum RollOff {
+    /// Towards +x (the default, like the envelope's walk when both neighbours are equal).
+    Right,
+    /// Towards −x.
+    Left,
+}
+
+/// Parameters of the rolling strategy, recorded in the packing file's `run.parameters`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RollingParams {
+    /// δ: obstacles whose surface is within this gap of the disk's count as touching at an event,
+    /// mm (default 1e-10; raised internally to 1e-14 of the box width plus the height, so it
+    /// stays above the rounding of coordinates in very wide boxes). The largest overlap a disk can
+    /// get from grazing a contact it leaves.
+    pub contact_tolerance: Mm,
+    /// δ_a: a direction v is allowed against a contact normal n when v·n ≥ −δ_a; a normal with
+    /// |n_x| ≤ δ_a is straight below (an unstable balance) and one with n_y ≤ δ_a at or below its
+    /// disk's equator (dimensionless, default 1e-9).
+    pub angle_tolerance: f64,
+    /// η: the least drop of the centre that commits a move, mm (default 1e-12; raised internally
+    /// to 4 ulp of the height, so rounding can never undo it).
+    pub min_drop: Mm,
+    /// Events (falls, rolls, contacts) per disk after which the walk fails with an error naming
+    /// the draw (default 10,000; a disk of the paper's gradings needs fewer than 20).
+    pub max_events: usize,
+    /// Where an unstable balance rolls off when neither side is blocked (default `right`); a side
+    /// blocked by a wall or another contact is never taken, so the wall column rolls away from
+    /// the wall.
+    pub roll_off: RollOff,
+}
+
+impl Default for RollingParams {
+    fn default() -> Self {
+        RollingParams {
+            contact_tolerance: 1e-10,
+            angle_tolerance: 1e-9,
+            min_drop: 1e-12,
+            max_events: 10_000,
+            roll_off: RollOff::Right,
+        }
+    }
+}
+
+impl RollingParams {
+    pub fn validate(&self) -> Result<()> {
+        let tiny = |name: &'static str, v: f64, max: f64| {
+            if v.is_finite() && v > 0.0 && v <= max {
+                Ok(())
+            } else {
+                Err(Error::flag(
+                    name,
+                    format!("must be in (0, {}], got {}", num(max), num(v)),
+                ))
+            }
+        };
+        tiny("contact_tolerance", self.contact_tolerance, 1e-3)?;
+        tiny("angle_tolerance", self.angle_tolerance, 1e-3)?;
+        tiny("min_drop", self.min_drop, 1e-3)?;
+        if self.max_events == 0 {
+            return Err(Error::flag("--max-events", "must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// Exact frictionless deposition (`--method rolling`).
+#[derive(Clone, Debug, Default)]
+pub struct RollingDeposition {
+    pub params: RollingParams,
+    last_events: usize,
+}
+
+impl RollingDeposition {
+    pub fn new(params: RollingParams) -> Result<Self> {
+        params.validate()?;
+        Ok(RollingDeposition {
+            params,
+            last_events: 0,
+        })
+    }
+
+    /// Events the last [`Deposition::settle`] call walked through.
+    pub fn last_events(&self) -> usize {
+        self.last_events
+    }
+}
+
+/// Something the disk can touch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Obstacle {
+    /// A pile disk, by index in [`Pile::disks`].
+    Disk(usize),
+    Floor,
+    LeftWall,
+    RightWall,
+}
+
+/// An obstacle touched at the current point, with its unit normal towards the disk's centre.
+#[derive(Clone, Copy, Debug)]
+struct Touch {
+    obstacle: Obstacle,
+    n: [f64; 2],
+}
+
+/// The next motion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Motion {
+    Fall,
+    /// Roll on pile disk `k` towards `side` (+1: φ growing, to the right; −1: to the left).
+    Roll {
+        k: usize,
+        side: f64,
+    },
+    Rest,
+}
+
+/// Where a motion ends, and what it met there (`None`: a roll reached its disk's equator).
+#[derive(Clone, Copy, Debug)]
+struct Event {
+    p: [Mm; 2],
+    met: Option<Obstacle>,
+}
+
+/// One disk's walk on one pile.
+struct Walk<'a> {
+    pile: &'a Pile,
+    r: Mm,
+    /// The lowest and highest centre abscissa between the walls.
+    x_min: Mm,
+    x_max: Mm,
+    delta: Mm,
+    delta_a: f64,
+    eta: Mm,
+    roll_off: f64,
+}
+
+impl Walk<'_> {
+    /// η at height `y`: never below 4 ulp of y, so rounding cannot undo a committed drop.
+    fn eta_at(&self, y: Mm) -> Mm {
+        self.eta.max(4.0 * f64::EPSILON * y.abs())
+    }
+
+    /// Every obstacle within δ of the disk at `p`, and the `kept` ones (met by uncommitted
+    /// events), with their normals.
+    fn touches(&self, p: [Mm; 2], kept: &[Obstacle]) -> Vec<Touch> {
+        let (r, d) = (self.r, self.delta);
+        let mut out: Vec<Touch> = Vec::new();
+        let mut add = |o: Obstacle, n: [f64; 2]| {
+            if !out.iter().any(|t| t.obstacle == o) {
+                out.push(Touch { obstacle: o, n });
+            }
+        };
+        let disks = self.pile.disks();
+        let disk_normal = |k: usize| {
+            let c = &disks[k];
+            let (dx, dy) = (p[0] - c.x, p[1] - c.y);
+            let len = dx.hypot(dy);
+            if len > 0.0 {
+                [dx / len, dy / len]
+            } else {
+                [0.0, 1.0]
+            }
+        };
+        self.pile.for_each_near(
+            p[0] - r - d,
+            p[0] + r + d,
+            p[1] - r - d,
+            p[1] + r + d,
+            |k, c| {
+                let gap = (p[0] - c.x).hypot(p[1] - c.y) - (r + c.r);
+                if gap <= d {
+                    add(Obstacle::Disk(k), disk_normal(k));
+                }
+            },
+        );
+        if p[1] - r <= d {
+            add(Obstacle::Floor, [0.0, 1.0]);
+        }
+        if p[0] - self.x_min <= d {
+            add(Obstacle::LeftWall, [1.0, 0.0]);
+        }
+        if self.x_max - p[0] <= d {
+            add(Obstacle::RightWall, [-1.0, 0.0]);
+        }
+        for &o in kept {
+            let n = match o {
+                Obstacle::Disk(k) => disk_normal(k),
+                Obstacle::Floor => [0.0, 1.0],
+                Obstacle::LeftWall => [1.0, 0.0],
+                Obstacle::RightWall => [-1.0, 0.0],
+            };
+            add(o, n);
+        }
+        out
+    }
+
+    /// The steepest allowed descent from a point touching `touches`, or rest.
+    fn decide(&self, touches: &[Touch]) -> Motion {
+        let da = self.delta_a;
+        let allowed = |v: [f64; 2], except: Option<usize>| {
+            touches.iter().all(|t| {
+                t.obstacle == Obstacle::Disk(except.unwrap_or(usize::MAX))
+                    || v[0] * t.n[0] + v[1] * t.n[1] >= -da
+            })
+        };
+        // The fall descends fastest of all (rate 1).
+        if touches.iter().all(|t| t.n[1] <= da) {
+            return Motion::Fall;
+        }
+        let mut best: Option<(f64, Motion)> = None;
+        let mut balance: Option<usize> = None;
+        for t in touches {
+            let Obstacle::Disk(k) = t.obstacle else {
+                continue;
+            };
+            if t.n[1] <= da {
+                continue; // at or below its equator: it does not hold the disk up
+            }
+            let rate = t.n[0].abs();
+            if rate <= da {
+                balance = Some(k);
+                continue;
+            }
+            let side = t.n[0].signum();
+            // The tangent of a roll towards `side`: d p / d φ · side.
+            let v = [side * t.n[1], -side * t.n[0]];
+            if allowed(v, Some(k)) && best.is_none_or(|(b, _)| rate > b) {
+                best = Some((rate, Motion::Roll { k, side }));
+            }
+        }
+        if let Some((_, m)) = best {
+            return m;
+        }
+        // An unstable balance: straight on top of k, both rolls descend at second order.
+        if let Some(k) = balance {
+            for side in [self.roll_off, -self.roll_off] {
+                if allowed([side, 0.0], Some(k)) {
+                    return Motion::Roll { k, side };
+                }
+            }
+        }
+        Motion::Rest
+    }
+
+    /// The first event of a fall from `p`: the first disk met below p (ignoring those met within
+    /// η, the contacts being left), or the floor.
+    fn fall(&self, p: [Mm; 2]) -> Event {
+        let floor = Event {
+            p: [p[0], self.r],
+            met: Some(Obstacle::Floor),
+        };
+        match self
+            .pile
+            .first_contact_below(self.r, p[0], p[1] - self.eta_at(p[1]))
+        {
+            Some((y, k)) if y > self.r => Event {
+                p: [p[0], y],
+                met: Some(Obstacle::Disk(k)),
+            },
+            _ => floor,
+        }
+    }
+
+    /// The first event of a roll on disk `k` towards `side` from `p`.
+    fn roll(&self, p: [Mm; 2], k: usize, side: f64, touches: &[Touch]) -> Event {
+        let c = self.pile.disks()[k];
+        let (r, s) = (self.r, side);
+        // Roll at the current distance (never inside k): the snap onto k is outward only.
+        let rho = (p[0] - c.x).hypot(p[1] - c.y).max(r + c.r);
+        let phi0 = (p[0] - c.x).atan2(p[1] - c.y);
+        // Angular advance to the equator, where the roll ends.
+        let range = std::f64::consts::FRAC_PI_2 - s * phi0;
+        let mut best = Event {
+            p: [c.x + s * rho, c.y],
+            met: None,
+        };
+        let mut best_adv = range;
+        let touching = |o: Obstacle| touches.iter().any(|t| t.obstacle == o);
+        // An obstacle being touched is left or grazed: it only stops the roll beyond η.
+        let mut consider = |adv: f64, q: [Mm; 2], o: Obstacle| {
+            if !(0.0..=best_adv).contains(&adv) {
+                return;
+            }
+            if touching(o) && q[1] > p[1] - self.eta_at(p[1]) {
+                return;
+            }
+            if adv < best_adv || (adv == best_adv && best.met.is_none()) {
+                best_adv = adv;
+                best = Event { p: q, met: Some(o) };
+            }
+        };
+        // The floor, where the arc reaches y = r above k's equator (k smaller than the disk).
+        let cos_f = (r - c.y) / rho;
+        if (0.0..=1.0).contains(&cos_f) {
+            let phi = s * cos_f.acos();
+            let q = [c.x + s * (rho * rho - (r - c.y).powi(2)).max(0.0).sqrt(), r];
+            consider(s * (phi - phi0), q, Obstacle::Floor);
+        }
+        // The wall ahead.
+        let (wall_x, wall) = if s > 0.0 {
+            (self.x_max, Obstacle::RightWall)
+        } else {
+            (self.x_min, Obstacle::LeftWall)
+        };
+        let sin_w = (wall_x - c.x) / rho;
+        if (-1.0..=1.0).contains(&sin_w) {
+            let phi = sin_w.asin();
+            let q = [
+                wall_x,
+                c.y + (rho * rho - (wall_x - c.x).powi(2)).max(0.0).sqrt(),
+            ];
+            consider(s * (phi - phi0), q, wall);
+        }
+        // Other disks: where the arc enters the circle of radius r + r_j about c_j.
+        let x_end = c.x + s * rho;
+        let (x0, x1) = if s > 0.0 {
+            (p[0], x_end)
+        } else {
+            (x_end, p[0])
+        };
+        let reach = r + self.delta;
+        self.pile
+            .for_each_near(x0 - reach, x1 + reach, c.y - reach, p[1] + reach, |j, d| {
+                if j == k {
+                    return;
+                }
+                let big = r + d.r;
+                let (ux, uy) = (d.x - c.x, d.y - c.y);
+                let dist = ux.hypot(uy);
+                if dist == 0.0 || dist >= rho + big || dist <= (rho - big).abs() {
+                    return;
+                }
+                let (ux, uy) = (ux / dist, uy / dist);
+                let a = (dist * dist + rho * rho - big * big) / (2.0 * dist);
+                let h = (rho * rho - a * a).max(0.0).sqrt();
+                // Entering point for a roll towards `side`: rotate u by −side·α in φ.
+                let q = [c.x + a * ux - s * h * uy, c.y + a * uy + s * h * ux];
+                let phi = (q[0] - c.x).atan2(q[1] - c.y);
+                let mut adv = s * (phi - phi0);
+                if adv < -1e-12 {
+                    adv += std::f64::consts::TAU;
+                }
+                consider(adv.max(0.0), q, Obstacle::Disk(j));
+            });
+        best
+    }
+}
+
+impl Deposition for RollingDeposition {
+    fn name(&self) -> &'static str {
+        "rolling"
+    }
+
+    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
+        let b = pile.box_spec;
+        if !(r.is_finite() && r > 0.0 && 2.0 * r < b.width && drop_x.is_finite()) {
+            return Err(Error::deposition(format!(
+                "a disk of radius {} mm dropped at {} mm does not fit between the walls (--width {})",
+                num(r),
+                num(drop_x),
+                num(b.width)
+            )));
+        }
+        let params = &self.params;
+        let scale_delta = 1e-14 * (b.width + b.ceiling());
+        let walk = Walk {
+            pile,
+            r,
+            x_min: r,
+            x_max: b.width - r,
+            delta: params.contact_tolerance.max(scale_delta),
+            delta_a: params.angle_tolerance,
+            eta: params.min_drop,
+            roll_off: match params.roll_off {
+                RollOff::Right => 1.0,
+                RollOff::Left => -1.0,
+            },
+        };
+        let x0 = b.clamp_to_walls(drop_x, r);
+        let mut p = match pile.first_contact_below(r, x0, f64::INFINITY) {
+            Some((y, _)) if y > r => [x0, y],
+            _ => [x0, r],
+        };
+        // The height of the last committed move, and the obstacles met since.
+        let mut y_ref = p[1];
+        let mut kept: Vec<Obstacle> = Vec::new();
+        for events in 1..=params.max_events {
+            let eta = walk.eta_at(p[1]);
+            let touches = walk.touches(p, &kept);
+            let event = match walk.decide(&touches) {
+                Motion::Rest => {
+                    self.last_events = events;
+                    check_rest(&walk, p)?;
+                    return Ok(Rest {
+                        x: p[0],
+                        y: p[1],
+                        settled: true,
+                    });
+                }
+                Motion::Fall => walk.fall(p),
+                Motion::Roll { k, side } => walk.roll(p, k, side, &touches),
+            };
+            p = event.p;
+            if p[1] <= y_ref - eta {
+                y_ref = p[1];
+                kept.clear();
+            } else if let Some(o) = event.met {
+                if !kept.contains(&o) {
+                    kept.push(o);
+                }
+            }
+        }
+        self.last_events = params.max_events;
+        Err(Error::deposition(format!(
+            "rolling: no rest after {} events (--max-events) for a disk of radius {} mm dropped at {} mm, last at ({}, {}) mm",
+            params.max_events,
+            num(r),
+            num(drop_x),
+            p[0],
+            p[1]
+        )))
+    }
+
+    fn parameters(&self) -> serde_json::Value {
+        serde_json::to_value(self.params).expect("plain struct serialises")
+    }
+}
+
+/// Refuses a rest that overlaps a pile disk, the floor or a wall by more than 100 δ: a broken
+/// invariant, reported rather than written into a packing.
+fn check_rest(walk: &Walk, p: [Mm; 2]) -> Result<()> {
+    let r = walk.r;
+    let limit = 100.0 * walk.delta;
+    let mut worst: (Mm, String) = (
+        (r - p[1]).max(walk.x_min - p[0]).max(p[0] - walk.x_max),
+        "the box".to_string(),
+    );
+    walk.pile
+        .for_each_near(p[0] - r, p[0] + r, p[1] - r, p[1] + r, |k, c| {
+            let overlap = r + c.r - (p[0] - c.x).hypot(p[1] - c.y);
+            if overlap > worst.0 {
+                worst = (overlap, format!("pile disk {k}"));
+            }
+        });
+    if worst.0 > limit {
+        return Err(Error::deposition(format!(
+            "rolling: the rest at ({}, {}) mm overlaps {} by {} mm (more than 100 × the contact tolerance)",
+            p[0],
+            p[1],
+            worst.1,
+            num(worst.0)
+        )));
+    }
+    Ok(())
+}
