@@ -10,3 +10,4 @@ mod envelope;
 mod grading_and_draws;
 mod middle_product;
 mod rigid_body;
+mod rolling;
