@@ -104,6 +104,24 @@ impl ColumnIndex {
     }
 }
 
+/// `column.partition_point(|e| e.top <= y)` (or `< y` when `strict`), searched from the top
+/// down: queries come from the pile's surface, so the answer is near the end and this costs
+/// O(log of its distance from the top) instead of O(log of the column's length), which keeps the
+/// cost of a query flat as tall piles grow.
+fn split_from_top(column: &[Entry], y: Mm, strict: bool) -> usize {
+    let below = |e: &Entry| if strict { e.top < y } else { e.top <= y };
+    let n = column.len();
+    // Gallop down from the top until an entry below y is found.
+    let (mut lo, mut hi, mut step) = (n, n, 1);
+    while lo > 0 && !below(&column[lo - 1]) {
+        hi = lo - 1;
+        lo = lo.saturating_sub(step);
+        step *= 2;
+    }
+    // column[..lo] are below y (sorted), column[hi..] are not: the split lies in [lo, hi].
+    lo + column[lo..hi].partition_point(below)
+}
+
 /// Whether `best` is beyond anything a disk with crest `crest` could reach, with a margin far
 /// above rounding so the pruning never drops a candidate the full scan would pick.
 #[inline]
@@ -200,7 +218,7 @@ impl Pile {
             // A disk whose centre is above the ceiling cannot be met from it: only tops up to
             // ceiling + r_max can belong to disks with y_k ≤ ceiling.
             let end = if ceiling.is_finite() {
-                column.partition_point(|e| e.top <= ceiling + self.index.r_max)
+                split_from_top(column, ceiling + self.index.r_max, false)
             } else {
                 column.len()
             };
@@ -227,8 +245,8 @@ impl Pile {
         for column in self.index.columns_over(x0 - r_max, x1 + r_max) {
             // A disk reaches above y0 when its top does, and below y1 only if its top is within
             // a diameter (at most 2 r_max) of y1.
-            let start = column.partition_point(|e| e.top < y0);
-            let end = column.partition_point(|e| e.top <= y1 + 2.0 * r_max);
+            let start = split_from_top(column, y0, true);
+            let end = split_from_top(column, y1 + 2.0 * r_max, false);
             for e in column[start..end.max(start)].iter() {
                 let d = &e.disk;
                 if d.x + d.r >= x0 && d.x - d.r <= x1 && d.y - d.r <= y1 {
@@ -322,6 +340,29 @@ mod tests {
                 let meets =
                     d.x + d.r >= x0 && d.x - d.r <= x1 && d.y + d.r >= y0 && d.y - d.r <= y1;
                 assert_eq!(meets, found.binary_search(&i).is_ok(), "disk {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_split_searched_from_the_top_is_the_partition_point() {
+        let column: Vec<Entry> = [0.0, 1.0, 1.0, 2.0, 3.0, 3.0, 3.0, 7.0, 9.0]
+            .iter()
+            .enumerate()
+            .map(|(index, &top)| Entry {
+                top,
+                index,
+                disk: Disk::new(0.0, top - 1.0, 1.0),
+            })
+            .collect();
+        for n in 0..=column.len() {
+            let c = &column[..n];
+            for y in [-1.0, 0.0, 0.5, 1.0, 2.0, 3.0, 5.0, 7.0, 9.0, 10.0] {
+                assert_eq!(
+                    split_from_top(c, y, false),
+                    c.partition_point(|e| e.top <= y)
+                );
+                assert_eq!(split_from_top(c, y, true), c.partition_point(|e| e.top < y));
             }
         }
     }
