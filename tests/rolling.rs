@@ -198,6 +198,21 @@ fn a_disk_slides_down_a_wall_past_disks_that_leave_it_room() {
 }
 
 #[test]
+fn a_slot_as_wide_as_the_disk_up_to_rounding_lets_it_through_and_a_narrower_one_jams_it() {
+    // A 40 mm disk whose left side is 20 mm from the wall, up to one rounding error (as a pile
+    // built of 10 mm multiples gives): the 20 mm disk falls past it to the floor.
+    let k = (39.99999999999999, 38.2842712474619, 20.0);
+    assert_eq!(settle(&[k], 10.0, 2.0), (10.0, 10.0));
+    // The same between two disks, in the middle of the box.
+    let pair = [(100.0, 30.0, 10.0), (139.99999999999997, 30.0, 10.0)];
+    assert_eq!(settle(&pair, 10.0, 120.0), (120.0, 10.0));
+    // 1 µm too narrow: jammed between the wall and the disk, a rigid-body rest.
+    let narrow = (39.999, 38.2842712474619, 20.0);
+    let jam = settle(&[narrow], 10.0, 2.0);
+    assert_near(jam, (10.0, narrow.1 + (900.0f64 - 29.999 * 29.999).sqrt()));
+}
+
+#[test]
 fn two_contacts_reached_at_the_same_instant_are_decided_together() {
     // Dropped over a symmetric valley, it touches both disks at once and stays.
     let floor = [(100.0, 10.0, 10.0), (120.0, 10.0, 10.0)];

@@ -64,6 +64,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Deposition, Pile, Rest};
 use crate::error::{num, Error, Result};
+use crate::geometry::Disk;
 use crate::Mm;
 
 /// The side an unstable balance (one support straight below) rolls off to when both are free.
@@ -265,19 +266,20 @@ impl Walk<'_> {
         out
     }
 
-    /// The steepest allowed descent from a point touching `touches`, or rest.
-    fn decide(&self, touches: &[Touch]) -> Motion {
-        let da = self.delta_a;
-        let allowed = |v: [f64; 2], except: Option<usize>| {
-            touches.iter().all(|t| {
-                t.obstacle == Obstacle::Disk(except.unwrap_or(usize::MAX))
-                    || v[0] * t.n[0] + v[1] * t.n[1] >= -da
-            })
-        };
+    /// The steepest allowed descent from `p`, touching `touches`, or rest.
+    fn decide(&self, p: [Mm; 2], touches: &[Touch]) -> Motion {
+        let disks = self.pile.disks();
         // The fall descends fastest of all (rate 1).
-        if touches.iter().all(|t| t.n[1] <= da) {
+        if touches.iter().all(|t| self.passes(p, t, [0.0, -1.0], None)) {
             return Motion::Fall;
         }
+        let allowed = |v: [f64; 2], k: usize| {
+            let arc = (disks[k], (p[0] - disks[k].x).hypot(p[1] - disks[k].y));
+            touches
+                .iter()
+                .all(|t| t.obstacle == Obstacle::Disk(k) || self.passes(p, t, v, Some(arc)))
+        };
+        let da = self.delta_a;
         let mut best: Option<(f64, Motion)> = None;
         let mut balance: Option<usize> = None;
         for t in touches {
@@ -295,7 +297,7 @@ impl Walk<'_> {
             let side = t.n[0].signum();
             // The tangent of a roll towards `side`: d p / d φ · side.
             let v = [side * t.n[1], -side * t.n[0]];
-            if allowed(v, Some(k)) && best.is_none_or(|(b, _)| rate > b) {
+            if best.is_none_or(|(b, _)| rate > b) && allowed(v, k) {
                 best = Some((rate, Motion::Roll { k, side }));
             }
         }
@@ -305,12 +307,41 @@ impl Walk<'_> {
         // An unstable balance: straight on top of k, both rolls descend at second order.
         if let Some(k) = balance {
             for side in [self.roll_off, -self.roll_off] {
-                if allowed([side, 0.0], Some(k)) {
+                if allowed([side, 0.0], k) {
                     return Motion::Roll { k, side };
                 }
             }
         }
         Motion::Rest
+    }
+
+    /// Whether a motion from `p` in direction `v` may go on past the touched `t`: it moves away
+    /// from t or along it (v·n ≥ −δ_a), or its whole path (the fall down x = p_x, or the `arc` of
+    /// radius ρ about a disk) stays within δ of t's surface, so that a slot exactly as wide as the
+    /// disk, up to rounding, lets it through rather than jamming it.
+    fn passes(&self, p: [Mm; 2], t: &Touch, v: [f64; 2], arc: Option<(Disk, Mm)>) -> bool {
+        if v[0] * t.n[0] + v[1] * t.n[1] >= -self.delta_a {
+            return true;
+        }
+        let r = self.r;
+        // The deepest the path reaches into t.
+        let depth = match (t.obstacle, arc) {
+            (Obstacle::Disk(j), None) => {
+                let d = self.pile.disks()[j];
+                r + d.r - (p[0] - d.x).abs()
+            }
+            (Obstacle::Disk(j), Some((k, rho))) => {
+                let d = self.pile.disks()[j];
+                rho + r + d.r - (d.x - k.x).hypot(d.y - k.y)
+            }
+            (Obstacle::Floor, None) => f64::INFINITY,
+            // The arc ends at k's equator.
+            (Obstacle::Floor, Some((k, _))) => r - k.y,
+            (Obstacle::LeftWall, Some((k, rho))) => self.x_min - (k.x - rho),
+            (Obstacle::RightWall, Some((k, rho))) => k.x + rho - self.x_max,
+            (Obstacle::LeftWall | Obstacle::RightWall, None) => 0.0,
+        };
+        depth <= self.delta
     }
 
     /// The first event of a fall from `p`: the first disk met below p (ignoring those met within
@@ -458,7 +489,7 @@ impl Deposition for RollingDeposition {
         for events in 1..=params.max_events {
             let eta = walk.eta_at(p[1]);
             let touches = walk.touches(p, &kept);
-            let event = match walk.decide(&touches) {
+            let event = match walk.decide(p, &touches) {
                 Motion::Rest => {
                     self.last_events = events;
                     check_rest(&walk, p)?;
