@@ -19,7 +19,9 @@
 //! At every event the walk gathers **every** obstacle within the contact tolerance δ and decides
 //! the next motion once for the whole set (so three disks touched at once, as in the lattice
 //! regions of equal disks, are one decision, not three). With n_j the unit contact normals (from
-//! each obstacle towards p) a direction v is allowed when v·n_j ≥ −δ_a for every j. The candidate
+//! each obstacle towards p) a direction v is allowed when v·n_j ≥ −δ_a for every j, or when the
+//! motion's whole path stays within δ of obstacle j (so a slot as wide as the disk up to rounding,
+//! common in piles of equal or commensurate disks, lets it through instead of jamming it). The candidate
 //! motions are the fall and, for every disk touched on its upper half, the downhill roll on it;
 //! the walk takes the allowed one that descends fastest (the fall, or the roll with the largest
 //! |n_x|). This is gravity projected on the cone of allowed directions, and by Farkas' lemma no
@@ -41,8 +43,9 @@
 //! by less than η ([`RollingParams::min_drop`]) from the last committed height is not committed:
 //! the obstacle it met is kept in the contact set until a move lowers the centre by η, and
 //! obstacles in the contact set never stop a motion within η of where it started (they are being
-//! left or grazed). Each uncommitted event adds an obstacle, so between two committed moves there
-//! are at most as many events as obstacles near the disk, and committed moves lower the centre by
+//! left or grazed). Each uncommitted event adds an obstacle (or ends a roll at its disk's equator,
+//! from where that disk is never rolled on again), so between two committed moves there are at
+//! most twice as many events as obstacles near the disk, and committed moves lower the centre by
 //! η each: the walk ends. [`RollingParams::max_events`] is the loud backstop, an error naming the
 //! draw, and a last check refuses a rest overlapping the pile by more than 100 δ.
 //!
