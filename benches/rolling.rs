@@ -10,7 +10,10 @@
 //!    overlapping disks, termination, and the solid fraction of an interior window beside the
 //!    published ≈ 0.82 for 2D sequential deposition.
 //!
-//! Plain `Instant` timing; pass `quick` (`cargo bench --bench rolling -- quick`) for fewer seeds.
+//! Plain `Instant` timing: the whole run's wall-clock time counts whatever else the machine runs,
+//! each disk's least time over five runs hardly does. Pass `quick`
+//! (`cargo bench --bench rolling -- quick`) for fewer seeds; `ROLLING_N` and `ROLLING_WIDTH`
+//! change the speed run's disk count (default 20,000) and box width (default 10,000 mm).
 
 use std::f64::consts::PI;
 use std::time::{Duration, Instant};
@@ -77,13 +80,12 @@ fn wide_box_speed() {
         max_discards: 10,
         max_particles: Some(n),
     };
+    // The whole run, untimed inside (reading the clock per disk costs as much as a disk here).
     let mut best_total = f64::INFINITY;
-    let mut least: Vec<(f64, usize)> = Vec::new();
     for _ in 0..5 {
-        let mut timed = Timed::default();
         let start = Instant::now();
         let packing = deposit(
-            &mut timed,
+            &mut RollingDeposition::default(),
             box_spec,
             draws(Grading::preset("A").unwrap(), 1, box_spec.width),
             &stop,
@@ -91,6 +93,18 @@ fn wide_box_speed() {
         .expect("deposition runs");
         best_total = best_total.min(start.elapsed().as_secs_f64());
         assert_eq!(packing.particles.len(), n, "the box is tall enough");
+    }
+    // Each disk's least time over five identical runs.
+    let mut least: Vec<(f64, usize)> = Vec::new();
+    for _ in 0..5 {
+        let mut timed = Timed::default();
+        deposit(
+            &mut timed,
+            box_spec,
+            draws(Grading::preset("A").unwrap(), 1, box_spec.width),
+            &stop,
+        )
+        .expect("deposition runs");
         if least.is_empty() {
             least = timed
                 .per_disk
