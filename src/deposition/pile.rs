@@ -218,7 +218,7 @@ impl Pile {
             // A disk whose centre is above the ceiling cannot be met from it: only tops up to
             // ceiling + r_max can belong to disks with y_k ≤ ceiling.
             let end = if ceiling.is_finite() {
-                split_from_top(column, ceiling + self.index.r_max, false)
+                column.partition_point(|e| e.top <= ceiling + self.index.r_max)
             } else {
                 column.len()
             };
