@@ -272,7 +272,7 @@ fn equal_disks_in_a_perfect_row_are_filled_valley_by_valley() {
 #[test]
 fn rolling_packings_of_every_preset_are_overlap_free_and_every_disk_is_stable() {
     for preset in PRESETS {
-        for seed in 1..=25 {
+        for seed in 1..=100 {
             let packing = rolling_packing(
                 Grading::preset(preset).unwrap(),
                 seed,
