@@ -18,7 +18,7 @@
 use std::f64::consts::PI;
 use std::time::{Duration, Instant};
 
-use grainpack::analysis::{void_ratio, Window};
+use grainpack::analysis::{analyze_detected, void_ratio, Window};
 use grainpack::deposition::{deposit, Deposition, Pile, Rest, RollingDeposition, StopRule};
 use grainpack::draws::DrawSource;
 use grainpack::geometry::Disk;
@@ -263,6 +263,7 @@ fn monodisperse(seeds: u64) {
     let mut tally = Tally::default();
     let mut timed = Timed::default();
     let (mut sum, mut sum2, mut coincident, mut closest) = (0.0, 0.0, 0, f64::INFINITY);
+    let mut coordination = 0.0;
     for seed in 1..=seeds {
         let from = timed.per_disk.len();
         let packing = deposit(
@@ -281,6 +282,9 @@ fn monodisperse(seeds: u64) {
                 coincident += usize::from(d < 1e-6);
             }
         }
+        coordination += analyze_detected(&packing, &window, 1e-9)
+            .expect("window holds disks")
+            .coordination_number;
         let phi = void_ratio(&packing, &window).expect("window holds disks");
         let solid = phi.solid_area / phi.window_area;
         sum += solid;
@@ -292,6 +296,8 @@ fn monodisperse(seeds: u64) {
     println!("{}", tally.line("equal disks d = 20 mm, 500 x 300 mm box"));
     println!(
         "rolling, equal disks: {coincident} coincident pairs, closest centres {closest:.12} mm (a diameter is 20); \
-         solid fraction of the window [40, 460] x [40, 260] mm: {mean:.4} ± {sd:.4} (sd over {seeds} seeds; published ≈ 0.82)"
+         solid fraction of the window [40, 460] x [40, 260] mm: {mean:.4} ± {sd:.4} (sd over {seeds} seeds; published ≈ 0.82); \
+         coordination number (contacts within 1e-9 mm) {:.3}",
+        coordination / k
     );
 }
