@@ -11,3 +11,4 @@ mod grading_and_draws;
 mod hostile;
 mod middle_product;
 mod rigid_body;
+mod rolling;
