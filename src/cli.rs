@@ -173,6 +173,11 @@ pub struct PackArgs {
     /// Grid spacing Δx of the envelope, mm (--method envelope only) [default: 0.5].
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub dx: Option<f64>,
+    /// Walk by the readable full-scan specification of the highest boundary line instead of the
+    /// pile's index (--method envelope only): the same packing, byte for byte, in O(N) per grid
+    /// point; for checking the fast walk and timing it against the paper's.
+    #[arg(long)]
+    pub reference: bool,
     /// Friction coefficient of every pair (--method rapier only) [default: 0].
     #[arg(long, value_name = "F", allow_hyphen_values = true)]
     pub friction: Option<f64>,

@@ -84,6 +84,15 @@ fn the_same_inputs_give_byte_identical_packing_files() {
     assert_eq!(a, b);
     let stdout_run = ok(&dir, &["pack", "--grading", "C", "--seed", "42"]);
     assert_eq!(stdout_run.as_bytes(), a.as_slice(), "stdout and -o agree");
+    let reference = ok(
+        &dir,
+        &["pack", "--grading", "C", "--seed", "42", "--reference"],
+    );
+    assert_eq!(
+        reference.as_bytes(),
+        a.as_slice(),
+        "pack --reference, the full-scan specification, writes the same file"
+    );
 }
 
 #[test]
@@ -510,6 +519,20 @@ fn flags_that_would_be_ignored_or_mislabel_the_output_are_errors() {
         "--tolerance",
     );
     fails_with(&dir, &["render", "p.json", "-o", "p.png"], "--output");
+    fails_with(
+        &dir,
+        &[
+            "pack",
+            "--method",
+            "rapier",
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "--reference",
+        ],
+        "--reference: applies to --method envelope only",
+    );
     assert!(!dir.path().join("p.png").exists());
 }
 

@@ -2,11 +2,15 @@
 //! properties over many packings.
 
 use grainpack::deposition::{
-    grid_limits, highest_boundary_line, Deposition, EnvelopeDeposition, EnvelopeParams, Pile,
+    deposit, grid_limits, highest_boundary_line, Deposition, EnvelopeDeposition, EnvelopeParams,
+    Pile, StopRule,
 };
+use grainpack::draws::DrawSource;
 use grainpack::geometry::Disk;
-use grainpack::grading::PRESETS;
+use grainpack::grading::{Grading, PRESETS};
+use grainpack::io::packing_to_json;
 use grainpack::packing::BoxSpec;
+use grainpack::rng::{RngKind, Seed};
 use grainpack::validate::check_geometry;
 
 use crate::common::envelope_packing;
@@ -211,4 +215,75 @@ fn the_lid_disk_of_fig_14_is_found_unsupported_and_valley_disks_are_not() {
         [(0, 0), (2, 1)],
         "K floats; the Fig. 14 disk has one support"
     );
+}
+
+/// The packing file of `grading` by the fast walk and by the full-scan specification.
+fn fast_and_reference_files(
+    grading: &Grading,
+    box_spec: BoxSpec,
+    dx: f64,
+    seed: u64,
+) -> (String, String) {
+    let run = |strategy: &mut EnvelopeDeposition| {
+        let source = DrawSource::new(
+            grading.clone(),
+            RngKind::Pcg,
+            Seed::Pcg(seed),
+            box_spec.width,
+        )
+        .unwrap();
+        packing_to_json(&deposit(strategy, box_spec, source, &StopRule::default()).unwrap())
+    };
+    let params = EnvelopeParams { dx };
+    (
+        run(&mut EnvelopeDeposition::new(params).unwrap()),
+        run(&mut EnvelopeDeposition::reference(params).unwrap()),
+    )
+}
+
+#[test]
+fn the_fast_walk_writes_the_same_packing_file_byte_for_byte_as_the_full_scan_specification() {
+    let dir = tempfile::tempdir().unwrap();
+    let one_size = dir.path().join("one-size.json");
+    std::fs::write(
+        &one_size,
+        r#"{"name": "one size", "classes": [{"diameter": 30.0, "percent": 100.0}]}"#,
+    )
+    .unwrap();
+    let mut gradings: Vec<Grading> = PRESETS
+        .iter()
+        .map(|p| Grading::preset(p).unwrap())
+        .collect();
+    gradings.push(Grading::from_preset_or_file(one_size.to_str().unwrap()).unwrap());
+    let paper = BoxSpec::default();
+    let wide = BoxSpec {
+        width: 3_000.0,
+        height: 100.0,
+        overfill: 10.0,
+    };
+    let tall = BoxSpec {
+        width: 160.0,
+        height: 1_500.0,
+        overfill: 10.0,
+    };
+    let mut compared = 0;
+    for grading in &gradings {
+        for seed in 1..=20 {
+            let (fast, reference) = fast_and_reference_files(grading, paper, 0.5, seed);
+            assert!(fast == reference, "{} seed {seed}", grading.name);
+            compared += 1;
+        }
+        // Odd grid spacings: points off the disks' half-millimetre centres, walls off the grid.
+        for (dx, seed) in [(0.37, 11), (0.7, 12), (1.3, 13)] {
+            let (fast, reference) = fast_and_reference_files(grading, paper, dx, seed);
+            assert!(fast == reference, "{} dx {dx}", grading.name);
+            compared += 1;
+        }
+        for (box_spec, seed) in [(wide, 21), (tall, 22)] {
+            let (fast, reference) = fast_and_reference_files(grading, box_spec, 0.5, seed);
+            assert!(fast == reference, "{} {box_spec:?}", grading.name);
+            compared += 1;
+        }
+    }
+    assert_eq!(compared, 100);
 }

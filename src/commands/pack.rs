@@ -67,8 +67,8 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The most grid points the envelope may have across the box: each disk scans them all, so a
-/// tiny `--dx` would run for hours.
+/// The most grid points the envelope may have across the box: a walk visits every grid point
+/// down its slope, so a tiny `--dx` would run for hours.
 pub const MAX_GRID_POINTS: f64 = 1e6;
 
 /// Checks that `--dx` gives at most [`MAX_GRID_POINTS`] across a box of `width`.
@@ -104,12 +104,20 @@ fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition>> {
                     return Err(Error::flag(flag, "applies to --method rapier only"));
                 }
             }
-            let dx = args.dx.unwrap_or(grainpack::deposition::DEFAULT_DX);
-            Box::new(EnvelopeDeposition::new(EnvelopeParams { dx })?)
+            let params = EnvelopeParams {
+                dx: args.dx.unwrap_or(grainpack::deposition::DEFAULT_DX),
+            };
+            Box::new(if args.reference {
+                EnvelopeDeposition::reference(params)?
+            } else {
+                EnvelopeDeposition::new(params)?
+            })
         }
         Method::Rapier => {
-            if args.dx.is_some() {
-                return Err(Error::flag("--dx", "applies to --method envelope only"));
+            for (flag, given) in [("--dx", args.dx.is_some()), ("--reference", args.reference)] {
+                if given {
+                    return Err(Error::flag(flag, "applies to --method envelope only"));
+                }
             }
             let defaults = RigidBodyParams::default();
             Box::new(RigidBodyDeposition::new(RigidBodyParams {

@@ -16,10 +16,15 @@
 //! by a "lid" and a disk can stop against that imaginary wall. This is the paper's own Fig. 14
 //! artifact, reproduced here on purpose.
 //!
-//! This file is the readable reference: each envelope value is evaluated from scratch over the
-//! whole pile. A faster strategy must give bit-identical results; the maximum over disks does not
-//! depend on the order in which they are visited, so any index that visits the same candidate
-//! disks (all k with |x_m − x_k| ≤ r + r_k) and evaluates the same expression will do.
+//! Two implementations of the same walk, giving bit-identical packings:
+//! - the **reference** ([`EnvelopeDeposition::reference`], `pack --reference`) is the readable
+//!   specification: each value of the line is evaluated from scratch by a full scan of the pile
+//!   ([`highest_boundary_line`]), both neighbours anew at every step; O(N) per grid point.
+//! - the default reads the line through the pile's index ([`Pile::highest_boundary_line`],
+//!   bit-identical to the full scan because the maximum over disks does not depend on the order
+//!   they are visited in) and evaluates each grid point of a walk once: after a step the old
+//!   point and its height become the new neighbour, so a step costs one new value. A value costs
+//!   the top surface of the few columns within reach, whatever N.
 //!
 //! ## References
 //! Konishi (1971) §3 ("highest boundary line", the walk, the wall rule) and Fig. 14 (the lid);
@@ -64,12 +69,27 @@ impl EnvelopeParams {
 #[derive(Clone, Debug, Default)]
 pub struct EnvelopeDeposition {
     pub params: EnvelopeParams,
+    /// Walk by the readable full-scan specification instead of the pile's index (`pack
+    /// --reference`). Default false. The packing is the same, bit for bit; only the time differs,
+    /// so it is not recorded in the packing file.
+    pub full_scan: bool,
 }
 
 impl EnvelopeDeposition {
     pub fn new(params: EnvelopeParams) -> Result<Self> {
         params.validate()?;
-        Ok(EnvelopeDeposition { params })
+        Ok(EnvelopeDeposition {
+            params,
+            full_scan: false,
+        })
+    }
+
+    /// The readable full-scan specification (`pack --reference`), O(N) per grid point.
+    pub fn reference(params: EnvelopeParams) -> Result<Self> {
+        Ok(EnvelopeDeposition {
+            full_scan: true,
+            ..EnvelopeDeposition::new(params)?
+        })
     }
 }
 
@@ -99,6 +119,59 @@ pub fn downhill_step(left: Mm, here: Mm, right: Mm) -> i64 {
     }
 }
 
+/// The specification of the walk: from grid point `start`, evaluate the line from scratch over
+/// the whole pile at the point and both neighbours, step downhill, repeat. Returns the grid index
+/// and height where it stops.
+fn walk_by_full_scan(pile: &Pile, r: Mm, dx: Mm, (lo, hi): (i64, i64), start: i64) -> (i64, Mm) {
+    let env = |m: i64| -> Mm {
+        if (lo..=hi).contains(&m) {
+            highest_boundary_line(pile.disks(), r, m as f64 * dx)
+        } else {
+            f64::INFINITY
+        }
+    };
+    let mut m = start;
+    let mut here = env(m);
+    loop {
+        let (left, right) = (env(m - 1), env(m + 1));
+        let step = downhill_step(left, here, right);
+        if step == 0 {
+            return (m, here);
+        }
+        m += step;
+        here = if step < 0 { left } else { right };
+    }
+}
+
+/// The same walk through the pile's index, each grid point evaluated once: a step makes the
+/// point it leaves the neighbour on the other side, so only the point ahead is new.
+fn walk_by_index(pile: &Pile, r: Mm, dx: Mm, (lo, hi): (i64, i64), start: i64) -> (i64, Mm) {
+    let env = |m: i64| -> Mm {
+        if (lo..=hi).contains(&m) {
+            pile.highest_boundary_line(r, m as f64 * dx)
+        } else {
+            f64::INFINITY
+        }
+    };
+    let mut m = start;
+    let (mut left, mut here, mut right) = (env(m - 1), env(m), env(m + 1));
+    loop {
+        match downhill_step(left, here, right) {
+            0 => return (m, here),
+            -1 => {
+                m -= 1;
+                (right, here) = (here, left);
+                left = env(m - 1);
+            }
+            _ => {
+                m += 1;
+                (left, here) = (here, right);
+                right = env(m + 1);
+            }
+        }
+    }
+}
+
 impl Deposition for EnvelopeDeposition {
     fn name(&self) -> &'static str {
         "envelope"
@@ -112,27 +185,15 @@ impl Deposition for EnvelopeDeposition {
                 pile.box_spec.width
             ))
         })?;
-        let env = |m: i64| -> Mm {
-            if (lo..=hi).contains(&m) {
-                highest_boundary_line(pile.disks(), r, m as f64 * dx)
-            } else {
-                f64::INFINITY
-            }
+        let start = start_index(drop_x, dx, (lo, hi));
+        let (m, y) = if self.full_scan {
+            walk_by_full_scan(pile, r, dx, (lo, hi), start)
+        } else {
+            walk_by_index(pile, r, dx, (lo, hi), start)
         };
-        let mut m = start_index(drop_x, dx, (lo, hi));
-        let mut here = env(m);
-        loop {
-            let (left, right) = (env(m - 1), env(m + 1));
-            let step = downhill_step(left, here, right);
-            if step == 0 {
-                break;
-            }
-            m += step;
-            here = if step < 0 { left } else { right };
-        }
         Ok(Rest {
             x: m as f64 * dx,
-            y: here,
+            y,
             settled: true,
         })
     }

@@ -70,11 +70,12 @@ struct ColumnIndex {
 
 impl ColumnIndex {
     fn column_of(&self, x: Mm) -> usize {
-        let c = (x / self.width).floor();
-        if c <= 0.0 {
-            0
-        } else {
+        let c = x / self.width;
+        // The cast truncates, which is the floor for c > 0 (and saturates): no libm call.
+        if c > 0.0 {
             (c as usize).min(self.columns.len() - 1)
+        } else {
+            0
         }
     }
 
@@ -90,8 +91,16 @@ impl ColumnIndex {
         let top = disk.top();
         let column = self.column_of(disk.x);
         let column = &mut self.columns[column];
-        // Later disks mostly lie on top: the insertion point is near the end.
-        let at = column.partition_point(|e| e.top <= top);
+        // Later disks mostly lie on top: look for the insertion point from the end, and search
+        // only when it is not within a few entries of it.
+        let mut at = column.len();
+        while at > 0 && column[at - 1].top > top {
+            at -= 1;
+            if column.len() - at > 8 {
+                at = column[..at].partition_point(|e| e.top <= top);
+                break;
+            }
+        }
         column.insert(at, Entry { top, index, disk });
     }
 
@@ -184,8 +193,34 @@ impl Pile {
     /// The highest boundary line for a disk of radius `r` at abscissa `x`: bit-identical to
     /// [`highest_boundary_line`] over [`Pile::disks`], from the columns within reach only.
     pub fn highest_boundary_line(&self, r: Mm, x: Mm) -> Mm {
-        self.first_contact_below(r, x, f64::INFINITY)
-            .map_or(r, |(y, _)| y.max(r))
+        let reach = r + self.index.r_max;
+        let columns = self.index.columns_over(x - reach, x + reach);
+        if columns.is_empty() {
+            return r;
+        }
+        // The column under x first: its top surface is the likeliest to hold the maximum, and
+        // the higher the best value found, the less of the other columns is read.
+        let centre = self.index.column_of(x) - self.index.column_of(x - reach);
+        let mut best = r;
+        let mut visit = |column: &[Entry]| {
+            for e in column.iter().rev() {
+                if beyond(best, e.top + r) {
+                    break;
+                }
+                if let Some(y) = offset_circle_height(&e.disk, r, x) {
+                    if y > best {
+                        best = y;
+                    }
+                }
+            }
+        };
+        visit(&columns[centre]);
+        for (i, column) in columns.iter().enumerate() {
+            if i != centre {
+                visit(column);
+            }
+        }
+        best
     }
 
     /// The highest centre height at most `ceiling` at which a disk of radius `r` centred on
@@ -195,17 +230,36 @@ impl Pile {
     /// is returned. The floor is the caller's.
     pub fn first_contact_below(&self, r: Mm, x: Mm, ceiling: Mm) -> Option<(Mm, usize)> {
         let reach = r + self.index.r_max;
-        let mut best: Option<(Mm, usize)> = None;
-        for column in self.index.columns_over(x - reach, x + reach) {
-            // A disk whose centre is above the ceiling cannot be met from it: only tops up to
-            // ceiling + r_max can belong to disks with y_k ≤ ceiling.
-            let end = if ceiling.is_finite() {
+        // A disk whose centre is above the ceiling cannot be met from it: only tops up to
+        // ceiling + r_max can belong to disks with y_k ≤ ceiling.
+        let below_ceiling = |column: &[Entry]| -> usize {
+            if ceiling.is_finite() {
                 column.partition_point(|e| e.top <= ceiling + self.index.r_max)
             } else {
                 column.len()
-            };
-            for e in column[..end].iter().rev() {
-                if best.is_some_and(|(b, _)| beyond(b, e.top + r)) {
+            }
+        };
+        // A lower bound of the answer from the column under x, so that the pass below prunes
+        // from its first column on, even one whose top disks are all out of reach (in a tall box
+        // it would otherwise be read to the bottom). Only a disk that could reach the bound
+        // survives the pruning, so ties are kept and the answer is the same.
+        let mut bound = f64::NEG_INFINITY;
+        if let Some(column) = self.index.columns_over(x, x).first() {
+            for e in column[..below_ceiling(column)].iter().rev() {
+                if beyond(bound, e.top + r) {
+                    break;
+                }
+                if let Some(y) = offset_circle_height(&e.disk, r, x) {
+                    if y <= ceiling && y > bound {
+                        bound = y;
+                    }
+                }
+            }
+        }
+        let mut best: Option<(Mm, usize)> = None;
+        for column in self.index.columns_over(x - reach, x + reach) {
+            for e in column[..below_ceiling(column)].iter().rev() {
+                if beyond(best.map_or(bound, |(b, _)| b.max(bound)), e.top + r) {
                     break;
                 }
                 let Some(y) = offset_circle_height(&e.disk, r, x) else {
@@ -276,6 +330,38 @@ mod tests {
                     let full = highest_boundary_line(&disks, r, x);
                     let fast = pile.highest_boundary_line(r, x);
                     assert_eq!(full.to_bits(), fast.to_bits(), "x = {x}, r = {r}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn first_contact_below_finds_the_highest_contact_under_the_ceiling_as_a_full_scan_does() {
+        for (width, height, seed) in [(250.0, 20_000.0, 4), (9_000.0, 50.0, 5)] {
+            let box_spec = BoxSpec {
+                width,
+                height,
+                overfill: 10.0,
+            };
+            let disks = scatter(1500, width, height, seed);
+            let pile = Pile::from_disks(box_spec, disks.iter().copied());
+            for i in 0..2000 {
+                let x = width * (i as f64 + 0.61) / 2000.0;
+                for (r, ceiling) in [(10.0, f64::INFINITY), (3.0, height / 2.0), (25.0, 40.0)] {
+                    // The specification: the highest offset height ≤ ceiling, the first disk in
+                    // column order among equals (distinct heights here, so any order will do).
+                    let full = disks
+                        .iter()
+                        .enumerate()
+                        .filter_map(|(k, d)| offset_circle_height(d, r, x).map(|y| (y, k)))
+                        .filter(|&(y, _)| y <= ceiling)
+                        .max_by(|a, b| a.0.total_cmp(&b.0));
+                    let fast = pile.first_contact_below(r, x, ceiling);
+                    assert_eq!(
+                        full.map(|(y, k)| (y.to_bits(), k)),
+                        fast.map(|(y, k)| (y.to_bits(), k)),
+                        "x = {x}, r = {r}, ceiling = {ceiling}"
+                    );
                 }
             }
         }
