@@ -579,3 +579,46 @@ fn check_physics_with_a_fixed_pile_finds_envelope_disks_resting_against_nothing(
     }
     assert!(found > 0, "some envelope disk rests against nothing");
 }
+
+#[test]
+fn a_pile_far_from_the_origin_of_a_million_millimetre_box_settles_as_well_as_in_the_papers_box() {
+    // The same 150 draws dropped over the paper's 250 mm box, and over the last 250 mm of a
+    // 10⁶ mm box (a pile against its right wall), where single-precision positions are 0.06 mm
+    // apart: in one world of the whole box no disk settled there.
+    let grading = Grading::preset("A").unwrap();
+    let near_box = |width: f64| BoxSpec {
+        width,
+        height: 2_000.0,
+        overfill: 10.0,
+    };
+    let draws: Vec<_> = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(5), 250.0)
+        .unwrap()
+        .take(150)
+        .map(|d| d.unwrap())
+        .collect();
+    let pack = |box_spec: BoxSpec, shift: f64| {
+        let shifted = draws.iter().map(|d| {
+            Ok(grainpack::draws::Draw {
+                drop_x: d.drop_x + shift,
+                ..*d
+            })
+        });
+        deposit(&mut rapier(), box_spec, shifted, &StopRule::default()).unwrap()
+    };
+    let paper = pack(near_box(250.0), 0.0);
+    let far = pack(near_box(1.0e6), 1.0e6 - 250.0);
+    for (name, p) in [("paper box", &paper), ("far end of 10^6 mm", &far)] {
+        assert_eq!(p.particles.len(), 150, "{name}");
+        assert!(
+            p.unsettled.is_empty(),
+            "{name}: {:?} unsettled",
+            p.unsettled
+        );
+        let report = check_geometry(p, OVERLAP_BOUND);
+        assert!(report.passes(), "{name}: {}", report.verdict());
+    }
+    // The wide box has no left wall near, so the piles differ; its first disk rests on the
+    // floor.
+    let floor = far.particles[0].y - far.particles[0].r;
+    assert!(floor.abs() < 0.01, "first disk on the floor: {floor}");
+}

@@ -12,15 +12,19 @@
 //! (`shared/RAPIER.md`).
 //!
 //! Two piles:
-//! - [`PileMode::Fixed`] (default, the paper's assumption 1, §2.2): deposited disks never move. The
-//!   world persists between calls; each deposited disk enters as a fresh parentless (fixed)
-//!   collider, never through `set_body_type(Fixed)`, which keeps the body in the active set and
-//!   made the step cost grow with the pile (66 µs to 500 µs per step by N ≈ 3,400, RAPIER.md).
-//!   Only the falling disk is simulated, and every disk falls as the same reused body: removing
-//!   a body (or any collider) makes rapier's broad phase refit its whole tree, which made a drop
-//!   cost 20 ns per pile disk. Fixed–fixed pairs cost nothing. So the cost of a drop does not
-//!   grow with the pile (`benches/deposition.rs`: 2.1 µs per step beside 0, 5,000 or 20,000
-//!   settled disks).
+//! - [`PileMode::Fixed`] (default, the paper's assumption 1, §2.2): deposited disks never move.
+//!   Each fall is simulated in a **local world**: a square around the falling disk (half-side
+//!   4 (r + r_max) + 5 mm, room to roll four diameters), holding as parentless (fixed) colliders
+//!   only the pile disks that reach into it and the pieces of wall and floor that do, with its origin at the
+//!   disk's release point. When the disk nears the square's edge the world is rebuilt around it,
+//!   keeping its velocity and the settle test's state. Two reasons:
+//!   - rapier's positions are single precision: in one world of the whole box, past x ≈ 8,192 mm
+//!     the spacing of f32 values (0.001–0.002 mm) reaches the settle test's 0.002 mm, and disks
+//!     jittered and never settled (373 of 5,053 in a 30,000 mm box; all of them at 10⁶ mm). In
+//!     a local world every coordinate is within a few hundred mm of 0 (f32 spacing 3e-5 mm),
+//!     whatever the box's width or the pile's height; the shift is kept in f64.
+//!   - the cost of a fall depends on the square's contents only, not on the pile's size, and
+//!     the answer only on the pile (no world state carries over from one disk to the next).
 //! - [`PileMode::Dynamic`]: every disk stays a dynamic body and the pile may rearrange; a step ends
 //!   when the new disk and the whole pile are at rest, and the driver takes the moved positions
 //!   through [`Deposition::commit`].
@@ -203,8 +207,11 @@ pub(crate) struct World {
     physics: PhysicsWorld,
     params: RigidBodyParams,
     box_spec: BoxSpec,
-    /// Where an idle body waits, above the walls and out of every disk's reach.
+    /// Where an idle body waits, above the walls and out of every disk's reach (local).
     parking: (f32, f32),
+    /// The box point at the world's (0, 0), mm: rapier positions are single precision, so a
+    /// world simulates near its origin and this shift is kept in f64.
+    origin: (f64, f64),
 }
 
 impl World {
@@ -212,6 +219,79 @@ impl World {
     /// disk released over a full pile cannot pass over them; thick, so that nothing but a
     /// grossly unstable step tunnels through.
     pub(crate) fn new(params: RigidBodyParams, box_spec: BoxSpec) -> Self {
+        let mut physics = Self::physics(&params);
+        let (b, top) = (
+            box_spec.width as f32,
+            (box_spec.ceiling() * 10.0 + 1000.0) as f32,
+        );
+        let t = (b / 2.0).max(50.0);
+        for (hx, hy, x, y) in [
+            (b / 2.0 + 2.0 * t, t, b / 2.0, -t),
+            (t, top / 2.0 + t, -t, top / 2.0),
+            (t, top / 2.0 + t, b + t, top / 2.0),
+        ] {
+            Self::add_wall(&mut physics, &params, (hx, hy), (x, y));
+        }
+        World {
+            physics,
+            params,
+            box_spec,
+            parking: (b / 2.0, top + 2.0 * t),
+            origin: (0.0, 0.0),
+        }
+    }
+
+    /// A world for one stretch of a fall: the square of half-side `half` around `frame` (a box
+    /// point, mm), with the walls that reach into it as pieces around it and the origin at
+    /// `frame`, so that every position rapier holds is within about 3 × `half` of 0 however large
+    /// the box: at 300 mm, f32 spacing is 3e-5 mm. The caller adds the disks that reach into it.
+    fn local(params: RigidBodyParams, box_spec: BoxSpec, frame: (f64, f64), half: Mm) -> Self {
+        let mut physics = Self::physics(&params);
+        let (b, (fx, fy), h) = (box_spec.width, frame, half);
+        let (hx, hy) = (2.0 * h as f32, 2.0 * h as f32);
+        if fy - h < 0.0 {
+            let y = (-fy - h) as f32;
+            Self::add_wall(&mut physics, &params, (hx, h as f32), (0.0, y));
+        }
+        if fx - h < 0.0 {
+            let x = (-fx - h) as f32;
+            Self::add_wall(&mut physics, &params, (h as f32, hy), (x, 0.0));
+        }
+        if fx + h > b {
+            let x = (b - fx + h) as f32;
+            Self::add_wall(&mut physics, &params, (h as f32, hy), (x, 0.0));
+        }
+        World {
+            physics,
+            params,
+            box_spec,
+            parking: (0.0, (4.0 * h) as f32),
+            origin: frame,
+        }
+    }
+
+    /// A fixed cuboid with half-extents `half` centred on `centre` (local).
+    fn add_wall(
+        physics: &mut PhysicsWorld,
+        params: &RigidBodyParams,
+        half: (f32, f32),
+        centre: (f32, f32),
+    ) {
+        let wall = ColliderBuilder::cuboid(half.0, half.1)
+            .translation(Vector::new(centre.0, centre.1))
+            .friction(params.friction as f32)
+            .restitution(0.0)
+            .build();
+        physics.insert_collider(wall, None);
+    }
+
+    /// A local position, f32, of the box point (x, y).
+    fn to_local(&self, x: f64, y: f64) -> Vector {
+        Vector::new((x - self.origin.0) as f32, (y - self.origin.1) as f32)
+    }
+
+    /// An empty world with the project's solver settings.
+    fn physics(params: &RigidBodyParams) -> PhysicsWorld {
         let mut physics = PhysicsWorld {
             gravity: Vector::new(0.0, -GRAVITY as f32),
             ..PhysicsWorld::default()
@@ -232,35 +312,13 @@ impl World {
         // only contacts, so both get the measured stiffness.
         ip.contact_softness = soft;
         ip.static_contact_softness = soft;
-        let (b, top) = (
-            box_spec.width as f32,
-            (box_spec.ceiling() * 10.0 + 1000.0) as f32,
-        );
-        let t = (b / 2.0).max(50.0);
-        for (hx, hy, x, y) in [
-            (b / 2.0 + 2.0 * t, t, b / 2.0, -t),
-            (t, top / 2.0 + t, -t, top / 2.0),
-            (t, top / 2.0 + t, b + t, top / 2.0),
-        ] {
-            let wall = ColliderBuilder::cuboid(hx, hy)
-                .translation(Vector::new(x, y))
-                .friction(params.friction as f32)
-                .restitution(0.0)
-                .build();
-            physics.insert_collider(wall, None);
-        }
-        World {
-            physics,
-            params,
-            box_spec,
-            parking: (b / 2.0, top + 2.0 * t),
-        }
+        physics
     }
 
     /// An immovable disk: a parentless collider, so that it never enters the active set.
     pub(crate) fn add_fixed(&mut self, d: &Disk) -> ColliderHandle {
         let c = ColliderBuilder::ball(d.r as f32)
-            .translation(Vector::new(d.x as f32, d.y as f32))
+            .translation(self.to_local(d.x, d.y))
             .friction(self.params.friction as f32)
             .restitution(0.0)
             .build();
@@ -270,8 +328,10 @@ impl World {
     /// Moves fixed disk `h` to the centre of `d`, or out of reach above the walls with `None`
     /// (moving it, unlike removing it, spares the broad phase a refit of its whole tree).
     pub(crate) fn move_fixed(&mut self, h: ColliderHandle, d: Option<&Disk>) {
-        let (x, y) = d.map_or(self.parking, |d| (d.x as f32, d.y as f32));
-        self.physics.colliders[h].set_translation(Vector::new(x, y));
+        let at = d.map_or(Vector::new(self.parking.0, self.parking.1), |d| {
+            self.to_local(d.x, d.y)
+        });
+        self.physics.colliders[h].set_translation(at);
     }
 
     /// A dynamic disk at rest at its centre; it never sleeps (the sleep threshold is a speed that
@@ -279,7 +339,7 @@ impl World {
     pub(crate) fn add_dynamic(&mut self, d: &Disk) -> RigidBodyHandle {
         let c = self.params.linear_damping as f32;
         let mut body = RigidBodyBuilder::dynamic()
-            .translation(Vector::new(d.x as f32, d.y as f32))
+            .translation(self.to_local(d.x, d.y))
             .linear_damping(c)
             .angular_damping(c)
             .can_sleep(false);
@@ -307,7 +367,10 @@ impl World {
         let collider = self.physics.bodies[h].colliders()[0];
         self.physics.colliders[collider].set_shape(SharedShape::ball(d.r as f32));
         let body = &mut self.physics.bodies[h];
-        body.set_translation(Vector::new(d.x as f32, d.y as f32), true);
+        body.set_translation(
+            Vector::new((d.x - self.origin.0) as f32, (d.y - self.origin.1) as f32),
+            true,
+        );
         body.set_linvel(Vector::ZERO, true);
         body.set_angvel(0.0, true);
         body.recompute_mass_properties_from_colliders(&self.physics.colliders);
@@ -327,9 +390,19 @@ impl World {
         self.physics.remove_body(h);
     }
 
+    /// Where body `h` is in the box, mm.
     pub(crate) fn position(&self, h: RigidBodyHandle) -> (f64, f64) {
         let t = self.physics.bodies[h].translation();
-        (t.x as f64, t.y as f64)
+        (self.origin.0 + t.x as f64, self.origin.1 + t.y as f64)
+    }
+
+    fn velocity(&self, h: RigidBodyHandle) -> (f64, f64) {
+        let v = self.physics.bodies[h].linvel();
+        (v.x as f64, v.y as f64)
+    }
+
+    fn set_velocity(&mut self, h: RigidBodyHandle, (vx, vy): (f64, f64)) {
+        self.physics.bodies[h].set_linvel(Vector::new(vx as f32, vy as f32), true);
     }
 
     /// Steps until every body of `tracked` has been quiet for the settle window, or `max_steps`.
@@ -339,16 +412,31 @@ impl World {
         tracked: &[RigidBodyHandle],
         max_steps: usize,
     ) -> std::result::Result<(bool, usize), (usize, Escape)> {
+        let mut quiet = Quiet::new(tracked.iter().map(|h| self.position(*h)).collect());
+        match self.run(tracked, max_steps, &mut quiet, None)? {
+            Stop::Quiet(steps) => Ok((true, steps)),
+            Stop::StepLimit | Stop::LeftFrame(_) => Ok((false, max_steps)),
+        }
+    }
+
+    /// Steps at most `max_steps` times, the settle test's state in `quiet` (carried over from
+    /// an earlier world of the same fall), until every body of `tracked` is quiet, or, given
+    /// `frame_reach`, until the first body comes within that distance of this world's square
+    /// (a local world of half-side `frame_reach.1`, the disk's radius and a margin as `.0`).
+    fn run(
+        &mut self,
+        tracked: &[RigidBodyHandle],
+        max_steps: usize,
+        quiet: &mut Quiet,
+        frame_reach: Option<(Mm, Mm)>,
+    ) -> std::result::Result<Stop, (usize, Escape)> {
         let p = self.params;
-        let mut anchors: Vec<(f64, f64)> = tracked.iter().map(|h| self.position(*h)).collect();
-        let mut quiet = 0;
         for step in 1..=max_steps {
             self.physics.step();
             let mut still = true;
             for (i, h) in tracked.iter().enumerate() {
-                let body = &self.physics.bodies[*h];
-                let (t, v) = (body.translation(), body.linvel());
-                let (x, y) = (t.x as f64, t.y as f64);
+                let (x, y) = self.position(*h);
+                let v = self.physics.bodies[*h].linvel();
                 if !(x.is_finite() && y.is_finite()) {
                     return Err((i, Escape::NonFinite));
                 }
@@ -356,7 +444,7 @@ impl World {
                 if x < 0.0 || x > self.box_spec.width || y < 0.0 {
                     return Err((i, Escape::LeftBox { x, y }));
                 }
-                let a = &mut anchors[i];
+                let a = &mut quiet.anchors[i];
                 if (x - a.0).hypot(y - a.1) > p.settle_distance {
                     *a = (x, y);
                     still = false;
@@ -364,12 +452,108 @@ impl World {
                     still = false;
                 }
             }
-            quiet = if still { quiet + 1 } else { 0 };
-            if quiet >= p.settle_window {
-                return Ok((true, step));
+            quiet.count = if still { quiet.count + 1 } else { 0 };
+            if quiet.count >= p.settle_window {
+                return Ok(Stop::Quiet(step));
+            }
+            if let Some((reach, half)) = frame_reach {
+                let t = self.physics.bodies[tracked[0]].translation();
+                if (t.x.abs().max(t.y.abs()) as f64) + reach > half {
+                    return Ok(Stop::LeftFrame(step));
+                }
             }
         }
-        Ok((false, max_steps))
+        Ok(Stop::StepLimit)
+    }
+}
+
+/// The settle test's state: where each tracked body's quiet window began, and how many steps
+/// it has lasted.
+struct Quiet {
+    anchors: Vec<(f64, f64)>,
+    count: usize,
+}
+
+impl Quiet {
+    fn new(anchors: Vec<(f64, f64)>) -> Self {
+        Quiet { anchors, count: 0 }
+    }
+}
+
+/// Why [`World::run`] stopped.
+enum Stop {
+    /// Every tracked body quiet, after this many steps.
+    Quiet(usize),
+    StepLimit,
+    /// The falling disk neared the edge of its local world after this many steps.
+    LeftFrame(usize),
+}
+
+/// How far beyond its radius a falling disk must stay inside its local world, mm: more than
+/// it moves in a step (about 0.07 mm at the default damping) and than rapier's prediction
+/// distance (0.02 mm).
+const FRAME_MARGIN: Mm = 5.0;
+
+/// The half-side of a falling disk's local world, mm: room to roll about four disk diameters
+/// before the world is rebuilt around it.
+fn frame_half_side(r: Mm, r_max: Mm) -> Mm {
+    4.0 * (r + r_max) + FRAME_MARGIN
+}
+
+/// The fixed-pile fall of `disk` (released at rest at its centre) in local worlds: each holds
+/// the pile disks that reach into a square around the disk, with the origin at its centre;
+/// when the disk nears the square's edge the world is rebuilt around where it is, keeping its
+/// velocity and the settle test's state. Returns (settled, steps, rest position).
+fn fall_in_local_frames(
+    params: RigidBodyParams,
+    pile: &Pile,
+    disk: &Disk,
+) -> std::result::Result<(bool, usize, (f64, f64)), Escape> {
+    let half = frame_half_side(disk.r, pile.r_max());
+    let reach = disk.r + FRAME_MARGIN;
+    let (mut at, mut velocity) = ((disk.x, disk.y), (0.0, 0.0));
+    let mut quiet = Quiet::new(vec![at]);
+    let mut steps = 0;
+    loop {
+        let mut world = World::local(params, pile.box_spec, at, half);
+        pile.for_each_near(
+            at.0 - half,
+            at.0 + half,
+            at.1 - half,
+            at.1 + half,
+            |_, d| {
+                world.add_fixed(d);
+            },
+        );
+        let h = world.add_dynamic(&Disk::new(at.0, at.1, disk.r));
+        world.set_velocity(h, velocity);
+        let outcome = world
+            .run(
+                &[h],
+                params.max_steps - steps,
+                &mut quiet,
+                Some((reach, half)),
+            )
+            .map_err(|(_, escape)| escape)?;
+        let settled = match outcome {
+            Stop::Quiet(n) => {
+                steps += n;
+                true
+            }
+            Stop::StepLimit => {
+                steps = params.max_steps;
+                false
+            }
+            Stop::LeftFrame(n) => {
+                steps += n;
+                if steps < params.max_steps {
+                    (at, velocity) = (world.position(h), world.velocity(h));
+                    continue;
+                }
+                false
+            }
+        };
+        return Ok((settled, steps, world.position(h)));
     }
 }
 
@@ -412,13 +596,11 @@ impl KnownPile {
 /// The rigid-body deposition (`--method rapier`).
 pub struct RigidBodyDeposition {
     params: RigidBodyParams,
-    /// The persistent world and the pile disks already in it (fixed pile: as colliders; dynamic
-    /// pile: as bodies, with their handles).
+    /// Dynamic pile: the persistent world and the pile disks already in it, as bodies with
+    /// their handles. (A fixed pile builds a small local world per fall instead.)
     world: Option<World>,
     in_world: KnownPile,
     bodies: Vec<RigidBodyHandle>,
-    /// Fixed pile: the one dynamic body every disk falls as (see [`World::reset_dynamic`]).
-    probe: Option<RigidBodyHandle>,
     /// Dynamic pile: the body of the disk the last `settle` placed, until the driver commits it.
     pending: Option<(RigidBodyHandle, Disk)>,
     /// Steps the last `settle` took (benchmarks and reports).
@@ -433,7 +615,6 @@ impl RigidBodyDeposition {
             world: None,
             in_world: KnownPile::default(),
             bodies: Vec::new(),
-            probe: None,
             pending: None,
             last_steps: 0,
         })
@@ -448,9 +629,8 @@ impl RigidBodyDeposition {
         self.last_steps
     }
 
-    /// Brings the world in line with `pile`: reuses it when the pile only grew since the last
-    /// call (the driver and the one-step replay both grow it one disk at a time), rebuilds it
-    /// otherwise, so the answer depends only on the pile.
+    /// Brings the dynamic pile's world in line with `pile`: reuses it when the pile only grew
+    /// since the last call (the driver grows it one disk at a time), rebuilds it otherwise.
     fn sync(&mut self, pile: &Pile) {
         let same_box = self
             .world
@@ -458,24 +638,13 @@ impl RigidBodyDeposition {
             .is_some_and(|w| w.box_spec == pile.box_spec);
         let prefix = self.in_world.is_prefix_of(pile.disks());
         if !(same_box && prefix) {
-            let mut world = World::new(self.params, pile.box_spec);
-            // Created first, so that its handles come before the pile's in every world.
-            self.probe = (self.params.pile == PileMode::Fixed).then(|| {
-                let parked = Disk::new(world.parking.0 as f64, world.parking.1 as f64, 1.0);
-                world.add_dynamic(&parked)
-            });
-            self.world = Some(world);
+            self.world = Some(World::new(self.params, pile.box_spec));
             self.in_world = KnownPile::default();
             self.bodies.clear();
         }
         let world = self.world.as_mut().expect("built above");
         for d in &pile.disks()[self.in_world.count..] {
-            match self.params.pile {
-                PileMode::Fixed => {
-                    world.add_fixed(d);
-                }
-                PileMode::Dynamic => self.bodies.push(world.add_dynamic(d)),
-            }
+            self.bodies.push(world.add_dynamic(d));
             self.in_world.push(*d);
         }
     }
@@ -498,7 +667,6 @@ impl Deposition for RigidBodyDeposition {
             // that asks one-disk questions on its own pile (the one-step replay) would get
             // answers from a pile that moved under the last question.
             self.world = None;
-            self.probe = None;
             self.pending = None;
             self.in_world = KnownPile::default();
             self.bodies.clear();
@@ -507,22 +675,25 @@ impl Deposition for RigidBodyDeposition {
                  on a given pile (the one-step replay) need --pile fixed",
             ));
         }
-        self.sync(pile);
         let x0 = pile.box_spec.clamp_to_walls(drop_x, r);
         let y0 = pile.highest_boundary_line(r, x0) + self.params.release_gap;
         let disk = Disk::new(x0, y0, r);
-        let world = self.world.as_mut().expect("synced");
-        let h = match self.probe {
-            Some(probe) => {
-                world.reset_dynamic(probe, &disk);
-                probe
-            }
-            None => world.add_dynamic(&disk),
-        };
-        let mut tracked = vec![h];
-        if self.params.pile == PileMode::Dynamic {
-            tracked.extend(self.bodies.iter().copied());
+        if self.params.pile == PileMode::Fixed {
+            let (settled, steps, (x, y)) =
+                fall_in_local_frames(self.params, pile, &disk).map_err(|escape| {
+                    Error::deposition(format!(
+                        "the disk of radius {r} mm dropped at x = {drop_x} mm {}",
+                        escape.describe()
+                    ))
+                })?;
+            self.last_steps = steps;
+            return Ok(Rest { x, y, settled });
         }
+        self.sync(pile);
+        let world = self.world.as_mut().expect("synced");
+        let h = world.add_dynamic(&disk);
+        let mut tracked = vec![h];
+        tracked.extend(self.bodies.iter().copied());
         let outcome = world.run_until_quiet(&tracked, self.params.max_steps);
         let (settled, steps) = match outcome {
             Ok(ok) => ok,
@@ -541,7 +712,6 @@ impl Deposition for RigidBodyDeposition {
                 };
                 // The world is no longer the pile: rebuild it on the next call.
                 self.world = None;
-                self.probe = None;
                 self.in_world = KnownPile::default();
                 self.bodies.clear();
                 return Err(Error::deposition(what));
@@ -549,10 +719,7 @@ impl Deposition for RigidBodyDeposition {
         };
         self.last_steps = steps;
         let (x, y) = world.position(h);
-        match self.params.pile {
-            PileMode::Fixed => world.park(h),
-            PileMode::Dynamic => self.pending = Some((h, Disk::new(x, y, r))),
-        }
+        self.pending = Some((h, Disk::new(x, y, r)));
         Ok(Rest { x, y, settled })
     }
 
