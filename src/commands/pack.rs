@@ -101,6 +101,7 @@ fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition>> {
     // Each strategy's own flags, refused with the others.
     let own: &[(&'static str, bool, Method)] = &[
         ("--dx", args.dx.is_some(), Method::Envelope),
+        ("--reference", args.reference, Method::Envelope),
         ("--friction", args.friction.is_some(), Method::Rapier),
         ("--pile", args.pile.is_some(), Method::Rapier),
         ("--max-steps", args.max_steps.is_some(), Method::Rapier),
@@ -122,8 +123,14 @@ fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition>> {
     }
     Ok(match args.method {
         Method::Envelope => {
-            let dx = args.dx.unwrap_or(grainpack::deposition::DEFAULT_DX);
-            Box::new(EnvelopeDeposition::new(EnvelopeParams { dx })?)
+            let params = EnvelopeParams {
+                dx: args.dx.unwrap_or(grainpack::deposition::DEFAULT_DX),
+            };
+            Box::new(if args.reference {
+                EnvelopeDeposition::reference(params)?
+            } else {
+                EnvelopeDeposition::new(params)?
+            })
         }
         Method::Rapier => {
             let defaults = RigidBodyParams::default();
