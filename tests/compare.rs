@@ -64,6 +64,15 @@ fn the_tiny_scenario_produces_every_table_and_figure() {
             assert!(text.contains("<svg"), "{file} is an SVG");
         }
     }
+    // The list `compare` checks against its inputs before any work is exactly what it writes.
+    let mut written: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let mut listed = grainpack::report::comparison_files(&tiny());
+    written.sort();
+    listed.sort();
+    assert_eq!(written, listed);
     let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     for heading in [
         "## 1. Packings per grading and strategy",
@@ -194,9 +203,15 @@ fn too_coarse_a_time_step_and_too_soft_contacts_are_reported_as_overlap_and_tunn
 
 #[test]
 fn a_disk_sinking_through_the_floor_stops_the_run_with_an_error_naming_it() {
-    // 10 steps per second and 10 Hz contacts: the first disk sinks through the floor.
-    let params = RigidBodyParams {
+    // The coarsest step allowed (30 per second) and 10 Hz contacts: the first disk sinks
+    // through the floor. Coarser steps are refused before any work.
+    let too_coarse = RigidBodyParams {
         dt: 0.1,
+        ..RigidBodyParams::default()
+    };
+    assert!(RigidBodyDeposition::new(too_coarse).is_err());
+    let params = RigidBodyParams {
+        dt: grainpack::deposition::MAX_DT,
         contact_hz: 10.0,
         ..RigidBodyParams::default()
     };

@@ -9,5 +9,7 @@ mod crest;
 mod driver;
 mod envelope;
 mod grading_and_draws;
+mod hostile;
 mod middle_product;
 mod rigid_body;
+mod rolling;

@@ -194,7 +194,7 @@ fn a_disk_that_does_not_rest_within_max_steps_is_recorded_as_unsettled_not_waite
 }
 
 #[test]
-fn a_disk_that_leaves_the_box_is_an_error_naming_the_disk() {
+fn a_disk_that_leaves_the_box_is_an_error_in_deposition_and_unstable_in_the_physics_check() {
     // Rapier's speculative contacts stop even a 9.8 m step at the floor, so the escape is staged
     // with a pile disk whose centre is beyond the right wall: freed in a dynamic pile, it is
     // reported at the first step instead of being simulated.
@@ -209,15 +209,22 @@ fn a_disk_that_leaves_the_box_is_an_error_naming_the_disk() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("pile disk 0 left the box"), "{err}");
+    // In the physics check a disk leaving the box is a verdict on the packing: unstable.
     let report = check_physics(
         &packing_of(
             BoxSpec::default(),
             &[(50.0, 10.0, 10.0), (-1.0, 30.0, 10.0)],
         ),
         &PhysicsCheckParams::default(),
+    )
+    .unwrap();
+    assert!(!report.passes());
+    assert_eq!(report.unstable, vec![1]);
+    let verdict = report.verdict();
+    assert!(
+        verdict.starts_with("FAIL") && verdict.contains("first particle 1 (draw 1): left the box"),
+        "{verdict}"
     );
-    let err = report.unwrap_err().to_string();
-    assert!(err.contains("particle 1 (draw 1) left the box"), "{err}");
     // The strategy is usable again afterwards: its world is rebuilt from the next pile.
     let rest = strategy
         .settle(&pile(BoxSpec::default(), &[]), 10.0, 50.0)
@@ -413,7 +420,7 @@ fn detected_contacts_agree_with_parry2d_and_serialise_with_named_walls() {
     let stop = up_to(25);
     let p = rapier_packing("C", 5, RigidBodyParams::default(), stop);
     let tolerance = 0.05;
-    let contacts = detect_contacts(&p, tolerance);
+    let contacts = detect_contacts(&p, tolerance).unwrap();
     let mut pairs = 0;
     for c in &contacts {
         if let ContactTarget::Particle(b) = c.b {
@@ -580,4 +587,47 @@ fn check_physics_with_a_fixed_pile_finds_envelope_disks_resting_against_nothing(
         assert!(report.passes(), "rapier A/{seed}: {}", report.verdict());
     }
     assert!(found > 0, "some envelope disk rests against nothing");
+}
+
+#[test]
+fn a_pile_far_from_the_origin_of_a_million_millimetre_box_settles_as_well_as_in_the_papers_box() {
+    // The same 150 draws dropped over the paper's 250 mm box, and over the last 250 mm of a
+    // 10⁶ mm box (a pile against its right wall), where single-precision positions are 0.06 mm
+    // apart: in one world of the whole box no disk settled there.
+    let grading = Grading::preset("A").unwrap();
+    let near_box = |width: f64| BoxSpec {
+        width,
+        height: 2_000.0,
+        overfill: 10.0,
+    };
+    let draws: Vec<_> = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(5), 250.0)
+        .unwrap()
+        .take(150)
+        .map(|d| d.unwrap())
+        .collect();
+    let pack = |box_spec: BoxSpec, shift: f64| {
+        let shifted = draws.iter().map(|d| {
+            Ok(grainpack::draws::Draw {
+                drop_x: d.drop_x + shift,
+                ..*d
+            })
+        });
+        deposit(&mut rapier(), box_spec, shifted, &StopRule::default()).unwrap()
+    };
+    let paper = pack(near_box(250.0), 0.0);
+    let far = pack(near_box(1.0e6), 1.0e6 - 250.0);
+    for (name, p) in [("paper box", &paper), ("far end of 10^6 mm", &far)] {
+        assert_eq!(p.particles.len(), 150, "{name}");
+        assert!(
+            p.unsettled.is_empty(),
+            "{name}: {:?} unsettled",
+            p.unsettled
+        );
+        let report = check_geometry(p, OVERLAP_BOUND);
+        assert!(report.passes(), "{name}: {}", report.verdict());
+    }
+    // The wide box has no left wall near, so the piles differ; its first disk rests on the
+    // floor.
+    let floor = far.particles[0].y - far.particles[0].r;
+    assert!(floor.abs() < 0.01, "first disk on the floor: {floor}");
 }

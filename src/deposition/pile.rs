@@ -70,11 +70,12 @@ struct ColumnIndex {
 
 impl ColumnIndex {
     fn column_of(&self, x: Mm) -> usize {
-        let c = (x / self.width).floor();
-        if c <= 0.0 {
-            0
-        } else {
+        let c = x / self.width;
+        // The cast truncates, which is the floor for c > 0 (and saturates): no libm call.
+        if c > 0.0 {
             (c as usize).min(self.columns.len() - 1)
+        } else {
+            0
         }
     }
 
@@ -90,8 +91,16 @@ impl ColumnIndex {
         let top = disk.top();
         let column = self.column_of(disk.x);
         let column = &mut self.columns[column];
-        // Later disks mostly lie on top: the insertion point is near the end.
-        let at = column.partition_point(|e| e.top <= top);
+        // Later disks mostly lie on top: look for the insertion point from the end, and search
+        // only when it is not within a few entries of it.
+        let mut at = column.len();
+        while at > 0 && column[at - 1].top > top {
+            at -= 1;
+            if column.len() - at > 8 {
+                at = column[..at].partition_point(|e| e.top <= top);
+                break;
+            }
+        }
         column.insert(at, Entry { top, index, disk });
     }
 
@@ -102,6 +111,24 @@ impl ColumnIndex {
         }
         &self.columns[self.column_of(x0)..=self.column_of(x1)]
     }
+}
+
+/// `column.partition_point(|e| e.top <= y)` (or `< y` when `strict`), searched from the top
+/// down: queries come from the pile's surface, so the answer is near the end and this costs
+/// O(log of its distance from the top) instead of O(log of the column's length), which keeps the
+/// cost of a query flat as tall piles grow.
+fn split_from_top(column: &[Entry], y: Mm, strict: bool) -> usize {
+    let below = |e: &Entry| if strict { e.top < y } else { e.top <= y };
+    let n = column.len();
+    // Gallop down from the top until an entry below y is found.
+    let (mut lo, mut hi, mut step) = (n, n, 1);
+    while lo > 0 && !below(&column[lo - 1]) {
+        hi = lo - 1;
+        lo = lo.saturating_sub(step);
+        step *= 2;
+    }
+    // column[..lo] are below y (sorted), column[hi..] are not: the split lies in [lo, hi].
+    lo + column[lo..hi].partition_point(below)
 }
 
 /// Whether `best` is beyond anything a disk with crest `crest` could reach, with a margin far
@@ -184,8 +211,34 @@ impl Pile {
     /// The highest boundary line for a disk of radius `r` at abscissa `x`: bit-identical to
     /// [`highest_boundary_line`] over [`Pile::disks`], from the columns within reach only.
     pub fn highest_boundary_line(&self, r: Mm, x: Mm) -> Mm {
-        self.first_contact_below(r, x, f64::INFINITY)
-            .map_or(r, |(y, _)| y.max(r))
+        let reach = r + self.index.r_max;
+        let columns = self.index.columns_over(x - reach, x + reach);
+        if columns.is_empty() {
+            return r;
+        }
+        // The column under x first: its top surface is the likeliest to hold the maximum, and
+        // the higher the best value found, the less of the other columns is read.
+        let centre = self.index.column_of(x) - self.index.column_of(x - reach);
+        let mut best = r;
+        let mut visit = |column: &[Entry]| {
+            for e in column.iter().rev() {
+                if beyond(best, e.top + r) {
+                    break;
+                }
+                if let Some(y) = offset_circle_height(&e.disk, r, x) {
+                    if y > best {
+                        best = y;
+                    }
+                }
+            }
+        };
+        visit(&columns[centre]);
+        for (i, column) in columns.iter().enumerate() {
+            if i != centre {
+                visit(column);
+            }
+        }
+        best
     }
 
     /// The highest centre height at most `ceiling` at which a disk of radius `r` centred on
@@ -195,17 +248,36 @@ impl Pile {
     /// is returned. The floor is the caller's.
     pub fn first_contact_below(&self, r: Mm, x: Mm, ceiling: Mm) -> Option<(Mm, usize)> {
         let reach = r + self.index.r_max;
-        let mut best: Option<(Mm, usize)> = None;
-        for column in self.index.columns_over(x - reach, x + reach) {
-            // A disk whose centre is above the ceiling cannot be met from it: only tops up to
-            // ceiling + r_max can belong to disks with y_k ≤ ceiling.
-            let end = if ceiling.is_finite() {
+        // A disk whose centre is above the ceiling cannot be met from it: only tops up to
+        // ceiling + r_max can belong to disks with y_k ≤ ceiling.
+        let below_ceiling = |column: &[Entry]| -> usize {
+            if ceiling.is_finite() {
                 column.partition_point(|e| e.top <= ceiling + self.index.r_max)
             } else {
                 column.len()
-            };
-            for e in column[..end].iter().rev() {
-                if best.is_some_and(|(b, _)| beyond(b, e.top + r)) {
+            }
+        };
+        // A lower bound of the answer from the column under x, so that the pass below prunes
+        // from its first column on, even one whose top disks are all out of reach (in a tall box
+        // it would otherwise be read to the bottom). Only a disk that could reach the bound
+        // survives the pruning, so ties are kept and the answer is the same.
+        let mut bound = f64::NEG_INFINITY;
+        if let Some(column) = self.index.columns_over(x, x).first() {
+            for e in column[..below_ceiling(column)].iter().rev() {
+                if beyond(bound, e.top + r) {
+                    break;
+                }
+                if let Some(y) = offset_circle_height(&e.disk, r, x) {
+                    if y <= ceiling && y > bound {
+                        bound = y;
+                    }
+                }
+            }
+        }
+        let mut best: Option<(Mm, usize)> = None;
+        for column in self.index.columns_over(x - reach, x + reach) {
+            for e in column[..below_ceiling(column)].iter().rev() {
+                if beyond(best.map_or(bound, |(b, _)| b.max(bound)), e.top + r) {
                     break;
                 }
                 let Some(y) = offset_circle_height(&e.disk, r, x) else {
@@ -227,8 +299,8 @@ impl Pile {
         for column in self.index.columns_over(x0 - r_max, x1 + r_max) {
             // A disk reaches above y0 when its top does, and below y1 only if its top is within
             // a diameter (at most 2 r_max) of y1.
-            let start = column.partition_point(|e| e.top < y0);
-            let end = column.partition_point(|e| e.top <= y1 + 2.0 * r_max);
+            let start = split_from_top(column, y0, true);
+            let end = split_from_top(column, y1 + 2.0 * r_max, false);
             for e in column[start..end.max(start)].iter() {
                 let d = &e.disk;
                 if d.x + d.r >= x0 && d.x - d.r <= x1 && d.y - d.r <= y1 {
@@ -282,6 +354,38 @@ mod tests {
     }
 
     #[test]
+    fn first_contact_below_finds_the_highest_contact_under_the_ceiling_as_a_full_scan_does() {
+        for (width, height, seed) in [(250.0, 20_000.0, 4), (9_000.0, 50.0, 5)] {
+            let box_spec = BoxSpec {
+                width,
+                height,
+                overfill: 10.0,
+            };
+            let disks = scatter(1500, width, height, seed);
+            let pile = Pile::from_disks(box_spec, disks.iter().copied());
+            for i in 0..2000 {
+                let x = width * (i as f64 + 0.61) / 2000.0;
+                for (r, ceiling) in [(10.0, f64::INFINITY), (3.0, height / 2.0), (25.0, 40.0)] {
+                    // The specification: the highest offset height ≤ ceiling, the first disk in
+                    // column order among equals (distinct heights here, so any order will do).
+                    let full = disks
+                        .iter()
+                        .enumerate()
+                        .filter_map(|(k, d)| offset_circle_height(d, r, x).map(|y| (y, k)))
+                        .filter(|&(y, _)| y <= ceiling)
+                        .max_by(|a, b| a.0.total_cmp(&b.0));
+                    let fast = pile.first_contact_below(r, x, ceiling);
+                    assert_eq!(
+                        full.map(|(y, k)| (y.to_bits(), k)),
+                        fast.map(|(y, k)| (y.to_bits(), k)),
+                        "x = {x}, r = {r}, ceiling = {ceiling}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
     fn first_contact_below_a_ceiling_skips_disks_above_it() {
         let box_spec = BoxSpec::default();
         // An overhang: a disk high up, and one below it to the side.
@@ -322,6 +426,29 @@ mod tests {
                 let meets =
                     d.x + d.r >= x0 && d.x - d.r <= x1 && d.y + d.r >= y0 && d.y - d.r <= y1;
                 assert_eq!(meets, found.binary_search(&i).is_ok(), "disk {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_split_searched_from_the_top_is_the_partition_point() {
+        let column: Vec<Entry> = [0.0, 1.0, 1.0, 2.0, 3.0, 3.0, 3.0, 7.0, 9.0]
+            .iter()
+            .enumerate()
+            .map(|(index, &top)| Entry {
+                top,
+                index,
+                disk: Disk::new(0.0, top - 1.0, 1.0),
+            })
+            .collect();
+        for n in 0..=column.len() {
+            let c = &column[..n];
+            for y in [-1.0, 0.0, 0.5, 1.0, 2.0, 3.0, 5.0, 7.0, 9.0, 10.0] {
+                assert_eq!(
+                    split_from_top(c, y, false),
+                    c.partition_point(|e| e.top <= y)
+                );
+                assert_eq!(split_from_top(c, y, true), c.partition_point(|e| e.top < y));
             }
         }
     }

@@ -52,8 +52,8 @@
 
 use serde::Serialize;
 
-use crate::deposition::{Escape, PileMode, RigidBodyParams, World};
-use crate::error::{Error, Result};
+use crate::deposition::{PileMode, RigidBodyParams, World};
+use crate::error::{num, Error, Result};
 use crate::geometry::Disk;
 use crate::packing::{Packing, Particle};
 use crate::Mm;
@@ -94,30 +94,38 @@ impl Default for PhysicsCheckParams {
     }
 }
 
+/// The longest simulated time of `check --physics`, s: a loose pile settles or shows its unstable
+/// disks within a few seconds (the default is 2), and each second costs a pass over every disk
+/// per time step.
+pub const MAX_TIME_LIMIT: f64 = 60.0;
+
 impl PhysicsCheckParams {
     pub fn validate(&self) -> Result<()> {
         if !(self.friction.is_finite() && self.friction >= 0.0) {
             return Err(Error::flag(
                 "--friction",
-                format!("must be a non-negative number, got {}", self.friction),
+                format!("must be a non-negative number, got {}", num(self.friction)),
             ));
         }
         if !(self.threshold.is_finite() && self.threshold > 0.0) {
             return Err(Error::flag(
                 "--threshold",
-                format!("must be a positive number of mm, got {}", self.threshold),
+                format!(
+                    "must be a positive number of mm, got {}",
+                    num(self.threshold)
+                ),
             ));
         }
-        if !(self.time_limit.is_finite() && self.time_limit > 0.0) {
+        if !(self.time_limit.is_finite()
+            && self.time_limit > 0.0
+            && self.time_limit <= MAX_TIME_LIMIT)
+        {
             return Err(Error::flag(
                 "--time-limit",
-                format!("must be a positive number of s, got {}", self.time_limit),
-            ));
-        }
-        if self.nudge > 0.0 && self.solver.linear_damping <= 0.0 {
-            return Err(Error::flag(
-                "--nudge",
-                "needs a positive linear damping, which turns the nudge into a distance",
+                format!(
+                    "must be a positive number of s up to {MAX_TIME_LIMIT}, got {}",
+                    num(self.time_limit)
+                ),
             ));
         }
         if !(self.nudge.is_finite() && self.nudge >= 0.0 && self.nudge < self.threshold) {
@@ -125,8 +133,15 @@ impl PhysicsCheckParams {
                 "--nudge",
                 format!(
                     "must be a non-negative number of mm below --threshold ({}), got {}",
-                    self.threshold, self.nudge
+                    num(self.threshold),
+                    num(self.nudge)
                 ),
+            ));
+        }
+        if self.nudge > 0.0 && self.solver.linear_damping <= 0.0 {
+            return Err(Error::flag(
+                "--nudge",
+                "needs a positive linear damping, which turns the nudge into a distance",
             ));
         }
         self.solver.validate()
@@ -153,7 +168,7 @@ pub struct Displacement {
     pub dx: Mm,
     pub dy: Mm,
     pub distance: Mm,
-    /// That run's sideways nudge of the disk's start, mm: 0 as recorded, +ε or −ε.
+    /// That run's sideways nudge of the disk, mm: 0 as recorded, +ε or −ε.
     pub nudge: Mm,
 }
 
@@ -188,6 +203,20 @@ pub struct PhysicsReport {
     pub max_distance: Mm,
     /// Every disk, in file order.
     pub displacements: Vec<Displacement>,
+    /// Disks whose centre left the box (they count as unstable). With `--pile dynamic` the first
+    /// one stops the run (`settled` false, `time` the limit).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub left_box: Vec<LeftBox>,
+}
+
+/// A disk that left the box during the check.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LeftBox {
+    /// Index in `particles`.
+    pub particle: usize,
+    pub draw: usize,
+    /// Where it went, e.g. `left the box (centre at x = 12.000, y = -0.001 mm)`.
+    pub how: String,
 }
 
 impl PhysicsReport {
@@ -205,13 +234,23 @@ impl PhysicsReport {
             listed.join(", ")
         };
         format!(
-            "{status}: {} particles, {} unstable (moved more than {} mm): {unstable}; max displacement {:.3} mm after {:.2} s{}",
+            "{status}: {} particles, {} unstable (moved more than {} mm): {unstable}; max displacement {} mm after {:.2} s{}",
             self.displacements.len(),
             self.unstable.len(),
-            self.params.threshold,
-            self.max_distance,
+            num(self.params.threshold),
+            crate::error::fixed(self.max_distance, 3),
             self.time,
-            if self.settled { "" } else { " (time limit, still moving)" }
+            match (self.left_box.first(), self.settled) {
+                (Some(first), _) => format!(
+                    "; {} disk(s) left the box, first particle {} (draw {}): {}",
+                    self.left_box.len(),
+                    first.particle,
+                    first.draw,
+                    first.how
+                ),
+                (None, true) => String::new(),
+                (None, false) => " (time limit, still moving)".to_string(),
+            }
         )
     }
 }
@@ -227,15 +266,11 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
     solver.pile = params.pile;
     let mut world = World::new(solver, packing.box_spec);
     let max_steps = ((params.time_limit / solver.dt).ceil() as usize).max(1);
-    let escaped = |i: usize, e: Escape| {
-        Error::deposition(format!(
-            "check --physics: particle {i} (draw {}) {}",
-            packing.particles[i].draw,
-            e.describe()
-        ))
-    };
-    // Runs: every disk as recorded, then each disk nudged sideways by +ε and by −ε; a disk's
-    // displacement is the largest over the runs that free it.
+    // A disk that leaves the box (through the floor of a deep pile of small disks, or tunnelling
+    // past a wall) is a verdict on the packing, not a failed run: it is unstable.
+    let mut left_box = Vec::new();
+    // Runs: every disk as recorded, then nudged sideways by +ε and by −ε; a disk's displacement
+    // is the largest over the runs that free it.
     let offsets = params.nudge_offsets();
     let mut displacements: Vec<Displacement> = packing
         .particles
@@ -265,17 +300,24 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
                 for (p, h) in packing.particles.iter().zip(&handles) {
                     world.reset_dynamic(*h, &p.disk());
                 }
+                let own = |j: usize| if j % 2 == 0 { offset } else { -offset };
                 for (j, h) in handles.iter().enumerate() {
-                    world.nudge(*h, if j % 2 == 0 { offset } else { -offset });
+                    world.nudge(*h, own(j));
                 }
-                let (run_settled, run_steps) = world
-                    .run_until_quiet(&handles, max_steps)
-                    .map_err(|(i, e)| escaped(i, e))?;
+                let (run_settled, run_steps) = match world.run_until_quiet(&handles, max_steps) {
+                    Ok(outcome) => outcome,
+                    Err((i, escape)) => {
+                        left_box.push((i, escape));
+                        (false, max_steps)
+                    }
+                };
                 settled &= run_settled;
                 steps = steps.max(run_steps);
                 for (j, h) in handles.iter().enumerate() {
-                    let own = if j % 2 == 0 { offset } else { -offset };
-                    displacements[j].keep_larger(&packing.particles[j], own, world.position(*h));
+                    displacements[j].keep_larger(&packing.particles[j], own(j), world.position(*h));
+                }
+                if !left_box.is_empty() {
+                    break; // the run stopped; the nudged ones would stop the same way
                 }
             }
         }
@@ -298,15 +340,22 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
                 for offset in std::iter::once(0.0).chain(offsets.iter().copied()) {
                     world.reset_dynamic(probe, &p.disk());
                     world.nudge(probe, offset);
-                    let (run_settled, run_steps) = world
-                        .run_until_quiet(&[probe], max_steps)
-                        .map_err(|(_, e)| escaped(i, e))?;
+                    let (run_settled, run_steps) = match world.run_until_quiet(&[probe], max_steps)
+                    {
+                        Ok(outcome) => outcome,
+                        Err((_, escape)) => {
+                            left_box.push((i, escape));
+                            (false, max_steps)
+                        }
+                    };
                     settled &= run_settled;
                     steps = steps.max(run_steps);
                     displacements[i].keep_larger(p, offset, world.position(probe));
                     // The next run starts without this one's contact pairs.
                     world.park(probe);
-                    if displacements[i].distance > params.threshold {
+                    if displacements[i].distance > params.threshold
+                        || left_box.last().is_some_and(|(j, _)| *j == i)
+                    {
                         break; // unstable already: a nudge cannot say more
                     }
                 }
@@ -316,15 +365,28 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
     }
     let unstable = displacements
         .iter()
-        .filter(|d| d.distance > params.threshold)
+        .filter(|d| d.distance > params.threshold || left_box.iter().any(|(i, _)| *i == d.particle))
         .map(|d| d.particle)
+        .collect();
+    let left_box = left_box
+        .into_iter()
+        .map(|(i, escape)| LeftBox {
+            particle: i,
+            draw: packing.particles[i].draw,
+            how: escape.describe(),
+        })
         .collect();
     Ok(PhysicsReport {
         params: PhysicsCheckParams { solver, ..*params },
         settled,
         time: steps as f64 * solver.dt,
         unstable,
-        max_distance: displacements.iter().map(|d| d.distance).fold(0.0, f64::max),
+        max_distance: displacements
+            .iter()
+            .map(|d| d.distance)
+            .filter(|d| d.is_finite())
+            .fold(0.0, f64::max),
         displacements,
+        left_box,
     })
 }
