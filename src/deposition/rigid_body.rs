@@ -77,9 +77,9 @@ pub enum PileMode {
 /// (ΔH 10 mm, stop after 10 discards) with presets A, B and C, in a prototype with the same world
 /// set-up and its own random draws, 60 seeds per preset, unless stated. Re-measured in grainpack
 /// with the defaults (pcg seeds 1–20 per preset, `cargo bench --bench deposition`): deepest
-/// disk–disk overlap 0.0018 / 0.0037 / 0.0068 mm (A / B / C), 496 / 459 / 415 steps per trial
-/// (461 / 419 / 374 before the crest nudge), no disk unsettled; one-step agreement with the envelope within 0.5 mm
-/// 89–90 % both ways (README).
+/// disk–disk overlap 0.0018 / 0.0038 / 0.0068 mm (A / B / C), 495 / 459 / 416 steps per trial
+/// (460 / 419 / 375 without the crest nudge), no disk unsettled; one-step agreement with the
+/// exact rolling rests in the comparison report (README).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RigidBodyParams {
@@ -132,9 +132,9 @@ pub struct RigidBodyParams {
     /// stops after this distance of free travel, given again (up to [`MAX_CREST_NUDGES`] times)
     /// while the disk is quiet on a crest, so that a disk of any size leaves the slope on which
     /// it creeps too slowly for the settle test. Measured, pcg seeds 1–20 of A / B / C
-    /// (`cargo bench --bench deposition`): rests on a crest 15 / 21 / 36 with 0, none with the
-    /// default, one nudge in each of 17 / 27 / 52 trials (of 893 / 1,026 / 1,422); steps per
-    /// trial 461 / 419 / 374 → 496 / 459 / 415, the deepest overlap unchanged.
+    /// (`cargo bench --bench deposition`): rests on a crest 14 / 21 / 36 with 0, none with the
+    /// default, one nudge in each of 16 / 27 / 52 trials (of 893 / 1,026 / 1,421); steps per
+    /// trial 460 / 419 / 375 → 495 / 459 / 416, the deepest overlap unchanged.
     #[serde(default = "default_crest_nudge")]
     pub crest_nudge: Mm,
 }
