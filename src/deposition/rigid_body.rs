@@ -146,7 +146,7 @@ impl RigidBodyParams {
             } else {
                 Err(Error::flag(
                     name,
-                    format!("must be a positive number, got {v}"),
+                    format!("must be a positive number, got {}", crate::error::num(v)),
                 ))
             }
         };
@@ -156,7 +156,10 @@ impl RigidBodyParams {
             } else {
                 Err(Error::flag(
                     name,
-                    format!("must be a non-negative number, got {v}"),
+                    format!(
+                        "must be a non-negative number, got {}",
+                        crate::error::num(v)
+                    ),
                 ))
             }
         };
