@@ -69,7 +69,7 @@ impl<R: Read> Read for Capped<R> {
 /// Set once a [`Capped`] reader has been asked for more than its cap.
 type Exceeded = Rc<Cell<bool>>;
 
-fn open_capped(path: &Path, cap: u64) -> Result<(Capped<BufReader<File>>, Exceeded)> {
+fn open_capped(path: &Path, cap: u64) -> Result<(Capped<File>, Exceeded)> {
     let file = File::open(path).map_err(io_error(path))?;
     let meta = file.metadata().map_err(io_error(path))?;
     if meta.is_dir() {
@@ -81,7 +81,7 @@ fn open_capped(path: &Path, cap: u64) -> Result<(Capped<BufReader<File>>, Exceed
     let exceeded = Rc::new(Cell::new(false));
     Ok((
         Capped {
-            inner: BufReader::with_capacity(1 << 16, file),
+            inner: file,
             left: cap,
             exceeded: exceeded.clone(),
         },
@@ -91,9 +91,9 @@ fn open_capped(path: &Path, cap: u64) -> Result<(Capped<BufReader<File>>, Exceed
 
 /// Reads a small text file (a grading, a scenario) whole, up to [`MAX_SMALL_FILE_BYTES`].
 pub fn read_text(path: &Path) -> Result<String> {
-    let (mut reader, exceeded) = open_capped(path, MAX_SMALL_FILE_BYTES)?;
+    let (reader, exceeded) = open_capped(path, MAX_SMALL_FILE_BYTES)?;
     let mut text = String::new();
-    match reader.read_to_string(&mut text) {
+    match BufReader::new(reader).read_to_string(&mut text) {
         Ok(_) => Ok(text),
         Err(_) if exceeded.get() => Err(too_large(path, MAX_SMALL_FILE_BYTES)),
         Err(source) => Err(Error::Io {
@@ -118,7 +118,8 @@ pub fn parse_json<T: DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
 }
 
 /// A reader that keeps a copy of what it has read until [`Recorder::replay`], so that the
-/// `format` tag can be looked at first and the stream then parsed from its start.
+/// `format` tag can be looked at first and the stream then parsed from its start (the copy is
+/// the first buffer or two: the tag is the first field of every file grainpack writes).
 struct Recorder<R> {
     inner: R,
     seen: Vec<u8>,
@@ -175,7 +176,10 @@ pub fn read_tagged_json<T: DeserializeOwned>(path: &Path, expected: &str) -> Res
     };
     let tag = RefCell::new(None);
     let peek = {
-        let mut de = serde_json::Deserializer::from_reader(&mut recorder);
+        // serde_json reads a byte at a time: the buffer sits right under it, the recorder below
+        // sees whole chunks (replaying them all restores the stream whatever was consumed).
+        let mut de =
+            serde_json::Deserializer::from_reader(BufReader::with_capacity(1 << 16, &mut recorder));
         serde::Deserializer::deserialize_map(&mut de, TagPeek(&tag))
     };
     if exceeded.get() {
@@ -187,7 +191,8 @@ pub fn read_tagged_json<T: DeserializeOwned>(path: &Path, expected: &str) -> Res
         }
     }
     check_tag(path, expected, tag.into_inner())?;
-    let mut de = serde_json::Deserializer::from_reader(recorder.replay());
+    let mut de =
+        serde_json::Deserializer::from_reader(BufReader::with_capacity(1 << 16, recorder.replay()));
     let too_large_or = |e| {
         if exceeded.get() {
             too_large(path, MAX_DATA_FILE_BYTES)
