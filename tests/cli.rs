@@ -827,3 +827,28 @@ fn negative_values_reach_the_validator_which_names_the_flag() {
         fails_with(&dir, &args, needle);
     }
 }
+
+#[test]
+fn compare_off_a_terminal_prints_each_phase_start_and_end_with_its_duration_on_stderr() {
+    let dir = TempDir::new().unwrap();
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/compare/tiny.toml");
+    let out_dir = dir.path().join("tiny");
+    let out = grainpack(
+        dir.path(),
+        &["compare", scenario, "-o", out_dir.to_str().unwrap()],
+    );
+    let err = stderr(&out);
+    assert!(out.status.success(), "{err}");
+    for phase in ["ensemble", "replays", "sweeps", "failures", "boundary"] {
+        assert!(
+            err.contains(&format!("grainpack: {phase}: started (")),
+            "{phase} start: {err}"
+        );
+        let done = err
+            .lines()
+            .find(|l| l.starts_with(&format!("grainpack: {phase}: done, ")))
+            .unwrap_or_else(|| panic!("{phase} end: {err}"));
+        assert!(done.ends_with(" s"), "{done}");
+    }
+    assert!(stdout(&out).is_empty(), "progress goes to stderr only");
+}

@@ -6,7 +6,7 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use grainpack::compare::failures::run_failures;
-use grainpack::compare::{run_scenario, Comparison, Progress, Scenario};
+use grainpack::compare::{run_scenario, Comparison, Progress, Scenario, StrategyName};
 use grainpack::deposition::{RigidBodyDeposition, RigidBodyParams, StopRule};
 use grainpack::grading::Grading;
 use grainpack::packing::BoxSpec;
@@ -46,6 +46,8 @@ fn the_tiny_scenario_produces_every_table_and_figure() {
         "report.md",
         "report.json",
         "timings.json",
+        "timings.md",
+        "timings_speed_accuracy.svg",
         "packings_A.svg",
         "packings_C.svg",
         "rose_A.svg",
@@ -72,13 +74,38 @@ fn the_tiny_scenario_produces_every_table_and_figure() {
         "## 4. Speed against accuracy",
         "## 5. Where methods fail",
         "## 6. Boundary effect",
-        "## Timings (machine-dependent)",
+        "## 7. What each phase costs",
     ] {
         assert!(md.contains(heading), "missing {heading}");
     }
+    // The report holds no time: a rerun leaves a committed report unchanged.
+    assert!(
+        !md.contains(" s in all"),
+        "report.md has no wall-clock time"
+    );
+    let timings = std::fs::read_to_string(dir.path().join("timings.md")).unwrap();
+    for phase in ["ensemble", "replays", "sweeps", "failures", "boundary"] {
+        assert!(
+            timings.contains(&format!("| {phase} |")),
+            "timings.md lists the {phase} phase: {timings}"
+        );
+    }
     let r = &comparison.report;
     assert_eq!(r.ensemble.len(), 2 * 3, "2 gradings × 3 strategies");
-    assert_eq!(r.runs.len(), 2 * 2 * 3);
+    // Two seeds each, but rapier-dynamic on the first only (`strategy_seeds`).
+    assert_eq!(r.runs.len(), 2 * (2 + 2 + 1));
+    for row in &r.ensemble {
+        let expected = if row.strategy == StrategyName::RapierDynamic {
+            1
+        } else {
+            2
+        };
+        assert_eq!(row.particles.n, expected, "{row:?}");
+    }
+    assert_eq!(
+        r.boundary.as_ref().unwrap().solver.as_deref(),
+        Some("1/240 s, 480 Hz")
+    );
     assert!(r
         .agreement
         .as_ref()
@@ -100,7 +127,7 @@ fn the_report_is_the_same_on_one_thread_and_on_two() {
 
 #[test]
 fn the_tiny_reports_markdown_matches_its_snapshot() {
-    insta::assert_snapshot!("tiny_report", report_markdown(&two_threads().report, None));
+    insta::assert_snapshot!("tiny_report", report_markdown(&two_threads().report));
 }
 
 #[test]
@@ -238,7 +265,7 @@ fn an_extreme_size_ratio_is_packed_by_both_strategies_and_compared() {
 #[test]
 fn middle_product_degeneration_is_counted_and_reported_with_the_packs_error() {
     let scenario = tiny();
-    let failures = run_failures(&scenario, &two_threads().ensemble).unwrap();
+    let failures = run_failures(&scenario, &two_threads().ensemble, &Progress::hidden()).unwrap();
     let g = &failures.generator;
     assert_eq!(g.seed_pairs, 50);
     assert!(g.fell_to_zero + g.cycled > 0);
@@ -275,6 +302,9 @@ fn a_scenario_with_bad_fields_is_an_error_naming_the_field() {
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"Z\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n", "gradings[0]"),
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\nmax_discards = \"x\"\n", "max_discards: invalid type"),
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n[box]\nwidth = -5.0\nheight = 125.0\noverfill = 10.0\n", "box.width"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\nstrategy_seeds = { rapier-fixed = 1 }\n", "strategy_seeds.rapier-fixed: is not one of `strategies`"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\nstrategy_seeds = { envelope = 3 }\n", "strategy_seeds.envelope: must be within 1-2"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n[boundary]\nsolver = { steps_per_second = 0.0, contact_hz = 480.0 }\n", "boundary.solver.steps_per_second"),
     ];
     for (i, (text, needle)) in cases.iter().enumerate() {
         let path = dir.path().join(format!("s{i}.toml"));

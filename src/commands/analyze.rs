@@ -49,6 +49,7 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
             &[RoseSeries {
                 label: &label,
                 histogram: &analysis.contact_angle_histogram,
+                colour: None,
             }],
             &RoseOptions {
                 title: format!("Contact plane angles: {name}"),
@@ -65,6 +66,7 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
             &[GradingSeries {
                 label: &label,
                 grading: &analysis.grading,
+                colour: None,
             }],
             &GradingPlotOptions {
                 title: format!("Grading by mass: {name}"),

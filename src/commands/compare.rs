@@ -19,7 +19,7 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
         .num_threads(threads)
         .build()
         .map_err(|e| Error::flag("--threads", e.to_string()))?;
-    let progress = Progress::on_terminal();
+    let progress = Progress::for_stderr();
     let comparison = pool.install(|| run_scenario(&scenario, &progress))?;
     write_comparison(&comparison, &output)?;
     eprintln!(

@@ -8,6 +8,9 @@
 //! it falls below the seed-to-seed standard deviation of the whole box's void ratio at B, and the
 //! report gives the particle count from which on it stays so.
 //!
+//! The rigid-body runs may use a cheaper solver setting than the ensemble (`boundary.solver`):
+//! a void ratio does not need the 0.02 mm one-step accuracy of the defaults.
+//!
 //! The paper's stop rule (10 discards) is scaled with the width (10 × B / 250 mm): with a fixed
 //! count a wide box stops as soon as a few local heaps reach H + ΔH, half empty elsewhere, and
 //! the study would measure that instead of the walls.
@@ -18,7 +21,8 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::ensemble::{build_strategy, make_packing};
+use super::ensemble::{build_strategy_with, make_packing};
+use super::progress::Progress;
 use super::scenario::{Scenario, StrategyName};
 use super::stats::Summary;
 use crate::analysis::{void_ratio, Window};
@@ -50,12 +54,15 @@ pub struct BoundaryRow {
 pub struct BoundaryStudy {
     pub grading: String,
     pub wall_band: Mm,
+    /// The rigid-body runs' time step and contact stiffness, when not the strategies' defaults.
+    pub solver: Option<String>,
     pub rows: Vec<BoundaryRow>,
     /// (strategy, width, mean particles); `None` width when no width below the widest qualifies.
     pub threshold: Vec<(StrategyName, Option<Mm>, Option<f64>)>,
 }
 
-pub fn run_boundary(scenario: &Scenario) -> Result<BoundaryStudy> {
+/// Runs the study as the progress phase `boundary` (one unit per packing).
+pub fn run_boundary(scenario: &Scenario, progress: &Progress) -> Result<BoundaryStudy> {
     let settings = &scenario.boundary;
     let grading = scenario.grading(&settings.grading)?;
     let stop_rule = |width: Mm| StopRule {
@@ -74,6 +81,7 @@ pub fn run_boundary(scenario: &Scenario) -> Result<BoundaryStudy> {
                 .flat_map(move |&w| settings.seeds.seeds().map(move |seed| (s, w, seed)))
         })
         .collect();
+    progress.start("boundary", tasks.len());
     let measured: Vec<(usize, f64, f64)> = tasks
         .par_iter()
         .map(|&(strategy, width, seed)| {
@@ -82,7 +90,7 @@ pub fn run_boundary(scenario: &Scenario) -> Result<BoundaryStudy> {
                 ..scenario.box_spec
             };
             let packing = make_packing(
-                build_strategy(strategy)?.as_mut(),
+                build_strategy_with(strategy, settings.solver.as_ref())?.as_mut(),
                 &grading,
                 scenario.rng,
                 Seed::Pcg(seed),
@@ -97,9 +105,11 @@ pub fn run_boundary(scenario: &Scenario) -> Result<BoundaryStudy> {
             };
             let e_interior = void_ratio(&packing, &interior)?.void_ratio;
             let e_box = void_ratio(&packing, &Window::of_box(&box_spec))?.void_ratio;
+            progress.tick();
             Ok((packing.particles.len(), e_interior, e_box))
         })
         .collect::<Result<_>>()?;
+    progress.finish();
     let per_width = settings.seeds.count;
     let mut rows = Vec::new();
     let mut threshold = Vec::new();
@@ -144,6 +154,16 @@ pub fn run_boundary(scenario: &Scenario) -> Result<BoundaryStudy> {
     Ok(BoundaryStudy {
         grading: grading.label(),
         wall_band: settings.wall_band,
+        solver: settings
+            .solver
+            .as_ref()
+            .filter(|_| {
+                settings
+                    .strategies
+                    .iter()
+                    .any(|&s| s != StrategyName::Envelope)
+            })
+            .map(|s| s.label()),
         rows,
         threshold,
     })

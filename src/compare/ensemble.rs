@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::progress::Progress;
-use super::scenario::{Scenario, StrategyName};
+use super::scenario::{Scenario, SolverSetting, StrategyName};
 use crate::analysis::{analyze_detected, default_contact_tolerance, AngleHistogram, Window};
 use crate::deposition::{
     deposit, Deposition, EnvelopeDeposition, PileMode, RigidBodyDeposition, RigidBodyParams,
@@ -22,16 +22,23 @@ use crate::validate::{check_geometry, check_physics, unsupported_disks, PhysicsC
 
 /// The strategy a scenario names, with its default parameters.
 pub fn build_strategy(name: StrategyName) -> Result<Box<dyn Deposition>> {
+    build_strategy_with(name, None)
+}
+
+/// The strategy a scenario names; a rigid-body strategy with `solver`'s time step and contact
+/// stiffness when given (the envelope ignores it).
+pub fn build_strategy_with(
+    name: StrategyName,
+    solver: Option<&SolverSetting>,
+) -> Result<Box<dyn Deposition>> {
+    let rigid = |pile| {
+        let params = solver.map_or_else(RigidBodyParams::default, SolverSetting::params);
+        RigidBodyDeposition::new(RigidBodyParams { pile, ..params })
+    };
     Ok(match name {
         StrategyName::Envelope => Box::new(EnvelopeDeposition::default()),
-        StrategyName::RapierFixed => Box::new(RigidBodyDeposition::new(RigidBodyParams {
-            pile: PileMode::Fixed,
-            ..RigidBodyParams::default()
-        })?),
-        StrategyName::RapierDynamic => Box::new(RigidBodyDeposition::new(RigidBodyParams {
-            pile: PileMode::Dynamic,
-            ..RigidBodyParams::default()
-        })?),
+        StrategyName::RapierFixed => Box::new(rigid(PileMode::Fixed)?),
+        StrategyName::RapierDynamic => Box::new(rigid(PileMode::Dynamic)?),
     })
 }
 
@@ -148,8 +155,22 @@ pub fn run_ensemble(scenario: &Scenario, progress: &Progress) -> Result<Ensemble
         .iter()
         .map(|g| Ok((g.clone(), scenario.grading(g)?)))
         .collect::<Result<_>>()?;
-    let tasks: Vec<(usize, u64)> = (0..gradings.len())
-        .flat_map(|g| scenario.seeds.seeds().map(move |s| (g, s)))
+    // One task per packing, in (grading, seed, strategy) order, so that a strategy run on fewer
+    // seeds (`strategy_seeds`) leaves no thread idle behind a long task.
+    let tasks: Vec<(usize, u64, StrategyName)> = (0..gradings.len())
+        .flat_map(|g| {
+            scenario
+                .seeds
+                .seeds()
+                .enumerate()
+                .flat_map(move |(i, seed)| {
+                    scenario
+                        .strategies
+                        .iter()
+                        .filter(move |&&s| i < scenario.seed_count(s))
+                        .map(move |&s| (g, seed, s))
+                })
+        })
         .collect();
     let stop_rule = scenario.stop_rule();
     let physics = scenario.physics_check.then(|| PhysicsCheckParams {
@@ -158,31 +179,24 @@ pub fn run_ensemble(scenario: &Scenario, progress: &Progress) -> Result<Ensemble
         ..PhysicsCheckParams::default()
     });
     progress.start("ensemble", tasks.len());
-    let results: Vec<Vec<(RunRecord, Packing, f64)>> = tasks
+    let results: Vec<(RunRecord, Packing, f64)> = tasks
         .par_iter()
-        .map(|&(g, seed)| {
+        .map(|&(g, seed, strategy)| {
             let (name, grading) = &gradings[g];
-            let runs = scenario
-                .strategies
-                .iter()
-                .map(|&strategy| {
-                    let mut deposition = build_strategy(strategy)?;
-                    let start = Instant::now();
-                    let packing = make_packing(
-                        deposition.as_mut(),
-                        grading,
-                        scenario.rng,
-                        Seed::Pcg(seed),
-                        scenario.box_spec,
-                        &stop_rule,
-                    )?;
-                    let seconds = start.elapsed().as_secs_f64();
-                    let record = record_of(&packing, name, seed, strategy, physics.as_ref())?;
-                    Ok((record, packing, seconds))
-                })
-                .collect::<Result<Vec<_>>>();
+            let mut deposition = build_strategy(strategy)?;
+            let start = Instant::now();
+            let packing = make_packing(
+                deposition.as_mut(),
+                grading,
+                scenario.rng,
+                Seed::Pcg(seed),
+                scenario.box_spec,
+                &stop_rule,
+            )?;
+            let seconds = start.elapsed().as_secs_f64();
+            let record = record_of(&packing, name, seed, strategy, physics.as_ref())?;
             progress.tick();
-            runs
+            Ok((record, packing, seconds))
         })
         .collect::<Result<_>>()?;
     progress.finish();
@@ -191,7 +205,7 @@ pub fn run_ensemble(scenario: &Scenario, progress: &Progress) -> Result<Ensemble
         packings: Vec::new(),
         seconds: Vec::new(),
     };
-    for (record, packing, seconds) in results.into_iter().flatten() {
+    for (record, packing, seconds) in results {
         ensemble.records.push(record);
         ensemble.packings.push(packing);
         ensemble.seconds.push(seconds);

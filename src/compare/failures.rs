@@ -10,6 +10,7 @@ use serde::Serialize;
 
 use super::agreement::{replay_classified, AgreementSummary};
 use super::ensemble::{make_packing, Ensemble};
+use super::progress::Progress;
 use super::scenario::{Scenario, StrategyName};
 use crate::deposition::{EnvelopeDeposition, RigidBodyDeposition, RigidBodyParams};
 use crate::draws::DrawSource;
@@ -149,6 +150,7 @@ fn probe(
     grading: &Grading,
     params: RigidBodyParams,
     setting: String,
+    progress: &Progress,
 ) -> Result<SolverProbe> {
     let stop_rule = scenario.stop_rule();
     let mut result = SolverProbe {
@@ -182,6 +184,7 @@ fn probe(
             Err(e @ Error::Deposition { .. }) => result.errors.push(format!("seed {seed}: {e}")),
             Err(e) => return Err(e),
         }
+        progress.tick();
     }
     Ok(result)
 }
@@ -249,15 +252,22 @@ fn degeneration(settings: &super::scenario::FailureSettings) -> GeneratorDegener
     }
 }
 
-/// Runs every failure-mode probe of the scenario.
-pub fn run_failures(scenario: &Scenario, ensemble: &Ensemble) -> Result<FailureModes> {
+/// Runs every failure-mode probe of the scenario, as the progress phase `failures` (one unit per
+/// probe packing, and one for the generator).
+pub fn run_failures(
+    scenario: &Scenario,
+    ensemble: &Ensemble,
+    progress: &Progress,
+) -> Result<FailureModes> {
     let settings = &scenario.failures;
+    progress.start("failures", 3 * settings.seeds.count + 1);
     let base = scenario.grading(&scenario.gradings[0])?;
     let coarse_solver = probe(
         scenario,
         &base,
         settings.coarse_solver.params(),
         format!("{}, grading {}", settings.coarse_solver.label(), base.name),
+        progress,
     )?;
     let short_step_limit = probe(
         scenario,
@@ -270,6 +280,7 @@ pub fn run_failures(scenario: &Scenario, ensemble: &Ensemble) -> Result<FailureM
             "max_steps {}, grading {}",
             settings.short_max_steps, base.name
         ),
+        progress,
     )?;
 
     let extreme_grading = scenario.extreme_grading();
@@ -308,6 +319,7 @@ pub fn run_failures(scenario: &Scenario, ensemble: &Ensemble) -> Result<FailureM
         let mut rigid = RigidBodyDeposition::new(RigidBodyParams::default())?;
         let dx = crate::deposition::EnvelopeParams::default().dx;
         replayed.extend(replay_classified(&mut rigid, &envelope, true, dx, 0, seed)?);
+        progress.tick();
     }
     let diameters: Vec<Mm> = extreme_grading.classes.iter().map(|c| c.diameter).collect();
     let extreme = ExtremeGrading {
@@ -326,11 +338,14 @@ pub fn run_failures(scenario: &Scenario, ensemble: &Ensemble) -> Result<FailureM
         rapier_unsettled,
         agreement: AgreementSummary::of(&replayed),
     };
+    let generator = degeneration(settings);
+    progress.tick();
+    progress.finish();
     Ok(FailureModes {
         lids: lid_counts(scenario, ensemble),
         coarse_solver,
         short_step_limit,
         extreme,
-        generator: degeneration(settings),
+        generator,
     })
 }

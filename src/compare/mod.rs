@@ -24,7 +24,7 @@ pub mod scenario;
 pub mod stats;
 pub mod sweep;
 
-pub use progress::Progress;
+pub use progress::{PhaseTiming, Progress, ProgressMode};
 pub use scenario::{Scenario, StrategyName, DEFAULT_SCENARIO};
 
 use std::time::Instant;
@@ -68,6 +68,8 @@ pub struct ScenarioSummary {
     pub seeds: [u64; 2],
     pub rng: RngKind,
     pub strategies: Vec<StrategyName>,
+    /// Strategies run on only the first N seeds.
+    pub strategy_seeds: std::collections::BTreeMap<StrategyName, usize>,
     pub max_discards: usize,
 }
 
@@ -155,7 +157,8 @@ pub struct StrategyTiming {
     pub seconds_per_disk: f64,
 }
 
-/// Machine-dependent figures: `timings.json`, and the last section of report.md.
+/// Machine-dependent figures: `timings.json` and `timings.md`, beside the report but apart from
+/// it, so that a regenerated report differs from the committed one only where results do.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Timings {
     pub threads: usize,
@@ -164,6 +167,8 @@ pub struct Timings {
     pub runs: Vec<RunTiming>,
     /// Per sweep point, in the report's sweep order.
     pub sweep_seconds_per_disk: Vec<f64>,
+    /// Each phase of the run (ensemble, replays, sweeps, failures, boundary), in order.
+    pub phases: Vec<PhaseTiming>,
 }
 
 /// A finished comparison: the report, its timings, and what the figures are drawn from.
@@ -220,8 +225,12 @@ fn run_agreement(
     ensemble: &Ensemble,
     progress: &Progress,
 ) -> Result<(AgreementSection, Vec<ReplayedDisk>)> {
+    // The seeds both strategies ran on.
+    let seeds = scenario
+        .seed_count(StrategyName::Envelope)
+        .min(scenario.seed_count(StrategyName::RapierFixed));
     let tasks: Vec<(usize, u64)> = (0..scenario.gradings.len())
-        .flat_map(|g| scenario.seeds.seeds().map(move |s| (g, s)))
+        .flat_map(|g| scenario.seeds.seeds().take(seeds).map(move |s| (g, s)))
         .collect();
     progress.start("replays", tasks.len());
     let results: Vec<(Vec<ReplayedDisk>, Vec<ReplayedDisk>)> = tasks
@@ -283,26 +292,11 @@ fn run_agreement(
     Ok((AgreementSection { rows, worst }, replayed))
 }
 
-/// Runs one optional study of the report as its own progress phase; `None` when disabled.
-fn phase<T>(
-    progress: &Progress,
-    name: &str,
-    enabled: bool,
-    run: impl FnOnce() -> Result<T>,
-) -> Result<Option<T>> {
-    if !enabled {
-        return Ok(None);
-    }
-    progress.start(name, 1);
-    let result = run();
-    progress.finish();
-    result.map(Some)
-}
-
 /// Runs a scenario: the ensemble, then each enabled study. Deterministic whatever rayon's thread
 /// count, apart from [`Timings`].
 pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparison> {
     let start = Instant::now();
+    let earlier_phases = progress.phases().len();
     let ensemble = ensemble::run_ensemble(scenario, progress)?;
     let has = |s| scenario.strategies.contains(&s);
     let (agreement, replayed) = if scenario.agreement.enabled
@@ -314,15 +308,21 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
     } else {
         (None, Vec::new())
     };
-    let sweep = phase(progress, "sweeps", scenario.sweep.enabled, || {
-        sweep::run_sweep(scenario)
-    })?;
-    let failures = phase(progress, "failures", scenario.failures.enabled, || {
-        failures::run_failures(scenario, &ensemble)
-    })?;
-    let boundary = phase(progress, "boundary", scenario.boundary.enabled, || {
-        boundary::run_boundary(scenario)
-    })?;
+    let sweep = scenario
+        .sweep
+        .enabled
+        .then(|| sweep::run_sweep(scenario, progress))
+        .transpose()?;
+    let failures = scenario
+        .failures
+        .enabled
+        .then(|| failures::run_failures(scenario, &ensemble, progress))
+        .transpose()?;
+    let boundary = scenario
+        .boundary
+        .enabled
+        .then(|| boundary::run_boundary(scenario, progress))
+        .transpose()?;
 
     let runs: Vec<RunTiming> = ensemble
         .records
@@ -373,6 +373,7 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
             ],
             rng: scenario.rng,
             strategies: scenario.strategies.clone(),
+            strategy_seeds: scenario.strategy_seeds.clone(),
             max_discards: scenario.max_discards,
         },
         ensemble: ensemble_rows(scenario, &ensemble),
@@ -388,6 +389,7 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         strategies,
         runs,
         sweep_seconds_per_disk: sweep.map(|s| s.seconds_per_disk).unwrap_or_default(),
+        phases: progress.phases().split_off(earlier_phases),
     };
     Ok(Comparison {
         report,

@@ -1,56 +1,183 @@
-//! A progress bar on a terminal (indicatif), silent elsewhere; one per phase of a comparison.
+//! Progress of a comparison run, one phase at a time, on standard error: a moving bar on a
+//! terminal (indicatif); elsewhere (a file, a pipe, CI) one line when a phase starts, one when it
+//! ends with its duration, and a heartbeat line on long phases, so that a log shows the run is
+//! alive and where its time went. Every phase's duration is recorded either way
+//! ([`Progress::phases`]), for the report's timings.
 
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc::{self, RecvTimeoutError, Sender};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::Serialize;
 
-/// Progress of the phases of a comparison run. `Progress::hidden()` draws nothing (tests, pipes).
+/// How progress is shown.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProgressMode {
+    /// Nothing is printed (tests, the library's default).
+    Hidden,
+    /// A bar per phase (standard error is a terminal).
+    Bars,
+    /// Plain lines: phase start, heartbeat, phase end with its duration.
+    Lines,
+}
+
+/// Wall-clock cost of one phase of a run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PhaseTiming {
+    pub phase: String,
+    /// The units of work the phase counted (packings, replays, settings…).
+    pub tasks: usize,
+    pub seconds: f64,
+}
+
+/// The running phase.
+struct Phase {
+    name: String,
+    total: usize,
+    done: Arc<AtomicUsize>,
+    start: Instant,
+    bar: Option<ProgressBar>,
+    /// Dropping the sender stops the heartbeat thread.
+    heartbeat: Option<(Sender<()>, JoinHandle<()>)>,
+}
+
+/// Progress of the phases of a comparison. Phases run one after the other; `tick` may be called
+/// from any thread.
 pub struct Progress {
-    visible: bool,
-    bar: Mutex<Option<ProgressBar>>,
+    mode: ProgressMode,
+    /// Off a terminal, a line every this often during a phase.
+    heartbeat: Duration,
+    current: Mutex<Option<Phase>>,
+    done: Mutex<Vec<PhaseTiming>>,
 }
 
 impl Progress {
-    /// Draws on standard error when it is a terminal.
-    pub fn on_terminal() -> Self {
+    pub fn new(mode: ProgressMode) -> Self {
+        Progress {
+            mode,
+            heartbeat: Duration::from_secs(10),
+            current: Mutex::new(None),
+            done: Mutex::new(Vec::new()),
+        }
+    }
+
+    /// Bars when standard error is a terminal, lines otherwise.
+    pub fn for_stderr() -> Self {
         use std::io::IsTerminal;
-        Progress {
-            visible: std::io::stderr().is_terminal(),
-            bar: Mutex::new(None),
-        }
+        Self::new(if std::io::stderr().is_terminal() {
+            ProgressMode::Bars
+        } else {
+            ProgressMode::Lines
+        })
     }
 
+    /// Prints nothing; still records the phases' durations.
     pub fn hidden() -> Self {
-        Progress {
-            visible: false,
-            bar: Mutex::new(None),
-        }
+        Self::new(ProgressMode::Hidden)
     }
 
-    /// Starts a phase of `total` steps.
+    /// The heartbeat interval of [`ProgressMode::Lines`] (default 10 s).
+    pub fn with_heartbeat(mut self, every: Duration) -> Self {
+        self.heartbeat = every;
+        self
+    }
+
+    /// Starts a phase of `total` units (ending the previous one if it is still open).
     pub fn start(&self, phase: &str, total: usize) {
-        if !self.visible {
-            return;
-        }
-        let bar = ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
-        bar.set_style(
-            ProgressStyle::with_template("{prefix:>12} [{bar:40}] {pos}/{len} {elapsed}")
-                .expect("valid template")
-                .progress_chars("=> "),
-        );
-        bar.set_prefix(phase.to_string());
-        *self.bar.lock().expect("progress lock") = Some(bar);
+        self.finish();
+        let done = Arc::new(AtomicUsize::new(0));
+        let bar = (self.mode == ProgressMode::Bars).then(|| {
+            let bar =
+                ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
+            bar.set_style(
+                ProgressStyle::with_template("{prefix:>10} [{bar:40}] {pos}/{len} {elapsed}")
+                    .expect("valid template")
+                    .progress_chars("=> "),
+            );
+            bar.set_prefix(phase.to_string());
+            // Redraw the elapsed time even while no unit finishes.
+            bar.enable_steady_tick(Duration::from_millis(250));
+            bar
+        });
+        let heartbeat = (self.mode == ProgressMode::Lines).then(|| {
+            eprintln!("grainpack: {phase}: started ({total} tasks)");
+            let (stop, wait) = mpsc::channel::<()>();
+            let (name, done, every, start) = (
+                phase.to_string(),
+                done.clone(),
+                self.heartbeat,
+                Instant::now(),
+            );
+            let thread = std::thread::spawn(move || {
+                while let Err(RecvTimeoutError::Timeout) = wait.recv_timeout(every) {
+                    eprintln!(
+                        "grainpack: {name}: {}/{total} after {:.0} s",
+                        done.load(Ordering::Relaxed),
+                        start.elapsed().as_secs_f64()
+                    );
+                }
+            });
+            (stop, thread)
+        });
+        *self.current.lock().expect("progress lock") = Some(Phase {
+            name: phase.to_string(),
+            total,
+            done,
+            start: Instant::now(),
+            bar,
+            heartbeat,
+        });
     }
 
+    /// One unit of the current phase is done.
     pub fn tick(&self) {
-        if let Some(bar) = self.bar.lock().expect("progress lock").as_ref() {
-            bar.inc(1);
+        if let Some(phase) = self.current.lock().expect("progress lock").as_ref() {
+            phase.done.fetch_add(1, Ordering::Relaxed);
+            if let Some(bar) = &phase.bar {
+                bar.inc(1);
+            }
         }
     }
 
+    /// Ends the current phase, if any, and records its duration.
     pub fn finish(&self) {
-        if let Some(bar) = self.bar.lock().expect("progress lock").take() {
+        let Some(phase) = self.current.lock().expect("progress lock").take() else {
+            return;
+        };
+        let seconds = phase.start.elapsed().as_secs_f64();
+        if let Some((stop, thread)) = phase.heartbeat {
+            drop(stop);
+            let _ = thread.join();
+        }
+        if let Some(bar) = phase.bar {
             bar.finish_and_clear();
         }
+        if self.mode != ProgressMode::Hidden {
+            eprintln!(
+                "grainpack: {}: done, {} tasks in {seconds:.1} s",
+                phase.name,
+                phase.done.load(Ordering::Relaxed)
+            );
+        }
+        self.done.lock().expect("progress lock").push(PhaseTiming {
+            phase: phase.name,
+            tasks: phase.total,
+            seconds,
+        });
+    }
+
+    /// The phases finished so far, in order.
+    pub fn phases(&self) -> Vec<PhaseTiming> {
+        self.done.lock().expect("progress lock").clone()
+    }
+}
+
+impl Drop for Progress {
+    fn drop(&mut self) {
+        // A run that failed mid-phase: stop the heartbeat and clear the bar.
+        self.finish();
     }
 }

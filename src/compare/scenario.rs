@@ -196,6 +196,12 @@ pub struct BoundarySettings {
     pub wall_band: Mm,
     /// Strategies to run (default envelope only).
     pub strategies: Vec<StrategyName>,
+    /// The time step and contact stiffness of the study's rapier runs (default: the strategies'
+    /// own, 1/480 s and 960 Hz). A void ratio needs far less than the one-step accuracy those
+    /// defaults buy: the sweep's 1/240 s, 480 Hz places 95 % of disks within about 0.05 mm of
+    /// the converged rest, for under half the solver steps, and the wide boxes' rapier runs
+    /// are most of the study's cost.
+    pub solver: Option<SolverSetting>,
 }
 
 impl Default for BoundarySettings {
@@ -210,6 +216,7 @@ impl Default for BoundarySettings {
             widths: vec![250.0, 500.0, 1000.0, 2000.0],
             wall_band: 50.0,
             strategies: vec![StrategyName::Envelope],
+            solver: None,
         }
     }
 }
@@ -233,6 +240,11 @@ pub struct Scenario {
     #[serde(default = "default_rng")]
     pub rng: RngKind,
     pub strategies: Vec<StrategyName>,
+    /// Seeds per strategy: a strategy listed here runs only the first N of `seeds` (default:
+    /// every strategy runs every seed), e.g. `strategy_seeds = { rapier-dynamic = 8 }` for a
+    /// strategy whose packings cost a hundred times the others'.
+    #[serde(default)]
+    pub strategy_seeds: std::collections::BTreeMap<StrategyName, usize>,
     #[serde(default, rename = "box")]
     pub box_spec: BoxSpec,
     /// Default 10, the paper's.
@@ -315,6 +327,14 @@ impl Scenario {
         scenario.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         scenario.validate(path)?;
         Ok(scenario)
+    }
+
+    /// How many of `seeds` the ensemble runs `strategy` on.
+    pub fn seed_count(&self, strategy: StrategyName) -> usize {
+        self.strategy_seeds
+            .get(&strategy)
+            .copied()
+            .unwrap_or(self.seeds.count)
     }
 
     /// The paper's stop rule with the scenario's discard count.
@@ -436,6 +456,18 @@ impl Scenario {
                 ));
             }
         }
+        for (&strategy, &count) in &self.strategy_seeds {
+            let field = format!("strategy_seeds.{}", strategy.label());
+            if !self.strategies.contains(&strategy) {
+                return Err(bad(&field, "is not one of `strategies`".into()));
+            }
+            if count == 0 || count > self.seeds.count {
+                return Err(bad(
+                    &field,
+                    format!("must be within 1-{} (seeds.count)", self.seeds.count),
+                ));
+            }
+        }
         if !(self.physics_friction.is_finite() && self.physics_friction >= 0.0) {
             return Err(bad(
                 "physics_friction",
@@ -514,7 +546,12 @@ impl Scenario {
                 &self.failures.coarse_solver,
             ),
         ];
-        for (field, s) in solvers.chain(others) {
+        let boundary = self
+            .boundary
+            .solver
+            .iter()
+            .map(|s| ("boundary.solver".to_string(), s));
+        for (field, s) in solvers.chain(others).chain(boundary) {
             positive(&format!("{field}.steps_per_second"), s.steps_per_second)?;
             positive(&format!("{field}.contact_hz"), s.contact_hz)?;
             s.params().validate().map_err(under(field))?;

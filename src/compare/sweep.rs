@@ -12,6 +12,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::ensemble::make_packing;
+use super::progress::Progress;
 use super::scenario::{Scenario, SolverSetting};
 use super::stats::{quantile, sorted};
 use crate::deposition::{
@@ -81,7 +82,7 @@ struct Run {
 }
 
 /// The rests of a replay of `piles` by `strategy`, with the time taken and unsettled count.
-fn rests(strategy: &mut dyn Deposition, piles: &[Packing]) -> Result<Run> {
+fn rests(strategy: &mut dyn Deposition, piles: &[Packing], progress: &Progress) -> Result<Run> {
     let start = Instant::now();
     let mut out = Vec::new();
     let mut unsettled = 0;
@@ -91,6 +92,7 @@ fn rests(strategy: &mut dyn Deposition, piles: &[Packing]) -> Result<Run> {
         for (p, d) in packing.particles.iter().zip(&report.disks) {
             out.push(Disk::new(p.x + d.dx, p.y + d.dy, p.r));
         }
+        progress.tick();
     }
     Ok(Run {
         rests: out,
@@ -127,6 +129,15 @@ fn errors(rests: &[Disk], reference: &[Disk]) -> (Mm, Mm, Mm) {
         quantile(&d, 0.95),
         d.last().copied().unwrap_or(0.0),
     )
+}
+
+/// What a method's `cost` counts, for axis labels.
+pub fn cost_unit(method: &str) -> &'static str {
+    match method {
+        "envelope" => "grid points per mm (1 / Δx)",
+        "rapier" => "solver steps per disk",
+        _ => "cost",
+    }
 }
 
 /// The accuracy a setting should reach: 95 % of one-step rests within 0.05 mm of the converged
@@ -187,9 +198,14 @@ pub fn mark_knee(points: &mut [SweepPoint]) {
     }
 }
 
-/// Runs both sweeps on the envelope packings of the sweep's grading and seeds.
-pub fn run_sweep(scenario: &Scenario) -> Result<Sweep> {
+/// Runs both sweeps on the envelope packings of the sweep's grading and seeds, as the progress
+/// phase `sweeps` (one unit per setting and pile, the references included).
+pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
     let settings = &scenario.sweep;
+    progress.start(
+        "sweeps",
+        (settings.dx.len() + settings.rapier.len() + 2) * settings.seeds.count,
+    );
     let grading = scenario.grading(&settings.grading)?;
     let stop_rule = scenario.stop_rule();
     let piles: Vec<Packing> = settings
@@ -240,10 +256,10 @@ pub fn run_sweep(scenario: &Scenario) -> Result<Sweep> {
     };
 
     let envelope = |dx: Mm| EnvelopeDeposition::new(EnvelopeParams { dx });
-    let reference = rests(&mut envelope(settings.dx_reference)?, &piles)?.rests;
+    let reference = rests(&mut envelope(settings.dx_reference)?, &piles, progress)?.rests;
     let mut curve = Vec::new();
     for &dx in &settings.dx {
-        let run = rests(&mut envelope(dx)?, &piles)?;
+        let run = rests(&mut envelope(dx)?, &piles, progress)?;
         let default = dx == EnvelopeParams::default().dx;
         curve.push(point(
             "envelope",
@@ -262,18 +278,19 @@ pub fn run_sweep(scenario: &Scenario) -> Result<Sweep> {
             steps: 0,
         })
     };
-    let reference = rests(&mut rigid(&settings.rapier_reference)?, &piles)?.rests;
+    let reference = rests(&mut rigid(&settings.rapier_reference)?, &piles, progress)?.rests;
     let defaults = RigidBodyParams::default();
     let mut curve = Vec::new();
     for s in &settings.rapier {
         let mut strategy = rigid(s)?;
-        let run = rests(&mut strategy, &piles)?;
+        let run = rests(&mut strategy, &piles, progress)?;
         let p = s.params();
         let default = (p.dt - defaults.dt).abs() < 1e-12 && p.contact_hz == defaults.contact_hz;
         let cost = strategy.steps as f64 / disks as f64;
         curve.push(point("rapier", s.label(), cost, default, run, &reference));
     }
     points.extend(finish(curve));
+    progress.finish();
     Ok(Sweep {
         points,
         seconds_per_disk,

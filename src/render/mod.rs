@@ -3,7 +3,10 @@
 
 mod packing_svg;
 
-pub use packing_svg::{packing_panel, packing_svg, panels_svg, Panel, RenderOptions};
+pub use packing_svg::{
+    fill_for, legend_panel, packing_panel, packing_svg, panels_svg, radius_range, LegendItem,
+    Panel, RenderOptions,
+};
 
 /// `1 particle`, `39 particles`: the count in a picture's caption.
 pub fn particle_count(n: usize) -> String {

@@ -5,6 +5,7 @@ use std::fmt::Write;
 
 use crate::geometry::Disk;
 use crate::packing::{ContactTarget, Packing};
+use crate::Mm;
 
 /// What to draw besides the box and the disks.
 #[derive(Clone, Debug)]
@@ -21,6 +22,12 @@ pub struct RenderOptions {
     /// Extra disks drawn as coloured outlines over the packing, e.g. two methods' rest positions
     /// of one disk (default none).
     pub outlines: Vec<(Disk, &'static str)>,
+    /// Drop points to mark: a triangle above the box and a dotted line down to the floor at each
+    /// x, mm (default none).
+    pub drop_points: Vec<Mm>,
+    /// The radius range the size shading spans (default: the packing's own), so that several
+    /// panels shade one diameter alike.
+    pub size_range: Option<(Mm, Mm)>,
 }
 
 impl Default for RenderOptions {
@@ -31,13 +38,15 @@ impl Default for RenderOptions {
             title: None,
             highlight: Vec::new(),
             outlines: Vec::new(),
+            drop_points: Vec::new(),
+            size_range: None,
         }
     }
 }
 
 /// A fill colour per diameter class, from small (light) to large (dark), so size segregation is
 /// visible at a glance.
-fn fill_for(r: f64, r_min: f64, r_max: f64) -> String {
+pub fn fill_for(r: f64, r_min: f64, r_max: f64) -> String {
     let t = if r_max > r_min {
         (r - r_min) / (r_max - r_min)
     } else {
@@ -109,12 +118,27 @@ pub fn packing_panel(packing: &Packing, options: &RenderOptions) -> Panel {
     let b = &packing.box_spec;
     let s = options.scale;
     let margin = 20.0;
-    let title_h = if options.title.is_some() { 24.0 } else { 0.0 };
+    let title_lines: Vec<&str> = options
+        .title
+        .as_deref()
+        .map_or(Vec::new(), |t| t.lines().collect());
+    let title_h = if title_lines.is_empty() {
+        0.0
+    } else {
+        6.0 + 18.0 * title_lines.len() as f64
+    };
+    // Room above the box for whatever reaches past it: disks, outlines, drop-point marks.
     let top = packing
         .particles
         .iter()
         .map(|p| p.y + p.r)
-        .fold(b.ceiling(), f64::max);
+        .chain(options.outlines.iter().map(|(d, _)| d.y + d.r))
+        .fold(b.ceiling(), f64::max)
+        + if options.drop_points.is_empty() {
+            0.0
+        } else {
+            14.0 / s
+        };
     let (w, h) = (b.width * s + 2.0 * margin, top * s + 2.0 * margin + title_h);
     let px = |x: f64| margin + x * s;
     let py = |y: f64| title_h + margin + (top - y) * s;
@@ -123,11 +147,12 @@ pub fn packing_panel(packing: &Packing, options: &RenderOptions) -> Panel {
         svg,
         r#"<rect width="{w:.1}" height="{h:.1}" fill="white"/>"#
     );
-    if let Some(title) = &options.title {
+    for (i, line) in title_lines.iter().enumerate() {
         let _ = writeln!(
             svg,
-            r#"<text x="{margin}" y="18" font-family="sans-serif" font-size="14">{}</text>"#,
-            xml_escape(title)
+            r#"<text x="{margin}" y="{:.0}" font-family="sans-serif" font-size="14">{}</text>"#,
+            18.0 + 18.0 * i as f64,
+            xml_escape(line)
         );
     }
     // The box: floor and walls drawn up to H + ΔH, H as a dashed line.
@@ -151,12 +176,7 @@ pub fn packing_panel(packing: &Packing, options: &RenderOptions) -> Panel {
         px(b.width),
         py(b.height)
     );
-    let (r_min, r_max) = packing
-        .particles
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p.r), hi.max(p.r))
-        });
+    let (r_min, r_max) = options.size_range.unwrap_or_else(|| radius_range(packing));
     for (i, p) in packing.particles.iter().enumerate() {
         let fill = if options.highlight.contains(&i) {
             "#e55".to_string()
@@ -180,9 +200,10 @@ pub fn packing_panel(packing: &Packing, options: &RenderOptions) -> Panel {
         let contacts = match &packing.contacts {
             Some(c) => c,
             None => {
+                // The tolerance `analyze` uses, so the picture shows the contacts it counts.
                 detected = crate::analysis::detect_contacts(
                     packing,
-                    crate::analysis::DEFAULT_CONTACT_TOLERANCE,
+                    crate::analysis::default_contact_tolerance(packing),
                 );
                 &detected
             }
@@ -203,6 +224,22 @@ pub fn packing_panel(packing: &Packing, options: &RenderOptions) -> Panel {
             );
         }
     }
+    for &x in &options.drop_points {
+        let (x, y_top) = (px(x), py(top) - 2.0);
+        let _ = writeln!(
+            svg,
+            r##"<line x1="{x:.2}" y1="{y_top:.2}" x2="{x:.2}" y2="{:.2}" stroke="#333" stroke-width="1" stroke-dasharray="2 3"/>"##,
+            py(0.0)
+        );
+        let _ = writeln!(
+            svg,
+            r##"<polygon points="{:.2},{:.2} {:.2},{:.2} {x:.2},{y_top:.2}" fill="#333"/>"##,
+            x - 6.0,
+            y_top - 10.0,
+            x + 6.0,
+            y_top - 10.0
+        );
+    }
     for (d, colour) in &options.outlines {
         let _ = writeln!(
             svg,
@@ -216,6 +253,127 @@ pub fn packing_panel(packing: &Packing, options: &RenderOptions) -> Panel {
         body: svg,
         width: w,
         height: h,
+    }
+}
+
+/// The smallest and largest radius of a packing, mm.
+pub fn radius_range(packing: &Packing) -> (Mm, Mm) {
+    packing
+        .particles
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.r), hi.max(p.r))
+        })
+}
+
+/// One entry of a figure's legend panel.
+#[derive(Clone, Debug)]
+pub enum LegendItem {
+    /// A scale bar of this many mm at the figure's px per mm.
+    ScaleBar(Mm),
+    /// One swatch per diameter, mm, shaded as the packings shade it, over this radius range.
+    Sizes(Vec<Mm>, (Mm, Mm)),
+    /// A line of this colour and dash pattern (`""`: solid).
+    Line(&'static str, &'static str, String),
+    /// A disk outline of this colour.
+    Ring(&'static str, String),
+    /// The drop-point triangle.
+    DropPoint(String),
+}
+
+/// A legend as a panel of `width` px, to be placed beside or under pictures drawn at `scale` px
+/// per mm.
+pub fn legend_panel(items: &[LegendItem], width: f64, scale: f64) -> Panel {
+    let mut svg = String::new();
+    let (x0, mut y) = (24.0, 30.0);
+    let text = |svg: &mut String, x: f64, y: f64, t: &str| {
+        let _ = writeln!(
+            svg,
+            r#"<text x="{x:.1}" y="{:.1}" font-family="sans-serif" font-size="13">{}</text>"#,
+            y + 4.5,
+            xml_escape(t)
+        );
+    };
+    let _ = writeln!(
+        svg,
+        r#"<rect width="{width:.1}" height="{{H}}" fill="white"/>"#
+    );
+    for item in items {
+        match item {
+            LegendItem::ScaleBar(mm) => {
+                let len = mm * scale;
+                let _ = writeln!(
+                    svg,
+                    r#"<path d="M{x0:.1},{:.1} v6 h{len:.1} v-6" fill="none" stroke="black" stroke-width="1.5"/>"#,
+                    y - 3.0
+                );
+                text(
+                    &mut svg,
+                    x0 + len + 10.0,
+                    y,
+                    &format!("{} mm (scale)", crate::error::num(*mm)),
+                );
+                y += 26.0;
+            }
+            LegendItem::Sizes(diameters, (r_min, r_max)) => {
+                text(&mut svg, x0, y, "disk diameter (shading):");
+                y += 24.0;
+                let mut x = x0 + 10.0;
+                for &d in diameters {
+                    let label = format!("{} mm", crate::error::num(d));
+                    let _ = writeln!(
+                        svg,
+                        r#"<circle cx="{x:.1}" cy="{y:.1}" r="9" fill="{}" stroke="black" stroke-width="0.8"/>"#,
+                        fill_for(d / 2.0, *r_min, *r_max)
+                    );
+                    text(&mut svg, x + 14.0, y, &label);
+                    x += 44.0 + 8.0 * label.chars().count() as f64;
+                    if x > width - 60.0 {
+                        x = x0 + 10.0;
+                        y += 24.0;
+                    }
+                }
+                y += 28.0;
+            }
+            LegendItem::Line(colour, dash, label) => {
+                let _ = writeln!(
+                    svg,
+                    r#"<line x1="{x0:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="{colour}" stroke-width="1.5" stroke-dasharray="{dash}"/>"#,
+                    x0 + 30.0
+                );
+                text(&mut svg, x0 + 40.0, y, label);
+                y += 24.0;
+            }
+            LegendItem::Ring(colour, label) => {
+                let _ = writeln!(
+                    svg,
+                    r#"<circle cx="{:.1}" cy="{y:.1}" r="9" fill="none" stroke="{colour}" stroke-width="2.5"/>"#,
+                    x0 + 15.0
+                );
+                text(&mut svg, x0 + 40.0, y, label);
+                y += 24.0;
+            }
+            LegendItem::DropPoint(label) => {
+                let _ = writeln!(
+                    svg,
+                    r##"<polygon points="{:.1},{:.1} {:.1},{:.1} {:.1},{:.1}" fill="#333"/>"##,
+                    x0 + 9.0,
+                    y - 6.0,
+                    x0 + 21.0,
+                    y - 6.0,
+                    x0 + 15.0,
+                    y + 4.0
+                );
+                text(&mut svg, x0 + 40.0, y, label);
+                y += 24.0;
+            }
+        }
+    }
+    let height = y + 10.0;
+    Panel {
+        body: svg.replace("{H}", &format!("{height:.1}")),
+        width,
+        height,
     }
 }
 

@@ -1,14 +1,18 @@
-//! Writes a finished comparison into its folder: report.md, report.json, timings.json and the
-//! SVG figures, all drawn before the first is written, each file atomically.
+//! Writes a finished comparison into its folder: report.md, report.json and the SVG figures,
+//! which depend on the scenario and the code alone, and timings.md, timings.json and
+//! timings_speed_accuracy.svg, which depend on the machine; all drawn before the first is
+//! written, each file atomically.
 
 use std::path::Path;
 
 use super::figures::{
-    boundary_svg, gallery_svg, side_by_side_svg, speed_accuracy_svg, void_ratio_per_seed_svg,
+    boundary_svg, gallery_svg, side_by_side_svg, speed_accuracy_svg, speed_accuracy_timed_svg,
+    strategy_colour, void_ratio_per_seed_svg,
 };
 use super::markdown::{
-    grading_figure, packings_figure, report_markdown, rose_figure, BOUNDARY_FIGURE, GALLERY_FIGURE,
-    SPEED_ACCURACY_FIGURE, VOID_RATIO_FIGURE,
+    grading_figure, packings_figure, report_markdown, rose_figure, timings_markdown,
+    BOUNDARY_FIGURE, GALLERY_FIGURE, SPEED_ACCURACY_FIGURE, TIMINGS_MARKDOWN, TIMINGS_SPEED_FIGURE,
+    VOID_RATIO_FIGURE,
 };
 use super::{
     grading_plot_svg, rose_svg, GradingPlotOptions, GradingSeries, RoseOptions, RoseSeries,
@@ -61,7 +65,11 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
                     total.count += bin.count;
                 }
             }
-            histograms.push((format!("{} ({} contacts)", s.label(), sum.total()), sum));
+            histograms.push((
+                format!("{} ({} contacts)", s.label(), sum.total()),
+                sum,
+                strategy_colour(s),
+            ));
             // All seeds' particles together: the grading of the ensemble's result.
             if let Some(&first) = records.first() {
                 let mut all = ensemble.packings[first].clone();
@@ -70,16 +78,18 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
                         .extend(ensemble.packings[i].particles.iter().copied());
                 }
                 pooled.push((
-                    format!("result, {} (all seeds)", s.label()),
+                    format!("result, {} ({} packings)", s.label(), records.len()),
                     grading_comparison(&all, None),
+                    strategy_colour(s),
                 ));
             }
         }
         let series: Vec<RoseSeries<'_>> = histograms
             .iter()
-            .map(|(label, h)| RoseSeries {
+            .map(|(label, h, colour)| RoseSeries {
                 label,
                 histogram: h,
+                colour: Some(*colour),
             })
             .collect();
         write(
@@ -94,7 +104,11 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
         );
         let series: Vec<GradingSeries<'_>> = pooled
             .iter()
-            .map(|(label, grading)| GradingSeries { label, grading })
+            .map(|(label, grading, colour)| GradingSeries {
+                label,
+                grading,
+                colour: Some(*colour),
+            })
             .collect();
         write(
             &grading_figure(g),
@@ -102,6 +116,11 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
                 &series,
                 &GradingPlotOptions {
                     title: format!("Grading by mass, {g}: target and result"),
+                    note: Some(
+                        "Finer than the target: the stop rule discards disks reaching past H + ΔH, \
+                         mostly large ones (the draws follow it)."
+                            .into(),
+                    ),
                     ..GradingPlotOptions::default()
                 },
             ),
@@ -109,9 +128,10 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
     }
     write(VOID_RATIO_FIGURE, void_ratio_per_seed_svg(report));
     if let Some(points) = &report.sweep {
+        write(SPEED_ACCURACY_FIGURE, speed_accuracy_svg(points));
         write(
-            SPEED_ACCURACY_FIGURE,
-            speed_accuracy_svg(points, &comparison.timings.sweep_seconds_per_disk),
+            TIMINGS_SPEED_FIGURE,
+            speed_accuracy_timed_svg(points, &comparison.timings.sweep_seconds_per_disk),
         );
     }
     if let Some(agreement) = &report.agreement {
@@ -123,9 +143,10 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
                 let packing =
                     ensemble.packing(g, d.seed, crate::compare::StrategyName::Envelope)?;
                 let cause = d.class.map_or("agrees", |c| c.label());
+                let draw = packing.particles.get(d.particle).map_or(0, |p| p.draw);
                 Some((
                     format!(
-                        "{g} seed {} disk {}: {:.1} mm, {cause}",
+                        "{g}, seed {}, draw {draw} (particle {})\n{:.1} mm apart: {cause}",
                         d.seed, d.particle, d.distance
                     ),
                     packing,
@@ -139,13 +160,15 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
         write(BOUNDARY_FIGURE, boundary_svg(boundary));
     }
     write("report.json", super::json::report_json(report));
+    write("report.md", report_markdown(report));
+    // Machine-dependent, apart from the report (ignored by git: `/compare/*/timings*`).
     write(
         "timings.json",
         super::json::timings_json(&comparison.timings),
     );
     write(
-        "report.md",
-        report_markdown(report, Some(&comparison.timings)),
+        TIMINGS_MARKDOWN,
+        timings_markdown(report, &comparison.timings),
     );
     for (name, text) in &files {
         write_atomically(&dir.join(name), text.as_bytes())?;

@@ -11,7 +11,9 @@ use crate::compare::boundary::BoundaryStudy;
 use crate::compare::sweep::SweepPoint;
 use crate::compare::{ComparisonReport, StrategyName};
 use crate::packing::Packing;
-use crate::render::{packing_panel, panels_svg, particle_count, RenderOptions};
+use crate::render::{
+    legend_panel, packing_panel, panels_svg, particle_count, LegendItem, RenderOptions,
+};
 
 /// The palette index of a strategy, the same in every figure.
 pub fn strategy_colour(s: StrategyName) -> RGBColor {
@@ -22,48 +24,130 @@ pub fn strategy_colour(s: StrategyName) -> RGBColor {
     }]
 }
 
-/// The same draws packed by each strategy, side by side (the paper's Figs. 5–13).
+/// Pixels per mm of the side-by-side packings.
+const PACKING_SCALE: f64 = 2.0;
+/// Pixels per mm of the gallery.
+const GALLERY_SCALE: f64 = 1.6;
+
+/// The diameters present in `packings`, ascending, and their common radius range.
+fn sizes(packings: &[&Packing]) -> (Vec<f64>, (f64, f64)) {
+    let mut diameters: Vec<f64> = packings
+        .iter()
+        .flat_map(|p| p.particles.iter().map(|q| 2.0 * q.r))
+        .collect();
+    diameters.sort_by(f64::total_cmp);
+    diameters.dedup();
+    let range = (
+        diameters.first().copied().unwrap_or(1.0) / 2.0,
+        diameters.last().copied().unwrap_or(1.0) / 2.0,
+    );
+    (diameters, range)
+}
+
+/// A scale bar about a fifth of the box: 1, 2 or 5 × 10^k mm.
+fn scale_bar_mm(width: f64) -> f64 {
+    let raw = (width / 5.0).max(1e-9);
+    let magnitude = 10f64.powf(raw.log10().floor());
+    [5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|m| m * magnitude)
+        .find(|&s| s <= raw)
+        .unwrap_or(magnitude)
+}
+
+/// The same draws packed by each strategy, side by side (the paper's Figs. 5–13), with a legend
+/// panel: scale bar, the shading of each diameter, the contact lines and the H line. Every
+/// panel shades one diameter alike and names the contact tolerance it draws.
 pub fn side_by_side_svg(panels: &[(String, &Packing)]) -> String {
-    let drawn: Vec<_> = panels
+    let packings: Vec<&Packing> = panels.iter().map(|p| p.1).collect();
+    let (diameters, size_range) = sizes(&packings);
+    let mut drawn: Vec<_> = panels
         .iter()
         .map(|(title, packing)| {
+            let tolerance = crate::analysis::default_contact_tolerance(packing);
             packing_panel(
                 packing,
                 &RenderOptions {
                     contacts: true,
-                    scale: 2.0,
+                    scale: PACKING_SCALE,
                     title: Some(format!(
-                        "{title} ({})",
-                        particle_count(packing.particles.len())
+                        "{title} ({})\ncontacts: gap below {} mm",
+                        particle_count(packing.particles.len()),
+                        crate::error::num(tolerance)
                     )),
+                    size_range: Some(size_range),
                     ..RenderOptions::default()
                 },
             )
         })
         .collect();
+    let width = drawn.first().map_or(400.0, |p| p.width);
+    let box_width = packings.first().map_or(250.0, |p| p.box_spec.width);
+    drawn.push(legend_panel(
+        &[
+            LegendItem::ScaleBar(scale_bar_mm(box_width)),
+            LegendItem::Sizes(diameters, size_range),
+            LegendItem::Line(
+                "#036",
+                "",
+                "contact: line between the centres (or to the wall) of touching disks".into(),
+            ),
+            LegendItem::Line(
+                "#c03",
+                "6 4",
+                "H, the box height; the walls reach H + ΔH".into(),
+            ),
+        ],
+        width,
+        PACKING_SCALE,
+    ));
     panels_svg(&drawn, 3)
 }
 
-/// The worst disagreements: each pile with the envelope's rest (blue) and the rigid body's (red).
+/// The worst disagreements: each pile with the disk's drop point, the envelope's rest (blue) and
+/// the rigid body's (red), and a legend panel.
 pub fn gallery_svg(worst: &[(String, &Packing, &ReplayedDisk)]) -> String {
-    let drawn: Vec<_> = worst
+    let packings: Vec<&Packing> = worst.iter().map(|w| w.1).collect();
+    let (diameters, size_range) = sizes(&packings);
+    let mut drawn: Vec<_> = worst
         .iter()
         .map(|(title, packing, d)| {
             let mut pile = (*packing).clone();
+            let drop_x = pile.particles.get(d.particle).map(|p| p.drop_x);
             pile.particles.truncate(d.particle);
             packing_panel(
                 &pile,
                 &RenderOptions {
-                    scale: 1.6,
+                    scale: GALLERY_SCALE,
                     title: Some(title.clone()),
-                    outlines: vec![(d.envelope, "#1f4e9c"), (d.rigid, "#d1342f")],
+                    outlines: vec![(d.envelope, ENVELOPE_REST), (d.rigid, RAPIER_REST)],
+                    drop_points: drop_x.into_iter().collect(),
+                    size_range: Some(size_range),
                     ..RenderOptions::default()
                 },
             )
         })
         .collect();
+    let width = drawn.first().map_or(400.0, |p| p.width);
+    let box_width = packings.first().map_or(250.0, |p| p.box_spec.width);
+    drawn.push(legend_panel(
+        &[
+            LegendItem::Ring(ENVELOPE_REST, "the envelope's rest of the disk".into()),
+            LegendItem::Ring(RAPIER_REST, "rapier's rest of the same disk".into()),
+            LegendItem::DropPoint("its drop point (dotted: straight below it)".into()),
+            LegendItem::ScaleBar(scale_bar_mm(box_width)),
+            LegendItem::Sizes(diameters, size_range),
+            LegendItem::Line("#c03", "6 4", "H, the box height".into()),
+        ],
+        width,
+        GALLERY_SCALE,
+    ));
     panels_svg(&drawn, 3)
 }
+
+/// Outline colours of the gallery: the envelope's blue and rapier's red of the palette.
+const ENVELOPE_REST: &str = "#3465a4";
+const RAPIER_REST: &str = "#cc5533";
 
 /// Void ratio per seed, one panel per grading, one series per strategy (the paper's Fig. 16).
 pub fn void_ratio_per_seed_svg(report: &ComparisonReport) -> String {
@@ -135,92 +219,245 @@ fn draw_void_ratio(
     Ok(())
 }
 
-/// Error against time per disk, log–log, one curve per method, the knee circled (report part 4).
-pub fn speed_accuracy_svg(points: &[SweepPoint], seconds_per_disk: &[f64]) -> String {
+/// The colour of a sweep's method: the colour of the strategy it measures.
+fn method_colour(method: &str, index: usize) -> RGBColor {
+    match method {
+        "envelope" => strategy_colour(StrategyName::Envelope),
+        "rapier" => strategy_colour(StrategyName::RapierFixed),
+        _ => PALETTE[index % PALETTE.len()],
+    }
+}
+
+/// The sweep's methods, in the order of their first point.
+fn sweep_methods(points: &[SweepPoint]) -> Vec<&str> {
+    let mut methods: Vec<&str> = Vec::new();
+    for p in points {
+        if !methods.contains(&p.method.as_str()) {
+            methods.push(&p.method);
+        }
+    }
+    methods
+}
+
+/// A log-axis tick: `1`, `10`, `10000` rather than `10000.0`; `0.05` as is; only 1, 2 and 5 ×
+/// 10^k are labelled, so that the top of a decade does not run its labels together.
+fn log_tick(v: f64) -> String {
+    let mantissa = v / 10f64.powf(v.log10().floor());
+    if ![1.0, 2.0, 5.0].iter().any(|m| (mantissa - m).abs() < 1e-6) {
+        return String::new();
+    }
+    if v >= 1.0 {
+        format!("{v:.0}")
+    } else {
+        let s = format!("{v:.6}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
+
+/// A marked kind of sweep point: legend text, which points, outline shape.
+type SweepMark = (&'static str, fn(&SweepPoint) -> bool, u32);
+
+/// A sweep curve to draw: method, colour, and each point at its (x, error) position.
+type Curve<'a> = (&'a str, RGBColor, Vec<((f64, f64), &'a SweepPoint)>);
+
+/// Error against the deterministic cost of each setting, log–log, one panel per method (its cost
+/// has its own unit), with the knee, the default, the cheapest setting on target and the target
+/// itself marked and in the legend (report part 4).
+pub fn speed_accuracy_svg(points: &[SweepPoint]) -> String {
+    let methods = sweep_methods(points);
+    let curves: Vec<Curve<'_>> = methods
+        .iter()
+        .enumerate()
+        .map(|(i, &m)| {
+            let of: Vec<_> = points
+                .iter()
+                .filter(|p| p.method == m)
+                .map(|p| ((p.cost, p.p95_error), p))
+                .collect();
+            (m, method_colour(m, i), of)
+        })
+        .collect();
     let mut svg = String::new();
-    draw_speed_accuracy(&mut svg, points, seconds_per_disk).expect(SVG_INFALLIBLE);
+    {
+        let root = SVGBackend::with_string(&mut svg, (560 * curves.len().max(1) as u32, 520))
+            .into_drawing_area();
+        root.fill(&WHITE).expect(SVG_INFALLIBLE);
+        for (area, curve) in root
+            .split_evenly((1, curves.len().max(1)))
+            .iter()
+            .zip(&curves)
+        {
+            draw_sweep_panel(
+                area,
+                std::slice::from_ref(curve),
+                crate::compare::sweep::cost_unit(curve.0),
+                &format!("{}: accuracy against cost", curve.0),
+            )
+            .expect(SVG_INFALLIBLE);
+        }
+        root.present().expect(SVG_INFALLIBLE);
+    }
     svg
 }
 
-fn draw_speed_accuracy(
-    svg: &mut String,
-    points: &[SweepPoint],
-    seconds_per_disk: &[f64],
-) -> Result<(), Box<dyn std::error::Error>> {
-    let root = SVGBackend::with_string(svg, (760, 520)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let floor = 1e-5;
-    let xy: Vec<(f64, f64)> = points
+/// The same points against measured time per disk, every method on one axis (machine-dependent:
+/// a companion of `timings.md`).
+pub fn speed_accuracy_timed_svg(points: &[SweepPoint], seconds_per_disk: &[f64]) -> String {
+    let methods = sweep_methods(points);
+    let curves: Vec<Curve<'_>> = methods
         .iter()
-        .zip(seconds_per_disk)
-        .map(|(p, &s)| ((s * 1e6).max(1e-3), p.p95_error.max(floor)))
+        .enumerate()
+        .map(|(i, &m)| {
+            let of: Vec<_> = points
+                .iter()
+                .zip(seconds_per_disk)
+                .filter(|(p, _)| p.method == m)
+                .map(|(p, &t)| (((t * 1e6).max(1e-3), p.p95_error), p))
+                .collect();
+            (m, method_colour(m, i), of)
+        })
         .collect();
-    let (x_lo, x_hi) = xy.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (820, 540)).into_drawing_area();
+        root.fill(&WHITE).expect(SVG_INFALLIBLE);
+        draw_sweep_panel(
+            &root,
+            &curves,
+            "time per disk, µs (this machine, this run)",
+            "Speed against accuracy (one-step replays)",
+        )
+        .expect(SVG_INFALLIBLE);
+        root.present().expect(SVG_INFALLIBLE);
+    }
+    svg
+}
+
+fn draw_sweep_panel(
+    area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    curves: &[Curve<'_>],
+    x_desc: &str,
+    caption: &str,
+) -> Result<(), Box<dyn std::error::Error>> {
+    use crate::compare::sweep::ERROR_TARGET;
+    let floor = 1e-5;
+    let all = || curves.iter().flat_map(|c| c.2.iter().map(|q| q.0));
+    let (x_lo, x_hi) = all().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
         (lo.min(p.0), hi.max(p.0))
     });
-    let (y_lo, y_hi) = xy.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
-        (lo.min(p.1), hi.max(p.1))
+    let (y_lo, y_hi) = all().fold((ERROR_TARGET, ERROR_TARGET), |(lo, hi), p| {
+        (lo.min(p.1.max(floor)), hi.max(p.1))
     });
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "Speed against accuracy (one-step replays)",
-            ("sans-serif", 18),
-        )
+    if !(x_lo.is_finite() && x_hi > 0.0) {
+        return Ok(());
+    }
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 17))
         .margin(14)
         .x_label_area_size(44)
         .y_label_area_size(64)
         .build_cartesian_2d(
-            (x_lo / 2.0..x_hi * 5.0).log_scale(),
-            (y_lo / 2.0..y_hi * 2.0).log_scale(),
+            (x_lo / 2.0..x_hi * 6.0).log_scale(),
+            (y_lo / 3.0..y_hi * 8.0).log_scale(),
         )?;
     chart
         .configure_mesh()
-        .x_desc("time per disk, µs (this machine)")
+        .x_desc(x_desc)
         .y_desc("95 % one-step error vs converged, mm")
+        .x_label_formatter(&|v| log_tick(*v))
+        .y_label_formatter(&|v| log_tick(*v))
+        .light_line_style(WHITE)
+        .bold_line_style(RGBColor(215, 215, 215))
         .draw()?;
-    for (method, colour) in [("envelope", PALETTE[0]), ("rapier", PALETTE[1])] {
-        let series: Vec<((f64, f64), &SweepPoint)> = xy
-            .iter()
-            .zip(points)
-            .filter(|(_, p)| p.method == method)
-            .map(|(&q, p)| (q, p))
-            .collect();
-        if series.is_empty() {
-            continue;
-        }
+    let (x0, x1) = (x_lo / 2.0, x_hi * 6.0);
+    let target = RGBColor(90, 90, 90).stroke_width(1);
+    chart
+        .draw_series(DashedLineSeries::new(
+            [(x0, ERROR_TARGET), (x1, ERROR_TARGET)],
+            6,
+            4,
+            target,
+        ))?
+        .label(format!("target: 95 % within {ERROR_TARGET} mm"))
+        .legend(move |(x, y)| {
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), (7, 0)], target)
+                + PathElement::new(vec![(11, 0), (18, 0)], target)
+        });
+    for (method, colour, series) in curves {
+        let colour = *colour;
         chart
             .draw_series(LineSeries::new(
                 series.iter().map(|s| s.0),
                 colour.stroke_width(2),
             ))?
-            .label(method)
+            .label(*method)
             .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (18, 0)], colour.stroke_width(2))
+                    + Circle::new((9, 0), 4, colour.filled())
             });
         chart.draw_series(series.iter().map(|s| Circle::new(s.0, 4, colour.filled())))?;
-        chart.draw_series(
-            series
-                .iter()
-                .filter(|s| s.1.knee)
-                .map(|s| Circle::new(s.0, 10, colour.stroke_width(2))),
-        )?;
         // Labels alternate above and below their points, so neighbours do not overprint.
         chart.draw_series(series.iter().enumerate().map(|(i, s)| {
-            let dy = if i % 2 == 0 { -16 } else { 4 };
+            let dy = if i % 2 == 0 { -18 } else { 6 };
             EmptyElement::at(s.0)
                 + Text::new(
                     s.1.setting.clone(),
-                    (8, dy),
+                    (9, dy),
                     ("sans-serif", 12).into_font().color(&colour),
                 )
         }))?;
     }
+    let marks: [SweepMark; 3] = [
+        ("knee of the curve", |p| p.knee, 0),
+        ("default setting", |p| p.default, 1),
+        ("cheapest on target", |p| p.cheapest_on_target, 2),
+    ];
+    for (label, pick, shape) in marks {
+        let style = BLACK.stroke_width(2);
+        let chosen: Vec<(f64, f64)> = curves
+            .iter()
+            .flat_map(|c| c.2.iter().filter(|s| pick(s.1)).map(|s| s.0))
+            .collect();
+        chart
+            .draw_series(
+                chosen.iter().map(|&p| {
+                    EmptyElement::at(p) + PathElement::new(mark_outline(shape, 0), style)
+                }),
+            )?
+            .label(label)
+            .legend(move |(x, y)| {
+                EmptyElement::at((x, y)) + PathElement::new(mark_outline(shape, 9), style)
+            });
+    }
     draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-    root.present()?;
     Ok(())
 }
 
-/// Interior and whole-box void ratio against box width, with ±1 sd bars (report part 6).
+/// A closed outline around a point, px: a ring (knee), a square (default), a triangle (cheapest
+/// on target), centred on (dx, 0).
+fn mark_outline(shape: u32, dx: i32) -> Vec<(i32, i32)> {
+    let points: Vec<(i32, i32)> = match shape {
+        0 => (0..=24)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 24.0;
+                (
+                    (10.0 * a.cos()).round() as i32,
+                    (10.0 * a.sin()).round() as i32,
+                )
+            })
+            .collect(),
+        1 => vec![(-7, -7), (7, -7), (7, 7), (-7, 7), (-7, -7)],
+        _ => vec![(0, -13), (12, 8), (-12, 8), (0, -13)],
+    };
+    points.into_iter().map(|(x, y)| (x + dx, y)).collect()
+}
+
+/// The boundary study in two panels (report part 6): (a) interior and whole-box void ratio
+/// against box width with ±1 sd bars, each strategy's bulk value as a dotted line; (b) the wall
+/// effect against the threshold it is judged by (the whole box's seed-to-seed sd), so that
+/// "negligible" reads as a point under its line.
 pub fn boundary_svg(study: &BoundaryStudy) -> String {
     let mut svg = String::new();
     draw_boundary(&mut svg, study).expect(SVG_INFALLIBLE);
@@ -231,19 +468,10 @@ fn draw_boundary(
     svg: &mut String,
     study: &BoundaryStudy,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let root = SVGBackend::with_string(svg, (720, 480)).into_drawing_area();
+    use crate::compare::boundary::BoundaryRow;
+    let root = SVGBackend::with_string(svg, (1280, 520)).into_drawing_area();
     root.fill(&WHITE)?;
-    let values = study.rows.iter().flat_map(|r| {
-        [
-            r.interior.mean - r.interior.sd,
-            r.interior.mean + r.interior.sd,
-            r.whole_box.mean - r.whole_box.sd,
-            r.whole_box.mean + r.whole_box.sd,
-        ]
-    });
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-        (lo.min(v), hi.max(v))
-    });
+    let (left, right) = root.split_horizontally(700);
     // The widths double from one to the next: equal steps on the axis, labelled with the width.
     let mut widths: Vec<f64> = study.rows.iter().map(|r| r.width).collect();
     widths.sort_by(f64::total_cmp);
@@ -256,78 +484,95 @@ fn draw_boundary(
             _ => String::new(),
         }
     };
-    let pad = ((hi - lo) * 0.1).max(0.01);
-    let mut chart = ChartBuilder::on(&root)
+    let mut strategies: Vec<StrategyName> = Vec::new();
+    for r in &study.rows {
+        if !strategies.contains(&r.strategy) {
+            strategies.push(r.strategy);
+        }
+    }
+    let rows_of = |s: StrategyName| -> Vec<&BoundaryRow> {
+        study.rows.iter().filter(|r| r.strategy == s).collect()
+    };
+    let grading = study.grading.split(' ').next().unwrap_or("");
+    let x_range = -0.5..widths.len() as f64 - 0.5;
+
+    // (a) void ratios.
+    let values = study.rows.iter().flat_map(|r| {
+        [
+            r.interior.mean - r.interior.sd,
+            r.interior.mean + r.interior.sd,
+            r.whole_box.mean - r.whole_box.sd,
+            r.whole_box.mean + r.whole_box.sd,
+        ]
+    });
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    let pad = ((hi - lo) * 0.08).max(0.01);
+    let mut chart = ChartBuilder::on(&left)
         .caption(
-            format!(
-                "Boundary effect, grading {}",
-                study.grading.split(' ').next().unwrap_or("")
-            ),
-            ("sans-serif", 18),
+            format!("(a) Void ratio against box width, grading {grading}"),
+            ("sans-serif", 17),
         )
         .margin(14)
         .x_label_area_size(44)
         .y_label_area_size(60)
-        .build_cartesian_2d(-0.5..widths.len() as f64 - 0.5, lo - pad..hi + pad)?;
+        // Room above the data for the legend.
+        .build_cartesian_2d(x_range.clone(), lo - pad..hi + 9.0 * pad)?;
     chart
         .configure_mesh()
         .x_labels(widths.len())
         .x_label_formatter(&label)
         .x_desc("box width B, mm")
-        .y_desc("void ratio e (mean ± sd)")
+        .y_desc("void ratio e (mean ± 1 sd over seeds)")
+        .light_line_style(WHITE)
         .draw()?;
-    let strategies: Vec<StrategyName> =
-        study
-            .rows
-            .iter()
-            .map(|r| r.strategy)
-            .fold(Vec::new(), |mut v, s| {
-                if !v.contains(&s) {
-                    v.push(s);
-                }
-                v
-            });
+    let lanes = 2 * strategies.len();
     for (k, &strategy) in strategies.iter().enumerate() {
-        // A small sideways shift per strategy keeps their error bars apart.
-        let shift = 0.06 * (k as f64 - (strategies.len() as f64 - 1.0) / 2.0);
         let colour = strategy_colour(strategy);
-        let rows: Vec<_> = study
-            .rows
-            .iter()
-            .filter(|r| r.strategy == strategy)
-            .collect();
-        for (what, pick, dashed) in [
+        let rows = rows_of(strategy);
+        for (j, (what, pick, whole)) in [
             (
-                "interior",
-                (|r: &crate::compare::boundary::BoundaryRow| r.interior) as fn(&_) -> _,
+                format!("interior (less {} mm at each wall)", study.wall_band),
+                (|r: &BoundaryRow| r.interior)
+                    as fn(&BoundaryRow) -> crate::compare::stats::Summary,
                 false,
             ),
-            (
-                "whole box",
-                |r: &crate::compare::boundary::BoundaryRow| r.whole_box,
-                true,
-            ),
-        ] {
-            let style = if dashed {
-                colour.mix(0.5).stroke_width(2)
+            ("whole box".to_string(), |r: &BoundaryRow| r.whole_box, true),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            // Every (strategy, window) pair gets its own lane beside the width, so that no two
+            // error bars lie on top of each other.
+            let lane = (2 * k + j) as f64;
+            let shift = 0.09 * (lane - (lanes as f64 - 1.0) / 2.0);
+            let style = colour.stroke_width(2);
+            let points: Vec<(f64, f64)> = rows
+                .iter()
+                .map(|r| (at(r.width) + shift, pick(r).mean))
+                .collect();
+            if whole {
+                chart
+                    .draw_series(DashedLineSeries::new(points.clone(), 7, 4, style))?
+                    .label(format!("{} {what}", strategy.label()))
+                    .legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (7, 0)], style)
+                            + PathElement::new(vec![(11, 0), (18, 0)], style)
+                            + Circle::new((9, 0), 4, WHITE.filled())
+                            + Circle::new((9, 0), 4, style)
+                    });
             } else {
-                colour.stroke_width(2)
-            };
-            chart
-                .draw_series(LineSeries::new(
-                    rows.iter().map(|r| (at(r.width) + shift, pick(r).mean)),
-                    style,
-                ))?
-                .label(if dashed {
-                    format!("{} {what}", strategy.label())
-                } else {
-                    format!(
-                        "{} {what} (less {} mm at each wall)",
-                        strategy.label(),
-                        study.wall_band
-                    )
-                })
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+                chart
+                    .draw_series(LineSeries::new(points.clone(), style))?
+                    .label(format!("{} {what}", strategy.label()))
+                    .legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (18, 0)], style)
+                            + Circle::new((9, 0), 4, colour.filled())
+                    });
+            }
             chart.draw_series(rows.iter().map(|r| {
                 let s = pick(r);
                 ErrorBar::new_vertical(
@@ -335,11 +580,109 @@ fn draw_boundary(
                     s.mean - s.sd,
                     s.mean,
                     s.mean + s.sd,
-                    style,
-                    8,
+                    colour.mix(0.8).stroke_width(1),
+                    7,
                 )
             }))?;
+            let fill = if whole {
+                WHITE.filled()
+            } else {
+                colour.filled()
+            };
+            chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, fill)))?;
+            chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, style)))?;
         }
+        if let Some(widest) = rows.last() {
+            let bulk = widest.interior.mean;
+            let dotted = colour.mix(0.9).stroke_width(1);
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(x_range.start, bulk), (x_range.end, bulk)],
+                    2,
+                    3,
+                    dotted,
+                ))?
+                .label(format!(
+                    "{} bulk value {bulk:.3} (interior of the widest box)",
+                    strategy.label()
+                ))
+                .legend(move |(x, y)| {
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (2, 0)], dotted)
+                        + PathElement::new(vec![(5, 0), (7, 0)], dotted)
+                        + PathElement::new(vec![(10, 0), (12, 0)], dotted)
+                        + PathElement::new(vec![(15, 0), (17, 0)], dotted)
+                });
+        }
+    }
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+
+    // (b) wall effect against its threshold.
+    let top = study
+        .rows
+        .iter()
+        .map(|r| r.wall_effect.max(r.whole_box.sd))
+        .fold(0.0, f64::max);
+    let mut chart = ChartBuilder::on(&right)
+        .caption("(b) Wall effect against the scatter", ("sans-serif", 17))
+        .margin(14)
+        .x_label_area_size(44)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x_range, 0.0..top * 1.6 + 1e-6)?;
+    chart
+        .configure_mesh()
+        .x_labels(widths.len())
+        .x_label_formatter(&label)
+        .x_desc("box width B, mm")
+        .y_desc("|whole-box mean − bulk value| and sd")
+        .light_line_style(WHITE)
+        .draw()?;
+    for (k, &strategy) in strategies.iter().enumerate() {
+        let colour = strategy_colour(strategy);
+        let rows = rows_of(strategy);
+        let shift = 0.06 * (k as f64 - (strategies.len() as f64 - 1.0) / 2.0);
+        let style = colour.stroke_width(2);
+        let effect: Vec<(f64, f64)> = rows
+            .iter()
+            .map(|r| (at(r.width) + shift, r.wall_effect))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(effect.clone(), style))?
+            .label(format!(
+                "{} wall effect (filled: negligible)",
+                strategy.label()
+            ))
+            .legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (18, 0)], style)
+                    + Circle::new((9, 0), 4, colour.filled())
+            });
+        chart.draw_series(rows.iter().zip(&effect).map(|(r, &p)| {
+            let fill = if r.negligible {
+                colour.filled()
+            } else {
+                WHITE.filled()
+            };
+            Circle::new(p, 5, fill)
+        }))?;
+        chart.draw_series(effect.iter().map(|&p| Circle::new(p, 5, style)))?;
+        let threshold = colour.mix(0.7).stroke_width(2);
+        chart
+            .draw_series(DashedLineSeries::new(
+                rows.iter().map(|r| (at(r.width) + shift, r.whole_box.sd)),
+                4,
+                4,
+                threshold,
+            ))?
+            .label(format!(
+                "{} threshold: sd of the whole box's e",
+                strategy.label()
+            ))
+            .legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (5, 0)], threshold)
+                    + PathElement::new(vec![(9, 0), (14, 0)], threshold)
+            });
     }
     draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     root.present()?;

@@ -13,6 +13,8 @@ pub struct GradingSeries<'a> {
     /// Legend text, e.g. `result (envelope, 34 particles)`.
     pub label: &'a str,
     pub grading: &'a GradingComparison,
+    /// Its colour (default: the palette's, by position).
+    pub colour: Option<RGBColor>,
 }
 
 /// How to draw a grading plot.
@@ -23,6 +25,8 @@ pub struct GradingPlotOptions {
     /// Figure size, px (default 720 × 480).
     pub width: u32,
     pub height: u32,
+    /// A line under the caption, e.g. why the result departs from the target (default none).
+    pub note: Option<String>,
 }
 
 impl Default for GradingPlotOptions {
@@ -31,6 +35,7 @@ impl Default for GradingPlotOptions {
             title: "Grading by mass".to_string(),
             width: 720,
             height: 480,
+            note: None,
         }
     }
 }
@@ -73,6 +78,33 @@ fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
     ticks
 }
 
+/// Line width and marker of the i-th result series: each narrower than the one before and with
+/// its own marker, so that identical curves (the same draws packed by several strategies) stay
+/// visible as nested stripes instead of hiding one another.
+fn series_style(i: usize) -> (u32, usize) {
+    (7u32.saturating_sub(2 * i as u32).max(1), i % 4)
+}
+
+/// The outline of marker `shape` (circle, square, triangle, diamond) of half-size `s` px around
+/// (dx, 0), as a polygon, so that every marker is one element type.
+fn marker_points(shape: usize, s: i32, dx: i32) -> Vec<(i32, i32)> {
+    let points = match shape {
+        0 => (0..16)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / 16.0;
+                (
+                    (s as f64 * a.cos()).round() as i32,
+                    (s as f64 * a.sin()).round() as i32,
+                )
+            })
+            .collect(),
+        1 => vec![(-s, -s), (s, -s), (s, s), (-s, s)],
+        2 => vec![(0, -s - 1), (s + 1, s), (-s - 1, s)],
+        _ => vec![(0, -s - 2), (s + 2, 0), (0, s + 2), (-s - 2, 0)],
+    };
+    points.into_iter().map(|(x, y)| (x + dx, y)).collect()
+}
+
 fn draw_grading(
     svg: &mut String,
     series: &[GradingSeries<'_>],
@@ -80,6 +112,18 @@ fn draw_grading(
 ) -> Result<(), Box<dyn std::error::Error>> {
     let root = SVGBackend::with_string(svg, (options.width, options.height)).into_drawing_area();
     root.fill(&WHITE)?;
+    let root = match &options.note {
+        Some(note) => {
+            let (plot, foot) = root.split_vertically(options.height - 34);
+            foot.draw(&Text::new(
+                note.clone(),
+                (16, 8),
+                ("sans-serif", 13).into_font().color(&RGBColor(70, 70, 70)),
+            ))?;
+            plot
+        }
+        None => root,
+    };
     let (lo, hi) = diameter_range(series);
     let mut chart = ChartBuilder::on(&root)
         .caption(options.title.as_str(), ("sans-serif", 18))
@@ -104,6 +148,31 @@ fn draw_grading(
         .label_style(("sans-serif", 13))
         .draw()?;
 
+    for (i, s) in series.iter().enumerate() {
+        let colour = s.colour.unwrap_or(PALETTE[i % PALETTE.len()]);
+        let (width, shape) = series_style(i);
+        let points: Vec<(f64, f64)> = s
+            .grading
+            .points
+            .iter()
+            .filter(|p| p.count > 0 || p.result_percent_finer > 0.0)
+            .map(|p| (p.diameter_mm, p.result_percent_finer))
+            .collect();
+        let line = colour.stroke_width(width);
+        let size = 3 + width as i32 / 2;
+        chart
+            .draw_series(LineSeries::new(points.clone(), line))?
+            .label(s.label)
+            .legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (24, 0)], line)
+                    + Polygon::new(marker_points(shape, size, 12), colour.filled())
+            });
+        chart.draw_series(points.iter().map(|&p| {
+            EmptyElement::at(p) + Polygon::new(marker_points(shape, size, 0), colour.filled())
+        }))?;
+    }
+    // The target last, on top: dashed black with open squares, in the legend as drawn.
     let target = series.iter().find_map(|s| {
         let label = s.grading.target.as_deref()?;
         let points: Vec<(f64, f64)> = s
@@ -119,7 +188,13 @@ fn draw_grading(
         chart
             .draw_series(DashedLineSeries::new(points.clone(), 8, 5, style))?
             .label(format!("target: {label}"))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            .legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), (7, 0)], style)
+                    + PathElement::new(vec![(12, 0), (19, 0)], style)
+                    + Rectangle::new([(8, -4), (16, 4)], WHITE.filled())
+                    + Rectangle::new([(8, -4), (16, 4)], style)
+            });
         chart.draw_series(
             points
                 .iter()
@@ -128,23 +203,6 @@ fn draw_grading(
         chart.draw_series(points.iter().map(|&p| {
             EmptyElement::at(p) + Rectangle::new([(-4, -4), (4, 4)], BLACK.stroke_width(2))
         }))?;
-    }
-    for (i, s) in series.iter().enumerate() {
-        let colour = PALETTE[i % PALETTE.len()];
-        let points: Vec<(f64, f64)> = s
-            .grading
-            .points
-            .iter()
-            .filter(|p| p.count > 0 || p.result_percent_finer > 0.0)
-            .map(|p| (p.diameter_mm, p.result_percent_finer))
-            .collect();
-        chart
-            .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))?
-            .label(s.label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-            });
-        chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))?;
     }
     draw_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
     root.present()?;

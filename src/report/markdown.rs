@@ -21,6 +21,8 @@ pub const VOID_RATIO_FIGURE: &str = "void_ratio_per_seed.svg";
 pub const SPEED_ACCURACY_FIGURE: &str = "speed_accuracy.svg";
 pub const GALLERY_FIGURE: &str = "disagreements.svg";
 pub const BOUNDARY_FIGURE: &str = "boundary.svg";
+/// The speed chart against measured time, a companion of `timings.md` (machine-dependent).
+pub const TIMINGS_SPEED_FIGURE: &str = "timings_speed_accuracy.svg";
 
 /// A grading name fit for a file name (grading files are named by their path).
 fn file_stem(grading: &str) -> String {
@@ -48,13 +50,38 @@ fn format_cost(c: f64) -> String {
     }
 }
 
+/// An axial direction in (−90°, 90°] shown in [0°, 180°), where the near-vertical directions of
+/// a deposited packing read as neighbours (−84° is 96°, next to 85°).
+fn half_turn(deg: f64) -> f64 {
+    let d = deg.rem_euclid(180.0);
+    if d.round() >= 180.0 {
+        0.0
+    } else {
+        d
+    }
+}
+
+/// An overlap in plain mm with two significant figures (`0.0018`, `1.99`), and rounding-level
+/// values (below 1e-9 mm) as `0`.
+fn overlap_mm(v: f64) -> String {
+    if v < 1e-9 {
+        "0".into()
+    } else if v >= 1.0 {
+        format!("{v:.2}")
+    } else {
+        let digits = (-v.log10()).floor() as usize + 2;
+        format!("{v:.digits$}")
+    }
+}
+
 fn pct(f: f64) -> String {
     format!("{:.1} %", 100.0 * f)
 }
 
-/// The report as Markdown. With `timings` the machine-dependent section is appended; without,
-/// the text depends on the scenario and the code alone (the snapshot tests use that).
-pub fn report_markdown(report: &ComparisonReport, timings: Option<&Timings>) -> String {
+/// The report as Markdown. It depends on the scenario and the code alone, never on the machine:
+/// times go to [`timings_markdown`], so a regenerated report differs from a committed one only
+/// where the results do.
+pub fn report_markdown(report: &ComparisonReport) -> String {
     let mut md = String::new();
     let s = &report.scenario;
     let _ = writeln!(md, "# {}\n", s.title);
@@ -70,7 +97,15 @@ pub fn report_markdown(report: &ComparisonReport, timings: Option<&Timings>) -> 
         format!("{:?}", s.rng).to_lowercase(),
         s.seeds[0],
         s.seeds[1],
-        s.strategies.iter().map(|x| format!("`{}`", x.label())).collect::<Vec<_>>().join(", "),
+        s.strategies
+            .iter()
+            .map(|x| match s.strategy_seeds.get(x) {
+                Some(1) => format!("`{}` (the first seed only)", x.label()),
+                Some(n) => format!("`{}` (the first {n} seeds)", x.label()),
+                None => format!("`{}`", x.label()),
+            })
+            .collect::<Vec<_>>()
+            .join(", "),
     );
     let _ = writeln!(md, "Gradings: {}.\n", s.gradings.join("; "));
     let _ = writeln!(
@@ -84,26 +119,39 @@ pub fn report_markdown(report: &ComparisonReport, timings: Option<&Timings>) -> 
     section_sweep(&mut md, report);
     section_failures(&mut md, report);
     section_boundary(&mut md, report);
-    if let Some(t) = timings {
-        section_timings(&mut md, t);
-    }
+    section_cost(&mut md, report);
     md
 }
 
 fn section_ensemble(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(md, "## 1. Packings per grading and strategy\n");
+    let _ = writeln!(md, "What each column means (lengths in mm):\n");
+    for line in [
+        "**packings**: seeds run for this strategy; **particles**: disks deposited, mean (min–max), beside the counts the paper reports.",
+        "**void ratio e** = (window − solid) / solid in the box [0, B] × [0, H], disks clipped at H; mean ± sd over the packings, then the 95 % confidence interval of the mean. Part 6 measures it in an interior window too.",
+        "**coordination** = 2 × disk–disk contacts / disks, contacts within the method's tolerance: envelope Δx (its grid leaves second supports up to about slope × Δx apart), rapier 0.05 mm.",
+        "**anisotropy** a = 2(λ1 − λ2)/(λ1 + λ2) of Satake's fabric tensor of contact normals (0: isotropic).",
+        "**principal dir.**: the major axis of the fabric tensor, a direction of contact *normals*, in [0°, 180°): 90° is vertical, 0° and 180° are the same horizontal axis, so 84° and 96° lie 6° either side of vertical. Averaged over the packings as axial directions; R is the length of the mean resultant (1: every packing agrees, 0: no common direction).",
+        "**max overlap**: the deepest disk–disk overlap over all packings. A fixed pile stays far below 0.02 mm (the envelope's 0 is exact but for rounding, below 1e-13 mm). A moving pile has no such bound: loads add up down the pile and squeeze disks into each other, by up to about 2 mm in the paper's box (README, `--pile dynamic`).",
+        "**unsettled**: disks the rigid body gave up on after `max_steps`.",
+        "**unstable**: disks that moved more than 0.5 mm under `check --physics --pile fixed`, each disk freed alone on the others held fixed, frictionless: the paper's assumption 1. With every disk freed at once, any packing made on a fixed pile spreads, because frictionless floor disks slide apart under the disks they carry.",
+        "**unsupported**: disks the disks before them cannot hold up without friction. For the envelope these are the paper's Fig. 14 lid; for rapier-fixed, disks balanced on the very top of a single disk (mostly at a wall, where the wall rule puts a disk exactly above a same-size disk), an equilibrium no physics check disturbs. Not counted for a moving pile.",
+    ] {
+        let _ = writeln!(md, "- {line}");
+    }
+    let _ = writeln!(md);
+    let _ = writeln!(md, "| grading | strategy | packings | particles (min–max) | paper | void ratio e | 95 % CI | coordination | anisotropy | principal dir. | max overlap | unsettled | unstable | unsupported |");
     let _ = writeln!(
         md,
-        "Void ratio e = (window − solid) / solid in the box [0, B] × [0, H] (disks clipped at H), mean ± sd with the 95 % confidence interval of the mean. Coordination number = 2 × disk–disk contacts / disks, contacts within the method's tolerance (envelope: Δx, its grid leaves second supports up to about slope × Δx apart; rapier: 0.05 mm). Fabric: Satake's tensor of contact normals, anisotropy a = 2(λ1 − λ2)/(λ1 + λ2), principal direction of the normals (90° = vertical), averaged over the packings as axial directions, with R the length of the mean resultant (1: all packings agree, 0: no common direction). Unstable: disks that moved more than 0.5 mm under `check --physics --pile fixed`, each disk freed alone on the others held fixed, frictionless (the paper's assumption 1; with every disk freed at once, any packing made on a fixed pile spreads, because frictionless floor disks slide apart under the disks they carry). Unsupported: disks the disks before them cannot hold up without friction — for the envelope the paper's Fig. 14 lid; for rapier-fixed disks left balanced on the very top of a single disk (mostly at a wall, where the wall rule puts a disk exactly above the same-size disk below it), an equilibrium no physics check disturbs; not counted for the moving pile.\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
-    let _ = writeln!(md, "| grading | strategy | particles (min–max) | paper | void ratio e | 95 % CI | coordination | anisotropy | principal dir. | max overlap | unsettled | unstable | unsupported |");
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in &report.ensemble {
         let _ = writeln!(
             md,
-            "| {} | {} | {:.1} ({:.0}–{:.0}) | {} | {} | {} | {} | {} | {} | {:.2e} | {} | {} | {} |",
+            "| {} | {} | {} | {:.1} ({:.0}–{:.0}) | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.grading,
             r.strategy.label(),
+            r.particles.n,
             r.particles.mean,
             r.particles.min,
             r.particles.max,
@@ -116,9 +164,12 @@ fn section_ensemble(md: &mut String, report: &ComparisonReport) {
             )),
             mean_sd(&r.coordination_number, 2),
             mean_sd(&r.anisotropy, 2),
-            r.principal_direction_deg
-                .map_or("—".into(), |d| format!("{:.0}° (R {:.2})", d.mean_deg, d.resultant)),
-            r.max_overlap,
+            r.principal_direction_deg.map_or("—".into(), |d| format!(
+                "{:.0}° (R {:.2})",
+                half_turn(d.mean_deg),
+                d.resultant
+            )),
+            overlap_mm(r.max_overlap),
             r.unsettled,
             r.unstable.map_or("—".into(), |u| u.to_string()),
             r.unsupported.map_or("—".into(), |u| u.to_string()),
@@ -259,7 +310,7 @@ fn section_sweep(md: &mut String, report: &ComparisonReport) {
     };
     let _ = writeln!(
         md,
-        "Each setting replays the same envelope piles one disk at a time; its error is the distance of its rests to those of a converged reference of the same method (envelope Δx = 0.01 mm; rapier at the finest setting), and its deepest overlap with the pile. Cost: grid points per mm (envelope) or solver steps per disk (rapier), deterministic; measured time per disk is in the timings section and on the chart ([{SPEED_ACCURACY_FIGURE}]({SPEED_ACCURACY_FIGURE})). The knee is the point furthest below the chord of the log–log curve.\n"
+        "Each setting replays the same envelope piles one disk at a time; its error is the distance of its rests to those of a converged reference of the same method (envelope Δx = 0.01 mm; rapier at the finest setting), and its deepest overlap with the pile. Cost: grid points per mm (envelope) or solver steps per disk (rapier), deterministic, and the x axis of the chart ([{SPEED_ACCURACY_FIGURE}]({SPEED_ACCURACY_FIGURE})); measured time per disk, which puts both methods on one axis, is in `{TIMINGS_MARKDOWN}`. The knee is the point furthest below the chord of the log–log curve.\n"
     );
     let _ = writeln!(md, "| method | setting | cost | median error | 95 % error | max error | max overlap | unsettled | |");
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
@@ -276,14 +327,14 @@ fn section_sweep(md: &mut String, report: &ComparisonReport) {
         }
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.4} | {:.4} | {:.3} | {:.2e} | {} | {} |",
+            "| {} | {} | {} | {:.4} | {:.4} | {:.3} | {} | {} | {} |",
             p.method,
             p.setting,
             format_cost(p.cost),
             p.median_error,
             p.p95_error,
             p.max_error,
-            p.max_overlap,
+            overlap_mm(p.max_overlap),
             p.unsettled,
             marks.join(", ")
         );
@@ -397,17 +448,28 @@ fn section_boundary(md: &mut String, report: &ComparisonReport) {
         "Grading {}. Void ratio in the whole box and in its interior (less a {} mm band at each wall, full height H) against box width, the stop rule's discard count scaled with the width (10 × B / 250 mm, so that wide boxes fill as the paper's does). The interior of the widest box is the bulk value; the wall effect at width B is the distance of the whole box's mean from it, negligible once below the seed-to-seed standard deviation of the whole box at B ([{BOUNDARY_FIGURE}]({BOUNDARY_FIGURE})).\n",
         b.grading, b.wall_band
     );
+    if let Some(solver) = &b.solver {
+        let _ = writeln!(
+            md,
+            "The rigid-body runs here use {solver} (part 4: 95 % of rests within about 0.05 mm of the converged one, for under half the steps of the default): a void ratio needs no more, so their rows differ from part 1's by the chaos of independent runs, not by method.\n"
+        );
+    }
     let _ = writeln!(
         md,
-        "| strategy | width | particles | interior e | whole-box e | wall effect | negligible |"
+        "This interior keeps the full height, ragged top included. The README's `analyze --window 25,0,225,100` also leaves out the 25 mm below H, where the top layer is loosest, so it gives a lower void ratio for the same packings; compare void ratios only within one window.\n"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        md,
+        "| strategy | width | packings | particles | interior e | whole-box e | wall effect | negligible |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
     for r in &b.rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {:.0} | {} | {} | {:.3} | {} |",
+            "| {} | {} | {} | {:.0} | {} | {} | {:.3} | {} |",
             r.strategy.label(),
             r.width,
+            r.particles.n,
             r.particles.mean,
             mean_sd(&r.interior, 3),
             mean_sd(&r.whole_box, 3),
@@ -425,14 +487,117 @@ fn section_boundary(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(md, "\n![boundary effect]({BOUNDARY_FIGURE})\n");
 }
 
-fn section_timings(md: &mut String, t: &Timings) {
-    let _ = writeln!(md, "## Timings (machine-dependent)\n");
+/// What each phase runs, in counts that do not depend on the machine; the seconds go to
+/// `timings.md`.
+fn section_cost(md: &mut String, report: &ComparisonReport) {
+    let _ = writeln!(md, "## 7. What each phase costs\n");
     let _ = writeln!(
         md,
-        "{} threads, {:.1} s in all. Also in `timings.json`.\n",
-        t.threads, t.total_seconds
+        "The work of each phase, in counts that do not depend on the machine. Its wall-clock time is in `{TIMINGS_MARKDOWN}` and `timings.json`, which every run writes beside this report and which are not committed (they change from run to run).\n"
     );
-    let _ = writeln!(md, "| strategy | s per packing | ms per disk |");
+    let _ = writeln!(md, "| phase | work |");
+    let _ = writeln!(md, "|---|---|");
+    let mut per_strategy = Vec::new();
+    for &strategy in &report.scenario.strategies {
+        let runs: Vec<_> = report
+            .runs
+            .iter()
+            .filter(|r| r.strategy == strategy)
+            .collect();
+        let disks: usize = runs.iter().map(|r| r.particles).sum();
+        per_strategy.push(format!(
+            "{} {} packings ({disks} disks)",
+            strategy.label(),
+            runs.len()
+        ));
+    }
+    let _ = writeln!(
+        md,
+        "| ensemble | {}, each analysed{} |",
+        per_strategy.join(", "),
+        if report.runs.iter().any(|r| r.unstable.is_some()) {
+            " and freed disk by disk under `check --physics`"
+        } else {
+            ""
+        }
+    );
+    if let Some(a) = &report.agreement {
+        let replays: Vec<String> = a
+            .rows
+            .iter()
+            .filter(|r| r.grading == "all")
+            .map(|r| format!("{} disks {}", r.summary.disks, r.direction))
+            .collect();
+        let _ = writeln!(md, "| replays | {} |", replays.join("; "));
+    }
+    if let Some(points) = &report.sweep {
+        let _ = writeln!(
+            md,
+            "| sweeps | {} settings and a converged reference per method, each replaying the sweep's piles |",
+            points.len()
+        );
+    }
+    if let Some(f) = &report.failures {
+        let _ = writeln!(
+            md,
+            "| failures | {} + {} rapier packings with bad settings, {} + {} disks of the extreme grading, {} seed pairs of the generator |",
+            f.coarse_solver.packings,
+            f.short_step_limit.packings,
+            f.extreme.envelope_disks,
+            f.extreme.rapier_disks,
+            f.generator.seed_pairs
+        );
+    }
+    if let Some(b) = &report.boundary {
+        let mut per_strategy: Vec<(StrategyName, usize, f64)> = Vec::new();
+        for r in &b.rows {
+            let disks = r.particles.mean * r.particles.n as f64;
+            match per_strategy.iter_mut().find(|s| s.0 == r.strategy) {
+                Some(s) => {
+                    s.1 += r.particles.n;
+                    s.2 += disks;
+                }
+                None => per_strategy.push((r.strategy, r.particles.n, disks)),
+            }
+        }
+        let list: Vec<String> = per_strategy
+            .iter()
+            .map(|(s, n, d)| format!("{} {n} packings ({d:.0} disks)", s.label()))
+            .collect();
+        let _ = writeln!(md, "| boundary | {} |", list.join(", "));
+    }
+    let _ = writeln!(md);
+}
+
+/// The machine-dependent companion of the report: `timings.md`.
+pub const TIMINGS_MARKDOWN: &str = "timings.md";
+
+/// `timings.md`: wall-clock time of each phase and strategy of one run, on this machine.
+pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "# Timings of `{}` (machine-dependent)\n",
+        report.scenario.name
+    );
+    let _ = writeln!(
+        md,
+        "{} threads, {:.1} s in all, by {}. Written by every run beside [report.md](report.md) (which holds no time) and not committed. Also in `timings.json`.\n",
+        t.threads, t.total_seconds, report.generator
+    );
+    let _ = writeln!(md, "| phase | tasks | seconds | share |");
+    let _ = writeln!(md, "|---|---|---|---|");
+    for p in &t.phases {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.1} | {:.0} % |",
+            p.phase,
+            p.tasks,
+            p.seconds,
+            100.0 * p.seconds / t.total_seconds.max(1e-9)
+        );
+    }
+    let _ = writeln!(md, "\n| strategy | s per packing | ms per disk |");
     let _ = writeln!(md, "|---|---|---|");
     for s in &t.strategies {
         let _ = writeln!(
@@ -459,17 +624,15 @@ fn section_timings(md: &mut String, t: &Timings) {
             r / e
         );
     }
-    if !t.sweep_seconds_per_disk.is_empty() {
-        let list: Vec<String> = t
-            .sweep_seconds_per_disk
-            .iter()
-            .map(|s| format!("{:.1}", s * 1e6))
-            .collect();
-        let _ = writeln!(
-            md,
-            "\nSweep, µs per disk in the order of part 4: {}.",
-            list.join(", ")
-        );
+    if let Some(points) = &report.sweep {
+        if !t.sweep_seconds_per_disk.is_empty() {
+            let _ = writeln!(md, "\nSweep of report part 4, time per disk ([{TIMINGS_SPEED_FIGURE}]({TIMINGS_SPEED_FIGURE})):\n");
+            let _ = writeln!(md, "| method | setting | µs per disk |");
+            let _ = writeln!(md, "|---|---|---|");
+            for (p, s) in points.iter().zip(&t.sweep_seconds_per_disk) {
+                let _ = writeln!(md, "| {} | {} | {:.1} |", p.method, p.setting, s * 1e6);
+            }
+        }
     }
-    let _ = writeln!(md);
+    md
 }

@@ -3,13 +3,15 @@
 //! Each 15° bin is a wedge whose radius is the bin's share of the particle–particle contacts (or
 //! its count). A contact plane at θ is the same plane as at θ + 180°, so every wedge is drawn
 //! twice, point-symmetric about the centre, and the figure reads like the paper's. The spokes are
-//! labelled with the folded plane angle (0° horizontal, 90° vertical). Several histograms can be
-//! overlaid (e.g. the envelope against rapier): the first filled, the others outlined on top.
+//! labelled with the folded plane angle (0° horizontal, 90° vertical). Several histograms (e.g.
+//! one per strategy) are drawn as small multiples, one rose per series side by side on the same
+//! radial scale, each in its palette colour: overlaid translucent roses mix into colours no
+//! legend swatch matches once there are more than two.
 
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::{draw_legend, PALETTE, SVG_INFALLIBLE};
+use super::{PALETTE, SVG_INFALLIBLE};
 use crate::analysis::{fold_axial_deg, AngleHistogram, BIN_WIDTH_DEG};
 
 /// One histogram of a rose diagram and its legend entry.
@@ -18,14 +20,16 @@ pub struct RoseSeries<'a> {
     /// Legend text, e.g. `envelope, 52 contacts`.
     pub label: &'a str,
     pub histogram: &'a AngleHistogram,
+    /// Its colour (default: the palette's, by position).
+    pub colour: Option<RGBColor>,
 }
 
 /// How to draw a rose diagram.
 #[derive(Clone, Debug)]
 pub struct RoseOptions {
-    /// Caption above the rose (default `Contact plane angles`).
+    /// Caption above the roses (default `Contact plane angles`).
     pub title: String,
-    /// Width of the square figure, px (default 640).
+    /// Width of each series' square panel, px (default 480).
     pub size: u32,
     /// Radius as percent of each series' contacts (default true, which makes series with
     /// different numbers of contacts comparable); false: raw counts.
@@ -36,7 +40,7 @@ impl Default for RoseOptions {
     fn default() -> Self {
         RoseOptions {
             title: "Contact plane angles".to_string(),
-            size: 640,
+            size: 480,
             relative: true,
         }
     }
@@ -84,33 +88,59 @@ fn polar(r: f64, angle_deg: f64) -> (f64, f64) {
     (r * a.cos(), r * a.sin())
 }
 
-/// The wedge of a bin centred on `center_deg` with radius `r`, as a closed outline.
-fn wedge(center_deg: f64, r: f64) -> Vec<(f64, f64)> {
+/// The outline of a whole rose: for each bin, in angle order round the circle, its arc at the
+/// bin's radius, joined to the next bin's by a radial step. One closed path per series leaves
+/// no seams between wedges.
+fn rose_outline(bars: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    // Arc resolution: 1° segments read as a smooth arc at any figure size.
     const STEPS: usize = 15;
-    let start = center_deg - 0.5 * BIN_WIDTH_DEG;
-    let mut points = vec![(0.0, 0.0)];
-    points.extend((0..=STEPS).map(|i| polar(r, start + BIN_WIDTH_DEG * i as f64 / STEPS as f64)));
-    points.push((0.0, 0.0));
+    let mut bins: Vec<(f64, f64)> = bars
+        .iter()
+        .flat_map(|&(c, v)| [(c, v), (c + 180.0, v)])
+        .collect();
+    bins.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut points = Vec::new();
+    for &(center, r) in &bins {
+        let start = center - 0.5 * BIN_WIDTH_DEG;
+        points
+            .extend((0..=STEPS).map(|i| polar(r, start + BIN_WIDTH_DEG * i as f64 / STEPS as f64)));
+    }
+    if let Some(&first) = points.first() {
+        points.push(first);
+    }
     points
 }
 
-fn draw_rose(
-    svg: &mut String,
-    series: &[RoseSeries<'_>],
-    options: &RoseOptions,
-) -> Result<(), Box<dyn std::error::Error>> {
+/// Plotters' draw results are string-backend errors that cannot happen ([`SVG_INFALLIBLE`]).
+type Drawn = Result<(), Box<dyn std::error::Error>>;
+
+fn draw_rose(svg: &mut String, series: &[RoseSeries<'_>], options: &RoseOptions) -> Drawn {
     let size = options.size;
-    let root = SVGBackend::with_string(svg, (size, size + 40)).into_drawing_area();
+    let panels = series.len().max(1) as u32;
+    let root = SVGBackend::with_string(svg, (size * panels, size + 70)).into_drawing_area();
     root.fill(&WHITE)?;
-    let (head, body) = root.split_vertically(48);
-    head.draw(&Text::new(
-        options.title.as_str(),
-        (size as i32 / 2, 26),
-        ("sans-serif", 20)
-            .into_font()
-            .color(&BLACK)
-            .pos(Pos::new(HPos::Center, VPos::Center)),
-    ))?;
+    let (head, body) = root.split_vertically(70);
+    let centred = |x: i32, y: i32, text: &str, font: FontDesc<'_>| -> Drawn {
+        head.draw(&Text::new(
+            text.to_string(),
+            (x, y),
+            font.color(&BLACK).pos(Pos::new(HPos::Center, VPos::Center)),
+        ))?;
+        Ok(())
+    };
+    let width = (size * panels) as i32;
+    centred(
+        width / 2,
+        22,
+        &options.title,
+        ("sans-serif", 20).into_font(),
+    )?;
+    let what = if options.relative {
+        "radius: % of each series' particle–particle contacts per 15° bin; θ and θ + 180° are one plane; 0° horizontal, 90° vertical"
+    } else {
+        "radius: particle–particle contacts per 15° bin; θ and θ + 180° are one plane; 0° horizontal, 90° vertical"
+    };
+    centred(width / 2, 52, what, ("sans-serif", 13).into_font())?;
 
     let values: Vec<Vec<(f64, f64)>> = series
         .iter()
@@ -119,90 +149,113 @@ fn draw_rose(
     let max = values.iter().flatten().map(|&(_, v)| v).fold(0.0, f64::max);
     let step = ring_step(if max > 0.0 { max } else { 10.0 });
     let outer = (max / step).ceil().max(1.0) * step;
-    // Room around the outer ring for the spoke labels.
-    let extent = outer * 1.22;
-    let mut chart = ChartBuilder::on(&body)
-        .margin(16)
-        .build_cartesian_2d(-extent..extent, -extent..extent)?;
-
-    let grid = RGBColor(190, 190, 190);
-    let label_font = ("sans-serif", 14).into_font().color(&RGBColor(60, 60, 60));
-    let rings = (outer / step).round() as usize;
-    for i in 1..=rings {
-        let r = step * i as f64;
-        let circle: Vec<(f64, f64)> = (0..=180).map(|k| polar(r, 2.0 * k as f64)).collect();
-        let style = if i == rings {
-            RGBColor(120, 120, 120).stroke_width(1)
-        } else {
-            grid.stroke_width(1)
+    let unit = if options.relative { "%" } else { "" };
+    let areas = body.split_evenly((1, panels as usize));
+    for (i, area) in areas.iter().enumerate() {
+        let Some(s) = series.get(i) else {
+            continue;
         };
-        chart.draw_series(std::iter::once(PathElement::new(circle, style)))?;
+        let colour = s.colour.unwrap_or(PALETTE[i % PALETTE.len()]);
+        draw_one_rose(area, s.label, &values[i], colour, outer, step, unit)?;
     }
+    root.present()?;
+    Ok(())
+}
+
+/// One series' rose in its panel: caption with a colour swatch, rings, spokes, the rose, ring
+/// values on white so that they read over the wedges.
+fn draw_one_rose(
+    area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    label: &str,
+    bars: &[(f64, f64)],
+    colour: RGBColor,
+    outer: f64,
+    step: f64,
+    unit: &str,
+) -> Drawn {
+    let (w, _) = area.dim_in_pixel();
+    let (caption, plot) = area.split_vertically(30);
+    let text_width = (label.chars().count() as i32) * 8;
+    let left = (w as i32 - text_width - 22) / 2;
+    caption.draw(&Rectangle::new(
+        [(left, 8), (left + 14, 22)],
+        colour.mix(0.8).filled(),
+    ))?;
+    caption.draw(&Rectangle::new(
+        [(left, 8), (left + 14, 22)],
+        colour.stroke_width(1),
+    ))?;
+    caption.draw(&Text::new(
+        label.to_string(),
+        (left + 22, 15),
+        ("sans-serif", 15)
+            .into_font()
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Left, VPos::Center)),
+    ))?;
+    // Room around the outer ring for the spoke labels.
+    let extent = outer * 1.2;
+    let mut chart = ChartBuilder::on(&plot)
+        .margin(8)
+        .build_cartesian_2d(-extent..extent, -extent..extent)?;
+    let grid = RGBColor(200, 200, 200);
+    let rings = (outer / step).round() as usize;
+    let circle = |r: f64| -> Vec<(f64, f64)> { (0..=360).map(|k| polar(r, k as f64)).collect() };
+    // The rose first, the grid over it (thin and light), so that rings stay readable inside it.
+    let outline = rose_outline(bars);
+    if bars.iter().any(|&(_, v)| v > 0.0) {
+        chart.draw_series(std::iter::once(Polygon::new(
+            outline.clone(),
+            colour.mix(0.75).filled(),
+        )))?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            outline,
+            colour.stroke_width(2),
+        )))?;
+    }
+    for i in 1..=rings {
+        let style = if i == rings {
+            RGBColor(110, 110, 110).stroke_width(1)
+        } else {
+            grid.mix(0.9).stroke_width(1)
+        };
+        chart.draw_series(std::iter::once(PathElement::new(
+            circle(step * i as f64),
+            style,
+        )))?;
+    }
+    let label_font = ("sans-serif", 14).into_font().color(&RGBColor(50, 50, 50));
     for k in 0..12 {
         let angle = 30.0 * k as f64;
         chart.draw_series(std::iter::once(PathElement::new(
             vec![(0.0, 0.0), polar(outer, angle)],
-            grid.stroke_width(1),
+            grid.mix(0.9).stroke_width(1),
         )))?;
-        let label = format!("{}°", fold_axial_deg(angle).round() as i64);
+        let text = format!("{}°", fold_axial_deg(angle).round() as i64);
         chart.draw_series(std::iter::once(Text::new(
-            label,
+            text,
             polar(outer * 1.1, angle),
-            label_font.pos(Pos::new(HPos::Center, VPos::Center)),
+            label_font.clone().pos(Pos::new(HPos::Center, VPos::Center)),
         )))?;
     }
-
-    for (i, (s, bars)) in series.iter().zip(&values).enumerate() {
-        let colour = PALETTE[i % PALETTE.len()];
-        let (fill, line) = if i == 0 {
-            (colour.mix(0.55).filled(), BLACK.stroke_width(1))
-        } else {
-            (colour.mix(0.12).filled(), colour.stroke_width(2))
-        };
-        for &(center, v) in bars.iter().filter(|(_, v)| *v > 0.0) {
-            for c in [center, center + 180.0] {
-                chart.draw_series(std::iter::once(Polygon::new(wedge(c, v), fill)))?;
-                chart.draw_series(std::iter::once(PathElement::new(wedge(c, v), line)))?;
-            }
-        }
-        // An empty series still gets its legend entry.
-        chart
-            .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
-            .label(s.label)
-            .legend(move |(x, y)| {
-                let corners = [(x, y - 6), (x + 16, y + 6)];
-                EmptyElement::at((0, 0))
-                    + Rectangle::new(corners, fill)
-                    + Rectangle::new(corners, line)
-            });
-    }
-    // Ring values along the 97.5° direction, between the 90° spoke and the first bar edge.
-    let unit = if options.relative { "%" } else { "" };
+    // Ring values along the 90° spoke, each on a white box.
     for i in 1..=rings {
         let r = step * i as f64;
-        chart.draw_series(std::iter::once(Text::new(
-            format!("{}{unit}", trim_number(r)),
-            polar(r, 97.5),
-            ("sans-serif", 12)
-                .into_font()
-                .color(&RGBColor(90, 90, 90))
-                .pos(Pos::new(HPos::Right, VPos::Bottom)),
-        )))?;
+        let text = format!("{}{unit}", trim_number(r));
+        let half = 4 * text.chars().count() as i32 + 3;
+        chart.draw_series(std::iter::once(
+            EmptyElement::at((0.0, r))
+                + Rectangle::new([(-half, -9), (half, 7)], WHITE.mix(0.85).filled())
+                + Text::new(
+                    text,
+                    (0, -1),
+                    ("sans-serif", 12)
+                        .into_font()
+                        .color(&RGBColor(40, 40, 40))
+                        .pos(Pos::new(HPos::Center, VPos::Center)),
+                ),
+        ))?;
     }
-    if !series.is_empty() {
-        draw_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
-    }
-    let what = if options.relative {
-        "radius: % of particle–particle contacts per 15° bin; θ and θ + 180° are one plane"
-    } else {
-        "radius: particle–particle contacts per 15° bin; θ and θ + 180° are one plane"
-    };
-    body.draw(&Text::new(
-        what,
-        (16, 16),
-        ("sans-serif", 13).into_font().color(&RGBColor(90, 90, 90)),
-    ))?;
-    root.present()?;
     Ok(())
 }
 
