@@ -84,6 +84,15 @@ fn the_same_inputs_give_byte_identical_packing_files() {
     assert_eq!(a, b);
     let stdout_run = ok(&dir, &["pack", "--grading", "C", "--seed", "42"]);
     assert_eq!(stdout_run.as_bytes(), a.as_slice(), "stdout and -o agree");
+    let reference = ok(
+        &dir,
+        &["pack", "--grading", "C", "--seed", "42", "--reference"],
+    );
+    assert_eq!(
+        reference.as_bytes(),
+        a.as_slice(),
+        "pack --reference, the full-scan specification, writes the same file"
+    );
 }
 
 #[test]
@@ -510,6 +519,20 @@ fn flags_that_would_be_ignored_or_mislabel_the_output_are_errors() {
         "--tolerance",
     );
     fails_with(&dir, &["render", "p.json", "-o", "p.png"], "--output");
+    fails_with(
+        &dir,
+        &[
+            "pack",
+            "--method",
+            "rapier",
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "--reference",
+        ],
+        "--reference: applies to --method envelope only",
+    );
     assert!(!dir.path().join("p.png").exists());
 }
 
@@ -826,4 +849,29 @@ fn negative_values_reach_the_validator_which_names_the_flag() {
     for (args, needle) in cases {
         fails_with(&dir, &args, needle);
     }
+}
+
+#[test]
+fn compare_off_a_terminal_prints_each_phase_start_and_end_with_its_duration_on_stderr() {
+    let dir = TempDir::new().unwrap();
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/compare/tiny.toml");
+    let out_dir = dir.path().join("tiny");
+    let out = grainpack(
+        dir.path(),
+        &["compare", scenario, "-o", out_dir.to_str().unwrap()],
+    );
+    let err = stderr(&out);
+    assert!(out.status.success(), "{err}");
+    for phase in ["ensemble", "replays", "sweeps", "failures", "boundary"] {
+        assert!(
+            err.contains(&format!("grainpack: {phase}: started (")),
+            "{phase} start: {err}"
+        );
+        let done = err
+            .lines()
+            .find(|l| l.starts_with(&format!("grainpack: {phase}: done, ")))
+            .unwrap_or_else(|| panic!("{phase} end: {err}"));
+        assert!(done.ends_with(" s"), "{done}");
+    }
+    assert!(stdout(&out).is_empty(), "progress goes to stderr only");
 }
