@@ -9,7 +9,7 @@
 use crate::error::{num, Error, Result};
 use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Contact, ContactTarget, Packing};
-use crate::validate::for_each_close_pair;
+use crate::validate::try_for_each_close_pair;
 use crate::Mm;
 
 /// Contact tolerance for packings whose disks touch to within solver accuracy (rigid-body
@@ -81,11 +81,9 @@ pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Result<Vec<Contact>>
     let disks = packing.disks();
     let limit = MAX_CONTACTS_PER_DISK * disks.len().max(1);
     let mut contacts = Vec::new();
-    let mut overflow = false;
-    for_each_close_pair(&disks, tolerance, |a, b, gap| {
+    let search = try_for_each_close_pair(&disks, tolerance, |a, b, gap| {
         if contacts.len() >= limit {
-            overflow = true;
-            return;
+            return std::ops::ControlFlow::Break(());
         }
         let (da, db) = (&disks[a], &disks[b]);
         let d = da.centre_distance(db);
@@ -100,8 +98,9 @@ pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Result<Vec<Contact>>
             normal,
             gap,
         });
+        std::ops::ControlFlow::Continue(())
     });
-    if overflow {
+    if search.is_break() {
         return Err(Error::flag(
             "--tolerance",
             format!(

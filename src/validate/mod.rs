@@ -6,8 +6,8 @@ mod overlap;
 mod physics;
 mod support;
 
-pub(crate) use overlap::for_each_close_pair;
 pub use overlap::{check_geometry, GeometryReport, WorstPair};
+pub(crate) use overlap::{for_each_close_pair, try_for_each_close_pair};
 pub use physics::{
     check_physics, Displacement, LeftBox, PhysicsCheckParams, PhysicsReport, MAX_TIME_LIMIT,
 };

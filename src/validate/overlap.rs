@@ -4,6 +4,7 @@
 //! linear in the number of disks for the wide boxes of the benchmarks.
 
 use std::collections::HashMap;
+use std::ops::ControlFlow;
 
 use serde::Serialize;
 
@@ -113,8 +114,21 @@ pub(crate) fn for_each_close_pair(
     max_gap: Mm,
     mut f: impl FnMut(usize, usize, Mm),
 ) {
+    let _ = try_for_each_close_pair(disks, max_gap, |i, j, gap| {
+        f(i, j, gap);
+        ControlFlow::Continue(())
+    });
+}
+
+/// [`for_each_close_pair`] that stops as soon as `f` breaks (a search with a bounded output
+/// need not visit the N² pairs of a heap of overlapping disks).
+pub(crate) fn try_for_each_close_pair(
+    disks: &[Disk],
+    max_gap: Mm,
+    mut f: impl FnMut(usize, usize, Mm) -> ControlFlow<()>,
+) -> ControlFlow<()> {
     let Some(r_max) = disks.iter().map(|d| d.r).reduce(f64::max) else {
-        return;
+        return ControlFlow::Continue(());
     };
     let cell = 2.0 * r_max + max_gap.max(0.0);
     let key = |d: &Disk| ((d.x / cell).floor() as i64, (d.y / cell).floor() as i64);
@@ -130,11 +144,12 @@ pub(crate) fn for_each_close_pair(
                     if j > i {
                         let gap = d.gap(&disks[j]);
                         if gap < max_gap {
-                            f(i, j, gap);
+                            f(i, j, gap)?;
                         }
                     }
                 }
             }
         }
     }
+    ControlFlow::Continue(())
 }
