@@ -42,6 +42,7 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
             &[RoseSeries {
                 label: &label,
                 histogram: &analysis.contact_angle_histogram,
+                colour: None,
             }],
             &RoseOptions {
                 title: format!("Contact plane angles: {name}"),
@@ -58,6 +59,7 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
             &[GradingSeries {
                 label: &label,
                 grading: &analysis.grading,
+                colour: None,
             }],
             &GradingPlotOptions {
                 title: format!("Grading by mass: {name}"),

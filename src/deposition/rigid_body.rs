@@ -185,7 +185,7 @@ impl RigidBodyParams {
             } else {
                 Err(Error::flag(
                     name,
-                    format!("must be a positive number, got {v}"),
+                    format!("must be a positive number, got {}", crate::error::num(v)),
                 ))
             }
         };
@@ -195,7 +195,10 @@ impl RigidBodyParams {
             } else {
                 Err(Error::flag(
                     name,
-                    format!("must be a non-negative number, got {v}"),
+                    format!(
+                        "must be a non-negative number, got {}",
+                        crate::error::num(v)
+                    ),
                 ))
             }
         };
