@@ -277,7 +277,7 @@ pub struct CheckArgs {
     #[arg(
         long,
         value_name = "S",
-        default_value_t = 2.0,
+        default_value_t = 4.0,
         requires = "physics",
         allow_hyphen_values = true
     )]
@@ -287,7 +287,7 @@ pub struct CheckArgs {
     #[arg(
         long,
         value_name = "MM",
-        default_value_t = 0.1,
+        default_value_t = 0.05,
         requires = "physics",
         allow_hyphen_values = true
     )]

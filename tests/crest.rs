@@ -230,3 +230,21 @@ fn a_bad_nudge_is_a_one_line_error_naming_the_flag() {
         "the wall column fails the check"
     );
 }
+
+#[test]
+fn a_disk_jammed_between_a_wall_and_a_disk_is_not_reported_unstable() {
+    // A disk of r 10 at the left wall, held 0.74 mm above the floor by a floor disk whose centre is
+    // 20 mm away at 87.9° from the vertical: rigid disks cannot pass, soft contacts may squeeze
+    // it through (the rolling packing of C seed 20 has one).
+    let angle = 87.8767f64.to_radians();
+    let (x, y) = (10.0, 10.741);
+    let packing = packing_of(&[
+        (x + 20.0 * angle.sin(), y - 20.0 * angle.cos(), 10.0),
+        (x, y, 10.0),
+    ]);
+    let report = check_physics(&packing, &fixed(PhysicsCheckParams::default().nudge)).unwrap();
+    assert!(report.passes(), "{}", report.verdict());
+    if report.displacements[1].distance > report.params.threshold {
+        assert_eq!(report.jammed, [1], "{}", report.verdict());
+    }
+}

@@ -461,6 +461,11 @@ impl World {
         self.set_velocity(h, (v, 0.0));
     }
 
+    /// Changes the settle window of later runs, steps.
+    pub(crate) fn set_settle_window(&mut self, steps: usize) {
+        self.params.settle_window = steps;
+    }
+
     /// Where body `h` is in the box, mm.
     pub(crate) fn position(&self, h: RigidBodyHandle) -> (f64, f64) {
         let t = self.physics.bodies[h].translation();

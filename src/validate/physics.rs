@@ -22,7 +22,7 @@
 //! clamped to x = r on a same-size disk at x = r) is in equilibrium, but an unstable one: any real
 //! disturbance topples it, yet let go from where it is it never moves. So besides the run from
 //! where the file has it, each disk is let go twice more, nudged sideways by ε
-//! ([`PhysicsCheckParams::nudge`], default 0.1 mm) to the right and to the left, and its
+//! ([`PhysicsCheckParams::nudge`], default 0.05 mm) to the right and to the left, and its
 //! displacement is the largest of the three (`Displacement::nudge` says which run). The nudge is a
 //! sideways speed that the damping stops after ε of free travel, not a jump, so it pushes into no
 //! neighbour: a disk in a valley climbs back to its bottom, one on the floor (neutral) stays ε
@@ -30,28 +30,38 @@
 //! the whole pile, all disks are nudged at once, alternately right and left by index, and then
 //! the mirror of that: each disk is nudged both ways, and away from its neighbours.
 //!
-//! Why 0.1 mm, measured with `--pile fixed` on packings of presets A–C (pcg seeds 1–20 each: 2,742
-//! rapier disks, made before its settle test learned to reject crests, and 2,711 envelope disks):
+//! Why 0.05 mm, measured with `--pile fixed` on packings of presets A–C (pcg seeds 1–20 each:
+//! 2,742 rapier disks made before its settle test learned to reject crests, 2,711 envelope
+//! disks, and the rolling packings):
 //! - it must beat the settle test: a disk nudged x off a crest of radius R = r + r_k creeps at
-//!   g·x / (c·R) (damping c = 300 /s), and the run stops as quiet below 0.04 mm/s, so a crest is
-//!   only seen for R < 82 mm at ε = 0.1 (the presets' largest R is 50 mm). At 0.05 two of the 15
-//!   crest disks found at 0.1 (R = 30 and 40 mm) were missed; 0.15 and 0.2 found no more crests.
-//! - it must not move stable disks: the envelope's unstable disks stay 51 / 55 / 72 with and
-//!   without the nudge, and of the rapier disks only one in a valley is flagged beside the 15
-//!   crests (3 / 6 / 6): its centre is 0.046 mm from the crest of one support, wedged there by
-//!   a side contact, so a 0.1 mm nudge does tip it (0.15 mm adds one at 0.12 mm, 0.2 mm one at
-//!   0.15 mm).
-//!   The nudge therefore reads as "unstable to a sideways nudge of ε"; `--nudge 0` turns it off.
+//!   g·x / (c·R) (damping c = 300 /s). A nudged run is only quiet after four settle windows
+//!   (creep below 0.01 mm/s), so ε = 0.05 mm sees crests up to R = 160 mm, and within the 4 s
+//!   time limit the disk leaves by the threshold for R up to 57 mm (the presets reach 50). It
+//!   finds the same 15 crest disks of the old rapier packings (3 / 6 / 6; the other crest
+//!   balances are caged by later disks) as 0.1 and 0.2 mm did with the plain window and 2 s;
+//!   0.05 mm with those missed two (R = 30 and 40 mm).
+//! - it must not move stable disks: the envelope's counts are the same with and without it, and
+//!   no disk of the rolling packings or the crest-free rapier ones is flagged. At 0.07 mm one
+//!   is, in both (C seed 17): a valley whose centre is 0.046 mm from the top of one support.
+//!   The nudge reads as "unstable to a sideways nudge of ε"; `--nudge 0` turns it off.
 //! - a shift of the disk's start by ε instead (a jump into its neighbours) made a disk wedged
 //!   between two disks at ±88° squeeze through them: the speed form does not.
 //!
-//! It costs three runs per stable disk (a packing of C: 8 ms without, 27 ms with).
+//! **Jammed disks.** A disk held between two nearly opposite side contacts (at least
+//! [`JAM_ANGLE_DEG`] apart; the rolling packings' were 176.6–179.7°, in slots 0.0004–0.019 mm
+//! narrower than the disk) is carried by many times its weight, and rapier's soft contacts let
+//! it squeeze through where rigid disks cannot pass. It is listed in `jammed`, not as unstable:
+//! over the packings above, 4 envelope disks (51 / 55 / 72 unstable became 50 / 54 / 70) and one
+//! rolling disk (C seed 20).
+//!
+//! It costs three runs per stable disk, the nudged ones at least four settle windows long.
 //!
 //! ## References
 //! Konishi (1971) Fig. 14 (unrealistic packings); `shared/RAPIER.md`.
 
 use serde::Serialize;
 
+use super::{holds_up, support_angles};
 use crate::deposition::{PileMode, RigidBodyParams, World};
 use crate::error::{num, Error, Result};
 use crate::geometry::Disk;
@@ -66,10 +76,11 @@ pub struct PhysicsCheckParams {
     /// A disk that moved more than this is unstable, mm (`--threshold`, default 0.5, the paper's
     /// grid step: far above the ≈ 0.01 mm that stable disks settle by under load).
     pub threshold: Mm,
-    /// Simulated time limit, s (`--time-limit`, default 2: at the damping of 300 /s a disk on a
-    /// 5° slope moves 5 mm in that time).
+    /// Simulated time limit, s (`--time-limit`, default 4: at the damping of 300 /s a disk on a
+    /// 5° slope moves 10 mm in that time, and one nudged 0.05 mm off a crest of R = r + r_k up
+    /// to 57 mm leaves it by the threshold).
     pub time_limit: f64,
-    /// The sideways nudge ε, mm (`--nudge`, default 0.1; 0 turns it off): besides the run from
+    /// The sideways nudge ε, mm (`--nudge`, default 0.05; 0 turns it off): besides the run from
     /// where it was recorded, each disk is let go with a sideways speed that carries it ε to the
     /// right, then ε to the left, so that a disk balanced on a crest rolls off (module doc). Less
     /// than the threshold, which a neutral disk on the floor would otherwise pass.
@@ -86,8 +97,8 @@ impl Default for PhysicsCheckParams {
         PhysicsCheckParams {
             friction: 0.0,
             threshold: 0.5,
-            time_limit: 2.0,
-            nudge: 0.1,
+            time_limit: 4.0,
+            nudge: 0.05,
             pile: PileMode::Dynamic,
             solver: RigidBodyParams::default(),
         }
@@ -203,6 +214,11 @@ pub struct PhysicsReport {
     pub max_distance: Mm,
     /// Every disk, in file order.
     pub displacements: Vec<Displacement>,
+    /// Disks that moved more than the threshold but are jammed where the file has them: held
+    /// between two nearly opposite contacts, which rigid disks cannot pass, and squeezed through
+    /// by the soft contacts ([`JAM_ANGLE_DEG`]). Not counted as unstable.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub jammed: Vec<usize>,
     /// Disks whose centre left the box (they count as unstable). With `--pile dynamic` the first
     /// one stops the run (`settled` false, `time` the limit).
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -234,7 +250,7 @@ impl PhysicsReport {
             listed.join(", ")
         };
         format!(
-            "{status}: {} particles, {} unstable (moved more than {} mm): {unstable}; max displacement {} mm after {:.2} s{}",
+            "{status}: {} particles, {} unstable (moved more than {} mm): {unstable}; max displacement {} mm after {:.2} s{}{}",
             self.displacements.len(),
             self.unstable.len(),
             num(self.params.threshold),
@@ -250,6 +266,16 @@ impl PhysicsReport {
                 ),
                 (None, true) => String::new(),
                 (None, false) => " (time limit, still moving)".to_string(),
+            },
+            if self.jammed.is_empty() {
+                String::new()
+            } else {
+                let listed: Vec<String> = self.jammed.iter().map(|i| i.to_string()).collect();
+                format!(
+                    "; not counted: {} jammed between nearly opposite contacts, squeezed through by the soft contacts: {}",
+                    self.jammed.len(),
+                    listed.join(", ")
+                )
             }
         )
     }
@@ -300,7 +326,7 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
                 for (p, h) in packing.particles.iter().zip(&handles) {
                     world.reset_dynamic(*h, &p.disk());
                 }
-                let own = |j: usize| if j % 2 == 0 { offset } else { -offset };
+                let own = |j: usize| if j.is_multiple_of(2) { offset } else { -offset };
                 for (j, h) in handles.iter().enumerate() {
                     world.nudge(*h, own(j));
                 }
@@ -340,6 +366,11 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
                 for offset in std::iter::once(0.0).chain(offsets.iter().copied()) {
                     world.reset_dynamic(probe, &p.disk());
                     world.nudge(probe, offset);
+                    world.set_settle_window(if offset == 0.0 {
+                        solver.settle_window
+                    } else {
+                        NUDGED_SETTLE_WINDOW_FACTOR * solver.settle_window
+                    });
                     let (run_settled, run_steps) = match world.run_until_quiet(&[probe], max_steps)
                     {
                         Ok(outcome) => outcome,
@@ -363,11 +394,17 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
             }
         }
     }
-    let unstable = displacements
+    let moved: Vec<usize> = displacements
         .iter()
-        .filter(|d| d.distance > params.threshold || left_box.iter().any(|(i, _)| *i == d.particle))
+        .filter(|d| d.distance > params.threshold)
         .map(|d| d.particle)
         .collect();
+    let (jammed, moved): (Vec<usize>, Vec<usize>) =
+        moved.into_iter().partition(|&i| is_jammed(packing, i));
+    let mut unstable: Vec<usize> = moved;
+    unstable.extend(left_box.iter().map(|(i, _)| *i));
+    unstable.sort_unstable();
+    unstable.dedup();
     let left_box = left_box
         .into_iter()
         .map(|(i, escape)| LeftBox {
@@ -378,6 +415,7 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
         .collect();
     Ok(PhysicsReport {
         params: PhysicsCheckParams { solver, ..*params },
+        jammed,
         settled,
         time: steps as f64 * solver.dt,
         unstable,
@@ -389,4 +427,47 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
         displacements,
         left_box,
     })
+}
+
+/// A nudged run is quiet only after this many times the settle window: a disk nudged x off a
+/// crest creeps at g·x / (c·R), and the longer window sees creep down to a quarter of the
+/// speed (0.01 mm/s at the defaults), so a 0.05 mm nudge shows crests up to R = 160 mm.
+const NUDGED_SETTLE_WINDOW_FACTOR: usize = 4;
+
+/// Contacts closer than this count for the jam test, mm: rapier packings rest within 0.004 mm of
+/// their supports, exact ones within 1e-9 mm, and no disk rests across a larger gap.
+const JAM_CONTACT_TOLERANCE: Mm = 0.005;
+
+/// Two contacts whose normals are at least this far apart jam a disk, degrees: they squeeze it
+/// with at least 1 / (2 cos(θ/2)) = 5.8 times the force a single support would carry, and the
+/// soft contacts give way by that much more.
+pub const JAM_ANGLE_DEG: f64 = 170.0;
+
+/// Whether particle `i` of `packing` is held where the file has it (frictionless, by all the
+/// other disks and the box) with two nearly opposite side contacts: rigid disks cannot squeeze
+/// through such a slot, rapier's soft contacts let them (the rolling strategy's jammed disks
+/// were 176.6–179.7° apart, in slots 0.0004–0.019 mm narrower than the disk, and went through).
+fn is_jammed(packing: &Packing, i: usize) -> bool {
+    let disk = packing.particles[i].disk();
+    let others: Vec<Disk> = packing
+        .particles
+        .iter()
+        .enumerate()
+        .filter(|&(j, _)| j != i)
+        .map(|(_, p)| p.disk())
+        .collect();
+    let angles = support_angles(&disk, &others, &packing.box_spec, JAM_CONTACT_TOLERANCE);
+    let opposite = JAM_ANGLE_DEG.to_radians();
+    // Side contacts only (within 45° of horizontal): a disk between one below and one on top is
+    // a column, whose balance the nudge rightly tests.
+    let sideways =
+        |a: &f64| (a.abs() - std::f64::consts::FRAC_PI_2).abs() <= std::f64::consts::FRAC_PI_4;
+    let side: Vec<f64> = angles.iter().copied().filter(sideways).collect();
+    holds_up(&angles)
+        && side.iter().enumerate().any(|(k, a)| {
+            side[k + 1..].iter().any(|b| {
+                let apart = (a - b).abs() % std::f64::consts::TAU;
+                apart.min(std::f64::consts::TAU - apart) >= opposite
+            })
+        })
 }
