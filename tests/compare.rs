@@ -78,7 +78,7 @@ fn the_tiny_scenario_produces_every_table_and_figure() {
     let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     for heading in [
         "## 1. Packings per grading and strategy",
-        "## 2. One-step agreement on identical piles",
+        "## 2. Accuracy against the exact rest (rolling)",
         "## 3. Figures",
         "## 4. Speed against accuracy",
         "## 5. Where methods fail",
@@ -100,9 +100,9 @@ fn the_tiny_scenario_produces_every_table_and_figure() {
         );
     }
     let r = &comparison.report;
-    assert_eq!(r.ensemble.len(), 2 * 3, "2 gradings × 3 strategies");
+    assert_eq!(r.ensemble.len(), 2 * 4, "2 gradings × 4 strategies");
     // Two seeds each, but rapier-dynamic on the first only (`strategy_seeds`).
-    assert_eq!(r.runs.len(), 2 * (2 + 2 + 1));
+    assert_eq!(r.runs.len(), 2 * (2 + 2 + 1 + 2));
     for row in &r.ensemble {
         let expected = if row.strategy == StrategyName::RapierDynamic {
             1
@@ -123,9 +123,55 @@ fn the_tiny_scenario_produces_every_table_and_figure() {
         .iter()
         .all(|row| row.summary.disks > 0));
     let sweep = r.sweep.as_ref().unwrap();
+    for method in ["envelope", "rapier", "rolling"] {
+        assert!(
+            sweep.iter().any(|p| p.method == method),
+            "{method} in the sweep"
+        );
+    }
+}
+
+#[test]
+fn every_other_method_is_measured_against_rolling_and_each_error_has_a_cause() {
+    let r = &two_threads().report;
+    let agreement = r.agreement.as_ref().unwrap();
+    let methods: Vec<StrategyName> = agreement.rows.iter().map(|row| row.method).collect();
+    assert!(methods.contains(&StrategyName::Envelope));
+    assert!(methods.contains(&StrategyName::RapierFixed));
+    assert!(!methods.contains(&StrategyName::Rolling));
+    for row in agreement.rows.iter().filter(|row| row.grading == "all") {
+        let s = &row.summary;
+        let above: usize = s.histogram[1..].iter().sum();
+        let classified: usize = s.classes.iter().map(|(_, n)| n).sum();
+        assert_eq!(
+            above, classified,
+            "{:?}: every error above 0.05 mm has a cause",
+            row.method
+        );
+    }
+    let rapier = agreement
+        .rows
+        .iter()
+        .find(|row| row.method == StrategyName::RapierFixed && row.grading == "all")
+        .unwrap();
     assert!(
-        sweep.iter().any(|p| p.method == "envelope") && sweep.iter().any(|p| p.method == "rapier")
+        rapier.summary.within_0_05_mm >= 0.95,
+        "{:?}",
+        rapier.summary
     );
+    // The ground truth has no lid and no unstable disk.
+    for row in r
+        .ensemble
+        .iter()
+        .filter(|row| row.strategy == StrategyName::Rolling)
+    {
+        assert_eq!(row.unsupported, Some(0), "{}", row.grading);
+        assert_eq!(row.unstable, Some(0), "{}", row.grading);
+    }
+    // On the chart, rolling is the reference: error 0 on its own piles.
+    let sweep = r.sweep.as_ref().unwrap();
+    let rolling = sweep.iter().find(|p| p.method == "rolling").unwrap();
+    assert_eq!(rolling.max_error, 0.0);
 }
 
 #[test]

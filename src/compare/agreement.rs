@@ -1,68 +1,80 @@
-//! One-step agreement on identical piles (report part 2): each disk of a packing is placed again
-//! by the other strategy on that packing's own earlier disks, from the same drop point, so the
-//! two methods answer the same question and their chaotic divergence over a whole run drops out.
+//! Accuracy on identical piles (report part 2): each disk of a `rolling` packing — exact
+//! frictionless deposition, the ground truth — is placed again by another method on that
+//! packing's own earlier disks, from the same drop point, and its distance from the rolling rest
+//! is that method's error on that disk. Replaying on one pile makes the two methods answer the
+//! same question, so the chaotic divergence of two whole runs drops out.
 //!
-//! Each disagreement (rest positions more than 0.5 mm apart, the paper's grid step) is put in one
-//! class, tested in this order:
-//! - **under an overhang (lid)**: the rigid-body rest lies below the pile's highest boundary line
-//!   at its x, in the space under an overhang that the paper's line covers with a lid (Fig. 14),
-//!   or the envelope's rest is a disk its supports cannot hold up;
-//! - **grid: snapped across a peak**: the drop point lands near the top of a disk, and snapping it
-//!   to the grid put the envelope's start on the other side of the peak, so the walk goes
-//!   downhill the other way from the fall;
-//! - **grid error**: both rests touch the same supports — the same valley, apart only by the
-//!   grid (or the solver's settling tolerance);
-//! - **wall**: either rest touches a wall (mostly rapier balancing a disk on the top of a
-//!   same-size disk at the wall: the wall rule puts both at x = r exactly, a perfect but unstable
-//!   column, where the envelope's walk rolls off);
-//! - **different valley**: anything else, the walk and the fall chose different rest points.
+//! Each error above [`ACCURACY_DISTANCE`] (a tenth of the paper's grid step) is put in one class,
+//! tested in this order:
+//! - **lid** (the envelope only): the rolling rest lies below the pile's highest boundary line at
+//!   its x, in the space under an overhang that the paper's line covers with a lid (Fig. 14), or
+//!   the envelope's rest is a disk its supports cannot hold up;
+//! - **unstable balance** (rapier): the method's rest is on a crest, a balance any disturbance
+//!   topples ([`crest_nudge_direction`]), or the disk reached the top of a disk, a tie that the
+//!   exact walk breaks by its rule and the solver by rounding, so the two rolled off it to
+//!   opposite sides (both rests touch it, one either side; or it landed within 0.05 mm of that
+//!   top); the envelope's walk never stops on a peak of its line;
+//! - **grid** (the envelope): the drop point lands near the top of a disk and snapping it to the
+//!   grid put the walk's start on the other side of the peak, or both rests touch the same
+//!   supports (the same valley, apart by the grid);
+//! - **soft contact** (rapier): the exact rest is jammed between two nearly opposite side
+//!   contacts, a slot the soft contacts let the disk squeeze through, or both rests touch the same
+//!   supports (the same valley, apart by the solver's soft contacts and settle tolerance);
+//! - **different valley**: anything else, the method and the exact walk chose different rest
+//!   points.
 
 use serde::Serialize;
 
+use super::scenario::StrategyName;
 use super::stats::{quantile, sorted};
 use crate::analysis::boundary_contacts;
 use crate::deposition::{
-    downhill_step, grid_limits, highest_boundary_line, replay, start_index, Deposition,
+    crest_nudge_direction, downhill_step, grid_limits, highest_boundary_line, replay, start_index,
+    Deposition, Pile,
 };
 use crate::error::Result;
 use crate::geometry::Disk;
 use crate::packing::{BoxSpec, ContactTarget, Packing};
-use crate::validate::{holds_up, support_angles};
+use crate::validate::{holds_up, jams, support_angles};
 use crate::Mm;
 
-/// Disagreement: rests further apart than this, mm (the paper's grid step).
+/// Agreement within the paper's grid step, mm: the coarser of the two shares reported.
 pub const AGREEMENT_DISTANCE: Mm = 0.5;
+
+/// Accurate: within this distance of the rolling rest, mm (a tenth of the grid step); every
+/// larger error is classified.
+pub const ACCURACY_DISTANCE: Mm = 0.05;
 
 /// Supports within this gap count for the classification, mm: the envelope's second support can
 /// be this far off (see `analysis::default_contact_tolerance`).
 const SUPPORT_TOLERANCE: Mm = 0.5;
 
-/// Why two rest positions differ.
+/// Why a method's rest differs from the rolling rest.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Disagreement {
-    UnderOverhang,
-    SnappedAcrossPeak,
-    GridError,
-    Wall,
+    Lid,
+    UnstableBalance,
+    Grid,
+    SoftContact,
     DifferentValley,
 }
 
 impl Disagreement {
     pub const ALL: [Disagreement; 5] = [
-        Disagreement::UnderOverhang,
-        Disagreement::SnappedAcrossPeak,
-        Disagreement::GridError,
-        Disagreement::Wall,
+        Disagreement::Lid,
+        Disagreement::UnstableBalance,
+        Disagreement::Grid,
+        Disagreement::SoftContact,
         Disagreement::DifferentValley,
     ];
 
     pub fn label(self) -> &'static str {
         match self {
-            Disagreement::UnderOverhang => "under an overhang (the paper's lid)",
-            Disagreement::SnappedAcrossPeak => "grid: drop point snapped across a peak",
-            Disagreement::GridError => "grid error (same valley)",
-            Disagreement::Wall => "wall",
+            Disagreement::Lid => "lid (under an overhang, Fig. 14)",
+            Disagreement::UnstableBalance => "unstable balance (on a crest)",
+            Disagreement::Grid => "grid",
+            Disagreement::SoftContact => "soft contact",
             Disagreement::DifferentValley => "different valley",
         }
     }
@@ -98,6 +110,30 @@ fn first_step(pile: &[Disk], box_spec: &BoxSpec, r: Mm, drop_x: Mm, grid: Option
     downhill_step(line(x - h), line(x), line(x + h))
 }
 
+/// Contacts of the exact rest within this gap count for the jam test, mm.
+const JAM_TOLERANCE: Mm = 1e-6;
+
+/// Whether the two rests touch one pile disk below both of them on opposite sides of its top:
+/// the disk reached that support's crest, a tie, and the two methods rolled off it to different
+/// sides.
+fn rolled_off_opposite_sides(rest: &Disk, rolling: &Disk, pile: &[Disk]) -> bool {
+    pile.iter().any(|k| {
+        rest.gap(k) < SUPPORT_TOLERANCE
+            && rolling.gap(k) < SUPPORT_TOLERANCE
+            && k.y < rest.y.min(rolling.y)
+            && (rest.x - k.x) * (rolling.x - k.x) < 0.0
+    })
+}
+
+/// Whether a disk of radius `r` dropped at `drop_x` first lands within [`ACCURACY_DISTANCE`] of
+/// the top of a pile disk: a tie (the balance on a crest) that the exact walk breaks by its rule
+/// and a solver by its rounding and soft contacts, so the two may roll off to different sides.
+fn dropped_on_a_crest(pile: &Pile, r: Mm, drop_x: Mm) -> bool {
+    let x = pile.box_spec.clamp_to_walls(drop_x, r);
+    pile.first_contact_below(r, x, f64::INFINITY)
+        .is_some_and(|(_, k)| (pile.disks()[k].x - x).abs() < ACCURACY_DISTANCE)
+}
+
 /// Which supports touch `disk` within the tolerance: pile indices, then the box's.
 fn supports(disk: &Disk, pile: &[Disk], box_spec: &BoxSpec) -> Vec<ContactTarget> {
     let disks = pile
@@ -112,102 +148,108 @@ fn supports(disk: &Disk, pile: &[Disk], box_spec: &BoxSpec) -> Vec<ContactTarget
     disks.chain(walls).collect()
 }
 
-fn touches_wall(disk: &Disk, box_spec: &BoxSpec) -> bool {
-    boundary_contacts(disk, box_spec)
-        .iter()
-        .any(|c| c.0 != ContactTarget::Floor && c.1 < SUPPORT_TOLERANCE)
-}
-
-/// Classifies the disagreement between the envelope's rest and the rigid body's rest of one disk
-/// dropped at `drop_x` on `pile`; `dx` is the envelope's grid.
+/// Classifies the error of `method`'s rest of one disk dropped at `drop_x` on `pile` against the
+/// rolling rest; `dx` is the envelope's grid.
 pub fn classify(
-    envelope: &Disk,
-    rigid: &Disk,
-    pile: &[Disk],
-    box_spec: &BoxSpec,
+    method: StrategyName,
+    rest: &Disk,
+    rolling: &Disk,
+    pile: &Pile,
     drop_x: Mm,
     dx: Mm,
 ) -> Disagreement {
-    let line = highest_boundary_line(pile, rigid.r, rigid.x);
-    let envelope_held = holds_up(&support_angles(envelope, pile, box_spec, SUPPORT_TOLERANCE));
-    if rigid.y < line - SUPPORT_TOLERANCE || !envelope_held {
-        return Disagreement::UnderOverhang;
+    let (disks, box_spec) = (pile.disks(), &pile.box_spec);
+    let envelope = method == StrategyName::Envelope;
+    if envelope {
+        let line = highest_boundary_line(disks, rolling.r, rolling.x);
+        let held = holds_up(&support_angles(rest, disks, box_spec, SUPPORT_TOLERANCE));
+        if rolling.y < line - SUPPORT_TOLERANCE || !held {
+            return Disagreement::Lid;
+        }
     }
-    let exact = first_step(pile, box_spec, rigid.r, drop_x, None);
-    let snapped = first_step(pile, box_spec, rigid.r, drop_x, Some(dx));
-    if exact * snapped < 0 {
-        return Disagreement::SnappedAcrossPeak;
+    // The envelope's walk never stops on a crest (a peak of its line); its rests have a
+    // second support only within the grid, which the crest test would read as creeping.
+    if !envelope
+        && (crest_nudge_direction(rest, pile).is_some() || dropped_on_a_crest(pile, rest.r, drop_x))
+    {
+        return Disagreement::UnstableBalance;
     }
-    if supports(envelope, pile, box_spec) == supports(rigid, pile, box_spec) {
-        return Disagreement::GridError;
+    if envelope {
+        let exact = first_step(disks, box_spec, rolling.r, drop_x, None);
+        let snapped = first_step(disks, box_spec, rolling.r, drop_x, Some(dx));
+        if exact * snapped < 0 {
+            return Disagreement::Grid;
+        }
     }
-    if touches_wall(envelope, box_spec) || touches_wall(rigid, box_spec) {
-        return Disagreement::Wall;
+    if !envelope && rolled_off_opposite_sides(rest, rolling, disks) {
+        return Disagreement::UnstableBalance;
+    }
+    if !envelope && jams(&support_angles(rolling, disks, box_spec, JAM_TOLERANCE)) {
+        // The exact rest is jammed in a slot the soft contacts let the disk squeeze through.
+        return Disagreement::SoftContact;
+    }
+    if supports(rest, disks, box_spec) == supports(rolling, disks, box_spec) {
+        return if envelope {
+            Disagreement::Grid
+        } else {
+            Disagreement::SoftContact
+        };
     }
     Disagreement::DifferentValley
 }
 
-/// One disk of a replay with both rests.
+/// One disk of a replay: the method's rest and the reference's (the file's).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct ReplayedDisk {
+    /// The method that replayed the disk.
+    pub method: StrategyName,
     pub grading_index: usize,
     pub seed: u64,
     /// Index in the reference packing.
     pub particle: usize,
     pub distance: Mm,
-    /// The envelope's and the rigid body's rest.
-    pub envelope: Disk,
-    pub rigid: Disk,
+    /// The method's rest and the reference's (the rolling rest when classified).
+    pub rest: Disk,
+    pub reference: Disk,
+    /// Why the method missed the rolling rest by more than [`ACCURACY_DISTANCE`]; `None` when it
+    /// did not, or when the reference is not a rolling packing.
     pub class: Option<Disagreement>,
 }
 
-/// The replay of one packing by the other strategy, classified disk by disk.
-/// `reference_is_envelope`: the packing is the envelope's and `strategy` the rigid body; `dx` is
-/// the envelope's grid spacing, whichever side it is on.
+/// The replay of `packing` (the reference) by `strategy` (which is `method`), disk by disk; with
+/// `classify_errors` (a rolling reference) each error is classified. `dx` is the envelope's grid.
 pub fn replay_classified(
     strategy: &mut dyn Deposition,
+    method: StrategyName,
     packing: &Packing,
-    reference_is_envelope: bool,
+    classify_errors: bool,
     dx: Mm,
     grading_index: usize,
     seed: u64,
 ) -> Result<Vec<ReplayedDisk>> {
     let report = replay(strategy, packing)?;
     let disks = packing.disks();
-    Ok(report
-        .disks
-        .iter()
-        .enumerate()
-        .map(|(i, d)| {
-            let file = disks[i];
-            let replayed = Disk::new(file.x + d.dx, file.y + d.dy, file.r);
-            let (envelope, rigid) = if reference_is_envelope {
-                (file, replayed)
-            } else {
-                (replayed, file)
-            };
-            let drop_x = packing.particles[i].drop_x;
-            let class = (d.distance > AGREEMENT_DISTANCE).then(|| {
-                classify(
-                    &envelope,
-                    &rigid,
-                    &disks[..i],
-                    &packing.box_spec,
-                    drop_x,
-                    dx,
-                )
-            });
-            ReplayedDisk {
-                grading_index,
-                seed,
-                particle: i,
-                distance: d.distance,
-                envelope,
-                rigid,
-                class,
-            }
-        })
-        .collect())
+    let mut pile = Pile::empty(packing.box_spec);
+    let mut out = Vec::with_capacity(disks.len());
+    for (i, d) in report.disks.iter().enumerate() {
+        let reference = disks[i];
+        let rest = Disk::new(reference.x + d.dx, reference.y + d.dy, reference.r);
+        let drop_x = packing.particles[i].drop_x;
+        let class = (classify_errors && d.distance > ACCURACY_DISTANCE)
+            .then(|| classify(method, &rest, &reference, &pile, drop_x, dx));
+        out.push(ReplayedDisk {
+            method,
+            grading_index,
+            seed,
+            particle: i,
+            distance: d.distance,
+            rest,
+            reference,
+            class,
+        });
+        pile.push(reference);
+    }
+    Ok(out)
 }
 
 /// Agreement over many replayed disks.
@@ -216,9 +258,9 @@ pub struct AgreementSummary {
     pub disks: usize,
     pub within_0_5_mm: f64,
     pub within_0_05_mm: f64,
-    /// Distance quantiles, mm: median, 90 %, 99 %, max.
+    /// Distance quantiles, mm: median, 95 %, 99 %, max.
     pub median: Mm,
-    pub p90: Mm,
+    pub p95: Mm,
     pub p99: Mm,
     pub max: Mm,
     /// Counts of distances in [0, 0.05], (0.05, 0.5], (0.5, 5], (5, 50], (50, ∞) mm: the same
@@ -246,9 +288,9 @@ impl AgreementSummary {
         AgreementSummary {
             disks: disks.len(),
             within_0_5_mm: d.iter().filter(|&&x| x <= AGREEMENT_DISTANCE).count() as f64 / n,
-            within_0_05_mm: d.iter().filter(|&&x| x <= 0.05).count() as f64 / n,
+            within_0_05_mm: d.iter().filter(|&&x| x <= ACCURACY_DISTANCE).count() as f64 / n,
             median: quantile(&d, 0.5),
-            p90: quantile(&d, 0.9),
+            p95: quantile(&d, 0.95),
             p99: quantile(&d, 0.99),
             max: d.last().copied().unwrap_or(0.0),
             histogram,

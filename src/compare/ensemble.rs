@@ -11,7 +11,7 @@ use super::scenario::{Scenario, SolverSetting, StrategyName};
 use crate::analysis::{analyze_detected, default_contact_tolerance, AngleHistogram, Window};
 use crate::deposition::{
     deposit, Deposition, EnvelopeDeposition, PileMode, RigidBodyDeposition, RigidBodyParams,
-    StopRule,
+    RollingDeposition, StopRule,
 };
 use crate::draws::DrawSource;
 use crate::error::Result;
@@ -39,6 +39,7 @@ pub fn build_strategy_with(
         StrategyName::Envelope => Box::new(EnvelopeDeposition::default()),
         StrategyName::RapierFixed => Box::new(rigid(PileMode::Fixed)?),
         StrategyName::RapierDynamic => Box::new(rigid(PileMode::Dynamic)?),
+        StrategyName::Rolling => Box::new(RollingDeposition::default()),
     })
 }
 

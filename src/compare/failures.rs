@@ -318,7 +318,15 @@ pub fn run_failures(
         rapier_max_overlap = rapier_max_overlap.max(check_geometry(&rapier, 0.0).max_overlap);
         let mut rigid = RigidBodyDeposition::new(RigidBodyParams::default())?;
         let dx = crate::deposition::EnvelopeParams::default().dx;
-        replayed.extend(replay_classified(&mut rigid, &envelope, true, dx, 0, seed)?);
+        replayed.extend(replay_classified(
+            &mut rigid,
+            StrategyName::RapierFixed,
+            &envelope,
+            false,
+            dx,
+            0,
+            seed,
+        )?);
         progress.tick();
     }
     let diameters: Vec<Mm> = extreme_grading.classes.iter().map(|c| c.diameter).collect();

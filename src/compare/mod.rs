@@ -3,8 +3,8 @@
 //! in [`crate::report`].
 //!
 //! The report answers "how far can the paper's fast kinematic method be trusted, against
-//! physics?" in six parts: the ensemble per grading and strategy ([`ensemble`]); the one-step
-//! agreement on identical piles ([`agreement`]); figures; speed against accuracy ([`sweep`]);
+//! physics?" in six parts: the ensemble per grading and strategy ([`ensemble`]); the accuracy of
+//! each method against the exact `rolling` rests on identical piles ([`agreement`]); figures; speed against accuracy ([`sweep`]);
 //! where methods fail ([`failures`]); and the boundary effect the paper asks about
 //! ([`boundary`]).
 //!
@@ -32,7 +32,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::deposition::{EnvelopeDeposition, EnvelopeParams};
+use crate::deposition::EnvelopeParams;
 use crate::error::Result;
 use crate::packing::BoxSpec;
 use crate::rng::RngKind;
@@ -94,21 +94,21 @@ pub struct EnsembleRow {
     pub contact_tolerance: f64,
 }
 
-/// One-step agreement in one direction.
+/// One method's one-step error against the rolling rests.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct AgreementRow {
-    /// `rapier-fixed replaying envelope` or the reverse.
-    pub direction: String,
+    /// The method replaying the rolling packings (`envelope` or `rapier-fixed`).
+    pub method: StrategyName,
     /// A grading name, or `all`.
     pub grading: String,
     pub summary: AgreementSummary,
 }
 
-/// Report part 2.
+/// Report part 2: accuracy against the rolling rests.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct AgreementSection {
     pub rows: Vec<AgreementRow>,
-    /// The worst disagreements of rapier replaying the envelope, worst first.
+    /// The worst errors of each method, worst first within each (the gallery).
     pub worst: Vec<ReplayedDisk>,
 }
 
@@ -176,8 +176,6 @@ pub struct Comparison {
     pub report: ComparisonReport,
     pub timings: Timings,
     pub ensemble: Ensemble,
-    /// Rapier replaying each envelope packing (for the gallery).
-    pub replayed: Vec<ReplayedDisk>,
 }
 
 fn ensemble_rows(scenario: &Scenario, ensemble: &Ensemble) -> Vec<EnsembleRow> {
@@ -219,77 +217,83 @@ fn ensemble_rows(scenario: &Scenario, ensemble: &Ensemble) -> Vec<EnsembleRow> {
     rows
 }
 
-/// Both one-step replays on every (grading, seed) of the ensemble.
+/// The methods measured against `rolling`, those of the scenario, in this order.
+const MEASURED: [StrategyName; 2] = [StrategyName::Envelope, StrategyName::RapierFixed];
+
+/// Every measured method replaying every rolling packing of the ensemble, one disk at a time.
 fn run_agreement(
     scenario: &Scenario,
     ensemble: &Ensemble,
     progress: &Progress,
-) -> Result<(AgreementSection, Vec<ReplayedDisk>)> {
-    // The seeds both strategies ran on.
-    let seeds = scenario
-        .seed_count(StrategyName::Envelope)
-        .min(scenario.seed_count(StrategyName::RapierFixed));
+) -> Result<AgreementSection> {
+    let methods: Vec<StrategyName> = MEASURED
+        .into_iter()
+        .filter(|m| scenario.strategies.contains(m))
+        .collect();
+    // The seeds every compared strategy ran on.
+    let seeds = std::iter::once(StrategyName::Rolling)
+        .chain(methods.iter().copied())
+        .map(|s| scenario.seed_count(s))
+        .min()
+        .unwrap_or(0);
     let tasks: Vec<(usize, u64)> = (0..scenario.gradings.len())
         .flat_map(|g| scenario.seeds.seeds().take(seeds).map(move |s| (g, s)))
         .collect();
     progress.start("replays", tasks.len());
-    let results: Vec<(Vec<ReplayedDisk>, Vec<ReplayedDisk>)> = tasks
+    let envelope_dx = EnvelopeParams::default().dx;
+    let results: Vec<Vec<ReplayedDisk>> = tasks
         .par_iter()
         .map(|&(g, seed)| {
-            let name = &scenario.gradings[g];
-            let envelope = ensemble
-                .packing(name, seed, StrategyName::Envelope)
-                .expect("ensemble has the envelope");
-            let rapier = ensemble
-                .packing(name, seed, StrategyName::RapierFixed)
-                .expect("ensemble has rapier-fixed");
-            let mut rigid = build_strategy(StrategyName::RapierFixed)?;
-            let envelope_dx = EnvelopeParams::default().dx;
-            let forward = replay_classified(rigid.as_mut(), envelope, true, envelope_dx, g, seed)?;
-            let backward = replay_classified(
-                &mut EnvelopeDeposition::default(),
-                rapier,
-                false,
-                envelope_dx,
-                g,
-                seed,
-            )?;
+            let rolling = ensemble
+                .packing(&scenario.gradings[g], seed, StrategyName::Rolling)
+                .expect("the ensemble has rolling");
+            let mut disks = Vec::new();
+            for &method in &methods {
+                let mut strategy = build_strategy(method)?;
+                disks.extend(replay_classified(
+                    strategy.as_mut(),
+                    method,
+                    rolling,
+                    true,
+                    envelope_dx,
+                    g,
+                    seed,
+                )?);
+            }
             progress.tick();
-            Ok((forward, backward))
+            Ok(disks)
         })
         .collect::<Result<_>>()?;
     progress.finish();
-    let (forward, backward): (Vec<_>, Vec<_>) = results.into_iter().unzip();
+    let all: Vec<ReplayedDisk> = results.into_iter().flatten().collect();
     let mut rows = Vec::new();
-    for (direction, per_task) in [
-        ("rapier-fixed replaying envelope", &forward),
-        ("envelope replaying rapier-fixed", &backward),
-    ] {
+    let mut worst = Vec::new();
+    for &method in &methods {
+        let of: Vec<ReplayedDisk> = all.iter().filter(|d| d.method == method).copied().collect();
         for (g, name) in scenario.gradings.iter().enumerate() {
-            let disks: Vec<ReplayedDisk> = per_task
+            let disks: Vec<ReplayedDisk> = of
                 .iter()
-                .flatten()
                 .filter(|d| d.grading_index == g)
                 .copied()
                 .collect();
             rows.push(AgreementRow {
-                direction: direction.into(),
+                method,
                 grading: name.clone(),
                 summary: AgreementSummary::of(&disks),
             });
         }
-        let all: Vec<ReplayedDisk> = per_task.iter().flatten().copied().collect();
         rows.push(AgreementRow {
-            direction: direction.into(),
+            method,
             grading: "all".into(),
-            summary: AgreementSummary::of(&all),
+            summary: AgreementSummary::of(&of),
         });
+        // The gallery shares its panels between the methods.
+        let mut mine = of;
+        mine.sort_by(|a, b| b.distance.total_cmp(&a.distance));
+        mine.truncate(scenario.agreement.gallery.div_ceil(methods.len().max(1)));
+        worst.extend(mine.into_iter().filter(|d| d.class.is_some()));
     }
-    let replayed: Vec<ReplayedDisk> = forward.into_iter().flatten().collect();
-    let mut worst = replayed.clone();
-    worst.sort_by(|a, b| b.distance.total_cmp(&a.distance));
-    worst.truncate(scenario.agreement.gallery);
-    Ok((AgreementSection { rows, worst }, replayed))
+    Ok(AgreementSection { rows, worst })
 }
 
 /// Runs a scenario: the ensemble, then each enabled study. Deterministic whatever rayon's thread
@@ -299,14 +303,13 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
     let earlier_phases = progress.phases().len();
     let ensemble = ensemble::run_ensemble(scenario, progress)?;
     let has = |s| scenario.strategies.contains(&s);
-    let (agreement, replayed) = if scenario.agreement.enabled
-        && has(StrategyName::Envelope)
-        && has(StrategyName::RapierFixed)
+    let agreement = if scenario.agreement.enabled
+        && has(StrategyName::Rolling)
+        && MEASURED.iter().any(|&m| has(m))
     {
-        let (section, replayed) = run_agreement(scenario, &ensemble, progress)?;
-        (Some(section), replayed)
+        Some(run_agreement(scenario, &ensemble, progress)?)
     } else {
-        (None, Vec::new())
+        None
     };
     let sweep = scenario
         .sweep
@@ -395,6 +398,5 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         report,
         timings,
         ensemble,
-        replayed,
     })
 }

@@ -28,6 +28,9 @@ pub enum StrategyName {
     RapierFixed,
     /// rapier2d, every disk dynamic.
     RapierDynamic,
+    /// Exact frictionless deposition in closed form: the ground truth the others are measured
+    /// against.
+    Rolling,
 }
 
 impl StrategyName {
@@ -36,6 +39,7 @@ impl StrategyName {
             StrategyName::Envelope => "envelope",
             StrategyName::RapierFixed => "rapier-fixed",
             StrategyName::RapierDynamic => "rapier-dynamic",
+            StrategyName::Rolling => "rolling",
         }
     }
 }

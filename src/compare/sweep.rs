@@ -1,9 +1,13 @@
 //! Speed against accuracy (report part 4): each strategy over its resolution settings, on the
 //! same replayed piles, each setting a (cost, error) point.
 //!
-//! The error of a setting is the one-step distance of its rests to those of a converged
-//! reference of the same method (the envelope at a much finer Δx, rapier at a much smaller time
-//! step and stiffer contacts), and the deepest overlap of its rests with their piles. The knee is
+//! The piles are `rolling` packings and the error of a setting is the one-step distance of its
+//! rests from the rolling rests, the exact answer on those piles: what a method costs and how far
+//! from the truth it lands. Beside it, the self-convergence error (the distance to a converged
+//! reference of the same method: the envelope at a much finer Δx, rapier at a much smaller time
+//! step and stiffer contacts) shows what a finer setting can still change; an envelope at Δx → 0
+//! converges, but to a packing that keeps its lids. Also the deepest overlap of its rests with
+//! their piles. Rolling itself is one point, at error 0. The knee is
 //! chosen on a deterministic cost (grid points per mm for the envelope, solver steps per disk for
 //! rapier), so that the choice does not depend on the machine; the chart plots measured time.
 
@@ -11,13 +15,14 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use super::agreement::ACCURACY_DISTANCE;
 use super::ensemble::make_packing;
 use super::progress::Progress;
 use super::scenario::{Scenario, SolverSetting};
 use super::stats::{quantile, sorted};
 use crate::deposition::{
     replay, Deposition, EnvelopeDeposition, EnvelopeParams, Pile, Rest, RigidBodyDeposition,
-    RigidBodyParams,
+    RigidBodyParams, RollingDeposition,
 };
 use crate::error::Result;
 use crate::geometry::Disk;
@@ -34,10 +39,15 @@ pub struct SweepPoint {
     pub setting: String,
     /// The deterministic cost the knee is chosen on.
     pub cost: f64,
-    /// Median, 95 % and max one-step distance to the converged reference, mm.
+    /// Median, 95 % and max one-step distance from the rolling rests, mm.
     pub median_error: Mm,
     pub p95_error: Mm,
     pub max_error: Mm,
+    /// Share of rests within 0.05 mm of the rolling rests.
+    pub within_0_05_mm: f64,
+    /// 95 % one-step distance to the converged reference of the same method, mm (self-convergence;
+    /// `None` for rolling).
+    pub p95_self_error: Option<Mm>,
     /// Deepest overlap of a replayed disk with its pile, mm.
     pub max_overlap: Mm,
     /// Disks the setting could not settle.
@@ -117,17 +127,20 @@ fn max_overlap(rests: &[Disk], piles: &[Packing]) -> Mm {
     deepest
 }
 
-fn errors(rests: &[Disk], reference: &[Disk]) -> (Mm, Mm, Mm) {
+/// Median, 95 %, max distance of `rests` from `reference`, and the share within 0.05 mm.
+fn errors(rests: &[Disk], reference: &[Disk]) -> (Mm, Mm, Mm, f64) {
     let d = sorted(
         rests
             .iter()
             .zip(reference)
             .map(|(a, b)| a.centre_distance(b)),
     );
+    let within = d.iter().filter(|&&x| x <= ACCURACY_DISTANCE).count() as f64;
     (
         quantile(&d, 0.5),
         quantile(&d, 0.95),
         d.last().copied().unwrap_or(0.0),
+        within / d.len().max(1) as f64,
     )
 }
 
@@ -136,13 +149,14 @@ pub fn cost_unit(method: &str) -> &'static str {
     match method {
         "envelope" => "grid points per mm (1 / Δx)",
         "rapier" => "solver steps per disk",
+        "rolling" => "events per disk",
         _ => "cost",
     }
 }
 
-/// The accuracy a setting should reach: 95 % of one-step rests within 0.05 mm of the converged
-/// reference (a tenth of the paper's grid step, the report's finer agreement threshold).
-pub const ERROR_TARGET: Mm = 0.05;
+/// The accuracy a setting should reach: 95 % of one-step rests within 0.05 mm of the rolling
+/// rests (a tenth of the paper's grid step, the report's finer agreement threshold).
+pub const ERROR_TARGET: Mm = ACCURACY_DISTANCE;
 
 /// The deepest overlap a setting may leave, mm (issue 3's bound for the fixed pile).
 pub const OVERLAP_BOUND: Mm = 0.02;
@@ -198,13 +212,13 @@ pub fn mark_knee(points: &mut [SweepPoint]) {
     }
 }
 
-/// Runs both sweeps on the envelope packings of the sweep's grading and seeds, as the progress
-/// phase `sweeps` (one unit per setting and pile, the references included).
+/// Runs both sweeps, and rolling, on the rolling packings of the sweep's grading and seeds, as
+/// the progress phase `sweeps` (one unit per setting and pile, the references included).
 pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
     let settings = &scenario.sweep;
     progress.start(
         "sweeps",
-        (settings.dx.len() + settings.rapier.len() + 2) * settings.seeds.count,
+        (settings.dx.len() + settings.rapier.len() + 3) * settings.seeds.count,
     );
     let grading = scenario.grading(&settings.grading)?;
     let stop_rule = scenario.stop_rule();
@@ -213,7 +227,7 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
         .seeds()
         .map(|seed| {
             make_packing(
-                &mut EnvelopeDeposition::default(),
+                &mut RollingDeposition::default(),
                 &grading,
                 scenario.rng,
                 Seed::Pcg(seed),
@@ -222,33 +236,38 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
             )
         })
         .collect::<Result<_>>()?;
-    let disks: usize = piles
-        .iter()
-        .map(|p| p.particles.len())
-        .sum::<usize>()
-        .max(1);
+    // The exact answer on each pile is the rolling packing's own rest.
+    let truth: Vec<Disk> = piles.iter().flat_map(|p| p.disks()).collect();
+    let disks = truth.len().max(1);
     let mut points = Vec::new();
     let mut seconds_per_disk = Vec::new();
 
-    // One point: the setting's rests against the reference's, on the same piles.
-    let mut point =
-        |method: &str, setting: String, cost: f64, default: bool, run: Run, reference: &[Disk]| {
-            let (median_error, p95_error, max_error) = errors(&run.rests, reference);
-            seconds_per_disk.push(run.seconds / disks as f64);
-            SweepPoint {
-                method: method.into(),
-                setting,
-                cost,
-                median_error,
-                p95_error,
-                max_error,
-                max_overlap: max_overlap(&run.rests, &piles),
-                unsettled: run.unsettled,
-                knee: false,
-                cheapest_on_target: false,
-                default,
-            }
-        };
+    // One point: the setting's rests against the rolling rests and against its own converged
+    // reference, on the same piles.
+    let mut point = |method: &str,
+                     setting: String,
+                     cost: f64,
+                     default: bool,
+                     run: Run,
+                     converged: Option<&[Disk]>| {
+        let (median_error, p95_error, max_error, within_0_05_mm) = errors(&run.rests, &truth);
+        seconds_per_disk.push(run.seconds / disks as f64);
+        SweepPoint {
+            method: method.into(),
+            setting,
+            cost,
+            median_error,
+            p95_error,
+            max_error,
+            within_0_05_mm,
+            p95_self_error: converged.map(|c| errors(&run.rests, c).1),
+            max_overlap: max_overlap(&run.rests, &piles),
+            unsettled: run.unsettled,
+            knee: false,
+            cheapest_on_target: false,
+            default,
+        }
+    };
     let finish = |mut curve: Vec<SweepPoint>| {
         mark_knee(&mut curve);
         mark_cheapest_on_target(&mut curve);
@@ -267,7 +286,7 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
             1.0 / dx,
             default,
             run,
-            &reference,
+            Some(&reference),
         ));
     }
     points.extend(finish(curve));
@@ -287,12 +306,43 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
         let p = s.params();
         let default = (p.dt - defaults.dt).abs() < 1e-12 && p.contact_hz == defaults.contact_hz;
         let cost = strategy.steps as f64 / disks as f64;
-        curve.push(point("rapier", s.label(), cost, default, run, &reference));
+        curve.push(point(
+            "rapier",
+            s.label(),
+            cost,
+            default,
+            run,
+            Some(&reference),
+        ));
     }
     points.extend(finish(curve));
+
+    // Rolling on its own piles: the reference itself, timed; its cost is events per disk.
+    let mut rolling = CountedEvents::default();
+    let run = rests(&mut rolling, &piles, progress)?;
+    let cost = rolling.events as f64 / disks as f64;
+    points.push(point("rolling", "exact".into(), cost, true, run, None));
     progress.finish();
     Ok(Sweep {
         points,
         seconds_per_disk,
     })
+}
+
+/// The rolling strategy, counting the events of its walks.
+#[derive(Default)]
+struct CountedEvents {
+    inner: RollingDeposition,
+    events: usize,
+}
+
+impl Deposition for CountedEvents {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
+        let rest = self.inner.settle(pile, r, drop_x)?;
+        self.events += self.inner.last_events();
+        Ok(rest)
+    }
 }

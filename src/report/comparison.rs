@@ -158,14 +158,16 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
             .iter()
             .filter_map(|d| {
                 let g = &gradings[d.grading_index];
-                let packing =
-                    ensemble.packing(g, d.seed, crate::compare::StrategyName::Envelope)?;
+                let packing = ensemble.packing(g, d.seed, crate::compare::StrategyName::Rolling)?;
                 let cause = d.class.map_or("agrees", |c| c.label());
                 let draw = packing.particles.get(d.particle).map_or(0, |p| p.draw);
                 Some((
                     format!(
-                        "{g}, seed {}, draw {draw} (particle {})\n{:.1} mm apart: {cause}",
-                        d.seed, d.particle, d.distance
+                        "{}: {g}, seed {}, draw {draw} (particle {})\n{:.2} mm from the rolling rest: {cause}",
+                        d.method.label(),
+                        d.seed,
+                        d.particle,
+                        d.distance
                     ),
                     packing,
                     d,

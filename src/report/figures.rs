@@ -5,7 +5,7 @@
 
 use plotters::prelude::*;
 
-use super::{draw_legend, PALETTE, SVG_INFALLIBLE};
+use super::{draw_legend, PALETTE, PALETTE_HEX, SVG_INFALLIBLE};
 use crate::compare::agreement::ReplayedDisk;
 use crate::compare::boundary::BoundaryStudy;
 use crate::compare::sweep::SweepPoint;
@@ -16,12 +16,18 @@ use crate::render::{
 };
 
 /// The palette index of a strategy, the same in every figure.
-pub fn strategy_colour(s: StrategyName) -> RGBColor {
-    PALETTE[match s {
+fn strategy_index(s: StrategyName) -> usize {
+    match s {
         StrategyName::Envelope => 0,
         StrategyName::RapierFixed => 1,
         StrategyName::RapierDynamic => 2,
-    }]
+        StrategyName::Rolling => 3,
+    }
+}
+
+/// The colour of a strategy, the same in every figure.
+pub fn strategy_colour(s: StrategyName) -> RGBColor {
+    PALETTE[strategy_index(s)]
 }
 
 /// Pixels per mm of the side-by-side packings.
@@ -104,8 +110,8 @@ pub fn side_by_side_svg(panels: &[(String, &Packing)]) -> String {
     panels_svg(&drawn, 3)
 }
 
-/// The worst disagreements: each pile with the disk's drop point, the envelope's rest (blue) and
-/// the rigid body's (red), and a legend panel.
+/// The worst errors against rolling: each rolling pile with the disk's drop point, the
+/// method's rest outlined in the method's colour, the rolling rest in rolling's, and a legend.
 pub fn gallery_svg(worst: &[(String, &Packing, &ReplayedDisk)]) -> String {
     let packings: Vec<&Packing> = worst.iter().map(|w| w.1).collect();
     let (diameters, size_range) = sizes(&packings);
@@ -120,7 +126,13 @@ pub fn gallery_svg(worst: &[(String, &Packing, &ReplayedDisk)]) -> String {
                 &RenderOptions {
                     scale: GALLERY_SCALE,
                     title: Some(title.clone()),
-                    outlines: vec![(d.envelope, ENVELOPE_REST), (d.rigid, RAPIER_REST)],
+                    outlines: vec![
+                        (d.rest, PALETTE_HEX[strategy_index(d.method)]),
+                        (
+                            d.reference,
+                            PALETTE_HEX[strategy_index(StrategyName::Rolling)],
+                        ),
+                    ],
                     drop_points: drop_x.into_iter().collect(),
                     size_range: Some(size_range),
                     ..RenderOptions::default()
@@ -132,8 +144,18 @@ pub fn gallery_svg(worst: &[(String, &Packing, &ReplayedDisk)]) -> String {
     let box_width = packings.first().map_or(250.0, |p| p.box_spec.width);
     drawn.push(legend_panel(
         &[
-            LegendItem::Ring(ENVELOPE_REST, "the envelope's rest of the disk".into()),
-            LegendItem::Ring(RAPIER_REST, "rapier's rest of the same disk".into()),
+            LegendItem::Ring(
+                PALETTE_HEX[strategy_index(StrategyName::Envelope)],
+                "the envelope's rest of the disk (envelope panels)".into(),
+            ),
+            LegendItem::Ring(
+                PALETTE_HEX[strategy_index(StrategyName::RapierFixed)],
+                "rapier's rest of the disk (rapier-fixed panels)".into(),
+            ),
+            LegendItem::Ring(
+                PALETTE_HEX[strategy_index(StrategyName::Rolling)],
+                "the exact rolling rest of the same disk".into(),
+            ),
             LegendItem::DropPoint("its drop point (dotted: straight below it)".into()),
             LegendItem::ScaleBar(scale_bar_mm(box_width)),
             LegendItem::Sizes(diameters, size_range),
@@ -144,10 +166,6 @@ pub fn gallery_svg(worst: &[(String, &Packing, &ReplayedDisk)]) -> String {
     ));
     panels_svg(&drawn, 3)
 }
-
-/// Outline colours of the gallery: the envelope's blue and rapier's red of the palette.
-const ENVELOPE_REST: &str = "#3465a4";
-const RAPIER_REST: &str = "#cc5533";
 
 /// Void ratio per seed, one panel per grading, one series per strategy (the paper's Fig. 16).
 pub fn void_ratio_per_seed_svg(report: &ComparisonReport) -> String {
@@ -224,6 +242,7 @@ fn method_colour(method: &str, index: usize) -> RGBColor {
     match method {
         "envelope" => strategy_colour(StrategyName::Envelope),
         "rapier" => strategy_colour(StrategyName::RapierFixed),
+        "rolling" => strategy_colour(StrategyName::Rolling),
         _ => PALETTE[index % PALETTE.len()],
     }
 }
@@ -363,7 +382,7 @@ fn draw_sweep_panel(
     chart
         .configure_mesh()
         .x_desc(x_desc)
-        .y_desc("95 % one-step error vs converged, mm")
+        .y_desc("95 % one-step distance from the rolling rest, mm")
         .x_label_formatter(&|v| log_tick(*v))
         .y_label_formatter(&|v| log_tick(*v))
         .light_line_style(WHITE)
@@ -391,7 +410,11 @@ fn draw_sweep_panel(
                 series.iter().map(|s| s.0),
                 colour.stroke_width(2),
             ))?
-            .label(*method)
+            .label(if *method == "rolling" {
+                "rolling (the reference: error 0, drawn at the floor)"
+            } else {
+                method
+            })
             .legend(move |(x, y)| {
                 EmptyElement::at((x, y))
                     + PathElement::new(vec![(0, 0), (18, 0)], colour.stroke_width(2))

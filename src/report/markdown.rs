@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use crate::compare::agreement::{Disagreement, DISTANCE_EDGES};
+use crate::compare::agreement::{Disagreement, ACCURACY_DISTANCE, DISTANCE_EDGES};
 use crate::compare::stats::Summary;
 use crate::compare::sweep::{SweepPoint, ERROR_TARGET, OVERLAP_BOUND};
 use crate::compare::{ComparisonReport, StrategyName, Timings};
@@ -110,7 +110,7 @@ pub fn report_markdown(report: &ComparisonReport) -> String {
     let _ = writeln!(md, "Gradings: {}.\n", s.gradings.join("; "));
     let _ = writeln!(
         md,
-        "Every strategy runs on the identical particle draws of each (grading, seed): the same sizes, drop points and order. `envelope` is Konishi's (1971) highest boundary line on a 0.5 mm grid; `rapier-fixed` drops each disk gently into the same box with rapier2d, deposited disks held fixed (the paper's assumption); `rapier-dynamic` lets the pile move.\n"
+        "Every strategy runs on the identical particle draws of each (grading, seed): the same sizes, drop points and order. `envelope` is Konishi's (1971) highest boundary line on a 0.5 mm grid; `rapier-fixed` drops each disk gently into the same box with rapier2d, deposited disks held fixed (the paper's assumption); `rapier-dynamic` lets the pile move; `rolling` is exact frictionless deposition in closed form (each disk falls and rolls on the fixed pile to a stable rest: no lid, no soft contacts), the ground truth the others are measured against.\n"
     );
 
     section_ensemble(&mut md, report);
@@ -134,8 +134,8 @@ fn section_ensemble(md: &mut String, report: &ComparisonReport) {
         "**principal dir.**: the major axis of the fabric tensor, a direction of contact *normals*, in [0°, 180°): 90° is vertical, 0° and 180° are the same horizontal axis, so 84° and 96° lie 6° either side of vertical. Averaged over the packings as axial directions; R is the length of the mean resultant (1: every packing agrees, 0: no common direction).",
         "**max overlap**: the deepest disk–disk overlap over all packings. A fixed pile stays far below 0.02 mm (the envelope's 0 is exact but for rounding, below 1e-13 mm). A moving pile has no such bound: loads add up down the pile and squeeze disks into each other, by up to about 2 mm in the paper's box (README, `--pile dynamic`).",
         "**unsettled**: disks the rigid body gave up on after `max_steps`.",
-        "**unstable**: disks that moved more than 0.5 mm under `check --physics --pile fixed`, each disk freed alone on the others held fixed, frictionless: the paper's assumption 1. With every disk freed at once, any packing made on a fixed pile spreads, because frictionless floor disks slide apart under the disks they carry.",
-        "**unsupported**: disks the disks before them cannot hold up without friction. For the envelope these are the paper's Fig. 14 lid; for rapier-fixed, disks balanced on the very top of a single disk (mostly at a wall, where the wall rule puts a disk exactly above a same-size disk), an equilibrium no physics check disturbs. Not counted for a moving pile.",
+        "**unstable**: disks that moved more than 0.5 mm under `check --physics --pile fixed`, each disk freed alone on the others held fixed, frictionless: the paper's assumption 1. Each is let go from where it is and nudged 0.05 mm to either side, so that a disk balanced on a crest rolls off; a disk jammed between two nearly opposite side contacts, which rapier's soft contacts squeeze through, is not counted. With every disk freed at once, any packing made on a fixed pile spreads, because frictionless floor disks slide apart under the disks they carry.",
+        "**unsupported**: disks the disks before them cannot hold up without friction. For the envelope these are the paper's Fig. 14 lid; for rapier-fixed, a disk balanced on the very top of a single disk, which its settle test now nudges off; for rolling, none by construction. Not counted for a moving pile.",
     ] {
         let _ = writeln!(md, "- {line}");
     }
@@ -179,37 +179,40 @@ fn section_ensemble(md: &mut String, report: &ComparisonReport) {
 }
 
 fn section_agreement(md: &mut String, report: &ComparisonReport) {
-    let _ = writeln!(md, "## 2. One-step agreement on identical piles\n");
+    let _ = writeln!(md, "## 2. Accuracy against the exact rest (rolling)\n");
     let Some(a) = &report.agreement else {
         let _ = writeln!(
             md,
-            "Not run (the scenario needs both `envelope` and `rapier-fixed`).\n"
+            "Not run (the scenario needs `rolling` and `envelope` or `rapier-fixed`).\n"
         );
         return;
     };
     let _ = writeln!(
         md,
-        "Each disk of a packing is placed again by the other method on that packing's own earlier disks (held fixed), from the same drop point; the distance between the two rest positions removes the chaotic divergence of two independent runs.\n"
+        "`rolling` places each disk exactly where a frictionless disk falling and rolling on the fixed pile comes to stable rest, in closed form: the ground truth under the paper's assumptions. Each disk of every rolling packing is placed again by each other method on that packing's own earlier disks, from the same drop point; its distance from the rolling rest is the method's error on that disk (the chaotic divergence of two independent runs drops out).\n"
     );
-    let _ = writeln!(md, "| direction | grading | disks | within 0.5 mm | within 0.05 mm | median | 90 % | 99 % | max |");
+    let _ = writeln!(
+        md,
+        "| method | grading | disks | within 0.05 mm | within 0.5 mm | median | 95 % | 99 % | max |"
+    );
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
     for row in &a.rows {
         let s = &row.summary;
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.2} | {:.1} |",
-            row.direction,
+            "| {} | {} | {} | {} | {} | {:.4} | {:.3} | {:.2} | {:.1} |",
+            row.method.label(),
             row.grading,
             s.disks,
-            pct(s.within_0_5_mm),
             pct(s.within_0_05_mm),
+            pct(s.within_0_5_mm),
             s.median,
-            s.p90,
+            s.p95,
             s.p99,
             s.max
         );
     }
-    let _ = writeln!(md, "\nDistribution of distances (all gradings):\n");
+    let _ = writeln!(md, "\nDistribution of errors (all gradings), disks:\n");
     let edges: Vec<String> = std::iter::once(0.0)
         .chain(DISTANCE_EDGES)
         .zip(
@@ -225,7 +228,7 @@ fn section_agreement(md: &mut String, report: &ComparisonReport) {
             _ => format!("({lo}, {hi}]"),
         })
         .collect();
-    let _ = writeln!(md, "| direction | {} |", edges.join(" | "));
+    let _ = writeln!(md, "| method | {} |", edges.join(" | "));
     let _ = writeln!(md, "|---|{}", "---|".repeat(edges.len()));
     for row in a.rows.iter().filter(|r| r.grading == "all") {
         let counts: Vec<String> = row
@@ -234,15 +237,15 @@ fn section_agreement(md: &mut String, report: &ComparisonReport) {
             .iter()
             .map(|c| c.to_string())
             .collect();
-        let _ = writeln!(md, "| {} | {} |", row.direction, counts.join(" | "));
+        let _ = writeln!(md, "| {} | {} |", row.method.label(), counts.join(" | "));
     }
     let _ = writeln!(
         md,
-        "\nDisagreements (more than 0.5 mm apart) by cause, all gradings:\n"
+        "\nErrors above {ACCURACY_DISTANCE} mm by cause, all gradings (disks):\n"
     );
     let _ = writeln!(
         md,
-        "| direction | {} |",
+        "| method | {} |",
         Disagreement::ALL
             .iter()
             .map(|c| c.label())
@@ -257,20 +260,24 @@ fn section_agreement(md: &mut String, report: &ComparisonReport) {
             .iter()
             .map(|(_, n)| n.to_string())
             .collect();
-        let _ = writeln!(md, "| {} | {} |", row.direction, counts.join(" | "));
+        let _ = writeln!(md, "| {} | {} |", row.method.label(), counts.join(" | "));
     }
     let _ = writeln!(
         md,
-        "\nUnder an overhang: the rigid body came to rest below the pile's highest boundary line, in a space the paper's line covers with a lid (Fig. 14), or the envelope's rest cannot be held up by its supports. Snapped across a peak: the drop point fell near the top of a disk and snapping it to the 0.5 mm grid put the envelope's start on the other side of the peak, so the walk went downhill the other way. Grid error: both rests touch the same supports (same valley). Wall: either rest touches a wall — mostly rapier balancing a disk on top of a same-size disk at the wall, where the wall rule puts both centres at x = r exactly (a perfect, unstable column) and the envelope's walk rolls off. Different valley: the walk and the fall chose different rest points.\n"
+        "\nLid: the rolling disk came to rest below the pile's highest boundary line, in a space under an overhang that the paper's line covers with a lid (Fig. 14), or the envelope's rest cannot be held up by its supports (envelope only). Unstable balance (rapier): the method left the disk on the very top of a single support, a balance any disturbance topples, or the disk reached the top of a support, a tie, and the two rolled off it to opposite sides (the exact walk by its rule, rapier by single-precision rounding). Grid: the drop point fell near the top of a disk and snapping it to the 0.5 mm grid put the walk's start on the other side of the peak, or both rests touch the same supports and differ by the grid (envelope). Soft contact (rapier): the exact rest is jammed between two nearly opposite side contacts, a slot rapier's soft contacts let the disk squeeze through, or both rests touch the same supports and differ by the soft contacts and the settle tolerance. Different valley: the method and the exact walk chose different rest points.\n"
     );
     if !a.worst.is_empty() {
-        let _ = writeln!(md, "The worst disagreements of rapier replaying the envelope ([{GALLERY_FIGURE}]({GALLERY_FIGURE}), envelope rest blue, rapier rest red):\n");
-        let _ = writeln!(md, "| grading | seed | particle | distance | cause |");
-        let _ = writeln!(md, "|---|---|---|---|---|");
+        let _ = writeln!(md, "The worst errors of each method ([{GALLERY_FIGURE}]({GALLERY_FIGURE}): the method's rest outlined in its colour, the rolling rest in rolling's):\n");
+        let _ = writeln!(
+            md,
+            "| method | grading | seed | particle | error, mm | cause |"
+        );
+        let _ = writeln!(md, "|---|---|---|---|---|---|");
         for d in &a.worst {
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {:.1} | {} |",
+                "| {} | {} | {} | {} | {:.2} | {} |",
+                d.method.label(),
                 report.scenario.gradings[d.grading_index]
                     .split(' ')
                     .next()
@@ -281,7 +288,7 @@ fn section_agreement(md: &mut String, report: &ComparisonReport) {
                 d.class.map_or("—", |c| c.label())
             );
         }
-        let _ = writeln!(md, "\n![worst disagreements]({GALLERY_FIGURE})\n");
+        let _ = writeln!(md, "\n![worst errors against rolling]({GALLERY_FIGURE})\n");
     }
 }
 
@@ -310,10 +317,10 @@ fn section_sweep(md: &mut String, report: &ComparisonReport) {
     };
     let _ = writeln!(
         md,
-        "Each setting replays the same envelope piles one disk at a time; its error is the distance of its rests to those of a converged reference of the same method (envelope Δx = 0.01 mm; rapier at the finest setting), and its deepest overlap with the pile. Cost: grid points per mm (envelope) or solver steps per disk (rapier), deterministic, and the x axis of the chart ([{SPEED_ACCURACY_FIGURE}]({SPEED_ACCURACY_FIGURE})); measured time per disk, which puts both methods on one axis, is in `{TIMINGS_MARKDOWN}`. The knee is the point furthest below the chord of the log–log curve.\n"
+        "Each setting replays the same rolling piles one disk at a time; its error is the distance of its rests from the rolling rests, the exact answer on those piles, so the chart shows on one axis what each method costs and how far from the exact answer it lands. Self-convergence (the 95 % distance to a converged reference of the same method: envelope Δx = 0.01 mm; rapier at the finest setting) is the second error column: it shows what a finer setting can still change, not how right it is — the envelope converges as Δx → 0, but to a packing that keeps its lids. Also the deepest overlap with the pile. Cost: grid points per mm (envelope), solver steps per disk (rapier) or events per disk (rolling), deterministic, and the x axis of the chart ([{SPEED_ACCURACY_FIGURE}]({SPEED_ACCURACY_FIGURE}), one panel per method, rolling's a single point at error 0); measured time per disk, which puts all methods on one axis, is in `{TIMINGS_MARKDOWN}`. The knee is the point furthest below the chord of the log–log curve.\n"
     );
-    let _ = writeln!(md, "| method | setting | cost | median error | 95 % error | max error | max overlap | unsettled | |");
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "| method | setting | cost | median error | 95 % error | max error | within 0.05 mm | 95 % self-convergence | max overlap | unsettled | |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
     for p in points {
         let mut marks = Vec::new();
         if p.knee {
@@ -327,13 +334,15 @@ fn section_sweep(md: &mut String, report: &ComparisonReport) {
         }
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.4} | {:.4} | {:.3} | {} | {} | {} |",
+            "| {} | {} | {} | {:.4} | {:.4} | {:.3} | {} | {} | {} | {} | {} |",
             p.method,
             p.setting,
             format_cost(p.cost),
             p.median_error,
             p.p95_error,
             p.max_error,
+            pct(p.within_0_05_mm),
+            p.p95_self_error.map_or("—".into(), |e| format!("{e:.4}")),
             overlap_mm(p.max_overlap),
             p.unsettled,
             marks.join(", ")
@@ -341,7 +350,7 @@ fn section_sweep(md: &mut String, report: &ComparisonReport) {
     }
     let _ = writeln!(
         md,
-        "\nTarget: 95 % of rests within {ERROR_TARGET} mm of the converged reference, deepest overlap at most {OVERLAP_BOUND} mm, nothing unsettled."
+        "\nTarget: 95 % of rests within {ERROR_TARGET} mm of the rolling rests, deepest overlap at most {OVERLAP_BOUND} mm, nothing unsettled."
     );
     for method in ["envelope", "rapier"] {
         let find = |pick: fn(&SweepPoint) -> bool| {
@@ -526,14 +535,14 @@ fn section_cost(md: &mut String, report: &ComparisonReport) {
             .rows
             .iter()
             .filter(|r| r.grading == "all")
-            .map(|r| format!("{} disks {}", r.summary.disks, r.direction))
+            .map(|r| format!("{} disks replayed by {}", r.summary.disks, r.method.label()))
             .collect();
         let _ = writeln!(md, "| replays | {} |", replays.join("; "));
     }
     if let Some(points) = &report.sweep {
         let _ = writeln!(
             md,
-            "| sweeps | {} settings and a converged reference per method, each replaying the sweep's piles |",
+            "| sweeps | {} settings (rolling's one among them) and a converged reference per method, each replaying the sweep's rolling piles |",
             points.len()
         );
     }
@@ -622,6 +631,13 @@ pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {
             md,
             "\nSpeed ratio envelope : rapier-fixed = 1 : {:.0} per disk.",
             r / e
+        );
+    }
+    if let Some(o) = per_disk(StrategyName::Rolling) {
+        let _ = writeln!(
+            md,
+            "\nRolling: {:.0} disks per second in the paper's box (whole packings, analysis excluded).",
+            1.0 / o
         );
     }
     if let Some(points) = &report.sweep {

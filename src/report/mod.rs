@@ -29,6 +29,9 @@ pub(crate) const PALETTE: [RGBColor; 4] = [
     RGBColor(117, 80, 123),
 ];
 
+/// [`PALETTE`] as SVG colour strings, for the packing renderer's outlines.
+pub(crate) const PALETTE_HEX: [&str; 4] = ["#3465a4", "#cc5533", "#4e9a06", "#75507b"];
+
 /// The message of the one way drawing to an in-memory SVG can fail.
 pub(crate) const SVG_INFALLIBLE: &str =
     "drawing into an in-memory SVG string with plotters' naive font layout does not fail";

@@ -9,6 +9,7 @@ mod support;
 pub use overlap::{check_geometry, GeometryReport, WorstPair};
 pub(crate) use overlap::{for_each_close_pair, try_for_each_close_pair};
 pub use physics::{
-    check_physics, Displacement, LeftBox, PhysicsCheckParams, PhysicsReport, MAX_TIME_LIMIT,
+    check_physics, jams, Displacement, LeftBox, PhysicsCheckParams, PhysicsReport, JAM_ANGLE_DEG,
+    MAX_TIME_LIMIT,
 };
 pub use support::{holds_up, support_angles, unsupported_disks, Unsupported};

@@ -456,18 +456,30 @@ fn is_jammed(packing: &Packing, i: usize) -> bool {
         .filter(|&(j, _)| j != i)
         .map(|(_, p)| p.disk())
         .collect();
-    let angles = support_angles(&disk, &others, &packing.box_spec, JAM_CONTACT_TOLERANCE);
+    jams(&support_angles(
+        &disk,
+        &others,
+        &packing.box_spec,
+        JAM_CONTACT_TOLERANCE,
+    ))
+}
+
+/// Whether support normals at `angles` (as [`support_angles`] gives them) hold a disk up and
+/// jam it: two side contacts (within 45° of horizontal) at least [`JAM_ANGLE_DEG`] apart. A
+/// disk between one below and one on top is a column, not a jam.
+pub fn jams(angles: &[f64]) -> bool {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, TAU};
     let opposite = JAM_ANGLE_DEG.to_radians();
-    // Side contacts only (within 45° of horizontal): a disk between one below and one on top is
-    // a column, whose balance the nudge rightly tests.
-    let sideways =
-        |a: &f64| (a.abs() - std::f64::consts::FRAC_PI_2).abs() <= std::f64::consts::FRAC_PI_4;
-    let side: Vec<f64> = angles.iter().copied().filter(sideways).collect();
-    holds_up(&angles)
+    let side: Vec<f64> = angles
+        .iter()
+        .copied()
+        .filter(|a| (a.abs() - FRAC_PI_2).abs() <= FRAC_PI_4)
+        .collect();
+    holds_up(angles)
         && side.iter().enumerate().any(|(k, a)| {
             side[k + 1..].iter().any(|b| {
-                let apart = (a - b).abs() % std::f64::consts::TAU;
-                apart.min(std::f64::consts::TAU - apart) >= opposite
+                let apart = (a - b).abs() % TAU;
+                apart.min(TAU - apart) >= opposite
             })
         })
 }
