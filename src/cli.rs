@@ -125,15 +125,15 @@ pub struct BoxArgs {
         allow_hyphen_values = true
     )]
     pub overfill: f64,
-    /// Stop after this many discarded disks (at most 1,000,000).
+    /// Stop after this many discarded disks (at most 1,000,000) [default: the paper's 10, scaled
+    /// with the width in boxes wider than its 250 mm: 10 × B / 250].
     #[arg(
         long,
         value_name = "N",
-        default_value_t = 10,
         allow_hyphen_values = true,
         value_parser = count_in(1, MAX_DISCARDS)
     )]
-    pub max_discards: usize,
+    pub max_discards: Option<usize>,
     /// Stop after this many deposited disks (at most 10,000,000) [default: no limit].
     #[arg(
         long,
@@ -158,6 +158,23 @@ pub enum PackingFormat {
     Json,
     /// x,y,r per line with a header.
     Csv,
+    /// Legacy VTK polydata for ParaView: disks as points with radius and draw, contacts as lines.
+    Vtk,
+    /// A LAMMPS/LIGGGHTS read_data file, atom style sphere, 2d.
+    Lammps,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ContactsFormat {
+    /// The packing file with its contacts, grainpack-packing/1.
+    Json,
+    /// One contact per line: a,a_draw,b,b_draw,normal_x,normal_y,gap_mm.
+    Csv,
+    /// Legacy VTK polydata for ParaView: disks as points with radius and draw, contacts as lines.
+    Vtk,
+    /// A LAMMPS/LIGGGHTS read_data file, atom style sphere, 2d (the disks; contacts are not part
+    /// of it).
+    Lammps,
 }
 
 #[derive(Debug, Args)]
@@ -203,12 +220,32 @@ pub struct PackArgs {
     /// Add detected contacts to the packing file (tolerance as `grainpack contacts` defaults it).
     #[arg(long)]
     pub contacts: bool,
-    /// Output format.
+    /// Output format (vtk draws the file's contacts, or those detected as --contacts would).
     #[arg(long, value_enum, default_value_t = PackingFormat::Json)]
     pub format: PackingFormat,
     /// Output file (default: standard output).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+}
+
+/// How `check --physics` frees the disks (its own modes; `pack --pile` says how a pile is made).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PhysicsPile {
+    /// Each disk alone, the others held fixed: does every disk stay where the disks before and
+    /// after it hold it? The paper's own question (assumption 1); finds the envelope's lid.
+    Fixed,
+    /// Every disk at once: does the whole pile stand? Frictionless, no loose packing does (the
+    /// floor disks slide apart under the disks they carry); use it with --friction.
+    Dynamic,
+}
+
+impl From<PhysicsPile> for PileMode {
+    fn from(p: PhysicsPile) -> PileMode {
+        match p {
+            PhysicsPile::Fixed => PileMode::Fixed,
+            PhysicsPile::Dynamic => PileMode::Dynamic,
+        }
+    }
 }
 
 #[derive(Debug, Args)]
@@ -247,9 +284,9 @@ pub struct CheckArgs {
         allow_hyphen_values = true
     )]
     pub threshold: f64,
-    /// Free all disks at once (dynamic) or each alone on the others held fixed (--physics).
-    #[arg(long, value_enum, default_value_t = PileMode::Dynamic, requires = "physics")]
-    pub pile: PileMode,
+    /// How the disks are freed (--physics).
+    #[arg(long, value_enum, default_value_t = PhysicsPile::Fixed, requires = "physics")]
+    pub pile: PhysicsPile,
     /// Simulated time limit, s (--physics).
     #[arg(
         long,
@@ -273,6 +310,9 @@ pub struct ContactsArgs {
     /// [default: the envelope's Δx for envelope packings, 0.05 for others].
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = ContactsFormat::Json)]
+    pub format: ContactsFormat,
     /// Output file (default: standard output).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
@@ -325,9 +365,11 @@ pub struct AnalyzeArgs {
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct CompareArgs {
-    /// The scenario file [default: compare/paper.toml].
+    /// The scenario file [default: compare/paper.toml if the current directory has it (the
+    /// repository), else the same scenario built into the binary].
     pub scenario: Option<PathBuf>,
-    /// Report folder [default: the scenario's `output`, beside the scenario file].
+    /// Report folder [default: the scenario's `output`, beside the scenario file; for the
+    /// built-in scenario, ./grainpack-paper].
     #[arg(short, long, value_name = "DIR")]
     pub output: Option<PathBuf>,
     /// Worker threads, 1-256 [default: all cores]; the report is the same for any count.

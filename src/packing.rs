@@ -194,7 +194,44 @@ pub struct Packing {
     pub contact_tolerance: Option<Mm>,
 }
 
+/// The discard count of the paper's stop rule carried over to a box of `width`: `discards` in a
+/// box `reference_width` wide, scaled with the width (at least 1). With a fixed count a wide box
+/// stops as soon as a few local heaps reach H + ΔH, half empty elsewhere (`pack --width 2000`
+/// with 10 discards: 215 disks and e = 0.63).
+pub fn scaled_discards(discards: usize, reference_width: Mm, width: Mm) -> usize {
+    ((discards as f64 * width / reference_width).round() as usize).max(1)
+}
+
+/// How every command names a disk: `particle 13 (draw 15)`, its index in `particles` and the
+/// trial of the draw sequence it came from (discarded trials count, so the two differ once a
+/// disk has been discarded).
+pub fn disk_label(particle: usize, draw: usize) -> String {
+    format!("particle {particle} (draw {draw})")
+}
+
 impl Packing {
+    /// [`disk_label`] of particle `i`.
+    pub fn label(&self, i: usize) -> String {
+        disk_label(i, self.particles.get(i).map_or(i, |p| p.draw))
+    }
+
+    /// [`disk_label`] of the particle drawn at `draw` (`draw N` if no particle has it).
+    pub fn label_of_draw(&self, draw: usize) -> String {
+        match self.particles.iter().position(|p| p.draw == draw) {
+            Some(i) => disk_label(i, draw),
+            None => format!("draw {draw}"),
+        }
+    }
+
+    /// The labels of `draws`, comma-separated.
+    pub fn labels_of_draws(&self, draws: &[usize]) -> String {
+        draws
+            .iter()
+            .map(|&d| self.label_of_draw(d))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     /// An empty packing of `method` in `box_spec`.
     pub fn new(method: &str, box_spec: BoxSpec) -> Self {
         Packing {

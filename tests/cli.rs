@@ -186,7 +186,8 @@ fn check_exits_1_with_the_worst_pair_when_disks_overlap() {
     assert_eq!(out.status.code(), Some(1));
     let verdict = stdout(&out);
     assert!(
-        verdict.starts_with("FAIL") && verdict.contains("particles 0 and 1"),
+        verdict.starts_with("FAIL")
+            && verdict.contains("particle 0 (draw 0) and particle 1 (draw 1)"),
         "{verdict}"
     );
 }
@@ -851,4 +852,75 @@ fn compare_off_a_terminal_prints_each_phase_start_and_end_with_its_duration_on_s
         assert!(done.ends_with(" s"), "{done}");
     }
     assert!(stdout(&out).is_empty(), "progress goes to stderr only");
+}
+
+#[test]
+fn check_physics_asks_the_papers_fixed_pile_question_by_default_and_names_disks_by_particle_and_draw(
+) {
+    let dir = TempDir::new().unwrap();
+    ok(
+        &dir,
+        &["pack", "--grading", "A", "--seed", "1", "-o", "a.json"],
+    );
+    let out = grainpack(
+        dir.path(),
+        &["check", "--physics", "a.json", "-o", "phys.json"],
+    );
+    let verdict = stdout(&out);
+    let report: serde_json::Value =
+        serde_json::from_slice(&fs::read(dir.path().join("phys.json")).unwrap()).unwrap();
+    assert_eq!(report["params"]["pile"], "fixed", "{report}");
+    // The envelope's lid disks fall when freed alone; the rest stay.
+    assert_eq!(out.status.code(), Some(1), "{verdict}");
+    let packing = read_packing(&dir.path().join("a.json")).unwrap();
+    for i in report["unstable"].as_array().unwrap() {
+        let i = i.as_u64().unwrap() as usize;
+        let label = format!("particle {i} (draw {})", packing.particles[i].draw);
+        assert!(verdict.contains(&label), "{label}: {verdict}");
+    }
+    let help = stdout(&grainpack(dir.path(), &["check", "--help"]));
+    assert!(help.contains("the others held fixed"), "{help}");
+}
+
+#[test]
+fn pack_in_a_box_wider_than_the_papers_scales_the_discard_count_with_the_width() {
+    let dir = TempDir::new().unwrap();
+    for (width, discards) in [("250", 10), ("150", 10), ("1000", 40)] {
+        let file = format!("w{width}.json");
+        ok(
+            &dir,
+            &[
+                "pack",
+                "--grading",
+                "B",
+                "--seed",
+                "2",
+                "--width",
+                width,
+                "-o",
+                &file,
+            ],
+        );
+        let packing = read_packing(&dir.path().join(&file)).unwrap();
+        let run = packing.run.unwrap();
+        assert_eq!(run.stop_rule.max_discards, discards, "--width {width}");
+    }
+    ok(
+        &dir,
+        &[
+            "pack",
+            "--grading",
+            "B",
+            "--seed",
+            "2",
+            "--width",
+            "1000",
+            "--max-discards",
+            "10",
+            "-o",
+            "f.json",
+        ],
+    );
+    let fixed = read_packing(&dir.path().join("f.json")).unwrap();
+    assert_eq!(fixed.run.unwrap().stop_rule.max_discards, 10);
 }

@@ -316,3 +316,23 @@ fn a_scenario_with_bad_fields_is_an_error_naming_the_field() {
     assert_eq!(out.status.code(), Some(2));
     assert!(crate::common::stderr(&out).contains("seeds.count"));
 }
+
+#[test]
+fn the_built_in_scenario_is_compare_paper_toml_reporting_to_grainpack_paper() {
+    let file = Scenario::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/compare/paper.toml"
+    )))
+    .unwrap();
+    let built_in = Scenario::built_in();
+    assert_eq!(
+        built_in.output_dir(),
+        Path::new(grainpack::compare::BUILT_IN_OUTPUT)
+    );
+    let same_place = |mut s: Scenario| {
+        s.base_dir = Default::default();
+        s.output = None;
+        s
+    };
+    assert_eq!(same_place(built_in), same_place(file));
+}

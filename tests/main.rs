@@ -7,6 +7,7 @@ mod cli;
 mod compare;
 mod driver;
 mod envelope;
+mod exports;
 mod grading_and_draws;
 mod middle_product;
 mod rigid_body;

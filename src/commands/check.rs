@@ -21,9 +21,9 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
     // is not a finished deposition whatever its geometry.
     if !packing.unsettled.is_empty() {
         println!(
-            "FAIL: {} disk(s) did not come to rest (unsettled draws {:?})",
+            "FAIL: {} disk(s) did not come to rest (unsettled): {}",
             packing.unsettled.len(),
-            packing.unsettled
+            packing.labels_of_draws(&packing.unsettled)
         );
         return Ok(ExitCode::from(1));
     }
@@ -39,7 +39,7 @@ fn run_physics(args: CheckArgs) -> anyhow::Result<ExitCode> {
         friction: args.friction,
         threshold: args.threshold,
         time_limit: args.time_limit,
-        pile: args.pile,
+        pile: args.pile.into(),
         ..PhysicsCheckParams::default()
     };
     params.validate()?;

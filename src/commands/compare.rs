@@ -2,15 +2,29 @@
 
 use std::process::ExitCode;
 
-use grainpack::compare::{run_scenario, Progress, Scenario, DEFAULT_SCENARIO};
+use std::path::Path;
+
+use grainpack::compare::{run_scenario, Progress, Scenario, BUILT_IN_OUTPUT, DEFAULT_SCENARIO};
 use grainpack::error::Error;
 use grainpack::report::write_comparison;
 
 use crate::cli::CompareArgs;
 
 pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
-    let path = args.scenario.unwrap_or_else(|| DEFAULT_SCENARIO.into());
-    let scenario = Scenario::load(&path)?;
+    let scenario = match &args.scenario {
+        Some(path) => Scenario::load(path)?,
+        // In the repository the committed scenario (and report folder); elsewhere the same
+        // scenario built into the binary, reporting to ./grainpack-paper.
+        None if Path::new(DEFAULT_SCENARIO).is_file() => {
+            Scenario::load(Path::new(DEFAULT_SCENARIO))?
+        }
+        None => {
+            eprintln!(
+                "grainpack: no {DEFAULT_SCENARIO} here: running the built-in paper scenario into {BUILT_IN_OUTPUT}/"
+            );
+            Scenario::built_in()
+        }
+    };
     let output = args.output.unwrap_or_else(|| scenario.output_dir());
     let threads = args
         .threads

@@ -1,12 +1,15 @@
-//! `grainpack contacts`: detect contacts in any packing file and write it back with them.
+//! `grainpack contacts`: detect contacts in any packing file and write it back with them, or
+//! export them (CSV, VTK) or the disks (LAMMPS).
 
 use std::process::ExitCode;
 
 use grainpack::analysis::{default_contact_tolerance, detect_contacts};
 use grainpack::error::Error;
-use grainpack::io::{packing_to_json, read_packing, Output};
+use grainpack::io::{
+    contacts_to_csv, packing_to_json, packing_to_lammps, packing_to_vtk, read_packing, Output,
+};
 
-use crate::cli::ContactsArgs;
+use crate::cli::{ContactsArgs, ContactsFormat};
 
 pub fn run(args: ContactsArgs) -> anyhow::Result<ExitCode> {
     if let Some(t) = args.tolerance {
@@ -18,8 +21,17 @@ pub fn run(args: ContactsArgs) -> anyhow::Result<ExitCode> {
     let tolerance = args
         .tolerance
         .unwrap_or_else(|| default_contact_tolerance(&packing));
-    packing.contacts = Some(detect_contacts(&packing, tolerance));
-    packing.contact_tolerance = Some(tolerance);
-    super::write_outputs(&[("--output", &output, packing_to_json(&packing).as_bytes())])?;
+    let contacts = detect_contacts(&packing, tolerance);
+    let text = match args.format {
+        ContactsFormat::Json => {
+            packing.contacts = Some(contacts);
+            packing.contact_tolerance = Some(tolerance);
+            packing_to_json(&packing)
+        }
+        ContactsFormat::Csv => contacts_to_csv(&packing, &contacts),
+        ContactsFormat::Vtk => packing_to_vtk(&packing, &contacts),
+        ContactsFormat::Lammps => packing_to_lammps(&packing),
+    };
+    super::write_outputs(&[("--output", &output, text.as_bytes())])?;
     Ok(ExitCode::SUCCESS)
 }

@@ -9,8 +9,10 @@ use grainpack::deposition::{
     RigidBodyParams, StopRule,
 };
 use grainpack::error::{num, Error};
-use grainpack::io::{packing_to_csv, packing_to_json, read_packing, Output};
-use grainpack::packing::BoxSpec;
+use grainpack::io::{
+    packing_to_csv, packing_to_json, packing_to_lammps, packing_to_vtk, read_packing, Output,
+};
+use grainpack::packing::{scaled_discards, BoxSpec};
 use grainpack::Mm;
 
 use crate::cli::{Method, PackArgs, PackingFormat};
@@ -38,8 +40,18 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     };
     box_spec.validate()?;
     check_grid(&args, width)?;
+    // The paper's 10 discards fill its 250 mm box; a wider box gets proportionally more, as the
+    // report's boundary study does, or it stops half empty.
+    let paper = (StopRule::default().max_discards, BoxSpec::default().width);
+    let max_discards = args.box_args.max_discards.unwrap_or_else(|| {
+        if width > paper.1 {
+            scaled_discards(paper.0, paper.1, width).min(crate::cli::MAX_DISCARDS as usize)
+        } else {
+            paper.0
+        }
+    });
     let stop_rule = StopRule {
-        max_discards: args.box_args.max_discards,
+        max_discards,
         max_particles: args.box_args.max_particles,
     };
     let mut packing = deposit(strategy.as_mut(), box_spec, input.draws, &stop_rule)?;
@@ -54,14 +66,26 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     }
     if !packing.unsettled.is_empty() {
         eprintln!(
-            "warning: {} disk(s) did not come to rest within --max-steps (draws {:?}); recorded in \"unsettled\"",
+            "warning: {} disk(s) did not come to rest within --max-steps ({}); recorded in \"unsettled\"",
             packing.unsettled.len(),
-            packing.unsettled
+            packing.labels_of_draws(&packing.unsettled)
         );
     }
     let text = match args.format {
         PackingFormat::Json => packing_to_json(&packing),
         PackingFormat::Csv => packing_to_csv(&packing),
+        PackingFormat::Vtk => {
+            let detected;
+            let contacts = match &packing.contacts {
+                Some(c) => c,
+                None => {
+                    detected = detect_contacts(&packing, default_contact_tolerance(&packing));
+                    &detected
+                }
+            };
+            packing_to_vtk(&packing, contacts)
+        }
+        PackingFormat::Lammps => packing_to_lammps(&packing),
     };
     super::write_outputs(&[("--output", &output, text.as_bytes())])?;
     Ok(ExitCode::SUCCESS)

@@ -28,7 +28,7 @@ use super::stats::Summary;
 use crate::analysis::{void_ratio, Window};
 use crate::deposition::StopRule;
 use crate::error::Result;
-use crate::packing::BoxSpec;
+use crate::packing::{scaled_discards, BoxSpec};
 use crate::rng::Seed;
 use crate::Mm;
 
@@ -66,9 +66,7 @@ pub fn run_boundary(scenario: &Scenario, progress: &Progress) -> Result<Boundary
     let settings = &scenario.boundary;
     let grading = scenario.grading(&settings.grading)?;
     let stop_rule = |width: Mm| StopRule {
-        max_discards: ((scenario.max_discards as f64 * width / scenario.box_spec.width).round()
-            as usize)
-            .max(1),
+        max_discards: scaled_discards(scenario.max_discards, scenario.box_spec.width, width),
         max_particles: None,
     };
     let tasks: Vec<(StrategyName, Mm, u64)> = settings

@@ -25,7 +25,7 @@ pub mod stats;
 pub mod sweep;
 
 pub use progress::{PhaseTiming, Progress, ProgressMode};
-pub use scenario::{Scenario, StrategyName, DEFAULT_SCENARIO};
+pub use scenario::{Scenario, StrategyName, BUILT_IN_OUTPUT, DEFAULT_SCENARIO};
 
 use std::time::Instant;
 

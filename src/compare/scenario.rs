@@ -288,8 +288,15 @@ fn default_true() -> bool {
     true
 }
 
-/// The scenario `grainpack compare` runs without an argument.
+/// The scenario `grainpack compare` runs without an argument, as a path in the repository.
 pub const DEFAULT_SCENARIO: &str = "compare/paper.toml";
+
+/// That scenario's text, built into the binary, so that `grainpack compare` runs anywhere.
+pub const PAPER_SCENARIO_TOML: &str = include_str!("../../compare/paper.toml");
+
+/// Where the built-in scenario's report goes outside the repository, relative to the current
+/// directory.
+pub const BUILT_IN_OUTPUT: &str = "grainpack-paper";
 
 impl Scenario {
     /// Reads and validates a scenario file.
@@ -298,12 +305,28 @@ impl Scenario {
             path: path.to_path_buf(),
             source,
         })?;
+        Self::from_toml(&text, path)
+    }
+
+    /// The paper scenario built into the binary (`compare/paper.toml` as it was compiled), its
+    /// report going to [`BUILT_IN_OUTPUT`] in the current directory.
+    pub fn built_in() -> Scenario {
+        let mut scenario = Self::from_toml(PAPER_SCENARIO_TOML, Path::new(DEFAULT_SCENARIO))
+            .expect("the built-in scenario is valid (a test loads it)");
+        scenario.base_dir = PathBuf::new();
+        scenario.output = Some(PathBuf::from(BUILT_IN_OUTPUT));
+        scenario
+    }
+
+    /// Parses and validates scenario `text`; `path` names it in errors, and its folder is the
+    /// base of the scenario's relative paths.
+    pub fn from_toml(text: &str, path: &Path) -> Result<Scenario> {
         let line_of = |e: &toml::de::Error| {
             e.span()
                 .map(|s| format!(" (line {})", text[..s.start].matches('\n').count() + 1))
                 .unwrap_or_default()
         };
-        let de = toml::Deserializer::parse(&text).map_err(|e| {
+        let de = toml::Deserializer::parse(text).map_err(|e| {
             Error::file(
                 path,
                 "",

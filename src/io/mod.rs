@@ -4,13 +4,19 @@
 //! written to a temporary file beside the target that is renamed over it, so a failed run never
 //! leaves a truncated file behind.
 
+mod contacts_csv;
 mod draws_json;
 mod packing_csv;
 mod packing_json;
+mod packing_lammps;
+mod packing_vtk;
 
+pub use contacts_csv::{contacts_to_csv, CONTACTS_CSV_HEADER};
 pub use draws_json::{draws_to_json, read_draws};
 pub use packing_csv::packing_to_csv;
 pub use packing_json::{packing_to_json, read_packing};
+pub use packing_lammps::packing_to_lammps;
+pub use packing_vtk::packing_to_vtk;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use serde::Serialize;
 
 use crate::geometry::Disk;
-use crate::packing::Packing;
+use crate::packing::{disk_label, Packing};
 use crate::Mm;
 
 /// The deepest disk–disk overlap and where.
@@ -28,6 +28,9 @@ pub struct GeometryReport {
     /// Deepest disk–disk overlap, mm (0 when none overlap).
     pub max_overlap: Mm,
     pub worst_pair: Option<WorstPair>,
+    /// The draw of each particle, to name disks as every command does.
+    #[serde(skip)]
+    pub draws: Vec<usize>,
     /// Deepest reach past the floor, a wall or H + ΔH, mm (0 when all are inside).
     pub max_outside: Mm,
     /// The particle that reaches furthest outside, if any does.
@@ -45,13 +48,15 @@ impl GeometryReport {
     /// The one-line verdict `check` prints.
     pub fn verdict(&self) -> String {
         let status = if self.passes() { "ok" } else { "FAIL" };
+        let label = |i: usize| disk_label(i, self.draws.get(i).copied().unwrap_or(i));
         let pair = match self.worst_pair {
-            Some(w) => format!("particles {} and {}", w.a, w.b),
+            Some(w) => format!("{} and {}", label(w.a), label(w.b)),
             None => "none".to_string(),
         };
         let outside = match self.worst_outside {
             Some(i) => format!(
-                ", particle {i} outside the box by {:.3e} mm",
+                ", {} outside the box by {:.3e} mm",
+                label(i),
                 self.max_outside
             ),
             None => String::new(),
@@ -92,6 +97,7 @@ pub fn check_geometry(packing: &Packing, tolerance: Mm) -> GeometryReport {
     });
     GeometryReport {
         particles: disks.len(),
+        draws: packing.particles.iter().map(|p| p.draw).collect(),
         max_overlap: worst_pair.map_or(0.0, |w| w.overlap),
         worst_pair,
         max_outside,

@@ -116,7 +116,14 @@ impl PhysicsReport {
     /// The one-line verdict `check --physics` prints.
     pub fn verdict(&self) -> String {
         let status = if self.passes() { "ok" } else { "FAIL" };
-        let listed: Vec<String> = self.unstable.iter().map(|i| i.to_string()).collect();
+        let listed: Vec<String> = self
+            .unstable
+            .iter()
+            .map(|&i| {
+                let draw = self.displacements.get(i).map_or(i, |d| d.draw);
+                crate::packing::disk_label(i, draw)
+            })
+            .collect();
         let unstable = if listed.is_empty() {
             "none".to_string()
         } else {

@@ -1,0 +1,243 @@
+//! The export formats DEM users open (`--format vtk`, `lammps`, contacts `csv`), each read back
+//! by an independent parser here and compared with the packing file.
+
+use std::fs;
+
+use grainpack::io::read_packing;
+use grainpack::packing::{ContactTarget, Packing};
+use tempfile::TempDir;
+
+use crate::common::{grainpack, stderr};
+
+fn run(dir: &TempDir, args: &[&str]) {
+    let out = grainpack(dir.path(), args);
+    assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+}
+
+/// An envelope packing with its contacts, A seed 1.
+fn packing_with_contacts(dir: &TempDir) -> Packing {
+    run(
+        dir,
+        &[
+            "pack",
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "--contacts",
+            "-o",
+            "a.json",
+        ],
+    );
+    read_packing(&dir.path().join("a.json")).unwrap()
+}
+
+/// The disk–disk pairs of a packing's contacts.
+fn pairs(packing: &Packing) -> Vec<(usize, usize)> {
+    packing
+        .contacts
+        .as_ref()
+        .unwrap()
+        .iter()
+        .filter_map(|c| match c.b {
+            ContactTarget::Particle(b) => Some((c.a, b)),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The numbers after a VTK section keyword, up to the next keyword line.
+fn vtk_section<'a>(lines: &[&'a str], keyword: &str) -> (Vec<&'a str>, Vec<&'a str>) {
+    let start = lines
+        .iter()
+        .position(|l| l.starts_with(keyword))
+        .unwrap_or_else(|| panic!("no {keyword}"));
+    let header: Vec<&str> = lines[start].split_whitespace().collect();
+    let body: Vec<&str> = lines[start + 1..]
+        .iter()
+        .take_while(|l| {
+            l.trim()
+                .chars()
+                .next()
+                .is_some_and(|c| c.is_ascii_digit() || c == '-')
+        })
+        .copied()
+        .collect();
+    (header, body)
+}
+
+#[test]
+fn pack_format_vtk_is_legacy_polydata_with_radius_and_draw_per_disk_and_contacts_as_lines() {
+    let dir = TempDir::new().unwrap();
+    let packing = packing_with_contacts(&dir);
+    run(
+        &dir,
+        &[
+            "pack",
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "--format",
+            "vtk",
+            "-o",
+            "a.vtk",
+        ],
+    );
+    let text = fs::read_to_string(dir.path().join("a.vtk")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "# vtk DataFile Version 3.0");
+    assert_eq!(lines[2], "ASCII");
+    assert_eq!(lines[3], "DATASET POLYDATA");
+    let n = packing.particles.len();
+    let (header, points) = vtk_section(&lines, "POINTS");
+    assert_eq!(header[1].parse::<usize>().unwrap(), n);
+    for (line, p) in points.iter().zip(&packing.particles) {
+        let xyz: Vec<f64> = line
+            .split_whitespace()
+            .map(|v| v.parse().unwrap())
+            .collect();
+        assert_eq!(xyz, vec![p.x, p.y, 0.0]);
+    }
+    let (header, vertices) = vtk_section(&lines, "VERTICES");
+    assert_eq!(header[1..], [n.to_string(), (2 * n).to_string()]);
+    assert_eq!(vertices.len(), n);
+    let (header, lines_body) = vtk_section(&lines, "LINES");
+    let read: Vec<(usize, usize)> = lines_body
+        .iter()
+        .map(|l| {
+            let v: Vec<usize> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            assert_eq!(v[0], 2);
+            (v[1], v[2])
+        })
+        .collect();
+    // The same contacts as the packing file's (--contacts uses the same default tolerance).
+    assert_eq!(read, pairs(&packing));
+    assert_eq!(header[1].parse::<usize>().unwrap(), read.len());
+    assert!(!read.is_empty());
+    let (_, radii) = vtk_section(&lines, "LOOKUP_TABLE default");
+    let radii: Vec<f64> = radii.iter().map(|v| v.parse().unwrap()).collect();
+    assert_eq!(
+        radii,
+        packing.particles.iter().map(|p| p.r).collect::<Vec<_>>()
+    );
+    let draws_at = lines
+        .iter()
+        .position(|l| *l == "SCALARS draw int 1")
+        .unwrap();
+    let draws: Vec<usize> = lines[draws_at + 2..draws_at + 2 + n]
+        .iter()
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(
+        draws,
+        packing.particles.iter().map(|p| p.draw).collect::<Vec<_>>()
+    );
+}
+
+#[test]
+fn pack_format_lammps_is_a_read_data_file_of_spheres_with_each_disks_diameter_and_centre() {
+    let dir = TempDir::new().unwrap();
+    let packing = packing_with_contacts(&dir);
+    run(
+        &dir,
+        &["contacts", "a.json", "--format", "lammps", "-o", "a.data"],
+    );
+    let text = fs::read_to_string(dir.path().join("a.data")).unwrap();
+    let line_with = |suffix: &str| {
+        text.lines()
+            .find(|l| l.ends_with(suffix))
+            .unwrap_or_else(|| panic!("no `{suffix}` line: {text}"))
+    };
+    let n: usize = line_with(" atoms")
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(n, packing.particles.len());
+    assert_eq!(line_with(" atom types"), "1 atom types");
+    let bounds = |suffix: &str| -> Vec<f64> {
+        line_with(suffix)
+            .split_whitespace()
+            .take(2)
+            .map(|v| v.parse().unwrap())
+            .collect()
+    };
+    assert_eq!(bounds("xlo xhi"), vec![0.0, packing.box_spec.width]);
+    let y = bounds("ylo yhi");
+    assert!(y[0] == 0.0 && y[1] >= packing.box_spec.ceiling());
+    assert_eq!(bounds("zlo zhi"), vec![-0.5, 0.5]);
+    let atoms: Vec<&str> = text
+        .lines()
+        .skip_while(|l| *l != "Atoms # sphere")
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .collect();
+    assert_eq!(atoms.len(), n);
+    for (i, (line, p)) in atoms.iter().zip(&packing.particles).enumerate() {
+        // LAMMPS ignores everything after '#'.
+        let fields: Vec<f64> = line
+            .split('#')
+            .next()
+            .unwrap()
+            .split_whitespace()
+            .map(|v| v.parse().unwrap())
+            .collect();
+        assert_eq!(
+            fields,
+            vec![(i + 1) as f64, 1.0, 2.0 * p.r, 1.0, p.x, p.y, 0.0]
+        );
+        assert!(line.ends_with(&format!("draw {}", p.draw)), "{line}");
+    }
+}
+
+#[test]
+fn contacts_format_csv_lists_every_contact_of_the_packing_file_with_draws_normal_and_gap() {
+    let dir = TempDir::new().unwrap();
+    let packing = packing_with_contacts(&dir);
+    run(
+        &dir,
+        &["contacts", "a.json", "--format", "csv", "-o", "c.csv"],
+    );
+    let text = fs::read_to_string(dir.path().join("c.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(grainpack::io::CONTACTS_CSV_HEADER));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let contacts = packing.contacts.as_ref().unwrap();
+    assert_eq!(rows.len(), contacts.len());
+    for (row, c) in rows.iter().zip(contacts) {
+        assert_eq!(row.len(), 7, "{row:?}");
+        assert_eq!(row[0].parse::<usize>().unwrap(), c.a);
+        assert_eq!(
+            row[1].parse::<usize>().unwrap(),
+            packing.particles[c.a].draw
+        );
+        match c.b {
+            ContactTarget::Particle(j) => {
+                assert_eq!(row[2].parse::<usize>().unwrap(), j);
+                assert_eq!(row[3].parse::<usize>().unwrap(), packing.particles[j].draw);
+            }
+            ContactTarget::Floor => assert_eq!((row[2], row[3]), ("floor", "")),
+            ContactTarget::Left => assert_eq!((row[2], row[3]), ("left", "")),
+            ContactTarget::Right => assert_eq!((row[2], row[3]), ("right", "")),
+        }
+        let numbers: Vec<f64> = row[4..].iter().map(|v| v.parse().unwrap()).collect();
+        assert_eq!(numbers, vec![c.normal[0], c.normal[1], c.gap]);
+    }
+    // The vtk export of `contacts` carries the same disk–disk pairs.
+    run(
+        &dir,
+        &["contacts", "a.json", "--format", "vtk", "-o", "c.vtk"],
+    );
+    let vtk = fs::read_to_string(dir.path().join("c.vtk")).unwrap();
+    let header = vtk.lines().find(|l| l.starts_with("LINES ")).unwrap();
+    assert_eq!(
+        header,
+        format!(
+            "LINES {} {}",
+            pairs(&packing).len(),
+            3 * pairs(&packing).len()
+        )
+    );
+}
