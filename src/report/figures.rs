@@ -209,7 +209,9 @@ fn draw_void_ratio(
                 .draw_series(LineSeries::new(points.clone(), colour.stroke_width(1)))?
                 .label(strategy.label())
                 .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (18, 0)], colour.stroke_width(2))
+                        + Circle::new((9, 0), 3, colour.filled())
                 });
             chart.draw_series(points.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
         }
