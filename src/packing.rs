@@ -196,8 +196,8 @@ pub struct Packing {
 
 /// The discard count of the paper's stop rule carried over to a box of `width`: `discards` in a
 /// box `reference_width` wide, scaled with the width (at least 1). With a fixed count a wide box
-/// stops as soon as a few local heaps reach H + ΔH, half empty elsewhere (`pack --width 2000`
-/// with 10 discards: 215 disks and e = 0.63).
+/// stops as soon as a few local heaps reach H + ΔH, half empty elsewhere (`pack --grading A
+/// --seed 1 --width 2000` with 10 discards: 212 disks and e = 0.65; with 80, 266 and 0.37).
 pub fn scaled_discards(discards: usize, reference_width: Mm, width: Mm) -> usize {
     ((discards as f64 * width / reference_width).round() as usize).max(1)
 }
