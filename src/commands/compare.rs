@@ -1,8 +1,9 @@
 //! `grainpack compare`: run a scenario and write its report.
 
+use std::path::Path;
 use std::process::ExitCode;
 
-use grainpack::compare::{run_scenario, Progress, Scenario, DEFAULT_SCENARIO};
+use grainpack::compare::{run_scenario, Progress, Scenario, BUILT_IN_OUTPUT, DEFAULT_SCENARIO};
 use grainpack::error::Error;
 use grainpack::io::{check_report_folder, Output};
 use grainpack::report::{comparison_files, write_comparison};
@@ -10,10 +11,23 @@ use grainpack::report::{comparison_files, write_comparison};
 use crate::cli::CompareArgs;
 
 pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
-    let path = args.scenario.unwrap_or_else(|| DEFAULT_SCENARIO.into());
-    let scenario = Scenario::load(&path)?;
+    // In the repository the committed scenario (and report folder); elsewhere the same scenario
+    // built into the binary, reporting to ./grainpack-paper.
+    let path = match &args.scenario {
+        Some(path) => Some(path.as_path()),
+        None => Some(Path::new(DEFAULT_SCENARIO)).filter(|p| p.is_file()),
+    };
+    let scenario = match path {
+        Some(path) => Scenario::load(path)?,
+        None => {
+            eprintln!(
+                "grainpack: no {DEFAULT_SCENARIO} here: running the built-in paper scenario into {BUILT_IN_OUTPUT}/"
+            );
+            Scenario::built_in()
+        }
+    };
     let output = args.output.unwrap_or_else(|| scenario.output_dir());
-    check_report_outputs(&scenario, &path, &output)?;
+    check_report_outputs(&scenario, path, &output)?;
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -34,11 +48,11 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// Before any work: the report folder can be swapped in whole, and none of the files the report
-/// writes is the scenario or one of its grading files.
+/// writes is the scenario file (`None`: built in) or one of its grading files.
 fn check_report_outputs(
     scenario: &Scenario,
-    path: &std::path::Path,
-    dir: &std::path::Path,
+    path: Option<&Path>,
+    dir: &Path,
 ) -> grainpack::error::Result<()> {
     check_report_folder("--output", dir)?;
     let gradings: Vec<std::path::PathBuf> = scenario
@@ -48,7 +62,7 @@ fn check_report_outputs(
         .filter(|g| grainpack::grading::Grading::preset(g).is_none())
         .map(|g| scenario.base_dir.join(g))
         .collect();
-    let mut inputs: Vec<&std::path::Path> = vec![path];
+    let mut inputs: Vec<&Path> = path.into_iter().collect();
     inputs.extend(gradings.iter().map(|g| g.as_path()));
     let outputs: Vec<Output> = comparison_files(scenario)
         .iter()
