@@ -1,8 +1,9 @@
 //! Cost per disk of the rapier strategy as the pile grows (`cargo bench --bench deposition`).
 //!
 //! Issue 3 asks that placing one disk cost no more with 5,000 disks deposited than with none
-//! ("model no more than a scene needs"): settled disks are parentless colliders, outside the
-//! solver's active set, and only the falling disk is simulated. This deposits 5,500 disks of
+//! ("model no more than a scene needs"): each disk falls in a local world holding only the
+//! settled disks near it, as parentless colliders outside the solver's active set, and only the
+//! falling disk is simulated. This deposits 5,500 disks of
 //! grading A in a box 5,000 mm wide (tall enough that none is discarded) and prints the time and
 //! steps per disk for the first 500 and for disks 5,000–5,500, then the same drop beside piles of
 //! 0, 5,000 and 20,000 disks (the scene held constant). Plain `Instant` timing, one run.

@@ -286,3 +286,89 @@ fn a_scenario_with_bad_fields_is_an_error_naming_the_field() {
     assert_eq!(out.status.code(), Some(2));
     assert!(crate::common::stderr(&out).contains("seeds.count"));
 }
+
+#[test]
+fn a_scaling_scenario_runs_every_series_and_writes_its_report_chart_and_targets() {
+    let dir = tempfile::TempDir::new().unwrap();
+    std::fs::write(
+        dir.path().join("one-size.json"),
+        r#"{"name": "one size", "classes": [{"diameter": 30.0, "percent": 100.0}]}"#,
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("small.toml"),
+        r#"
+name = "small"
+title = "Small scaling"
+notes = "A note beside the figure."
+[scaling]
+series = [
+  { label = "envelope A", strategy = "envelope", grading = "A", width = 2000.0, counts = [10, 40], process = true },
+  { label = "envelope one size", strategy = "envelope", grading = "one-size.json", width = 2000.0, counts = [40] },
+  { label = "reference A", strategy = "envelope-reference", grading = "A", width = 2000.0, counts = [10, 40] },
+  { label = "rapier A", strategy = "rapier-fixed", grading = "A", width = 2000.0, counts = [5] },
+  { label = "dynamic A", strategy = "rapier-dynamic", grading = "A", width = 400.0, counts = [3] },
+]
+"#,
+    )
+    .unwrap();
+    let out = crate::common::grainpack(dir.path(), &["compare", "small.toml"]);
+    assert!(out.status.success(), "{}", crate::common::stderr(&out));
+    let report = std::fs::read_to_string(dir.path().join("small/report.md")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("small/report.json")).unwrap(),
+    )
+    .unwrap();
+    let svg = std::fs::read_to_string(dir.path().join("small/scaling.svg")).unwrap();
+    assert_eq!(json["format"], "grainpack-scaling/1");
+    let series = json["series"].as_array().unwrap();
+    assert_eq!(series.len(), 5);
+    for s in series {
+        for p in s["points"].as_array().unwrap() {
+            assert_eq!(
+                p["particles"], p["requested"],
+                "the tall box takes every disk"
+            );
+            assert!(p["cpu_seconds"].as_f64().unwrap() >= 0.0);
+        }
+    }
+    // The reference writes the same packings: the same pile heights as the fast walk.
+    assert_eq!(
+        series[0]["points"][1]["pile_height"],
+        series[2]["points"][1]["pile_height"]
+    );
+    let processes = json["processes"].as_array().unwrap();
+    let commands: Vec<&str> = processes
+        .iter()
+        .map(|p| p["command"].as_str().unwrap())
+        .collect();
+    assert_eq!(commands, ["pack", "analyze --json", "check"]);
+    assert!(
+        processes.iter().all(|p| p["exit_code"] == 0),
+        "{processes:?}"
+    );
+    assert!(processes[0]["peak_memory_mb"].as_f64().unwrap() > 0.0);
+    for needle in [
+        "Measured on a shared machine",
+        "A note beside the figure.",
+        "## Targets (issue 10)",
+        "| reference A | envelope --reference | A | 2000 | 40 |",
+        "grainpack pack --method envelope --grading A --seed 1 --width 2000",
+        "not measured by this scenario",
+    ] {
+        assert!(report.contains(needle), "{needle} in:\n{report}");
+    }
+    assert!(svg.starts_with("<svg"));
+    for label in [
+        "envelope A",
+        "reference A",
+        "rapier A",
+        "dynamic A",
+        "target: envelope",
+    ] {
+        assert!(svg.contains(label), "{label} in the chart's legend");
+    }
+    let bad = crate::common::grainpack(dir.path(), &["compare", "small.toml", "--threads", "2"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(crate::common::stderr(&bad).contains("--threads"));
+}

@@ -20,6 +20,7 @@ pub mod boundary;
 pub mod ensemble;
 pub mod failures;
 mod progress;
+pub mod scaling;
 pub mod scenario;
 pub mod stats;
 pub mod sweep;

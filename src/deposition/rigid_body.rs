@@ -72,7 +72,9 @@ pub enum PileMode {
 /// with the defaults (pcg seeds 1–20 per preset, `cargo bench --bench deposition`): deepest
 /// disk–disk overlap 0.0018 / 0.0037 / 0.0068 mm (A / B / C), 461 / 419 / 374 steps and
 /// 0.95–1.3 ms per trial, no disk unsettled; one-step agreement with the envelope within 0.5 mm
-/// 89–90 % both ways (README).
+/// 89–90 % both ways (README). In local worlds (any width, see the module docs): 0.0018 /
+/// 0.0038 / 0.0068 mm, 460 / 419 / 375 steps, none unsettled (1.5–2.3 ms per trial of wall
+/// time on a machine shared with other sessions).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RigidBodyParams {

@@ -7,12 +7,14 @@ mod grading_plot;
 mod json;
 pub mod markdown;
 mod rose;
+pub mod scaling;
 
 pub use comparison::write_comparison;
 pub use grading_plot::{grading_plot_svg, GradingPlotOptions, GradingSeries};
 pub use json::{report_json, timings_json};
 pub use markdown::report_markdown;
 pub use rose::{rose_svg, RoseOptions, RoseSeries};
+pub use scaling::write_scaling;
 
 use plotters::chart::{ChartContext, SeriesLabelPosition};
 use plotters::coord::CoordTranslate;

@@ -1,0 +1,816 @@
+//! The scaling study (`grainpack compare compare/scaling.toml`): time per disk against the number
+//! of disks N for every strategy, side by side in one run, with the paper's full-scan envelope
+//! beside the indexed one, memory, and `pack`, `analyze --json` and `check` timed as processes
+//! at the largest N.
+//!
+//! Times are CPU times of the thread that deposits (`CLOCK_THREAD_CPUTIME_ID`), which other
+//! processes on a shared machine disturb far less than wall time; wall times and the machine's
+//! load average are recorded beside them. The deposition is timed alone (drawing included,
+//! writing excluded); the process runs time whole commands, writing included, and give their
+//! peak resident memory (`wait4`).
+//!
+//! A scaling scenario is told from a comparison scenario by its `[scaling]` table.
+//!
+//! ## References
+//! Konishi (1971) §5 (the paper stopped at about 40 disks, for memory; its open questions need
+//! thousands to millions).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::ensemble::make_packing;
+use super::progress::Progress;
+use super::scenario::StrategyName;
+use crate::deposition::{
+    Deposition, EnvelopeDeposition, EnvelopeParams, Pile, Rest, StopRule, DEFAULT_DX,
+};
+use crate::error::{Error, Result};
+use crate::grading::Grading;
+use crate::packing::BoxSpec;
+use crate::rng::{RngKind, Seed};
+use crate::validate::check_geometry;
+use crate::Mm;
+
+/// The `format` of the scaling study's report.json.
+pub const SCALING_FORMAT: &str = "grainpack-scaling/1";
+
+/// A strategy of the scaling study: a strategy of the comparison, or the envelope's full-scan
+/// specification (`pack --reference`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ScalingStrategy {
+    Envelope,
+    /// The readable full scan, O(N) per grid point: the same packings, the naive cost.
+    EnvelopeReference,
+    RapierFixed,
+    RapierDynamic,
+}
+
+impl ScalingStrategy {
+    pub fn label(self) -> &'static str {
+        match self {
+            ScalingStrategy::Envelope => "envelope",
+            ScalingStrategy::EnvelopeReference => "envelope --reference",
+            ScalingStrategy::RapierFixed => "rapier-fixed",
+            ScalingStrategy::RapierDynamic => "rapier-dynamic",
+        }
+    }
+
+    /// Whether the target on flat cost in N applies: deposited disks never move, and the
+    /// strategy is not the full scan, whose cost grows with N by design.
+    pub fn flat_cost_expected(self) -> bool {
+        matches!(
+            self,
+            ScalingStrategy::Envelope | ScalingStrategy::RapierFixed
+        )
+    }
+
+    fn build(self) -> Result<Box<dyn Deposition>> {
+        match self {
+            ScalingStrategy::Envelope => super::ensemble::build_strategy(StrategyName::Envelope),
+            ScalingStrategy::EnvelopeReference => {
+                Ok(Box::new(EnvelopeDeposition::reference(EnvelopeParams {
+                    dx: DEFAULT_DX,
+                })?))
+            }
+            ScalingStrategy::RapierFixed => {
+                super::ensemble::build_strategy(StrategyName::RapierFixed)
+            }
+            ScalingStrategy::RapierDynamic => {
+                super::ensemble::build_strategy(StrategyName::RapierDynamic)
+            }
+        }
+    }
+
+    /// The `pack` flags that choose this strategy.
+    pub fn pack_flags(self) -> &'static [&'static str] {
+        match self {
+            ScalingStrategy::Envelope => &["--method", "envelope"],
+            ScalingStrategy::EnvelopeReference => &["--method", "envelope", "--reference"],
+            ScalingStrategy::RapierFixed => &["--method", "rapier", "--pile", "fixed"],
+            ScalingStrategy::RapierDynamic => &["--method", "rapier", "--pile", "dynamic"],
+        }
+    }
+}
+
+/// One curve of the study: a strategy, a grading and a box width, at several N.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeriesSettings {
+    /// The legend's label.
+    pub label: String,
+    pub strategy: ScalingStrategy,
+    /// A preset or a grading file (relative to the scenario file).
+    pub grading: String,
+    /// Box width B, mm.
+    pub width: Mm,
+    /// Disk counts N, ascending.
+    pub counts: Vec<usize>,
+    /// Also run the largest N as a `grainpack pack` process, for its peak memory, and then
+    /// `analyze --json` and `check` on the file it writes (default false).
+    #[serde(default)]
+    pub process: bool,
+}
+
+/// The `[scaling]` table.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScalingSettings {
+    /// The pcg seed of every run (default 1).
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    /// Box height H, mm (default 1e6, the largest a box may have: no disk is discarded, so a
+    /// run of N deposits N disks).
+    #[serde(default = "default_height")]
+    pub height: Mm,
+    pub series: Vec<SeriesSettings>,
+}
+
+fn default_seed() -> u64 {
+    1
+}
+fn default_height() -> Mm {
+    1e6
+}
+
+/// A scaling scenario file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScalingScenario {
+    pub name: String,
+    pub title: String,
+    /// Markdown the report prints beside the figure: what the figures mean, what bounds a
+    /// target not met (default none).
+    #[serde(default)]
+    pub notes: String,
+    /// Where the report goes, relative to the scenario file's folder (default: the name).
+    #[serde(default)]
+    pub output: Option<PathBuf>,
+    pub scaling: ScalingSettings,
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+}
+
+/// The most disks a series may ask for (`pack --max-particles`'s limit).
+pub const MAX_SCALING_COUNT: usize = 10_000_000;
+
+impl ScalingScenario {
+    /// Whether the TOML file at `path` is a scaling scenario (has a `[scaling]` table); false
+    /// when it cannot be read or parsed, for the comparison's loader to report.
+    pub fn is_scaling_file(path: &Path) -> bool {
+        std::fs::read_to_string(path)
+            .ok()
+            .and_then(|text| text.parse::<toml::Table>().ok())
+            .is_some_and(|table| table.contains_key("scaling"))
+    }
+
+    /// Reads and validates a scaling scenario.
+    pub fn load(path: &Path) -> Result<ScalingScenario> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut scenario: ScalingScenario = toml::from_str(&text)
+            .map_err(|e| Error::file(path, "", format!("is not a scaling scenario: {e}")))?;
+        scenario.base_dir = path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."));
+        scenario.validate(path)?;
+        Ok(scenario)
+    }
+
+    fn validate(&self, path: &Path) -> Result<()> {
+        let bad = |field: String, reason: String| Err(Error::file(path, field, reason));
+        let s = &self.scaling;
+        if s.series.is_empty() {
+            return bad(
+                "scaling.series".into(),
+                "must name at least one series".into(),
+            );
+        }
+        for (i, series) in s.series.iter().enumerate() {
+            let field = |name: &str| format!("scaling.series[{i}].{name}");
+            BoxSpec {
+                width: series.width,
+                height: s.height,
+                overfill: 10.0,
+            }
+            .validate()
+            .map_err(|e| Error::file(path, field("width"), e.to_string()))?;
+            if series.counts.is_empty()
+                || series.counts.windows(2).any(|w| w[0] >= w[1])
+                || series.counts[0] == 0
+                || series.counts[series.counts.len() - 1] > MAX_SCALING_COUNT
+            {
+                return bad(
+                    field("counts"),
+                    format!("must be strictly ascending counts in 1..={MAX_SCALING_COUNT}"),
+                );
+            }
+            self.grading(series)
+                .map_err(|e| Error::file(path, field("grading"), e.to_string()))?;
+        }
+        Ok(())
+    }
+
+    fn grading(&self, series: &SeriesSettings) -> Result<Grading> {
+        if let Some(preset) = Grading::preset(&series.grading) {
+            return Ok(preset);
+        }
+        let file = self.base_dir.join(&series.grading);
+        Grading::from_preset_or_file(&file.to_string_lossy())
+    }
+
+    /// The report folder: `output`, or the name, beside the scenario file.
+    pub fn output_dir(&self) -> PathBuf {
+        self.base_dir.join(
+            self.output
+                .clone()
+                .unwrap_or_else(|| self.name.clone().into()),
+        )
+    }
+
+    fn box_spec(&self, series: &SeriesSettings) -> BoxSpec {
+        BoxSpec {
+            width: series.width,
+            height: self.scaling.height,
+            overfill: 10.0,
+        }
+    }
+}
+
+/// One run of the study: N disks by one strategy, timed.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ScalingPoint {
+    /// The N asked for, and the disks deposited (fewer only if the box filled).
+    pub requested: usize,
+    pub particles: usize,
+    /// CPU time of the deposition, s (draws included, no output written).
+    pub cpu_seconds: f64,
+    pub wall_seconds: f64,
+    /// CPU time per disk, µs: over the whole run, its first tenth of trials and its last.
+    pub per_disk_us: f64,
+    pub first_tenth_us: f64,
+    pub last_tenth_us: f64,
+    pub unsettled: usize,
+    /// Deepest disk–disk overlap, mm.
+    pub max_overlap: f64,
+    /// Height of the packing's highest top, mm.
+    pub pile_height: Mm,
+}
+
+impl ScalingPoint {
+    /// The last tenth's cost per disk over the first tenth's.
+    pub fn growth(&self) -> f64 {
+        self.last_tenth_us / self.first_tenth_us
+    }
+}
+
+/// One series' results.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SeriesResult {
+    pub settings: SeriesSettings,
+    pub points: Vec<ScalingPoint>,
+}
+
+impl SeriesResult {
+    /// The point that deposited exactly `n` disks.
+    pub fn at(&self, n: usize) -> Option<&ScalingPoint> {
+        self.points.iter().find(|p| p.particles == n)
+    }
+
+    pub fn largest(&self) -> Option<&ScalingPoint> {
+        self.points.last()
+    }
+}
+
+/// A command run as a process: its CPU time (user + system), wall time and peak memory.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ProcessRun {
+    /// The series it belongs to.
+    pub series: String,
+    /// `pack`, `analyze --json` or `check`.
+    pub command: String,
+    /// The command line, as a user would type it (file names shortened).
+    pub command_line: String,
+    pub particles: usize,
+    pub cpu_seconds: f64,
+    pub wall_seconds: f64,
+    pub peak_memory_mb: f64,
+    pub exit_code: Option<i32>,
+}
+
+/// The scaling study's findings: report.json.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ScalingReport {
+    pub format: &'static str,
+    pub generator: String,
+    pub name: String,
+    pub title: String,
+    pub notes: String,
+    pub seed: u64,
+    pub height: Mm,
+    /// One-minute load average at the start and the end of the run (/proc/loadavg; `None`
+    /// where unavailable): how shared the machine was.
+    pub load_average: [Option<f64>; 2],
+    pub cores: usize,
+    pub series: Vec<SeriesResult>,
+    pub processes: Vec<ProcessRun>,
+    pub total_wall_seconds: f64,
+}
+
+/// Runs every series in turn, then the process runs. `exe` is the grainpack binary the process
+/// runs use (the running one, for `grainpack compare`).
+pub fn run_scaling(
+    scenario: &ScalingScenario,
+    exe: &Path,
+    progress: &Progress,
+) -> Result<ScalingReport> {
+    let start = Instant::now();
+    let load_start = load_average();
+    let mut series = Vec::new();
+    for s in &scenario.scaling.series {
+        progress.start(&s.label, s.counts.len());
+        let grading = scenario.grading(s)?;
+        let mut points = Vec::new();
+        for &n in &s.counts {
+            points.push(measure(scenario, s, &grading, n)?);
+            progress.tick();
+        }
+        progress.finish();
+        series.push(SeriesResult {
+            settings: s.clone(),
+            points,
+        });
+    }
+    let mut processes = Vec::new();
+    for s in scenario.scaling.series.iter().filter(|s| s.process) {
+        progress.start(&format!("{} (process)", s.label), 3);
+        processes.extend(process_runs(scenario, s, exe, progress)?);
+        progress.finish();
+    }
+    Ok(ScalingReport {
+        format: SCALING_FORMAT,
+        generator: crate::io::generator_string(),
+        name: scenario.name.clone(),
+        title: scenario.title.clone(),
+        notes: scenario.notes.trim().to_string(),
+        seed: scenario.scaling.seed,
+        height: scenario.scaling.height,
+        load_average: [load_start, load_average()],
+        cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        series,
+        processes,
+        total_wall_seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Times one run of `n` disks.
+fn measure(
+    scenario: &ScalingScenario,
+    series: &SeriesSettings,
+    grading: &Grading,
+    n: usize,
+) -> Result<ScalingPoint> {
+    let box_spec = scenario.box_spec(series);
+    let stop = StopRule {
+        max_discards: 10,
+        max_particles: Some(n),
+    };
+    let tenth = (n / 10).max(1);
+    let mut clocked = Clocked {
+        inner: series.strategy.build()?,
+        trials: 0,
+        marks: [tenth, n.saturating_sub(tenth)],
+        at_marks: Vec::with_capacity(2),
+    };
+    let (wall, cpu) = (Instant::now(), thread_cpu_seconds());
+    let packing = make_packing(
+        &mut clocked,
+        grading,
+        RngKind::Pcg,
+        Seed::Pcg(scenario.scaling.seed),
+        box_spec,
+        &stop,
+    )?;
+    let (cpu_end, wall_seconds) = (thread_cpu_seconds(), wall.elapsed().as_secs_f64());
+    let trials = clocked.trials;
+    let (first, last) = match clocked.at_marks[..] {
+        [a, b] => (a - cpu, cpu_end - b),
+        _ => (cpu_end - cpu, cpu_end - cpu),
+    };
+    let last_count = trials.saturating_sub(clocked.marks[1]).max(1);
+    let particles = packing.particles.len();
+    Ok(ScalingPoint {
+        requested: n,
+        particles,
+        cpu_seconds: cpu_end - cpu,
+        wall_seconds,
+        per_disk_us: (cpu_end - cpu) * 1e6 / trials.max(1) as f64,
+        first_tenth_us: first * 1e6 / tenth.min(trials).max(1) as f64,
+        last_tenth_us: last * 1e6 / last_count as f64,
+        unsettled: packing.unsettled.len(),
+        max_overlap: check_geometry(&packing, 0.0).max_overlap,
+        pile_height: packing
+            .particles
+            .iter()
+            .map(|p| p.y + p.r)
+            .fold(0.0, f64::max),
+    })
+}
+
+/// A strategy that reads the thread's CPU clock when its `marks`-th trials begin.
+struct Clocked {
+    inner: Box<dyn Deposition>,
+    trials: usize,
+    marks: [usize; 2],
+    at_marks: Vec<f64>,
+}
+
+impl Deposition for Clocked {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+
+    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
+        if self.marks.contains(&self.trials) && self.at_marks.len() < 2 {
+            self.at_marks.push(thread_cpu_seconds());
+        }
+        self.trials += 1;
+        self.inner.settle(pile, r, drop_x)
+    }
+
+    fn commit(&mut self, kept: bool, pile: &mut Pile) {
+        self.inner.commit(kept, pile);
+    }
+
+    fn parameters(&self) -> serde_json::Value {
+        self.inner.parameters()
+    }
+}
+
+/// `pack` of the series' largest N as a process, then `analyze --json` and `check` on its
+/// file; the file is removed afterwards.
+fn process_runs(
+    scenario: &ScalingScenario,
+    series: &SeriesSettings,
+    exe: &Path,
+    progress: &Progress,
+) -> Result<Vec<ProcessRun>> {
+    let n = *series.counts.last().expect("validated: not empty");
+    let dir = std::env::temp_dir().join(format!(
+        "grainpack-scaling-{}-{}",
+        std::process::id(),
+        series
+            .label
+            .replace(|c: char| !c.is_ascii_alphanumeric(), "_")
+    ));
+    std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
+        path: dir.clone(),
+        source,
+    })?;
+    let file = dir.join("packing.json");
+    let grading = if Grading::preset(&series.grading).is_some() {
+        series.grading.clone()
+    } else {
+        scenario
+            .base_dir
+            .join(&series.grading)
+            .to_string_lossy()
+            .into_owned()
+    };
+    let (width, height, count, seed) = (
+        series.width.to_string(),
+        scenario.scaling.height.to_string(),
+        n.to_string(),
+        scenario.scaling.seed.to_string(),
+    );
+    let file_arg = file.to_string_lossy().into_owned();
+    let mut pack: Vec<&str> = vec!["pack"];
+    pack.extend_from_slice(series.strategy.pack_flags());
+    pack.extend_from_slice(&[
+        "--grading",
+        &grading,
+        "--seed",
+        &seed,
+        "--width",
+        &width,
+        "--height",
+        &height,
+        "--max-particles",
+        &count,
+        "-o",
+        &file_arg,
+    ]);
+    let commands: [(&str, Vec<&str>); 3] = [
+        ("pack", pack),
+        ("analyze --json", vec!["analyze", "--json", &file_arg]),
+        ("check", vec!["check", &file_arg]),
+    ];
+    let mut runs = Vec::new();
+    for (command, args) in commands {
+        let run = run_process(exe, &args).map_err(|source| Error::Io {
+            path: exe.to_path_buf(),
+            source,
+        });
+        let run = match run {
+            Ok(run) => run,
+            Err(e) => {
+                let _ = std::fs::remove_dir_all(&dir);
+                return Err(e);
+            }
+        };
+        runs.push(ProcessRun {
+            series: series.label.clone(),
+            command: command.to_string(),
+            command_line: format!("grainpack {}", args.join(" ")).replace(&file_arg, "p.json"),
+            particles: n,
+            cpu_seconds: run.cpu_seconds,
+            wall_seconds: run.wall_seconds,
+            peak_memory_mb: run.peak_memory_mb,
+            exit_code: run.exit_code,
+        });
+        progress.tick();
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(runs)
+}
+
+/// What [`run_process`] measured.
+struct Measured {
+    cpu_seconds: f64,
+    wall_seconds: f64,
+    peak_memory_mb: f64,
+    exit_code: Option<i32>,
+}
+
+/// Runs `exe args` with its output discarded and measures it with `wait4`.
+#[cfg(unix)]
+fn run_process(exe: &Path, args: &[&str]) -> std::io::Result<Measured> {
+    use std::os::unix::process::ExitStatusExt;
+    let start = Instant::now();
+    let child = std::process::Command::new(exe)
+        .args(args)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()?;
+    let pid = child.id() as libc::pid_t;
+    let mut status: libc::c_int = 0;
+    // SAFETY: `rusage` is plain data that `wait4` fills; the child is ours and not yet waited.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let waited = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    if waited != pid {
+        return Err(std::io::Error::last_os_error());
+    }
+    let seconds = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    let exit = std::process::ExitStatus::from_raw(status);
+    Ok(Measured {
+        cpu_seconds: seconds(usage.ru_utime) + seconds(usage.ru_stime),
+        wall_seconds: start.elapsed().as_secs_f64(),
+        // ru_maxrss is in KiB on Linux.
+        peak_memory_mb: usage.ru_maxrss as f64 / 1024.0,
+        exit_code: exit.code(),
+    })
+}
+
+#[cfg(not(unix))]
+fn run_process(_exe: &Path, _args: &[&str]) -> std::io::Result<Measured> {
+    Err(std::io::Error::new(
+        std::io::ErrorKind::Unsupported,
+        "process runs of the scaling study need wait4 (unix)",
+    ))
+}
+
+/// The calling thread's CPU time, s.
+#[cfg(unix)]
+pub fn thread_cpu_seconds() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec; the clock id is a constant every unix has.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
+
+/// Wall time where no thread CPU clock is available.
+#[cfg(not(unix))]
+pub fn thread_cpu_seconds() -> f64 {
+    use std::sync::OnceLock;
+    static START: OnceLock<Instant> = OnceLock::new();
+    START.get_or_init(Instant::now).elapsed().as_secs_f64()
+}
+
+/// The one-minute load average, where the system says.
+fn load_average() -> Option<f64> {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
+}
+
+/// One target of issue 10's table, with what the study measured for it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TargetCheck {
+    pub what: String,
+    pub target: String,
+    pub measured: String,
+    /// `None` when the study has no series that measures it.
+    pub met: Option<bool>,
+}
+
+/// Wide boxes (for the targets that name a box about 25 m wide), mm.
+const WIDE: Mm = 20_000.0;
+/// Narrow boxes (the tall-box target's 250 mm), mm.
+const NARROW: Mm = 300.0;
+
+impl ScalingReport {
+    fn series_of(&self, strategy: ScalingStrategy) -> impl Iterator<Item = &SeriesResult> {
+        self.series
+            .iter()
+            .filter(move |s| s.settings.strategy == strategy)
+    }
+
+    fn process(&self, series: &str, command: &str) -> Option<&ProcessRun> {
+        self.processes
+            .iter()
+            .find(|p| p.series == series && p.command == command)
+    }
+
+    /// Issue 10's targets against this run's figures.
+    pub fn targets(&self) -> Vec<TargetCheck> {
+        let mut rows = Vec::new();
+        let missing = |what: &str, target: &str| TargetCheck {
+            what: what.into(),
+            target: target.into(),
+            measured: "not measured by this scenario".into(),
+            met: None,
+        };
+        // Envelope at 10^6 in a wide box, each grading.
+        let what = "envelope, 10⁶ disks, box about 25 m wide";
+        let mut any = false;
+        for s in self.series_of(ScalingStrategy::Envelope) {
+            if s.settings.width < WIDE {
+                continue;
+            }
+            if let Some(p) = s.at(1_000_000) {
+                any = true;
+                let pack = self
+                    .process(&s.settings.label, "pack")
+                    .map(|r| {
+                        format!(
+                            "; the whole `pack` command, its file written: {:.2} s CPU, {:.0} MB peak",
+                            r.cpu_seconds, r.peak_memory_mb
+                        )
+                    })
+                    .unwrap_or_default();
+                rows.push(TargetCheck {
+                    what: format!("{what} ({})", s.settings.grading),
+                    target: "under 2 s".into(),
+                    measured: format!("{:.2} s CPU{pack}", p.cpu_seconds),
+                    met: Some(p.cpu_seconds < 2.0),
+                });
+            }
+        }
+        if !any {
+            rows.push(missing(what, "under 2 s"));
+        }
+        // Throughput against the reference at 10^5.
+        let what = "envelope at 10⁵ disks, against the full-scan reference";
+        let target = "at least 100× the reference's throughput";
+        let ratio = self
+            .series_of(ScalingStrategy::EnvelopeReference)
+            .find_map(|r| {
+                let fast = self.series_of(ScalingStrategy::Envelope).find(|f| {
+                    f.settings.grading == r.settings.grading && f.settings.width == r.settings.width
+                })?;
+                let (slow, quick) = (r.at(100_000)?, fast.at(100_000)?);
+                Some((slow.per_disk_us, quick.per_disk_us))
+            });
+        rows.push(match ratio {
+            Some((slow, quick)) => TargetCheck {
+                what: what.into(),
+                target: target.into(),
+                measured: format!(
+                    "{:.0}× ({:.1} µs against {:.0} µs per disk)",
+                    slow / quick,
+                    quick,
+                    slow
+                ),
+                met: Some(slow / quick >= 100.0),
+            },
+            None => missing(what, target),
+        });
+        // Tall box against wide box at 10^5.
+        let what = "envelope, a 250 mm wide box 10⁵ disks tall";
+        let target = "per-disk cost within 2× of a wide box's";
+        let tall = self.series_of(ScalingStrategy::Envelope).find_map(|t| {
+            if t.settings.width > NARROW {
+                return None;
+            }
+            let wide = self
+                .series_of(ScalingStrategy::Envelope)
+                .find(|w| w.settings.width >= WIDE && w.settings.grading == t.settings.grading)?;
+            Some((t.at(100_000)?.per_disk_us, wide.at(100_000)?.per_disk_us))
+        });
+        rows.push(match tall {
+            Some((tall, wide)) => TargetCheck {
+                what: what.into(),
+                target: target.into(),
+                measured: format!(
+                    "{:.2}× ({tall:.2} µs against {wide:.2} µs per disk)",
+                    tall / wide
+                ),
+                met: Some(tall / wide <= 2.0),
+            },
+            None => missing(what, target),
+        });
+        rows.push(TargetCheck {
+            what: "rolling, 10⁶ disks".into(),
+            target: "under 10 s".into(),
+            measured: "no rolling strategy on this branch yet".into(),
+            met: None,
+        });
+        // Flat cost in N for every fixed-pile series, at its largest N.
+        for s in self
+            .series
+            .iter()
+            .filter(|s| s.settings.strategy.flat_cost_expected())
+        {
+            if let Some(p) = s.largest() {
+                rows.push(TargetCheck {
+                    what: format!(
+                        "{}, fixed pile, N = {}: last 10 % of the disks against the first 10 %",
+                        s.settings.label, p.particles
+                    ),
+                    target: "at most 1.3×".into(),
+                    measured: format!(
+                        "{:.2}× ({:.2} against {:.2} µs per disk)",
+                        p.growth(),
+                        p.last_tenth_us,
+                        p.first_tenth_us
+                    ),
+                    met: Some(p.growth() <= 1.3),
+                });
+            }
+        }
+        // rapier's fixed pile in a wide box.
+        let what = "rapier fixed pile, 25 m box";
+        let target = "no unsettled disk, overlap ≤ 0.02 mm, ≥ 500 disks/s";
+        let rapier = self
+            .series_of(ScalingStrategy::RapierFixed)
+            .filter(|s| s.settings.width >= WIDE)
+            .find_map(|s| s.largest());
+        rows.push(match rapier {
+            Some(p) => {
+                let rate = p.particles as f64 / p.cpu_seconds;
+                TargetCheck {
+                    what: format!("{what}, N = {}", p.particles),
+                    target: target.into(),
+                    measured: format!(
+                        "{} unsettled, max overlap {:.4} mm, {rate:.0} disks/s",
+                        p.unsettled, p.max_overlap
+                    ),
+                    met: Some(p.unsettled == 0 && p.max_overlap <= 0.02 && rate >= 500.0),
+                }
+            }
+            None => missing(what, target),
+        });
+        // analyze --json and check at the largest N run as a process.
+        for command in ["analyze --json", "check"] {
+            let what = format!("`{command}`, 10⁶ disks");
+            let target = "under 5 s, under 500 MB";
+            let run = self
+                .processes
+                .iter()
+                .filter(|p| p.command == command && p.particles >= 1_000_000)
+                .max_by_key(|p| p.particles);
+            rows.push(match run {
+                Some(r) => TargetCheck {
+                    what: format!("{what} ({})", r.series),
+                    target: target.into(),
+                    measured: format!(
+                        "{:.2} s CPU, {:.0} MB peak{}",
+                        r.cpu_seconds,
+                        r.peak_memory_mb,
+                        match r.exit_code {
+                            Some(0) => String::new(),
+                            code => format!(" (exit {code:?})"),
+                        }
+                    ),
+                    met: Some(
+                        r.cpu_seconds < 5.0 && r.peak_memory_mb < 500.0 && r.exit_code == Some(0),
+                    ),
+                },
+                None => missing(&what, target),
+            });
+        }
+        rows
+    }
+}

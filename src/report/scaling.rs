@@ -1,0 +1,282 @@
+//! The scaling study's report: report.md, report.json and the log–log chart scaling.svg.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use super::{draw_legend, SVG_INFALLIBLE};
+use crate::compare::scaling::{ScalingReport, ScalingStrategy};
+use crate::error::{Error, Result};
+use crate::io::write_atomically;
+
+/// The chart's file name in the report folder.
+pub const SCALING_CHART: &str = "scaling.svg";
+
+/// Writes report.md, report.json and the chart into `dir` (created if needed).
+pub fn write_scaling(report: &ScalingReport, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let mut json = serde_json::to_string_pretty(&ReportJson {
+        report,
+        targets: report.targets(),
+    })
+    .expect("plain structs serialise");
+    json.push('\n');
+    write_atomically(&dir.join("report.json"), json.as_bytes())?;
+    write_atomically(&dir.join(SCALING_CHART), scaling_svg(report).as_bytes())?;
+    write_atomically(&dir.join("report.md"), scaling_markdown(report).as_bytes())?;
+    Ok(())
+}
+
+#[derive(serde::Serialize)]
+struct ReportJson<'a> {
+    #[serde(flatten)]
+    report: &'a ScalingReport,
+    targets: Vec<crate::compare::scaling::TargetCheck>,
+}
+
+/// Colours of the chart's series, in scenario order: more than the shared palette has, and
+/// each series also gets its own marker shape.
+const SERIES_COLOURS: [RGBColor; 8] = [
+    RGBColor(52, 101, 164),
+    RGBColor(114, 159, 207),
+    RGBColor(32, 74, 135),
+    RGBColor(6, 152, 154),
+    RGBColor(117, 80, 123),
+    RGBColor(143, 89, 2),
+    RGBColor(204, 85, 51),
+    RGBColor(78, 154, 6),
+];
+
+/// The log–log chart of CPU time per disk against N, one line per series, with the targets
+/// that are a time per disk as dashed lines.
+pub fn scaling_svg(report: &ScalingReport) -> String {
+    let mut svg = String::new();
+    draw_scaling(&mut svg, report).expect(SVG_INFALLIBLE);
+    svg
+}
+
+fn draw_scaling(
+    svg: &mut String,
+    report: &ScalingReport,
+) -> std::result::Result<(), Box<dyn std::error::Error>> {
+    let root = SVGBackend::with_string(svg, (1000, 640)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let points = report.series.iter().flat_map(|s| s.points.iter());
+    let (mut n_lo, mut n_hi, mut y_lo, mut y_hi) = (100.0f64, 100.0f64, f64::INFINITY, 0.0f64);
+    for p in points {
+        n_lo = n_lo.min(p.particles.max(1) as f64);
+        n_hi = n_hi.max(p.particles as f64);
+        y_lo = y_lo.min(p.per_disk_us);
+        y_hi = y_hi.max(p.per_disk_us);
+    }
+    if !y_lo.is_finite() {
+        (y_lo, y_hi) = (1.0, 10.0);
+    }
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "CPU time per disk against the number of disks N",
+            ("sans-serif", 20),
+        )
+        .margin(16)
+        .x_label_area_size(44)
+        .y_label_area_size(70)
+        .build_cartesian_2d(
+            (n_lo / 1.6..n_hi * 1.6).log_scale(),
+            // Room above the data for the legend.
+            (y_lo / 3.0..y_hi * 300.0).log_scale(),
+        )?;
+    chart
+        .configure_mesh()
+        .x_desc("disks deposited N")
+        .y_desc("CPU time per disk")
+        .x_label_formatter(&|x| format_count(*x))
+        .y_label_formatter(&|y| format_us(*y))
+        .draw()?;
+    let n_range = (n_lo / 1.3, n_hi * 1.3);
+    for (label, us, colour) in [
+        (
+            "target: envelope 10⁶ disks in 2 s (2 µs per disk)",
+            2.0,
+            SERIES_COLOURS[0],
+        ),
+        (
+            "target: rapier fixed ≥ 500 disks/s (2 ms per disk)",
+            2000.0,
+            SERIES_COLOURS[6],
+        ),
+    ] {
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(n_range.0, us), (n_range.1, us)],
+                8,
+                5,
+                colour.mix(0.7).stroke_width(1),
+            ))?
+            .label(label)
+            .legend(move |(x, y)| {
+                PathElement::new([(x, y), (x + 20, y)], colour.mix(0.7).stroke_width(1))
+            });
+    }
+    for (i, s) in report.series.iter().enumerate() {
+        let colour = SERIES_COLOURS[i % SERIES_COLOURS.len()];
+        let data: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .map(|p| (p.particles as f64, p.per_disk_us))
+            .collect();
+        let dashed = s.settings.strategy == ScalingStrategy::EnvelopeReference;
+        let style = colour.stroke_width(2);
+        if dashed {
+            chart.draw_series(DashedLineSeries::new(data.clone(), 6, 4, style))?;
+        } else {
+            chart.draw_series(LineSeries::new(data.clone(), style))?;
+        }
+        // Each series also has its own marker shape (circle, square, triangle), for readers
+        // without colour.
+        let label = s.settings.label.clone();
+        macro_rules! markers {
+            ($shape:expr) => {
+                chart
+                    .draw_series(
+                        data.iter()
+                            .map(|&at| EmptyElement::at(at) + $shape(colour.filled())),
+                    )?
+                    .label(label)
+                    .legend(move |(x, y)| {
+                        EmptyElement::at((x + 10, y))
+                            + PathElement::new([(-10, 0), (10, 0)], colour.stroke_width(2))
+                            + $shape(colour.filled())
+                    })
+            };
+        }
+        match i % 3 {
+            0 => markers!(|style| Circle::new((0, 0), 4, style)),
+            1 => markers!(|style| Rectangle::new([(-4, -4), (4, 4)], style)),
+            _ => markers!(|style| Polygon::new(vec![(0, -5), (5, 4), (-5, 4)], style)),
+        };
+    }
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+    root.present()?;
+    Ok(())
+}
+
+/// 100, 1k, 10k, 1M.
+fn format_count(x: f64) -> String {
+    match x {
+        x if x >= 1e6 => format!("{}M", x / 1e6),
+        x if x >= 1e3 => format!("{}k", x / 1e3),
+        x => format!("{x}"),
+    }
+}
+
+/// A time given in µs, in the unit that suits it: 0.5 µs, 20 µs, 3 ms, 1 s.
+fn format_us(us: f64) -> String {
+    let (value, unit) = match us {
+        us if us >= 1e6 => (us / 1e6, "s"),
+        us if us >= 1e3 => (us / 1e3, "ms"),
+        us => (us, "µs"),
+    };
+    format!("{} {unit}", (value * 1000.0).round() / 1000.0)
+}
+
+/// The report in Markdown.
+pub fn scaling_markdown(report: &ScalingReport) -> String {
+    let mut md = String::new();
+    let _ = writeln!(md, "# {}\n", report.title);
+    let load = |l: Option<f64>| l.map_or("unknown".to_string(), |l| format!("{l:.2}"));
+    let _ = writeln!(
+        md,
+        "Written by `grainpack compare` ({}), {} runs, seed {} (pcg), boxes {} mm high so that \
+         no disk is discarded: a run of N deposits N disks. Run time {:.0} s.\n",
+        report.generator,
+        report.series.iter().map(|s| s.points.len()).sum::<usize>(),
+        report.seed,
+        report.height,
+        report.total_wall_seconds
+    );
+    let _ = writeln!(
+        md,
+        "**Measured on a shared machine**: {} cores, one-minute load average {} at the start \
+         and {} at the end of the run, other sessions working beside it. Times are **CPU times** \
+         of the depositing thread (`CLOCK_THREAD_CPUTIME_ID`), which load disturbs far less than \
+         wall time (wall times are in report.json); each point is one run. The deposition is \
+         timed alone (draws included, no file written); the process runs below time whole \
+         commands with `wait4`.\n",
+        report.cores,
+        load(report.load_average[0]),
+        load(report.load_average[1])
+    );
+    let _ = writeln!(md, "![CPU time per disk against N]({SCALING_CHART})\n");
+    if !report.notes.is_empty() {
+        let _ = writeln!(md, "{}\n", report.notes);
+    }
+    let _ = writeln!(md, "## Targets (issue 10)\n");
+    let _ = writeln!(md, "| what | target | measured | met |");
+    let _ = writeln!(md, "|---|---|---|---|");
+    for t in report.targets() {
+        let met = match t.met {
+            Some(true) => "yes",
+            Some(false) => "**no**",
+            None => "—",
+        };
+        let _ = writeln!(md, "| {} | {} | {} | {met} |", t.what, t.target, t.measured);
+    }
+    let _ = writeln!(md, "\n## Series\n");
+    let _ = writeln!(
+        md,
+        "Per disk: CPU µs over the whole run, over its first and its last tenth of disks, and \
+         their ratio (flat cost in N: 1).\n"
+    );
+    let _ = writeln!(
+        md,
+        "| series | strategy | grading | box width, mm | N | CPU, s | µs per disk | first 10 % | last 10 % | last / first | pile height, mm | unsettled | max overlap, mm |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for s in &report.series {
+        for p in &s.points {
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {:.3} | {:.2} | {:.2} | {:.2} | {:.2} | {:.0} | {} | {:.2e} |",
+                s.settings.label,
+                s.settings.strategy.label(),
+                s.settings.grading,
+                s.settings.width,
+                p.particles,
+                p.cpu_seconds,
+                p.per_disk_us,
+                p.first_tenth_us,
+                p.last_tenth_us,
+                p.growth(),
+                p.pile_height,
+                p.unsettled,
+                p.max_overlap
+            );
+        }
+    }
+    if !report.processes.is_empty() {
+        let _ = writeln!(md, "\n## Commands as processes, at the largest N\n");
+        let _ = writeln!(
+            md,
+            "| series | command | N | CPU, s | wall, s | peak memory, MB | exit |"
+        );
+        let _ = writeln!(md, "|---|---|---|---|---|---|---|");
+        for r in &report.processes {
+            let _ = writeln!(
+                md,
+                "| {} | `{}` | {} | {:.2} | {:.2} | {:.0} | {} |",
+                r.series,
+                r.command_line,
+                r.particles,
+                r.cpu_seconds,
+                r.wall_seconds,
+                r.peak_memory_mb,
+                r.exit_code.map_or("signal".to_string(), |c| c.to_string())
+            );
+        }
+    }
+    md
+}
