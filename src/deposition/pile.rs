@@ -120,6 +120,24 @@ fn beyond(best: Mm, crest: Mm) -> bool {
     best > crest + crest.abs() * 1e-12
 }
 
+/// The highest offset height at most `ceiling` at `x` among the disks of `column` (a column's
+/// slice, ascending tops), or `best` when none is higher: read from the highest top down, and
+/// left where no lower top can beat the best value so far.
+#[inline]
+fn highest_in_column(column: &[Entry], r: Mm, x: Mm, ceiling: Mm, mut best: Mm) -> Mm {
+    for e in column.iter().rev() {
+        if beyond(best, e.top + r) {
+            break;
+        }
+        if let Some(y) = offset_circle_height(&e.disk, r, x) {
+            if y <= ceiling && y > best {
+                best = y;
+            }
+        }
+    }
+    best
+}
+
 /// The deposited disks a new disk falls onto, in deposition order, their box, and the index.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pile {
@@ -201,23 +219,10 @@ impl Pile {
         // The column under x first: its top surface is the likeliest to hold the maximum, and
         // the higher the best value found, the less of the other columns is read.
         let centre = self.index.column_of(x) - self.index.column_of(x - reach);
-        let mut best = r;
-        let mut visit = |column: &[Entry]| {
-            for e in column.iter().rev() {
-                if beyond(best, e.top + r) {
-                    break;
-                }
-                if let Some(y) = offset_circle_height(&e.disk, r, x) {
-                    if y > best {
-                        best = y;
-                    }
-                }
-            }
-        };
-        visit(&columns[centre]);
+        let mut best = highest_in_column(&columns[centre], r, x, f64::INFINITY, r);
         for (i, column) in columns.iter().enumerate() {
             if i != centre {
-                visit(column);
+                best = highest_in_column(column, r, x, f64::INFINITY, best);
             }
         }
         best
@@ -243,19 +248,13 @@ impl Pile {
         // from its first column on, even one whose top disks are all out of reach (in a tall box
         // it would otherwise be read to the bottom). Only a disk that could reach the bound
         // survives the pruning, so ties are kept and the answer is the same.
-        let mut bound = f64::NEG_INFINITY;
-        if let Some(column) = self.index.columns_over(x, x).first() {
-            for e in column[..below_ceiling(column)].iter().rev() {
-                if beyond(bound, e.top + r) {
-                    break;
-                }
-                if let Some(y) = offset_circle_height(&e.disk, r, x) {
-                    if y <= ceiling && y > bound {
-                        bound = y;
-                    }
-                }
-            }
-        }
+        let bound = self
+            .index
+            .columns_over(x, x)
+            .first()
+            .map_or(f64::NEG_INFINITY, |c| {
+                highest_in_column(&c[..below_ceiling(c)], r, x, ceiling, f64::NEG_INFINITY)
+            });
         let mut best: Option<(Mm, usize)> = None;
         for column in self.index.columns_over(x - reach, x + reach) {
             for e in column[..below_ceiling(column)].iter().rev() {
