@@ -3,10 +3,11 @@
 use std::path::Path;
 use std::process::ExitCode;
 
+use grainpack::compare::scaling::{run_scaling, ScalingScenario};
 use grainpack::compare::{run_scenario, Progress, Scenario, BUILT_IN_OUTPUT, DEFAULT_SCENARIO};
 use grainpack::error::Error;
 use grainpack::io::{check_report_folder, Output};
-use grainpack::report::{comparison_files, write_comparison};
+use grainpack::report::{comparison_files, write_comparison, write_scaling, SCALING_FILES};
 
 use crate::cli::CompareArgs;
 
@@ -17,6 +18,9 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
         Some(path) => Some(path.as_path()),
         None => Some(Path::new(DEFAULT_SCENARIO)).filter(|p| p.is_file()),
     };
+    if let Some(path) = path.filter(|p| ScalingScenario::is_scaling_file(p)) {
+        return run_scaling_study(path, args.output, args.threads);
+    }
     let scenario = match path {
         Some(path) => Scenario::load(path)?,
         None => {
@@ -27,7 +31,9 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
         }
     };
     let output = args.output.unwrap_or_else(|| scenario.output_dir());
-    check_report_outputs(&scenario, path, &output)?;
+    let inputs = scenario_inputs(&scenario, path);
+    let inputs: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
+    check_report_outputs(&comparison_files(&scenario), &inputs, &output)?;
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -47,27 +53,61 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Before any work: the report folder can be swapped in whole, and none of the files the report
-/// writes is the scenario file (`None`: built in) or one of its grading files.
-fn check_report_outputs(
-    scenario: &Scenario,
-    path: Option<&Path>,
-    dir: &Path,
-) -> grainpack::error::Result<()> {
-    check_report_folder("--output", dir)?;
-    let gradings: Vec<std::path::PathBuf> = scenario
+/// A scaling scenario (one with a `[scaling]` table): its runs are timed one at a time on this
+/// thread, so `--threads` does not apply.
+fn run_scaling_study(
+    path: &Path,
+    output: Option<std::path::PathBuf>,
+    threads: Option<usize>,
+) -> anyhow::Result<ExitCode> {
+    if threads.is_some() {
+        return Err(Error::flag(
+            "--threads",
+            "does not apply to a scaling scenario, whose runs are timed one at a time",
+        )
+        .into());
+    }
+    let scenario = ScalingScenario::load(path)?;
+    let output = output.unwrap_or_else(|| scenario.output_dir());
+    let names: Vec<String> = SCALING_FILES.iter().map(|n| n.to_string()).collect();
+    check_report_outputs(&names, &[path], &output)?;
+    let exe = std::env::current_exe()?;
+    let report = run_scaling(&scenario, &exe, &Progress::on_terminal())?;
+    write_scaling(&report, &output)?;
+    eprintln!(
+        "wrote {} ({:.0} s)",
+        output.join("report.md").display(),
+        report.total_wall_seconds
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The scenario file (`None`: built in) and its grading files: inputs no report file may be.
+fn scenario_inputs(scenario: &Scenario, path: Option<&Path>) -> Vec<std::path::PathBuf> {
+    let gradings = scenario
         .gradings
         .iter()
         .chain([&scenario.sweep.grading, &scenario.boundary.grading])
         .filter(|g| grainpack::grading::Grading::preset(g).is_none())
-        .map(|g| scenario.base_dir.join(g))
-        .collect();
-    let mut inputs: Vec<&Path> = path.into_iter().collect();
-    inputs.extend(gradings.iter().map(|g| g.as_path()));
-    let outputs: Vec<Output> = comparison_files(scenario)
+        .map(|g| scenario.base_dir.join(g));
+    path.map(Path::to_path_buf)
+        .into_iter()
+        .chain(gradings)
+        .collect()
+}
+
+/// Before any work: the report folder `dir` can be swapped in whole, and none of the files
+/// `names` the report writes there is one of `inputs`.
+fn check_report_outputs(
+    names: &[String],
+    inputs: &[&Path],
+    dir: &Path,
+) -> grainpack::error::Result<()> {
+    check_report_folder("--output", dir)?;
+    let outputs: Vec<Output> = names
         .iter()
         .map(|name| Output::File(dir.join(name)))
         .collect();
     let flags: Vec<super::OutputFlag> = outputs.iter().map(|o| ("--output", o)).collect();
-    super::check_not_inputs(&flags, &inputs)
+    super::check_not_inputs(&flags, inputs)
 }
