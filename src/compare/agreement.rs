@@ -154,6 +154,8 @@ pub struct ReplayedDisk {
     pub seed: u64,
     /// Index in the reference packing.
     pub particle: usize,
+    /// Its trial in the draw sequence.
+    pub draw: usize,
     pub distance: Mm,
     /// The envelope's and the rigid body's rest.
     pub envelope: Disk,
@@ -201,6 +203,7 @@ pub fn replay_classified(
                 grading_index,
                 seed,
                 particle: i,
+                draw: packing.particles[i].draw,
                 distance: d.distance,
                 envelope,
                 rigid,

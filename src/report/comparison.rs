@@ -143,11 +143,12 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
                 let packing =
                     ensemble.packing(g, d.seed, crate::compare::StrategyName::Envelope)?;
                 let cause = d.class.map_or("agrees", |c| c.label());
-                let draw = packing.particles.get(d.particle).map_or(0, |p| p.draw);
                 Some((
                     format!(
-                        "{g}, seed {}, draw {draw} (particle {})\n{:.1} mm apart: {cause}",
-                        d.seed, d.particle, d.distance
+                        "{g}, seed {}, {}\n{:.1} mm apart: {cause}",
+                        d.seed,
+                        crate::packing::disk_label(d.particle, d.draw),
+                        d.distance
                     ),
                     packing,
                     d,

@@ -264,8 +264,8 @@ fn section_agreement(md: &mut String, report: &ComparisonReport) {
         "\nUnder an overhang: the rigid body came to rest below the pile's highest boundary line, in a space the paper's line covers with a lid (Fig. 14), or the envelope's rest cannot be held up by its supports. Snapped across a peak: the drop point fell near the top of a disk and snapping it to the 0.5 mm grid put the envelope's start on the other side of the peak, so the walk went downhill the other way. Grid error: both rests touch the same supports (same valley). Wall: either rest touches a wall — mostly rapier balancing a disk on top of a same-size disk at the wall, where the wall rule puts both centres at x = r exactly (a perfect, unstable column) and the envelope's walk rolls off. Different valley: the walk and the fall chose different rest points.\n"
     );
     if !a.worst.is_empty() {
-        let _ = writeln!(md, "The worst disagreements of rapier replaying the envelope ([{GALLERY_FIGURE}]({GALLERY_FIGURE}), envelope rest blue, rapier rest red):\n");
-        let _ = writeln!(md, "| grading | seed | particle | distance | cause |");
+        let _ = writeln!(md, "The worst disagreements of rapier replaying the envelope ([{GALLERY_FIGURE}]({GALLERY_FIGURE}), envelope rest blue, rapier rest red, drop point marked):\n");
+        let _ = writeln!(md, "| grading | seed | disk | distance | cause |");
         let _ = writeln!(md, "|---|---|---|---|---|");
         for d in &a.worst {
             let _ = writeln!(
@@ -276,7 +276,7 @@ fn section_agreement(md: &mut String, report: &ComparisonReport) {
                     .next()
                     .unwrap_or(""),
                 d.seed,
-                d.particle,
+                crate::packing::disk_label(d.particle, d.draw),
                 d.distance,
                 d.class.map_or("—", |c| c.label())
             );
