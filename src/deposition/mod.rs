@@ -25,7 +25,10 @@ pub use envelope::{
 pub use pile::{highest_boundary_line, offset_circle_height, Pile, MAX_COLUMNS};
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
 pub(crate) use rigid_body::World;
-pub use rigid_body::{PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY, MAX_DT, MIN_DT};
+pub use rigid_body::{
+    crest_nudge_direction, PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY,
+    MAX_CREST_NUDGES, MAX_DT, MIN_DT,
+};
 pub use rolling::{RollOff, RollingDeposition, RollingParams};
 
 use serde::{Deserialize, Serialize};
