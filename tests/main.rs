@@ -8,6 +8,7 @@ mod compare;
 mod crest;
 mod driver;
 mod envelope;
+mod exports;
 mod grading_and_draws;
 mod hostile;
 mod middle_product;

@@ -21,9 +21,9 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
     // is not a finished deposition whatever its geometry.
     if !packing.unsettled.is_empty() {
         super::print(&format!(
-            "FAIL: {} disk(s) did not come to rest (unsettled draws {:?})\n",
+            "FAIL: {} disk(s) did not come to rest (unsettled): {}\n",
             packing.unsettled.len(),
-            packing.unsettled
+            packing.labels_of_draws(&packing.unsettled)
         ))?;
         return Ok(ExitCode::from(1));
     }
@@ -40,7 +40,7 @@ fn run_physics(args: CheckArgs) -> anyhow::Result<ExitCode> {
         threshold: args.threshold,
         time_limit: args.time_limit,
         nudge: args.nudge,
-        pile: args.pile,
+        pile: args.pile.into(),
         ..PhysicsCheckParams::default()
     };
     params.validate()?;

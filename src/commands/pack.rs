@@ -10,8 +10,11 @@ use grainpack::deposition::{
     RigidBodyParams, RollingDeposition, RollingParams, StopRule,
 };
 use grainpack::error::Error;
-use grainpack::io::{read_packing, write_packing_csv, write_packing_json, Content, Output};
-use grainpack::packing::BoxSpec;
+use grainpack::io::{
+    packing_to_lammps, packing_to_vtk, read_packing, write_packing_csv, write_packing_json,
+    Content, Output,
+};
+use grainpack::packing::{scaled_discards, BoxSpec};
 use grainpack::Mm;
 
 use crate::cli::{Method, PackArgs, PackingFormat};
@@ -46,8 +49,18 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     };
     box_spec.validate()?;
     check_grid(&args, width)?;
+    // The paper's 10 discards fill its 250 mm box; a wider box gets proportionally more, as the
+    // report's boundary study does, or it stops half empty.
+    let paper = (StopRule::default().max_discards, BoxSpec::default().width);
+    let max_discards = args.box_args.max_discards.unwrap_or_else(|| {
+        if width > paper.1 {
+            scaled_discards(paper.0, paper.1, width).min(crate::cli::MAX_DISCARDS as usize)
+        } else {
+            paper.0
+        }
+    });
     let stop_rule = StopRule {
-        max_discards: args.box_args.max_discards,
+        max_discards,
         max_particles: args.box_args.max_particles,
     };
     // Long runs (a tall box, tiny disks) show how far they are on a terminal; --max-particles
@@ -71,15 +84,31 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     }
     if !packing.unsettled.is_empty() {
         eprintln!(
-            "warning: {} disk(s) did not come to rest within --max-steps (draws {:?}); recorded in \"unsettled\"",
+            "warning: {} disk(s) did not come to rest within --max-steps ({}); recorded in \"unsettled\"",
             packing.unsettled.len(),
-            packing.unsettled
+            packing.labels_of_draws(&packing.unsettled)
         );
     }
+    // VTK draws the contacts as lines: the file's own, else detected at the default tolerance.
+    let vtk_contacts = match (args.format, &packing.contacts) {
+        (PackingFormat::Vtk, None) => Some(
+            detect_contacts(&packing, default_contact_tolerance(&packing))
+                .map_err(|e| e.for_flag("--format"))?,
+        ),
+        _ => None,
+    };
     let format = args.format;
     let write = |w: &mut dyn std::io::Write| match format {
         PackingFormat::Json => write_packing_json(&packing, w),
         PackingFormat::Csv => write_packing_csv(&packing, w),
+        PackingFormat::Vtk => {
+            let contacts = vtk_contacts
+                .as_ref()
+                .or(packing.contacts.as_ref())
+                .expect("detected above when the file has none");
+            w.write_all(packing_to_vtk(&packing, contacts).as_bytes())
+        }
+        PackingFormat::Lammps => w.write_all(packing_to_lammps(&packing).as_bytes()),
     };
     super::write_contents(&[("--output", &output, Content::Streamed(&write))])?;
     Ok(ExitCode::SUCCESS)

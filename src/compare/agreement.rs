@@ -207,6 +207,8 @@ pub struct ReplayedDisk {
     pub seed: u64,
     /// Index in the reference packing.
     pub particle: usize,
+    /// Its trial in the draw sequence.
+    pub draw: usize,
     pub distance: Mm,
     /// The method's rest and the reference's (the rolling rest when classified).
     pub rest: Disk,
@@ -242,6 +244,7 @@ pub fn replay_classified(
             grading_index,
             seed,
             particle: i,
+            draw: packing.particles[i].draw,
             distance: d.distance,
             rest,
             reference,

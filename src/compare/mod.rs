@@ -20,12 +20,13 @@ pub mod boundary;
 pub mod ensemble;
 pub mod failures;
 mod progress;
+pub mod scaling;
 pub mod scenario;
 pub mod stats;
 pub mod sweep;
 
 pub use progress::{PhaseTiming, Progress, ProgressMode};
-pub use scenario::{Scenario, StrategyName, DEFAULT_SCENARIO};
+pub use scenario::{Scenario, StrategyName, BUILT_IN_OUTPUT, DEFAULT_SCENARIO};
 
 use std::time::Instant;
 

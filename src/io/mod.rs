@@ -6,13 +6,17 @@
 //! through [`write_folder`] (a staging folder swapped in with one rename). Every reader is capped
 //! in size ([`MAX_DATA_FILE_BYTES`], [`MAX_SMALL_FILE_BYTES`]).
 
+mod contacts_csv;
 mod draws_json;
 mod folder;
 mod input;
 mod output;
 mod packing_csv;
 mod packing_json;
+mod packing_lammps;
+mod packing_vtk;
 
+pub use contacts_csv::{contacts_to_csv, CONTACTS_CSV_HEADER};
 pub use draws_json::{draws_to_json, read_draws, write_draws_json};
 pub use folder::{check_report_folder, write_folder};
 pub use input::{
@@ -24,6 +28,8 @@ pub use output::{
 };
 pub use packing_csv::{packing_to_csv, write_packing_csv};
 pub use packing_json::{packing_to_json, read_packing, write_packing_json};
+pub use packing_lammps::packing_to_lammps;
+pub use packing_vtk::packing_to_vtk;
 
 /// `grainpack <version>`, recorded in every file written.
 pub fn generator_string() -> String {

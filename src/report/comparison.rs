@@ -160,13 +160,12 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
                 let g = &gradings[d.grading_index];
                 let packing = ensemble.packing(g, d.seed, crate::compare::StrategyName::Rolling)?;
                 let cause = d.class.map_or("agrees", |c| c.label());
-                let draw = packing.particles.get(d.particle).map_or(0, |p| p.draw);
                 Some((
                     format!(
-                        "{}: {g}, seed {}, draw {draw} (particle {})\n{:.2} mm from the rolling rest: {cause}",
+                        "{}: {g}, seed {}, {}\n{:.2} mm from the rolling rest: {cause}",
                         d.method.label(),
                         d.seed,
-                        d.particle,
+                        crate::packing::disk_label(d.particle, d.draw),
                         d.distance
                     ),
                     packing,

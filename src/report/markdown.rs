@@ -268,10 +268,7 @@ fn section_agreement(md: &mut String, report: &ComparisonReport) {
     );
     if !a.worst.is_empty() {
         let _ = writeln!(md, "The worst errors of each method ([{GALLERY_FIGURE}]({GALLERY_FIGURE}): the method's rest outlined in its colour, the rolling rest in rolling's):\n");
-        let _ = writeln!(
-            md,
-            "| method | grading | seed | particle | error, mm | cause |"
-        );
+        let _ = writeln!(md, "| method | grading | seed | disk | error, mm | cause |");
         let _ = writeln!(md, "|---|---|---|---|---|---|");
         for d in &a.worst {
             let _ = writeln!(
@@ -283,7 +280,7 @@ fn section_agreement(md: &mut String, report: &ComparisonReport) {
                     .next()
                     .unwrap_or(""),
                 d.seed,
-                d.particle,
+                crate::packing::disk_label(d.particle, d.draw),
                 d.distance,
                 d.class.map_or("—", |c| c.label())
             );
