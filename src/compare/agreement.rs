@@ -72,7 +72,7 @@ impl Disagreement {
     pub fn label(self) -> &'static str {
         match self {
             Disagreement::Lid => "lid (under an overhang, Fig. 14)",
-            Disagreement::UnstableBalance => "unstable balance (on a crest)",
+            Disagreement::UnstableBalance => "unstable balance",
             Disagreement::Grid => "grid",
             Disagreement::SoftContact => "soft contact",
             Disagreement::DifferentValley => "different valley",
