@@ -322,7 +322,7 @@ pub struct ScalingReport {
     pub total_wall_seconds: f64,
 }
 
-/// Runs every series in turn, then the process runs. `exe` is the grainpack binary the process
+/// Runs the process runs, then every series in turn. `exe` is the grainpack binary the process
 /// runs use (the running one, for `grainpack compare`).
 pub fn run_scaling(
     scenario: &ScalingScenario,
@@ -331,6 +331,15 @@ pub fn run_scaling(
 ) -> Result<ScalingReport> {
     let start = Instant::now();
     let load_start = load_average();
+    // The process runs first, while this process is small: a child's peak memory as `wait4`
+    // reports it is at least this process's resident size when the child was spawned (the
+    // child starts as a copy of it, or on its memory, before it executes grainpack).
+    let mut processes = Vec::new();
+    for s in scenario.scaling.series.iter().filter(|s| s.process) {
+        progress.start(&format!("{} (process)", s.label), 3);
+        processes.extend(process_runs(scenario, s, exe, progress)?);
+        progress.finish();
+    }
     let mut series = Vec::new();
     for s in &scenario.scaling.series {
         progress.start(&s.label, s.counts.len());
@@ -345,12 +354,6 @@ pub fn run_scaling(
             settings: s.clone(),
             points,
         });
-    }
-    let mut processes = Vec::new();
-    for s in scenario.scaling.series.iter().filter(|s| s.process) {
-        progress.start(&format!("{} (process)", s.label), 3);
-        processes.extend(process_runs(scenario, s, exe, progress)?);
-        progress.finish();
     }
     Ok(ScalingReport {
         format: SCALING_FORMAT,
