@@ -39,7 +39,7 @@ pub enum Error {
 
     /// The paper's middle-product generator fell into a fixed point or a cycle; continuing would
     /// give a packing of repeated draws.
-    #[error("--seed {seed}: the middle-product generator degenerated after {numbers} numbers ({what}); choose other seeds")]
+    #[error("--seed {seed}: the middle-product generator degenerated after {numbers} number{} ({what}); choose other seeds", if *numbers == 1 { "" } else { "s" })]
     DegenerateGenerator {
         seed: String,
         numbers: u64,

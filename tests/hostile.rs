@@ -663,6 +663,12 @@ fn analyze_warns_when_disks_overlap_and_check_refuses_an_empty_packing_as_analyz
         "{}",
         stderr(&out)
     );
+    // Disks are named as every command names them: particle index and draw.
+    assert!(
+        stderr(&out).contains("particle 0 (draw 0) and particle 1 (draw 1)"),
+        "{}",
+        stderr(&out)
+    );
     let out = ok(d, &["analyze", "a.json"]);
     assert!(!stderr(&out).contains("warning"), "{}", stderr(&out));
     let mut empty = base.clone();

@@ -34,7 +34,7 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
         Some(tolerance) => analyze_detected(&packing, &window, tolerance)?,
         None => analyze(&packing, &window, default_contact_tolerance(&packing))?,
     };
-    warn_if_overlapping(&analysis);
+    warn_if_overlapping(&packing, &analysis);
     let name = args.file.display().to_string();
     let rose = rose_output.as_ref().map(|_| {
         let label = format!("{}, {} contacts", packing.method, analysis.contacts);
@@ -87,11 +87,13 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
 
 /// Overlapping disks count their shared area twice: the void ratio is too low, negative when the
 /// solid exceeds the window. Said on stderr, so the JSON keys stay as documented.
-fn warn_if_overlapping(analysis: &Analysis) {
+fn warn_if_overlapping(packing: &grainpack::packing::Packing, analysis: &Analysis) {
     match analysis.deepest_overlap {
         Some((depth, a, b)) if depth > OVERLAP_WARNING_MM => eprintln!(
-            "warning: disks overlap by up to {} mm (particles {a} and {b}); the void ratio counts overlaps twice",
-            fixed(depth, 3)
+            "warning: disks overlap by up to {} mm ({} and {}); the void ratio counts overlaps twice",
+            fixed(depth, 3),
+            packing.label(a),
+            packing.label(b)
         ),
         _ if analysis.void_ratio < 0.0 => {
             eprintln!("warning: the void ratio is negative: the disks hold more area than the window")
