@@ -243,18 +243,20 @@ impl PhysicsReport {
     /// The one-line verdict `check --physics` prints.
     pub fn verdict(&self) -> String {
         let status = if self.passes() { "ok" } else { "FAIL" };
-        let listed: Vec<String> = self
-            .unstable
-            .iter()
-            .map(|&i| {
-                let draw = self.displacements.get(i).map_or(i, |d| d.draw);
-                crate::packing::disk_label(i, draw)
-            })
-            .collect();
-        let unstable = if listed.is_empty() {
+        let labels = |disks: &[usize]| -> String {
+            disks
+                .iter()
+                .map(|&i| {
+                    let draw = self.displacements.get(i).map_or(i, |d| d.draw);
+                    crate::packing::disk_label(i, draw)
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let unstable = if self.unstable.is_empty() {
             "none".to_string()
         } else {
-            listed.join(", ")
+            labels(&self.unstable)
         };
         format!(
             "{status}: {} particles, {} unstable (moved more than {} mm): {unstable}; max displacement {} mm after {:.2} s{}{}",
@@ -277,11 +279,10 @@ impl PhysicsReport {
             if self.jammed.is_empty() {
                 String::new()
             } else {
-                let listed: Vec<String> = self.jammed.iter().map(|i| i.to_string()).collect();
                 format!(
                     "; not counted: {} jammed between nearly opposite contacts, squeezed through by the soft contacts: {}",
                     self.jammed.len(),
-                    listed.join(", ")
+                    labels(&self.jammed)
                 )
             }
         )
