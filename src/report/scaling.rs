@@ -40,7 +40,7 @@ struct ReportJson<'a> {
 
 /// Colours of the chart's series, in scenario order: more than the shared palette has, and
 /// each series also gets its own marker shape.
-const SERIES_COLOURS: [RGBColor; 8] = [
+const SERIES_COLOURS: [RGBColor; 10] = [
     RGBColor(52, 101, 164),
     RGBColor(114, 159, 207),
     RGBColor(32, 74, 135),
@@ -49,6 +49,8 @@ const SERIES_COLOURS: [RGBColor; 8] = [
     RGBColor(143, 89, 2),
     RGBColor(204, 85, 51),
     RGBColor(78, 154, 6),
+    RGBColor(85, 87, 83),
+    RGBColor(196, 160, 0),
 ];
 
 /// The log–log chart of CPU time per disk against N, one line per series, with the targets
@@ -86,8 +88,8 @@ fn draw_scaling(
         .y_label_area_size(70)
         .build_cartesian_2d(
             (n_lo / 1.6..n_hi * 1.6).log_scale(),
-            // Room above the data for the legend.
-            (y_lo / 3.0..y_hi * 300.0).log_scale(),
+            // Room above the data for the legend: it covers the top 4–5 decades.
+            (y_lo / 3.0..y_hi * 1e5).log_scale(),
         )?;
     chart
         .configure_mesh()
