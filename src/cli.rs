@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use grainpack::deposition::PileMode;
+use grainpack::deposition::{PileMode, RollOff};
 use grainpack::rng::RngKind;
 
 #[derive(Debug, Parser)]
@@ -43,6 +43,8 @@ pub const MAX_DISCARDS: u64 = 1_000_000;
 pub const MAX_PARTICLES: u64 = 10_000_000;
 /// The largest `pack --max-steps`.
 pub const MAX_STEPS: u64 = 1_000_000;
+/// The largest `pack --max-events`.
+pub const MAX_EVENTS: u64 = 1_000_000;
 /// The largest `compare --threads`.
 pub const MAX_THREADS: u64 = 256;
 
@@ -125,15 +127,15 @@ pub struct BoxArgs {
         allow_hyphen_values = true
     )]
     pub overfill: f64,
-    /// Stop after this many discarded disks (at most 1,000,000).
+    /// Stop after this many discarded disks (at most 1,000,000) [default: the paper's 10, scaled
+    /// with the width in boxes wider than its 250 mm: 10 × B / 250].
     #[arg(
         long,
         value_name = "N",
-        default_value_t = 10,
         allow_hyphen_values = true,
         value_parser = count_in(1, MAX_DISCARDS)
     )]
-    pub max_discards: usize,
+    pub max_discards: Option<usize>,
     /// Stop after this many deposited disks (at most 10,000,000) [default: no limit].
     #[arg(
         long,
@@ -150,6 +152,9 @@ pub enum Method {
     Envelope,
     /// Rigid-body physics (rapier2d): each disk falls gently, as in water, until it rests.
     Rapier,
+    /// Exact frictionless deposition in closed form: each disk falls and rolls on the fixed pile
+    /// to a stable equilibrium (no lid, no soft contacts).
+    Rolling,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -158,6 +163,23 @@ pub enum PackingFormat {
     Json,
     /// x,y,r per line with a header.
     Csv,
+    /// Legacy VTK polydata for ParaView: disks as points with radius and draw, contacts as lines.
+    Vtk,
+    /// A LAMMPS/LIGGGHTS read_data file, atom style sphere, 2d.
+    Lammps,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ContactsFormat {
+    /// The packing file with its contacts, grainpack-packing/1.
+    Json,
+    /// One contact per line: a,a_draw,b,b_draw,normal_x,normal_y,gap_mm.
+    Csv,
+    /// Legacy VTK polydata for ParaView: disks as points with radius and draw, contacts as lines.
+    Vtk,
+    /// A LAMMPS/LIGGGHTS read_data file, atom style sphere, 2d (the disks; contacts are not part
+    /// of it).
+    Lammps,
 }
 
 #[derive(Debug, Args)]
@@ -194,6 +216,19 @@ pub struct PackArgs {
         value_parser = count_in(1, MAX_STEPS)
     )]
     pub max_steps: Option<usize>,
+    /// Where an unstable balance (one support straight below) rolls off when neither side is
+    /// blocked (--method rolling only) [default: right].
+    #[arg(long, value_enum)]
+    pub roll_off: Option<RollOff>,
+    /// Events per disk after which the walk fails with an error naming the draw (--method
+    /// rolling only; at most 1,000,000) [default: 10000].
+    #[arg(
+        long,
+        value_name = "N",
+        allow_hyphen_values = true,
+        value_parser = count_in(1, MAX_EVENTS)
+    )]
+    pub max_events: Option<usize>,
     /// One-step cross-check: place each disk of this packing on its own earlier disks with
     /// --method and write per-disk distances and a summary instead of a packing.
     #[arg(
@@ -208,12 +243,32 @@ pub struct PackArgs {
     /// Add detected contacts to the packing file (tolerance as `grainpack contacts` defaults it).
     #[arg(long)]
     pub contacts: bool,
-    /// Output format.
+    /// Output format (vtk draws the file's contacts, or those detected as --contacts would).
     #[arg(long, value_enum, default_value_t = PackingFormat::Json)]
     pub format: PackingFormat,
     /// Output file (default: standard output).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+}
+
+/// How `check --physics` frees the disks (its own modes; `pack --pile` says how a pile is made).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PhysicsPile {
+    /// Each disk alone, the others held fixed: does every disk stay where the disks before and
+    /// after it hold it? The paper's own question (assumption 1); finds the envelope's lid.
+    Fixed,
+    /// Every disk at once: does the whole pile stand? Frictionless, no loose packing does (the
+    /// floor disks slide apart under the disks they carry); use it with --friction.
+    Dynamic,
+}
+
+impl From<PhysicsPile> for PileMode {
+    fn from(p: PhysicsPile) -> PileMode {
+        match p {
+            PhysicsPile::Fixed => PileMode::Fixed,
+            PhysicsPile::Dynamic => PileMode::Dynamic,
+        }
+    }
 }
 
 #[derive(Debug, Args)]
@@ -252,18 +307,28 @@ pub struct CheckArgs {
         allow_hyphen_values = true
     )]
     pub threshold: f64,
-    /// Free all disks at once (dynamic) or each alone on the others held fixed (--physics).
-    #[arg(long, value_enum, default_value_t = PileMode::Dynamic, requires = "physics")]
-    pub pile: PileMode,
+    /// How the disks are freed (--physics).
+    #[arg(long, value_enum, default_value_t = PhysicsPile::Fixed, requires = "physics")]
+    pub pile: PhysicsPile,
     /// Simulated time limit, s (--physics).
     #[arg(
         long,
         value_name = "S",
-        default_value_t = 2.0,
+        default_value_t = 4.0,
         requires = "physics",
         allow_hyphen_values = true
     )]
     pub time_limit: f64,
+    /// Also start each disk this far to the right and to the left of where it is, mm, so that a
+    /// disk balanced on a crest is reported unstable; 0 turns it off (--physics).
+    #[arg(
+        long,
+        value_name = "MM",
+        default_value_t = 0.05,
+        requires = "physics",
+        allow_hyphen_values = true
+    )]
+    pub nudge: f64,
     /// Write the physics report (every disk's displacement) as JSON (--physics).
     #[arg(short, long, value_name = "FILE", requires = "physics")]
     pub output: Option<PathBuf>,
@@ -278,6 +343,9 @@ pub struct ContactsArgs {
     /// [default: the envelope's Δx for envelope packings, 0.05 for others].
     #[arg(long, value_name = "MM", allow_hyphen_values = true)]
     pub tolerance: Option<f64>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = ContactsFormat::Json)]
+    pub format: ContactsFormat,
     /// Output file (default: standard output).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
@@ -330,9 +398,11 @@ pub struct AnalyzeArgs {
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct CompareArgs {
-    /// The scenario file [default: compare/paper.toml].
+    /// The scenario file [default: compare/paper.toml if the current directory has it (the
+    /// repository), else the same scenario built into the binary].
     pub scenario: Option<PathBuf>,
-    /// Report folder [default: the scenario's `output`, beside the scenario file].
+    /// Report folder [default: the scenario's `output`, beside the scenario file; for the
+    /// built-in scenario, ./grainpack-paper].
     #[arg(short, long, value_name = "DIR")]
     pub output: Option<PathBuf>,
     /// Worker threads, 1-256 [default: all cores]; the report is the same for any count.

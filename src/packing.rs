@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::draws::DrawOrigin;
-use crate::error::{length_problem, num, Error, Result};
+use crate::error::{length_problem, num, Error, Result, MAX_MM};
 use crate::geometry::Disk;
 use crate::Mm;
 
@@ -151,6 +151,7 @@ pub enum StopReason {
 
 /// How a packing was made: enough to repeat the run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RunInfo {
     /// The program and version that wrote the file, e.g. `grainpack 0.1.0`.
     pub generator: String,
@@ -168,8 +169,9 @@ pub struct RunInfo {
     pub trials: usize,
 }
 
-/// A packing file's content.
+/// A packing file's content. Unknown fields are refused at every level, as in the other files.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Packing {
     pub format: String,
     /// The strategy that made it (`envelope`, `rapier`, ...).
@@ -194,7 +196,44 @@ pub struct Packing {
     pub contact_tolerance: Option<Mm>,
 }
 
+/// The discard count of the paper's stop rule carried over to a box of `width`: `discards` in a
+/// box `reference_width` wide, scaled with the width (at least 1). With a fixed count a wide box
+/// stops as soon as a few local heaps reach H + ΔH, half empty elsewhere (`pack --grading A
+/// --seed 1 --width 2000` with 10 discards: 212 disks and e = 0.65; with 80, 266 and 0.37).
+pub fn scaled_discards(discards: usize, reference_width: Mm, width: Mm) -> usize {
+    ((discards as f64 * width / reference_width).round() as usize).max(1)
+}
+
+/// How every command names a disk: `particle 13 (draw 15)`, its index in `particles` and the
+/// trial of the draw sequence it came from (discarded trials count, so the two differ once a
+/// disk has been discarded).
+pub fn disk_label(particle: usize, draw: usize) -> String {
+    format!("particle {particle} (draw {draw})")
+}
+
 impl Packing {
+    /// [`disk_label`] of particle `i`.
+    pub fn label(&self, i: usize) -> String {
+        disk_label(i, self.particles.get(i).map_or(i, |p| p.draw))
+    }
+
+    /// [`disk_label`] of the particle drawn at `draw` (`draw N` if no particle has it).
+    pub fn label_of_draw(&self, draw: usize) -> String {
+        match self.particles.iter().position(|p| p.draw == draw) {
+            Some(i) => disk_label(i, draw),
+            None => format!("draw {draw}"),
+        }
+    }
+
+    /// The labels of `draws`, comma-separated.
+    pub fn labels_of_draws(&self, draws: &[usize]) -> String {
+        draws
+            .iter()
+            .map(|&d| self.label_of_draw(d))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     /// An empty packing of `method` in `box_spec`.
     pub fn new(method: &str, box_spec: BoxSpec) -> Self {
         Packing {
@@ -237,19 +276,22 @@ impl Packing {
         }
         let mut draws = std::collections::HashSet::new();
         for (i, p) in self.particles.iter().enumerate() {
+            // The command line's limit on lengths holds for coordinates too: beyond it the
+            // solver's index and the pictures overflow.
             for (name, v) in [("x", p.x), ("y", p.y), ("drop_x", p.drop_x)] {
-                if !v.is_finite() {
+                if !(v.is_finite() && v.abs() <= MAX_MM) {
                     return Err(bad(
                         format!("particles[{i}].{name}"),
-                        format!("must be finite, got {}", num(v)),
+                        format!(
+                            "must be a finite number of mm within ±{}, got {}",
+                            num(MAX_MM),
+                            num(v)
+                        ),
                     ));
                 }
             }
-            if !(p.r.is_finite() && p.r > 0.0) {
-                return Err(bad(
-                    format!("particles[{i}].r"),
-                    format!("must be a positive number of mm, got {}", num(p.r)),
-                ));
+            if let Some(reason) = length_problem(p.r, false) {
+                return Err(bad(format!("particles[{i}].r"), reason));
             }
             if !draws.insert(p.draw) {
                 return Err(bad(
@@ -277,8 +319,14 @@ impl Packing {
         if let Some(contacts) = &self.contacts {
             let n = self.particles.len();
             for (i, c) in contacts.iter().enumerate() {
+                if c.b == ContactTarget::Particle(c.a) {
+                    return Err(bad(
+                        format!("contacts[{i}]"),
+                        format!("is a contact of particle {} with itself", c.a),
+                    ));
+                }
                 let b_ok = match c.b {
-                    ContactTarget::Particle(j) => j < n && j != c.a,
+                    ContactTarget::Particle(j) => j < n,
                     _ => true,
                 };
                 if c.a >= n || !b_ok {
@@ -306,6 +354,11 @@ impl Packing {
                         format!("must be finite, got {}", num(c.gap)),
                     ));
                 }
+            }
+        }
+        if let Some(t) = self.contact_tolerance {
+            if let Some(reason) = length_problem(t, true) {
+                return Err(bad("contact_tolerance".into(), reason));
             }
         }
         // The envelope's Δx is the default contact tolerance of its packings.

@@ -11,7 +11,8 @@ mod gradation;
 mod void_ratio;
 
 pub use contacts::{
-    boundary_contacts, default_contact_tolerance, detect_contacts, DEFAULT_CONTACT_TOLERANCE,
+    boundary_contacts, default_contact_tolerance, detect_contacts, max_contact_tolerance,
+    DEFAULT_CONTACT_TOLERANCE, MAX_CONTACTS_PER_DISK,
 };
 pub use fabric::{
     bin_center_deg, contact_plane_angle_deg, fold_axial_deg, particle_normals, AngleBin,
@@ -65,6 +66,10 @@ pub struct Analysis {
     /// Where the contacts came from (not serialised: the JSON keys are fixed; the summary says).
     #[serde(skip)]
     pub contact_source: ContactSource,
+    /// The deepest particle–particle overlap among the contacts, mm, with its pair (not
+    /// serialised; `analyze` warns on it: overlaps count twice in the void ratio).
+    #[serde(skip)]
+    pub deepest_overlap: Option<(Mm, usize, usize)>,
 }
 
 /// Analyses `packing`: void ratio in `window`, contacts from the file when it has them (else
@@ -90,7 +95,8 @@ pub fn analyze(packing: &Packing, window: &Window, tolerance: Mm) -> Result<Anal
 /// the file has its own: the way to compare strategies under one contact definition.
 pub fn analyze_detected(packing: &Packing, window: &Window, tolerance: Mm) -> Result<Analysis> {
     check_tolerance(tolerance)?;
-    let contacts = detect_contacts(packing, tolerance);
+    let contacts =
+        detect_contacts(packing, tolerance).map_err(|e| e.for_flag("--contact-tolerance"))?;
     analyze_with_contacts(
         packing,
         window,
@@ -138,5 +144,12 @@ fn analyze_with_contacts(
         fabric: Fabric::from_normals(particle_normals(contacts)),
         grading: grading_comparison(packing, None),
         contact_source: source,
+        deepest_overlap: contacts
+            .iter()
+            .filter_map(|c| match c.b {
+                ContactTarget::Particle(b) if c.gap < 0.0 => Some((-c.gap, c.a, b)),
+                _ => None,
+            })
+            .max_by(|x, y| x.0.total_cmp(&y.0)),
     })
 }

@@ -1,21 +1,39 @@
 //! `grainpack compare`: run a scenario and write its report.
 
+use std::path::Path;
 use std::process::ExitCode;
 
 use grainpack::compare::scaling::{run_scaling, ScalingScenario};
-use grainpack::compare::{run_scenario, Progress, Scenario, DEFAULT_SCENARIO};
+use grainpack::compare::{run_scenario, Progress, Scenario, BUILT_IN_OUTPUT, DEFAULT_SCENARIO};
 use grainpack::error::Error;
-use grainpack::report::{write_comparison, write_scaling};
+use grainpack::io::{check_report_folder, Output};
+use grainpack::report::{comparison_files, write_comparison, write_scaling, SCALING_FILES};
 
 use crate::cli::CompareArgs;
 
 pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
-    let path = args.scenario.unwrap_or_else(|| DEFAULT_SCENARIO.into());
-    if ScalingScenario::is_scaling_file(&path) {
-        return run_scaling_study(&path, args.output, args.threads);
+    // In the repository the committed scenario (and report folder); elsewhere the same scenario
+    // built into the binary, reporting to ./grainpack-paper.
+    let path = match &args.scenario {
+        Some(path) => Some(path.as_path()),
+        None => Some(Path::new(DEFAULT_SCENARIO)).filter(|p| p.is_file()),
+    };
+    if let Some(path) = path.filter(|p| ScalingScenario::is_scaling_file(p)) {
+        return run_scaling_study(path, args.output, args.threads);
     }
-    let scenario = Scenario::load(&path)?;
+    let scenario = match path {
+        Some(path) => Scenario::load(path)?,
+        None => {
+            eprintln!(
+                "grainpack: no {DEFAULT_SCENARIO} here: running the built-in paper scenario into {BUILT_IN_OUTPUT}/"
+            );
+            Scenario::built_in()
+        }
+    };
     let output = args.output.unwrap_or_else(|| scenario.output_dir());
+    let inputs = scenario_inputs(&scenario, path);
+    let inputs: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
+    check_report_outputs(&comparison_files(&scenario), &inputs, &output)?;
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -23,7 +41,7 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
         .num_threads(threads)
         .build()
         .map_err(|e| Error::flag("--threads", e.to_string()))?;
-    let progress = Progress::on_terminal();
+    let progress = Progress::for_stderr();
     let comparison = pool.install(|| run_scenario(&scenario, &progress))?;
     write_comparison(&comparison, &output)?;
     eprintln!(
@@ -38,7 +56,7 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
 /// A scaling scenario (one with a `[scaling]` table): its runs are timed one at a time on this
 /// thread, so `--threads` does not apply.
 fn run_scaling_study(
-    path: &std::path::Path,
+    path: &Path,
     output: Option<std::path::PathBuf>,
     threads: Option<usize>,
 ) -> anyhow::Result<ExitCode> {
@@ -51,6 +69,8 @@ fn run_scaling_study(
     }
     let scenario = ScalingScenario::load(path)?;
     let output = output.unwrap_or_else(|| scenario.output_dir());
+    let names: Vec<String> = SCALING_FILES.iter().map(|n| n.to_string()).collect();
+    check_report_outputs(&names, &[path], &output)?;
     let exe = std::env::current_exe()?;
     let report = run_scaling(&scenario, &exe, &Progress::on_terminal())?;
     write_scaling(&report, &output)?;
@@ -60,4 +80,34 @@ fn run_scaling_study(
         report.total_wall_seconds
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// The scenario file (`None`: built in) and its grading files: inputs no report file may be.
+fn scenario_inputs(scenario: &Scenario, path: Option<&Path>) -> Vec<std::path::PathBuf> {
+    let gradings = scenario
+        .gradings
+        .iter()
+        .chain([&scenario.sweep.grading, &scenario.boundary.grading])
+        .filter(|g| grainpack::grading::Grading::preset(g).is_none())
+        .map(|g| scenario.base_dir.join(g));
+    path.map(Path::to_path_buf)
+        .into_iter()
+        .chain(gradings)
+        .collect()
+}
+
+/// Before any work: the report folder `dir` can be swapped in whole, and none of the files
+/// `names` the report writes there is one of `inputs`.
+fn check_report_outputs(
+    names: &[String],
+    inputs: &[&Path],
+    dir: &Path,
+) -> grainpack::error::Result<()> {
+    check_report_folder("--output", dir)?;
+    let outputs: Vec<Output> = names
+        .iter()
+        .map(|name| Output::File(dir.join(name)))
+        .collect();
+    let flags: Vec<super::OutputFlag> = outputs.iter().map(|o| ("--output", o)).collect();
+    super::check_not_inputs(&flags, inputs)
 }

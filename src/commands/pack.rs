@@ -4,13 +4,17 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use grainpack::analysis::{default_contact_tolerance, detect_contacts};
+use grainpack::compare::Progress;
 use grainpack::deposition::{
     deposit, replay, Deposition, EnvelopeDeposition, EnvelopeParams, PileMode, RigidBodyDeposition,
-    RigidBodyParams, StopRule,
+    RigidBodyParams, RollingDeposition, RollingParams, StopRule,
 };
-use grainpack::error::{num, Error};
-use grainpack::io::{packing_to_csv, packing_to_json, read_packing, Output};
-use grainpack::packing::BoxSpec;
+use grainpack::error::Error;
+use grainpack::io::{
+    packing_to_lammps, packing_to_vtk, read_packing, write_packing_csv, write_packing_json,
+    Content, Output,
+};
+use grainpack::packing::{scaled_discards, BoxSpec};
 use grainpack::Mm;
 
 use crate::cli::{Method, PackArgs, PackingFormat};
@@ -26,6 +30,13 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     .flatten()
     .collect();
     super::check_outputs(&[("--output", &output)], &inputs)?;
+    if args.contacts && args.format == PackingFormat::Csv {
+        return Err(Error::flag(
+            "--contacts",
+            "the CSV format has no contacts (x,y,r per disk); use --format json",
+        )
+        .into());
+    }
     let mut strategy = strategy(&args)?;
     if let Some(path) = &args.replay {
         return run_replay(&args, strategy.as_mut(), path, &output);
@@ -38,72 +49,109 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     };
     box_spec.validate()?;
     check_grid(&args, width)?;
+    // The paper's 10 discards fill its 250 mm box; a wider box gets proportionally more, as the
+    // report's boundary study does, or it stops half empty.
+    let paper = (StopRule::default().max_discards, BoxSpec::default().width);
+    let max_discards = args.box_args.max_discards.unwrap_or_else(|| {
+        if width > paper.1 {
+            scaled_discards(paper.0, paper.1, width).min(crate::cli::MAX_DISCARDS as usize)
+        } else {
+            paper.0
+        }
+    });
     let stop_rule = StopRule {
-        max_discards: args.box_args.max_discards,
+        max_discards,
         max_particles: args.box_args.max_particles,
     };
-    let mut packing = deposit(strategy.as_mut(), box_spec, input.draws, &stop_rule)?;
+    // Long runs (a tall box, tiny disks) show how far they are on a terminal; --max-particles
+    // bounds them.
+    let progress = std::sync::Arc::new(Progress::on_terminal());
+    progress.start_open("packing", "trials");
+    let ticker = progress.clone();
+    let draws = input.draws.inspect(move |_| ticker.tick());
+    let packing = deposit(strategy.as_mut(), box_spec, draws, &stop_rule);
+    progress.finish();
+    let mut packing = packing?;
     if let Some(run) = packing.run.as_mut() {
         run.draws = input.origin;
         run.draws_file = input.draws_file;
     }
     if args.contacts {
         let tolerance = default_contact_tolerance(&packing);
-        packing.contacts = Some(detect_contacts(&packing, tolerance));
+        packing.contacts =
+            Some(detect_contacts(&packing, tolerance).map_err(|e| e.for_flag("--contacts"))?);
         packing.contact_tolerance = Some(tolerance);
     }
     if !packing.unsettled.is_empty() {
         eprintln!(
-            "warning: {} disk(s) did not come to rest within --max-steps (draws {:?}); recorded in \"unsettled\"",
+            "warning: {} disk(s) did not come to rest within --max-steps ({}); recorded in \"unsettled\"",
             packing.unsettled.len(),
-            packing.unsettled
+            packing.labels_of_draws(&packing.unsettled)
         );
     }
-    let text = match args.format {
-        PackingFormat::Json => packing_to_json(&packing),
-        PackingFormat::Csv => packing_to_csv(&packing),
+    // VTK draws the contacts as lines: the file's own, else detected at the default tolerance.
+    let vtk_contacts = match (args.format, &packing.contacts) {
+        (PackingFormat::Vtk, None) => Some(
+            detect_contacts(&packing, default_contact_tolerance(&packing))
+                .map_err(|e| e.for_flag("--format"))?,
+        ),
+        _ => None,
     };
-    super::write_outputs(&[("--output", &output, text.as_bytes())])?;
+    let format = args.format;
+    let write = |w: &mut dyn std::io::Write| match format {
+        PackingFormat::Json => write_packing_json(&packing, w),
+        PackingFormat::Csv => write_packing_csv(&packing, w),
+        PackingFormat::Vtk => {
+            let contacts = vtk_contacts
+                .as_ref()
+                .or(packing.contacts.as_ref())
+                .expect("detected above when the file has none");
+            w.write_all(packing_to_vtk(&packing, contacts).as_bytes())
+        }
+        PackingFormat::Lammps => w.write_all(packing_to_lammps(&packing).as_bytes()),
+    };
+    super::write_contents(&[("--output", &output, Content::Streamed(&write))])?;
     Ok(ExitCode::SUCCESS)
 }
 
-/// The most grid points the envelope may have across the box: a walk visits every grid point
-/// down its slope, so a tiny `--dx` would run for hours.
-pub const MAX_GRID_POINTS: f64 = 1e6;
-
-/// Checks that `--dx` gives at most [`MAX_GRID_POINTS`] across a box of `width`.
+/// Checks that `--dx` gives at most [`grainpack::deposition::MAX_GRID_POINTS`] across a box of
+/// `width`.
 fn check_grid(args: &PackArgs, width: Mm) -> grainpack::error::Result<()> {
-    let dx = match args.method {
-        Method::Envelope => args.dx.unwrap_or(grainpack::deposition::DEFAULT_DX),
-        Method::Rapier => return Ok(()),
-    };
-    if width / dx > MAX_GRID_POINTS {
-        return Err(Error::flag(
-            "--dx",
-            format!(
-                "{} mm puts more than {} grid points across the {} mm box; use --dx {} or more",
-                num(dx),
-                num(MAX_GRID_POINTS),
-                num(width),
-                num(width / MAX_GRID_POINTS)
-            ),
-        ));
+    match args.method {
+        Method::Envelope => EnvelopeParams {
+            dx: args.dx.unwrap_or(grainpack::deposition::DEFAULT_DX),
+        }
+        .check_grid(width),
+        Method::Rapier | Method::Rolling => Ok(()),
     }
-    Ok(())
 }
 
 fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition>> {
+    // Each strategy's own flags, refused with the others.
+    let own: &[(&'static str, bool, Method)] = &[
+        ("--dx", args.dx.is_some(), Method::Envelope),
+        ("--reference", args.reference, Method::Envelope),
+        ("--friction", args.friction.is_some(), Method::Rapier),
+        ("--pile", args.pile.is_some(), Method::Rapier),
+        ("--max-steps", args.max_steps.is_some(), Method::Rapier),
+        ("--roll-off", args.roll_off.is_some(), Method::Rolling),
+        ("--max-events", args.max_events.is_some(), Method::Rolling),
+    ];
+    for &(flag, given, method) in own {
+        if given && method != args.method {
+            let name = match method {
+                Method::Envelope => "envelope",
+                Method::Rapier => "rapier",
+                Method::Rolling => "rolling",
+            };
+            return Err(Error::flag(
+                flag,
+                format!("applies to --method {name} only"),
+            ));
+        }
+    }
     Ok(match args.method {
         Method::Envelope => {
-            for (flag, given) in [
-                ("--friction", args.friction.is_some()),
-                ("--pile", args.pile.is_some()),
-                ("--max-steps", args.max_steps.is_some()),
-            ] {
-                if given {
-                    return Err(Error::flag(flag, "applies to --method rapier only"));
-                }
-            }
             let params = EnvelopeParams {
                 dx: args.dx.unwrap_or(grainpack::deposition::DEFAULT_DX),
             };
@@ -114,16 +162,19 @@ fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition>> {
             })
         }
         Method::Rapier => {
-            for (flag, given) in [("--dx", args.dx.is_some()), ("--reference", args.reference)] {
-                if given {
-                    return Err(Error::flag(flag, "applies to --method envelope only"));
-                }
-            }
             let defaults = RigidBodyParams::default();
             Box::new(RigidBodyDeposition::new(RigidBodyParams {
                 friction: args.friction.unwrap_or(defaults.friction),
                 pile: args.pile.unwrap_or(defaults.pile),
                 max_steps: args.max_steps.unwrap_or(defaults.max_steps),
+                ..defaults
+            })?)
+        }
+        Method::Rolling => {
+            let defaults = RollingParams::default();
+            Box::new(RollingDeposition::new(RollingParams {
+                roll_off: args.roll_off.unwrap_or(defaults.roll_off),
+                max_events: args.max_events.unwrap_or(defaults.max_events),
                 ..defaults
             })?)
         }

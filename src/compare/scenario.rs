@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::deposition::StopRule;
-use crate::error::{Error, Result};
+use crate::error::{num, Error, Result};
 use crate::grading::Grading;
 use crate::packing::BoxSpec;
 use crate::rng::RngKind;
@@ -196,6 +196,12 @@ pub struct BoundarySettings {
     pub wall_band: Mm,
     /// Strategies to run (default envelope only).
     pub strategies: Vec<StrategyName>,
+    /// The time step and contact stiffness of the study's rapier runs (default: the strategies'
+    /// own, 1/480 s and 960 Hz). A void ratio needs far less than the one-step accuracy those
+    /// defaults buy: the sweep's 1/240 s, 480 Hz places 95 % of disks within about 0.05 mm of
+    /// the converged rest, for under half the solver steps, and the wide boxes' rapier runs
+    /// are most of the study's cost.
+    pub solver: Option<SolverSetting>,
 }
 
 impl Default for BoundarySettings {
@@ -210,6 +216,7 @@ impl Default for BoundarySettings {
             widths: vec![250.0, 500.0, 1000.0, 2000.0],
             wall_band: 50.0,
             strategies: vec![StrategyName::Envelope],
+            solver: None,
         }
     }
 }
@@ -220,7 +227,8 @@ impl Default for BoundarySettings {
 pub struct Scenario {
     /// Short name, used in file names.
     pub name: String,
-    /// One line for the report's title.
+    /// One line for the report's title (default: the name).
+    #[serde(default)]
     pub title: String,
     /// Where the report goes, relative to the scenario file's folder (default: the name).
     #[serde(default)]
@@ -233,6 +241,11 @@ pub struct Scenario {
     #[serde(default = "default_rng")]
     pub rng: RngKind,
     pub strategies: Vec<StrategyName>,
+    /// Seeds per strategy: a strategy listed here runs only the first N of `seeds` (default:
+    /// every strategy runs every seed), e.g. `strategy_seeds = { rapier-dynamic = 8 }` for a
+    /// strategy whose packings cost a hundred times the others'.
+    #[serde(default)]
+    pub strategy_seeds: std::collections::BTreeMap<StrategyName, usize>,
     #[serde(default, rename = "box")]
     pub box_spec: BoxSpec,
     /// Default 10, the paper's.
@@ -276,22 +289,42 @@ fn default_true() -> bool {
     true
 }
 
-/// The scenario `grainpack compare` runs without an argument.
+/// The scenario `grainpack compare` runs without an argument, as a path in the repository.
 pub const DEFAULT_SCENARIO: &str = "compare/paper.toml";
+
+/// That scenario's text, built into the binary, so that `grainpack compare` runs anywhere.
+pub const PAPER_SCENARIO_TOML: &str = include_str!("../../compare/paper.toml");
+
+/// Where the built-in scenario's report goes outside the repository, relative to the current
+/// directory.
+pub const BUILT_IN_OUTPUT: &str = "grainpack-paper";
 
 impl Scenario {
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Scenario> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::io::read_text(path)?;
+        Self::from_toml(&text, path)
+    }
+
+    /// The paper scenario built into the binary (`compare/paper.toml` as it was compiled), its
+    /// report going to [`BUILT_IN_OUTPUT`] in the current directory.
+    pub fn built_in() -> Scenario {
+        let mut scenario = Self::from_toml(PAPER_SCENARIO_TOML, Path::new(DEFAULT_SCENARIO))
+            .expect("the built-in scenario is valid (a test loads it)");
+        scenario.base_dir = PathBuf::new();
+        scenario.output = Some(PathBuf::from(BUILT_IN_OUTPUT));
+        scenario
+    }
+
+    /// Parses and validates scenario `text`; `path` names it in errors, and its folder is the
+    /// base of the scenario's relative paths.
+    pub fn from_toml(text: &str, path: &Path) -> Result<Scenario> {
         let line_of = |e: &toml::de::Error| {
             e.span()
                 .map(|s| format!(" (line {})", text[..s.start].matches('\n').count() + 1))
                 .unwrap_or_default()
         };
-        let de = toml::Deserializer::parse(&text).map_err(|e| {
+        let de = toml::Deserializer::parse(text).map_err(|e| {
             Error::file(
                 path,
                 "",
@@ -313,8 +346,19 @@ impl Scenario {
             )
         })?;
         scenario.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        if scenario.title.is_empty() {
+            scenario.title = scenario.name.clone();
+        }
         scenario.validate(path)?;
         Ok(scenario)
+    }
+
+    /// How many of `seeds` the ensemble runs `strategy` on.
+    pub fn seed_count(&self, strategy: StrategyName) -> usize {
+        self.strategy_seeds
+            .get(&strategy)
+            .copied()
+            .unwrap_or(self.seeds.count)
     }
 
     /// The paper's stop rule with the scenario's discard count.
@@ -436,12 +480,24 @@ impl Scenario {
                 ));
             }
         }
+        for (&strategy, &count) in &self.strategy_seeds {
+            let field = format!("strategy_seeds.{}", strategy.label());
+            if !self.strategies.contains(&strategy) {
+                return Err(bad(&field, "is not one of `strategies`".into()));
+            }
+            if count == 0 || count > self.seeds.count {
+                return Err(bad(
+                    &field,
+                    format!("must be within 1-{} (seeds.count)", self.seeds.count),
+                ));
+            }
+        }
         if !(self.physics_friction.is_finite() && self.physics_friction >= 0.0) {
             return Err(bad(
                 "physics_friction",
                 format!(
                     "must be a non-negative number, got {}",
-                    self.physics_friction
+                    num(self.physics_friction)
                 ),
             ));
         }
@@ -486,17 +542,26 @@ impl Scenario {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(bad(field, format!("must be positive, got {v}")))
+                Err(bad(field, format!("must be positive, got {}", num(v))))
             }
         };
         if self.sweep.enabled {
             if self.sweep.dx.is_empty() {
                 return Err(bad("sweep.dx", "needs at least one grid spacing".into()));
             }
-            for (i, &dx) in self.sweep.dx.iter().enumerate() {
-                positive(&format!("sweep.dx[{i}]"), dx)?;
+            let dxs = self
+                .sweep
+                .dx
+                .iter()
+                .enumerate()
+                .map(|(i, &dx)| (format!("sweep.dx[{i}]"), dx));
+            for (field, dx) in
+                dxs.chain([("sweep.dx_reference".to_string(), self.sweep.dx_reference)])
+            {
+                crate::deposition::EnvelopeParams { dx }
+                    .check_grid(self.box_spec.width)
+                    .map_err(under(field))?;
             }
-            positive("sweep.dx_reference", self.sweep.dx_reference)?;
         }
         let solvers = self
             .sweep
@@ -514,7 +579,12 @@ impl Scenario {
                 &self.failures.coarse_solver,
             ),
         ];
-        for (field, s) in solvers.chain(others) {
+        let boundary = self
+            .boundary
+            .solver
+            .iter()
+            .map(|s| ("boundary.solver".to_string(), s));
+        for (field, s) in solvers.chain(others).chain(boundary) {
             positive(&format!("{field}.steps_per_second"), s.steps_per_second)?;
             positive(&format!("{field}.contact_hz"), s.contact_hz)?;
             s.params().validate().map_err(under(field))?;
@@ -537,14 +607,18 @@ impl Scenario {
                 if !(w.is_finite() && w > 0.0 && w <= 1e6) {
                     return Err(bad(
                         &format!("boundary.widths[{i}]"),
-                        format!("must be within (0, 1e6] mm, got {w}"),
+                        format!("must be within (0, 1e6] mm, got {}", num(w)),
                     ));
                 }
                 let band = self.boundary.wall_band;
                 if !(band >= 0.0 && 2.0 * band < w) {
                     return Err(bad(
                         "boundary.wall_band",
-                        format!("two bands of {band} mm leave no interior in a {w} mm box"),
+                        format!(
+                            "two bands of {} mm leave no interior in a {} mm box",
+                            num(band),
+                            num(w)
+                        ),
                     ));
                 }
             }

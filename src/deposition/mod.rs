@@ -16,14 +16,20 @@ mod envelope;
 mod pile;
 mod replay;
 mod rigid_body;
+mod rolling;
 
 pub use envelope::{
     downhill_step, grid_limits, start_index, EnvelopeDeposition, EnvelopeParams, DEFAULT_DX,
+    MAX_GRID_POINTS,
 };
 pub use pile::{highest_boundary_line, offset_circle_height, Pile, MAX_COLUMNS};
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
-pub(crate) use rigid_body::{Escape, World};
-pub use rigid_body::{PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY};
+pub(crate) use rigid_body::World;
+pub use rigid_body::{
+    crest_nudge_direction, PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY,
+    MAX_CREST_NUDGES, MAX_DT, MIN_DT,
+};
+pub use rolling::{RollOff, RollingDeposition, RollingParams};
 
 use serde::{Deserialize, Serialize};
 
@@ -68,6 +74,7 @@ pub trait Deposition {
 
 /// The stop rule's limits (`--max-discards`, `--max-particles`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct StopRule {
     /// Stop once this many disks have been discarded (default 10, the paper's).
     pub max_discards: usize,

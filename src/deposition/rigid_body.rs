@@ -9,7 +9,13 @@
 //! [`RigidBodyParams::settle_distance`] nor been faster than [`RigidBodyParams::settle_speed`]
 //! for [`RigidBodyParams::settle_window`] consecutive steps: the velocity alone is not enough,
 //! because after an impact the solver pushes a disk out of overlap while `linvel()` reads 0
-//! (`shared/RAPIER.md`).
+//! (`shared/RAPIER.md`). Nor is a quiet disk always at rest: frictionless, one balanced on the
+//! top of a single disk (a crest) creeps off it too slowly for that test, or not at all on an
+//! exact top (the wall column: a disk clamped to x = r on a same-size disk at x = r), and
+//! would be accepted in an unstable balance. So a quiet disk on a crest
+//! ([`crest_nudge_direction`]) is nudged sideways ([`RigidBodyParams::crest_nudge`]) and the
+//! simulation goes on until it is quiet somewhere stable; the side is downhill if it creeps, else
+//! away from the wall, else to the right (the tie rule of `shared/ROLLING.md`).
 //!
 //! Two piles:
 //! - [`PileMode::Fixed`] (default, the paper's assumption 1, §2.2): deposited disks never move.
@@ -49,6 +55,7 @@ use super::{Deposition, Pile, Rest};
 use crate::error::{Error, Result};
 use crate::geometry::Disk;
 use crate::packing::BoxSpec;
+use crate::validate::holds_up;
 use crate::Mm;
 
 /// Standard gravity in mm/s².
@@ -70,11 +77,10 @@ pub enum PileMode {
 /// (ΔH 10 mm, stop after 10 discards) with presets A, B and C, in a prototype with the same world
 /// set-up and its own random draws, 60 seeds per preset, unless stated. Re-measured in grainpack
 /// with the defaults (pcg seeds 1–20 per preset, `cargo bench --bench deposition`): deepest
-/// disk–disk overlap 0.0018 / 0.0037 / 0.0068 mm (A / B / C), 461 / 419 / 374 steps and
-/// 0.95–1.3 ms per trial, no disk unsettled; one-step agreement with the envelope within 0.5 mm
-/// 89–90 % both ways (README). In local worlds (any width, see the module docs): 0.0018 /
-/// 0.0038 / 0.0068 mm, 460 / 419 / 375 steps, none unsettled (1.5–2.3 ms per trial of wall
-/// time on a machine shared with other sessions).
+/// disk–disk overlap 0.0018 / 0.0038 / 0.0068 mm (A / B / C), 495 / 459 / 416 steps per trial
+/// (460 / 419 / 375 without the crest nudge), no disk unsettled, in local worlds (any width, see
+/// the module docs; 1.5–2.3 ms per trial of wall time on a machine shared with other sessions);
+/// one-step agreement with the exact rolling rests in the comparison report (README).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RigidBodyParams {
@@ -122,7 +128,34 @@ pub struct RigidBodyParams {
     /// How far above the highest boundary line at the drop point the disk is released, mm.
     /// Default 0.5.
     pub release_gap: Mm,
+    /// The nudge that tips a disk off a crest, mm; 0 accepts a crest balance as rest (fixed pile
+    /// only, see [`crest_nudge_direction`]). Default 0.05: a sideways speed that the damping
+    /// stops after this distance of free travel, given again (up to [`MAX_CREST_NUDGES`] times)
+    /// while the disk is quiet on a crest, so that a disk of any size leaves the slope on which
+    /// it creeps too slowly for the settle test. Measured, pcg seeds 1–20 of A / B / C
+    /// (`cargo bench --bench deposition`): rests on a crest 14 / 21 / 36 with 0, none with the
+    /// default, one nudge in each of 16 / 27 / 52 trials (of 893 / 1,026 / 1,421); steps per
+    /// trial 460 / 419 / 375 → 495 / 459 / 416, the deepest overlap unchanged.
+    #[serde(default = "default_crest_nudge")]
+    pub crest_nudge: Mm,
 }
+
+fn default_crest_nudge() -> Mm {
+    RigidBodyParams::default().crest_nudge
+}
+
+/// A disk nudged off a crest this many times and still on one is recorded as unsettled.
+pub const MAX_CREST_NUDGES: usize = 20;
+
+/// Supports within this gap count for [`crest_nudge_direction`], mm: above the deepest resting
+/// overlap of the soft contacts (0.0068 mm) and below any gap a disk rests across.
+const CREST_CONTACT_TOLERANCE: Mm = 0.005;
+
+/// A disk held by one disk and a wall is on a crest when its centre is within this horizontal
+/// distance of that disk's centre, mm. The wall columns the settle test accepted sat 0.0001 and
+/// 0.0002 mm off their support's top (single precision), the wall pushing them back; a disk
+/// 0.0055 mm off is a true wedge that the exact rolling walk also keeps.
+const CREST_OFFSET: Mm = 0.001;
 
 impl Default for RigidBodyParams {
     fn default() -> Self {
@@ -139,6 +172,7 @@ impl Default for RigidBodyParams {
             settle_speed: 0.5,
             max_steps: 20_000,
             release_gap: 0.5,
+            crest_nudge: 0.05,
         }
     }
 }
@@ -152,7 +186,7 @@ impl RigidBodyParams {
             } else {
                 Err(Error::flag(
                     name,
-                    format!("must be a positive number, got {v}"),
+                    format!("must be a positive number, got {}", crate::error::num(v)),
                 ))
             }
         };
@@ -162,11 +196,26 @@ impl RigidBodyParams {
             } else {
                 Err(Error::flag(
                     name,
-                    format!("must be a non-negative number, got {v}"),
+                    format!(
+                        "must be a non-negative number, got {}",
+                        crate::error::num(v)
+                    ),
                 ))
             }
         };
         positive("rigid-body parameter dt", self.dt)?;
+        // One validator for flags and scenario fields alike: a step beyond these bounds either
+        // skips whole disks per step or never lets a disk fall within the step limit.
+        if !(MIN_DT..=MAX_DT).contains(&self.dt) {
+            return Err(Error::flag(
+                "rigid-body parameter dt",
+                format!(
+                    "must be within {} to 1/30 s (30 to 1e6 steps per second), got {}",
+                    crate::error::num(MIN_DT),
+                    crate::error::num(self.dt)
+                ),
+            ));
+        }
         positive("rigid-body parameter contact_hz", self.contact_hz)?;
         positive(
             "rigid-body parameter contact_damping_ratio",
@@ -177,6 +226,13 @@ impl RigidBodyParams {
         non_negative("rigid-body parameter settle_distance", self.settle_distance)?;
         non_negative("rigid-body parameter settle_speed", self.settle_speed)?;
         non_negative("rigid-body parameter release_gap", self.release_gap)?;
+        non_negative("rigid-body parameter crest_nudge", self.crest_nudge)?;
+        if self.crest_nudge > 0.0 && self.linear_damping == 0.0 {
+            return Err(Error::flag(
+                "rigid-body parameter crest_nudge",
+                "needs a positive linear_damping, which turns the nudge into a distance",
+            ));
+        }
         if self.substeps == 0 {
             return Err(Error::flag(
                 "rigid-body parameter substeps",
@@ -195,6 +251,12 @@ impl RigidBodyParams {
         Ok(())
     }
 }
+
+/// The shortest time step, s (10⁶ steps per second; a disk's fall then outlasts any step limit).
+pub const MIN_DT: f64 = 1e-6;
+/// The longest time step, s (30 steps per second, the failure study's coarse solver: coarser
+/// steps let a falling disk pass through the pile and leave the box).
+pub const MAX_DT: f64 = 1.0 / 30.0;
 
 /// Why a simulated disk could not be placed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -392,6 +454,19 @@ impl World {
         self.physics.remove_body(h);
     }
 
+    /// Nudges dynamic body `h` sideways: a speed that the water's damping brings to rest after
+    /// `dx` mm of free travel, so the nudge injects no overlap the way moving the disk into a
+    /// neighbour would (the solver meets it as a slow contact).
+    pub(crate) fn nudge(&mut self, h: RigidBodyHandle, dx: Mm) {
+        let v = nudge_speed(&self.params, dx);
+        self.set_velocity(h, (v, 0.0));
+    }
+
+    /// Changes the settle window of later runs, steps.
+    pub(crate) fn set_settle_window(&mut self, steps: usize) {
+        self.params.settle_window = steps;
+    }
+
     /// Where body `h` is in the box, mm.
     pub(crate) fn position(&self, h: RigidBodyHandle) -> (f64, f64) {
         let t = self.physics.bodies[h].translation();
@@ -505,17 +580,18 @@ fn frame_half_side(r: Mm, r_max: Mm) -> Mm {
 /// The fixed-pile fall of `disk` (released at rest at its centre) in local worlds: each holds
 /// the pile disks that reach into a square around the disk, with the origin at its centre;
 /// when the disk nears the square's edge the world is rebuilt around where it is, keeping its
-/// velocity and the settle test's state. Returns (settled, steps, rest position).
+/// velocity and the settle test's state. A disk quiet on a crest is nudged off it and the fall
+/// goes on ([`crest_nudge_direction`]). Returns (settled, steps, crest nudges, rest position).
 fn fall_in_local_frames(
     params: RigidBodyParams,
     pile: &Pile,
     disk: &Disk,
-) -> std::result::Result<(bool, usize, (f64, f64)), Escape> {
+) -> std::result::Result<(bool, usize, usize, (f64, f64)), Escape> {
     let half = frame_half_side(disk.r, pile.r_max());
     let reach = disk.r + FRAME_MARGIN;
     let (mut at, mut velocity) = ((disk.x, disk.y), (0.0, 0.0));
     let mut quiet = Quiet::new(vec![at]);
-    let mut steps = 0;
+    let (mut steps, mut nudges) = (0, 0);
     loop {
         let mut world = World::local(params, pile.box_spec, at, half);
         pile.for_each_near(
@@ -540,7 +616,22 @@ fn fall_in_local_frames(
         let settled = match outcome {
             Stop::Quiet(n) => {
                 steps += n;
-                true
+                let rest = world.position(h);
+                let crest = (params.crest_nudge > 0.0)
+                    .then(|| crest_nudge_direction(&Disk::new(rest.0, rest.1, disk.r), pile))
+                    .flatten();
+                match crest {
+                    None => true,
+                    Some(_) if nudges == MAX_CREST_NUDGES || steps >= params.max_steps => false,
+                    Some(side) => {
+                        // Off again, from where it is, with the settle test started afresh.
+                        nudges += 1;
+                        (at, velocity) =
+                            (rest, (nudge_speed(&params, side * params.crest_nudge), 0.0));
+                        quiet = Quiet::new(vec![at]);
+                        continue;
+                    }
+                }
             }
             Stop::StepLimit => {
                 steps = params.max_steps;
@@ -555,8 +646,16 @@ fn fall_in_local_frames(
                 false
             }
         };
-        return Ok((settled, steps, world.position(h)));
+        return Ok((settled, steps, nudges, world.position(h)));
     }
+}
+
+/// The sideways speed that the damping brings to rest after `dx` mm of free travel: each step
+/// moves the disk by v·dt, then damps v by 1 / (1 + dt·c), so the travel is v·(1 + dt·c) / c
+/// (measured on the floor).
+fn nudge_speed(params: &RigidBodyParams, dx: Mm) -> f64 {
+    let (c, dt) = (params.linear_damping, params.dt);
+    dx * c / (1.0 + dt * c)
 }
 
 impl Escape {
@@ -567,6 +666,73 @@ impl Escape {
                 format!("left the box (centre at x = {x:.3}, y = {y:.3} mm)")
             }
         }
+    }
+}
+
+/// Whether a disk the settle test found quiet at `disk` on `pile` is on a crest, an unstable
+/// balance, and if so which way to nudge it (+1 right, −1 left).
+///
+/// Frictionless, a disk on a single support within about 0.07° of its top creeps more slowly than
+/// the settle test sees (at the default damping, speed g·sin θ / c below 0.04 mm/s), and a disk
+/// on an exact top does not move at all: in 20 packings each of A / B / C, 13 / 15 / 20 disks were
+/// accepted there, all within 0.05° (`shared/RAPIER.md`), most of them a wall column (a disk
+/// clamped to x = r on a same-size disk at x = r). Two cases, on the supports within
+/// [`CREST_CONTACT_TOLERANCE`] (the floor holds, the walls and earlier disks are tested):
+/// - the supports cannot hold the disk up ([`holds_up`]): it is creeping, nudge it downhill, to
+///   the side of the support nearest the vertical (an exact top: as below);
+/// - it is held only by one disk whose centre is within [`CREST_OFFSET`] of its own, and walls:
+///   a wall column, which the soft wall contact tipped into the wall. Nudge it away from the
+///   wall (on an exact top with no wall: to the right, as the envelope's walk goes).
+///
+/// Any other rest is accepted, narrow valleys included: the test only catches balances that are
+/// ties within the solver's precision, so it does not move disks the exact geometry holds.
+pub fn crest_nudge_direction(disk: &Disk, pile: &Pile) -> Option<f64> {
+    let tol = CREST_CONTACT_TOLERANCE;
+    let width = pile.box_spec.width;
+    if disk.y - disk.r < tol {
+        return None;
+    }
+    let (left_wall, right_wall) = (disk.x - disk.r < tol, width - disk.x - disk.r < tol);
+    // Support normal angles from the upward vertical, positive to the right (`validate::support`).
+    let mut supports: Vec<(f64, Mm)> = Vec::new();
+    let reach = disk.r + tol;
+    pile.for_each_near(
+        disk.x - reach,
+        disk.x + reach,
+        disk.y - reach,
+        disk.y + reach,
+        |_, k| {
+            if disk.gap(k) < tol {
+                supports.push(((disk.x - k.x).atan2(disk.y - k.y), disk.x - k.x));
+            }
+        },
+    );
+    let mut angles: Vec<f64> = supports.iter().map(|s| s.0).collect();
+    if left_wall {
+        angles.push(std::f64::consts::FRAC_PI_2);
+    }
+    if right_wall {
+        angles.push(-std::f64::consts::FRAC_PI_2);
+    }
+    let away_from_wall = if right_wall && !left_wall { -1.0 } else { 1.0 };
+    if !holds_up(&angles) {
+        // Creeping: downhill is the side of the support nearest the vertical.
+        let nearest = supports
+            .iter()
+            .min_by(|a, b| a.0.abs().total_cmp(&b.0.abs()))?;
+        return Some(if nearest.1 == 0.0 {
+            away_from_wall
+        } else {
+            nearest.1.signum()
+        });
+    }
+    match supports.as_slice() {
+        [(_, offset)]
+            if offset.abs() < CREST_OFFSET && (left_wall || right_wall || *offset == 0.0) =>
+        {
+            Some(away_from_wall)
+        }
+        _ => None,
     }
 }
 
@@ -607,6 +773,8 @@ pub struct RigidBodyDeposition {
     pending: Option<(RigidBodyHandle, Disk)>,
     /// Steps the last `settle` took (benchmarks and reports).
     last_steps: usize,
+    /// Crest nudges the last `settle` gave (benchmarks and reports).
+    last_nudges: usize,
 }
 
 impl RigidBodyDeposition {
@@ -619,6 +787,7 @@ impl RigidBodyDeposition {
             bodies: Vec::new(),
             pending: None,
             last_steps: 0,
+            last_nudges: 0,
         })
     }
 
@@ -629,6 +798,11 @@ impl RigidBodyDeposition {
     /// Steps the last [`Deposition::settle`] call simulated.
     pub fn last_steps(&self) -> usize {
         self.last_steps
+    }
+
+    /// Crest nudges the last [`Deposition::settle`] call gave (see [`crest_nudge_direction`]).
+    pub fn last_nudges(&self) -> usize {
+        self.last_nudges
     }
 
     /// Brings the dynamic pile's world in line with `pile`: reuses it when the pile only grew
@@ -681,14 +855,14 @@ impl Deposition for RigidBodyDeposition {
         let y0 = pile.highest_boundary_line(r, x0) + self.params.release_gap;
         let disk = Disk::new(x0, y0, r);
         if self.params.pile == PileMode::Fixed {
-            let (settled, steps, (x, y)) =
-                fall_in_local_frames(self.params, pile, &disk).map_err(|escape| {
-                    Error::deposition(format!(
-                        "the disk of radius {r} mm dropped at x = {drop_x} mm {}",
-                        escape.describe()
-                    ))
-                })?;
-            self.last_steps = steps;
+            let (settled, steps, nudges, (x, y)) = fall_in_local_frames(self.params, pile, &disk)
+                .map_err(|escape| {
+                Error::deposition(format!(
+                    "the disk of radius {r} mm dropped at x = {drop_x} mm {}",
+                    escape.describe()
+                ))
+            })?;
+            (self.last_steps, self.last_nudges) = (steps, nudges);
             return Ok(Rest { x, y, settled });
         }
         self.sync(pile);
@@ -719,7 +893,7 @@ impl Deposition for RigidBodyDeposition {
                 return Err(Error::deposition(what));
             }
         };
-        self.last_steps = steps;
+        (self.last_steps, self.last_nudges) = (steps, 0);
         let (x, y) = world.position(h);
         self.pending = Some((h, Disk::new(x, y, r)));
         Ok(Rest { x, y, settled })

@@ -7,28 +7,31 @@ use plotters::prelude::*;
 
 use super::{draw_legend, SVG_INFALLIBLE};
 use crate::compare::scaling::{ScalingReport, ScalingStrategy};
-use crate::error::{Error, Result};
-use crate::io::write_atomically;
+use crate::error::Result;
+use crate::io::write_folder;
 
 /// The chart's file name in the report folder.
 pub const SCALING_CHART: &str = "scaling.svg";
 
-/// Writes report.md, report.json and the chart into `dir` (created if needed).
+/// Every file the scaling report writes, in the order written (checked against the inputs
+/// before any run).
+pub const SCALING_FILES: [&str; 3] = ["report.json", SCALING_CHART, "report.md"];
+
+/// Writes report.md, report.json and the chart as the folder `dir`, all or nothing.
 pub fn write_scaling(report: &ScalingReport, dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
     let mut json = serde_json::to_string_pretty(&ReportJson {
         report,
         targets: report.targets(),
     })
     .expect("plain structs serialise");
     json.push('\n');
-    write_atomically(&dir.join("report.json"), json.as_bytes())?;
-    write_atomically(&dir.join(SCALING_CHART), scaling_svg(report).as_bytes())?;
-    write_atomically(&dir.join("report.md"), scaling_markdown(report).as_bytes())?;
-    Ok(())
+    let files = [
+        ("report.json".to_string(), json),
+        (SCALING_CHART.to_string(), scaling_svg(report)),
+        ("report.md".to_string(), scaling_markdown(report)),
+    ];
+    debug_assert!(files.iter().map(|f| f.0.as_str()).eq(SCALING_FILES));
+    write_folder(dir, &files)
 }
 
 #[derive(serde::Serialize)]

@@ -4,11 +4,12 @@
 //! linear in the number of disks for the wide boxes of the benchmarks.
 
 use std::collections::HashMap;
+use std::ops::ControlFlow;
 
 use serde::Serialize;
 
 use crate::geometry::Disk;
-use crate::packing::Packing;
+use crate::packing::{disk_label, Packing};
 use crate::Mm;
 
 /// The deepest disk–disk overlap and where.
@@ -28,6 +29,9 @@ pub struct GeometryReport {
     /// Deepest disk–disk overlap, mm (0 when none overlap).
     pub max_overlap: Mm,
     pub worst_pair: Option<WorstPair>,
+    /// The draw of each particle, to name disks as every command does.
+    #[serde(skip)]
+    pub draws: Vec<usize>,
     /// Deepest reach past the floor, a wall or H + ΔH, mm (0 when all are inside).
     pub max_outside: Mm,
     /// The particle that reaches furthest outside, if any does.
@@ -45,20 +49,24 @@ impl GeometryReport {
     /// The one-line verdict `check` prints.
     pub fn verdict(&self) -> String {
         let status = if self.passes() { "ok" } else { "FAIL" };
+        let label = |i: usize| disk_label(i, self.draws.get(i).copied().unwrap_or(i));
         let pair = match self.worst_pair {
-            Some(w) => format!("particles {} and {}", w.a, w.b),
+            Some(w) => format!("{} and {}", label(w.a), label(w.b)),
             None => "none".to_string(),
         };
         let outside = match self.worst_outside {
             Some(i) => format!(
-                ", particle {i} outside the box by {:.3e} mm",
+                ", {} outside the box by {:.3e} mm",
+                label(i),
                 self.max_outside
             ),
             None => String::new(),
         };
         format!(
             "{status}: {} particles, max overlap {:.3e} mm (worst pair: {pair}){outside}, tolerance {} mm",
-            self.particles, self.max_overlap, self.tolerance
+            self.particles,
+            self.max_overlap,
+            crate::error::num(self.tolerance)
         )
     }
 }
@@ -92,6 +100,7 @@ pub fn check_geometry(packing: &Packing, tolerance: Mm) -> GeometryReport {
     });
     GeometryReport {
         particles: disks.len(),
+        draws: packing.particles.iter().map(|p| p.draw).collect(),
         max_overlap: worst_pair.map_or(0.0, |w| w.overlap),
         worst_pair,
         max_outside,
@@ -111,8 +120,21 @@ pub(crate) fn for_each_close_pair(
     max_gap: Mm,
     mut f: impl FnMut(usize, usize, Mm),
 ) {
+    let _ = try_for_each_close_pair(disks, max_gap, |i, j, gap| {
+        f(i, j, gap);
+        ControlFlow::Continue(())
+    });
+}
+
+/// [`for_each_close_pair`] that stops as soon as `f` breaks (a search with a bounded output
+/// need not visit the N² pairs of a heap of overlapping disks).
+pub(crate) fn try_for_each_close_pair(
+    disks: &[Disk],
+    max_gap: Mm,
+    mut f: impl FnMut(usize, usize, Mm) -> ControlFlow<()>,
+) -> ControlFlow<()> {
     let Some(r_max) = disks.iter().map(|d| d.r).reduce(f64::max) else {
-        return;
+        return ControlFlow::Continue(());
     };
     let cell = 2.0 * r_max + max_gap.max(0.0);
     let key = |d: &Disk| ((d.x / cell).floor() as i64, (d.y / cell).floor() as i64);
@@ -128,11 +150,12 @@ pub(crate) fn for_each_close_pair(
                     if j > i {
                         let gap = d.gap(&disks[j]);
                         if gap < max_gap {
-                            f(i, j, gap);
+                            f(i, j, gap)?;
                         }
                     }
                 }
             }
         }
     }
+    ControlFlow::Continue(())
 }
