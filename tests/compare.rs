@@ -373,6 +373,7 @@ series = [
   { label = "reference A", strategy = "envelope-reference", grading = "A", width = 2000.0, counts = [10, 40] },
   { label = "rapier A", strategy = "rapier-fixed", grading = "A", width = 2000.0, counts = [5] },
   { label = "dynamic A", strategy = "rapier-dynamic", grading = "A", width = 400.0, counts = [3] },
+  { label = "rolling A", strategy = "rolling", grading = "A", width = 2000.0, counts = [10, 40] },
 ]
 "#,
     )
@@ -387,7 +388,7 @@ series = [
     let svg = std::fs::read_to_string(dir.path().join("small/scaling.svg")).unwrap();
     assert_eq!(json["format"], "grainpack-scaling/1");
     let series = json["series"].as_array().unwrap();
-    assert_eq!(series.len(), 5);
+    assert_eq!(series.len(), 6);
     for s in series {
         for p in s["points"].as_array().unwrap() {
             assert_eq!(

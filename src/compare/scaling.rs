@@ -24,7 +24,8 @@ use super::ensemble::make_packing;
 use super::progress::Progress;
 use super::scenario::StrategyName;
 use crate::deposition::{
-    Deposition, EnvelopeDeposition, EnvelopeParams, Pile, Rest, StopRule, DEFAULT_DX,
+    Deposition, EnvelopeDeposition, EnvelopeParams, Pile, Rest, RollingDeposition, RollingParams,
+    StopRule, DEFAULT_DX,
 };
 use crate::error::{Error, Result};
 use crate::grading::Grading;
@@ -46,6 +47,8 @@ pub enum ScalingStrategy {
     EnvelopeReference,
     RapierFixed,
     RapierDynamic,
+    /// Exact frictionless deposition in closed form (`--method rolling`).
+    Rolling,
 }
 
 impl ScalingStrategy {
@@ -55,6 +58,7 @@ impl ScalingStrategy {
             ScalingStrategy::EnvelopeReference => "envelope --reference",
             ScalingStrategy::RapierFixed => "rapier-fixed",
             ScalingStrategy::RapierDynamic => "rapier-dynamic",
+            ScalingStrategy::Rolling => "rolling",
         }
     }
 
@@ -63,7 +67,7 @@ impl ScalingStrategy {
     pub fn flat_cost_expected(self) -> bool {
         matches!(
             self,
-            ScalingStrategy::Envelope | ScalingStrategy::RapierFixed
+            ScalingStrategy::Envelope | ScalingStrategy::RapierFixed | ScalingStrategy::Rolling
         )
     }
 
@@ -81,6 +85,9 @@ impl ScalingStrategy {
             ScalingStrategy::RapierDynamic => {
                 super::ensemble::build_strategy(StrategyName::RapierDynamic)
             }
+            ScalingStrategy::Rolling => {
+                Ok(Box::new(RollingDeposition::new(RollingParams::default())?))
+            }
         }
     }
 
@@ -91,6 +98,7 @@ impl ScalingStrategy {
             ScalingStrategy::EnvelopeReference => &["--method", "envelope", "--reference"],
             ScalingStrategy::RapierFixed => &["--method", "rapier", "--pile", "fixed"],
             ScalingStrategy::RapierDynamic => &["--method", "rapier", "--pile", "dynamic"],
+            ScalingStrategy::Rolling => &["--method", "rolling"],
         }
     }
 }
@@ -734,12 +742,25 @@ impl ScalingReport {
             },
             None => missing(what, target),
         });
-        rows.push(TargetCheck {
-            what: "rolling, 10⁶ disks".into(),
-            target: "under 10 s".into(),
-            measured: "no rolling strategy on this branch yet".into(),
-            met: None,
-        });
+        let what = "rolling, 10⁶ disks";
+        let rolling: Vec<_> = self
+            .series_of(ScalingStrategy::Rolling)
+            .filter_map(|s| Some((s, s.at(1_000_000)?)))
+            .collect();
+        if rolling.is_empty() {
+            rows.push(missing(what, "under 10 s"));
+        }
+        for (s, p) in rolling {
+            rows.push(TargetCheck {
+                what: format!(
+                    "{what} ({}, {} mm box)",
+                    s.settings.grading, s.settings.width
+                ),
+                target: "under 10 s".into(),
+                measured: format!("{:.2} s CPU", p.cpu_seconds),
+                met: Some(p.cpu_seconds < 10.0),
+            });
+        }
         // Flat cost in N for every fixed-pile series, at its largest N.
         for s in self
             .series
