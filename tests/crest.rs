@@ -248,6 +248,10 @@ fn a_disk_jammed_between_a_wall_and_a_disk_is_not_reported_unstable() {
         assert_eq!(report.jammed, [1], "{}", report.verdict());
         // Named as every command names a disk.
         assert!(report.verdict().contains("jammed"));
-        assert!(report.verdict().ends_with(": particle 1 (draw 1)"), "{}", report.verdict());
+        assert!(
+            report.verdict().ends_with(": particle 1 (draw 1)"),
+            "{}",
+            report.verdict()
+        );
     }
 }
