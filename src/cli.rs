@@ -319,12 +319,13 @@ pub struct CheckArgs {
         allow_hyphen_values = true
     )]
     pub time_limit: f64,
-    /// Also start each disk this far to the right and to the left of where it is, mm, so that a
-    /// disk balanced on a crest is reported unstable; 0 turns it off (--physics).
+    /// Also let each disk go nudged this far to the right and to the left (a sideways speed the
+    /// damping stops after that distance), mm, so that a disk balanced on a crest is reported
+    /// unstable; 0 turns it off (--physics).
     #[arg(
         long,
         value_name = "MM",
-        default_value_t = 0.05,
+        default_value_t = grainpack::validate::PhysicsCheckParams::default().nudge,
         requires = "physics",
         allow_hyphen_values = true
     )]

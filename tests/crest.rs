@@ -255,3 +255,32 @@ fn a_disk_jammed_between_a_wall_and_a_disk_is_not_reported_unstable() {
         );
     }
 }
+
+/// The rolling packing of `preset` and `seed` in the paper's box.
+fn rolling_packing(preset: &str, seed: u64) -> Packing {
+    let box_spec = BoxSpec::default();
+    let grading = Grading::preset(preset).unwrap();
+    let draws = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(seed), box_spec.width).unwrap();
+    deposit(
+        &mut grainpack::deposition::RollingDeposition::default(),
+        box_spec,
+        draws,
+        &StopRule::default(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_nudge_leaves_an_exact_rest_near_a_crest_where_it_is_and_still_tips_the_largest_crest() {
+    // Particle 21 of rolling A seed 56 rests 0.06° off the top of the disk below, held by a side
+    // support: stable, and a 0.05 mm nudge (as much arc as 0.06° at R = 50 mm) pushed it over.
+    let packing = rolling_packing("A", 56);
+    let report = check_physics(&packing, &fixed(PhysicsCheckParams::default().nudge)).unwrap();
+    assert!(report.passes(), "{}", report.verdict());
+    let pushed_over = check_physics(&packing, &fixed(0.05)).unwrap();
+    assert_eq!(pushed_over.unstable, [21], "{}", pushed_over.verdict());
+    // The default still tips a disk off the crest of two 50 mm disks, the presets' largest R.
+    let column = packing_of(&[(125.0, 25.0, 25.0), (125.0, 75.0, 25.0)]);
+    let report = check_physics(&column, &fixed(PhysicsCheckParams::default().nudge)).unwrap();
+    assert_eq!(report.unstable, [1], "{}", report.verdict());
+}

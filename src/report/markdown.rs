@@ -125,6 +125,10 @@ pub fn report_markdown(report: &ComparisonReport) -> String {
 
 fn section_ensemble(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(md, "## 1. Packings per grading and strategy\n");
+    let unstable = format!(
+        "**unstable**: disks that moved more than 0.5 mm under `check --physics --pile fixed`, each disk freed alone on the others held fixed, frictionless: the paper's assumption 1. Each is let go from where it is and nudged {nudge} mm to either side, so that a disk balanced on a crest rolls off; a disk jammed between two nearly opposite side contacts, which rapier's soft contacts squeeze through, is not counted. With every disk freed at once, any packing made on a fixed pile spreads, because frictionless floor disks slide apart under the disks they carry",
+        nudge = crate::error::num(crate::validate::PhysicsCheckParams::default().nudge),
+    );
     let _ = writeln!(md, "What each column means (lengths in mm):\n");
     for line in [
         "**packings**: seeds run for this strategy; **particles**: disks deposited, mean (min–max), beside the counts the paper reports.",
@@ -134,7 +138,7 @@ fn section_ensemble(md: &mut String, report: &ComparisonReport) {
         "**principal dir.**: the major axis of the fabric tensor, a direction of contact *normals*, in [0°, 180°): 90° is vertical, 0° and 180° are the same horizontal axis, so 84° and 96° lie 6° either side of vertical. Averaged over the packings as axial directions; R is the length of the mean resultant (1: every packing agrees, 0: no common direction).",
         "**max overlap**: the deepest disk–disk overlap over all packings. A fixed pile stays far below 0.02 mm (the envelope's 0 is exact but for rounding, below 1e-13 mm). A moving pile has no such bound: loads add up down the pile and squeeze disks into each other, by tenths of a millimetre and up to about 2 mm in the paper's box (0.43 mm in 1 of 15 packings and at most 0.009 mm in the others, README `--pile dynamic`; 1.99 mm in 1 of 60 packings of an earlier 20-seed run).",
         "**unsettled**: disks the rigid body gave up on after `max_steps`.",
-        "**unstable**: disks that moved more than 0.5 mm under `check --physics --pile fixed`, each disk freed alone on the others held fixed, frictionless: the paper's assumption 1. Each is let go from where it is and nudged 0.05 mm to either side, so that a disk balanced on a crest rolls off; a disk jammed between two nearly opposite side contacts, which rapier's soft contacts squeeze through, is not counted. With every disk freed at once, any packing made on a fixed pile spreads, because frictionless floor disks slide apart under the disks they carry.",
+        &unstable,
         "**unsupported**: disks the disks before them cannot hold up without friction. For the envelope these are the paper's Fig. 14 lid; for rapier-fixed, a disk balanced on the very top of a single disk, which its settle test now nudges off; for rolling, none by construction. Not counted for a moving pile.",
     ] {
         let _ = writeln!(md, "- {line}");

@@ -22,7 +22,7 @@
 //! clamped to x = r on a same-size disk at x = r) is in equilibrium, but an unstable one: any real
 //! disturbance topples it, yet let go from where it is it never moves. So besides the run from
 //! where the file has it, each disk is let go twice more, nudged sideways by ε
-//! ([`PhysicsCheckParams::nudge`], default 0.05 mm) to the right and to the left, and its
+//! ([`PhysicsCheckParams::nudge`], default 0.03 mm) to the right and to the left, and its
 //! displacement is the largest of the three (`Displacement::nudge` says which run). The nudge is a
 //! sideways speed that the damping stops after ε of free travel, not a jump, so it pushes into no
 //! neighbour: a disk in a valley climbs back to its bottom, one on the floor (neutral) stays ε
@@ -30,19 +30,23 @@
 //! the whole pile, all disks are nudged at once, alternately right and left by index, and then
 //! the mirror of that: each disk is nudged both ways, and away from its neighbours.
 //!
-//! Why 0.05 mm, measured with `--pile fixed` on packings of presets A–C (pcg seeds 1–20 each:
+//! Why 0.03 mm, measured with `--pile fixed` on packings of presets A–C (pcg seeds 1–20 each:
 //! 2,742 rapier disks made before its settle test learned to reject crests, 2,711 envelope
-//! disks, and the rolling packings):
+//! disks, and the rolling packings; then rolling packings of seeds 1–200):
 //! - it must beat the settle test: a disk nudged x off a crest of radius R = r + r_k creeps at
 //!   g·x / (c·R) (damping c = 300 /s). A nudged run is only quiet after four settle windows
-//!   (creep below 0.01 mm/s), so ε = 0.05 mm sees crests up to R = 160 mm, and within the 4 s
-//!   time limit the disk leaves by the threshold for R up to 57 mm (the presets reach 50). It
-//!   finds the same 15 crest disks of the old rapier packings (3 / 6 / 6; the other crest
-//!   balances are caged by later disks) as 0.1 and 0.2 mm did with the plain window and 2 s;
-//!   0.05 mm with those missed two (R = 30 and 40 mm).
-//! - it must not move stable disks: the envelope's counts are the same with and without it, and
-//!   no disk of the rolling packings or the crest-free rapier ones is flagged. At 0.07 mm one
-//!   is, in both (C seed 17): a valley whose centre is 0.046 mm from the top of one support.
+//!   (creep below 0.01 mm/s), so ε = 0.03 mm sees crests up to R ≈ 100 mm (the presets reach
+//!   50), and within the 4 s time limit a disk on the crest of R = 50 mm leaves by 1.1 mm
+//!   (the wall column and a mid-box column of two 50 mm disks, `tests/crest.rs`; 0.02 mm: 0.74 mm,
+//!   close to the 0.5 mm threshold). With 0.05 mm it found the same 15 crest disks of the old
+//!   rapier packings (3 / 6 / 6; the other crest balances are caged by later disks) as 0.1 and
+//!   0.2 mm did with the plain window and 2 s; 0.05 mm with those missed two (R = 30 and 40 mm).
+//! - it must not move stable disks. An exact rest can lie very near a crest: in rolling packings
+//!   of seeds 1–200, four disks (A 56, B 66, B 138, C 191) rest 0.06–0.09° off the top of the disk
+//!   below, held by a side support, and a 0.05 mm nudge (as much arc as 0.06° at R = 50 mm) pushed
+//!   each over that crest; 0.03 mm flags none of them. The envelope's counts are the same with and
+//!   without the nudge, and no disk of the crest-free rapier packings is flagged. At 0.07 mm a
+//!   valley disk 0.046 mm from the top of one support is (C seed 17).
 //!   The nudge reads as "unstable to a sideways nudge of ε"; `--nudge 0` turns it off.
 //! - a shift of the disk's start by ε instead (a jump into its neighbours) made a disk wedged
 //!   between two disks at ±88° squeeze through them: the speed form does not.
@@ -77,10 +81,10 @@ pub struct PhysicsCheckParams {
     /// grid step: far above the ≈ 0.01 mm that stable disks settle by under load).
     pub threshold: Mm,
     /// Simulated time limit, s (`--time-limit`, default 4: at the damping of 300 /s a disk on a
-    /// 5° slope moves 10 mm in that time, and one nudged 0.05 mm off a crest of R = r + r_k up
-    /// to 57 mm leaves it by the threshold).
+    /// 5° slope moves 10 mm in that time, and one nudged 0.03 mm off a crest of R = r + r_k =
+    /// 50 mm, the presets' largest, leaves it by 1.1 mm).
     pub time_limit: f64,
-    /// The sideways nudge ε, mm (`--nudge`, default 0.05; 0 turns it off): besides the run from
+    /// The sideways nudge ε, mm (`--nudge`, default 0.03; 0 turns it off): besides the run from
     /// where it was recorded, each disk is let go with a sideways speed that carries it ε to the
     /// right, then ε to the left, so that a disk balanced on a crest rolls off (module doc). Less
     /// than the threshold, which a neutral disk on the floor would otherwise pass.
@@ -98,7 +102,7 @@ impl Default for PhysicsCheckParams {
             friction: 0.0,
             threshold: 0.5,
             time_limit: 4.0,
-            nudge: 0.05,
+            nudge: 0.03,
             pile: PileMode::Dynamic,
             solver: RigidBodyParams::default(),
         }
@@ -439,7 +443,7 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
 
 /// A nudged run is quiet only after this many times the settle window: a disk nudged x off a
 /// crest creeps at g·x / (c·R), and the longer window sees creep down to a quarter of the
-/// speed (0.01 mm/s at the defaults), so a 0.05 mm nudge shows crests up to R = 160 mm.
+/// speed (0.01 mm/s at the defaults), so a 0.03 mm nudge shows crests up to R ≈ 100 mm.
 const NUDGED_SETTLE_WINDOW_FACTOR: usize = 4;
 
 /// Contacts closer than this count for the jam test, mm: rapier packings rest within 0.004 mm of
