@@ -203,10 +203,10 @@ fn draw_void_ratio(
             .margin(10)
             .x_label_area_size(36)
             .y_label_area_size(50)
-            // Room above the data for the legend.
+            // Room above the data for the legend: a row per strategy, about 2 pads each.
             .build_cartesian_2d(
                 first as f64 - 0.5..last as f64 + 0.5,
-                lo - pad..hi + 4.0 * pad,
+                lo - pad..hi + (2.0 * report.scenario.strategies.len() as f64).max(4.0) * pad,
             )?;
         chart
             .configure_mesh()
