@@ -3,6 +3,7 @@
 mod common;
 
 mod analysis;
+mod bounds;
 mod cli;
 mod compare;
 mod crest;

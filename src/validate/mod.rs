@@ -2,12 +2,14 @@
 //! support of each disk by the disks before it (the lid count) in `support`, physical stability
 //! under gravity (rapier2d, every disk dynamic) in `physics`.
 
+mod neighbours;
 mod overlap;
 mod physics;
 mod support;
 
+pub use neighbours::MAX_CANDIDATES_PER_DISK;
+pub(crate) use neighbours::{for_each_close_pair, try_for_each_close_pair};
 pub use overlap::{check_geometry, GeometryReport, WorstPair};
-pub(crate) use overlap::{for_each_close_pair, try_for_each_close_pair};
 pub use physics::{
     check_physics, jams, Displacement, LeftBox, PhysicsCheckParams, PhysicsReport, JAM_ANGLE_DEG,
     MAX_TIME_LIMIT,

@@ -1,14 +1,13 @@
 //! Is a packing overlap-free and inside its box?
 //!
-//! Pairs are found through a uniform grid of cells as wide as the largest disk, so the check is
-//! linear in the number of disks for the wide boxes of the benchmarks.
+//! Pairs are found through the shared neighbour search ([`super::neighbours`]), linear in the
+//! number of disks whatever their sizes; a heap of overlapping disks stops it early, as a FAIL.
 
-use std::collections::HashMap;
 use std::ops::ControlFlow;
 
 use serde::Serialize;
 
-use crate::geometry::Disk;
+use super::neighbours::{try_for_each_close_pair, MAX_CANDIDATES_PER_DISK};
 use crate::packing::{disk_label, Packing};
 use crate::Mm;
 
@@ -38,12 +37,17 @@ pub struct GeometryReport {
     pub worst_outside: Option<usize>,
     /// The tolerance the verdict used, mm.
     pub tolerance: Mm,
+    /// The disks are heaped on one another: the pair search stopped at
+    /// [`MAX_CANDIDATES_PER_DISK`] candidates per disk, and `max_overlap` is only the deepest
+    /// overlap it saw.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub heaped: bool,
 }
 
 impl GeometryReport {
     /// Overlap-free and inside the box within the tolerance.
     pub fn passes(&self) -> bool {
-        self.max_overlap <= self.tolerance && self.max_outside <= self.tolerance
+        !self.heaped && self.max_overlap <= self.tolerance && self.max_outside <= self.tolerance
     }
 
     /// The one-line verdict `check` prints.
@@ -62,9 +66,17 @@ impl GeometryReport {
             ),
             None => String::new(),
         };
+        let heaped = if self.heaped {
+            format!(
+                ", the disks are heaped on one another (more than {MAX_CANDIDATES_PER_DISK} close pairs per disk; the search stopped)"
+            )
+        } else {
+            String::new()
+        };
         format!(
-            "{status}: {} particles, max overlap {:.3e} mm (worst pair: {pair}){outside}, tolerance {} mm",
+            "{status}: {} particles, max overlap {}{:.3e} mm (worst pair: {pair}){outside}{heaped}, tolerance {} mm",
             self.particles,
+            if self.heaped { "at least " } else { "" },
             self.max_overlap,
             crate::error::num(self.tolerance)
         )
@@ -92,11 +104,16 @@ pub fn check_geometry(packing: &Packing, tolerance: Mm) -> GeometryReport {
         }
     }
     let mut worst_pair: Option<WorstPair> = None;
-    for_each_close_pair(&disks, 0.0, |a, b, gap| {
+    let search = try_for_each_close_pair(&disks, 0.0, |a, b, gap| {
         let overlap = -gap;
-        if overlap > worst_pair.map_or(0.0, |w| w.overlap) {
+        // Ties go to the first pair in (a, b) order, whatever order the search visits them in.
+        let deeper = worst_pair.map_or(overlap > 0.0, |w| {
+            overlap > w.overlap || (overlap == w.overlap && (a, b) < (w.a, w.b))
+        });
+        if deeper {
             worst_pair = Some(WorstPair { a, b, overlap });
         }
+        ControlFlow::Continue(())
     });
     GeometryReport {
         particles: disks.len(),
@@ -110,52 +127,6 @@ pub fn check_geometry(packing: &Packing, tolerance: Mm) -> GeometryReport {
             None
         },
         tolerance,
+        heaped: search.is_break(),
     }
-}
-
-/// Calls `f(i, j, gap)` for every pair i < j whose surfaces are closer than `max_gap` (mm),
-/// through a uniform grid of cells as wide as the largest disk plus `max_gap`.
-pub(crate) fn for_each_close_pair(
-    disks: &[Disk],
-    max_gap: Mm,
-    mut f: impl FnMut(usize, usize, Mm),
-) {
-    let _ = try_for_each_close_pair(disks, max_gap, |i, j, gap| {
-        f(i, j, gap);
-        ControlFlow::Continue(())
-    });
-}
-
-/// [`for_each_close_pair`] that stops as soon as `f` breaks (a search with a bounded output
-/// need not visit the N² pairs of a heap of overlapping disks).
-pub(crate) fn try_for_each_close_pair(
-    disks: &[Disk],
-    max_gap: Mm,
-    mut f: impl FnMut(usize, usize, Mm) -> ControlFlow<()>,
-) -> ControlFlow<()> {
-    let Some(r_max) = disks.iter().map(|d| d.r).reduce(f64::max) else {
-        return ControlFlow::Continue(());
-    };
-    let cell = 2.0 * r_max + max_gap.max(0.0);
-    let key = |d: &Disk| ((d.x / cell).floor() as i64, (d.y / cell).floor() as i64);
-    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-    for (i, d) in disks.iter().enumerate() {
-        grid.entry(key(d)).or_default().push(i);
-    }
-    for (i, d) in disks.iter().enumerate() {
-        let (cx, cy) = key(d);
-        for gx in cx - 1..=cx + 1 {
-            for gy in cy - 1..=cy + 1 {
-                for &j in grid.get(&(gx, gy)).into_iter().flatten() {
-                    if j > i {
-                        let gap = d.gap(&disks[j]);
-                        if gap < max_gap {
-                            f(i, j, gap)?;
-                        }
-                    }
-                }
-            }
-        }
-    }
-    ControlFlow::Continue(())
 }

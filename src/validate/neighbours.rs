@@ -1,0 +1,143 @@
+//! The one neighbour search of the packings: every pair of disks whose surfaces are closer than
+//! a gap, for the overlap check, contact detection and the static-support count.
+//!
+//! A hierarchy of uniform grids, one per power-of-two cell size: a disk lives in the grid whose
+//! cells are the smallest power of two at least its diameter plus the gap, keyed by its centre.
+//! A disk looks for partners in the 3 × 3 cells around it in its own grid and in every coarser
+//! one, whose cells are at least as wide as both diameters plus the gap, so no pair is missed and
+//! each is found once. The cost does not depend on the spread of sizes: one r = 10⁶ mm disk among
+//! 40,000 of 1 mm sits alone in its coarse grid instead of making every cell 2·10⁶ mm wide. It is
+//! linear in the disks as long as the disks do not pile on each other; a heap (thousands of
+//! coincident disks) would make it quadratic, so the candidates are counted and the search stops
+//! at [`MAX_CANDIDATES_PER_DISK`] per disk.
+
+use std::collections::HashMap;
+use std::ops::ControlFlow;
+
+use crate::geometry::Disk;
+use crate::Mm;
+
+/// The most candidate pairs the search tests per disk on average before it stops. A packing of
+/// non-overlapping disks has at most 25 centres in a cell of its grid (centres at least a
+/// quarter cell apart), so about 10 candidates per disk and grid level; 512 is reached only by
+/// disks heaped on one another (or a gap of many diameters, whose contacts the contact rule
+/// refuses anyway).
+pub const MAX_CANDIDATES_PER_DISK: usize = 512;
+
+/// The finest cell, as a power of two (2⁻³⁰ mm ≈ 1e-9 mm, the packings' resolution): smaller
+/// disks share its cells, and cell indices of coordinates up to ±10⁶ mm stay far inside i64.
+const MIN_LEVEL: i32 = -30;
+
+/// Calls `f(i, j, gap)` for every pair i < j whose surfaces are closer than `max_gap` (mm).
+/// For packings the program made itself (no heaps): the candidate bound does not apply.
+pub(crate) fn for_each_close_pair(
+    disks: &[Disk],
+    max_gap: Mm,
+    mut f: impl FnMut(usize, usize, Mm),
+) {
+    let _ = search(disks, max_gap, usize::MAX, |i, j, gap| {
+        f(i, j, gap);
+        ControlFlow::Continue(())
+    });
+}
+
+/// [`for_each_close_pair`] that stops as soon as `f` breaks, or once it has tested
+/// [`MAX_CANDIDATES_PER_DISK`] candidates per disk (a heap of overlapping disks): a search with a
+/// bounded output need not visit the N² pairs of a heap.
+pub(crate) fn try_for_each_close_pair(
+    disks: &[Disk],
+    max_gap: Mm,
+    f: impl FnMut(usize, usize, Mm) -> ControlFlow<()>,
+) -> ControlFlow<()> {
+    let budget = MAX_CANDIDATES_PER_DISK.saturating_mul(disks.len().max(1));
+    search(disks, max_gap, budget, f)
+}
+
+/// The grid level of a disk of radius `r`: the least k ≥ [`MIN_LEVEL`] with 2^k ≥ 2r + gap.
+fn level(r: Mm, gap: Mm) -> i32 {
+    let size = 2.0 * r + gap;
+    if !(size > 0.0) {
+        return MIN_LEVEL;
+    }
+    if size.is_infinite() {
+        return i32::MAX;
+    }
+    let mut k = (size.log2().ceil() as i32).max(MIN_LEVEL);
+    // log2 may round across a power of two.
+    while cell_size(k) < size {
+        k += 1;
+    }
+    k
+}
+
+fn cell_size(level: i32) -> f64 {
+    2f64.powi(level)
+}
+
+fn cell_of(d: &Disk, size: f64) -> (i64, i64) {
+    ((d.x / size).floor() as i64, (d.y / size).floor() as i64)
+}
+
+fn search(
+    disks: &[Disk],
+    max_gap: Mm,
+    mut budget: usize,
+    mut f: impl FnMut(usize, usize, Mm) -> ControlFlow<()>,
+) -> ControlFlow<()> {
+    let gap = max_gap.max(0.0);
+    let levels: Vec<i32> = disks.iter().map(|d| level(d.r, gap)).collect();
+    // Each level's disks sorted by cell, and each occupied cell's run in that order.
+    let mut keyed: Vec<((i32, i64, i64), usize)> = disks
+        .iter()
+        .zip(&levels)
+        .enumerate()
+        .map(|(i, (d, &l))| {
+            let (cx, cy) = cell_of(d, cell_size(l));
+            ((l, cx, cy), i)
+        })
+        .collect();
+    keyed.sort_unstable();
+    let mut cells: HashMap<(i32, i64, i64), (usize, usize)> = HashMap::new();
+    let mut start = 0;
+    while start < keyed.len() {
+        let k = keyed[start].0;
+        let mut end = start + 1;
+        while end < keyed.len() && keyed[end].0 == k {
+            end += 1;
+        }
+        cells.insert(k, (start, end));
+        start = end;
+    }
+    let order: Vec<usize> = keyed.into_iter().map(|(_, i)| i).collect();
+    let mut occupied: Vec<i32> = levels.clone();
+    occupied.sort_unstable();
+    occupied.dedup();
+    for (i, d) in disks.iter().enumerate() {
+        for &level in occupied.iter().filter(|&&l| l >= levels[i]) {
+            let (cx, cy) = cell_of(d, cell_size(level));
+            for gx in cx.saturating_sub(1)..=cx.saturating_add(1) {
+                for gy in cy.saturating_sub(1)..=cy.saturating_add(1) {
+                    let Some(&(from, to)) = cells.get(&(level, gx, gy)) else {
+                        continue;
+                    };
+                    for &j in &order[from..to] {
+                        // A pair within one level is found from its lower index.
+                        if level == levels[i] && j <= i {
+                            continue;
+                        }
+                        if budget == 0 {
+                            return ControlFlow::Break(());
+                        }
+                        budget -= 1;
+                        let (a, b) = (i.min(j), i.max(j));
+                        let gap = disks[a].gap(&disks[b]);
+                        if gap < max_gap {
+                            f(a, b, gap)?;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    ControlFlow::Continue(())
+}

@@ -1,0 +1,167 @@
+//! Work bounded by what it needs (issue 14, causes 7, 8, 11 and 16–21; issue 15 item 6): the
+//! neighbour search whatever the sizes, typed and bounded inputs, limits checked before the
+//! work, numbers printed in full nowhere.
+
+use std::fs;
+use std::path::Path;
+
+use grainpack::analysis::{detect_contacts, DEFAULT_CONTACT_TOLERANCE};
+use grainpack::geometry::Disk;
+use grainpack::packing::{BoxSpec, ContactTarget, Packing, Particle};
+use grainpack::validate::{check_geometry, holds_up, support_angles, unsupported_disks};
+use tempfile::TempDir;
+
+use crate::common::{envelope_packing, grainpack, stderr, stdout};
+
+/// A packing of `disks` in a box of `width` × `height`, drawn in order.
+fn packing_of(disks: &[Disk], width: f64, height: f64) -> Packing {
+    let mut p = Packing::new(
+        "rapier",
+        BoxSpec {
+            width,
+            height,
+            overfill: 0.0,
+        },
+    );
+    p.particles = disks
+        .iter()
+        .enumerate()
+        .map(|(i, d)| Particle {
+            x: d.x,
+            y: d.y,
+            r: d.r,
+            drop_x: d.x,
+            draw: i,
+        })
+        .collect();
+    p
+}
+
+/// Runs `args` in `dir`, expects exit 2 and one line containing `needle`; returns the line.
+fn fails_with(dir: &Path, args: &[&str], needle: &str) -> String {
+    let out = grainpack(dir, args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{args:?} should exit 2: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err:?}");
+    assert!(
+        err.contains(needle),
+        "{args:?}: expected '{needle}' in {err:?}"
+    );
+    err
+}
+
+/// A 200 × 200 square lattice of touching 1 mm disks under one disk of radius `big`.
+fn lattice_under(big: f64) -> Packing {
+    let mut disks: Vec<Disk> = (0..40_000)
+        .map(|k| Disk::new(0.5 + (k % 200) as f64, 0.5 + (k / 200) as f64, 0.5))
+        .collect();
+    disks.push(Disk::new(5e5, 201.0 + big, big));
+    packing_of(&disks, 1e6, 1e6)
+}
+
+#[test]
+fn one_huge_disk_among_small_ones_does_not_widen_the_neighbour_search() {
+    // With cells as wide as the largest disk every small disk was a candidate of every other
+    // (20 s for check, contacts never finished); the search's candidate bound would then stop
+    // it and call the lattice a heap.
+    let packing = lattice_under(4.9e5);
+    let report = check_geometry(&packing, 0.0);
+    assert!(!report.heaped, "{}", report.verdict());
+    assert!(report.passes(), "{}", report.verdict());
+    let contacts = detect_contacts(&packing, DEFAULT_CONTACT_TOLERANCE).unwrap();
+    let between = contacts
+        .iter()
+        .filter(|c| matches!(c.b, ContactTarget::Particle(_)))
+        .count();
+    // 2 · 200 · 199 lattice neighbours; the big disk is 1 mm above the top row.
+    assert_eq!(between, 2 * 200 * 199);
+}
+
+#[test]
+fn the_neighbour_search_finds_what_a_scan_of_every_pair_finds() {
+    // Radii over nine orders of magnitude, a disk covering hundreds, a touching tiny pair.
+    let mut state = 12345u64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut disks = vec![Disk::new(500.0, 500.0, 400.0)];
+    for _ in 0..600 {
+        let r = 10f64.powf(-6.0 + 8.0 * next());
+        disks.push(Disk::new(1000.0 * next(), 1000.0 * next(), r));
+    }
+    disks.push(Disk::new(3.0, 3.0, 1e-9));
+    disks.push(Disk::new(3.0, 3.0 + 2e-9, 1e-9));
+    let packing = packing_of(&disks, 2000.0, 2000.0);
+    for tolerance in [0.0, 0.5, 20.0] {
+        let mut found: Vec<(usize, usize)> = detect_contacts(&packing, tolerance)
+            .unwrap()
+            .iter()
+            .filter_map(|c| match c.b {
+                ContactTarget::Particle(b) => Some((c.a, b)),
+                _ => None,
+            })
+            .collect();
+        found.sort_unstable();
+        let mut all = Vec::new();
+        for i in 0..disks.len() {
+            for j in i + 1..disks.len() {
+                if disks[i].gap(&disks[j]) < tolerance {
+                    all.push((i, j));
+                }
+            }
+        }
+        assert_eq!(found, all, "tolerance {tolerance}");
+    }
+    // The deepest overlap too, with its pair.
+    let report = check_geometry(&packing, 0.0);
+    let mut deepest = (0.0, None);
+    for i in 0..disks.len() {
+        for j in i + 1..disks.len() {
+            let overlap = -disks[i].gap(&disks[j]);
+            if overlap > deepest.0 {
+                deepest = (overlap, Some((i, j)));
+            }
+        }
+    }
+    assert_eq!(report.max_overlap, deepest.0);
+    assert_eq!(report.worst_pair.map(|w| (w.a, w.b)), deepest.1);
+}
+
+#[test]
+fn a_heap_of_coincident_disks_fails_the_check_without_the_quadratic_scan() {
+    let disks = vec![Disk::new(10.0, 10.0, 1.0); 20_000];
+    let report = check_geometry(&packing_of(&disks, 20.0, 20.0), 0.0);
+    assert!(report.heaped);
+    assert!(!report.passes());
+    assert!(
+        report.verdict().contains("heaped on one another"),
+        "{}",
+        report.verdict()
+    );
+}
+
+#[test]
+fn the_unsupported_count_through_the_neighbour_search_is_the_scan_of_earlier_disks() {
+    for (preset, seed) in [("A", 1), ("B", 2), ("C", 3)] {
+        let packing = envelope_packing(preset, seed);
+        let disks = packing.disks();
+        let tolerance = 0.5;
+        let scanned: Vec<(usize, usize)> = disks
+            .iter()
+            .enumerate()
+            .filter_map(|(i, d)| {
+                let angles = support_angles(d, &disks[..i], &packing.box_spec, tolerance);
+                (!holds_up(&angles)).then_some((i, angles.len()))
+            })
+            .collect();
+        let found: Vec<(usize, usize)> = unsupported_disks(&packing, tolerance)
+            .iter()
+            .map(|u| (u.particle, u.supports))
+            .collect();
+        assert!(!scanned.is_empty(), "{preset} {seed}: no lid to compare");
+        assert_eq!(found, scanned, "{preset} {seed}");
+    }
+}
