@@ -162,11 +162,153 @@ pub struct RunInfo {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub draws_file: Option<String>,
     pub stop_rule: crate::deposition::StopRule,
-    /// The strategy's parameters (`--dx`, time step, ...).
+    /// The strategy's parameters (`--dx`, time step, ...): a small tree, read within
+    /// [`MAX_PARAMETER_VALUES`] values, and typed by [`Packing::validate`] for the strategies
+    /// grainpack knows.
+    #[serde(deserialize_with = "bounded_parameters")]
     pub parameters: serde_json::Value,
     pub stop_reason: StopReason,
     /// Trials consumed (deposited + discarded).
     pub trials: usize,
+}
+
+/// The most values (numbers, strings, entries of arrays and objects) `run.parameters` may hold:
+/// the strategies record a dozen; an untyped tree of a 51 MB array took 1.5 GB to read.
+pub const MAX_PARAMETER_VALUES: usize = 256;
+
+/// How deep `run.parameters` may nest, and how long its strings may be (bytes).
+const MAX_PARAMETER_DEPTH: usize = 4;
+const MAX_PARAMETER_TEXT: usize = 256;
+
+/// Reads `run.parameters` as a JSON tree of at most [`MAX_PARAMETER_VALUES`] values, refusing it
+/// as soon as it grows past that, so memory stays bounded whatever the file holds.
+fn bounded_parameters<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<serde_json::Value, D::Error> {
+    let budget = std::cell::Cell::new(MAX_PARAMETER_VALUES);
+    serde::de::DeserializeSeed::deserialize(
+        BoundedValue {
+            depth: 0,
+            budget: &budget,
+        },
+        d,
+    )
+}
+
+/// One value of [`bounded_parameters`], charged to the shared budget.
+#[derive(Clone, Copy)]
+struct BoundedValue<'a> {
+    depth: usize,
+    budget: &'a std::cell::Cell<usize>,
+}
+
+impl BoundedValue<'_> {
+    fn charge<E: serde::de::Error>(self) -> std::result::Result<(), E> {
+        match self.budget.get().checked_sub(1) {
+            Some(left) => {
+                self.budget.set(left);
+                Ok(())
+            }
+            None => Err(E::custom(format!(
+                "holds more than {MAX_PARAMETER_VALUES} values; a strategy's parameters are a few numbers"
+            ))),
+        }
+    }
+
+    fn inner<E: serde::de::Error>(self) -> std::result::Result<Self, E> {
+        if self.depth >= MAX_PARAMETER_DEPTH {
+            return Err(E::custom(format!(
+                "nests deeper than {MAX_PARAMETER_DEPTH} levels; a strategy's parameters are a few numbers"
+            )));
+        }
+        Ok(BoundedValue {
+            depth: self.depth + 1,
+            ..self
+        })
+    }
+}
+
+impl<'de> serde::de::DeserializeSeed<'de> for BoundedValue<'_> {
+    type Value = serde_json::Value;
+    fn deserialize<D: serde::Deserializer<'de>>(
+        self,
+        d: D,
+    ) -> std::result::Result<Self::Value, D::Error> {
+        d.deserialize_any(self)
+    }
+}
+
+impl<'de> serde::de::Visitor<'de> for BoundedValue<'_> {
+    type Value = serde_json::Value;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a strategy's parameters (a small JSON value)")
+    }
+
+    fn visit_bool<E: serde::de::Error>(self, v: bool) -> std::result::Result<Self::Value, E> {
+        self.charge()?;
+        Ok(v.into())
+    }
+    fn visit_i64<E: serde::de::Error>(self, v: i64) -> std::result::Result<Self::Value, E> {
+        self.charge()?;
+        Ok(v.into())
+    }
+    fn visit_u64<E: serde::de::Error>(self, v: u64) -> std::result::Result<Self::Value, E> {
+        self.charge()?;
+        Ok(v.into())
+    }
+    fn visit_f64<E: serde::de::Error>(self, v: f64) -> std::result::Result<Self::Value, E> {
+        self.charge()?;
+        Ok(serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, Into::into))
+    }
+    fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<Self::Value, E> {
+        self.charge()?;
+        if v.len() > MAX_PARAMETER_TEXT {
+            return Err(E::custom(format!(
+                "holds a string of {} bytes (at most {MAX_PARAMETER_TEXT})",
+                v.len()
+            )));
+        }
+        Ok(v.into())
+    }
+    fn visit_unit<E: serde::de::Error>(self) -> std::result::Result<Self::Value, E> {
+        self.charge()?;
+        Ok(serde_json::Value::Null)
+    }
+    fn visit_none<E: serde::de::Error>(self) -> std::result::Result<Self::Value, E> {
+        self.visit_unit()
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(
+        self,
+        mut seq: A,
+    ) -> std::result::Result<Self::Value, A::Error> {
+        self.charge()?;
+        let inner = self.inner()?;
+        let mut items = Vec::new();
+        while let Some(v) = seq.next_element_seed(inner)? {
+            items.push(v);
+        }
+        Ok(serde_json::Value::Array(items))
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(
+        self,
+        mut map: A,
+    ) -> std::result::Result<Self::Value, A::Error> {
+        self.charge()?;
+        let inner = self.inner()?;
+        let mut entries = serde_json::Map::new();
+        while let Some(key) = map.next_key::<String>()? {
+            if key.len() > MAX_PARAMETER_TEXT {
+                return Err(serde::de::Error::custom(format!(
+                    "has a key of {} bytes (at most {MAX_PARAMETER_TEXT})",
+                    key.len()
+                )));
+            }
+            let value = map.next_value_seed(inner)?;
+            entries.insert(key, value);
+        }
+        Ok(serde_json::Value::Object(entries))
+    }
 }
 
 /// A packing file's content. Unknown fields are refused at every level, as in the other files.
@@ -371,6 +513,46 @@ impl Packing {
                 return Err(bad("run.parameters.dx".into(), reason));
             }
         }
+        if let Some(run) = &self.run {
+            typed_parameters(&self.method, &run.parameters).map_err(|(field, reason)| {
+                bad(format!("run.parameters{}", field_suffix(&field)), reason)
+            })?;
+        }
         Ok(())
+    }
+}
+
+/// Parses `parameters` as the parameters of the strategy `method` records, refusing unknown
+/// fields as every file does; a method grainpack does not know (a library user's own strategy)
+/// keeps its bounded tree. On failure: the field within `run.parameters` (empty for the whole)
+/// and why.
+fn typed_parameters(
+    method: &str,
+    parameters: &serde_json::Value,
+) -> std::result::Result<(), (String, String)> {
+    fn parse<T: serde::de::DeserializeOwned>(
+        v: &serde_json::Value,
+    ) -> std::result::Result<(), (String, String)> {
+        serde_path_to_error::deserialize::<_, T>(v)
+            .map(|_| ())
+            .map_err(|e| (e.path().to_string(), e.into_inner().to_string()))
+    }
+    use crate::deposition::{EnvelopeParams, RigidBodyParams, RollingParams};
+    match method {
+        "envelope" => parse::<EnvelopeParams>(parameters),
+        "rapier" => parse::<RigidBodyParams>(parameters),
+        "rolling" => parse::<RollingParams>(parameters),
+        _ => Ok(()),
+    }
+}
+
+/// `.field` after `run.parameters`, or nothing for the whole value (serde's path is `.` then).
+fn field_suffix(path: &str) -> String {
+    if path.is_empty() || path == "." {
+        String::new()
+    } else if path.starts_with('[') {
+        path.to_string()
+    } else {
+        format!(".{path}")
     }
 }

@@ -11,7 +11,7 @@ use grainpack::packing::{BoxSpec, ContactTarget, Packing, Particle};
 use grainpack::validate::{check_geometry, holds_up, support_angles, unsupported_disks};
 use tempfile::TempDir;
 
-use crate::common::{envelope_packing, grainpack, stderr, stdout};
+use crate::common::{envelope_packing, grainpack, stderr};
 
 /// A packing of `disks` in a box of `width` × `height`, drawn in order.
 fn packing_of(disks: &[Disk], width: f64, height: f64) -> Packing {
@@ -164,4 +164,80 @@ fn the_unsupported_count_through_the_neighbour_search_is_the_scan_of_earlier_dis
         assert!(!scanned.is_empty(), "{preset} {seed}: no lid to compare");
         assert_eq!(found, scanned, "{preset} {seed}");
     }
+}
+
+/// A one-disk packing of `method` written by `pack`, as JSON for editing, in `dir/name`.
+fn one_disk_packing(dir: &Path, method: &str) -> serde_json::Value {
+    let out = grainpack(
+        dir,
+        &[
+            "pack",
+            "--method",
+            method,
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "--max-particles",
+            "1",
+            "-o",
+            "one.json",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    serde_json::from_str(&fs::read_to_string(dir.join("one.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn a_huge_parameters_tree_is_refused_as_it_is_read() {
+    // Read into an untyped tree, a 51 MB array took 1.5 GB; the reader now stops at the bound.
+    let dir = TempDir::new().unwrap();
+    let mut p = one_disk_packing(dir.path(), "envelope");
+    p["run"]["parameters"] = serde_json::json!(vec![0; 10_000]);
+    fs::write(dir.path().join("big.json"), p.to_string()).unwrap();
+    fails_with(
+        dir.path(),
+        &["check", "big.json"],
+        "holds more than 256 values",
+    );
+    let mut p = one_disk_packing(dir.path(), "envelope");
+    p["run"]["parameters"] = serde_json::json!({"dx": 0.5, "deep": [[[[[1]]]]]});
+    fs::write(dir.path().join("deep.json"), p.to_string()).unwrap();
+    fails_with(dir.path(), &["check", "deep.json"], "nests deeper than 4");
+}
+
+#[test]
+fn an_unknown_field_in_a_strategys_parameters_is_refused() {
+    let dir = TempDir::new().unwrap();
+    for (method, field) in [
+        ("envelope", "dx"),
+        ("rapier", "contact_hz"),
+        ("rolling", "max_events"),
+    ] {
+        let mut p = one_disk_packing(dir.path(), method);
+        assert!(p["run"]["parameters"].get(field).is_some(), "{method}");
+        p["run"]["parameters"]["typo"] = serde_json::json!(1);
+        fs::write(dir.path().join("typo.json"), p.to_string()).unwrap();
+        fails_with(
+            dir.path(),
+            &["check", "typo.json"],
+            "run.parameters.typo: unknown field `typo`",
+        );
+        // A wrong type names its field too.
+        let mut p = one_disk_packing(dir.path(), method);
+        p["run"]["parameters"][field] = serde_json::json!([1]);
+        fs::write(dir.path().join("type.json"), p.to_string()).unwrap();
+        fails_with(
+            dir.path(),
+            &["analyze", "type.json"],
+            &format!("run.parameters.{field}"),
+        );
+    }
+    // A strategy grainpack does not know keeps its own (bounded) parameters.
+    let mut p = one_disk_packing(dir.path(), "envelope");
+    p["method"] = serde_json::json!("mine");
+    p["run"]["parameters"] = serde_json::json!({"stiffness": 3, "mode": "slow"});
+    fs::write(dir.path().join("mine.json"), p.to_string()).unwrap();
+    let out = grainpack(dir.path(), &["check", "mine.json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
 }

@@ -42,6 +42,7 @@ pub const DEFAULT_DX: Mm = 0.5;
 
 /// Parameters of the envelope strategy.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct EnvelopeParams {
     /// Grid spacing Δx, mm (`--dx`, default 0.5, the paper's).
     pub dx: Mm,

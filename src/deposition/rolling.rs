@@ -82,6 +82,7 @@ pub enum RollOff {
 
 /// Parameters of the rolling strategy, recorded in the packing file's `run.parameters`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RollingParams {
     /// δ: obstacles whose surface is within this gap of the disk's count as touching at an event,
     /// mm (default 1e-10; raised internally to 1e-14 of the box width plus the height, so it
