@@ -38,11 +38,11 @@ pub enum Command {
 /// The largest `sample --count`.
 pub const MAX_COUNT: u64 = 10_000_000;
 /// The largest `--max-discards`.
-pub const MAX_DISCARDS: u64 = 1_000_000;
+pub const MAX_DISCARDS: u64 = grainpack::deposition::MAX_DISCARDS as u64;
 /// The largest `--max-particles`.
-pub const MAX_PARTICLES: u64 = 10_000_000;
+pub const MAX_PARTICLES: u64 = grainpack::deposition::MAX_PARTICLES as u64;
 /// The largest `pack --max-steps`.
-pub const MAX_STEPS: u64 = 1_000_000;
+pub const MAX_STEPS: u64 = grainpack::deposition::MAX_STEPS as u64;
 /// The largest `pack --max-events`.
 pub const MAX_EVENTS: u64 = 1_000_000;
 /// The largest `compare --threads`.

@@ -105,10 +105,20 @@ impl Grading {
             ));
         }
         let grading: Grading = crate::io::read_json(path)?;
-        grading.validate().map_err(|e| match e {
-            Error::InvalidGrading { field, reason, .. } => Error::file(path, field, reason),
-            other => other,
-        })?;
+        grading.validate().map_err(in_file(path))?;
+        Ok(grading)
+    }
+
+    /// [`Grading::from_preset_or_file`] checked against a box of `width`
+    /// ([`Grading::check_fits_width`]); a file's class too wide is named by the file, not by the
+    /// grading's `name`.
+    pub fn from_preset_or_file_for_width(spec: &str, width: Mm) -> Result<Grading> {
+        let grading = Grading::from_preset_or_file(spec)?;
+        let fits = grading.check_fits_width(width);
+        match Grading::preset(spec) {
+            Some(_) => fits,
+            None => fits.map_err(in_file(Path::new(spec))),
+        }?;
         Ok(grading)
     }
 
@@ -239,5 +249,13 @@ impl Grading {
                 (c.diameter, sum)
             })
             .collect()
+    }
+}
+
+/// A grading file's complaint named by the file: `g.json: classes[0].diameter: …`.
+fn in_file(path: &Path) -> impl Fn(Error) -> Error + '_ {
+    move |e| match e {
+        Error::InvalidGrading { field, reason, .. } => Error::file(path, field, reason),
+        other => other,
     }
 }

@@ -241,3 +241,90 @@ fn an_unknown_field_in_a_strategys_parameters_is_refused() {
     let out = grainpack(dir.path(), &["check", "mine.json"]);
     assert!(out.status.success(), "{}", stderr(&out));
 }
+
+#[test]
+fn every_scenario_count_is_bounded_and_checked_before_the_run() {
+    let dir = TempDir::new().unwrap();
+    fs::write(
+        dir.path().join("wide.json"),
+        r#"{"name": "my sand", "classes": [{"diameter": 300.0, "percent": 100.0}]}"#,
+    )
+    .unwrap();
+    let head = "name = \"x\"\ngradings = [\"A\"]\nstrategies = [\"envelope\"]\n";
+    let seeds = "seeds = { first = 1, count = 2 }\n";
+    let many_dx = format!("[sweep]\ndx = [{}]\n", vec!["1.0"; 101].join(", "));
+    let cases: Vec<(String, &str)> = vec![
+        (format!("{head}seeds = {{ first = 1, count = 1000000000 }}\n"), "seeds.count: must be within 1-10000, got 1000000000"),
+        (format!("{head}{seeds}[sweep]\nseeds = {{ first = 1, count = 20000 }}\n"), "sweep.seeds.count"),
+        (format!("{head}{seeds}[failures]\nkonishi_seed_pairs = 9000000000000000000\n"), "failures.konishi_seed_pairs: must be at most 100000"),
+        (format!("{head}{seeds}[failures]\nkonishi_numbers_needed = 1000000000000\n"), "failures.konishi_numbers_needed: must be at most 200000"),
+        // The one validator of --max-steps.
+        (format!("{head}{seeds}[failures]\nshort_max_steps = 1000001\n"), "failures.short_max_steps: --max-steps: must be within 1-1000000"),
+        (format!("{head}{seeds}max_discards = 1000001\n"), "max_discards: --max-discards: must be within 1-1000000"),
+        (format!("{head}{seeds}[agreement]\ngallery = 1000000000\n"), "agreement.gallery: must be at most 100"),
+        (format!("{head}{seeds}{many_dx}"), "sweep.dx: has 101 entries, at most 100"),
+        (format!("{head}{seeds}[failures]\ncoarse_solver = {{ steps_per_second = 30.0, contact_hz = 1e300 }}\n"), "contact_hz: must be at most 1000000 Hz (the finest time step's rate), got 1e300"),
+        // A box too low for any disk, before the run rather than "no particles" after it.
+        (format!("{head}{seeds}[box]\nwidth = 250.0\nheight = 1.0\noverfill = 0.0\n"), "box.height: H + ΔH = 1 mm is lower than the smallest disk of gradings[0]"),
+        // A grading file's class too wide is named by the file, not by the grading's name.
+        ("name = \"x\"\ngradings = [\"wide.json\"]\nstrategies = [\"envelope\"]\nseeds = { first = 1, count = 2 }\n".to_string(), "gradings[0]: "),
+    ];
+    for (i, (text, needle)) in cases.iter().enumerate() {
+        let path = dir.path().join(format!("s{i}.toml"));
+        fs::write(&path, text).unwrap();
+        let err = grainpack::compare::scenario::Scenario::load(&path)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(needle), "{needle}: {err}");
+    }
+    let err = grainpack::compare::scenario::Scenario::load(&dir.path().join("s10.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("wide.json: classes[0].diameter: 300 mm is not narrower")
+            && !err.contains("my sand"),
+        "{err}"
+    );
+    // The run itself refuses the low box at once, naming the field.
+    fails_with(dir.path(), &["compare", "s9.toml"], "box.height");
+}
+
+#[test]
+fn a_grading_file_too_wide_for_the_box_is_named_by_the_file() {
+    let dir = TempDir::new().unwrap();
+    fs::write(
+        dir.path().join("g.json"),
+        r#"{"name": "my sand", "classes": [{"diameter": 20.0, "percent": 100.0}]}"#,
+    )
+    .unwrap();
+    for command in [&["pack"][..], &["sample", "--count", "3"]] {
+        let args = [
+            command,
+            &["--grading", "g.json", "--seed", "1", "--width", "10"],
+        ]
+        .concat();
+        let err = fails_with(
+            dir.path(),
+            &args,
+            "g.json: classes[0].diameter: 20 mm is not narrower than the box (--width 10)",
+        );
+        assert!(!err.contains("my sand"), "{err}");
+    }
+}
+
+#[test]
+fn a_run_without_a_particle_count_stops_at_the_documented_limit() {
+    use grainpack::deposition::{StopRule, MAX_PARTICLES};
+    // A 1 mm grading in a tall box grew until the allocator aborted; the limit now ends it
+    // (measured by hand at 10⁷ disks: README, Limits).
+    assert_eq!(StopRule::default().particle_limit(), MAX_PARTICLES);
+    let over = StopRule {
+        max_particles: Some(MAX_PARTICLES + 1),
+        ..StopRule::default()
+    };
+    assert!(over
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("--max-particles: must be at most 10000000"));
+}

@@ -126,7 +126,7 @@ pub fn draw_source(
     width: Mm,
 ) -> Result<DrawSource> {
     Error::check_length("--width", width, false)?;
-    let grading = Grading::from_preset_or_file(grading)?;
+    let grading = Grading::from_preset_or_file_for_width(grading, width)?;
     let seed = Seed::parse(rng, seed)?;
     DrawSource::new(grading, rng, seed, width)
 }

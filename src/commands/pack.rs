@@ -7,14 +7,14 @@ use grainpack::analysis::{default_contact_tolerance, detect_contacts};
 use grainpack::compare::Progress;
 use grainpack::deposition::{
     deposit, replay, Deposition, EnvelopeDeposition, EnvelopeParams, PileMode, RigidBodyDeposition,
-    RigidBodyParams, RollingDeposition, RollingParams, StopRule,
+    RigidBodyParams, RollingDeposition, RollingParams, StopRule, MAX_PARTICLES,
 };
 use grainpack::error::Error;
 use grainpack::io::{
     packing_to_lammps, packing_to_vtk, read_packing, write_packing_csv, write_packing_json,
     Content, Output,
 };
-use grainpack::packing::{scaled_discards, BoxSpec};
+use grainpack::packing::{scaled_discards, BoxSpec, StopReason};
 use grainpack::Mm;
 
 use crate::cli::{Method, PackArgs, PackingFormat};
@@ -81,6 +81,15 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
         packing.contacts =
             Some(detect_contacts(&packing, tolerance).map_err(|e| e.for_flag("--contacts"))?);
         packing.contact_tolerance = Some(tolerance);
+    }
+    let stopped_at_limit = packing
+        .run
+        .as_ref()
+        .is_some_and(|r| r.stop_reason == StopReason::MaxParticles);
+    if stopped_at_limit && args.box_args.max_particles.is_none() {
+        eprintln!(
+            "warning: stopped at {MAX_PARTICLES} disks, the most a packing may hold (see --max-particles)"
+        );
     }
     if !packing.unsettled.is_empty() {
         eprintln!(

@@ -201,8 +201,11 @@ fn overlapping_pairs(packing: &Packing, depth: impl Fn(&Disk, &Disk) -> Mm) -> u
     n
 }
 
+/// The longest life of a middle-product seed pair the failure study follows, numbers.
+pub(crate) const KONISHI_LIFE_LIMIT: u64 = 200_000;
+
 fn degeneration(settings: &super::scenario::FailureSettings) -> GeneratorDegeneration {
-    const LIMIT: u64 = 200_000;
+    const LIMIT: u64 = KONISHI_LIFE_LIMIT;
     // Seed pairs drawn from pcg seed 0: reproducible, and independent of the generator tested.
     let mut pairs = Seed::Pcg(0).generator();
     let mut lives = Vec::new();

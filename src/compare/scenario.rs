@@ -44,6 +44,18 @@ impl StrategyName {
     }
 }
 
+/// The most seeds of a range (`seeds.count` and the studies'): 500 times the paper scenario's
+/// 20, while the runs' records (allocated up front) stay small; 10⁹ tried 3.2 GB.
+pub const MAX_SEEDS: usize = 10_000;
+
+/// The most entries of a scenario's lists (gradings, grid spacings, solver settings, widths,
+/// classes) and of the gallery: each entry is a set of runs.
+pub const MAX_LIST: usize = 100;
+
+/// The most middle-product seed pairs the failure study tries (each follows up to
+/// [`crate::compare::failures::KONISHI_LIFE_LIMIT`] numbers): 50 times the paper's 2000.
+pub const MAX_KONISHI_SEED_PAIRS: usize = 100_000;
+
 /// Seeds `first`, `first + 1`, …, `first + count − 1` of the pcg generator.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -390,6 +402,18 @@ impl Scenario {
         Grading::from_preset_or_file(&self.base_dir.join(spec).to_string_lossy())
     }
 
+    /// [`Scenario::grading`] checked against a box of `width`, a file's class too wide named by
+    /// the file.
+    fn grading_for_width(&self, spec: &str, width: Mm) -> Result<Grading> {
+        match Grading::preset(spec) {
+            Some(g) => g.check_fits_width(width).map(|_| g),
+            None => Grading::from_preset_or_file_for_width(
+                &self.base_dir.join(spec).to_string_lossy(),
+                width,
+            ),
+        }
+    }
+
     /// The failure probe's extreme grading as a [`Grading`].
     pub fn extreme_grading(&self) -> Grading {
         Grading {
@@ -402,6 +426,30 @@ impl Scenario {
                 .map(|&(diameter, percent)| crate::grading::SizeClass { diameter, percent })
                 .collect(),
         }
+    }
+
+    /// Refuses a box too low for any disk of `grading` (named by `field`): every packing would
+    /// be empty, and the run would fail only at its end.
+    fn check_fits_height(&self, path: &Path, grading: &Grading, field: &str) -> Result<()> {
+        let smallest = grading
+            .classes
+            .iter()
+            .filter(|c| c.percent > 0.0)
+            .map(|c| c.diameter)
+            .fold(f64::INFINITY, f64::min);
+        let ceiling = self.box_spec.ceiling();
+        if smallest > ceiling {
+            return Err(Error::file(
+                path,
+                "box.height",
+                format!(
+                    "H + ΔH = {} mm is lower than the smallest disk of {field} ({} mm): no disk can be deposited",
+                    num(ceiling),
+                    num(smallest)
+                ),
+            ));
+        }
+        Ok(())
     }
 
     fn validate(&self, path: &Path) -> Result<()> {
@@ -471,10 +519,10 @@ impl Scenario {
                 if self.boundary.enabled { 2 } else { 0 },
             ),
         ] {
-            if range.count < min {
+            if range.count < min || range.count > MAX_SEEDS {
                 return Err(bad(
                     &format!("{field}.count"),
-                    format!("must be at least {min}"),
+                    format!("must be within {min}-{MAX_SEEDS}, got {}", range.count),
                 ));
             }
             if range.first.checked_add(range.count as u64).is_none() {
@@ -505,8 +553,28 @@ impl Scenario {
                 ),
             ));
         }
-        if self.max_discards == 0 || self.max_discards > 1_000_000 {
-            return Err(bad("max_discards", "must be within 1-1000000".into()));
+        self.stop_rule()
+            .validate()
+            .map_err(under("max_discards".into()))?;
+        if self.agreement.gallery > MAX_LIST {
+            return Err(bad(
+                "agreement.gallery",
+                format!("must be at most {MAX_LIST}, got {}", self.agreement.gallery),
+            ));
+        }
+        for (field, len) in [
+            ("gradings", self.gradings.len()),
+            ("sweep.dx", self.sweep.dx.len()),
+            ("sweep.rapier", self.sweep.rapier.len()),
+            ("boundary.widths", self.boundary.widths.len()),
+            (
+                "failures.extreme_grading",
+                self.failures.extreme_grading.len(),
+            ),
+        ] {
+            if len > MAX_LIST {
+                return Err(bad(field, format!("has {len} entries, at most {MAX_LIST}")));
+            }
         }
         self.box_spec.validate().map_err(|e| {
             let field = match &e {
@@ -539,8 +607,10 @@ impl Scenario {
             ),
         ];
         for (field, g, width) in gradings.chain(studies) {
-            let grading = self.grading(g).map_err(under(field.clone()))?;
-            grading.check_fits_width(width).map_err(under(field))?;
+            let grading = self
+                .grading_for_width(g, width)
+                .map_err(under(field.clone()))?;
+            self.check_fits_height(path, &grading, &field)?;
         }
         let positive = |field: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
@@ -628,9 +698,12 @@ impl Scenario {
             }
         }
         if self.failures.enabled {
-            if self.failures.short_max_steps == 0 {
-                return Err(bad("failures.short_max_steps", "must be at least 1".into()));
+            crate::deposition::RigidBodyParams {
+                max_steps: self.failures.short_max_steps,
+                ..Default::default()
             }
+            .validate()
+            .map_err(under("failures.short_max_steps".into()))?;
             let extreme = self.extreme_grading();
             extreme
                 .validate()
@@ -638,6 +711,26 @@ impl Scenario {
             extreme
                 .check_fits_width(self.box_spec.width)
                 .map_err(under("failures.extreme_grading".into()))?;
+            self.check_fits_height(path, &extreme, "failures.extreme_grading")?;
+            if self.failures.konishi_seed_pairs > MAX_KONISHI_SEED_PAIRS {
+                return Err(bad(
+                    "failures.konishi_seed_pairs",
+                    format!(
+                        "must be at most {MAX_KONISHI_SEED_PAIRS}, got {}",
+                        self.failures.konishi_seed_pairs
+                    ),
+                ));
+            }
+            let needed = self.failures.konishi_numbers_needed;
+            if needed > crate::compare::failures::KONISHI_LIFE_LIMIT {
+                return Err(bad(
+                    "failures.konishi_numbers_needed",
+                    format!(
+                        "must be at most {} (the longest life the probe follows), got {needed}",
+                        crate::compare::failures::KONISHI_LIFE_LIMIT
+                    ),
+                ));
+            }
         }
         Ok(())
     }

@@ -26,8 +26,8 @@ pub use pile::{highest_boundary_line, offset_circle_height, Pile, MAX_COLUMNS};
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
 pub(crate) use rigid_body::World;
 pub use rigid_body::{
-    crest_nudge_direction, PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY,
-    MAX_CREST_NUDGES, MAX_DT, MIN_DT,
+    crest_nudge_direction, PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY, MAX_CONTACT_HZ,
+    MAX_CREST_NUDGES, MAX_DT, MAX_STEPS, MIN_DT,
 };
 pub use rolling::{RollOff, RollingDeposition, RollingParams};
 
@@ -91,15 +91,37 @@ impl Default for StopRule {
     }
 }
 
+/// The most disks a packing may hold (`--max-particles`, and where no count is given): at the
+/// limit a packing file is about 1 GB, and `analyze`, `check` and `render` stay within a few GB
+/// (README, Limits). Without it a 1 mm grading in a tall box grew until the allocator aborted.
+pub const MAX_PARTICLES: usize = 10_000_000;
+
+/// The largest discard count (`--max-discards`, a scenario's `max_discards`).
+pub const MAX_DISCARDS: usize = 1_000_000;
+
 impl StopRule {
+    /// Checks both counts against their bounds: at least 1, at most [`MAX_DISCARDS`] and
+    /// [`MAX_PARTICLES`].
     pub fn validate(&self) -> Result<()> {
-        if self.max_discards == 0 {
-            return Err(Error::flag("--max-discards", "must be at least 1"));
+        if !(1..=MAX_DISCARDS).contains(&self.max_discards) {
+            return Err(Error::flag(
+                "--max-discards",
+                format!("must be within 1-{MAX_DISCARDS}, got {}", self.max_discards),
+            ));
         }
-        if self.max_particles == Some(0) {
-            return Err(Error::flag("--max-particles", "must be at least 1"));
+        match self.max_particles {
+            Some(0) => Err(Error::flag("--max-particles", "must be at least 1")),
+            Some(n) if n > MAX_PARTICLES => Err(Error::flag(
+                "--max-particles",
+                format!("must be at most {MAX_PARTICLES}, got {n}"),
+            )),
+            _ => Ok(()),
         }
-        Ok(())
+    }
+
+    /// The deposited disks after which the run stops: `max_particles`, else [`MAX_PARTICLES`].
+    pub fn particle_limit(&self) -> usize {
+        self.max_particles.unwrap_or(MAX_PARTICLES)
     }
 }
 
@@ -126,10 +148,7 @@ where
     let mut draws = draws.into_iter().enumerate();
     let mut trials = 0;
     let stop_reason = loop {
-        if stop_rule
-            .max_particles
-            .is_some_and(|max| packing.particles.len() >= max)
-        {
+        if packing.particles.len() >= stop_rule.particle_limit() {
             break StopReason::MaxParticles;
         }
         let Some((index, draw)) = draws.next() else {
@@ -178,7 +197,14 @@ where
         generator: crate::io::generator_string(),
         draws: None,
         draws_file: None,
-        stop_rule: *stop_rule,
+        // A run stopped by the limit, not a given count, records the limit it met.
+        stop_rule: StopRule {
+            max_particles: match stop_reason {
+                StopReason::MaxParticles => Some(stop_rule.particle_limit()),
+                _ => stop_rule.max_particles,
+            },
+            ..*stop_rule
+        },
         parameters: strategy.parameters(),
         stop_reason,
         trials,

@@ -217,6 +217,16 @@ impl RigidBodyParams {
             ));
         }
         positive("rigid-body parameter contact_hz", self.contact_hz)?;
+        if self.contact_hz > MAX_CONTACT_HZ {
+            return Err(Error::flag(
+                "rigid-body parameter contact_hz",
+                format!(
+                    "must be at most {} Hz (the finest time step's rate), got {}",
+                    crate::error::num(MAX_CONTACT_HZ),
+                    crate::error::num(self.contact_hz)
+                ),
+            ));
+        }
         positive(
             "rigid-body parameter contact_damping_ratio",
             self.contact_damping_ratio,
@@ -245,12 +255,23 @@ impl RigidBodyParams {
                 "must be at least 1",
             ));
         }
-        if self.max_steps == 0 {
-            return Err(Error::flag("--max-steps", "must be at least 1"));
+        if !(1..=MAX_STEPS).contains(&self.max_steps) {
+            return Err(Error::flag(
+                "--max-steps",
+                format!("must be within 1-{MAX_STEPS}, got {}", self.max_steps),
+            ));
         }
         Ok(())
     }
 }
+
+/// The largest step limit (`--max-steps`, the failure study's `short_max_steps`): 10⁶ steps,
+/// over half an hour of simulated fall at the default time step.
+pub const MAX_STEPS: usize = 1_000_000;
+
+/// The stiffest contacts, Hz: as many as the finest time step's steps per second
+/// ([`MIN_DT`]); a stiffer constraint is not resolved by any step.
+pub const MAX_CONTACT_HZ: f64 = 1e6;
 
 /// The shortest time step, s (10⁶ steps per second; a disk's fall then outlasts any step limit).
 pub const MIN_DT: f64 = 1e-6;
