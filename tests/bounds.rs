@@ -11,7 +11,7 @@ use grainpack::packing::{BoxSpec, ContactTarget, Packing, Particle};
 use grainpack::validate::{check_geometry, holds_up, support_angles, unsupported_disks};
 use tempfile::TempDir;
 
-use crate::common::{envelope_packing, grainpack, stderr};
+use crate::common::{envelope_packing, grainpack, stderr, stdout};
 
 /// A packing of `disks` in a box of `width` × `height`, drawn in order.
 fn packing_of(disks: &[Disk], width: f64, height: f64) -> Packing {
@@ -327,4 +327,116 @@ fn a_run_without_a_particle_count_stops_at_the_documented_limit() {
         .unwrap_err()
         .to_string()
         .contains("--max-particles: must be at most 10000000"));
+}
+
+#[test]
+fn render_draws_the_contacts_analyze_and_contacts_count() {
+    // It detected at 0.05 mm, not at the envelope's Δx: 56 lines against 72 contacts.
+    let dir = TempDir::new().unwrap();
+    let run = |args: &[&str]| {
+        let out = grainpack(dir.path(), args);
+        assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+        out
+    };
+    run(&["pack", "--grading", "A", "--seed", "1", "-o", "p.json"]);
+    run(&["render", "p.json", "--contacts", "-o", "c.svg"]);
+    run(&["render", "p.json", "-o", "plain.svg"]);
+    let csv = stdout(&run(&["contacts", "p.json", "--format", "csv"]));
+    let contacts = csv.lines().count() - 1;
+    let lines = |name: &str| {
+        fs::read_to_string(dir.path().join(name))
+            .unwrap()
+            .matches("<line")
+            .count()
+    };
+    assert!(contacts > 60, "{contacts}");
+    assert_eq!(lines("c.svg") - lines("plain.svg"), contacts);
+}
+
+#[test]
+fn numbers_a_user_gave_are_echoed_in_short_form() {
+    let dir = TempDir::new().unwrap();
+    let err = fails_with(
+        dir.path(),
+        &["pack", "--grading", "A", "--seed", "1", "--dx", "1e300"],
+        "--dx 1e300)",
+    );
+    assert!(err.len() < 200, "{err}");
+    // A radius of 5e-324 in the grading lines of analyze.
+    let mut p = one_disk_packing(dir.path(), "envelope");
+    let second = p["particles"][0].clone();
+    let mut tiny = second.clone();
+    tiny["r"] = serde_json::json!(5e-324);
+    tiny["draw"] = serde_json::json!(7);
+    p["particles"] = serde_json::json!([second, tiny]);
+    fs::write(dir.path().join("tiny.json"), p.to_string()).unwrap();
+    let out = grainpack(dir.path(), &["analyze", "tiny.json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(text.contains("  d 1e-323 mm: result"), "{text}");
+    assert!(text.lines().all(|l| l.len() < 200), "{text}");
+}
+
+#[test]
+fn exactly_a_million_grid_points_are_accepted() {
+    // 150 / 0.00015 is 1000000.0000000001 in floating point.
+    let dir = TempDir::new().unwrap();
+    let ok = grainpack(
+        dir.path(),
+        &[
+            "pack",
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "--width",
+            "150",
+            "--dx",
+            "0.00015",
+            "--max-particles",
+            "1",
+            "-o",
+            "p.json",
+        ],
+    );
+    assert!(ok.status.success(), "{}", stderr(&ok));
+    fails_with(
+        dir.path(),
+        &[
+            "pack",
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "--width",
+            "150",
+            "--dx",
+            "0.000149",
+            "--max-particles",
+            "1",
+            "-o",
+            "p.json",
+        ],
+        "--dx: 0.000149 mm puts more than 1000000 grid points across the 150 mm box",
+    );
+}
+
+#[test]
+fn the_physics_check_refuses_a_threshold_no_run_can_resolve() {
+    // A threshold of 1e300 with a 1e299 nudge reported ok while the nudged runs turned NaN.
+    let dir = TempDir::new().unwrap();
+    one_disk_packing(dir.path(), "envelope");
+    fails_with(
+        dir.path(),
+        &[
+            "check",
+            "--physics",
+            "--threshold",
+            "1e300",
+            "--nudge",
+            "1e299",
+            "one.json",
+        ],
+        "--threshold: must be a positive number of mm up to 1000000, got 1e300",
+    );
 }

@@ -157,7 +157,10 @@ fn summary(name: &str, method: &str, a: &Analysis) -> String {
         let _ = writeln!(
             s,
             "  d {:>5} mm: result {:>5.1}, target {:>5}  ({} particles)",
-            p.diameter_mm, p.result_percent_finer, t, p.count
+            num(p.diameter_mm),
+            p.result_percent_finer,
+            t,
+            p.count
         );
     }
     s

@@ -41,8 +41,8 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     }
     let mut packing = read_packing(&args.file)?;
     if args.contacts && packing.contacts.is_none() {
-        let tolerance = grainpack::analysis::DEFAULT_CONTACT_TOLERANCE
-            .min(grainpack::analysis::max_contact_tolerance(&packing));
+        // The tolerance `analyze` and `contacts` use (the envelope's Δx for its packings).
+        let tolerance = grainpack::analysis::default_contact_tolerance(&packing);
         packing.contacts = Some(
             grainpack::analysis::detect_contacts(&packing, tolerance)
                 .map_err(|e| e.for_flag("--contacts"))?,

@@ -14,7 +14,7 @@ use super::progress::Progress;
 use super::scenario::{Scenario, StrategyName};
 use crate::deposition::{EnvelopeDeposition, RigidBodyDeposition, RigidBodyParams};
 use crate::draws::DrawSource;
-use crate::error::{Error, Result};
+use crate::error::{num, Error, Result};
 use crate::geometry::Disk;
 use crate::grading::Grading;
 use crate::packing::Packing;
@@ -337,7 +337,7 @@ pub fn run_failures(
         grading: settings
             .extreme_grading
             .iter()
-            .map(|(d, p)| format!("{d} mm {p} %"))
+            .map(|&(d, p)| format!("{} mm {} %", num(d), num(p)))
             .collect::<Vec<_>>()
             .join(", "),
         size_ratio: diameters.last().copied().unwrap_or(1.0)

@@ -111,7 +111,11 @@ impl SolverSetting {
 
     /// `1/480 s, 960 Hz`.
     pub fn label(&self) -> String {
-        format!("1/{} s, {} Hz", self.steps_per_second, self.contact_hz)
+        format!(
+            "1/{} s, {} Hz",
+            num(self.steps_per_second),
+            num(self.contact_hz)
+        )
     }
 }
 

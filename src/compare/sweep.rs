@@ -282,7 +282,7 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
         let default = dx == EnvelopeParams::default().dx;
         curve.push(point(
             "envelope",
-            format!("dx {dx} mm"),
+            format!("dx {} mm", crate::error::num(dx)),
             1.0 / dx,
             default,
             run,

@@ -69,15 +69,18 @@ impl EnvelopeParams {
     /// the grid, so a tiny Δx would run for hours. Used by `--dx` and the scenario's `sweep.dx`.
     pub fn check_grid(&self, width: Mm) -> Result<()> {
         self.validate()?;
-        if width / self.dx > MAX_GRID_POINTS {
+        // Counted in integers, as the walk indexes them (m = floor(x / Δx)): 150 / 0.00015 is
+        // 1000000.0000000001 in floating point but exactly 10⁶ grid points.
+        // (An infinite quotient saturates to u64::MAX.)
+        let points = (width / self.dx).floor() as u64;
+        if points > MAX_GRID_POINTS {
             return Err(Error::flag(
                 "--dx",
                 format!(
-                    "{} mm puts more than {} grid points across the {} mm box; use --dx {} or more",
+                    "{} mm puts more than {MAX_GRID_POINTS} grid points across the {} mm box; use --dx {} or more",
                     num(self.dx),
-                    num(MAX_GRID_POINTS),
                     num(width),
-                    num(width / MAX_GRID_POINTS)
+                    num(width / MAX_GRID_POINTS as f64)
                 ),
             ));
         }
@@ -86,7 +89,7 @@ impl EnvelopeParams {
 }
 
 /// The most grid points the envelope may have across the box.
-pub const MAX_GRID_POINTS: f64 = 1e6;
+pub const MAX_GRID_POINTS: u64 = 1_000_000;
 
 /// The paper's envelope deposition (`--method envelope`).
 #[derive(Clone, Debug, Default)]
@@ -204,8 +207,10 @@ impl Deposition for EnvelopeDeposition {
         let dx = self.params.dx;
         let (lo, hi) = grid_limits(&pile.box_spec, r, dx).ok_or_else(|| {
             Error::deposition(format!(
-                "a disk of radius {r} mm has no grid point between the walls (--width {}, --dx {dx})",
-                pile.box_spec.width
+                "a disk of radius {} mm has no grid point between the walls (--width {}, --dx {})",
+                num(r),
+                num(pile.box_spec.width),
+                num(dx)
             ))
         })?;
         let start = start_index(drop_x, dx, (lo, hi));

@@ -160,7 +160,8 @@ where
         if draw.diameter >= box_spec.width {
             return Err(Error::deposition(format!(
                 "diameter {} mm is not narrower than the box (--width {})",
-                draw.diameter, box_spec.width
+                crate::error::num(draw.diameter),
+                crate::error::num(box_spec.width)
             ))
             .with_draw(index));
         }

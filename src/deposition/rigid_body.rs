@@ -684,7 +684,11 @@ impl Escape {
         match self {
             Escape::NonFinite => "got a non-finite position".to_string(),
             Escape::LeftBox { x, y } => {
-                format!("left the box (centre at x = {x:.3}, y = {y:.3} mm)")
+                format!(
+                    "left the box (centre at x = {}, y = {} mm)",
+                    crate::error::fixed(*x, 3),
+                    crate::error::fixed(*y, 3)
+                )
             }
         }
     }
@@ -855,8 +859,9 @@ impl Deposition for RigidBodyDeposition {
     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
         if !(r.is_finite() && r > 0.0 && 2.0 * r < pile.box_spec.width) {
             return Err(Error::deposition(format!(
-                "a disk of radius {r} mm does not fit between the walls (--width {})",
-                pile.box_spec.width
+                "a disk of radius {} mm does not fit between the walls (--width {})",
+                crate::error::num(r),
+                crate::error::num(pile.box_spec.width)
             )));
         }
         if self.pending.is_some() {
@@ -879,7 +884,9 @@ impl Deposition for RigidBodyDeposition {
             let (settled, steps, nudges, (x, y)) = fall_in_local_frames(self.params, pile, &disk)
                 .map_err(|escape| {
                 Error::deposition(format!(
-                    "the disk of radius {r} mm dropped at x = {drop_x} mm {}",
+                    "the disk of radius {} mm dropped at x = {} mm {}",
+                    crate::error::num(r),
+                    crate::error::num(drop_x),
                     escape.describe()
                 ))
             })?;
@@ -897,14 +904,17 @@ impl Deposition for RigidBodyDeposition {
             Err((i, escape)) => {
                 let what = if i == 0 {
                     format!(
-                        "the disk of radius {r} mm dropped at x = {drop_x} mm {}",
+                        "the disk of radius {} mm dropped at x = {} mm {}",
+                        crate::error::num(r),
+                        crate::error::num(drop_x),
                         escape.describe()
                     )
                 } else {
                     format!(
-                        "pile disk {} {} while a disk of radius {r} mm settled",
+                        "pile disk {} {} while a disk of radius {} mm settled",
                         i - 1,
-                        escape.describe()
+                        escape.describe(),
+                        crate::error::num(r)
                     )
                 };
                 // The world is no longer the pile: rebuild it on the next call.

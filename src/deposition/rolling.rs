@@ -522,8 +522,8 @@ impl Deposition for RollingDeposition {
             params.max_events,
             num(r),
             num(drop_x),
-            p[0],
-            p[1]
+            num(p[0]),
+            num(p[1])
         )))
     }
 
@@ -551,8 +551,8 @@ fn check_rest(walk: &Walk, p: [Mm; 2]) -> Result<()> {
     if worst.0 > limit {
         return Err(Error::deposition(format!(
             "rolling: the rest at ({}, {}) mm overlaps {} by {} mm (more than 100 × the contact tolerance)",
-            p[0],
-            p[1],
+            num(p[0]),
+            num(p[1]),
             worst.1,
             num(worst.0)
         )));

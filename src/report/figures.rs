@@ -558,7 +558,10 @@ fn draw_boundary(
         let rows = rows_of(strategy);
         for (j, (what, pick, whole)) in [
             (
-                format!("interior (less {} mm at each wall)", study.wall_band),
+                format!(
+                    "interior (less {} mm at each wall)",
+                    crate::error::num(study.wall_band)
+                ),
                 (|r: &BoundaryRow| r.interior)
                     as fn(&BoundaryRow) -> crate::compare::stats::Summary,
                 false,

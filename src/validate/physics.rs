@@ -122,14 +122,8 @@ impl PhysicsCheckParams {
                 format!("must be a non-negative number, got {}", num(self.friction)),
             ));
         }
-        if !(self.threshold.is_finite() && self.threshold > 0.0) {
-            return Err(Error::flag(
-                "--threshold",
-                format!(
-                    "must be a positive number of mm, got {}",
-                    num(self.threshold)
-                ),
-            ));
+        if let Some(reason) = crate::error::length_problem(self.threshold, false) {
+            return Err(Error::flag("--threshold", reason));
         }
         if !(self.time_limit.is_finite()
             && self.time_limit > 0.0
@@ -193,7 +187,8 @@ impl Displacement {
     fn keep_larger(&mut self, p: &Particle, nudge: Mm, (x, y): (f64, f64)) {
         let (dx, dy) = (x - p.x, y - p.y);
         let distance = dx.hypot(dy);
-        if nudge == 0.0 || distance > self.distance {
+        // A run that ends nowhere (NaN) is kept: it is never dropped as "not farther".
+        if nudge == 0.0 || distance > self.distance || distance.is_nan() {
             *self = Displacement {
                 dx,
                 dy,
@@ -406,9 +401,10 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
             }
         }
     }
+    // A non-finite displacement (a run that blew up) is unstable, never silently fine.
     let moved: Vec<usize> = displacements
         .iter()
-        .filter(|d| d.distance > params.threshold)
+        .filter(|d| !(d.distance <= params.threshold))
         .map(|d| d.particle)
         .collect();
     let (jammed, moved): (Vec<usize>, Vec<usize>) =
