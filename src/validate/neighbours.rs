@@ -11,7 +11,6 @@
 //! coincident disks) would make it quadratic, so the candidates are counted and the search stops
 //! at [`MAX_CANDIDATES_PER_DISK`] per disk.
 
-use std::collections::HashMap;
 use std::ops::ControlFlow;
 
 use crate::geometry::Disk;
@@ -86,7 +85,9 @@ fn search(
 ) -> ControlFlow<()> {
     let gap = max_gap.max(0.0);
     let levels: Vec<i32> = disks.iter().map(|d| level(d.r, gap)).collect();
-    // Each level's disks sorted by cell, and each occupied cell's run in that order.
+    // The disks sorted by (level, cell): the cells of one column (level, cx) are consecutive,
+    // so the three cells cy − 1..=cy + 1 of a column are one run, found by a binary search. No
+    // hash map: at 10⁷ disks one took about 700 MB.
     let mut keyed: Vec<((i32, i64, i64), usize)> = disks
         .iter()
         .zip(&levels)
@@ -97,43 +98,31 @@ fn search(
         })
         .collect();
     keyed.sort_unstable();
-    let mut cells: HashMap<(i32, i64, i64), (usize, usize)> = HashMap::new();
-    let mut start = 0;
-    while start < keyed.len() {
-        let k = keyed[start].0;
-        let mut end = start + 1;
-        while end < keyed.len() && keyed[end].0 == k {
-            end += 1;
-        }
-        cells.insert(k, (start, end));
-        start = end;
-    }
-    let order: Vec<usize> = keyed.into_iter().map(|(_, i)| i).collect();
     let mut occupied: Vec<i32> = levels.clone();
     occupied.sort_unstable();
     occupied.dedup();
     for (i, d) in disks.iter().enumerate() {
         for &level in occupied.iter().filter(|&&l| l >= levels[i]) {
             let (cx, cy) = cell_of(d, cell_size(level));
+            let (y0, y1) = (cy.saturating_sub(1), cy.saturating_add(1));
             for gx in cx.saturating_sub(1)..=cx.saturating_add(1) {
-                for gy in cy.saturating_sub(1)..=cy.saturating_add(1) {
-                    let Some(&(from, to)) = cells.get(&(level, gx, gy)) else {
+                let from = keyed.partition_point(|e| e.0 < (level, gx, y0));
+                for &(key, j) in &keyed[from..] {
+                    if key > (level, gx, y1) {
+                        break;
+                    }
+                    // A pair within one level is found from its lower index.
+                    if level == levels[i] && j <= i {
                         continue;
-                    };
-                    for &j in &order[from..to] {
-                        // A pair within one level is found from its lower index.
-                        if level == levels[i] && j <= i {
-                            continue;
-                        }
-                        if budget == 0 {
-                            return ControlFlow::Break(());
-                        }
-                        budget -= 1;
-                        let (a, b) = (i.min(j), i.max(j));
-                        let gap = disks[a].gap(&disks[b]);
-                        if gap < max_gap {
-                            f(a, b, gap)?;
-                        }
+                    }
+                    if budget == 0 {
+                        return ControlFlow::Break(());
+                    }
+                    budget -= 1;
+                    let (a, b) = (i.min(j), i.max(j));
+                    let gap = disks[a].gap(&disks[b]);
+                    if gap < max_gap {
+                        f(a, b, gap)?;
                     }
                 }
             }
