@@ -1,5 +1,14 @@
-//! `grainpack`: thin entry point. Parses the command line, runs the command, and maps failures to
-//! a one-line `error: …` and exit status 2 (a failed check exits 1).
+//! `grainpack`: thin entry point. Takes SIGINT, SIGTERM and SIGHUP, parses the command line, runs
+//! the command, and maps failures to a one-line `error: …` and exit status 2 (a failed check
+//! exits 1, a signal 128 + its number).
+
+/// `eprintln!` that cannot panic: a message lost to a full or closed stderr (`2>/dev/full`) must
+/// not cost the run its result or its exit status.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let _ = grainpack::io::write_stderr(&format!("{}\n", format_args!($($arg)*)));
+    }};
+}
 
 mod cli;
 mod commands;
@@ -9,14 +18,27 @@ use std::process::ExitCode;
 use clap::Parser;
 
 fn main() -> ExitCode {
+    handle_signals();
     let cli = match cli::Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
             use clap::error::ErrorKind;
             match e.kind() {
                 ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
-                    let _ = e.print();
-                    return ExitCode::SUCCESS;
+                    // Written as every other output: a full or closed stdout is exit 2.
+                    use std::io::IsTerminal;
+                    let text = if std::io::stdout().is_terminal() {
+                        e.render().ansi().to_string()
+                    } else {
+                        e.render().to_string()
+                    };
+                    return match grainpack::io::write_stdout(text.as_bytes()) {
+                        Ok(()) => ExitCode::SUCCESS,
+                        Err(err) => {
+                            say!("error: {}", one_line(&err.to_string()));
+                            ExitCode::from(2)
+                        }
+                    };
                 }
                 ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
                     use clap::CommandFactory;
@@ -24,7 +46,7 @@ fn main() -> ExitCode {
                         .get_subcommands()
                         .map(|c| c.get_name().to_string())
                         .collect();
-                    eprintln!(
+                    say!(
                         "error: no command given; choose one of {} (grainpack --help)",
                         names.join(", ")
                     );
@@ -41,7 +63,7 @@ fn main() -> ExitCode {
                 .map(str::trim)
                 .filter(|l| !l.is_empty())
                 .collect();
-            eprintln!("{}", one_line(&message.join(" ")));
+            say!("{}", one_line(&message.join(" ")));
             return ExitCode::from(2);
         }
     };
@@ -50,7 +72,7 @@ fn main() -> ExitCode {
         Err(e) => {
             // Our errors are one-level messages that already name their cause; `{:#}` would
             // repeat an I/O error's source.
-            eprintln!("error: {}", one_line(&e.to_string()));
+            say!("error: {}", one_line(&e.to_string()));
             ExitCode::from(2)
         }
     }
@@ -69,4 +91,39 @@ fn one_line(message: &str) -> String {
             }
         })
         .collect()
+}
+
+/// SIGINT, SIGTERM and SIGHUP, from the start of the run: blocked in every thread (the mask is
+/// set before any thread exists and threads inherit it) and taken by one thread with `sigwait`,
+/// which removes the temporary files and staging folders of unfinished writes
+/// ([`grainpack::io::clean_up_pending`]) and exits 128 + the signal's number (130, 143, 129), as a
+/// shell reports a signal. A signal the process inherited ignored (`nohup`, `trap '' HUP`) stays
+/// ignored. Child processes (the scaling study's runs) start with an empty mask (std resets it).
+fn handle_signals() {
+    // SAFETY: sigaction with a null new action only reads the disposition; the sigset calls
+    // fill a local set; pthread_sigmask changes this thread's mask before any other exists.
+    let set = unsafe {
+        let mut set: libc::sigset_t = std::mem::zeroed();
+        libc::sigemptyset(&mut set);
+        for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+            let mut old: libc::sigaction = std::mem::zeroed();
+            let ignored = libc::sigaction(signal, std::ptr::null(), &mut old) == 0
+                && old.sa_sigaction == libc::SIG_IGN;
+            if !ignored {
+                libc::sigaddset(&mut set, signal);
+            }
+        }
+        if libc::pthread_sigmask(libc::SIG_BLOCK, &set, std::ptr::null_mut()) != 0 {
+            return;
+        }
+        set
+    };
+    std::thread::spawn(move || loop {
+        let mut signal = 0;
+        // SAFETY: sigwait reads the set and writes the signal taken into a local.
+        if unsafe { libc::sigwait(&set, &mut signal) } == 0 {
+            grainpack::io::clean_up_pending();
+            std::process::exit(128 + signal);
+        }
+    });
 }

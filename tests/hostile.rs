@@ -294,7 +294,7 @@ fn sigterm_during_a_large_write_removes_the_temporary_file() {
     let status = child.wait().unwrap();
     assert!(!tmp.exists(), "the temporary file is left behind");
     if seen && !status.success() {
-        assert_eq!(status.code(), Some(130));
+        assert_eq!(status.code(), Some(128 + libc::SIGTERM));
         assert!(!d.join("big.json").exists());
     }
 }

@@ -11,6 +11,7 @@ mod envelope;
 mod exports;
 mod grading_and_draws;
 mod hostile;
+mod hostile_io;
 mod middle_product;
 mod rigid_body;
 mod rolling;

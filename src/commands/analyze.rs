@@ -22,6 +22,7 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
     let files: Vec<OutputFlag> = [("--rose", &rose_output), ("--grading-plot", &plot_output)]
         .into_iter()
         .filter_map(|(flag, output)| output.as_ref().map(|o| (flag, o)))
+        .chain([("standard output", &Output::Stdout)])
         .collect();
     super::check_outputs(&files, &[&args.file])?;
     let packing = super::read_nonempty_packing(&args.file)?;
@@ -89,14 +90,14 @@ pub fn run(args: AnalyzeArgs) -> anyhow::Result<ExitCode> {
 /// solid exceeds the window. Said on stderr, so the JSON keys stay as documented.
 fn warn_if_overlapping(packing: &grainpack::packing::Packing, analysis: &Analysis) {
     match analysis.deepest_overlap {
-        Some((depth, a, b)) if depth > OVERLAP_WARNING_MM => eprintln!(
+        Some((depth, a, b)) if depth > OVERLAP_WARNING_MM => say!(
             "warning: disks overlap by up to {} mm ({} and {}); the void ratio counts overlaps twice",
             fixed(depth, 3),
             packing.label(a),
             packing.label(b)
         ),
         _ if analysis.void_ratio < 0.0 => {
-            eprintln!("warning: the void ratio is negative: the disks hold more area than the window")
+            say!("warning: the void ratio is negative: the disks hold more area than the window")
         }
         _ => {}
     }

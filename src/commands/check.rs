@@ -14,6 +14,7 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
         return run_physics(args);
     }
     Error::check_non_negative_mm("--tolerance", args.tolerance)?;
+    super::check_outputs(&[("standard output", &Output::Stdout)], &[&args.file])?;
     let packing = super::read_nonempty_packing(&args.file)?;
     let report = check_geometry(&packing, args.tolerance);
     super::print(&format!("{}\n", report.verdict()))?;
@@ -45,9 +46,12 @@ fn run_physics(args: CheckArgs) -> anyhow::Result<ExitCode> {
     };
     params.validate()?;
     let output = args.output.map(|path| Output::from_option(Some(path)));
-    if let Some(output) = &output {
-        super::check_outputs(&[("--output", output)], &[&args.file])?;
-    }
+    let outputs: Vec<super::OutputFlag> = output
+        .iter()
+        .map(|o| ("--output", o))
+        .chain([("standard output", &Output::Stdout)])
+        .collect();
+    super::check_outputs(&outputs, &[&args.file])?;
     let packing = super::read_nonempty_packing(&args.file)?;
     let report = check_physics(&packing, &params)?;
     if let Some(output) = &output {

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use grainpack::compare::scaling::{run_scaling, ScalingScenario};
 use grainpack::compare::{run_scenario, Progress, Scenario, BUILT_IN_OUTPUT, DEFAULT_SCENARIO};
 use grainpack::error::Error;
-use grainpack::io::{check_report_folder, Output};
+use grainpack::io::{check_not_inputs, check_report_folder, read_text, Output};
 use grainpack::report::{comparison_files, write_comparison, write_scaling, SCALING_FILES};
 
 use crate::cli::CompareArgs;
@@ -18,13 +18,18 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
         Some(path) => Some(path.as_path()),
         None => Some(Path::new(DEFAULT_SCENARIO)).filter(|p| p.is_file()),
     };
-    if let Some(path) = path.filter(|p| ScalingScenario::is_scaling_file(p)) {
-        return run_scaling_study(path, args.output, args.threads);
-    }
+    // Read once, capped: the scenario may be a FIFO or `<(cat s.toml)`, readable only once.
     let scenario = match path {
-        Some(path) => Scenario::load(path)?,
+        Some(path) => {
+            let text = read_text(path)?;
+            if ScalingScenario::is_scaling_toml(&text) {
+                let scenario = ScalingScenario::from_toml(&text, path)?;
+                return run_scaling_study(path, scenario, args.output, args.threads);
+            }
+            Scenario::from_toml(&text, path)?
+        }
         None => {
-            eprintln!(
+            say!(
                 "grainpack: no {DEFAULT_SCENARIO} here: running the built-in paper scenario into {BUILT_IN_OUTPUT}/"
             );
             Scenario::built_in()
@@ -44,7 +49,7 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     let progress = Progress::for_stderr();
     let comparison = pool.install(|| run_scenario(&scenario, &progress))?;
     write_comparison(&comparison, &output)?;
-    eprintln!(
+    say!(
         "wrote {} ({:.1} s on {threads} thread{})",
         output.join("report.md").display(),
         comparison.timings.total_seconds,
@@ -57,6 +62,7 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
 /// thread, so `--threads` does not apply.
 fn run_scaling_study(
     path: &Path,
+    scenario: ScalingScenario,
     output: Option<std::path::PathBuf>,
     threads: Option<usize>,
 ) -> anyhow::Result<ExitCode> {
@@ -67,14 +73,18 @@ fn run_scaling_study(
         )
         .into());
     }
-    let scenario = ScalingScenario::load(path)?;
     let output = output.unwrap_or_else(|| scenario.output_dir());
     let names: Vec<String> = SCALING_FILES.iter().map(|n| n.to_string()).collect();
-    check_report_outputs(&names, &[path], &output)?;
+    let gradings = scenario.grading_files();
+    let inputs: Vec<&Path> = [path]
+        .into_iter()
+        .chain(gradings.iter().map(|p| p.as_path()))
+        .collect();
+    check_report_outputs(&names, &inputs, &output)?;
     let exe = std::env::current_exe()?;
     let report = run_scaling(&scenario, &exe, &Progress::on_terminal())?;
     write_scaling(&report, &output)?;
-    eprintln!(
+    say!(
         "wrote {} ({:.0} s)",
         output.join("report.md").display(),
         report.total_wall_seconds
@@ -109,5 +119,5 @@ fn check_report_outputs(
         .map(|name| Output::File(dir.join(name)))
         .collect();
     let flags: Vec<super::OutputFlag> = outputs.iter().map(|o| ("--output", o)).collect();
-    super::check_not_inputs(&flags, inputs)
+    check_not_inputs(&flags, inputs)
 }

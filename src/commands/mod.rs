@@ -8,13 +8,13 @@ mod pack;
 mod render;
 mod sample;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::ExitCode;
 
 use grainpack::draws::{Draw, DrawOrigin, DrawSource};
 use grainpack::error::{num, Error, Result};
 use grainpack::grading::Grading;
-use grainpack::io::{folder_of, read_draws, stage, write_output_content, Content, Output};
+use grainpack::io::{read_draws, Content, Output};
 use grainpack::rng::Seed;
 use grainpack::Mm;
 
@@ -134,54 +134,9 @@ pub fn draw_source(
 /// One output of a command: the flag that names it and where it goes.
 pub type OutputFlag<'a> = (&'static str, &'a Output);
 
-/// Checks the outputs before any work is done: each file must differ from every input and from
-/// the other outputs, and its folder must exist. Inputs that do not exist are ignored (reading
-/// them fails with its own message).
+/// Checks the outputs before any work is done (see [`grainpack::io::check_outputs`]).
 pub fn check_outputs(outputs: &[OutputFlag], inputs: &[&Path]) -> Result<()> {
-    for (flag, output) in outputs {
-        if let Output::File(path) = output {
-            check_folder(flag, path)?;
-        }
-    }
-    check_not_inputs(outputs, inputs)
-}
-
-/// Checks that each output file differs from every input and from the other outputs.
-pub fn check_not_inputs(outputs: &[OutputFlag], inputs: &[&Path]) -> Result<()> {
-    let files: Vec<(&'static str, &Path)> = outputs
-        .iter()
-        .filter_map(|(flag, output)| match output {
-            Output::File(path) => Some((*flag, path.as_path())),
-            Output::Stdout => None,
-        })
-        .collect();
-    for (k, (flag, path)) in files.iter().enumerate() {
-        if let Some(input) = inputs
-            .iter()
-            .find(|input| input.exists() && same_file(path, input))
-        {
-            let same_name = path.as_os_str() == input.as_os_str();
-            let input = if same_name {
-                String::new()
-            } else {
-                format!(" {}", input.display())
-            };
-            return Err(Error::flag(
-                flag,
-                format!(
-                    "{} is the input file{input}; writing it would destroy the input, choose another file",
-                    path.display()
-                ),
-            ));
-        }
-        if let Some((other, _)) = files[..k].iter().find(|(_, p)| same_file(path, p)) {
-            return Err(Error::flag(
-                flag,
-                format!("{} is also the file of {other}", path.display()),
-            ));
-        }
-    }
-    Ok(())
+    grainpack::io::check_outputs(outputs, inputs)
 }
 
 /// Writes every output, all or none of the files (see [`write_contents`]).
@@ -193,69 +148,13 @@ pub fn write_outputs(outputs: &[(&'static str, &Output, &[u8])]) -> Result<()> {
     write_contents(&contents)
 }
 
-/// Writes every output, all or none of the files: each is staged beside its target (its folder
-/// checked first) before any is renamed into place; devices, FIFOs and symlinks are written in
-/// place after the renames, and standard output comes last.
+/// Writes every output, all or none of the files (see [`grainpack::io::write_outputs`]).
 pub fn write_contents(outputs: &[(&'static str, &Output, Content)]) -> Result<()> {
-    let mut staged = Vec::new();
-    for (flag, output, content) in outputs {
-        if let Output::File(path) = output {
-            check_folder(flag, path)?;
-            staged.push(stage(path, *content)?);
-        }
-    }
-    let (renamed, in_place): (Vec<_>, Vec<_>) = staged.into_iter().partition(|s| s.is_rename());
-    for file in renamed.into_iter().chain(in_place) {
-        file.commit()?;
-    }
-    for (_, output, content) in outputs {
-        if **output == Output::Stdout {
-            write_output_content(output, *content)?;
-        }
-    }
-    Ok(())
+    let outputs: Vec<(&Output, Content)> = outputs.iter().map(|(_, o, c)| (*o, *c)).collect();
+    grainpack::io::write_outputs(&outputs)
 }
 
 /// Prints `text` on standard output; a failed write (a closed or full stdout) is an error.
 pub fn print(text: &str) -> Result<()> {
     grainpack::io::write_stdout(text.as_bytes())
-}
-
-/// The folder of an output file must exist, and the path must name a file.
-fn check_folder(flag: &'static str, path: &Path) -> Result<()> {
-    if path.file_name().is_none() {
-        return Err(Error::flag(
-            flag,
-            format!("{} is not a file name", path.display()),
-        ));
-    }
-    let dir = folder_of(path);
-    if !dir.is_dir() {
-        return Err(Error::flag(
-            flag,
-            format!(
-                "{}: the folder {} does not exist",
-                path.display(),
-                dir.display()
-            ),
-        ));
-    }
-    Ok(())
-}
-
-/// Whether `a` and `b` are the same file once symlinks and `..` are resolved; a file that does
-/// not exist yet is its folder's canonical path joined with its name.
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (canonical(a), canonical(b)) {
-        (Some(a), Some(b)) => a == b,
-        _ => false,
-    }
-}
-
-fn canonical(path: &Path) -> Option<PathBuf> {
-    if let Ok(p) = path.canonicalize() {
-        return Some(p);
-    }
-    let dir = folder_of(path).canonicalize().ok()?;
-    Some(dir.join(path.file_name()?))
 }

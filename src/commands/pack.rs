@@ -83,7 +83,7 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
         packing.contact_tolerance = Some(tolerance);
     }
     if !packing.unsettled.is_empty() {
-        eprintln!(
+        say!(
             "warning: {} disk(s) did not come to rest within --max-steps ({}); recorded in \"unsettled\"",
             packing.unsettled.len(),
             packing.labels_of_draws(&packing.unsettled)
@@ -198,7 +198,7 @@ fn run_replay(
     let packing = read_packing(path)?;
     check_grid(args, packing.box_spec.width)?;
     let report = replay(strategy, &packing)?;
-    eprintln!(
+    say!(
         "replay of {} ({}) by {}: {}",
         path.display(),
         report.reference_method,

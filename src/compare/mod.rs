@@ -26,7 +26,7 @@ pub mod stats;
 pub mod sweep;
 
 pub use progress::{PhaseTiming, Progress, ProgressMode};
-pub use scenario::{Scenario, StrategyName, BUILT_IN_OUTPUT, DEFAULT_SCENARIO};
+pub use scenario::{scenario_base_dir, Scenario, StrategyName, BUILT_IN_OUTPUT, DEFAULT_SCENARIO};
 
 use std::time::Instant;
 

@@ -5,6 +5,14 @@
 //! ([`Progress::phases`]), for the report's timings. A run whose length is not known beforehand
 //! (`pack`) shows an open-ended count ([`Progress::start_open`]).
 
+/// `eprintln!` that cannot panic: a progress line lost to a full or closed stderr must not cost
+/// the run.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let _ = crate::io::write_stderr(&format!("{}\n", format_args!($($arg)*)));
+    }};
+}
+
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex};
@@ -133,8 +141,8 @@ impl Progress {
         let heartbeat = (self.mode == ProgressMode::Lines).then(|| {
             let of_total = length.map_or(String::new(), |n| format!("/{n}"));
             match length {
-                Some(n) => eprintln!("grainpack: {phase}: started ({n} {unit})"),
-                None => eprintln!("grainpack: {phase}: started"),
+                Some(n) => say!("grainpack: {phase}: started ({n} {unit})"),
+                None => say!("grainpack: {phase}: started"),
             }
             let (stop, wait) = mpsc::channel::<()>();
             let (name, done, every, start, unit) = (
@@ -146,7 +154,7 @@ impl Progress {
             );
             let thread = std::thread::spawn(move || {
                 while let Err(RecvTimeoutError::Timeout) = wait.recv_timeout(every) {
-                    eprintln!(
+                    say!(
                         "grainpack: {name}: {}{of_total} {unit} after {:.0} s",
                         done.load(Ordering::Relaxed),
                         start.elapsed().as_secs_f64()
@@ -189,7 +197,7 @@ impl Progress {
             bar.finish_and_clear();
         }
         if self.mode != ProgressMode::Hidden {
-            eprintln!(
+            say!(
                 "grainpack: {}: done, {} tasks in {seconds:.1} s",
                 phase.name,
                 phase.done.load(Ordering::Relaxed)

@@ -165,29 +165,36 @@ pub struct ScalingScenario {
 pub const MAX_SCALING_COUNT: usize = 10_000_000;
 
 impl ScalingScenario {
-    /// Whether the TOML file at `path` is a scaling scenario (has a `[scaling]` table); false
-    /// when it cannot be read or parsed, for the comparison's loader to report.
-    pub fn is_scaling_file(path: &Path) -> bool {
-        std::fs::read_to_string(path)
-            .ok()
-            .and_then(|text| text.parse::<toml::Table>().ok())
-            .is_some_and(|table| table.contains_key("scaling"))
+    /// Whether scenario `text` is a scaling scenario (has a `[scaling]` table); false when it is
+    /// not TOML, for the comparison's loader to report.
+    pub fn is_scaling_toml(text: &str) -> bool {
+        text.parse::<toml::Table>()
+            .is_ok_and(|table| table.contains_key("scaling"))
     }
 
     /// Reads and validates a scaling scenario.
     pub fn load(path: &Path) -> Result<ScalingScenario> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let mut scenario: ScalingScenario = toml::from_str(&text)
+        Self::from_toml(&crate::io::read_text(path)?, path)
+    }
+
+    /// Parses and validates scaling scenario `text` read from `path` (see
+    /// [`crate::compare::scenario_base_dir`] for where its relative paths start).
+    pub fn from_toml(text: &str, path: &Path) -> Result<ScalingScenario> {
+        let mut scenario: ScalingScenario = toml::from_str(text)
             .map_err(|e| Error::file(path, "", format!("is not a scaling scenario: {e}")))?;
-        scenario.base_dir = path
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from("."));
+        scenario.base_dir = crate::compare::scenario_base_dir(path);
         scenario.validate(path)?;
         Ok(scenario)
+    }
+
+    /// The series' grading files (presets aside): inputs no report file may be.
+    pub fn grading_files(&self) -> Vec<PathBuf> {
+        self.scaling
+            .series
+            .iter()
+            .filter(|s| Grading::preset(&s.grading).is_none())
+            .map(|s| self.base_dir.join(&s.grading))
+            .collect()
     }
 
     fn validate(&self, path: &Path) -> Result<()> {

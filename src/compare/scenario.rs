@@ -303,8 +303,18 @@ pub const PAPER_SCENARIO_TOML: &str = include_str!("../../compare/paper.toml");
 /// directory.
 pub const BUILT_IN_OUTPUT: &str = "grainpack-paper";
 
+/// Where a scenario's relative paths (gradings, the report folder) start: the scenario file's
+/// folder, or the current folder for a scenario read from a stream (a FIFO, `/dev/stdin`,
+/// `<(cat s.toml)`), whose folder (`/dev/fd`) holds nothing of the user's.
+pub fn scenario_base_dir(path: &Path) -> PathBuf {
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        return PathBuf::new();
+    }
+    path.parent().map(Path::to_path_buf).unwrap_or_default()
+}
+
 impl Scenario {
-    /// Reads and validates a scenario file.
+    /// Reads and validates a scenario file (once, capped: it may be a stream).
     pub fn load(path: &Path) -> Result<Scenario> {
         let text = crate::io::read_text(path)?;
         Self::from_toml(&text, path)
@@ -349,7 +359,7 @@ impl Scenario {
                 format!("{}{}", inner.message(), line_of(&inner)),
             )
         })?;
-        scenario.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        scenario.base_dir = scenario_base_dir(path);
         if scenario.title.is_empty() {
             scenario.title = scenario.name.clone();
         }

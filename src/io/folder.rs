@@ -8,25 +8,42 @@
 
 use std::path::{Path, PathBuf};
 
-use super::output::{folder_of, forget_on_signal, remove_on_signal, temp_beside};
+use super::output::{
+    check_name, check_writable_folder, exchange, folder_of, lock_pending, remove_any, remove_stale,
+    temp_beside,
+};
 use crate::error::{Error, Result};
 
-/// Checks that `dir` can take a report: it does not exist yet, or is a folder of files only.
-/// Call it before any work; [`write_folder`] checks again.
+/// Checks that `dir` can take a report: its name fits a folder entry with the staging suffix,
+/// the folder it goes in exists (or is made) where this process may write, and it does not exist
+/// yet or is a folder of files only. Call it before any work; [`write_folder`] checks again.
 pub fn check_report_folder(flag: &'static str, dir: &Path) -> Result<()> {
-    let dir = resolve(dir);
-    let meta = match std::fs::metadata(&dir) {
+    let real = resolve(dir);
+    check_name(flag, dir, &real)?;
+    let mut parent = folder_of(&real);
+    // The report's parent folders are made as needed: the nearest existing one must be writable.
+    while !parent.exists() {
+        match parent.parent() {
+            Some(p) if !p.as_os_str().is_empty() => parent = p.to_path_buf(),
+            _ => {
+                parent = PathBuf::from(".");
+                break;
+            }
+        }
+    }
+    check_writable_folder(flag, dir, &parent)?;
+    let meta = match std::fs::metadata(&real) {
         Ok(meta) => meta,
         Err(_) => return Ok(()),
     };
     if !meta.is_dir() {
         return Err(Error::flag(
             flag,
-            format!("{} exists and is not a folder", dir.display()),
+            format!("{} exists and is not a folder", real.display()),
         ));
     }
-    let entries = std::fs::read_dir(&dir).map_err(|source| Error::Io {
-        path: dir.clone(),
+    let entries = std::fs::read_dir(&real).map_err(|source| Error::Io {
+        path: real.clone(),
         source,
     })?;
     for entry in entries.flatten() {
@@ -36,7 +53,7 @@ pub fn check_report_folder(flag: &'static str, dir: &Path) -> Result<()> {
                 flag,
                 format!(
                     "{} holds the folder {}; the report replaces its folder as a whole, so give it a folder of its own",
-                    dir.display(),
+                    real.display(),
                     entry.file_name().to_string_lossy()
                 ),
             ));
@@ -45,55 +62,67 @@ pub fn check_report_folder(flag: &'static str, dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// A symlinked report folder is written where the link points, keeping the link.
+/// A symlinked report folder is written where the link points, keeping the link; `.` or `..`
+/// is the folder it names, staged beside it.
 fn resolve(dir: &Path) -> PathBuf {
+    let named = dir.file_name().is_some_and(|n| n != "." && n != "..");
     match std::fs::symlink_metadata(dir) {
-        Ok(m) if m.file_type().is_symlink() => dir.canonicalize().unwrap_or_else(|_| dir.into()),
+        Ok(m) if m.file_type().is_symlink() || !named => {
+            dir.canonicalize().unwrap_or_else(|_| dir.into())
+        }
         _ => dir.to_path_buf(),
     }
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> Error {
+    let path = path.to_path_buf();
+    move |source| Error::Io { path, source }
 }
 
 /// Writes `files` (name, content) as the folder `dir`, all or nothing (see the module doc).
 pub fn write_folder(dir: &Path, files: &[(String, String)]) -> Result<()> {
     check_report_folder("report folder", dir)?;
     let dir = resolve(dir);
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| Error::Io { path, source }
-    };
     let parent = folder_of(&dir);
     std::fs::create_dir_all(&parent).map_err(io(&parent))?;
+    remove_stale(&dir);
     let staging = temp_beside(&dir)?;
-    if staging.exists() {
-        std::fs::remove_dir_all(&staging).map_err(io(&staging))?;
-    }
-    remove_on_signal(&staging);
+    // Anything at this process's own staging name is debris or planted (a link is removed, not
+    // followed); the folder is then made exclusively.
+    remove_any(&staging);
+    lock_pending()
+        .create(&staging, |p| std::fs::create_dir(p))
+        .map_err(io(&staging))?;
     let result = fill_and_swap(&dir, &staging, files);
     // After a swap the staging path holds the old folder; after a failure, the partial new one.
-    let _ = std::fs::remove_dir_all(&staging);
-    forget_on_signal(&staging);
+    let mut pending = lock_pending();
+    remove_any(&staging);
+    pending.forget(&staging);
     result
 }
 
 fn fill_and_swap(dir: &Path, staging: &Path, files: &[(String, String)]) -> Result<()> {
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| Error::Io { path, source }
-    };
-    std::fs::create_dir(staging).map_err(io(staging))?;
     for (name, text) in files {
         let path = staging.join(name);
-        std::fs::File::create(&path)
+        lock_pending()
+            .unless_closed(|| {
+                std::fs::OpenOptions::new()
+                    .write(true)
+                    .create_new(true)
+                    .open(&path)
+            })
             .and_then(|mut f| {
                 use std::io::Write;
                 f.write_all(text.as_bytes()).and_then(|_| f.sync_all())
             })
             .map_err(io(&dir.join(name)))?;
     }
-    let exists = dir.is_dir();
-    if exists {
-        let meta = std::fs::metadata(dir).map_err(io(dir))?;
-        let _ = std::fs::set_permissions(staging, meta.permissions());
+    let old = dir
+        .is_dir()
+        .then(|| std::fs::metadata(dir))
+        .transpose()
+        .map_err(io(dir))?;
+    if let Some(meta) = &old {
         for entry in std::fs::read_dir(dir).map_err(io(dir))? {
             let entry = entry.map_err(io(dir))?;
             let name = entry.file_name();
@@ -102,54 +131,21 @@ fn fill_and_swap(dir: &Path, staging: &Path, files: &[(String, String)]) -> Resu
             }
             std::fs::hard_link(entry.path(), staging.join(&name)).map_err(io(&entry.path()))?;
         }
+        // The old folder's permissions, once the staging folder is full (a 0555 folder would
+        // refuse the links).
+        let _ = std::fs::set_permissions(staging, meta.permissions());
     }
     // The staging folder's entries must be on disk before it replaces the report.
     if let Ok(handle) = std::fs::File::open(staging) {
         let _ = handle.sync_all();
     }
-    if !exists {
-        return std::fs::rename(staging, dir).map_err(io(dir));
+    let mut pending = lock_pending();
+    if old.is_none() {
+        return pending
+            .unless_closed(|| std::fs::rename(staging, dir))
+            .map_err(io(dir));
     }
-    exchange(staging, dir).map_err(io(dir))
-}
-
-/// Swaps two folders in one step (Linux `renameat2(RENAME_EXCHANGE)`); where the call is not
-/// available, two renames with the old folder parked beside the target in between.
-fn exchange(a: &Path, b: &Path) -> std::io::Result<()> {
-    #[cfg(target_os = "linux")]
-    {
-        use std::ffi::CString;
-        use std::os::unix::ffi::OsStrExt;
-        let ca = CString::new(a.as_os_str().as_bytes())?;
-        let cb = CString::new(b.as_os_str().as_bytes())?;
-        // SAFETY: both are valid NUL-terminated paths that live across the call.
-        let rc = unsafe {
-            libc::renameat2(
-                libc::AT_FDCWD,
-                ca.as_ptr(),
-                libc::AT_FDCWD,
-                cb.as_ptr(),
-                libc::RENAME_EXCHANGE,
-            )
-        };
-        if rc == 0 {
-            return Ok(());
-        }
-        let err = std::io::Error::last_os_error();
-        if !matches!(
-            err.raw_os_error(),
-            Some(libc::EINVAL) | Some(libc::ENOSYS) | Some(libc::EOPNOTSUPP)
-        ) {
-            return Err(err);
-        }
-    }
-    let mut parked = b.as_os_str().to_os_string();
-    parked.push(format!(".old-{}", std::process::id()));
-    let parked = PathBuf::from(parked);
-    std::fs::rename(b, &parked)?;
-    if let Err(e) = std::fs::rename(a, b) {
-        let _ = std::fs::rename(&parked, b);
-        return Err(e);
-    }
-    std::fs::rename(&parked, a)
+    pending
+        .unless_closed(|| exchange(staging, dir))
+        .map_err(io(dir))
 }

@@ -7,7 +7,7 @@
 
 use std::cell::{Cell, RefCell};
 use std::fs::File;
-use std::io::{BufReader, Read};
+use std::io::{BufReader, Read, Seek};
 use std::path::Path;
 use std::rc::Rc;
 
@@ -117,17 +117,30 @@ pub fn parse_json<T: DeserializeOwned>(path: &Path, text: &str) -> Result<T> {
     Ok(value)
 }
 
-/// A reader that keeps a copy of what it has read until [`Recorder::replay`], so that the
+/// A stream's reader that keeps a copy of what it has read until [`Recorder::replay`], so that the
 /// `format` tag can be looked at first and the stream then parsed from its start (the copy is
-/// the first buffer or two: the tag is the first field of every file grainpack writes).
+/// the first buffer or two: the tag is the first field of every file grainpack writes). What it
+/// keeps is capped at [`MAX_TAG_OFFSET_BYTES`]: a stream with more before its tag (600 MB of
+/// leading whitespace) fails there instead of filling memory. A regular file is not copied but
+/// read again from its start.
 struct Recorder<R> {
     inner: R,
     seen: Vec<u8>,
+    /// Set once more than [`MAX_TAG_OFFSET_BYTES`] were asked for.
+    too_far: bool,
 }
+
+/// How far into a stream (a FIFO, `/dev/stdin`) its `format` tag may come, bytes (16 MiB).
+pub const MAX_TAG_OFFSET_BYTES: usize = 16 << 20;
 
 impl<R: Read> Read for Recorder<R> {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
-        let n = self.inner.read(buf)?;
+        if self.seen.len() >= MAX_TAG_OFFSET_BYTES {
+            self.too_far = true;
+            return Err(std::io::Error::other("format tag too far into the stream"));
+        }
+        let want = buf.len().min(MAX_TAG_OFFSET_BYTES - self.seen.len());
+        let n = self.inner.read(&mut buf[..want])?;
         self.seen.extend_from_slice(&buf[..n]);
         Ok(n)
     }
@@ -136,6 +149,20 @@ impl<R: Read> Read for Recorder<R> {
 impl<R: Read> Recorder<R> {
     fn replay(self) -> impl Read {
         std::io::Cursor::new(self.seen).chain(self.inner)
+    }
+}
+
+/// Reads `reader` up to the top-level object's `format` key and returns its value (`Ok(None)`:
+/// no tag), skipping other values without keeping them.
+fn peek_tag(
+    reader: impl Read,
+) -> std::result::Result<Option<serde_json::Value>, serde_json::Error> {
+    let tag = RefCell::new(None);
+    // serde_json reads a byte at a time: the buffer sits right under it.
+    let mut de = serde_json::Deserializer::from_reader(BufReader::with_capacity(1 << 16, reader));
+    match serde::Deserializer::deserialize_map(&mut de, TagPeek(&tag)) {
+        Err(e) if e.is_syntax() || e.is_eof() || e.is_io() => Err(e),
+        _ => Ok(tag.into_inner()),
     }
 }
 
@@ -169,30 +196,41 @@ impl<'de> Visitor<'de> for TagPeek<'_> {
 /// another grainpack file, or no JSON at all, is named as such before any field is looked at.
 /// The file is at most [`MAX_DATA_FILE_BYTES`].
 pub fn read_tagged_json<T: DeserializeOwned>(path: &Path, expected: &str) -> Result<T> {
-    let (reader, exceeded) = open_capped(path, MAX_DATA_FILE_BYTES)?;
-    let mut recorder = Recorder {
-        inner: reader,
-        seen: Vec::new(),
-    };
-    let tag = RefCell::new(None);
-    let peek = {
-        // serde_json reads a byte at a time: the buffer sits right under it, the recorder below
-        // sees whole chunks (replaying them all restores the stream whatever was consumed).
-        let mut de =
-            serde_json::Deserializer::from_reader(BufReader::with_capacity(1 << 16, &mut recorder));
-        serde::Deserializer::deserialize_map(&mut de, TagPeek(&tag))
-    };
-    if exceeded.get() {
-        return Err(too_large(path, MAX_DATA_FILE_BYTES));
-    }
-    if let Err(e) = &peek {
-        if e.is_syntax() || e.is_eof() || e.is_io() {
-            return Err(not_json(path, e));
+    let (mut reader, exceeded) = open_capped(path, MAX_DATA_FILE_BYTES)?;
+    let seekable = reader.inner.metadata().is_ok_and(|m| m.is_file());
+    let stream: Box<dyn Read> = if seekable {
+        let peek = peek_tag(&mut reader);
+        if exceeded.get() {
+            return Err(too_large(path, MAX_DATA_FILE_BYTES));
         }
-    }
-    check_tag(path, expected, tag.into_inner())?;
-    let mut de =
-        serde_json::Deserializer::from_reader(BufReader::with_capacity(1 << 16, recorder.replay()));
+        check_tag(path, expected, peek.map_err(|e| not_json(path, &e))?)?;
+        reader.inner.rewind().map_err(io_error(path))?;
+        reader.left = MAX_DATA_FILE_BYTES;
+        Box::new(reader)
+    } else {
+        let mut recorder = Recorder {
+            inner: reader,
+            seen: Vec::new(),
+            too_far: false,
+        };
+        let peek = peek_tag(&mut recorder);
+        if exceeded.get() {
+            return Err(too_large(path, MAX_DATA_FILE_BYTES));
+        }
+        if recorder.too_far {
+            return Err(Error::file(
+                path,
+                "format",
+                format!(
+                    "not within the first {} MiB of the stream, the most grainpack reads before it",
+                    MAX_TAG_OFFSET_BYTES >> 20
+                ),
+            ));
+        }
+        check_tag(path, expected, peek.map_err(|e| not_json(path, &e))?)?;
+        Box::new(recorder.replay())
+    };
+    let mut de = serde_json::Deserializer::from_reader(BufReader::with_capacity(1 << 16, stream));
     let too_large_or = |e| {
         if exceeded.get() {
             too_large(path, MAX_DATA_FILE_BYTES)

@@ -1,8 +1,9 @@
 //! Reading and writing files: bounded typed readers with field-naming errors, outputs that never
 //! destroy an input or a device, one file per format.
 //!
-//! Every single-file writer goes through [`write_output`] (a regular file is replaced atomically:
-//! temporary file + rename; a device, FIFO or symlink is written in place), multi-file reports
+//! Every single-file writer goes through [`write_outputs`] (a regular file, or the file a symlink
+//! names, is replaced atomically: temporary file + rename; a device or FIFO is written in place;
+//! a command's outputs all or none), multi-file reports
 //! through [`write_folder`] (a staging folder swapped in with one rename). Every reader is capped
 //! in size ([`MAX_DATA_FILE_BYTES`], [`MAX_SMALL_FILE_BYTES`]).
 
@@ -21,10 +22,12 @@ pub use draws_json::{draws_to_json, read_draws, write_draws_json};
 pub use folder::{check_report_folder, write_folder};
 pub use input::{
     parse_json, read_json, read_tagged_json, read_text, MAX_DATA_FILE_BYTES, MAX_SMALL_FILE_BYTES,
+    MAX_TAG_OFFSET_BYTES,
 };
 pub use output::{
-    folder_of, is_replaced_by_rename, stage, write_atomically, write_output, write_output_content,
-    write_stdout, write_stdout_content, Content, Output, Staged,
+    check_not_inputs, check_outputs, clean_up_pending, folder_of, write_atomically, write_output,
+    write_output_content, write_outputs, write_stderr, write_stdout, write_stdout_content, Content,
+    Output, MAX_NAME_BYTES,
 };
 pub use packing_csv::{packing_to_csv, write_packing_csv};
 pub use packing_json::{packing_to_json, read_packing, write_packing_json};
