@@ -2,8 +2,9 @@
 
 use std::path::PathBuf;
 
+use clap::builder::TypedValueParser as _;
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use grainpack::deposition::{PileMode, RollOff};
+use grainpack::deposition::{Method, PileMode, RollOff};
 use grainpack::rng::RngKind;
 
 #[derive(Debug, Parser)]
@@ -146,15 +147,12 @@ pub struct BoxArgs {
     pub max_particles: Option<usize>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Method {
-    /// The paper's highest boundary line on a grid.
-    Envelope,
-    /// Rigid-body physics (rapier2d): each disk falls gently, as in water, until it rests.
-    Rapier,
-    /// Exact frictionless deposition in closed form: each disk falls and rolls on the fixed pile
-    /// to a stable equilibrium (no lid, no soft contacts).
-    Rolling,
+/// `--method`'s parser: the registry's methods, each with its description as its help.
+fn method_parser() -> impl clap::builder::TypedValueParser<Value = Method> {
+    let values =
+        Method::ALL.map(|m| clap::builder::PossibleValue::new(m.name()).help(m.description()));
+    clap::builder::PossibleValuesParser::new(values)
+        .map(|name: String| Method::from_name(&name).expect("one of the possible values"))
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -186,7 +184,7 @@ pub enum ContactsFormat {
 #[command(allow_negative_numbers = true)]
 pub struct PackArgs {
     /// Deposition strategy.
-    #[arg(long, value_enum, default_value_t = Method::Envelope)]
+    #[arg(long, value_parser = method_parser(), default_value = "envelope")]
     pub method: Method,
     #[command(flatten)]
     pub draws: DrawArgs,

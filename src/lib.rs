@@ -19,7 +19,6 @@
 //!
 //! ```
 //! use grainpack::prelude::*;
-//! use grainpack::rng::{RngKind, Seed};
 //!
 //! let box_spec = BoxSpec::default(); // 250 × 125 mm, ΔH 10 mm
 //! let grading = Grading::preset("A").expect("A is a preset");
@@ -50,12 +49,18 @@ pub type Mm = f64;
 
 /// The commonly used items in one import.
 pub mod prelude {
+    pub use crate::analysis::{analyze, Analysis, Window};
     pub use crate::deposition::{
-        deposit, Deposition, EnvelopeDeposition, EnvelopeParams, StopRule,
+        deposit, Deposition, EnvelopeDeposition, EnvelopeParams, Method, Pile, PileMode, Rest,
+        RigidBodyDeposition, RigidBodyParams, RollingDeposition, RollingParams, StopRule,
+        StrategyKind, StrategyParams,
     };
     pub use crate::draws::{Draw, DrawSource};
+    pub use crate::error::{Error, Result};
     pub use crate::geometry::Disk;
     pub use crate::grading::Grading;
     pub use crate::packing::{BoxSpec, Packing, Particle};
+    pub use crate::rng::{RngKind, Seed};
+    pub use crate::validate::{check_geometry, GeometryReport};
     pub use crate::Mm;
 }

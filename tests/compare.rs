@@ -6,7 +6,8 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use grainpack::compare::failures::run_failures;
-use grainpack::compare::{run_scenario, Comparison, Progress, Scenario, StrategyName};
+use grainpack::compare::{run_scenario, Comparison, Progress, Scenario};
+use grainpack::deposition::StrategyKind;
 use grainpack::deposition::{RigidBodyDeposition, RigidBodyParams, StopRule};
 use grainpack::grading::Grading;
 use grainpack::packing::BoxSpec;
@@ -104,7 +105,7 @@ fn the_tiny_scenario_produces_every_table_and_figure() {
     // Two seeds each, but rapier-dynamic on the first only (`strategy_seeds`).
     assert_eq!(r.runs.len(), 2 * (2 + 2 + 1 + 2));
     for row in &r.ensemble {
-        let expected = if row.strategy == StrategyName::RapierDynamic {
+        let expected = if row.strategy == StrategyKind::RapierDynamic {
             1
         } else {
             2
@@ -135,10 +136,10 @@ fn the_tiny_scenario_produces_every_table_and_figure() {
 fn every_other_method_is_measured_against_rolling_and_each_error_has_a_cause() {
     let r = &two_threads().report;
     let agreement = r.agreement.as_ref().unwrap();
-    let methods: Vec<StrategyName> = agreement.rows.iter().map(|row| row.method).collect();
-    assert!(methods.contains(&StrategyName::Envelope));
-    assert!(methods.contains(&StrategyName::RapierFixed));
-    assert!(!methods.contains(&StrategyName::Rolling));
+    let methods: Vec<StrategyKind> = agreement.rows.iter().map(|row| row.method).collect();
+    assert!(methods.contains(&StrategyKind::Envelope));
+    assert!(methods.contains(&StrategyKind::RapierFixed));
+    assert!(!methods.contains(&StrategyKind::Rolling));
     for row in agreement.rows.iter().filter(|row| row.grading == "all") {
         let s = &row.summary;
         let above: usize = s.histogram[1..].iter().sum();
@@ -152,7 +153,7 @@ fn every_other_method_is_measured_against_rolling_and_each_error_has_a_cause() {
     let rapier = agreement
         .rows
         .iter()
-        .find(|row| row.method == StrategyName::RapierFixed && row.grading == "all")
+        .find(|row| row.method == StrategyKind::RapierFixed && row.grading == "all")
         .unwrap();
     assert!(
         rapier.summary.within_0_05_mm >= 0.95,
@@ -163,7 +164,7 @@ fn every_other_method_is_measured_against_rolling_and_each_error_has_a_cause() {
     for row in r
         .ensemble
         .iter()
-        .filter(|row| row.strategy == StrategyName::Rolling)
+        .filter(|row| row.strategy == StrategyKind::Rolling)
     {
         assert_eq!(row.unsupported, Some(0), "{}", row.grading);
         assert_eq!(row.unstable, Some(0), "{}", row.grading);

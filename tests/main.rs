@@ -11,6 +11,7 @@ mod envelope;
 mod exports;
 mod grading_and_draws;
 mod hostile;
+mod library;
 mod middle_product;
 mod rigid_body;
 mod rolling;

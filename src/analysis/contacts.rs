@@ -6,16 +6,14 @@
 //! Geometry is evaluated in f64 (the packings carry 1e-9 mm resolution; parry2d's ball–ball
 //! contact is the same formula in f32).
 
+use crate::deposition::Method;
 use crate::error::{num, Error, Result};
 use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Contact, ContactTarget, Packing};
 use crate::validate::try_for_each_close_pair;
 use crate::Mm;
 
-/// Contact tolerance for packings whose disks touch to within solver accuracy (rigid-body
-/// strategies, hand-built packings), mm: above the rigid-body overlap bound (0.02 mm) with room
-/// for the settle threshold.
-pub const DEFAULT_CONTACT_TOLERANCE: Mm = 0.05;
+pub use crate::deposition::DEFAULT_CONTACT_TOLERANCE;
 
 /// The tolerance a packing's contacts are best detected with, mm.
 ///
@@ -35,16 +33,10 @@ pub const DEFAULT_CONTACT_TOLERANCE: Mm = 0.05;
 ///
 /// It is never more than [`max_contact_tolerance`], so detection with it always runs.
 pub fn default_contact_tolerance(packing: &Packing) -> Mm {
-    let tolerance = if packing.method == "envelope" {
-        packing
-            .run
-            .as_ref()
-            .and_then(|run| run.parameters.get("dx"))
-            .and_then(serde_json::Value::as_f64)
-            .unwrap_or(crate::deposition::DEFAULT_DX)
-    } else {
-        DEFAULT_CONTACT_TOLERANCE
-    };
+    let parameters = packing.run.as_ref().map(|run| &run.parameters);
+    let tolerance = Method::from_name(&packing.method).map_or(DEFAULT_CONTACT_TOLERANCE, |m| {
+        m.contact_tolerance(parameters.unwrap_or(&serde_json::Value::Null))
+    });
     tolerance.min(max_contact_tolerance(packing))
 }
 

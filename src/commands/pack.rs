@@ -6,8 +6,8 @@ use std::process::ExitCode;
 use grainpack::analysis::{default_contact_tolerance, detect_contacts};
 use grainpack::compare::Progress;
 use grainpack::deposition::{
-    deposit, replay, Deposition, EnvelopeDeposition, EnvelopeParams, PileMode, RigidBodyDeposition,
-    RigidBodyParams, RollingDeposition, RollingParams, StopRule,
+    deposit, replay, Deposition, EnvelopeParams, Method, PileMode, RigidBodyParams, RollingParams,
+    StopRule, StrategyKind, StrategyParams,
 };
 use grainpack::error::Error;
 use grainpack::io::{
@@ -17,7 +17,7 @@ use grainpack::io::{
 use grainpack::packing::{scaled_discards, BoxSpec};
 use grainpack::Mm;
 
-use crate::cli::{Method, PackArgs, PackingFormat};
+use crate::cli::{PackArgs, PackingFormat};
 
 pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     let output = Output::from_option(args.output.clone());
@@ -118,15 +118,33 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
 /// `width`.
 fn check_grid(args: &PackArgs, width: Mm) -> grainpack::error::Result<()> {
     match args.method {
-        Method::Envelope => EnvelopeParams {
-            dx: args.dx.unwrap_or(grainpack::deposition::DEFAULT_DX),
-        }
-        .check_grid(width),
-        Method::Rapier | Method::Rolling => Ok(()),
+        Method::Envelope => params(args).envelope.check_grid(width),
+        _ => Ok(()),
     }
 }
 
-fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition>> {
+/// The strategies' parameters, the defaults but for the flags given.
+fn params(args: &PackArgs) -> StrategyParams {
+    let defaults = StrategyParams::default();
+    StrategyParams {
+        envelope: EnvelopeParams {
+            dx: args.dx.unwrap_or(defaults.envelope.dx),
+        },
+        rigid_body: RigidBodyParams {
+            friction: args.friction.unwrap_or(defaults.rigid_body.friction),
+            pile: args.pile.unwrap_or(defaults.rigid_body.pile),
+            max_steps: args.max_steps.unwrap_or(defaults.rigid_body.max_steps),
+            ..defaults.rigid_body
+        },
+        rolling: RollingParams {
+            roll_off: args.roll_off.unwrap_or(defaults.rolling.roll_off),
+            max_events: args.max_events.unwrap_or(defaults.rolling.max_events),
+            ..defaults.rolling
+        },
+    }
+}
+
+fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition + Send>> {
     // Each strategy's own flags, refused with the others.
     let own: &[(&'static str, bool, Method)] = &[
         ("--dx", args.dx.is_some(), Method::Envelope),
@@ -139,46 +157,14 @@ fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition>> {
     ];
     for &(flag, given, method) in own {
         if given && method != args.method {
-            let name = match method {
-                Method::Envelope => "envelope",
-                Method::Rapier => "rapier",
-                Method::Rolling => "rolling",
-            };
             return Err(Error::flag(
                 flag,
-                format!("applies to --method {name} only"),
+                format!("applies to --method {} only", method.name()),
             ));
         }
     }
-    Ok(match args.method {
-        Method::Envelope => {
-            let params = EnvelopeParams {
-                dx: args.dx.unwrap_or(grainpack::deposition::DEFAULT_DX),
-            };
-            Box::new(if args.reference {
-                EnvelopeDeposition::reference(params)?
-            } else {
-                EnvelopeDeposition::new(params)?
-            })
-        }
-        Method::Rapier => {
-            let defaults = RigidBodyParams::default();
-            Box::new(RigidBodyDeposition::new(RigidBodyParams {
-                friction: args.friction.unwrap_or(defaults.friction),
-                pile: args.pile.unwrap_or(defaults.pile),
-                max_steps: args.max_steps.unwrap_or(defaults.max_steps),
-                ..defaults
-            })?)
-        }
-        Method::Rolling => {
-            let defaults = RollingParams::default();
-            Box::new(RollingDeposition::new(RollingParams {
-                roll_off: args.roll_off.unwrap_or(defaults.roll_off),
-                max_events: args.max_events.unwrap_or(defaults.max_events),
-                ..defaults
-            })?)
-        }
-    })
+    let params = params(args);
+    StrategyKind::of(args.method, params.rigid_body.pile, args.reference).build(&params)
 }
 
 /// `pack --replay FILE`: the one-step cross-check, written as a replay report.

@@ -25,12 +25,11 @@
 
 use serde::Serialize;
 
-use super::scenario::StrategyName;
 use super::stats::{quantile, sorted};
 use crate::analysis::boundary_contacts;
 use crate::deposition::{
     crest_nudge_direction, downhill_step, grid_limits, highest_boundary_line, replay, start_index,
-    Deposition, Pile,
+    Deposition, Method, Pile, StrategyKind,
 };
 use crate::error::Result;
 use crate::geometry::Disk;
@@ -151,7 +150,7 @@ fn supports(disk: &Disk, pile: &[Disk], box_spec: &BoxSpec) -> Vec<ContactTarget
 /// Classifies the error of `method`'s rest of one disk dropped at `drop_x` on `pile` against the
 /// rolling rest; `dx` is the envelope's grid.
 pub fn classify(
-    method: StrategyName,
+    method: StrategyKind,
     rest: &Disk,
     rolling: &Disk,
     pile: &Pile,
@@ -159,7 +158,7 @@ pub fn classify(
     dx: Mm,
 ) -> Disagreement {
     let (disks, box_spec) = (pile.disks(), &pile.box_spec);
-    let envelope = method == StrategyName::Envelope;
+    let envelope = method.method() == Method::Envelope;
     if envelope {
         let line = highest_boundary_line(disks, rolling.r, rolling.x);
         let held = holds_up(&support_angles(rest, disks, box_spec, SUPPORT_TOLERANCE));
@@ -202,7 +201,7 @@ pub fn classify(
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct ReplayedDisk {
     /// The method that replayed the disk.
-    pub method: StrategyName,
+    pub method: StrategyKind,
     pub grading_index: usize,
     pub seed: u64,
     /// Index in the reference packing.
@@ -222,7 +221,7 @@ pub struct ReplayedDisk {
 /// `classify_errors` (a rolling reference) each error is classified. `dx` is the envelope's grid.
 pub fn replay_classified(
     strategy: &mut dyn Deposition,
-    method: StrategyName,
+    method: StrategyKind,
     packing: &Packing,
     classify_errors: bool,
     dx: Mm,

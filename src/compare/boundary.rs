@@ -21,12 +21,13 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::ensemble::{build_strategy_with, make_packing};
+use super::ensemble::make_packing;
 use super::progress::Progress;
-use super::scenario::{Scenario, StrategyName};
+use super::scenario::{Scenario, SolverSetting};
 use super::stats::Summary;
 use crate::analysis::{void_ratio, Window};
 use crate::deposition::StopRule;
+use crate::deposition::StrategyKind;
 use crate::error::Result;
 use crate::packing::{scaled_discards, BoxSpec};
 use crate::rng::Seed;
@@ -35,7 +36,7 @@ use crate::Mm;
 /// One width of the study, for one strategy.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BoundaryRow {
-    pub strategy: StrategyName,
+    pub strategy: StrategyKind,
     pub width: Mm,
     pub particles: Summary,
     /// Void ratio of the interior [band, B − band] × [0, H].
@@ -58,7 +59,7 @@ pub struct BoundaryStudy {
     pub solver: Option<String>,
     pub rows: Vec<BoundaryRow>,
     /// (strategy, width, mean particles); `None` width when no width below the widest qualifies.
-    pub threshold: Vec<(StrategyName, Option<Mm>, Option<f64>)>,
+    pub threshold: Vec<(StrategyKind, Option<Mm>, Option<f64>)>,
 }
 
 /// Runs the study as the progress phase `boundary` (one unit per packing).
@@ -69,7 +70,7 @@ pub fn run_boundary(scenario: &Scenario, progress: &Progress) -> Result<Boundary
         max_discards: scaled_discards(scenario.max_discards, scenario.box_spec.width, width),
         max_particles: None,
     };
-    let tasks: Vec<(StrategyName, Mm, u64)> = settings
+    let tasks: Vec<(StrategyKind, Mm, u64)> = settings
         .strategies
         .iter()
         .flat_map(|&s| {
@@ -88,7 +89,9 @@ pub fn run_boundary(scenario: &Scenario, progress: &Progress) -> Result<Boundary
                 ..scenario.box_spec
             };
             let packing = make_packing(
-                build_strategy_with(strategy, settings.solver.as_ref())?.as_mut(),
+                strategy
+                    .build(&SolverSetting::strategy_params(settings.solver.as_ref()))?
+                    .as_mut(),
                 &grading,
                 scenario.rng,
                 Seed::Pcg(seed),
@@ -159,7 +162,7 @@ pub fn run_boundary(scenario: &Scenario, progress: &Progress) -> Result<Boundary
                 settings
                     .strategies
                     .iter()
-                    .any(|&s| s != StrategyName::Envelope)
+                    .any(|&s| s != StrategyKind::Envelope)
             })
             .map(|s| s.label()),
         rows,

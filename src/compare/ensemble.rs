@@ -7,41 +7,15 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::progress::Progress;
-use super::scenario::{Scenario, SolverSetting, StrategyName};
+use super::scenario::Scenario;
 use crate::analysis::{analyze_detected, default_contact_tolerance, AngleHistogram, Window};
-use crate::deposition::{
-    deposit, Deposition, EnvelopeDeposition, PileMode, RigidBodyDeposition, RigidBodyParams,
-    RollingDeposition, StopRule,
-};
+use crate::deposition::{deposit, Deposition, StopRule, StrategyKind};
 use crate::draws::DrawSource;
 use crate::error::Result;
 use crate::grading::Grading;
 use crate::packing::{BoxSpec, Packing};
 use crate::rng::{RngKind, Seed};
 use crate::validate::{check_geometry, check_physics, unsupported_disks, PhysicsCheckParams};
-
-/// The strategy a scenario names, with its default parameters.
-pub fn build_strategy(name: StrategyName) -> Result<Box<dyn Deposition>> {
-    build_strategy_with(name, None)
-}
-
-/// The strategy a scenario names; a rigid-body strategy with `solver`'s time step and contact
-/// stiffness when given (the envelope ignores it).
-pub fn build_strategy_with(
-    name: StrategyName,
-    solver: Option<&SolverSetting>,
-) -> Result<Box<dyn Deposition>> {
-    let rigid = |pile| {
-        let params = solver.map_or_else(RigidBodyParams::default, SolverSetting::params);
-        RigidBodyDeposition::new(RigidBodyParams { pile, ..params })
-    };
-    Ok(match name {
-        StrategyName::Envelope => Box::new(EnvelopeDeposition::default()),
-        StrategyName::RapierFixed => Box::new(rigid(PileMode::Fixed)?),
-        StrategyName::RapierDynamic => Box::new(rigid(PileMode::Dynamic)?),
-        StrategyName::Rolling => Box::new(RollingDeposition::default()),
-    })
-}
 
 /// One packing, made from `grading`'s draws with pcg `seed`, by `strategy`.
 pub fn make_packing(
@@ -66,7 +40,7 @@ pub fn make_packing(
 pub struct RunRecord {
     pub grading: String,
     pub seed: u64,
-    pub strategy: StrategyName,
+    pub strategy: StrategyKind,
     pub particles: usize,
     pub discarded: usize,
     pub void_ratio: f64,
@@ -96,7 +70,7 @@ pub struct Ensemble {
 
 impl Ensemble {
     /// The packing of (grading, seed, strategy), if the ensemble made it.
-    pub fn packing(&self, grading: &str, seed: u64, strategy: StrategyName) -> Option<&Packing> {
+    pub fn packing(&self, grading: &str, seed: u64, strategy: StrategyKind) -> Option<&Packing> {
         self.records
             .iter()
             .position(|r| r.grading == grading && r.seed == seed && r.strategy == strategy)
@@ -110,7 +84,7 @@ pub fn record_of(
     packing: &Packing,
     grading: &str,
     seed: u64,
-    strategy: StrategyName,
+    strategy: StrategyKind,
     physics: Option<&PhysicsCheckParams>,
 ) -> Result<RunRecord> {
     let tolerance = default_contact_tolerance(packing);
@@ -135,7 +109,7 @@ pub fn record_of(
         unsettled: packing.unsettled.len(),
         unstable,
         // Against the disks before them only where those stayed put.
-        unsupported: (strategy != StrategyName::RapierDynamic).then(|| {
+        unsupported: (!strategy.moves_pile()).then(|| {
             unsupported_disks(
                 packing,
                 tolerance.max(crate::analysis::DEFAULT_CONTACT_TOLERANCE),
@@ -158,7 +132,7 @@ pub fn run_ensemble(scenario: &Scenario, progress: &Progress) -> Result<Ensemble
         .collect::<Result<_>>()?;
     // One task per packing, in (grading, seed, strategy) order, so that a strategy run on fewer
     // seeds (`strategy_seeds`) leaves no thread idle behind a long task.
-    let tasks: Vec<(usize, u64, StrategyName)> = (0..gradings.len())
+    let tasks: Vec<(usize, u64, StrategyKind)> = (0..gradings.len())
         .flat_map(|g| {
             scenario
                 .seeds
@@ -184,7 +158,7 @@ pub fn run_ensemble(scenario: &Scenario, progress: &Progress) -> Result<Ensemble
         .par_iter()
         .map(|&(g, seed, strategy)| {
             let (name, grading) = &gradings[g];
-            let mut deposition = build_strategy(strategy)?;
+            let mut deposition = strategy.build_default()?;
             let start = Instant::now();
             let packing = make_packing(
                 deposition.as_mut(),

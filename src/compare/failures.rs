@@ -11,7 +11,8 @@ use serde::Serialize;
 use super::agreement::{replay_classified, AgreementSummary};
 use super::ensemble::{make_packing, Ensemble};
 use super::progress::Progress;
-use super::scenario::{Scenario, StrategyName};
+use super::scenario::Scenario;
+use crate::deposition::StrategyKind;
 use crate::deposition::{EnvelopeDeposition, RigidBodyDeposition, RigidBodyParams};
 use crate::draws::DrawSource;
 use crate::error::{Error, Result};
@@ -102,13 +103,13 @@ pub fn lid_counts(scenario: &Scenario, ensemble: &Ensemble) -> Vec<LidCount> {
         .gradings
         .iter()
         .map(|g| {
-            let of = |s: StrategyName| {
+            let of = |s: StrategyKind| {
                 ensemble
                     .records
                     .iter()
                     .filter(move |r| &r.grading == g && r.strategy == s)
             };
-            let envelope: Vec<_> = of(StrategyName::Envelope).collect();
+            let envelope: Vec<_> = of(StrategyKind::Envelope).collect();
             let confirmed = envelope.iter().try_fold(0, |acc, r| {
                 let unstable = r.unstable.as_ref()?;
                 Some(
@@ -139,7 +140,7 @@ pub fn lid_counts(scenario: &Scenario, ensemble: &Ensemble) -> Vec<LidCount> {
                     .count(),
                 confirmed_by_physics: confirmed.filter(|_| !envelope.is_empty()),
                 unstable_envelope: unstable(envelope.clone()),
-                unstable_rapier_fixed: unstable(of(StrategyName::RapierFixed).collect()),
+                unstable_rapier_fixed: unstable(of(StrategyKind::RapierFixed).collect()),
             }
         })
         .collect()
@@ -320,7 +321,7 @@ pub fn run_failures(
         let dx = crate::deposition::EnvelopeParams::default().dx;
         replayed.extend(replay_classified(
             &mut rigid,
-            StrategyName::RapierFixed,
+            StrategyKind::RapierFixed,
             &envelope,
             false,
             dx,

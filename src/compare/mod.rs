@@ -26,20 +26,20 @@ pub mod stats;
 pub mod sweep;
 
 pub use progress::{PhaseTiming, Progress, ProgressMode};
-pub use scenario::{Scenario, StrategyName, BUILT_IN_OUTPUT, DEFAULT_SCENARIO};
+pub use scenario::{Scenario, BUILT_IN_OUTPUT, DEFAULT_SCENARIO};
 
 use std::time::Instant;
 
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::deposition::EnvelopeParams;
+use crate::deposition::{EnvelopeParams, StrategyKind};
 use crate::error::Result;
 use crate::packing::BoxSpec;
 use crate::rng::RngKind;
 use agreement::{replay_classified, AgreementSummary, ReplayedDisk};
 use boundary::BoundaryStudy;
-use ensemble::{build_strategy, Ensemble, RunRecord};
+use ensemble::{Ensemble, RunRecord};
 use failures::FailureModes;
 use stats::{AxialMean, Summary};
 use sweep::SweepPoint;
@@ -68,9 +68,9 @@ pub struct ScenarioSummary {
     pub gradings: Vec<String>,
     pub seeds: [u64; 2],
     pub rng: RngKind,
-    pub strategies: Vec<StrategyName>,
+    pub strategies: Vec<StrategyKind>,
     /// Strategies run on only the first N seeds.
-    pub strategy_seeds: std::collections::BTreeMap<StrategyName, usize>,
+    pub strategy_seeds: std::collections::BTreeMap<StrategyKind, usize>,
     pub max_discards: usize,
 }
 
@@ -78,7 +78,7 @@ pub struct ScenarioSummary {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct EnsembleRow {
     pub grading: String,
-    pub strategy: StrategyName,
+    pub strategy: StrategyKind,
     pub paper_particles: Option<&'static str>,
     pub particles: Summary,
     pub void_ratio: Summary,
@@ -99,7 +99,7 @@ pub struct EnsembleRow {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct AgreementRow {
     /// The method replaying the rolling packings (`envelope` or `rapier-fixed`).
-    pub method: StrategyName,
+    pub method: StrategyKind,
     /// A grading name, or `all`.
     pub grading: String,
     pub summary: AgreementSummary,
@@ -145,7 +145,7 @@ impl ComparisonReport {
 pub struct RunTiming {
     pub grading: String,
     pub seed: u64,
-    pub strategy: StrategyName,
+    pub strategy: StrategyKind,
     pub seconds: f64,
     pub seconds_per_disk: f64,
 }
@@ -153,7 +153,7 @@ pub struct RunTiming {
 /// Mean time per packing and per disk of one strategy.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct StrategyTiming {
-    pub strategy: StrategyName,
+    pub strategy: StrategyKind,
     pub seconds_per_packing: f64,
     pub seconds_per_disk: f64,
 }
@@ -219,7 +219,7 @@ fn ensemble_rows(scenario: &Scenario, ensemble: &Ensemble) -> Vec<EnsembleRow> {
 }
 
 /// The methods measured against `rolling`, those of the scenario, in this order.
-const MEASURED: [StrategyName; 2] = [StrategyName::Envelope, StrategyName::RapierFixed];
+const MEASURED: [StrategyKind; 2] = [StrategyKind::Envelope, StrategyKind::RapierFixed];
 
 /// Every measured method replaying every rolling packing of the ensemble, one disk at a time.
 fn run_agreement(
@@ -227,12 +227,12 @@ fn run_agreement(
     ensemble: &Ensemble,
     progress: &Progress,
 ) -> Result<AgreementSection> {
-    let methods: Vec<StrategyName> = MEASURED
+    let methods: Vec<StrategyKind> = MEASURED
         .into_iter()
         .filter(|m| scenario.strategies.contains(m))
         .collect();
     // The seeds every compared strategy ran on.
-    let seeds = std::iter::once(StrategyName::Rolling)
+    let seeds = std::iter::once(StrategyKind::Rolling)
         .chain(methods.iter().copied())
         .map(|s| scenario.seed_count(s))
         .min()
@@ -246,11 +246,11 @@ fn run_agreement(
         .par_iter()
         .map(|&(g, seed)| {
             let rolling = ensemble
-                .packing(&scenario.gradings[g], seed, StrategyName::Rolling)
+                .packing(&scenario.gradings[g], seed, StrategyKind::Rolling)
                 .expect("the ensemble has rolling");
             let mut disks = Vec::new();
             for &method in &methods {
-                let mut strategy = build_strategy(method)?;
+                let mut strategy = method.build_default()?;
                 disks.extend(replay_classified(
                     strategy.as_mut(),
                     method,
@@ -305,7 +305,7 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
     let ensemble = ensemble::run_ensemble(scenario, progress)?;
     let has = |s| scenario.strategies.contains(&s);
     let agreement = if scenario.agreement.enabled
-        && has(StrategyName::Rolling)
+        && has(StrategyKind::Rolling)
         && MEASURED.iter().any(|&m| has(m))
     {
         Some(run_agreement(scenario, &ensemble, progress)?)

@@ -22,11 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use super::ensemble::make_packing;
 use super::progress::Progress;
-use super::scenario::StrategyName;
-use crate::deposition::{
-    Deposition, EnvelopeDeposition, EnvelopeParams, Pile, Rest, RollingDeposition, RollingParams,
-    StopRule, DEFAULT_DX,
-};
+use crate::deposition::{Deposition, Pile, Rest, StopRule, StrategyKind};
 use crate::error::{Error, Result};
 use crate::grading::Grading;
 use crate::packing::BoxSpec;
@@ -37,70 +33,22 @@ use crate::Mm;
 /// The `format` of the scaling study's report.json.
 pub const SCALING_FORMAT: &str = "grainpack-scaling/1";
 
-/// A strategy of the scaling study: a strategy of the comparison, or the envelope's full-scan
-/// specification (`pack --reference`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ScalingStrategy {
-    Envelope,
-    /// The readable full scan, O(N) per grid point: the same packings, the naive cost.
-    EnvelopeReference,
-    RapierFixed,
-    RapierDynamic,
-    /// Exact frictionless deposition in closed form (`--method rolling`).
-    Rolling,
+/// Whether the target on flat cost in N applies to `strategy`: deposited disks never move, and
+/// the strategy is not the full scan, whose cost grows with N by design.
+fn flat_cost_expected(strategy: StrategyKind) -> bool {
+    !strategy.moves_pile() && strategy != StrategyKind::EnvelopeReference
 }
 
-impl ScalingStrategy {
-    pub fn label(self) -> &'static str {
-        match self {
-            ScalingStrategy::Envelope => "envelope",
-            ScalingStrategy::EnvelopeReference => "envelope --reference",
-            ScalingStrategy::RapierFixed => "rapier-fixed",
-            ScalingStrategy::RapierDynamic => "rapier-dynamic",
-            ScalingStrategy::Rolling => "rolling",
-        }
+/// The `pack` flags that choose `strategy`.
+fn pack_flags(strategy: StrategyKind) -> Vec<&'static str> {
+    let mut flags = vec!["--method", strategy.method().name()];
+    match strategy {
+        StrategyKind::EnvelopeReference => flags.push("--reference"),
+        StrategyKind::RapierFixed => flags.extend(["--pile", "fixed"]),
+        StrategyKind::RapierDynamic => flags.extend(["--pile", "dynamic"]),
+        _ => {}
     }
-
-    /// Whether the target on flat cost in N applies: deposited disks never move, and the
-    /// strategy is not the full scan, whose cost grows with N by design.
-    pub fn flat_cost_expected(self) -> bool {
-        matches!(
-            self,
-            ScalingStrategy::Envelope | ScalingStrategy::RapierFixed | ScalingStrategy::Rolling
-        )
-    }
-
-    fn build(self) -> Result<Box<dyn Deposition>> {
-        match self {
-            ScalingStrategy::Envelope => super::ensemble::build_strategy(StrategyName::Envelope),
-            ScalingStrategy::EnvelopeReference => {
-                Ok(Box::new(EnvelopeDeposition::reference(EnvelopeParams {
-                    dx: DEFAULT_DX,
-                })?))
-            }
-            ScalingStrategy::RapierFixed => {
-                super::ensemble::build_strategy(StrategyName::RapierFixed)
-            }
-            ScalingStrategy::RapierDynamic => {
-                super::ensemble::build_strategy(StrategyName::RapierDynamic)
-            }
-            ScalingStrategy::Rolling => {
-                Ok(Box::new(RollingDeposition::new(RollingParams::default())?))
-            }
-        }
-    }
-
-    /// The `pack` flags that choose this strategy.
-    pub fn pack_flags(self) -> &'static [&'static str] {
-        match self {
-            ScalingStrategy::Envelope => &["--method", "envelope"],
-            ScalingStrategy::EnvelopeReference => &["--method", "envelope", "--reference"],
-            ScalingStrategy::RapierFixed => &["--method", "rapier", "--pile", "fixed"],
-            ScalingStrategy::RapierDynamic => &["--method", "rapier", "--pile", "dynamic"],
-            ScalingStrategy::Rolling => &["--method", "rolling"],
-        }
-    }
+    flags
 }
 
 /// One curve of the study: a strategy, a grading and a box width, at several N.
@@ -109,7 +57,7 @@ impl ScalingStrategy {
 pub struct SeriesSettings {
     /// The legend's label.
     pub label: String,
-    pub strategy: ScalingStrategy,
+    pub strategy: StrategyKind,
     /// A preset or a grading file (relative to the scenario file).
     pub grading: String,
     /// Box width B, mm.
@@ -393,7 +341,7 @@ fn measure(
     };
     let tenth = (n / 10).max(1);
     let mut clocked = Clocked {
-        inner: series.strategy.build()?,
+        inner: series.strategy.build_default()?,
         trials: 0,
         marks: [tenth, n.saturating_sub(tenth)],
         at_marks: Vec::with_capacity(2),
@@ -501,7 +449,7 @@ fn process_runs(
     );
     let file_arg = file.to_string_lossy().into_owned();
     let mut pack: Vec<&str> = vec!["pack"];
-    pack.extend_from_slice(series.strategy.pack_flags());
+    pack.extend_from_slice(&pack_flags(series.strategy));
     pack.extend_from_slice(&[
         "--grading",
         &grading,
@@ -642,7 +590,7 @@ const WIDE: Mm = 20_000.0;
 const NARROW: Mm = 300.0;
 
 impl ScalingReport {
-    fn series_of(&self, strategy: ScalingStrategy) -> impl Iterator<Item = &SeriesResult> {
+    fn series_of(&self, strategy: StrategyKind) -> impl Iterator<Item = &SeriesResult> {
         self.series
             .iter()
             .filter(move |s| s.settings.strategy == strategy)
@@ -666,7 +614,7 @@ impl ScalingReport {
         // Envelope at 10^6 in a wide box, each grading.
         let what = "envelope, 10⁶ disks, box about 25 m wide";
         let mut any = false;
-        for s in self.series_of(ScalingStrategy::Envelope) {
+        for s in self.series_of(StrategyKind::Envelope) {
             if s.settings.width < WIDE {
                 continue;
             }
@@ -696,9 +644,9 @@ impl ScalingReport {
         let what = "envelope at 10⁵ disks, against the full-scan reference";
         let target = "at least 100× the reference's throughput";
         let ratio = self
-            .series_of(ScalingStrategy::EnvelopeReference)
+            .series_of(StrategyKind::EnvelopeReference)
             .find_map(|r| {
-                let fast = self.series_of(ScalingStrategy::Envelope).find(|f| {
+                let fast = self.series_of(StrategyKind::Envelope).find(|f| {
                     f.settings.grading == r.settings.grading && f.settings.width == r.settings.width
                 })?;
                 let (slow, quick) = (r.at(100_000)?, fast.at(100_000)?);
@@ -721,12 +669,12 @@ impl ScalingReport {
         // Tall box against wide box at 10^5.
         let what = "envelope, a 250 mm wide box 10⁵ disks tall";
         let target = "per-disk cost within 2× of a wide box's";
-        let tall = self.series_of(ScalingStrategy::Envelope).find_map(|t| {
+        let tall = self.series_of(StrategyKind::Envelope).find_map(|t| {
             if t.settings.width > NARROW {
                 return None;
             }
             let wide = self
-                .series_of(ScalingStrategy::Envelope)
+                .series_of(StrategyKind::Envelope)
                 .find(|w| w.settings.width >= WIDE && w.settings.grading == t.settings.grading)?;
             Some((t.at(100_000)?.per_disk_us, wide.at(100_000)?.per_disk_us))
         });
@@ -744,7 +692,7 @@ impl ScalingReport {
         });
         let what = "rolling, 10⁶ disks";
         let rolling: Vec<_> = self
-            .series_of(ScalingStrategy::Rolling)
+            .series_of(StrategyKind::Rolling)
             .filter_map(|s| Some((s, s.at(1_000_000)?)))
             .collect();
         if rolling.is_empty() {
@@ -765,7 +713,7 @@ impl ScalingReport {
         for s in self
             .series
             .iter()
-            .filter(|s| s.settings.strategy.flat_cost_expected())
+            .filter(|s| flat_cost_expected(s.settings.strategy))
         {
             if let Some(p) = s.largest() {
                 rows.push(TargetCheck {
@@ -788,7 +736,7 @@ impl ScalingReport {
         let what = "rapier fixed pile, 25 m box";
         let target = "no unsettled disk, overlap ≤ 0.02 mm, ≥ 500 disks/s";
         let rapier = self
-            .series_of(ScalingStrategy::RapierFixed)
+            .series_of(StrategyKind::RapierFixed)
             .filter(|s| s.settings.width >= WIDE)
             .find_map(|s| s.largest());
         rows.push(match rapier {

@@ -9,40 +9,12 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::deposition::StopRule;
+use crate::deposition::{StopRule, StrategyKind, StrategyParams};
 use crate::error::{num, Error, Result};
 use crate::grading::Grading;
 use crate::packing::BoxSpec;
 use crate::rng::RngKind;
 use crate::Mm;
-
-/// A strategy of the ensemble, as a scenario names it.
-#[derive(
-    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Deserialize, serde::Serialize,
-)]
-#[serde(rename_all = "kebab-case")]
-pub enum StrategyName {
-    /// The paper's highest boundary line.
-    Envelope,
-    /// rapier2d, deposited disks fixed (the paper's assumption 1).
-    RapierFixed,
-    /// rapier2d, every disk dynamic.
-    RapierDynamic,
-    /// Exact frictionless deposition in closed form: the ground truth the others are measured
-    /// against.
-    Rolling,
-}
-
-impl StrategyName {
-    pub fn label(self) -> &'static str {
-        match self {
-            StrategyName::Envelope => "envelope",
-            StrategyName::RapierFixed => "rapier-fixed",
-            StrategyName::RapierDynamic => "rapier-dynamic",
-            StrategyName::Rolling => "rolling",
-        }
-    }
-}
 
 /// Seeds `first`, `first + 1`, …, `first + count − 1` of the pcg generator.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
@@ -93,6 +65,15 @@ impl SolverSetting {
         crate::deposition::RigidBodyParams {
             dt: 1.0 / self.steps_per_second,
             contact_hz: self.contact_hz,
+            ..Default::default()
+        }
+    }
+
+    /// The strategies' default parameters, the rigid-body ones with `solver`'s time step and
+    /// contact stiffness when given.
+    pub fn strategy_params(solver: Option<&SolverSetting>) -> StrategyParams {
+        StrategyParams {
+            rigid_body: solver.map_or_else(Default::default, SolverSetting::params),
             ..Default::default()
         }
     }
@@ -199,7 +180,7 @@ pub struct BoundarySettings {
     /// preset diameter).
     pub wall_band: Mm,
     /// Strategies to run (default envelope only).
-    pub strategies: Vec<StrategyName>,
+    pub strategies: Vec<StrategyKind>,
     /// The time step and contact stiffness of the study's rapier runs (default: the strategies'
     /// own, 1/480 s and 960 Hz). A void ratio needs far less than the one-step accuracy those
     /// defaults buy: the sweep's 1/240 s, 480 Hz places 95 % of disks within about 0.05 mm of
@@ -219,7 +200,7 @@ impl Default for BoundarySettings {
             },
             widths: vec![250.0, 500.0, 1000.0, 2000.0],
             wall_band: 50.0,
-            strategies: vec![StrategyName::Envelope],
+            strategies: vec![StrategyKind::Envelope],
             solver: None,
         }
     }
@@ -244,12 +225,12 @@ pub struct Scenario {
     /// Default pcg.
     #[serde(default = "default_rng")]
     pub rng: RngKind,
-    pub strategies: Vec<StrategyName>,
+    pub strategies: Vec<StrategyKind>,
     /// Seeds per strategy: a strategy listed here runs only the first N of `seeds` (default:
     /// every strategy runs every seed), e.g. `strategy_seeds = { rapier-dynamic = 8 }` for a
     /// strategy whose packings cost a hundred times the others'.
     #[serde(default)]
-    pub strategy_seeds: std::collections::BTreeMap<StrategyName, usize>,
+    pub strategy_seeds: std::collections::BTreeMap<StrategyKind, usize>,
     #[serde(default, rename = "box")]
     pub box_spec: BoxSpec,
     /// Default 10, the paper's.
@@ -358,7 +339,7 @@ impl Scenario {
     }
 
     /// How many of `seeds` the ensemble runs `strategy` on.
-    pub fn seed_count(&self, strategy: StrategyName) -> usize {
+    pub fn seed_count(&self, strategy: StrategyKind) -> usize {
         self.strategy_seeds
             .get(&strategy)
             .copied()
@@ -431,7 +412,7 @@ impl Scenario {
                 "strategies",
                 self.strategies
                     .iter()
-                    .map(|s| s.label().to_string())
+                    .map(|s| s.name().to_string())
                     .collect(),
             ),
             (
@@ -439,7 +420,7 @@ impl Scenario {
                 self.boundary
                     .strategies
                     .iter()
-                    .map(|s| s.label().to_string())
+                    .map(|s| s.name().to_string())
                     .collect(),
             ),
         ] {
@@ -485,7 +466,7 @@ impl Scenario {
             }
         }
         for (&strategy, &count) in &self.strategy_seeds {
-            let field = format!("strategy_seeds.{}", strategy.label());
+            let field = format!("strategy_seeds.{}", strategy.name());
             if !self.strategies.contains(&strategy) {
                 return Err(bad(&field, "is not one of `strategies`".into()));
             }

@@ -158,8 +158,8 @@ pub fn cost_unit(method: &str) -> &'static str {
 /// rests (a tenth of the paper's grid step, the report's finer agreement threshold).
 pub const ERROR_TARGET: Mm = ACCURACY_DISTANCE;
 
-/// The deepest overlap a setting may leave, mm (issue 3's bound for the fixed pile).
-pub const OVERLAP_BOUND: Mm = 0.02;
+/// The deepest overlap a setting may leave, mm: the fixed pile's bound.
+pub const OVERLAP_BOUND: Mm = crate::deposition::RIGID_BODY_OVERLAP_BOUND;
 
 /// Marks the cheapest point that meets the error target and the overlap bound.
 pub fn mark_cheapest_on_target(points: &mut [SweepPoint]) {

@@ -196,7 +196,7 @@ fn walk_by_index(pile: &Pile, r: Mm, dx: Mm, (lo, hi): (i64, i64), start: i64) -
 
 impl Deposition for EnvelopeDeposition {
     fn name(&self) -> &'static str {
-        "envelope"
+        super::Method::Envelope.name()
     }
 
     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {

@@ -13,6 +13,7 @@
 //! Konishi (1971) §2.2 (assumptions), §3 (the algorithm and its stop rule).
 
 mod envelope;
+mod kind;
 mod pile;
 mod replay;
 mod rigid_body;
@@ -21,6 +22,10 @@ mod rolling;
 pub use envelope::{
     downhill_step, grid_limits, start_index, EnvelopeDeposition, EnvelopeParams, DEFAULT_DX,
     MAX_GRID_POINTS,
+};
+pub use kind::{
+    Method, StrategyKind, StrategyParams, DEFAULT_CONTACT_TOLERANCE, EXACT_OVERLAP_BOUND,
+    RIGID_BODY_OVERLAP_BOUND,
 };
 pub use pile::{highest_boundary_line, offset_circle_height, Pile, MAX_COLUMNS};
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};

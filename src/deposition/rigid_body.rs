@@ -828,7 +828,7 @@ impl RigidBodyDeposition {
 
 impl Deposition for RigidBodyDeposition {
     fn name(&self) -> &'static str {
-        "rapier"
+        super::Method::Rapier.name()
     }
 
     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {

@@ -453,7 +453,7 @@ impl Walk<'_> {
 
 impl Deposition for RollingDeposition {
     fn name(&self) -> &'static str {
-        "rolling"
+        super::Method::Rolling.name()
     }
 
     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {

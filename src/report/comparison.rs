@@ -18,7 +18,8 @@ use super::{
     grading_plot_svg, rose_svg, GradingPlotOptions, GradingSeries, RoseOptions, RoseSeries,
 };
 use crate::analysis::{grading_comparison, AngleHistogram};
-use crate::compare::{Comparison, Scenario, StrategyName};
+use crate::compare::{Comparison, Scenario};
+use crate::deposition::StrategyKind;
 use crate::error::Result;
 use crate::io::write_folder;
 
@@ -34,7 +35,7 @@ pub fn comparison_files(scenario: &Scenario) -> Vec<String> {
         names.extend([SPEED_ACCURACY_FIGURE, TIMINGS_SPEED_FIGURE].map(String::from));
     }
     let has = |s| scenario.strategies.contains(&s);
-    if scenario.agreement.enabled && has(StrategyName::Envelope) && has(StrategyName::RapierFixed) {
+    if scenario.agreement.enabled && has(StrategyKind::Envelope) && has(StrategyKind::RapierFixed) {
         names.push(GALLERY_FIGURE.into());
     }
     if scenario.boundary.enabled {
@@ -158,7 +159,7 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
             .iter()
             .filter_map(|d| {
                 let g = &gradings[d.grading_index];
-                let packing = ensemble.packing(g, d.seed, crate::compare::StrategyName::Rolling)?;
+                let packing = ensemble.packing(g, d.seed, StrategyKind::Rolling)?;
                 let cause = d.class.map_or("agrees", |c| c.label());
                 Some((
                     format!(

@@ -9,24 +9,20 @@ use super::{draw_legend, PALETTE, PALETTE_HEX, SVG_INFALLIBLE};
 use crate::compare::agreement::ReplayedDisk;
 use crate::compare::boundary::BoundaryStudy;
 use crate::compare::sweep::SweepPoint;
-use crate::compare::{ComparisonReport, StrategyName};
+use crate::compare::ComparisonReport;
+use crate::deposition::{Method, StrategyKind};
 use crate::packing::Packing;
 use crate::render::{
     legend_panel, packing_panel, panels_svg, particle_count, LegendItem, RenderOptions,
 };
 
 /// The palette index of a strategy, the same in every figure.
-fn strategy_index(s: StrategyName) -> usize {
-    match s {
-        StrategyName::Envelope => 0,
-        StrategyName::RapierFixed => 1,
-        StrategyName::RapierDynamic => 2,
-        StrategyName::Rolling => 3,
-    }
+fn strategy_index(s: StrategyKind) -> usize {
+    s.index() % PALETTE.len()
 }
 
 /// The colour of a strategy, the same in every figure.
-pub fn strategy_colour(s: StrategyName) -> RGBColor {
+pub fn strategy_colour(s: StrategyKind) -> RGBColor {
     PALETTE[strategy_index(s)]
 }
 
@@ -130,7 +126,7 @@ pub fn gallery_svg(worst: &[(String, &Packing, &ReplayedDisk)]) -> String {
                         (d.rest, PALETTE_HEX[strategy_index(d.method)]),
                         (
                             d.reference,
-                            PALETTE_HEX[strategy_index(StrategyName::Rolling)],
+                            PALETTE_HEX[strategy_index(StrategyKind::Rolling)],
                         ),
                     ],
                     drop_points: drop_x.into_iter().collect(),
@@ -145,15 +141,15 @@ pub fn gallery_svg(worst: &[(String, &Packing, &ReplayedDisk)]) -> String {
     drawn.push(legend_panel(
         &[
             LegendItem::Ring(
-                PALETTE_HEX[strategy_index(StrategyName::Envelope)],
+                PALETTE_HEX[strategy_index(StrategyKind::Envelope)],
                 "the envelope's rest of the disk (envelope panels)".into(),
             ),
             LegendItem::Ring(
-                PALETTE_HEX[strategy_index(StrategyName::RapierFixed)],
+                PALETTE_HEX[strategy_index(StrategyKind::RapierFixed)],
                 "rapier's rest of the disk (rapier-fixed panels)".into(),
             ),
             LegendItem::Ring(
-                PALETTE_HEX[strategy_index(StrategyName::Rolling)],
+                PALETTE_HEX[strategy_index(StrategyKind::Rolling)],
                 "the exact rolling rest of the same disk".into(),
             ),
             LegendItem::DropPoint("its drop point (dotted: straight below it)".into()),
@@ -241,11 +237,9 @@ fn draw_void_ratio(
 
 /// The colour of a sweep's method: the colour of the strategy it measures.
 fn method_colour(method: &str, index: usize) -> RGBColor {
-    match method {
-        "envelope" => strategy_colour(StrategyName::Envelope),
-        "rapier" => strategy_colour(StrategyName::RapierFixed),
-        "rolling" => strategy_colour(StrategyName::Rolling),
-        _ => PALETTE[index % PALETTE.len()],
+    match Method::from_name(method) {
+        Some(method) => strategy_colour(method.kind()),
+        None => PALETTE[index % PALETTE.len()],
     }
 }
 
@@ -509,13 +503,13 @@ fn draw_boundary(
             _ => String::new(),
         }
     };
-    let mut strategies: Vec<StrategyName> = Vec::new();
+    let mut strategies: Vec<StrategyKind> = Vec::new();
     for r in &study.rows {
         if !strategies.contains(&r.strategy) {
             strategies.push(r.strategy);
         }
     }
-    let rows_of = |s: StrategyName| -> Vec<&BoundaryRow> {
+    let rows_of = |s: StrategyKind| -> Vec<&BoundaryRow> {
         study.rows.iter().filter(|r| r.strategy == s).collect()
     };
     let grading = study.grading.split(' ').next().unwrap_or("");

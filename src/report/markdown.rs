@@ -5,7 +5,8 @@ use std::fmt::Write;
 use crate::compare::agreement::{Disagreement, ACCURACY_DISTANCE, DISTANCE_EDGES};
 use crate::compare::stats::Summary;
 use crate::compare::sweep::{SweepPoint, ERROR_TARGET, OVERLAP_BOUND};
-use crate::compare::{ComparisonReport, StrategyName, Timings};
+use crate::compare::{ComparisonReport, Timings};
+use crate::deposition::StrategyKind;
 
 /// Names of the figure files the Markdown links to (written by [`super::figures`]).
 pub fn packings_figure(grading: &str) -> String {
@@ -559,7 +560,7 @@ fn section_cost(md: &mut String, report: &ComparisonReport) {
         );
     }
     if let Some(b) = &report.boundary {
-        let mut per_strategy: Vec<(StrategyName, usize, f64)> = Vec::new();
+        let mut per_strategy: Vec<(StrategyKind, usize, f64)> = Vec::new();
         for r in &b.rows {
             let disks = r.particles.mean * r.particles.n as f64;
             match per_strategy.iter_mut().find(|s| s.0 == r.strategy) {
@@ -618,15 +619,15 @@ pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {
             1e3 * s.seconds_per_disk
         );
     }
-    let per_disk = |name: StrategyName| {
+    let per_disk = |name: StrategyKind| {
         t.strategies
             .iter()
             .find(|s| s.strategy == name)
             .map(|s| s.seconds_per_disk)
     };
     if let (Some(e), Some(r)) = (
-        per_disk(StrategyName::Envelope),
-        per_disk(StrategyName::RapierFixed),
+        per_disk(StrategyKind::Envelope),
+        per_disk(StrategyKind::RapierFixed),
     ) {
         let _ = writeln!(
             md,
@@ -634,7 +635,7 @@ pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {
             r / e
         );
     }
-    if let Some(o) = per_disk(StrategyName::Rolling) {
+    if let Some(o) = per_disk(StrategyKind::Rolling) {
         let _ = writeln!(
             md,
             "\nRolling: {:.0} disks per second in the paper's box (whole packings, analysis excluded).",

@@ -6,7 +6,8 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::{draw_legend, SVG_INFALLIBLE};
-use crate::compare::scaling::{ScalingReport, ScalingStrategy};
+use crate::compare::scaling::ScalingReport;
+use crate::deposition::StrategyKind;
 use crate::error::Result;
 use crate::io::write_folder;
 
@@ -133,7 +134,7 @@ fn draw_scaling(
             .iter()
             .map(|p| (p.particles as f64, p.per_disk_us))
             .collect();
-        let dashed = s.settings.strategy == ScalingStrategy::EnvelopeReference;
+        let dashed = s.settings.strategy == StrategyKind::EnvelopeReference;
         let style = colour.stroke_width(2);
         if dashed {
             chart.draw_series(DashedLineSeries::new(data.clone(), 6, 4, style))?;

@@ -1,0 +1,265 @@
+//! The one list of grainpack's strategies: what each is called, how it is built from its
+//! parameters, and what its packings promise (contact tolerance, overlap bound). The command line,
+//! the scenarios, the scaling study, the analysis and the report all name strategies through it,
+//! so adding a strategy touches this file (and the strategy's own).
+
+use serde::{Deserialize, Serialize};
+
+use super::{
+    Deposition, EnvelopeDeposition, EnvelopeParams, PileMode, RigidBodyDeposition, RigidBodyParams,
+    RollingDeposition, RollingParams, DEFAULT_DX,
+};
+use crate::error::Result;
+use crate::Mm;
+
+/// Contact tolerance for packings whose disks touch to within solver accuracy (rigid-body
+/// strategies, hand-built packings), mm: above the rigid-body overlap bound
+/// ([`RIGID_BODY_OVERLAP_BOUND`]) with room for the settle threshold.
+pub const DEFAULT_CONTACT_TOLERANCE: Mm = 0.05;
+
+/// The deepest disk–disk overlap a rigid-body strategy with a fixed pile is held to, mm.
+pub const RIGID_BODY_OVERLAP_BOUND: Mm = 0.02;
+
+/// The deepest overlap of the exact strategies (the envelope, rolling), mm: rounding only.
+pub const EXACT_OVERLAP_BOUND: Mm = 1e-9;
+
+/// A deposition method: the family a packing file records as its `method` (`--method`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
+pub enum Method {
+    /// The paper's highest boundary line on a grid.
+    Envelope,
+    /// Rigid-body physics (rapier2d): each disk falls gently, as in water, until it rests.
+    Rapier,
+    /// Exact frictionless deposition in closed form: each disk falls and rolls on the fixed pile
+    /// to a stable equilibrium (no lid, no soft contacts).
+    Rolling,
+}
+
+impl Method {
+    /// Every method, in `--method`'s order.
+    pub const ALL: [Method; 3] = [Method::Envelope, Method::Rapier, Method::Rolling];
+
+    /// The name files, `--method` and [`Deposition::name`] use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Envelope => "envelope",
+            Method::Rapier => "rapier",
+            Method::Rolling => "rolling",
+        }
+    }
+
+    /// One line on what the method does (`--method`'s help).
+    pub fn description(self) -> &'static str {
+        match self {
+            Method::Envelope => "The paper's highest boundary line on a grid",
+            Method::Rapier => {
+                "Rigid-body physics (rapier2d): each disk falls gently, as in water, until it rests"
+            }
+            Method::Rolling => {
+                "Exact frictionless deposition in closed form: each disk falls and rolls on the \
+                 fixed pile to a stable equilibrium (no lid, no soft contacts)"
+            }
+        }
+    }
+
+    /// The method of this name, if there is one.
+    pub fn from_name(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// The strategy of this method with its default parameters.
+    pub fn kind(self) -> StrategyKind {
+        match self {
+            Method::Envelope => StrategyKind::Envelope,
+            Method::Rapier => StrategyKind::RapierFixed,
+            Method::Rolling => StrategyKind::Rolling,
+        }
+    }
+
+    /// The tolerance this method's packings' contacts are best detected with, mm, given the
+    /// parameters the packing file records (`run.parameters`): the grid spacing Δx for the
+    /// envelope (see [`crate::analysis::default_contact_tolerance`]), else
+    /// [`DEFAULT_CONTACT_TOLERANCE`].
+    pub fn contact_tolerance(self, parameters: &serde_json::Value) -> Mm {
+        match self {
+            Method::Envelope => parameters
+                .get("dx")
+                .and_then(serde_json::Value::as_f64)
+                .unwrap_or(DEFAULT_DX),
+            Method::Rapier | Method::Rolling => DEFAULT_CONTACT_TOLERANCE,
+        }
+    }
+}
+
+/// A strategy by name: a method with what sets its packings apart (the rigid-body pile, the
+/// envelope's full-scan walk). Scenarios name strategies by [`StrategyKind::name`].
+///
+/// ```
+/// use grainpack::prelude::*;
+///
+/// let kind = StrategyKind::from_name("rapier-fixed").expect("a strategy");
+/// let mut strategy = kind.build(&StrategyParams::default())?;
+/// assert_eq!(strategy.name(), "rapier");
+/// assert_eq!(kind.overlap_bound(), Some(0.02));
+/// # Ok::<(), grainpack::Error>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
+pub enum StrategyKind {
+    /// The paper's highest boundary line.
+    Envelope,
+    /// rapier2d, deposited disks fixed (the paper's assumption 1).
+    RapierFixed,
+    /// rapier2d, every disk dynamic.
+    RapierDynamic,
+    /// Exact frictionless deposition in closed form: the ground truth the others are measured
+    /// against.
+    Rolling,
+    /// The envelope by its readable full scan, O(N) per grid point (`pack --reference`): the same
+    /// packings, the naive cost.
+    EnvelopeReference,
+}
+
+impl StrategyKind {
+    /// Every strategy; a strategy's position is its colour in every figure.
+    pub const ALL: [StrategyKind; 5] = [
+        StrategyKind::Envelope,
+        StrategyKind::RapierFixed,
+        StrategyKind::RapierDynamic,
+        StrategyKind::Rolling,
+        StrategyKind::EnvelopeReference,
+    ];
+
+    /// The name scenarios and reports use: `envelope`, `rapier-fixed`, …
+    pub fn name(self) -> &'static str {
+        match self {
+            StrategyKind::Envelope => "envelope",
+            StrategyKind::RapierFixed => "rapier-fixed",
+            StrategyKind::RapierDynamic => "rapier-dynamic",
+            StrategyKind::Rolling => "rolling",
+            StrategyKind::EnvelopeReference => "envelope-reference",
+        }
+    }
+
+    /// The strategy of this name, if there is one.
+    pub fn from_name(name: &str) -> Option<StrategyKind> {
+        StrategyKind::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// How reports label it: its name, or the `pack` flags for the full scan.
+    pub fn label(self) -> &'static str {
+        match self {
+            StrategyKind::EnvelopeReference => "envelope --reference",
+            other => other.name(),
+        }
+    }
+
+    /// Its position in [`StrategyKind::ALL`].
+    pub fn index(self) -> usize {
+        StrategyKind::ALL
+            .iter()
+            .position(|&k| k == self)
+            .expect("ALL lists every strategy")
+    }
+
+    /// The method its packings record.
+    pub fn method(self) -> Method {
+        match self {
+            StrategyKind::Envelope | StrategyKind::EnvelopeReference => Method::Envelope,
+            StrategyKind::RapierFixed | StrategyKind::RapierDynamic => Method::Rapier,
+            StrategyKind::Rolling => Method::Rolling,
+        }
+    }
+
+    /// The strategy of `method` that `pile` (rapier) and `reference` (the envelope's full scan)
+    /// choose; each is ignored by the methods it does not apply to.
+    pub fn of(method: Method, pile: PileMode, reference: bool) -> StrategyKind {
+        match method {
+            Method::Envelope if reference => StrategyKind::EnvelopeReference,
+            Method::Envelope => StrategyKind::Envelope,
+            Method::Rapier => match pile {
+                PileMode::Fixed => StrategyKind::RapierFixed,
+                PileMode::Dynamic => StrategyKind::RapierDynamic,
+            },
+            Method::Rolling => StrategyKind::Rolling,
+        }
+    }
+
+    /// Whether deposited disks move as later ones arrive (rapier's dynamic pile): its disks are
+    /// then no longer where the disks before them held them.
+    pub fn moves_pile(self) -> bool {
+        self == StrategyKind::RapierDynamic
+    }
+
+    /// The deepest disk–disk overlap its packings are held to, mm; `None` for a moving pile,
+    /// whose loads add up down the pile with no bound.
+    pub fn overlap_bound(self) -> Option<Mm> {
+        match self {
+            StrategyKind::Envelope | StrategyKind::EnvelopeReference | StrategyKind::Rolling => {
+                Some(EXACT_OVERLAP_BOUND)
+            }
+            StrategyKind::RapierFixed => Some(RIGID_BODY_OVERLAP_BOUND),
+            StrategyKind::RapierDynamic => None,
+        }
+    }
+
+    /// The tolerance its packings' contacts are best detected with, mm (see
+    /// [`Method::contact_tolerance`]).
+    pub fn contact_tolerance(self, params: &StrategyParams) -> Mm {
+        match self.method() {
+            Method::Envelope => params.envelope.dx,
+            Method::Rapier | Method::Rolling => DEFAULT_CONTACT_TOLERANCE,
+        }
+    }
+
+    /// The strategy, built from its method's parameters in `params` (the others are unused; the
+    /// kind sets the rigid-body pile).
+    pub fn build(self, params: &StrategyParams) -> Result<Box<dyn Deposition + Send>> {
+        Ok(match self {
+            StrategyKind::Envelope => Box::new(EnvelopeDeposition::new(params.envelope)?),
+            StrategyKind::EnvelopeReference => {
+                Box::new(EnvelopeDeposition::reference(params.envelope)?)
+            }
+            StrategyKind::RapierFixed => Box::new(RigidBodyDeposition::new(RigidBodyParams {
+                pile: PileMode::Fixed,
+                ..params.rigid_body
+            })?),
+            StrategyKind::RapierDynamic => Box::new(RigidBodyDeposition::new(RigidBodyParams {
+                pile: PileMode::Dynamic,
+                ..params.rigid_body
+            })?),
+            StrategyKind::Rolling => Box::new(RollingDeposition::new(params.rolling)?),
+        })
+    }
+
+    /// The strategy with its default parameters.
+    pub fn build_default(self) -> Result<Box<dyn Deposition + Send>> {
+        self.build(&StrategyParams::default())
+    }
+}
+
+impl std::fmt::Display for StrategyKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Every method's parameters; [`StrategyKind::build`] takes those of the strategy's method.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StrategyParams {
+    /// The envelope's (default [`EnvelopeParams::default`]).
+    pub envelope: EnvelopeParams,
+    /// The rigid-body strategies' (default [`RigidBodyParams::default`]; the kind sets `pile`).
+    pub rigid_body: RigidBodyParams,
+    /// The rolling strategy's (default [`RollingParams::default`]).
+    pub rolling: RollingParams,
+}

@@ -1,0 +1,117 @@
+//! grainpack as a dependency sees it: strategies by name, defaults, errors by cause.
+
+use grainpack::analysis::default_contact_tolerance;
+use grainpack::prelude::*;
+
+use crate::common::{grainpack, stderr};
+
+/// `n` draws of preset A for the paper's box, the same for every strategy.
+fn draws_a(seed: u64, n: usize) -> Vec<Draw> {
+    let grading = Grading::preset("A").expect("a preset");
+    DrawSource::new(
+        grading,
+        RngKind::Pcg,
+        Seed::Pcg(seed),
+        BoxSpec::default().width,
+    )
+    .expect("pcg draws")
+    .take(n)
+    .collect::<Result<_>>()
+    .expect("draws")
+}
+
+#[test]
+fn every_strategy_is_found_by_its_name_and_its_packings_record_its_method() {
+    let draws = draws_a(3, 6);
+    for kind in StrategyKind::ALL {
+        assert_eq!(StrategyKind::from_name(kind.name()), Some(kind));
+        let json = serde_json::to_string(&kind).expect("serialises");
+        assert_eq!(
+            json,
+            format!("\"{}\"", kind.name()),
+            "scenarios use the same name"
+        );
+        let mut strategy = kind.build_default().expect("defaults are valid");
+        assert_eq!(strategy.name(), kind.method().name());
+        assert_eq!(Method::from_name(kind.method().name()), Some(kind.method()));
+        let packing = deposit(
+            strategy.as_mut(),
+            BoxSpec::default(),
+            draws.iter().cloned().map(Ok),
+            &StopRule::default(),
+        )
+        .expect("deposits");
+        assert_eq!(packing.method, kind.method().name());
+        assert_eq!(packing.particles.len(), 6);
+        if let Some(bound) = kind.overlap_bound() {
+            let report = check_geometry(&packing, 0.0);
+            assert!(
+                report.max_overlap <= bound,
+                "{kind}: {}",
+                report.max_overlap
+            );
+        }
+    }
+    assert_eq!(
+        StrategyKind::from_name("rapier"),
+        None,
+        "a method, not a strategy"
+    );
+}
+
+#[test]
+fn a_packings_contact_tolerance_is_the_one_its_strategy_names() {
+    let params = StrategyParams {
+        envelope: EnvelopeParams { dx: 0.25 },
+        ..StrategyParams::default()
+    };
+    for kind in [StrategyKind::Envelope, StrategyKind::Rolling] {
+        let mut strategy = kind.build(&params).expect("valid");
+        let packing = deposit(
+            strategy.as_mut(),
+            BoxSpec::default(),
+            draws_a(1, 8).into_iter().map(Ok),
+            &StopRule::default(),
+        )
+        .expect("deposits");
+        assert_eq!(
+            default_contact_tolerance(&packing),
+            kind.contact_tolerance(&params)
+        );
+    }
+    assert_eq!(StrategyKind::Envelope.contact_tolerance(&params), 0.25);
+}
+
+#[test]
+fn the_rigid_body_strategies_take_their_pile_from_their_name() {
+    let params = StrategyParams {
+        rigid_body: RigidBodyParams {
+            pile: PileMode::Dynamic,
+            ..RigidBodyParams::default()
+        },
+        ..StrategyParams::default()
+    };
+    let strategy = StrategyKind::RapierFixed.build(&params).expect("valid");
+    assert_eq!(strategy.parameters()["pile"], "fixed");
+    assert_eq!(
+        StrategyKind::of(Method::Rapier, PileMode::Dynamic, false),
+        StrategyKind::RapierDynamic
+    );
+    assert_eq!(
+        StrategyKind::of(Method::Envelope, PileMode::Dynamic, true),
+        StrategyKind::EnvelopeReference
+    );
+}
+
+#[test]
+fn pack_method_offers_the_methods_of_the_registry() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = grainpack(dir.path(), &["pack", "--method", "nope"]);
+    assert_eq!(out.status.code(), Some(2));
+    let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+    assert!(
+        stderr(&out).contains(&format!("[possible values: {}]", names.join(", "))),
+        "{}",
+        stderr(&out)
+    );
+}
