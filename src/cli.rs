@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use clap::builder::TypedValueParser as _;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use grainpack::deposition::{Method, PileMode, RollOff};
+use grainpack::packing::BoxSpec;
 use grainpack::rng::RngKind;
+use grainpack::validate::PhysicsCheckParams;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -89,7 +91,7 @@ pub struct SampleArgs {
     #[arg(
         long,
         value_name = "MM",
-        default_value_t = 250.0,
+        default_value_t = BoxSpec::default().width,
         allow_hyphen_values = true
     )]
     pub width: f64,
@@ -116,7 +118,7 @@ pub struct BoxArgs {
     #[arg(
         long,
         value_name = "MM",
-        default_value_t = 125.0,
+        default_value_t = BoxSpec::default().height,
         allow_hyphen_values = true
     )]
     pub height: f64,
@@ -124,7 +126,7 @@ pub struct BoxArgs {
     #[arg(
         long,
         value_name = "MM",
-        default_value_t = 10.0,
+        default_value_t = BoxSpec::default().overfill,
         allow_hyphen_values = true
     )]
     pub overfill: f64,
@@ -260,6 +262,15 @@ pub enum PhysicsPile {
     Dynamic,
 }
 
+impl From<PileMode> for PhysicsPile {
+    fn from(p: PileMode) -> PhysicsPile {
+        match p {
+            PileMode::Fixed => PhysicsPile::Fixed,
+            PileMode::Dynamic => PhysicsPile::Dynamic,
+        }
+    }
+}
+
 impl From<PhysicsPile> for PileMode {
     fn from(p: PhysicsPile) -> PileMode {
         match p {
@@ -278,7 +289,7 @@ pub struct CheckArgs {
     #[arg(
         long,
         value_name = "MM",
-        default_value_t = 1e-6,
+        default_value_t = grainpack::validate::DEFAULT_CHECK_TOLERANCE,
         conflicts_with = "physics",
         allow_hyphen_values = true
     )]
@@ -291,7 +302,7 @@ pub struct CheckArgs {
     #[arg(
         long,
         value_name = "F",
-        default_value_t = 0.0,
+        default_value_t = PhysicsCheckParams::default().friction,
         requires = "physics",
         allow_hyphen_values = true
     )]
@@ -300,19 +311,19 @@ pub struct CheckArgs {
     #[arg(
         long,
         value_name = "MM",
-        default_value_t = 0.5,
+        default_value_t = PhysicsCheckParams::default().threshold,
         requires = "physics",
         allow_hyphen_values = true
     )]
     pub threshold: f64,
     /// How the disks are freed (--physics).
-    #[arg(long, value_enum, default_value_t = PhysicsPile::Fixed, requires = "physics")]
+    #[arg(long, value_enum, default_value_t = PhysicsCheckParams::default().pile.into(), requires = "physics")]
     pub pile: PhysicsPile,
     /// Simulated time limit, s (--physics).
     #[arg(
         long,
         value_name = "S",
-        default_value_t = 4.0,
+        default_value_t = PhysicsCheckParams::default().time_limit,
         requires = "physics",
         allow_hyphen_values = true
     )]
@@ -323,7 +334,7 @@ pub struct CheckArgs {
     #[arg(
         long,
         value_name = "MM",
-        default_value_t = grainpack::validate::PhysicsCheckParams::default().nudge,
+        default_value_t = PhysicsCheckParams::default().nudge,
         requires = "physics",
         allow_hyphen_values = true
     )]
@@ -365,7 +376,7 @@ pub struct RenderArgs {
     #[arg(
         long,
         value_name = "PX",
-        default_value_t = 3.0,
+        default_value_t = grainpack::render::RenderOptions::default().scale,
         allow_hyphen_values = true
     )]
     pub scale: f64,

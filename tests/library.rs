@@ -115,3 +115,61 @@ fn pack_method_offers_the_methods_of_the_registry() {
         stderr(&out)
     );
 }
+
+/// A rolling packing of preset A in the paper's box.
+fn rolling_packing(seed: u64) -> Packing {
+    let mut strategy = StrategyKind::Rolling.build_default().expect("valid");
+    let grading = Grading::preset("A").expect("a preset");
+    let draws = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(seed), 250.0).expect("draws");
+    deposit(
+        strategy.as_mut(),
+        BoxSpec::default(),
+        draws,
+        &StopRule::default(),
+    )
+    .expect("deposits")
+}
+
+/// `packing` written to `dir/name`.
+fn write(dir: &std::path::Path, name: &str, packing: &Packing) -> std::path::PathBuf {
+    let path = dir.join(name);
+    let mut file = std::fs::File::create(&path).unwrap();
+    grainpack::io::write_packing_json(packing, &mut file).unwrap();
+    path
+}
+
+#[test]
+fn the_library_checks_physics_as_check_physics_does_by_default() {
+    use grainpack::validate::{check_physics, PhysicsCheckParams};
+    let packing = rolling_packing(1);
+    let report = check_physics(&packing, &PhysicsCheckParams::default()).unwrap();
+    assert!(report.passes(), "{}", report.verdict());
+    assert_eq!(PhysicsCheckParams::default().pile, PileMode::Fixed);
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "p.json", &packing);
+    let out = grainpack(dir.path(), &["check", "--physics", "p.json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(
+        crate::common::stdout(&out),
+        format!("{}\n", report.verdict())
+    );
+}
+
+#[test]
+fn the_library_gives_checks_whole_verdict_unsettled_disks_included() {
+    use grainpack::validate::{check, DEFAULT_CHECK_TOLERANCE};
+    let dir = tempfile::tempdir().unwrap();
+    let mut packing = rolling_packing(2);
+    let fine = check(&packing, DEFAULT_CHECK_TOLERANCE).unwrap();
+    assert!(fine.passes(), "{}", fine.verdict());
+    packing.unsettled = vec![packing.particles[3].draw];
+    let report = check(&packing, DEFAULT_CHECK_TOLERANCE).unwrap();
+    assert!(report.geometry.passes() && !report.passes());
+    write(dir.path(), "p.json", &packing);
+    let out = grainpack(dir.path(), &["check", "p.json"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(crate::common::stdout(&out), report.verdict());
+    assert!(report
+        .verdict()
+        .contains("FAIL: 1 disk(s) did not come to rest"));
+}

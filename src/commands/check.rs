@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use grainpack::error::Error;
 use grainpack::io::Output;
-use grainpack::validate::{check_geometry, check_physics, PhysicsCheckParams};
+use grainpack::validate::{check, check_physics, PhysicsCheckParams};
 
 use crate::cli::CheckArgs;
 
@@ -13,20 +13,11 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
     if args.physics {
         return run_physics(args);
     }
+    // The flag before the file, as every command checks its values before reading.
     Error::check_non_negative_mm("--tolerance", args.tolerance)?;
     let packing = super::read_nonempty_packing(&args.file)?;
-    let report = check_geometry(&packing, args.tolerance);
-    super::print(&format!("{}\n", report.verdict()))?;
-    // A disk a rigid-body strategy gave up on is not at rest where the file has it: the packing
-    // is not a finished deposition whatever its geometry.
-    if !packing.unsettled.is_empty() {
-        super::print(&format!(
-            "FAIL: {} disk(s) did not come to rest (unsettled): {}\n",
-            packing.unsettled.len(),
-            packing.labels_of_draws(&packing.unsettled)
-        ))?;
-        return Ok(ExitCode::from(1));
-    }
+    let report = check(&packing, args.tolerance)?;
+    super::print(&report.verdict())?;
     Ok(if report.passes() {
         ExitCode::SUCCESS
     } else {

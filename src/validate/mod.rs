@@ -5,6 +5,7 @@
 mod overlap;
 mod physics;
 mod support;
+mod verdict;
 
 pub use overlap::{check_geometry, GeometryReport, WorstPair};
 pub(crate) use overlap::{for_each_close_pair, try_for_each_close_pair};
@@ -13,3 +14,4 @@ pub use physics::{
     MAX_TIME_LIMIT,
 };
 pub use support::{holds_up, support_angles, unsupported_disks, Unsupported};
+pub use verdict::{check, CheckReport, DEFAULT_CHECK_TOLERANCE};

@@ -89,8 +89,8 @@ pub struct PhysicsCheckParams {
     /// right, then ε to the left, so that a disk balanced on a crest rolls off (module doc). Less
     /// than the threshold, which a neutral disk on the floor would otherwise pass.
     pub nudge: Mm,
-    /// All disks free at once (`dynamic`, default) or one at a time on the others held fixed
-    /// (`--pile fixed`).
+    /// One disk at a time on the others held fixed (`--pile fixed`, default: the paper's own
+    /// question) or all disks free at once (`dynamic`).
     pub pile: PileMode,
     /// The solver settings (time step, contact stiffness, damping, settle window).
     pub solver: RigidBodyParams,
@@ -103,7 +103,7 @@ impl Default for PhysicsCheckParams {
             threshold: 0.5,
             time_limit: 4.0,
             nudge: 0.03,
-            pile: PileMode::Dynamic,
+            pile: PileMode::Fixed,
             solver: RigidBodyParams::default(),
         }
     }
