@@ -3,8 +3,10 @@
 
 use std::path::PathBuf;
 
-/// Everything that can go wrong in grainpack.
+/// Everything that can go wrong in grainpack. Match a cause by its variant; new variants may
+/// come.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A command-line value is out of range or inconsistent: `--dx: must be positive, got -1`.
     #[error("{flag}: {reason}")]
@@ -44,6 +46,29 @@ pub enum Error {
         seed: String,
         numbers: u64,
         what: String,
+    },
+
+    /// A draw's drop point is outside the box it is deposited in: draws made for a wider box.
+    #[error("draw {draw}: the drop point {} mm is outside the box width [0, {}] (draws made for a box {} mm wide or more?)", num(*drop_x), num(*width), num(*drop_x))]
+    DrawOutsideBox {
+        draw: usize,
+        /// The drop point, mm.
+        drop_x: f64,
+        /// The box width, mm.
+        width: f64,
+    },
+
+    /// The disks a strategy kept cover more than the box up to H + ΔH: the strategy overlaps
+    /// them, and its runs would never reach H + ΔH to stop.
+    #[error("draw {draw}: the disks kept by {strategy} cover {} mm², more than the box's {} mm² up to H + ΔH: the strategy overlaps disks", num(*area), num(*box_area))]
+    Overfilled {
+        draw: usize,
+        /// The strategy's name.
+        strategy: &'static str,
+        /// The kept disks' total area, mm².
+        area: f64,
+        /// Width × (H + ΔH), mm².
+        box_area: f64,
     },
 
     /// A strategy could not place a disk; `draw` is filled in by the driver, which knows it.
@@ -105,6 +130,22 @@ fn field_prefix(field: &str) -> String {
 }
 
 impl Error {
+    /// The parameter an [`Error::InvalidFlag`] is about, by its name without the flag's dashes
+    /// (`width`, `max-discards`); `None` for other errors.
+    ///
+    /// ```
+    /// use grainpack::prelude::*;
+    ///
+    /// let rule = StopRule { max_discards: 0, max_particles: None };
+    /// assert_eq!(rule.validate().unwrap_err().parameter(), Some("max-discards"));
+    /// ```
+    pub fn parameter(&self) -> Option<&'static str> {
+        match self {
+            Error::InvalidFlag { flag, .. } => Some(flag.trim_start_matches('-')),
+            _ => None,
+        }
+    }
+
     /// Shorthand for [`Error::InvalidFlag`].
     pub fn flag(flag: &'static str, reason: impl Into<String>) -> Self {
         Error::InvalidFlag {

@@ -173,3 +173,59 @@ fn the_library_gives_checks_whole_verdict_unsettled_disks_included() {
         .verdict()
         .contains("FAIL: 1 disk(s) did not come to rest"));
 }
+
+#[test]
+fn draws_made_for_a_wider_box_are_refused_naming_the_draw() {
+    let grading = Grading::preset("A").unwrap();
+    let draws = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(1), 500.0).unwrap();
+    let mut strategy = StrategyKind::Envelope.build_default().unwrap();
+    let err = deposit(
+        strategy.as_mut(),
+        BoxSpec::default(),
+        draws,
+        &StopRule::default(),
+    )
+    .unwrap_err();
+    match err {
+        Error::DrawOutsideBox { drop_x, width, .. } => {
+            assert!(
+                drop_x > 250.0 && drop_x <= 500.0 && width == 250.0,
+                "{drop_x}"
+            )
+        }
+        other => panic!("not refused for the box: {other}"),
+    }
+}
+
+/// A strategy that puts every disk on the floor at the middle: its disks never rise.
+struct Floor;
+
+impl Deposition for Floor {
+    fn name(&self) -> &'static str {
+        "floor"
+    }
+
+    fn settle(&mut self, pile: &Pile, r: Mm, _drop_x: Mm) -> Result<Rest> {
+        Ok(Rest {
+            x: pile.box_spec.width / 2.0,
+            y: r,
+            settled: true,
+        })
+    }
+}
+
+#[test]
+fn a_strategy_that_never_reaches_the_ceiling_still_stops() {
+    let grading = Grading::preset("A").unwrap();
+    let draws = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(1), 250.0).unwrap();
+    let err = deposit(&mut Floor, BoxSpec::default(), draws, &StopRule::default()).unwrap_err();
+    match &err {
+        Error::Overfilled {
+            strategy, box_area, ..
+        } => {
+            assert_eq!(*strategy, "floor");
+            assert_eq!(*box_area, 250.0 * 135.0);
+        }
+        other => panic!("not stopped by the box: {other}"),
+    }
+}

@@ -115,6 +115,11 @@ pub fn exceeds_ceiling(box_spec: &BoxSpec, rest_y: Mm, r: Mm) -> bool {
 
 /// Runs `strategy` on `draws` in `box_spec` until the stop rule ends it. The packing's `run` is
 /// filled except for where the draws came from, which the caller knows.
+///
+/// Every run ends: each trial either discards a disk (at most `max_discards`) or keeps one, and
+/// the disks kept cannot cover more than the box up to H + ΔH without overlapping
+/// ([`Error::Overfilled`]). A draw must fit the box: a disk narrower than it, dropped inside it
+/// ([`Error::DrawOutsideBox`]).
 pub fn deposit<I>(
     strategy: &mut dyn Deposition,
     box_spec: BoxSpec,
@@ -130,6 +135,10 @@ where
     let mut pile = Pile::empty(box_spec);
     let mut draws = draws.into_iter().enumerate();
     let mut trials = 0;
+    // Disks inside the box up to H + ΔH that do not overlap cover less than its area: a strategy
+    // whose kept disks cover more overlaps them, and would keep them below H + ΔH for ever.
+    let box_area = box_spec.width * box_spec.ceiling();
+    let mut area = 0.0;
     let stop_reason = loop {
         if stop_rule
             .max_particles
@@ -149,6 +158,13 @@ where
                 draw.diameter, box_spec.width
             ))
             .with_draw(index));
+        }
+        if !(draw.drop_x >= 0.0 && draw.drop_x <= box_spec.width) {
+            return Err(Error::DrawOutsideBox {
+                draw: index,
+                drop_x: draw.drop_x,
+                width: box_spec.width,
+            });
         }
         let rest = strategy
             .settle(&pile, r, draw.drop_x)
@@ -173,6 +189,15 @@ where
         });
         pile.push(Disk::new(rest.x, rest.y, r));
         strategy.commit(true, &mut pile);
+        area += std::f64::consts::PI * r * r;
+        if area > box_area {
+            return Err(Error::Overfilled {
+                draw: index,
+                strategy: strategy.name(),
+                area,
+                box_area,
+            });
+        }
     };
     // A moving pile (rigid-body `--pile dynamic`) records where its disks ended.
     for (p, d) in packing.particles.iter_mut().zip(pile.disks()) {
