@@ -1,0 +1,330 @@
+//! Work bounded by what it needs (issue 14, causes 7, 8, 11 and 16–21; issue 15 item 6): the
+//! neighbour search whatever the sizes, typed and bounded inputs, limits checked before the
+//! work, numbers printed in full nowhere.
+
+use std::fs;
+use std::path::Path;
+
+use grainpack::analysis::{detect_contacts, DEFAULT_CONTACT_TOLERANCE};
+use grainpack::geometry::Disk;
+use grainpack::packing::{BoxSpec, ContactTarget, Packing, Particle};
+use grainpack::validate::{check_geometry, holds_up, support_angles, unsupported_disks};
+use tempfile::TempDir;
+
+use crate::common::{envelope_packing, grainpack, stderr};
+
+/// A packing of `disks` in a box of `width` × `height`, drawn in order.
+fn packing_of(disks: &[Disk], width: f64, height: f64) -> Packing {
+    let mut p = Packing::new(
+        "rapier",
+        BoxSpec {
+            width,
+            height,
+            overfill: 0.0,
+        },
+    );
+    p.particles = disks
+        .iter()
+        .enumerate()
+        .map(|(i, d)| Particle {
+            x: d.x,
+            y: d.y,
+            r: d.r,
+            drop_x: d.x,
+            draw: i,
+        })
+        .collect();
+    p
+}
+
+/// Runs `args` in `dir`, expects exit 2 and one line containing `needle`; returns the line.
+fn fails_with(dir: &Path, args: &[&str], needle: &str) -> String {
+    let out = grainpack(dir, args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{args:?} should exit 2: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err:?}");
+    assert!(
+        err.contains(needle),
+        "{args:?}: expected '{needle}' in {err:?}"
+    );
+    err
+}
+
+/// A 200 × 200 square lattice of touching 1 mm disks under one disk of radius `big`.
+fn lattice_under(big: f64) -> Packing {
+    let mut disks: Vec<Disk> = (0..40_000)
+        .map(|k| Disk::new(0.5 + (k % 200) as f64, 0.5 + (k / 200) as f64, 0.5))
+        .collect();
+    disks.push(Disk::new(5e5, 201.0 + big, big));
+    packing_of(&disks, 1e6, 1e6)
+}
+
+#[test]
+fn one_huge_disk_among_small_ones_does_not_widen_the_neighbour_search() {
+    // With cells as wide as the largest disk every small disk was a candidate of every other
+    // (20 s for check, contacts never finished); the search's candidate bound would then stop
+    // it and call the lattice a heap.
+    let packing = lattice_under(4.9e5);
+    let report = check_geometry(&packing, 0.0);
+    assert!(!report.heaped, "{}", report.verdict());
+    assert!(report.passes(), "{}", report.verdict());
+    let contacts = detect_contacts(&packing, DEFAULT_CONTACT_TOLERANCE).unwrap();
+    let between = contacts
+        .iter()
+        .filter(|c| matches!(c.b, ContactTarget::Particle(_)))
+        .count();
+    // 2 · 200 · 199 lattice neighbours; the big disk is 1 mm above the top row.
+    assert_eq!(between, 2 * 200 * 199);
+}
+
+#[test]
+fn the_neighbour_search_finds_what_a_scan_of_every_pair_finds() {
+    // Radii over nine orders of magnitude, a disk covering hundreds, a touching tiny pair.
+    let mut state = 12345u64;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut disks = vec![Disk::new(500.0, 500.0, 400.0)];
+    for _ in 0..600 {
+        let r = 10f64.powf(-6.0 + 8.0 * next());
+        disks.push(Disk::new(1000.0 * next(), 1000.0 * next(), r));
+    }
+    disks.push(Disk::new(3.0, 3.0, 1e-9));
+    disks.push(Disk::new(3.0, 3.0 + 2e-9, 1e-9));
+    let packing = packing_of(&disks, 2000.0, 2000.0);
+    for tolerance in [0.0, 0.5, 20.0] {
+        let mut found: Vec<(usize, usize)> = detect_contacts(&packing, tolerance)
+            .unwrap()
+            .iter()
+            .filter_map(|c| match c.b {
+                ContactTarget::Particle(b) => Some((c.a, b)),
+                _ => None,
+            })
+            .collect();
+        found.sort_unstable();
+        let mut all = Vec::new();
+        for i in 0..disks.len() {
+            for j in i + 1..disks.len() {
+                if disks[i].gap(&disks[j]) < tolerance {
+                    all.push((i, j));
+                }
+            }
+        }
+        assert_eq!(found, all, "tolerance {tolerance}");
+    }
+    // The deepest overlap too, with its pair.
+    let report = check_geometry(&packing, 0.0);
+    let mut deepest = (0.0, None);
+    for i in 0..disks.len() {
+        for j in i + 1..disks.len() {
+            let overlap = -disks[i].gap(&disks[j]);
+            if overlap > deepest.0 {
+                deepest = (overlap, Some((i, j)));
+            }
+        }
+    }
+    assert_eq!(report.max_overlap, deepest.0);
+    assert_eq!(report.worst_pair.map(|w| (w.a, w.b)), deepest.1);
+}
+
+#[test]
+fn a_heap_of_coincident_disks_fails_the_check_without_the_quadratic_scan() {
+    let disks = vec![Disk::new(10.0, 10.0, 1.0); 20_000];
+    let report = check_geometry(&packing_of(&disks, 20.0, 20.0), 0.0);
+    assert!(report.heaped);
+    assert!(!report.passes());
+    assert!(
+        report.verdict().contains("heaped on one another"),
+        "{}",
+        report.verdict()
+    );
+}
+
+#[test]
+fn the_unsupported_count_through_the_neighbour_search_is_the_scan_of_earlier_disks() {
+    for (preset, seed) in [("A", 1), ("B", 2), ("C", 3)] {
+        let packing = envelope_packing(preset, seed);
+        let disks = packing.disks();
+        let tolerance = 0.5;
+        let scanned: Vec<(usize, usize)> = disks
+            .iter()
+            .enumerate()
+            .filter_map(|(i, d)| {
+                let angles = support_angles(d, &disks[..i], &packing.box_spec, tolerance);
+                (!holds_up(&angles)).then_some((i, angles.len()))
+            })
+            .collect();
+        let found: Vec<(usize, usize)> = unsupported_disks(&packing, tolerance)
+            .iter()
+            .map(|u| (u.particle, u.supports))
+            .collect();
+        assert!(!scanned.is_empty(), "{preset} {seed}: no lid to compare");
+        assert_eq!(found, scanned, "{preset} {seed}");
+    }
+}
+
+/// A one-disk packing of `method` written by `pack`, as JSON for editing, in `dir/name`.
+fn one_disk_packing(dir: &Path, method: &str) -> serde_json::Value {
+    let out = grainpack(
+        dir,
+        &[
+            "pack",
+            "--method",
+            method,
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "--max-particles",
+            "1",
+            "-o",
+            "one.json",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    serde_json::from_str(&fs::read_to_string(dir.join("one.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn a_huge_parameters_tree_is_refused_as_it_is_read() {
+    // Read into an untyped tree, a 51 MB array took 1.5 GB; the reader now stops at the bound.
+    let dir = TempDir::new().unwrap();
+    let mut p = one_disk_packing(dir.path(), "envelope");
+    p["run"]["parameters"] = serde_json::json!(vec![0; 10_000]);
+    fs::write(dir.path().join("big.json"), p.to_string()).unwrap();
+    fails_with(
+        dir.path(),
+        &["check", "big.json"],
+        "holds more than 256 values",
+    );
+    let mut p = one_disk_packing(dir.path(), "envelope");
+    p["run"]["parameters"] = serde_json::json!({"dx": 0.5, "deep": [[[[[1]]]]]});
+    fs::write(dir.path().join("deep.json"), p.to_string()).unwrap();
+    fails_with(dir.path(), &["check", "deep.json"], "nests deeper than 4");
+}
+
+#[test]
+fn an_unknown_field_in_a_strategys_parameters_is_refused() {
+    let dir = TempDir::new().unwrap();
+    for (method, field) in [
+        ("envelope", "dx"),
+        ("rapier", "contact_hz"),
+        ("rolling", "max_events"),
+    ] {
+        let mut p = one_disk_packing(dir.path(), method);
+        assert!(p["run"]["parameters"].get(field).is_some(), "{method}");
+        p["run"]["parameters"]["typo"] = serde_json::json!(1);
+        fs::write(dir.path().join("typo.json"), p.to_string()).unwrap();
+        fails_with(
+            dir.path(),
+            &["check", "typo.json"],
+            "run.parameters.typo: unknown field `typo`",
+        );
+        // A wrong type names its field too.
+        let mut p = one_disk_packing(dir.path(), method);
+        p["run"]["parameters"][field] = serde_json::json!([1]);
+        fs::write(dir.path().join("type.json"), p.to_string()).unwrap();
+        fails_with(
+            dir.path(),
+            &["analyze", "type.json"],
+            &format!("run.parameters.{field}"),
+        );
+    }
+    // A strategy grainpack does not know keeps its own (bounded) parameters.
+    let mut p = one_disk_packing(dir.path(), "envelope");
+    p["method"] = serde_json::json!("mine");
+    p["run"]["parameters"] = serde_json::json!({"stiffness": 3, "mode": "slow"});
+    fs::write(dir.path().join("mine.json"), p.to_string()).unwrap();
+    let out = grainpack(dir.path(), &["check", "mine.json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+}
+
+#[test]
+fn every_scenario_count_is_bounded_and_checked_before_the_run() {
+    let dir = TempDir::new().unwrap();
+    fs::write(
+        dir.path().join("wide.json"),
+        r#"{"name": "my sand", "classes": [{"diameter": 300.0, "percent": 100.0}]}"#,
+    )
+    .unwrap();
+    let head = "name = \"x\"\ngradings = [\"A\"]\nstrategies = [\"envelope\"]\n";
+    let seeds = "seeds = { first = 1, count = 2 }\n";
+    let many_dx = format!("[sweep]\ndx = [{}]\n", vec!["1.0"; 101].join(", "));
+    let cases: Vec<(String, &str)> = vec![
+        (format!("{head}seeds = {{ first = 1, count = 1000000000 }}\n"), "seeds.count: must be within 1-10000, got 1000000000"),
+        (format!("{head}{seeds}[sweep]\nseeds = {{ first = 1, count = 20000 }}\n"), "sweep.seeds.count"),
+        (format!("{head}{seeds}[failures]\nkonishi_seed_pairs = 9000000000000000000\n"), "failures.konishi_seed_pairs: must be at most 100000"),
+        (format!("{head}{seeds}[failures]\nkonishi_numbers_needed = 1000000000000\n"), "failures.konishi_numbers_needed: must be at most 200000"),
+        // The one validator of --max-steps.
+        (format!("{head}{seeds}[failures]\nshort_max_steps = 1000001\n"), "failures.short_max_steps: --max-steps: must be within 1-1000000"),
+        (format!("{head}{seeds}max_discards = 1000001\n"), "max_discards: --max-discards: must be within 1-1000000"),
+        (format!("{head}{seeds}[agreement]\ngallery = 1000000000\n"), "agreement.gallery: must be at most 100"),
+        (format!("{head}{seeds}{many_dx}"), "sweep.dx: has 101 entries, at most 100"),
+        (format!("{head}{seeds}[failures]\ncoarse_solver = {{ steps_per_second = 30.0, contact_hz = 1e300 }}\n"), "contact_hz: must be at most 1000000 Hz (the finest time step's rate), got 1e300"),
+        // A box too low for any disk, before the run rather than "no particles" after it.
+        (format!("{head}{seeds}[box]\nwidth = 250.0\nheight = 1.0\noverfill = 0.0\n"), "box.height: H + ΔH = 1 mm is lower than the smallest disk of gradings[0]"),
+        // A grading file's class too wide is named by the file, not by the grading's name.
+        ("name = \"x\"\ngradings = [\"wide.json\"]\nstrategies = [\"envelope\"]\nseeds = { first = 1, count = 2 }\n".to_string(), "gradings[0]: "),
+    ];
+    for (i, (text, needle)) in cases.iter().enumerate() {
+        let path = dir.path().join(format!("s{i}.toml"));
+        fs::write(&path, text).unwrap();
+        let err = grainpack::compare::scenario::Scenario::load(&path)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(needle), "{needle}: {err}");
+    }
+    let err = grainpack::compare::scenario::Scenario::load(&dir.path().join("s10.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("wide.json: classes[0].diameter: 300 mm is not narrower")
+            && !err.contains("my sand"),
+        "{err}"
+    );
+    // The run itself refuses the low box at once, naming the field.
+    fails_with(dir.path(), &["compare", "s9.toml"], "box.height");
+}
+
+#[test]
+fn a_grading_file_too_wide_for_the_box_is_named_by_the_file() {
+    let dir = TempDir::new().unwrap();
+    fs::write(
+        dir.path().join("g.json"),
+        r#"{"name": "my sand", "classes": [{"diameter": 20.0, "percent": 100.0}]}"#,
+    )
+    .unwrap();
+    for command in [&["pack"][..], &["sample", "--count", "3"]] {
+        let args = [
+            command,
+            &["--grading", "g.json", "--seed", "1", "--width", "10"],
+        ]
+        .concat();
+        let err = fails_with(
+            dir.path(),
+            &args,
+            "g.json: classes[0].diameter: 20 mm is not narrower than the box (--width 10)",
+        );
+        assert!(!err.contains("my sand"), "{err}");
+    }
+}
+
+#[test]
+fn a_run_without_a_particle_count_stops_at_the_documented_limit() {
+    use grainpack::deposition::{StopRule, MAX_PARTICLES};
+    // A 1 mm grading in a tall box grew until the allocator aborted; the limit now ends it
+    // (measured by hand at 10⁷ disks: README, Limits).
+    assert_eq!(StopRule::default().particle_limit(), MAX_PARTICLES);
+    let over = StopRule {
+        max_particles: Some(MAX_PARTICLES + 1),
+        ..StopRule::default()
+    };
+    assert!(over
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("--max-particles: must be at most 10000000"));
+}
