@@ -449,3 +449,66 @@ fn bad_input_to_the_rolling_flags_exits_2_naming_the_flag() {
         assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
     }
 }
+
+/// Today's rests as the algorithm placed them before it was made faster (tests/fixtures/
+/// rolling_rests.txt, written by `grainpack pack --method rolling --format csv` at commit 3e2ea81):
+/// every block `# GRADING SEED WIDTH HEIGHT MAX_DISCARDS` then `x,y` per kept disk. A speed-up may
+/// change a last bit, never a rest.
+#[test]
+fn rolling_puts_every_disk_of_the_recorded_packings_where_it_did_before_it_was_made_faster() {
+    let fixture = include_str!("fixtures/rolling_rests.txt");
+    let mut blocks = fixture.split("# ").filter(|b| !b.is_empty());
+    let mut count = 0;
+    for block in blocks.by_ref() {
+        let mut lines = block.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(' ').collect();
+        let grading = match head[0] {
+            "d20" => Grading {
+                name: "d20".into(),
+                description: None,
+                classes: vec![SizeClass {
+                    diameter: 20.0,
+                    percent: 100.0,
+                }],
+            },
+            preset => Grading::preset(preset).unwrap(),
+        };
+        let [seed, width, height, discards] = [1, 2, 3, 4].map(|i| head[i].parse::<f64>().unwrap());
+        let box_spec = BoxSpec {
+            width,
+            height,
+            overfill: 10.0,
+        };
+        let source = DrawSource::new(
+            grading,
+            RngKind::Pcg,
+            Seed::Pcg(seed as u64),
+            box_spec.width,
+        )
+        .unwrap();
+        let stop = StopRule {
+            max_discards: discards as usize,
+            max_particles: None,
+        };
+        let packing = deposit(&mut RollingDeposition::default(), box_spec, source, &stop).unwrap();
+        let want: Vec<(f64, f64)> = lines
+            .map(|l| {
+                let (x, y) = l.split_once(',').unwrap();
+                (x.parse().unwrap(), y.parse().unwrap())
+            })
+            .collect();
+        let what = head.join(" ");
+        assert_eq!(packing.particles.len(), want.len(), "{what}: disks kept");
+        for (i, (p, w)) in packing.particles.iter().zip(&want).enumerate() {
+            let off = (p.x - w.0).hypot(p.y - w.1);
+            assert!(
+                off <= 1e-9,
+                "{what}: disk {i} at ({}, {}), was {w:?}",
+                p.x,
+                p.y
+            );
+        }
+        count += 1;
+    }
+    assert_eq!(count, 33);
+}
