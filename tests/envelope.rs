@@ -287,3 +287,35 @@ fn the_fast_walk_writes_the_same_packing_file_byte_for_byte_as_the_full_scan_spe
     }
     assert_eq!(compared, 100);
 }
+
+/// Issue 14, cause 9: the index took its column width from the first disk, so a 0.001 mm first
+/// draw before disks of 20 mm made every query read some 20,000 columns. The work of a query, in
+/// columns read, is now what it is without the tiny disk, and the line is still the full scan's.
+#[test]
+fn a_tiny_first_disk_does_not_make_every_later_query_read_thousands_of_columns() {
+    let box_spec = BoxSpec::default();
+    let rows: Vec<Disk> = (0..1_500)
+        .map(|k| {
+            let (i, j) = ((k % 12) as f64, (k / 12) as f64);
+            Disk::new(12.0 + 20.0 * i + 5.0 * (j % 2.0), 10.0 + 17.4 * j, 10.0)
+        })
+        .collect();
+    let tiny_first = Pile::from_disks(
+        box_spec,
+        std::iter::once(Disk::new(100.0, 0.0005, 0.0005)).chain(rows.iter().copied()),
+    );
+    let without = Pile::from_disks(box_spec, rows.iter().copied());
+    for i in 0..500 {
+        let x = 250.0 * (i as f64 + 0.5) / 500.0;
+        let read = tiny_first.columns_within_reach(10.0, x);
+        assert!(
+            read <= without.columns_within_reach(10.0, x) + 1 && read <= 6,
+            "x = {x}: {read} columns read"
+        );
+        let full = highest_boundary_line(tiny_first.disks(), 10.0, x);
+        assert_eq!(
+            tiny_first.highest_boundary_line(10.0, x).to_bits(),
+            full.to_bits()
+        );
+    }
+}

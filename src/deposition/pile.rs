@@ -13,8 +13,9 @@
 //! is evaluated with the very expression of [`highest_boundary_line`], so the indexed
 //! [`Pile::highest_boundary_line`] is bit-identical to that full scan (a test checks it).
 //!
-//! Memory is O(N + B / w) for N disks and columns of width w (the first disk's diameter, but no
-//! more than [`MAX_COLUMNS`] columns across the box).
+//! Memory is O(N + B / w) for N disks and columns of width w (the first disk's diameter, widened
+//! when a disk more than four times as wide comes, but no more than [`MAX_COLUMNS`] columns
+//! across the box).
 //!
 //! ## References
 //! Konishi (1971) §3 ("highest boundary line": every deposited disk offset outward by the new
@@ -79,17 +80,42 @@ impl ColumnIndex {
         }
     }
 
+    /// Lays columns about `diameter` wide across the box and puts the indexed disks back, in the
+    /// order they came, so the layout is what indexing them at that width from the start gives.
+    fn lay_out(&mut self, box_spec: &BoxSpec, diameter: Mm) {
+        let count = (box_spec.width / diameter)
+            .ceil()
+            .clamp(1.0, MAX_COLUMNS as f64);
+        let mut entries: Vec<Entry> = self.columns.drain(..).flatten().collect();
+        entries.sort_unstable_by_key(|e| e.index);
+        self.width = box_spec.width / count;
+        self.columns = vec![Vec::new(); count as usize];
+        for e in entries {
+            self.put(e);
+        }
+    }
+
     fn insert(&mut self, box_spec: &BoxSpec, index: usize, disk: Disk) {
-        if self.columns.is_empty() {
-            let count = (box_spec.width / (2.0 * disk.r))
-                .ceil()
-                .clamp(1.0, MAX_COLUMNS as f64);
-            self.width = box_spec.width / count;
-            self.columns = vec![Vec::new(); count as usize];
+        // Columns as wide as the first disk (at most), laid out again as wide as a disk whose
+        // radius is more than twice the width: a query reads the columns within r + r_max, so
+        // columns much narrower than the largest disk would make it read thousands (a 0.001 mm
+        // first draw before disks of 20 mm). A lay-out leaves the width above the disk's radius,
+        // so the width more than doubles each time (at most log2(MAX_COLUMNS) lay-outs), and it
+        // always ends between a quarter of the largest diameter and the whole.
+        if self.columns.is_empty() || disk.r > 2.0 * self.width {
+            self.lay_out(box_spec, 2.0 * disk.r);
         }
         self.r_max = self.r_max.max(disk.r);
-        let top = disk.top();
-        let column = self.column_of(disk.x);
+        self.put(Entry {
+            top: disk.top(),
+            index,
+            disk,
+        });
+    }
+
+    fn put(&mut self, entry: Entry) {
+        let top = entry.top;
+        let column = self.column_of(entry.disk.x);
         let column = &mut self.columns[column];
         // Later disks mostly lie on top: look for the insertion point from the end, and search
         // only when it is not within a few entries of it.
@@ -101,7 +127,7 @@ impl ColumnIndex {
                 break;
             }
         }
-        column.insert(at, Entry { top, index, disk });
+        column.insert(at, entry);
     }
 
     /// The columns that hold every disk whose centre lies in [x0, x1].
@@ -118,8 +144,12 @@ impl ColumnIndex {
 /// O(log of its distance from the top) instead of O(log of the column's length), which keeps the
 /// cost of a query flat as tall piles grow.
 fn split_from_top(column: &[Entry], y: Mm, strict: bool) -> usize {
+    split_below(column, column.len(), y, strict)
+}
+
+/// [`split_from_top`] of `column[..n]`: the split of a lower y searched from a higher one's.
+fn split_below(column: &[Entry], n: usize, y: Mm, strict: bool) -> usize {
     let below = |e: &Entry| if strict { e.top < y } else { e.top <= y };
-    let n = column.len();
     // Gallop down from the top until an entry below y is found.
     let (mut lo, mut hi, mut step) = (n, n, 1);
     while lo > 0 && !below(&column[lo - 1]) {
@@ -246,6 +276,13 @@ impl Pile {
         best
     }
 
+    /// How many columns of the index a query for a disk of radius `r` at `x` reads (those within
+    /// r + r_max): what a query costs beyond the disks it reads, whatever came first.
+    pub fn columns_within_reach(&self, r: Mm, x: Mm) -> usize {
+        let reach = r + self.index.r_max;
+        self.index.columns_over(x - reach, x + reach).len()
+    }
+
     /// The highest centre height at most `ceiling` at which a disk of radius `r` centred on
     /// abscissa `x` touches a pile disk from above (the first disk a disk falling down the line x
     /// from `ceiling` meets), with that disk's index in [`Pile::disks`]; `None` when the fall
@@ -257,7 +294,9 @@ impl Pile {
         // ceiling + r_max can belong to disks with y_k ≤ ceiling.
         let below_ceiling = |column: &[Entry]| -> usize {
             if ceiling.is_finite() {
-                column.partition_point(|e| e.top <= ceiling + self.index.r_max)
+                // From the top: the ceiling is near the surface, and a binary search over a
+                // whole column misses the cache in tall piles.
+                split_from_top(column, ceiling + self.index.r_max, false)
             } else {
                 column.len()
             }
@@ -298,9 +337,13 @@ impl Pile {
         for column in self.index.columns_over(x0 - r_max, x1 + r_max) {
             // A disk reaches above y0 when its top does, and below y1 only if its top is within
             // a diameter (at most 2 r_max) of y1.
-            let start = split_from_top(column, y0, true);
             let end = split_from_top(column, y1 + 2.0 * r_max, false);
-            for e in column[start..end.max(start)].iter() {
+            let start = if y0 <= y1 + 2.0 * r_max {
+                split_below(column, end, y0, true)
+            } else {
+                end
+            };
+            for e in column[start..end].iter() {
                 let d = &e.disk;
                 if d.x + d.r >= x0 && d.x - d.r <= x1 && d.y - d.r <= y1 {
                     f(e.index, d);

@@ -216,38 +216,52 @@ impl Walk<'_> {
     }
 
     /// Every obstacle within δ of the disk at `p`, and the `kept` ones (met by uncommitted
-    /// events), with their normals.
-    fn touches(&self, p: [Mm; 2], kept: &[Obstacle]) -> Vec<Touch> {
+    /// events), with their normals, into `out` (a buffer reused across the walk's events).
+    /// Returns the pile disk the disk at `p` overlaps most and by how much, mm (negative: a
+    /// gap), among those within δ: every disk that overlaps it is, so at a rest this is the
+    /// check of [`check_rest`] without a second query.
+    fn touches(&self, p: [Mm; 2], kept: &[Obstacle], out: &mut Vec<Touch>) -> Option<(Mm, usize)> {
         let (r, d) = (self.r, self.delta);
-        let mut out: Vec<Touch> = Vec::new();
-        let mut add = |o: Obstacle, n: [f64; 2]| {
-            if !out.iter().any(|t| t.obstacle == o) {
-                out.push(Touch { obstacle: o, n });
-            }
-        };
-        let disks = self.pile.disks();
-        let disk_normal = |k: usize| {
-            let c = &disks[k];
-            let (dx, dy) = (p[0] - c.x, p[1] - c.y);
-            let len = dx.hypot(dy);
+        out.clear();
+        let mut deepest: Option<(Mm, usize)> = None;
+        let unit = |dx: f64, dy: f64, len: f64| {
             if len > 0.0 {
                 [dx / len, dy / len]
             } else {
                 [0.0, 1.0]
             }
         };
+        // Each pile disk is visited once (it lies in one column), so only the floor, the walls
+        // and the kept obstacles can repeat one already found.
         self.pile.for_each_near(
             p[0] - r - d,
             p[0] + r + d,
             p[1] - r - d,
             p[1] + r + d,
             |k, c| {
-                let gap = (p[0] - c.x).hypot(p[1] - c.y) - (r + c.r);
-                if gap <= d {
-                    add(Obstacle::Disk(k), disk_normal(k));
+                let (dx, dy) = (p[0] - c.x, p[1] - c.y);
+                let reach = r + c.r + d;
+                if outside_squared(dx * dx + dy * dy, reach) {
+                    return;
+                }
+                let len = norm(dx, dy);
+                let overlap = r + c.r - len;
+                if deepest.is_none_or(|(o, _)| overlap > o) {
+                    deepest = Some((overlap, k));
+                }
+                if len - (r + c.r) <= d {
+                    out.push(Touch {
+                        obstacle: Obstacle::Disk(k),
+                        n: unit(dx, dy, len),
+                    });
                 }
             },
         );
+        let mut add = |o: Obstacle, n: [f64; 2]| {
+            if !out.iter().any(|t| t.obstacle == o) {
+                out.push(Touch { obstacle: o, n });
+            }
+        };
         if p[1] - r <= d {
             add(Obstacle::Floor, [0.0, 1.0]);
         }
@@ -257,16 +271,20 @@ impl Walk<'_> {
         if self.x_max - p[0] <= d {
             add(Obstacle::RightWall, [-1.0, 0.0]);
         }
+        let disks = self.pile.disks();
         for &o in kept {
             let n = match o {
-                Obstacle::Disk(k) => disk_normal(k),
+                Obstacle::Disk(k) => {
+                    let (dx, dy) = (p[0] - disks[k].x, p[1] - disks[k].y);
+                    unit(dx, dy, norm(dx, dy))
+                }
                 Obstacle::Floor => [0.0, 1.0],
                 Obstacle::LeftWall => [1.0, 0.0],
                 Obstacle::RightWall => [-1.0, 0.0],
             };
             add(o, n);
         }
-        out
+        deepest
     }
 
     /// The steepest allowed descent from `p`, touching `touches`, or rest.
@@ -277,7 +295,7 @@ impl Walk<'_> {
             return Motion::Fall;
         }
         let allowed = |v: [f64; 2], k: usize| {
-            let arc = (disks[k], (p[0] - disks[k].x).hypot(p[1] - disks[k].y));
+            let arc = (disks[k], norm(p[0] - disks[k].x, p[1] - disks[k].y));
             touches
                 .iter()
                 .all(|t| t.obstacle == Obstacle::Disk(k) || self.passes(p, t, v, Some(arc)))
@@ -335,7 +353,7 @@ impl Walk<'_> {
             }
             (Obstacle::Disk(j), Some((k, rho))) => {
                 let d = self.pile.disks()[j];
-                rho + r + d.r - (d.x - k.x).hypot(d.y - k.y)
+                rho + r + d.r - norm(d.x - k.x, d.y - k.y)
             }
             (Obstacle::Floor, None) => f64::INFINITY,
             // The arc ends at k's equator.
@@ -371,7 +389,7 @@ impl Walk<'_> {
         let c = self.pile.disks()[k];
         let (r, s) = (self.r, side);
         // Roll at the current distance (never inside k): the snap onto k is outward only.
-        let rho = (p[0] - c.x).hypot(p[1] - c.y).max(r + c.r);
+        let rho = norm(p[0] - c.x, p[1] - c.y).max(r + c.r);
         let phi0 = (p[0] - c.x).atan2(p[1] - c.y);
         // Angular advance to the equator, where the roll ends.
         let range = std::f64::consts::FRAC_PI_2 - s * phi0;
@@ -431,7 +449,13 @@ impl Walk<'_> {
                 }
                 let big = r + d.r;
                 let (ux, uy) = (d.x - c.x, d.y - c.y);
-                let dist = ux.hypot(uy);
+                // Most disks near the arc do not cross it: rejected by squared distances before
+                // the exact intersection.
+                let s2 = ux * ux + uy * uy;
+                if outside_squared(s2, rho + big) || inside_squared(s2, rho - big) {
+                    return;
+                }
+                let dist = norm(ux, uy);
                 if dist == 0.0 || dist >= rho + big || dist <= (rho - big).abs() {
                     return;
                 }
@@ -489,13 +513,14 @@ impl Deposition for RollingDeposition {
         // The height of the last committed move, and the obstacles met since.
         let mut y_ref = p[1];
         let mut kept: Vec<Obstacle> = Vec::new();
+        let mut touches: Vec<Touch> = Vec::with_capacity(8);
         for events in 1..=params.max_events {
             let eta = walk.eta_at(p[1]);
-            let touches = walk.touches(p, &kept);
+            let deepest = walk.touches(p, &kept, &mut touches);
             let event = match walk.decide(p, &touches) {
                 Motion::Rest => {
                     self.last_events = events;
-                    check_rest(&walk, p)?;
+                    check_rest(&walk, p, deepest)?;
                     return Ok(Rest {
                         x: p[0],
                         y: p[1],
@@ -531,29 +556,50 @@ impl Deposition for RollingDeposition {
     }
 }
 
+/// |(dx, dy)|: sqrt(dx² + dy²), several times cheaper than `hypot` and as exact to an ulp for the
+/// bounded coordinates of a box (at most 1e6 mm, so no overflow); `hypot` only where the squares
+/// would underflow.
+#[inline]
+fn norm(dx: f64, dy: f64) -> f64 {
+    let s = dx * dx + dy * dy;
+    if s >= f64::MIN_POSITIVE {
+        s.sqrt()
+    } else {
+        dx.hypot(dy)
+    }
+}
+
+/// Whether a squared distance `s2` is certainly beyond `reach` (≥ 0): a margin of 1e-9, far above
+/// the rounding of either side, so the exact test after it never loses a disk to the shortcut.
+#[inline]
+fn outside_squared(s2: f64, reach: f64) -> bool {
+    s2 > reach * reach * (1.0 + 1e-9)
+}
+
+/// Whether a squared distance `s2` is certainly within |`inner`|, with the same margin.
+#[inline]
+fn inside_squared(s2: f64, inner: f64) -> bool {
+    s2 < inner * inner * (1.0 - 1e-9)
+}
+
 /// Refuses a rest that overlaps a pile disk, the floor or a wall by more than 100 δ: a broken
-/// invariant, reported rather than written into a packing.
-fn check_rest(walk: &Walk, p: [Mm; 2]) -> Result<()> {
+/// invariant, reported rather than written into a packing. `deepest` is the pile disk overlapped
+/// most at `p` ([`Walk::touches`] there).
+fn check_rest(walk: &Walk, p: [Mm; 2], deepest: Option<(Mm, usize)>) -> Result<()> {
     let r = walk.r;
     let limit = 100.0 * walk.delta;
-    let mut worst: (Mm, String) = (
-        (r - p[1]).max(walk.x_min - p[0]).max(p[0] - walk.x_max),
-        "the box".to_string(),
-    );
-    walk.pile
-        .for_each_near(p[0] - r, p[0] + r, p[1] - r, p[1] + r, |k, c| {
-            let overlap = r + c.r - (p[0] - c.x).hypot(p[1] - c.y);
-            if overlap > worst.0 {
-                worst = (overlap, format!("pile disk {k}"));
-            }
-        });
-    if worst.0 > limit {
+    let the_box = (r - p[1]).max(walk.x_min - p[0]).max(p[0] - walk.x_max);
+    let (worst, what) = match deepest {
+        Some((overlap, k)) if overlap > the_box => (overlap, format!("pile disk {k}")),
+        _ => (the_box, "the box".to_string()),
+    };
+    if worst > limit {
         return Err(Error::deposition(format!(
             "rolling: the rest at ({}, {}) mm overlaps {} by {} mm (more than 100 × the contact tolerance)",
             p[0],
             p[1],
-            worst.1,
-            num(worst.0)
+            what,
+            num(worst)
         )));
     }
     Ok(())
