@@ -389,8 +389,10 @@ impl Walk<'_> {
         let c = self.pile.disks()[k];
         let (r, s) = (self.r, side);
         // Roll at the current distance (never inside k): the snap onto k is outward only.
-        let rho = norm(p[0] - c.x, p[1] - c.y).max(r + c.r);
-        let phi0 = (p[0] - c.x).atan2(p[1] - c.y);
+        let (ax, ay) = (p[0] - c.x, p[1] - c.y);
+        let na = norm(ax, ay);
+        let rho = na.max(r + c.r);
+        let phi0 = ax.atan2(ay);
         // Angular advance to the equator, where the roll ends.
         let range = std::f64::consts::FRAC_PI_2 - s * phi0;
         let mut best = Event {
@@ -398,6 +400,17 @@ impl Walk<'_> {
             met: None,
         };
         let mut best_adv = range;
+        // The cosine of the best advance so far (cos(range) = sin(s φ0) at first), for a cheap
+        // test that spares the `atan2` of a disk met beyond it (most are).
+        let cos_of = |q: [Mm; 2]| {
+            let (bx, by) = (q[0] - c.x, q[1] - c.y);
+            (ax * bx + ay * by) / (na * norm(bx, by))
+        };
+        let best_cos = std::cell::Cell::new(if na > 0.0 {
+            s * ax / na
+        } else {
+            f64::NEG_INFINITY
+        });
         let touching = |o: Obstacle| touches.iter().any(|t| t.obstacle == o);
         // An obstacle being touched is left or grazed: it only stops the roll beyond η.
         let mut consider = |adv: f64, q: [Mm; 2], o: Obstacle| {
@@ -410,6 +423,9 @@ impl Walk<'_> {
             if adv < best_adv || (adv == best_adv && best.met.is_none()) {
                 best_adv = adv;
                 best = Event { p: q, met: Some(o) };
+                if na > 0.0 {
+                    best_cos.set(cos_of(q));
+                }
             }
         };
         // The floor, where the arc reaches y = r above k's equator (k smaller than the disk).
@@ -464,7 +480,17 @@ impl Walk<'_> {
                 let h = (rho * rho - a * a).max(0.0).sqrt();
                 // Entering point for a roll towards `side`: rotate u by −side·α in φ.
                 let q = [c.x + a * ux - s * h * uy, c.y + a * uy + s * h * ux];
-                let phi = (q[0] - c.x).atan2(q[1] - c.y);
+                // Certainly beyond the best advance (every advance considered is below π): behind
+                // the start by more than rounding (sin < 0: wrapped past π), or ahead with a
+                // smaller cosine, with a margin of 1e-9 far above the rounding of either side.
+                let (bx, by) = (q[0] - c.x, q[1] - c.y);
+                let scale = na * rho;
+                let sin = s * (bx * ay - by * ax);
+                let cos = ax * bx + ay * by;
+                if sin < -1e-9 * scale || cos < (best_cos.get() - 1e-9) * scale {
+                    return;
+                }
+                let phi = bx.atan2(by);
                 let mut adv = s * (phi - phi0);
                 if adv < -1e-12 {
                     adv += std::f64::consts::TAU;
