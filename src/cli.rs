@@ -2,9 +2,12 @@
 
 use std::path::PathBuf;
 
+use clap::builder::TypedValueParser as _;
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use grainpack::deposition::{PileMode, RollOff};
+use grainpack::deposition::{Method, PileMode, RollOff};
+use grainpack::packing::BoxSpec;
 use grainpack::rng::RngKind;
+use grainpack::validate::PhysicsCheckParams;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -38,11 +41,11 @@ pub enum Command {
 /// The largest `sample --count`.
 pub const MAX_COUNT: u64 = 10_000_000;
 /// The largest `--max-discards`.
-pub const MAX_DISCARDS: u64 = 1_000_000;
+pub const MAX_DISCARDS: u64 = grainpack::deposition::MAX_DISCARDS as u64;
 /// The largest `--max-particles`.
-pub const MAX_PARTICLES: u64 = 10_000_000;
+pub const MAX_PARTICLES: u64 = grainpack::deposition::MAX_PARTICLES as u64;
 /// The largest `pack --max-steps`.
-pub const MAX_STEPS: u64 = 1_000_000;
+pub const MAX_STEPS: u64 = grainpack::deposition::MAX_STEPS as u64;
 /// The largest `pack --max-events`.
 pub const MAX_EVENTS: u64 = 1_000_000;
 /// The largest `compare --threads`.
@@ -88,7 +91,7 @@ pub struct SampleArgs {
     #[arg(
         long,
         value_name = "MM",
-        default_value_t = 250.0,
+        default_value_t = BoxSpec::default().width,
         allow_hyphen_values = true
     )]
     pub width: f64,
@@ -115,7 +118,7 @@ pub struct BoxArgs {
     #[arg(
         long,
         value_name = "MM",
-        default_value_t = 125.0,
+        default_value_t = BoxSpec::default().height,
         allow_hyphen_values = true
     )]
     pub height: f64,
@@ -123,7 +126,7 @@ pub struct BoxArgs {
     #[arg(
         long,
         value_name = "MM",
-        default_value_t = 10.0,
+        default_value_t = BoxSpec::default().overfill,
         allow_hyphen_values = true
     )]
     pub overfill: f64,
@@ -146,15 +149,12 @@ pub struct BoxArgs {
     pub max_particles: Option<usize>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Method {
-    /// The paper's highest boundary line on a grid.
-    Envelope,
-    /// Rigid-body physics (rapier2d): each disk falls gently, as in water, until it rests.
-    Rapier,
-    /// Exact frictionless deposition in closed form: each disk falls and rolls on the fixed pile
-    /// to a stable equilibrium (no lid, no soft contacts).
-    Rolling,
+/// `--method`'s parser: the registry's methods, each with its description as its help.
+fn method_parser() -> impl clap::builder::TypedValueParser<Value = Method> {
+    let values =
+        Method::ALL.map(|m| clap::builder::PossibleValue::new(m.name()).help(m.description()));
+    clap::builder::PossibleValuesParser::new(values)
+        .map(|name: String| Method::from_name(&name).expect("one of the possible values"))
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -186,7 +186,7 @@ pub enum ContactsFormat {
 #[command(allow_negative_numbers = true)]
 pub struct PackArgs {
     /// Deposition strategy.
-    #[arg(long, value_enum, default_value_t = Method::Envelope)]
+    #[arg(long, value_parser = method_parser(), default_value = "envelope")]
     pub method: Method,
     #[command(flatten)]
     pub draws: DrawArgs,
@@ -262,6 +262,15 @@ pub enum PhysicsPile {
     Dynamic,
 }
 
+impl From<PileMode> for PhysicsPile {
+    fn from(p: PileMode) -> PhysicsPile {
+        match p {
+            PileMode::Fixed => PhysicsPile::Fixed,
+            PileMode::Dynamic => PhysicsPile::Dynamic,
+        }
+    }
+}
+
 impl From<PhysicsPile> for PileMode {
     fn from(p: PhysicsPile) -> PileMode {
         match p {
@@ -280,7 +289,7 @@ pub struct CheckArgs {
     #[arg(
         long,
         value_name = "MM",
-        default_value_t = 1e-6,
+        default_value_t = grainpack::validate::DEFAULT_CHECK_TOLERANCE,
         conflicts_with = "physics",
         allow_hyphen_values = true
     )]
@@ -293,7 +302,7 @@ pub struct CheckArgs {
     #[arg(
         long,
         value_name = "F",
-        default_value_t = 0.0,
+        default_value_t = PhysicsCheckParams::default().friction,
         requires = "physics",
         allow_hyphen_values = true
     )]
@@ -302,19 +311,19 @@ pub struct CheckArgs {
     #[arg(
         long,
         value_name = "MM",
-        default_value_t = 0.5,
+        default_value_t = PhysicsCheckParams::default().threshold,
         requires = "physics",
         allow_hyphen_values = true
     )]
     pub threshold: f64,
     /// How the disks are freed (--physics).
-    #[arg(long, value_enum, default_value_t = PhysicsPile::Fixed, requires = "physics")]
+    #[arg(long, value_enum, default_value_t = PhysicsCheckParams::default().pile.into(), requires = "physics")]
     pub pile: PhysicsPile,
     /// Simulated time limit, s (--physics).
     #[arg(
         long,
         value_name = "S",
-        default_value_t = 4.0,
+        default_value_t = PhysicsCheckParams::default().time_limit,
         requires = "physics",
         allow_hyphen_values = true
     )]
@@ -325,7 +334,7 @@ pub struct CheckArgs {
     #[arg(
         long,
         value_name = "MM",
-        default_value_t = grainpack::validate::PhysicsCheckParams::default().nudge,
+        default_value_t = PhysicsCheckParams::default().nudge,
         requires = "physics",
         allow_hyphen_values = true
     )]
@@ -367,7 +376,7 @@ pub struct RenderArgs {
     #[arg(
         long,
         value_name = "PX",
-        default_value_t = 3.0,
+        default_value_t = grainpack::render::RenderOptions::default().scale,
         allow_hyphen_values = true
     )]
     pub scale: f64,

@@ -3,6 +3,7 @@
 mod common;
 
 mod analysis;
+mod bounds;
 mod cli;
 mod compare;
 mod crest;
@@ -12,6 +13,7 @@ mod exports;
 mod grading_and_draws;
 mod hostile;
 mod hostile_io;
+mod library;
 mod middle_product;
 mod rigid_body;
 mod rolling;

@@ -42,6 +42,7 @@ pub const DEFAULT_DX: Mm = 0.5;
 
 /// Parameters of the envelope strategy.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct EnvelopeParams {
     /// Grid spacing Δx, mm (`--dx`, default 0.5, the paper's).
     pub dx: Mm,
@@ -196,7 +197,7 @@ fn walk_by_index(pile: &Pile, r: Mm, dx: Mm, (lo, hi): (i64, i64), start: i64) -
 
 impl Deposition for EnvelopeDeposition {
     fn name(&self) -> &'static str {
-        "envelope"
+        super::Method::Envelope.name()
     }
 
     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {

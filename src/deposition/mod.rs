@@ -13,6 +13,7 @@
 //! Konishi (1971) §2.2 (assumptions), §3 (the algorithm and its stop rule).
 
 mod envelope;
+mod kind;
 mod pile;
 mod replay;
 mod rigid_body;
@@ -22,12 +23,16 @@ pub use envelope::{
     downhill_step, grid_limits, start_index, EnvelopeDeposition, EnvelopeParams, DEFAULT_DX,
     MAX_GRID_POINTS,
 };
+pub use kind::{
+    Method, StrategyKind, StrategyParams, DEFAULT_CONTACT_TOLERANCE, EXACT_OVERLAP_BOUND,
+    RIGID_BODY_OVERLAP_BOUND,
+};
 pub use pile::{highest_boundary_line, offset_circle_height, Pile, MAX_COLUMNS};
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
 pub(crate) use rigid_body::World;
 pub use rigid_body::{
-    crest_nudge_direction, PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY,
-    MAX_CREST_NUDGES, MAX_DT, MIN_DT,
+    crest_nudge_direction, PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY, MAX_CONTACT_HZ,
+    MAX_CREST_NUDGES, MAX_DT, MAX_STEPS, MIN_DT,
 };
 pub use rolling::{RollOff, RollingDeposition, RollingParams};
 
@@ -91,15 +96,37 @@ impl Default for StopRule {
     }
 }
 
+/// The most disks a packing may hold (`--max-particles`, and where no count is given): at the
+/// limit a packing file is about 1 GB, and `analyze`, `check` and `render` stay within a few GB
+/// (README, Limits). Without it a 1 mm grading in a tall box grew until the allocator aborted.
+pub const MAX_PARTICLES: usize = 10_000_000;
+
+/// The largest discard count (`--max-discards`, a scenario's `max_discards`).
+pub const MAX_DISCARDS: usize = 1_000_000;
+
 impl StopRule {
+    /// Checks both counts against their bounds: at least 1, at most [`MAX_DISCARDS`] and
+    /// [`MAX_PARTICLES`].
     pub fn validate(&self) -> Result<()> {
-        if self.max_discards == 0 {
-            return Err(Error::flag("--max-discards", "must be at least 1"));
+        if !(1..=MAX_DISCARDS).contains(&self.max_discards) {
+            return Err(Error::flag(
+                "--max-discards",
+                format!("must be within 1-{MAX_DISCARDS}, got {}", self.max_discards),
+            ));
         }
-        if self.max_particles == Some(0) {
-            return Err(Error::flag("--max-particles", "must be at least 1"));
+        match self.max_particles {
+            Some(0) => Err(Error::flag("--max-particles", "must be at least 1")),
+            Some(n) if n > MAX_PARTICLES => Err(Error::flag(
+                "--max-particles",
+                format!("must be at most {MAX_PARTICLES}, got {n}"),
+            )),
+            _ => Ok(()),
         }
-        Ok(())
+    }
+
+    /// The deposited disks after which the run stops: `max_particles`, else [`MAX_PARTICLES`].
+    pub fn particle_limit(&self) -> usize {
+        self.max_particles.unwrap_or(MAX_PARTICLES)
     }
 }
 
@@ -110,6 +137,11 @@ pub fn exceeds_ceiling(box_spec: &BoxSpec, rest_y: Mm, r: Mm) -> bool {
 
 /// Runs `strategy` on `draws` in `box_spec` until the stop rule ends it. The packing's `run` is
 /// filled except for where the draws came from, which the caller knows.
+///
+/// Every run ends: each trial either discards a disk (at most `max_discards`) or keeps one, and
+/// the disks kept cannot cover more than the box up to H + ΔH without overlapping
+/// ([`Error::Overfilled`]). A draw must fit the box: a disk narrower than it, dropped inside it
+/// ([`Error::DrawOutsideBox`]).
 pub fn deposit<I>(
     strategy: &mut dyn Deposition,
     box_spec: BoxSpec,
@@ -125,11 +157,12 @@ where
     let mut pile = Pile::empty(box_spec);
     let mut draws = draws.into_iter().enumerate();
     let mut trials = 0;
+    // Disks inside the box up to H + ΔH that do not overlap cover less than its area: a strategy
+    // whose kept disks cover more overlaps them, and would keep them below H + ΔH for ever.
+    let box_area = box_spec.width * box_spec.ceiling();
+    let mut area = 0.0;
     let stop_reason = loop {
-        if stop_rule
-            .max_particles
-            .is_some_and(|max| packing.particles.len() >= max)
-        {
+        if packing.particles.len() >= stop_rule.particle_limit() {
             break StopReason::MaxParticles;
         }
         let Some((index, draw)) = draws.next() else {
@@ -144,6 +177,13 @@ where
                 draw.diameter, box_spec.width
             ))
             .with_draw(index));
+        }
+        if !(draw.drop_x >= 0.0 && draw.drop_x <= box_spec.width) {
+            return Err(Error::DrawOutsideBox {
+                draw: index,
+                drop_x: draw.drop_x,
+                width: box_spec.width,
+            });
         }
         let rest = strategy
             .settle(&pile, r, draw.drop_x)
@@ -168,6 +208,15 @@ where
         });
         pile.push(Disk::new(rest.x, rest.y, r));
         strategy.commit(true, &mut pile);
+        area += std::f64::consts::PI * r * r;
+        if area > box_area {
+            return Err(Error::Overfilled {
+                draw: index,
+                strategy: strategy.name(),
+                area,
+                box_area,
+            });
+        }
     };
     // A moving pile (rigid-body `--pile dynamic`) records where its disks ended.
     for (p, d) in packing.particles.iter_mut().zip(pile.disks()) {
@@ -178,7 +227,14 @@ where
         generator: crate::io::generator_string(),
         draws: None,
         draws_file: None,
-        stop_rule: *stop_rule,
+        // A run stopped by the limit, not a given count, records the limit it met.
+        stop_rule: StopRule {
+            max_particles: match stop_reason {
+                StopReason::MaxParticles => Some(stop_rule.particle_limit()),
+                _ => stop_rule.max_particles,
+            },
+            ..*stop_rule
+        },
         parameters: strategy.parameters(),
         stop_reason,
         trials,

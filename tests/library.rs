@@ -1,0 +1,231 @@
+//! grainpack as a dependency sees it: strategies by name, defaults, errors by cause.
+
+use grainpack::analysis::default_contact_tolerance;
+use grainpack::prelude::*;
+
+use crate::common::{grainpack, stderr};
+
+/// `n` draws of preset A for the paper's box, the same for every strategy.
+fn draws_a(seed: u64, n: usize) -> Vec<Draw> {
+    let grading = Grading::preset("A").expect("a preset");
+    DrawSource::new(
+        grading,
+        RngKind::Pcg,
+        Seed::Pcg(seed),
+        BoxSpec::default().width,
+    )
+    .expect("pcg draws")
+    .take(n)
+    .collect::<Result<_>>()
+    .expect("draws")
+}
+
+#[test]
+fn every_strategy_is_found_by_its_name_and_its_packings_record_its_method() {
+    let draws = draws_a(3, 6);
+    for kind in StrategyKind::ALL {
+        assert_eq!(StrategyKind::from_name(kind.name()), Some(kind));
+        let json = serde_json::to_string(&kind).expect("serialises");
+        assert_eq!(
+            json,
+            format!("\"{}\"", kind.name()),
+            "scenarios use the same name"
+        );
+        let mut strategy = kind.build_default().expect("defaults are valid");
+        assert_eq!(strategy.name(), kind.method().name());
+        assert_eq!(Method::from_name(kind.method().name()), Some(kind.method()));
+        let packing = deposit(
+            strategy.as_mut(),
+            BoxSpec::default(),
+            draws.iter().cloned().map(Ok),
+            &StopRule::default(),
+        )
+        .expect("deposits");
+        assert_eq!(packing.method, kind.method().name());
+        assert_eq!(packing.particles.len(), 6);
+        if let Some(bound) = kind.overlap_bound() {
+            let report = check_geometry(&packing, 0.0);
+            assert!(
+                report.max_overlap <= bound,
+                "{kind}: {}",
+                report.max_overlap
+            );
+        }
+    }
+    assert_eq!(
+        StrategyKind::from_name("rapier"),
+        None,
+        "a method, not a strategy"
+    );
+}
+
+#[test]
+fn a_packings_contact_tolerance_is_the_one_its_strategy_names() {
+    let params = StrategyParams {
+        envelope: EnvelopeParams { dx: 0.25 },
+        ..StrategyParams::default()
+    };
+    for kind in [StrategyKind::Envelope, StrategyKind::Rolling] {
+        let mut strategy = kind.build(&params).expect("valid");
+        let packing = deposit(
+            strategy.as_mut(),
+            BoxSpec::default(),
+            draws_a(1, 8).into_iter().map(Ok),
+            &StopRule::default(),
+        )
+        .expect("deposits");
+        assert_eq!(
+            default_contact_tolerance(&packing),
+            kind.contact_tolerance(&params)
+        );
+    }
+    assert_eq!(StrategyKind::Envelope.contact_tolerance(&params), 0.25);
+}
+
+#[test]
+fn the_rigid_body_strategies_take_their_pile_from_their_name() {
+    let params = StrategyParams {
+        rigid_body: RigidBodyParams {
+            pile: PileMode::Dynamic,
+            ..RigidBodyParams::default()
+        },
+        ..StrategyParams::default()
+    };
+    let strategy = StrategyKind::RapierFixed.build(&params).expect("valid");
+    assert_eq!(strategy.parameters()["pile"], "fixed");
+    assert_eq!(
+        StrategyKind::of(Method::Rapier, PileMode::Dynamic, false),
+        StrategyKind::RapierDynamic
+    );
+    assert_eq!(
+        StrategyKind::of(Method::Envelope, PileMode::Dynamic, true),
+        StrategyKind::EnvelopeReference
+    );
+}
+
+#[test]
+fn pack_method_offers_the_methods_of_the_registry() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = grainpack(dir.path(), &["pack", "--method", "nope"]);
+    assert_eq!(out.status.code(), Some(2));
+    let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+    assert!(
+        stderr(&out).contains(&format!("[possible values: {}]", names.join(", "))),
+        "{}",
+        stderr(&out)
+    );
+}
+
+/// A rolling packing of preset A in the paper's box.
+fn rolling_packing(seed: u64) -> Packing {
+    let mut strategy = StrategyKind::Rolling.build_default().expect("valid");
+    let grading = Grading::preset("A").expect("a preset");
+    let draws = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(seed), 250.0).expect("draws");
+    deposit(
+        strategy.as_mut(),
+        BoxSpec::default(),
+        draws,
+        &StopRule::default(),
+    )
+    .expect("deposits")
+}
+
+/// `packing` written to `dir/name`.
+fn write(dir: &std::path::Path, name: &str, packing: &Packing) -> std::path::PathBuf {
+    let path = dir.join(name);
+    let mut file = std::fs::File::create(&path).unwrap();
+    grainpack::io::write_packing_json(packing, &mut file).unwrap();
+    path
+}
+
+#[test]
+fn the_library_checks_physics_as_check_physics_does_by_default() {
+    use grainpack::validate::{check_physics, PhysicsCheckParams};
+    let packing = rolling_packing(1);
+    let report = check_physics(&packing, &PhysicsCheckParams::default()).unwrap();
+    assert!(report.passes(), "{}", report.verdict());
+    assert_eq!(PhysicsCheckParams::default().pile, PileMode::Fixed);
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "p.json", &packing);
+    let out = grainpack(dir.path(), &["check", "--physics", "p.json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert_eq!(
+        crate::common::stdout(&out),
+        format!("{}\n", report.verdict())
+    );
+}
+
+#[test]
+fn the_library_gives_checks_whole_verdict_unsettled_disks_included() {
+    use grainpack::validate::{check, DEFAULT_CHECK_TOLERANCE};
+    let dir = tempfile::tempdir().unwrap();
+    let mut packing = rolling_packing(2);
+    let fine = check(&packing, DEFAULT_CHECK_TOLERANCE).unwrap();
+    assert!(fine.passes(), "{}", fine.verdict());
+    packing.unsettled = vec![packing.particles[3].draw];
+    let report = check(&packing, DEFAULT_CHECK_TOLERANCE).unwrap();
+    assert!(report.geometry.passes() && !report.passes());
+    write(dir.path(), "p.json", &packing);
+    let out = grainpack(dir.path(), &["check", "p.json"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(crate::common::stdout(&out), report.verdict());
+    assert!(report
+        .verdict()
+        .contains("FAIL: 1 disk(s) did not come to rest"));
+}
+
+#[test]
+fn draws_made_for_a_wider_box_are_refused_naming_the_draw() {
+    let grading = Grading::preset("A").unwrap();
+    let draws = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(1), 500.0).unwrap();
+    let mut strategy = StrategyKind::Envelope.build_default().unwrap();
+    let err = deposit(
+        strategy.as_mut(),
+        BoxSpec::default(),
+        draws,
+        &StopRule::default(),
+    )
+    .unwrap_err();
+    match err {
+        Error::DrawOutsideBox { drop_x, width, .. } => {
+            assert!(
+                drop_x > 250.0 && drop_x <= 500.0 && width == 250.0,
+                "{drop_x}"
+            )
+        }
+        other => panic!("not refused for the box: {other}"),
+    }
+}
+
+/// A strategy that puts every disk on the floor at the middle: its disks never rise.
+struct Floor;
+
+impl Deposition for Floor {
+    fn name(&self) -> &'static str {
+        "floor"
+    }
+
+    fn settle(&mut self, pile: &Pile, r: Mm, _drop_x: Mm) -> Result<Rest> {
+        Ok(Rest {
+            x: pile.box_spec.width / 2.0,
+            y: r,
+            settled: true,
+        })
+    }
+}
+
+#[test]
+fn a_strategy_that_never_reaches_the_ceiling_still_stops() {
+    let grading = Grading::preset("A").unwrap();
+    let draws = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(1), 250.0).unwrap();
+    let err = deposit(&mut Floor, BoxSpec::default(), draws, &StopRule::default()).unwrap_err();
+    match &err {
+        Error::Overfilled {
+            strategy, box_area, ..
+        } => {
+            assert_eq!(*strategy, "floor");
+            assert_eq!(*box_area, 250.0 * 135.0);
+        }
+        other => panic!("not stopped by the box: {other}"),
+    }
+}
