@@ -64,6 +64,9 @@ struct Entry {
 struct ColumnIndex {
     /// Column width, mm; 0 until the first disk sets it.
     width: Mm,
+    /// 1 / width: a column is found by a product, not a division (any monotone map of x to
+    /// columns will do).
+    inv_width: Mm,
     columns: Vec<Vec<Entry>>,
     /// The largest radius indexed, mm.
     r_max: Mm,
@@ -71,10 +74,11 @@ struct ColumnIndex {
 
 impl ColumnIndex {
     fn column_of(&self, x: Mm) -> usize {
-        let c = x / self.width;
-        // The cast truncates, which is the floor for c > 0 (and saturates): no libm call.
+        let c = x * self.inv_width;
+        // The cast truncates, which is the floor for c > 0: no libm call; clamped first, so the
+        // cast to u32 (MAX_COLUMNS fits) needs no saturating sequence.
         if c > 0.0 {
-            (c as usize).min(self.columns.len() - 1)
+            c.min((self.columns.len() - 1) as f64) as u32 as usize
         } else {
             0
         }
@@ -89,6 +93,7 @@ impl ColumnIndex {
         let mut entries: Vec<Entry> = self.columns.drain(..).flatten().collect();
         entries.sort_unstable_by_key(|e| e.index);
         self.width = box_spec.width / count;
+        self.inv_width = 1.0 / self.width;
         self.columns = vec![Vec::new(); count as usize];
         for e in entries {
             self.put(e);
@@ -259,14 +264,16 @@ impl Pile {
     /// The highest boundary line for a disk of radius `r` at abscissa `x`: bit-identical to
     /// [`highest_boundary_line`] over [`Pile::disks`], from the columns within reach only.
     pub fn highest_boundary_line(&self, r: Mm, x: Mm) -> Mm {
-        let reach = r + self.index.r_max;
-        let columns = self.index.columns_over(x - reach, x + reach);
-        if columns.is_empty() {
+        let index = &self.index;
+        if index.columns.is_empty() {
             return r;
         }
+        let reach = r + index.r_max;
+        let (c0, c1) = (index.column_of(x - reach), index.column_of(x + reach));
+        let columns = &index.columns[c0..=c1];
         // The column under x first: its top surface is the likeliest to hold the maximum, and
         // the higher the best value found, the less of the other columns is read.
-        let centre = self.index.column_of(x) - self.index.column_of(x - reach);
+        let centre = index.column_of(x) - c0;
         let mut best = highest_in_column(&columns[centre], r, x, f64::INFINITY, r);
         for (i, column) in columns.iter().enumerate() {
             if i != centre {
