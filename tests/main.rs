@@ -12,6 +12,8 @@ mod envelope;
 mod exports;
 mod grading_and_draws;
 mod hostile;
+mod hostile_io;
+mod library;
 mod middle_product;
 mod rigid_body;
 mod rolling;

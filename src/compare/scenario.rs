@@ -9,40 +9,12 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::deposition::StopRule;
+use crate::deposition::{StopRule, StrategyKind, StrategyParams};
 use crate::error::{num, Error, Result};
 use crate::grading::Grading;
 use crate::packing::BoxSpec;
 use crate::rng::RngKind;
 use crate::Mm;
-
-/// A strategy of the ensemble, as a scenario names it.
-#[derive(
-    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Deserialize, serde::Serialize,
-)]
-#[serde(rename_all = "kebab-case")]
-pub enum StrategyName {
-    /// The paper's highest boundary line.
-    Envelope,
-    /// rapier2d, deposited disks fixed (the paper's assumption 1).
-    RapierFixed,
-    /// rapier2d, every disk dynamic.
-    RapierDynamic,
-    /// Exact frictionless deposition in closed form: the ground truth the others are measured
-    /// against.
-    Rolling,
-}
-
-impl StrategyName {
-    pub fn label(self) -> &'static str {
-        match self {
-            StrategyName::Envelope => "envelope",
-            StrategyName::RapierFixed => "rapier-fixed",
-            StrategyName::RapierDynamic => "rapier-dynamic",
-            StrategyName::Rolling => "rolling",
-        }
-    }
-}
 
 /// The most seeds of a range (`seeds.count` and the studies'): 500 times the paper scenario's
 /// 20, while the runs' records (allocated up front) stay small; 10⁹ tried 3.2 GB.
@@ -105,6 +77,15 @@ impl SolverSetting {
         crate::deposition::RigidBodyParams {
             dt: 1.0 / self.steps_per_second,
             contact_hz: self.contact_hz,
+            ..Default::default()
+        }
+    }
+
+    /// The strategies' default parameters, the rigid-body ones with `solver`'s time step and
+    /// contact stiffness when given.
+    pub fn strategy_params(solver: Option<&SolverSetting>) -> StrategyParams {
+        StrategyParams {
+            rigid_body: solver.map_or_else(Default::default, SolverSetting::params),
             ..Default::default()
         }
     }
@@ -215,7 +196,7 @@ pub struct BoundarySettings {
     /// preset diameter).
     pub wall_band: Mm,
     /// Strategies to run (default envelope only).
-    pub strategies: Vec<StrategyName>,
+    pub strategies: Vec<StrategyKind>,
     /// The time step and contact stiffness of the study's rapier runs (default: the strategies'
     /// own, 1/480 s and 960 Hz). A void ratio needs far less than the one-step accuracy those
     /// defaults buy: the sweep's 1/240 s, 480 Hz places 95 % of disks within about 0.05 mm of
@@ -235,7 +216,7 @@ impl Default for BoundarySettings {
             },
             widths: vec![250.0, 500.0, 1000.0, 2000.0],
             wall_band: 50.0,
-            strategies: vec![StrategyName::Envelope],
+            strategies: vec![StrategyKind::Envelope],
             solver: None,
         }
     }
@@ -260,12 +241,12 @@ pub struct Scenario {
     /// Default pcg.
     #[serde(default = "default_rng")]
     pub rng: RngKind,
-    pub strategies: Vec<StrategyName>,
+    pub strategies: Vec<StrategyKind>,
     /// Seeds per strategy: a strategy listed here runs only the first N of `seeds` (default:
     /// every strategy runs every seed), e.g. `strategy_seeds = { rapier-dynamic = 8 }` for a
     /// strategy whose packings cost a hundred times the others'.
     #[serde(default)]
-    pub strategy_seeds: std::collections::BTreeMap<StrategyName, usize>,
+    pub strategy_seeds: std::collections::BTreeMap<StrategyKind, usize>,
     #[serde(default, rename = "box")]
     pub box_spec: BoxSpec,
     /// Default 10, the paper's.
@@ -319,8 +300,18 @@ pub const PAPER_SCENARIO_TOML: &str = include_str!("../../compare/paper.toml");
 /// directory.
 pub const BUILT_IN_OUTPUT: &str = "grainpack-paper";
 
+/// Where a scenario's relative paths (gradings, the report folder) start: the scenario file's
+/// folder, or the current folder for a scenario read from a stream (a FIFO, `/dev/stdin`,
+/// `<(cat s.toml)`), whose folder (`/dev/fd`) holds nothing of the user's.
+pub fn scenario_base_dir(path: &Path) -> PathBuf {
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        return PathBuf::new();
+    }
+    path.parent().map(Path::to_path_buf).unwrap_or_default()
+}
+
 impl Scenario {
-    /// Reads and validates a scenario file.
+    /// Reads and validates a scenario file (once, capped: it may be a stream).
     pub fn load(path: &Path) -> Result<Scenario> {
         let text = crate::io::read_text(path)?;
         Self::from_toml(&text, path)
@@ -365,7 +356,7 @@ impl Scenario {
                 format!("{}{}", inner.message(), line_of(&inner)),
             )
         })?;
-        scenario.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        scenario.base_dir = scenario_base_dir(path);
         if scenario.title.is_empty() {
             scenario.title = scenario.name.clone();
         }
@@ -374,7 +365,7 @@ impl Scenario {
     }
 
     /// How many of `seeds` the ensemble runs `strategy` on.
-    pub fn seed_count(&self, strategy: StrategyName) -> usize {
+    pub fn seed_count(&self, strategy: StrategyKind) -> usize {
         self.strategy_seeds
             .get(&strategy)
             .copied()
@@ -483,7 +474,7 @@ impl Scenario {
                 "strategies",
                 self.strategies
                     .iter()
-                    .map(|s| s.label().to_string())
+                    .map(|s| s.name().to_string())
                     .collect(),
             ),
             (
@@ -491,7 +482,7 @@ impl Scenario {
                 self.boundary
                     .strategies
                     .iter()
-                    .map(|s| s.label().to_string())
+                    .map(|s| s.name().to_string())
                     .collect(),
             ),
         ] {
@@ -537,7 +528,7 @@ impl Scenario {
             }
         }
         for (&strategy, &count) in &self.strategy_seeds {
-            let field = format!("strategy_seeds.{}", strategy.label());
+            let field = format!("strategy_seeds.{}", strategy.name());
             if !self.strategies.contains(&strategy) {
                 return Err(bad(&field, "is not one of `strategies`".into()));
             }

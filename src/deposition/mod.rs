@@ -13,6 +13,7 @@
 //! Konishi (1971) §2.2 (assumptions), §3 (the algorithm and its stop rule).
 
 mod envelope;
+mod kind;
 mod pile;
 mod replay;
 mod rigid_body;
@@ -21,6 +22,10 @@ mod rolling;
 pub use envelope::{
     downhill_step, grid_limits, start_index, EnvelopeDeposition, EnvelopeParams, DEFAULT_DX,
     MAX_GRID_POINTS,
+};
+pub use kind::{
+    Method, StrategyKind, StrategyParams, DEFAULT_CONTACT_TOLERANCE, EXACT_OVERLAP_BOUND,
+    RIGID_BODY_OVERLAP_BOUND,
 };
 pub use pile::{highest_boundary_line, offset_circle_height, Pile, MAX_COLUMNS};
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
@@ -132,6 +137,11 @@ pub fn exceeds_ceiling(box_spec: &BoxSpec, rest_y: Mm, r: Mm) -> bool {
 
 /// Runs `strategy` on `draws` in `box_spec` until the stop rule ends it. The packing's `run` is
 /// filled except for where the draws came from, which the caller knows.
+///
+/// Every run ends: each trial either discards a disk (at most `max_discards`) or keeps one, and
+/// the disks kept cannot cover more than the box up to H + ΔH without overlapping
+/// ([`Error::Overfilled`]). A draw must fit the box: a disk narrower than it, dropped inside it
+/// ([`Error::DrawOutsideBox`]).
 pub fn deposit<I>(
     strategy: &mut dyn Deposition,
     box_spec: BoxSpec,
@@ -147,6 +157,10 @@ where
     let mut pile = Pile::empty(box_spec);
     let mut draws = draws.into_iter().enumerate();
     let mut trials = 0;
+    // Disks inside the box up to H + ΔH that do not overlap cover less than its area: a strategy
+    // whose kept disks cover more overlaps them, and would keep them below H + ΔH for ever.
+    let box_area = box_spec.width * box_spec.ceiling();
+    let mut area = 0.0;
     let stop_reason = loop {
         if packing.particles.len() >= stop_rule.particle_limit() {
             break StopReason::MaxParticles;
@@ -164,6 +178,13 @@ where
                 crate::error::num(box_spec.width)
             ))
             .with_draw(index));
+        }
+        if !(draw.drop_x >= 0.0 && draw.drop_x <= box_spec.width) {
+            return Err(Error::DrawOutsideBox {
+                draw: index,
+                drop_x: draw.drop_x,
+                width: box_spec.width,
+            });
         }
         let rest = strategy
             .settle(&pile, r, draw.drop_x)
@@ -188,6 +209,15 @@ where
         });
         pile.push(Disk::new(rest.x, rest.y, r));
         strategy.commit(true, &mut pile);
+        area += std::f64::consts::PI * r * r;
+        if area > box_area {
+            return Err(Error::Overfilled {
+                draw: index,
+                strategy: strategy.name(),
+                area,
+                box_area,
+            });
+        }
     };
     // A moving pile (rigid-body `--pile dynamic`) records where its disks ended.
     for (p, d) in packing.particles.iter_mut().zip(pile.disks()) {

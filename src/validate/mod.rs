@@ -6,6 +6,7 @@ mod neighbours;
 mod overlap;
 mod physics;
 mod support;
+mod verdict;
 
 pub use neighbours::MAX_CANDIDATES_PER_DISK;
 pub(crate) use neighbours::{for_each_close_pair, try_for_each_close_pair};
@@ -15,3 +16,4 @@ pub use physics::{
     MAX_TIME_LIMIT,
 };
 pub use support::{holds_up, support_angles, unsupported_disks, Unsupported};
+pub use verdict::{check, CheckReport, DEFAULT_CHECK_TOLERANCE};
