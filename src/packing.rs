@@ -514,35 +514,17 @@ impl Packing {
             }
         }
         if let Some(run) = &self.run {
-            typed_parameters(&self.method, &run.parameters).map_err(|(field, reason)| {
-                bad(format!("run.parameters{}", field_suffix(&field)), reason)
-            })?;
+            // Typed by the strategy's own parameter struct; a method grainpack does not know (a
+            // library user's own strategy) keeps its bounded tree.
+            if let Some(method) = crate::deposition::Method::from_name(&self.method) {
+                method
+                    .check_parameters(&run.parameters)
+                    .map_err(|(field, reason)| {
+                        bad(format!("run.parameters{}", field_suffix(&field)), reason)
+                    })?;
+            }
         }
         Ok(())
-    }
-}
-
-/// Parses `parameters` as the parameters of the strategy `method` records, refusing unknown
-/// fields as every file does; a method grainpack does not know (a library user's own strategy)
-/// keeps its bounded tree. On failure: the field within `run.parameters` (empty for the whole)
-/// and why.
-fn typed_parameters(
-    method: &str,
-    parameters: &serde_json::Value,
-) -> std::result::Result<(), (String, String)> {
-    fn parse<T: serde::de::DeserializeOwned>(
-        v: &serde_json::Value,
-    ) -> std::result::Result<(), (String, String)> {
-        serde_path_to_error::deserialize::<_, T>(v)
-            .map(|_| ())
-            .map_err(|e| (e.path().to_string(), e.into_inner().to_string()))
-    }
-    use crate::deposition::{EnvelopeParams, RigidBodyParams, RollingParams};
-    match method {
-        "envelope" => parse::<EnvelopeParams>(parameters),
-        "rapier" => parse::<RigidBodyParams>(parameters),
-        "rolling" => parse::<RollingParams>(parameters),
-        _ => Ok(()),
     }
 }
 

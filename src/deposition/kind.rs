@@ -91,6 +91,27 @@ impl Method {
             Method::Rapier | Method::Rolling => DEFAULT_CONTACT_TOLERANCE,
         }
     }
+
+    /// Parses a packing file's `run.parameters` as this method's parameter struct, unknown
+    /// fields refused as in every file. On failure: the path within the parameters (serde's,
+    /// `.` for the whole) and why.
+    pub fn check_parameters(
+        self,
+        parameters: &serde_json::Value,
+    ) -> std::result::Result<(), (String, String)> {
+        fn parse<T: serde::de::DeserializeOwned>(
+            v: &serde_json::Value,
+        ) -> std::result::Result<(), (String, String)> {
+            serde_path_to_error::deserialize::<_, T>(v)
+                .map(|_| ())
+                .map_err(|e| (e.path().to_string(), e.into_inner().to_string()))
+        }
+        match self {
+            Method::Envelope => parse::<EnvelopeParams>(parameters),
+            Method::Rapier => parse::<RigidBodyParams>(parameters),
+            Method::Rolling => parse::<RollingParams>(parameters),
+        }
+    }
 }
 
 /// A strategy by name: a method with what sets its packings apart (the rigid-body pile, the
