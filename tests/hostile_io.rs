@@ -395,30 +395,6 @@ fn leading_whitespace_before_the_format_tag_is_skipped_not_kept() {
     );
 }
 
-/// Runs `args` in `dir` and returns the exit code and the peak resident memory, KiB (wait4
-/// reaps the child, which std's wait cannot report).
-#[allow(clippy::zombie_processes)]
-fn peak_memory_kib(dir: &Path, args: &[&str]) -> (Option<i32>, i64) {
-    let child = Command::new(BIN)
-        .current_dir(dir)
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    // SAFETY: wait4 on our own child, into local structs.
-    unsafe {
-        let mut status = 0;
-        let mut usage: libc::rusage = std::mem::zeroed();
-        assert_eq!(
-            libc::wait4(child.id() as i32, &mut status, 0, &mut usage),
-            child.id() as i32
-        );
-        let code = libc::WIFEXITED(status).then(|| libc::WEXITSTATUS(status));
-        (code, usage.ru_maxrss)
-    }
-}
-
 #[test]
 fn a_scenario_is_read_once_so_a_stream_works_and_dev_zero_stops_at_the_cap() {
     let dir = TempDir::new().unwrap();
@@ -446,10 +422,44 @@ fn a_scenario_is_read_once_so_a_stream_works_and_dev_zero_stops_at_the_cap() {
         .unwrap();
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(d.join("q/report.md").is_file());
-    // /dev/zero: refused at the 16 MiB cap, holding about that much.
-    let (code, kib) = peak_memory_kib(d, &["compare", "/dev/zero"]);
-    assert_eq!(code, Some(2));
-    assert!(kib < 100_000, "compare /dev/zero peaked at {kib} KiB");
+    fails_with(
+        d,
+        &["compare", "/dev/zero"],
+        "/dev/zero: is larger than 16 MiB",
+    );
+    // Endless zeros through a FIFO: the run stops reading at the 16 MiB cap (the bytes it takes
+    // are what it holds). Offered 64 MiB, it must refuse the stream well before their end.
+    let fifo = d.join("zeros");
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let mut child = Command::new(BIN)
+        .current_dir(d)
+        .args(["compare", "zeros"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut written = 0usize;
+    {
+        use std::io::Write;
+        let mut pipe = fs::OpenOptions::new().write(true).open(&fifo).unwrap();
+        let chunk = vec![0u8; 1 << 20];
+        while written < 64 << 20 {
+            match pipe.write(&chunk) {
+                Ok(n) => written += n,
+                Err(_) => break, // EPIPE: the reader has gone
+            }
+        }
+    }
+    if written >= 64 << 20 {
+        let _ = child.kill();
+    }
+    let out = child.wait_with_output().unwrap();
+    assert!(written < 32 << 20, "read {written} bytes of zeros");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("zeros: is larger than 16 MiB"));
 }
 
 /// Starts `args` in `dir` with stderr piped; returns once a stderr line contains `line`.
