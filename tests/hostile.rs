@@ -61,7 +61,7 @@ fn is_root() -> bool {
 }
 
 #[test]
-fn an_output_that_is_a_fifo_a_device_or_a_symlink_is_written_in_place_not_replaced() {
+fn an_output_that_is_a_fifo_or_a_device_is_written_in_place_and_a_symlink_stays_a_link() {
     use std::os::unix::fs::FileTypeExt;
     let dir = TempDir::new().unwrap();
     let d = dir.path();
@@ -93,7 +93,8 @@ fn an_output_that_is_a_fifo_a_device_or_a_symlink_is_written_in_place_not_replac
     let got = reader.join().unwrap();
     assert!(got.contains("grainpack-draws/1"), "{got}");
     assert!(fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo());
-    // A symlink stays a link; the file it names gets the content.
+    // A symlink stays a link; the file it names gets the content (replaced atomically, see
+    // hostile_io).
     fs::write(d.join("real.json"), "old").unwrap();
     std::os::unix::fs::symlink("real.json", d.join("link.json")).unwrap();
     ok(
