@@ -8,9 +8,15 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// A command-line value is out of range or inconsistent: `--dx: must be positive, got -1`.
-    #[error("{flag}: {reason}")]
-    InvalidFlag { flag: &'static str, reason: String },
+    /// A parameter's value is out of range or inconsistent: `dx: must be positive, got -1`.
+    /// `parameter` is the name of the flag that sets it without its dashes (`dx`, `max-discards`)
+    /// or, for a parameter no flag sets, a description (`rigid-body parameter dt`); the command
+    /// line writes it as the flag ([`Error::flag_message`]).
+    #[error("{parameter}: {reason}")]
+    InvalidParameter {
+        parameter: &'static str,
+        reason: String,
+    },
 
     /// A grading (preset or file) is not usable.
     #[error("grading {source_name}: {field}: {reason}")]
@@ -130,8 +136,8 @@ fn field_prefix(field: &str) -> String {
 }
 
 impl Error {
-    /// The parameter an [`Error::InvalidFlag`] is about, by its name without the flag's dashes
-    /// (`width`, `max-discards`); `None` for other errors.
+    /// The parameter an [`Error::InvalidParameter`] is about (`width`, `max-discards`); `None`
+    /// for other errors.
     ///
     /// ```
     /// use grainpack::prelude::*;
@@ -141,15 +147,27 @@ impl Error {
     /// ```
     pub fn parameter(&self) -> Option<&'static str> {
         match self {
-            Error::InvalidFlag { flag, .. } => Some(flag.trim_start_matches('-')),
+            Error::InvalidParameter { parameter, .. } => Some(parameter),
             _ => None,
         }
     }
 
-    /// Shorthand for [`Error::InvalidFlag`].
+    /// The message as the command line prints it: a parameter a flag sets written as that flag
+    /// (`--dx: must be …`); other errors as they display.
+    pub fn flag_message(&self) -> String {
+        match self {
+            Error::InvalidParameter { parameter, reason } if !parameter.contains(' ') => {
+                format!("--{parameter}: {reason}")
+            }
+            other => other.to_string(),
+        }
+    }
+
+    /// An [`Error::InvalidParameter`] about the parameter `flag` sets (`--dx`, or a description
+    /// for a parameter without a flag).
     pub fn flag(flag: &'static str, reason: impl Into<String>) -> Self {
-        Error::InvalidFlag {
-            flag,
+        Error::InvalidParameter {
+            parameter: flag.trim_start_matches("--"),
             reason: reason.into(),
         }
     }
@@ -179,7 +197,7 @@ impl Error {
     /// says `--tolerance` for `analyze --contact-tolerance`); other errors pass unchanged.
     pub fn for_flag(self, flag: &'static str) -> Self {
         match self {
-            Error::InvalidFlag { reason, .. } => Error::InvalidFlag { flag, reason },
+            Error::InvalidParameter { reason, .. } => Error::flag(flag, reason),
             other => other,
         }
     }

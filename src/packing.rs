@@ -43,7 +43,7 @@ impl Default for BoxSpec {
 
 impl BoxSpec {
     /// Checks each dimension is positive (ΔH: non-negative), finite and at most
-    /// [`MAX_MM`](crate::error::MAX_MM), naming the flag.
+    /// [`crate::error::MAX_MM`], naming the flag.
     pub fn validate(&self) -> Result<()> {
         Error::check_length("--width", self.width, false)?;
         Error::check_length("--height", self.height, false)?;

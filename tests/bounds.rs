@@ -325,6 +325,6 @@ fn a_run_without_a_particle_count_stops_at_the_documented_limit() {
     assert!(over
         .validate()
         .unwrap_err()
-        .to_string()
+        .flag_message()
         .contains("--max-particles: must be at most 10000000"));
 }

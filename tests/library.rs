@@ -229,3 +229,37 @@ fn a_strategy_that_never_reaches_the_ceiling_still_stops() {
         other => panic!("not stopped by the box: {other}"),
     }
 }
+
+#[test]
+fn a_bad_parameter_is_matched_by_its_name_and_the_command_line_names_its_flag() {
+    let params = StrategyParams {
+        envelope: EnvelopeParams { dx: -1.0 },
+        ..StrategyParams::default()
+    };
+    let err = StrategyKind::Envelope
+        .build(&params)
+        .err()
+        .expect("refused");
+    match &err {
+        Error::InvalidParameter { parameter, reason } => {
+            assert_eq!(*parameter, "dx");
+            assert_eq!(reason, "must be a positive number of mm, got -1");
+        }
+        other => panic!("another cause: {other}"),
+    }
+    assert_eq!(
+        err.to_string(),
+        "dx: must be a positive number of mm, got -1"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let out = grainpack(
+        dir.path(),
+        &["pack", "--grading", "A", "--seed", "1", "--dx", "-1"],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(stderr(&out), format!("error: {}\n", err.flag_message()));
+    assert_eq!(
+        stderr(&out),
+        "error: --dx: must be a positive number of mm, got -1\n"
+    );
+}

@@ -56,7 +56,8 @@ fn konishi_seeds_are_two_six_digit_numbers() {
     );
     for bad in ["123456", "1000000,1", "a,b", "1,2,3", "-1,5"] {
         let err = Seed::parse(RngKind::Konishi, bad).unwrap_err();
-        assert!(err.to_string().starts_with("--seed"), "{bad}: {err}");
+        assert!(err.flag_message().starts_with("--seed"), "{bad}: {err}");
+        assert_eq!(err.parameter(), Some("seed"), "{bad}");
     }
     assert!(Seed::parse(RngKind::Pcg, "1,2").is_err());
 }

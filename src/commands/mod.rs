@@ -21,7 +21,7 @@ use grainpack::Mm;
 use crate::cli::{Command, DrawArgs};
 
 pub fn run(command: Command) -> anyhow::Result<ExitCode> {
-    match command {
+    let result = match command {
         Command::Sample(args) => sample::run(args),
         Command::Pack(args) => pack::run(args),
         Command::Check(args) => check::run(args),
@@ -29,7 +29,13 @@ pub fn run(command: Command) -> anyhow::Result<ExitCode> {
         Command::Analyze(args) => analyze::run(args),
         Command::Contacts(args) => contacts::run(args),
         Command::Compare(args) => compare::run(args),
-    }
+    };
+    // The library names a parameter; the command line names the flag that sets it.
+    result.map_err(|e| match e.downcast::<Error>() {
+        Ok(e @ Error::InvalidParameter { .. }) => anyhow::anyhow!(e.flag_message()),
+        Ok(other) => other.into(),
+        Err(e) => e,
+    })
 }
 
 /// The draws a packing run consumes, and where they came from.

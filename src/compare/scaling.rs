@@ -155,7 +155,7 @@ impl ScalingScenario {
                 overfill: 10.0,
             }
             .validate()
-            .map_err(|e| Error::file(path, field("width"), e.to_string()))?;
+            .map_err(|e| Error::file(path, field("width"), e.flag_message()))?;
             if series.counts.is_empty()
                 || series.counts.windows(2).any(|w| w[0] >= w[1])
                 || series.counts[0] == 0
@@ -167,7 +167,7 @@ impl ScalingScenario {
                 );
             }
             self.grading(series)
-                .map_err(|e| Error::file(path, field("grading"), e.to_string()))?;
+                .map_err(|e| Error::file(path, field("grading"), e.flag_message()))?;
         }
         Ok(())
     }

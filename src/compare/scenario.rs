@@ -25,7 +25,7 @@ pub const MAX_SEEDS: usize = 10_000;
 pub const MAX_LIST: usize = 100;
 
 /// The most middle-product seed pairs the failure study tries (each follows up to
-/// [`crate::compare::failures::KONISHI_LIFE_LIMIT`] numbers): 50 times the paper's 2000.
+/// `compare::failures::KONISHI_LIFE_LIMIT` numbers): 50 times the paper's 2000.
 pub const MAX_KONISHI_SEED_PAIRS: usize = 100_000;
 
 /// Seeds `first`, `first + 1`, …, `first + count − 1` of the pcg generator.
@@ -436,7 +436,7 @@ impl Scenario {
     fn validate(&self, path: &Path) -> Result<()> {
         let bad = |field: &str, reason: String| Error::file(path, field, reason);
         // A library error (it names a flag or a grading field) restated under the scenario's field.
-        let under = |field: String| move |e: Error| bad(&field, e.to_string());
+        let under = |field: String| move |e: Error| bad(&field, e.flag_message());
         if self.name.is_empty() || self.name.contains(['/', '\\']) {
             return Err(bad("name", "must be a plain non-empty name".into()));
         }
@@ -559,10 +559,10 @@ impl Scenario {
         }
         self.box_spec.validate().map_err(|e| {
             let field = match &e {
-                Error::InvalidFlag { flag, .. } => format!("box.{}", flag.trim_start_matches('-')),
+                Error::InvalidParameter { parameter, .. } => format!("box.{parameter}"),
                 _ => "box".into(),
             };
-            bad(&field, e.to_string())
+            bad(&field, e.flag_message())
         })?;
         let narrowest = self
             .boundary

@@ -698,10 +698,10 @@ impl Escape {
 /// on an exact top does not move at all: in 20 packings each of A / B / C, 13 / 15 / 20 disks were
 /// accepted there, all within 0.05° (`shared/RAPIER.md`), most of them a wall column (a disk
 /// clamped to x = r on a same-size disk at x = r). Two cases, on the supports within
-/// [`CREST_CONTACT_TOLERANCE`] (the floor holds, the walls and earlier disks are tested):
+/// `CREST_CONTACT_TOLERANCE` (the floor holds, the walls and earlier disks are tested):
 /// - the supports cannot hold the disk up ([`holds_up`]): it is creeping, nudge it downhill, to
 ///   the side of the support nearest the vertical (an exact top: as below);
-/// - it is held only by one disk whose centre is within [`CREST_OFFSET`] of its own, and walls:
+/// - it is held only by one disk whose centre is within `CREST_OFFSET` of its own, and walls:
 ///   a wall column, which the soft wall contact tipped into the wall. Nudge it away from the
 ///   wall (on an exact top with no wall: to the right, as the envelope's walk goes).
 ///

@@ -384,7 +384,8 @@ fn the_file_contacts_are_used_when_present_and_an_explicit_detection_replaces_th
 #[test]
 fn bad_windows_tolerances_and_empty_packings_are_refused_naming_the_flag() {
     let packing = packing_of(100.0, 50.0, &[(20.0, 10.0, 10.0)]);
-    let error = |w: Window, t: f64| analyze(&packing, &w, t).unwrap_err().to_string();
+    // The library names the parameter; the command line (`flag_message`) its flag.
+    let error = |w: Window, t: f64| analyze(&packing, &w, t).unwrap_err().flag_message();
     let w = |x0, y0, x1, y1| Window { x0, y0, x1, y1 };
     for (what, window) in [
         ("beyond the right wall", w(0.0, 0.0, 101.0, 50.0)),
@@ -396,6 +397,8 @@ fn bad_windows_tolerances_and_empty_packings_are_refused_naming_the_flag() {
     ] {
         let e = error(window, 0.05);
         assert!(e.starts_with("--window: "), "{what}: {e}");
+        let parameter = analyze(&packing, &window, 0.05).unwrap_err().parameter();
+        assert_eq!(parameter, Some("window"), "{what}");
     }
     let e = error(Window::of_box(&packing.box_spec), -0.1);
     assert!(e.starts_with("--contact-tolerance: "), "{e}");

@@ -1,0 +1,86 @@
+//! grainpack as a dependency uses it: every strategy built by name and run on the same draws,
+//! each packing checked with `grainpack check`'s verdict and analysed, and errors matched by
+//! cause.
+//!
+//! `cargo run --release --example library [STRATEGY…]` (default: every strategy; names as
+//! scenarios give them: envelope, rapier-fixed, rapier-dynamic, rolling, envelope-reference).
+
+use grainpack::analysis::default_contact_tolerance;
+use grainpack::prelude::*;
+use grainpack::validate::{check, DEFAULT_CHECK_TOLERANCE};
+
+fn main() -> Result<()> {
+    let names: Vec<String> = std::env::args().skip(1).collect();
+    let kinds: Vec<StrategyKind> = if names.is_empty() {
+        StrategyKind::ALL.to_vec()
+    } else {
+        names
+            .iter()
+            .map(|n| StrategyKind::from_name(n).unwrap_or_else(|| panic!("no strategy {n:?}")))
+            .collect()
+    };
+
+    // The same 60 draws for every strategy: the sizes and drop points of preset B in the paper's
+    // box.
+    let box_spec = BoxSpec::default();
+    let grading = Grading::preset("B").expect("a preset");
+    let draws: Vec<Draw> = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(7), box_spec.width)?
+        .take(60)
+        .collect::<Result<_>>()?;
+
+    for kind in kinds {
+        let mut strategy = kind.build(&StrategyParams::default())?;
+        let stop = StopRule::default();
+        let packing = deposit(
+            strategy.as_mut(),
+            box_spec,
+            draws.iter().copied().map(Ok),
+            &stop,
+        )?;
+        // `grainpack check`'s verdict, at the overlap the strategy promises (rounding for the
+        // exact ones, 0.02 mm for rapier's fixed pile; the CLI's default for a moving pile).
+        let tolerance = kind.overlap_bound().unwrap_or(DEFAULT_CHECK_TOLERANCE);
+        let verdict = check(&packing, tolerance)?;
+        let tolerance = default_contact_tolerance(&packing);
+        let analysis = analyze(&packing, &Window::of_box(&box_spec), tolerance)?;
+        println!(
+            "{:<20} {:>3} disks, void ratio {:.3}, coordination {:.2}, check: {}",
+            kind.name(),
+            packing.particles.len(),
+            analysis.void_ratio,
+            analysis.coordination_number,
+            verdict.verdict().lines().next().unwrap_or_default()
+        );
+        if kind.overlap_bound().is_some() {
+            assert!(verdict.passes(), "{}", verdict.verdict());
+        }
+    }
+
+    // Errors by cause: draws made for a box twice as wide, and a bad parameter.
+    let wide = DrawSource::new(
+        Grading::preset("B").expect("a preset"),
+        RngKind::Pcg,
+        Seed::Pcg(7),
+        2.0 * box_spec.width,
+    )?;
+    let mut envelope = StrategyKind::Envelope.build_default()?;
+    match deposit(envelope.as_mut(), box_spec, wide, &StopRule::default()) {
+        Err(Error::DrawOutsideBox { draw, drop_x, .. }) => {
+            println!("refused: draw {draw} drops at {drop_x:.1} mm, outside the 250 mm box")
+        }
+        other => panic!("draws for a wider box were not refused: {other:?}"),
+    }
+    let params = StrategyParams {
+        envelope: EnvelopeParams { dx: -1.0 },
+        ..StrategyParams::default()
+    };
+    match StrategyKind::Envelope.build(&params) {
+        Err(Error::InvalidParameter {
+            parameter: "dx",
+            reason,
+        }) => println!("refused: the grid spacing {reason}"),
+        Err(e) => panic!("refused for another cause: {e}"),
+        Ok(_) => panic!("a negative grid spacing was accepted"),
+    }
+    Ok(())
+}
