@@ -12,6 +12,7 @@ mod envelope;
 mod exports;
 mod grading_and_draws;
 mod hostile;
+mod hostile_io;
 mod library;
 mod middle_product;
 mod rigid_body;

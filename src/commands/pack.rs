@@ -87,12 +87,12 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
         .as_ref()
         .is_some_and(|r| r.stop_reason == StopReason::MaxParticles);
     if stopped_at_limit && args.box_args.max_particles.is_none() {
-        eprintln!(
+        say!(
             "warning: stopped at {MAX_PARTICLES} disks, the most a packing may hold (see --max-particles)"
         );
     }
     if !packing.unsettled.is_empty() {
-        eprintln!(
+        say!(
             "warning: {} disk(s) did not come to rest within --max-steps ({}); recorded in \"unsettled\"",
             packing.unsettled.len(),
             packing.labels_of_draws(&packing.unsettled)
@@ -193,7 +193,7 @@ fn run_replay(
     let packing = read_packing(path)?;
     check_grid(args, packing.box_spec.width)?;
     let report = replay(strategy, &packing)?;
-    eprintln!(
+    say!(
         "replay of {} ({}) by {}: {}",
         path.display(),
         report.reference_method,
