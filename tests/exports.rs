@@ -241,3 +241,50 @@ fn contacts_format_csv_lists_every_contact_of_the_packing_file_with_draws_normal
         )
     );
 }
+
+/// The text formats write floats through `push_f64` (zmij's digits) instead of `{}`: the bytes
+/// must be `{}`'s for every f64, so every file stays byte-identical.
+#[test]
+fn floats_are_written_byte_for_byte_as_the_standard_formatter_writes_them() {
+    let mut cases = vec![
+        0.0,
+        -0.0,
+        1.0,
+        -20.0,
+        0.1,
+        0.3,
+        2.0f64.powi(53),
+        2.0f64.powi(53) + 2.0,
+        1e15,
+        1e16,
+        1e17,
+        1e21,
+        1e22,
+        1e300,
+        f64::MAX,
+        f64::MIN_POSITIVE,
+        5e-324,
+        1e-7,
+        1.5e-5,
+        123456.789,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    // A reproducible spread of bit patterns (every exponent) and of packing-like coordinates.
+    let mut s: u64 = 0x9e3779b97f4a7c15;
+    for i in 0..200_000 {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        cases.push(f64::from_bits(s));
+        let u = (s >> 11) as f64 / (1u64 << 53) as f64;
+        cases.push(u * 25_000.0);
+        cases.push((u * 1e6).round() / 2f64.powi(i % 40));
+    }
+    for x in cases {
+        let mut text = String::new();
+        grainpack::io::push_f64(&mut text, x);
+        assert_eq!(text, format!("{x}"), "bits {:#x}", x.to_bits());
+    }
+}

@@ -5,6 +5,7 @@
 
 use std::fmt::Write;
 
+use super::push_f64;
 use crate::packing::{Contact, ContactTarget, Packing};
 
 /// The header line of the contacts CSV.
@@ -21,15 +22,13 @@ pub fn contacts_to_csv(packing: &Packing, contacts: &[Contact]) -> String {
             ContactTarget::Left => ("left".into(), String::new()),
             ContactTarget::Right => ("right".into(), String::new()),
         };
-        let _ = writeln!(
-            text,
-            "{},{},{b},{b_draw},{},{},{}",
-            c.a,
-            draw(c.a),
-            c.normal[0],
-            c.normal[1],
-            c.gap
-        );
+        let _ = write!(text, "{},{},{b},{b_draw},", c.a, draw(c.a));
+        for v in [c.normal[0], c.normal[1]] {
+            push_f64(&mut text, v);
+            text.push(',');
+        }
+        push_f64(&mut text, c.gap);
+        text.push('\n');
     }
     text
 }

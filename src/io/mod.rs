@@ -8,6 +8,7 @@
 
 mod contacts_csv;
 mod draws_json;
+mod float_text;
 mod folder;
 mod input;
 mod output;
@@ -18,6 +19,7 @@ mod packing_vtk;
 
 pub use contacts_csv::{contacts_to_csv, CONTACTS_CSV_HEADER};
 pub use draws_json::{draws_to_json, read_draws, write_draws_json};
+pub use float_text::push_f64;
 pub use folder::{check_report_folder, write_folder};
 pub use input::{
     parse_json, read_json, read_tagged_json, read_text, MAX_DATA_FILE_BYTES, MAX_SMALL_FILE_BYTES,

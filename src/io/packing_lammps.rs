@@ -13,6 +13,7 @@
 
 use std::fmt::Write;
 
+use super::push_f64;
 use crate::packing::Packing;
 
 /// The packing as a LAMMPS data file, atom style sphere, 2d.
@@ -42,15 +43,13 @@ pub fn packing_to_lammps(packing: &Packing) -> String {
     let _ = writeln!(w, "Atoms # sphere");
     let _ = writeln!(w);
     for (i, p) in packing.particles.iter().enumerate() {
-        let _ = writeln!(
-            w,
-            "{} 1 {} 1 {} {} 0 # particle {i} draw {}",
-            i + 1,
-            2.0 * p.r,
-            p.x,
-            p.y,
-            p.draw
-        );
+        let _ = write!(w, "{} 1 ", i + 1);
+        push_f64(w, 2.0 * p.r);
+        w.push_str(" 1 ");
+        push_f64(w, p.x);
+        w.push(' ');
+        push_f64(w, p.y);
+        let _ = writeln!(w, " 0 # particle {i} draw {}", p.draw);
     }
     text
 }

@@ -12,6 +12,7 @@
 
 use std::fmt::Write;
 
+use super::push_f64;
 use crate::packing::{Contact, ContactTarget, Packing};
 
 /// The packing and its disk–disk `contacts` as a legacy VTK polydata file.
@@ -32,7 +33,10 @@ pub fn packing_to_vtk(packing: &Packing, contacts: &[Contact]) -> String {
     let _ = writeln!(w, "DATASET POLYDATA");
     let _ = writeln!(w, "POINTS {n} double");
     for p in &packing.particles {
-        let _ = writeln!(w, "{} {} 0", p.x, p.y);
+        push_f64(w, p.x);
+        w.push(' ');
+        push_f64(w, p.y);
+        w.push_str(" 0\n");
     }
     let _ = writeln!(w, "VERTICES {n} {}", 2 * n);
     for i in 0..n {
@@ -53,7 +57,8 @@ pub fn packing_to_vtk(packing: &Packing, contacts: &[Contact]) -> String {
     let _ = writeln!(w, "SCALARS radius double 1");
     let _ = writeln!(w, "LOOKUP_TABLE default");
     for p in &packing.particles {
-        let _ = writeln!(w, "{}", p.r);
+        push_f64(w, p.r);
+        w.push('\n');
     }
     let _ = writeln!(w, "SCALARS draw int 1");
     let _ = writeln!(w, "LOOKUP_TABLE default");
