@@ -947,3 +947,31 @@ fn pack_in_a_box_wider_than_the_papers_scales_the_discard_count_with_the_width()
     let fixed = read_packing(&dir.path().join("f.json")).unwrap();
     assert_eq!(fixed.run.unwrap().stop_rule.max_discards, 10);
 }
+
+#[test]
+fn compare_without_threads_takes_its_pool_size_from_rayon_num_threads_and_refuses_a_bad_one() {
+    let dir = TempDir::new().unwrap();
+    let scenario = concat!(env!("CARGO_MANIFEST_DIR"), "/compare/tiny.toml");
+    let out_dir = dir.path().join("tiny");
+    let run = |value: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_grainpack"))
+            .current_dir(dir.path())
+            .args(["compare", scenario, "-o", out_dir.to_str().unwrap()])
+            .env("RAYON_NUM_THREADS", value)
+            .output()
+            .unwrap()
+    };
+    let out = run("1");
+    let err = stderr(&out);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains(" on 1 thread)"), "{err}");
+    for bad in ["x", "-1", "257", ""] {
+        let out = run(bad);
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+        let err = stderr(&out);
+        assert!(
+            err.starts_with("error: RAYON_NUM_THREADS: "),
+            "{bad:?}: {err}"
+        );
+    }
+}

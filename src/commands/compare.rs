@@ -34,9 +34,11 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     let inputs = scenario_inputs(&scenario, path);
     let inputs: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
     check_report_outputs(&comparison_files(&scenario), &inputs, &output)?;
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let threads = match args.threads {
+        Some(n) => n,
+        None => threads_from_env()?
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+    };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -51,6 +53,26 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
         if threads == 1 { "" } else { "s" }
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// `RAYON_NUM_THREADS`, honoured as rayon's global pool would when `--threads` is not given: an
+/// integer 1-256, or 0 or unset for every core (`None`); anything else is refused by name.
+fn threads_from_env() -> grainpack::error::Result<Option<usize>> {
+    let Some(value) = std::env::var_os("RAYON_NUM_THREADS") else {
+        return Ok(None);
+    };
+    match value.to_str().and_then(|v| v.trim().parse::<u64>().ok()) {
+        Some(0) => Ok(None),
+        Some(n) if n <= crate::cli::MAX_THREADS => Ok(Some(n as usize)),
+        _ => Err(Error::flag(
+            "RAYON_NUM_THREADS",
+            format!(
+                "must be a thread count 0-{} (0: every core), got {:?}",
+                crate::cli::MAX_THREADS,
+                value.to_string_lossy()
+            ),
+        )),
+    }
 }
 
 /// A scaling scenario (one with a `[scaling]` table): its runs are timed one at a time on this
