@@ -9,40 +9,24 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::deposition::StopRule;
+use crate::deposition::{StopRule, StrategyKind, StrategyParams};
 use crate::error::{num, Error, Result};
 use crate::grading::Grading;
 use crate::packing::BoxSpec;
 use crate::rng::RngKind;
 use crate::Mm;
 
-/// A strategy of the ensemble, as a scenario names it.
-#[derive(
-    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Deserialize, serde::Serialize,
-)]
-#[serde(rename_all = "kebab-case")]
-pub enum StrategyName {
-    /// The paper's highest boundary line.
-    Envelope,
-    /// rapier2d, deposited disks fixed (the paper's assumption 1).
-    RapierFixed,
-    /// rapier2d, every disk dynamic.
-    RapierDynamic,
-    /// Exact frictionless deposition in closed form: the ground truth the others are measured
-    /// against.
-    Rolling,
-}
+/// The most seeds of a range (`seeds.count` and the studies'): 500 times the paper scenario's
+/// 20, while the runs' records (allocated up front) stay small; 10⁹ tried 3.2 GB.
+pub const MAX_SEEDS: usize = 10_000;
 
-impl StrategyName {
-    pub fn label(self) -> &'static str {
-        match self {
-            StrategyName::Envelope => "envelope",
-            StrategyName::RapierFixed => "rapier-fixed",
-            StrategyName::RapierDynamic => "rapier-dynamic",
-            StrategyName::Rolling => "rolling",
-        }
-    }
-}
+/// The most entries of a scenario's lists (gradings, grid spacings, solver settings, widths,
+/// classes) and of the gallery: each entry is a set of runs.
+pub const MAX_LIST: usize = 100;
+
+/// The most middle-product seed pairs the failure study tries (each follows up to
+/// `compare::failures::KONISHI_LIFE_LIMIT` numbers): 50 times the paper's 2000.
+pub const MAX_KONISHI_SEED_PAIRS: usize = 100_000;
 
 /// Seeds `first`, `first + 1`, …, `first + count − 1` of the pcg generator.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
@@ -97,9 +81,22 @@ impl SolverSetting {
         }
     }
 
+    /// The strategies' default parameters, the rigid-body ones with `solver`'s time step and
+    /// contact stiffness when given.
+    pub fn strategy_params(solver: Option<&SolverSetting>) -> StrategyParams {
+        StrategyParams {
+            rigid_body: solver.map_or_else(Default::default, SolverSetting::params),
+            ..Default::default()
+        }
+    }
+
     /// `1/480 s, 960 Hz`.
     pub fn label(&self) -> String {
-        format!("1/{} s, {} Hz", self.steps_per_second, self.contact_hz)
+        format!(
+            "1/{} s, {} Hz",
+            num(self.steps_per_second),
+            num(self.contact_hz)
+        )
     }
 }
 
@@ -199,7 +196,7 @@ pub struct BoundarySettings {
     /// preset diameter).
     pub wall_band: Mm,
     /// Strategies to run (default envelope only).
-    pub strategies: Vec<StrategyName>,
+    pub strategies: Vec<StrategyKind>,
     /// The time step and contact stiffness of the study's rapier runs (default: the strategies'
     /// own, 1/480 s and 960 Hz). A void ratio needs far less than the one-step accuracy those
     /// defaults buy: the sweep's 1/240 s, 480 Hz places 95 % of disks within about 0.05 mm of
@@ -219,7 +216,7 @@ impl Default for BoundarySettings {
             },
             widths: vec![250.0, 500.0, 1000.0, 2000.0],
             wall_band: 50.0,
-            strategies: vec![StrategyName::Envelope],
+            strategies: vec![StrategyKind::Envelope],
             solver: None,
         }
     }
@@ -244,12 +241,12 @@ pub struct Scenario {
     /// Default pcg.
     #[serde(default = "default_rng")]
     pub rng: RngKind,
-    pub strategies: Vec<StrategyName>,
+    pub strategies: Vec<StrategyKind>,
     /// Seeds per strategy: a strategy listed here runs only the first N of `seeds` (default:
     /// every strategy runs every seed), e.g. `strategy_seeds = { rapier-dynamic = 8 }` for a
     /// strategy whose packings cost a hundred times the others'.
     #[serde(default)]
-    pub strategy_seeds: std::collections::BTreeMap<StrategyName, usize>,
+    pub strategy_seeds: std::collections::BTreeMap<StrategyKind, usize>,
     #[serde(default, rename = "box")]
     pub box_spec: BoxSpec,
     /// Default 10, the paper's.
@@ -303,8 +300,18 @@ pub const PAPER_SCENARIO_TOML: &str = include_str!("../../compare/paper.toml");
 /// directory.
 pub const BUILT_IN_OUTPUT: &str = "grainpack-paper";
 
+/// Where a scenario's relative paths (gradings, the report folder) start: the scenario file's
+/// folder, or the current folder for a scenario read from a stream (a FIFO, `/dev/stdin`,
+/// `<(cat s.toml)`), whose folder (`/dev/fd`) holds nothing of the user's.
+pub fn scenario_base_dir(path: &Path) -> PathBuf {
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        return PathBuf::new();
+    }
+    path.parent().map(Path::to_path_buf).unwrap_or_default()
+}
+
 impl Scenario {
-    /// Reads and validates a scenario file.
+    /// Reads and validates a scenario file (once, capped: it may be a stream).
     pub fn load(path: &Path) -> Result<Scenario> {
         let text = crate::io::read_text(path)?;
         Self::from_toml(&text, path)
@@ -349,7 +356,7 @@ impl Scenario {
                 format!("{}{}", inner.message(), line_of(&inner)),
             )
         })?;
-        scenario.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        scenario.base_dir = scenario_base_dir(path);
         if scenario.title.is_empty() {
             scenario.title = scenario.name.clone();
         }
@@ -358,7 +365,7 @@ impl Scenario {
     }
 
     /// How many of `seeds` the ensemble runs `strategy` on.
-    pub fn seed_count(&self, strategy: StrategyName) -> usize {
+    pub fn seed_count(&self, strategy: StrategyKind) -> usize {
         self.strategy_seeds
             .get(&strategy)
             .copied()
@@ -390,6 +397,18 @@ impl Scenario {
         Grading::from_preset_or_file(&self.base_dir.join(spec).to_string_lossy())
     }
 
+    /// [`Scenario::grading`] checked against a box of `width`, a file's class too wide named by
+    /// the file.
+    fn grading_for_width(&self, spec: &str, width: Mm) -> Result<Grading> {
+        match Grading::preset(spec) {
+            Some(g) => g.check_fits_width(width).map(|_| g),
+            None => Grading::from_preset_or_file_for_width(
+                &self.base_dir.join(spec).to_string_lossy(),
+                width,
+            ),
+        }
+    }
+
     /// The failure probe's extreme grading as a [`Grading`].
     pub fn extreme_grading(&self) -> Grading {
         Grading {
@@ -404,10 +423,34 @@ impl Scenario {
         }
     }
 
+    /// Refuses a box too low for any disk of `grading` (named by `field`): every packing would
+    /// be empty, and the run would fail only at its end.
+    fn check_fits_height(&self, path: &Path, grading: &Grading, field: &str) -> Result<()> {
+        let smallest = grading
+            .classes
+            .iter()
+            .filter(|c| c.percent > 0.0)
+            .map(|c| c.diameter)
+            .fold(f64::INFINITY, f64::min);
+        let ceiling = self.box_spec.ceiling();
+        if smallest > ceiling {
+            return Err(Error::file(
+                path,
+                "box.height",
+                format!(
+                    "H + ΔH = {} mm is lower than the smallest disk of {field} ({} mm): no disk can be deposited",
+                    num(ceiling),
+                    num(smallest)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     fn validate(&self, path: &Path) -> Result<()> {
         let bad = |field: &str, reason: String| Error::file(path, field, reason);
         // A library error (it names a flag or a grading field) restated under the scenario's field.
-        let under = |field: String| move |e: Error| bad(&field, e.to_string());
+        let under = |field: String| move |e: Error| bad(&field, e.flag_message());
         if self.name.is_empty() || self.name.contains(['/', '\\']) {
             return Err(bad("name", "must be a plain non-empty name".into()));
         }
@@ -431,7 +474,7 @@ impl Scenario {
                 "strategies",
                 self.strategies
                     .iter()
-                    .map(|s| s.label().to_string())
+                    .map(|s| s.name().to_string())
                     .collect(),
             ),
             (
@@ -439,7 +482,7 @@ impl Scenario {
                 self.boundary
                     .strategies
                     .iter()
-                    .map(|s| s.label().to_string())
+                    .map(|s| s.name().to_string())
                     .collect(),
             ),
         ] {
@@ -471,10 +514,10 @@ impl Scenario {
                 if self.boundary.enabled { 2 } else { 0 },
             ),
         ] {
-            if range.count < min {
+            if range.count < min || range.count > MAX_SEEDS {
                 return Err(bad(
                     &format!("{field}.count"),
-                    format!("must be at least {min}"),
+                    format!("must be within {min}-{MAX_SEEDS}, got {}", range.count),
                 ));
             }
             if range.first.checked_add(range.count as u64).is_none() {
@@ -485,7 +528,7 @@ impl Scenario {
             }
         }
         for (&strategy, &count) in &self.strategy_seeds {
-            let field = format!("strategy_seeds.{}", strategy.label());
+            let field = format!("strategy_seeds.{}", strategy.name());
             if !self.strategies.contains(&strategy) {
                 return Err(bad(&field, "is not one of `strategies`".into()));
             }
@@ -505,15 +548,35 @@ impl Scenario {
                 ),
             ));
         }
-        if self.max_discards == 0 || self.max_discards > 1_000_000 {
-            return Err(bad("max_discards", "must be within 1-1000000".into()));
+        self.stop_rule()
+            .validate()
+            .map_err(under("max_discards".into()))?;
+        if self.agreement.gallery > MAX_LIST {
+            return Err(bad(
+                "agreement.gallery",
+                format!("must be at most {MAX_LIST}, got {}", self.agreement.gallery),
+            ));
+        }
+        for (field, len) in [
+            ("gradings", self.gradings.len()),
+            ("sweep.dx", self.sweep.dx.len()),
+            ("sweep.rapier", self.sweep.rapier.len()),
+            ("boundary.widths", self.boundary.widths.len()),
+            (
+                "failures.extreme_grading",
+                self.failures.extreme_grading.len(),
+            ),
+        ] {
+            if len > MAX_LIST {
+                return Err(bad(field, format!("has {len} entries, at most {MAX_LIST}")));
+            }
         }
         self.box_spec.validate().map_err(|e| {
             let field = match &e {
-                Error::InvalidFlag { flag, .. } => format!("box.{}", flag.trim_start_matches('-')),
+                Error::InvalidParameter { parameter, .. } => format!("box.{parameter}"),
                 _ => "box".into(),
             };
-            bad(&field, e.to_string())
+            bad(&field, e.flag_message())
         })?;
         let narrowest = self
             .boundary
@@ -539,8 +602,10 @@ impl Scenario {
             ),
         ];
         for (field, g, width) in gradings.chain(studies) {
-            let grading = self.grading(g).map_err(under(field.clone()))?;
-            grading.check_fits_width(width).map_err(under(field))?;
+            let grading = self
+                .grading_for_width(g, width)
+                .map_err(under(field.clone()))?;
+            self.check_fits_height(path, &grading, &field)?;
         }
         let positive = |field: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
@@ -628,9 +693,12 @@ impl Scenario {
             }
         }
         if self.failures.enabled {
-            if self.failures.short_max_steps == 0 {
-                return Err(bad("failures.short_max_steps", "must be at least 1".into()));
+            crate::deposition::RigidBodyParams {
+                max_steps: self.failures.short_max_steps,
+                ..Default::default()
             }
+            .validate()
+            .map_err(under("failures.short_max_steps".into()))?;
             let extreme = self.extreme_grading();
             extreme
                 .validate()
@@ -638,6 +706,26 @@ impl Scenario {
             extreme
                 .check_fits_width(self.box_spec.width)
                 .map_err(under("failures.extreme_grading".into()))?;
+            self.check_fits_height(path, &extreme, "failures.extreme_grading")?;
+            if self.failures.konishi_seed_pairs > MAX_KONISHI_SEED_PAIRS {
+                return Err(bad(
+                    "failures.konishi_seed_pairs",
+                    format!(
+                        "must be at most {MAX_KONISHI_SEED_PAIRS}, got {}",
+                        self.failures.konishi_seed_pairs
+                    ),
+                ));
+            }
+            let needed = self.failures.konishi_numbers_needed;
+            if needed > crate::compare::failures::KONISHI_LIFE_LIMIT {
+                return Err(bad(
+                    "failures.konishi_numbers_needed",
+                    format!(
+                        "must be at most {} (the longest life the probe follows), got {needed}",
+                        crate::compare::failures::KONISHI_LIFE_LIMIT
+                    ),
+                ));
+            }
         }
         Ok(())
     }

@@ -217,6 +217,16 @@ impl RigidBodyParams {
             ));
         }
         positive("rigid-body parameter contact_hz", self.contact_hz)?;
+        if self.contact_hz > MAX_CONTACT_HZ {
+            return Err(Error::flag(
+                "rigid-body parameter contact_hz",
+                format!(
+                    "must be at most {} Hz (the finest time step's rate), got {}",
+                    crate::error::num(MAX_CONTACT_HZ),
+                    crate::error::num(self.contact_hz)
+                ),
+            ));
+        }
         positive(
             "rigid-body parameter contact_damping_ratio",
             self.contact_damping_ratio,
@@ -245,12 +255,23 @@ impl RigidBodyParams {
                 "must be at least 1",
             ));
         }
-        if self.max_steps == 0 {
-            return Err(Error::flag("--max-steps", "must be at least 1"));
+        if !(1..=MAX_STEPS).contains(&self.max_steps) {
+            return Err(Error::flag(
+                "--max-steps",
+                format!("must be within 1-{MAX_STEPS}, got {}", self.max_steps),
+            ));
         }
         Ok(())
     }
 }
+
+/// The largest step limit (`--max-steps`, the failure study's `short_max_steps`): 10⁶ steps,
+/// over half an hour of simulated fall at the default time step.
+pub const MAX_STEPS: usize = 1_000_000;
+
+/// The stiffest contacts, Hz: as many as the finest time step's steps per second
+/// ([`MIN_DT`]); a stiffer constraint is not resolved by any step.
+pub const MAX_CONTACT_HZ: f64 = 1e6;
 
 /// The shortest time step, s (10⁶ steps per second; a disk's fall then outlasts any step limit).
 pub const MIN_DT: f64 = 1e-6;
@@ -663,7 +684,11 @@ impl Escape {
         match self {
             Escape::NonFinite => "got a non-finite position".to_string(),
             Escape::LeftBox { x, y } => {
-                format!("left the box (centre at x = {x:.3}, y = {y:.3} mm)")
+                format!(
+                    "left the box (centre at x = {}, y = {} mm)",
+                    crate::error::fixed(*x, 3),
+                    crate::error::fixed(*y, 3)
+                )
             }
         }
     }
@@ -677,10 +702,10 @@ impl Escape {
 /// on an exact top does not move at all: in 20 packings each of A / B / C, 13 / 15 / 20 disks were
 /// accepted there, all within 0.05° (`shared/RAPIER.md`), most of them a wall column (a disk
 /// clamped to x = r on a same-size disk at x = r). Two cases, on the supports within
-/// [`CREST_CONTACT_TOLERANCE`] (the floor holds, the walls and earlier disks are tested):
+/// `CREST_CONTACT_TOLERANCE` (the floor holds, the walls and earlier disks are tested):
 /// - the supports cannot hold the disk up ([`holds_up`]): it is creeping, nudge it downhill, to
 ///   the side of the support nearest the vertical (an exact top: as below);
-/// - it is held only by one disk whose centre is within [`CREST_OFFSET`] of its own, and walls:
+/// - it is held only by one disk whose centre is within `CREST_OFFSET` of its own, and walls:
 ///   a wall column, which the soft wall contact tipped into the wall. Nudge it away from the
 ///   wall (on an exact top with no wall: to the right, as the envelope's walk goes).
 ///
@@ -828,14 +853,15 @@ impl RigidBodyDeposition {
 
 impl Deposition for RigidBodyDeposition {
     fn name(&self) -> &'static str {
-        "rapier"
+        super::Method::Rapier.name()
     }
 
     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
         if !(r.is_finite() && r > 0.0 && 2.0 * r < pile.box_spec.width) {
             return Err(Error::deposition(format!(
-                "a disk of radius {r} mm does not fit between the walls (--width {})",
-                pile.box_spec.width
+                "a disk of radius {} mm does not fit between the walls (--width {})",
+                crate::error::num(r),
+                crate::error::num(pile.box_spec.width)
             )));
         }
         if self.pending.is_some() {
@@ -858,7 +884,9 @@ impl Deposition for RigidBodyDeposition {
             let (settled, steps, nudges, (x, y)) = fall_in_local_frames(self.params, pile, &disk)
                 .map_err(|escape| {
                 Error::deposition(format!(
-                    "the disk of radius {r} mm dropped at x = {drop_x} mm {}",
+                    "the disk of radius {} mm dropped at x = {} mm {}",
+                    crate::error::num(r),
+                    crate::error::num(drop_x),
                     escape.describe()
                 ))
             })?;
@@ -876,14 +904,17 @@ impl Deposition for RigidBodyDeposition {
             Err((i, escape)) => {
                 let what = if i == 0 {
                     format!(
-                        "the disk of radius {r} mm dropped at x = {drop_x} mm {}",
+                        "the disk of radius {} mm dropped at x = {} mm {}",
+                        crate::error::num(r),
+                        crate::error::num(drop_x),
                         escape.describe()
                     )
                 } else {
                     format!(
-                        "pile disk {} {} while a disk of radius {r} mm settled",
+                        "pile disk {} {} while a disk of radius {} mm settled",
                         i - 1,
-                        escape.describe()
+                        escape.describe(),
+                        crate::error::num(r)
                     )
                 };
                 // The world is no longer the pile: rebuild it on the next call.

@@ -82,6 +82,7 @@ pub enum RollOff {
 
 /// Parameters of the rolling strategy, recorded in the packing file's `run.parameters`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RollingParams {
     /// δ: obstacles whose surface is within this gap of the disk's count as touching at an event,
     /// mm (default 1e-10; raised internally to 1e-14 of the box width plus the height, so it
@@ -503,7 +504,7 @@ impl Walk<'_> {
 
 impl Deposition for RollingDeposition {
     fn name(&self) -> &'static str {
-        "rolling"
+        super::Method::Rolling.name()
     }
 
     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
@@ -572,8 +573,8 @@ impl Deposition for RollingDeposition {
             params.max_events,
             num(r),
             num(drop_x),
-            p[0],
-            p[1]
+            num(p[0]),
+            num(p[1])
         )))
     }
 
@@ -622,8 +623,8 @@ fn check_rest(walk: &Walk, p: [Mm; 2], deepest: Option<(Mm, usize)>) -> Result<(
     if worst > limit {
         return Err(Error::deposition(format!(
             "rolling: the rest at ({}, {}) mm overlaps {} by {} mm (more than 100 × the contact tolerance)",
-            p[0],
-            p[1],
+            num(p[0]),
+            num(p[1]),
             what,
             num(worst)
         )));
