@@ -7,7 +7,7 @@
 //! exceeds u (inverse-CDF sampling).
 //!
 //! The paper's gradings A, B and C exist only in its Fig. 2, which the surviving text lacks: the
-//! presets here are **reconstructions** (see `shared/PAPER.md`), and every place that shows them
+//! presets here are **reconstructions** (see `docs/paper.md`), and every place that shows them
 //! says so through [`Grading::label`].
 
 use std::path::Path;

@@ -3,7 +3,7 @@
 //! ## References
 //! Konishi (1971) §5, Fig. 16: the void ratio e = V_v / V_s of each packing, which scatters widely
 //! between packings of one grading because the boundary effect is large. The paper does not say
-//! how it treats disks that stick out above H; the project's decision (`shared/PAPER.md`) is the
+//! how it treats disks that stick out above H; the project's decision (`docs/paper.md`) is the
 //! window [0, B] × [0, H] with disks clipped at H. Interior windows, away from the walls and the
 //! ragged top, measure how large the boundary effect is.
 

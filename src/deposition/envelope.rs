@@ -28,7 +28,7 @@
 //!
 //! ## References
 //! Konishi (1971) §3 ("highest boundary line", the walk, the wall rule) and Fig. 14 (the lid);
-//! `shared/PAPER.md` for the grid reading of "rises / falls to the right".
+//! `docs/paper.md` for the grid reading of "rises / falls to the right".
 
 use serde::{Deserialize, Serialize};
 

@@ -9,13 +9,13 @@
 //! [`RigidBodyParams::settle_distance`] nor been faster than [`RigidBodyParams::settle_speed`]
 //! for [`RigidBodyParams::settle_window`] consecutive steps: the velocity alone is not enough,
 //! because after an impact the solver pushes a disk out of overlap while `linvel()` reads 0
-//! (`shared/RAPIER.md`). Nor is a quiet disk always at rest: frictionless, one balanced on the
+//! (`docs/rapier.md`). Nor is a quiet disk always at rest: frictionless, one balanced on the
 //! top of a single disk (a crest) creeps off it too slowly for that test, or not at all on an
 //! exact top (the wall column: a disk clamped to x = r on a same-size disk at x = r), and
 //! would be accepted in an unstable balance. So a quiet disk on a crest
 //! ([`crest_nudge_direction`]) is nudged sideways ([`RigidBodyParams::crest_nudge`]) and the
 //! simulation goes on until it is quiet somewhere stable; the side is downhill if it creeps, else
-//! away from the wall, else to the right (the tie rule of `shared/ROLLING.md`).
+//! away from the wall, else to the right (the tie rule of `docs/rolling.md`).
 //!
 //! Two piles:
 //! - [`PileMode::Fixed`] (default, the paper's assumption 1, §2.2): deposited disks never move.
@@ -35,7 +35,7 @@
 //!   when the new disk and the whole pile are at rest, and the driver takes the moved positions
 //!   through [`Deposition::commit`].
 //!
-//! Rapier settings, all measured on the paper's box and presets (`shared/RAPIER.md` lists the
+//! Rapier settings, all measured on the paper's box and presets (`docs/rapier.md` lists the
 //! traps): millimetres with `length_unit` 1 (1000 scales the sleep threshold and the contact
 //! recycling distance so that disks fall asleep or stall before rest), contact recycling off (its
 //! distances can be stale), sleeping off for the falling disk, and contacts much stiffer than the
@@ -43,7 +43,7 @@
 //!
 //! ## References
 //! Konishi (1971) §2.2 (assumptions: slow vertical descent, deposited disks fixed, slopes are
-//! descended), §3 (the wall rule); `shared/RAPIER.md` (rapier2d 0.36 facts).
+//! descended), §3 (the wall rule); `docs/rapier.md` (rapier2d 0.36 facts).
 
 use rapier2d::prelude::{
     ColliderBuilder, ColliderHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, SharedShape,
@@ -386,7 +386,7 @@ impl World {
         ip.num_solver_iterations = params.substeps;
         // Millimetres with length_unit 1: the tolerances become 0.005 mm (allowed error),
         // 0.02 mm (prediction) and 3 mm/s (max push-out speed); 1000 scaled the sleep threshold
-        // and recycling distance too, and disks slept or stalled before rest (RAPIER.md).
+        // and recycling distance too, and disks slept or stalled before rest (docs/rapier.md).
         ip.length_unit = 1.0;
         ip.contact_recycling = false;
         let soft = SpringCoefficients::new(
@@ -420,7 +420,7 @@ impl World {
     }
 
     /// A dynamic disk at rest at its centre; it never sleeps (the sleep threshold is a speed that
-    /// a disk creeping down a gentle slope stays under, RAPIER.md).
+    /// a disk creeping down a gentle slope stays under, docs/rapier.md).
     pub(crate) fn add_dynamic(&mut self, d: &Disk) -> RigidBodyHandle {
         let c = self.params.linear_damping as f32;
         let mut body = RigidBodyBuilder::dynamic()
@@ -700,7 +700,7 @@ impl Escape {
 /// Frictionless, a disk on a single support within about 0.07° of its top creeps more slowly than
 /// the settle test sees (at the default damping, speed g·sin θ / c below 0.04 mm/s), and a disk
 /// on an exact top does not move at all: in 20 packings each of A / B / C, 13 / 15 / 20 disks were
-/// accepted there, all within 0.05° (`shared/RAPIER.md`), most of them a wall column (a disk
+/// accepted there, all within 0.05° (`docs/rapier.md`), most of them a wall column (a disk
 /// clamped to x = r on a same-size disk at x = r). Two cases, on the supports within
 /// `CREST_CONTACT_TOLERANCE` (the floor holds, the walls and earlier disks are tested):
 /// - the supports cannot hold the disk up ([`holds_up`]): it is creeping, nudge it downhill, to

@@ -61,7 +61,7 @@
 //!   three dimensions, Nature 239, 504–507 (the method).
 //! - K. Topic, T. Pöschel (2016), Dense packing of spheres by sequential deposition (SALTED),
 //!   J. Comput. Phys. 308, 421–437 (event-driven, gather-every-contact decisions).
-//! - `shared/ROLLING.md` (design notes and how a published implementation fails).
+//! - `docs/rolling.md` (design notes and how a published implementation fails).
 
 use serde::{Deserialize, Serialize};
 

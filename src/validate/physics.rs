@@ -61,7 +61,7 @@
 //! It costs three runs per stable disk, the nudged ones at least four settle windows long.
 //!
 //! ## References
-//! Konishi (1971) Fig. 14 (unrealistic packings); `shared/RAPIER.md`.
+//! Konishi (1971) Fig. 14 (unrealistic packings); `docs/rapier.md`.
 
 use serde::Serialize;
 
