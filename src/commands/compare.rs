@@ -62,20 +62,18 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
 
 /// `RAYON_NUM_THREADS`, honoured as rayon's global pool would when `--threads` is not given: an
 /// integer 1-256, or 0 or unset for every core (`None`); anything else is refused by name.
-fn threads_from_env() -> grainpack::error::Result<Option<usize>> {
+fn threads_from_env() -> anyhow::Result<Option<usize>> {
     let Some(value) = std::env::var_os("RAYON_NUM_THREADS") else {
         return Ok(None);
     };
     match value.to_str().and_then(|v| v.trim().parse::<u64>().ok()) {
         Some(0) => Ok(None),
         Some(n) if n <= crate::cli::MAX_THREADS => Ok(Some(n as usize)),
-        _ => Err(Error::flag(
-            "RAYON_NUM_THREADS",
-            format!(
-                "must be a thread count 0-{} (0: every core), got {:?}",
-                crate::cli::MAX_THREADS,
-                value.to_string_lossy()
-            ),
+        // An environment variable, not a flag: named as it is spelt, without `--`.
+        _ => Err(anyhow::anyhow!(
+            "RAYON_NUM_THREADS: must be a thread count 0-{} (0: every core), got {:?}",
+            crate::cli::MAX_THREADS,
+            value.to_string_lossy()
         )),
     }
 }
