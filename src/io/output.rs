@@ -273,8 +273,7 @@ fn identity_of_target(target: &Target) -> Option<Identity> {
 /// Standard output's file, as the shell opened it (`>>in.json`, `1<>in.json`).
 fn identity_of_stdout() -> Option<Identity> {
     let st = fstat(1)?;
-    ((st.st_mode & libc::S_IFMT) == libc::S_IFREG)
-        .then_some(Identity::Inode(st.st_dev, st.st_ino))
+    ((st.st_mode & libc::S_IFMT) == libc::S_IFREG).then_some(Identity::Inode(st.st_dev, st.st_ino))
 }
 
 /// `.NAME.tmp-PID` (`tag` `tmp`) beside `path`. A name too long to take the suffix within

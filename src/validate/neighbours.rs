@@ -56,7 +56,7 @@ pub(crate) fn try_for_each_close_pair(
 /// The grid level of a disk of radius `r`: the least k ≥ [`MIN_LEVEL`] with 2^k ≥ 2r + gap.
 fn level(r: Mm, gap: Mm) -> i32 {
     let size = 2.0 * r + gap;
-    if !(size > 0.0) {
+    if size.is_nan() || size <= 0.0 {
         return MIN_LEVEL;
     }
     if size.is_infinite() {

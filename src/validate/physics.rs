@@ -404,7 +404,7 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
     // A non-finite displacement (a run that blew up) is unstable, never silently fine.
     let moved: Vec<usize> = displacements
         .iter()
-        .filter(|d| !(d.distance <= params.threshold))
+        .filter(|d| d.distance.is_nan() || d.distance > params.threshold)
         .map(|d| d.particle)
         .collect();
     let (jammed, moved): (Vec<usize>, Vec<usize>) =
