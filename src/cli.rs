@@ -68,7 +68,7 @@ pub struct DrawArgs {
     #[arg(long, value_name = "SEED", conflicts_with = "draws")]
     pub seed: Option<String>,
     /// Random number generator.
-    #[arg(long, value_enum, default_value_t = RngKind::Pcg, conflicts_with = "draws")]
+    #[arg(long, value_parser = choice(RNGS), default_value = "pcg", conflicts_with = "draws")]
     pub rng: RngKind,
     /// Consume this draws file (from `grainpack sample`) instead of drawing.
     #[arg(long, value_name = "FILE")]
@@ -85,7 +85,7 @@ pub struct SampleArgs {
     #[arg(long)]
     pub seed: String,
     /// Random number generator.
-    #[arg(long, value_enum, default_value_t = RngKind::Pcg)]
+    #[arg(long, value_parser = choice(RNGS), default_value = "pcg")]
     pub rng: RngKind,
     /// Box width B the drop points span, mm.
     #[arg(
@@ -149,6 +149,63 @@ pub struct BoxArgs {
     pub max_particles: Option<usize>,
 }
 
+/// The values of a library enum (the library has no clap): each as a file names it, with its help.
+type Choices<T> = &'static [(T, &'static str, &'static str)];
+
+/// `--rng`'s values.
+pub const RNGS: Choices<RngKind> = &[
+    (
+        RngKind::Pcg,
+        "pcg",
+        "PCG-64 (rand_pcg's Lcg128Xsl64), seeded with one unsigned integer",
+    ),
+    (
+        RngKind::Konishi,
+        "konishi",
+        "The paper's middle-product generator, seeded with two 6-digit numbers",
+    ),
+];
+
+/// `pack --pile`'s values.
+pub const PILES: Choices<PileMode> = &[
+    (
+        PileMode::Fixed,
+        "fixed",
+        "Deposited disks never move (the paper's assumption 1)",
+    ),
+    (
+        PileMode::Dynamic,
+        "dynamic",
+        "Every disk stays a dynamic body; the pile may rearrange under each new disk",
+    ),
+];
+
+/// `pack --roll-off`'s values.
+pub const ROLL_OFFS: Choices<RollOff> = &[
+    (
+        RollOff::Right,
+        "right",
+        "Towards +x (the default, like the envelope's walk when both neighbours are equal)",
+    ),
+    (RollOff::Left, "left", "Towards −x"),
+];
+
+/// A parser of `choices`, by name.
+fn choice<T: Copy + Send + Sync + 'static>(
+    choices: Choices<T>,
+) -> impl clap::builder::TypedValueParser<Value = T> {
+    let values = choices
+        .iter()
+        .map(|&(_, name, help)| clap::builder::PossibleValue::new(name).help(help));
+    clap::builder::PossibleValuesParser::new(values).map(move |name: String| {
+        choices
+            .iter()
+            .find(|c| c.1 == name)
+            .expect("one of the possible values")
+            .0
+    })
+}
+
 /// `--method`'s parser: the registry's methods, each with its description as its help.
 fn method_parser() -> impl clap::builder::TypedValueParser<Value = Method> {
     let values =
@@ -205,7 +262,7 @@ pub struct PackArgs {
     pub friction: Option<f64>,
     /// Deposited disks stay fixed (the paper's assumption) or stay dynamic (--method rapier only)
     /// [default: fixed].
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = choice(PILES))]
     pub pile: Option<PileMode>,
     /// Steps after which a disk that has not come to rest is recorded as unsettled (--method
     /// rapier only; at most 1,000,000) [default: 20000].
@@ -218,7 +275,7 @@ pub struct PackArgs {
     pub max_steps: Option<usize>,
     /// Where an unstable balance (one support straight below) rolls off when neither side is
     /// blocked (--method rolling only) [default: right].
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = choice(ROLL_OFFS))]
     pub roll_off: Option<RollOff>,
     /// Events per disk after which the walk fails with an error naming the draw (--method
     /// rolling only; at most 1,000,000) [default: 10000].

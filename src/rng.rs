@@ -26,7 +26,7 @@ pub trait UniformSource {
 }
 
 /// Which generator `--rng` names.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RngKind {
     /// PCG-64 (rand_pcg's Lcg128Xsl64), seeded with one unsigned integer.

@@ -263,3 +263,37 @@ fn a_bad_parameter_is_matched_by_its_name_and_the_command_line_names_its_flag() 
         "error: --dx: must be a positive number of mm, got -1\n"
     );
 }
+
+/// The values `pack` offers for `flag`, from its refusal of a bad one.
+fn possible_values(flag: &str) -> Vec<String> {
+    let dir = tempfile::tempdir().unwrap();
+    let out = grainpack(
+        dir.path(),
+        &["pack", "--grading", "A", "--seed", "1", flag, "nope"],
+    );
+    let err = stderr(&out);
+    let list = err
+        .split("[possible values: ")
+        .nth(1)
+        .and_then(|rest| rest.split(']').next())
+        .unwrap_or_else(|| panic!("{flag}: {err}"));
+    list.split(", ").map(str::to_string).collect()
+}
+
+#[test]
+fn the_command_lines_choices_are_the_names_files_use_for_the_library_types() {
+    use grainpack::deposition::RollOff;
+    fn names<T: serde::de::DeserializeOwned + serde::Serialize>(flag: &str) -> usize {
+        let values = possible_values(flag);
+        for v in &values {
+            let parsed: T = serde_json::from_value(serde_json::json!(v))
+                .unwrap_or_else(|e| panic!("{flag} {v}: {e}"));
+            assert_eq!(serde_json::to_value(&parsed).unwrap(), serde_json::json!(v));
+        }
+        values.len()
+    }
+    assert_eq!(names::<RngKind>("--rng"), 2);
+    assert_eq!(names::<PileMode>("--pile"), 2);
+    assert_eq!(names::<RollOff>("--roll-off"), 2);
+    assert_eq!(names::<Method>("--method"), Method::ALL.len());
+}

@@ -62,7 +62,7 @@ use crate::Mm;
 pub const GRAVITY: f64 = 9810.0;
 
 /// Whether deposited disks stay put (`--pile`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum PileMode {
     /// Deposited disks never move (the paper's assumption 1).

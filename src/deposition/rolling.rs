@@ -71,7 +71,7 @@ use crate::geometry::Disk;
 use crate::Mm;
 
 /// The side an unstable balance (one support straight below) rolls off to when both are free.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RollOff {
     /// Towards +x (the default, like the envelope's walk when both neighbours are equal).
