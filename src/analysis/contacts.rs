@@ -57,6 +57,22 @@ pub const MAX_CONTACTS_PER_DISK: usize = 32;
 /// Fails, naming `--tolerance`, on a tolerance that is negative, non-finite or above
 /// [`max_contact_tolerance`], and when the packing has more than [`MAX_CONTACTS_PER_DISK`]
 /// contacts per disk (memory stays linear in the disks).
+///
+/// ```
+/// use grainpack::analysis::detect_contacts;
+/// use grainpack::prelude::*;
+///
+/// // Two disks side by side on the floor: each touches the floor and the other.
+/// let packing = Packing {
+///     particles: vec![
+///         Particle { x: 20.0, y: 10.0, r: 10.0, drop_x: 20.0, draw: 0 },
+///         Particle { x: 40.0, y: 10.0, r: 10.0, drop_x: 40.0, draw: 1 },
+///     ],
+///     ..Packing::new("hand", BoxSpec::default())
+/// };
+/// assert_eq!(detect_contacts(&packing, 0.05)?.len(), 3);
+/// # Ok::<(), grainpack::Error>(())
+/// ```
 pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Result<Vec<Contact>> {
     Error::check_non_negative_mm("--tolerance", tolerance)?;
     let most = max_contact_tolerance(packing);

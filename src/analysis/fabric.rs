@@ -125,6 +125,18 @@ pub const ISOTROPY_TOLERANCE: f64 = 1e-9;
 
 impl Fabric {
     /// The fabric of unit normals (each is a contact; the sign of a normal does not matter).
+    ///
+    /// ```
+    /// use grainpack::analysis::Fabric;
+    ///
+    /// // Only vertical normals (flat contact planes): a = 2, principal direction 90°.
+    /// let fabric = Fabric::from_normals([[0.0, 1.0], [0.0, -1.0]]);
+    /// assert!((fabric.anisotropy - 2.0).abs() < 1e-12);
+    /// assert!((fabric.principal_direction_deg.unwrap() - 90.0).abs() < 1e-9);
+    /// // As many horizontal ones: isotropic, no principal direction.
+    /// let fabric = Fabric::from_normals([[0.0, 1.0], [1.0, 0.0]]);
+    /// assert_eq!(fabric.principal_direction_deg, None);
+    /// ```
     pub fn from_normals(normals: impl IntoIterator<Item = [f64; 2]>) -> Self {
         let mut sum = Matrix2::zeros();
         let mut n = 0usize;

@@ -75,8 +75,21 @@ pub struct Analysis {
 /// Analyses `packing`: void ratio in `window`, contacts from the file when it has them (else
 /// detected geometrically with `tolerance`, mm), fabric and grading.
 ///
-/// Fails, naming the flag, on a negative or non-finite tolerance, a window that is empty or not
-/// inside the box, a window without solid, or a packing without particles.
+/// Fails, naming the parameter, on a negative or non-finite tolerance, a window that is empty or
+/// not inside the box, a window without solid, or a packing without particles.
+///
+/// ```
+/// use grainpack::prelude::*;
+///
+/// let draws = DrawSource::new(Grading::preset("A").unwrap(), RngKind::Pcg, Seed::Pcg(1), 250.0)?;
+/// let mut rolling = StrategyKind::Rolling.build_default()?;
+/// let packing = deposit(rolling.as_mut(), BoxSpec::default(), draws, &StopRule::default())?;
+/// let tolerance = grainpack::analysis::default_contact_tolerance(&packing);
+/// let analysis = analyze(&packing, &Window::of_box(&packing.box_spec), tolerance)?;
+/// assert!(analysis.void_ratio > 0.2 && analysis.void_ratio < 0.6);
+/// assert!(analysis.coordination_number > 2.0);
+/// # Ok::<(), grainpack::Error>(())
+/// ```
 pub fn analyze(packing: &Packing, window: &Window, tolerance: Mm) -> Result<Analysis> {
     check_tolerance(tolerance)?;
     match &packing.contacts {

@@ -125,6 +125,20 @@ pub struct VoidRatio {
 
 /// The void ratio and porosity of `packing` in `window` (which must lie inside the box, see
 /// [`Window::validate_in`]). Fails, naming `--window`, when no disk reaches into the window.
+///
+/// ```
+/// use grainpack::analysis::void_ratio;
+/// use grainpack::prelude::*;
+///
+/// let packing = grainpack::packing::Packing {
+///     particles: vec![Particle { x: 50.0, y: 50.0, r: 50.0, drop_x: 50.0, draw: 0 }],
+///     ..Packing::new("hand", BoxSpec { width: 100.0, height: 100.0, overfill: 0.0 })
+/// };
+/// let e = void_ratio(&packing, &Window { x0: 0.0, y0: 0.0, x1: 100.0, y1: 100.0 })?;
+/// let solid = std::f64::consts::PI * 2500.0;
+/// assert!((e.void_ratio - (1e4 - solid) / solid).abs() < 1e-9);
+/// # Ok::<(), grainpack::Error>(())
+/// ```
 pub fn void_ratio(packing: &Packing, window: &Window) -> Result<VoidRatio> {
     window.validate_in(&packing.box_spec)?;
     let solid_area: f64 = packing

@@ -787,6 +787,18 @@ impl KnownPile {
 }
 
 /// The rigid-body deposition (`--method rapier`).
+///
+/// ```
+/// use grainpack::prelude::*;
+///
+/// let draws = DrawSource::new(Grading::preset("A").unwrap(), RngKind::Pcg, Seed::Pcg(1), 250.0)?;
+/// let mut rapier = RigidBodyDeposition::new(RigidBodyParams::default())?; // fixed pile
+/// let stop = StopRule { max_particles: Some(10), ..StopRule::default() };
+/// let packing = deposit(&mut rapier, BoxSpec::default(), draws, &stop)?;
+/// assert_eq!(packing.particles.len(), 10);
+/// assert!(check_geometry(&packing, 0.02).max_overlap <= 0.02);
+/// # Ok::<(), grainpack::Error>(())
+/// ```
 pub struct RigidBodyDeposition {
     params: RigidBodyParams,
     /// Dynamic pile: the persistent world and the pile disks already in it, as bodies with

@@ -140,6 +140,16 @@ impl RollingParams {
 }
 
 /// Exact frictionless deposition (`--method rolling`).
+///
+/// ```
+/// use grainpack::prelude::*;
+///
+/// let draws = DrawSource::new(Grading::preset("A").unwrap(), RngKind::Pcg, Seed::Pcg(1), 250.0)?;
+/// let mut rolling = RollingDeposition::new(RollingParams::default())?;
+/// let packing = deposit(&mut rolling, BoxSpec::default(), draws, &StopRule::default())?;
+/// assert!(packing.unsettled.is_empty() && check_geometry(&packing, 1e-9).passes());
+/// # Ok::<(), grainpack::Error>(())
+/// ```
 #[derive(Clone, Debug, Default)]
 pub struct RollingDeposition {
     pub params: RollingParams,
