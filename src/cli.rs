@@ -33,6 +33,8 @@ pub enum Command {
     Analyze(AnalyzeArgs),
     /// Detect contacts (disk pairs, floor, walls) and write the packing with them.
     Contacts(ContactsArgs),
+    /// Contact forces under self-weight: can the pile as a whole stand, and on what friction?
+    Forces(ForcesArgs),
 }
 
 /// The largest `sample --count`.
@@ -350,6 +352,50 @@ pub struct ContactsArgs {
     /// Output file (default: standard output).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ForcesFormat {
+    /// grainpack-forces/1: summary, contacts with forces, disks with loads.
+    Json,
+    /// One contact per line with its forces.
+    Csv,
+    /// Legacy VTK polydata: the contact network, forces as cell data (force chains in ParaView).
+    Vtk,
+}
+
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct ForcesArgs {
+    /// A packing file (from any strategy).
+    pub file: PathBuf,
+    /// Output file (default: standard output).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = ForcesFormat::Json)]
+    pub format: ForcesFormat,
+    /// Coulomb friction μ at every contact; 0 is the frictionless deposition-order split.
+    #[arg(
+        long,
+        value_name = "MU",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub friction: f64,
+    /// Friction with the floor and the walls [default: --friction, or μ* with --least-friction].
+    #[arg(long, value_name = "MU", allow_hyphen_values = true)]
+    pub wall_friction: Option<f64>,
+    /// Search μ*, the least friction at which the pile stands (to 1e-3), and its weak contacts.
+    #[arg(long, conflicts_with = "friction")]
+    pub least_friction: bool,
+    /// Density of the disks, kg/m³ (forces are N per metre of thickness, g = 9.81 m/s²).
+    #[arg(long, value_name = "KG_M3", default_value_t = grainpack::statics::QUARTZ_DENSITY, allow_hyphen_values = true)]
+    pub density: f64,
+    /// Surfaces closer than this touch, mm [default: the envelope's Δx for envelope packings,
+    /// 0.05 for others, as `contacts`].
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub tolerance: Option<f64>,
 }
 
 #[derive(Debug, Args)]

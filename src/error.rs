@@ -49,6 +49,10 @@ pub enum Error {
     /// A strategy could not place a disk; `draw` is filled in by the driver, which knows it.
     #[error("{}{reason}", draw.map(|d| format!("draw {d}: ")).unwrap_or_default())]
     Deposition { draw: Option<usize>, reason: String },
+
+    /// A statics problem the solver could not decide within its limits (they are named).
+    #[error("{0}")]
+    Statics(String),
 }
 
 /// The largest length any input may give, mm (1 km): box sizes beyond it only saturate grids

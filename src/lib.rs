@@ -41,6 +41,7 @@ pub mod packing;
 pub mod render;
 pub mod report;
 pub mod rng;
+pub mod statics;
 pub mod validate;
 
 pub use error::Error;

@@ -4,6 +4,7 @@ mod analyze;
 mod check;
 mod compare;
 mod contacts;
+mod forces;
 mod pack;
 mod render;
 mod sample;
@@ -28,6 +29,7 @@ pub fn run(command: Command) -> anyhow::Result<ExitCode> {
         Command::Render(args) => render::run(args),
         Command::Analyze(args) => analyze::run(args),
         Command::Contacts(args) => contacts::run(args),
+        Command::Forces(args) => forces::run(args),
         Command::Compare(args) => compare::run(args),
     }
 }

@@ -9,6 +9,9 @@
 mod contacts_csv;
 mod draws_json;
 mod folder;
+mod forces_csv;
+mod forces_json;
+mod forces_vtk;
 mod input;
 mod output;
 mod packing_csv;
@@ -19,6 +22,9 @@ mod packing_vtk;
 pub use contacts_csv::{contacts_to_csv, CONTACTS_CSV_HEADER};
 pub use draws_json::{draws_to_json, read_draws, write_draws_json};
 pub use folder::{check_report_folder, write_folder};
+pub use forces_csv::{forces_to_csv, FORCES_CSV_HEADER};
+pub use forces_json::forces_to_json;
+pub use forces_vtk::forces_to_vtk;
 pub use input::{
     parse_json, read_json, read_tagged_json, read_text, MAX_DATA_FILE_BYTES, MAX_SMALL_FILE_BYTES,
 };

@@ -1,0 +1,291 @@
+//! Static admissibility with Coulomb friction: is there a set of contact forces that balances
+//! every disk (both force components and the torque about its centre) with every normal force
+//! non-negative and every tangential force within μ times it?
+//!
+//! In 2D the friction cone |t| ≤ μ n is the pair of half-planes μn − t ≥ 0, μn + t ≥ 0, so the
+//! problem is a linear program. It is solved with `clarabel`'s sparse interior point, with the
+//! least-squares objective ½ Σ (n² + t²) (a strictly convex QP: its solution is unique, and it
+//! is the admissible set that spreads the load most evenly). Every answer the solver calls
+//! feasible is checked here again, equation by equation, before it is believed.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
+};
+
+use super::network::Network;
+use crate::error::{num, Error, Result};
+use crate::packing::ContactTarget;
+
+/// The friction that bounds the tangential forces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Bound {
+    /// Coulomb: |t| ≤ μ n, with μ between disks and μ_wall with the floor and the walls.
+    Coulomb { particle: f64, wall: f64 },
+    /// Any tangential force (a rough, non-slipping contact): whether the pile can stand at all.
+    Unlimited,
+}
+
+impl Bound {
+    /// The bound of contact `c` (`None`: unlimited).
+    fn mu(&self, c: &crate::packing::Contact) -> Option<f64> {
+        match *self {
+            Bound::Coulomb { particle, wall } => Some(match c.b {
+                ContactTarget::Particle(_) => particle,
+                _ => wall,
+            }),
+            Bound::Unlimited => None,
+        }
+    }
+}
+
+/// What the solver found.
+#[derive(Clone, Debug)]
+pub(crate) enum Outcome {
+    /// An admissible set, N/m by contact.
+    Admissible {
+        normal: Vec<f64>,
+        tangential: Vec<f64>,
+    },
+    /// None exists; the disks the infeasibility certificate moves (a mechanism), largest first.
+    Inadmissible { mechanism: Vec<usize> },
+    /// The solver stopped at its iteration limit or without progress: a problem on the edge of
+    /// admissibility (μ within about 1e-3 of μ*) is numerically degenerate.
+    Undecided(String),
+}
+
+impl Outcome {
+    /// The forces, or the error that names the solver's limit when it did not decide.
+    pub(crate) fn decided(self) -> Result<Outcome> {
+        match self {
+            Outcome::Undecided(why) => Err(Error::Statics(why)),
+            other => Ok(other),
+        }
+    }
+}
+
+/// The most contacts a friction problem may have: 10⁴ disks have about 2.5 × 10⁴; the limit
+/// keeps the factorisation's memory in the hundreds of MB.
+pub const MAX_LP_CONTACTS: usize = 250_000;
+
+/// The most interior-point iterations per solve (they usually take 15–40).
+pub const MAX_SOLVER_ITERATIONS: u32 = 200;
+
+/// The longest one solve may take, s.
+pub const SOLVER_TIME_LIMIT: f64 = 60.0;
+
+/// How far, relative to the mean weight, a returned force set may miss an equation or the
+/// friction cone and still count as admissible.
+pub const RESIDUAL_TOLERANCE: f64 = 1e-6;
+
+/// Refuses a problem larger than [`MAX_LP_CONTACTS`], naming the limit.
+pub(crate) fn check_size(network: &Network) -> Result<()> {
+    if network.contacts.len() > MAX_LP_CONTACTS {
+        return Err(Error::flag(
+            "--friction",
+            format!(
+                "the packing has {} contacts, more than the {MAX_LP_CONTACTS} the friction solver takes (about 10^5 disks); use --friction 0 (the frictionless split has no limit)",
+                network.contacts.len()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Solves the admissibility problem of `network` under `bound`.
+pub(crate) fn solve(network: &Network, bound: Bound) -> Result<Outcome> {
+    check_size(network)?;
+    let nc = network.contacts.len();
+    let nd = network.len();
+    // Forces in units of the mean weight keep the problem near 1.
+    let scale = network.mean_weight();
+    // Variables: n_c for every contact, then t_c for the contacts with friction.
+    let mut t_index = vec![usize::MAX; nc];
+    let mut nv = nc;
+    for (k, c) in network.contacts.iter().enumerate() {
+        if bound.mu(c).is_none_or(|mu| mu > 0.0) {
+            t_index[k] = nv;
+            nv += 1;
+        }
+    }
+    // Equality rows: fx, fy of each disk, then the torque of those with a tangential force.
+    let mut has_torque = vec![false; nd];
+    for (k, c) in network.contacts.iter().enumerate() {
+        if t_index[k] != usize::MAX {
+            has_torque[c.a] = true;
+            if let ContactTarget::Particle(b) = c.b {
+                has_torque[b] = true;
+            }
+        }
+    }
+    let mut torque_row = vec![usize::MAX; nd];
+    let mut rows = 2 * nd;
+    for i in 0..nd {
+        if has_torque[i] {
+            torque_row[i] = rows;
+            rows += 1;
+        }
+    }
+    let m_eq = rows;
+    let (mut ri, mut ci, mut vals) = (Vec::new(), Vec::new(), Vec::new());
+    let mut push = |r: usize, c: usize, v: f64| {
+        ri.push(r);
+        ci.push(c);
+        vals.push(v);
+    };
+    for (k, c) in network.contacts.iter().enumerate() {
+        let [nx, ny] = c.normal;
+        let tau = [-ny, nx];
+        let t = t_index[k];
+        // On a: −n ν + t τ; on b: +n ν − t τ. Torque / r: +t on both (the rows are written as
+        // A x = b with the weight on the right, so the entries are the forces themselves).
+        push(2 * c.a, k, -nx);
+        push(2 * c.a + 1, k, -ny);
+        if t != usize::MAX {
+            push(2 * c.a, t, tau[0]);
+            push(2 * c.a + 1, t, tau[1]);
+            push(torque_row[c.a], t, 1.0);
+        }
+        if let ContactTarget::Particle(b) = c.b {
+            push(2 * b, k, nx);
+            push(2 * b + 1, k, ny);
+            if t != usize::MAX {
+                push(2 * b, t, -tau[0]);
+                push(2 * b + 1, t, -tau[1]);
+                push(torque_row[b], t, 1.0);
+            }
+        }
+    }
+    let mut rhs = vec![0.0; m_eq];
+    for (i, w) in network.weights.iter().enumerate() {
+        rhs[2 * i + 1] = w / scale;
+    }
+    // Inequalities (A x + s = 0, s ≥ 0): −n ≥ … for frictionless contacts, the two cone
+    // half-planes for Coulomb ones, n ≥ 0 alone for unlimited ones.
+    let mut row = m_eq;
+    for (k, c) in network.contacts.iter().enumerate() {
+        let t = t_index[k];
+        match bound.mu(c) {
+            Some(mu) if t != usize::MAX => {
+                push(row, k, -mu);
+                push(row, t, 1.0);
+                push(row + 1, k, -mu);
+                push(row + 1, t, -1.0);
+                row += 2;
+            }
+            _ => {
+                push(row, k, -1.0);
+                row += 1;
+            }
+        }
+    }
+    let m = row;
+    rhs.resize(m, 0.0);
+    let a = CscMatrix::new_from_triplets(m, nv, ri, ci, vals);
+    let p = CscMatrix::identity(nv);
+    let q = vec![0.0; nv];
+    let cones = [ZeroConeT(m_eq), NonnegativeConeT(m - m_eq)];
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(MAX_SOLVER_ITERATIONS)
+        .time_limit(SOLVER_TIME_LIMIT)
+        .build()
+        .expect("the settings are valid");
+    let mut solver = DefaultSolver::new(&p, &q, &a, &rhs, &cones, settings).map_err(|e| {
+        Error::Statics(format!(
+            "the friction problem was refused by the solver: {e}"
+        ))
+    })?;
+    solver.solve();
+    let solution = &solver.solution;
+    match solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {
+            let normal: Vec<f64> = solution.x[..nc].iter().map(|n| n * scale).collect();
+            let tangential: Vec<f64> = t_index
+                .iter()
+                .map(|&t| if t == usize::MAX { 0.0 } else { solution.x[t] * scale })
+                .collect();
+            if worst_violation(network, bound, &normal, &tangential) <= RESIDUAL_TOLERANCE * scale {
+                Ok(Outcome::Admissible { normal, tangential })
+            } else {
+                // Near μ*, the solver's "solved" may be only nearly admissible: not believed.
+                Ok(Outcome::Inadmissible {
+                    mechanism: Vec::new(),
+                })
+            }
+        }
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            Ok(Outcome::Inadmissible {
+                mechanism: mechanism(&solution.z[..m_eq], nd, &torque_row),
+            })
+        }
+        SolverStatus::MaxTime => Err(Error::Statics(format!(
+            "the friction solver did not decide within its time limit of {} s ({} contacts)",
+            num(SOLVER_TIME_LIMIT),
+            nc
+        ))),
+        status => Ok(Outcome::Undecided(format!(
+            "the friction solver did not decide within {MAX_SOLVER_ITERATIONS} iterations ({status:?}, {nc} contacts): μ is on the edge of admissibility; try --least-friction"
+        ))),
+    }
+}
+
+/// The disks an infeasibility certificate moves: y on the equilibrium rows is a virtual motion
+/// of the disks that every admissible force set would have to do negative work along. Disks with
+/// at least a tenth of the largest motion, largest first.
+fn mechanism(y: &[f64], disks: usize, torque_row: &[usize]) -> Vec<usize> {
+    let size: Vec<f64> = (0..disks)
+        .map(|i| {
+            let r = torque_row[i];
+            let spin = if r == usize::MAX { 0.0 } else { y[r] };
+            y[2 * i].hypot(y[2 * i + 1]).hypot(spin)
+        })
+        .collect();
+    let most = size.iter().copied().fold(0.0, f64::max);
+    if most <= 0.0 {
+        return Vec::new();
+    }
+    let mut moved: Vec<usize> = (0..disks).filter(|&i| size[i] >= 0.1 * most).collect();
+    moved.sort_by(|&a, &b| size[b].total_cmp(&size[a]));
+    moved
+}
+
+/// The largest amount, N/m, by which `normal` and `tangential` miss a disk's balance (force or
+/// torque / radius), the sign of a normal force, or the friction cone of `bound`. Written apart
+/// from the solver's matrices, so that it checks them too.
+pub(crate) fn worst_violation(
+    network: &Network,
+    bound: Bound,
+    normal: &[f64],
+    tangential: &[f64],
+) -> f64 {
+    let nd = network.len();
+    let mut force: Vec<[f64; 2]> = network.weights.iter().map(|&w| [0.0, -w]).collect();
+    let mut torque = vec![0.0; nd];
+    let mut worst: f64 = 0.0;
+    for (k, c) in network.contacts.iter().enumerate() {
+        let (n, t) = (normal[k], tangential[k]);
+        let [nx, ny] = c.normal;
+        let f = [-n * nx - t * ny, -n * ny + t * nx];
+        force[c.a][0] += f[0];
+        force[c.a][1] += f[1];
+        torque[c.a] += t;
+        if let ContactTarget::Particle(b) = c.b {
+            force[b][0] -= f[0];
+            force[b][1] -= f[1];
+            torque[b] += t;
+        }
+        worst = worst.max(-n);
+        match bound.mu(c) {
+            Some(mu) => worst = worst.max(t.abs() - mu * n),
+            None => {}
+        }
+    }
+    for i in 0..nd {
+        worst = worst
+            .max(force[i][0].abs())
+            .max(force[i][1].abs())
+            .max(torque[i].abs());
+    }
+    worst
+}

@@ -1,0 +1,142 @@
+//! The contact network a statics problem is posed on: the contacts `grainpack contacts` detects,
+//! each disk's weight, and the screening that turns hopeless inputs into verdicts before any
+//! solver runs.
+
+use crate::analysis::detect_contacts;
+use crate::error::{num, Result};
+use crate::packing::{Contact, ContactTarget, Packing};
+use crate::Mm;
+
+/// The contacts and weights of a packing under self-weight.
+#[derive(Clone, Debug)]
+pub(crate) struct Network {
+    /// Sorted by (a, b), as [`detect_contacts`] returns them.
+    pub contacts: Vec<Contact>,
+    /// Weight per metre of thickness, N/m, by particle.
+    pub weights: Vec<f64>,
+}
+
+impl Network {
+    /// The contacts of `packing` within `tolerance` (mm) and the disks' weights at `density`
+    /// (kg/m³) and `gravity` (m/s²).
+    pub fn new(packing: &Packing, tolerance: Mm, density: f64, gravity: f64) -> Result<Self> {
+        let contacts = detect_contacts(packing, tolerance)?;
+        let weights = packing
+            .particles
+            .iter()
+            .map(|p| density * gravity * std::f64::consts::PI * (p.r * 1e-3).powi(2))
+            .collect();
+        Ok(Network { contacts, weights })
+    }
+
+    pub fn len(&self) -> usize {
+        self.weights.len()
+    }
+
+    /// The indices of the contacts each disk takes part in (as `a` or as particle `b`).
+    pub fn contacts_of(&self) -> Vec<Vec<usize>> {
+        let mut of = vec![Vec::new(); self.len()];
+        for (k, c) in self.contacts.iter().enumerate() {
+            of[c.a].push(k);
+            if let ContactTarget::Particle(b) = c.b {
+                of[b].push(k);
+            }
+        }
+        of
+    }
+
+    /// The mean weight, N/m: the force scale the solver works in.
+    pub fn mean_weight(&self) -> f64 {
+        self.weights.iter().sum::<f64>() / self.len().max(1) as f64
+    }
+}
+
+/// Why a packing cannot stand whatever the friction, found without a solver.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum Hopeless {
+    /// Disks that touch nothing: no force can hold them.
+    NoSupport(Vec<usize>),
+    /// Disks with a single contact that is not straight below the centre: one contact force must
+    /// pass through the centre (torque) and be vertical (weight), so no friction helps.
+    OneSidedSingle(Vec<usize>),
+    /// The deepest disk–disk overlap beyond the contact tolerance (a, b, depth mm): forces are
+    /// defined for disks that touch, not for interpenetrating ones.
+    Overlap(usize, usize, Mm),
+}
+
+impl Hopeless {
+    /// The one-line verdict, naming the disks by particle and draw.
+    pub fn verdict(&self, packing: &Packing, tolerance: Mm) -> String {
+        let list = |disks: &[usize]| {
+            let mut text = disks
+                .iter()
+                .take(3)
+                .map(|&i| packing.label(i))
+                .collect::<Vec<_>>()
+                .join(", ");
+            if disks.len() > 3 {
+                text.push_str(&format!(" and {} more", disks.len() - 3));
+            }
+            text
+        };
+        match self {
+            Hopeless::NoSupport(d) => format!(
+                "infeasible at any μ: {} {} no support",
+                list(d),
+                if d.len() == 1 { "has" } else { "have" }
+            ),
+            Hopeless::OneSidedSingle(d) => format!(
+                "infeasible at any μ: {} {} on a single contact that is not below the centre",
+                list(d),
+                if d.len() == 1 { "rests" } else { "rest" }
+            ),
+            Hopeless::Overlap(a, b, depth) => format!(
+                "not a packing of touching disks: {} and {} overlap by {} mm, more than the contact tolerance {} mm",
+                packing.label(*a),
+                packing.label(*b),
+                num(*depth),
+                num(tolerance)
+            ),
+        }
+    }
+}
+
+/// Unit vectors closer than this to straight down count as straight down.
+const VERTICAL: f64 = 1e-9;
+
+/// The first reason in `network` why no force set can exist at any friction, if there is one:
+/// an overlap deeper than `tolerance`, a disk touching nothing, a disk on a single off-centre
+/// contact.
+pub(crate) fn hopeless(network: &Network, tolerance: Mm) -> Option<Hopeless> {
+    let deepest = network
+        .contacts
+        .iter()
+        .filter_map(|c| match c.b {
+            ContactTarget::Particle(b) if -c.gap > tolerance => Some((c.a, b, -c.gap)),
+            _ => None,
+        })
+        .max_by(|x, y| x.2.total_cmp(&y.2));
+    if let Some((a, b, depth)) = deepest {
+        return Some(Hopeless::Overlap(a, b, depth));
+    }
+    let of = network.contacts_of();
+    let none: Vec<usize> = (0..network.len()).filter(|&i| of[i].is_empty()).collect();
+    if !none.is_empty() {
+        return Some(Hopeless::NoSupport(none));
+    }
+    let single: Vec<usize> = (0..network.len())
+        .filter(|&i| {
+            of[i].len() == 1 && {
+                let c = &network.contacts[of[i][0]];
+                // The direction from disk i towards its one contact.
+                let down = if c.a == i {
+                    c.normal
+                } else {
+                    [-c.normal[0], -c.normal[1]]
+                };
+                down[0].abs() > VERTICAL || down[1] > 0.0
+            }
+        })
+        .collect();
+    (!single.is_empty()).then_some(Hopeless::OneSidedSingle(single))
+}
