@@ -14,3 +14,4 @@ mod hostile;
 mod middle_product;
 mod rigid_body;
 mod rolling;
+mod statics;

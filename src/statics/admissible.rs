@@ -84,7 +84,7 @@ pub(crate) fn check_size(network: &Network) -> Result<()> {
         return Err(Error::flag(
             "--friction",
             format!(
-                "the packing has {} contacts, more than the {MAX_LP_CONTACTS} the friction solver takes (about 10^5 disks); use --friction 0 (the frictionless split has no limit)",
+                "the packing has {} contacts, more than the {MAX_LP_CONTACTS} contacts the friction solver takes (about 10^5 disks); use --friction 0 (the frictionless split has no limit)",
                 network.contacts.len()
             ),
         ));
@@ -225,7 +225,7 @@ pub(crate) fn solve(network: &Network, bound: Bound) -> Result<Outcome> {
             nc
         ))),
         status => Ok(Outcome::Undecided(format!(
-            "the friction solver did not decide within {MAX_SOLVER_ITERATIONS} iterations ({status:?}, {nc} contacts): μ is on the edge of admissibility; try --least-friction"
+            "the friction solver stopped undecided ({status:?}, at most {MAX_SOLVER_ITERATIONS} iterations, {nc} contacts): μ is on the edge of admissibility; --least-friction brackets μ*"
         ))),
     }
 }
@@ -276,9 +276,8 @@ pub(crate) fn worst_violation(
             torque[b] += t;
         }
         worst = worst.max(-n);
-        match bound.mu(c) {
-            Some(mu) => worst = worst.max(t.abs() - mu * n),
-            None => {}
+        if let Some(mu) = bound.mu(c) {
+            worst = worst.max(t.abs() - mu * n);
         }
     }
     for i in 0..nd {

@@ -37,7 +37,6 @@ use serde::Serialize;
 use crate::analysis::default_contact_tolerance;
 use crate::error::{num, Error, Result};
 use crate::packing::{ContactTarget, Packing};
-use crate::validate::unsupported_disks;
 use crate::Mm;
 use admissible::{solve, Bound, Outcome};
 use least_friction::Search;
@@ -259,10 +258,7 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
     } else {
         params.wall_friction
     };
-    let lids: Vec<usize> = unsupported_disks(packing, tolerance)
-        .into_iter()
-        .map(|u| u.particle)
-        .collect();
+    let lids = network.lids();
     let mut summary = Summary {
         feasible: false,
         verdict: String::new(),
@@ -312,7 +308,7 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
         })
         .collect();
     if let Some(reason) = hopeless(&network, tolerance) {
-        summary.verdict = reason.verdict(packing, tolerance);
+        summary.verdict = reason.verdict(packing, tolerance) + &lid_note(packing, &summary.lids);
         return Ok(Forces {
             format: FORCES_FORMAT,
             method: packing.method.clone(),
@@ -392,7 +388,7 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
             num(params.friction),
             wall_note(params.wall_friction)
         );
-        match solve(&network, bound)?.decided()? {
+        match solve(&network, bound)? {
             Outcome::Admissible { normal, tangential } => {
                 summary.feasible = true;
                 summary.verdict = format!("stands at {at}");
@@ -406,7 +402,10 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
                 summary.mechanism = mechanism;
                 (vec![0.0; nc], vec![0.0; nc])
             }
-            Outcome::Undecided(_) => unreachable!("decided() turns it into an error"),
+            Outcome::Undecided(why) => {
+                summary.verdict = format!("undecided at {at}: {why}");
+                (vec![0.0; nc], vec![0.0; nc])
+            }
         }
     };
     let contacts = contact_forces(packing, &network, &normal, &tangential, &mut summary);
@@ -512,6 +511,19 @@ fn labels(packing: &Packing, disks: &[usize]) -> String {
     text
 }
 
+/// `; 2 lids (resting on one side only): particle …`, or nothing.
+fn lid_note(packing: &Packing, lids: &[usize]) -> String {
+    if lids.is_empty() {
+        return String::new();
+    }
+    format!(
+        "; {} lid{} (resting on one side only): {}",
+        lids.len(),
+        if lids.len() == 1 { "" } else { "s" },
+        labels(packing, lids)
+    )
+}
+
 fn split_verdict(packing: &Packing, summary: &Summary) -> String {
     let ties = if summary.indeterminate.is_empty() {
         String::new()
@@ -529,16 +541,7 @@ fn split_verdict(packing: &Packing, summary: &Summary) -> String {
     if summary.feasible {
         return format!("stands without friction: the deposition-order split needs no pull{ties}");
     }
-    let lids = if summary.lids.is_empty() {
-        String::new()
-    } else {
-        format!(
-            "; {} lid{} (resting on one side only): {}",
-            summary.lids.len(),
-            if summary.lids.len() == 1 { "" } else { "s" },
-            labels(packing, &summary.lids)
-        )
-    };
+    let lids = lid_note(packing, &summary.lids);
     format!(
         "needs a pull without friction at {} of {} disks: {}{lids}{ties}",
         summary.tension.len(),

@@ -5,6 +5,7 @@
 use crate::analysis::detect_contacts;
 use crate::error::{num, Result};
 use crate::packing::{Contact, ContactTarget, Packing};
+use crate::validate::holds_up;
 use crate::Mm;
 
 /// The contacts and weights of a packing under self-weight.
@@ -43,6 +44,24 @@ impl Network {
             }
         }
         of
+    }
+
+    /// The disks their earlier supports (earlier disks, floor, walls) cannot hold up without
+    /// friction although they touch one: those resting on one side only (the envelope's lid;
+    /// a disk touching no earlier one is not a lid but unsupported). The test of
+    /// [`crate::validate::unsupported_disks`], on this network's contacts (O(N), not O(N²)).
+    pub fn lids(&self) -> Vec<usize> {
+        let mut angles: Vec<Vec<f64>> = vec![Vec::new(); self.len()];
+        for c in &self.contacts {
+            // The angle from the upward vertical of the push the support gives the later disk.
+            match c.b {
+                ContactTarget::Particle(b) => angles[b].push(c.normal[0].atan2(c.normal[1])),
+                _ => angles[c.a].push((-c.normal[0]).atan2(-c.normal[1])),
+            }
+        }
+        (0..self.len())
+            .filter(|&i| !angles[i].is_empty() && !holds_up(&angles[i]))
+            .collect()
     }
 
     /// The mean weight, N/m: the force scale the solver works in.

@@ -1,0 +1,113 @@
+//! `grainpack forces` on the command line: formats, exit codes and refused flags.
+
+use std::fs;
+
+use grainpack::io::{packing_to_json, FORCES_CSV_HEADER};
+use tempfile::TempDir;
+
+use super::packing_of;
+use crate::common::{grainpack, stderr, stdout};
+
+fn pyramid_file(dir: &TempDir) {
+    let r = 10.0;
+    let p = packing_of(
+        100.0,
+        &[
+            (40.0, r, r),
+            (60.0, r, r),
+            (50.0, r + 2.0 * r * (std::f64::consts::PI / 3.0).sin(), r),
+        ],
+    );
+    fs::write(dir.path().join("p.json"), packing_to_json(&p)).unwrap();
+}
+
+#[test]
+fn forces_writes_json_csv_and_vtk_and_exits_by_the_verdict() {
+    let dir = TempDir::new().unwrap();
+    pyramid_file(&dir);
+    let out = grainpack(dir.path(), &["forces", "p.json", "-o", "f.json"]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stdout(&out).starts_with("needs a pull without friction at 1 of 3 disks"));
+    let json: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(dir.path().join("f.json")).unwrap()).unwrap();
+    assert_eq!(json["format"], "grainpack-forces/1");
+    assert_eq!(json["summary"]["tension"], serde_json::json!([1]));
+    assert_eq!(json["summary"]["feasible"], false);
+    let out = grainpack(
+        dir.path(),
+        &["forces", "p.json", "--least-friction", "-o", "l.json"],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let json: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(dir.path().join("l.json")).unwrap()).unwrap();
+    let mu = json["summary"]["least_friction"]["mu"].as_f64().unwrap();
+    assert!((mu - (2.0 - 3f64.sqrt())).abs() < 2e-3, "{mu}");
+    let out = grainpack(
+        dir.path(),
+        &["forces", "p.json", "--friction", "0.5", "--format", "csv"],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let csv = stdout(&out);
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines[0], FORCES_CSV_HEADER);
+    // Three disk pairs and two floor contacts, one line each.
+    assert_eq!(lines.len(), 1 + 5, "{csv}");
+    assert!(stderr(&out).starts_with("stands at μ = 0.5"));
+    let out = grainpack(
+        dir.path(),
+        &[
+            "forces",
+            "p.json",
+            "--friction",
+            "0.5",
+            "--format",
+            "vtk",
+            "-o",
+            "f.vtk",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let vtk = fs::read_to_string(dir.path().join("f.vtk")).unwrap();
+    // 3 disks + 2 floor points; 5 lines with five cell arrays.
+    assert!(vtk.contains("POINTS 5 double"), "{vtk}");
+    assert!(vtk.contains("LINES 5 15"));
+    assert!(vtk.contains("CELL_DATA 5\nSCALARS normal_force double 1"));
+    assert!(vtk.contains("SCALARS tangential_force double 1"));
+}
+
+#[test]
+fn forces_refuses_bad_flags_with_exit_2_naming_the_flag_and_writes_nothing() {
+    let dir = TempDir::new().unwrap();
+    pyramid_file(&dir);
+    for (args, flag) in [
+        (vec!["--friction", "-1"], "--friction"),
+        (vec!["--friction", "nan"], "--friction"),
+        (vec!["--wall-friction", "inf"], "--wall-friction"),
+        (vec!["--density", "-5"], "--density"),
+        (vec!["--density", "0"], "--density"),
+        (vec!["--tolerance", "-0.1"], "--tolerance"),
+    ] {
+        let mut all = vec!["forces", "p.json", "-o", "f.json"];
+        all.extend(args);
+        let out = grainpack(dir.path(), &all);
+        assert_eq!(out.status.code(), Some(2), "{all:?}");
+        assert!(
+            stderr(&out).starts_with(&format!("error: {flag}: ")),
+            "{}",
+            stderr(&out)
+        );
+        assert!(!dir.path().join("f.json").exists());
+    }
+    let empty = packing_of(100.0, &[]);
+    fs::write(dir.path().join("e.json"), packing_to_json(&empty)).unwrap();
+    let out = grainpack(dir.path(), &["forces", "e.json"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("no particles"), "{}", stderr(&out));
+    let out = grainpack(dir.path(), &["forces", "p.json", "-o", "p.json"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).starts_with("error: --output: "),
+        "{}",
+        stderr(&out)
+    );
+}

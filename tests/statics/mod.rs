@@ -1,0 +1,573 @@
+//! Whole-pile statics (`grainpack forces`): hand-worked piles with their forces and μ* derived
+//! on paper, the verdicts of hopeless inputs, and μ* of rolling packings checked by a second
+//! route.
+
+mod cli;
+
+use std::f64::consts::PI;
+
+use grainpack::deposition::{deposit, RollingDeposition, StopRule};
+use grainpack::draws::DrawSource;
+use grainpack::grading::Grading;
+use grainpack::packing::{BoxSpec, ContactTarget, Packing, Particle};
+use grainpack::rng::{RngKind, Seed};
+use grainpack::statics::{
+    forces, ContactForce, ForceParams, Forces, SplitKind, GRAVITY, LEAST_FRICTION_RESOLUTION,
+    QUARTZ_DENSITY,
+};
+
+/// A packing of `disks` (x, y, r) in deposition order in a box `width` wide.
+pub fn packing_of(width: f64, disks: &[(f64, f64, f64)]) -> Packing {
+    let mut packing = Packing::new(
+        "test",
+        BoxSpec {
+            width,
+            height: 200.0,
+            overfill: 10.0,
+        },
+    );
+    packing.particles = disks
+        .iter()
+        .enumerate()
+        .map(|(draw, &(x, y, r))| Particle {
+            x,
+            y,
+            r,
+            drop_x: x,
+            draw,
+        })
+        .collect();
+    packing
+}
+
+/// The weight of a quartz disk of radius `r` mm, N per metre of thickness.
+fn weight(r: f64) -> f64 {
+    QUARTZ_DENSITY * GRAVITY * PI * (r * 1e-3).powi(2)
+}
+
+fn assert_close(actual: f64, expected: f64, what: &str) {
+    let tolerance = 1e-6 * expected.abs().max(1e-3);
+    assert!(
+        (actual - expected).abs() <= tolerance,
+        "{what}: {actual}, expected {expected}"
+    );
+}
+
+/// The contact between `a` and `b`.
+fn contact(f: &Forces, a: usize, b: ContactTarget) -> &ContactForce {
+    f.contacts
+        .iter()
+        .find(|c| c.a == a && c.b == b)
+        .unwrap_or_else(|| panic!("no contact {a}–{b:?} in {:?}", f.contacts))
+}
+
+fn frictionless(packing: &Packing) -> Forces {
+    forces(packing, &ForceParams::default()).unwrap()
+}
+
+fn with_friction(packing: &Packing, mu: f64) -> Forces {
+    let params = ForceParams {
+        friction: mu,
+        ..ForceParams::default()
+    };
+    forces(packing, &params).unwrap()
+}
+
+fn least_friction(packing: &Packing, wall: Option<f64>) -> Forces {
+    let params = ForceParams {
+        least_friction: true,
+        wall_friction: wall,
+        ..ForceParams::default()
+    };
+    forces(packing, &params).unwrap()
+}
+
+fn mu_star(f: &Forces) -> f64 {
+    f.summary.least_friction.as_ref().expect("μ* searched").mu
+}
+
+/// Checks, apart from the library, that `f` balances every disk of `packing` (forces and the
+/// torque of the tangential forces) with n ≥ 0 and |t| ≤ μ n: the JSON's own numbers.
+fn assert_admissible(packing: &Packing, f: &Forces, mu: f64, wall_mu: f64) {
+    let n = packing.particles.len();
+    let mut force = vec![[0.0, 0.0]; n];
+    let mut torque = vec![0.0; n];
+    for (i, d) in f.disks.iter().enumerate() {
+        force[i][1] -= d.weight;
+    }
+    let scale = f.disks.iter().map(|d| d.weight).sum::<f64>() / n as f64;
+    for c in &f.contacts {
+        let pa = &packing.particles[c.a];
+        // The contact point and the total force on a.
+        let point = [c.normal[0] * pa.r, c.normal[1] * pa.r];
+        let tangent = [-c.normal[1], c.normal[0]];
+        let on_a = [
+            -c.normal_force * c.normal[0] + c.tangential_force * tangent[0],
+            -c.normal_force * c.normal[1] + c.tangential_force * tangent[1],
+        ];
+        force[c.a][0] += on_a[0];
+        force[c.a][1] += on_a[1];
+        torque[c.a] += point[0] * on_a[1] - point[1] * on_a[0];
+        let limit = match c.b {
+            ContactTarget::Particle(b) => {
+                let pb = &packing.particles[b];
+                let point = [-c.normal[0] * pb.r, -c.normal[1] * pb.r];
+                force[b][0] -= on_a[0];
+                force[b][1] -= on_a[1];
+                torque[b] += point[0] * -on_a[1] - point[1] * -on_a[0];
+                mu
+            }
+            _ => wall_mu,
+        };
+        assert!(c.normal_force >= -1e-6 * scale, "a pull: {c:?}");
+        assert!(
+            c.tangential_force.abs() <= limit * c.normal_force + 1e-6 * scale,
+            "outside the friction cone μ = {limit}: {c:?}"
+        );
+    }
+    for i in 0..n {
+        let r = packing.particles[i].r;
+        assert!(
+            force[i][0].abs() < 1e-5 * scale
+                && force[i][1].abs() < 1e-5 * scale
+                && torque[i].abs() < 1e-5 * scale * r,
+            "particle {i} is not balanced: force {:?}, torque {}",
+            force[i],
+            torque[i]
+        );
+    }
+}
+
+#[test]
+fn a_disk_on_the_floor_carries_its_weight_on_the_floor_with_and_without_friction() {
+    let p = packing_of(100.0, &[(50.0, 10.0, 10.0)]);
+    let w = weight(10.0);
+    let f = frictionless(&p);
+    assert!(f.summary.feasible, "{}", f.summary.verdict);
+    assert_close(
+        contact(&f, 0, ContactTarget::Floor).normal_force,
+        w,
+        "floor",
+    );
+    assert_eq!(f.disks[0].split, Some(SplitKind::Exact));
+    assert_close(f.disks[0].load, w, "load");
+    let f = with_friction(&p, 0.3);
+    assert!(f.summary.feasible);
+    let c = contact(&f, 0, ContactTarget::Floor);
+    assert_close(c.normal_force, w, "floor at μ 0.3");
+    assert!(c.tangential_force.abs() < 1e-9 * w);
+    assert_eq!(mu_star(&least_friction(&p, None)), 0.0);
+}
+
+/// Two floor disks against the walls, a larger disk on both at 30° from the vertical.
+fn symmetric_supports() -> (Packing, f64) {
+    let theta = PI / 6.0;
+    let (r, big) = (10.0, 20.0);
+    let x = (r + big) * theta.sin();
+    let y = r + (r + big) * theta.cos();
+    let p = packing_of(
+        2.0 * r + 2.0 * x,
+        &[(r, r, r), (r + 2.0 * x, r, r), (r + x, y, big)],
+    );
+    (p, theta)
+}
+
+#[test]
+fn a_disk_on_two_symmetric_supports_pushes_each_with_its_weight_over_twice_the_cosine() {
+    let (p, theta) = symmetric_supports();
+    let (w, wb) = (weight(20.0), weight(10.0));
+    let f = frictionless(&p);
+    assert!(f.summary.feasible, "{}", f.summary.verdict);
+    for support in [0, 1] {
+        let c = contact(&f, support, ContactTarget::Particle(2));
+        assert_close(c.normal_force, w / (2.0 * theta.cos()), "on a support");
+        assert_close(
+            contact(&f, support, ContactTarget::Floor).normal_force,
+            wb + w / 2.0,
+            "floor",
+        );
+    }
+    for wall in [(0, ContactTarget::Left), (1, ContactTarget::Right)] {
+        let c = contact(&f, wall.0, wall.1);
+        assert_close(c.normal_force, w * theta.tan() / 2.0, "wall");
+    }
+    assert!(f.disks.iter().all(|d| d.split == Some(SplitKind::Exact)));
+    // The LP route at μ = 0 has the same, unique, answer.
+    let params = ForceParams {
+        least_friction: true,
+        ..ForceParams::default()
+    };
+    let lp = forces(&p, &params).unwrap();
+    assert_eq!(mu_star(&lp), 0.0);
+    for (a, b) in f.contacts.iter().zip(&lp.contacts) {
+        assert!(
+            (a.normal_force - b.normal_force).abs() < 1e-5 * w,
+            "{a:?} {b:?}"
+        );
+    }
+}
+
+/// Three equal disks, two touching on the floor and one on both (no walls near).
+fn pyramid() -> Packing {
+    let r = 10.0;
+    packing_of(
+        100.0,
+        &[
+            (40.0, r, r),
+            (60.0, r, r),
+            (50.0, r + 2.0 * r * (PI / 3.0).sin(), r),
+        ],
+    )
+}
+
+#[test]
+fn a_three_disk_pyramid_needs_a_pull_without_friction_and_stands_from_two_minus_root_three() {
+    // By hand (docs of the test module's helpers): symmetry leaves the top contacts' normal P
+    // and tangential T, the bottom pair's normal Q, the floor's N and F. Balance gives
+    // √3 P + T = W, N = 3W/2, F = −T (torque of a bottom disk) and Q = T(1 + √3/2) − P/2 ≥ 0, so
+    // T ≥ W(2 − √3)/2 and T/P ≥ 2 − √3 = tan 15°, the least friction (the floor needs less).
+    let p = pyramid();
+    let f = frictionless(&p);
+    assert!(!f.summary.feasible);
+    // The second bottom disk needs the first to pull it in; with that pull the first balances.
+    assert_eq!(f.summary.tension, vec![1], "{}", f.summary.verdict);
+    assert!(f.summary.verdict.contains("needs a pull"));
+    let f = least_friction(&p, None);
+    let mu = mu_star(&f);
+    let expected = 2.0 - 3f64.sqrt();
+    assert!(
+        mu >= expected - 1e-6 && mu <= expected + LEAST_FRICTION_RESOLUTION + 1e-6,
+        "μ* {mu}, expected {expected}"
+    );
+    assert_admissible(&p, &f, mu, mu);
+    // The weak spots are the top's two contacts.
+    let limit = &f.summary.least_friction.as_ref().unwrap().limit_contacts;
+    assert!(!limit.is_empty());
+    for &k in limit {
+        assert_eq!(
+            f.contacts[k].b,
+            ContactTarget::Particle(2),
+            "{:?}",
+            f.contacts[k]
+        );
+    }
+    assert!(with_friction(&p, 0.28).summary.feasible);
+    let low = with_friction(&p, 0.25);
+    assert!(!low.summary.feasible);
+    assert!(low.summary.verdict.contains("cannot stand at μ = 0.25"));
+}
+
+/// A against the left wall on the floor, B against the right wall resting on A at `theta` from
+/// the vertical (equal disks); `left_wall: false` moves the box's left wall away.
+fn leaning(theta: f64, left_wall: bool) -> Packing {
+    let r = 10.0;
+    let x0 = if left_wall { r } else { 40.0 };
+    let xb = x0 + 2.0 * r * theta.sin();
+    packing_of(xb + r, &[(x0, r, r), (xb, r + 2.0 * r * theta.cos(), r)])
+}
+
+#[test]
+fn a_disk_leaning_on_a_wall_pushes_it_with_its_weight_times_the_tangent() {
+    let theta = PI / 6.0;
+    let p = leaning(theta, true);
+    let w = weight(10.0);
+    let f = frictionless(&p);
+    assert!(f.summary.feasible, "{}", f.summary.verdict);
+    assert_close(
+        contact(&f, 0, ContactTarget::Particle(1)).normal_force,
+        w / theta.cos(),
+        "B on A",
+    );
+    assert_close(
+        contact(&f, 1, ContactTarget::Right).normal_force,
+        w * theta.tan(),
+        "B on the wall",
+    );
+    assert_close(
+        contact(&f, 0, ContactTarget::Left).normal_force,
+        w * theta.tan(),
+        "A on the wall",
+    );
+    assert_close(
+        contact(&f, 0, ContactTarget::Floor).normal_force,
+        2.0 * w,
+        "A on the floor",
+    );
+    assert_close(
+        f.disks[0].load,
+        (4.0 * w * w + (w * theta.tan()).powi(2)).sqrt(),
+        "A's load",
+    );
+}
+
+#[test]
+fn an_asymmetric_pile_needs_the_friction_derived_by_hand() {
+    // B leans on the right wall and rests on A, which stands free on the floor. Three contacts,
+    // six unknowns, six equations: the forces are unique. A's torque and horizontal balance give
+    // T = −P tan(θ/2) at A–B; B's torque Tw = −T and horizontal balance Nw = P sin θ + T cos θ =
+    // P tan(θ/2): the wall contact sits on |t| = n whatever θ, so μ* = 1 with one μ, and
+    // μ* = tan(θ/2) between the disks when the wall is rougher (the floor needs less).
+    let theta = 40f64.to_radians();
+    let p = leaning(theta, false);
+    assert!(!frictionless(&p).summary.feasible);
+    let f = least_friction(&p, None);
+    let mu = mu_star(&f);
+    assert!(
+        (1.0..=1.0 + LEAST_FRICTION_RESOLUTION + 1e-6).contains(&mu),
+        "μ* {mu}"
+    );
+    assert_admissible(&p, &f, mu, mu);
+    let f = least_friction(&p, Some(1.5));
+    let mu = mu_star(&f);
+    let expected = (theta / 2.0).tan();
+    assert!(
+        mu >= expected - 1e-6 && mu <= expected + LEAST_FRICTION_RESOLUTION + 1e-6,
+        "μ* {mu}, expected tan 20° = {expected}"
+    );
+    assert_admissible(&p, &f, mu, 1.5);
+}
+
+#[test]
+fn a_disk_touching_nothing_is_infeasible_at_any_friction_and_named() {
+    let p = packing_of(100.0, &[(30.0, 10.0, 10.0), (70.0, 50.0, 10.0)]);
+    for f in [
+        frictionless(&p),
+        with_friction(&p, 0.5),
+        least_friction(&p, None),
+    ] {
+        assert!(!f.summary.feasible);
+        assert_eq!(
+            f.summary.verdict,
+            "infeasible at any μ: particle 1 (draw 1) has no support"
+        );
+        assert!(f.contacts.is_empty());
+    }
+}
+
+#[test]
+fn a_disk_on_one_contact_beside_its_centre_is_infeasible_at_any_friction() {
+    // On the shoulder of a floor disk, 60° from its top: one force cannot balance weight and
+    // torque.
+    let a = 60f64.to_radians();
+    let p = packing_of(
+        100.0,
+        &[
+            (50.0, 10.0, 10.0),
+            (50.0 + 20.0 * a.sin(), 10.0 + 20.0 * a.cos(), 10.0),
+        ],
+    );
+    let f = least_friction(&p, None);
+    assert!(!f.summary.feasible);
+    assert!(
+        f.summary
+            .verdict
+            .starts_with("infeasible at any μ: particle 1 (draw 1) rests on a single contact"),
+        "{}",
+        f.summary.verdict
+    );
+}
+
+#[test]
+fn disks_overlapping_beyond_the_tolerance_get_a_verdict_not_forces() {
+    let p = packing_of(100.0, &[(50.0, 10.0, 10.0), (50.0, 29.0, 10.0)]);
+    let f = with_friction(&p, 0.5);
+    assert!(!f.summary.feasible);
+    assert!(
+        f.summary
+            .verdict
+            .contains("particle 0 (draw 0) and particle 1 (draw 1) overlap by 1 mm"),
+        "{}",
+        f.summary.verdict
+    );
+    assert!(f.summary.largest_normal_force.is_finite());
+}
+
+#[test]
+fn envelope_lids_resting_on_one_side_only_are_named_as_the_support_check_names_them() {
+    let (seed, p, lids) = (1..=20)
+        .map(|seed| {
+            let p = crate::common::envelope_packing("A", seed);
+            let tolerance = grainpack::analysis::default_contact_tolerance(&p);
+            let lids: Vec<usize> = grainpack::validate::unsupported_disks(&p, tolerance)
+                .iter()
+                .filter(|u| u.supports > 0)
+                .map(|u| u.particle)
+                .collect();
+            (seed, p, lids)
+        })
+        .find(|(_, _, lids)| !lids.is_empty())
+        .expect("an envelope packing of A seeds 1-20 has a lid");
+    let f = frictionless(&p);
+    assert_eq!(f.summary.lids, lids, "A seed {seed}");
+    assert!(!f.summary.feasible);
+    // A lid on a single contact is hopeless at any μ; one on two is a lid in the split's verdict.
+    assert!(
+        f.summary.verdict.contains(&p.label(lids[0])),
+        "A seed {seed}: {}",
+        f.summary.verdict
+    );
+    assert!(f.summary.verdict.contains("(resting on one side only)"));
+    if !f.contacts.is_empty() {
+        for &i in &lids {
+            assert!(
+                f.summary.tension.contains(&i),
+                "A seed {seed}: lid {i} not in tension"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_disk_with_more_supports_than_it_needs_gets_the_least_norm_split_and_says_so() {
+    // A floor disk touching both walls: the walls' forces are any equal pair; the least-norm one
+    // is zero.
+    let p = packing_of(20.0, &[(10.0, 10.0, 10.0)]);
+    let f = frictionless(&p);
+    assert!(f.summary.feasible);
+    assert_eq!(f.summary.indeterminate, vec![0]);
+    assert!(
+        f.summary.verdict.contains("least-norm split"),
+        "{}",
+        f.summary.verdict
+    );
+    assert_close(
+        contact(&f, 0, ContactTarget::Floor).normal_force,
+        weight(10.0),
+        "floor",
+    );
+    assert_eq!(contact(&f, 0, ContactTarget::Left).normal_force, 0.0);
+}
+
+#[test]
+fn bad_friction_density_tolerance_and_an_empty_packing_are_refused_naming_the_flag() {
+    let p = packing_of(100.0, &[(50.0, 10.0, 10.0)]);
+    let cases: [(ForceParams, &str); 6] = [
+        (
+            ForceParams {
+                friction: -0.1,
+                ..ForceParams::default()
+            },
+            "--friction",
+        ),
+        (
+            ForceParams {
+                friction: f64::NAN,
+                ..ForceParams::default()
+            },
+            "--friction",
+        ),
+        (
+            ForceParams {
+                wall_friction: Some(f64::INFINITY),
+                ..ForceParams::default()
+            },
+            "--wall-friction",
+        ),
+        (
+            ForceParams {
+                density: -2650.0,
+                ..ForceParams::default()
+            },
+            "--density",
+        ),
+        (
+            ForceParams {
+                density: f64::NAN,
+                ..ForceParams::default()
+            },
+            "--density",
+        ),
+        (
+            ForceParams {
+                tolerance: Some(-1.0),
+                ..ForceParams::default()
+            },
+            "--tolerance",
+        ),
+    ];
+    for (params, flag) in cases {
+        let e = forces(&p, &params).unwrap_err().to_string();
+        assert!(e.starts_with(&format!("{flag}: ")), "{e}");
+    }
+    let e = forces(&packing_of(100.0, &[]), &ForceParams::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("FILE: the packing has no particles"), "{e}");
+}
+
+#[test]
+fn a_friction_problem_past_the_solver_limit_is_refused_naming_it_and_frictionless_still_runs() {
+    // A square lattice of 360 × 360 touching disks: about 2.6 × 10⁵ contacts.
+    let (r, side) = (1.0, 360);
+    let disks: Vec<(f64, f64, f64)> = (0..side * side)
+        .map(|k| ((k % side) as f64 * 2.0 + r, (k / side) as f64 * 2.0 + r, r))
+        .collect();
+    let mut p = packing_of(side as f64 * 2.0, &disks);
+    p.box_spec.height = side as f64 * 2.0;
+    let e = forces(
+        &p,
+        &ForceParams {
+            friction: 0.5,
+            ..ForceParams::default()
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains(&format!(
+            "more than the {} contacts",
+            grainpack::statics::MAX_LP_CONTACTS
+        )),
+        "{e}"
+    );
+    assert!(frictionless(&p).summary.feasible);
+}
+
+fn rolling_packing(seed: u64) -> Packing {
+    let box_spec = BoxSpec::default();
+    let grading = Grading::preset("A").unwrap();
+    let source = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(seed), box_spec.width).unwrap();
+    deposit(
+        &mut RollingDeposition::default(),
+        box_spec,
+        source,
+        &StopRule::default(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn mu_star_of_rolling_packings_of_a_seeds_1_to_6_agrees_with_the_frictionless_split_and_is_admissible(
+) {
+    for seed in 1..=6 {
+        let p = rolling_packing(seed);
+        let split = frictionless(&p);
+        let f = least_friction(&p, None);
+        let what = format!("A seed {seed}: {}", f.summary.verdict);
+        assert!(f.summary.feasible, "{what}");
+        let lf = f.summary.least_friction.as_ref().unwrap();
+        // Route 2: the split needs no pull iff μ* = 0, when every split is the only one.
+        if split.summary.indeterminate.is_empty() {
+            assert_eq!(
+                split.summary.feasible,
+                lf.mu == 0.0,
+                "{what}; {}",
+                split.summary.verdict
+            );
+        } else if split.summary.feasible {
+            assert_eq!(lf.mu, 0.0, "{what}");
+        }
+        assert!(lf.mu - lf.lower <= LEAST_FRICTION_RESOLUTION, "{what}");
+        // The forces at μ* balance every disk inside the cones, checked here from the numbers.
+        assert_admissible(&p, &f, lf.mu, lf.mu);
+        // And at the lower end they would not: some contact is beyond its cone.
+        if lf.mu > 0.0 {
+            assert!(!lf.limit_contacts.is_empty(), "{what}");
+            let params = ForceParams {
+                friction: lf.lower,
+                ..ForceParams::default()
+            };
+            assert!(!forces(&p, &params).unwrap().summary.feasible, "{what}");
+        }
+    }
+}
