@@ -3,12 +3,20 @@
 
 use std::path::PathBuf;
 
-/// Everything that can go wrong in grainpack.
+/// Everything that can go wrong in grainpack. Match a cause by its variant; new variants may
+/// come.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
-    /// A command-line value is out of range or inconsistent: `--dx: must be positive, got -1`.
-    #[error("{flag}: {reason}")]
-    InvalidFlag { flag: &'static str, reason: String },
+    /// A parameter's value is out of range or inconsistent: `dx: must be positive, got -1`.
+    /// `parameter` is the name of the flag that sets it without its dashes (`dx`, `max-discards`)
+    /// or, for a parameter no flag sets, a description (`rigid-body parameter dt`); the command
+    /// line writes it as the flag ([`Error::flag_message`]).
+    #[error("{parameter}: {reason}")]
+    InvalidParameter {
+        parameter: &'static str,
+        reason: String,
+    },
 
     /// A grading (preset or file) is not usable.
     #[error("grading {source_name}: {field}: {reason}")]
@@ -44,6 +52,29 @@ pub enum Error {
         seed: String,
         numbers: u64,
         what: String,
+    },
+
+    /// A draw's drop point is outside the box it is deposited in: draws made for a wider box.
+    #[error("draw {draw}: the drop point {} mm is outside the box width [0, {}] (draws made for a box {} mm wide or more?)", num(*drop_x), num(*width), num(*drop_x))]
+    DrawOutsideBox {
+        draw: usize,
+        /// The drop point, mm.
+        drop_x: f64,
+        /// The box width, mm.
+        width: f64,
+    },
+
+    /// The disks a strategy kept cover more than the box up to H + ΔH: the strategy overlaps
+    /// them, and its runs would never reach H + ΔH to stop.
+    #[error("draw {draw}: the disks kept by {strategy} cover {} mm², more than the box's {} mm² up to H + ΔH: the strategy overlaps disks", num(*area), num(*box_area))]
+    Overfilled {
+        draw: usize,
+        /// The strategy's name.
+        strategy: &'static str,
+        /// The kept disks' total area, mm².
+        area: f64,
+        /// Width × (H + ΔH), mm².
+        box_area: f64,
     },
 
     /// A strategy could not place a disk; `draw` is filled in by the driver, which knows it.
@@ -109,10 +140,38 @@ fn field_prefix(field: &str) -> String {
 }
 
 impl Error {
-    /// Shorthand for [`Error::InvalidFlag`].
+    /// The parameter an [`Error::InvalidParameter`] is about (`width`, `max-discards`); `None`
+    /// for other errors.
+    ///
+    /// ```
+    /// use grainpack::prelude::*;
+    ///
+    /// let rule = StopRule { max_discards: 0, max_particles: None };
+    /// assert_eq!(rule.validate().unwrap_err().parameter(), Some("max-discards"));
+    /// ```
+    pub fn parameter(&self) -> Option<&'static str> {
+        match self {
+            Error::InvalidParameter { parameter, .. } => Some(parameter),
+            _ => None,
+        }
+    }
+
+    /// The message as the command line prints it: a parameter a flag sets written as that flag
+    /// (`--dx: must be …`); other errors as they display.
+    pub fn flag_message(&self) -> String {
+        match self {
+            Error::InvalidParameter { parameter, reason } if !parameter.contains(' ') => {
+                format!("--{parameter}: {reason}")
+            }
+            other => other.to_string(),
+        }
+    }
+
+    /// An [`Error::InvalidParameter`] about the parameter `flag` sets (`--dx`, or a description
+    /// for a parameter without a flag).
     pub fn flag(flag: &'static str, reason: impl Into<String>) -> Self {
-        Error::InvalidFlag {
-            flag,
+        Error::InvalidParameter {
+            parameter: flag.trim_start_matches("--"),
             reason: reason.into(),
         }
     }
@@ -142,7 +201,7 @@ impl Error {
     /// says `--tolerance` for `analyze --contact-tolerance`); other errors pass unchanged.
     pub fn for_flag(self, flag: &'static str) -> Self {
         match self {
-            Error::InvalidFlag { reason, .. } => Error::InvalidFlag { flag, reason },
+            Error::InvalidParameter { reason, .. } => Error::flag(flag, reason),
             other => other,
         }
     }

@@ -89,8 +89,8 @@ pub struct PhysicsCheckParams {
     /// right, then ε to the left, so that a disk balanced on a crest rolls off (module doc). Less
     /// than the threshold, which a neutral disk on the floor would otherwise pass.
     pub nudge: Mm,
-    /// All disks free at once (`dynamic`, default) or one at a time on the others held fixed
-    /// (`--pile fixed`).
+    /// One disk at a time on the others held fixed (`--pile fixed`, default: the paper's own
+    /// question) or all disks free at once (`dynamic`).
     pub pile: PileMode,
     /// The solver settings (time step, contact stiffness, damping, settle window).
     pub solver: RigidBodyParams,
@@ -103,7 +103,7 @@ impl Default for PhysicsCheckParams {
             threshold: 0.5,
             time_limit: 4.0,
             nudge: 0.03,
-            pile: PileMode::Dynamic,
+            pile: PileMode::Fixed,
             solver: RigidBodyParams::default(),
         }
     }
@@ -122,14 +122,8 @@ impl PhysicsCheckParams {
                 format!("must be a non-negative number, got {}", num(self.friction)),
             ));
         }
-        if !(self.threshold.is_finite() && self.threshold > 0.0) {
-            return Err(Error::flag(
-                "--threshold",
-                format!(
-                    "must be a positive number of mm, got {}",
-                    num(self.threshold)
-                ),
-            ));
+        if let Some(reason) = crate::error::length_problem(self.threshold, false) {
+            return Err(Error::flag("--threshold", reason));
         }
         if !(self.time_limit.is_finite()
             && self.time_limit > 0.0
@@ -193,7 +187,8 @@ impl Displacement {
     fn keep_larger(&mut self, p: &Particle, nudge: Mm, (x, y): (f64, f64)) {
         let (dx, dy) = (x - p.x, y - p.y);
         let distance = dx.hypot(dy);
-        if nudge == 0.0 || distance > self.distance {
+        // A run that ends nowhere (NaN) is kept: it is never dropped as "not farther".
+        if nudge == 0.0 || distance > self.distance || distance.is_nan() {
             *self = Displacement {
                 dx,
                 dy,
@@ -406,9 +401,10 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
             }
         }
     }
+    // A non-finite displacement (a run that blew up) is unstable, never silently fine.
     let moved: Vec<usize> = displacements
         .iter()
-        .filter(|d| d.distance > params.threshold)
+        .filter(|d| !(d.distance <= params.threshold))
         .map(|d| d.particle)
         .collect();
     let (jammed, moved): (Vec<usize>, Vec<usize>) =
