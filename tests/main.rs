@@ -17,3 +17,4 @@ mod library;
 mod middle_product;
 mod rigid_body;
 mod rolling;
+mod statics;
