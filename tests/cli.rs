@@ -970,7 +970,7 @@ fn compare_without_threads_takes_its_pool_size_from_rayon_num_threads_and_refuse
         assert_eq!(out.status.code(), Some(2), "{bad:?}");
         let err = stderr(&out);
         assert!(
-            err.starts_with("error: RAYON_NUM_THREADS: "),
+            err.starts_with("error: environment variable RAYON_NUM_THREADS: "),
             "{bad:?}: {err}"
         );
     }

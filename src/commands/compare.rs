@@ -69,8 +69,9 @@ fn threads_from_env() -> grainpack::error::Result<Option<usize>> {
     match value.to_str().and_then(|v| v.trim().parse::<u64>().ok()) {
         Some(0) => Ok(None),
         Some(n) if n <= crate::cli::MAX_THREADS => Ok(Some(n as usize)),
+        // A description with a space: written as is, not as a flag.
         _ => Err(Error::flag(
-            "RAYON_NUM_THREADS",
+            "environment variable RAYON_NUM_THREADS",
             format!(
                 "must be a thread count 0-{} (0: every core), got {:?}",
                 crate::cli::MAX_THREADS,
