@@ -11,7 +11,7 @@ use grainpack::packing::{BoxSpec, ContactTarget, Packing, Particle};
 use grainpack::validate::{check_geometry, holds_up, support_angles, unsupported_disks};
 use tempfile::TempDir;
 
-use crate::common::{envelope_packing, grainpack, stderr, stdout};
+use crate::common::{envelope_packing, fails_with, grainpack, stderr, stdout};
 
 /// A packing of `disks` in a box of `width` × `height`, drawn in order.
 fn packing_of(disks: &[Disk], width: f64, height: f64) -> Packing {
@@ -35,19 +35,6 @@ fn packing_of(disks: &[Disk], width: f64, height: f64) -> Packing {
         })
         .collect();
     p
-}
-
-/// Runs `args` in `dir`, expects exit 2 and one line containing `needle`; returns the line.
-fn fails_with(dir: &Path, args: &[&str], needle: &str) -> String {
-    let out = grainpack(dir, args);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{args:?} should exit 2: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err:?}");
-    assert!(
-        err.contains(needle),
-        "{args:?}: expected '{needle}' in {err:?}"
-    );
-    err
 }
 
 /// A 200 × 200 square lattice of touching 1 mm disks under one disk of radius `big`.

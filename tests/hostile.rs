@@ -3,31 +3,11 @@
 
 use std::fs;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
 use tempfile::TempDir;
 
-use crate::common::{grainpack, stderr, stdout};
-
-/// Runs `args` in `dir`, expects exit 2 and one line containing `needle`; returns the line.
-fn fails_with(dir: &Path, args: &[&str], needle: &str) -> String {
-    let out = grainpack(dir, args);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{args:?} should exit 2: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err:?}");
-    assert!(
-        err.contains(needle),
-        "{args:?}: expected '{needle}' in {err:?}"
-    );
-    assert!(!err.contains("panicked"), "{args:?}: {err}");
-    err
-}
-
-fn ok(dir: &Path, args: &[&str]) -> Output {
-    let out = grainpack(dir, args);
-    assert!(out.status.success(), "{args:?}: {}", stderr(&out));
-    out
-}
+use crate::common::{fails_with, grainpack, ok, stderr, stdout};
 
 /// A small envelope packing `a.json` in `dir`, returned as JSON for editing.
 fn packing_json(dir: &Path) -> serde_json::Value {

@@ -11,28 +11,9 @@ use std::process::{Child, Command, Output, Stdio};
 
 use tempfile::TempDir;
 
-use crate::common::{grainpack, stderr};
+use crate::common::{fails_with, ok, stderr};
 
 const BIN: &str = env!("CARGO_BIN_EXE_grainpack");
-
-fn ok(dir: &Path, args: &[&str]) -> Output {
-    let out = grainpack(dir, args);
-    assert!(out.status.success(), "{args:?}: {}", stderr(&out));
-    out
-}
-
-/// Runs `args` in `dir`, expects exit 2 and one line containing `needle`.
-fn fails_with(dir: &Path, args: &[&str], needle: &str) -> String {
-    let out = grainpack(dir, args);
-    let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{args:?} should exit 2: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err:?}");
-    assert!(
-        err.contains(needle),
-        "{args:?}: expected '{needle}' in {err:?}"
-    );
-    err
-}
 
 fn sample(count: &str, output: &str) -> Vec<String> {
     [

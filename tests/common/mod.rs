@@ -20,6 +20,28 @@ pub fn grainpack(dir: &Path, args: &[&str]) -> Output {
         .expect("the grainpack binary runs")
 }
 
+/// Runs `args` in `dir` and expects success; returns the output.
+pub fn ok(dir: &Path, args: &[&str]) -> Output {
+    let out = grainpack(dir, args);
+    assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+    out
+}
+
+/// Runs `args` in `dir`, expects exit 2 and one line containing `needle` (never a panic);
+/// returns the line.
+pub fn fails_with(dir: &Path, args: &[&str], needle: &str) -> String {
+    let out = grainpack(dir, args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{args:?} should exit 2: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err:?}");
+    assert!(
+        err.contains(needle),
+        "{args:?}: expected '{needle}' in {err:?}"
+    );
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    err
+}
+
 pub fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
