@@ -418,6 +418,22 @@ pub struct RenderArgs {
     /// Draw contacts (from the file, or detected with the default tolerance).
     #[arg(long)]
     pub contacts: bool,
+    /// Draw the force chains under self-weight (`forces`): line width ∝ normal force, pulls and
+    /// contacts at the friction limit marked, a legend with the force scale.
+    #[arg(long, conflicts_with = "contacts")]
+    pub forces: bool,
+    /// With --forces: Coulomb friction μ (0: the frictionless split).
+    #[arg(
+        long,
+        value_name = "MU",
+        default_value_t = 0.0,
+        allow_hyphen_values = true,
+        requires = "forces"
+    )]
+    pub friction: f64,
+    /// With --forces: the forces at μ*, the least friction at which the pile stands.
+    #[arg(long, requires = "forces", conflicts_with = "friction")]
+    pub least_friction: bool,
     /// Pixels per mm.
     #[arg(
         long,

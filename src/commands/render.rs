@@ -58,7 +58,17 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         )),
         ..RenderOptions::default()
     };
-    let svg = packing_svg(&packing, &options);
+    let svg = if args.forces {
+        let params = grainpack::statics::ForceParams {
+            friction: args.friction,
+            least_friction: args.least_friction,
+            ..Default::default()
+        };
+        let forces = grainpack::statics::forces(&packing, &params)?;
+        grainpack::render::forces_svg(&packing, &forces, &options)
+    } else {
+        packing_svg(&packing, &options)
+    };
     super::write_outputs(&[("--output", &output, svg.as_bytes())])?;
     Ok(ExitCode::SUCCESS)
 }

@@ -1,11 +1,13 @@
 //! Pictures of packings, like the paper's Figs. 5–13: the box, the H line, the disks and,
 //! optionally, their contacts.
 
+mod forces_svg;
 mod packing_svg;
 
+pub use forces_svg::forces_svg;
 pub use packing_svg::{
-    fill_for, legend_panel, packing_panel, packing_svg, panels_svg, radius_range, LegendItem,
-    Panel, RenderOptions,
+    fill_for, legend_panel, packing_panel, packing_panel_frame, packing_svg, panels_svg,
+    radius_range, LegendItem, Panel, RenderOptions,
 };
 
 /// `1 particle`, `39 particles`: the count in a picture's caption.

@@ -113,35 +113,40 @@ pub struct Panel {
     pub height: f64,
 }
 
+/// Where a panel puts the packing's millimetres, px (for drawings over [`packing_panel`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Frame {
+    pub margin: f64,
+    pub title_h: f64,
+    /// The highest y drawn, mm.
+    pub top: Mm,
+    /// px per mm.
+    pub scale: f64,
+}
+
+impl Frame {
+    pub fn px(&self, x: Mm) -> f64 {
+        self.margin + x * self.scale
+    }
+    pub fn py(&self, y: Mm) -> f64 {
+        self.title_h + self.margin + (self.top - y) * self.scale
+    }
+}
+
 /// The packing drawn as a [`Panel`].
 pub fn packing_panel(packing: &Packing, options: &RenderOptions) -> Panel {
     let b = &packing.box_spec;
     let s = options.scale;
-    let margin = 20.0;
     let title_lines: Vec<&str> = options
         .title
         .as_deref()
         .map_or(Vec::new(), |t| t.lines().collect());
-    let title_h = if title_lines.is_empty() {
-        0.0
-    } else {
-        6.0 + 18.0 * title_lines.len() as f64
-    };
     // Room above the box for whatever reaches past it: disks, outlines, drop-point marks.
-    let top = packing
-        .particles
-        .iter()
-        .map(|p| p.y + p.r)
-        .chain(options.outlines.iter().map(|(d, _)| d.y + d.r))
-        .fold(b.ceiling(), f64::max)
-        + if options.drop_points.is_empty() {
-            0.0
-        } else {
-            14.0 / s
-        };
+    let frame = packing_panel_frame(packing, options);
+    let (margin, title_h, top) = (frame.margin, frame.title_h, frame.top);
     let (w, h) = (b.width * s + 2.0 * margin, top * s + 2.0 * margin + title_h);
-    let px = |x: f64| margin + x * s;
-    let py = |y: f64| title_h + margin + (top - y) * s;
+    let px = |x: f64| frame.px(x);
+    let py = |y: f64| frame.py(y);
     let mut svg = String::new();
     let _ = writeln!(
         svg,
@@ -257,6 +262,34 @@ pub fn packing_panel(packing: &Packing, options: &RenderOptions) -> Panel {
         body: svg,
         width: w,
         height: h,
+    }
+}
+
+/// The [`Frame`] of [`packing_panel`] for `packing` and `options`.
+pub fn packing_panel_frame(packing: &Packing, options: &RenderOptions) -> Frame {
+    let s = options.scale;
+    let lines = options.title.as_deref().map_or(0, |t| t.lines().count());
+    let title_h = if lines == 0 {
+        0.0
+    } else {
+        6.0 + 18.0 * lines as f64
+    };
+    let top = packing
+        .particles
+        .iter()
+        .map(|p| p.y + p.r)
+        .chain(options.outlines.iter().map(|(d, _)| d.y + d.r))
+        .fold(packing.box_spec.ceiling(), f64::max)
+        + if options.drop_points.is_empty() {
+            0.0
+        } else {
+            14.0 / s
+        };
+    Frame {
+        margin: 20.0,
+        title_h,
+        top,
+        scale: s,
     }
 }
 

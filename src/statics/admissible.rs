@@ -71,8 +71,9 @@ pub const MAX_LP_CONTACTS: usize = 250_000;
 /// The most interior-point iterations per solve (they usually take 15–40).
 pub const MAX_SOLVER_ITERATIONS: u32 = 200;
 
-/// The longest one solve may take, s.
-pub const SOLVER_TIME_LIMIT: f64 = 60.0;
+/// The longest one solve may take, s of wall time (clarabel's clock): a 10⁴-disk solve takes
+/// about 1 s of CPU, but a shared machine can stretch wall time sevenfold.
+pub const SOLVER_TIME_LIMIT: f64 = 120.0;
 
 /// How far, relative to the mean weight, a returned force set may miss an equation or the
 /// friction cone and still count as admissible.

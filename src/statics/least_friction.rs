@@ -2,9 +2,14 @@
 //! μ (a force set admissible at μ is admissible at every larger μ), so the feasible μ form an
 //! interval [μ*, ∞) and halving a bracket finds its end.
 
+use std::time::Instant;
+
 use super::admissible::{solve, Bound, Outcome};
 use super::network::Network;
-use crate::error::Result;
+use crate::error::{Error, Result};
+
+/// The longest the whole search may take, s of wall time (about 14 solves).
+pub const LEAST_FRICTION_TIME_LIMIT: f64 = 600.0;
 
 /// The resolution of μ*: the bracket [infeasible, feasible] ends narrower than this.
 pub const LEAST_FRICTION_RESOLUTION: f64 = 1e-3;
@@ -62,7 +67,13 @@ pub(crate) fn least_friction(network: &Network, wall: Option<f64>) -> Result<Sea
             }
         }
     };
+    let start = Instant::now();
     while hi - lo > LEAST_FRICTION_RESOLUTION {
+        if start.elapsed().as_secs_f64() > LEAST_FRICTION_TIME_LIMIT {
+            return Err(Error::Statics(format!(
+                "the least-friction search passed its time limit of {LEAST_FRICTION_TIME_LIMIT} s with μ* in [{lo:.4}, {hi:.4}]"
+            )));
+        }
         let mid = 0.5 * (lo + hi);
         match solve(network, bound(mid))? {
             Outcome::Admissible { normal, tangential } => {

@@ -29,7 +29,9 @@ mod split;
 pub use admissible::{
     MAX_LP_CONTACTS, MAX_SOLVER_ITERATIONS, RESIDUAL_TOLERANCE, SOLVER_TIME_LIMIT,
 };
-pub use least_friction::{LEAST_FRICTION_RESOLUTION, MAX_LEAST_FRICTION};
+pub use least_friction::{
+    LEAST_FRICTION_RESOLUTION, LEAST_FRICTION_TIME_LIMIT, MAX_LEAST_FRICTION,
+};
 pub use split::SplitKind;
 
 use serde::Serialize;

@@ -111,3 +111,42 @@ fn forces_refuses_bad_flags_with_exit_2_naming_the_flag_and_writes_nothing() {
         stderr(&out)
     );
 }
+
+#[test]
+fn render_forces_draws_pulls_in_red_limit_contacts_in_orange_and_a_force_scale() {
+    let dir = TempDir::new().unwrap();
+    pyramid_file(&dir);
+    let out = grainpack(dir.path(), &["render", "p.json", "--forces", "-o", "s.svg"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let svg = fs::read_to_string(dir.path().join("s.svg")).unwrap();
+    assert!(svg.contains("normal force, N/m"));
+    // The frictionless pyramid pulls its second floor disk in: one red line.
+    assert_eq!(
+        svg.matches(r##"stroke="#d22" stroke-width"##).count(),
+        1 + 1,
+        "{svg}"
+    );
+    let out = grainpack(
+        dir.path(),
+        &[
+            "render",
+            "p.json",
+            "--forces",
+            "--least-friction",
+            "-o",
+            "l.svg",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let svg = fs::read_to_string(dir.path().join("l.svg")).unwrap();
+    assert!(
+        svg.contains(r##"stroke="#f80" stroke-width="8.00""##)
+            || svg.contains(r##"stroke="#f80""##)
+    );
+    assert!(svg.contains("μ = 0.268"), "{svg}");
+    assert_eq!(
+        svg.matches(r##"stroke="#d22" stroke-width"##).count(),
+        1,
+        "only the legend's"
+    );
+}

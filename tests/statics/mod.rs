@@ -486,13 +486,13 @@ fn bad_friction_density_tolerance_and_an_empty_packing_are_refused_naming_the_fl
         ),
     ];
     for (params, flag) in cases {
-        let e = forces(&p, &params).unwrap_err().to_string();
+        let e = forces(&p, &params).unwrap_err().flag_message();
         assert!(e.starts_with(&format!("{flag}: ")), "{e}");
     }
     let e = forces(&packing_of(100.0, &[]), &ForceParams::default())
         .unwrap_err()
-        .to_string();
-    assert!(e.starts_with("FILE: the packing has no particles"), "{e}");
+        .flag_message();
+    assert!(e.contains("the packing has no particles"), "{e}");
 }
 
 #[test]
