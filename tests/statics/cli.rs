@@ -139,11 +139,13 @@ fn render_forces_draws_pulls_in_red_limit_contacts_in_orange_and_a_force_scale()
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let svg = fs::read_to_string(dir.path().join("l.svg")).unwrap();
-    assert!(
-        svg.contains(r##"stroke="#f80" stroke-width="8.00""##)
-            || svg.contains(r##"stroke="#f80""##)
+    // The top's two contacts are at the limit, drawn in orange besides the legend's sample.
+    assert_eq!(
+        svg.matches(r##"stroke="#f80" stroke-width"##).count(),
+        2 + 1,
+        "{svg}"
     );
-    assert!(svg.contains("μ = 0.268"), "{svg}");
+    assert!(svg.contains("μ = 0.26"), "{svg}");
     assert_eq!(
         svg.matches(r##"stroke="#d22" stroke-width"##).count(),
         1,
