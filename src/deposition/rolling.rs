@@ -61,7 +61,7 @@
 //!   three dimensions, Nature 239, 504–507 (the method).
 //! - K. Topic, T. Pöschel (2016), Dense packing of spheres by sequential deposition (SALTED),
 //!   J. Comput. Phys. 308, 421–437 (event-driven, gather-every-contact decisions).
-//! - `shared/ROLLING.md` (design notes and how a published implementation fails).
+//! - `docs/rolling.md` (design notes and how a published implementation fails).
 
 use serde::{Deserialize, Serialize};
 
@@ -71,7 +71,7 @@ use crate::geometry::Disk;
 use crate::Mm;
 
 /// The side an unstable balance (one support straight below) rolls off to when both are free.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RollOff {
     /// Towards +x (the default, like the envelope's walk when both neighbours are equal).
@@ -140,6 +140,16 @@ impl RollingParams {
 }
 
 /// Exact frictionless deposition (`--method rolling`).
+///
+/// ```
+/// use grainpack::prelude::*;
+///
+/// let draws = DrawSource::new(Grading::preset("A").unwrap(), RngKind::Pcg, Seed::Pcg(1), 250.0)?;
+/// let mut rolling = RollingDeposition::new(RollingParams::default())?;
+/// let packing = deposit(&mut rolling, BoxSpec::default(), draws, &StopRule::default())?;
+/// assert!(packing.unsettled.is_empty() && check_geometry(&packing, 1e-9).passes());
+/// # Ok::<(), grainpack::Error>(())
+/// ```
 #[derive(Clone, Debug, Default)]
 pub struct RollingDeposition {
     pub params: RollingParams,
