@@ -492,8 +492,8 @@ fn bad_friction_density_tolerance_and_an_empty_packing_are_refused_naming_the_fl
     }
     let e = forces(&packing_of(100.0, &[]), &ForceParams::default())
         .unwrap_err()
-        .to_string();
-    assert!(e.starts_with("FILE: the packing has no particles"), "{e}");
+        .flag_message();
+    assert!(e.contains("the packing has no particles"), "{e}");
 }
 
 #[test]
