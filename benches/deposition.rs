@@ -1,6 +1,6 @@
 //! Cost per disk of the rapier strategy as the pile grows (`cargo bench --bench deposition`).
 //!
-//! Issue 3 asks that placing one disk cost no more with 5,000 disks deposited than with none
+//! Placing one disk should cost no more with 5,000 disks deposited than with none
 //! ("model no more than a scene needs"): each disk falls in a local world holding only the
 //! settled disks near it, as parentless colliders outside the solver's active set, and only the
 //! falling disk is simulated. This deposits 5,500 disks of

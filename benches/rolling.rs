@@ -5,7 +5,7 @@
 //! 1.80× at 10⁶ (2.57 → 1.43 µs per disk of CPU), 10⁶ against 10⁵ 1.03×; the rests are those of
 //! 3e2ea81 within 1e-9 mm on the paper's presets (a test against a recorded fixture).
 //!
-//! Issue 9's figures, measured rather than asserted (timings do not belong in tests):
+//! The figures, measured rather than asserted (timings do not belong in tests):
 //! 1. speed in a wide box (20,000 disks of grading A in a box 10,000 mm wide), disks per second on
 //!    one core, and the cost of the last 10 % of the disks against the first 10 %;
 //! 2. over many seeds of every preset in the paper's box and in wide boxes: the largest overlap,

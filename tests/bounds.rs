@@ -1,6 +1,5 @@
-//! Work bounded by what it needs (issue 14, causes 7, 8, 11 and 16–21; issue 15 item 6): the
-//! neighbour search whatever the sizes, typed and bounded inputs, limits checked before the
-//! work, numbers printed in full nowhere.
+//! Work bounded by what it needs: the neighbour search whatever the sizes, typed and bounded
+//! inputs, limits checked before the work, numbers printed in full nowhere.
 
 use std::fs;
 use std::path::Path;

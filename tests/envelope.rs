@@ -288,8 +288,8 @@ fn the_fast_walk_writes_the_same_packing_file_byte_for_byte_as_the_full_scan_spe
     assert_eq!(compared, 100);
 }
 
-/// Issue 14, cause 9: the index took its column width from the first disk, so a 0.001 mm first
-/// draw before disks of 20 mm made every query read some 20,000 columns. The work of a query, in
+/// The index once took its column width from the first disk, so a 0.001 mm first draw before
+/// disks of 20 mm made every query read some 20,000 columns. The work of a query, in
 /// columns read, is now what it is without the tiny disk, and the line is still the full scan's.
 #[test]
 fn a_tiny_first_disk_does_not_make_every_later_query_read_thousands_of_columns() {

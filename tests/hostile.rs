@@ -1,4 +1,4 @@
-//! Hostile input and faults (issue 8): no panic, no memory blow-up, no input or device destroyed.
+//! Hostile input and faults: no panic, no memory blow-up, no input or device destroyed.
 //! One test per class of defect; each names what it guards.
 
 use std::fs;

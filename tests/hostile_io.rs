@@ -1,4 +1,4 @@
-//! Hostile input, round 2 (issue 14), outputs and streams: no file lost through links, hard
+//! Hostile input: outputs and streams: no file lost through links, hard
 //! links, planted temporary names or full disks; no panic on a closed stderr; signals handled by
 //! the program from its start, not by the library.
 
