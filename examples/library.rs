@@ -78,6 +78,7 @@ fn main() -> Result<()> {
         Err(Error::InvalidParameter {
             parameter: "dx",
             reason,
+            ..
         }) => println!("refused: the grid spacing {reason}"),
         Err(e) => panic!("refused for another cause: {e}"),
         Ok(_) => panic!("a negative grid spacing was accepted"),

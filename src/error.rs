@@ -16,6 +16,8 @@ pub enum Error {
     InvalidParameter {
         parameter: &'static str,
         reason: String,
+        /// Whether a flag `--{parameter}` sets it (made by [`Error::flag`] from a `--` name).
+        by_flag: bool,
     },
 
     /// A grading (preset or file) is not usable.
@@ -156,9 +158,11 @@ impl Error {
     /// (`--dx: must be …`); other errors as they display.
     pub fn flag_message(&self) -> String {
         match self {
-            Error::InvalidParameter { parameter, reason } if !parameter.contains(' ') => {
-                format!("--{parameter}: {reason}")
-            }
+            Error::InvalidParameter {
+                parameter,
+                reason,
+                by_flag: true,
+            } => format!("--{parameter}: {reason}"),
             other => other.to_string(),
         }
     }
@@ -167,8 +171,9 @@ impl Error {
     /// for a parameter without a flag).
     pub fn flag(flag: &'static str, reason: impl Into<String>) -> Self {
         Error::InvalidParameter {
-            parameter: flag.trim_start_matches("--"),
+            parameter: flag.strip_prefix("--").unwrap_or(flag),
             reason: reason.into(),
+            by_flag: flag.starts_with("--"),
         }
     }
 

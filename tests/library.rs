@@ -241,7 +241,9 @@ fn a_bad_parameter_is_matched_by_its_name_and_the_command_line_names_its_flag() 
         .err()
         .expect("refused");
     match &err {
-        Error::InvalidParameter { parameter, reason } => {
+        Error::InvalidParameter {
+            parameter, reason, ..
+        } => {
             assert_eq!(*parameter, "dx");
             assert_eq!(reason, "must be a positive number of mm, got -1");
         }
@@ -250,6 +252,13 @@ fn a_bad_parameter_is_matched_by_its_name_and_the_command_line_names_its_flag() 
     assert_eq!(
         err.to_string(),
         "dx: must be a positive number of mm, got -1"
+    );
+    // A name that is not a flag stays as it is spelt.
+    let not_a_flag = Error::flag("RAYON_NUM_THREADS", "must be a count");
+    assert_eq!(not_a_flag.parameter(), Some("RAYON_NUM_THREADS"));
+    assert_eq!(
+        not_a_flag.flag_message(),
+        "RAYON_NUM_THREADS: must be a count"
     );
     let dir = tempfile::tempdir().unwrap();
     let out = grainpack(
