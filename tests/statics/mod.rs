@@ -486,7 +486,8 @@ fn bad_friction_density_tolerance_and_an_empty_packing_are_refused_naming_the_fl
         ),
     ];
     for (params, flag) in cases {
-        let e = forces(&p, &params).unwrap_err().to_string();
+        // The library names the parameter; `flag_message` is what the command line prints.
+        let e = forces(&p, &params).unwrap_err().flag_message();
         assert!(e.starts_with(&format!("{flag}: ")), "{e}");
     }
     let e = forces(&packing_of(100.0, &[]), &ForceParams::default())
