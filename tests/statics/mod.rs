@@ -486,7 +486,7 @@ fn bad_friction_density_tolerance_and_an_empty_packing_are_refused_naming_the_fl
         ),
     ];
     for (params, flag) in cases {
-        // The library names the parameter; the CLI writes it as its flag.
+        // The library names the parameter; `flag_message` is what the command line prints.
         let e = forces(&p, &params).unwrap_err().flag_message();
         assert!(e.starts_with(&format!("{flag}: ")), "{e}");
     }
