@@ -294,8 +294,9 @@ pub struct CheckArgs {
         allow_hyphen_values = true
     )]
     pub tolerance: f64,
-    /// Check physical stability instead: every disk dynamic under gravity (rapier2d) until rest
-    /// or --time-limit; disks that move more than --threshold are unstable (exit 1).
+    /// Check physical stability instead: disks freed under gravity (rapier2d), by default each
+    /// alone with the others held fixed (see --pile), until rest or --time-limit; disks that move
+    /// more than --threshold are unstable (exit 1).
     #[arg(long)]
     pub physics: bool,
     /// Friction coefficient of every pair (--physics).

@@ -96,10 +96,17 @@ impl Grading {
         }
         let path = Path::new(spec);
         if !path.exists() {
+            // The tip clap gives a near-miss `--method`, for the presets' case.
+            let tip = PRESETS
+                .iter()
+                .find(|p| p.eq_ignore_ascii_case(spec))
+                .map_or(String::new(), |p| {
+                    format!(" (tip: a similar value exists: '{p}')")
+                });
             return Err(Error::flag(
                 "--grading",
                 format!(
-                    "'{spec}' is neither a preset ({}) nor an existing file",
+                    "'{spec}' is neither a preset ({}) nor an existing file{tip}",
                     PRESETS.join(", ")
                 ),
             ));

@@ -350,7 +350,8 @@ fn render_draws_the_contacts_analyze_and_contacts_count() {
             .count()
     };
     assert!(contacts > 60, "{contacts}");
-    assert_eq!(lines("c.svg") - lines("plain.svg"), contacts);
+    // And the contact line's legend entry.
+    assert_eq!(lines("c.svg") - lines("plain.svg"), contacts + 1);
 }
 
 #[test]

@@ -212,7 +212,11 @@ fn render_writes_an_svg_with_one_circle_per_disk() {
     let svg = fs::read_to_string(dir.path().join("a.svg")).unwrap();
     let packing = read_packing(&dir.path().join("a.json")).unwrap();
     assert!(svg.starts_with("<svg"));
-    assert_eq!(svg.matches("<circle").count(), packing.particles.len());
+    // Each disk's circle carries its tooltip; the legend's swatches and rings do not.
+    assert_eq!(
+        svg.matches("<title>particle ").count(),
+        packing.particles.len()
+    );
     assert!(
         svg.matches("<line").count() > packing.particles.len(),
         "the H line and contacts"

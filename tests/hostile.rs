@@ -554,7 +554,9 @@ fn a_pack_run_shows_its_progress_on_a_terminal() {
     };
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(stdout(&out).contains("packing"), "{:?}", stdout(&out));
-    assert!(stdout(&out).contains("trials"), "{:?}", stdout(&out));
+    // It counts disks, all 20 of them.
+    assert!(stdout(&out).contains("20 disks"), "{:?}", stdout(&out));
+    assert!(!stdout(&out).contains("tasks"), "{:?}", stdout(&out));
 }
 
 #[test]

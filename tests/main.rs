@@ -15,5 +15,6 @@ mod hostile;
 mod hostile_io;
 mod library;
 mod middle_product;
+mod reader;
 mod rigid_body;
 mod rolling;

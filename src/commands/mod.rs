@@ -81,8 +81,15 @@ pub fn open_draws(args: &DrawArgs, width: Option<Mm>) -> Result<(DrawInput, Mm)>
         return Ok((input, width));
     }
     let width = width.unwrap_or(250.0);
+    // Name the flag that is missing, not the one given.
     let (grading, seed) = match (&args.grading, &args.seed) {
         (Some(g), Some(s)) => (g, s),
+        (Some(_), None) => {
+            return Err(Error::flag(
+                "--seed",
+                "--grading needs a seed (N for --rng pcg, X0,X1 for --rng konishi)",
+            ))
+        }
         _ => {
             return Err(Error::flag(
                 "--grading",

@@ -63,13 +63,15 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
         max_discards,
         max_particles: args.box_args.max_particles,
     };
-    // Long runs (a tall box, tiny disks) show how far they are on a terminal; --max-particles
-    // bounds them.
-    let progress = std::sync::Arc::new(Progress::on_terminal());
-    progress.start_open("packing", "trials");
-    let ticker = progress.clone();
-    let draws = input.draws.inspect(move |_| ticker.tick());
-    let packing = deposit(strategy.as_mut(), box_spec, draws, &stop_rule);
+    // Long runs (a tall box, tiny disks) show how far they are: a count of the disks kept (of
+    // --max-particles when given) on a terminal, a heartbeat line off one.
+    let progress = Progress::on_terminal();
+    progress.start_counting("packing", args.box_args.max_particles, "disks");
+    let mut counted = Counted {
+        strategy: strategy.as_mut(),
+        progress: &progress,
+    };
+    let packing = deposit(&mut counted, box_spec, input.draws, &stop_rule);
     progress.finish();
     let mut packing = packing?;
     if let Some(run) = packing.run.as_mut() {
@@ -106,6 +108,13 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
         ),
         _ => None,
     };
+    if output == Output::Stdout {
+        use std::io::IsTerminal;
+        grainpack::io::check_terminal_output(
+            packing.particles.len(),
+            std::io::stdout().is_terminal(),
+        )?;
+    }
     let format = args.format;
     let write = |w: &mut dyn std::io::Write| match format {
         PackingFormat::Json => write_packing_json(&packing, w),
@@ -121,6 +130,39 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     };
     super::write_contents(&[("--output", &output, Content::Streamed(&write))])?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// A strategy that ticks `progress` for every disk it keeps, so that the count is of disks (not
+/// of trials, which include the discarded ones) and meets `--max-particles`.
+struct Counted<'a> {
+    strategy: &'a mut (dyn Deposition + Send),
+    progress: &'a Progress,
+}
+
+impl Deposition for Counted<'_> {
+    fn name(&self) -> &'static str {
+        self.strategy.name()
+    }
+
+    fn settle(
+        &mut self,
+        pile: &grainpack::deposition::Pile,
+        r: Mm,
+        drop_x: Mm,
+    ) -> grainpack::error::Result<grainpack::deposition::Rest> {
+        self.strategy.settle(pile, r, drop_x)
+    }
+
+    fn commit(&mut self, kept: bool, pile: &mut grainpack::deposition::Pile) {
+        self.strategy.commit(kept, pile);
+        if kept {
+            self.progress.tick();
+        }
+    }
+
+    fn parameters(&self) -> serde_json::Value {
+        self.strategy.parameters()
+    }
 }
 
 /// Checks that `--dx` gives at most [`grainpack::deposition::MAX_GRID_POINTS`] across a box of

@@ -4,12 +4,20 @@ use std::process::ExitCode;
 
 use grainpack::error::{num, Error};
 use grainpack::io::{read_packing, Output};
-use grainpack::render::{packing_svg, particle_count, RenderOptions};
+use grainpack::packing::Packing;
+use grainpack::render::{
+    diameters_present, legend_panel, packing_panel, panels_svg, particle_count, scale_bar_mm,
+    LegendItem, RenderOptions,
+};
 
 use crate::cli::RenderArgs;
 
 /// The largest `--scale`, px/mm: beyond it a 250 mm box is a picture of more than 250,000 px.
 pub const MAX_SCALE: f64 = 1000.0;
+
+/// The ring around a disk its earlier disks and the box cannot hold up (a lid, Fig. 14): a
+/// magenta no strategy's colour or the size shading uses.
+const UNSUPPORTED_RING: &str = "#d6007c";
 
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let output = Output::File(args.output.clone());
@@ -48,17 +56,96 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
                 .map_err(|e| e.for_flag("--contacts"))?,
         );
     }
+    // The lid count `check` and the report make: against the disks before each disk, which only
+    // holds where those stayed put (not in a moving pile).
+    let unsupported = (!moves_pile(&packing)).then(|| {
+        grainpack::validate::unsupported_disks(
+            &packing,
+            grainpack::analysis::default_contact_tolerance(&packing),
+        )
+    });
+    let (diameters, size_range) = diameters_present(&[&packing]);
     let options = RenderOptions {
         contacts: args.contacts,
         scale: args.scale,
-        title: Some(format!(
-            "{} ({})",
-            args.file.display(),
-            particle_count(packing.particles.len())
-        )),
+        title: Some(title(&args.file, &packing, unsupported.as_deref())),
+        outlines: unsupported
+            .iter()
+            .flatten()
+            .map(|u| (packing.particles[u.particle].disk(), UNSUPPORTED_RING))
+            .collect(),
+        size_range: Some(size_range),
         ..RenderOptions::default()
     };
-    let svg = packing_svg(&packing, &options);
+    let picture = packing_panel(&packing, &options);
+    let mut key = vec![
+        LegendItem::ScaleBar(scale_bar_mm(packing.box_spec.width)),
+        LegendItem::Sizes(diameters, size_range),
+        LegendItem::Line(
+            "#c03",
+            "6 4",
+            "H, the box height; the walls reach H + ΔH".into(),
+        ),
+    ];
+    if args.contacts {
+        key.push(LegendItem::Line(
+            "#036",
+            "",
+            "contact: line between the centres (or to the wall) of touching disks".into(),
+        ));
+    }
+    if unsupported.is_some() {
+        key.push(LegendItem::Ring(
+            UNSUPPORTED_RING,
+            "unsupported (a lid): the disks before it and the box cannot hold it up".into(),
+        ));
+    }
+    let legend = legend_panel(&key, picture.width, args.scale);
+    let svg = panels_svg(&[picture, legend], 1);
     super::write_outputs(&[("--output", &output, svg.as_bytes())])?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// Whether the packing's pile moved as disks arrived (rapier's dynamic pile), so that its disks
+/// are no longer where the disks before them held them.
+fn moves_pile(packing: &Packing) -> bool {
+    packing
+        .run
+        .as_ref()
+        .and_then(|r| r.parameters.get("pile"))
+        .and_then(|p| p.as_str())
+        == Some("dynamic")
+}
+
+/// The picture's caption: the file, the count, and how it was made — method, grading, seed —
+/// as far as the file records it; then the lid count, or why there is none.
+fn title(
+    file: &std::path::Path,
+    packing: &Packing,
+    unsupported: Option<&[grainpack::validate::Unsupported]>,
+) -> String {
+    let mut made = vec![packing.method.clone()];
+    if let Some(run) = &packing.run {
+        if let Some(pile) = run.parameters.get("pile").and_then(|p| p.as_str()) {
+            made[0] = format!("{} ({pile} pile)", packing.method);
+        }
+        match (&run.draws, &run.draws_file) {
+            (Some(o), _) => {
+                made.push(format!("grading {}", o.grading.name));
+                made.push(format!("seed {} ({:?})", o.seed, o.rng).to_lowercase());
+            }
+            (None, Some(f)) => made.push(format!("draws {f}")),
+            (None, None) => {}
+        }
+    }
+    let lids = match unsupported {
+        Some(u) => format!("{} unsupported, ringed", u.len()),
+        None => "no lid count: the pile moved".to_string(),
+    };
+    format!(
+        "{} ({}; {lids})\n{}",
+        file.display(),
+        particle_count(packing.particles.len()),
+        made.join(", ")
+    )
 }

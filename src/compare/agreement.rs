@@ -68,11 +68,13 @@ impl Disagreement {
         Disagreement::DifferentValley,
     ];
 
+    /// The class as the report and its gallery name it, phrased so that a reader can guess the
+    /// cause (the JSON keeps the kebab-case key).
     pub fn label(self) -> &'static str {
         match self {
             Disagreement::Lid => "lid (under an overhang, Fig. 14)",
             Disagreement::UnstableBalance => "unstable balance",
-            Disagreement::Grid => "grid",
+            Disagreement::Grid => "grid snap (crest tie or same valley)",
             Disagreement::SoftContact => "soft contact",
             Disagreement::DifferentValley => "different valley",
         }

@@ -31,6 +31,20 @@ pub enum ProgressMode {
     Bars,
     /// Plain lines: phase start, heartbeat, phase end with its duration.
     Lines,
+    /// The heartbeat lines only: a short run prints nothing, a long one shows it is alive
+    /// (`pack` off a terminal, whose stderr scripts read).
+    Heartbeat,
+}
+
+impl ProgressMode {
+    /// Bars on a terminal, else the heartbeat alone (see [`Progress::on_terminal`]).
+    pub fn quiet_unless_terminal(is_terminal: bool) -> ProgressMode {
+        if is_terminal {
+            ProgressMode::Bars
+        } else {
+            ProgressMode::Heartbeat
+        }
+    }
 }
 
 /// Wall-clock cost of one phase of a run.
@@ -46,6 +60,8 @@ pub struct PhaseTiming {
 struct Phase {
     name: String,
     total: usize,
+    /// What a tick counts (tasks, disks…).
+    unit: String,
     done: Arc<AtomicUsize>,
     start: Instant,
     bar: Option<ProgressBar>,
@@ -83,15 +99,18 @@ impl Progress {
         })
     }
 
-    /// Bars when standard error is a terminal, nothing otherwise (`pack`, whose stderr scripts
-    /// read).
+    /// Bars when standard error is a terminal, otherwise only the heartbeat lines of a long
+    /// phase (`pack`, whose stderr scripts read).
     pub fn on_terminal() -> Self {
         use std::io::IsTerminal;
-        Self::new(if std::io::stderr().is_terminal() {
-            ProgressMode::Bars
-        } else {
-            ProgressMode::Hidden
-        })
+        Self::new(ProgressMode::quiet_unless_terminal(
+            std::io::stderr().is_terminal(),
+        ))
+    }
+
+    /// How it shows progress.
+    pub fn mode(&self) -> ProgressMode {
+        self.mode
     }
 
     /// Prints nothing; still records the phases' durations.
@@ -115,6 +134,11 @@ impl Progress {
         self.begin(phase, None, unit);
     }
 
+    /// Starts a phase counting `unit`, of `total` of them when known.
+    pub fn start_counting(&self, phase: &str, total: Option<usize>, unit: &str) {
+        self.begin(phase, total, unit);
+    }
+
     fn begin(&self, phase: &str, length: Option<usize>, unit: &str) {
         self.finish();
         let total = length.unwrap_or(0);
@@ -125,7 +149,9 @@ impl Progress {
                 ProgressDrawTarget::stderr(),
             );
             let template = match length {
-                Some(_) => "{prefix:>10} [{bar:40}] {pos}/{len} {elapsed}".to_string(),
+                Some(_) => {
+                    format!("{{prefix:>10}} [{{bar:40}}] {{pos}}/{{len}} {unit} {{elapsed}}")
+                }
                 None => format!("{{prefix:>10}} {{pos}} {unit} {{elapsed}}"),
             };
             bar.set_style(
@@ -138,11 +164,13 @@ impl Progress {
             bar.enable_steady_tick(Duration::from_millis(250));
             bar
         });
-        let heartbeat = (self.mode == ProgressMode::Lines).then(|| {
+        let beats = matches!(self.mode, ProgressMode::Lines | ProgressMode::Heartbeat);
+        let heartbeat = beats.then(|| {
             let of_total = length.map_or(String::new(), |n| format!("/{n}"));
-            match length {
-                Some(n) => say!("grainpack: {phase}: started ({n} {unit})"),
-                None => say!("grainpack: {phase}: started"),
+            match (self.mode, length) {
+                (ProgressMode::Heartbeat, _) => {}
+                (_, Some(n)) => say!("grainpack: {phase}: started ({n} {unit})"),
+                (_, None) => say!("grainpack: {phase}: started"),
             }
             let (stop, wait) = mpsc::channel::<()>();
             let (name, done, every, start, unit) = (
@@ -166,6 +194,7 @@ impl Progress {
         *self.current.lock().expect("progress lock") = Some(Phase {
             name: phase.to_string(),
             total,
+            unit: unit.to_string(),
             done,
             start: Instant::now(),
             bar,
@@ -196,11 +225,12 @@ impl Progress {
         if let Some(bar) = phase.bar {
             bar.finish_and_clear();
         }
-        if self.mode != ProgressMode::Hidden {
+        if matches!(self.mode, ProgressMode::Bars | ProgressMode::Lines) {
             say!(
-                "grainpack: {}: done, {} tasks in {seconds:.1} s",
+                "grainpack: {}: done, {} {} in {seconds:.1} s",
                 phase.name,
-                phase.done.load(Ordering::Relaxed)
+                phase.done.load(Ordering::Relaxed),
+                phase.unit
             );
         }
         self.done.lock().expect("progress lock").push(PhaseTiming {

@@ -17,6 +17,7 @@ mod packing_csv;
 mod packing_json;
 mod packing_lammps;
 mod packing_vtk;
+mod terminal;
 
 pub use contacts_csv::{contacts_to_csv, CONTACTS_CSV_HEADER};
 pub use draws_json::{draws_to_json, read_draws, write_draws_json};
@@ -35,6 +36,7 @@ pub use packing_csv::{packing_to_csv, write_packing_csv};
 pub use packing_json::{packing_to_json, read_packing, write_packing_json};
 pub use packing_lammps::packing_to_lammps;
 pub use packing_vtk::packing_to_vtk;
+pub use terminal::{check_terminal_output, MAX_TERMINAL_DISKS};
 
 /// `grainpack <version>`, recorded in every file written.
 pub fn generator_string() -> String {

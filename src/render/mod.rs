@@ -1,7 +1,10 @@
 //! Pictures of packings, like the paper's Figs. 5–13: the box, the H line, the disks and,
 //! optionally, their contacts.
 
+mod key;
 mod packing_svg;
+
+pub use key::{diameters_present, scale_bar_mm};
 
 pub use packing_svg::{
     fill_for, legend_panel, packing_panel, packing_svg, panels_svg, radius_range, LegendItem,

@@ -5,7 +5,7 @@
 
 use plotters::prelude::*;
 
-use super::{draw_legend, PALETTE, PALETTE_HEX, SVG_INFALLIBLE};
+use super::{draw_legend, PALETTE, PALETTE_HEX, SVG_INFALLIBLE, TEXT_SIZE};
 use crate::compare::agreement::ReplayedDisk;
 use crate::compare::boundary::BoundaryStudy;
 use crate::compare::sweep::SweepPoint;
@@ -13,7 +13,8 @@ use crate::compare::ComparisonReport;
 use crate::deposition::{Method, StrategyKind};
 use crate::packing::Packing;
 use crate::render::{
-    legend_panel, packing_panel, panels_svg, particle_count, LegendItem, RenderOptions,
+    diameters_present, legend_panel, packing_panel, panels_svg, particle_count, scale_bar_mm,
+    LegendItem, RenderOptions,
 };
 
 /// The palette index of a strategy, the same in every figure.
@@ -26,35 +27,32 @@ pub fn strategy_colour(s: StrategyKind) -> RGBColor {
     PALETTE[strategy_index(s)]
 }
 
-/// Pixels per mm of the side-by-side packings.
+/// Pixels per mm of the side-by-side packings, at most: a wide box gets fewer
+/// ([`page_scale`]).
 const PACKING_SCALE: f64 = 2.0;
-/// Pixels per mm of the gallery.
+/// Pixels per mm of the gallery, at most.
 const GALLERY_SCALE: f64 = 1.6;
+/// Packing panels per row.
+const PANELS_PER_ROW: usize = 2;
+/// The width a figure is drawn for, px: about what a rendered page shows it at, so that its
+/// 13–14 px text reads at 12 px or more.
+const PAGE_WIDTH: f64 = 900.0;
 
-/// The diameters present in `packings`, ascending, and their common radius range.
-fn sizes(packings: &[&Packing]) -> (Vec<f64>, (f64, f64)) {
-    let mut diameters: Vec<f64> = packings
-        .iter()
-        .flat_map(|p| p.particles.iter().map(|q| 2.0 * q.r))
-        .collect();
-    diameters.sort_by(f64::total_cmp);
-    diameters.dedup();
-    let range = (
-        diameters.first().copied().unwrap_or(1.0) / 2.0,
-        diameters.last().copied().unwrap_or(1.0) / 2.0,
-    );
-    (diameters, range)
+/// A panel's title broken into lines that fit a panel of a box `width` mm at `scale` px per mm
+/// (14 px text, about 8 px a character).
+fn panel_title(title: &str, width: f64, scale: f64) -> String {
+    let chars = ((width * scale + 20.0) / 8.0) as usize;
+    title
+        .lines()
+        .flat_map(|line| super::wrap(line, chars))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
-/// A scale bar about a fifth of the box: 1, 2 or 5 × 10^k mm.
-fn scale_bar_mm(width: f64) -> f64 {
-    let raw = (width / 5.0).max(1e-9);
-    let magnitude = 10f64.powf(raw.log10().floor());
-    [5.0, 2.0, 1.0]
-        .into_iter()
-        .map(|m| m * magnitude)
-        .find(|&s| s <= raw)
-        .unwrap_or(magnitude)
+/// Pixels per mm that fit [`PANELS_PER_ROW`] panels of a box `width` mm wide (with their 20 px
+/// margins) in [`PAGE_WIDTH`], at most `most`.
+fn page_scale(width: f64, most: f64) -> f64 {
+    ((PAGE_WIDTH / PANELS_PER_ROW as f64 - 40.0) / width).min(most)
 }
 
 /// The same draws packed by each strategy, side by side (the paper's Figs. 5–13), with a legend
@@ -62,7 +60,9 @@ fn scale_bar_mm(width: f64) -> f64 {
 /// panel shades one diameter alike and names the contact tolerance it draws.
 pub fn side_by_side_svg(panels: &[(String, &Packing)]) -> String {
     let packings: Vec<&Packing> = panels.iter().map(|p| p.1).collect();
-    let (diameters, size_range) = sizes(&packings);
+    let (diameters, size_range) = diameters_present(&packings);
+    let box_width = packings.first().map_or(250.0, |p| p.box_spec.width);
+    let scale = page_scale(box_width, PACKING_SCALE);
     let mut drawn: Vec<_> = panels
         .iter()
         .map(|(title, packing)| {
@@ -71,11 +71,15 @@ pub fn side_by_side_svg(panels: &[(String, &Packing)]) -> String {
                 packing,
                 &RenderOptions {
                     contacts: true,
-                    scale: PACKING_SCALE,
-                    title: Some(format!(
-                        "{title} ({})\ncontacts: gap below {} mm",
-                        particle_count(packing.particles.len()),
-                        crate::error::num(tolerance)
+                    scale,
+                    title: Some(panel_title(
+                        &format!(
+                            "{title} ({})\ncontacts: gap below {} mm",
+                            particle_count(packing.particles.len()),
+                            crate::error::num(tolerance)
+                        ),
+                        box_width,
+                        scale,
                     )),
                     size_range: Some(size_range),
                     ..RenderOptions::default()
@@ -84,7 +88,6 @@ pub fn side_by_side_svg(panels: &[(String, &Packing)]) -> String {
         })
         .collect();
     let width = drawn.first().map_or(400.0, |p| p.width);
-    let box_width = packings.first().map_or(250.0, |p| p.box_spec.width);
     drawn.push(legend_panel(
         &[
             LegendItem::ScaleBar(scale_bar_mm(box_width)),
@@ -92,7 +95,7 @@ pub fn side_by_side_svg(panels: &[(String, &Packing)]) -> String {
             LegendItem::Line(
                 "#036",
                 "",
-                "contact: line between the centres (or to the wall) of touching disks".into(),
+                "contact: centre to centre (or to the wall)".into(),
             ),
             LegendItem::Line(
                 "#c03",
@@ -101,16 +104,18 @@ pub fn side_by_side_svg(panels: &[(String, &Packing)]) -> String {
             ),
         ],
         width,
-        PACKING_SCALE,
+        scale,
     ));
-    panels_svg(&drawn, 3)
+    panels_svg(&drawn, PANELS_PER_ROW)
 }
 
 /// The worst errors against rolling: each rolling pile with the disk's drop point, the
 /// method's rest outlined in the method's colour, the rolling rest in rolling's, and a legend.
 pub fn gallery_svg(worst: &[(String, &Packing, &ReplayedDisk)]) -> String {
     let packings: Vec<&Packing> = worst.iter().map(|w| w.1).collect();
-    let (diameters, size_range) = sizes(&packings);
+    let (diameters, size_range) = diameters_present(&packings);
+    let box_width = packings.first().map_or(250.0, |p| p.box_spec.width);
+    let scale = page_scale(box_width, GALLERY_SCALE);
     let mut drawn: Vec<_> = worst
         .iter()
         .map(|(title, packing, d)| {
@@ -120,8 +125,8 @@ pub fn gallery_svg(worst: &[(String, &Packing, &ReplayedDisk)]) -> String {
             packing_panel(
                 &pile,
                 &RenderOptions {
-                    scale: GALLERY_SCALE,
-                    title: Some(title.clone()),
+                    scale,
+                    title: Some(panel_title(title, box_width, scale)),
                     outlines: vec![
                         (d.rest, PALETTE_HEX[strategy_index(d.method)]),
                         (
@@ -137,7 +142,6 @@ pub fn gallery_svg(worst: &[(String, &Packing, &ReplayedDisk)]) -> String {
         })
         .collect();
     let width = drawn.first().map_or(400.0, |p| p.width);
-    let box_width = packings.first().map_or(250.0, |p| p.box_spec.width);
     drawn.push(legend_panel(
         &[
             LegendItem::Ring(
@@ -158,9 +162,9 @@ pub fn gallery_svg(worst: &[(String, &Packing, &ReplayedDisk)]) -> String {
             LegendItem::Line("#c03", "6 4", "H, the box height".into()),
         ],
         width,
-        GALLERY_SCALE,
+        scale,
     ));
-    panels_svg(&drawn, 3)
+    panels_svg(&drawn, PANELS_PER_ROW)
 }
 
 /// Void ratio per seed, one panel per grading, one series per strategy (the paper's Fig. 16).
@@ -175,8 +179,11 @@ fn draw_void_ratio(
     report: &ComparisonReport,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let gradings = report.grading_names();
-    let width = 420 * gradings.len().max(1) as u32;
-    let root = SVGBackend::with_string(svg, (width, 380)).into_drawing_area();
+    // Two panels a row: a page's width.
+    let columns = gradings.len().clamp(1, 2);
+    let rows = gradings.len().max(1).div_ceil(columns);
+    let root =
+        SVGBackend::with_string(svg, (440 * columns as u32, 400 * rows as u32)).into_drawing_area();
     root.fill(&WHITE)?;
     let (lo, hi) = report
         .runs
@@ -186,19 +193,15 @@ fn draw_void_ratio(
         });
     let pad = ((hi - lo) * 0.1).max(0.01);
     let [first, last] = report.scenario.seeds;
-    for (area, g) in root
-        .split_evenly((1, gradings.len().max(1)))
-        .iter()
-        .zip(&gradings)
-    {
+    for (area, g) in root.split_evenly((rows, columns)).iter().zip(&gradings) {
         let mut chart = ChartBuilder::on(area)
             .caption(
                 format!("Void ratio per seed, grading {g}"),
                 ("sans-serif", 16),
             )
             .margin(10)
-            .x_label_area_size(36)
-            .y_label_area_size(50)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
             // Room above the data for the legend: a row per strategy, about 2 pads each.
             .build_cartesian_2d(
                 first as f64 - 0.5..last as f64 + 0.5,
@@ -206,6 +209,8 @@ fn draw_void_ratio(
             )?;
         chart
             .configure_mesh()
+            .label_style(("sans-serif", TEXT_SIZE))
+            .axis_desc_style(("sans-serif", TEXT_SIZE))
             .x_label_formatter(&|x| format!("{x:.0}"))
             .x_desc("seed")
             .y_desc("void ratio e")
@@ -294,11 +299,12 @@ pub fn speed_accuracy_svg(points: &[SweepPoint]) -> String {
         .collect();
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (560 * curves.len().max(1) as u32, 520))
+        // One panel under the other at a page's width, so that the text reads at 12 px or more.
+        let root = SVGBackend::with_string(&mut svg, (900, 440 * curves.len().max(1) as u32))
             .into_drawing_area();
         root.fill(&WHITE).expect(SVG_INFALLIBLE);
         for (area, curve) in root
-            .split_evenly((1, curves.len().max(1)))
+            .split_evenly((curves.len().max(1), 1))
             .iter()
             .zip(&curves)
         {
@@ -334,7 +340,7 @@ pub fn speed_accuracy_timed_svg(points: &[SweepPoint], seconds_per_disk: &[f64])
         .collect();
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (820, 540)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (900, 560)).into_drawing_area();
         root.fill(&WHITE).expect(SVG_INFALLIBLE);
         draw_sweep_panel(
             &root,
@@ -369,14 +375,16 @@ fn draw_sweep_panel(
     let mut chart = ChartBuilder::on(area)
         .caption(caption, ("sans-serif", 17))
         .margin(14)
-        .x_label_area_size(44)
-        .y_label_area_size(64)
+        .x_label_area_size(48)
+        .y_label_area_size(84)
         .build_cartesian_2d(
             (x_lo / 2.0..x_hi * 6.0).log_scale(),
             (y_lo / 3.0..y_hi * 8.0).log_scale(),
         )?;
     chart
         .configure_mesh()
+        .label_style(("sans-serif", TEXT_SIZE))
+        .axis_desc_style(("sans-serif", TEXT_SIZE))
         .x_desc(x_desc)
         .y_desc("95 % one-step distance from the rolling rest, mm")
         .x_label_formatter(&|v| log_tick(*v))
@@ -417,16 +425,39 @@ fn draw_sweep_panel(
                     + Circle::new((9, 0), 4, colour.filled())
             });
         chart.draw_series(series.iter().map(|s| Circle::new(s.0, 4, colour.filled())))?;
-        // Labels alternate above and below their points, so neighbours do not overprint.
-        chart.draw_series(series.iter().enumerate().map(|(i, s)| {
-            let dy = if i % 2 == 0 { -18 } else { 6 };
-            EmptyElement::at(s.0)
-                + Text::new(
-                    s.1.setting.clone(),
-                    (9, dy),
-                    ("sans-serif", 12).into_font().color(&colour),
-                )
-        }))?;
+    }
+    // Each label where it covers no point, mark, other label, the target line or the legend.
+    let mut placer = LabelPlacer::new(
+        chart.plotting_area().get_pixel_range(),
+        curves
+            .iter()
+            .flat_map(|c| c.2.iter().map(|s| chart.backend_coord(&s.0))),
+    );
+    placer.avoid_row(chart.backend_coord(&(x0, ERROR_TARGET)).1);
+    let legend_rows = 4 + curves.len();
+    let legend_chars = curves
+        .iter()
+        .map(|c| c.0.len())
+        .chain([40])
+        .max()
+        .unwrap_or(40);
+    placer.avoid_corner(
+        (8 * legend_chars + 50) as i32,
+        (21 * legend_rows + 16) as i32,
+    );
+    for (_, colour, series) in curves {
+        for s in series {
+            let at = chart.backend_coord(&s.0);
+            let offset = placer.place(at, &s.1.setting);
+            chart.draw_series(std::iter::once(
+                EmptyElement::at(s.0)
+                    + Text::new(
+                        s.1.setting.clone(),
+                        offset,
+                        ("sans-serif", TEXT_SIZE).into_font().color(colour),
+                    ),
+            ))?;
+        }
     }
     let marks: [SweepMark; 3] = [
         ("knee of the curve", |p| p.knee, 0),
@@ -452,6 +483,88 @@ fn draw_sweep_panel(
     }
     draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     Ok(())
+}
+
+/// A pixel box: left, top, right, bottom.
+type PixelBox = (i32, i32, i32, i32);
+
+/// Greedy placement of point labels on a chart: each label takes the first of a few offsets
+/// around its point whose box stays inside the plot and overlaps nothing placed so far.
+struct LabelPlacer {
+    plot: PixelBox,
+    taken: Vec<PixelBox>,
+}
+
+/// Pixel width of a [`TEXT_SIZE`] character, about, and the height of a label.
+const LABEL_CHAR: f64 = 7.0;
+const LABEL_HEIGHT: i32 = 14;
+/// Half the size of the largest point mark (the triangle).
+const MARK_RADIUS: i32 = 14;
+
+impl LabelPlacer {
+    fn new(
+        (xs, ys): (std::ops::Range<i32>, std::ops::Range<i32>),
+        points: impl Iterator<Item = (i32, i32)>,
+    ) -> Self {
+        let r = MARK_RADIUS;
+        LabelPlacer {
+            plot: (xs.start, ys.start, xs.end, ys.end),
+            taken: points.map(|(x, y)| (x - r, y - r, x + r, y + r)).collect(),
+        }
+    }
+
+    /// Keeps labels off a horizontal line at pixel row `y`.
+    fn avoid_row(&mut self, y: i32) {
+        self.taken.push((self.plot.0, y - 2, self.plot.2, y + 2));
+    }
+
+    /// Keeps labels out of the upper right corner (the legend), `w` × `h` px.
+    fn avoid_corner(&mut self, w: i32, h: i32) {
+        self.taken
+            .push((self.plot.2 - w, self.plot.1, self.plot.2, self.plot.1 + h));
+    }
+
+    /// The offset from `at` of the top left of `text`, now taken.
+    fn place(&mut self, at: (i32, i32), text: &str) -> (i32, i32) {
+        let w = (LABEL_CHAR * text.chars().count() as f64).ceil() as i32;
+        let h = LABEL_HEIGHT;
+        let r = MARK_RADIUS;
+        let candidates = [
+            (r + 2, -h / 2),
+            (r - 4, -r - h),
+            (r - 4, r),
+            (-r - 2 - w, -h / 2),
+            (-w / 2, -r - h - 2),
+            (-w / 2, r + 2),
+            (-r + 4 - w, -r - h),
+            (-r + 4 - w, r),
+            (r + 2, -r - 2 * h),
+            (r + 2, r + h),
+        ];
+        let fits = |(dx, dy): (i32, i32)| {
+            let b = (at.0 + dx, at.1 + dy, at.0 + dx + w, at.1 + dy + h);
+            let inside = b.0 >= self.plot.0
+                && b.1 >= self.plot.1
+                && b.2 <= self.plot.2
+                && b.3 <= self.plot.3;
+            let clear = self
+                .taken
+                .iter()
+                .all(|t| b.2 <= t.0 || t.2 <= b.0 || b.3 <= t.1 || t.3 <= b.1);
+            inside && clear
+        };
+        let offset = candidates
+            .into_iter()
+            .find(|&c| fits(c))
+            .unwrap_or(candidates[0]);
+        self.taken.push((
+            at.0 + offset.0,
+            at.1 + offset.1,
+            at.0 + offset.0 + w,
+            at.1 + offset.1 + h,
+        ));
+        offset
+    }
 }
 
 /// A closed outline around a point, px: a ring (knee), a square (default), a triangle (cheapest
@@ -488,9 +601,10 @@ fn draw_boundary(
     study: &BoundaryStudy,
 ) -> Result<(), Box<dyn std::error::Error>> {
     use crate::compare::boundary::BoundaryRow;
-    let root = SVGBackend::with_string(svg, (1280, 520)).into_drawing_area();
+    // One panel under the other at a page's width.
+    let root = SVGBackend::with_string(svg, (900, 1100)).into_drawing_area();
     root.fill(&WHITE)?;
-    let (left, right) = root.split_horizontally(700);
+    let (left, right) = root.split_vertically(580);
     // The widths double from one to the next: equal steps on the axis, labelled with the width.
     let mut widths: Vec<f64> = study.rows.iter().map(|r| r.width).collect();
     widths.sort_by(f64::total_cmp);
@@ -540,6 +654,8 @@ fn draw_boundary(
         .build_cartesian_2d(x_range.clone(), lo - pad..hi + 9.0 * pad)?;
     chart
         .configure_mesh()
+        .label_style(("sans-serif", TEXT_SIZE))
+        .axis_desc_style(("sans-serif", TEXT_SIZE))
         .x_labels(widths.len())
         .x_label_formatter(&label)
         .x_desc("box width B, mm")
@@ -653,6 +769,8 @@ fn draw_boundary(
         .build_cartesian_2d(x_range, 0.0..top * 1.6 + 1e-6)?;
     chart
         .configure_mesh()
+        .label_style(("sans-serif", TEXT_SIZE))
+        .axis_desc_style(("sans-serif", TEXT_SIZE))
         .x_labels(widths.len())
         .x_label_formatter(&label)
         .x_desc("box width B, mm")

@@ -118,7 +118,9 @@ fn draw_grading(
             foot.draw(&Text::new(
                 note.clone(),
                 (16, 8),
-                ("sans-serif", 13).into_font().color(&RGBColor(70, 70, 70)),
+                ("sans-serif", super::TEXT_SIZE)
+                    .into_font()
+                    .color(&RGBColor(70, 70, 70)),
             ))?;
             plot
         }
@@ -145,7 +147,7 @@ fn draw_grading(
         .light_line_style(RGBColor(240, 240, 240))
         .bold_line_style(RGBColor(200, 200, 200))
         .axis_desc_style(("sans-serif", 15))
-        .label_style(("sans-serif", 13))
+        .label_style(("sans-serif", super::TEXT_SIZE))
         .draw()?;
 
     for (i, s) in series.iter().enumerate() {

@@ -38,7 +38,12 @@ pub(crate) const PALETTE_HEX: [&str; 4] = ["#3465a4", "#cc5533", "#4e9a06", "#75
 pub(crate) const SVG_INFALLIBLE: &str =
     "drawing into an in-memory SVG string with plotters' naive font layout does not fail";
 
-/// The legend box of every figure: white, thin grey border, 14 px labels, at `position`.
+/// The smallest font size a figure asks plotters for: its SVG backend writes 0.806 of the size
+/// it is given, so 15 is 12.1 px, the least that reads at a page's width (about 900 px, which
+/// every figure is sized for).
+pub(crate) const TEXT_SIZE: u32 = 15;
+
+/// The legend box of every figure: white, thin grey border, [`TEXT_SIZE`] labels, at `position`.
 pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
     position: SeriesLabelPosition,
@@ -48,6 +53,21 @@ pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
         .position(position)
         .background_style(WHITE.mix(0.9))
         .border_style(RGBColor(160, 160, 160))
-        .label_font(("sans-serif", 14))
+        .label_font(("sans-serif", TEXT_SIZE))
         .draw()
+}
+
+/// `text` broken at spaces into lines of at most `chars` characters (a longer word alone).
+pub(crate) fn wrap(text: &str, chars: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in text.split(' ') {
+        match lines.last_mut() {
+            Some(line) if line.chars().count() + 1 + word.chars().count() <= chars => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
 }

@@ -11,7 +11,7 @@
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::{PALETTE, SVG_INFALLIBLE};
+use super::{PALETTE, SVG_INFALLIBLE, TEXT_SIZE};
 use crate::analysis::{fold_axial_deg, AngleHistogram, BIN_WIDTH_DEG};
 
 /// One histogram of a rose diagram and its legend entry.
@@ -29,8 +29,11 @@ pub struct RoseSeries<'a> {
 pub struct RoseOptions {
     /// Caption above the roses (default `Contact plane angles`).
     pub title: String,
-    /// Width of each series' square panel, px (default 480).
+    /// Width of each series' square panel, px (default 440).
     pub size: u32,
+    /// Panels per row (default 2: four series make a 2 × 2 figure 880 px wide, which a page shows
+    /// at about its own size, so that its 12–15 px text stays readable).
+    pub columns: usize,
     /// Radius as percent of each series' contacts (default true, which makes series with
     /// different numbers of contacts comparable); false: raw counts.
     pub relative: bool,
@@ -40,7 +43,8 @@ impl Default for RoseOptions {
     fn default() -> Self {
         RoseOptions {
             title: "Contact plane angles".to_string(),
-            size: 480,
+            size: 440,
+            columns: 2,
             relative: true,
         }
     }
@@ -116,10 +120,22 @@ type Drawn = Result<(), Box<dyn std::error::Error>>;
 
 fn draw_rose(svg: &mut String, series: &[RoseSeries<'_>], options: &RoseOptions) -> Drawn {
     let size = options.size;
-    let panels = series.len().max(1) as u32;
-    let root = SVGBackend::with_string(svg, (size * panels, size + 70)).into_drawing_area();
+    let panels = series.len().max(1);
+    let columns = options.columns.clamp(1, panels);
+    let rows = panels.div_ceil(columns);
+    let width = size * columns as u32;
+    let what = if options.relative {
+        "radius: % of each series' particle–particle contacts per 15° bin; θ and θ + 180° are one plane; 0° horizontal, 90° vertical"
+    } else {
+        "radius: particle–particle contacts per 15° bin; θ and θ + 180° are one plane; 0° horizontal, 90° vertical"
+    };
+    // About 7 px a character at [`TEXT_SIZE`].
+    let lines = super::wrap(what, (width as usize).saturating_sub(20) / 7);
+    let head_height = 44 + 18 * lines.len() as u32;
+    let root =
+        SVGBackend::with_string(svg, (width, head_height + size * rows as u32)).into_drawing_area();
     root.fill(&WHITE)?;
-    let (head, body) = root.split_vertically(70);
+    let (head, body) = root.split_vertically(head_height);
     let centred = |x: i32, y: i32, text: &str, font: FontDesc<'_>| -> Drawn {
         head.draw(&Text::new(
             text.to_string(),
@@ -128,19 +144,21 @@ fn draw_rose(svg: &mut String, series: &[RoseSeries<'_>], options: &RoseOptions)
         ))?;
         Ok(())
     };
-    let width = (size * panels) as i32;
+    let width = width as i32;
     centred(
         width / 2,
         22,
         &options.title,
         ("sans-serif", 20).into_font(),
     )?;
-    let what = if options.relative {
-        "radius: % of each series' particle–particle contacts per 15° bin; θ and θ + 180° are one plane; 0° horizontal, 90° vertical"
-    } else {
-        "radius: particle–particle contacts per 15° bin; θ and θ + 180° are one plane; 0° horizontal, 90° vertical"
-    };
-    centred(width / 2, 52, what, ("sans-serif", 13).into_font())?;
+    for (i, line) in lines.iter().enumerate() {
+        centred(
+            width / 2,
+            50 + 18 * i as i32,
+            line,
+            ("sans-serif", TEXT_SIZE).into_font(),
+        )?;
+    }
 
     let values: Vec<Vec<(f64, f64)>> = series
         .iter()
@@ -150,7 +168,7 @@ fn draw_rose(svg: &mut String, series: &[RoseSeries<'_>], options: &RoseOptions)
     let step = ring_step(if max > 0.0 { max } else { 10.0 });
     let outer = (max / step).ceil().max(1.0) * step;
     let unit = if options.relative { "%" } else { "" };
-    let areas = body.split_evenly((1, panels as usize));
+    let areas = body.split_evenly((rows, columns));
     for (i, area) in areas.iter().enumerate() {
         let Some(s) = series.get(i) else {
             continue;
@@ -188,13 +206,13 @@ fn draw_one_rose(
     caption.draw(&Text::new(
         label.to_string(),
         (left + 22, 15),
-        ("sans-serif", 15)
+        ("sans-serif", 16)
             .into_font()
             .color(&BLACK)
             .pos(Pos::new(HPos::Left, VPos::Center)),
     ))?;
     // Room around the outer ring for the spoke labels.
-    let extent = outer * 1.2;
+    let extent = outer * 1.24;
     let mut chart = ChartBuilder::on(&plot)
         .margin(8)
         .build_cartesian_2d(-extent..extent, -extent..extent)?;
@@ -224,7 +242,7 @@ fn draw_one_rose(
             style,
         )))?;
     }
-    let label_font = ("sans-serif", 14).into_font().color(&RGBColor(50, 50, 50));
+    let label_font = ("sans-serif", 16).into_font().color(&RGBColor(50, 50, 50));
     for k in 0..12 {
         let angle = 30.0 * k as f64;
         chart.draw_series(std::iter::once(PathElement::new(
@@ -234,7 +252,7 @@ fn draw_one_rose(
         let text = format!("{}°", fold_axial_deg(angle).round() as i64);
         chart.draw_series(std::iter::once(Text::new(
             text,
-            polar(outer * 1.1, angle),
+            polar(outer * 1.13, angle),
             label_font.clone().pos(Pos::new(HPos::Center, VPos::Center)),
         )))?;
     }
@@ -242,14 +260,14 @@ fn draw_one_rose(
     for i in 1..=rings {
         let r = step * i as f64;
         let text = format!("{}{unit}", trim_number(r));
-        let half = 4 * text.chars().count() as i32 + 3;
+        let half = 4 * text.chars().count() as i32 + 4;
         chart.draw_series(std::iter::once(
             EmptyElement::at((0.0, r))
-                + Rectangle::new([(-half, -9), (half, 7)], WHITE.mix(0.85).filled())
+                + Rectangle::new([(-half, -9), (half, 8)], WHITE.mix(0.85).filled())
                 + Text::new(
                     text,
                     (0, -1),
-                    ("sans-serif", 12)
+                    ("sans-serif", TEXT_SIZE)
                         .into_font()
                         .color(&RGBColor(40, 40, 40))
                         .pos(Pos::new(HPos::Center, VPos::Center)),

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{draw_legend, SVG_INFALLIBLE};
+use super::{SVG_INFALLIBLE, TEXT_SIZE};
 use crate::compare::scaling::ScalingReport;
 use crate::deposition::StrategyKind;
 use crate::error::Result;
@@ -42,20 +42,28 @@ struct ReportJson<'a> {
     targets: Vec<crate::compare::scaling::TargetCheck>,
 }
 
-/// Colours of the chart's series, in scenario order: more than the shared palette has, and
-/// each series also gets its own marker shape.
+/// Colours of the chart's series, in scenario order: ten distinct hues (Tableau 10, darkened
+/// where light), more than the shared palette has; each series also gets its own marker shape.
 const SERIES_COLOURS: [RGBColor; 10] = [
-    RGBColor(52, 101, 164),
-    RGBColor(114, 159, 207),
-    RGBColor(32, 74, 135),
-    RGBColor(6, 152, 154),
-    RGBColor(117, 80, 123),
-    RGBColor(143, 89, 2),
-    RGBColor(204, 85, 51),
-    RGBColor(78, 154, 6),
-    RGBColor(85, 87, 83),
-    RGBColor(196, 160, 0),
+    RGBColor(78, 121, 167),
+    RGBColor(242, 142, 43),
+    RGBColor(225, 87, 89),
+    RGBColor(118, 183, 178),
+    RGBColor(89, 161, 79),
+    RGBColor(196, 160, 20),
+    RGBColor(176, 122, 161),
+    RGBColor(255, 120, 140),
+    RGBColor(156, 117, 95),
+    RGBColor(110, 110, 110),
 ];
+
+/// The targets' dashed lines: grey, a colour no series has.
+const TARGET_COLOUR: RGBColor = RGBColor(80, 80, 80);
+
+/// Width of the chart, px: about the width a page shows it at, so that its 14 px text reads.
+const WIDTH: u32 = 900;
+/// Height of one legend row below the chart, px.
+const LEGEND_ROW: u32 = 24;
 
 /// The log–log chart of CPU time per disk against N, one line per series, with the targets
 /// that are a time per disk as dashed lines.
@@ -69,8 +77,13 @@ fn draw_scaling(
     svg: &mut String,
     report: &ScalingReport,
 ) -> std::result::Result<(), Box<dyn std::error::Error>> {
-    let root = SVGBackend::with_string(svg, (1000, 640)).into_drawing_area();
+    // The legend below the chart, in two columns, so that it covers no data.
+    let entries = report.series.len() + 2;
+    let legend_height = 16 + LEGEND_ROW * entries.div_ceil(2) as u32;
+    let root = SVGBackend::with_string(svg, (WIDTH, 560 + legend_height)).into_drawing_area();
     root.fill(&WHITE)?;
+    let (root, legend) = root.split_vertically(560);
+    let mut keys: Vec<Key> = Vec::new();
     let points = report.series.iter().flat_map(|s| s.points.iter());
     let (mut n_lo, mut n_hi, mut y_lo, mut y_hi) = (100.0f64, 100.0f64, f64::INFINITY, 0.0f64);
     for p in points {
@@ -88,15 +101,17 @@ fn draw_scaling(
             ("sans-serif", 20),
         )
         .margin(16)
-        .x_label_area_size(44)
-        .y_label_area_size(70)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
         .build_cartesian_2d(
             (n_lo / 1.6..n_hi * 1.6).log_scale(),
-            // Room above the data for the legend: it covers the top 4–5 decades.
-            (y_lo / 3.0..y_hi * 1e5).log_scale(),
+            // The data and the targets, with a little room.
+            (y_lo.min(2.0) / 2.0..y_hi.max(2000.0) * 2.0).log_scale(),
         )?;
     chart
         .configure_mesh()
+        .label_style(("sans-serif", TEXT_SIZE))
+        .axis_desc_style(("sans-serif", 15))
         .x_desc("disks deposited N")
         .y_desc("CPU time per disk")
         .x_label_formatter(&|x| format_count(*x))
@@ -107,25 +122,26 @@ fn draw_scaling(
         (
             "target: envelope 10⁶ disks in 2 s (2 µs per disk)",
             2.0,
-            SERIES_COLOURS[0],
+            TARGET_COLOUR,
         ),
         (
             "target: rapier fixed ≥ 500 disks/s (2 ms per disk)",
             2000.0,
-            SERIES_COLOURS[6],
+            TARGET_COLOUR,
         ),
     ] {
-        chart
-            .draw_series(DashedLineSeries::new(
-                [(n_range.0, us), (n_range.1, us)],
-                8,
-                5,
-                colour.mix(0.7).stroke_width(1),
-            ))?
-            .label(label)
-            .legend(move |(x, y)| {
-                PathElement::new([(x, y), (x + 20, y)], colour.mix(0.7).stroke_width(1))
-            });
+        chart.draw_series(DashedLineSeries::new(
+            [(n_range.0, us), (n_range.1, us)],
+            8,
+            5,
+            colour.mix(0.7).stroke_width(1),
+        ))?;
+        keys.push(Key {
+            label: label.to_string(),
+            colour,
+            dashed: true,
+            shape: None,
+        });
     }
     for (i, s) in report.series.iter().enumerate() {
         let colour = SERIES_COLOURS[i % SERIES_COLOURS.len()];
@@ -143,31 +159,76 @@ fn draw_scaling(
         }
         // Each series also has its own marker shape (circle, square, triangle), for readers
         // without colour.
-        let label = s.settings.label.clone();
-        macro_rules! markers {
-            ($shape:expr) => {
+        let shape = i % 3;
+        let fill = colour.filled();
+        match shape {
+            0 => chart.draw_series(
+                data.iter()
+                    .map(|&at| EmptyElement::at(at) + Circle::new((0, 0), 4, fill)),
+            )?,
+            1 => {
                 chart
-                    .draw_series(
-                        data.iter()
-                            .map(|&at| EmptyElement::at(at) + $shape(colour.filled())),
-                    )?
-                    .label(label)
-                    .legend(move |(x, y)| {
-                        EmptyElement::at((x + 10, y))
-                            + PathElement::new([(-10, 0), (10, 0)], colour.stroke_width(2))
-                            + $shape(colour.filled())
-                    })
-            };
-        }
-        match i % 3 {
-            0 => markers!(|style| Circle::new((0, 0), 4, style)),
-            1 => markers!(|style| Rectangle::new([(-4, -4), (4, 4)], style)),
-            _ => markers!(|style| Polygon::new(vec![(0, -5), (5, 4), (-5, 4)], style)),
+                    .draw_series(data.iter().map(|&at| {
+                        EmptyElement::at(at) + Rectangle::new([(-4, -4), (4, 4)], fill)
+                    }))?
+            }
+            _ => chart.draw_series(data.iter().map(|&at| {
+                EmptyElement::at(at) + Polygon::new(vec![(0, -5), (5, 4), (-5, 4)], fill)
+            }))?,
         };
+        keys.push(Key {
+            label: s.settings.label.clone(),
+            colour,
+            dashed,
+            shape: Some(shape),
+        });
     }
-    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+    let (column, left) = ((WIDTH as i32 - 40) / 2, 96);
+    for (k, key) in keys.iter().enumerate() {
+        let (x, y) = (
+            left / 2 + column * (k % 2) as i32,
+            12 + (LEGEND_ROW as i32) * (k / 2) as i32 + LEGEND_ROW as i32 / 2,
+        );
+        let style = if key.shape.is_some() {
+            key.colour.stroke_width(2)
+        } else {
+            key.colour.mix(0.7).stroke_width(1)
+        };
+        if key.dashed {
+            legend.draw(&PathElement::new([(x, y), (x + 8, y)], style))?;
+            legend.draw(&PathElement::new([(x + 14, y), (x + 22, y)], style))?;
+        } else {
+            legend.draw(&PathElement::new([(x, y), (x + 22, y)], style))?;
+        }
+        let (at, fill) = ((x + 11, y), key.colour.filled());
+        match key.shape {
+            Some(0) => legend.draw(&(EmptyElement::at(at) + Circle::new((0, 0), 4, fill)))?,
+            Some(1) => {
+                legend.draw(&(EmptyElement::at(at) + Rectangle::new([(-4, -4), (4, 4)], fill)))?
+            }
+            Some(_) => legend.draw(
+                &(EmptyElement::at(at) + Polygon::new(vec![(0, -5), (5, 4), (-5, 4)], fill)),
+            )?,
+            None => {}
+        }
+        legend.draw(&Text::new(
+            key.label.clone(),
+            (x + 32, y - 8),
+            ("sans-serif", TEXT_SIZE).into_font(),
+        ))?;
+    }
     root.present()?;
     Ok(())
+}
+
+/// One legend entry below the chart.
+struct Key {
+    label: String,
+    colour: RGBColor,
+    dashed: bool,
+    /// The series' marker: a circle, a square or a triangle (0, 1, 2); `None` for a target
+    /// line.
+    shape: Option<usize>,
 }
 
 /// 100, 1k, 10k, 1M.
