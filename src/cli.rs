@@ -36,6 +36,8 @@ pub enum Command {
     Analyze(AnalyzeArgs),
     /// Detect contacts (disk pairs, floor, walls) and write the packing with them.
     Contacts(ContactsArgs),
+    /// Contact forces under self-weight: can the pile as a whole stand, and on what friction?
+    Forces(ForcesArgs),
 }
 
 /// The largest `sample --count`.
@@ -68,7 +70,7 @@ pub struct DrawArgs {
     #[arg(long, value_name = "SEED", conflicts_with = "draws")]
     pub seed: Option<String>,
     /// Random number generator.
-    #[arg(long, value_enum, default_value_t = RngKind::Pcg, conflicts_with = "draws")]
+    #[arg(long, value_parser = choice(RNGS), default_value = "pcg", conflicts_with = "draws")]
     pub rng: RngKind,
     /// Consume this draws file (from `grainpack sample`) instead of drawing.
     #[arg(long, value_name = "FILE")]
@@ -85,7 +87,7 @@ pub struct SampleArgs {
     #[arg(long)]
     pub seed: String,
     /// Random number generator.
-    #[arg(long, value_enum, default_value_t = RngKind::Pcg)]
+    #[arg(long, value_parser = choice(RNGS), default_value = "pcg")]
     pub rng: RngKind,
     /// Box width B the drop points span, mm.
     #[arg(
@@ -149,6 +151,63 @@ pub struct BoxArgs {
     pub max_particles: Option<usize>,
 }
 
+/// The values of a library enum (the library has no clap): each as a file names it, with its help.
+type Choices<T> = &'static [(T, &'static str, &'static str)];
+
+/// `--rng`'s values.
+pub const RNGS: Choices<RngKind> = &[
+    (
+        RngKind::Pcg,
+        "pcg",
+        "PCG-64 (rand_pcg's Lcg128Xsl64), seeded with one unsigned integer",
+    ),
+    (
+        RngKind::Konishi,
+        "konishi",
+        "The paper's middle-product generator, seeded with two 6-digit numbers",
+    ),
+];
+
+/// `pack --pile`'s values.
+pub const PILES: Choices<PileMode> = &[
+    (
+        PileMode::Fixed,
+        "fixed",
+        "Deposited disks never move (the paper's assumption 1)",
+    ),
+    (
+        PileMode::Dynamic,
+        "dynamic",
+        "Every disk stays a dynamic body; the pile may rearrange under each new disk",
+    ),
+];
+
+/// `pack --roll-off`'s values.
+pub const ROLL_OFFS: Choices<RollOff> = &[
+    (
+        RollOff::Right,
+        "right",
+        "Towards +x (the default, like the envelope's walk when both neighbours are equal)",
+    ),
+    (RollOff::Left, "left", "Towards −x"),
+];
+
+/// A parser of `choices`, by name.
+fn choice<T: Copy + Send + Sync + 'static>(
+    choices: Choices<T>,
+) -> impl clap::builder::TypedValueParser<Value = T> {
+    let values = choices
+        .iter()
+        .map(|&(_, name, help)| clap::builder::PossibleValue::new(name).help(help));
+    clap::builder::PossibleValuesParser::new(values).map(move |name: String| {
+        choices
+            .iter()
+            .find(|c| c.1 == name)
+            .expect("one of the possible values")
+            .0
+    })
+}
+
 /// `--method`'s parser: the registry's methods, each with its description as its help.
 fn method_parser() -> impl clap::builder::TypedValueParser<Value = Method> {
     let values =
@@ -205,7 +264,7 @@ pub struct PackArgs {
     pub friction: Option<f64>,
     /// Deposited disks stay fixed (the paper's assumption) or stay dynamic (--method rapier only)
     /// [default: fixed].
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = choice(PILES))]
     pub pile: Option<PileMode>,
     /// Steps after which a disk that has not come to rest is recorded as unsettled (--method
     /// rapier only; at most 1,000,000) [default: 20000].
@@ -218,7 +277,7 @@ pub struct PackArgs {
     pub max_steps: Option<usize>,
     /// Where an unstable balance (one support straight below) rolls off when neither side is
     /// blocked (--method rolling only) [default: right].
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = choice(ROLL_OFFS))]
     pub roll_off: Option<RollOff>,
     /// Events per disk after which the walk fails with an error naming the draw (--method
     /// rolling only; at most 1,000,000) [default: 10000].
@@ -360,6 +419,50 @@ pub struct ContactsArgs {
     /// Output file (default: standard output).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ForcesFormat {
+    /// grainpack-forces/1: summary, contacts with forces, disks with loads.
+    Json,
+    /// One contact per line with its forces.
+    Csv,
+    /// Legacy VTK polydata: the contact network, forces as cell data (force chains in ParaView).
+    Vtk,
+}
+
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct ForcesArgs {
+    /// A packing file (from any strategy).
+    pub file: PathBuf,
+    /// Output file (default: standard output).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = ForcesFormat::Json)]
+    pub format: ForcesFormat,
+    /// Coulomb friction μ at every contact; 0 is the frictionless deposition-order split.
+    #[arg(
+        long,
+        value_name = "MU",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub friction: f64,
+    /// Friction with the floor and the walls [default: --friction, or μ* with --least-friction].
+    #[arg(long, value_name = "MU", allow_hyphen_values = true)]
+    pub wall_friction: Option<f64>,
+    /// Search μ*, the least friction at which the pile stands (to 1e-3), and its weak contacts.
+    #[arg(long, conflicts_with = "friction")]
+    pub least_friction: bool,
+    /// Density of the disks, kg/m³ (forces are N per metre of thickness, g = 9.81 m/s²).
+    #[arg(long, value_name = "KG_M3", default_value_t = grainpack::statics::QUARTZ_DENSITY, allow_hyphen_values = true)]
+    pub density: f64,
+    /// Surfaces closer than this touch, mm [default: the envelope's Δx for envelope packings,
+    /// 0.05 for others, as `contacts`].
+    #[arg(long, value_name = "MM", allow_hyphen_values = true)]
+    pub tolerance: Option<f64>,
 }
 
 #[derive(Debug, Args)]

@@ -18,3 +18,4 @@ mod middle_product;
 mod reader;
 mod rigid_body;
 mod rolling;
+mod statics;

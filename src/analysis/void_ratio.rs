@@ -3,7 +3,7 @@
 //! ## References
 //! Konishi (1971) §5, Fig. 16: the void ratio e = V_v / V_s of each packing, which scatters widely
 //! between packings of one grading because the boundary effect is large. The paper does not say
-//! how it treats disks that stick out above H; the project's decision (`shared/PAPER.md`) is the
+//! how it treats disks that stick out above H; the project's decision (`docs/paper.md`) is the
 //! window [0, B] × [0, H] with disks clipped at H. Interior windows, away from the walls and the
 //! ragged top, measure how large the boundary effect is.
 
@@ -125,6 +125,20 @@ pub struct VoidRatio {
 
 /// The void ratio and porosity of `packing` in `window` (which must lie inside the box, see
 /// [`Window::validate_in`]). Fails, naming `--window`, when no disk reaches into the window.
+///
+/// ```
+/// use grainpack::analysis::void_ratio;
+/// use grainpack::prelude::*;
+///
+/// let packing = grainpack::packing::Packing {
+///     particles: vec![Particle { x: 50.0, y: 50.0, r: 50.0, drop_x: 50.0, draw: 0 }],
+///     ..Packing::new("hand", BoxSpec { width: 100.0, height: 100.0, overfill: 0.0 })
+/// };
+/// let e = void_ratio(&packing, &Window { x0: 0.0, y0: 0.0, x1: 100.0, y1: 100.0 })?;
+/// let solid = std::f64::consts::PI * 2500.0;
+/// assert!((e.void_ratio - (1e4 - solid) / solid).abs() < 1e-9);
+/// # Ok::<(), grainpack::Error>(())
+/// ```
 pub fn void_ratio(packing: &Packing, window: &Window) -> Result<VoidRatio> {
     window.validate_in(&packing.box_spec)?;
     let solid_area: f64 = packing
