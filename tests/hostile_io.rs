@@ -590,8 +590,12 @@ fn a_read_only_report_folder_is_replaced_without_leaving_its_staging_copy() {
     let d = dir.path().join("home");
     fs::create_dir(&d).unwrap();
     fs::write(d.join("s.toml"), quick_scenario("")).unwrap();
+    // A copy of the binary nobody can run: the build's own folder may be closed to others (a
+    // checkout under a 0700 folder).
+    let bin = dir.path().join("grainpack");
+    fs::copy(BIN, &bin).unwrap();
     let as_user = |args: &[&str]| {
-        let mut command = Command::new(BIN);
+        let mut command = Command::new(&bin);
         command.current_dir(&d).args(args);
         if is_root() {
             command.uid(65534).gid(65534);
