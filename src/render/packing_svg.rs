@@ -265,7 +265,7 @@ pub fn packing_panel(packing: &Packing, options: &RenderOptions) -> Panel {
     }
 }
 
-/// The [`Frame`] of [`packing_panel`] for `packing` and `options`.
+/// The `Frame` (scale and origin) of [`packing_panel`] for `packing` and `options`.
 pub fn packing_panel_frame(packing: &Packing, options: &RenderOptions) -> Frame {
     let s = options.scale;
     let lines = options.title.as_deref().map_or(0, |t| t.lines().count());
