@@ -86,18 +86,7 @@ pub(crate) enum Hopeless {
 impl Hopeless {
     /// The one-line verdict, naming the disks by particle and draw.
     pub fn verdict(&self, packing: &Packing, tolerance: Mm) -> String {
-        let list = |disks: &[usize]| {
-            let mut text = disks
-                .iter()
-                .take(3)
-                .map(|&i| packing.label(i))
-                .collect::<Vec<_>>()
-                .join(", ");
-            if disks.len() > 3 {
-                text.push_str(&format!(" and {} more", disks.len() - 3));
-            }
-            text
-        };
+        let list = |disks: &[usize]| super::labels(packing, disks);
         match self {
             Hopeless::NoSupport(d) => format!(
                 "infeasible at any μ: {} {} no support",
