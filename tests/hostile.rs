@@ -7,24 +7,11 @@ use std::process::{Command, Stdio};
 
 use tempfile::TempDir;
 
-use crate::common::{fails_with, grainpack, ok, stderr, stdout};
+use crate::common::{fails_with, five_disk_packing, grainpack, ok, stderr, stdout};
 
 /// A small envelope packing `a.json` in `dir`, returned as JSON for editing.
 fn packing_json(dir: &Path) -> serde_json::Value {
-    ok(
-        dir,
-        &[
-            "pack",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--max-particles",
-            "5",
-            "-o",
-            "a.json",
-        ],
-    );
+    five_disk_packing(dir, "a.json");
     serde_json::from_str(&fs::read_to_string(dir.join("a.json")).unwrap()).unwrap()
 }
 

@@ -11,7 +11,7 @@ use std::process::{Child, Command, Output, Stdio};
 
 use tempfile::TempDir;
 
-use crate::common::{fails_with, ok, stderr};
+use crate::common::{fails_with, five_disk_packing, ok, stderr};
 
 const BIN: &str = env!("CARGO_BIN_EXE_grainpack");
 
@@ -42,20 +42,7 @@ fn run_with_stdout(dir: &Path, args: &[&str], stdout: fs::File) -> Output {
 
 /// A five-disk packing `in.json` in `dir`.
 fn packing(dir: &Path) {
-    ok(
-        dir,
-        &[
-            "pack",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--max-particles",
-            "5",
-            "-o",
-            "in.json",
-        ],
-    );
+    five_disk_packing(dir, "in.json");
 }
 
 /// Entries of `dir` that are temporary files or staging folders.

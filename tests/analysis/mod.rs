@@ -11,31 +11,9 @@ use grainpack::analysis::{
 };
 use grainpack::geometry::Disk;
 use grainpack::grading::Grading;
-use grainpack::packing::{BoxSpec, Contact, ContactTarget, Packing, Particle};
+use grainpack::packing::{Contact, ContactTarget};
 
-/// A packing of `disks` (x, y, r) in a box `width` × `height`, as the tests build them.
-fn packing_of(width: f64, height: f64, disks: &[(f64, f64, f64)]) -> Packing {
-    let mut packing = Packing::new(
-        "test",
-        BoxSpec {
-            width,
-            height,
-            overfill: 10.0,
-        },
-    );
-    packing.particles = disks
-        .iter()
-        .enumerate()
-        .map(|(draw, &(x, y, r))| Particle {
-            x,
-            y,
-            r,
-            drop_x: x,
-            draw,
-        })
-        .collect();
-    packing
-}
+use crate::common::packing_in as packing_of;
 
 fn assert_close(actual: f64, expected: f64, tolerance: f64, what: &str) {
     assert!(

@@ -8,7 +8,7 @@ use std::process::{Command, Output};
 use grainpack::deposition::{deposit, EnvelopeDeposition, StopRule};
 use grainpack::draws::DrawSource;
 use grainpack::grading::Grading;
-use grainpack::packing::{BoxSpec, Packing};
+use grainpack::packing::{BoxSpec, Packing, Particle};
 use grainpack::rng::{RngKind, Seed};
 
 /// The built `grainpack` binary with `args`, run in `dir`.
@@ -62,4 +62,46 @@ pub fn envelope_packing(preset: &str, seed: u64) -> Packing {
         &StopRule::default(),
     )
     .unwrap()
+}
+
+/// A packing of `disks` (x, y, r) in a box `width` × `height`, as the tests build them.
+pub fn packing_in(width: f64, height: f64, disks: &[(f64, f64, f64)]) -> Packing {
+    let mut packing = Packing::new(
+        "test",
+        BoxSpec {
+            width,
+            height,
+            overfill: 10.0,
+        },
+    );
+    packing.particles = disks
+        .iter()
+        .enumerate()
+        .map(|(draw, &(x, y, r))| Particle {
+            x,
+            y,
+            r,
+            drop_x: x,
+            draw,
+        })
+        .collect();
+    packing
+}
+
+/// A five-disk envelope packing (grading A, seed 1) written to `dir/name`.
+pub fn five_disk_packing(dir: &Path, name: &str) {
+    ok(
+        dir,
+        &[
+            "pack",
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "--max-particles",
+            "5",
+            "-o",
+            name,
+        ],
+    );
 }

@@ -9,35 +9,16 @@ use std::f64::consts::PI;
 use grainpack::deposition::{deposit, RollingDeposition, StopRule};
 use grainpack::draws::DrawSource;
 use grainpack::grading::Grading;
-use grainpack::packing::{BoxSpec, ContactTarget, Packing, Particle};
+use grainpack::packing::{BoxSpec, ContactTarget, Packing};
 use grainpack::rng::{RngKind, Seed};
 use grainpack::statics::{
     forces, ContactForce, ForceParams, Forces, SplitKind, GRAVITY, LEAST_FRICTION_RESOLUTION,
     QUARTZ_DENSITY,
 };
 
-/// A packing of `disks` (x, y, r) in deposition order in a box `width` wide.
+/// A packing of `disks` (x, y, r) in a box `width` × 200 mm.
 pub fn packing_of(width: f64, disks: &[(f64, f64, f64)]) -> Packing {
-    let mut packing = Packing::new(
-        "test",
-        BoxSpec {
-            width,
-            height: 200.0,
-            overfill: 10.0,
-        },
-    );
-    packing.particles = disks
-        .iter()
-        .enumerate()
-        .map(|(draw, &(x, y, r))| Particle {
-            x,
-            y,
-            r,
-            drop_x: x,
-            draw,
-        })
-        .collect();
-    packing
+    crate::common::packing_in(width, 200.0, disks)
 }
 
 /// The weight of a quartz disk of radius `r` mm, N per metre of thickness.
