@@ -543,4 +543,14 @@ pub struct CompareArgs {
         value_parser = count_in(1, MAX_THREADS)
     )]
     pub threads: Option<usize>,
+    /// Friction coefficients μ of the friction axis, comma-separated and ascending (e.g.
+    /// 0,0.1,0.5): the moving pile and rapier's fixed pile at each, in place of the scenario's
+    /// `friction` list.
+    #[arg(
+        long,
+        value_name = "MU,...",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    pub friction: Option<Vec<f64>>,
 }

@@ -10,6 +10,7 @@ mod crest;
 mod driver;
 mod envelope;
 mod exports;
+mod friction;
 mod grading_and_draws;
 mod hostile;
 mod hostile_io;

@@ -19,11 +19,18 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
         None => Some(Path::new(DEFAULT_SCENARIO)).filter(|p| p.is_file()),
     };
     // Read once, capped: the scenario may be a FIFO or `<(cat s.toml)`, readable only once.
-    let scenario = match path {
+    let mut scenario = match path {
         Some(path) => {
             let text = read_text(path)?;
             if ScalingScenario::is_scaling_toml(&text) {
                 let scenario = ScalingScenario::from_toml(&text, path)?;
+                if args.friction.is_some() {
+                    return Err(Error::flag(
+                        "--friction",
+                        "does not apply to a scaling scenario, which has no friction axis",
+                    )
+                    .into());
+                }
                 return run_scaling_study(path, scenario, args.output, args.threads);
             }
             Scenario::from_toml(&text, path)?
@@ -35,6 +42,9 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
             Scenario::built_in()
         }
     };
+    if let Some(values) = args.friction {
+        scenario.set_friction(values)?;
+    }
     let output = args.output.unwrap_or_else(|| scenario.output_dir());
     let inputs = scenario_inputs(&scenario, path);
     let inputs: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
@@ -117,7 +127,11 @@ fn scenario_inputs(scenario: &Scenario, path: Option<&Path>) -> Vec<std::path::P
     let gradings = scenario
         .gradings
         .iter()
-        .chain([&scenario.sweep.grading, &scenario.boundary.grading])
+        .chain([
+            &scenario.sweep.grading,
+            &scenario.boundary.grading,
+            &scenario.friction_axis.grading,
+        ])
         .filter(|g| grainpack::grading::Grading::preset(g).is_none())
         .map(|g| scenario.base_dir.join(g));
     path.map(Path::to_path_buf)

@@ -19,6 +19,7 @@ pub mod agreement;
 pub mod boundary;
 pub mod ensemble;
 pub mod failures;
+pub mod friction;
 mod progress;
 pub mod scaling;
 pub mod scenario;
@@ -125,6 +126,8 @@ pub struct ComparisonReport {
     pub sweep: Option<Vec<SweepPoint>>,
     pub failures: Option<FailureModes>,
     pub boundary: Option<BoundaryStudy>,
+    /// The friction axis ([`friction`]); `None` when the scenario lists no friction.
+    pub friction: Option<friction::FrictionStudy>,
 }
 
 impl ComparisonReport {
@@ -327,6 +330,9 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         .enabled
         .then(|| boundary::run_boundary(scenario, progress))
         .transpose()?;
+    let friction = (!scenario.friction.is_empty())
+        .then(|| friction::run_friction(scenario, progress))
+        .transpose()?;
 
     let runs: Vec<RunTiming> = ensemble
         .records
@@ -386,6 +392,7 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         sweep: sweep.as_ref().map(|s| s.points.clone()),
         failures,
         boundary,
+        friction,
     };
     let timings = Timings {
         threads: rayon::current_num_threads(),

@@ -272,6 +272,13 @@ pub struct Scenario {
     pub failures: FailureSettings,
     #[serde(default)]
     pub boundary: BoundarySettings,
+    /// Friction coefficients μ of the friction axis, ascending (default none: not run): the
+    /// moving pile and rapier's fixed pile at each μ on identical draws (`compare --friction`).
+    #[serde(default)]
+    pub friction: Vec<f64>,
+    /// That axis's grading, seeds and solver.
+    #[serde(default)]
+    pub friction_axis: super::friction::FrictionSettings,
     /// The folder of the scenario file (grading files and the output are relative to it).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -513,6 +520,11 @@ impl Scenario {
                 self.boundary.seeds,
                 if self.boundary.enabled { 2 } else { 0 },
             ),
+            (
+                "friction_axis.seeds",
+                self.friction_axis.seeds,
+                if self.friction.is_empty() { 0 } else { 2 },
+            ),
         ] {
             if range.count < min || range.count > MAX_SEEDS {
                 return Err(bad(
@@ -551,6 +563,10 @@ impl Scenario {
         self.stop_rule()
             .validate()
             .map_err(under("max_discards".into()))?;
+        super::friction::check_frictions(&self.friction).map_err(|(i, reason)| match i {
+            Some(i) => bad(&format!("friction[{i}]"), reason),
+            None => bad("friction", reason),
+        })?;
         if self.agreement.gallery > MAX_LIST {
             return Err(bad(
                 "agreement.gallery",
@@ -599,6 +615,11 @@ impl Scenario {
                 "boundary.grading".to_string(),
                 &self.boundary.grading,
                 narrowest.min(self.box_spec.width),
+            ),
+            (
+                "friction_axis.grading".to_string(),
+                &self.friction_axis.grading,
+                self.box_spec.width,
             ),
         ];
         for (field, g, width) in gradings.chain(studies) {
@@ -653,7 +674,12 @@ impl Scenario {
             .solver
             .iter()
             .map(|s| ("boundary.solver".to_string(), s));
-        for (field, s) in solvers.chain(others).chain(boundary) {
+        let friction = self
+            .friction_axis
+            .solver
+            .iter()
+            .map(|s| ("friction_axis.solver".to_string(), s));
+        for (field, s) in solvers.chain(others).chain(boundary).chain(friction) {
             positive(&format!("{field}.steps_per_second"), s.steps_per_second)?;
             positive(&format!("{field}.contact_hz"), s.contact_hz)?;
             s.params().validate().map_err(under(field))?;

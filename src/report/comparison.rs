@@ -41,6 +41,9 @@ pub fn comparison_files(scenario: &Scenario) -> Vec<String> {
     if scenario.boundary.enabled {
         names.push(BOUNDARY_FIGURE.into());
     }
+    if !scenario.friction.is_empty() {
+        names.push(super::FRICTION_FIGURE.into());
+    }
     names.extend(["report.json", "timings.json", "report.md", TIMINGS_MARKDOWN].map(String::from));
     names
 }
@@ -178,6 +181,9 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
     }
     if let Some(boundary) = &report.boundary {
         write(BOUNDARY_FIGURE, boundary_svg(boundary));
+    }
+    if let Some(friction) = &report.friction {
+        write(super::FRICTION_FIGURE, super::friction_svg(friction));
     }
     write("report.json", super::json::report_json(report));
     write("report.md", report_markdown(report));

@@ -120,6 +120,7 @@ pub fn report_markdown(report: &ComparisonReport) -> String {
     section_sweep(&mut md, report);
     section_failures(&mut md, report);
     section_boundary(&mut md, report);
+    super::friction::section(&mut md, report);
     section_cost(&mut md, report);
     md
 }
@@ -576,6 +577,9 @@ fn section_cost(md: &mut String, report: &ComparisonReport) {
             .map(|(s, n, d)| format!("{} {n} packings ({d:.0} disks)", s.label()))
             .collect();
         let _ = writeln!(md, "| boundary | {} |", list.join(", "));
+    }
+    if let Some(row) = super::friction::cost_row(report) {
+        let _ = writeln!(md, "{row}");
     }
     let _ = writeln!(md);
 }

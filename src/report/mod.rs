@@ -3,6 +3,7 @@
 
 mod comparison;
 pub mod figures;
+mod friction;
 mod grading_plot;
 mod json;
 pub mod markdown;
@@ -10,6 +11,7 @@ mod rose;
 pub mod scaling;
 
 pub use comparison::{comparison_files, write_comparison};
+pub use friction::{friction_svg, FRICTION_FIGURE};
 pub use grading_plot::{grading_plot_svg, GradingPlotOptions, GradingSeries};
 pub use json::{report_json, timings_json};
 pub use markdown::report_markdown;
