@@ -302,7 +302,7 @@ fn a_grading_file_too_wide_for_the_box_is_named_by_the_file() {
 fn a_run_without_a_particle_count_stops_at_the_documented_limit() {
     use grainpack::deposition::{StopRule, MAX_PARTICLES};
     // A 1 mm grading in a tall box grew until the allocator aborted; the limit now ends it
-    // (measured by hand at 10⁷ disks: README, Limits).
+    // (measured by hand at 10⁷ disks: docs/performance.md).
     assert_eq!(StopRule::default().particle_limit(), MAX_PARTICLES);
     let over = StopRule {
         max_particles: Some(MAX_PARTICLES + 1),

@@ -182,3 +182,68 @@ fn pack_refuses_to_print_a_large_packing_on_a_terminal_and_names_o() {
         "nothing of the packing printed"
     );
 }
+
+/// GitHub's anchor of a Markdown heading: lower case, punctuation dropped, spaces as hyphens.
+fn heading_anchor(heading: &str) -> String {
+    heading
+        .trim()
+        .to_lowercase()
+        .chars()
+        .filter(|c| c.is_alphanumeric() || *c == ' ' || *c == '-' || *c == '_')
+        .map(|c| if c == ' ' { '-' } else { c })
+        .collect()
+}
+
+#[test]
+fn every_link_of_the_readme_and_docs_resolves_inside_the_repository() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut pages = vec![root.join("README.md")];
+    for entry in fs::read_dir(root.join("docs")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "md") {
+            pages.push(path);
+        }
+    }
+    let mut broken = Vec::new();
+    let mut links = 0;
+    for page in &pages {
+        let text = fs::read_to_string(page).unwrap();
+        assert!(
+            !text.contains("shared/"),
+            "{}: names a file outside the repository",
+            page.display()
+        );
+        for (start, _) in text.match_indices("](") {
+            let rest = &text[start + 2..];
+            let Some(end) = rest.find(')') else { continue };
+            let target = &rest[..end];
+            if target.starts_with("http") || target.contains(' ') {
+                continue;
+            }
+            links += 1;
+            let (file, anchor) = target.split_once('#').unwrap_or((target, ""));
+            let file = if file.is_empty() {
+                page.clone()
+            } else {
+                page.parent().unwrap().join(file)
+            };
+            let Ok(linked) = fs::read_to_string(&file) else {
+                if !file.exists() {
+                    broken.push(format!("{}: {target}", page.display()));
+                }
+                continue;
+            };
+            let found = anchor.is_empty()
+                || linked
+                    .lines()
+                    .filter_map(|l| l.strip_prefix('#'))
+                    .map(|h| heading_anchor(h.trim_start_matches('#')))
+                    .any(|a| a == anchor);
+            if !found {
+                broken.push(format!("{}: {target}", page.display()));
+            }
+        }
+    }
+    assert!(links > 20, "the pages link to one another ({links} links)");
+    assert!(broken.is_empty(), "links that lead nowhere: {broken:#?}");
+}
