@@ -37,6 +37,7 @@ pub mod geometry;
 pub mod grading;
 pub mod io;
 pub mod packing;
+pub(crate) mod physics;
 pub mod render;
 pub mod report;
 pub mod rng;

@@ -19,6 +19,9 @@ mod replay;
 mod rigid_body;
 mod rolling;
 
+pub use crate::physics::{
+    PileMode, RigidBodyParams, GRAVITY, MAX_CONTACT_HZ, MAX_DT, MAX_STEPS, MIN_DT,
+};
 pub use envelope::{
     downhill_step, grid_limits, start_index, EnvelopeDeposition, EnvelopeParams, DEFAULT_DX,
     MAX_GRID_POINTS,
@@ -29,11 +32,7 @@ pub use kind::{
 };
 pub use pile::{highest_boundary_line, offset_circle_height, Pile, MAX_COLUMNS};
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
-pub(crate) use rigid_body::World;
-pub use rigid_body::{
-    crest_nudge_direction, PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY, MAX_CONTACT_HZ,
-    MAX_CREST_NUDGES, MAX_DT, MAX_STEPS, MIN_DT,
-};
+pub use rigid_body::{crest_nudge_direction, RigidBodyDeposition, MAX_CREST_NUDGES};
 pub use rolling::{RollOff, RollingDeposition, RollingParams};
 
 use serde::{Deserialize, Serialize};

@@ -66,10 +66,10 @@
 use serde::Serialize;
 
 use super::{holds_up, support_angles};
-use crate::deposition::{PileMode, RigidBodyParams, World};
 use crate::error::{num, Error, Result};
 use crate::geometry::Disk;
 use crate::packing::{Packing, Particle};
+use crate::physics::{PileMode, RigidBodyParams, World};
 use crate::Mm;
 
 /// Settings of [`check_physics`].
