@@ -11,37 +11,44 @@
 use std::time::{Duration, Instant};
 
 use grainpack::deposition::{
-    crest_nudge_direction, deposit, Deposition, Pile, Rest, RigidBodyDeposition, RigidBodyParams,
-    StopRule,
+    crest_nudge_direction, deposit_with, Deposition, Pile, RigidBodyDeposition, RigidBodyParams,
+    StopRule, Trial,
 };
 use grainpack::draws::DrawSource;
 use grainpack::grading::Grading;
 use grainpack::packing::BoxSpec;
 use grainpack::rng::{RngKind, Seed};
-use grainpack::Mm;
 
-/// Times every `settle` of the wrapped strategy.
-struct Timed {
-    inner: RigidBodyDeposition,
+/// Each trial's time (the clock read as the driver ends each one) and steps, with the crest
+/// nudges given and the trials that needed one.
+#[derive(Default)]
+struct TrialClock {
     per_disk: Vec<(Duration, usize)>,
-    /// Crest nudges given, and the trials that needed one.
     nudges: usize,
     nudged_trials: usize,
 }
 
-impl Deposition for Timed {
-    fn name(&self) -> &'static str {
-        self.inner.name()
-    }
-
-    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> grainpack::error::Result<Rest> {
-        let start = Instant::now();
-        let rest = self.inner.settle(pile, r, drop_x)?;
-        self.per_disk
-            .push((start.elapsed(), self.inner.last_steps()));
-        self.nudges += self.inner.last_nudges();
-        self.nudged_trials += usize::from(self.inner.last_nudges() > 0);
-        Ok(rest)
+impl TrialClock {
+    /// Runs `strategy` through the driver, timing each trial from the end of the one before.
+    fn deposit(
+        &mut self,
+        strategy: &mut dyn Deposition,
+        box_spec: BoxSpec,
+        draws: DrawSource,
+        stop: &StopRule,
+    ) -> grainpack::packing::Packing {
+        let mut last = Instant::now();
+        let mut on_trial = |trial: &Trial| {
+            let now = Instant::now();
+            let work = trial.rest.work;
+            self.per_disk.push((now - last, work.steps));
+            self.nudges += work.nudges;
+            self.nudged_trials += usize::from(work.nudges > 0);
+            last = now;
+        };
+        deposit_with(strategy, box_spec, draws, stop, &mut on_trial)
+            .expect("runs")
+            .packing
     }
 }
 
@@ -69,10 +76,11 @@ fn same_drop_beside_a_growing_pile() {
         strategy.settle(&pile, 10.0, 100.0).expect("settles");
         let (start, mut steps) = (Instant::now(), 0);
         for k in 0..100 {
-            strategy
+            steps += strategy
                 .settle(&pile, 10.0, 100.0 + k as f64)
-                .expect("settles");
-            steps += strategy.last_steps();
+                .expect("settles")
+                .work
+                .steps;
         }
         let time = start.elapsed().as_secs_f64();
         println!(
@@ -94,12 +102,8 @@ fn paper_box() {
             crest_nudge,
             ..RigidBodyParams::default()
         };
-        let mut timed = Timed {
-            inner: RigidBodyDeposition::new(params).expect("valid"),
-            per_disk: Vec::new(),
-            nudges: 0,
-            nudged_trials: 0,
-        };
+        let mut strategy = RigidBodyDeposition::new(params).expect("valid");
+        let mut timed = TrialClock::default();
         let (mut max_overlap, mut on_crest): (f64, usize) = (0.0, 0);
         for seed in 1..=20 {
             let box_spec = BoxSpec::default();
@@ -110,8 +114,7 @@ fn paper_box() {
                 box_spec.width,
             )
             .expect("draws");
-            let packing =
-                deposit(&mut timed, box_spec, source, &StopRule::default()).expect("runs");
+            let packing = timed.deposit(&mut strategy, box_spec, source, &StopRule::default());
             let report = grainpack::validate::check_geometry(&packing, 0.02);
             max_overlap = max_overlap.max(report.max_overlap);
             // Rests the settle's crest test would nudge, on the disks before each.
@@ -152,18 +155,15 @@ fn wide_box() {
         box_spec.width,
     )
     .expect("draws");
-    let mut timed = Timed {
-        inner: RigidBodyDeposition::new(RigidBodyParams::default()).expect("defaults are valid"),
-        per_disk: Vec::with_capacity(n),
-        nudges: 0,
-        nudged_trials: 0,
-    };
+    let mut strategy =
+        RigidBodyDeposition::new(RigidBodyParams::default()).expect("defaults are valid");
+    let mut timed = TrialClock::default();
     let stop = StopRule {
         max_discards: 10,
         max_particles: Some(n),
     };
     let start = Instant::now();
-    let packing = deposit(&mut timed, box_spec, source, &stop).expect("deposition runs");
+    let packing = timed.deposit(&mut strategy, box_spec, source, &stop);
     let total = start.elapsed();
     assert!(packing.discarded.is_empty(), "the box is tall enough");
     let report = |label: &str, range: std::ops::Range<usize>| {

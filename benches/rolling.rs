@@ -24,7 +24,7 @@ use std::f64::consts::PI;
 use std::time::{Duration, Instant};
 
 use grainpack::analysis::{analyze_detected, void_ratio, Window};
-use grainpack::deposition::{deposit, Deposition, Pile, Rest, RollingDeposition, StopRule};
+use grainpack::deposition::{deposit, deposit_with, RollingDeposition, StopRule, Trial};
 use grainpack::draws::DrawSource;
 use grainpack::geometry::Disk;
 use grainpack::grading::{Grading, SizeClass, PRESETS};
@@ -33,24 +33,31 @@ use grainpack::rng::{RngKind, Seed};
 use grainpack::validate::{check_geometry, support_angles, unsupported_disks};
 use grainpack::Mm;
 
-/// Times every `settle` of the rolling strategy and counts its events.
+/// Each trial's time (the clock read as the driver ends each one) and events.
 #[derive(Default)]
-struct Timed {
-    inner: RollingDeposition,
+struct TrialClock {
     per_disk: Vec<(Duration, usize)>,
 }
 
-impl Deposition for Timed {
-    fn name(&self) -> &'static str {
-        self.inner.name()
-    }
-
-    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> grainpack::error::Result<Rest> {
-        let start = Instant::now();
-        let rest = self.inner.settle(pile, r, drop_x)?;
-        self.per_disk
-            .push((start.elapsed(), self.inner.last_events()));
-        Ok(rest)
+impl TrialClock {
+    /// Runs the rolling strategy through the driver, timing each trial from the end of the one
+    /// before.
+    fn deposit(&mut self, box_spec: BoxSpec, draws: DrawSource, stop: &StopRule) -> Packing {
+        let mut last = Instant::now();
+        let mut on_trial = |trial: &Trial| {
+            let now = Instant::now();
+            self.per_disk.push((now - last, trial.rest.work.events));
+            last = now;
+        };
+        deposit_with(
+            &mut RollingDeposition::default(),
+            box_spec,
+            draws,
+            stop,
+            &mut on_trial,
+        )
+        .expect("every run terminates")
+        .packing
     }
 }
 
@@ -102,14 +109,12 @@ fn wide_box_speed() {
     // Each disk's least time over five identical runs.
     let mut least: Vec<(f64, usize)> = Vec::new();
     for _ in 0..5 {
-        let mut timed = Timed::default();
-        deposit(
-            &mut timed,
+        let mut timed = TrialClock::default();
+        timed.deposit(
             box_spec,
             draws(Grading::preset("A").unwrap(), 1, box_spec.width),
             &stop,
-        )
-        .expect("deposition runs");
+        );
         if least.is_empty() {
             least = timed
                 .per_disk
@@ -131,7 +136,7 @@ fn wide_box_speed() {
     let tenths: Vec<(f64, f64)> = (0..10).map(slice).collect();
     let settle: f64 = least.iter().map(|(t, _)| t).sum();
     println!(
-        "rolling, wide box {} x {} mm, grading A, seed 1: {n} disks in {:.3} s (best of 5 runs) = {:.0} disks/s; {:.0} disks/s in settle alone",
+        "rolling, wide box {} x {} mm, grading A, seed 1: {n} disks in {:.3} s (best of 5 runs) = {:.0} disks/s; {:.0} disks/s in the trials alone",
         box_spec.width,
         box_spec.height,
         best_total,
@@ -184,7 +189,7 @@ struct Tally {
 }
 
 impl Tally {
-    fn add(&mut self, packing: &Packing, timed: &Timed, from: usize) {
+    fn add(&mut self, packing: &Packing, timed: &TrialClock, from: usize) {
         let g = check_geometry(packing, 1e-9);
         self.packings += 1;
         self.disks += packing.particles.len();
@@ -227,16 +232,14 @@ fn exactness(seeds: u64) {
     ] {
         for preset in PRESETS {
             let mut tally = Tally::default();
-            let mut timed = Timed::default();
+            let mut timed = TrialClock::default();
             for seed in 1..=seeds {
                 let from = timed.per_disk.len();
-                let packing = deposit(
-                    &mut timed,
+                let packing = timed.deposit(
                     box_spec,
                     draws(Grading::preset(preset).unwrap(), seed, box_spec.width),
                     &StopRule::default(),
-                )
-                .expect("every run terminates");
+                );
                 tally.add(&packing, &timed, from);
             }
             println!("{}", tally.line(&format!("{label}, preset {preset}")));
@@ -266,18 +269,16 @@ fn monodisperse(seeds: u64) {
         y1: 260.0,
     };
     let mut tally = Tally::default();
-    let mut timed = Timed::default();
+    let mut timed = TrialClock::default();
     let (mut sum, mut sum2, mut coincident, mut closest) = (0.0, 0.0, 0, f64::INFINITY);
     let mut coordination = 0.0;
     for seed in 1..=seeds {
         let from = timed.per_disk.len();
-        let packing = deposit(
-            &mut timed,
+        let packing = timed.deposit(
             box_spec,
             draws(grading.clone(), seed, box_spec.width),
             &StopRule::default(),
-        )
-        .expect("every run terminates");
+        );
         tally.add(&packing, &timed, from);
         let disks: Vec<Disk> = packing.disks();
         for (i, a) in disks.iter().enumerate() {

@@ -144,7 +144,7 @@ fn rapier_does_not_leave_a_disk_on_a_crest_of_the_wall_column() {
     let mut rapier = RigidBodyDeposition::new(RigidBodyParams::default()).unwrap();
     let rest = rapier.settle(&floor, 10.0, 3.0).unwrap();
     assert!(rest.settled);
-    assert!(rapier.last_nudges() >= 1);
+    assert!(rest.work.nudges >= 1);
     // Nudged away from the wall, it rolls down the floor disk's flank to the floor beside it.
     assert!((rest.x - 30.0).abs() < 0.05, "x = {}", rest.x);
     assert!((rest.y - 10.0).abs() < 0.05, "y = {}", rest.y);

@@ -210,6 +210,7 @@ impl Deposition for Floor {
             x: pile.box_spec.width / 2.0,
             y: r,
             settled: true,
+            work: Work::default(),
         })
     }
 }

@@ -19,3 +19,4 @@ mod reader;
 mod rigid_body;
 mod rolling;
 mod statics;
+mod work;

@@ -6,8 +6,8 @@ use std::process::ExitCode;
 use grainpack::analysis::{default_contact_tolerance, detect_contacts};
 use grainpack::compare::Progress;
 use grainpack::deposition::{
-    deposit, replay, Deposition, EnvelopeParams, Method, PileMode, RigidBodyParams, RollingParams,
-    StopRule, StrategyKind, StrategyParams, MAX_PARTICLES,
+    deposit_with, replay, Deposition, EnvelopeParams, Method, PileMode, RigidBodyParams,
+    RollingParams, StopRule, StrategyKind, StrategyParams, MAX_PARTICLES,
 };
 use grainpack::error::Error;
 use grainpack::io::{
@@ -67,13 +67,21 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     // --max-particles when given) on a terminal, a heartbeat line off one.
     let progress = Progress::on_terminal();
     progress.start_counting("packing", args.box_args.max_particles, "disks");
-    let mut counted = Counted {
-        strategy: strategy.as_mut(),
-        progress: &progress,
-    };
-    let packing = deposit(&mut counted, box_spec, input.draws, &stop_rule);
+    // Counted in disks kept (not trials, which include the discarded ones), to meet
+    // --max-particles.
+    let deposited = deposit_with(
+        strategy.as_mut(),
+        box_spec,
+        input.draws,
+        &stop_rule,
+        &mut |trial| {
+            if trial.kept {
+                progress.tick();
+            }
+        },
+    );
     progress.finish();
-    let mut packing = packing?;
+    let mut packing = deposited?.packing;
     if let Some(run) = packing.run.as_mut() {
         run.draws = input.origin;
         run.draws_file = input.draws_file;
@@ -130,39 +138,6 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     };
     super::write_contents(&[("--output", &output, Content::Streamed(&write))])?;
     Ok(ExitCode::SUCCESS)
-}
-
-/// A strategy that ticks `progress` for every disk it keeps, so that the count is of disks (not
-/// of trials, which include the discarded ones) and meets `--max-particles`.
-struct Counted<'a> {
-    strategy: &'a mut (dyn Deposition + Send),
-    progress: &'a Progress,
-}
-
-impl Deposition for Counted<'_> {
-    fn name(&self) -> &'static str {
-        self.strategy.name()
-    }
-
-    fn settle(
-        &mut self,
-        pile: &grainpack::deposition::Pile,
-        r: Mm,
-        drop_x: Mm,
-    ) -> grainpack::error::Result<grainpack::deposition::Rest> {
-        self.strategy.settle(pile, r, drop_x)
-    }
-
-    fn commit(&mut self, kept: bool, pile: &mut grainpack::deposition::Pile) {
-        self.strategy.commit(kept, pile);
-        if kept {
-            self.progress.tick();
-        }
-    }
-
-    fn parameters(&self) -> serde_json::Value {
-        self.strategy.parameters()
-    }
 }
 
 /// Checks that `--dx` gives at most [`grainpack::deposition::MAX_GRID_POINTS`] across a box of

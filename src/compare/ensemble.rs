@@ -9,7 +9,7 @@ use serde::Serialize;
 use super::progress::Progress;
 use super::scenario::Scenario;
 use crate::analysis::{analyze_detected, default_contact_tolerance, AngleHistogram, Window};
-use crate::deposition::{deposit, Deposition, StopRule, StrategyKind};
+use crate::deposition::{deposit_with, Deposition, StopRule, StrategyKind, Trial};
 use crate::draws::DrawSource;
 use crate::error::Result;
 use crate::grading::Grading;
@@ -26,9 +26,30 @@ pub fn make_packing(
     box_spec: BoxSpec,
     stop_rule: &StopRule,
 ) -> Result<Packing> {
+    make_packing_with(
+        strategy,
+        grading,
+        rng,
+        seed,
+        box_spec,
+        stop_rule,
+        &mut |_| {},
+    )
+}
+
+/// [`make_packing`], telling `on_trial` about each trial as it ends.
+pub fn make_packing_with(
+    strategy: &mut dyn Deposition,
+    grading: &Grading,
+    rng: RngKind,
+    seed: Seed,
+    box_spec: BoxSpec,
+    stop_rule: &StopRule,
+    on_trial: &mut dyn FnMut(&Trial),
+) -> Result<Packing> {
     let draws = DrawSource::new(grading.clone(), rng, seed, box_spec.width)?;
     let origin = draws.origin().clone();
-    let mut packing = deposit(strategy, box_spec, draws, stop_rule)?;
+    let mut packing = deposit_with(strategy, box_spec, draws, stop_rule, on_trial)?.packing;
     if let Some(run) = packing.run.as_mut() {
         run.draws = Some(origin);
     }

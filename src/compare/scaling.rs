@@ -20,9 +20,9 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::ensemble::make_packing;
+use super::ensemble::make_packing_with;
 use super::progress::Progress;
-use crate::deposition::{Deposition, Pile, Rest, StopRule, StrategyKind};
+use crate::deposition::{StopRule, StrategyKind};
 use crate::error::{Error, Result};
 use crate::grading::Grading;
 use crate::packing::BoxSpec;
@@ -347,28 +347,31 @@ fn measure(
         max_particles: Some(n),
     };
     let tenth = (n / 10).max(1);
-    let mut clocked = Clocked {
-        inner: series.strategy.build_default()?,
-        trials: 0,
-        marks: [tenth, n.saturating_sub(tenth)],
-        at_marks: Vec::with_capacity(2),
-    };
+    let mut strategy = series.strategy.build_default()?;
+    // The CPU clock read as the trials after the first tenth and before the last begin.
+    let marks = [tenth, n.saturating_sub(tenth)];
+    let (mut trials, mut at_marks) = (0, Vec::with_capacity(2));
     let (wall, cpu) = (Instant::now(), thread_cpu_seconds());
-    let packing = make_packing(
-        &mut clocked,
+    let packing = make_packing_with(
+        strategy.as_mut(),
         grading,
         RngKind::Pcg,
         Seed::Pcg(scenario.scaling.seed),
         box_spec,
         &stop,
+        &mut |_| {
+            trials += 1;
+            if marks.contains(&trials) && at_marks.len() < 2 {
+                at_marks.push(thread_cpu_seconds());
+            }
+        },
     )?;
     let (cpu_end, wall_seconds) = (thread_cpu_seconds(), wall.elapsed().as_secs_f64());
-    let trials = clocked.trials;
-    let (first, last) = match clocked.at_marks[..] {
+    let (first, last) = match at_marks[..] {
         [a, b] => (a - cpu, cpu_end - b),
         _ => (cpu_end - cpu, cpu_end - cpu),
     };
-    let last_count = trials.saturating_sub(clocked.marks[1]).max(1);
+    let last_count = trials.saturating_sub(marks[1]).max(1);
     let particles = packing.particles.len();
     Ok(ScalingPoint {
         requested: n,
@@ -386,36 +389,6 @@ fn measure(
             .map(|p| p.y + p.r)
             .fold(0.0, f64::max),
     })
-}
-
-/// A strategy that reads the thread's CPU clock when its `marks`-th trials begin.
-struct Clocked {
-    inner: Box<dyn Deposition>,
-    trials: usize,
-    marks: [usize; 2],
-    at_marks: Vec<f64>,
-}
-
-impl Deposition for Clocked {
-    fn name(&self) -> &'static str {
-        self.inner.name()
-    }
-
-    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
-        if self.marks.contains(&self.trials) && self.at_marks.len() < 2 {
-            self.at_marks.push(thread_cpu_seconds());
-        }
-        self.trials += 1;
-        self.inner.settle(pile, r, drop_x)
-    }
-
-    fn commit(&mut self, kept: bool, pile: &mut Pile) {
-        self.inner.commit(kept, pile);
-    }
-
-    fn parameters(&self) -> serde_json::Value {
-        self.inner.parameters()
-    }
 }
 
 /// `pack` of the series' largest N as a process, then `analyze --json` and `check` on its

@@ -21,8 +21,8 @@ use super::progress::Progress;
 use super::scenario::{Scenario, SolverSetting};
 use super::stats::{quantile, sorted};
 use crate::deposition::{
-    replay, Deposition, EnvelopeDeposition, EnvelopeParams, Pile, Rest, RigidBodyDeposition,
-    RigidBodyParams, RollingDeposition,
+    replay, Deposition, EnvelopeDeposition, EnvelopeParams, RigidBodyDeposition, RigidBodyParams,
+    RollingDeposition, Work,
 };
 use crate::error::Result;
 use crate::geometry::Disk;
@@ -67,38 +67,25 @@ pub struct Sweep {
     pub seconds_per_disk: Vec<f64>,
 }
 
-/// A rigid-body strategy that counts the solver steps of its settles.
-struct Metered {
-    inner: RigidBodyDeposition,
-    steps: usize,
-}
-
-impl Deposition for Metered {
-    fn name(&self) -> &'static str {
-        self.inner.name()
-    }
-    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
-        let rest = self.inner.settle(pile, r, drop_x)?;
-        self.steps += self.inner.last_steps();
-        Ok(rest)
-    }
-}
-
 /// A setting's replay of the piles.
 struct Run {
     rests: Vec<Disk>,
     seconds: f64,
     unsettled: usize,
+    work: Work,
 }
 
-/// The rests of a replay of `piles` by `strategy`, with the time taken and unsettled count.
+/// The rests of a replay of `piles` by `strategy`, with the time taken, the unsettled count and
+/// the work.
 fn rests(strategy: &mut dyn Deposition, piles: &[Packing], progress: &Progress) -> Result<Run> {
     let start = Instant::now();
     let mut out = Vec::new();
     let mut unsettled = 0;
+    let mut work = Work::default();
     for packing in piles {
         let report = replay(strategy, packing)?;
         unsettled += report.summary.unsettled;
+        work += report.work;
         for (p, d) in packing.particles.iter().zip(&report.disks) {
             out.push(Disk::new(p.x + d.dx, p.y + d.dy, p.r));
         }
@@ -108,6 +95,7 @@ fn rests(strategy: &mut dyn Deposition, piles: &[Packing], progress: &Progress) 
         rests: out,
         seconds: start.elapsed().as_secs_f64(),
         unsettled,
+        work,
     })
 }
 
@@ -291,21 +279,15 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
     }
     points.extend(finish(curve));
 
-    let rigid = |s: &SolverSetting| -> Result<Metered> {
-        Ok(Metered {
-            inner: RigidBodyDeposition::new(s.params())?,
-            steps: 0,
-        })
-    };
+    let rigid = |s: &SolverSetting| RigidBodyDeposition::new(s.params());
     let reference = rests(&mut rigid(&settings.rapier_reference)?, &piles, progress)?.rests;
     let defaults = RigidBodyParams::default();
     let mut curve = Vec::new();
     for s in &settings.rapier {
-        let mut strategy = rigid(s)?;
-        let run = rests(&mut strategy, &piles, progress)?;
+        let run = rests(&mut rigid(s)?, &piles, progress)?;
         let p = s.params();
         let default = (p.dt - defaults.dt).abs() < 1e-12 && p.contact_hz == defaults.contact_hz;
-        let cost = strategy.steps as f64 / disks as f64;
+        let cost = run.work.steps as f64 / disks as f64;
         curve.push(point(
             "rapier",
             s.label(),
@@ -318,31 +300,12 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
     points.extend(finish(curve));
 
     // Rolling on its own piles: the reference itself, timed; its cost is events per disk.
-    let mut rolling = CountedEvents::default();
-    let run = rests(&mut rolling, &piles, progress)?;
-    let cost = rolling.events as f64 / disks as f64;
+    let run = rests(&mut RollingDeposition::default(), &piles, progress)?;
+    let cost = run.work.events as f64 / disks as f64;
     points.push(point("rolling", "exact".into(), cost, true, run, None));
     progress.finish();
     Ok(Sweep {
         points,
         seconds_per_disk,
     })
-}
-
-/// The rolling strategy, counting the events of its walks.
-#[derive(Default)]
-struct CountedEvents {
-    inner: RollingDeposition,
-    events: usize,
-}
-
-impl Deposition for CountedEvents {
-    fn name(&self) -> &'static str {
-        self.inner.name()
-    }
-    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
-        let rest = self.inner.settle(pile, r, drop_x)?;
-        self.events += self.inner.last_events();
-        Ok(rest)
-    }
 }

@@ -30,9 +30,11 @@
 //! Konishi (1971) §3 ("highest boundary line", the walk, the wall rule) and Fig. 14 (the lid);
 //! `docs/paper.md` for the grid reading of "rises / falls to the right".
 
+use std::cell::Cell;
+
 use serde::{Deserialize, Serialize};
 
-use super::{highest_boundary_line, Deposition, Pile, Rest};
+use super::{highest_boundary_line, Deposition, Pile, Rest, Work};
 use crate::error::{num, Error, Result};
 use crate::packing::BoxSpec;
 use crate::Mm;
@@ -158,10 +160,19 @@ pub fn downhill_step(left: Mm, here: Mm, right: Mm) -> i64 {
 
 /// The specification of the walk: from grid point `start`, evaluate the line from scratch over
 /// the whole pile at the point and both neighbours, step downhill, repeat. Returns the grid index
-/// and height where it stops.
-fn walk_by_full_scan(pile: &Pile, r: Mm, dx: Mm, (lo, hi): (i64, i64), start: i64) -> (i64, Mm) {
+/// and height where it stops, and the grid points evaluated.
+fn walk_by_full_scan(
+    pile: &Pile,
+    r: Mm,
+    dx: Mm,
+    (lo, hi): (i64, i64),
+    start: i64,
+) -> (i64, Mm, usize) {
+    // Counted through a Cell: the walk reads the count while it still holds `env`.
+    let points = Cell::new(0);
     let env = |m: i64| -> Mm {
         if (lo..=hi).contains(&m) {
+            points.set(points.get() + 1);
             highest_boundary_line(pile.disks(), r, m as f64 * dx)
         } else {
             f64::INFINITY
@@ -173,7 +184,7 @@ fn walk_by_full_scan(pile: &Pile, r: Mm, dx: Mm, (lo, hi): (i64, i64), start: i6
         let (left, right) = (env(m - 1), env(m + 1));
         let step = downhill_step(left, here, right);
         if step == 0 {
-            return (m, here);
+            return (m, here, points.get());
         }
         m += step;
         here = if step < 0 { left } else { right };
@@ -182,9 +193,12 @@ fn walk_by_full_scan(pile: &Pile, r: Mm, dx: Mm, (lo, hi): (i64, i64), start: i6
 
 /// The same walk through the pile's index, each grid point evaluated once: a step makes the
 /// point it leaves the neighbour on the other side, so only the point ahead is new.
-fn walk_by_index(pile: &Pile, r: Mm, dx: Mm, (lo, hi): (i64, i64), start: i64) -> (i64, Mm) {
+fn walk_by_index(pile: &Pile, r: Mm, dx: Mm, (lo, hi): (i64, i64), start: i64) -> (i64, Mm, usize) {
+    // Counted through a Cell: the walk reads the count while it still holds `env`.
+    let points = Cell::new(0);
     let env = |m: i64| -> Mm {
         if (lo..=hi).contains(&m) {
+            points.set(points.get() + 1);
             pile.highest_boundary_line(r, m as f64 * dx)
         } else {
             f64::INFINITY
@@ -194,7 +208,7 @@ fn walk_by_index(pile: &Pile, r: Mm, dx: Mm, (lo, hi): (i64, i64), start: i64) -
     let (mut left, mut here, mut right) = (env(m - 1), env(m), env(m + 1));
     loop {
         match downhill_step(left, here, right) {
-            0 => return (m, here),
+            0 => return (m, here, points.get()),
             -1 => {
                 m -= 1;
                 (right, here) = (here, left);
@@ -225,7 +239,7 @@ impl Deposition for EnvelopeDeposition {
             ))
         })?;
         let start = start_index(drop_x, dx, (lo, hi));
-        let (m, y) = if self.full_scan {
+        let (m, y, grid_points) = if self.full_scan {
             walk_by_full_scan(pile, r, dx, (lo, hi), start)
         } else {
             walk_by_index(pile, r, dx, (lo, hi), start)
@@ -234,6 +248,10 @@ impl Deposition for EnvelopeDeposition {
             x: m as f64 * dx,
             y,
             settled: true,
+            work: Work {
+                grid_points,
+                ..Work::default()
+            },
         })
     }
 

@@ -18,6 +18,7 @@ mod pile;
 mod replay;
 mod rigid_body;
 mod rolling;
+mod work;
 
 pub use envelope::{
     downhill_step, grid_limits, start_index, EnvelopeDeposition, EnvelopeParams, DEFAULT_DX,
@@ -35,6 +36,7 @@ pub use rigid_body::{
     MAX_CREST_NUDGES, MAX_DT, MAX_STEPS, MIN_DT,
 };
 pub use rolling::{RollOff, RollingDeposition, RollingParams};
+pub use work::{Deposited, Trial, Work};
 
 use serde::{Deserialize, Serialize};
 
@@ -53,6 +55,8 @@ pub struct Rest {
     /// False when the strategy gave up before the disk came to rest (rigid-body strategies'
     /// step limit); the disk is recorded where it was.
     pub settled: bool,
+    /// What finding the rest took.
+    pub work: Work,
 }
 
 /// A deposition strategy.
@@ -61,8 +65,9 @@ pub trait Deposition {
     fn name(&self) -> &'static str;
 
     /// Where a disk of radius `r`, dropped at `drop_x` (before any snapping or wall rule), comes to
-    /// rest on `pile`, which it does not move. Strategies may cache what they learn from a pile
-    /// that only grows, but must give the same answer for the same pile.
+    /// rest on `pile`, which it does not move, and the [`Work`] that took. Strategies may cache
+    /// what they learn from a pile that only grows, but must give the same answer for the same
+    /// pile.
     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest>;
 
     /// Called by the driver after each trial that `settle` placed, with whether the disk was kept
@@ -151,6 +156,21 @@ pub fn deposit<I>(
 where
     I: IntoIterator<Item = Result<Draw>>,
 {
+    Ok(deposit_with(strategy, box_spec, draws, stop_rule, &mut |_| {})?.packing)
+}
+
+/// [`deposit`], telling `on_trial` about each trial as it ends (a progress count, a clock read
+/// between trials) and returning the work of all of them with the packing.
+pub fn deposit_with<I>(
+    strategy: &mut dyn Deposition,
+    box_spec: BoxSpec,
+    draws: I,
+    stop_rule: &StopRule,
+    on_trial: &mut dyn FnMut(&Trial),
+) -> Result<Deposited>
+where
+    I: IntoIterator<Item = Result<Draw>>,
+{
     box_spec.validate()?;
     stop_rule.validate()?;
     let mut packing = Packing::new(strategy.name(), box_spec);
@@ -161,6 +181,7 @@ where
     // whose kept disks cover more overlaps them, and would keep them below H + ΔH for ever.
     let box_area = box_spec.width * box_spec.ceiling();
     let mut area = 0.0;
+    let mut work = Work::default();
     let stop_reason = loop {
         if packing.particles.len() >= stop_rule.particle_limit() {
             break StopReason::MaxParticles;
@@ -189,8 +210,14 @@ where
         let rest = strategy
             .settle(&pile, r, draw.drop_x)
             .map_err(|e| e.with_draw(index))?;
+        work += rest.work;
         if exceeds_ceiling(&box_spec, rest.y, r) {
             strategy.commit(false, &mut pile);
+            on_trial(&Trial {
+                draw: index,
+                rest,
+                kept: false,
+            });
             packing.discarded.push(index);
             if packing.discarded.len() >= stop_rule.max_discards {
                 break StopReason::MaxDiscards;
@@ -209,6 +236,11 @@ where
         });
         pile.push(Disk::new(rest.x, rest.y, r));
         strategy.commit(true, &mut pile);
+        on_trial(&Trial {
+            draw: index,
+            rest,
+            kept: true,
+        });
         area += std::f64::consts::PI * r * r;
         if area > box_area {
             return Err(Error::Overfilled {
@@ -240,5 +272,5 @@ where
         stop_reason,
         trials,
     });
-    Ok(packing)
+    Ok(Deposited { packing, work })
 }

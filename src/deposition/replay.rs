@@ -14,7 +14,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Deposition, Pile};
+use super::{Deposition, Pile, Work};
 use crate::error::Result;
 use crate::packing::Packing;
 use crate::Mm;
@@ -78,6 +78,9 @@ pub struct ReplayReport {
     pub summary: ReplaySummary,
     /// In the file's deposition order.
     pub disks: Vec<ReplayDisk>,
+    /// The work of all the replayed settles (not written to replay files).
+    #[serde(skip)]
+    pub work: Work,
 }
 
 /// Replays every disk of `packing` with `strategy` on the packing's own earlier disks.
@@ -85,10 +88,12 @@ pub fn replay(strategy: &mut dyn Deposition, packing: &Packing) -> Result<Replay
     packing.box_spec.validate()?;
     let mut pile = Pile::empty(packing.box_spec);
     let mut disks = Vec::with_capacity(packing.particles.len());
+    let mut work = Work::default();
     for p in &packing.particles {
         let rest = strategy
             .settle(&pile, p.r, p.drop_x)
             .map_err(|e| e.with_draw(p.draw))?;
+        work += rest.work;
         let (dx, dy) = (rest.x - p.x, rest.y - p.y);
         disks.push(ReplayDisk {
             draw: p.draw,
@@ -108,6 +113,7 @@ pub fn replay(strategy: &mut dyn Deposition, packing: &Packing) -> Result<Replay
         reference_method: packing.method.clone(),
         summary: summarise(&disks),
         disks,
+        work,
     })
 }
 

@@ -51,7 +51,7 @@ use rapier2d::prelude::{
 };
 use serde::{Deserialize, Serialize};
 
-use super::{Deposition, Pile, Rest};
+use super::{Deposition, Pile, Rest, Work};
 use crate::error::{Error, Result};
 use crate::geometry::Disk;
 use crate::packing::BoxSpec;
@@ -808,10 +808,6 @@ pub struct RigidBodyDeposition {
     bodies: Vec<RigidBodyHandle>,
     /// Dynamic pile: the body of the disk the last `settle` placed, until the driver commits it.
     pending: Option<(RigidBodyHandle, Disk)>,
-    /// Steps the last `settle` took (benchmarks and reports).
-    last_steps: usize,
-    /// Crest nudges the last `settle` gave (benchmarks and reports).
-    last_nudges: usize,
 }
 
 impl RigidBodyDeposition {
@@ -823,23 +819,11 @@ impl RigidBodyDeposition {
             in_world: KnownPile::default(),
             bodies: Vec::new(),
             pending: None,
-            last_steps: 0,
-            last_nudges: 0,
         })
     }
 
     pub fn params(&self) -> &RigidBodyParams {
         &self.params
-    }
-
-    /// Steps the last [`Deposition::settle`] call simulated.
-    pub fn last_steps(&self) -> usize {
-        self.last_steps
-    }
-
-    /// Crest nudges the last [`Deposition::settle`] call gave (see [`crest_nudge_direction`]).
-    pub fn last_nudges(&self) -> usize {
-        self.last_nudges
     }
 
     /// Brings the dynamic pile's world in line with `pile`: reuses it when the pile only grew
@@ -902,8 +886,16 @@ impl Deposition for RigidBodyDeposition {
                     escape.describe()
                 ))
             })?;
-            (self.last_steps, self.last_nudges) = (steps, nudges);
-            return Ok(Rest { x, y, settled });
+            return Ok(Rest {
+                x,
+                y,
+                settled,
+                work: Work {
+                    steps,
+                    nudges,
+                    ..Work::default()
+                },
+            });
         }
         self.sync(pile);
         let world = self.world.as_mut().expect("synced");
@@ -936,10 +928,17 @@ impl Deposition for RigidBodyDeposition {
                 return Err(Error::deposition(what));
             }
         };
-        (self.last_steps, self.last_nudges) = (steps, 0);
         let (x, y) = world.position(h);
         self.pending = Some((h, Disk::new(x, y, r)));
-        Ok(Rest { x, y, settled })
+        Ok(Rest {
+            x,
+            y,
+            settled,
+            work: Work {
+                steps,
+                ..Work::default()
+            },
+        })
     }
 
     fn commit(&mut self, kept: bool, pile: &mut Pile) {

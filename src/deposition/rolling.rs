@@ -65,7 +65,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Deposition, Pile, Rest};
+use super::{Deposition, Pile, Rest, Work};
 use crate::error::{num, Error, Result};
 use crate::geometry::Disk;
 use crate::Mm;
@@ -153,21 +153,12 @@ impl RollingParams {
 #[derive(Clone, Debug, Default)]
 pub struct RollingDeposition {
     pub params: RollingParams,
-    last_events: usize,
 }
 
 impl RollingDeposition {
     pub fn new(params: RollingParams) -> Result<Self> {
         params.validate()?;
-        Ok(RollingDeposition {
-            params,
-            last_events: 0,
-        })
-    }
-
-    /// Events the last [`Deposition::settle`] call walked through.
-    pub fn last_events(&self) -> usize {
-        self.last_events
+        Ok(RollingDeposition { params })
     }
 }
 
@@ -556,12 +547,15 @@ impl Deposition for RollingDeposition {
             let deepest = walk.touches(p, &kept, &mut touches);
             let event = match walk.decide(p, &touches) {
                 Motion::Rest => {
-                    self.last_events = events;
                     check_rest(&walk, p, deepest)?;
                     return Ok(Rest {
                         x: p[0],
                         y: p[1],
                         settled: true,
+                        work: Work {
+                            events,
+                            ..Work::default()
+                        },
                     });
                 }
                 Motion::Fall => walk.fall(p),
@@ -577,7 +571,6 @@ impl Deposition for RollingDeposition {
                 }
             }
         }
-        self.last_events = params.max_events;
         Err(Error::deposition(format!(
             "rolling: no rest after {} events (--max-events) for a disk of radius {} mm dropped at {} mm, last at ({}, {}) mm",
             params.max_events,
