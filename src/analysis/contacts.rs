@@ -124,7 +124,8 @@ pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Result<Vec<Contact>>
             }
         }
     }
-    contacts.sort_by_key(|c| (c.a, c.b));
+    // Each (a, b) is found once, so an unstable sort gives the one order.
+    contacts.sort_unstable_by_key(|c| (c.a, c.b));
     Ok(contacts)
 }
 

@@ -34,16 +34,19 @@ impl Network {
         self.weights.len()
     }
 
-    /// The indices of the contacts each disk takes part in (as `a` or as particle `b`).
-    pub fn contacts_of(&self) -> Vec<Vec<usize>> {
-        let mut of = vec![Vec::new(); self.len()];
+    /// How many contacts each disk takes part in (as `a` or as particle `b`), and the last of
+    /// them: counts, not a list per disk (a Vec per disk cost a tenth of a 10⁶-disk pass).
+    fn contact_counts(&self) -> (Vec<usize>, Vec<usize>) {
+        let (mut count, mut last) = (vec![0; self.len()], vec![usize::MAX; self.len()]);
         for (k, c) in self.contacts.iter().enumerate() {
-            of[c.a].push(k);
+            count[c.a] += 1;
+            last[c.a] = k;
             if let ContactTarget::Particle(b) = c.b {
-                of[b].push(k);
+                count[b] += 1;
+                last[b] = k;
             }
         }
-        of
+        (count, last)
     }
 
     /// The disks their earlier supports (earlier disks, floor, walls) cannot hold up without
@@ -51,16 +54,31 @@ impl Network {
     /// a disk touching no earlier one is not a lid but unsupported). The test of
     /// [`crate::validate::unsupported_disks`], on this network's contacts (O(N), not O(N²)).
     pub fn lids(&self) -> Vec<usize> {
-        let mut angles: Vec<Vec<f64>> = vec![Vec::new(); self.len()];
+        // The angle from the upward vertical of the push each support gives its later disk,
+        // grouped by that disk in one flat array.
+        let owned = |c: &Contact| match c.b {
+            ContactTarget::Particle(b) => (b, c.normal[0].atan2(c.normal[1])),
+            _ => (c.a, (-c.normal[0]).atan2(-c.normal[1])),
+        };
+        let mut start = vec![0usize; self.len() + 1];
         for c in &self.contacts {
-            // The angle from the upward vertical of the push the support gives the later disk.
-            match c.b {
-                ContactTarget::Particle(b) => angles[b].push(c.normal[0].atan2(c.normal[1])),
-                _ => angles[c.a].push((-c.normal[0]).atan2(-c.normal[1])),
-            }
+            start[owned(c).0 + 1] += 1;
+        }
+        for i in 0..self.len() {
+            start[i + 1] += start[i];
+        }
+        let mut fill = start.clone();
+        let mut angles = vec![0.0; self.contacts.len()];
+        for c in &self.contacts {
+            let (i, angle) = owned(c);
+            angles[fill[i]] = angle;
+            fill[i] += 1;
         }
         (0..self.len())
-            .filter(|&i| !angles[i].is_empty() && !holds_up(&angles[i]))
+            .filter(|&i| {
+                let mine = &angles[start[i]..start[i + 1]];
+                !mine.is_empty() && !holds_up(mine)
+            })
             .collect()
     }
 
@@ -127,15 +145,15 @@ pub(crate) fn hopeless(network: &Network, tolerance: Mm) -> Option<Hopeless> {
     if let Some((a, b, depth)) = deepest {
         return Some(Hopeless::Overlap(a, b, depth));
     }
-    let of = network.contacts_of();
-    let none: Vec<usize> = (0..network.len()).filter(|&i| of[i].is_empty()).collect();
+    let (count, last) = network.contact_counts();
+    let none: Vec<usize> = (0..network.len()).filter(|&i| count[i] == 0).collect();
     if !none.is_empty() {
         return Some(Hopeless::NoSupport(none));
     }
     let single: Vec<usize> = (0..network.len())
         .filter(|&i| {
-            of[i].len() == 1 && {
-                let c = &network.contacts[of[i][0]];
+            count[i] == 1 && {
+                let c = &network.contacts[last[i]];
                 // The direction from disk i towards its one contact.
                 let down = if c.a == i {
                     c.normal

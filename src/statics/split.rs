@@ -40,24 +40,37 @@ pub(crate) struct Split {
 /// Splits every disk's load onto its supports, last deposited first.
 pub(crate) fn split(network: &Network) -> Split {
     let n = network.len();
-    // Each disk's supports: (contact, unit vector from the disk towards the support).
-    let mut supports: Vec<Vec<(usize, [f64; 2])>> = vec![Vec::new(); n];
+    // Each disk's supports, (contact, unit vector from the disk towards the support), in one
+    // flat array by disk (a Vec per disk was a tenth of the pass at 10⁶ disks).
+    let owner = |c: &crate::packing::Contact| match c.b {
+        ContactTarget::Particle(b) => (b, [-c.normal[0], -c.normal[1]]),
+        _ => (c.a, c.normal),
+    };
+    let mut start = vec![0usize; n + 1];
+    for c in &network.contacts {
+        start[owner(c).0 + 1] += 1;
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut supports = vec![(0usize, [0.0f64; 2]); network.contacts.len()];
     for (k, c) in network.contacts.iter().enumerate() {
-        match c.b {
-            ContactTarget::Particle(b) => supports[b].push((k, [-c.normal[0], -c.normal[1]])),
-            _ => supports[c.a].push((k, c.normal)),
-        }
+        let (i, u) = owner(c);
+        supports[fill[i]] = (k, u);
+        fill[i] += 1;
     }
     let mut loads: Vec<[f64; 2]> = network.weights.iter().map(|&w| [0.0, -w]).collect();
     let mut normal = vec![0.0; network.contacts.len()];
     let mut kinds = vec![SplitKind::Exact; n];
     let mut us = Vec::new();
     for i in (0..n).rev() {
+        let mine = &supports[start[i]..start[i + 1]];
         us.clear();
-        us.extend(supports[i].iter().map(|s| s.1));
+        us.extend(mine.iter().map(|s| s.1));
         let (forces, kind) = split_load(&us, loads[i]);
         kinds[i] = kind;
-        for (&(k, _), f) in supports[i].iter().zip(forces) {
+        for (&(k, _), f) in mine.iter().zip(forces) {
             normal[k] = f;
             let c = &network.contacts[k];
             if let ContactTarget::Particle(b) = c.b {
@@ -92,6 +105,22 @@ pub(crate) fn split_load(us: &[[f64; 2]], f: [f64; 2]) -> (Vec<f64>, SplitKind) 
     let eps = EPS * scale;
     let all: Vec<bool> = vec![true; k];
     let determinate = rank(us, &all) >= k;
+    if determinate {
+        // At most two independent supports: the one split there is, pushes or not (the arcs
+        // below would find the same).
+        let lambda = least_norm_multiplier(us, &all, f);
+        let n: Vec<f64> = us
+            .iter()
+            .map(|u| u[0] * lambda[0] + u[1] * lambda[1])
+            .collect();
+        if n.iter().all(|&x| x >= -eps) && residual(us, &n, f) <= eps {
+            return (
+                n.into_iter().map(|x| x.max(0.0)).collect(),
+                SplitKind::Exact,
+            );
+        }
+        return (n, SplitKind::Tension);
+    }
     let mut breaks: Vec<f64> = us
         .iter()
         .flat_map(|u| {

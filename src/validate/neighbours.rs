@@ -69,6 +69,45 @@ fn level(r: Mm, gap: Mm) -> i32 {
     k
 }
 
+/// The partition point of `less` in `keyed` (sorted so that `less` holds on a prefix), found by
+/// galloping from `hint` in either direction: O(log distance) probes, all near the hint.
+fn partition_from(keyed: &[Keyed], hint: usize, less: impl Fn(&Keyed) -> bool) -> usize {
+    let n = keyed.len();
+    let h = hint.min(n);
+    let (lo, hi) = if h < n && less(&keyed[h]) {
+        let (mut lo, mut step) = (h + 1, 1);
+        loop {
+            let probe = h.saturating_add(step);
+            if probe >= n || !less(&keyed[probe]) {
+                break (lo, probe.min(n));
+            }
+            lo = probe + 1;
+            step *= 2;
+        }
+    } else {
+        let (mut hi, mut step) = (h, 1);
+        loop {
+            if step > h {
+                break (0, hi);
+            }
+            let probe = h - step;
+            if less(&keyed[probe]) {
+                break (probe + 1, hi);
+            }
+            hi = probe;
+            step *= 2;
+        }
+    };
+    lo + keyed[lo..hi].partition_point(less)
+}
+
+/// A disk with its grid key, in the search's sorted order.
+struct Keyed {
+    key: (i32, i64, i64),
+    index: usize,
+    disk: Disk,
+}
+
 fn cell_size(level: i32) -> f64 {
     2f64.powi(level)
 }
@@ -88,41 +127,72 @@ fn search(
     // The disks sorted by (level, cell): the cells of one column (level, cx) are consecutive,
     // so the three cells cy − 1..=cy + 1 of a column are one run, found by a binary search. No
     // hash map: at 10⁷ disks one took about 700 MB.
-    let mut keyed: Vec<((i32, i64, i64), usize)> = disks
+    // The disks sorted by (level, cell), with their geometry beside the key: the cells of one
+    // column (level, cx) are consecutive, so the three cells cy − 1..=cy + 1 of a column are one
+    // run, found by a binary search, and its candidates are read in order rather than from all
+    // over `disks` (at 10⁶ disks the scattered reads were most of the search). No hash map: at
+    // 10⁷ disks one took about 700 MB.
+    let mut keyed: Vec<Keyed> = disks
         .iter()
         .zip(&levels)
         .enumerate()
-        .map(|(i, (d, &l))| {
-            let (cx, cy) = cell_of(d, cell_size(l));
-            ((l, cx, cy), i)
+        .map(|(i, (d, &l))| Keyed {
+            key: {
+                let (cx, cy) = cell_of(d, cell_size(l));
+                (l, cx, cy)
+            },
+            index: i,
+            disk: *d,
         })
         .collect();
-    keyed.sort_unstable();
+    keyed.sort_unstable_by_key(|e| (e.key, e.index));
     let mut occupied: Vec<i32> = levels.clone();
     occupied.sort_unstable();
     occupied.dedup();
-    for (i, d) in disks.iter().enumerate() {
-        for &level in occupied.iter().filter(|&&l| l >= levels[i]) {
+    // The disks are visited in cell order, so each query's runs lie near the last query's at
+    // the same level and column offset: a gallop from there finds them in a few probes, where a
+    // binary search over the whole array missed the cache at every probe (most of the search at
+    // 10⁶ disks).
+    let mut hints: Vec<[usize; 3]> = vec![[0; 3]; occupied.len()];
+    for entry in &keyed {
+        let (i, d) = (entry.index, &entry.disk);
+        let own = entry.key.0;
+        for (slot, &level) in occupied.iter().enumerate().filter(|&(_, &l)| l >= own) {
             let (cx, cy) = cell_of(d, cell_size(level));
             let (y0, y1) = (cy.saturating_sub(1), cy.saturating_add(1));
-            for gx in cx.saturating_sub(1)..=cx.saturating_add(1) {
-                let from = keyed.partition_point(|e| e.0 < (level, gx, y0));
-                for &(key, j) in &keyed[from..] {
-                    if key > (level, gx, y1) {
-                        break;
-                    }
+            let columns = [cx.saturating_sub(1), cx, cx.saturating_add(1)];
+            let mut runs = [0..0, 0..0, 0..0];
+            for (k, &gx) in columns.iter().enumerate() {
+                let from = partition_from(&keyed, hints[slot][k], |e| e.key < (level, gx, y0));
+                let to = partition_from(&keyed, from, |e| e.key <= (level, gx, y1));
+                hints[slot][k] = from;
+                runs[k] = from..to;
+            }
+            for run in runs {
+                for other in &keyed[run] {
+                    let j = other.index;
                     // A pair within one level is found from its lower index.
-                    if level == levels[i] && j <= i {
+                    if level == own && j <= i {
                         continue;
                     }
                     if budget == 0 {
                         return ControlFlow::Break(());
                     }
                     budget -= 1;
-                    let (a, b) = (i.min(j), i.max(j));
-                    let gap = disks[a].gap(&disks[b]);
-                    if gap < max_gap {
-                        f(a, b, gap)?;
+                    let (da, db) = (d, &other.disk);
+                    // Squared distance first: most candidates are far, and hypot is dear.
+                    let reach = da.r + db.r + gap;
+                    let (dx, dy) = (da.x - db.x, da.y - db.y);
+                    if dx * dx + dy * dy > reach * reach * (1.0 + 1e-9) {
+                        continue;
+                    }
+                    let (a, b, g) = if i < j {
+                        (i, j, da.gap(db))
+                    } else {
+                        (j, i, db.gap(da))
+                    };
+                    if g < max_gap {
+                        f(a, b, g)?;
                     }
                 }
             }
