@@ -20,3 +20,4 @@ mod reader;
 mod rigid_body;
 mod rolling;
 mod statics;
+mod work;
