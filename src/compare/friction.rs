@@ -26,11 +26,12 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::ensemble::{make_packing, record_of};
+use super::ensemble::record_of;
 use super::progress::Progress;
 use super::scenario::{Scenario, SeedRange, SolverSetting, MAX_LIST};
 use super::stats::{quantile, sorted, Summary};
-use crate::deposition::{Deposition, Pile, Rest, StrategyKind};
+use crate::deposition::{deposit_with, StrategyKind, Trial};
+use crate::draws::DrawSource;
 use crate::error::{num, Error, Result};
 use crate::packing::Packing;
 use crate::rng::Seed;
@@ -220,34 +221,6 @@ pub fn within_scatter(a: &FrictionRow, b: &FrictionRow) -> bool {
     (a.void_ratio.mean - b.void_ratio.mean).abs() < a.void_ratio.sd.max(b.void_ratio.sd)
 }
 
-/// A strategy that remembers where each kept disk first came to rest: the answer of
-/// [`Deposition::settle`], before later disks move it on a moving pile.
-struct FirstRests<'a> {
-    inner: &'a mut dyn Deposition,
-    last: Option<Rest>,
-    rests: Vec<(Mm, Mm)>,
-}
-
-impl Deposition for FirstRests<'_> {
-    fn name(&self) -> &'static str {
-        self.inner.name()
-    }
-    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
-        let rest = self.inner.settle(pile, r, drop_x)?;
-        self.last = Some(rest);
-        Ok(rest)
-    }
-    fn commit(&mut self, kept: bool, pile: &mut Pile) {
-        if let (true, Some(rest)) = (kept, self.last.take()) {
-            self.rests.push((rest.x, rest.y));
-        }
-        self.inner.commit(kept, pile);
-    }
-    fn parameters(&self) -> serde_json::Value {
-        self.inner.parameters()
-    }
-}
-
 /// Each disk's distance from its first rest to where `packing` has it, mm.
 fn displacements(packing: &Packing, first: &[(Mm, Mm)]) -> Vec<Mm> {
     packing
@@ -278,6 +251,7 @@ pub fn run_friction(scenario: &Scenario, progress: &Progress) -> Result<Friction
     let settings = &scenario.friction_axis;
     let grading = scenario.grading(&settings.grading)?;
     let stop_rule = scenario.stop_rule();
+    let box_spec = scenario.box_spec;
     let params = SolverSetting::strategy_params(settings.solver.as_ref());
     // The moving piles first: they are most of the cost, and a long task started last would
     // leave the other thread idle.
@@ -296,20 +270,27 @@ pub fn run_friction(scenario: &Scenario, progress: &Progress) -> Result<Friction
         .map(|&(strategy, friction, seed)| {
             let mut params = params;
             params.rigid_body.friction = friction.unwrap_or(0.0);
-            let mut inner = strategy.build(&params)?;
-            let mut recording = FirstRests {
-                inner: inner.as_mut(),
-                last: None,
-                rests: Vec::new(),
-            };
-            let packing = make_packing(
-                &mut recording,
-                &grading,
+            let draws = DrawSource::new(
+                grading.clone(),
                 scenario.rng,
                 Seed::Pcg(seed),
-                scenario.box_spec,
-                &stop_rule,
+                box_spec.width,
             )?;
+            // Where each kept disk first came to rest: what `settle` answered, before later
+            // disks moved it (the driver's record of each trial).
+            let mut first = Vec::new();
+            let packing = deposit_with(
+                strategy.build(&params)?.as_mut(),
+                box_spec,
+                draws,
+                &stop_rule,
+                &mut |t: &Trial| {
+                    if t.kept {
+                        first.push((t.rest.x, t.rest.y));
+                    }
+                },
+            )?
+            .packing;
             let mu_star = match least_friction_of(&packing) {
                 Err(Some(e)) => return Err(e),
                 other => other.map_err(|_| ()),
@@ -325,8 +306,8 @@ pub fn run_friction(scenario: &Scenario, progress: &Progress) -> Result<Friction
                 anisotropy: record.anisotropy,
                 max_overlap: record.max_overlap,
                 unsettled: record.unsettled,
-                displacements: displacements(&packing, &recording.rests),
-                least_friction: mu_star.clone().unwrap_or(None),
+                displacements: displacements(&packing, &first),
+                least_friction: mu_star.unwrap_or(None),
                 least_friction_undecided: mu_star.is_err(),
             };
             progress.tick();

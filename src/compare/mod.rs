@@ -6,7 +6,8 @@
 //! physics?" in six parts: the ensemble per grading and strategy ([`ensemble`]); the accuracy of
 //! each method against the exact `rolling` rests on identical piles ([`agreement`]); figures; speed against accuracy ([`sweep`]);
 //! where methods fail ([`failures`]); and the boundary effect the paper asks about
-//! ([`boundary`]).
+//! ([`boundary`]). With a `friction` list, friction is an axis too ([`friction`]): when does the
+//! moving pile reproduce the paper's fixed pile?
 //!
 //! Everything in [`ComparisonReport`] is deterministic whatever the thread count; wall-clock
 //! times are kept apart in [`Timings`].

@@ -69,17 +69,24 @@ pub(crate) fn summary_sentence(study: &FrictionStudy) -> Option<String> {
     let largest = *study.frictions.last()?;
     Some(match threshold.1 {
         Some(mu) => format!(
-            "With friction μ ≥ {} the moving pile's void ratio matches rapier's fixed pile within the seed-to-seed scatter (grading {}, μ up to {}): the paper's fixed-pile assumption holds for frictional grains.",
+            "From friction μ = {} on (of {} measured up to {}), the moving pile's void ratio matches rapier's fixed pile within the seed-to-seed scatter (grading {}, {} seeds): there, holding deposited disks fixed, the paper's assumption 1, changes the void ratio by less than the scatter.",
             num(mu),
+            study.frictions.len(),
+            num(largest),
             grading_name(study),
-            num(largest)
+            seed_count(study)
         ),
         None => format!(
-            "At no friction up to μ = {} does the moving pile's void ratio match rapier's fixed pile within the seed-to-seed scatter (grading {}): the paper's fixed-pile assumption changes the packing at every friction measured.",
+            "At no friction up to μ = {} does the moving pile's void ratio match rapier's fixed pile within the seed-to-seed scatter (grading {}, {} seeds): holding deposited disks fixed, the paper's assumption 1, changes the void ratio at every friction measured.",
             num(largest),
-            grading_name(study)
+            grading_name(study),
+            seed_count(study)
         ),
     })
+}
+
+fn seed_count(study: &FrictionStudy) -> u64 {
+    study.seeds[1] + 1 - study.seeds[0]
 }
 
 fn grading_name(study: &FrictionStudy) -> &str {
@@ -217,12 +224,19 @@ fn statements(study: &FrictionStudy) -> Vec<String> {
             )
         });
         let text = match threshold {
-            Some(mu) => format!(
-                "**{}**: the moving pile reproduces {against} from μ = {} on: its mean void ratio lies within the larger seed-to-seed sd of the two at every μ from there (within at μ = {}){detail}.",
-                fixed.label(),
-                num(mu),
-                mu_list(&within)
-            ),
+            Some(mu) => {
+                let earlier: Vec<f64> = within.iter().copied().filter(|&m| m < mu).collect();
+                format!(
+                    "**{}**: the moving pile reproduces {against} from μ = {} on, its mean void ratio within the larger seed-to-seed sd of the two at every μ from there{}{detail}.",
+                    fixed.label(),
+                    num(mu),
+                    if earlier.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" (also at μ = {}, but not at every μ between)", mu_list(&earlier))
+                    }
+                )
+            }
             None if within.is_empty() => format!(
                 "**{}**: the moving pile reproduces {against} at no μ measured{detail}.",
                 fixed.label()
@@ -512,7 +526,7 @@ fn draw(svg: &mut String, study: &FrictionStudy) -> Result<(), Box<dyn std::erro
         .axis_desc_style(("sans-serif", TEXT_SIZE))
         .x_desc("friction coefficient μ")
         .y_desc("displacement, mm (log)")
-        .y_label_formatter(&|v| format!("{}", num(*v)))
+        .y_label_formatter(&|v| num(*v))
         .light_line_style(WHITE)
         .draw()?;
     for (what, pick, dashed) in [
