@@ -53,9 +53,9 @@ pub type Mm = f64;
 pub mod prelude {
     pub use crate::analysis::{analyze, Analysis, Window};
     pub use crate::deposition::{
-        deposit, Deposition, EnvelopeDeposition, EnvelopeParams, Method, Pile, PileMode, Rest,
-        RigidBodyDeposition, RigidBodyParams, RollingDeposition, RollingParams, StopRule,
-        StrategyKind, StrategyParams,
+        deposit, Deposition, EnvelopeDeposition, EnvelopeParams, Method, MovingPileDeposition,
+        Pile, PileMode, Rest, RigidBodyDeposition, RigidBodyParams, RollingDeposition,
+        RollingParams, StopRule, StrategyKind, StrategyParams,
     };
     pub use crate::draws::{Draw, DrawSource};
     pub use crate::error::{Error, Result};

@@ -15,6 +15,7 @@ mod hostile;
 mod hostile_io;
 mod library;
 mod middle_product;
+mod moving_pile;
 mod reader;
 mod rigid_body;
 mod rolling;

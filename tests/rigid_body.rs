@@ -6,8 +6,8 @@ use std::process::{Command, Output};
 
 use grainpack::analysis::detect_contacts;
 use grainpack::deposition::{
-    deposit, replay, Deposition, EnvelopeDeposition, Pile, PileMode, RigidBodyDeposition,
-    RigidBodyParams, StopRule,
+    deposit, replay, Deposition, EnvelopeDeposition, MovingPileDeposition, Pile, PileMode,
+    RigidBodyDeposition, RigidBodyParams, StopRule,
 };
 use grainpack::draws::DrawSource;
 use grainpack::geometry::Disk;
@@ -202,7 +202,7 @@ fn a_disk_that_leaves_the_box_is_an_error_in_deposition_and_unstable_in_the_phys
         pile: PileMode::Dynamic,
         ..RigidBodyParams::default()
     };
-    let mut strategy = RigidBodyDeposition::new(params).unwrap();
+    let mut strategy = MovingPileDeposition::new(params).unwrap();
     let outside = pile(BoxSpec::default(), &[(251.0, 10.0, 10.0)]);
     let err = strategy
         .settle(&outside, 10.0, 50.0)
@@ -323,8 +323,8 @@ fn a_dynamic_pile_records_where_its_disks_ended_and_its_mode() {
         pile: PileMode::Dynamic,
         ..RigidBodyParams::default()
     };
-    let stop = up_to(12);
-    let p = rapier_packing("B", 2, params, stop);
+    let mut moving = MovingPileDeposition::new(params).unwrap();
+    let p = deposit(&mut moving, BoxSpec::default(), draws("B", 2), &up_to(12)).unwrap();
     assert_eq!(p.particles.len(), 12);
     assert_eq!(p.run.as_ref().unwrap().parameters["pile"], "dynamic");
     // Positions are the final ones: the pile is at rest and overlap-free to within the soft
@@ -337,11 +337,7 @@ fn a_dynamic_pile_records_where_its_disks_ended_and_its_mode() {
 fn a_dynamic_pile_refuses_to_answer_one_disk_questions_without_the_driver() {
     let stop = up_to(3);
     let p = rapier_packing("A", 1, RigidBodyParams::default(), stop);
-    let mut dynamic = RigidBodyDeposition::new(RigidBodyParams {
-        pile: PileMode::Dynamic,
-        ..RigidBodyParams::default()
-    })
-    .unwrap();
+    let mut dynamic = MovingPileDeposition::new(RigidBodyParams::default()).unwrap();
     let err = replay(&mut dynamic, &p).unwrap_err().to_string();
     assert!(err.contains("need --pile fixed"), "{err}");
 }

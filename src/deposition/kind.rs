@@ -6,8 +6,8 @@
 use serde::{Deserialize, Serialize};
 
 use super::{
-    Deposition, EnvelopeDeposition, EnvelopeParams, PileMode, RigidBodyDeposition, RigidBodyParams,
-    RollingDeposition, RollingParams, DEFAULT_DX,
+    Deposition, EnvelopeDeposition, EnvelopeParams, MovingPileDeposition, PileMode,
+    RigidBodyDeposition, RigidBodyParams, RollingDeposition, RollingParams, DEFAULT_DX,
 };
 use crate::error::Result;
 use crate::Mm;
@@ -248,10 +248,7 @@ impl StrategyKind {
                 pile: PileMode::Fixed,
                 ..params.rigid_body
             })?),
-            StrategyKind::RapierDynamic => Box::new(RigidBodyDeposition::new(RigidBodyParams {
-                pile: PileMode::Dynamic,
-                ..params.rigid_body
-            })?),
+            StrategyKind::RapierDynamic => Box::new(MovingPileDeposition::new(params.rigid_body)?),
             StrategyKind::Rolling => Box::new(RollingDeposition::new(params.rolling)?),
         })
     }

@@ -14,6 +14,7 @@
 
 mod envelope;
 mod kind;
+mod moving_pile;
 mod pile;
 mod replay;
 mod rigid_body;
@@ -30,6 +31,7 @@ pub use kind::{
     Method, StrategyKind, StrategyParams, DEFAULT_CONTACT_TOLERANCE, EXACT_OVERLAP_BOUND,
     RIGID_BODY_OVERLAP_BOUND,
 };
+pub use moving_pile::MovingPileDeposition;
 pub use pile::{highest_boundary_line, offset_circle_height, Pile, MAX_COLUMNS};
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
 pub use rigid_body::{crest_nudge_direction, RigidBodyDeposition, MAX_CREST_NUDGES};

@@ -17,23 +17,20 @@
 //! simulation goes on until it is quiet somewhere stable; the side is downhill if it creeps, else
 //! away from the wall, else to the right (the tie rule of `docs/rolling.md`).
 //!
-//! Two piles:
-//! - [`PileMode::Fixed`] (default, the paper's assumption 1, §2.2): deposited disks never move.
-//!   Each fall is simulated in a **local world**: a square around the falling disk (half-side
-//!   4 (r + r_max) + 5 mm, room to roll four diameters), holding as parentless (fixed) colliders
-//!   only the pile disks that reach into it and the pieces of wall and floor that do, with its origin at the
-//!   disk's release point. When the disk nears the square's edge the world is rebuilt around it,
-//!   keeping its velocity and the settle test's state. Two reasons:
-//!   - rapier's positions are single precision: in one world of the whole box, past x ≈ 8,192 mm
-//!     the spacing of f32 values (0.001–0.002 mm) reaches the settle test's 0.002 mm, and disks
-//!     jittered and never settled (373 of 5,053 in a 30,000 mm box; all of them at 10⁶ mm). In
-//!     a local world every coordinate is within a few hundred mm of 0 (f32 spacing 3e-5 mm),
-//!     whatever the box's width or the pile's height; the shift is kept in f64.
-//!   - the cost of a fall depends on the square's contents only, not on the pile's size, and
-//!     the answer only on the pile (no world state carries over from one disk to the next).
-//! - [`PileMode::Dynamic`]: every disk stays a dynamic body and the pile may rearrange; a step ends
-//!   when the new disk and the whole pile are at rest, and the driver takes the moved positions
-//!   through [`Deposition::commit`].
+//! The pile is fixed (the paper's assumption 1, §2.2): deposited disks never move, and this type
+//! cannot move them (a moving pile is [`MovingPileDeposition`](super::MovingPileDeposition)'s).
+//! Each fall is simulated in a **local world**: a square around the falling disk (half-side
+//! 4 (r + r_max) + 5 mm, room to roll four diameters), holding as parentless (fixed) colliders
+//! only the pile disks that reach into it and the pieces of wall and floor that do, with its
+//! origin at the disk's release point. When the disk nears the square's edge the world is rebuilt
+//! around it, keeping its velocity and the settle test's state. Two reasons:
+//! - rapier's positions are single precision: in one world of the whole box, past x ≈ 8,192 mm
+//!   the spacing of f32 values (0.001–0.002 mm) reaches the settle test's 0.002 mm, and disks
+//!   jittered and never settled (373 of 5,053 in a 30,000 mm box; all of them at 10⁶ mm). In
+//!   a local world every coordinate is within a few hundred mm of 0 (f32 spacing 3e-5 mm),
+//!   whatever the box's width or the pile's height; the shift is kept in f64.
+//! - the cost of a fall depends on the square's contents only, not on the pile's size, and
+//!   the answer only on the pile (no world state carries over from one disk to the next).
 //!
 //! Rapier settings, all measured on the paper's box and presets (`docs/rapier.md` lists the
 //! traps): millimetres with `length_unit` 1 (1000 scales the sleep threshold and the contact
@@ -44,8 +41,6 @@
 //! ## References
 //! Konishi (1971) §2.2 (assumptions: slow vertical descent, deposited disks fixed, slopes are
 //! descended), §3 (the wall rule); `docs/rapier.md` (rapier2d 0.36 facts).
-
-use rapier2d::prelude::RigidBodyHandle;
 
 use super::{Deposition, Pile, Rest};
 use crate::error::{Error, Result};
@@ -217,31 +212,6 @@ pub fn crest_nudge_direction(disk: &Disk, pile: &Pile) -> Option<f64> {
     }
 }
 
-/// Which disks of the driver's pile are already in the world.
-#[derive(Default)]
-struct KnownPile {
-    count: usize,
-    first: Option<Disk>,
-    last: Option<Disk>,
-}
-
-impl KnownPile {
-    fn push(&mut self, d: Disk) {
-        self.first.get_or_insert(d);
-        self.last = Some(d);
-        self.count += 1;
-    }
-
-    /// Whether `pile` starts with the disks already known. The driver and the one-step replay
-    /// only ever grow a pile, which the trait allows strategies to rely on; first and last disk
-    /// and the count tell a grown pile from another one in O(1).
-    fn is_prefix_of(&self, pile: &[Disk]) -> bool {
-        self.count <= pile.len()
-            && (self.count == 0
-                || (Some(pile[0]) == self.first && Some(pile[self.count - 1]) == self.last))
-    }
-}
-
 /// The rigid-body deposition (`--method rapier`).
 ///
 /// ```
@@ -257,13 +227,6 @@ impl KnownPile {
 /// ```
 pub struct RigidBodyDeposition {
     params: RigidBodyParams,
-    /// Dynamic pile: the persistent world and the pile disks already in it, as bodies with
-    /// their handles. (A fixed pile builds a small local world per fall instead.)
-    world: Option<World>,
-    in_world: KnownPile,
-    bodies: Vec<RigidBodyHandle>,
-    /// Dynamic pile: the body of the disk the last `settle` placed, until the driver commits it.
-    pending: Option<(RigidBodyHandle, Disk)>,
     /// Steps the last `settle` took (benchmarks and reports).
     last_steps: usize,
     /// Crest nudges the last `settle` gave (benchmarks and reports).
@@ -271,14 +234,20 @@ pub struct RigidBodyDeposition {
 }
 
 impl RigidBodyDeposition {
+    /// The strategy with `params`, whose `pile` must be fixed: a moving pile is
+    /// [`MovingPileDeposition`](super::MovingPileDeposition), a type of its own, so that this
+    /// one cannot move the pile it is asked about.
     pub fn new(params: RigidBodyParams) -> Result<Self> {
         params.validate()?;
+        if params.pile != PileMode::Fixed {
+            return Err(Error::flag(
+                "--pile",
+                "a moving pile is MovingPileDeposition's (StrategyKind::RapierDynamic); \
+                 RigidBodyDeposition holds its pile fixed",
+            ));
+        }
         Ok(RigidBodyDeposition {
             params,
-            world: None,
-            in_world: KnownPile::default(),
-            bodies: Vec::new(),
-            pending: None,
             last_steps: 0,
             last_nudges: 0,
         })
@@ -297,26 +266,6 @@ impl RigidBodyDeposition {
     pub fn last_nudges(&self) -> usize {
         self.last_nudges
     }
-
-    /// Brings the dynamic pile's world in line with `pile`: reuses it when the pile only grew
-    /// since the last call (the driver grows it one disk at a time), rebuilds it otherwise.
-    fn sync(&mut self, pile: &Pile) {
-        let same_box = self
-            .world
-            .as_ref()
-            .is_some_and(|w| w.box_spec == pile.box_spec);
-        let prefix = self.in_world.is_prefix_of(pile.disks());
-        if !(same_box && prefix) {
-            self.world = Some(World::new(self.params, pile.box_spec));
-            self.in_world = KnownPile::default();
-            self.bodies.clear();
-        }
-        let world = self.world.as_mut().expect("built above");
-        for d in &pile.disks()[self.in_world.count..] {
-            self.bodies.push(world.add_dynamic(d));
-            self.in_world.push(*d);
-        }
-    }
 }
 
 impl Deposition for RigidBodyDeposition {
@@ -332,25 +281,11 @@ impl Deposition for RigidBodyDeposition {
                 crate::error::num(pile.box_spec.width)
             )));
         }
-        if self.pending.is_some() {
-            // Only a driver that commits each disk (`deposit`) can run a moving pile: a caller
-            // that asks one-disk questions on its own pile (the one-step replay) would get
-            // answers from a pile that moved under the last question.
-            self.world = None;
-            self.pending = None;
-            self.in_world = KnownPile::default();
-            self.bodies.clear();
-            return Err(Error::deposition(
-                "--pile dynamic: the last disk was never committed to the pile; one-disk questions \
-                 on a given pile (the one-step replay) need --pile fixed",
-            ));
-        }
         let x0 = pile.box_spec.clamp_to_walls(drop_x, r);
         let y0 = pile.highest_boundary_line(r, x0) + self.params.release_gap;
         let disk = Disk::new(x0, y0, r);
-        if self.params.pile == PileMode::Fixed {
-            let (settled, steps, nudges, (x, y)) = fall_in_local_frames(self.params, pile, &disk)
-                .map_err(|escape| {
+        let (settled, steps, nudges, (x, y)) = fall_in_local_frames(self.params, pile, &disk)
+            .map_err(|escape| {
                 Error::deposition(format!(
                     "the disk of radius {} mm dropped at x = {} mm {}",
                     crate::error::num(r),
@@ -358,63 +293,8 @@ impl Deposition for RigidBodyDeposition {
                     escape.describe()
                 ))
             })?;
-            (self.last_steps, self.last_nudges) = (steps, nudges);
-            return Ok(Rest { x, y, settled });
-        }
-        self.sync(pile);
-        let world = self.world.as_mut().expect("synced");
-        let h = world.add_dynamic(&disk);
-        let mut tracked = vec![h];
-        tracked.extend(self.bodies.iter().copied());
-        let outcome = world.run_until_quiet(&tracked, self.params.max_steps);
-        let (settled, steps) = match outcome {
-            Ok(ok) => ok,
-            Err((i, escape)) => {
-                let what = if i == 0 {
-                    format!(
-                        "the disk of radius {} mm dropped at x = {} mm {}",
-                        crate::error::num(r),
-                        crate::error::num(drop_x),
-                        escape.describe()
-                    )
-                } else {
-                    format!(
-                        "pile disk {} {} while a disk of radius {} mm settled",
-                        i - 1,
-                        escape.describe(),
-                        crate::error::num(r)
-                    )
-                };
-                // The world is no longer the pile: rebuild it on the next call.
-                self.world = None;
-                self.in_world = KnownPile::default();
-                self.bodies.clear();
-                return Err(Error::deposition(what));
-            }
-        };
-        (self.last_steps, self.last_nudges) = (steps, 0);
-        let (x, y) = world.position(h);
-        self.pending = Some((h, Disk::new(x, y, r)));
+        (self.last_steps, self.last_nudges) = (steps, nudges);
         Ok(Rest { x, y, settled })
-    }
-
-    fn commit(&mut self, kept: bool, pile: &mut Pile) {
-        let Some((h, _)) = self.pending.take() else {
-            return;
-        };
-        let world = self.world.as_mut().expect("a pending disk has a world");
-        if kept {
-            self.bodies.push(h);
-        } else {
-            world.remove(h);
-        }
-        // The driver's pile now holds the kept disk; move every disk to where the bodies are.
-        let bodies = &self.bodies;
-        pile.move_disks(|i, d| (d.x, d.y) = world.position(bodies[i]));
-        self.in_world = KnownPile::default();
-        for d in pile.disks() {
-            self.in_world.push(*d);
-        }
     }
 
     fn parameters(&self) -> serde_json::Value {
