@@ -13,7 +13,7 @@
 
 use rapier2d::prelude::RigidBodyHandle;
 
-use super::{Deposition, Pile, Rest};
+use super::{Deposition, Pile, Rest, Work};
 use crate::error::{Error, Result};
 use crate::geometry::Disk;
 use crate::physics::{PileMode, RigidBodyParams, World};
@@ -70,8 +70,6 @@ pub struct MovingPileDeposition {
     pending: Option<(RigidBodyHandle, Rest)>,
     /// Where each disk of the pile first came to rest, in pile order.
     first_rest: Vec<Rest>,
-    /// Steps the last `settle` took (benchmarks and reports).
-    last_steps: usize,
 }
 
 impl MovingPileDeposition {
@@ -90,17 +88,11 @@ impl MovingPileDeposition {
             bodies: Vec::new(),
             pending: None,
             first_rest: Vec::new(),
-            last_steps: 0,
         })
     }
 
     pub fn params(&self) -> &RigidBodyParams {
         &self.params
-    }
-
-    /// Steps the last [`Deposition::settle`] call simulated.
-    pub fn last_steps(&self) -> usize {
-        self.last_steps
     }
 
     /// Where each disk of the pile first came to rest (what `settle` returned for it), in pile
@@ -157,6 +149,7 @@ impl MovingPileDeposition {
                 x: d.x,
                 y: d.y,
                 settled: true,
+                work: Work::default(),
             });
         }
     }
@@ -217,9 +210,16 @@ impl Deposition for MovingPileDeposition {
                 return Err(Error::deposition(what));
             }
         };
-        self.last_steps = steps;
         let (x, y) = world.position(h);
-        let rest = Rest { x, y, settled };
+        let rest = Rest {
+            x,
+            y,
+            settled,
+            work: Work {
+                steps,
+                ..Work::default()
+            },
+        };
         self.pending = Some((h, rest));
         Ok(rest)
     }

@@ -42,7 +42,7 @@
 //! Konishi (1971) §2.2 (assumptions: slow vertical descent, deposited disks fixed, slopes are
 //! descended), §3 (the wall rule); `docs/rapier.md` (rapier2d 0.36 facts).
 
-use super::{Deposition, Pile, Rest};
+use super::{Deposition, Pile, Rest, Work};
 use crate::error::{Error, Result};
 use crate::geometry::Disk;
 use crate::physics::{nudge_speed, Escape, PileMode, Quiet, RigidBodyParams, Stop, World};
@@ -227,10 +227,6 @@ pub fn crest_nudge_direction(disk: &Disk, pile: &Pile) -> Option<f64> {
 /// ```
 pub struct RigidBodyDeposition {
     params: RigidBodyParams,
-    /// Steps the last `settle` took (benchmarks and reports).
-    last_steps: usize,
-    /// Crest nudges the last `settle` gave (benchmarks and reports).
-    last_nudges: usize,
 }
 
 impl RigidBodyDeposition {
@@ -248,23 +244,11 @@ impl RigidBodyDeposition {
         }
         Ok(RigidBodyDeposition {
             params,
-            last_steps: 0,
-            last_nudges: 0,
         })
     }
 
     pub fn params(&self) -> &RigidBodyParams {
         &self.params
-    }
-
-    /// Steps the last [`Deposition::settle`] call simulated.
-    pub fn last_steps(&self) -> usize {
-        self.last_steps
-    }
-
-    /// Crest nudges the last [`Deposition::settle`] call gave (see [`crest_nudge_direction`]).
-    pub fn last_nudges(&self) -> usize {
-        self.last_nudges
     }
 }
 
@@ -293,8 +277,16 @@ impl Deposition for RigidBodyDeposition {
                     escape.describe()
                 ))
             })?;
-        (self.last_steps, self.last_nudges) = (steps, nudges);
-        Ok(Rest { x, y, settled })
+        Ok(Rest {
+            x,
+            y,
+            settled,
+            work: Work {
+                steps,
+                nudges,
+                ..Work::default()
+            },
+        })
     }
 
     fn parameters(&self) -> serde_json::Value {
