@@ -22,6 +22,7 @@ pub mod failures;
 mod progress;
 pub mod scaling;
 pub mod scenario;
+pub mod statics;
 pub mod stats;
 pub mod sweep;
 
@@ -41,6 +42,7 @@ use agreement::{replay_classified, AgreementSummary, ReplayedDisk};
 use boundary::BoundaryStudy;
 use ensemble::{Ensemble, RunRecord};
 use failures::FailureModes;
+use statics::StaticsSection;
 use stats::{AxialMean, Summary};
 use sweep::SweepPoint;
 
@@ -125,6 +127,9 @@ pub struct ComparisonReport {
     pub sweep: Option<Vec<SweepPoint>>,
     pub failures: Option<FailureModes>,
     pub boundary: Option<BoundaryStudy>,
+    /// Part 7, whole-pile statics; absent unless the scenario has a `[statics]` table.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub statics: Option<StaticsSection>,
 }
 
 impl ComparisonReport {
@@ -327,6 +332,11 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         .enabled
         .then(|| boundary::run_boundary(scenario, progress))
         .transpose()?;
+    let statics = scenario
+        .statics
+        .enabled
+        .then(|| statics::run_statics(scenario, &ensemble, progress))
+        .transpose()?;
 
     let runs: Vec<RunTiming> = ensemble
         .records
@@ -386,6 +396,7 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         sweep: sweep.as_ref().map(|s| s.points.clone()),
         failures,
         boundary,
+        statics,
     };
     let timings = Timings {
         threads: rayon::current_num_threads(),

@@ -272,6 +272,9 @@ pub struct Scenario {
     pub failures: FailureSettings,
     #[serde(default)]
     pub boundary: BoundarySettings,
+    /// Whole-pile statics (report part 7): run when the scenario has a `[statics]` table.
+    #[serde(default = "statics_off")]
+    pub statics: super::statics::StaticsSettings,
     /// The folder of the scenario file (grading files and the output are relative to it).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -285,6 +288,12 @@ fn default_max_discards() -> usize {
 }
 fn default_physics_pile() -> crate::deposition::PileMode {
     crate::deposition::PileMode::Fixed
+}
+fn statics_off() -> super::statics::StaticsSettings {
+    super::statics::StaticsSettings {
+        enabled: false,
+        ..Default::default()
+    }
 }
 fn default_true() -> bool {
     true
@@ -451,6 +460,7 @@ impl Scenario {
         let bad = |field: &str, reason: String| Error::file(path, field, reason);
         // A library error (it names a flag or a grading field) restated under the scenario's field.
         let under = |field: String| move |e: Error| bad(&field, e.flag_message());
+        self.statics.validate(bad)?;
         if self.name.is_empty() || self.name.contains(['/', '\\']) {
             return Err(bad("name", "must be a plain non-empty name".into()));
         }

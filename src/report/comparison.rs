@@ -41,6 +41,15 @@ pub fn comparison_files(scenario: &Scenario) -> Vec<String> {
     if scenario.boundary.enabled {
         names.push(BOUNDARY_FIGURE.into());
     }
+    if scenario.statics.enabled {
+        names.push(super::statics::FORCE_DISTRIBUTION_FIGURE.into());
+        names.extend(
+            scenario
+                .strategies
+                .iter()
+                .map(|&s| super::statics::force_chain_figure(s)),
+        );
+    }
     names.extend(["report.json", "timings.json", "report.md", TIMINGS_MARKDOWN].map(String::from));
     names
 }
@@ -178,6 +187,29 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
     }
     if let Some(boundary) = &report.boundary {
         write(BOUNDARY_FIGURE, boundary_svg(boundary));
+    }
+    if let Some(statics) = &report.statics {
+        write(
+            super::statics::FORCE_DISTRIBUTION_FIGURE,
+            super::statics::force_distribution_svg(&statics.distribution),
+        );
+        for figure in crate::compare::statics::force_figures(report, ensemble)? {
+            let packing = ensemble
+                .packing(
+                    report.grading_names()[0],
+                    report.scenario.seeds[0],
+                    figure.strategy,
+                )
+                .expect("the figure's packing is in the ensemble");
+            let options = crate::render::RenderOptions {
+                title: Some(figure.title),
+                ..crate::render::RenderOptions::default()
+            };
+            write(
+                &super::statics::force_chain_figure(figure.strategy),
+                crate::render::forces_svg(packing, &figure.forces, &options),
+            );
+        }
     }
     write("report.json", super::json::report_json(report));
     write("report.md", report_markdown(report));

@@ -120,6 +120,7 @@ pub fn report_markdown(report: &ComparisonReport) -> String {
     section_sweep(&mut md, report);
     section_failures(&mut md, report);
     section_boundary(&mut md, report);
+    super::statics::section_statics(&mut md, report);
     section_cost(&mut md, report);
     md
 }

@@ -8,6 +8,7 @@ mod json;
 pub mod markdown;
 mod rose;
 pub mod scaling;
+pub mod statics;
 
 pub use comparison::{comparison_files, write_comparison};
 pub use grading_plot::{grading_plot_svg, GradingPlotOptions, GradingSeries};

@@ -1,0 +1,487 @@
+//! Would the pile stand? (report part 7): whole-pile statics of the ensemble's packings.
+//!
+//! Every other check frees one disk at a time; here the pile is balanced as a whole
+//! ([`crate::statics`]). For the first [`StaticsSettings::seeds`] seeds of every grading and
+//! strategy it finds μ*, the least Coulomb friction at which an admissible set of contact forces
+//! exists, and the frictionless split's tension count. It then tests the prediction "the pile
+//! stands iff μ ≥ μ*" against rapier's moving pile (`check --physics --pile dynamic`, every disk
+//! free) at each [`StaticsSettings::frictions`] μ, on the rolling packings of the first
+//! [`StaticsSettings::check_seeds`] seeds: the costly part, so a subset (the prediction is
+//! decided far from μ*, and the disagreements the issue measured sit within 0.3 of it, which the
+//! five μ of every packing checked straddle).
+//!
+//! The normal forces of the admissible packings at μ* are pooled as f / ⟨f⟩ for the
+//! distribution P(f / ⟨f⟩), set beside the exponential tail reported for granular piles.
+//!
+//! ## References
+//! C.-h. Liu, S. R. Nagel, D. A. Schecter, S. N. Coppersmith, S. Majumdar, O. Narayan,
+//! T. A. Witten (1995), *Force fluctuations in bead packs*, Science 269, 513: P(f) decays as
+//! exp(−f / f₀) above the mean force.
+//! F. Radjai, M. Jean, J.-J. Moreau, S. Roux (1996), *Force distributions in dense
+//! two-dimensional granular systems*, PRL 77, 274: the same exponential fall-off above ⟨f⟩ in
+//! 2D disk packings, a power law below it.
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::ensemble::Ensemble;
+use super::progress::Progress;
+use super::scenario::{Scenario, SeedRange};
+use super::stats::Summary;
+use super::ComparisonReport;
+use crate::deposition::{PileMode, StrategyKind};
+use crate::error::{num, Error, Result};
+use crate::packing::ContactTarget;
+use crate::statics::{forces, ForceParams, Forces, MAX_LEAST_FRICTION};
+use crate::validate::{check_physics, PhysicsCheckParams, MAX_TIME_LIMIT};
+
+/// The statics part's settings (`[statics]`).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StaticsSettings {
+    /// Run the part (default true within a `[statics]` table; a scenario without one skips it).
+    pub enabled: bool,
+    /// μ* for the first this many seeds of each grading and strategy (default 6).
+    pub seeds: usize,
+    /// The μ the moving pile is tested at (default 0.05, 0.2, 0.4, 0.6, 0.9).
+    pub frictions: Vec<f64>,
+    /// The moving-pile check runs on the rolling packings of the first this many seeds (default 2).
+    pub check_seeds: usize,
+    /// Simulated time of each moving-pile check, s (default 1: a collapsing pile moves a disk past
+    /// the 0.5 mm threshold within a few tenths of a second, a standing one settles sooner).
+    pub time_limit: f64,
+    /// A tested μ this close to μ* (default 0.05) is "on the limit": a disagreement there is the
+    /// resolution of soft contacts, not of the prediction.
+    pub near: f64,
+}
+
+impl Default for StaticsSettings {
+    fn default() -> Self {
+        StaticsSettings {
+            enabled: true,
+            seeds: 6,
+            frictions: vec![0.05, 0.2, 0.4, 0.6, 0.9],
+            check_seeds: 2,
+            time_limit: 1.0,
+            near: 0.05,
+        }
+    }
+}
+
+impl StaticsSettings {
+    /// Checks every value, naming its field, with `bad(field, reason)` (the scenario's file error).
+    pub fn validate(&self, bad: impl Fn(&str, String) -> Error) -> Result<()> {
+        if !self.enabled {
+            return Ok(());
+        }
+        if self.seeds == 0 {
+            return Err(bad("statics.seeds", "must be at least 1".into()));
+        }
+        if self.check_seeds > self.seeds {
+            return Err(bad(
+                "statics.check_seeds",
+                format!(
+                    "must be at most statics.seeds ({}), got {}",
+                    self.seeds, self.check_seeds
+                ),
+            ));
+        }
+        if self.frictions.is_empty() && self.check_seeds > 0 {
+            return Err(bad(
+                "statics.frictions",
+                "needs at least one μ when check_seeds > 0".into(),
+            ));
+        }
+        for (i, &mu) in self.frictions.iter().enumerate() {
+            if !(mu.is_finite() && mu > 0.0 && mu <= MAX_LEAST_FRICTION) {
+                return Err(bad(
+                    &format!("statics.frictions[{i}]"),
+                    format!(
+                        "must be a friction coefficient above 0 and up to {}, got {}",
+                        num(MAX_LEAST_FRICTION),
+                        num(mu)
+                    ),
+                ));
+            }
+        }
+        if !(self.time_limit.is_finite()
+            && self.time_limit > 0.0
+            && self.time_limit <= MAX_TIME_LIMIT)
+        {
+            return Err(bad(
+                "statics.time_limit",
+                format!(
+                    "must be a positive number of seconds up to {}, got {}",
+                    num(MAX_TIME_LIMIT),
+                    num(self.time_limit)
+                ),
+            ));
+        }
+        if !(self.near.is_finite() && self.near >= 0.0 && self.near < 1.0) {
+            return Err(bad(
+                "statics.near",
+                format!("must be from 0 to below 1, got {}", num(self.near)),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// One packing's whole-pile statics.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StaticsRecord {
+    pub grading: String,
+    pub seed: u64,
+    pub strategy: StrategyKind,
+    pub particles: usize,
+    /// Disks the frictionless split needs a pull (or a sideways force) at.
+    pub tension: usize,
+    /// μ*, when the pile stands at some μ up to the search's limit.
+    pub least_friction: Option<f64>,
+    /// The verdict of the least-friction search (why there is no μ*).
+    pub verdict: String,
+}
+
+/// Why the moving pile and the prediction differ.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Disagreement {
+    /// μ within [`StaticsSettings::near`] of μ*: a disk on the friction limit.
+    OnTheLimit,
+    /// The check's time ran out with disks still moving, under the threshold.
+    TimeLimit,
+    /// Soft contacts: rapier's disks overlap and slide a little, and find (or lose) a nearby
+    /// configuration the rigid model does not have.
+    SoftContacts,
+}
+
+impl Disagreement {
+    pub fn label(self) -> &'static str {
+        match self {
+            Disagreement::OnTheLimit => "a disk on the limit (μ near μ*)",
+            Disagreement::TimeLimit => "time limit",
+            Disagreement::SoftContacts => "soft contacts",
+        }
+    }
+}
+
+/// One packing at one μ: the prediction and the moving pile.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CrossCheck {
+    pub grading: String,
+    pub seed: u64,
+    pub friction: f64,
+    pub least_friction: Option<f64>,
+    /// μ ≥ μ*.
+    pub predicted: bool,
+    /// No disk moved past the threshold.
+    pub stood: bool,
+    pub unstable: usize,
+    pub max_distance: f64,
+    pub settled: bool,
+    pub disagreement: Option<Disagreement>,
+}
+
+/// One bin of P(f / ⟨f⟩).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ForceBin {
+    /// The bin's lower edge, f / ⟨f⟩.
+    pub from: f64,
+    pub to: f64,
+    pub count: usize,
+    /// Probability density: count / (all × width).
+    pub density: f64,
+}
+
+/// P(f / ⟨f⟩) of the disk–disk normal forces of the admissible packings at μ*.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ForceDistribution {
+    pub packings: usize,
+    pub contacts: usize,
+    pub bins: Vec<ForceBin>,
+    /// β of a least-squares fit P ∝ exp(−β f / ⟨f⟩) over the bins above f = ⟨f⟩ (`None` with
+    /// fewer than three such bins).
+    pub tail_beta: Option<f64>,
+    /// The largest f / ⟨f⟩.
+    pub largest: f64,
+}
+
+/// μ* of one grading × strategy.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StaticsRow {
+    pub grading: String,
+    pub strategy: StrategyKind,
+    pub packings: usize,
+    /// Over the packings that stand at some μ.
+    pub least_friction: Option<Summary>,
+    /// Packings with no μ* (a lid, a disk on one off-centre contact, beyond the search).
+    pub never: usize,
+    pub tension: Summary,
+}
+
+/// Report part 7.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StaticsSection {
+    /// The first and the last seed.
+    pub seeds: [u64; 2],
+    pub rows: Vec<StaticsRow>,
+    pub records: Vec<StaticsRecord>,
+    pub checks: Vec<CrossCheck>,
+    pub check_seeds: usize,
+    pub time_limit: f64,
+    pub near: f64,
+    pub distribution: ForceDistribution,
+}
+
+/// The force set drawn per strategy (first grading, first seed): at μ* when it stands, else the
+/// frictionless split (its pulls marked).
+pub struct ForceFigure {
+    pub title: String,
+    pub strategy: StrategyKind,
+    pub forces: Forces,
+}
+
+/// The width of the P(f / ⟨f⟩) bins.
+const BIN: f64 = 0.25;
+
+/// Runs the part on the ensemble's packings.
+pub fn run_statics(
+    scenario: &Scenario,
+    ensemble: &Ensemble,
+    progress: &Progress,
+) -> Result<StaticsSection> {
+    let settings = &scenario.statics;
+    let seeds = SeedRange {
+        first: scenario.seeds.first,
+        count: settings.seeds.min(scenario.seeds.count),
+    };
+    let tasks: Vec<usize> = (0..ensemble.records.len())
+        .filter(|&i| {
+            let r = &ensemble.records[i];
+            r.seed < seeds.first + seeds.count as u64
+        })
+        .collect();
+    let checked = |i: usize| {
+        let r = &ensemble.records[i];
+        r.strategy == StrategyKind::Rolling
+            && r.seed < scenario.seeds.first + settings.check_seeds as u64
+    };
+    progress.start("statics", tasks.len());
+    type Done = (StaticsRecord, Vec<f64>, Vec<CrossCheck>);
+    let done: Vec<Done> = tasks
+        .par_iter()
+        .map(|&i| -> Result<Done> {
+            let (r, packing) = (&ensemble.records[i], &ensemble.packings[i]);
+            let split = forces(packing, &ForceParams::default())?;
+            let least = forces(
+                packing,
+                &ForceParams {
+                    least_friction: true,
+                    ..ForceParams::default()
+                },
+            )?;
+            let mu = least.summary.least_friction.as_ref().map(|l| l.mu);
+            let ratios: Vec<f64> = if mu.is_some() {
+                least
+                    .contacts
+                    .iter()
+                    .filter(|c| matches!(c.b, ContactTarget::Particle(_)))
+                    .map(|c| c.normal_force_ratio)
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            let mut checks = Vec::new();
+            if checked(i) {
+                for &friction in &settings.frictions {
+                    let report = check_physics(
+                        packing,
+                        &PhysicsCheckParams {
+                            friction,
+                            pile: PileMode::Dynamic,
+                            time_limit: settings.time_limit,
+                            ..PhysicsCheckParams::default()
+                        },
+                    )?;
+                    let predicted = mu.is_some_and(|m| friction >= m);
+                    let stood = report.passes();
+                    let disagreement = (predicted != stood).then(|| {
+                        if mu.is_some_and(|m| (friction - m).abs() <= settings.near) {
+                            Disagreement::OnTheLimit
+                        } else if !report.settled && stood {
+                            Disagreement::TimeLimit
+                        } else {
+                            Disagreement::SoftContacts
+                        }
+                    });
+                    checks.push(CrossCheck {
+                        grading: r.grading.clone(),
+                        seed: r.seed,
+                        friction,
+                        least_friction: mu,
+                        predicted,
+                        stood,
+                        unstable: report.unstable.len(),
+                        max_distance: report.max_distance,
+                        settled: report.settled,
+                        disagreement,
+                    });
+                }
+            }
+            progress.tick();
+            Ok((
+                StaticsRecord {
+                    grading: r.grading.clone(),
+                    seed: r.seed,
+                    strategy: r.strategy,
+                    particles: r.particles,
+                    tension: split.summary.tension.len(),
+                    least_friction: mu,
+                    verdict: least.summary.verdict,
+                },
+                ratios,
+                checks,
+            ))
+        })
+        .collect::<Result<_>>()?;
+    progress.finish();
+    let mut records = Vec::new();
+    let mut ratios = Vec::new();
+    let mut checks = Vec::new();
+    let mut admissible = 0;
+    for (record, r, c) in done {
+        if record.least_friction.is_some() {
+            admissible += 1;
+        }
+        records.push(record);
+        ratios.extend(r);
+        checks.extend(c);
+    }
+    let mut rows = Vec::new();
+    for g in &scenario.gradings {
+        for &strategy in &scenario.strategies {
+            let of: Vec<&StaticsRecord> = records
+                .iter()
+                .filter(|r| &r.grading == g && r.strategy == strategy)
+                .collect();
+            let Some(tension) =
+                Summary::of(&of.iter().map(|r| r.tension as f64).collect::<Vec<_>>())
+            else {
+                continue;
+            };
+            let mus: Vec<f64> = of.iter().filter_map(|r| r.least_friction).collect();
+            rows.push(StaticsRow {
+                grading: g.clone(),
+                strategy,
+                packings: of.len(),
+                least_friction: Summary::of(&mus),
+                never: of.len() - mus.len(),
+                tension,
+            });
+        }
+    }
+    Ok(StaticsSection {
+        seeds: [seeds.first, seeds.first + seeds.count.max(1) as u64 - 1],
+        rows,
+        records,
+        checks,
+        check_seeds: settings.check_seeds,
+        time_limit: settings.time_limit,
+        near: settings.near,
+        distribution: distribution(&ratios, admissible),
+    })
+}
+
+/// P(f / ⟨f⟩) in bins of [`BIN`], and the fitted exponential tail.
+fn distribution(ratios: &[f64], packings: usize) -> ForceDistribution {
+    let largest = ratios.iter().copied().fold(0.0, f64::max);
+    let count = ((largest / BIN).floor() as usize + 1).max(1);
+    let mut counts = vec![0usize; count];
+    for &f in ratios {
+        counts[((f.max(0.0) / BIN).floor() as usize).min(count - 1)] += 1;
+    }
+    let all = ratios.len().max(1) as f64;
+    let bins: Vec<ForceBin> = counts
+        .iter()
+        .enumerate()
+        .map(|(k, &c)| ForceBin {
+            from: k as f64 * BIN,
+            to: (k + 1) as f64 * BIN,
+            count: c,
+            density: c as f64 / (all * BIN),
+        })
+        .collect();
+    // Fit ln P = a − β f over the non-empty bins above the mean, at their centres.
+    let tail: Vec<(f64, f64)> = bins
+        .iter()
+        .filter(|b| b.from >= 1.0 && b.count > 0)
+        .map(|b| (0.5 * (b.from + b.to), b.density.ln()))
+        .collect();
+    let tail_beta = (tail.len() >= 3).then(|| {
+        let n = tail.len() as f64;
+        let (mx, my) = (
+            tail.iter().map(|p| p.0).sum::<f64>() / n,
+            tail.iter().map(|p| p.1).sum::<f64>() / n,
+        );
+        let sxy: f64 = tail.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+        let sxx: f64 = tail.iter().map(|p| (p.0 - mx).powi(2)).sum();
+        -sxy / sxx
+    });
+    ForceDistribution {
+        packings,
+        contacts: ratios.len(),
+        bins,
+        tail_beta,
+        largest,
+    }
+}
+
+/// One force set per strategy for the figures: the first grading's first seed.
+pub fn force_figures(report: &ComparisonReport, ensemble: &Ensemble) -> Result<Vec<ForceFigure>> {
+    let (Some(g), seed) = (
+        report.grading_names().first().copied(),
+        report.scenario.seeds[0],
+    ) else {
+        return Ok(Vec::new());
+    };
+    let mut figures = Vec::new();
+    for &strategy in &report.scenario.strategies {
+        let Some(packing) = ensemble.packing(g, seed, strategy) else {
+            continue;
+        };
+        let least = forces(
+            packing,
+            &ForceParams {
+                least_friction: true,
+                ..ForceParams::default()
+            },
+        )?;
+        let (forces, at) = match least.summary.least_friction.as_ref().map(|l| l.mu) {
+            Some(mu) => (least, format!("at μ* = {mu:.3}")),
+            None => (
+                forces(packing, &ForceParams::default())?,
+                "frictionless".into(),
+            ),
+        };
+        figures.push(ForceFigure {
+            title: format!("{g}, seed {seed}, {}: forces {at}", strategy.label()),
+            strategy,
+            forces,
+        });
+    }
+    Ok(figures)
+}
+
+/// Mean μ* of a strategy on a grading, over its packings that stand at some μ (for the friction
+/// part's table).
+pub fn mean_least_friction(
+    section: &StaticsSection,
+    strategy: StrategyKind,
+    grading: &str,
+) -> Option<f64> {
+    section
+        .rows
+        .iter()
+        .find(|r| r.strategy == strategy && r.grading == grading)
+        .and_then(|r| r.least_friction.as_ref().map(|s| s.mean))
+}
