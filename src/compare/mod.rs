@@ -24,6 +24,7 @@ pub mod friction;
 mod progress;
 pub mod scaling;
 pub mod scenario;
+pub mod statics;
 pub mod stats;
 pub mod sweep;
 
@@ -43,6 +44,7 @@ use agreement::{replay_classified, AgreementSummary, ReplayedDisk};
 use boundary::BoundaryStudy;
 use ensemble::{Ensemble, RunRecord};
 use failures::FailureModes;
+use statics::StaticsSection;
 use stats::{AxialMean, Summary};
 use sweep::SweepPoint;
 
@@ -129,6 +131,9 @@ pub struct ComparisonReport {
     pub boundary: Option<BoundaryStudy>,
     /// The friction axis ([`friction`]); `None` when the scenario lists no friction.
     pub friction: Option<friction::FrictionStudy>,
+    /// Part 7, whole-pile statics; absent unless the scenario has a `[statics]` table.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub statics: Option<StaticsSection>,
 }
 
 impl ComparisonReport {
@@ -334,6 +339,11 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
     let friction = (!scenario.friction.is_empty())
         .then(|| friction::run_friction(scenario, progress))
         .transpose()?;
+    let statics = scenario
+        .statics
+        .enabled
+        .then(|| statics::run_statics(scenario, &ensemble, progress))
+        .transpose()?;
 
     let runs: Vec<RunTiming> = ensemble
         .records
@@ -394,6 +404,7 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         failures,
         boundary,
         friction,
+        statics,
     };
     let timings = Timings {
         threads: rayon::current_num_threads(),

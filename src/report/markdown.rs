@@ -121,6 +121,7 @@ pub fn report_markdown(report: &ComparisonReport) -> String {
     section_failures(&mut md, report);
     section_boundary(&mut md, report);
     super::friction::section(&mut md, report);
+    super::statics::section_statics(&mut md, report);
     section_cost(&mut md, report);
     md
 }

@@ -9,6 +9,7 @@ mod json;
 pub mod markdown;
 mod rose;
 pub mod scaling;
+pub mod statics;
 
 pub use comparison::{comparison_files, write_comparison};
 pub use friction::{friction_svg, FRICTION_FIGURE};
