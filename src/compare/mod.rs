@@ -19,6 +19,7 @@ pub mod agreement;
 pub mod boundary;
 pub mod ensemble;
 pub mod failures;
+pub mod friction;
 mod progress;
 pub mod scaling;
 pub mod scenario;
@@ -130,6 +131,8 @@ pub struct ComparisonReport {
     /// Part 7, whole-pile statics; absent unless the scenario has a `[statics]` table.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub statics: Option<StaticsSection>,
+    /// The friction axis ([`friction`]); `None` when the scenario lists no friction.
+    pub friction: Option<friction::FrictionStudy>,
 }
 
 impl ComparisonReport {
@@ -337,6 +340,9 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         .enabled
         .then(|| statics::run_statics(scenario, &ensemble, progress))
         .transpose()?;
+    let friction = (!scenario.friction.is_empty())
+        .then(|| friction::run_friction(scenario, progress))
+        .transpose()?;
 
     let runs: Vec<RunTiming> = ensemble
         .records
@@ -397,6 +403,7 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         failures,
         boundary,
         statics,
+        friction,
     };
     let timings = Timings {
         threads: rayon::current_num_threads(),

@@ -50,6 +50,9 @@ pub fn comparison_files(scenario: &Scenario) -> Vec<String> {
                 .map(|&s| super::statics::force_chain_figure(s)),
         );
     }
+    if !scenario.friction.is_empty() {
+        names.push(super::FRICTION_FIGURE.into());
+    }
     names.extend(["report.json", "timings.json", "report.md", TIMINGS_MARKDOWN].map(String::from));
     names
 }
@@ -210,6 +213,9 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
                 crate::render::forces_svg(packing, &figure.forces, &options),
             );
         }
+    }
+    if let Some(friction) = &report.friction {
+        write(super::FRICTION_FIGURE, super::friction_svg(friction));
     }
     write("report.json", super::json::report_json(report));
     write("report.md", report_markdown(report));
