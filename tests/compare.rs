@@ -33,7 +33,7 @@ fn run_with_threads(threads: usize) -> Comparison {
 }
 
 /// The two-thread run, shared by the tests that only read it.
-fn two_threads() -> &'static Comparison {
+pub(crate) fn two_threads() -> &'static Comparison {
     static RUN: OnceLock<Comparison> = OnceLock::new();
     RUN.get_or_init(|| run_with_threads(2))
 }

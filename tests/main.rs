@@ -15,6 +15,7 @@ mod hostile;
 mod hostile_io;
 mod library;
 mod middle_product;
+mod phases;
 mod reader;
 mod rigid_body;
 mod rolling;

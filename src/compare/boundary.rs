@@ -43,10 +43,11 @@ pub struct BoundaryRow {
     pub interior: Summary,
     /// Void ratio of the whole box [0, B] × [0, H].
     pub whole_box: Summary,
-    /// |mean whole-box void ratio − the bulk value (interior of the widest box)|.
-    pub wall_effect: f64,
+    /// |mean whole-box void ratio − the bulk value (interior of the widest box)|; `None` for a
+    /// strategy not run at the widest width (`strategy_widths`), which has no bulk value.
+    pub wall_effect: Option<f64>,
     /// wall_effect below the whole box's standard deviation.
-    pub negligible: bool,
+    pub negligible: Option<bool>,
 }
 
 /// The study, and per strategy the first width (and its mean particle count) at which the wall
@@ -58,7 +59,8 @@ pub struct BoundaryStudy {
     /// The rigid-body runs' time step and contact stiffness, when not the strategies' defaults.
     pub solver: Option<String>,
     pub rows: Vec<BoundaryRow>,
-    /// (strategy, width, mean particles); `None` width when no width below the widest qualifies.
+    /// (strategy, width, mean particles) for each strategy run at the widest width; `None` width
+    /// when no width below the widest qualifies.
     pub threshold: Vec<(StrategyKind, Option<Mm>, Option<f64>)>,
 }
 
@@ -74,8 +76,8 @@ pub fn run_boundary(scenario: &Scenario, progress: &Progress) -> Result<Boundary
         .strategies
         .iter()
         .flat_map(|&s| {
-            settings
-                .widths
+            scenario
+                .boundary_widths(s)
                 .iter()
                 .flat_map(move |&w| settings.seeds.seeds().map(move |seed| (s, w, seed)))
         })
@@ -112,16 +114,17 @@ pub fn run_boundary(scenario: &Scenario, progress: &Progress) -> Result<Boundary
         .collect::<Result<_>>()?;
     progress.finish();
     let per_width = settings.seeds.count;
+    let widest = settings.widths.last().copied();
     let mut rows = Vec::new();
     let mut threshold = Vec::new();
-    for (s_index, &strategy) in settings.strategies.iter().enumerate() {
-        let mut strategy_rows: Vec<BoundaryRow> = settings
-            .widths
+    // The tasks' order: strategy, then width, then seed.
+    let mut chunks = measured.chunks(per_width);
+    for &strategy in &settings.strategies {
+        let widths = scenario.boundary_widths(strategy);
+        let mut strategy_rows: Vec<BoundaryRow> = widths
             .iter()
-            .enumerate()
-            .map(|(w_index, &width)| {
-                let start = (s_index * settings.widths.len() + w_index) * per_width;
-                let chunk = &measured[start..start + per_width];
+            .zip(chunks.by_ref().take(widths.len()))
+            .map(|(&width, chunk)| {
                 let pick = |f: fn(&(usize, f64, f64)) -> f64| {
                     Summary::of(&chunk.iter().map(f).collect::<Vec<_>>()).expect("seeds ≥ 2")
                 };
@@ -131,25 +134,29 @@ pub fn run_boundary(scenario: &Scenario, progress: &Progress) -> Result<Boundary
                     particles: pick(|m| m.0 as f64),
                     interior: pick(|m| m.1),
                     whole_box: pick(|m| m.2),
-                    wall_effect: 0.0,
-                    negligible: false,
+                    wall_effect: None,
+                    negligible: None,
                 }
             })
             .collect();
-        let bulk = strategy_rows
-            .last()
-            .expect("widths non-empty")
-            .interior
-            .mean;
-        for row in &mut strategy_rows {
-            row.wall_effect = (row.whole_box.mean - bulk).abs();
-            row.negligible = row.wall_effect < row.whole_box.sd;
+        let last = strategy_rows.last().expect("widths non-empty");
+        if Some(last.width) == widest {
+            let bulk = last.interior.mean;
+            for row in &mut strategy_rows {
+                let effect = (row.whole_box.mean - bulk).abs();
+                row.wall_effect = Some(effect);
+                row.negligible = Some(effect < row.whole_box.sd);
+            }
+            // The first width from which on every wider box is negligible too.
+            let first = (0..strategy_rows.len())
+                .find(|&i| {
+                    strategy_rows[i..]
+                        .iter()
+                        .all(|r| r.negligible == Some(true))
+                })
+                .map(|i| (strategy_rows[i].width, strategy_rows[i].particles.mean));
+            threshold.push((strategy, first.map(|f| f.0), first.map(|f| f.1)));
         }
-        // The first width from which on every wider box is negligible too.
-        let first = (0..strategy_rows.len())
-            .find(|&i| strategy_rows[i..].iter().all(|r| r.negligible))
-            .map(|i| (strategy_rows[i].width, strategy_rows[i].particles.mean));
-        threshold.push((strategy, first.map(|f| f.0), first.map(|f| f.1)));
         rows.extend(strategy_rows);
     }
     Ok(BoundaryStudy {

@@ -6,9 +6,10 @@
 //! - extreme size ratios: small disks among large ones, for both strategies;
 //! - the middle-product generator falling to 0 or into a cycle.
 
+use rayon::prelude::*;
 use serde::Serialize;
 
-use super::agreement::{replay_classified, AgreementSummary};
+use super::agreement::{replay_classified, AgreementSummary, ReplayedDisk};
 use super::ensemble::{make_packing, Ensemble};
 use super::progress::Progress;
 use super::scenario::Scenario;
@@ -164,16 +165,27 @@ fn probe(
         unsettled: 0,
         errors: Vec::new(),
     };
-    for seed in scenario.failures.seeds.seeds() {
-        let mut strategy = RigidBodyDeposition::new(params)?;
-        match make_packing(
-            &mut strategy,
-            grading,
-            scenario.rng,
-            Seed::Pcg(seed),
-            scenario.box_spec,
-            &stop_rule,
-        ) {
+    // The seeds in parallel (the phase would otherwise hold one thread), folded in order.
+    let seeds: Vec<u64> = scenario.failures.seeds.seeds().collect();
+    let packings: Vec<(u64, Result<Packing>)> = seeds
+        .par_iter()
+        .map(|&seed| {
+            let packing = RigidBodyDeposition::new(params).and_then(|mut strategy| {
+                make_packing(
+                    &mut strategy,
+                    grading,
+                    scenario.rng,
+                    Seed::Pcg(seed),
+                    scenario.box_spec,
+                    &stop_rule,
+                )
+            });
+            progress.tick();
+            (seed, packing)
+        })
+        .collect();
+    for (seed, packing) in packings {
+        match packing {
             Ok(p) => {
                 result.packings += 1;
                 result.disks += p.particles.len();
@@ -185,7 +197,6 @@ fn probe(
             Err(e @ Error::Deposition { .. }) => result.errors.push(format!("seed {seed}: {e}")),
             Err(e) => return Err(e),
         }
-        progress.tick();
     }
     Ok(result)
 }
@@ -293,45 +304,53 @@ pub fn run_failures(
         (0, 0, 0, 0);
     let mut rapier_max_overlap: Mm = 0.0;
     let mut replayed = Vec::new();
-    for seed in settings.seeds.seeds() {
-        let envelope = make_packing(
-            &mut EnvelopeDeposition::default(),
-            &extreme_grading,
-            scenario.rng,
-            Seed::Pcg(seed),
-            scenario.box_spec,
-            &stop_rule,
-        )?;
+    let seeds: Vec<u64> = settings.seeds.seeds().collect();
+    let extremes: Vec<(Packing, Packing, Vec<ReplayedDisk>)> = seeds
+        .par_iter()
+        .map(|&seed| {
+            let envelope = make_packing(
+                &mut EnvelopeDeposition::default(),
+                &extreme_grading,
+                scenario.rng,
+                Seed::Pcg(seed),
+                scenario.box_spec,
+                &stop_rule,
+            )?;
+            let mut rigid = RigidBodyDeposition::new(RigidBodyParams::default())?;
+            let rapier = make_packing(
+                &mut rigid,
+                &extreme_grading,
+                scenario.rng,
+                Seed::Pcg(seed),
+                scenario.box_spec,
+                &stop_rule,
+            )?;
+            let mut rigid = RigidBodyDeposition::new(RigidBodyParams::default())?;
+            let dx = crate::deposition::EnvelopeParams::default().dx;
+            let replay = replay_classified(
+                &mut rigid,
+                StrategyKind::RapierFixed,
+                &envelope,
+                false,
+                dx,
+                0,
+                seed,
+            )?;
+            progress.tick();
+            Ok((envelope, rapier, replay))
+        })
+        .collect::<Result<_>>()?;
+    for (envelope, rapier, replay) in extremes {
         envelope_disks += envelope.particles.len();
         envelope_lids += unsupported_disks(
             &envelope,
             crate::analysis::default_contact_tolerance(&envelope),
         )
         .len();
-        let mut rigid = RigidBodyDeposition::new(RigidBodyParams::default())?;
-        let rapier = make_packing(
-            &mut rigid,
-            &extreme_grading,
-            scenario.rng,
-            Seed::Pcg(seed),
-            scenario.box_spec,
-            &stop_rule,
-        )?;
         rapier_disks += rapier.particles.len();
         rapier_unsettled += rapier.unsettled.len();
         rapier_max_overlap = rapier_max_overlap.max(check_geometry(&rapier, 0.0).max_overlap);
-        let mut rigid = RigidBodyDeposition::new(RigidBodyParams::default())?;
-        let dx = crate::deposition::EnvelopeParams::default().dx;
-        replayed.extend(replay_classified(
-            &mut rigid,
-            StrategyKind::RapierFixed,
-            &envelope,
-            false,
-            dx,
-            0,
-            seed,
-        )?);
-        progress.tick();
+        replayed.extend(replay);
     }
     let diameters: Vec<Mm> = extreme_grading.classes.iter().map(|c| c.diameter).collect();
     let extreme = ExtremeGrading {

@@ -170,6 +170,8 @@ pub struct Timings {
     pub sweep_seconds_per_disk: Vec<f64>,
     /// Each phase of the run (ensemble, replays, sweeps, failures, boundary), in order.
     pub phases: Vec<PhaseTiming>,
+    /// The scenario's budget per phase, s (`budget_seconds`).
+    pub budget_seconds: std::collections::BTreeMap<String, f64>,
 }
 
 /// A finished comparison: the report, its timings, and what the figures are drawn from.
@@ -394,6 +396,7 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         runs,
         sweep_seconds_per_disk: sweep.map(|s| s.seconds_per_disk).unwrap_or_default(),
         phases: progress.phases().split_off(earlier_phases),
+        budget_seconds: scenario.budget_seconds.clone(),
     };
     Ok(Comparison {
         report,

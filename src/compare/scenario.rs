@@ -197,6 +197,11 @@ pub struct BoundarySettings {
     pub wall_band: Mm,
     /// Strategies to run (default envelope only).
     pub strategies: Vec<StrategyKind>,
+    /// Widths per strategy: a strategy listed here runs only the first (narrowest) N of `widths`
+    /// (default: every strategy runs every width), e.g. `strategy_widths = { rapier-fixed = 1 }`
+    /// for a strategy that costs a thousand times the others and repeats another's void ratios.
+    /// A strategy not run at the widest width has no bulk value of its own, so no wall effect.
+    pub strategy_widths: std::collections::BTreeMap<StrategyKind, usize>,
     /// The time step and contact stiffness of the study's rapier runs (default: the strategies'
     /// own, 1/480 s and 960 Hz). A void ratio needs far less than the one-step accuracy those
     /// defaults buy: the sweep's 1/240 s, 480 Hz places 95 % of disks within about 0.05 mm of
@@ -217,6 +222,7 @@ impl Default for BoundarySettings {
             widths: vec![250.0, 500.0, 1000.0, 2000.0],
             wall_band: 50.0,
             strategies: vec![StrategyKind::Envelope],
+            strategy_widths: Default::default(),
             solver: None,
         }
     }
@@ -264,6 +270,11 @@ pub struct Scenario {
     /// Friction coefficient of that check (default 0, as the deposition).
     #[serde(default)]
     pub physics_friction: f64,
+    /// Wall-clock budget per phase (ensemble, replays, sweeps, failures, boundary…), seconds on
+    /// an idle 2-core machine with 2 threads (default none): `timings.md` sets each beside the
+    /// time measured, so a phase that outgrows its share of the main job shows.
+    #[serde(default)]
+    pub budget_seconds: std::collections::BTreeMap<String, f64>,
     #[serde(default)]
     pub agreement: AgreementSettings,
     #[serde(default)]
@@ -370,6 +381,13 @@ impl Scenario {
             .get(&strategy)
             .copied()
             .unwrap_or(self.seeds.count)
+    }
+
+    /// The boundary study's widths `strategy` runs (the first N of `boundary.widths`).
+    pub fn boundary_widths(&self, strategy: StrategyKind) -> &[Mm] {
+        let widths = &self.boundary.widths;
+        let n = self.boundary.strategy_widths.get(&strategy).copied();
+        &widths[..n.unwrap_or(widths.len()).min(widths.len())]
     }
 
     /// The paper's stop rule with the scenario's discard count.
@@ -539,6 +557,23 @@ impl Scenario {
                 ));
             }
         }
+        for (phase, &seconds) in &self.budget_seconds {
+            if !(seconds.is_finite() && seconds > 0.0) {
+                return Err(bad(
+                    &format!("budget_seconds.{phase}"),
+                    format!("must be a positive number of seconds, got {}", num(seconds)),
+                ));
+            }
+        }
+        if self.budget_seconds.len() > MAX_LIST {
+            return Err(bad(
+                "budget_seconds",
+                format!(
+                    "has {} entries, at most {MAX_LIST}",
+                    self.budget_seconds.len()
+                ),
+            ));
+        }
         if !(self.physics_friction.is_finite() && self.physics_friction >= 0.0) {
             return Err(bad(
                 "physics_friction",
@@ -671,6 +706,18 @@ impl Scenario {
                     "boundary.strategies",
                     "needs at least one strategy".into(),
                 ));
+            }
+            for (&strategy, &count) in &self.boundary.strategy_widths {
+                let field = format!("boundary.strategy_widths.{}", strategy.name());
+                if !self.boundary.strategies.contains(&strategy) {
+                    return Err(bad(&field, "is not one of `boundary.strategies`".into()));
+                }
+                if count == 0 || count > widths.len() {
+                    return Err(bad(
+                        &field,
+                        format!("must be within 1-{} (boundary.widths)", widths.len()),
+                    ));
+                }
             }
             for (i, &w) in widths.iter().enumerate() {
                 if !(w.is_finite() && w > 0.0 && w <= 1e6) {

@@ -730,7 +730,7 @@ fn draw_boundary(
             chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, fill)))?;
             chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, style)))?;
         }
-        if let Some(widest) = rows.last() {
+        if let Some(widest) = rows.last().filter(|r| r.wall_effect.is_some()) {
             let bulk = widest.interior.mean;
             let dotted = colour.mix(0.9).stroke_width(1);
             chart
@@ -759,7 +759,7 @@ fn draw_boundary(
     let top = study
         .rows
         .iter()
-        .map(|r| r.wall_effect.max(r.whole_box.sd))
+        .map(|r| r.wall_effect.unwrap_or(0.0).max(r.whole_box.sd))
         .fold(0.0, f64::max);
     let mut chart = ChartBuilder::on(&right)
         .caption("(b) Wall effect against the scatter", ("sans-serif", 17))
@@ -779,12 +779,19 @@ fn draw_boundary(
         .draw()?;
     for (k, &strategy) in strategies.iter().enumerate() {
         let colour = strategy_colour(strategy);
-        let rows = rows_of(strategy);
+        // A strategy without a bulk value of its own (`strategy_widths`) has no wall effect.
+        let rows: Vec<&BoundaryRow> = rows_of(strategy)
+            .into_iter()
+            .filter(|r| r.wall_effect.is_some())
+            .collect();
+        if rows.is_empty() {
+            continue;
+        }
         let shift = 0.06 * (k as f64 - (strategies.len() as f64 - 1.0) / 2.0);
         let style = colour.stroke_width(2);
         let effect: Vec<(f64, f64)> = rows
             .iter()
-            .map(|r| (at(r.width) + shift, r.wall_effect))
+            .map(|r| (at(r.width) + shift, r.wall_effect.unwrap_or(0.0)))
             .collect();
         chart
             .draw_series(LineSeries::new(effect.clone(), style))?
@@ -798,7 +805,7 @@ fn draw_boundary(
                     + Circle::new((9, 0), 4, colour.filled())
             });
         chart.draw_series(rows.iter().zip(&effect).map(|(r, &p)| {
-            let fill = if r.negligible {
+            let fill = if r.negligible == Some(true) {
                 colour.filled()
             } else {
                 WHITE.filled()

@@ -7,6 +7,7 @@ use crate::compare::stats::Summary;
 use crate::compare::sweep::{SweepPoint, ERROR_TARGET, OVERLAP_BOUND};
 use crate::compare::{ComparisonReport, Timings};
 use crate::deposition::StrategyKind;
+use crate::Mm;
 
 /// Names of the figure files the Markdown links to (written by [`super::figures`]).
 pub fn packings_figure(grading: &str) -> String {
@@ -477,15 +478,19 @@ fn section_boundary(md: &mut String, report: &ComparisonReport) {
     for r in &b.rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.0} | {} | {} | {:.3} | {} |",
+            "| {} | {} | {} | {:.0} | {} | {} | {} | {} |",
             r.strategy.label(),
             r.width,
             r.particles.n,
             r.particles.mean,
             mean_sd(&r.interior, 3),
             mean_sd(&r.whole_box, 3),
-            r.wall_effect,
-            if r.negligible { "yes" } else { "no" }
+            r.wall_effect.map_or("—".into(), |e| format!("{e:.3}")),
+            match r.negligible {
+                Some(true) => "yes",
+                Some(false) => "no",
+                None => "—",
+            }
         );
     }
     for (strategy, width, particles) in &b.threshold {
@@ -494,6 +499,24 @@ fn section_boundary(md: &mut String, report: &ComparisonReport) {
             _ => "the wall effect does not drop below the scatter before the widest box.".into(),
         };
         let _ = writeln!(md, "\n- **{}**: {text}", strategy.label());
+    }
+    // A strategy run at the narrower widths only has no bulk value: its rows read beside the
+    // others' at the same widths.
+    let mut partial: Vec<(StrategyKind, Mm)> = Vec::new();
+    for r in &b.rows {
+        if r.wall_effect.is_none() {
+            match partial.iter_mut().find(|(s, _)| *s == r.strategy) {
+                Some(p) => p.1 = r.width,
+                None => partial.push((r.strategy, r.width)),
+            }
+        }
+    }
+    for (strategy, width) in partial {
+        let _ = writeln!(
+            md,
+            "\n- **{}**: run up to {width} mm wide only (`strategy_widths`), so it has no bulk value and no wall effect of its own; its rows read beside the others' at the same widths, on the same draws.",
+            strategy.label()
+        );
     }
     let _ = writeln!(md, "\n![boundary effect]({BOUNDARY_FIGURE})\n");
 }
@@ -596,16 +619,33 @@ pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {
         "{} threads, {:.1} s in all, by {}. Written by every run beside [report.md](report.md) (which holds no time) and not committed. Also in `timings.json`.\n",
         t.threads, t.total_seconds, report.generator
     );
-    let _ = writeln!(md, "| phase | tasks | seconds | share |");
-    let _ = writeln!(md, "|---|---|---|---|");
+    let _ = writeln!(md, "| phase | tasks | seconds | share | budget, s |");
+    let _ = writeln!(md, "|---|---|---|---|---|");
     for p in &t.phases {
+        let budget = match t.budget_seconds.get(&p.phase) {
+            Some(&b) if p.seconds > b => format!("{b:.1} (over)"),
+            Some(&b) => format!("{b:.1}"),
+            None => "—".into(),
+        };
         let _ = writeln!(
             md,
-            "| {} | {} | {:.1} | {:.0} % |",
+            "| {} | {} | {:.1} | {:.0} % | {budget} |",
             p.phase,
             p.tasks,
             p.seconds,
             100.0 * p.seconds / t.total_seconds.max(1e-9)
+        );
+    }
+    for (phase, b) in &t.budget_seconds {
+        if !t.phases.iter().any(|p| &p.phase == phase) {
+            let _ = writeln!(md, "| {phase} | not run | — | — | {b:.1} |");
+        }
+    }
+    if !t.budget_seconds.is_empty() {
+        let _ = writeln!(
+            md,
+            "\nBudgets (the scenario's `budget_seconds`) are for an idle 2-core machine on 2 threads, {:.1} s in all; a loaded or slower machine exceeds them in proportion.",
+            t.budget_seconds.values().sum::<f64>()
         );
     }
     let _ = writeln!(md, "\n| strategy | s per packing | ms per disk |");
