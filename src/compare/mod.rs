@@ -19,9 +19,11 @@ pub mod agreement;
 pub mod boundary;
 pub mod ensemble;
 pub mod failures;
+pub mod friction;
 mod progress;
 pub mod scaling;
 pub mod scenario;
+pub mod statics;
 pub mod stats;
 pub mod sweep;
 
@@ -41,6 +43,7 @@ use agreement::{replay_classified, AgreementSummary, ReplayedDisk};
 use boundary::BoundaryStudy;
 use ensemble::{Ensemble, RunRecord};
 use failures::FailureModes;
+use statics::StaticsSection;
 use stats::{AxialMean, Summary};
 use sweep::SweepPoint;
 
@@ -125,6 +128,11 @@ pub struct ComparisonReport {
     pub sweep: Option<Vec<SweepPoint>>,
     pub failures: Option<FailureModes>,
     pub boundary: Option<BoundaryStudy>,
+    /// The friction axis ([`friction`]); `None` when the scenario lists no friction.
+    pub friction: Option<friction::FrictionStudy>,
+    /// Part 7, whole-pile statics; absent unless the scenario has a `[statics]` table.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub statics: Option<StaticsSection>,
 }
 
 impl ComparisonReport {
@@ -329,6 +337,14 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         .enabled
         .then(|| boundary::run_boundary(scenario, progress))
         .transpose()?;
+    let friction = (!scenario.friction.is_empty())
+        .then(|| friction::run_friction(scenario, progress))
+        .transpose()?;
+    let statics = scenario
+        .statics
+        .enabled
+        .then(|| statics::run_statics(scenario, &ensemble, progress))
+        .transpose()?;
 
     let runs: Vec<RunTiming> = ensemble
         .records
@@ -388,6 +404,8 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         sweep: sweep.as_ref().map(|s| s.points.clone()),
         failures,
         boundary,
+        friction,
+        statics,
     };
     let timings = Timings {
         threads: rayon::current_num_threads(),

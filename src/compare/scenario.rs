@@ -283,6 +283,16 @@ pub struct Scenario {
     pub failures: FailureSettings,
     #[serde(default)]
     pub boundary: BoundarySettings,
+    /// Friction coefficients μ of the friction axis, ascending (default none: not run): the
+    /// moving pile and rapier's fixed pile at each μ on identical draws (`compare --friction`).
+    #[serde(default)]
+    pub friction: Vec<f64>,
+    /// That axis's grading, seeds and solver.
+    #[serde(default)]
+    pub friction_axis: super::friction::FrictionSettings,
+    /// Whole-pile statics (report part 7): run when the scenario has a `[statics]` table.
+    #[serde(default = "statics_off")]
+    pub statics: super::statics::StaticsSettings,
     /// The folder of the scenario file (grading files and the output are relative to it).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -296,6 +306,12 @@ fn default_max_discards() -> usize {
 }
 fn default_physics_pile() -> crate::deposition::PileMode {
     crate::deposition::PileMode::Fixed
+}
+fn statics_off() -> super::statics::StaticsSettings {
+    super::statics::StaticsSettings {
+        enabled: false,
+        ..Default::default()
+    }
 }
 fn default_true() -> bool {
     true
@@ -469,6 +485,7 @@ impl Scenario {
         let bad = |field: &str, reason: String| Error::file(path, field, reason);
         // A library error (it names a flag or a grading field) restated under the scenario's field.
         let under = |field: String| move |e: Error| bad(&field, e.flag_message());
+        self.statics.validate(bad)?;
         if self.name.is_empty() || self.name.contains(['/', '\\']) {
             return Err(bad("name", "must be a plain non-empty name".into()));
         }
@@ -531,6 +548,11 @@ impl Scenario {
                 self.boundary.seeds,
                 if self.boundary.enabled { 2 } else { 0 },
             ),
+            (
+                "friction_axis.seeds",
+                self.friction_axis.seeds,
+                if self.friction.is_empty() { 0 } else { 2 },
+            ),
         ] {
             if range.count < min || range.count > MAX_SEEDS {
                 return Err(bad(
@@ -586,6 +608,10 @@ impl Scenario {
         self.stop_rule()
             .validate()
             .map_err(under("max_discards".into()))?;
+        super::friction::check_frictions(&self.friction).map_err(|(i, reason)| match i {
+            Some(i) => bad(&format!("friction[{i}]"), reason),
+            None => bad("friction", reason),
+        })?;
         if self.agreement.gallery > MAX_LIST {
             return Err(bad(
                 "agreement.gallery",
@@ -634,6 +660,11 @@ impl Scenario {
                 "boundary.grading".to_string(),
                 &self.boundary.grading,
                 narrowest.min(self.box_spec.width),
+            ),
+            (
+                "friction_axis.grading".to_string(),
+                &self.friction_axis.grading,
+                self.box_spec.width,
             ),
         ];
         for (field, g, width) in gradings.chain(studies) {
@@ -688,7 +719,12 @@ impl Scenario {
             .solver
             .iter()
             .map(|s| ("boundary.solver".to_string(), s));
-        for (field, s) in solvers.chain(others).chain(boundary) {
+        let friction = self
+            .friction_axis
+            .solver
+            .iter()
+            .map(|s| ("friction_axis.solver".to_string(), s));
+        for (field, s) in solvers.chain(others).chain(boundary).chain(friction) {
             positive(&format!("{field}.steps_per_second"), s.steps_per_second)?;
             positive(&format!("{field}.contact_hz"), s.contact_hz)?;
             s.params().validate().map_err(under(field))?;
