@@ -17,6 +17,7 @@ mod hostile_io;
 mod library;
 mod middle_product;
 mod moving_pile;
+mod phases;
 mod reader;
 mod rigid_body;
 mod rolling;
