@@ -48,7 +48,7 @@ fn the_tiny_scenario_produces_every_table_and_figure() {
         "report.json",
         "timings.json",
         "timings.md",
-        "timings_speed_accuracy.svg",
+        "speed_accuracy_time.svg",
         "packings_A.svg",
         "packings_C.svg",
         "rose_A.svg",
@@ -346,6 +346,83 @@ fn principal_directions_are_averaged_as_axes_not_as_numbers() {
     assert!(m.resultant < 1e-9, "perpendicular axes cancel: {m:?}");
     let m = AxialMean::of(&[10.0, 20.0, 30.0]).unwrap();
     assert!((m.mean_deg - 20.0).abs() < 1e-9);
+}
+
+#[test]
+fn a_mean_direction_is_shown_only_when_the_packings_share_an_axis_beyond_chance() {
+    use grainpack::compare::stats::AxialMean;
+    // Ten packings whose axes spread over half a turn: R about 0.2, noise (n R² < 3).
+    let spread: Vec<f64> = (0..10).map(|i| 90.0 + 15.0 * i as f64).collect();
+    let m = AxialMean::of(&spread).unwrap();
+    assert!(!m.is_directed(), "{m:?}");
+    // Twenty packings within ±20° of vertical: a common axis.
+    let close: Vec<f64> = (0..20).map(|i| 70.0 + 2.0 * i as f64).collect();
+    let m = AxialMean::of(&close).unwrap();
+    assert!(m.is_directed(), "{m:?}");
+    assert!((m.mean_deg - 89.0).abs() < 1e-9, "{m:?}");
+    // One packing says nothing about a common direction.
+    assert!(!AxialMean::of(&[90.0]).unwrap().is_directed());
+}
+
+#[test]
+fn the_report_opens_with_what_the_run_found_in_the_runs_own_numbers() {
+    let r = &two_threads().report;
+    let md = report_markdown(r);
+    let found = md.find("## What the run found").expect("a summary");
+    let made = md.find("## How it was made").unwrap();
+    assert!(found < made && made < md.find("## 1.").unwrap());
+    let summary = &md[found..made];
+    for strategy in ["rolling", "rapier-fixed", "envelope", "rapier-dynamic"] {
+        assert!(
+            summary.contains(&format!("**{strategy}**")),
+            "{strategy}: {summary}"
+        );
+    }
+    let all = |k: StrategyKind| {
+        let row = r.agreement.as_ref().unwrap().rows.iter();
+        row.clone()
+            .find(|row| row.method == k && row.grading == "all")
+            .unwrap()
+            .summary
+            .clone()
+    };
+    for k in [StrategyKind::Envelope, StrategyKind::RapierFixed] {
+        let share = format!("{:.1} % of the disks", 100.0 * all(k).within_0_05_mm);
+        assert!(summary.contains(&share), "{share}: {summary}");
+    }
+    // Without times (the deterministic report) it names no time and no speed ratio.
+    assert!(
+        !summary.contains(" µs") && !summary.contains("×"),
+        "{summary}"
+    );
+    // The words of a lab notebook stay out of the report.
+    for word in ["README", " now ", "earlier run", "issue"] {
+        assert!(!md.contains(word), "{word:?} in the report");
+    }
+}
+
+#[test]
+fn the_written_report_gives_time_per_disk_in_its_summary_and_its_sweep_table() {
+    let comparison = two_threads();
+    let md = grainpack::report::report_markdown_with_times(&comparison.report, &comparison.timings);
+    let found = md.find("## What the run found").unwrap();
+    let summary = &md[found..md.find("## How it was made").unwrap()];
+    assert!(
+        summary.contains("µs per disk against the envelope's"),
+        "{summary}"
+    );
+    let sweep = &md[md.find("## 4.").unwrap()..md.find("## 5.").unwrap()];
+    let rows: Vec<&str> = sweep
+        .lines()
+        .filter(|l| l.starts_with("| rolling"))
+        .collect();
+    assert_eq!(rows.len(), 1, "{sweep}");
+    assert!(rows[0].contains(" µs |"), "{}", rows[0]);
+    assert!(sweep.contains("![error against measured time per disk"));
+    // The deterministic report shows the same table with the time left out.
+    let plain = report_markdown(&comparison.report);
+    assert!(plain.contains("| rolling | exact | 1"), "rolling's row");
+    assert!(!plain.contains(" µs |"));
 }
 
 #[test]

@@ -28,7 +28,8 @@ pub const BIN_WIDTH_DEG: f64 = 15.0;
 /// Number of bins over 180°.
 pub const BIN_COUNT: usize = 12;
 
-/// Folds an axial angle (a direction without sense) into (−90°, 90°].
+/// Folds an axial angle (a direction without sense) into (−90°, 90°]: the paper's range for the
+/// contact plane, where 0° is a flat plane (a disk straight on top of another).
 pub fn fold_axial_deg(angle_deg: f64) -> f64 {
     let folded = (angle_deg + 90.0).rem_euclid(180.0) - 90.0;
     // rem_euclid maps the open end −90 to −90; the convention keeps 90 instead.
@@ -36,6 +37,20 @@ pub fn fold_axial_deg(angle_deg: f64) -> f64 {
         folded + 180.0
     } else {
         folded
+    }
+}
+
+/// Folds an axial direction of contact **normals** into [0°, 180°), where 90° is vertical, so
+/// that the near-vertical principal directions of a deposited packing read as neighbours (84°
+/// and 96°, not 84° and −84°). A normal's range is the contact plane's (−90°, 90°] turned by 90°,
+/// less its one boundary point; the CLI and the report both use it.
+pub fn fold_normal_deg(angle_deg: f64) -> f64 {
+    let d = angle_deg.rem_euclid(180.0);
+    // rem_euclid of a value just below a multiple of 180 may round up to 180 itself.
+    if d >= 180.0 {
+        0.0
+    } else {
+        d
     }
 }
 
@@ -113,7 +128,8 @@ pub struct Fabric {
     pub eigenvalues: [f64; 2],
     /// a = 2 (l1 − l2) / (l1 + l2); 0 when there are no contacts.
     pub anisotropy: f64,
-    /// Inclination to the x axis of the major principal axis, degrees in (−90°, 90°]. It is a
+    /// Inclination to the x axis of the major principal axis, degrees in [0°, 180°)
+    /// ([`fold_normal_deg`]). It is a
     /// direction of contact **normals** (90° = mostly vertical normals, i.e. mostly 0° contact
     /// planes). `None` (JSON null) when the tensor is isotropic (a < [`ISOTROPY_TOLERANCE`]) or
     /// there are no contacts, since then no direction is principal.
@@ -165,7 +181,7 @@ impl Fabric {
             eigenvalues: [l1, l2],
             anisotropy,
             principal_direction_deg: (anisotropy >= ISOTROPY_TOLERANCE)
-                .then(|| fold_axial_deg(v[1].atan2(v[0]).to_degrees())),
+                .then(|| fold_normal_deg(v[1].atan2(v[0]).to_degrees())),
         }
     }
 }

@@ -15,8 +15,8 @@ pub use contacts::{
     DEFAULT_CONTACT_TOLERANCE, MAX_CONTACTS_PER_DISK,
 };
 pub use fabric::{
-    bin_center_deg, contact_plane_angle_deg, fold_axial_deg, particle_normals, AngleBin,
-    AngleHistogram, Fabric, BIN_COUNT, BIN_WIDTH_DEG, ISOTROPY_TOLERANCE,
+    bin_center_deg, contact_plane_angle_deg, fold_axial_deg, fold_normal_deg, particle_normals,
+    AngleBin, AngleHistogram, Fabric, BIN_COUNT, BIN_WIDTH_DEG, ISOTROPY_TOLERANCE,
 };
 pub use gradation::{grading_comparison, GradingComparison, GradingPoint, DIAMETER_RESOLUTION};
 pub use void_ratio::{disk_rectangle_area, void_ratio, VoidRatio, Window};

@@ -47,7 +47,7 @@ pub struct SolverProbe {
     pub disks: usize,
     /// Deepest disk–disk overlap, mm.
     pub max_overlap: Mm,
-    /// Disk pairs overlapping by more than 0.1 mm.
+    /// Disk pairs overlapping by more than [`DEEP_OVERLAP`].
     pub deep_overlaps: usize,
     /// Disk pairs overlapping by more than half the smaller radius: one disk has passed into the
     /// other (tunnelling), not merely compressed a soft contact.
@@ -178,7 +178,7 @@ fn probe(
                 result.packings += 1;
                 result.disks += p.particles.len();
                 result.max_overlap = result.max_overlap.max(check_geometry(&p, 0.0).max_overlap);
-                result.deep_overlaps += overlapping_pairs(&p, |_, _| 0.1);
+                result.deep_overlaps += overlapping_pairs(&p, |_, _| DEEP_OVERLAP);
                 result.interpenetrations += overlapping_pairs(&p, |a, b| 0.5 * a.r.min(b.r));
                 result.unsettled += p.unsettled.len();
             }
@@ -204,6 +204,10 @@ fn overlapping_pairs(packing: &Packing, depth: impl Fn(&Disk, &Disk) -> Mm) -> u
 
 /// The longest life of a middle-product seed pair the failure study follows, numbers.
 pub(crate) const KONISHI_LIFE_LIMIT: u64 = 200_000;
+
+/// An overlap deep enough to count as a failure of a coarse solver, mm (five times the fixed
+/// pile's bound).
+pub(crate) const DEEP_OVERLAP: Mm = 0.1;
 
 fn degeneration(settings: &super::scenario::FailureSettings) -> GeneratorDegeneration {
     const LIMIT: u64 = KONISHI_LIFE_LIMIT;

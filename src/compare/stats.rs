@@ -84,18 +84,29 @@ pub fn sorted(values: impl IntoIterator<Item = f64>) -> Vec<f64> {
 }
 
 /// The mean of axial directions (θ and θ + 180° are the same direction, as for fabric principal
-/// axes): half the angle of the mean of e^{2iθ}. An arithmetic mean of angles folded into
-/// (−90°, 90°] is wrong near ±90°, where 89° and −89° are 2° apart, not 178°.
+/// axes): half the angle of the mean of e^{2iθ}. An arithmetic mean of folded angles is wrong
+/// near the fold, where 89° and −89° (or 1° and 179°) are 2° apart, not 178°.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct AxialMean {
     pub n: usize,
-    /// Mean direction, degrees in (−90°, 90°].
+    /// Mean direction, degrees in [0°, 180°) ([`crate::analysis::fold_normal_deg`]).
     pub mean_deg: f64,
     /// Length of the mean of e^{2iθ}: 1 when all directions agree, 0 when they cancel.
     pub resultant: f64,
 }
 
+/// Rayleigh's z = n R² above which a mean direction is shown: the chance that n directions with
+/// no common axis line up as well is about e^(−z), so 3 is about 5 %. A packing's fabric axis is
+/// one direction, so a handful of packings needs a long resultant (n = 10: R ≥ 0.55; n = 20:
+/// R ≥ 0.39); below it the mean is noise and the report says so instead of printing it.
+pub const DIRECTION_MIN_RAYLEIGH_Z: f64 = 3.0;
+
 impl AxialMean {
+    /// Whether the directions share an axis beyond chance ([`DIRECTION_MIN_RAYLEIGH_Z`]).
+    pub fn is_directed(&self) -> bool {
+        self.n as f64 * self.resultant * self.resultant >= DIRECTION_MIN_RAYLEIGH_Z
+    }
+
     /// `None` for an empty sample.
     pub fn of(angles_deg: &[f64]) -> Option<AxialMean> {
         if angles_deg.is_empty() {
@@ -106,13 +117,9 @@ impl AxialMean {
             let t = 2.0 * a.to_radians();
             (s + t.sin(), c + t.cos())
         });
-        let mut mean = 0.5 * s.atan2(c).to_degrees();
-        if mean <= -90.0 {
-            mean += 180.0;
-        }
         Some(AxialMean {
             n: angles_deg.len(),
-            mean_deg: mean,
+            mean_deg: crate::analysis::fold_normal_deg(0.5 * s.atan2(c).to_degrees()),
             resultant: s.hypot(c) / n,
         })
     }

@@ -48,6 +48,8 @@ pub struct SweepPoint {
     /// 95 % one-step distance to the converged reference of the same method, mm (self-convergence;
     /// `None` for rolling).
     pub p95_self_error: Option<Mm>,
+    /// The converged reference's setting (`dx 0.01 mm`); `None` for rolling.
+    pub self_reference: Option<String>,
     /// Deepest overlap of a replayed disk with its pile, mm.
     pub max_overlap: Mm,
     /// Disks the setting could not settle.
@@ -60,6 +62,10 @@ pub struct SweepPoint {
     /// Whether this is the strategy's default setting.
     pub default: bool,
 }
+
+/// How many times each setting's deposition is timed, in turn across the settings so that a burst
+/// of load on the machine falls on all of them alike; the least time counts.
+pub const TIMING_REPEATS: usize = 3;
 
 /// A sweep's points and the wall-clock time per disk of each (kept apart: machine-dependent).
 pub struct Sweep {
@@ -249,7 +255,7 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
                      cost: f64,
                      default: bool,
                      run: Run,
-                     converged: Option<&[Disk]>| {
+                     converged: Option<(&[Disk], &str)>| {
         let (median_error, p95_error, max_error, within_0_05_mm) = errors(&run.rests, &truth);
         seconds_per_disk.push(run.seconds / disks as f64);
         SweepPoint {
@@ -260,7 +266,8 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
             p95_error,
             max_error,
             within_0_05_mm,
-            p95_self_error: converged.map(|c| errors(&run.rests, c).1),
+            p95_self_error: converged.map(|(c, _)| errors(&run.rests, c).1),
+            self_reference: converged.map(|(_, label)| label.to_string()),
             max_overlap: max_overlap(&run.rests, &piles),
             unsettled: run.unsettled,
             knee: false,
@@ -276,6 +283,7 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
 
     let envelope = |dx: Mm| EnvelopeDeposition::new(EnvelopeParams { dx });
     let reference = rests(&mut envelope(settings.dx_reference)?, &piles, progress)?.rests;
+    let reference_label = format!("dx {} mm", crate::error::num(settings.dx_reference));
     let mut curve = Vec::new();
     for &dx in &settings.dx {
         let run = rests(&mut envelope(dx)?, &piles, progress)?;
@@ -286,7 +294,7 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
             1.0 / dx,
             default,
             run,
-            Some(&reference),
+            Some((&reference, &reference_label)),
         ));
     }
     points.extend(finish(curve));
@@ -298,6 +306,7 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
         })
     };
     let reference = rests(&mut rigid(&settings.rapier_reference)?, &piles, progress)?.rests;
+    let reference_label = settings.rapier_reference.label();
     let defaults = RigidBodyParams::default();
     let mut curve = Vec::new();
     for s in &settings.rapier {
@@ -312,7 +321,7 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
             cost,
             default,
             run,
-            Some(&reference),
+            Some((&reference, &reference_label)),
         ));
     }
     points.extend(finish(curve));

@@ -1,7 +1,7 @@
-//! Writes a finished comparison into its folder: report.md, report.json and the SVG figures,
-//! which depend on the scenario and the code alone, and timings.md, timings.json and
-//! timings_speed_accuracy.svg, which depend on the machine; all drawn before the first is
-//! written, the folder swapped in as a whole ([`crate::io::write_folder`]).
+//! Writes a finished comparison into its folder: report.json and the SVG figures, which depend on
+//! the scenario and the code alone; report.md, the same but for its time-per-disk column and
+//! summary costs, and speed_accuracy_time.svg; and timings.md and timings.json, which depend on
+//! the machine; all drawn before the first is written, the folder swapped in as a whole ([`crate::io::write_folder`]).
 
 use std::path::Path;
 
@@ -10,8 +10,8 @@ use super::figures::{
     strategy_colour, void_ratio_per_seed_svg,
 };
 use super::markdown::{
-    grading_figure, packings_figure, report_markdown, rose_figure, timings_markdown,
-    BOUNDARY_FIGURE, GALLERY_FIGURE, SPEED_ACCURACY_FIGURE, TIMINGS_MARKDOWN, TIMINGS_SPEED_FIGURE,
+    grading_figure, packings_figure, report_markdown_with_times, rose_figure, timings_markdown,
+    BOUNDARY_FIGURE, GALLERY_FIGURE, SPEED_ACCURACY_FIGURE, SPEED_TIME_FIGURE, TIMINGS_MARKDOWN,
     VOID_RATIO_FIGURE,
 };
 use super::{
@@ -32,7 +32,7 @@ pub fn comparison_files(scenario: &Scenario) -> Vec<String> {
     }
     names.push(VOID_RATIO_FIGURE.into());
     if scenario.sweep.enabled {
-        names.extend([SPEED_ACCURACY_FIGURE, TIMINGS_SPEED_FIGURE].map(String::from));
+        names.extend([SPEED_ACCURACY_FIGURE, SPEED_TIME_FIGURE].map(String::from));
     }
     let has = |s| scenario.strategies.contains(&s);
     if scenario.agreement.enabled && has(StrategyKind::Envelope) && has(StrategyKind::RapierFixed) {
@@ -149,7 +149,7 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
     if let Some(points) = &report.sweep {
         write(SPEED_ACCURACY_FIGURE, speed_accuracy_svg(points));
         write(
-            TIMINGS_SPEED_FIGURE,
+            SPEED_TIME_FIGURE,
             speed_accuracy_timed_svg(points, &comparison.timings.sweep_seconds_per_disk),
         );
     }
@@ -180,7 +180,10 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
         write(BOUNDARY_FIGURE, boundary_svg(boundary));
     }
     write("report.json", super::json::report_json(report));
-    write("report.md", report_markdown(report));
+    write(
+        "report.md",
+        report_markdown_with_times(report, &comparison.timings),
+    );
     // Machine-dependent, apart from the report (ignored by git: `/compare/*/timings*`).
     write(
         "timings.json",

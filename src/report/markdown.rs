@@ -3,10 +3,10 @@
 use std::fmt::Write;
 
 use crate::compare::agreement::{Disagreement, ACCURACY_DISTANCE, DISTANCE_EDGES};
-use crate::compare::stats::Summary;
-use crate::compare::sweep::{SweepPoint, ERROR_TARGET, OVERLAP_BOUND};
+use crate::compare::stats::{Summary, DIRECTION_MIN_RAYLEIGH_Z};
+use crate::compare::sweep::{SweepPoint, ERROR_TARGET, OVERLAP_BOUND, TIMING_REPEATS};
 use crate::compare::{ComparisonReport, Timings};
-use crate::deposition::StrategyKind;
+use crate::deposition::{EnvelopeParams, StrategyKind};
 
 /// Names of the figure files the Markdown links to (written by [`super::figures`]).
 pub fn packings_figure(grading: &str) -> String {
@@ -22,8 +22,9 @@ pub const VOID_RATIO_FIGURE: &str = "void_ratio_per_seed.svg";
 pub const SPEED_ACCURACY_FIGURE: &str = "speed_accuracy.svg";
 pub const GALLERY_FIGURE: &str = "disagreements.svg";
 pub const BOUNDARY_FIGURE: &str = "boundary.svg";
-/// The speed chart against measured time, a companion of `timings.md` (machine-dependent).
-pub const TIMINGS_SPEED_FIGURE: &str = "timings_speed_accuracy.svg";
+/// The speed chart against measured time per disk: every method on one axis, the one figure of
+/// the report that changes from run to run.
+pub const SPEED_TIME_FIGURE: &str = "speed_accuracy_time.svg";
 
 /// A grading name fit for a file name (grading files are named by their path).
 fn file_stem(grading: &str) -> String {
@@ -51,17 +52,6 @@ fn format_cost(c: f64) -> String {
     }
 }
 
-/// An axial direction in (−90°, 90°] shown in [0°, 180°), where the near-vertical directions of
-/// a deposited packing read as neighbours (−84° is 96°, next to 85°).
-fn half_turn(deg: f64) -> f64 {
-    let d = deg.rem_euclid(180.0);
-    if d.round() >= 180.0 {
-        0.0
-    } else {
-        d
-    }
-}
-
 /// An overlap in plain mm with two significant figures (`0.0018`, `1.99`), and rounding-level
 /// values (below 1e-9 mm) as `0`.
 fn overlap_mm(v: f64) -> String {
@@ -75,20 +65,44 @@ fn overlap_mm(v: f64) -> String {
     }
 }
 
+/// A whole number with its thousands grouped by commas (200,000), as the prose writes them.
+fn grouped(n: u64) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
 fn pct(f: f64) -> String {
     format!("{:.1} %", 100.0 * f)
 }
 
-/// The report as Markdown. It depends on the scenario and the code alone, never on the machine:
-/// times go to [`timings_markdown`], so a regenerated report differs from a committed one only
-/// where the results do.
+/// The report as Markdown without its time columns (shown as —): what the scenario and the code
+/// alone decide, identical on every machine and thread count (the snapshot tests read this).
 pub fn report_markdown(report: &ComparisonReport) -> String {
+    markdown(report, None)
+}
+
+/// The report as `grainpack compare` writes it: [`report_markdown`] with the time per disk of
+/// each sweep setting (the only figures that change from run to run) and the summary's costs.
+pub fn report_markdown_with_times(report: &ComparisonReport, timings: &Timings) -> String {
+    markdown(report, Some(timings))
+}
+
+fn markdown(report: &ComparisonReport, timings: Option<&Timings>) -> String {
     let mut md = String::new();
     let s = &report.scenario;
     let _ = writeln!(md, "# {}\n", s.title);
+    section_summary(&mut md, report, timings);
+    let _ = writeln!(md, "## How it was made\n");
     let _ = writeln!(
         md,
-        "Made by {} from scenario `{}`: box {} × {} mm (ΔH {} mm), stop after {} discards, {} seeds {}–{}, strategies {}. Regenerate with `cargo run --release -- compare` (see README.md). All lengths in mm.\n",
+        "Made by {} from scenario `{}`: box {} × {} mm (ΔH {} mm), stop after {} discards, {} seeds {}–{}, strategies {}. Regenerate with `cargo run --release -- compare`. All lengths in mm.\n",
         report.generator,
         s.name,
         s.box_spec.width,
@@ -111,49 +125,270 @@ pub fn report_markdown(report: &ComparisonReport) -> String {
     let _ = writeln!(md, "Gradings: {}.\n", s.gradings.join("; "));
     let _ = writeln!(
         md,
-        "Every strategy runs on the identical particle draws of each (grading, seed): the same sizes, drop points and order. `envelope` is Konishi's (1971) highest boundary line on a 0.5 mm grid; `rapier-fixed` drops each disk gently into the same box with rapier2d, deposited disks held fixed (the paper's assumption); `rapier-dynamic` lets the pile move; `rolling` is exact frictionless deposition in closed form (each disk falls and rolls on the fixed pile to a stable rest: no lid, no soft contacts), the ground truth the others are measured against.\n"
+        "Every strategy runs on the identical particle draws of each (grading, seed): the same sizes, drop points and order. `envelope` is Konishi's (1971) highest boundary line on a grid of Δx = {dx} mm (its default); `rapier-fixed` drops each disk gently into the same box with rapier2d, deposited disks held fixed (the paper's assumption); `rapier-dynamic` lets the pile move; `rolling` is exact frictionless deposition in closed form (each disk falls and rolls on the fixed pile to a stable rest: no lid, no soft contacts), the ground truth the others are measured against.\n",
+        dx = crate::error::num(EnvelopeParams::default().dx),
     );
 
     section_ensemble(&mut md, report);
     section_agreement(&mut md, report);
     section_figures(&mut md, report);
-    section_sweep(&mut md, report);
+    section_sweep(&mut md, report, timings);
     section_failures(&mut md, report);
     section_boundary(&mut md, report);
     section_cost(&mut md, report);
     md
 }
 
-fn section_ensemble(md: &mut String, report: &ComparisonReport) {
-    let _ = writeln!(md, "## 1. Packings per grading and strategy\n");
-    let unstable = format!(
-        "**unstable**: disks that moved more than 0.5 mm under `check --physics --pile fixed`, each disk freed alone on the others held fixed, frictionless: the paper's assumption 1. Each is let go from where it is and nudged {nudge} mm to either side, so that a disk balanced on a crest rolls off; a disk jammed between two nearly opposite side contacts, which rapier's soft contacts squeeze through, is not counted. With every disk freed at once, any packing made on a fixed pile spreads, because frictionless floor disks slide apart under the disks they carry",
-        nudge = crate::error::num(crate::validate::PhysicsCheckParams::default().nudge),
-    );
-    let _ = writeln!(md, "What each column means (lengths in mm):\n");
-    for line in [
-        "**packings**: seeds run for this strategy; **particles**: disks deposited, mean (min–max), beside the counts the paper reports.",
-        "**void ratio e** = (window − solid) / solid in the box [0, B] × [0, H], disks clipped at H; mean ± sd over the packings, then the 95 % confidence interval of the mean. Part 6 measures it in an interior window too.",
-        "**coordination** = 2 × disk–disk contacts / disks, contacts within the method's tolerance: envelope Δx (its grid leaves second supports up to about slope × Δx apart), rapier 0.05 mm.",
-        "**anisotropy** a = 2(λ1 − λ2)/(λ1 + λ2) of Satake's fabric tensor of contact normals (0: isotropic).",
-        "**principal dir.**: the major axis of the fabric tensor, a direction of contact *normals*, in [0°, 180°): 90° is vertical, 0° and 180° are the same horizontal axis, so 84° and 96° lie 6° either side of vertical. Averaged over the packings as axial directions; R is the length of the mean resultant (1: every packing agrees, 0: no common direction).",
-        "**max overlap**: the deepest disk–disk overlap over all packings. A fixed pile stays far below 0.02 mm (the envelope's 0 is exact but for rounding, below 1e-13 mm). A moving pile has no such bound: loads add up down the pile and squeeze disks into each other, by tenths of a millimetre and up to about 2 mm in the paper's box (0.43 mm in 1 of 15 packings and at most 0.009 mm in the others, README `--pile dynamic`; 1.99 mm in 1 of 60 packings of an earlier 20-seed run).",
-        "**unsettled**: disks the rigid body gave up on after `max_steps`.",
-        &unstable,
-        "**unsupported**: disks the disks before them cannot hold up without friction. For the envelope these are the paper's Fig. 14 lid; for rapier-fixed, a disk balanced on the very top of a single disk, which its settle test now nudges off; for rolling, none by construction. Not counted for a moving pile.",
-    ] {
+/// The time per disk of each sweep point, in the report's sweep order, when measured.
+fn sweep_times<'a>(
+    points: &'a [SweepPoint],
+    timings: Option<&Timings>,
+) -> Vec<(&'a SweepPoint, Option<f64>)> {
+    let times = timings.map(|t| t.sweep_seconds_per_disk.as_slice());
+    points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (p, times.and_then(|t| t.get(i).copied())))
+        .collect()
+}
+
+/// A time per disk with three significant figures, in µs below 1 ms.
+fn per_disk(seconds: f64) -> String {
+    if seconds >= 1e-3 {
+        format!("{} ms", format_cost(seconds * 1e3))
+    } else {
+        format!("{} µs", format_cost(seconds * 1e6))
+    }
+}
+
+/// The smallest and largest of `values` as `a` or `a–b` at `digits` decimals.
+fn range(values: &[f64], digits: usize) -> String {
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let (a, b) = (format!("{lo:.digits$}"), format!("{hi:.digits$}"));
+    if a == b {
+        a
+    } else {
+        format!("{a}–{b}")
+    }
+}
+
+/// The first screen: what the run found, which method to use for what and at what cost, every
+/// number from this run. Each report part that has a finding adds its sentence here.
+fn section_summary(md: &mut String, report: &ComparisonReport, timings: Option<&Timings>) {
+    let mut found: Vec<String> = Vec::new();
+    let row = |g: &str, k: StrategyKind| {
+        report
+            .ensemble
+            .iter()
+            .find(|r| r.grading == g && r.strategy == k)
+    };
+    let gradings = report.grading_names();
+    // Per grading, a strategy's mean void ratio less rolling's.
+    let excess = |k: StrategyKind| -> Vec<(&str, f64)> {
+        gradings
+            .iter()
+            .filter_map(|&g| {
+                let d = row(g, k)?.void_ratio.mean - row(g, StrategyKind::Rolling)?.void_ratio.mean;
+                Some((g, d))
+            })
+            .collect()
+    };
+    // "A +0.013, B −0.002": each grading's difference, signed.
+    let per_grading = |e: &[(&str, f64)]| {
+        e.iter()
+            .map(|(g, d)| format!("{g} {}{:.3}", if *d < 0.0 { "−" } else { "+" }, d.abs()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let accuracy = |k: StrategyKind| {
+        report
+            .agreement
+            .as_ref()
+            .and_then(|a| a.rows.iter().find(|r| r.method == k && r.grading == "all"))
+            .map(|r| &r.summary)
+    };
+    let sweep: Vec<(&SweepPoint, Option<f64>)> = report
+        .sweep
+        .as_deref()
+        .map(|p| sweep_times(p, timings))
+        .unwrap_or_default();
+    let default_point = |method: &str| sweep.iter().find(|(p, _)| p.method == method && p.default);
+    let envelope_time = default_point("envelope").and_then(|(_, t)| *t);
+    let has = |k| report.scenario.strategies.contains(&k);
+
+    if has(StrategyKind::Rolling) {
+        let unstable: usize = report
+            .ensemble
+            .iter()
+            .filter(|r| r.strategy == StrategyKind::Rolling)
+            .filter_map(|r| r.unstable)
+            .sum();
+        let disks: usize = report
+            .runs
+            .iter()
+            .filter(|r| r.strategy == StrategyKind::Rolling)
+            .map(|r| r.particles)
+            .sum();
+        let mut text = format!("**rolling**, the ground truth: the exact frictionless rest of every disk, in closed form; {unstable} of its {disks} disks move under `check --physics`");
+        if let Some((p, t)) = default_point("rolling") {
+            let _ = write!(text, "; {} events per disk", format_cost(p.cost));
+            if let (Some(t), Some(e)) = (t, envelope_time) {
+                let _ = write!(
+                    text,
+                    ", {} per disk against the envelope's {} ({:.1}×)",
+                    per_disk(*t),
+                    per_disk(e),
+                    t / e
+                );
+            }
+        }
+        text.push_str(". Use it for frictionless deposition.");
+        found.push(text);
+    }
+    if let Some(a) = accuracy(StrategyKind::RapierFixed) {
+        let mut text = format!(
+            "**rapier-fixed**, at its default setting: within {ACCURACY_DISTANCE} mm of the exact rest for {} of the disks (within 0.5 mm for {})",
+            pct(a.within_0_05_mm),
+            pct(a.within_0_5_mm)
+        );
+        if let Some((p, t)) = default_point("rapier") {
+            let _ = write!(text, ", at {} solver steps per disk", format_cost(p.cost));
+            if let (Some(t), Some(e)) = (t, envelope_time) {
+                let _ = write!(
+                    text,
+                    " ({} per disk, {:.0}× the envelope's)",
+                    per_disk(*t),
+                    t / e
+                );
+            }
+        }
+        text.push_str(". Use it where the physics must be real: friction, a moving pile.");
+        found.push(text);
+    }
+    if let Some(a) = accuracy(StrategyKind::Envelope) {
+        let lids: Vec<f64> = gradings
+            .iter()
+            .filter_map(|g| {
+                let r = row(g, StrategyKind::Envelope)?;
+                Some(
+                    100.0 * r.unsupported? as f64
+                        / (r.particles.mean * r.particles.n as f64).max(1.0),
+                )
+            })
+            .collect();
+        let mut text = format!(
+            "**envelope**, the paper's method: within {ACCURACY_DISTANCE} mm of the exact rest for {} of the disks (within 0.5 mm for {}; the rest of its errors are the grid and the lid)",
+            pct(a.within_0_05_mm),
+            pct(a.within_0_5_mm)
+        );
+        if !lids.is_empty() {
+            let _ = write!(text, "; lids on {} % of its disks", range(&lids, 1));
+        }
+        let e = excess(StrategyKind::Envelope);
+        if !e.is_empty() {
+            let mean = e.iter().map(|x| x.1).sum::<f64>() / e.len() as f64;
+            let _ = write!(
+                text,
+                "; void ratio {} than the exact rests' by {:.3} on average (per grading {})",
+                if mean >= 0.0 { "higher" } else { "lower" },
+                mean.abs(),
+                per_grading(&e)
+            );
+        }
+        text.push_str(". Use it to reproduce the paper.");
+        found.push(text);
+    }
+    let moving = excess(StrategyKind::RapierDynamic);
+    if !moving.is_empty() {
+        let mean = moving.iter().map(|x| x.1).sum::<f64>() / moving.len() as f64;
+        found.push(format!(
+            "**rapier-dynamic**, a moving pile, is a different process: its void ratio is {} than the exact fixed pile's by {:.3} on average (per grading {}), the pile rearranging under each new disk. Use it only for that process.",
+            if mean <= 0.0 { "lower" } else { "higher" },
+            mean.abs(),
+            per_grading(&moving)
+        ));
+    }
+    if let Some(b) = &report.boundary {
+        let widths: Vec<f64> = b.threshold.iter().filter_map(|t| t.1).collect();
+        let particles: Vec<f64> = b.threshold.iter().filter_map(|t| t.2).collect();
+        if widths.len() == b.threshold.len() && !widths.is_empty() {
+            found.push(format!(
+                "**Walls** (part 6, grading {}): they change the void ratio by more than its seed-to-seed scatter below a box about {} mm wide ({} disks).",
+                b.grading.split(' ').next().unwrap_or(""),
+                range(&widths, 0),
+                range(&particles, 0)
+            ));
+        } else if !b.threshold.is_empty() {
+            found.push(format!(
+                "**Walls** (part 6, grading {}): for {} the wall effect stays above the seed-to-seed scatter up to the widest box studied.",
+                b.grading.split(' ').next().unwrap_or(""),
+                b.threshold
+                    .iter()
+                    .filter(|t| t.1.is_none())
+                    .map(|t| t.0.label())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+    }
+    if found.is_empty() {
+        return;
+    }
+    let _ = writeln!(md, "## What the run found\n");
+    for line in &found {
         let _ = writeln!(md, "- {line}");
     }
     let _ = writeln!(md);
-    let _ = writeln!(md, "| grading | strategy | packings | particles (min–max) | paper | void ratio e | 95 % CI | coordination | anisotropy | principal dir. | max overlap | unsettled | unstable | unsupported |");
-    let _ = writeln!(
-        md,
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-    );
+    if timings.is_some() {
+        let _ = writeln!(md, "Times are CPU time of the deposition alone, the least of {} interleaved repetitions, on the machine that made this report (part 4); everything else is the same on any machine.\n", TIMING_REPEATS);
+    }
+}
+
+fn section_ensemble(md: &mut String, report: &ComparisonReport) {
+    let _ = writeln!(md, "## 1. Packings per grading and strategy\n");
+    let physics = crate::validate::PhysicsCheckParams::default();
+    let moving: Vec<f64> = {
+        let mut v: Vec<f64> = report
+            .runs
+            .iter()
+            .filter(|r| r.strategy == StrategyKind::RapierDynamic)
+            .map(|r| r.max_overlap)
+            .collect();
+        v.sort_by(|a, b| b.total_cmp(a));
+        v
+    };
+    let moving_overlap = match moving.as_slice() {
+        [] => String::new(),
+        [only] => format!(" (here {} mm in its one packing)", overlap_mm(*only)),
+        [deepest, next, ..] => format!(
+            " (here at most {} mm, the next deepest of its {} packings {} mm)",
+            overlap_mm(*deepest),
+            moving.len(),
+            overlap_mm(*next)
+        ),
+    };
+    let _ = writeln!(md, "What each column means (lengths in mm):\n");
+    for line in [
+        "**packings**: seeds run for this strategy; **particles**: disks deposited, mean (min–max), beside the counts the paper reports (it plots its void ratios, Fig. 16, but states none).".to_string(),
+        "**void ratio e** = (window − solid) / solid in the box [0, B] × [0, H], disks clipped at H; mean ± sd over the packings, then the 95 % confidence interval of the mean. Part 6 measures it in an interior window too.".to_string(),
+        format!("**coordination** = 2 × disk–disk contacts / disks, contacts within the method's tolerance: envelope Δx (its grid leaves second supports up to about slope × Δx apart), otherwise {} mm.", crate::error::num(crate::analysis::DEFAULT_CONTACT_TOLERANCE)),
+        "**anisotropy** a = 2(λ1 − λ2)/(λ1 + λ2) of Satake's fabric tensor of contact normals (0: isotropic).".to_string(),
+        format!("**principal dir.**: the major axis of the fabric tensor, a direction of contact *normals*, in [0°, 180°) as `analyze` gives it: 90° is vertical, so 84° and 96° lie 6° either side of vertical. Averaged over the packings as axes; R is the length of the mean resultant (1: every packing agrees, 0: no common direction). Shown only where n R² ≥ {} over the n packings (Rayleigh's test, about 5 %: a shorter resultant is what directions with no common axis give by chance); otherwise —, with R.", crate::error::num(DIRECTION_MIN_RAYLEIGH_Z)),
+        format!("**max overlap**: the deepest disk–disk overlap over all packings. A fixed pile stays below {OVERLAP_BOUND} mm (the envelope's 0 is exact but for rounding, below 1e-13 mm). A moving pile has no such bound: loads add up down the pile and squeeze disks into each other{moving_overlap}."),
+        "**unsettled**: disks the rigid body gave up on after `max_steps`.".to_string(),
+        format!("**unstable**: disks that moved more than {threshold} mm under `check --physics --pile fixed`, each disk freed alone on the others held fixed, frictionless: the paper's assumption 1. Each is let go from where it is and nudged {nudge} mm to either side, so that a disk balanced on a crest rolls off; a disk jammed between two nearly opposite side contacts, which rapier's soft contacts squeeze through, is not counted. With every disk freed at once, any packing made on a fixed pile spreads, because frictionless floor disks slide apart under the disks they carry.", threshold = crate::error::num(physics.threshold), nudge = crate::error::num(physics.nudge)),
+        "**unsupported**: disks the disks before them cannot hold up without friction. For the envelope these are the paper's Fig. 14 lid; for rapier-fixed, a disk balanced on the very top of a single disk, which its settle test nudges off (`crest_nudge`); for rolling, none by construction. Not counted for a moving pile.".to_string(),
+    ] {
+        let _ = writeln!(md, "- {line}");
+    }
+    let _ = writeln!(md, "\n### 1a. Particles and void ratio\n");
+    let _ = writeln!(md, "| grading | strategy | packings | particles (min–max) | paper's count | void ratio e | 95 % CI |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
     for r in &report.ensemble {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.1} ({:.0}–{:.0}) | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {:.1} ({:.0}–{:.0}) | {} | {} | {} |",
             r.grading,
             r.strategy.label(),
             r.particles.n,
@@ -167,13 +402,25 @@ fn section_ensemble(md: &mut String, report: &ComparisonReport) {
                 r.void_ratio.mean - h,
                 r.void_ratio.mean + h
             )),
+        );
+    }
+    let _ = writeln!(md, "\n### 1b. Contacts, fabric and soundness\n");
+    let _ = writeln!(md, "| grading | strategy | coordination | anisotropy | principal dir. | max overlap | unsettled | unstable | unsupported |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
+    for r in &report.ensemble {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.grading,
+            r.strategy.label(),
             mean_sd(&r.coordination_number, 2),
             mean_sd(&r.anisotropy, 2),
-            r.principal_direction_deg.map_or("—".into(), |d| format!(
-                "{:.0}° (R {:.2})",
-                half_turn(d.mean_deg),
-                d.resultant
-            )),
+            r.principal_direction_deg
+                .map_or("—".into(), |d| if d.is_directed() {
+                    format!("{:.0}° (R {:.2})", d.mean_deg, d.resultant)
+                } else {
+                    format!("— (R {:.2})", d.resultant)
+                }),
             overlap_mm(r.max_overlap),
             r.unsettled,
             r.unstable.map_or("—".into(), |u| u.to_string()),
@@ -269,7 +516,8 @@ fn section_agreement(md: &mut String, report: &ComparisonReport) {
     }
     let _ = writeln!(
         md,
-        "\nLid: the rolling disk came to rest below the pile's highest boundary line, in a space under an overhang that the paper's line covers with a lid (Fig. 14), or the envelope's rest cannot be held up by its supports (envelope only). Unstable balance (rapier): the method left the disk on the very top of a single support, a balance any disturbance topples, or the disk reached the top of a support, a tie, and the two rolled off it to opposite sides (the exact walk by its rule, rapier by single-precision rounding). Grid snap (crest tie or same valley): the drop point fell near the top of a disk and snapping it to the 0.5 mm grid put the walk's start on the other side of the peak, or both rests touch the same supports and differ by the grid (envelope). Soft contact (rapier): the exact rest is jammed between two nearly opposite side contacts, a slot rapier's soft contacts let the disk squeeze through, or both rests touch the same supports and differ by the soft contacts and the settle tolerance. Different valley: the method and the exact walk chose different rest points.\n"
+        "\nLid: the rolling disk came to rest below the pile's highest boundary line, in a space under an overhang that the paper's line covers with a lid (Fig. 14), or the envelope's rest cannot be held up by its supports (envelope only). Unstable balance (rapier): the method left the disk on the very top of a single support, a balance any disturbance topples, or the disk reached the top of a support, a tie, and the two rolled off it to opposite sides (the exact walk by its rule, rapier by single-precision rounding). Grid snap (crest tie or same valley): the drop point fell near the top of a disk and snapping it to the grid (Δx {dx} mm) put the walk's start on the other side of the peak, or both rests touch the same supports and differ by the grid (envelope). Soft contact (rapier): the exact rest is jammed between two nearly opposite side contacts, a slot rapier's soft contacts let the disk squeeze through, or both rests touch the same supports and differ by the soft contacts and the settle tolerance. Different valley: the method and the exact walk chose different rest points.\n",
+        dx = crate::error::num(EnvelopeParams::default().dx),
     );
     if !a.worst.is_empty() {
         let _ = writeln!(md, "The worst errors of each method ([{GALLERY_FIGURE}]({GALLERY_FIGURE}): the method's rest outlined in its colour, the rolling rest in rolling's):\n");
@@ -311,7 +559,7 @@ fn section_figures(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(md, "![void ratio per seed]({VOID_RATIO_FIGURE})\n");
 }
 
-fn section_sweep(md: &mut String, report: &ComparisonReport) {
+fn section_sweep(md: &mut String, report: &ComparisonReport, timings: Option<&Timings>) {
     let _ = writeln!(md, "## 4. Speed against accuracy\n");
     let Some(points) = &report.sweep else {
         let _ = writeln!(md, "Not run.\n");
@@ -319,11 +567,23 @@ fn section_sweep(md: &mut String, report: &ComparisonReport) {
     };
     let _ = writeln!(
         md,
-        "Each setting replays the same rolling piles one disk at a time; its error is the distance of its rests from the rolling rests, the exact answer on those piles, so the chart shows on one axis what each method costs and how far from the exact answer it lands. Self-convergence (the 95 % distance to a converged reference of the same method: envelope Δx = 0.01 mm; rapier at the finest setting) is the second error column: it shows what a finer setting can still change, not how right it is — the envelope converges as Δx → 0, but to a packing that keeps its lids. Also the deepest overlap with the pile. Cost: grid points per mm (envelope), solver steps per disk (rapier) or events per disk (rolling), deterministic, and the x axis of the chart ([{SPEED_ACCURACY_FIGURE}]({SPEED_ACCURACY_FIGURE}), one panel per method, rolling's a single point at error 0); measured time per disk, which puts all methods on one axis, is in `{TIMINGS_MARKDOWN}`. The knee is the point furthest below the chord of the log–log curve.\n"
+        "Each setting replays the same rolling piles one disk at a time; its error is the distance of its rests from the rolling rests, the exact answer on those piles. Self-convergence (the 95 % distance to a converged reference of the same method: {}) is the second error column: it shows what a finer setting can still change, not how right it is — the envelope converges as Δx → 0, but to a packing that keeps its lids. Also the deepest overlap with the pile. Two costs: the deterministic one — grid points per mm (envelope), solver steps per disk (rapier) or events per disk (rolling), the x axis of [{SPEED_ACCURACY_FIGURE}]({SPEED_ACCURACY_FIGURE}), one panel per method, and what the knee is chosen on — and the measured time per disk, CPU time of the deposition alone (replay bookkeeping left out), the least of {TIMING_REPEATS} repetitions taken in turn across the settings, which puts every method on one axis ([{SPEED_TIME_FIGURE}]({SPEED_TIME_FIGURE})) and is the one column that differs from run to run and machine to machine. The knee is the point furthest below the chord of the log–log curve of error against deterministic cost.\n",
+        {
+            let mut seen: Vec<String> = Vec::new();
+            for p in points {
+                if let Some(r) = &p.self_reference {
+                    let r = format!("{} at {r}", p.method);
+                    if !seen.contains(&r) {
+                        seen.push(r);
+                    }
+                }
+            }
+            seen.join("; ")
+        },
     );
-    let _ = writeln!(md, "| method | setting | cost | median error | 95 % error | max error | within 0.05 mm | 95 % self-convergence | max overlap | unsettled | |");
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
-    for p in points {
+    let _ = writeln!(md, "| method | setting | cost | time per disk | median error | 95 % error | max error | within 0.05 mm | 95 % self-convergence | max overlap | unsettled | mark |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for (p, time) in sweep_times(points, timings) {
         let mut marks = Vec::new();
         if p.knee {
             marks.push("knee");
@@ -336,10 +596,11 @@ fn section_sweep(md: &mut String, report: &ComparisonReport) {
         }
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {:.4} | {:.4} | {:.3} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {:.4} | {:.4} | {:.3} | {} | {} | {} | {} | {} |",
             p.method,
             p.setting,
             format_cost(p.cost),
+            time.map_or("—".into(), per_disk),
             p.median_error,
             p.p95_error,
             p.max_error,
@@ -371,16 +632,22 @@ fn section_sweep(md: &mut String, report: &ComparisonReport) {
             });
         let default = find(|p| p.default).unwrap_or("not in the sweep");
         let why = if method == "envelope" {
-            "the default is the paper's grid, kept so that the method stays the paper's; a finer Δx costs little (the envelope is cheap at any Δx) and is one flag away (`--dx`)"
+            format!("the default, {default}, is the paper's grid, kept so that the method stays the paper's; a finer Δx costs little (the envelope is cheap at any Δx) and is one flag away, `--dx`")
         } else if find(|p| p.default) == find(|p| p.cheapest_on_target) {
-            "the default is that setting"
+            format!("the default is that setting, {default}")
         } else {
             // Whole packings load contacts more deeply than a few one-step replays.
-            "the default also keeps whole packings within the overlap bound (at 480 Hz contacts the deepest overlap over 60 packings per preset reached 0.028 mm; see `RigidBodyParams`)"
+            format!("the default, {default}, also keeps whole packings within the overlap bound, which one-step replays load less deeply (see `RigidBodyParams`)")
         };
-        let _ = writeln!(md, "\n- **{method}**: {knee}; {target}; {why} ({default}).");
+        let _ = writeln!(md, "\n- **{method}**: {knee}; {target}; {why}.");
     }
-    let _ = writeln!(md, "\n![speed against accuracy]({SPEED_ACCURACY_FIGURE})\n");
+    let _ = writeln!(
+        md,
+        "\n![speed against accuracy, deterministic costs]({SPEED_ACCURACY_FIGURE})\n"
+    );
+    if timings.is_some() {
+        let _ = writeln!(md, "![error against measured time per disk, every method on one axis]({SPEED_TIME_FIGURE})\n");
+    }
 }
 
 fn section_failures(md: &mut String, report: &ComparisonReport) {
@@ -428,8 +695,9 @@ fn section_failures(md: &mut String, report: &ComparisonReport) {
         };
         let _ = writeln!(
             md,
-            "| {mode} | {}, {} packings | {} disks: max overlap {:.2} mm, {} pairs deeper than 0.1 mm, {} pairs passed into each other (deeper than half the smaller radius), {} unsettled{errors} | `check --tolerance`; the centre-outside-the-box guard; `unsettled` in the packing file |",
-            p.setting, p.packings, p.disks, p.max_overlap, p.deep_overlaps, p.interpenetrations, p.unsettled
+            "| {mode} | {}, {} packings | {} disks: max overlap {:.2} mm, {} pairs deeper than {deep} mm, {} pairs passed into each other (deeper than half the smaller radius), {} unsettled{errors} | `check --tolerance`; the centre-outside-the-box guard; `unsettled` in the packing file |",
+            p.setting, p.packings, p.disks, p.max_overlap, p.deep_overlaps, p.interpenetrations, p.unsettled,
+            deep = crate::error::num(crate::compare::failures::DEEP_OVERLAP),
         );
     }
     let e = &f.extreme;
@@ -441,8 +709,8 @@ fn section_failures(md: &mut String, report: &ComparisonReport) {
     let g = &f.generator;
     let _ = writeln!(
         md,
-        "| middle-product generator degenerates | {} random seed pairs | {} fall to 0 and {} enter a cycle within 200,000 numbers (median life {}); {} degenerate within the {} numbers a packing needs | every pair state remembered, the first repeat caught; `pack` stops: “{}” |",
-        g.seed_pairs, g.fell_to_zero, g.cycled, g.median_life.map_or("—".into(), |m| m.to_string()), g.degenerate_early, g.numbers_needed,
+        "| middle-product generator degenerates | {} random seed pairs | {} fall to 0 and {} enter a cycle within {} numbers (median life {}); {} degenerate within the {} numbers a packing needs | every pair state remembered, the first repeat caught; `pack` stops: “{}” |",
+        g.seed_pairs, g.fell_to_zero, g.cycled, grouped(crate::compare::failures::KONISHI_LIFE_LIMIT), g.median_life.map_or("—".into(), |m| m.to_string()), g.degenerate_early, g.numbers_needed,
         g.example_error.as_deref().unwrap_or("—")
     );
     let _ = writeln!(md);
@@ -456,18 +724,32 @@ fn section_boundary(md: &mut String, report: &ComparisonReport) {
     };
     let _ = writeln!(
         md,
-        "Grading {}. Void ratio in the whole box and in its interior (less a {} mm band at each wall, full height H) against box width, the stop rule's discard count scaled with the width (10 × B / 250 mm, so that wide boxes fill as the paper's does). The interior of the widest box is the bulk value; the wall effect at width B is the distance of the whole box's mean from it, negligible once below the seed-to-seed standard deviation of the whole box at B ([{BOUNDARY_FIGURE}]({BOUNDARY_FIGURE})).\n",
-        b.grading, b.wall_band
+        "Grading {}. Void ratio in the whole box and in its interior (less a {} mm band at each wall, full height H) against box width, the stop rule's discard count scaled with the width ({} × B / {} mm, so that wide boxes fill as the paper's does). The interior of the widest box is the bulk value; the wall effect at width B is the distance of the whole box's mean from it, negligible once below the seed-to-seed standard deviation of the whole box at B ([{BOUNDARY_FIGURE}]({BOUNDARY_FIGURE})).\n",
+        b.grading,
+        b.wall_band,
+        report.scenario.max_discards,
+        report.scenario.box_spec.width
     );
     if let Some(solver) = &b.solver {
+        // What part 4 measured at this setting, when it swept it.
+        let measured = report.sweep.as_deref().and_then(|points| {
+            let at = points.iter().find(|p| &p.setting == solver)?;
+            let default = points.iter().find(|p| p.method == at.method && p.default)?;
+            Some(format!(
+                " (part 4: 95 % of rests within {:.3} mm of the exact rest, at {:.0} % of the default's solver steps)",
+                at.p95_error,
+                100.0 * at.cost / default.cost.max(1e-12)
+            ))
+        });
         let _ = writeln!(
             md,
-            "The rigid-body runs here use {solver} (part 4: 95 % of rests within about 0.05 mm of the converged one, for under half the steps of the default): a void ratio needs no more, so their rows differ from part 1's by the chaos of independent runs, not by method.\n"
+            "The rigid-body runs here use {solver}{}: a void ratio needs no more, so their rows differ from part 1's by the chaos of independent runs, not by method.\n",
+            measured.unwrap_or_default()
         );
     }
     let _ = writeln!(
         md,
-        "This interior keeps the full height, ragged top included. The README's `analyze --window 25,0,225,100` also leaves out the 25 mm below H, where the top layer is loosest, so it gives a lower void ratio for the same packings; compare void ratios only within one window.\n"
+        "This interior keeps the full height, ragged top included. A window that also leaves out the top layer, the loosest (`analyze --window`), gives a lower void ratio for the same packings; compare void ratios only within one window.\n"
     );
     let _ = writeln!(
         md,
@@ -644,7 +926,7 @@ pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {
     }
     if let Some(points) = &report.sweep {
         if !t.sweep_seconds_per_disk.is_empty() {
-            let _ = writeln!(md, "\nSweep of report part 4, time per disk ([{TIMINGS_SPEED_FIGURE}]({TIMINGS_SPEED_FIGURE})):\n");
+            let _ = writeln!(md, "\nSweep of report part 4, time per disk ([{SPEED_TIME_FIGURE}]({SPEED_TIME_FIGURE})):\n");
             let _ = writeln!(md, "| method | setting | µs per disk |");
             let _ = writeln!(md, "|---|---|---|");
             for (p, s) in points.iter().zip(&t.sweep_seconds_per_disk) {

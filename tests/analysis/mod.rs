@@ -295,6 +295,33 @@ fn the_fabric_of_vertical_normals_only_points_up_with_anisotropy_two() {
 }
 
 #[test]
+fn a_principal_direction_just_past_vertical_reads_above_ninety_degrees_as_in_the_report() {
+    // Normals 10° past vertical: 100°, beside the 80° of their mirror image, not −80°.
+    let tilted = [100.0f64.to_radians()].map(|a| [a.cos(), a.sin()]);
+    let f = Fabric::from_normals(tilted);
+    assert_close(f.principal_direction_deg.unwrap(), 100.0, 1e-9, "direction");
+    let horizontal = Fabric::from_normals([[1.0, 0.0], [-1.0, 0.0]]);
+    assert_close(
+        horizontal.principal_direction_deg.unwrap(),
+        0.0,
+        1e-9,
+        "direction",
+    );
+    for angle in [
+        -180.0,
+        -90.0,
+        -1e-13,
+        0.0,
+        179.999_999_999_999_97,
+        180.0,
+        270.0,
+    ] {
+        let folded = grainpack::analysis::fold_normal_deg(angle);
+        assert!((0.0..180.0).contains(&folded), "{angle} folds to {folded}");
+    }
+}
+
+#[test]
 fn the_result_grading_weighs_disks_by_diameter_squared_against_the_target_curve() {
     // Two 20 mm disks and one 40 mm disk: masses 2 × 400 against 1600.
     let packing = packing_of(
