@@ -37,6 +37,7 @@ pub mod geometry;
 pub mod grading;
 pub mod io;
 pub mod packing;
+pub(crate) mod physics;
 pub mod render;
 pub mod report;
 pub mod rng;
@@ -52,9 +53,10 @@ pub type Mm = f64;
 pub mod prelude {
     pub use crate::analysis::{analyze, Analysis, Window};
     pub use crate::deposition::{
-        deposit, Deposition, EnvelopeDeposition, EnvelopeParams, Method, Pile, PileMode, Rest,
-        RigidBodyDeposition, RigidBodyParams, RollingDeposition, RollingParams, StopRule,
-        StrategyKind, StrategyParams,
+        deposit, deposit_with, Deposited, Deposition, EnvelopeDeposition, EnvelopeParams, Method,
+        MovingPileDeposition,
+        Pile, PileMode, Rest, RigidBodyDeposition, RigidBodyParams, RollingDeposition,
+        RollingParams, StopRule, StrategyKind, StrategyParams, Trial, Work,
     };
     pub use crate::draws::{Draw, DrawSource};
     pub use crate::error::{Error, Result};

@@ -135,6 +135,8 @@ fn markdown(report: &ComparisonReport, timings: Option<&Timings>) -> String {
     section_sweep(&mut md, report, timings);
     section_failures(&mut md, report);
     section_boundary(&mut md, report);
+    super::friction::section(&mut md, report);
+    super::statics::section_statics(&mut md, report);
     section_cost(&mut md, report);
     md
 }
@@ -858,6 +860,9 @@ fn section_cost(md: &mut String, report: &ComparisonReport) {
             .map(|(s, n, d)| format!("{} {n} packings ({d:.0} disks)", s.label()))
             .collect();
         let _ = writeln!(md, "| boundary | {} |", list.join(", "));
+    }
+    if let Some(row) = super::friction::cost_row(report) {
+        let _ = writeln!(md, "{row}");
     }
     let _ = writeln!(md);
 }
