@@ -127,7 +127,7 @@ impl DrawsFile {
     pub fn new(origin: DrawOrigin, draws: Vec<Draw>) -> Self {
         DrawsFile {
             format: DRAWS_FORMAT.to_string(),
-            generator: crate::io::generator_string(),
+            generator: crate::generator_string(),
             origin: Some(origin),
             draws,
         }

@@ -48,6 +48,12 @@ pub use error::Error;
 /// A length in millimetres, the unit of every length in files, flags and the API.
 pub type Mm = f64;
 
+/// `grainpack <version>`, recorded in every file written (the draws, packing and report files,
+/// each made by a different module, so it lives at the root).
+pub fn generator_string() -> String {
+    format!("grainpack {}", env!("CARGO_PKG_VERSION"))
+}
+
 /// The commonly used items in one import.
 pub mod prelude {
     pub use crate::analysis::{analyze, Analysis, Window};

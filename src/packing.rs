@@ -161,10 +161,10 @@ pub struct RunInfo {
     /// The draws file the run consumed, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub draws_file: Option<String>,
-    pub stop_rule: crate::deposition::StopRule,
+    pub stop_rule: StopRule,
     /// The strategy's parameters (`--dx`, time step, ...): a small tree, read within
-    /// [`MAX_PARAMETER_VALUES`] values, and typed by [`Packing::validate`] for the strategies
-    /// grainpack knows.
+    /// [`MAX_PARAMETER_VALUES`] values, and typed by [`crate::io::read_packing`] for the
+    /// strategies grainpack knows.
     #[serde(deserialize_with = "bounded_parameters")]
     pub parameters: serde_json::Value,
     pub stop_reason: StopReason,
@@ -513,28 +513,59 @@ impl Packing {
                 return Err(bad("run.parameters.dx".into(), reason));
             }
         }
-        if let Some(run) = &self.run {
-            // Typed by the strategy's own parameter struct; a method grainpack does not know (a
-            // library user's own strategy) keeps its bounded tree.
-            if let Some(method) = crate::deposition::Method::from_name(&self.method) {
-                method
-                    .check_parameters(&run.parameters)
-                    .map_err(|(field, reason)| {
-                        bad(format!("run.parameters{}", field_suffix(&field)), reason)
-                    })?;
-            }
-        }
         Ok(())
     }
 }
 
-/// `.field` after `run.parameters`, or nothing for the whole value (serde's path is `.` then).
-fn field_suffix(path: &str) -> String {
-    if path.is_empty() || path == "." {
-        String::new()
-    } else if path.starts_with('[') {
-        path.to_string()
-    } else {
-        format!(".{path}")
+/// The stop rule's limits (`--max-discards`, `--max-particles`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StopRule {
+    /// Stop once this many disks have been discarded (default 10, the paper's).
+    pub max_discards: usize,
+    /// Stop once this many disks have been deposited (default: no limit).
+    pub max_particles: Option<usize>,
+}
+
+impl Default for StopRule {
+    fn default() -> Self {
+        StopRule {
+            max_discards: 10,
+            max_particles: None,
+        }
+    }
+}
+
+/// The most disks a packing may hold (`--max-particles`, and where no count is given): at the
+/// limit a packing file is about 1 GB, and `analyze`, `check` and `render` stay within a few GB
+/// (README, Limits). Without it a 1 mm grading in a tall box grew until the allocator aborted.
+pub const MAX_PARTICLES: usize = 10_000_000;
+
+/// The largest discard count (`--max-discards`, a scenario's `max_discards`).
+pub const MAX_DISCARDS: usize = 1_000_000;
+
+impl StopRule {
+    /// Checks both counts against their bounds: at least 1, at most [`MAX_DISCARDS`] and
+    /// [`MAX_PARTICLES`].
+    pub fn validate(&self) -> Result<()> {
+        if !(1..=MAX_DISCARDS).contains(&self.max_discards) {
+            return Err(Error::flag(
+                "--max-discards",
+                format!("must be within 1-{MAX_DISCARDS}, got {}", self.max_discards),
+            ));
+        }
+        match self.max_particles {
+            Some(0) => Err(Error::flag("--max-particles", "must be at least 1")),
+            Some(n) if n > MAX_PARTICLES => Err(Error::flag(
+                "--max-particles",
+                format!("must be at most {MAX_PARTICLES}, got {n}"),
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    /// The deposited disks after which the run stops: `max_particles`, else [`MAX_PARTICLES`].
+    pub fn particle_limit(&self) -> usize {
+        self.max_particles.unwrap_or(MAX_PARTICLES)
     }
 }

@@ -3,6 +3,7 @@
 mod common;
 
 mod analysis;
+mod boundary;
 mod bounds;
 mod cli;
 mod compare;

@@ -8,9 +8,9 @@
 
 use crate::deposition::Method;
 use crate::error::{num, Error, Result};
+use crate::geometry::try_for_each_close_pair;
 use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Contact, ContactTarget, Packing};
-use crate::validate::try_for_each_close_pair;
 use crate::Mm;
 
 pub use crate::deposition::DEFAULT_CONTACT_TOLERANCE;

@@ -4,7 +4,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use grainpack::compare::scaling::{run_scaling, ScalingScenario};
-use grainpack::compare::{run_scenario, Progress, Scenario, BUILT_IN_OUTPUT, DEFAULT_SCENARIO};
+use grainpack::compare::{run_scenario, Scenario, BUILT_IN_OUTPUT, DEFAULT_SCENARIO};
 use grainpack::error::Error;
 use grainpack::io::{check_not_inputs, check_report_folder, read_text, Output};
 use grainpack::report::{comparison_files, write_comparison, write_scaling, SCALING_FILES};
@@ -48,7 +48,7 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
         .num_threads(threads)
         .build()
         .map_err(|e| Error::flag("--threads", e.to_string()))?;
-    let progress = Progress::for_stderr();
+    let progress = super::progress_bar::for_stderr();
     let comparison = pool.install(|| run_scenario(&scenario, &progress))?;
     write_comparison(&comparison, &output)?;
     say!(
@@ -102,7 +102,7 @@ fn run_scaling_study(
         .collect();
     check_report_outputs(&names, &inputs, &output)?;
     let exe = std::env::current_exe()?;
-    let report = run_scaling(&scenario, &exe, &Progress::on_terminal())?;
+    let report = run_scaling(&scenario, &exe, &super::progress_bar::on_terminal())?;
     write_scaling(&report, &output)?;
     say!(
         "wrote {} ({:.0} s)",

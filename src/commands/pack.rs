@@ -4,7 +4,6 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use grainpack::analysis::{default_contact_tolerance, detect_contacts};
-use grainpack::compare::Progress;
 use grainpack::deposition::{
     deposit_with, replay, Deposition, EnvelopeParams, Method, PileMode, RigidBodyParams,
     RollingParams, StopRule, StrategyKind, StrategyParams, MAX_PARTICLES,
@@ -65,7 +64,7 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     };
     // Long runs (a tall box, tiny disks) show how far they are: a count of the disks kept (of
     // --max-particles when given) on a terminal, a heartbeat line off one.
-    let progress = Progress::on_terminal();
+    let progress = super::progress_bar::on_terminal();
     progress.start_counting("packing", args.box_args.max_particles, "disks");
     // Counted in disks kept (not trials, which include the discarded ones), to meet
     // --max-particles.

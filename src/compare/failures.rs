@@ -16,11 +16,12 @@ use crate::deposition::StrategyKind;
 use crate::deposition::{EnvelopeDeposition, RigidBodyDeposition, RigidBodyParams};
 use crate::draws::DrawSource;
 use crate::error::{num, Error, Result};
+use crate::geometry::for_each_close_pair;
 use crate::geometry::Disk;
 use crate::grading::Grading;
 use crate::packing::Packing;
 use crate::rng::{MiddleProduct, RngKind, Seed};
-use crate::validate::{check_geometry, for_each_close_pair, unsupported_disks};
+use crate::validate::{check_geometry, unsupported_disks};
 use crate::Mm;
 
 /// Lid disks of the envelope in one grading's ensemble.

@@ -25,7 +25,7 @@ pub mod scenario;
 pub mod stats;
 pub mod sweep;
 
-pub use progress::{PhaseTiming, Progress, ProgressMode};
+pub use progress::{PhaseDisplay, PhaseTiming, Progress, ProgressMode};
 pub use scenario::{scenario_base_dir, Scenario, BUILT_IN_OUTPUT, DEFAULT_SCENARIO};
 
 use std::time::Instant;
@@ -361,7 +361,7 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         .collect();
     let report = ComparisonReport {
         format: REPORT_FORMAT,
-        generator: crate::io::generator_string(),
+        generator: crate::generator_string(),
         scenario: ScenarioSummary {
             name: scenario.name.clone(),
             title: scenario.title.clone(),

@@ -1,7 +1,8 @@
 //! Progress of a comparison run, one phase at a time, on standard error: a moving bar on a
-//! terminal (indicatif); elsewhere (a file, a pipe, CI) one line when a phase starts, one when it
-//! ends with its duration, and a heartbeat line on long phases, so that a log shows the run is
-//! alive and where its time went. Every phase's duration is recorded either way
+//! terminal, drawn by a [`PhaseDisplay`] the caller gives (the binary's draws with indicatif: the
+//! library has no terminal code); elsewhere (a file, a pipe, CI) one line when a phase starts,
+//! one when it ends with its duration, and a heartbeat line on long phases, so that a log shows
+//! the run is alive and where its time went. Every phase's duration is recorded either way
 //! ([`Progress::phases`]), for the report's timings. A run whose length is not known beforehand
 //! (`pack`) shows an open-ended count ([`Progress::start_open`]).
 
@@ -19,15 +20,26 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
+
+/// Draws the running phase on a terminal, for [`ProgressMode::Bars`]; calls come from any thread,
+/// one phase at a time.
+pub trait PhaseDisplay: Send + Sync {
+    /// A phase of `total` units (when known) of `unit` begins.
+    fn start(&self, phase: &str, total: Option<usize>, unit: &str);
+    /// One unit of the phase is done.
+    fn tick(&self);
+    /// The phase ends: clear it from the terminal.
+    fn finish(&self);
+}
 
 /// How progress is shown.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ProgressMode {
     /// Nothing is printed (tests, the library's default).
     Hidden,
-    /// A bar per phase (standard error is a terminal).
+    /// A bar per phase, drawn by the [`PhaseDisplay`] given to [`Progress::with_display`]
+    /// (standard error is a terminal), and a line as each phase ends.
     Bars,
     /// Plain lines: phase start, heartbeat, phase end with its duration.
     Lines,
@@ -37,7 +49,7 @@ pub enum ProgressMode {
 }
 
 impl ProgressMode {
-    /// Bars on a terminal, else the heartbeat alone (see [`Progress::on_terminal`]).
+    /// Bars on a terminal, else the heartbeat alone (`pack`, whose stderr scripts read).
     pub fn quiet_unless_terminal(is_terminal: bool) -> ProgressMode {
         if is_terminal {
             ProgressMode::Bars
@@ -64,7 +76,6 @@ struct Phase {
     unit: String,
     done: Arc<AtomicUsize>,
     start: Instant,
-    bar: Option<ProgressBar>,
     /// Dropping the sender stops the heartbeat thread.
     heartbeat: Option<(Sender<()>, JoinHandle<()>)>,
 }
@@ -77,6 +88,7 @@ pub struct Progress {
     heartbeat: Duration,
     current: Mutex<Option<Phase>>,
     done: Mutex<Vec<PhaseTiming>>,
+    display: Option<Box<dyn PhaseDisplay>>,
 }
 
 impl Progress {
@@ -86,26 +98,14 @@ impl Progress {
             heartbeat: Duration::from_secs(10),
             current: Mutex::new(None),
             done: Mutex::new(Vec::new()),
+            display: None,
         }
     }
 
-    /// Bars when standard error is a terminal, lines otherwise.
-    pub fn for_stderr() -> Self {
-        use std::io::IsTerminal;
-        Self::new(if std::io::stderr().is_terminal() {
-            ProgressMode::Bars
-        } else {
-            ProgressMode::Lines
-        })
-    }
-
-    /// Bars when standard error is a terminal, otherwise only the heartbeat lines of a long
-    /// phase (`pack`, whose stderr scripts read).
-    pub fn on_terminal() -> Self {
-        use std::io::IsTerminal;
-        Self::new(ProgressMode::quiet_unless_terminal(
-            std::io::stderr().is_terminal(),
-        ))
+    /// `display` draws each phase ([`ProgressMode::Bars`] only; the other modes print lines).
+    pub fn with_display(mut self, display: Box<dyn PhaseDisplay>) -> Self {
+        self.display = Some(display);
+        self
     }
 
     /// How it shows progress.
@@ -143,27 +143,9 @@ impl Progress {
         self.finish();
         let total = length.unwrap_or(0);
         let done = Arc::new(AtomicUsize::new(0));
-        let bar = (self.mode == ProgressMode::Bars).then(|| {
-            let bar = ProgressBar::with_draw_target(
-                length.map(|n| n as u64),
-                ProgressDrawTarget::stderr(),
-            );
-            let template = match length {
-                Some(_) => {
-                    format!("{{prefix:>10}} [{{bar:40}}] {{pos}}/{{len}} {unit} {{elapsed}}")
-                }
-                None => format!("{{prefix:>10}} {{pos}} {unit} {{elapsed}}"),
-            };
-            bar.set_style(
-                ProgressStyle::with_template(&template)
-                    .expect("valid template")
-                    .progress_chars("=> "),
-            );
-            bar.set_prefix(phase.to_string());
-            // Redraw the elapsed time even while no unit finishes.
-            bar.enable_steady_tick(Duration::from_millis(250));
-            bar
-        });
+        if let Some(display) = self.bars() {
+            display.start(phase, length, unit);
+        }
         let beats = matches!(self.mode, ProgressMode::Lines | ProgressMode::Heartbeat);
         let heartbeat = beats.then(|| {
             let of_total = length.map_or(String::new(), |n| format!("/{n}"));
@@ -197,7 +179,6 @@ impl Progress {
             unit: unit.to_string(),
             done,
             start: Instant::now(),
-            bar,
             heartbeat,
         });
     }
@@ -206,8 +187,8 @@ impl Progress {
     pub fn tick(&self) {
         if let Some(phase) = self.current.lock().expect("progress lock").as_ref() {
             phase.done.fetch_add(1, Ordering::Relaxed);
-            if let Some(bar) = &phase.bar {
-                bar.inc(1);
+            if let Some(display) = self.bars() {
+                display.tick();
             }
         }
     }
@@ -222,8 +203,8 @@ impl Progress {
             drop(stop);
             let _ = thread.join();
         }
-        if let Some(bar) = phase.bar {
-            bar.finish_and_clear();
+        if let Some(display) = self.bars() {
+            display.finish();
         }
         if matches!(self.mode, ProgressMode::Bars | ProgressMode::Lines) {
             say!(
@@ -238,6 +219,13 @@ impl Progress {
             tasks: phase.total,
             seconds,
         });
+    }
+
+    /// The display, in the mode that draws one.
+    fn bars(&self) -> Option<&dyn PhaseDisplay> {
+        (self.mode == ProgressMode::Bars)
+            .then_some(self.display.as_deref())
+            .flatten()
     }
 
     /// The phases finished so far, in order.

@@ -320,7 +320,7 @@ pub fn run_scaling(
     }
     Ok(ScalingReport {
         format: SCALING_FORMAT,
-        generator: crate::io::generator_string(),
+        generator: crate::generator_string(),
         name: scenario.name.clone(),
         title: scenario.title.clone(),
         notes: scenario.notes.trim().to_string(),

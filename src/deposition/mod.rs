@@ -38,7 +38,8 @@ pub use rigid_body::{
 pub use rolling::{RollOff, RollingDeposition, RollingParams};
 pub use work::{Deposited, Trial, Work};
 
-use serde::{Deserialize, Serialize};
+// The stop rule is part of every packing's run record, so it lives with it.
+pub use crate::packing::{StopRule, MAX_DISCARDS, MAX_PARTICLES};
 
 use crate::draws::Draw;
 use crate::error::{Error, Result};
@@ -79,59 +80,6 @@ pub trait Deposition {
     /// The strategy's parameters, recorded in packing files.
     fn parameters(&self) -> serde_json::Value {
         serde_json::Value::Null
-    }
-}
-
-/// The stop rule's limits (`--max-discards`, `--max-particles`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct StopRule {
-    /// Stop once this many disks have been discarded (default 10, the paper's).
-    pub max_discards: usize,
-    /// Stop once this many disks have been deposited (default: no limit).
-    pub max_particles: Option<usize>,
-}
-
-impl Default for StopRule {
-    fn default() -> Self {
-        StopRule {
-            max_discards: 10,
-            max_particles: None,
-        }
-    }
-}
-
-/// The most disks a packing may hold (`--max-particles`, and where no count is given): at the
-/// limit a packing file is about 1 GB, and `analyze`, `check` and `render` stay within a few GB
-/// (README, Limits). Without it a 1 mm grading in a tall box grew until the allocator aborted.
-pub const MAX_PARTICLES: usize = 10_000_000;
-
-/// The largest discard count (`--max-discards`, a scenario's `max_discards`).
-pub const MAX_DISCARDS: usize = 1_000_000;
-
-impl StopRule {
-    /// Checks both counts against their bounds: at least 1, at most [`MAX_DISCARDS`] and
-    /// [`MAX_PARTICLES`].
-    pub fn validate(&self) -> Result<()> {
-        if !(1..=MAX_DISCARDS).contains(&self.max_discards) {
-            return Err(Error::flag(
-                "--max-discards",
-                format!("must be within 1-{MAX_DISCARDS}, got {}", self.max_discards),
-            ));
-        }
-        match self.max_particles {
-            Some(0) => Err(Error::flag("--max-particles", "must be at least 1")),
-            Some(n) if n > MAX_PARTICLES => Err(Error::flag(
-                "--max-particles",
-                format!("must be at most {MAX_PARTICLES}, got {n}"),
-            )),
-            _ => Ok(()),
-        }
-    }
-
-    /// The deposited disks after which the run stops: `max_particles`, else [`MAX_PARTICLES`].
-    pub fn particle_limit(&self) -> usize {
-        self.max_particles.unwrap_or(MAX_PARTICLES)
     }
 }
 
@@ -257,7 +205,7 @@ where
         p.y = d.y;
     }
     packing.run = Some(RunInfo {
-        generator: crate::io::generator_string(),
+        generator: crate::generator_string(),
         draws: None,
         draws_file: None,
         // A run stopped by the limit, not a given count, records the limit it met.

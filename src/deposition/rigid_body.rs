@@ -53,9 +53,9 @@ use serde::{Deserialize, Serialize};
 
 use super::{Deposition, Pile, Rest, Work};
 use crate::error::{Error, Result};
+use crate::geometry::holds_up;
 use crate::geometry::Disk;
 use crate::packing::BoxSpec;
-use crate::validate::holds_up;
 use crate::Mm;
 
 /// Standard gravity in mm/s².

@@ -14,6 +14,7 @@ mod folder;
 mod forces_csv;
 mod forces_json;
 mod forces_vtk;
+mod grading_json;
 mod input;
 mod output;
 mod packing_csv;
@@ -44,7 +45,5 @@ pub use packing_lammps::packing_to_lammps;
 pub use packing_vtk::packing_to_vtk;
 pub use terminal::{check_terminal_output, MAX_TERMINAL_DISKS};
 
-/// `grainpack <version>`, recorded in every file written.
-pub fn generator_string() -> String {
-    format!("grainpack {}", env!("CARGO_PKG_VERSION"))
-}
+// Where files are written from (the root holds it: draws and packings are made below io).
+pub use crate::generator_string;

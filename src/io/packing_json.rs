@@ -2,14 +2,39 @@
 
 use std::path::Path;
 
-use crate::error::Result;
+use crate::deposition::Method;
+use crate::error::{Error, Result};
 use crate::packing::Packing;
 
-/// Reads and validates a packing file.
+/// Reads and validates a packing file ([`Packing::validate`]), its run's parameters typed by the
+/// strategy's own parameter struct.
 pub fn read_packing(path: &Path) -> Result<Packing> {
     let packing: Packing = super::read_tagged_json(path, crate::packing::PACKING_FORMAT)?;
     packing.validate(path)?;
+    // A method grainpack does not know (a library user's own strategy) keeps its bounded tree.
+    if let (Some(run), Some(method)) = (&packing.run, Method::from_name(&packing.method)) {
+        method
+            .check_parameters(&run.parameters)
+            .map_err(|(field, reason)| {
+                Error::file(
+                    path,
+                    format!("run.parameters{}", field_suffix(&field)),
+                    reason,
+                )
+            })?;
+    }
     Ok(packing)
+}
+
+/// `.field` after `run.parameters`, or nothing for the whole value (serde's path is `.` then).
+fn field_suffix(path: &str) -> String {
+    if path.is_empty() || path == "." {
+        String::new()
+    } else if path.starts_with('[') {
+        path.to_string()
+    } else {
+        format!(".{path}")
+    }
 }
 
 /// Streams the packing as pretty JSON with a final newline, the bytes of [`packing_to_json`].

@@ -4,8 +4,8 @@
 
 use crate::analysis::detect_contacts;
 use crate::error::{num, Result};
+use crate::geometry::holds_up;
 use crate::packing::{Contact, ContactTarget, Packing};
-use crate::validate::holds_up;
 use crate::Mm;
 
 /// The contacts and weights of a packing under self-weight.

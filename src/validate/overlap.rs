@@ -7,7 +7,7 @@ use std::ops::ControlFlow;
 
 use serde::Serialize;
 
-use super::neighbours::{try_for_each_close_pair, MAX_CANDIDATES_PER_DISK};
+use crate::geometry::{try_for_each_close_pair, MAX_CANDIDATES_PER_DISK};
 use crate::packing::{disk_label, Packing};
 use crate::Mm;
 

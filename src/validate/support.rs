@@ -1,11 +1,8 @@
 //! Static support: could a disk stay where it is, frictionless under gravity, on the disks
 //! deposited before it (held fixed, the paper's assumption 1) and the box?
 //!
-//! Frictionless contacts push along their normals, from the contact towards the disk's centre.
-//! The disk is in equilibrium under its weight iff the upward direction lies in the cone of those
-//! normals. Measuring each normal's angle α from the upward vertical (positive to the right), that
-//! holds iff one normal points straight up, or the closest normal on the left (α < 0) and the
-//! closest on the right (α > 0) are at most 180° apart.
+//! The support normals come from the disks before it and the box; the test on their angles is
+//! [`holds_up`].
 //!
 //! A disk that fails this test rests against nothing on one side. For envelope packings that is
 //! the paper's Fig. 14 artifact: a disk stopped against the imaginary wall that the highest
@@ -17,15 +14,10 @@
 
 use serde::Serialize;
 
-use super::for_each_close_pair;
 use crate::analysis::boundary_contacts;
-use crate::geometry::Disk;
+use crate::geometry::{for_each_close_pair, holds_up, Disk};
 use crate::packing::{BoxSpec, Packing};
 use crate::Mm;
-
-/// Normals within this angle of the vertical count as straight up (rad): a disk on the floor, or
-/// balanced exactly on a single disk's top.
-const VERTICAL_TOLERANCE: f64 = 1e-9;
 
 /// The angles (from the upward vertical, positive to the right, radians) of the support normals
 /// of `disk`: every disk of `pile`, the floor and the walls within `tolerance` of touching it.
@@ -46,19 +38,6 @@ fn boundary_angles(disk: &Disk, box_spec: &BoxSpec, tolerance: Mm) -> impl Itera
         .into_iter()
         .filter(move |c| c.1 < tolerance)
         .map(|(_, _, n)| (-n[0]).atan2(-n[1]))
-}
-
-/// Whether support normals at `angles` can hold a disk up without friction.
-pub fn holds_up(angles: &[f64]) -> bool {
-    if angles.iter().any(|a| a.abs() <= VERTICAL_TOLERANCE) {
-        return true;
-    }
-    let left = angles.iter().copied().filter(|&a| a < 0.0).reduce(f64::max);
-    let right = angles.iter().copied().filter(|&a| a > 0.0).reduce(f64::min);
-    match (left, right) {
-        (Some(l), Some(r)) => r - l <= std::f64::consts::PI + VERTICAL_TOLERANCE,
-        _ => false,
-    }
 }
 
 /// A disk its earlier neighbours cannot hold up.

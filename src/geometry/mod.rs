@@ -1,4 +1,12 @@
-//! Plane geometry of disks in millimetres: the disk type, overlaps, and the box's walls.
+//! Plane geometry of disks in millimetres: the disk type and overlaps, the one neighbour search
+//! of the packings and the frictionless support test.
+
+mod neighbours;
+mod support;
+
+pub use neighbours::MAX_CANDIDATES_PER_DISK;
+pub(crate) use neighbours::{for_each_close_pair, try_for_each_close_pair};
+pub use support::holds_up;
 
 use serde::{Deserialize, Serialize};
 

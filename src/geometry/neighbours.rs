@@ -13,7 +13,7 @@
 
 use std::ops::ControlFlow;
 
-use crate::geometry::Disk;
+use super::Disk;
 use crate::Mm;
 
 /// The most candidate pairs the search tests per disk on average before it stops. A packing of
