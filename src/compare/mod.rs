@@ -6,7 +6,8 @@
 //! physics?" in six parts: the ensemble per grading and strategy ([`ensemble`]); the accuracy of
 //! each method against the exact `rolling` rests on identical piles ([`agreement`]); figures; speed against accuracy ([`sweep`]);
 //! where methods fail ([`failures`]); and the boundary effect the paper asks about
-//! ([`boundary`]).
+//! ([`boundary`]). With a `friction` list, friction is an axis too ([`friction`]): when does the
+//! moving pile reproduce the paper's fixed pile?
 //!
 //! Everything in [`ComparisonReport`] is deterministic whatever the thread count; wall-clock
 //! times are kept apart in [`Timings`].
@@ -19,9 +20,11 @@ pub mod agreement;
 pub mod boundary;
 pub mod ensemble;
 pub mod failures;
+pub mod friction;
 mod progress;
 pub mod scaling;
 pub mod scenario;
+pub mod statics;
 pub mod stats;
 pub mod sweep;
 
@@ -41,6 +44,7 @@ use agreement::{replay_classified, AgreementSummary, ReplayedDisk};
 use boundary::BoundaryStudy;
 use ensemble::{Ensemble, RunRecord};
 use failures::FailureModes;
+use statics::StaticsSection;
 use stats::{AxialMean, Summary};
 use sweep::SweepPoint;
 
@@ -125,6 +129,11 @@ pub struct ComparisonReport {
     pub sweep: Option<Vec<SweepPoint>>,
     pub failures: Option<FailureModes>,
     pub boundary: Option<BoundaryStudy>,
+    /// Part 7, whole-pile statics; absent unless the scenario has a `[statics]` table.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub statics: Option<StaticsSection>,
+    /// The friction axis ([`friction`]); `None` when the scenario lists no friction.
+    pub friction: Option<friction::FrictionStudy>,
 }
 
 impl ComparisonReport {
@@ -170,6 +179,8 @@ pub struct Timings {
     pub sweep_seconds_per_disk: Vec<f64>,
     /// Each phase of the run (ensemble, replays, sweeps, failures, boundary), in order.
     pub phases: Vec<PhaseTiming>,
+    /// The scenario's budget per phase, s (`budget_seconds`).
+    pub budget_seconds: std::collections::BTreeMap<String, f64>,
 }
 
 /// A finished comparison: the report, its timings, and what the figures are drawn from.
@@ -327,6 +338,14 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         .enabled
         .then(|| boundary::run_boundary(scenario, progress))
         .transpose()?;
+    let statics = scenario
+        .statics
+        .enabled
+        .then(|| statics::run_statics(scenario, &ensemble, progress))
+        .transpose()?;
+    let friction = (!scenario.friction.is_empty())
+        .then(|| friction::run_friction(scenario, progress))
+        .transpose()?;
 
     let runs: Vec<RunTiming> = ensemble
         .records
@@ -386,6 +405,8 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         sweep: sweep.as_ref().map(|s| s.points.clone()),
         failures,
         boundary,
+        statics,
+        friction,
     };
     let timings = Timings {
         threads: rayon::current_num_threads(),
@@ -394,6 +415,7 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         runs,
         sweep_seconds_per_disk: sweep.map(|s| s.seconds_per_disk).unwrap_or_default(),
         phases: progress.phases().split_off(earlier_phases),
+        budget_seconds: scenario.budget_seconds.clone(),
     };
     Ok(Comparison {
         report,

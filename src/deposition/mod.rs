@@ -14,12 +14,16 @@
 
 mod envelope;
 mod kind;
+mod moving_pile;
 mod pile;
 mod replay;
 mod rigid_body;
 mod rolling;
 mod work;
 
+pub use crate::physics::{
+    PileMode, RigidBodyParams, GRAVITY, MAX_CONTACT_HZ, MAX_DT, MAX_STEPS, MIN_DT,
+};
 pub use envelope::{
     downhill_step, grid_limits, start_index, EnvelopeDeposition, EnvelopeParams, DEFAULT_DX,
     MAX_GRID_POINTS,
@@ -28,13 +32,10 @@ pub use kind::{
     Method, StrategyKind, StrategyParams, DEFAULT_CONTACT_TOLERANCE, EXACT_OVERLAP_BOUND,
     RIGID_BODY_OVERLAP_BOUND,
 };
+pub use moving_pile::MovingPileDeposition;
 pub use pile::{highest_boundary_line, offset_circle_height, Pile, MAX_COLUMNS};
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
-pub(crate) use rigid_body::World;
-pub use rigid_body::{
-    crest_nudge_direction, PileMode, RigidBodyDeposition, RigidBodyParams, GRAVITY, MAX_CONTACT_HZ,
-    MAX_CREST_NUDGES, MAX_DT, MAX_STEPS, MIN_DT,
-};
+pub use rigid_body::{crest_nudge_direction, RigidBodyDeposition, MAX_CREST_NUDGES};
 pub use rolling::{RollOff, RollingDeposition, RollingParams};
 pub use work::{Deposited, Trial, Work};
 

@@ -1,6 +1,6 @@
 //! Is a packing overlap-free and inside its box?
 //!
-//! Pairs are found through the shared neighbour search ([`super::neighbours`]), linear in the
+//! Pairs are found through the shared neighbour search ([`crate::geometry`]), linear in the
 //! number of disks whatever their sizes; a heap of overlapping disks stops it early, as a FAIL.
 
 use std::ops::ControlFlow;
