@@ -1,13 +1,13 @@
 //! Is a packing overlap-free and inside its box?
 //!
-//! Pairs are found through the shared neighbour search ([`super::neighbours`]), linear in the
+//! Pairs are found through the shared neighbour search ([`crate::geometry`]), linear in the
 //! number of disks whatever their sizes; a heap of overlapping disks stops it early, as a FAIL.
 
 use std::ops::ControlFlow;
 
 use serde::Serialize;
 
-use super::neighbours::{try_for_each_close_pair, MAX_CANDIDATES_PER_DISK};
+use crate::geometry::{try_for_each_close_pair, MAX_CANDIDATES_PER_DISK};
 use crate::packing::{disk_label, Packing};
 use crate::Mm;
 
