@@ -32,7 +32,7 @@ fn main() -> Result<()> {
         let mut strategy = kind.build(&StrategyParams::default())?;
         let stop = StopRule::default();
         let packing = deposit(
-            strategy.as_mut(),
+            &mut strategy,
             box_spec,
             draws.iter().copied().map(Ok),
             &stop,
@@ -64,7 +64,7 @@ fn main() -> Result<()> {
         2.0 * box_spec.width,
     )?;
     let mut envelope = StrategyKind::Envelope.build_default()?;
-    match deposit(envelope.as_mut(), box_spec, wide, &StopRule::default()) {
+    match deposit(&mut envelope, box_spec, wide, &StopRule::default()) {
         Err(Error::DrawOutsideBox { draw, drop_x, .. }) => {
             println!("refused: draw {draw} drops at {drop_x:.1} mm, outside the 250 mm box")
         }

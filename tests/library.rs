@@ -35,7 +35,7 @@ fn every_strategy_is_found_by_its_name_and_its_packings_record_its_method() {
         assert_eq!(strategy.name(), kind.method().name());
         assert_eq!(Method::from_name(kind.method().name()), Some(kind.method()));
         let packing = deposit(
-            strategy.as_mut(),
+            &mut strategy,
             BoxSpec::default(),
             draws.iter().cloned().map(Ok),
             &StopRule::default(),
@@ -68,7 +68,7 @@ fn a_packings_contact_tolerance_is_the_one_its_strategy_names() {
     for kind in [StrategyKind::Envelope, StrategyKind::Rolling] {
         let mut strategy = kind.build(&params).expect("valid");
         let packing = deposit(
-            strategy.as_mut(),
+            &mut strategy,
             BoxSpec::default(),
             draws_a(1, 8).into_iter().map(Ok),
             &StopRule::default(),
@@ -122,7 +122,7 @@ fn rolling_packing(seed: u64) -> Packing {
     let grading = Grading::preset("A").expect("a preset");
     let draws = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(seed), 250.0).expect("draws");
     deposit(
-        strategy.as_mut(),
+        &mut strategy,
         BoxSpec::default(),
         draws,
         &StopRule::default(),
@@ -180,7 +180,7 @@ fn draws_made_for_a_wider_box_are_refused_naming_the_draw() {
     let draws = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(1), 500.0).unwrap();
     let mut strategy = StrategyKind::Envelope.build_default().unwrap();
     let err = deposit(
-        strategy.as_mut(),
+        &mut strategy,
         BoxSpec::default(),
         draws,
         &StopRule::default(),

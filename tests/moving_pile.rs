@@ -3,8 +3,8 @@
 //! measures time.
 
 use grainpack::deposition::{
-    deposit, MovingPileDeposition, PileMode, RigidBodyDeposition, RigidBodyParams, StopRule,
-    StrategyKind, StrategyParams,
+    deposit_with, MovingPileDeposition, PileMode, Rest, RigidBodyDeposition, RigidBodyParams,
+    StopRule, Strategy, StrategyKind, StrategyParams,
 };
 use grainpack::draws::DrawSource;
 use grainpack::grading::Grading;
@@ -53,22 +53,65 @@ fn the_registry_builds_the_moving_pile_from_its_name_and_records_it_as_dynamic()
 }
 
 #[test]
+fn the_registry_builds_a_moving_pile_exactly_for_the_kind_that_moves_its_pile() {
+    for kind in StrategyKind::ALL {
+        let strategy = kind.build_default().unwrap();
+        let moving = matches!(strategy, Strategy::MovingPile(_));
+        assert_eq!(moving, kind.moves_pile(), "{kind}");
+        assert_eq!(strategy.moving_pile().is_some(), moving, "{kind}");
+    }
+}
+
+/// The rests of the kept trials, as the driver reported them while it ran.
+fn kept_rests(strategy: &mut Strategy, preset: &str, n: usize) -> (Vec<Rest>, Vec<(f64, f64)>) {
+    let mut rests = Vec::new();
+    let deposited = deposit_with(
+        strategy,
+        BoxSpec::default(),
+        draws(preset, 2),
+        &up_to(n),
+        &mut |trial| {
+            if trial.kept {
+                rests.push(trial.rest);
+            }
+        },
+    )
+    .unwrap();
+    let ended = deposited
+        .packing
+        .particles
+        .iter()
+        .map(|p| (p.x, p.y))
+        .collect();
+    (rests, ended)
+}
+
+#[test]
+fn a_fixed_pile_strategy_leaves_every_disk_where_it_came_to_rest() {
+    for kind in StrategyKind::ALL.into_iter().filter(|k| !k.moves_pile()) {
+        let mut strategy = kind.build_default().unwrap();
+        let (rests, ended) = kept_rests(&mut strategy, "B", 12);
+        let rested: Vec<(f64, f64)> = rests.iter().map(|r| (r.x, r.y)).collect();
+        assert_eq!(rested, ended, "{kind}");
+    }
+}
+
+#[test]
 fn a_moving_pile_records_where_each_disk_first_came_to_rest_and_how_far_it_moved_since() {
-    let mut moving = MovingPileDeposition::new(RigidBodyParams::default()).unwrap();
-    let packing = deposit(&mut moving, BoxSpec::default(), draws("B", 2), &up_to(12)).unwrap();
-    let first = moving.first_rest();
-    assert_eq!(first.len(), packing.particles.len());
-    // The first disk came to rest on the bare floor below its drop point.
-    let p0 = &packing.particles[0];
-    assert!((first[0].y - p0.r).abs() < 0.01, "{:?}", first[0]);
-    let x0 = BoxSpec::default().clamp_to_walls(p0.drop_x, p0.r);
-    assert!((first[0].x - x0).abs() < 0.01, "{:?}", first[0]);
+    let mut strategy = StrategyKind::RapierDynamic.build_default().unwrap();
+    let (rests, ended) = kept_rests(&mut strategy, "B", 12);
+    let moving = strategy.moving_pile().unwrap();
+    // The record is what the settle step returned for each kept disk, in packing order.
+    assert_eq!(moving.first_rest(), &rests[..]);
     // Each displacement is the distance from the first rest to where the packing has the disk.
     let moved = moving.displacements();
-    assert_eq!(moved.len(), packing.particles.len());
-    for ((d, rest), p) in moved.iter().zip(first).zip(&packing.particles) {
-        assert!((d - (p.x - rest.x).hypot(p.y - rest.y)).abs() < 1e-9);
+    assert_eq!(moved.len(), ended.len());
+    for ((d, rest), (x, y)) in moved.iter().zip(&rests).zip(&ended) {
+        assert!((d - (x - rest.x).hypot(y - rest.y)).abs() < 1e-12);
     }
     // Frictionless, later disks push earlier ones along the floor: the pile moved.
     assert!(moved.iter().any(|&d| d > 0.01), "{moved:?}");
+    // A second run starts from an empty pile and a fresh record.
+    let again = kept_rests(&mut strategy, "B", 12);
+    assert_eq!(again.0, rests);
 }

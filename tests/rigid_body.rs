@@ -194,22 +194,9 @@ fn a_disk_that_does_not_rest_within_max_steps_is_recorded_as_unsettled_not_waite
 }
 
 #[test]
-fn a_disk_that_leaves_the_box_is_an_error_in_deposition_and_unstable_in_the_physics_check() {
-    // Rapier's speculative contacts stop even a 9.8 m step at the floor, so the escape is staged
-    // with a pile disk whose centre is beyond the right wall: freed in a dynamic pile, it is
-    // reported at the first step instead of being simulated.
-    let params = RigidBodyParams {
-        pile: PileMode::Dynamic,
-        ..RigidBodyParams::default()
-    };
-    let mut strategy = MovingPileDeposition::new(params).unwrap();
-    let outside = pile(BoxSpec::default(), &[(251.0, 10.0, 10.0)]);
-    let err = strategy
-        .settle(&outside, 10.0, 50.0)
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("pile disk 0 left the box"), "{err}");
-    // In the physics check a disk leaving the box is a verdict on the packing: unstable.
+fn a_disk_that_leaves_the_box_is_unstable_in_the_physics_check() {
+    // A verdict on the packing, not a failed run. (The moving pile, which owns its disks, is
+    // never handed a pile disk outside the box.)
     let report = check_physics(
         &packing_of(
             BoxSpec::default(),
@@ -225,11 +212,6 @@ fn a_disk_that_leaves_the_box_is_an_error_in_deposition_and_unstable_in_the_phys
         verdict.starts_with("FAIL") && verdict.contains("first particle 1 (draw 1): left the box"),
         "{verdict}"
     );
-    // The strategy is usable again afterwards: its world is rebuilt from the next pile.
-    let rest = strategy
-        .settle(&pile(BoxSpec::default(), &[]), 10.0, 50.0)
-        .unwrap();
-    assert!((rest.y - 10.0).abs() < 0.02);
 }
 
 #[test]
@@ -331,15 +313,6 @@ fn a_dynamic_pile_records_where_its_disks_ended_and_its_mode() {
     // contacts' compression.
     let report = check_geometry(&p, 0.05);
     assert!(report.passes(), "{}", report.verdict());
-}
-
-#[test]
-fn a_dynamic_pile_refuses_to_answer_one_disk_questions_without_the_driver() {
-    let stop = up_to(3);
-    let p = rapier_packing("A", 1, RigidBodyParams::default(), stop);
-    let mut dynamic = MovingPileDeposition::new(RigidBodyParams::default()).unwrap();
-    let err = replay(&mut dynamic, &p).unwrap_err().to_string();
-    assert!(err.contains("need --pile fixed"), "{err}");
 }
 
 #[test]

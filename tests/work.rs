@@ -18,7 +18,7 @@ fn run(kind: StrategyKind, seed: u64) -> (Deposited, Vec<Trial>) {
     let mut strategy = kind.build_default().unwrap();
     let mut trials = Vec::new();
     let deposited = deposit_with(
-        strategy.as_mut(),
+        &mut strategy,
         BoxSpec::default(),
         draws(seed),
         &StopRule::default(),

@@ -6,8 +6,8 @@ use std::process::ExitCode;
 use grainpack::analysis::{default_contact_tolerance, detect_contacts};
 use grainpack::compare::Progress;
 use grainpack::deposition::{
-    deposit_with, replay, Deposition, EnvelopeParams, Method, PileMode, RigidBodyParams,
-    RollingParams, StopRule, StrategyKind, StrategyParams, MAX_PARTICLES,
+    deposit_with, replay, Deposition, EnvelopeParams, Method, RigidBodyParams, RollingParams,
+    StopRule, Strategy, StrategyKind, StrategyParams, MAX_PARTICLES,
 };
 use grainpack::error::Error;
 use grainpack::io::{
@@ -39,7 +39,14 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     }
     let mut strategy = strategy(&args)?;
     if let Some(path) = &args.replay {
-        return run_replay(&args, strategy.as_mut(), path, &output);
+        let Some(fixed) = strategy.fixed_pile() else {
+            return Err(Error::flag(
+                "--pile",
+                "dynamic cannot be used with --replay, which holds the file's pile fixed",
+            )
+            .into());
+        };
+        return run_replay(&args, fixed, path, &output);
     }
     let (input, width) = super::open_draws(&args.draws, args.box_args.width)?;
     let box_spec = BoxSpec {
@@ -70,7 +77,7 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     // Counted in disks kept (not trials, which include the discarded ones), to meet
     // --max-particles.
     let deposited = deposit_with(
-        strategy.as_mut(),
+        &mut strategy,
         box_spec,
         input.draws,
         &stop_rule,
@@ -170,7 +177,7 @@ fn params(args: &PackArgs) -> StrategyParams {
     }
 }
 
-fn strategy(args: &PackArgs) -> grainpack::error::Result<Box<dyn Deposition + Send>> {
+fn strategy(args: &PackArgs) -> grainpack::error::Result<Strategy> {
     // Each strategy's own flags, refused with the others.
     let own: &[(&'static str, bool, Method)] = &[
         ("--dx", args.dx.is_some(), Method::Envelope),
@@ -200,13 +207,6 @@ fn run_replay(
     path: &Path,
     output: &Output,
 ) -> anyhow::Result<ExitCode> {
-    if args.pile == Some(PileMode::Dynamic) {
-        return Err(Error::flag(
-            "--pile",
-            "dynamic cannot be used with --replay, which holds the file's pile fixed",
-        )
-        .into());
-    }
     let packing = read_packing(path)?;
     check_grid(args, packing.box_spec.width)?;
     let report = replay(strategy, &packing)?;

@@ -89,9 +89,7 @@ pub fn run_boundary(scenario: &Scenario, progress: &Progress) -> Result<Boundary
                 ..scenario.box_spec
             };
             let packing = make_packing(
-                strategy
-                    .build(&SolverSetting::strategy_params(settings.solver.as_ref()))?
-                    .as_mut(),
+                &mut strategy.build(&SolverSetting::strategy_params(settings.solver.as_ref()))?,
                 &grading,
                 scenario.rng,
                 Seed::Pcg(seed),

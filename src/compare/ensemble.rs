@@ -9,7 +9,7 @@ use serde::Serialize;
 use super::progress::Progress;
 use super::scenario::Scenario;
 use crate::analysis::{analyze_detected, default_contact_tolerance, AngleHistogram, Window};
-use crate::deposition::{deposit_with, Deposition, StopRule, StrategyKind, Trial};
+use crate::deposition::{deposit_with, Depositor, StopRule, StrategyKind, Trial};
 use crate::draws::DrawSource;
 use crate::error::Result;
 use crate::grading::Grading;
@@ -18,8 +18,8 @@ use crate::rng::{RngKind, Seed};
 use crate::validate::{check_geometry, check_physics, unsupported_disks, PhysicsCheckParams};
 
 /// One packing, made from `grading`'s draws with pcg `seed`, by `strategy`.
-pub fn make_packing(
-    strategy: &mut dyn Deposition,
+pub fn make_packing<S: Depositor + ?Sized>(
+    strategy: &mut S,
     grading: &Grading,
     rng: RngKind,
     seed: Seed,
@@ -38,8 +38,8 @@ pub fn make_packing(
 }
 
 /// [`make_packing`], telling `on_trial` about each trial as it ends.
-pub fn make_packing_with(
-    strategy: &mut dyn Deposition,
+pub fn make_packing_with<S: Depositor + ?Sized>(
+    strategy: &mut S,
     grading: &Grading,
     rng: RngKind,
     seed: Seed,
@@ -182,7 +182,7 @@ pub fn run_ensemble(scenario: &Scenario, progress: &Progress) -> Result<Ensemble
             let mut deposition = strategy.build_default()?;
             let start = Instant::now();
             let packing = make_packing(
-                deposition.as_mut(),
+                &mut deposition,
                 grading,
                 scenario.rng,
                 Seed::Pcg(seed),

@@ -353,7 +353,7 @@ fn measure(
     let (mut trials, mut at_marks) = (0, Vec::with_capacity(2));
     let (wall, cpu) = (Instant::now(), thread_cpu_seconds());
     let packing = make_packing_with(
-        strategy.as_mut(),
+        &mut strategy,
         grading,
         RngKind::Pcg,
         Seed::Pcg(scenario.scaling.seed),

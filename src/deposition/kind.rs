@@ -237,25 +237,78 @@ impl StrategyKind {
     }
 
     /// The strategy, built from its method's parameters in `params` (the others are unused; the
-    /// kind sets the rigid-body pile).
-    pub fn build(self, params: &StrategyParams) -> Result<Box<dyn Deposition + Send>> {
+    /// kind sets the rigid-body pile): a fixed-pile [`Deposition`], or the
+    /// [`MovingPileDeposition`] for [`StrategyKind::RapierDynamic`].
+    pub fn build(self, params: &StrategyParams) -> Result<Strategy> {
+        let fixed = |s: Box<dyn Deposition + Send>| Strategy::FixedPile(s);
         Ok(match self {
-            StrategyKind::Envelope => Box::new(EnvelopeDeposition::new(params.envelope)?),
+            StrategyKind::Envelope => fixed(Box::new(EnvelopeDeposition::new(params.envelope)?)),
             StrategyKind::EnvelopeReference => {
-                Box::new(EnvelopeDeposition::reference(params.envelope)?)
+                fixed(Box::new(EnvelopeDeposition::reference(params.envelope)?))
             }
-            StrategyKind::RapierFixed => Box::new(RigidBodyDeposition::new(RigidBodyParams {
-                pile: PileMode::Fixed,
-                ..params.rigid_body
-            })?),
-            StrategyKind::RapierDynamic => Box::new(MovingPileDeposition::new(params.rigid_body)?),
-            StrategyKind::Rolling => Box::new(RollingDeposition::new(params.rolling)?),
+            StrategyKind::RapierFixed => {
+                fixed(Box::new(RigidBodyDeposition::new(RigidBodyParams {
+                    pile: PileMode::Fixed,
+                    ..params.rigid_body
+                })?))
+            }
+            StrategyKind::RapierDynamic => {
+                Strategy::MovingPile(Box::new(MovingPileDeposition::new(params.rigid_body)?))
+            }
+            StrategyKind::Rolling => fixed(Box::new(RollingDeposition::new(params.rolling)?)),
         })
     }
 
     /// The strategy with its default parameters.
-    pub fn build_default(self) -> Result<Box<dyn Deposition + Send>> {
+    pub fn build_default(self) -> Result<Strategy> {
         self.build(&StrategyParams::default())
+    }
+}
+
+/// A strategy as the registry builds it: one that answers where a disk rests on a pile it does
+/// not move, or the moving pile, which holds its own disks. [`deposit`](super::deposit) runs
+/// either.
+#[non_exhaustive]
+pub enum Strategy {
+    /// A fixed-pile strategy (the paper's assumption 1): the envelope, rapier's fixed pile,
+    /// rolling.
+    FixedPile(Box<dyn Deposition + Send>),
+    /// Rapier's moving pile.
+    MovingPile(Box<MovingPileDeposition>),
+}
+
+impl Strategy {
+    /// The method name its packings record (`envelope`, `rapier`, `rolling`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Strategy::FixedPile(s) => s.name(),
+            Strategy::MovingPile(_) => Method::Rapier.name(),
+        }
+    }
+
+    /// Its parameters, as packing files record them.
+    pub fn parameters(&self) -> serde_json::Value {
+        match self {
+            Strategy::FixedPile(s) => s.parameters(),
+            Strategy::MovingPile(m) => m.parameters(),
+        }
+    }
+
+    /// The fixed-pile strategy, which can answer one-disk questions on a given pile (the
+    /// one-step replay); `None` for the moving pile.
+    pub fn fixed_pile(&mut self) -> Option<&mut (dyn Deposition + Send)> {
+        match self {
+            Strategy::FixedPile(s) => Some(s.as_mut()),
+            Strategy::MovingPile(_) => None,
+        }
+    }
+
+    /// The moving pile (its record of first rests), `None` for a fixed-pile strategy.
+    pub fn moving_pile(&self) -> Option<&MovingPileDeposition> {
+        match self {
+            Strategy::MovingPile(m) => Some(m),
+            Strategy::FixedPile(_) => None,
+        }
     }
 }
 

@@ -13,36 +13,13 @@
 
 use rapier2d::prelude::RigidBodyHandle;
 
-use super::{Deposition, Pile, Rest, Work};
+use super::driver::RunPile;
+use super::{Pile, Rest, Work};
 use crate::error::{Error, Result};
 use crate::geometry::Disk;
+use crate::packing::BoxSpec;
 use crate::physics::{PileMode, RigidBodyParams, World};
 use crate::Mm;
-
-/// Which disks of the driver's pile are already in the world.
-#[derive(Default)]
-struct KnownPile {
-    count: usize,
-    first: Option<Disk>,
-    last: Option<Disk>,
-}
-
-impl KnownPile {
-    fn push(&mut self, d: Disk) {
-        self.first.get_or_insert(d);
-        self.last = Some(d);
-        self.count += 1;
-    }
-
-    /// Whether `pile` starts with the disks already known. The driver and the one-step replay
-    /// only ever grow a pile, which the trait allows strategies to rely on; first and last disk
-    /// and the count tell a grown pile from another one in O(1).
-    fn is_prefix_of(&self, pile: &[Disk]) -> bool {
-        self.count <= pile.len()
-            && (self.count == 0
-                || (Some(pile[0]) == self.first && Some(pile[self.count - 1]) == self.last))
-    }
-}
 
 /// The moving pile: rapier2d with every deposited disk a dynamic body (`--method rapier --pile
 /// dynamic`, [`StrategyKind::RapierDynamic`](super::StrategyKind::RapierDynamic)).
@@ -61,12 +38,13 @@ impl KnownPile {
 /// ```
 pub struct MovingPileDeposition {
     params: RigidBodyParams,
-    /// The persistent world and the pile disks already in it, as bodies with their handles.
+    /// The run's world, every kept disk a body in it (`bodies`, in pile order).
     world: Option<World>,
-    in_world: KnownPile,
     bodies: Vec<RigidBodyHandle>,
+    /// The kept disks where they are now (the release height reads it).
+    pile: Pile,
     /// The body of the disk the last `settle` placed and where it came to rest, until the
-    /// driver commits it.
+    /// driver keeps or discards it.
     pending: Option<(RigidBodyHandle, Rest)>,
     /// Where each disk of the pile first came to rest, in pile order.
     first_rest: Vec<Rest>,
@@ -84,8 +62,8 @@ impl MovingPileDeposition {
         Ok(MovingPileDeposition {
             params,
             world: None,
-            in_world: KnownPile::default(),
             bodies: Vec::new(),
+            pile: Pile::empty(BoxSpec::default()),
             pending: None,
             first_rest: Vec::new(),
         })
@@ -95,94 +73,66 @@ impl MovingPileDeposition {
         &self.params
     }
 
-    /// Where each disk of the pile first came to rest (what `settle` returned for it), in pile
-    /// order: after [`deposit`](super::deposit), the packing's particles' order. The packing
-    /// records where the disks ended; the two give each disk's displacement after deposition
+    /// Its parameters, as packing files record them (`run.parameters`).
+    pub fn parameters(&self) -> serde_json::Value {
+        serde_json::to_value(self.params).expect("plain struct serialises")
+    }
+
+    /// The last run's disks, in pile (the packing's particles') order, where they are now.
+    pub fn disks(&self) -> &[Disk] {
+        self.pile.disks()
+    }
+
+    /// Where each disk of the last run's pile first came to rest (what the strategy's settle
+    /// step returned for it, the position the stop rule tested), in pile order: the packing's
+    /// particles' order after [`deposit`](super::deposit). The packing records where the disks
+    /// ended; the two give each disk's displacement after deposition
     /// ([`MovingPileDeposition::displacements`]).
     pub fn first_rest(&self) -> &[Rest] {
         &self.first_rest
     }
 
-    /// How far each disk of the pile is now from where it first came to rest, mm, in pile
-    /// order (the packing's particles' order after [`deposit`](super::deposit)).
+    /// How far each disk of the last run's pile is now from where it first came to rest, mm,
+    /// in pile order (the packing's particles' order after [`deposit`](super::deposit)).
     pub fn displacements(&self) -> Vec<Mm> {
-        let Some(world) = self.world.as_ref() else {
-            return Vec::new();
-        };
-        self.bodies
+        self.pile
+            .disks()
             .iter()
             .zip(&self.first_rest)
-            .map(|(h, rest)| {
-                let (x, y) = world.position(*h);
-                (x - rest.x).hypot(y - rest.y)
-            })
+            .map(|(d, rest)| (d.x - rest.x).hypot(d.y - rest.y))
             .collect()
     }
 
-    /// Forgets the world: it is rebuilt from the next pile.
-    fn reset(&mut self) {
-        self.world = None;
-        self.pending = None;
-        self.in_world = KnownPile::default();
+    /// Starts a run in `box_spec` on an empty pile (the driver calls it).
+    pub(super) fn begin(&mut self, box_spec: BoxSpec) {
+        self.world = Some(World::new(self.params, box_spec));
         self.bodies.clear();
+        self.pile = Pile::empty(box_spec);
+        self.pending = None;
         self.first_rest.clear();
-    }
-
-    /// Brings the world in line with `pile`: reuses it when the pile only grew since the last
-    /// call (the driver grows it one disk at a time), rebuilds it otherwise.
-    fn sync(&mut self, pile: &Pile) {
-        let same_box = self
-            .world
-            .as_ref()
-            .is_some_and(|w| w.box_spec == pile.box_spec);
-        let prefix = self.in_world.is_prefix_of(pile.disks());
-        if !(same_box && prefix) {
-            self.reset();
-            self.world = Some(World::new(self.params, pile.box_spec));
-        }
-        let world = self.world.as_mut().expect("built above");
-        for d in &pile.disks()[self.in_world.count..] {
-            self.bodies.push(world.add_dynamic(d));
-            self.in_world.push(*d);
-            // A disk the strategy did not place first rested where the pile has it.
-            self.first_rest.push(Rest {
-                x: d.x,
-                y: d.y,
-                settled: true,
-                work: Work::default(),
-            });
-        }
     }
 }
 
-impl Deposition for MovingPileDeposition {
+impl RunPile for MovingPileDeposition {
     fn name(&self) -> &'static str {
         super::Method::Rapier.name()
     }
 
-    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
-        if !(r.is_finite() && r > 0.0 && 2.0 * r < pile.box_spec.width) {
+    fn settle(&mut self, r: Mm, drop_x: Mm) -> Result<Rest> {
+        let box_spec = self.pile.box_spec;
+        if !(r.is_finite() && r > 0.0 && 2.0 * r < box_spec.width) {
             return Err(Error::deposition(format!(
                 "a disk of radius {} mm does not fit between the walls (--width {})",
                 crate::error::num(r),
-                crate::error::num(pile.box_spec.width)
+                crate::error::num(box_spec.width)
             )));
         }
-        if self.pending.is_some() {
-            // Only a driver that commits each disk (`deposit`) can run a moving pile: a caller
-            // that asks one-disk questions on its own pile (the one-step replay) would get
-            // answers from a pile that moved under the last question.
-            self.reset();
-            return Err(Error::deposition(
-                "--pile dynamic: the last disk was never committed to the pile; one-disk questions \
-                 on a given pile (the one-step replay) need --pile fixed",
-            ));
-        }
-        let x0 = pile.box_spec.clamp_to_walls(drop_x, r);
-        let y0 = pile.highest_boundary_line(r, x0) + self.params.release_gap;
+        let x0 = box_spec.clamp_to_walls(drop_x, r);
+        let y0 = self.pile.highest_boundary_line(r, x0) + self.params.release_gap;
         let disk = Disk::new(x0, y0, r);
-        self.sync(pile);
-        let world = self.world.as_mut().expect("synced");
+        let world = self
+            .world
+            .get_or_insert_with(|| World::new(self.params, box_spec));
         let h = world.add_dynamic(&disk);
         let mut tracked = vec![h];
         tracked.extend(self.bodies.iter().copied());
@@ -205,8 +155,8 @@ impl Deposition for MovingPileDeposition {
                         crate::error::num(r)
                     )
                 };
-                // The world is no longer the pile: rebuild it on the next call.
-                self.reset();
+                // The world is no longer the pile: the next run starts afresh.
+                self.world = None;
                 return Err(Error::deposition(what));
             }
         };
@@ -224,27 +174,30 @@ impl Deposition for MovingPileDeposition {
         Ok(rest)
     }
 
-    fn commit(&mut self, kept: bool, pile: &mut Pile) {
+    fn end_trial(&mut self, kept: Option<Disk>) {
         let Some((h, rest)) = self.pending.take() else {
             return;
         };
         let world = self.world.as_mut().expect("a pending disk has a world");
-        if kept {
-            self.bodies.push(h);
-            self.first_rest.push(rest);
-        } else {
-            world.remove(h);
+        match kept {
+            Some(disk) => {
+                self.bodies.push(h);
+                self.first_rest.push(rest);
+                self.pile.push(disk);
+            }
+            None => world.remove(h),
         }
-        // The driver's pile now holds the kept disk; move every disk to where the bodies are.
+        // Every disk to where its body is now.
         let bodies = &self.bodies;
-        pile.move_disks(|i, d| (d.x, d.y) = world.position(bodies[i]));
-        self.in_world = KnownPile::default();
-        for d in pile.disks() {
-            self.in_world.push(*d);
-        }
+        self.pile
+            .move_disks(|i, d| (d.x, d.y) = world.position(bodies[i]));
+    }
+
+    fn disks(&self) -> &[Disk] {
+        self.pile.disks()
     }
 
     fn parameters(&self) -> serde_json::Value {
-        serde_json::to_value(self.params).expect("plain struct serialises")
+        MovingPileDeposition::parameters(self)
     }
 }

@@ -1,0 +1,272 @@
+//! The driver loop: the draws in order, the strategy asked where each disk rests, the paper's
+//! stop rule (§3) applied, for a fixed-pile strategy on the pile the driver holds and for the
+//! moving pile on the disks it holds itself.
+
+use super::{
+    exceeds_ceiling, Deposited, Deposition, MovingPileDeposition, Pile, Rest, StopRule, Strategy,
+    Trial, Work,
+};
+use crate::draws::Draw;
+use crate::error::{Error, Result};
+use crate::geometry::Disk;
+use crate::packing::{BoxSpec, Packing, Particle, RunInfo, StopReason};
+use crate::Mm;
+
+/// What [`deposit`] runs: any fixed-pile [`Deposition`] (a strategy of one's own included), the
+/// [`MovingPileDeposition`], or a [`Strategy`] from the registry. Sealed: a new strategy
+/// implements [`Deposition`].
+pub trait Depositor: sealed::Driven {}
+
+impl<T: sealed::Driven + ?Sized> Depositor for T {}
+
+pub(crate) mod sealed {
+    use super::{Deposition, MovingPileDeposition, Strategy};
+
+    /// How the driver runs a strategy: on a pile it holds, or on the strategy's own.
+    pub enum Engine<'a> {
+        Fixed(&'a mut (dyn Deposition + 'a)),
+        Moving(&'a mut MovingPileDeposition),
+    }
+
+    pub trait Driven {
+        fn engine(&mut self) -> Engine<'_>;
+    }
+
+    impl<T: Deposition> Driven for T {
+        fn engine(&mut self) -> Engine<'_> {
+            Engine::Fixed(self)
+        }
+    }
+
+    impl Driven for dyn Deposition + '_ {
+        fn engine(&mut self) -> Engine<'_> {
+            Engine::Fixed(self)
+        }
+    }
+
+    impl Driven for dyn Deposition + Send + '_ {
+        fn engine(&mut self) -> Engine<'_> {
+            Engine::Fixed(self)
+        }
+    }
+
+    impl Driven for MovingPileDeposition {
+        fn engine(&mut self) -> Engine<'_> {
+            Engine::Moving(self)
+        }
+    }
+
+    impl Driven for Strategy {
+        fn engine(&mut self) -> Engine<'_> {
+            match self {
+                Strategy::FixedPile(s) => Engine::Fixed(s.as_mut()),
+                Strategy::MovingPile(m) => Engine::Moving(m),
+            }
+        }
+    }
+}
+
+/// One run's pile as the loop sees it: where the next disk rests, and what becomes of it.
+pub(super) trait RunPile {
+    fn name(&self) -> &'static str;
+    /// Where a disk of radius `r` dropped at `drop_x` comes to rest on the pile.
+    fn settle(&mut self, r: Mm, drop_x: Mm) -> Result<Rest>;
+    /// The last disk settled is kept (`Some`, where it rests) or discarded.
+    fn end_trial(&mut self, kept: Option<Disk>);
+    /// The pile's disks, in the order they were kept, where they are now.
+    fn disks(&self) -> &[Disk];
+    fn parameters(&self) -> serde_json::Value;
+}
+
+/// A fixed-pile strategy on the pile the driver holds and grows.
+struct FixedPile<'a> {
+    strategy: &'a mut dyn Deposition,
+    pile: Pile,
+}
+
+impl RunPile for FixedPile<'_> {
+    fn name(&self) -> &'static str {
+        self.strategy.name()
+    }
+
+    fn settle(&mut self, r: Mm, drop_x: Mm) -> Result<Rest> {
+        self.strategy.settle(&self.pile, r, drop_x)
+    }
+
+    fn end_trial(&mut self, kept: Option<Disk>) {
+        if let Some(disk) = kept {
+            self.pile.push(disk);
+        }
+    }
+
+    fn disks(&self) -> &[Disk] {
+        self.pile.disks()
+    }
+
+    fn parameters(&self) -> serde_json::Value {
+        self.strategy.parameters()
+    }
+}
+
+/// Runs `strategy` on `draws` in `box_spec` until the stop rule ends it. The packing's `run` is
+/// filled except for where the draws came from, which the caller knows. A moving pile's packing
+/// records where its disks ended.
+///
+/// Every run ends: each trial either discards a disk (at most `max_discards`) or keeps one, and
+/// the disks kept cannot cover more than the box up to H + ΔH without overlapping
+/// ([`Error::Overfilled`]). A draw must fit the box: a disk narrower than it, dropped inside it
+/// ([`Error::DrawOutsideBox`]).
+pub fn deposit<S, I>(
+    strategy: &mut S,
+    box_spec: BoxSpec,
+    draws: I,
+    stop_rule: &StopRule,
+) -> Result<Packing>
+where
+    S: Depositor + ?Sized,
+    I: IntoIterator<Item = Result<Draw>>,
+{
+    Ok(deposit_with(strategy, box_spec, draws, stop_rule, &mut |_| {})?.packing)
+}
+
+/// [`deposit`], telling `on_trial` about each trial as it ends (a progress count, a clock read
+/// between trials) and returning the work of all of them with the packing.
+pub fn deposit_with<S, I>(
+    strategy: &mut S,
+    box_spec: BoxSpec,
+    draws: I,
+    stop_rule: &StopRule,
+    on_trial: &mut dyn FnMut(&Trial),
+) -> Result<Deposited>
+where
+    S: Depositor + ?Sized,
+    I: IntoIterator<Item = Result<Draw>>,
+{
+    box_spec.validate()?;
+    stop_rule.validate()?;
+    let draws = draws.into_iter();
+    match strategy.engine() {
+        sealed::Engine::Fixed(strategy) => run(
+            &mut FixedPile {
+                strategy,
+                pile: Pile::empty(box_spec),
+            },
+            box_spec,
+            draws,
+            stop_rule,
+            on_trial,
+        ),
+        sealed::Engine::Moving(moving) => {
+            moving.begin(box_spec);
+            run(moving, box_spec, draws, stop_rule, on_trial)
+        }
+    }
+}
+
+/// The loop of [`deposit_with`] on one run's pile.
+fn run(
+    pile: &mut dyn RunPile,
+    box_spec: BoxSpec,
+    draws: impl Iterator<Item = Result<Draw>>,
+    stop_rule: &StopRule,
+    on_trial: &mut dyn FnMut(&Trial),
+) -> Result<Deposited> {
+    let mut packing = Packing::new(pile.name(), box_spec);
+    let mut draws = draws.enumerate();
+    let mut trials = 0;
+    // Disks inside the box up to H + ΔH that do not overlap cover less than its area: a strategy
+    // whose kept disks cover more overlaps them, and would keep them below H + ΔH for ever.
+    let box_area = box_spec.width * box_spec.ceiling();
+    let mut area = 0.0;
+    let mut work = Work::default();
+    let stop_reason = loop {
+        if packing.particles.len() >= stop_rule.particle_limit() {
+            break StopReason::MaxParticles;
+        }
+        let Some((index, draw)) = draws.next() else {
+            break StopReason::DrawsExhausted;
+        };
+        let draw = draw?;
+        trials += 1;
+        let r = draw.radius();
+        if draw.diameter >= box_spec.width {
+            return Err(Error::deposition(format!(
+                "diameter {} mm is not narrower than the box (--width {})",
+                crate::error::num(draw.diameter),
+                crate::error::num(box_spec.width)
+            ))
+            .with_draw(index));
+        }
+        if !(draw.drop_x >= 0.0 && draw.drop_x <= box_spec.width) {
+            return Err(Error::DrawOutsideBox {
+                draw: index,
+                drop_x: draw.drop_x,
+                width: box_spec.width,
+            });
+        }
+        let rest = pile
+            .settle(r, draw.drop_x)
+            .map_err(|e| e.with_draw(index))?;
+        work += rest.work;
+        if exceeds_ceiling(&box_spec, rest.y, r) {
+            pile.end_trial(None);
+            on_trial(&Trial {
+                draw: index,
+                rest,
+                kept: false,
+            });
+            packing.discarded.push(index);
+            if packing.discarded.len() >= stop_rule.max_discards {
+                break StopReason::MaxDiscards;
+            }
+            continue;
+        }
+        if !rest.settled {
+            packing.unsettled.push(index);
+        }
+        packing.particles.push(Particle {
+            x: rest.x,
+            y: rest.y,
+            r,
+            drop_x: draw.drop_x,
+            draw: index,
+        });
+        pile.end_trial(Some(Disk::new(rest.x, rest.y, r)));
+        on_trial(&Trial {
+            draw: index,
+            rest,
+            kept: true,
+        });
+        area += std::f64::consts::PI * r * r;
+        if area > box_area {
+            return Err(Error::Overfilled {
+                draw: index,
+                strategy: pile.name(),
+                area,
+                box_area,
+            });
+        }
+    };
+    // A moving pile's disks are no longer where they came to rest; a fixed pile's are.
+    for (p, d) in packing.particles.iter_mut().zip(pile.disks()) {
+        p.x = d.x;
+        p.y = d.y;
+    }
+    packing.run = Some(RunInfo {
+        generator: crate::io::generator_string(),
+        draws: None,
+        draws_file: None,
+        // A run stopped by the limit, not a given count, records the limit it met.
+        stop_rule: StopRule {
+            max_particles: match stop_reason {
+                StopReason::MaxParticles => Some(stop_rule.particle_limit()),
+                _ => stop_rule.max_particles,
+            },
+            ..*stop_rule
+        },
+        parameters: pile.parameters(),
+        stop_reason,
+        trials,
+    });
+    Ok(Deposited { packing, work })
+}
