@@ -197,6 +197,11 @@ pub struct BoundarySettings {
     pub wall_band: Mm,
     /// Strategies to run (default envelope only).
     pub strategies: Vec<StrategyKind>,
+    /// Widths per strategy: a strategy listed here runs only the first (narrowest) N of `widths`
+    /// (default: every strategy runs every width), e.g. `strategy_widths = { rapier-fixed = 1 }`
+    /// for a strategy that costs a thousand times the others and repeats another's void ratios.
+    /// A strategy not run at the widest width has no bulk value of its own, so no wall effect.
+    pub strategy_widths: std::collections::BTreeMap<StrategyKind, usize>,
     /// The time step and contact stiffness of the study's rapier runs (default: the strategies'
     /// own, 1/480 s and 960 Hz). A void ratio needs far less than the one-step accuracy those
     /// defaults buy: the sweep's 1/240 s, 480 Hz places 95 % of disks within about 0.05 mm of
@@ -217,6 +222,7 @@ impl Default for BoundarySettings {
             widths: vec![250.0, 500.0, 1000.0, 2000.0],
             wall_band: 50.0,
             strategies: vec![StrategyKind::Envelope],
+            strategy_widths: Default::default(),
             solver: None,
         }
     }
@@ -264,6 +270,11 @@ pub struct Scenario {
     /// Friction coefficient of that check (default 0, as the deposition).
     #[serde(default)]
     pub physics_friction: f64,
+    /// Wall-clock budget per phase (ensemble, replays, sweeps, failures, boundary…), seconds on
+    /// an idle 2-core machine with 2 threads (default none): `timings.md` sets each beside the
+    /// time measured, so a phase that outgrows its share of the main job shows.
+    #[serde(default)]
+    pub budget_seconds: std::collections::BTreeMap<String, f64>,
     #[serde(default)]
     pub agreement: AgreementSettings,
     #[serde(default)]
@@ -272,6 +283,16 @@ pub struct Scenario {
     pub failures: FailureSettings,
     #[serde(default)]
     pub boundary: BoundarySettings,
+    /// Whole-pile statics (report part 7): run when the scenario has a `[statics]` table.
+    #[serde(default = "statics_off")]
+    pub statics: super::statics::StaticsSettings,
+    /// Friction coefficients μ of the friction axis, ascending (default none: not run): the
+    /// moving pile and rapier's fixed pile at each μ on identical draws (`compare --friction`).
+    #[serde(default)]
+    pub friction: Vec<f64>,
+    /// That axis's grading, seeds and solver.
+    #[serde(default)]
+    pub friction_axis: super::friction::FrictionSettings,
     /// The folder of the scenario file (grading files and the output are relative to it).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -285,6 +306,12 @@ fn default_max_discards() -> usize {
 }
 fn default_physics_pile() -> crate::deposition::PileMode {
     crate::deposition::PileMode::Fixed
+}
+fn statics_off() -> super::statics::StaticsSettings {
+    super::statics::StaticsSettings {
+        enabled: false,
+        ..Default::default()
+    }
 }
 fn default_true() -> bool {
     true
@@ -372,6 +399,13 @@ impl Scenario {
             .unwrap_or(self.seeds.count)
     }
 
+    /// The boundary study's widths `strategy` runs (the first N of `boundary.widths`).
+    pub fn boundary_widths(&self, strategy: StrategyKind) -> &[Mm] {
+        let widths = &self.boundary.widths;
+        let n = self.boundary.strategy_widths.get(&strategy).copied();
+        &widths[..n.unwrap_or(widths.len()).min(widths.len())]
+    }
+
     /// The paper's stop rule with the scenario's discard count.
     pub fn stop_rule(&self) -> StopRule {
         StopRule {
@@ -451,6 +485,7 @@ impl Scenario {
         let bad = |field: &str, reason: String| Error::file(path, field, reason);
         // A library error (it names a flag or a grading field) restated under the scenario's field.
         let under = |field: String| move |e: Error| bad(&field, e.flag_message());
+        self.statics.validate(bad)?;
         if self.name.is_empty() || self.name.contains(['/', '\\']) {
             return Err(bad("name", "must be a plain non-empty name".into()));
         }
@@ -513,6 +548,11 @@ impl Scenario {
                 self.boundary.seeds,
                 if self.boundary.enabled { 2 } else { 0 },
             ),
+            (
+                "friction_axis.seeds",
+                self.friction_axis.seeds,
+                if self.friction.is_empty() { 0 } else { 2 },
+            ),
         ] {
             if range.count < min || range.count > MAX_SEEDS {
                 return Err(bad(
@@ -539,6 +579,23 @@ impl Scenario {
                 ));
             }
         }
+        for (phase, &seconds) in &self.budget_seconds {
+            if !(seconds.is_finite() && seconds > 0.0) {
+                return Err(bad(
+                    &format!("budget_seconds.{phase}"),
+                    format!("must be a positive number of seconds, got {}", num(seconds)),
+                ));
+            }
+        }
+        if self.budget_seconds.len() > MAX_LIST {
+            return Err(bad(
+                "budget_seconds",
+                format!(
+                    "has {} entries, at most {MAX_LIST}",
+                    self.budget_seconds.len()
+                ),
+            ));
+        }
         if !(self.physics_friction.is_finite() && self.physics_friction >= 0.0) {
             return Err(bad(
                 "physics_friction",
@@ -551,6 +608,10 @@ impl Scenario {
         self.stop_rule()
             .validate()
             .map_err(under("max_discards".into()))?;
+        super::friction::check_frictions(&self.friction).map_err(|(i, reason)| match i {
+            Some(i) => bad(&format!("friction[{i}]"), reason),
+            None => bad("friction", reason),
+        })?;
         if self.agreement.gallery > MAX_LIST {
             return Err(bad(
                 "agreement.gallery",
@@ -599,6 +660,11 @@ impl Scenario {
                 "boundary.grading".to_string(),
                 &self.boundary.grading,
                 narrowest.min(self.box_spec.width),
+            ),
+            (
+                "friction_axis.grading".to_string(),
+                &self.friction_axis.grading,
+                self.box_spec.width,
             ),
         ];
         for (field, g, width) in gradings.chain(studies) {
@@ -653,7 +719,12 @@ impl Scenario {
             .solver
             .iter()
             .map(|s| ("boundary.solver".to_string(), s));
-        for (field, s) in solvers.chain(others).chain(boundary) {
+        let friction = self
+            .friction_axis
+            .solver
+            .iter()
+            .map(|s| ("friction_axis.solver".to_string(), s));
+        for (field, s) in solvers.chain(others).chain(boundary).chain(friction) {
             positive(&format!("{field}.steps_per_second"), s.steps_per_second)?;
             positive(&format!("{field}.contact_hz"), s.contact_hz)?;
             s.params().validate().map_err(under(field))?;
@@ -671,6 +742,18 @@ impl Scenario {
                     "boundary.strategies",
                     "needs at least one strategy".into(),
                 ));
+            }
+            for (&strategy, &count) in &self.boundary.strategy_widths {
+                let field = format!("boundary.strategy_widths.{}", strategy.name());
+                if !self.boundary.strategies.contains(&strategy) {
+                    return Err(bad(&field, "is not one of `boundary.strategies`".into()));
+                }
+                if count == 0 || count > widths.len() {
+                    return Err(bad(
+                        &field,
+                        format!("must be within 1-{} (boundary.widths)", widths.len()),
+                    ));
+                }
             }
             for (i, &w) in widths.iter().enumerate() {
                 if !(w.is_finite() && w > 0.0 && w <= 1e6) {
