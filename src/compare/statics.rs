@@ -457,14 +457,15 @@ pub fn force_figures(report: &ComparisonReport, ensemble: &Ensemble) -> Result<V
             },
         )?;
         let (forces, at) = match least.summary.least_friction.as_ref().map(|l| l.mu) {
-            Some(mu) => (least, format!("at μ* = {mu:.3}")),
+            Some(mu) => (least, format!("forces at μ* = {mu:.3}")),
+            None if least.contacts.is_empty() => (least, "no force set at any μ".into()),
             None => (
                 forces(packing, &ForceParams::default())?,
-                "frictionless".into(),
+                "forces frictionless".into(),
             ),
         };
         figures.push(ForceFigure {
-            title: format!("{g}, seed {seed}, {}: forces {at}", strategy.label()),
+            title: format!("{g}, seed {seed}, {}: {at}", strategy.label()),
             strategy,
             forces,
         });

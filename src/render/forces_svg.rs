@@ -85,7 +85,12 @@ fn legend(forces: &Forces, largest: f64, height: f64) -> Panel {
     };
     text(&mut svg, x0, y, "normal force, N/m");
     y += 22.0;
-    for share in [1.0, 0.5, 0.25] {
+    if largest == 0.0 {
+        // A verdict reached without a solve (no support, a lid on one contact): no scale to show.
+        text(&mut svg, x0, y, "none: no force set");
+        y += 22.0;
+    }
+    for share in [1.0, 0.5, 0.25].into_iter().filter(|_| largest > 0.0) {
         let _ = writeln!(
             svg,
             r#"<line x1="{x0:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="{COMPRESSION}" stroke-width="{:.2}"/>"#,

@@ -3,6 +3,7 @@
 //! route.
 
 mod cli;
+mod phase;
 
 use std::f64::consts::PI;
 
@@ -505,7 +506,7 @@ fn a_friction_problem_past_the_solver_limit_is_refused_naming_it_and_frictionles
     assert!(frictionless(&p).summary.feasible);
 }
 
-fn rolling_packing(seed: u64) -> Packing {
+pub fn rolling_packing(seed: u64) -> Packing {
     let box_spec = BoxSpec::default();
     let grading = Grading::preset("A").unwrap();
     let source = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(seed), box_spec.width).unwrap();
