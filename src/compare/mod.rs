@@ -6,7 +6,8 @@
 //! physics?" in six parts: the ensemble per grading and strategy ([`ensemble`]); the accuracy of
 //! each method against the exact `rolling` rests on identical piles ([`agreement`]); figures; speed against accuracy ([`sweep`]);
 //! where methods fail ([`failures`]); and the boundary effect the paper asks about
-//! ([`boundary`]).
+//! ([`boundary`]). With a `friction` list, friction is an axis too ([`friction`]): when does the
+//! moving pile reproduce the paper's fixed pile?
 //!
 //! Everything in [`ComparisonReport`] is deterministic whatever the thread count; wall-clock
 //! times are kept apart in [`Timings`].
@@ -178,6 +179,8 @@ pub struct Timings {
     pub sweep_seconds_per_disk: Vec<f64>,
     /// Each phase of the run (ensemble, replays, sweeps, failures, boundary), in order.
     pub phases: Vec<PhaseTiming>,
+    /// The scenario's budget per phase, s (`budget_seconds`).
+    pub budget_seconds: std::collections::BTreeMap<String, f64>,
 }
 
 /// A finished comparison: the report, its timings, and what the figures are drawn from.
@@ -412,6 +415,7 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         runs,
         sweep_seconds_per_disk: sweep.map(|s| s.seconds_per_disk).unwrap_or_default(),
         phases: progress.phases().split_off(earlier_phases),
+        budget_seconds: scenario.budget_seconds.clone(),
     };
     Ok(Comparison {
         report,
