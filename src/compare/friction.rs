@@ -326,7 +326,7 @@ pub fn run_friction(scenario: &Scenario, progress: &Progress) -> Result<Friction
                 max_overlap: record.max_overlap,
                 unsettled: record.unsettled,
                 displacements: displacements(&packing, &recording.rests),
-                least_friction: mu_star.clone().unwrap_or(None),
+                least_friction: mu_star.unwrap_or(None),
                 least_friction_undecided: mu_star.is_err(),
             };
             progress.tick();

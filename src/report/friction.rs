@@ -512,7 +512,7 @@ fn draw(svg: &mut String, study: &FrictionStudy) -> Result<(), Box<dyn std::erro
         .axis_desc_style(("sans-serif", TEXT_SIZE))
         .x_desc("friction coefficient μ")
         .y_desc("displacement, mm (log)")
-        .y_label_formatter(&|v| format!("{}", num(*v)))
+        .y_label_formatter(&|v| num(*v).to_string())
         .light_line_style(WHITE)
         .draw()?;
     for (what, pick, dashed) in [
