@@ -6,7 +6,8 @@
 //! physics?" in six parts: the ensemble per grading and strategy ([`ensemble`]); the accuracy of
 //! each method against the exact `rolling` rests on identical piles ([`agreement`]); figures; speed against accuracy ([`sweep`]);
 //! where methods fail ([`failures`]); and the boundary effect the paper asks about
-//! ([`boundary`]).
+//! ([`boundary`]). With a `friction` list, friction is an axis too ([`friction`]): when does the
+//! moving pile reproduce the paper's fixed pile?
 //!
 //! Everything in [`ComparisonReport`] is deterministic whatever the thread count; wall-clock
 //! times are kept apart in [`Timings`].
@@ -128,11 +129,11 @@ pub struct ComparisonReport {
     pub sweep: Option<Vec<SweepPoint>>,
     pub failures: Option<FailureModes>,
     pub boundary: Option<BoundaryStudy>,
-    /// The friction axis ([`friction`]); `None` when the scenario lists no friction.
-    pub friction: Option<friction::FrictionStudy>,
     /// Part 7, whole-pile statics; absent unless the scenario has a `[statics]` table.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub statics: Option<StaticsSection>,
+    /// The friction axis ([`friction`]); `None` when the scenario lists no friction.
+    pub friction: Option<friction::FrictionStudy>,
 }
 
 impl ComparisonReport {
@@ -337,13 +338,13 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         .enabled
         .then(|| boundary::run_boundary(scenario, progress))
         .transpose()?;
-    let friction = (!scenario.friction.is_empty())
-        .then(|| friction::run_friction(scenario, progress))
-        .transpose()?;
     let statics = scenario
         .statics
         .enabled
         .then(|| statics::run_statics(scenario, &ensemble, progress))
+        .transpose()?;
+    let friction = (!scenario.friction.is_empty())
+        .then(|| friction::run_friction(scenario, progress))
         .transpose()?;
 
     let runs: Vec<RunTiming> = ensemble
@@ -404,8 +405,8 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         sweep: sweep.as_ref().map(|s| s.points.clone()),
         failures,
         boundary,
-        friction,
         statics,
+        friction,
     };
     let timings = Timings {
         threads: rayon::current_num_threads(),

@@ -283,6 +283,9 @@ pub struct Scenario {
     pub failures: FailureSettings,
     #[serde(default)]
     pub boundary: BoundarySettings,
+    /// Whole-pile statics (report part 7): run when the scenario has a `[statics]` table.
+    #[serde(default = "statics_off")]
+    pub statics: super::statics::StaticsSettings,
     /// Friction coefficients μ of the friction axis, ascending (default none: not run): the
     /// moving pile and rapier's fixed pile at each μ on identical draws (`compare --friction`).
     #[serde(default)]
@@ -290,9 +293,6 @@ pub struct Scenario {
     /// That axis's grading, seeds and solver.
     #[serde(default)]
     pub friction_axis: super::friction::FrictionSettings,
-    /// Whole-pile statics (report part 7): run when the scenario has a `[statics]` table.
-    #[serde(default = "statics_off")]
-    pub statics: super::statics::StaticsSettings,
     /// The folder of the scenario file (grading files and the output are relative to it).
     #[serde(skip)]
     pub base_dir: PathBuf,
