@@ -54,9 +54,8 @@ pub mod prelude {
     pub use crate::analysis::{analyze, Analysis, Window};
     pub use crate::deposition::{
         deposit, deposit_with, Deposited, Deposition, EnvelopeDeposition, EnvelopeParams, Method,
-        MovingPileDeposition,
-        Pile, PileMode, Rest, RigidBodyDeposition, RigidBodyParams, RollingDeposition,
-        RollingParams, StopRule, StrategyKind, StrategyParams, Trial, Work,
+        MovingPileDeposition, Pile, PileMode, Rest, RigidBodyDeposition, RigidBodyParams,
+        RollingDeposition, RollingParams, StopRule, StrategyKind, StrategyParams, Trial, Work,
     };
     pub use crate::draws::{Draw, DrawSource};
     pub use crate::error::{Error, Result};

@@ -541,7 +541,7 @@ series = [
     for needle in [
         "Measured on a shared machine",
         "A note beside the figure.",
-        "## Targets (issue 10)",
+        "## Targets",
         "| reference A | envelope --reference | A | 2000 | 40 |",
         "grainpack pack --method envelope --grading A --seed 1 --width 2000",
         "not measured by this scenario",

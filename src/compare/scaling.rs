@@ -554,7 +554,7 @@ fn load_average() -> Option<f64> {
         .ok()
 }
 
-/// One target of issue 10's table, with what the study measured for it.
+/// One performance target of the scaling study, with what the study measured for it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TargetCheck {
     pub what: String,
@@ -582,7 +582,7 @@ impl ScalingReport {
             .find(|p| p.series == series && p.command == command)
     }
 
-    /// Issue 10's targets against this run's figures.
+    /// The performance targets against this run's figures.
     pub fn targets(&self) -> Vec<TargetCheck> {
         let mut rows = Vec::new();
         let missing = |what: &str, target: &str| TargetCheck {

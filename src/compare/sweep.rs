@@ -11,18 +11,17 @@
 //! chosen on a deterministic cost (grid points per mm for the envelope, solver steps per disk for
 //! rapier), so that the choice does not depend on the machine; the chart plots measured time.
 
-use std::time::Instant;
-
 use serde::Serialize;
 
 use super::agreement::ACCURACY_DISTANCE;
 use super::ensemble::make_packing;
 use super::progress::Progress;
+use super::scaling::thread_cpu_seconds;
 use super::scenario::{Scenario, SolverSetting};
 use super::stats::{quantile, sorted};
 use crate::deposition::{
-    replay, Deposition, EnvelopeDeposition, EnvelopeParams, RigidBodyDeposition, RigidBodyParams,
-    RollingDeposition, Work,
+    replay, Deposition, EnvelopeDeposition, EnvelopeParams, Pile, Rest, RigidBodyDeposition,
+    RigidBodyParams, RollingDeposition, Work,
 };
 use crate::error::Result;
 use crate::geometry::Disk;
@@ -67,7 +66,8 @@ pub struct SweepPoint {
 /// of load on the machine falls on all of them alike; the least time counts.
 pub const TIMING_REPEATS: usize = 3;
 
-/// A sweep's points and the wall-clock time per disk of each (kept apart: machine-dependent).
+/// A sweep's points and the time per disk of each (kept apart: machine-dependent): CPU time of
+/// the depositing thread inside `settle` on the first pile, the least of [`TIMING_REPEATS`].
 pub struct Sweep {
     pub points: Vec<SweepPoint>,
     pub seconds_per_disk: Vec<f64>,
@@ -76,20 +76,63 @@ pub struct Sweep {
 /// A setting's replay of the piles.
 struct Run {
     rests: Vec<Disk>,
-    seconds: f64,
+    /// CPU time inside `settle` per disk of the first pile, s.
+    seconds_per_disk: f64,
     unsettled: usize,
     work: Work,
 }
 
-/// The rests of a replay of `piles` by `strategy`, with the time taken, the unsettled count and
-/// the work.
+/// A strategy whose `settle` calls are timed in the calling thread's CPU time, so that the
+/// replay's bookkeeping and other threads' load stay out of the figure.
+struct Timed<'a> {
+    inner: &'a mut dyn Deposition,
+    seconds: f64,
+}
+
+impl Deposition for Timed<'_> {
+    fn name(&self) -> &'static str {
+        self.inner.name()
+    }
+    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
+        let start = thread_cpu_seconds();
+        let rest = self.inner.settle(pile, r, drop_x);
+        self.seconds += thread_cpu_seconds() - start;
+        rest
+    }
+    fn commit(&mut self, kept: bool, pile: &mut Pile) {
+        self.inner.commit(kept, pile);
+    }
+    fn parameters(&self) -> serde_json::Value {
+        self.inner.parameters()
+    }
+}
+
+/// CPU time per disk of `strategy` depositing `pile` again, s.
+fn time_per_disk(strategy: &mut dyn Deposition, pile: &Packing) -> Result<f64> {
+    let mut timed = Timed {
+        inner: strategy,
+        seconds: 0.0,
+    };
+    replay(&mut timed, pile)?;
+    Ok(timed.seconds / pile.particles.len().max(1) as f64)
+}
+
+/// The rests of a replay of `piles` by `strategy`, with the time per disk on the first, the
+/// unsettled count and the work.
 fn rests(strategy: &mut dyn Deposition, piles: &[Packing], progress: &Progress) -> Result<Run> {
-    let start = Instant::now();
     let mut out = Vec::new();
     let mut unsettled = 0;
     let mut work = Work::default();
-    for packing in piles {
-        let report = replay(strategy, packing)?;
+    let mut seconds_per_disk = f64::INFINITY;
+    for (i, packing) in piles.iter().enumerate() {
+        let mut timed = Timed {
+            inner: strategy,
+            seconds: 0.0,
+        };
+        let report = replay(&mut timed, packing)?;
+        if i == 0 {
+            seconds_per_disk = timed.seconds / packing.particles.len().max(1) as f64;
+        }
         unsettled += report.summary.unsettled;
         work += report.work;
         for (p, d) in packing.particles.iter().zip(&report.disks) {
@@ -99,7 +142,7 @@ fn rests(strategy: &mut dyn Deposition, piles: &[Packing], progress: &Progress) 
     }
     Ok(Run {
         rests: out,
-        seconds: start.elapsed().as_secs_f64(),
+        seconds_per_disk,
         unsettled,
         work,
     })
@@ -210,9 +253,10 @@ pub fn mark_knee(points: &mut [SweepPoint]) {
 /// the progress phase `sweeps` (one unit per setting and pile, the references included).
 pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
     let settings = &scenario.sweep;
+    let timed_settings = settings.dx.len() + settings.rapier.len() + 1;
     progress.start(
         "sweeps",
-        (settings.dx.len() + settings.rapier.len() + 3) * settings.seeds.count,
+        (timed_settings + 2) * settings.seeds.count + (TIMING_REPEATS - 1) * timed_settings,
     );
     let grading = scenario.grading(&settings.grading)?;
     let stop_rule = scenario.stop_rule();
@@ -245,7 +289,7 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
                      run: Run,
                      converged: Option<(&[Disk], &str)>| {
         let (median_error, p95_error, max_error, within_0_05_mm) = errors(&run.rests, &truth);
-        seconds_per_disk.push(run.seconds / disks as f64);
+        seconds_per_disk.push(run.seconds_per_disk);
         SweepPoint {
             method: method.into(),
             setting,
@@ -312,6 +356,34 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
     let run = rests(&mut RollingDeposition::default(), &piles, progress)?;
     let cost = run.work.events as f64 / disks as f64;
     points.push(point("rolling", "exact".into(), cost, true, run, None));
+
+    // The accuracy pass timed each setting once; the further repetitions go round the settings
+    // in turn on the first pile, each from a fresh strategy, and the least time stands.
+    let builders: Vec<Box<dyn Fn() -> Result<Box<dyn Deposition>>>> = settings
+        .dx
+        .iter()
+        .map(|&dx| {
+            Box::new(move || Ok(Box::new(envelope(dx)?) as Box<dyn Deposition>))
+                as Box<dyn Fn() -> Result<Box<dyn Deposition>>>
+        })
+        .chain(settings.rapier.iter().map(|s| {
+            Box::new(move || Ok(Box::new(rigid(s)?) as Box<dyn Deposition>))
+                as Box<dyn Fn() -> Result<Box<dyn Deposition>>>
+        }))
+        .chain(std::iter::once(Box::new(|| {
+            Ok(Box::new(RollingDeposition::default()) as Box<dyn Deposition>)
+        })
+            as Box<dyn Fn() -> Result<Box<dyn Deposition>>>))
+        .collect();
+    debug_assert_eq!(builders.len(), seconds_per_disk.len());
+    if let Some(first) = piles.first() {
+        for _ in 1..TIMING_REPEATS {
+            for (build, best) in builders.iter().zip(seconds_per_disk.iter_mut()) {
+                *best = best.min(time_per_disk(build()?.as_mut(), first)?);
+                progress.tick();
+            }
+        }
+    }
     progress.finish();
     Ok(Sweep {
         points,

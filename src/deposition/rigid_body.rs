@@ -242,9 +242,7 @@ impl RigidBodyDeposition {
                  RigidBodyDeposition holds its pile fixed",
             ));
         }
-        Ok(RigidBodyDeposition {
-            params,
-        })
+        Ok(RigidBodyDeposition { params })
     }
 
     pub fn params(&self) -> &RigidBodyParams {

@@ -280,11 +280,16 @@ type SweepMark = (&'static str, fn(&SweepPoint) -> bool, u32);
 /// A sweep curve to draw: method, colour, and each point at its (x, error) position.
 type Curve<'a> = (&'a str, RGBColor, Vec<((f64, f64), &'a SweepPoint)>);
 
-/// Error against the deterministic cost of each setting, log–log, one panel per method (its cost
-/// has its own unit), with the knee, the default, the cheapest setting on target and the target
-/// itself marked and in the legend (report part 4).
+/// Error against the deterministic cost of each setting, log–log, one panel per method with
+/// settings to sweep (its cost has its own unit), with the knee, the default, the cheapest
+/// setting on target and the target itself marked and in the legend (report part 4). A method of
+/// one setting (rolling, at error 0) would be a lone point on an empty panel: it is in the table
+/// and on the time chart, where every method shares the axis.
 pub fn speed_accuracy_svg(points: &[SweepPoint]) -> String {
-    let methods = sweep_methods(points);
+    let methods: Vec<&str> = sweep_methods(points)
+        .into_iter()
+        .filter(|&m| points.iter().filter(|p| p.method == m).count() > 1)
+        .collect();
     let curves: Vec<Curve<'_>> = methods
         .iter()
         .enumerate()
@@ -321,8 +326,8 @@ pub fn speed_accuracy_svg(points: &[SweepPoint]) -> String {
     svg
 }
 
-/// The same points against measured time per disk, every method on one axis (machine-dependent:
-/// a companion of `timings.md`).
+/// The same points against measured time per disk, every method on one axis: CPU time of the
+/// deposition, the least of [`crate::compare::sweep::TIMING_REPEATS`] (machine-dependent).
 pub fn speed_accuracy_timed_svg(points: &[SweepPoint], seconds_per_disk: &[f64]) -> String {
     let methods = sweep_methods(points);
     let curves: Vec<Curve<'_>> = methods
@@ -345,8 +350,11 @@ pub fn speed_accuracy_timed_svg(points: &[SweepPoint], seconds_per_disk: &[f64])
         draw_sweep_panel(
             &root,
             &curves,
-            "time per disk, µs (this machine, this run)",
-            "Speed against accuracy (one-step replays)",
+            &format!(
+                "CPU time per disk, µs (deposition only, least of {}; this machine)",
+                crate::compare::sweep::TIMING_REPEATS
+            ),
+            "Error against time per disk, every method on one axis (one-step replays)",
         )
         .expect(SVG_INFALLIBLE);
         root.present().expect(SVG_INFALLIBLE);

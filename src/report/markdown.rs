@@ -334,6 +334,17 @@ fn section_summary(md: &mut String, report: &ComparisonReport, timings: Option<&
             ));
         }
     }
+    // The report parts with a finding of their own add it here.
+    if let Some(s) = report
+        .friction
+        .as_ref()
+        .and_then(super::friction::summary_sentence)
+    {
+        found.push(format!("**Friction** (its part): {s}"));
+    }
+    if let Some(s) = super::statics::summary_sentence(report) {
+        found.push(format!("**Would the pile stand?** (its part): {s}"));
+    }
     if found.is_empty() {
         return;
     }
@@ -569,7 +580,7 @@ fn section_sweep(md: &mut String, report: &ComparisonReport, timings: Option<&Ti
     };
     let _ = writeln!(
         md,
-        "Each setting replays the same rolling piles one disk at a time; its error is the distance of its rests from the rolling rests, the exact answer on those piles. Self-convergence (the 95 % distance to a converged reference of the same method: {}) is the second error column: it shows what a finer setting can still change, not how right it is — the envelope converges as Δx → 0, but to a packing that keeps its lids. Also the deepest overlap with the pile. Two costs: the deterministic one — grid points per mm (envelope), solver steps per disk (rapier) or events per disk (rolling), the x axis of [{SPEED_ACCURACY_FIGURE}]({SPEED_ACCURACY_FIGURE}), one panel per method, and what the knee is chosen on — and the measured time per disk, CPU time of the deposition alone (replay bookkeeping left out), the least of {TIMING_REPEATS} repetitions taken in turn across the settings, which puts every method on one axis ([{SPEED_TIME_FIGURE}]({SPEED_TIME_FIGURE})) and is the one column that differs from run to run and machine to machine. The knee is the point furthest below the chord of the log–log curve of error against deterministic cost.\n",
+        "Each setting replays the same rolling piles one disk at a time; its error is the distance of its rests from the rolling rests, the exact answer on those piles. Self-convergence (the 95 % distance to a converged reference of the same method: {}) is the second error column: it shows what a finer setting can still change, not how right it is — the envelope converges as Δx → 0, but to a packing that keeps its lids. Also the deepest overlap with the pile. Two costs: the deterministic one — grid points per mm (envelope), solver steps per disk (rapier) or events per disk (rolling), the x axis of [{SPEED_ACCURACY_FIGURE}]({SPEED_ACCURACY_FIGURE}), one panel per method with settings to sweep (rolling has one setting, at error 0), and what the knee is chosen on — and the measured time per disk, CPU time of the deposition alone (replay bookkeeping left out) on the first pile, the least of {TIMING_REPEATS} repetitions taken in turn across the settings, which puts every method on one axis ([{SPEED_TIME_FIGURE}]({SPEED_TIME_FIGURE})) and is the one column that differs from run to run and machine to machine. The knee is the point furthest below the chord of the log–log curve of error against deterministic cost.\n",
         {
             let mut seen: Vec<String> = Vec::new();
             for p in points {

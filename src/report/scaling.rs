@@ -281,7 +281,7 @@ pub fn scaling_markdown(report: &ScalingReport) -> String {
     if !report.notes.is_empty() {
         let _ = writeln!(md, "{}\n", report.notes);
     }
-    let _ = writeln!(md, "## Targets (issue 10)\n");
+    let _ = writeln!(md, "## Targets\n");
     let _ = writeln!(md, "| what | target | measured | met |");
     let _ = writeln!(md, "|---|---|---|---|");
     for t in report.targets() {
