@@ -41,9 +41,6 @@ pub fn comparison_files(scenario: &Scenario) -> Vec<String> {
     if scenario.boundary.enabled {
         names.push(BOUNDARY_FIGURE.into());
     }
-    if !scenario.friction.is_empty() {
-        names.push(super::FRICTION_FIGURE.into());
-    }
     if scenario.statics.enabled {
         names.push(super::statics::FORCE_DISTRIBUTION_FIGURE.into());
         names.extend(
@@ -52,6 +49,9 @@ pub fn comparison_files(scenario: &Scenario) -> Vec<String> {
                 .iter()
                 .map(|&s| super::statics::force_chain_figure(s)),
         );
+    }
+    if !scenario.friction.is_empty() {
+        names.push(super::FRICTION_FIGURE.into());
     }
     names.extend(["report.json", "timings.json", "report.md", TIMINGS_MARKDOWN].map(String::from));
     names
@@ -191,9 +191,6 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
     if let Some(boundary) = &report.boundary {
         write(BOUNDARY_FIGURE, boundary_svg(boundary));
     }
-    if let Some(friction) = &report.friction {
-        write(super::FRICTION_FIGURE, super::friction_svg(friction));
-    }
     if let Some(statics) = &report.statics {
         write(
             super::statics::FORCE_DISTRIBUTION_FIGURE,
@@ -216,6 +213,9 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
                 crate::render::forces_svg(packing, &figure.forces, &options),
             );
         }
+    }
+    if let Some(friction) = &report.friction {
+        write(super::FRICTION_FIGURE, super::friction_svg(friction));
     }
     write("report.json", super::json::report_json(report));
     write(
