@@ -73,6 +73,9 @@ pub struct Sweep {
     pub seconds_per_disk: Vec<f64>,
 }
 
+/// Builds a fresh strategy of one sweep setting, for a timing repetition.
+type Build<'a> = Box<dyn Fn() -> Result<Box<dyn Deposition>> + 'a>;
+
 /// A setting's replay of the piles.
 struct Run {
     rests: Vec<Disk>,
@@ -359,22 +362,20 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
 
     // The accuracy pass timed each setting once; the further repetitions go round the settings
     // in turn on the first pile, each from a fresh strategy, and the least time stands.
-    let builders: Vec<Box<dyn Fn() -> Result<Box<dyn Deposition>>>> = settings
-        .dx
-        .iter()
-        .map(|&dx| {
-            Box::new(move || Ok(Box::new(envelope(dx)?) as Box<dyn Deposition>))
-                as Box<dyn Fn() -> Result<Box<dyn Deposition>>>
-        })
-        .chain(settings.rapier.iter().map(|s| {
-            Box::new(move || Ok(Box::new(rigid(s)?) as Box<dyn Deposition>))
-                as Box<dyn Fn() -> Result<Box<dyn Deposition>>>
-        }))
-        .chain(std::iter::once(Box::new(|| {
-            Ok(Box::new(RollingDeposition::default()) as Box<dyn Deposition>)
-        })
-            as Box<dyn Fn() -> Result<Box<dyn Deposition>>>))
-        .collect();
+    let builders: Vec<Build<'_>> =
+        settings
+            .dx
+            .iter()
+            .map(|&dx| {
+                Box::new(move || Ok(Box::new(envelope(dx)?) as Box<dyn Deposition>)) as Build<'_>
+            })
+            .chain(settings.rapier.iter().map(|s| {
+                Box::new(move || Ok(Box::new(rigid(s)?) as Box<dyn Deposition>)) as Build<'_>
+            }))
+            .chain(std::iter::once(Box::new(|| {
+                Ok(Box::new(RollingDeposition::default()) as Box<dyn Deposition>)
+            }) as Build<'_>))
+            .collect();
     debug_assert_eq!(builders.len(), seconds_per_disk.len());
     if let Some(first) = piles.first() {
         for _ in 1..TIMING_REPEATS {
