@@ -20,8 +20,8 @@ use super::scaling::thread_cpu_seconds;
 use super::scenario::{Scenario, SolverSetting};
 use super::stats::{quantile, sorted};
 use crate::deposition::{
-    replay, Deposition, EnvelopeDeposition, EnvelopeParams, Pile, Rest, RigidBodyDeposition,
-    RigidBodyParams, RollingDeposition, Work,
+    replay, Deposition, EnvelopeDeposition, EnvelopeParams, RigidBodyDeposition, RigidBodyParams,
+    RollingDeposition, Work,
 };
 use crate::error::Result;
 use crate::geometry::Disk;
@@ -67,7 +67,7 @@ pub struct SweepPoint {
 pub const TIMING_REPEATS: usize = 3;
 
 /// A sweep's points and the time per disk of each (kept apart: machine-dependent): CPU time of
-/// the depositing thread inside `settle` on the first pile, the least of [`TIMING_REPEATS`].
+/// the depositing thread replaying the first pile, the least of [`TIMING_REPEATS`].
 pub struct Sweep {
     pub points: Vec<SweepPoint>,
     pub seconds_per_disk: Vec<f64>,
@@ -79,45 +79,17 @@ type Build<'a> = Box<dyn Fn() -> Result<Box<dyn Deposition>> + 'a>;
 /// A setting's replay of the piles.
 struct Run {
     rests: Vec<Disk>,
-    /// CPU time inside `settle` per disk of the first pile, s.
+    /// CPU time of the replay per disk of the first pile, s.
     seconds_per_disk: f64,
     unsettled: usize,
     work: Work,
 }
 
-/// A strategy whose `settle` calls are timed in the calling thread's CPU time, so that the
-/// replay's bookkeeping and other threads' load stay out of the figure.
-struct Timed<'a> {
-    inner: &'a mut dyn Deposition,
-    seconds: f64,
-}
-
-impl Deposition for Timed<'_> {
-    fn name(&self) -> &'static str {
-        self.inner.name()
-    }
-    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
-        let start = thread_cpu_seconds();
-        let rest = self.inner.settle(pile, r, drop_x);
-        self.seconds += thread_cpu_seconds() - start;
-        rest
-    }
-    fn commit(&mut self, kept: bool, pile: &mut Pile) {
-        self.inner.commit(kept, pile);
-    }
-    fn parameters(&self) -> serde_json::Value {
-        self.inner.parameters()
-    }
-}
-
 /// CPU time per disk of `strategy` depositing `pile` again, s.
 fn time_per_disk(strategy: &mut dyn Deposition, pile: &Packing) -> Result<f64> {
-    let mut timed = Timed {
-        inner: strategy,
-        seconds: 0.0,
-    };
-    replay(&mut timed, pile)?;
-    Ok(timed.seconds / pile.particles.len().max(1) as f64)
+    let start = thread_cpu_seconds();
+    replay(strategy, pile)?;
+    Ok((thread_cpu_seconds() - start) / pile.particles.len().max(1) as f64)
 }
 
 /// The rests of a replay of `piles` by `strategy`, with the time per disk on the first, the
@@ -128,13 +100,13 @@ fn rests(strategy: &mut dyn Deposition, piles: &[Packing], progress: &Progress) 
     let mut work = Work::default();
     let mut seconds_per_disk = f64::INFINITY;
     for (i, packing) in piles.iter().enumerate() {
-        let mut timed = Timed {
-            inner: strategy,
-            seconds: 0.0,
-        };
-        let report = replay(&mut timed, packing)?;
+        // The calling thread's CPU time, so that other threads' load stays out of the figure;
+        // the replay's own bookkeeping (a pile push per disk) is the driver's too.
+        let start = thread_cpu_seconds();
+        let report = replay(strategy, packing)?;
         if i == 0 {
-            seconds_per_disk = timed.seconds / packing.particles.len().max(1) as f64;
+            seconds_per_disk =
+                (thread_cpu_seconds() - start) / packing.particles.len().max(1) as f64;
         }
         unsettled += report.summary.unsettled;
         work += report.work;
