@@ -142,3 +142,39 @@ fn the_friction_axis_gives_a_row_per_strategy_and_mu_and_only_the_moving_pile_mo
     let svg = friction_svg(study);
     assert!(svg.contains("Void ratio against friction"));
 }
+
+#[test]
+fn the_first_rests_the_driver_reports_are_those_the_moving_pile_records() {
+    use grainpack::deposition::{deposit_with, MovingPileDeposition, RigidBodyParams, StopRule};
+    use grainpack::draws::DrawSource;
+    use grainpack::grading::Grading;
+    use grainpack::packing::BoxSpec;
+    use grainpack::rng::{RngKind, Seed};
+
+    let box_spec = BoxSpec {
+        width: 150.0,
+        height: 60.0,
+        overfill: 10.0,
+    };
+    let draws = DrawSource::new(
+        Grading::preset("A").unwrap(),
+        RngKind::Pcg,
+        Seed::Pcg(1),
+        box_spec.width,
+    )
+    .unwrap();
+    let mut moving = MovingPileDeposition::new(RigidBodyParams::default()).unwrap();
+    let mut first = Vec::new();
+    let stop = StopRule {
+        max_particles: Some(8),
+        ..StopRule::default()
+    };
+    deposit_with(&mut moving, box_spec, draws, &stop, &mut |t| {
+        if t.kept {
+            first.push((t.rest.x, t.rest.y));
+        }
+    })
+    .unwrap();
+    let recorded: Vec<(f64, f64)> = moving.first_rest().iter().map(|r| (r.x, r.y)).collect();
+    assert_eq!(first, recorded);
+}
