@@ -44,9 +44,8 @@
 
 use super::{Deposition, Pile, Rest, Work};
 use crate::error::{Error, Result};
-use crate::geometry::Disk;
+use crate::geometry::{holds_up, Disk};
 use crate::physics::{nudge_speed, Escape, PileMode, Quiet, RigidBodyParams, Stop, World};
-use crate::validate::holds_up;
 use crate::Mm;
 
 /// A disk nudged off a crest this many times and still on one is recorded as unsettled.
