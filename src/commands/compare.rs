@@ -112,7 +112,8 @@ fn run_scaling_study(
         .collect();
     check_report_outputs(&names, &inputs, &output)?;
     let exe = std::env::current_exe()?;
-    let report = run_scaling(&scenario, &exe, &super::progress_bar::on_terminal())?;
+    let run_command = |args: &[&str]| super::process::run_measured(&exe, args);
+    let report = run_scaling(&scenario, &run_command, &super::progress_bar::on_terminal())?;
     write_scaling(&report, &output)?;
     say!(
         "wrote {} ({:.0} s)",

@@ -6,6 +6,7 @@ mod compare;
 mod contacts;
 mod forces;
 mod pack;
+mod process;
 mod progress_bar;
 mod render;
 mod sample;

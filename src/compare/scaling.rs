@@ -7,7 +7,7 @@
 //! processes on a shared machine disturb far less than wall time; wall times and the machine's
 //! load average are recorded beside them. The deposition is timed alone (drawing included,
 //! writing excluded); the process runs time whole commands, writing included, and give their
-//! peak resident memory (`wait4`).
+//! peak resident memory (`wait4`, measured by the binary, which spawns them: see [`RunCommand`]).
 //!
 //! A scaling scenario is told from a comparison scenario by its `[scaling]` table.
 //!
@@ -285,11 +285,10 @@ pub struct ScalingReport {
     pub total_wall_seconds: f64,
 }
 
-/// Runs the process runs, then every series in turn. `exe` is the grainpack binary the process
-/// runs use (the running one, for `grainpack compare`).
+/// Runs the process runs through `run_command`, then every series in turn.
 pub fn run_scaling(
     scenario: &ScalingScenario,
-    exe: &Path,
+    run_command: RunCommand,
     progress: &Progress,
 ) -> Result<ScalingReport> {
     let start = Instant::now();
@@ -300,7 +299,7 @@ pub fn run_scaling(
     let mut processes = Vec::new();
     for s in scenario.scaling.series.iter().filter(|s| s.process) {
         progress.start(&format!("{} (process)", s.label), 3);
-        processes.extend(process_runs(scenario, s, exe, progress)?);
+        processes.extend(process_runs(scenario, s, run_command, progress)?);
         progress.finish();
     }
     let mut series = Vec::new();
@@ -396,7 +395,7 @@ fn measure(
 fn process_runs(
     scenario: &ScalingScenario,
     series: &SeriesSettings,
-    exe: &Path,
+    run_command: RunCommand,
     progress: &Progress,
 ) -> Result<Vec<ProcessRun>> {
     let n = *series.counts.last().expect("validated: not empty");
@@ -451,11 +450,7 @@ fn process_runs(
     ];
     let mut runs = Vec::new();
     for (command, args) in commands {
-        let run = run_process(exe, &args).map_err(|source| Error::Io {
-            path: exe.to_path_buf(),
-            source,
-        });
-        let run = match run {
+        let run = match run_command(&args) {
             Ok(run) => run,
             Err(e) => {
                 let _ = std::fs::remove_dir_all(&dir);
@@ -478,51 +473,21 @@ fn process_runs(
     Ok(runs)
 }
 
-/// What [`run_process`] measured.
-struct Measured {
-    cpu_seconds: f64,
-    wall_seconds: f64,
-    peak_memory_mb: f64,
-    exit_code: Option<i32>,
+/// What running one grainpack command as a process measured.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measured {
+    /// User + system CPU time, s.
+    pub cpu_seconds: f64,
+    pub wall_seconds: f64,
+    /// Peak resident memory, MB.
+    pub peak_memory_mb: f64,
+    /// `None` when a signal ended it.
+    pub exit_code: Option<i32>,
 }
 
-/// Runs `exe args` with its output discarded and measures it with `wait4`.
-#[cfg(unix)]
-fn run_process(exe: &Path, args: &[&str]) -> std::io::Result<Measured> {
-    use std::os::unix::process::ExitStatusExt;
-    let start = Instant::now();
-    let child = std::process::Command::new(exe)
-        .args(args)
-        .stdin(std::process::Stdio::null())
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()?;
-    let pid = child.id() as libc::pid_t;
-    let mut status: libc::c_int = 0;
-    // SAFETY: `rusage` is plain data that `wait4` fills; the child is ours and not yet waited.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    let waited = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
-    if waited != pid {
-        return Err(std::io::Error::last_os_error());
-    }
-    let seconds = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
-    let exit = std::process::ExitStatus::from_raw(status);
-    Ok(Measured {
-        cpu_seconds: seconds(usage.ru_utime) + seconds(usage.ru_stime),
-        wall_seconds: start.elapsed().as_secs_f64(),
-        // ru_maxrss is in KiB on Linux.
-        peak_memory_mb: usage.ru_maxrss as f64 / 1024.0,
-        exit_code: exit.code(),
-    })
-}
-
-#[cfg(not(unix))]
-fn run_process(_exe: &Path, _args: &[&str]) -> std::io::Result<Measured> {
-    Err(std::io::Error::new(
-        std::io::ErrorKind::Unsupported,
-        "process runs of the scaling study need wait4 (unix)",
-    ))
-}
+/// Runs `grainpack <args>` as a process, its output discarded, and measures it. The caller (the
+/// binary) spawns it: library code starts no processes.
+pub type RunCommand<'a> = &'a dyn Fn(&[&str]) -> Result<Measured>;
 
 /// The calling thread's CPU time, s.
 #[cfg(unix)]
