@@ -280,7 +280,7 @@ pub fn run_friction(scenario: &Scenario, progress: &Progress) -> Result<Friction
             // disks moved it (the driver's record of each trial).
             let mut first = Vec::new();
             let packing = deposit_with(
-                strategy.build(&params)?.as_mut(),
+                &mut strategy.build(&params)?,
                 box_spec,
                 draws,
                 &stop_rule,
