@@ -253,7 +253,7 @@ fn run(
         p.y = d.y;
     }
     packing.run = Some(RunInfo {
-        generator: crate::io::generator_string(),
+        generator: crate::generator_string(),
         draws: None,
         draws_file: None,
         // A run stopped by the limit, not a given count, records the limit it met.
