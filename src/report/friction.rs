@@ -115,7 +115,11 @@ pub(crate) fn section(md: &mut String, report: &ComparisonReport) {
     let Some(study) = &report.friction else {
         return;
     };
-    let _ = writeln!(md, "## Friction: when does the fixed pile hold?\n");
+    let _ = writeln!(
+        md,
+        "## {}. Friction: when does the fixed pile hold?\n",
+        7 + usize::from(report.statics.is_some())
+    );
     if let Some(sentence) = summary_sentence(study) {
         let _ = writeln!(md, "**In short**: {sentence}\n");
     }

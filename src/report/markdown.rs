@@ -819,7 +819,12 @@ fn section_boundary(md: &mut String, report: &ComparisonReport) {
 /// What each phase runs, in counts that do not depend on the machine; the seconds go to
 /// `timings.md`.
 fn section_cost(md: &mut String, report: &ComparisonReport) {
-    let _ = writeln!(md, "## 7. What each phase costs\n");
+    let _ = writeln!(
+        md,
+        "## {}. What each phase costs\n",
+        // The statics and friction parts, when the scenario runs them, come before this one.
+        7 + usize::from(report.statics.is_some()) + usize::from(report.friction.is_some())
+    );
     let _ = writeln!(
         md,
         "The work of each phase, in counts that do not depend on the machine. Its wall-clock time is in `{TIMINGS_MARKDOWN}` and `timings.json`, which every run writes beside this report and which are not committed (they change from run to run).\n"

@@ -64,7 +64,7 @@ pub fn section_statics(md: &mut String, report: &ComparisonReport) {
     let Some(s) = &report.statics else {
         return;
     };
-    let _ = writeln!(md, "## Would the pile stand? Whole-pile statics\n");
+    let _ = writeln!(md, "## 7. Would the pile stand? Whole-pile statics\n");
     let _ = writeln!(
         md,
         "Every check above frees one disk at a time with the others held. Here the pile is balanced as a whole (`grainpack forces`): μ* is the least Coulomb friction, the same between disks and with the floor and walls, at which a set of contact forces balances every disk (both forces and the torque, normal forces ≥ 0, |tangential| ≤ μ · normal), found by bisection to 1e-3 on a linear program (clarabel). Seeds {}–{} of every grading and strategy. \"Pull\" counts the disks at which the frictionless split in deposition order needs a pulling or sideways support force. Lid and unstable are the ensemble's counts over the same strategy's packings (all seeds).\n",
