@@ -273,23 +273,34 @@ pub fn run_statics(
         .map(|&i| -> Result<Done> {
             let (r, packing) = (&ensemble.records[i], &ensemble.packings[i]);
             let split = forces(packing, &ForceParams::default())?;
-            let least = forces(
+            // A pile exactly on the edge of admissibility (a frictionless moving pile) can leave
+            // the solver undecided: that packing has no μ*, and its verdict says why.
+            let (least, verdict) = match forces(
                 packing,
                 &ForceParams {
                     least_friction: true,
                     ..ForceParams::default()
                 },
-            )?;
-            let mu = least.summary.least_friction.as_ref().map(|l| l.mu);
-            let ratios: Vec<f64> = if mu.is_some() {
-                least
+            ) {
+                Ok(least) => {
+                    let verdict = least.summary.verdict.clone();
+                    (Some(least), verdict)
+                }
+                Err(Error::Statics(why)) => (None, format!("undecided: {why}")),
+                Err(e) => return Err(e),
+            };
+            let mu = least
+                .as_ref()
+                .and_then(|l| l.summary.least_friction.as_ref())
+                .map(|l| l.mu);
+            let ratios: Vec<f64> = match (&least, mu) {
+                (Some(least), Some(_)) => least
                     .contacts
                     .iter()
                     .filter(|c| matches!(c.b, ContactTarget::Particle(_)))
                     .map(|c| c.normal_force_ratio)
-                    .collect()
-            } else {
-                Vec::new()
+                    .collect(),
+                _ => Vec::new(),
             };
             let mut checks = Vec::new();
             if checked(i) {
@@ -337,7 +348,7 @@ pub fn run_statics(
                     particles: r.particles,
                     tension: split.summary.tension.len(),
                     least_friction: mu,
-                    verdict: least.summary.verdict,
+                    verdict,
                 },
                 ratios,
                 checks,
