@@ -135,7 +135,12 @@ fn the_friction_axis_gives_a_row_per_strategy_and_mu_and_only_the_moving_pile_mo
     assert_eq!(study.paired.len(), FIXED_PILES.len() * 2);
     assert_eq!(study.thresholds.len(), FIXED_PILES.len());
     let md = report_markdown(&comparison.report);
-    assert!(md.contains("## Friction: when does the fixed pile hold?"));
+    // Without a statics part the friction part is 7 and the cost part follows it.
+    assert!(
+        md.contains("## 7. Friction: when does the fixed pile hold?"),
+        "{md}"
+    );
+    assert!(md.contains("## 8. What each phase costs"), "{md}");
     assert!(md.contains("| rapier-dynamic | 0.5 | 2 |"), "{md}");
     assert!(md.contains("Bratberg, Radjai & Hansen"));
     assert!(md.contains("| friction | rapier-dynamic 4 packings"));
