@@ -219,7 +219,7 @@ pub(crate) const KONISHI_LIFE_LIMIT: u64 = 200_000;
 
 /// An overlap deep enough to count as a failure of a coarse solver, mm (five times the fixed
 /// pile's bound).
-pub(crate) const DEEP_OVERLAP: Mm = 0.1;
+pub const DEEP_OVERLAP: Mm = 0.1;
 
 fn degeneration(settings: &super::scenario::FailureSettings) -> GeneratorDegeneration {
     const LIMIT: u64 = KONISHI_LIFE_LIMIT;
