@@ -539,7 +539,7 @@ series = [
     );
     assert!(processes[0]["peak_memory_mb"].as_f64().unwrap() > 0.0);
     for needle in [
-        "Measured on a shared machine",
+        "Measured on",
         "A note beside the figure.",
         "## Targets",
         "| reference A | envelope --reference | A | 2000 | 40 |",

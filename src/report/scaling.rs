@@ -267,8 +267,8 @@ pub fn scaling_markdown(report: &ScalingReport) -> String {
     );
     let _ = writeln!(
         md,
-        "**Measured on a shared machine**: {} cores, one-minute load average {} at the start \
-         and {} at the end of the run, other sessions working beside it. Times are **CPU times** \
+        "**Measured on** {} cores, one-minute load average {} at the start and {} at the end \
+         of the run (load from other work disturbs the times). Times are **CPU times** \
          of the depositing thread (`CLOCK_THREAD_CPUTIME_ID`), which load disturbs far less than \
          wall time (wall times are in report.json); each point is one run. The deposition is \
          timed alone (draws included, no file written); the process runs below time whole \
