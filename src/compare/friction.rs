@@ -26,12 +26,11 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::ensemble::record_of;
+use super::ensemble::{make_packing_with, record_of};
 use super::progress::Progress;
 use super::scenario::{Scenario, SeedRange, SolverSetting, MAX_LIST};
 use super::stats::{quantile, sorted, Summary};
-use crate::deposition::{deposit_with, StrategyKind, Trial};
-use crate::draws::DrawSource;
+use crate::deposition::{StrategyKind, Trial};
 use crate::error::{num, Error, Result};
 use crate::packing::Packing;
 use crate::rng::Seed;
@@ -209,6 +208,16 @@ impl FrictionStudy {
             .find(|r| r.strategy == strategy && r.friction == friction)
     }
 
+    /// The farthest any disk of a fixed pile moved after it first came to rest, mm: 0 when
+    /// assumption 1 holds, as it should on every fixed pile.
+    pub fn fixed_piles_moved(&self) -> Mm {
+        self.rows
+            .iter()
+            .filter(|r| r.strategy != StrategyKind::RapierDynamic)
+            .map(|r| r.displacement_max)
+            .fold(0.0, f64::max)
+    }
+
     /// The row `strategy` is compared with at `mu`: rapier-fixed's at μ, the others' only row.
     pub fn fixed_row(&self, strategy: StrategyKind, mu: f64) -> Option<&FrictionRow> {
         let at = (strategy == StrategyKind::RapierFixed).then_some(mu);
@@ -270,27 +279,22 @@ pub fn run_friction(scenario: &Scenario, progress: &Progress) -> Result<Friction
         .map(|&(strategy, friction, seed)| {
             let mut params = params;
             params.rigid_body.friction = friction.unwrap_or(0.0);
-            let draws = DrawSource::new(
-                grading.clone(),
-                scenario.rng,
-                Seed::Pcg(seed),
-                box_spec.width,
-            )?;
             // Where each kept disk first came to rest: what `settle` answered, before later
             // disks moved it (the driver's record of each trial).
             let mut first = Vec::new();
-            let packing = deposit_with(
+            let packing = make_packing_with(
                 &mut strategy.build(&params)?,
+                &grading,
+                scenario.rng,
+                Seed::Pcg(seed),
                 box_spec,
-                draws,
                 &stop_rule,
                 &mut |t: &Trial| {
                     if t.kept {
                         first.push((t.rest.x, t.rest.y));
                     }
                 },
-            )?
-            .packing;
+            )?;
             let mu_star = match least_friction_of(&packing) {
                 Err(Some(e)) => return Err(e),
                 other => other.map_err(|_| ()),

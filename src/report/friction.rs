@@ -313,12 +313,7 @@ fn statements(study: &FrictionStudy) -> Vec<String> {
             against.join("; and ")
         ));
     }
-    let fixed_moved = study
-        .rows
-        .iter()
-        .filter(|r| r.strategy != MOVING)
-        .map(|r| r.displacement_max)
-        .fold(0.0, f64::max);
+    let fixed_moved = study.fixed_piles_moved();
     let moved: Vec<String> = study
         .frictions
         .iter()
@@ -575,12 +570,7 @@ fn draw(svg: &mut String, study: &FrictionStudy) -> Result<(), Box<dyn std::erro
             chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))?;
         }
     }
-    let fixed_moved = study
-        .rows
-        .iter()
-        .filter(|r| r.strategy != MOVING)
-        .map(|r| r.displacement_max)
-        .fold(0.0, f64::max);
+    let fixed_moved = study.fixed_piles_moved();
     let note = if fixed_moved == 0.0 {
         "fixed piles (envelope, rapier-fixed, rolling): 0 mm, not drawn on the log axis".to_string()
     } else {
