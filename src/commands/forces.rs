@@ -15,6 +15,7 @@ pub fn run(args: ForcesArgs) -> anyhow::Result<ExitCode> {
         least_friction: args.least_friction,
         density: args.density,
         tolerance: args.tolerance,
+        ..ForceParams::default()
     };
     params.validate()?;
     let output = Output::from_option(args.output);

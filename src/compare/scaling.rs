@@ -65,9 +65,43 @@ pub struct SeriesSettings {
     /// Disk counts N, ascending.
     pub counts: Vec<usize>,
     /// Also run the largest N as a `grainpack pack` process, for its peak memory, and then
-    /// `analyze --json` and `check` on the file it writes (default false).
+    /// `analyze --json` and `check` on the file it writes, or a statics series' `forces`
+    /// command (default false).
     #[serde(default)]
     pub process: bool,
+    /// What is timed on each packing (default `deposition`).
+    #[serde(default)]
+    pub kind: SeriesKind,
+}
+
+/// What a series times on the packings its strategy forms.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SeriesKind {
+    /// The deposition itself.
+    #[default]
+    Deposition,
+    /// The whole-pile statics without friction ([`crate::statics::forces`] at μ = 0: contact
+    /// detection and the deposition-order split) on the finished packing, formed untimed.
+    Forces,
+    /// μ*, the least friction at which the finished pile stands (`forces --least-friction`,
+    /// contact detection included).
+    LeastFriction,
+}
+
+impl SeriesKind {
+    /// The statics a series of this kind times, or `None` for the deposition.
+    fn force_params(self) -> Option<crate::statics::ForceParams> {
+        let least_friction = match self {
+            SeriesKind::Deposition => return None,
+            SeriesKind::Forces => false,
+            SeriesKind::LeastFriction => true,
+        };
+        Some(crate::statics::ForceParams {
+            least_friction,
+            ..Default::default()
+        })
+    }
 }
 
 /// The `[scaling]` table.
@@ -211,7 +245,8 @@ pub struct ScalingPoint {
     /// The N asked for, and the disks deposited (fewer only if the box filled).
     pub requested: usize,
     pub particles: usize,
-    /// CPU time of the deposition, s (draws included, no output written).
+    /// CPU time of the deposition, s (draws included, no output written); of the statics for a
+    /// statics series ([`SeriesKind`]).
     pub cpu_seconds: f64,
     pub wall_seconds: f64,
     /// CPU time per disk, µs: over the whole run, its first tenth of trials and its last.
@@ -223,6 +258,9 @@ pub struct ScalingPoint {
     pub max_overlap: f64,
     /// Height of the packing's highest top, mm.
     pub pile_height: Mm,
+    /// A statics series' verdict on the packing (what the timed solve found).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub statics: Option<String>,
 }
 
 impl ScalingPoint {
@@ -255,7 +293,7 @@ impl SeriesResult {
 pub struct ProcessRun {
     /// The series it belongs to.
     pub series: String,
-    /// `pack`, `analyze --json` or `check`.
+    /// `pack`, `analyze --json`, `check`, `forces` or `forces --least-friction`.
     pub command: String,
     /// The command line, as a user would type it (file names shortened).
     pub command_line: String,
@@ -298,7 +336,12 @@ pub fn run_scaling(
     // child starts as a copy of it, or on its memory, before it executes grainpack).
     let mut processes = Vec::new();
     for s in scenario.scaling.series.iter().filter(|s| s.process) {
-        progress.start(&format!("{} (process)", s.label), 3);
+        let commands = if s.kind == SeriesKind::Deposition {
+            3
+        } else {
+            2
+        };
+        progress.start(&format!("{} (process)", s.label), commands);
         processes.extend(process_runs(scenario, s, run_command, progress)?);
         progress.finish();
     }
@@ -372,7 +415,7 @@ fn measure(
     };
     let last_count = trials.saturating_sub(marks[1]).max(1);
     let particles = packing.particles.len();
-    Ok(ScalingPoint {
+    let mut point = ScalingPoint {
         requested: n,
         particles,
         cpu_seconds: cpu_end - cpu,
@@ -387,7 +430,21 @@ fn measure(
             .iter()
             .map(|p| p.y + p.r)
             .fold(0.0, f64::max),
-    })
+        statics: None,
+    };
+    if let Some(params) = series.kind.force_params() {
+        // A statics series times one pass over the finished pile: no tenths to tell apart, so
+        // both carry the pass's mean.
+        let (wall, cpu) = (Instant::now(), thread_cpu_seconds());
+        let forces = crate::statics::forces(&packing, &params)?;
+        point.cpu_seconds = thread_cpu_seconds() - cpu;
+        point.wall_seconds = wall.elapsed().as_secs_f64();
+        point.per_disk_us = point.cpu_seconds * 1e6 / particles.max(1) as f64;
+        point.first_tenth_us = point.per_disk_us;
+        point.last_tenth_us = point.per_disk_us;
+        point.statics = Some(forces.summary.verdict);
+    }
+    Ok(point)
 }
 
 /// `pack` of the series' largest N as a process, then `analyze --json` and `check` on its
@@ -443,11 +500,22 @@ fn process_runs(
         "-o",
         &file_arg,
     ]);
-    let commands: [(&str, Vec<&str>); 3] = [
-        ("pack", pack),
-        ("analyze --json", vec!["analyze", "--json", &file_arg]),
-        ("check", vec!["check", &file_arg]),
-    ];
+    // A statics series times its own command on the file instead of analyze and check.
+    let commands: Vec<(&str, Vec<&str>)> = match series.kind {
+        SeriesKind::Deposition => vec![
+            ("pack", pack),
+            ("analyze --json", vec!["analyze", "--json", &file_arg]),
+            ("check", vec!["check", &file_arg]),
+        ],
+        SeriesKind::Forces => vec![("pack", pack), ("forces", vec!["forces", &file_arg])],
+        SeriesKind::LeastFriction => vec![
+            ("pack", pack),
+            (
+                "forces --least-friction",
+                vec!["forces", "--least-friction", &file_arg],
+            ),
+        ],
+    };
     let mut runs = Vec::new();
     for (command, args) in commands {
         let run = match run_command(&args) {
@@ -536,9 +604,9 @@ const NARROW: Mm = 300.0;
 
 impl ScalingReport {
     fn series_of(&self, strategy: StrategyKind) -> impl Iterator<Item = &SeriesResult> {
-        self.series
-            .iter()
-            .filter(move |s| s.settings.strategy == strategy)
+        self.series.iter().filter(move |s| {
+            s.settings.strategy == strategy && s.settings.kind == SeriesKind::Deposition
+        })
     }
 
     fn process(&self, series: &str, command: &str) -> Option<&ProcessRun> {
@@ -655,11 +723,9 @@ impl ScalingReport {
             });
         }
         // Flat cost in N for every fixed-pile series, at its largest N.
-        for s in self
-            .series
-            .iter()
-            .filter(|s| flat_cost_expected(s.settings.strategy))
-        {
+        for s in self.series.iter().filter(|s| {
+            flat_cost_expected(s.settings.strategy) && s.settings.kind == SeriesKind::Deposition
+        }) {
             if let Some(p) = s.largest() {
                 rows.push(TargetCheck {
                     what: format!(

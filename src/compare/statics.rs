@@ -31,7 +31,7 @@ use super::stats::Summary;
 use super::ComparisonReport;
 use crate::deposition::{PileMode, StrategyKind};
 use crate::error::{num, Error, Result};
-use crate::packing::ContactTarget;
+use crate::packing::{ContactTarget, Packing};
 use crate::statics::{forces, ForceParams, Forces, MAX_LEAST_FRICTION};
 use crate::validate::{check_physics, PhysicsCheckParams, MAX_TIME_LIMIT};
 
@@ -138,8 +138,24 @@ pub struct StaticsRecord {
     pub tension: usize,
     /// μ*, when the pile stands at some μ up to the search's limit.
     pub least_friction: Option<f64>,
+    /// Why there is no μ*, or `found`.
+    pub standing: Standing,
     /// The verdict of the least-friction search (why there is no μ*).
     pub verdict: String,
+}
+
+/// What the least-friction search found for one packing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Standing {
+    /// μ*.
+    Found,
+    /// Cannot stand at any friction (a lid, a disk on one off-centre contact, a mechanism).
+    Never,
+    /// Stands with unlimited friction but not at the search's cap: μ* > [`MAX_LEAST_FRICTION`].
+    AboveCap,
+    /// The solver stopped undecided (a pile on the very edge of admissibility).
+    Undecided,
 }
 
 /// Why the moving pile and the prediction differ.
@@ -214,8 +230,12 @@ pub struct StaticsRow {
     pub packings: usize,
     /// Over the packings that stand at some μ.
     pub least_friction: Option<Summary>,
-    /// Packings with no μ* (a lid, a disk on one off-centre contact, beyond the search).
+    /// Packings that cannot stand at any μ (a lid, a disk on one off-centre contact).
     pub never: usize,
+    /// Packings that stand only above the search's cap (μ* > [`MAX_LEAST_FRICTION`]) and whose
+    /// search stopped undecided: no μ* either.
+    pub above_cap: usize,
+    pub undecided: usize,
     pub tension: Summary,
 }
 
@@ -273,22 +293,13 @@ pub fn run_statics(
         .map(|&i| -> Result<Done> {
             let (r, packing) = (&ensemble.records[i], &ensemble.packings[i]);
             let split = forces(packing, &ForceParams::default())?;
-            // A pile exactly on the edge of admissibility (a frictionless moving pile) can leave
-            // the solver undecided: that packing has no μ*, and its verdict says why.
-            let (least, verdict) = match forces(
+            let (least, verdict) = least_friction_verdict(
                 packing,
                 &ForceParams {
                     least_friction: true,
                     ..ForceParams::default()
                 },
-            ) {
-                Ok(least) => {
-                    let verdict = least.summary.verdict.clone();
-                    (Some(least), verdict)
-                }
-                Err(Error::Statics(why)) => (None, format!("undecided: {why}")),
-                Err(e) => return Err(e),
-            };
+            )?;
             let mu = least
                 .as_ref()
                 .and_then(|l| l.summary.least_friction.as_ref())
@@ -348,6 +359,12 @@ pub fn run_statics(
                     particles: r.particles,
                     tension: split.summary.tension.len(),
                     least_friction: mu,
+                    standing: match &least {
+                        None => Standing::Undecided,
+                        Some(_) if mu.is_some() => Standing::Found,
+                        Some(l) if l.summary.least_friction_above.is_some() => Standing::AboveCap,
+                        Some(_) => Standing::Never,
+                    },
                     verdict,
                 },
                 ratios,
@@ -381,12 +398,15 @@ pub fn run_statics(
                 continue;
             };
             let mus: Vec<f64> = of.iter().filter_map(|r| r.least_friction).collect();
+            let count = |s: Standing| of.iter().filter(|r| r.standing == s).count();
             rows.push(StaticsRow {
                 grading: g.clone(),
                 strategy,
                 packings: of.len(),
                 least_friction: Summary::of(&mus),
-                never: of.len() - mus.len(),
+                never: count(Standing::Never),
+                above_cap: count(Standing::AboveCap),
+                undecided: count(Standing::Undecided),
                 tension,
             });
         }
@@ -401,6 +421,24 @@ pub fn run_statics(
         near: settings.near,
         distribution: distribution(&ratios, admissible),
     })
+}
+
+/// The least-friction forces of `packing` under `params` and their verdict. A pile exactly on
+/// the edge of admissibility (a frictionless moving pile) can leave the solver undecided: then
+/// no forces and no μ*, and the verdict `undecided: …` says why, so that one such packing does
+/// not end the run.
+pub fn least_friction_verdict(
+    packing: &Packing,
+    params: &ForceParams,
+) -> Result<(Option<Forces>, String)> {
+    match forces(packing, params) {
+        Ok(least) => {
+            let verdict = least.summary.verdict.clone();
+            Ok((Some(least), verdict))
+        }
+        Err(Error::Statics(why)) => Ok((None, format!("undecided: {why}"))),
+        Err(e) => Err(e),
+    }
 }
 
 /// P(f / ⟨f⟩) in bins of [`BIN`], and the fitted exponential tail.

@@ -1,14 +1,17 @@
 //! The force-chain picture (`render --forces`): the packing with a line per contact from centre
 //! to centre (to the touching point for the floor and walls), its width proportional to the
-//! normal force; pulls in red, contacts at the friction limit at μ* in orange; a legend with the
-//! force scale beside it.
+//! normal force; pulls in red, contacts at the friction limit at μ* in orange; a legend beside it
+//! with the force scale, the marks drawn, the model, the disk shading and the H line.
 
 use std::fmt::Write;
 
-use super::packing_svg::{packing_panel, packing_panel_frame, panels_svg, Panel, RenderOptions};
+use super::key::diameters_present;
+use super::packing_svg::{
+    legend_panel, packing_panel, packing_panel_frame, panels_svg, LegendItem, Panel, RenderOptions,
+};
 use crate::error::fixed;
 use crate::packing::{ContactTarget, Packing};
-use crate::statics::Forces;
+use crate::statics::{Forces, Model};
 
 /// The widest force line, px: the largest |normal force| of the picture.
 const MAX_LINE_PX: f64 = 8.0;
@@ -68,12 +71,22 @@ pub fn forces_svg(packing: &Packing, forces: &Forces, options: &RenderOptions) -
             fixed(c.normal_force, 3)
         );
     }
-    let legend = legend(forces, largest, panel.height);
+    let legend = legend(packing, forces, largest, &options, panel.height);
     panels_svg(&[panel, legend], 2)
 }
 
-/// The force scale (three widths), the colours and the verdict's model.
-fn legend(forces: &Forces, largest: f64, height: f64) -> Panel {
+/// Width of the legend panel, px.
+const LEGEND_PX: f64 = 260.0;
+
+/// The force scale (three widths), the colours of the marks drawn, the model, and the key of the
+/// packing's own marks (disk shading, the H line): only what the picture draws.
+fn legend(
+    packing: &Packing,
+    forces: &Forces,
+    largest: f64,
+    options: &RenderOptions,
+    height: f64,
+) -> Panel {
     let mut svg = String::new();
     let (x0, mut y) = (16.0, 30.0);
     let text = |svg: &mut String, x: f64, y: f64, t: &str| {
@@ -86,7 +99,7 @@ fn legend(forces: &Forces, largest: f64, height: f64) -> Panel {
     text(&mut svg, x0, y, "normal force, N/m");
     y += 22.0;
     if largest == 0.0 {
-        // A verdict reached without a solve (no support, a lid on one contact): no scale to show.
+        // No force set (no support, a lid, inadmissible at every μ tried): no lines drawn.
         text(&mut svg, x0, y, "none: no force set");
         y += 22.0;
     }
@@ -100,10 +113,24 @@ fn legend(forces: &Forces, largest: f64, height: f64) -> Panel {
         text(&mut svg, x0 + 50.0, y, &fixed(largest * share, 2));
         y += 22.0;
     }
-    for (colour, label) in [
-        (PULL, "pull (frictionless split)"),
-        (LIMIT, "at the friction limit (μ*)"),
+    let drawn = |c: &&crate::statics::ContactForce| c.normal_force != 0.0 || c.at_limit;
+    let pulls = forces
+        .contacts
+        .iter()
+        .filter(drawn)
+        .any(|c| c.normal_force < 0.0);
+    let limits = forces
+        .contacts
+        .iter()
+        .filter(drawn)
+        .any(|c| c.normal_force >= 0.0 && c.at_limit);
+    for (colour, label, shown) in [
+        (PULL, "pull (frictionless split)", pulls),
+        (LIMIT, "at the friction limit (μ*)", limits),
     ] {
+        if !shown {
+            continue;
+        }
         let _ = writeln!(
             svg,
             r#"<line x1="{x0:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="{colour}" stroke-width="4"/>"#,
@@ -113,20 +140,43 @@ fn legend(forces: &Forces, largest: f64, height: f64) -> Panel {
         y += 22.0;
     }
     let s = &forces.summary;
-    let model = match s.friction {
-        Some(mu) if mu > 0.0 => format!("μ = {mu:.3}"),
-        _ => "frictionless".to_string(),
+    let model = match (s.model, &s.least_friction) {
+        (Model::FrictionlessSplit, _) => "frictionless split".to_string(),
+        (Model::Coulomb, _) => format!("μ = {}", crate::error::num(s.friction.unwrap_or(0.0))),
+        (Model::LeastFriction, Some(l)) => format!("at μ* = {:.3}", l.mu),
+        (Model::LeastFriction, None) => "μ* searched: none found".to_string(),
     };
     text(&mut svg, x0, y + 6.0, &model);
-    text(
-        &mut svg,
-        x0,
-        y + 26.0,
-        if s.feasible { "stands" } else { "cannot stand" },
+    let verdict = match (s.feasible, s.model) {
+        (true, _) => "stands",
+        (false, Model::LeastFriction) => "cannot stand at any μ tried",
+        (false, _) => "cannot stand",
+    };
+    text(&mut svg, x0, y + 26.0, verdict);
+    y += 44.0;
+    // The packing's marks, keyed as the report's packing figures key them.
+    let range = options
+        .size_range
+        .unwrap_or_else(|| super::packing_svg::radius_range(packing));
+    let key = legend_panel(
+        &[
+            LegendItem::Sizes(diameters_present(&[packing]).0, range),
+            LegendItem::Line("#c03", "6 4", "H, the box height".into()),
+        ],
+        LEGEND_PX,
+        options.scale,
     );
+    let _ = writeln!(
+        svg,
+        r#"<g transform="translate(0,{y:.1})">{}</g>"#,
+        key.body
+    );
+    let height = height.max(y + key.height);
     Panel {
-        body: format!(r#"<rect width="230" height="{height:.1}" fill="white"/>"#) + "\n" + &svg,
-        width: 230.0,
+        body: format!(r#"<rect width="{LEGEND_PX}" height="{height:.1}" fill="white"/>"#)
+            + "\n"
+            + &svg,
+        width: LEGEND_PX,
         height,
     }
 }

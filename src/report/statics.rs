@@ -15,9 +15,15 @@ use plotters::prelude::*;
 
 use super::figures::strategy_colour;
 use super::{draw_legend, SVG_INFALLIBLE, TEXT_SIZE};
-use crate::compare::statics::ForceDistribution;
+use crate::compare::statics::{ForceDistribution, Standing};
 use crate::compare::ComparisonReport;
 use crate::deposition::StrategyKind;
+use crate::statics::MAX_LEAST_FRICTION;
+
+/// The fewest packings whose μ* gets a 95 % CI in the table: below it the t quantile (12.7 at
+/// n = 2, 4.3 at n = 3) makes the interval wider than the spread of μ itself, and the range
+/// (shown beside it) says more.
+pub const MIN_CI_PACKINGS: usize = 4;
 
 /// The P(f / ⟨f⟩) figure's file.
 pub const FORCE_DISTRIBUTION_FIGURE: &str = "force_distribution.svg";
@@ -67,7 +73,7 @@ pub fn section_statics(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(md, "## 7. Would the pile stand? Whole-pile statics\n");
     let _ = writeln!(
         md,
-        "Every check above frees one disk at a time with the others held. Here the pile is balanced as a whole (`grainpack forces`): μ* is the least Coulomb friction, the same between disks and with the floor and walls, at which a set of contact forces balances every disk (both forces and the torque, normal forces ≥ 0, |tangential| ≤ μ · normal), found by bisection to 1e-3 on a linear program (clarabel). Seeds {}–{} of every grading and strategy. \"Pull\" counts the disks at which the frictionless split in deposition order needs a pulling or sideways support force. Lid and unstable are the ensemble's counts over the same strategy's packings (all seeds).\n",
+        "Every check above frees one disk at a time with the others held. Here the pile is balanced as a whole (`grainpack forces`): μ* is the least Coulomb friction, the same between disks and with the floor and walls, at which a set of contact forces balances every disk (both forces and the torque, normal forces ≥ 0, |tangential| ≤ μ · normal), found to 1e-3 on linear programs (clarabel). Seeds {}–{} of every grading and strategy; mean, range and, from {MIN_CI_PACKINGS} packings with a μ* on, the 95 % CI over the packings that stand at some μ (\"no μ*\": those that cannot stand at any μ). \"Pull\" counts the disks at which the frictionless split in deposition order needs a pulling or sideways support force. Lid and unstable are the ensemble's counts over the same strategy's packings (all seeds).\n",
         s.seeds[0], s.seeds[1]
     );
     let _ = writeln!(
@@ -85,7 +91,10 @@ pub fn section_statics(md: &mut String, report: &ComparisonReport) {
             Some(m) => (
                 format!("{:.3}", m.mean),
                 format!("{:.3}–{:.3}", m.min, m.max),
-                m.ci95.map_or("–".into(), |c| format!("± {c:.3}")),
+                match m.ci95 {
+                    Some(c) if m.n >= MIN_CI_PACKINGS => format!("± {c:.3}"),
+                    _ => format!("– (n = {})", m.n),
+                },
             ),
             None => ("–".into(), "–".into(), "–".into()),
         };
@@ -101,20 +110,41 @@ pub fn section_statics(md: &mut String, report: &ComparisonReport) {
             count(ens.and_then(|e| e.unstable)),
         );
     }
-    let never: Vec<&str> = {
-        let mut v: Vec<&str> = s
-            .records
+    let example = |standing: Standing| {
+        s.records
             .iter()
-            .filter(|r| r.least_friction.is_none())
+            .find(|r| r.standing == standing)
             .map(|r| r.verdict.as_str())
-            .collect();
-        v.truncate(1);
-        v
     };
-    if let Some(example) = never.first() {
+    if let Some(example) = example(Standing::Never) {
         let _ = writeln!(
             md,
             "\n\"No μ*\": the pile cannot stand at any friction, e.g. \"{example}\".\n"
+        );
+    }
+    let above: Vec<String> = s
+        .records
+        .iter()
+        .filter(|r| matches!(r.standing, Standing::AboveCap | Standing::Undecided))
+        .map(|r| {
+            let what = match r.standing {
+                Standing::AboveCap => format!("μ* > {}", crate::error::num(MAX_LEAST_FRICTION)),
+                _ => r.verdict.clone(),
+            };
+            format!(
+                "{} seed {} {}: {what}",
+                r.grading,
+                r.seed,
+                r.strategy.label()
+            )
+        })
+        .collect();
+    if !above.is_empty() {
+        let _ = writeln!(
+            md,
+            "\nWithout μ* and not in the table's columns (the search's cap is μ = {}): {}.\n",
+            crate::error::num(MAX_LEAST_FRICTION),
+            above.join("; ")
         );
     }
 

@@ -79,6 +79,14 @@ pub const SOLVER_TIME_LIMIT: f64 = 120.0;
 /// friction cone and still count as admissible.
 pub const RESIDUAL_TOLERANCE: f64 = 1e-6;
 
+/// The error of a solve stopped by [`SOLVER_TIME_LIMIT`].
+fn past_time_limit(contacts: usize) -> Error {
+    Error::Statics(format!(
+        "the friction solver did not decide within its time limit of {} s ({contacts} contacts)",
+        num(SOLVER_TIME_LIMIT)
+    ))
+}
+
 /// Refuses a problem larger than [`MAX_LP_CONTACTS`], naming the limit.
 pub(crate) fn check_size(network: &Network) -> Result<()> {
     if network.contacts.len() > MAX_LP_CONTACTS {
@@ -93,76 +101,137 @@ pub(crate) fn check_size(network: &Network) -> Result<()> {
     Ok(())
 }
 
-/// Solves the admissibility problem of `network` under `bound`.
-pub(crate) fn solve(network: &Network, bound: Bound) -> Result<Outcome> {
+/// The balance of every disk as sparse rows A x = b: variables n_k for every contact, then t_k
+/// for the contacts with a tangential force; rows fx, fy of each disk, then the torque of those
+/// with a tangential force. Forces are in units of the mean weight, which keeps them near 1.
+struct Balance {
+    t_index: Vec<usize>,
+    torque_row: Vec<usize>,
+    /// Variables and equality rows.
+    vars: usize,
+    rows: usize,
+    triplets: (Vec<usize>, Vec<usize>, Vec<f64>),
+    rhs: Vec<f64>,
+    scale: f64,
+}
+
+impl Balance {
+    fn new(network: &Network, tangential: impl Fn(&crate::packing::Contact) -> bool) -> Balance {
+        let nc = network.contacts.len();
+        let nd = network.len();
+        let scale = network.mean_weight();
+        let mut t_index = vec![usize::MAX; nc];
+        let mut nv = nc;
+        for (k, c) in network.contacts.iter().enumerate() {
+            if tangential(c) {
+                t_index[k] = nv;
+                nv += 1;
+            }
+        }
+        let mut has_torque = vec![false; nd];
+        for (k, c) in network.contacts.iter().enumerate() {
+            if t_index[k] != usize::MAX {
+                has_torque[c.a] = true;
+                if let ContactTarget::Particle(b) = c.b {
+                    has_torque[b] = true;
+                }
+            }
+        }
+        let mut torque_row = vec![usize::MAX; nd];
+        let mut rows = 2 * nd;
+        for i in 0..nd {
+            if has_torque[i] {
+                torque_row[i] = rows;
+                rows += 1;
+            }
+        }
+        let mut balance = Balance {
+            t_index,
+            torque_row,
+            vars: nv,
+            rows,
+            triplets: (Vec::new(), Vec::new(), Vec::new()),
+            rhs: vec![0.0; rows],
+            scale,
+        };
+        for (k, c) in network.contacts.iter().enumerate() {
+            let [nx, ny] = c.normal;
+            let tau = [-ny, nx];
+            let t = balance.t_index[k];
+            // On a: −n ν + t τ; on b: +n ν − t τ. Torque / r: +t on both (the rows are written
+            // as A x = b with the weight on the right, so the entries are the forces themselves).
+            balance.push(2 * c.a, k, -nx);
+            balance.push(2 * c.a + 1, k, -ny);
+            if t != usize::MAX {
+                balance.push(2 * c.a, t, tau[0]);
+                balance.push(2 * c.a + 1, t, tau[1]);
+                balance.push(balance.torque_row[c.a], t, 1.0);
+            }
+            if let ContactTarget::Particle(b) = c.b {
+                balance.push(2 * b, k, nx);
+                balance.push(2 * b + 1, k, ny);
+                if t != usize::MAX {
+                    balance.push(2 * b, t, -tau[0]);
+                    balance.push(2 * b + 1, t, -tau[1]);
+                    balance.push(balance.torque_row[b], t, 1.0);
+                }
+            }
+        }
+        for (i, w) in network.weights.iter().enumerate() {
+            balance.rhs[2 * i + 1] = w / scale;
+        }
+        balance
+    }
+
+    fn push(&mut self, row: usize, column: usize, value: f64) {
+        self.triplets.0.push(row);
+        self.triplets.1.push(column);
+        self.triplets.2.push(value);
+    }
+
+    /// Solves with the inequality rows pushed after the equalities (`m` rows in all, A x + s =
+    /// b with s ≥ 0) and objective ½ xᵀ P x + qᵀ x.
+    fn solve(
+        self,
+        m: usize,
+        p: CscMatrix<f64>,
+        q: &[f64],
+        max_iterations: u32,
+    ) -> Result<clarabel::solver::DefaultSolution<f64>> {
+        let (ri, ci, vals) = self.triplets;
+        let mut rhs = self.rhs;
+        rhs.resize(m, 0.0);
+        let a = CscMatrix::new_from_triplets(m, p.n, ri, ci, vals);
+        let cones = [ZeroConeT(self.rows), NonnegativeConeT(m - self.rows)];
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .max_iter(max_iterations)
+            .time_limit(SOLVER_TIME_LIMIT)
+            .build()
+            .expect("the settings are valid");
+        let mut solver = DefaultSolver::new(&p, q, &a, &rhs, &cones, settings).map_err(|e| {
+            Error::Statics(format!(
+                "the friction problem was refused by the solver: {e}"
+            ))
+        })?;
+        solver.solve();
+        Ok(solver.solution)
+    }
+}
+
+/// Solves the admissibility problem of `network` under `bound`, in at most `max_iterations`
+/// interior-point iterations.
+pub(crate) fn solve(network: &Network, bound: Bound, max_iterations: u32) -> Result<Outcome> {
     check_size(network)?;
     let nc = network.contacts.len();
     let nd = network.len();
-    // Forces in units of the mean weight keep the problem near 1.
-    let scale = network.mean_weight();
-    // Variables: n_c for every contact, then t_c for the contacts with friction.
-    let mut t_index = vec![usize::MAX; nc];
-    let mut nv = nc;
-    for (k, c) in network.contacts.iter().enumerate() {
-        if bound.mu(c).is_none_or(|mu| mu > 0.0) {
-            t_index[k] = nv;
-            nv += 1;
-        }
-    }
-    // Equality rows: fx, fy of each disk, then the torque of those with a tangential force.
-    let mut has_torque = vec![false; nd];
-    for (k, c) in network.contacts.iter().enumerate() {
-        if t_index[k] != usize::MAX {
-            has_torque[c.a] = true;
-            if let ContactTarget::Particle(b) = c.b {
-                has_torque[b] = true;
-            }
-        }
-    }
-    let mut torque_row = vec![usize::MAX; nd];
-    let mut rows = 2 * nd;
-    for i in 0..nd {
-        if has_torque[i] {
-            torque_row[i] = rows;
-            rows += 1;
-        }
-    }
-    let m_eq = rows;
-    let (mut ri, mut ci, mut vals) = (Vec::new(), Vec::new(), Vec::new());
-    let mut push = |r: usize, c: usize, v: f64| {
-        ri.push(r);
-        ci.push(c);
-        vals.push(v);
-    };
-    for (k, c) in network.contacts.iter().enumerate() {
-        let [nx, ny] = c.normal;
-        let tau = [-ny, nx];
-        let t = t_index[k];
-        // On a: −n ν + t τ; on b: +n ν − t τ. Torque / r: +t on both (the rows are written as
-        // A x = b with the weight on the right, so the entries are the forces themselves).
-        push(2 * c.a, k, -nx);
-        push(2 * c.a + 1, k, -ny);
-        if t != usize::MAX {
-            push(2 * c.a, t, tau[0]);
-            push(2 * c.a + 1, t, tau[1]);
-            push(torque_row[c.a], t, 1.0);
-        }
-        if let ContactTarget::Particle(b) = c.b {
-            push(2 * b, k, nx);
-            push(2 * b + 1, k, ny);
-            if t != usize::MAX {
-                push(2 * b, t, -tau[0]);
-                push(2 * b + 1, t, -tau[1]);
-                push(torque_row[b], t, 1.0);
-            }
-        }
-    }
-    let mut rhs = vec![0.0; m_eq];
-    for (i, w) in network.weights.iter().enumerate() {
-        rhs[2 * i + 1] = w / scale;
-    }
+    let mut balance = Balance::new(network, |c| bound.mu(c).is_none_or(|mu| mu > 0.0));
+    let (m_eq, nv, scale) = (balance.rows, balance.vars, balance.scale);
+    let t_index = balance.t_index.clone();
+    let torque_row = balance.torque_row.clone();
     // Inequalities (A x + s = 0, s ≥ 0): −n ≥ … for frictionless contacts, the two cone
     // half-planes for Coulomb ones, n ≥ 0 alone for unlimited ones.
+    let mut push = |r: usize, c: usize, v: f64| balance.push(r, c, v);
     let mut row = m_eq;
     for (k, c) in network.contacts.iter().enumerate() {
         let t = t_index[k];
@@ -181,24 +250,7 @@ pub(crate) fn solve(network: &Network, bound: Bound) -> Result<Outcome> {
         }
     }
     let m = row;
-    rhs.resize(m, 0.0);
-    let a = CscMatrix::new_from_triplets(m, nv, ri, ci, vals);
-    let p = CscMatrix::identity(nv);
-    let q = vec![0.0; nv];
-    let cones = [ZeroConeT(m_eq), NonnegativeConeT(m - m_eq)];
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(MAX_SOLVER_ITERATIONS)
-        .time_limit(SOLVER_TIME_LIMIT)
-        .build()
-        .expect("the settings are valid");
-    let mut solver = DefaultSolver::new(&p, &q, &a, &rhs, &cones, settings).map_err(|e| {
-        Error::Statics(format!(
-            "the friction problem was refused by the solver: {e}"
-        ))
-    })?;
-    solver.solve();
-    let solution = &solver.solution;
+    let solution = &balance.solve(m, CscMatrix::identity(nv), &vec![0.0; nv], max_iterations)?;
     match solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {
             let normal: Vec<f64> = solution.x[..nc].iter().map(|n| n * scale).collect();
@@ -220,14 +272,79 @@ pub(crate) fn solve(network: &Network, bound: Bound) -> Result<Outcome> {
                 mechanism: mechanism(&solution.z[..m_eq], nd, &torque_row),
             })
         }
-        SolverStatus::MaxTime => Err(Error::Statics(format!(
-            "the friction solver did not decide within its time limit of {} s ({} contacts)",
-            num(SOLVER_TIME_LIMIT),
-            nc
-        ))),
+        SolverStatus::MaxTime => Err(past_time_limit(nc)),
         status => Ok(Outcome::Undecided(format!(
-            "the friction solver stopped undecided ({status:?}, at most {MAX_SOLVER_ITERATIONS} iterations, {nc} contacts): μ is on the edge of admissibility; --least-friction brackets μ*"
+            "the friction solver stopped undecided ({status:?}, at most {max_iterations} iterations, {nc} contacts): μ is on the edge of admissibility; --least-friction brackets μ*"
         ))),
+    }
+}
+
+/// How far the best balanced force set misses the friction cones at one μ (see [`excess`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Excess {
+    /// θ(μ) = min over balanced force sets with n ≥ 0 of max_k (|t_k| − μ_k n_k), in units of
+    /// the mean weight and floored at −1: admissible at μ iff θ ≤ 0.
+    pub theta: f64,
+    /// −dθ/dμ = Σ_k z_k n_k over the cone rows of the contacts whose μ is searched (z their
+    /// duals, n the normal forces, mean weights): θ / slope is the Newton step to θ = 0.
+    pub slope: f64,
+}
+
+/// θ(μ) of `network` with μ between disks and `wall` (`None`: μ too) with the floor and walls:
+/// one linear program (minimise θ subject to the balance, n ≥ 0 and |t_k| − μ_k n_k ≤ θ), always
+/// feasible. `None` when the solver stopped undecided.
+pub(crate) fn excess(
+    network: &Network,
+    mu: f64,
+    wall: Option<f64>,
+    max_iterations: u32,
+) -> Result<Option<Excess>> {
+    check_size(network)?;
+    let nc = network.contacts.len();
+    let mut balance = Balance::new(network, |_| true);
+    let (m_eq, theta) = (balance.rows, balance.vars);
+    let nv = theta + 1;
+    let searched =
+        |c: &crate::packing::Contact| wall.is_none() || matches!(c.b, ContactTarget::Particle(_));
+    let mut row = m_eq;
+    for (k, c) in network.contacts.iter().enumerate() {
+        let t = balance.t_index[k];
+        let mu_k = if searched(c) { mu } else { wall.unwrap_or(mu) };
+        balance.push(row, k, -1.0);
+        for (r, sign) in [(row + 1, 1.0), (row + 2, -1.0)] {
+            balance.push(r, k, -mu_k);
+            balance.push(r, t, sign);
+            balance.push(r, theta, -1.0);
+        }
+        row += 3;
+    }
+    // θ ≥ −1: a self-stressed pile (a disk wedged in a corner) could lower it without end.
+    balance.push(row, theta, -1.0);
+    let m = row + 1;
+    let mut q = vec![0.0; nv];
+    q[theta] = 1.0;
+    balance.rhs.resize(m, 0.0);
+    balance.rhs[m - 1] = 1.0;
+    let solution = balance.solve(m, CscMatrix::zeros((nv, nv)), &q, max_iterations)?;
+    match solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {
+            let slope = network
+                .contacts
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| searched(c))
+                .map(|(k, _)| {
+                    let r = m_eq + 3 * k;
+                    (solution.z[r + 1] + solution.z[r + 2]) * solution.x[k]
+                })
+                .sum();
+            Ok(Some(Excess {
+                theta: solution.x[theta],
+                slope,
+            }))
+        }
+        SolverStatus::MaxTime => Err(past_time_limit(nc)),
+        _ => Ok(None),
     }
 }
 

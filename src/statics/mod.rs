@@ -70,6 +70,9 @@ pub struct ForceParams {
     pub density: f64,
     /// Contact tolerance, mm (default `None`: the method's, [`default_contact_tolerance`]).
     pub tolerance: Option<Mm>,
+    /// The most interior-point iterations per friction solve, 1 to [`MAX_SOLVER_ITERATIONS`]
+    /// (default [`MAX_SOLVER_ITERATIONS`], 200): a solver that stops there is undecided.
+    pub max_iterations: u32,
 }
 
 impl Default for ForceParams {
@@ -80,6 +83,7 @@ impl Default for ForceParams {
             least_friction: false,
             density: QUARTZ_DENSITY,
             tolerance: None,
+            max_iterations: MAX_SOLVER_ITERATIONS,
         }
     }
 }
@@ -103,6 +107,15 @@ impl ForceParams {
         }
         if let Some(t) = self.tolerance {
             Error::check_non_negative_mm("--tolerance", t)?;
+        }
+        if !(1..=MAX_SOLVER_ITERATIONS).contains(&self.max_iterations) {
+            return Err(Error::flag(
+                "ForceParams::max_iterations",
+                format!(
+                    "must be from 1 to {MAX_SOLVER_ITERATIONS} solver iterations, got {}",
+                    self.max_iterations
+                ),
+            ));
         }
         Ok(())
     }
@@ -217,6 +230,10 @@ pub struct Summary {
     /// When infeasible with friction: the particles the solver's certificate moves.
     pub mechanism: Vec<usize>,
     pub least_friction: Option<LeastFriction>,
+    /// With `--least-friction`, when the pile stands with unlimited friction but not at the
+    /// search's cap: μ* > this ([`MAX_LEAST_FRICTION`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub least_friction_above: Option<f64>,
     /// N/m.
     pub largest_normal_force: f64,
     pub largest_tangential_force: f64,
@@ -293,6 +310,7 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
         indeterminate: Vec::new(),
         mechanism: Vec::new(),
         least_friction: None,
+        least_friction_above: None,
         largest_normal_force: 0.0,
         largest_tangential_force: 0.0,
         mean_normal_force: 0.0,
@@ -337,7 +355,8 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
         summary.verdict = split_verdict(packing, &summary);
         (s.normal, vec![0.0; nc])
     } else if params.least_friction {
-        match least_friction::least_friction(&network, params.wall_friction)? {
+        match least_friction::least_friction(&network, params.wall_friction, params.max_iterations)?
+        {
             Search::Found {
                 mu,
                 lower,
@@ -363,15 +382,15 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
                 });
                 (normal, tangential)
             }
-            Search::AnyMu { mechanism } => {
-                summary.verdict = format!(
-                    "infeasible at any μ: no force set balances the pile even with unlimited friction{}",
-                    mechanism_note(packing, &mechanism)
-                );
-                summary.mechanism = mechanism;
-                (vec![0.0; nc], vec![0.0; nc])
-            }
+            Search::AnyMu { mechanism } => cannot_stand(
+                &mut summary,
+                packing,
+                "infeasible at any μ: no force set balances the pile even with unlimited friction"
+                    .into(),
+                mechanism,
+            ),
             Search::Beyond => {
+                summary.least_friction_above = Some(MAX_LEAST_FRICTION);
                 summary.verdict = format!(
                     "needs a friction coefficient above {} (it stands only with unlimited friction)",
                     num(MAX_LEAST_FRICTION)
@@ -390,20 +409,18 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
             num(params.friction),
             wall_note(params.wall_friction)
         );
-        match solve(&network, bound)? {
+        match solve(&network, bound, params.max_iterations)? {
             Outcome::Admissible { normal, tangential } => {
                 summary.feasible = true;
                 summary.verdict = format!("stands at {at}");
                 (normal, tangential)
             }
-            Outcome::Inadmissible { mechanism } => {
-                summary.verdict = format!(
-                    "cannot stand at {at}: no admissible force set{}",
-                    mechanism_note(packing, &mechanism)
-                );
-                summary.mechanism = mechanism;
-                (vec![0.0; nc], vec![0.0; nc])
-            }
+            Outcome::Inadmissible { mechanism } => cannot_stand(
+                &mut summary,
+                packing,
+                format!("cannot stand at {at}: no admissible force set"),
+                mechanism,
+            ),
             Outcome::Undecided(why) => {
                 summary.verdict = format!("undecided at {at}: {why}");
                 (vec![0.0; nc], vec![0.0; nc])
@@ -484,6 +501,19 @@ fn contact_forces(
             at_limit: limit.binary_search(&k).is_ok(),
         })
         .collect()
+}
+
+/// Records a pile that cannot stand: `verdict` with the disks the solver's certificate moves;
+/// no forces (zero at every contact).
+fn cannot_stand(
+    summary: &mut Summary,
+    packing: &Packing,
+    verdict: String,
+    mechanism: Vec<usize>,
+) -> (Vec<f64>, Vec<f64>) {
+    summary.verdict = verdict + &mechanism_note(packing, &mechanism);
+    summary.mechanism = mechanism;
+    (vec![0.0; summary.contacts], vec![0.0; summary.contacts])
 }
 
 fn wall_note(wall: Option<f64>) -> String {

@@ -145,10 +145,42 @@ fn render_forces_draws_pulls_in_red_limit_contacts_in_orange_and_a_force_scale()
         2 + 1,
         "{svg}"
     );
-    assert!(svg.contains("μ = 0.26"), "{svg}");
-    assert_eq!(
-        svg.matches(r##"stroke="#d22" stroke-width"##).count(),
-        1,
-        "only the legend's"
+    assert!(svg.contains("at μ* = 0.26"), "{svg}");
+    // No pull drawn at μ*, so none in the legend either; the disk shading and the H line are
+    // keyed.
+    assert_eq!(svg.matches(r##"stroke="#d22""##).count(), 0, "{svg}");
+    assert!(svg.contains("disk diameter (shading)") && svg.contains("H, the box height"));
+}
+
+#[test]
+fn a_force_chain_picture_without_a_force_set_keys_only_what_it_draws() {
+    // A disk touching nothing: no force set at any μ, so no lines, and a legend that lists no
+    // pull or limit mark and does not call the μ* search frictionless.
+    let dir = TempDir::new().unwrap();
+    let p = packing_of(100.0, &[(50.0, 10.0, 10.0), (20.0, 60.0, 10.0)]);
+    fs::write(dir.path().join("p.json"), packing_to_json(&p)).unwrap();
+    let out = grainpack(
+        dir.path(),
+        &[
+            "render",
+            "p.json",
+            "--forces",
+            "--least-friction",
+            "-o",
+            "s.svg",
+        ],
     );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let svg = fs::read_to_string(dir.path().join("s.svg")).unwrap();
+    assert!(svg.contains("none: no force set"), "{svg}");
+    for absent in [
+        r##"stroke="#d22""##,
+        r##"stroke="#f80""##,
+        "frictionless",
+        "pull",
+    ] {
+        assert!(!svg.contains(absent), "{absent} in {svg}");
+    }
+    assert!(svg.contains("μ* searched: none found") && svg.contains("cannot stand"));
+    assert!(svg.contains("H, the box height"));
 }

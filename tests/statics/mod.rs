@@ -506,6 +506,61 @@ fn a_friction_problem_past_the_solver_limit_is_refused_naming_it_and_frictionles
     assert!(frictionless(&p).summary.feasible);
 }
 
+#[test]
+fn a_solver_stopped_undecided_reports_no_mu_star_but_a_verdict_that_says_so() {
+    // One interior-point iteration decides nothing: clarabel stops at its iteration limit,
+    // neither solved nor certified infeasible.
+    let p = pyramid();
+    let params = ForceParams {
+        friction: 0.5,
+        max_iterations: 1,
+        ..ForceParams::default()
+    };
+    let f = forces(&p, &params).unwrap();
+    assert!(!f.summary.feasible, "{}", f.summary.verdict);
+    assert!(f.summary.least_friction.is_none());
+    assert!(
+        f.summary.verdict.starts_with("undecided at μ = 0.5")
+            && f.summary.verdict.contains("at most 1 iterations"),
+        "{}",
+        f.summary.verdict
+    );
+    assert!(f.contacts.iter().all(|c| c.normal_force == 0.0));
+    // The μ* search cannot bracket anything: an error naming the limit from the library, and in
+    // the report part a packing without μ* whose verdict says it was undecided.
+    let params = ForceParams {
+        least_friction: true,
+        max_iterations: 1,
+        ..ForceParams::default()
+    };
+    let e = forces(&p, &params).unwrap_err();
+    assert!(matches!(e, grainpack::error::Error::Statics(_)), "{e}");
+    let (least, verdict) =
+        grainpack::compare::statics::least_friction_verdict(&p, &params).unwrap();
+    assert!(least.is_none());
+    assert!(
+        verdict.starts_with("undecided: the friction solver stopped undecided"),
+        "{verdict}"
+    );
+    // With its iterations the same search decides.
+    let params = ForceParams {
+        max_iterations: grainpack::statics::MAX_SOLVER_ITERATIONS,
+        ..params
+    };
+    let (least, _) = grainpack::compare::statics::least_friction_verdict(&p, &params).unwrap();
+    assert!(least.unwrap().summary.least_friction.is_some());
+    let e = forces(
+        &p,
+        &ForceParams {
+            max_iterations: 0,
+            ..ForceParams::default()
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("max_iterations"), "{e}");
+}
+
 pub fn rolling_packing(seed: u64) -> Packing {
     let box_spec = BoxSpec::default();
     let grading = Grading::preset("A").unwrap();

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use grainpack::analysis::detect_contacts;
-use grainpack::compare::statics::{mean_least_friction, StaticsSection};
+use grainpack::compare::statics::{mean_least_friction, Standing, StaticsSection};
 use grainpack::compare::{run_scenario, Progress, Scenario};
 use grainpack::deposition::StrategyKind;
 use grainpack::packing::ContactTarget;
@@ -75,6 +75,19 @@ fn the_statics_part_finds_mu_star_checks_it_against_the_moving_pile_and_draws_it
         md.contains(&format!("| A | rolling | 2 | {mean:.3} |")),
         "{md}"
     );
+    // Two packings give a range, not a 95 % CI (its t quantile at n = 2 is 12.7).
+    let row = md
+        .lines()
+        .find(|l| l.starts_with("| A | rolling | 2 |"))
+        .unwrap();
+    assert!(row.contains("| – (n = 2) |") && !row.contains('±'), "{row}");
+    for r in &part.records {
+        assert_eq!(
+            r.standing == Standing::Found,
+            r.least_friction.is_some(),
+            "{r:?}"
+        );
+    }
     assert!(summary_sentence(&c.report).unwrap().contains("agreed"));
     let files = comparison_files(&s);
     assert!(files.contains(&FORCE_DISTRIBUTION_FIGURE.to_string()));
