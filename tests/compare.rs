@@ -6,6 +6,7 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use grainpack::compare::failures::run_failures;
+use grainpack::compare::scaling::ScalingScenario;
 use grainpack::compare::{run_scenario, Comparison, Progress, Scenario};
 use grainpack::deposition::StrategyKind;
 use grainpack::deposition::{RigidBodyDeposition, RigidBodyParams, StopRule};
@@ -499,6 +500,13 @@ series = [
   { label = "dynamic A", strategy = "rapier-dynamic", grading = "A", width = 400.0, counts = [3] },
   { label = "rolling A", strategy = "rolling", grading = "A", width = 2000.0, counts = [10, 40] },
 ]
+targets = [
+  { series = "envelope A", quantity = "cpu-seconds", at_most = 1000.0, line = "envelope in 1000 s" },
+  { what = "the index against the full scan", series = "reference A", quantity = "per-disk-us", n = 40, against = "envelope A", at_least = 1e9 },
+  { series = "envelope A", quantity = "growth", n = 10, at_most = 1e6 },
+  { series = "rapier A", quantity = "unsettled", at_most = 0.0 },
+  { series = "envelope A", command = "check", quantity = "peak-memory-mb", at_most = 1e5 },
+]
 "#,
     )
     .unwrap();
@@ -538,13 +546,24 @@ series = [
         "{processes:?}"
     );
     assert!(processes[0]["peak_memory_mb"].as_f64().unwrap() > 0.0);
+    let targets = json["targets"].as_array().unwrap();
+    let met: Vec<bool> = targets
+        .iter()
+        .map(|t| t["met"].as_bool().unwrap())
+        .collect();
+    // The reference is not 10⁹ times slower per disk: the one target not met.
+    assert_eq!(met, [true, false, true, true, true], "{targets:?}");
     for needle in [
         "Measured on",
         "A note beside the figure.",
         "## Targets",
+        "| envelope A, N = 40: CPU time | at most 1000 s |",
+        "| the index against the full scan | at least 1000000000× envelope A's |",
+        "| envelope A, N = 10: last 10 % of the disks against the first 10 % | at most 1000000× |",
+        "| rapier A, N = 5: unsettled disks | at most 0 | 0 | yes |",
+        "| envelope A, N = 40: peak memory of `check` | at most 100000 MB |",
         "| reference A | envelope --reference | A | 2000 | 40 |",
         "grainpack pack --method envelope --grading A --seed 1 --width 2000",
-        "not measured by this scenario",
     ] {
         assert!(report.contains(needle), "{needle} in:\n{report}");
     }
@@ -554,11 +573,147 @@ series = [
         "reference A",
         "rapier A",
         "dynamic A",
-        "target: envelope",
+        "target: envelope in 1000 s (25 s per disk)",
     ] {
         assert!(svg.contains(label), "{label} in the chart's legend");
     }
     let bad = crate::common::grainpack(dir.path(), &["compare", "small.toml", "--threads", "2"]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(crate::common::stderr(&bad).contains("--threads"));
+}
+
+/// A scaling scenario of two series with `targets` (TOML inline tables) appended.
+fn scaling_with_targets(targets: &str) -> grainpack::error::Result<ScalingScenario> {
+    let text = format!(
+        r#"
+name = "s"
+title = "s"
+[scaling]
+series = [
+  {{ label = "e", strategy = "envelope", grading = "A", width = 2000.0, counts = [10, 40], process = true }},
+  {{ label = "r", strategy = "rolling", grading = "A", width = 2000.0, counts = [40] }},
+]
+targets = [{targets}]
+"#
+    );
+    ScalingScenario::from_toml(&text, Path::new("s.toml"))
+}
+
+#[test]
+fn a_scaling_target_that_cannot_be_checked_is_refused_naming_its_field() {
+    for (target, field) in [
+        (
+            r#"{ series = "x", quantity = "growth", at_most = 1.0 }"#,
+            "targets[0].series",
+        ),
+        (
+            r#"{ series = "e", quantity = "growth", n = 20, at_most = 1.0 }"#,
+            "targets[0].n",
+        ),
+        (
+            r#"{ series = "e", quantity = "growth" }"#,
+            "targets[0].at_most",
+        ),
+        (
+            r#"{ series = "e", quantity = "growth", at_most = 1.0, at_least = 0.5 }"#,
+            "targets[0].at_most",
+        ),
+        (
+            r#"{ series = "e", quantity = "growth", at_least = nan }"#,
+            "targets[0].at_least",
+        ),
+        (
+            r#"{ series = "e", quantity = "growth", at_most = -1.0 }"#,
+            "targets[0].at_most",
+        ),
+        (
+            r#"{ series = "e", command = "render", quantity = "cpu-seconds", at_most = 1.0 }"#,
+            "targets[0].command",
+        ),
+        (
+            r#"{ series = "r", command = "check", quantity = "cpu-seconds", at_most = 1.0 }"#,
+            "targets[0].command",
+        ),
+        (
+            r#"{ series = "e", command = "check", n = 10, quantity = "cpu-seconds", at_most = 1.0 }"#,
+            "targets[0].n",
+        ),
+        (
+            r#"{ series = "e", command = "check", quantity = "growth", at_most = 1.0 }"#,
+            "targets[0].quantity",
+        ),
+        (
+            r#"{ series = "e", quantity = "peak-memory-mb", at_most = 1.0 }"#,
+            "targets[0].quantity",
+        ),
+        (
+            r#"{ series = "e", quantity = "per-disk-us", n = 10, against = "r", at_most = 1.0 }"#,
+            "targets[0].against",
+        ),
+        (
+            r#"{ series = "e", quantity = "growth", against = "r", at_most = 1.0 }"#,
+            "targets[0].against",
+        ),
+        (
+            r#"{ series = "e", quantity = "per-disk-us", against = "y", at_most = 1.0 }"#,
+            "targets[0].against",
+        ),
+        (
+            r#"{ series = "e", quantity = "growth", at_most = 1.0, line = "g" }"#,
+            "targets[0].line",
+        ),
+        (
+            r#"{ series = "e", quantity = "cpu-seconds", at_most = 0.0, line = "g" }"#,
+            "targets[0].line",
+        ),
+    ] {
+        let e = scaling_with_targets(target).unwrap_err().to_string();
+        assert!(
+            e.starts_with(&format!("s.toml: scaling.{field}: ")),
+            "{target}: {e}"
+        );
+    }
+    let unknown = scaling_with_targets(r#"{ series = "e", quantity = "speed", at_most = 1.0 }"#);
+    assert!(unknown.unwrap_err().to_string().contains("speed"));
+    scaling_with_targets(
+        r#"{ series = "e", quantity = "per-disk-us", against = "r", at_most = 2.0, line = "x" }"#,
+    )
+    .expect_err("a ratio has no time per disk to draw");
+    let fine = scaling_with_targets(
+        r#"{ series = "e", command = "check", quantity = "peak-memory-mb", at_most = 500.0 },
+           { series = "r", quantity = "per-disk-us", against = "e", at_most = 2.0 }"#,
+    );
+    assert_eq!(fine.unwrap().scaling.targets.len(), 2);
+}
+
+#[test]
+fn a_scaling_scenario_without_targets_reports_and_draws_none() {
+    let scenario = scaling_with_targets("").unwrap();
+    let report = grainpack::compare::scaling::run_scaling(
+        &ScalingScenario {
+            scaling: grainpack::compare::scaling::ScalingSettings {
+                series: vec![scenario.scaling.series[1].clone()],
+                ..scenario.scaling.clone()
+            },
+            ..scenario
+        },
+        &|_| unreachable!("no series runs a process"),
+        &Progress::hidden(),
+    )
+    .unwrap();
+    assert!(report.targets.is_empty());
+    let md = grainpack::report::scaling::scaling_markdown(&report);
+    let svg = grainpack::report::scaling::scaling_svg(&report);
+    assert!(!md.contains("Targets"), "{md}");
+    assert!(!svg.contains("target"), "{svg}");
+}
+
+#[test]
+fn the_shipped_scaling_scenario_and_its_targets_are_valid() {
+    let scenario = ScalingScenario::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/compare/scaling.toml"
+    )))
+    .unwrap();
+    assert!(!scenario.scaling.targets.is_empty());
 }

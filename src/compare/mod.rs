@@ -23,6 +23,7 @@ pub mod failures;
 pub mod friction;
 mod progress;
 pub mod scaling;
+pub mod scaling_targets;
 pub mod scenario;
 pub mod statics;
 pub mod stats;

@@ -22,6 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use super::ensemble::make_packing_with;
 use super::progress::Progress;
+use super::scaling_targets::{check, Target, TargetCheck};
 use crate::deposition::{StopRule, StrategyKind};
 use crate::error::{Error, Result};
 use crate::grading::Grading;
@@ -32,12 +33,6 @@ use crate::Mm;
 
 /// The `format` of the scaling study's report.json.
 pub const SCALING_FORMAT: &str = "grainpack-scaling/1";
-
-/// Whether the target on flat cost in N applies to `strategy`: deposited disks never move, and
-/// the strategy is not the full scan, whose cost grows with N by design.
-fn flat_cost_expected(strategy: StrategyKind) -> bool {
-    !strategy.moves_pile() && strategy != StrategyKind::EnvelopeReference
-}
 
 /// The `pack` flags that choose `strategy`.
 fn pack_flags(strategy: StrategyKind) -> Vec<&'static str> {
@@ -82,6 +77,9 @@ pub struct ScalingSettings {
     #[serde(default = "default_height")]
     pub height: Mm,
     pub series: Vec<SeriesSettings>,
+    /// Bounds on what the series measure, reported met or not (default none).
+    #[serde(default)]
+    pub targets: Vec<Target>,
 }
 
 fn default_seed() -> u64 {
@@ -175,6 +173,11 @@ impl ScalingScenario {
             }
             self.grading(series)
                 .map_err(|e| Error::file(path, field("grading"), e.flag_message()))?;
+        }
+        for (i, target) in s.targets.iter().enumerate() {
+            if let Some((name, reason)) = target.problem(&s.series) {
+                return bad(format!("scaling.targets[{i}].{name}"), reason);
+            }
         }
         Ok(())
     }
@@ -283,6 +286,11 @@ pub struct ScalingReport {
     pub series: Vec<SeriesResult>,
     pub processes: Vec<ProcessRun>,
     pub total_wall_seconds: f64,
+    /// The scenario's targets against this run's figures.
+    pub targets: Vec<TargetCheck>,
+    /// The targets drawn on the chart: label and time per disk, µs.
+    #[serde(skip)]
+    pub target_lines: Vec<(String, f64)>,
 }
 
 /// Runs the process runs through `run_command`, then every series in turn.
@@ -317,7 +325,7 @@ pub fn run_scaling(
             points,
         });
     }
-    Ok(ScalingReport {
+    let mut report = ScalingReport {
         format: SCALING_FORMAT,
         generator: crate::generator_string(),
         name: scenario.name.clone(),
@@ -330,7 +338,16 @@ pub fn run_scaling(
         series,
         processes,
         total_wall_seconds: start.elapsed().as_secs_f64(),
-    })
+        targets: Vec::new(),
+        target_lines: Vec::new(),
+    };
+    let targets = &scenario.scaling.targets;
+    report.targets = targets.iter().map(|t| check(&report, t)).collect();
+    report.target_lines = targets
+        .iter()
+        .filter_map(|t| t.chart_line(&scenario.scaling.series))
+        .collect();
+    Ok(report)
 }
 
 /// Times one run of `n` disks.
@@ -517,217 +534,4 @@ fn load_average() -> Option<f64> {
         .next()?
         .parse()
         .ok()
-}
-
-/// One performance target of the scaling study, with what the study measured for it.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct TargetCheck {
-    pub what: String,
-    pub target: String,
-    pub measured: String,
-    /// `None` when the study has no series that measures it.
-    pub met: Option<bool>,
-}
-
-/// Wide boxes (for the targets that name a box about 25 m wide), mm.
-const WIDE: Mm = 20_000.0;
-/// Narrow boxes (the tall-box target's 250 mm), mm.
-const NARROW: Mm = 300.0;
-
-impl ScalingReport {
-    fn series_of(&self, strategy: StrategyKind) -> impl Iterator<Item = &SeriesResult> {
-        self.series
-            .iter()
-            .filter(move |s| s.settings.strategy == strategy)
-    }
-
-    fn process(&self, series: &str, command: &str) -> Option<&ProcessRun> {
-        self.processes
-            .iter()
-            .find(|p| p.series == series && p.command == command)
-    }
-
-    /// The performance targets against this run's figures.
-    pub fn targets(&self) -> Vec<TargetCheck> {
-        let mut rows = Vec::new();
-        let missing = |what: &str, target: &str| TargetCheck {
-            what: what.into(),
-            target: target.into(),
-            measured: "not measured by this scenario".into(),
-            met: None,
-        };
-        // Envelope at 10^6 in a wide box, each grading.
-        let what = "envelope, 10⁶ disks, box about 25 m wide";
-        let mut any = false;
-        for s in self.series_of(StrategyKind::Envelope) {
-            if s.settings.width < WIDE {
-                continue;
-            }
-            if let Some(p) = s.at(1_000_000) {
-                any = true;
-                let pack = self
-                    .process(&s.settings.label, "pack")
-                    .map(|r| {
-                        format!(
-                            "; the whole `pack` command, its file written: {:.2} s CPU, {:.0} MB peak",
-                            r.cpu_seconds, r.peak_memory_mb
-                        )
-                    })
-                    .unwrap_or_default();
-                rows.push(TargetCheck {
-                    what: format!("{what} ({})", s.settings.grading),
-                    target: "under 2 s".into(),
-                    measured: format!("{:.2} s CPU{pack}", p.cpu_seconds),
-                    met: Some(p.cpu_seconds < 2.0),
-                });
-            }
-        }
-        if !any {
-            rows.push(missing(what, "under 2 s"));
-        }
-        // Throughput against the reference at 10^5.
-        let what = "envelope at 10⁵ disks, against the full-scan reference";
-        let target = "at least 100× the reference's throughput";
-        let ratio = self
-            .series_of(StrategyKind::EnvelopeReference)
-            .find_map(|r| {
-                let fast = self.series_of(StrategyKind::Envelope).find(|f| {
-                    f.settings.grading == r.settings.grading && f.settings.width == r.settings.width
-                })?;
-                let (slow, quick) = (r.at(100_000)?, fast.at(100_000)?);
-                Some((slow.per_disk_us, quick.per_disk_us))
-            });
-        rows.push(match ratio {
-            Some((slow, quick)) => TargetCheck {
-                what: what.into(),
-                target: target.into(),
-                measured: format!(
-                    "{:.0}× ({:.1} µs against {:.0} µs per disk)",
-                    slow / quick,
-                    quick,
-                    slow
-                ),
-                met: Some(slow / quick >= 100.0),
-            },
-            None => missing(what, target),
-        });
-        // Tall box against wide box at 10^5.
-        let what = "envelope, a 250 mm wide box 10⁵ disks tall";
-        let target = "per-disk cost within 2× of a wide box's";
-        let tall = self.series_of(StrategyKind::Envelope).find_map(|t| {
-            if t.settings.width > NARROW {
-                return None;
-            }
-            let wide = self
-                .series_of(StrategyKind::Envelope)
-                .find(|w| w.settings.width >= WIDE && w.settings.grading == t.settings.grading)?;
-            Some((t.at(100_000)?.per_disk_us, wide.at(100_000)?.per_disk_us))
-        });
-        rows.push(match tall {
-            Some((tall, wide)) => TargetCheck {
-                what: what.into(),
-                target: target.into(),
-                measured: format!(
-                    "{:.2}× ({tall:.2} µs against {wide:.2} µs per disk)",
-                    tall / wide
-                ),
-                met: Some(tall / wide <= 2.0),
-            },
-            None => missing(what, target),
-        });
-        let what = "rolling, 10⁶ disks";
-        let rolling: Vec<_> = self
-            .series_of(StrategyKind::Rolling)
-            .filter_map(|s| Some((s, s.at(1_000_000)?)))
-            .collect();
-        if rolling.is_empty() {
-            rows.push(missing(what, "under 10 s"));
-        }
-        for (s, p) in rolling {
-            rows.push(TargetCheck {
-                what: format!(
-                    "{what} ({}, {} mm box)",
-                    s.settings.grading, s.settings.width
-                ),
-                target: "under 10 s".into(),
-                measured: format!("{:.2} s CPU", p.cpu_seconds),
-                met: Some(p.cpu_seconds < 10.0),
-            });
-        }
-        // Flat cost in N for every fixed-pile series, at its largest N.
-        for s in self
-            .series
-            .iter()
-            .filter(|s| flat_cost_expected(s.settings.strategy))
-        {
-            if let Some(p) = s.largest() {
-                rows.push(TargetCheck {
-                    what: format!(
-                        "{}, fixed pile, N = {}: last 10 % of the disks against the first 10 %",
-                        s.settings.label, p.particles
-                    ),
-                    target: "at most 1.3×".into(),
-                    measured: format!(
-                        "{:.2}× ({:.2} against {:.2} µs per disk)",
-                        p.growth(),
-                        p.last_tenth_us,
-                        p.first_tenth_us
-                    ),
-                    met: Some(p.growth() <= 1.3),
-                });
-            }
-        }
-        // rapier's fixed pile in a wide box.
-        let what = "rapier fixed pile, 25 m box";
-        let target = "no unsettled disk, overlap ≤ 0.02 mm, ≥ 500 disks/s";
-        let rapier = self
-            .series_of(StrategyKind::RapierFixed)
-            .filter(|s| s.settings.width >= WIDE)
-            .find_map(|s| s.largest());
-        rows.push(match rapier {
-            Some(p) => {
-                let rate = p.particles as f64 / p.cpu_seconds;
-                TargetCheck {
-                    what: format!("{what}, N = {}", p.particles),
-                    target: target.into(),
-                    measured: format!(
-                        "{} unsettled, max overlap {:.4} mm, {rate:.0} disks/s",
-                        p.unsettled, p.max_overlap
-                    ),
-                    met: Some(p.unsettled == 0 && p.max_overlap <= 0.02 && rate >= 500.0),
-                }
-            }
-            None => missing(what, target),
-        });
-        // analyze --json and check at the largest N run as a process.
-        for command in ["analyze --json", "check"] {
-            let what = format!("`{command}`, 10⁶ disks");
-            let target = "under 5 s, under 500 MB";
-            let run = self
-                .processes
-                .iter()
-                .filter(|p| p.command == command && p.particles >= 1_000_000)
-                .max_by_key(|p| p.particles);
-            rows.push(match run {
-                Some(r) => TargetCheck {
-                    what: format!("{what} ({})", r.series),
-                    target: target.into(),
-                    measured: format!(
-                        "{:.2} s CPU, {:.0} MB peak{}",
-                        r.cpu_seconds,
-                        r.peak_memory_mb,
-                        match r.exit_code {
-                            Some(0) => String::new(),
-                            code => format!(" (exit {code:?})"),
-                        }
-                    ),
-                    met: Some(
-                        r.cpu_seconds < 5.0 && r.peak_memory_mb < 500.0 && r.exit_code == Some(0),
-                    ),
-                },
-                None => missing(&what, target),
-            });
-        }
-        rows
-    }
 }

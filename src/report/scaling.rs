@@ -20,11 +20,7 @@ pub const SCALING_FILES: [&str; 3] = ["report.json", SCALING_CHART, "report.md"]
 
 /// Writes report.md, report.json and the chart as the folder `dir`, all or nothing.
 pub fn write_scaling(report: &ScalingReport, dir: &Path) -> Result<()> {
-    let mut json = serde_json::to_string_pretty(&ReportJson {
-        report,
-        targets: report.targets(),
-    })
-    .expect("plain structs serialise");
+    let mut json = serde_json::to_string_pretty(report).expect("plain structs serialise");
     json.push('\n');
     let files = [
         ("report.json".to_string(), json),
@@ -33,13 +29,6 @@ pub fn write_scaling(report: &ScalingReport, dir: &Path) -> Result<()> {
     ];
     debug_assert!(files.iter().map(|f| f.0.as_str()).eq(SCALING_FILES));
     write_folder(dir, &files)
-}
-
-#[derive(serde::Serialize)]
-struct ReportJson<'a> {
-    #[serde(flatten)]
-    report: &'a ScalingReport,
-    targets: Vec<crate::compare::scaling::TargetCheck>,
 }
 
 /// Colours of the chart's series, in scenario order: ten distinct hues (Tableau 10, darkened
@@ -66,7 +55,7 @@ const WIDTH: u32 = 900;
 const LEGEND_ROW: u32 = 24;
 
 /// The log–log chart of CPU time per disk against N, one line per series, with the targets
-/// that are a time per disk as dashed lines.
+/// the scenario draws (`line`) as dashed lines.
 pub fn scaling_svg(report: &ScalingReport) -> String {
     let mut svg = String::new();
     draw_scaling(&mut svg, report).expect(SVG_INFALLIBLE);
@@ -78,7 +67,7 @@ fn draw_scaling(
     report: &ScalingReport,
 ) -> std::result::Result<(), Box<dyn std::error::Error>> {
     // The legend below the chart, in two columns, so that it covers no data.
-    let entries = report.series.len() + 2;
+    let entries = report.series.len() + report.target_lines.len();
     let legend_height = 16 + LEGEND_ROW * entries.div_ceil(2) as u32;
     let root = SVGBackend::with_string(svg, (WIDTH, 560 + legend_height)).into_drawing_area();
     root.fill(&WHITE)?;
@@ -91,6 +80,10 @@ fn draw_scaling(
         n_hi = n_hi.max(p.particles as f64);
         y_lo = y_lo.min(p.per_disk_us);
         y_hi = y_hi.max(p.per_disk_us);
+    }
+    for &(_, us) in &report.target_lines {
+        y_lo = y_lo.min(us);
+        y_hi = y_hi.max(us);
     }
     if !y_lo.is_finite() {
         (y_lo, y_hi) = (1.0, 10.0);
@@ -106,7 +99,7 @@ fn draw_scaling(
         .build_cartesian_2d(
             (n_lo / 1.6..n_hi * 1.6).log_scale(),
             // The data and the targets, with a little room.
-            (y_lo.min(2.0) / 2.0..y_hi.max(2000.0) * 2.0).log_scale(),
+            (y_lo / 2.0..y_hi * 2.0).log_scale(),
         )?;
     chart
         .configure_mesh()
@@ -118,18 +111,8 @@ fn draw_scaling(
         .y_label_formatter(&|y| format_us(*y))
         .draw()?;
     let n_range = (n_lo / 1.3, n_hi * 1.3);
-    for (label, us, colour) in [
-        (
-            "target: envelope 10⁶ disks in 2 s (2 µs per disk)",
-            2.0,
-            TARGET_COLOUR,
-        ),
-        (
-            "target: rapier fixed ≥ 500 disks/s (2 ms per disk)",
-            2000.0,
-            TARGET_COLOUR,
-        ),
-    ] {
+    for (label, us) in &report.target_lines {
+        let (us, colour) = (*us, TARGET_COLOUR);
         chart.draw_series(DashedLineSeries::new(
             [(n_range.0, us), (n_range.1, us)],
             8,
@@ -137,7 +120,7 @@ fn draw_scaling(
             colour.mix(0.7).stroke_width(1),
         ))?;
         keys.push(Key {
-            label: label.to_string(),
+            label: format!("{label} ({} per disk)", format_us(us)),
             colour,
             dashed: true,
             shape: None,
@@ -281,16 +264,14 @@ pub fn scaling_markdown(report: &ScalingReport) -> String {
     if !report.notes.is_empty() {
         let _ = writeln!(md, "{}\n", report.notes);
     }
-    let _ = writeln!(md, "## Targets\n");
-    let _ = writeln!(md, "| what | target | measured | met |");
-    let _ = writeln!(md, "|---|---|---|---|");
-    for t in report.targets() {
-        let met = match t.met {
-            Some(true) => "yes",
-            Some(false) => "**no**",
-            None => "—",
-        };
-        let _ = writeln!(md, "| {} | {} | {} | {met} |", t.what, t.target, t.measured);
+    if !report.targets.is_empty() {
+        let _ = writeln!(md, "## Targets\n");
+        let _ = writeln!(md, "| what | target | measured | met |");
+        let _ = writeln!(md, "|---|---|---|---|");
+        for t in &report.targets {
+            let met = if t.met { "yes" } else { "**no**" };
+            let _ = writeln!(md, "| {} | {} | {} | {met} |", t.what, t.target, t.measured);
+        }
     }
     let _ = writeln!(md, "\n## Series\n");
     let _ = writeln!(
