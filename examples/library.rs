@@ -28,9 +28,9 @@ fn main() -> Result<()> {
         .take(60)
         .collect::<Result<_>>()?;
 
+    let stop = StopRule::default();
     for kind in kinds {
         let mut strategy = kind.build(&StrategyParams::default())?;
-        let stop = StopRule::default();
         let packing = deposit(
             &mut strategy,
             box_spec,
@@ -82,6 +82,22 @@ fn main() -> Result<()> {
         }) => println!("refused: the grid spacing {reason}"),
         Err(e) => panic!("refused for another cause: {e}"),
         Ok(_) => panic!("a negative grid spacing was accepted"),
+    }
+    // A failure to place a disk says why: here the rolling walk's event cap.
+    let params = StrategyParams {
+        rolling: RollingParams {
+            max_events: 1,
+            ..RollingParams::default()
+        },
+        ..StrategyParams::default()
+    };
+    let mut capped = StrategyKind::Rolling.build(&params)?;
+    match deposit(&mut capped, box_spec, draws.iter().copied().map(Ok), &stop) {
+        Err(Error::Deposition {
+            draw: Some(draw),
+            cause: DepositionFailure::NoRest { max_events, .. },
+        }) => println!("failed: draw {draw} found no rest within {max_events} event"),
+        other => panic!("the event cap did not stop the walk: {other:?}"),
     }
     Ok(())
 }

@@ -79,13 +79,195 @@ pub enum Error {
         box_area: f64,
     },
 
-    /// A strategy could not place a disk; `draw` is filled in by the driver, which knows it.
-    #[error("{}{reason}", draw.map(|d| format!("draw {d}: ")).unwrap_or_default())]
-    Deposition { draw: Option<usize>, reason: String },
+    /// A strategy could not place a disk, for `cause`; `draw` is filled in by the driver, which
+    /// knows it.
+    #[error("{}{cause}", draw.map(|d| format!("draw {d}: ")).unwrap_or_default())]
+    Deposition {
+        draw: Option<usize>,
+        cause: DepositionFailure,
+    },
 
     /// A statics problem the solver could not decide within its limits (they are named).
     #[error("{0}")]
     Statics(String),
+}
+
+/// Why a strategy could not place a disk ([`Error::Deposition`]). Match a cause by its variant;
+/// new variants may come. A parameter that would cure it is named as the library names it
+/// (`width`, `dx`, `max-events`; [`DepositionFailure::parameter`]); the command line writes it
+/// as its flag.
+///
+/// ```
+/// use grainpack::error::DepositionFailure;
+/// use grainpack::prelude::*;
+///
+/// let pile = Pile::empty(BoxSpec { width: 21.0, ..BoxSpec::default() });
+/// let mut coarse = EnvelopeDeposition::new(EnvelopeParams { dx: 4.0 })?;
+/// match coarse.settle(&pile, 10.2, 10.0) {
+///     Err(Error::Deposition { cause: DepositionFailure::NoGridPoint { dx, .. }, .. }) => {
+///         assert_eq!(dx, 4.0)
+///     }
+///     other => panic!("{other:?}"),
+/// }
+/// # Ok::<(), grainpack::Error>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum DepositionFailure {
+    /// The disk is not narrower than the box, or its radius is not a positive number (parameter
+    /// `width`).
+    DoesNotFit {
+        /// mm.
+        radius: f64,
+        /// The box width, mm.
+        width: f64,
+    },
+    /// The drop point is not a finite number.
+    DropNotFinite {
+        /// mm.
+        drop_x: f64,
+    },
+    /// The envelope's grid of spacing `dx` has no point between the walls for the disk's centre
+    /// (parameter `dx`).
+    NoGridPoint {
+        /// mm.
+        radius: f64,
+        /// The box width, mm.
+        width: f64,
+        /// The grid spacing, mm.
+        dx: f64,
+    },
+    /// The rolling walk found no rest within `max_events` events (parameter `max-events`).
+    NoRest {
+        /// mm.
+        radius: f64,
+        /// mm.
+        drop_x: f64,
+        max_events: usize,
+        /// The disk's centre after the last event, mm.
+        last: [f64; 2],
+    },
+    /// The rest the rolling walk found overlaps pile disk `pile_disk` (`None`: the box) by more
+    /// than 100 × the contact tolerance: a broken invariant, reported rather than written into a
+    /// packing.
+    RestOverlaps {
+        /// The rest's centre, mm.
+        at: [f64; 2],
+        pile_disk: Option<usize>,
+        /// mm.
+        depth: f64,
+    },
+    /// A rapier body left the box (its centre `centre`) or got a non-finite position (`centre`
+    /// `None`): the falling disk (`pile_disk` `None`) or, in a moving pile, pile disk
+    /// `pile_disk`.
+    Escaped {
+        /// The falling disk's radius, mm.
+        radius: f64,
+        /// Its drop point, mm.
+        drop_x: f64,
+        pile_disk: Option<usize>,
+        /// mm.
+        centre: Option<[f64; 2]>,
+    },
+}
+
+impl DepositionFailure {
+    /// The parameter that would cure the failure, as the library names it (`width`, `dx`,
+    /// `max-events`); `None` when no parameter does.
+    pub fn parameter(&self) -> Option<&'static str> {
+        match self {
+            DepositionFailure::DoesNotFit { .. } => Some("width"),
+            DepositionFailure::NoGridPoint { .. } => Some("dx"),
+            DepositionFailure::NoRest { .. } => Some("max-events"),
+            _ => None,
+        }
+    }
+
+    /// The message, each parameter written by `name` (as itself, or as its flag).
+    fn message(&self, name: impl Fn(&'static str) -> String) -> String {
+        match self {
+            DepositionFailure::DoesNotFit { radius, width } => format!(
+                "a disk of radius {} mm does not fit between the walls ({} {})",
+                num(*radius),
+                name("width"),
+                num(*width)
+            ),
+            DepositionFailure::DropNotFinite { drop_x } => {
+                format!("the drop point {} mm is not a finite number", num(*drop_x))
+            }
+            DepositionFailure::NoGridPoint { radius, width, dx } => format!(
+                "a disk of radius {} mm has no grid point between the walls ({} {}, {} {})",
+                num(*radius),
+                name("width"),
+                num(*width),
+                name("dx"),
+                num(*dx)
+            ),
+            DepositionFailure::NoRest {
+                radius,
+                drop_x,
+                max_events,
+                last,
+            } => format!(
+                "rolling: no rest after {max_events} events ({}) for a disk of radius {} mm \
+                 dropped at {} mm, last at ({}, {}) mm",
+                name("max-events"),
+                num(*radius),
+                num(*drop_x),
+                num(last[0]),
+                num(last[1])
+            ),
+            DepositionFailure::RestOverlaps {
+                at,
+                pile_disk,
+                depth,
+            } => format!(
+                "rolling: the rest at ({}, {}) mm overlaps {} by {} mm (more than 100 × the \
+                 contact tolerance)",
+                num(at[0]),
+                num(at[1]),
+                pile_disk.map_or("the box".to_string(), |k| format!("pile disk {k}")),
+                num(*depth)
+            ),
+            DepositionFailure::Escaped {
+                radius,
+                drop_x,
+                pile_disk,
+                centre,
+            } => escaped(*radius, *drop_x, *pile_disk, *centre),
+        }
+    }
+}
+
+impl std::fmt::Display for DepositionFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message(str::to_string))
+    }
+}
+
+impl std::error::Error for DepositionFailure {}
+
+/// [`DepositionFailure::Escaped`]'s message.
+fn escaped(radius: f64, drop_x: f64, pile_disk: Option<usize>, centre: Option<[f64; 2]>) -> String {
+    let how = match centre {
+        Some([x, y]) => format!(
+            "left the box (centre at x = {}, y = {} mm)",
+            fixed(x, 3),
+            fixed(y, 3)
+        ),
+        None => "got a non-finite position".to_string(),
+    };
+    match pile_disk {
+        None => format!(
+            "the disk of radius {} mm dropped at x = {} mm {how}",
+            num(radius),
+            num(drop_x)
+        ),
+        Some(k) => format!(
+            "pile disk {k} {how} while a disk of radius {} mm settled",
+            num(radius)
+        ),
+    }
 }
 
 /// The largest length any input may give, mm (1 km): box sizes beyond it only saturate grids
@@ -142,7 +324,8 @@ fn field_prefix(field: &str) -> String {
 }
 
 impl Error {
-    /// The parameter an [`Error::InvalidParameter`] is about (`width`, `max-discards`); `None`
+    /// The parameter an [`Error::InvalidParameter`] is about (`width`, `max-discards`), or the
+    /// one that would cure an [`Error::Deposition`] ([`DepositionFailure::parameter`]); `None`
     /// for other errors.
     ///
     /// ```
@@ -154,12 +337,13 @@ impl Error {
     pub fn parameter(&self) -> Option<&'static str> {
         match self {
             Error::InvalidParameter { parameter, .. } => Some(parameter),
+            Error::Deposition { cause, .. } => cause.parameter(),
             _ => None,
         }
     }
 
     /// The message as the command line prints it: a parameter a flag sets written as that flag
-    /// (`--dx: must be …`); other errors as they display.
+    /// (`--dx: must be …`, `… (--width 250)`); other errors as they display.
     pub fn flag_message(&self) -> String {
         match self {
             Error::InvalidParameter {
@@ -167,6 +351,11 @@ impl Error {
                 reason,
                 by_flag: true,
             } => format!("--{parameter}: {reason}"),
+            Error::Deposition { draw, cause } => format!(
+                "{}{}",
+                draw.map(|d| format!("draw {d}: ")).unwrap_or_default(),
+                cause.message(|p| format!("--{p}"))
+            ),
             other => other.to_string(),
         }
     }
@@ -227,19 +416,16 @@ impl Error {
 
 impl Error {
     /// A strategy's failure to place a disk, before the driver names the draw.
-    pub fn deposition(reason: impl Into<String>) -> Self {
-        Error::Deposition {
-            draw: None,
-            reason: reason.into(),
-        }
+    pub fn deposition(cause: DepositionFailure) -> Self {
+        Error::Deposition { draw: None, cause }
     }
 
     /// Names the draw in a [`Error::Deposition`]; other errors pass unchanged.
     pub fn with_draw(self, index: usize) -> Self {
         match self {
-            Error::Deposition { reason, .. } => Error::Deposition {
+            Error::Deposition { cause, .. } => Error::Deposition {
                 draw: Some(index),
-                reason,
+                cause,
             },
             other => other,
         }

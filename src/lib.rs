@@ -64,7 +64,7 @@ pub mod prelude {
         RollingDeposition, RollingParams, StopRule, StrategyKind, StrategyParams, Trial, Work,
     };
     pub use crate::draws::{Draw, DrawSource};
-    pub use crate::error::{Error, Result};
+    pub use crate::error::{DepositionFailure, Error, Result};
     pub use crate::geometry::Disk;
     pub use crate::grading::Grading;
     pub use crate::packing::{BoxSpec, Packing, Particle};

@@ -197,6 +197,93 @@ fn draws_made_for_a_wider_box_are_refused_naming_the_draw() {
     }
 }
 
+#[test]
+fn a_disk_wider_than_the_box_is_matched_as_not_fitting_and_the_command_line_names_width() {
+    for kind in StrategyKind::ALL {
+        let mut strategy = kind.build_default().unwrap();
+        let draws = [Draw {
+            diameter: 300.0,
+            drop_x: 100.0,
+        }];
+        let err = deposit(
+            &mut strategy,
+            BoxSpec::default(),
+            draws.into_iter().map(Ok),
+            &StopRule::default(),
+        )
+        .unwrap_err();
+        match &err {
+            Error::Deposition {
+                draw: Some(0),
+                cause: DepositionFailure::DoesNotFit { radius, width },
+            } => assert_eq!((*radius, *width), (150.0, 250.0), "{kind}"),
+            other => panic!("{kind}: not matched as not fitting: {other:?}"),
+        }
+        assert_eq!(err.parameter(), Some("width"));
+        assert!(err.to_string().ends_with("(width 250)"), "{err}");
+        assert!(err.flag_message().ends_with("(--width 250)"), "{err}");
+    }
+    // Each fixed-pile strategy checks what it is given when called without the driver.
+    let pile = Pile::empty(BoxSpec::default());
+    for kind in [
+        StrategyKind::Envelope,
+        StrategyKind::RapierFixed,
+        StrategyKind::Rolling,
+    ] {
+        let mut strategy = kind.build_default().unwrap();
+        let settle = strategy.fixed_pile().unwrap().settle(&pile, 130.0, 100.0);
+        assert!(
+            matches!(
+                settle,
+                Err(Error::Deposition {
+                    cause: DepositionFailure::DoesNotFit { .. }
+                        | DepositionFailure::NoGridPoint { .. },
+                    ..
+                })
+            ),
+            "{kind}: {settle:?}"
+        );
+    }
+}
+
+#[test]
+fn a_drop_point_that_is_not_a_number_is_matched_by_its_cause() {
+    let pile = Pile::empty(BoxSpec::default());
+    let err = RollingDeposition::default()
+        .settle(&pile, 5.0, f64::NAN)
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::Deposition {
+                draw: None,
+                cause: DepositionFailure::DropNotFinite { drop_x },
+            } if drop_x.is_nan()
+        ),
+        "{err:?}"
+    );
+}
+
+#[test]
+fn a_grid_too_coarse_is_matched_by_its_cause_naming_dx() {
+    let pile = Pile::empty(BoxSpec {
+        width: 21.0,
+        ..BoxSpec::default()
+    });
+    let mut strategy = EnvelopeDeposition::new(EnvelopeParams { dx: 4.0 }).unwrap();
+    let err = strategy.settle(&pile, 10.2, 10.0).unwrap_err();
+    match &err {
+        Error::Deposition {
+            cause: DepositionFailure::NoGridPoint { radius, width, dx },
+            ..
+        } => assert_eq!((*radius, *width, *dx), (10.2, 21.0, 4.0)),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(err.parameter(), Some("dx"));
+    assert!(err.to_string().contains("(width 21, dx 4)"), "{err}");
+    assert!(err.flag_message().contains("(--width 21, --dx 4)"), "{err}");
+}
+
 /// A strategy that puts every disk on the floor at the middle: its disks never rise.
 struct Floor;
 
@@ -306,4 +393,41 @@ fn the_command_lines_choices_are_the_names_files_use_for_the_library_types() {
     assert_eq!(names::<PileMode>("--pile"), 2);
     assert_eq!(names::<RollOff>("--roll-off"), 2);
     assert_eq!(names::<Method>("--method"), Method::ALL.len());
+}
+
+#[test]
+fn the_library_example_runs_every_strategy_and_matches_errors_by_cause() {
+    // `cargo test` builds the examples beside this binary's folder (target/<profile>/examples).
+    let exe = std::env::current_exe().unwrap();
+    let example = exe
+        .parent()
+        .and_then(|deps| deps.parent())
+        .unwrap()
+        .join("examples")
+        .join(format!("library{}", std::env::consts::EXE_SUFFIX));
+    assert!(
+        example.is_file(),
+        "{} not built: run the whole `cargo test --release`",
+        example.display()
+    );
+    let out = std::process::Command::new(&example).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for kind in StrategyKind::ALL {
+        assert!(
+            text.lines().any(|l| l.starts_with(kind.name())),
+            "{kind} in:\n{text}"
+        );
+    }
+    for needle in [
+        "refused: draw 1",
+        "refused: the grid spacing",
+        "failed: draw",
+    ] {
+        assert!(text.contains(needle), "{needle} in:\n{text}");
+    }
 }

@@ -7,6 +7,7 @@ use grainpack::deposition::{
     deposit, replay, Deposition, Pile, RollOff, RollingDeposition, RollingParams, StopRule,
 };
 use grainpack::draws::DrawSource;
+use grainpack::error::{DepositionFailure, Error};
 use grainpack::geometry::Disk;
 use grainpack::grading::{Grading, SizeClass, PRESETS};
 use grainpack::packing::{BoxSpec, Packing};
@@ -348,10 +349,36 @@ fn an_event_cap_too_small_fails_naming_the_draw() {
         source,
         &StopRule::default(),
     )
-    .unwrap_err()
-    .to_string();
-    assert!(err.starts_with("draw "), "{err}");
-    assert!(err.contains("--max-events"), "{err}");
+    .unwrap_err();
+    match &err {
+        Error::Deposition {
+            draw: Some(_),
+            cause: DepositionFailure::NoRest { max_events: 1, .. },
+        } => {}
+        other => panic!("not matched as no rest: {other:?}"),
+    }
+    assert_eq!(err.parameter(), Some("max-events"));
+    assert!(err.to_string().contains("(max-events)"), "{err}");
+    assert!(err.flag_message().contains("(--max-events)"), "{err}");
+    let dir = tempfile::tempdir().unwrap();
+    let out = grainpack(
+        dir.path(),
+        &[
+            "pack",
+            "--method",
+            "rolling",
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "--max-events",
+            "1",
+            "-o",
+            "p.json",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("(--max-events)"), "{}", stderr(&out));
 }
 
 #[test]

@@ -36,7 +36,9 @@ pub fn run(command: Command) -> anyhow::Result<ExitCode> {
     };
     // The library names a parameter; the command line names the flag that sets it.
     result.map_err(|e| match e.downcast::<Error>() {
-        Ok(e @ Error::InvalidParameter { .. }) => anyhow::anyhow!(e.flag_message()),
+        Ok(e @ (Error::InvalidParameter { .. } | Error::Deposition { .. })) => {
+            anyhow::anyhow!(e.flag_message())
+        }
         Ok(other) => other.into(),
         Err(e) => e,
     })

@@ -263,11 +263,9 @@ fn run_agreement(
             let mut disks = Vec::new();
             for &method in &methods {
                 let mut strategy = method.build_default()?;
-                let fixed = strategy.fixed_pile().ok_or_else(|| {
-                    crate::error::Error::deposition(format!(
-                        "{method} moves its pile: the one-step replay needs a fixed pile"
-                    ))
-                })?;
+                let fixed = strategy
+                    .fixed_pile()
+                    .expect("the measured methods have fixed piles");
                 disks.extend(replay_classified(
                     fixed,
                     method,

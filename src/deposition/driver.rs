@@ -7,7 +7,7 @@ use super::{
     Trial, Work,
 };
 use crate::draws::Draw;
-use crate::error::{Error, Result};
+use crate::error::{DepositionFailure, Error, Result};
 use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Packing, Particle, RunInfo, StopReason};
 use crate::Mm;
@@ -190,11 +190,10 @@ fn run(
         trials += 1;
         let r = draw.radius();
         if draw.diameter >= box_spec.width {
-            return Err(Error::deposition(format!(
-                "diameter {} mm is not narrower than the box (--width {})",
-                crate::error::num(draw.diameter),
-                crate::error::num(box_spec.width)
-            ))
+            return Err(Error::deposition(DepositionFailure::DoesNotFit {
+                radius: r,
+                width: box_spec.width,
+            })
             .with_draw(index));
         }
         if !(draw.drop_x >= 0.0 && draw.drop_x <= box_spec.width) {

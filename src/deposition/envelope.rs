@@ -35,7 +35,7 @@ use std::cell::Cell;
 use serde::{Deserialize, Serialize};
 
 use super::{highest_boundary_line, Deposition, Pile, Rest, Work};
-use crate::error::{num, Error, Result};
+use crate::error::{num, DepositionFailure, Error, Result};
 use crate::packing::BoxSpec;
 use crate::Mm;
 
@@ -231,12 +231,11 @@ impl Deposition for EnvelopeDeposition {
     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
         let dx = self.params.dx;
         let (lo, hi) = grid_limits(&pile.box_spec, r, dx).ok_or_else(|| {
-            Error::deposition(format!(
-                "a disk of radius {} mm has no grid point between the walls (--width {}, --dx {})",
-                num(r),
-                num(pile.box_spec.width),
-                num(dx)
-            ))
+            Error::deposition(DepositionFailure::NoGridPoint {
+                radius: r,
+                width: pile.box_spec.width,
+                dx,
+            })
         })?;
         let start = start_index(drop_x, dx, (lo, hi));
         let (m, y, grid_points) = if self.full_scan {

@@ -15,7 +15,7 @@ use rapier2d::prelude::RigidBodyHandle;
 
 use super::driver::RunPile;
 use super::{Pile, Rest, Work};
-use crate::error::{Error, Result};
+use crate::error::{DepositionFailure, Error, Result};
 use crate::geometry::Disk;
 use crate::packing::BoxSpec;
 use crate::physics::{PileMode, RigidBodyParams, World};
@@ -121,11 +121,10 @@ impl RunPile for MovingPileDeposition {
     fn settle(&mut self, r: Mm, drop_x: Mm) -> Result<Rest> {
         let box_spec = self.pile.box_spec;
         if !(r.is_finite() && r > 0.0 && 2.0 * r < box_spec.width) {
-            return Err(Error::deposition(format!(
-                "a disk of radius {} mm does not fit between the walls (--width {})",
-                crate::error::num(r),
-                crate::error::num(box_spec.width)
-            )));
+            return Err(Error::deposition(DepositionFailure::DoesNotFit {
+                radius: r,
+                width: box_spec.width,
+            }));
         }
         let x0 = box_spec.clamp_to_walls(drop_x, r);
         let y0 = self.pile.highest_boundary_line(r, x0) + self.params.release_gap;
@@ -140,24 +139,14 @@ impl RunPile for MovingPileDeposition {
         let (settled, steps) = match outcome {
             Ok(ok) => ok,
             Err((i, escape)) => {
-                let what = if i == 0 {
-                    format!(
-                        "the disk of radius {} mm dropped at x = {} mm {}",
-                        crate::error::num(r),
-                        crate::error::num(drop_x),
-                        escape.describe()
-                    )
-                } else {
-                    format!(
-                        "pile disk {} {} while a disk of radius {} mm settled",
-                        i - 1,
-                        escape.describe(),
-                        crate::error::num(r)
-                    )
-                };
                 // The world is no longer the pile: the next run starts afresh.
                 self.world = None;
-                return Err(Error::deposition(what));
+                return Err(super::rigid_body::escaped(
+                    r,
+                    drop_x,
+                    i.checked_sub(1),
+                    &escape,
+                ));
             }
         };
         let (x, y) = world.position(h);

@@ -43,7 +43,7 @@
 //! descended), §3 (the wall rule); `docs/rapier.md` (rapier2d 0.36 facts).
 
 use super::{Deposition, Pile, Rest, Work};
-use crate::error::{Error, Result};
+use crate::error::{DepositionFailure, Error, Result};
 use crate::geometry::{holds_up, Disk};
 use crate::physics::{nudge_speed, Escape, PileMode, Quiet, RigidBodyParams, Stop, World};
 use crate::Mm;
@@ -249,6 +249,20 @@ impl RigidBodyDeposition {
     }
 }
 
+/// [`DepositionFailure::Escaped`]: the disk of radius `r` dropped at `drop_x` (`pile_disk`
+/// `None`), or pile disk `pile_disk` while it settled, escaped as `escape` says.
+pub(crate) fn escaped(r: Mm, drop_x: Mm, pile_disk: Option<usize>, escape: &Escape) -> Error {
+    Error::deposition(DepositionFailure::Escaped {
+        radius: r,
+        drop_x,
+        pile_disk,
+        centre: match *escape {
+            Escape::LeftBox { x, y } => Some([x, y]),
+            Escape::NonFinite => None,
+        },
+    })
+}
+
 impl Deposition for RigidBodyDeposition {
     fn name(&self) -> &'static str {
         super::Method::Rapier.name()
@@ -256,24 +270,16 @@ impl Deposition for RigidBodyDeposition {
 
     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
         if !(r.is_finite() && r > 0.0 && 2.0 * r < pile.box_spec.width) {
-            return Err(Error::deposition(format!(
-                "a disk of radius {} mm does not fit between the walls (--width {})",
-                crate::error::num(r),
-                crate::error::num(pile.box_spec.width)
-            )));
+            return Err(Error::deposition(DepositionFailure::DoesNotFit {
+                radius: r,
+                width: pile.box_spec.width,
+            }));
         }
         let x0 = pile.box_spec.clamp_to_walls(drop_x, r);
         let y0 = pile.highest_boundary_line(r, x0) + self.params.release_gap;
         let disk = Disk::new(x0, y0, r);
         let (settled, steps, nudges, (x, y)) = fall_in_local_frames(self.params, pile, &disk)
-            .map_err(|escape| {
-                Error::deposition(format!(
-                    "the disk of radius {} mm dropped at x = {} mm {}",
-                    crate::error::num(r),
-                    crate::error::num(drop_x),
-                    escape.describe()
-                ))
-            })?;
+            .map_err(|escape| escaped(r, drop_x, None, &escape))?;
         Ok(Rest {
             x,
             y,

@@ -66,7 +66,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Deposition, Pile, Rest, Work};
-use crate::error::{num, Error, Result};
+use crate::error::{num, DepositionFailure, Error, Result};
 use crate::geometry::Disk;
 use crate::Mm;
 
@@ -510,13 +510,16 @@ impl Deposition for RollingDeposition {
 
     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
         let b = pile.box_spec;
-        if !(r.is_finite() && r > 0.0 && 2.0 * r < b.width && drop_x.is_finite()) {
-            return Err(Error::deposition(format!(
-                "a disk of radius {} mm dropped at {} mm does not fit between the walls (--width {})",
-                num(r),
-                num(drop_x),
-                num(b.width)
-            )));
+        if !(r.is_finite() && r > 0.0 && 2.0 * r < b.width) {
+            return Err(Error::deposition(DepositionFailure::DoesNotFit {
+                radius: r,
+                width: b.width,
+            }));
+        }
+        if !drop_x.is_finite() {
+            return Err(Error::deposition(DepositionFailure::DropNotFinite {
+                drop_x,
+            }));
         }
         let params = &self.params;
         let scale_delta = 1e-14 * (b.width + b.ceiling());
@@ -571,14 +574,12 @@ impl Deposition for RollingDeposition {
                 }
             }
         }
-        Err(Error::deposition(format!(
-            "rolling: no rest after {} events (--max-events) for a disk of radius {} mm dropped at {} mm, last at ({}, {}) mm",
-            params.max_events,
-            num(r),
-            num(drop_x),
-            num(p[0]),
-            num(p[1])
-        )))
+        Err(Error::deposition(DepositionFailure::NoRest {
+            radius: r,
+            drop_x,
+            max_events: params.max_events,
+            last: p,
+        }))
     }
 
     fn parameters(&self) -> serde_json::Value {
@@ -619,18 +620,16 @@ fn check_rest(walk: &Walk, p: [Mm; 2], deepest: Option<(Mm, usize)>) -> Result<(
     let r = walk.r;
     let limit = 100.0 * walk.delta;
     let the_box = (r - p[1]).max(walk.x_min - p[0]).max(p[0] - walk.x_max);
-    let (worst, what) = match deepest {
-        Some((overlap, k)) if overlap > the_box => (overlap, format!("pile disk {k}")),
-        _ => (the_box, "the box".to_string()),
+    let (worst, pile_disk) = match deepest {
+        Some((overlap, k)) if overlap > the_box => (overlap, Some(k)),
+        _ => (the_box, None),
     };
     if worst > limit {
-        return Err(Error::deposition(format!(
-            "rolling: the rest at ({}, {}) mm overlaps {} by {} mm (more than 100 × the contact tolerance)",
-            num(p[0]),
-            num(p[1]),
-            what,
-            num(worst)
-        )));
+        return Err(Error::deposition(DepositionFailure::RestOverlaps {
+            at: p,
+            pile_disk,
+            depth: worst,
+        }));
     }
     Ok(())
 }
