@@ -245,7 +245,7 @@ pub enum ContactsFormat {
 #[command(allow_negative_numbers = true)]
 pub struct PackArgs {
     /// Deposition strategy.
-    #[arg(long, value_parser = method_parser(), default_value = "envelope")]
+    #[arg(long, value_parser = method_parser(), default_value_t = Method::default())]
     pub method: Method,
     #[command(flatten)]
     pub draws: DrawArgs,

@@ -129,17 +129,6 @@ fn a_disk_stops_against_the_imaginary_wall_under_an_overhang_as_in_the_papers_fi
 }
 
 #[test]
-fn a_grid_too_coarse_for_a_disk_between_the_walls_is_an_error_not_a_panic() {
-    let pile = Pile::empty(BoxSpec {
-        width: 21.0,
-        ..BoxSpec::default()
-    });
-    let mut strategy = EnvelopeDeposition::new(EnvelopeParams { dx: 4.0 }).unwrap();
-    let err = strategy.settle(&pile, 10.2, 10.0).unwrap_err();
-    assert!(err.to_string().contains("no grid point"), "{err}");
-}
-
-#[test]
 fn envelope_packings_of_every_preset_are_overlap_free_inside_the_box_and_at_local_minima() {
     let dx = EnvelopeParams::default().dx;
     for preset in PRESETS {

@@ -265,7 +265,7 @@ fn a_drop_point_that_is_not_a_number_is_matched_by_its_cause() {
 }
 
 #[test]
-fn a_grid_too_coarse_is_matched_by_its_cause_naming_dx() {
+fn a_grid_too_coarse_for_a_disk_between_the_walls_is_matched_by_its_cause_naming_dx() {
     let pile = Pile::empty(BoxSpec {
         width: 21.0,
         ..BoxSpec::default()
@@ -430,4 +430,58 @@ fn the_library_example_runs_every_strategy_and_matches_errors_by_cause() {
     ] {
         assert!(text.contains(needle), "{needle} in:\n{text}");
     }
+}
+
+#[test]
+fn the_pack_flags_of_each_strategy_make_the_packing_the_library_makes() {
+    let dir = tempfile::tempdir().unwrap();
+    let draws = draws_a(1, 4);
+    for kind in StrategyKind::ALL {
+        let mut args = vec![
+            "pack",
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "--max-particles",
+            "4",
+        ];
+        args.extend(kind.pack_flags());
+        args.extend(["-o", "p.json"]);
+        let out = grainpack(dir.path(), &args);
+        assert!(out.status.success(), "{kind}: {}", stderr(&out));
+        let file = grainpack::io::read_packing(&dir.path().join("p.json")).unwrap();
+        let mut strategy = kind.build_default().unwrap();
+        let stop = StopRule {
+            max_particles: Some(4),
+            ..StopRule::default()
+        };
+        let packing = deposit(
+            &mut strategy,
+            BoxSpec::default(),
+            draws.iter().cloned().map(Ok),
+            &stop,
+        )
+        .unwrap();
+        assert_eq!(file.method, kind.method().name(), "{kind}");
+        assert_eq!(file.particles, packing.particles, "{kind}");
+    }
+    // Without --method, the library's default method.
+    let out = grainpack(
+        dir.path(),
+        &[
+            "pack",
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "--max-particles",
+            "1",
+            "-o",
+            "d.json",
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let file = grainpack::io::read_packing(&dir.path().join("d.json")).unwrap();
+    assert_eq!(file.method, Method::default().name());
 }

@@ -34,18 +34,6 @@ use crate::Mm;
 /// The `format` of the scaling study's report.json.
 pub const SCALING_FORMAT: &str = "grainpack-scaling/1";
 
-/// The `pack` flags that choose `strategy`.
-fn pack_flags(strategy: StrategyKind) -> Vec<&'static str> {
-    let mut flags = vec!["--method", strategy.method().name()];
-    match strategy {
-        StrategyKind::EnvelopeReference => flags.push("--reference"),
-        StrategyKind::RapierFixed => flags.extend(["--pile", "fixed"]),
-        StrategyKind::RapierDynamic => flags.extend(["--pile", "dynamic"]),
-        _ => {}
-    }
-    flags
-}
-
 /// One curve of the study: a strategy, a grading and a box width, at several N.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -445,7 +433,7 @@ fn process_runs(
     );
     let file_arg = file.to_string_lossy().into_owned();
     let mut pack: Vec<&str> = vec!["pack"];
-    pack.extend_from_slice(&pack_flags(series.strategy));
+    pack.extend_from_slice(&series.strategy.pack_flags());
     pack.extend_from_slice(&[
         "--grading",
         &grading,

@@ -20,8 +20,8 @@ use super::scaling::thread_cpu_seconds;
 use super::scenario::{Scenario, SolverSetting};
 use super::stats::{quantile, sorted};
 use crate::deposition::{
-    replay, Deposition, EnvelopeDeposition, EnvelopeParams, RigidBodyDeposition, RigidBodyParams,
-    RollingDeposition, Work,
+    replay, Deposition, EnvelopeDeposition, EnvelopeParams, Method, RigidBodyDeposition,
+    RigidBodyParams, RollingDeposition, Work,
 };
 use crate::error::Result;
 use crate::geometry::Disk;
@@ -158,10 +158,10 @@ fn errors(rests: &[Disk], reference: &[Disk]) -> (Mm, Mm, Mm, f64) {
 
 /// What a method's `cost` counts, for axis labels.
 pub fn cost_unit(method: &str) -> &'static str {
-    match method {
-        "envelope" => "grid points per mm (1 / Δx)",
-        "rapier" => "solver steps per disk",
-        "rolling" => "events per disk",
+    match Method::from_name(method) {
+        Some(Method::Envelope) => "grid points per mm (1 / Δx)",
+        Some(Method::Rapier) => "solver steps per disk",
+        Some(Method::Rolling) => "events per disk",
         _ => "cost",
     }
 }
@@ -296,7 +296,7 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
         let run = rests(&mut envelope(dx)?, &piles, progress)?;
         let default = dx == EnvelopeParams::default().dx;
         curve.push(point(
-            "envelope",
+            Method::Envelope.name(),
             format!("dx {} mm", crate::error::num(dx)),
             1.0 / dx,
             default,
@@ -317,7 +317,7 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
         let default = (p.dt - defaults.dt).abs() < 1e-12 && p.contact_hz == defaults.contact_hz;
         let cost = run.work.steps as f64 / disks as f64;
         curve.push(point(
-            "rapier",
+            Method::Rapier.name(),
             s.label(),
             cost,
             default,
@@ -330,7 +330,14 @@ pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
     // Rolling on its own piles: the reference itself, timed; its cost is events per disk.
     let run = rests(&mut RollingDeposition::default(), &piles, progress)?;
     let cost = run.work.events as f64 / disks as f64;
-    points.push(point("rolling", "exact".into(), cost, true, run, None));
+    points.push(point(
+        Method::Rolling.name(),
+        "exact".into(),
+        cost,
+        true,
+        run,
+        None,
+    ));
 
     // The accuracy pass timed each setting once; the further repetitions go round the settings
     // in turn on the first pile, each from a fresh strategy, and the least time stands.

@@ -23,12 +23,16 @@ pub const RIGID_BODY_OVERLAP_BOUND: Mm = 0.02;
 /// The deepest overlap of the exact strategies (the envelope, rolling), mm: rounding only.
 pub const EXACT_OVERLAP_BOUND: Mm = 1e-9;
 
-/// A deposition method: the family a packing file records as its `method` (`--method`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+/// A deposition method: the family a packing file records as its `method` (`--method`; default
+/// [`Method::Envelope`], the paper's).
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
+)]
 #[serde(rename_all = "kebab-case")]
 #[non_exhaustive]
 pub enum Method {
     /// The paper's highest boundary line on a grid.
+    #[default]
     Envelope,
     /// Rigid-body physics (rapier2d): each disk falls gently, as in water, until it rests.
     Rapier,
@@ -207,6 +211,18 @@ impl StrategyKind {
             },
             Method::Rolling => StrategyKind::Rolling,
         }
+    }
+
+    /// The `grainpack pack` flags that choose it (beside their defaults, which choose the rest).
+    pub fn pack_flags(self) -> Vec<&'static str> {
+        let mut flags = vec!["--method", self.method().name()];
+        match self {
+            StrategyKind::EnvelopeReference => flags.push("--reference"),
+            StrategyKind::RapierFixed => flags.extend(["--pile", "fixed"]),
+            StrategyKind::RapierDynamic => flags.extend(["--pile", "dynamic"]),
+            StrategyKind::Envelope | StrategyKind::Rolling => {}
+        }
+        flags
     }
 
     /// Whether deposited disks move as later ones arrive (rapier's dynamic pile): its disks are

@@ -422,7 +422,7 @@ fn draw_sweep_panel(
                 series.iter().map(|s| s.0),
                 colour.stroke_width(2),
             ))?
-            .label(if *method == "rolling" {
+            .label(if *method == Method::Rolling.name() {
                 "rolling (the reference: error 0, drawn at the floor)"
             } else {
                 method

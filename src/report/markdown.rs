@@ -6,7 +6,7 @@ use crate::compare::agreement::{Disagreement, ACCURACY_DISTANCE, DISTANCE_EDGES}
 use crate::compare::stats::{Summary, DIRECTION_MIN_RAYLEIGH_Z};
 use crate::compare::sweep::{SweepPoint, ERROR_TARGET, OVERLAP_BOUND, TIMING_REPEATS};
 use crate::compare::{ComparisonReport, Timings};
-use crate::deposition::{EnvelopeParams, StrategyKind};
+use crate::deposition::{EnvelopeParams, Method, StrategyKind};
 use crate::Mm;
 
 /// Names of the figure files the Markdown links to (written by [`super::figures`]).
@@ -217,7 +217,7 @@ fn section_summary(md: &mut String, report: &ComparisonReport, timings: Option<&
         .map(|p| sweep_times(p, timings))
         .unwrap_or_default();
     let default_point = |method: &str| sweep.iter().find(|(p, _)| p.method == method && p.default);
-    let envelope_time = default_point("envelope").and_then(|(_, t)| *t);
+    let envelope_time = default_point(Method::Envelope.name()).and_then(|(_, t)| *t);
     let has = |k| report.scenario.strategies.contains(&k);
 
     if has(StrategyKind::Rolling) {
@@ -234,7 +234,7 @@ fn section_summary(md: &mut String, report: &ComparisonReport, timings: Option<&
             .map(|r| r.particles)
             .sum();
         let mut text = format!("**rolling**, the ground truth: the exact frictionless rest of every disk, in closed form; {unstable} of its {disks} disks move under `check --physics`");
-        if let Some((p, t)) = default_point("rolling") {
+        if let Some((p, t)) = default_point(Method::Rolling.name()) {
             let _ = write!(text, "; {} events per disk", format_cost(p.cost));
             if let (Some(t), Some(e)) = (t, envelope_time) {
                 let _ = write!(
@@ -255,7 +255,7 @@ fn section_summary(md: &mut String, report: &ComparisonReport, timings: Option<&
             pct(a.within_0_05_mm),
             pct(a.within_0_5_mm)
         );
-        if let Some((p, t)) = default_point("rapier") {
+        if let Some((p, t)) = default_point(Method::Rapier.name()) {
             let _ = write!(text, ", at {} solver steps per disk", format_cost(p.cost));
             if let (Some(t), Some(e)) = (t, envelope_time) {
                 let _ = write!(
@@ -629,7 +629,7 @@ fn section_sweep(md: &mut String, report: &ComparisonReport, timings: Option<&Ti
         md,
         "\nTarget: 95 % of rests within {ERROR_TARGET} mm of the rolling rests, deepest overlap at most {OVERLAP_BOUND} mm, nothing unsettled."
     );
-    for method in ["envelope", "rapier"] {
+    for method in [Method::Envelope.name(), Method::Rapier.name()] {
         let find = |pick: fn(&SweepPoint) -> bool| {
             points
                 .iter()
@@ -645,7 +645,7 @@ fn section_sweep(md: &mut String, report: &ComparisonReport, timings: Option<&Ti
                 format!("the cheapest setting on target is {t}")
             });
         let default = find(|p| p.default).unwrap_or("not in the sweep");
-        let why = if method == "envelope" {
+        let why = if method == Method::Envelope.name() {
             format!("the default, {default}, is the paper's grid, kept so that the method stays the paper's; a finer Δx costs little (the envelope is cheap at any Δx) and is one flag away, `--dx`")
         } else if find(|p| p.default) == find(|p| p.cheapest_on_target) {
             format!("the default is that setting, {default}")
