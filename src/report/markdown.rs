@@ -682,7 +682,8 @@ fn section_failures(md: &mut String, report: &ComparisonReport) {
     for lid in &f.lids {
         let confirmed = match (lid.confirmed_by_physics, lid.unstable_envelope) {
             (Some(c), Some(u)) => format!(
-                "; `check --physics --pile fixed` moves {c} of them ({u} envelope disks move in all{})",
+                "; `check --physics --pile fixed` moves {c} of them ({} in all{})",
+                super::counted(u, "envelope disk moves", "envelope disks move"),
                 lid.unstable_rapier_fixed.map_or(String::new(), |r| format!(
                     ", against {r} in the rapier-fixed packings"
                 ))
@@ -705,7 +706,11 @@ fn section_failures(md: &mut String, report: &ComparisonReport) {
         let errors = if p.errors.is_empty() {
             String::new()
         } else {
-            format!("; {} runs stopped: {}", p.errors.len(), p.errors.join("; "))
+            format!(
+                "; {} stopped: {}",
+                super::counted(p.errors.len(), "run", "runs"),
+                p.errors.join("; ")
+            )
         };
         let _ = writeln!(
             md,
