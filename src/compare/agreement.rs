@@ -38,7 +38,7 @@ use crate::validate::{holds_up, jams, support_angles};
 use crate::Mm;
 
 /// Agreement within the paper's grid step, mm: the coarser of the two shares reported.
-pub const AGREEMENT_DISTANCE: Mm = 0.5;
+pub(crate) const AGREEMENT_DISTANCE: Mm = 0.5;
 
 /// Accurate: within this distance of the rolling rest, mm (a tenth of the grid step); every
 /// larger error is classified.
@@ -151,7 +151,7 @@ fn supports(disk: &Disk, pile: &[Disk], box_spec: &BoxSpec) -> Vec<ContactTarget
 
 /// Classifies the error of `method`'s rest of one disk dropped at `drop_x` on `pile` against the
 /// rolling rest; `dx` is the envelope's grid.
-pub fn classify(
+pub(crate) fn classify(
     method: StrategyKind,
     rest: &Disk,
     rolling: &Disk,
@@ -221,7 +221,7 @@ pub struct ReplayedDisk {
 
 /// The replay of `packing` (the reference) by `strategy` (which is `method`), disk by disk; with
 /// `classify_errors` (a rolling reference) each error is classified. `dx` is the envelope's grid.
-pub fn replay_classified(
+pub(crate) fn replay_classified(
     strategy: &mut dyn Deposition,
     method: StrategyKind,
     packing: &Packing,
@@ -275,7 +275,7 @@ pub struct AgreementSummary {
 }
 
 /// Upper edges of the distance histogram, mm.
-pub const DISTANCE_EDGES: [Mm; 4] = [0.05, 0.5, 5.0, 50.0];
+pub(crate) const DISTANCE_EDGES: [Mm; 4] = [0.05, 0.5, 5.0, 50.0];
 
 impl AgreementSummary {
     pub fn of(disks: &[ReplayedDisk]) -> AgreementSummary {

@@ -38,7 +38,7 @@ pub fn make_packing<S: Depositor + ?Sized>(
 }
 
 /// [`make_packing`], telling `on_trial` about each trial as it ends.
-pub fn make_packing_with<S: Depositor + ?Sized>(
+pub(crate) fn make_packing_with<S: Depositor + ?Sized>(
     strategy: &mut S,
     grading: &Grading,
     rng: RngKind,
@@ -101,7 +101,7 @@ impl Ensemble {
 
 /// Analyses and validates one packing into its record; `physics`: run `check --physics` with
 /// these settings.
-pub fn record_of(
+pub(crate) fn record_of(
     packing: &Packing,
     grading: &str,
     seed: u64,
@@ -145,7 +145,7 @@ pub fn record_of(
 
 /// Runs the scenario's ensemble, in parallel over (grading, seed) and deterministic whatever the
 /// thread count: each task builds its own strategies and the results are collected in order.
-pub fn run_ensemble(scenario: &Scenario, progress: &Progress) -> Result<Ensemble> {
+pub(crate) fn run_ensemble(scenario: &Scenario, progress: &Progress) -> Result<Ensemble> {
     let gradings: Vec<(String, Grading)> = scenario
         .gradings
         .iter()

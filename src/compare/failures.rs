@@ -100,7 +100,7 @@ pub struct FailureModes {
 }
 
 /// Counts the envelope's lid disks per grading of an ensemble.
-pub fn lid_counts(scenario: &Scenario, ensemble: &Ensemble) -> Vec<LidCount> {
+pub(crate) fn lid_counts(scenario: &Scenario, ensemble: &Ensemble) -> Vec<LidCount> {
     scenario
         .gradings
         .iter()

@@ -39,7 +39,7 @@ use crate::Mm;
 
 /// The largest friction coefficient a scenario or `--friction` may ask for: a contact at
 /// μ = 1000 holds any load a pile of disks puts on it, as a larger μ would.
-pub const MAX_FRICTION: f64 = 1000.0;
+pub(crate) const MAX_FRICTION: f64 = 1000.0;
 
 /// The fixed piles the moving pile is compared with, in the report's order; rapier-fixed runs
 /// at each μ, the others are frictionless by construction.
@@ -75,7 +75,7 @@ impl Default for FrictionSettings {
 /// Checks a list of friction coefficients (the scenario's `friction`, `compare --friction`): at
 /// most [`MAX_LIST`] values, each a number within 0–[`MAX_FRICTION`], ascending (a value listed
 /// twice would run twice). On failure: the index of the bad value (`None`: the list) and why.
-pub fn check_frictions(values: &[f64]) -> std::result::Result<(), (Option<usize>, String)> {
+pub(crate) fn check_frictions(values: &[f64]) -> std::result::Result<(), (Option<usize>, String)> {
     if values.len() > MAX_LIST {
         return Err((
             None,
@@ -188,7 +188,7 @@ pub struct PairedDifference {
 impl PairedDifference {
     /// -1 when the moving pile is denser (the 95 % CI of the difference below 0), 1 when looser,
     /// 0 when the CI holds 0.
-    pub fn sign(&self) -> i32 {
+    pub(crate) fn sign(&self) -> i32 {
         let (m, h) = (self.difference.mean, self.difference.ci95.unwrap_or(0.0));
         if m + h < 0.0 {
             -1
@@ -210,7 +210,7 @@ impl FrictionStudy {
 
     /// The farthest any disk of a fixed pile moved after it first came to rest, mm: 0 when
     /// assumption 1 holds, as it should on every fixed pile.
-    pub fn fixed_piles_moved(&self) -> Mm {
+    pub(crate) fn fixed_piles_moved(&self) -> Mm {
         self.rows
             .iter()
             .filter(|r| r.strategy != StrategyKind::RapierDynamic)
@@ -219,14 +219,14 @@ impl FrictionStudy {
     }
 
     /// The row `strategy` is compared with at `mu`: rapier-fixed's at μ, the others' only row.
-    pub fn fixed_row(&self, strategy: StrategyKind, mu: f64) -> Option<&FrictionRow> {
+    pub(crate) fn fixed_row(&self, strategy: StrategyKind, mu: f64) -> Option<&FrictionRow> {
         let at = (strategy == StrategyKind::RapierFixed).then_some(mu);
         self.row(strategy, at)
     }
 }
 
 /// Whether two rows' mean void ratios differ by less than the larger seed-to-seed sd.
-pub fn within_scatter(a: &FrictionRow, b: &FrictionRow) -> bool {
+pub(crate) fn within_scatter(a: &FrictionRow, b: &FrictionRow) -> bool {
     (a.void_ratio.mean - b.void_ratio.mean).abs() < a.void_ratio.sd.max(b.void_ratio.sd)
 }
 
@@ -256,7 +256,7 @@ fn least_friction_of(packing: &Packing) -> std::result::Result<Option<f64>, Opti
 
 /// Runs the axis as the progress phase `friction` (one unit per packing), in parallel and
 /// deterministic whatever the thread count.
-pub fn run_friction(scenario: &Scenario, progress: &Progress) -> Result<FrictionStudy> {
+pub(crate) fn run_friction(scenario: &Scenario, progress: &Progress) -> Result<FrictionStudy> {
     let settings = &scenario.friction_axis;
     let grading = scenario.grading(&settings.grading)?;
     let stop_rule = scenario.stop_rule();

@@ -53,7 +53,7 @@ use sweep::SweepPoint;
 pub const REPORT_FORMAT: &str = "grainpack-comparison/1";
 
 /// The particle counts the paper reports for its gradings (§4).
-pub fn paper_particle_range(grading: &str) -> Option<&'static str> {
+pub(crate) fn paper_particle_range(grading: &str) -> Option<&'static str> {
     match grading {
         "A" => Some("28–37"),
         "B" => Some("32–43"),
@@ -139,7 +139,7 @@ pub struct ComparisonReport {
 
 impl ComparisonReport {
     /// The scenario's grading names (presets or file names), in the scenario's order.
-    pub fn grading_names(&self) -> Vec<&str> {
+    pub(crate) fn grading_names(&self) -> Vec<&str> {
         let mut names: Vec<&str> = Vec::new();
         for row in &self.ensemble {
             if !names.contains(&row.grading.as_str()) {

@@ -84,7 +84,7 @@ struct Phase {
 /// from any thread.
 pub struct Progress {
     mode: ProgressMode,
-    /// Off a terminal, a line every this often during a phase.
+    /// Off a terminal, a line every this often during a phase (10 s).
     heartbeat: Duration,
     current: Mutex<Option<Phase>>,
     done: Mutex<Vec<PhaseTiming>>,
@@ -118,20 +118,9 @@ impl Progress {
         Self::new(ProgressMode::Hidden)
     }
 
-    /// The heartbeat interval of [`ProgressMode::Lines`] (default 10 s).
-    pub fn with_heartbeat(mut self, every: Duration) -> Self {
-        self.heartbeat = every;
-        self
-    }
-
     /// Starts a phase of `total` units (ending the previous one if it is still open).
     pub fn start(&self, phase: &str, total: usize) {
         self.begin(phase, Some(total), "tasks");
-    }
-
-    /// Starts a phase of unknown length: a running count of `unit` and the elapsed time.
-    pub fn start_open(&self, phase: &str, unit: &str) {
-        self.begin(phase, None, unit);
     }
 
     /// Starts a phase counting `unit`, of `total` of them when known.

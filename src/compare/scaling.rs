@@ -96,7 +96,7 @@ pub struct ScalingScenario {
 }
 
 /// The most disks a series may ask for (`pack --max-particles`'s limit).
-pub const MAX_SCALING_COUNT: usize = 10_000_000;
+pub(crate) const MAX_SCALING_COUNT: usize = 10_000_000;
 
 impl ScalingScenario {
     /// Whether scenario `text` is a scaling scenario (has a `[scaling]` table); false when it is
@@ -496,7 +496,7 @@ pub type RunCommand<'a> = &'a dyn Fn(&[&str]) -> Result<Measured>;
 
 /// The calling thread's CPU time, s.
 #[cfg(unix)]
-pub fn thread_cpu_seconds() -> f64 {
+pub(crate) fn thread_cpu_seconds() -> f64 {
     let mut t = libc::timespec {
         tv_sec: 0,
         tv_nsec: 0,
@@ -508,7 +508,7 @@ pub fn thread_cpu_seconds() -> f64 {
 
 /// Wall time where no thread CPU clock is available.
 #[cfg(not(unix))]
-pub fn thread_cpu_seconds() -> f64 {
+pub(crate) fn thread_cpu_seconds() -> f64 {
     use std::sync::OnceLock;
     static START: OnceLock<Instant> = OnceLock::new();
     START.get_or_init(Instant::now).elapsed().as_secs_f64()

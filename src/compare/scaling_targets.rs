@@ -130,7 +130,7 @@ pub struct Target {
 }
 
 /// The process runs' commands, as a target's `command` names them.
-pub const PROCESS_COMMANDS: [&str; 3] = ["pack", "analyze --json", "check"];
+pub(crate) const PROCESS_COMMANDS: [&str; 3] = ["pack", "analyze --json", "check"];
 
 /// The series labelled `label`, or why a target cannot name it.
 fn named<'a>(series: &'a [SeriesSettings], label: &str) -> Result<&'a SeriesSettings, String> {
@@ -147,7 +147,7 @@ fn named<'a>(series: &'a [SeriesSettings], label: &str) -> Result<&'a SeriesSett
 impl Target {
     /// Why this target cannot be checked against `series`, as `(field, reason)`; `None` when it
     /// can.
-    pub fn problem(&self, series: &[SeriesSettings]) -> Option<(&'static str, String)> {
+    pub(crate) fn problem(&self, series: &[SeriesSettings]) -> Option<(&'static str, String)> {
         let bounded = match named(series, &self.series) {
             Ok(s) => s,
             Err(reason) => return Some(("series", reason)),
@@ -254,7 +254,7 @@ impl Target {
     }
 
     /// The chart's dashed line: its label and its time per disk, µs.
-    pub fn chart_line(&self, series: &[SeriesSettings]) -> Option<(String, f64)> {
+    pub(crate) fn chart_line(&self, series: &[SeriesSettings]) -> Option<(String, f64)> {
         let label = self.line.as_ref()?;
         let bounded = named(series, &self.series).ok()?;
         let n = self.n.or(bounded.counts.last().copied())?;

@@ -18,15 +18,15 @@ use crate::Mm;
 
 /// The most seeds of a range (`seeds.count` and the studies'): 500 times the paper scenario's
 /// 20, while the runs' records (allocated up front) stay small; 10⁹ tried 3.2 GB.
-pub const MAX_SEEDS: usize = 10_000;
+pub(crate) const MAX_SEEDS: usize = 10_000;
 
 /// The most entries of a scenario's lists (gradings, grid spacings, solver settings, widths,
 /// classes) and of the gallery: each entry is a set of runs.
-pub const MAX_LIST: usize = 100;
+pub(crate) const MAX_LIST: usize = 100;
 
 /// The most middle-product seed pairs the failure study tries (each follows up to
 /// `compare::failures::KONISHI_LIFE_LIMIT` numbers): 50 times the paper's 2000.
-pub const MAX_KONISHI_SEED_PAIRS: usize = 100_000;
+pub(crate) const MAX_KONISHI_SEED_PAIRS: usize = 100_000;
 
 /// Seeds `first`, `first + 1`, …, `first + count − 1` of the pcg generator.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
@@ -83,7 +83,7 @@ impl SolverSetting {
 
     /// The strategies' default parameters, the rigid-body ones with `solver`'s time step and
     /// contact stiffness when given.
-    pub fn strategy_params(solver: Option<&SolverSetting>) -> StrategyParams {
+    pub(crate) fn strategy_params(solver: Option<&SolverSetting>) -> StrategyParams {
         StrategyParams {
             rigid_body: solver.map_or_else(Default::default, SolverSetting::params),
             ..Default::default()
@@ -321,7 +321,7 @@ fn default_true() -> bool {
 pub const DEFAULT_SCENARIO: &str = "compare/paper.toml";
 
 /// That scenario's text, built into the binary, so that `grainpack compare` runs anywhere.
-pub const PAPER_SCENARIO_TOML: &str = include_str!("../../compare/paper.toml");
+pub(crate) const PAPER_SCENARIO_TOML: &str = include_str!("../../compare/paper.toml");
 
 /// Where the built-in scenario's report goes outside the repository, relative to the current
 /// directory.
@@ -392,7 +392,7 @@ impl Scenario {
     }
 
     /// How many of `seeds` the ensemble runs `strategy` on.
-    pub fn seed_count(&self, strategy: StrategyKind) -> usize {
+    pub(crate) fn seed_count(&self, strategy: StrategyKind) -> usize {
         self.strategy_seeds
             .get(&strategy)
             .copied()
@@ -400,7 +400,7 @@ impl Scenario {
     }
 
     /// The boundary study's widths `strategy` runs (the first N of `boundary.widths`).
-    pub fn boundary_widths(&self, strategy: StrategyKind) -> &[Mm] {
+    pub(crate) fn boundary_widths(&self, strategy: StrategyKind) -> &[Mm] {
         let widths = &self.boundary.widths;
         let n = self.boundary.strategy_widths.get(&strategy).copied();
         &widths[..n.unwrap_or(widths.len()).min(widths.len())]
@@ -444,7 +444,7 @@ impl Scenario {
     }
 
     /// The failure probe's extreme grading as a [`Grading`].
-    pub fn extreme_grading(&self) -> Grading {
+    pub(crate) fn extreme_grading(&self) -> Grading {
         Grading {
             name: "extreme".into(),
             description: Some("size-ratio probe".into()),

@@ -245,7 +245,7 @@ pub struct ForceFigure {
 const BIN: f64 = 0.25;
 
 /// Runs the part on the ensemble's packings.
-pub fn run_statics(
+pub(crate) fn run_statics(
     scenario: &Scenario,
     ensemble: &Ensemble,
     progress: &Progress,
@@ -448,7 +448,7 @@ fn distribution(ratios: &[f64], packings: usize) -> ForceDistribution {
 }
 
 /// One force set per strategy for the figures: the first grading's first seed.
-pub fn force_figures(report: &ComparisonReport, ensemble: &Ensemble) -> Result<Vec<ForceFigure>> {
+pub(crate) fn force_figures(report: &ComparisonReport, ensemble: &Ensemble) -> Result<Vec<ForceFigure>> {
     let (Some(g), seed) = (
         report.grading_names().first().copied(),
         report.scenario.seeds[0],

@@ -67,7 +67,7 @@ impl Summary {
 }
 
 /// The q-quantile (0 ≤ q ≤ 1) of `sorted` by linear interpolation; `NaN` when empty.
-pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+pub(crate) fn quantile(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
     }
@@ -77,7 +77,7 @@ pub fn quantile(sorted: &[f64], q: f64) -> f64 {
 }
 
 /// Sorts a copy of `values` (NaN-free) ascending.
-pub fn sorted(values: impl IntoIterator<Item = f64>) -> Vec<f64> {
+pub(crate) fn sorted(values: impl IntoIterator<Item = f64>) -> Vec<f64> {
     let mut v: Vec<f64> = values.into_iter().collect();
     v.sort_by(f64::total_cmp);
     v

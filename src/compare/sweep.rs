@@ -157,7 +157,7 @@ fn errors(rests: &[Disk], reference: &[Disk]) -> (Mm, Mm, Mm, f64) {
 }
 
 /// What a method's `cost` counts, for axis labels.
-pub fn cost_unit(method: &str) -> &'static str {
+pub(crate) fn cost_unit(method: &str) -> &'static str {
     match Method::from_name(method) {
         Some(Method::Envelope) => "grid points per mm (1 / Δx)",
         Some(Method::Rapier) => "solver steps per disk",
@@ -174,7 +174,7 @@ pub const ERROR_TARGET: Mm = ACCURACY_DISTANCE;
 pub const OVERLAP_BOUND: Mm = crate::deposition::RIGID_BODY_OVERLAP_BOUND;
 
 /// Marks the cheapest point that meets the error target and the overlap bound.
-pub fn mark_cheapest_on_target(points: &mut [SweepPoint]) {
+pub(crate) fn mark_cheapest_on_target(points: &mut [SweepPoint]) {
     let best = points
         .iter()
         .enumerate()
@@ -191,7 +191,7 @@ pub fn mark_cheapest_on_target(points: &mut [SweepPoint]) {
 /// Marks the knee of a curve of (cost, error) points: the point furthest below the chord from
 /// the cheapest to the dearest point in log–log coordinates (the "kneedle" construction), if any
 /// lies below it.
-pub fn mark_knee(points: &mut [SweepPoint]) {
+pub(crate) fn mark_knee(points: &mut [SweepPoint]) {
     let floor = 1e-6;
     let mut order: Vec<usize> = (0..points.len()).collect();
     order.sort_by(|&a, &b| points[a].cost.total_cmp(&points[b].cost));
@@ -226,7 +226,7 @@ pub fn mark_knee(points: &mut [SweepPoint]) {
 
 /// Runs both sweeps, and rolling, on the rolling packings of the sweep's grading and seeds, as
 /// the progress phase `sweeps` (one unit per setting and pile, the references included).
-pub fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
+pub(crate) fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Sweep> {
     let settings = &scenario.sweep;
     let timed_settings = settings.dx.len() + settings.rapier.len() + 1;
     progress.start(

@@ -23,7 +23,7 @@ fn strategy_index(s: StrategyKind) -> usize {
 }
 
 /// The colour of a strategy, the same in every figure.
-pub fn strategy_colour(s: StrategyKind) -> RGBColor {
+pub(crate) fn strategy_colour(s: StrategyKind) -> RGBColor {
     PALETTE[strategy_index(s)]
 }
 
@@ -58,7 +58,7 @@ fn page_scale(width: f64, most: f64) -> f64 {
 /// The same draws packed by each strategy, side by side (the paper's Figs. 5–13), with a legend
 /// panel: scale bar, the shading of each diameter, the contact lines and the H line. Every
 /// panel shades one diameter alike and names the contact tolerance it draws.
-pub fn side_by_side_svg(panels: &[(String, &Packing)]) -> String {
+pub(crate) fn side_by_side_svg(panels: &[(String, &Packing)]) -> String {
     let packings: Vec<&Packing> = panels.iter().map(|p| p.1).collect();
     let (diameters, size_range) = diameters_present(&packings);
     let box_width = packings.first().map_or(250.0, |p| p.box_spec.width);
@@ -111,7 +111,7 @@ pub fn side_by_side_svg(panels: &[(String, &Packing)]) -> String {
 
 /// The worst errors against rolling: each rolling pile with the disk's drop point, the
 /// method's rest outlined in the method's colour, the rolling rest in rolling's, and a legend.
-pub fn gallery_svg(worst: &[(String, &Packing, &ReplayedDisk)]) -> String {
+pub(crate) fn gallery_svg(worst: &[(String, &Packing, &ReplayedDisk)]) -> String {
     let packings: Vec<&Packing> = worst.iter().map(|w| w.1).collect();
     let (diameters, size_range) = diameters_present(&packings);
     let box_width = packings.first().map_or(250.0, |p| p.box_spec.width);
@@ -168,7 +168,7 @@ pub fn gallery_svg(worst: &[(String, &Packing, &ReplayedDisk)]) -> String {
 }
 
 /// Void ratio per seed, one panel per grading, one series per strategy (the paper's Fig. 16).
-pub fn void_ratio_per_seed_svg(report: &ComparisonReport) -> String {
+pub(crate) fn void_ratio_per_seed_svg(report: &ComparisonReport) -> String {
     let mut svg = String::new();
     draw_void_ratio(&mut svg, report).expect(SVG_INFALLIBLE);
     svg
@@ -285,7 +285,7 @@ type Curve<'a> = (&'a str, RGBColor, Vec<((f64, f64), &'a SweepPoint)>);
 /// setting on target and the target itself marked and in the legend (report part 4). A method of
 /// one setting (rolling, at error 0) would be a lone point on an empty panel: it is in the table
 /// and on the time chart, where every method shares the axis.
-pub fn speed_accuracy_svg(points: &[SweepPoint]) -> String {
+pub(crate) fn speed_accuracy_svg(points: &[SweepPoint]) -> String {
     let methods: Vec<&str> = sweep_methods(points)
         .into_iter()
         .filter(|&m| points.iter().filter(|p| p.method == m).count() > 1)
@@ -328,7 +328,7 @@ pub fn speed_accuracy_svg(points: &[SweepPoint]) -> String {
 
 /// The same points against measured time per disk, every method on one axis: CPU time of the
 /// deposition, the least of [`crate::compare::sweep::TIMING_REPEATS`] (machine-dependent).
-pub fn speed_accuracy_timed_svg(points: &[SweepPoint], seconds_per_disk: &[f64]) -> String {
+pub(crate) fn speed_accuracy_timed_svg(points: &[SweepPoint], seconds_per_disk: &[f64]) -> String {
     let methods = sweep_methods(points);
     let curves: Vec<Curve<'_>> = methods
         .iter()

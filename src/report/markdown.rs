@@ -10,22 +10,22 @@ use crate::deposition::{EnvelopeParams, Method, StrategyKind};
 use crate::Mm;
 
 /// Names of the figure files the Markdown links to (written by [`super::figures`]).
-pub fn packings_figure(grading: &str) -> String {
+pub(crate) fn packings_figure(grading: &str) -> String {
     format!("packings_{}.svg", file_stem(grading))
 }
-pub fn rose_figure(grading: &str) -> String {
+pub(crate) fn rose_figure(grading: &str) -> String {
     format!("rose_{}.svg", file_stem(grading))
 }
-pub fn grading_figure(grading: &str) -> String {
+pub(crate) fn grading_figure(grading: &str) -> String {
     format!("grading_{}.svg", file_stem(grading))
 }
-pub const VOID_RATIO_FIGURE: &str = "void_ratio_per_seed.svg";
-pub const SPEED_ACCURACY_FIGURE: &str = "speed_accuracy.svg";
-pub const GALLERY_FIGURE: &str = "disagreements.svg";
-pub const BOUNDARY_FIGURE: &str = "boundary.svg";
+pub(crate) const VOID_RATIO_FIGURE: &str = "void_ratio_per_seed.svg";
+pub(crate) const SPEED_ACCURACY_FIGURE: &str = "speed_accuracy.svg";
+pub(crate) const GALLERY_FIGURE: &str = "disagreements.svg";
+pub(crate) const BOUNDARY_FIGURE: &str = "boundary.svg";
 /// The speed chart against measured time per disk: every method on one axis, the one figure of
 /// the report that changes from run to run.
-pub const SPEED_TIME_FIGURE: &str = "speed_accuracy_time.svg";
+pub(crate) const SPEED_TIME_FIGURE: &str = "speed_accuracy_time.svg";
 
 /// A grading name fit for a file name (grading files are named by their path).
 fn file_stem(grading: &str) -> String {
@@ -912,7 +912,7 @@ fn section_cost(md: &mut String, report: &ComparisonReport) {
 }
 
 /// The machine-dependent companion of the report: `timings.md`.
-pub const TIMINGS_MARKDOWN: &str = "timings.md";
+pub(crate) const TIMINGS_MARKDOWN: &str = "timings.md";
 
 /// `timings.md`: wall-clock time of each phase and strategy of one run, on this machine.
 pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {

@@ -12,7 +12,7 @@ use crate::error::Result;
 use crate::io::write_folder;
 
 /// The chart's file name in the report folder.
-pub const SCALING_CHART: &str = "scaling.svg";
+pub(crate) const SCALING_CHART: &str = "scaling.svg";
 
 /// Every file the scaling report writes, in the order written (checked against the inputs
 /// before any run).

@@ -23,7 +23,7 @@ use crate::deposition::StrategyKind;
 pub const FORCE_DISTRIBUTION_FIGURE: &str = "force_distribution.svg";
 
 /// The force-chain figure of a strategy.
-pub fn force_chain_figure(strategy: StrategyKind) -> String {
+pub(crate) fn force_chain_figure(strategy: StrategyKind) -> String {
     format!("forces_{}.svg", strategy.name().replace('-', "_"))
 }
 
@@ -60,7 +60,7 @@ pub fn summary_sentence(report: &ComparisonReport) -> Option<String> {
 }
 
 /// The part's Markdown.
-pub fn section_statics(md: &mut String, report: &ComparisonReport) {
+pub(crate) fn section_statics(md: &mut String, report: &ComparisonReport) {
     let Some(s) = &report.statics else {
         return;
     };
@@ -219,7 +219,7 @@ pub fn section_statics(md: &mut String, report: &ComparisonReport) {
 }
 
 /// P(f / ⟨f⟩) on a log-linear plot with exp(−f / ⟨f⟩) and the fitted tail.
-pub fn force_distribution_svg(d: &ForceDistribution) -> String {
+pub(crate) fn force_distribution_svg(d: &ForceDistribution) -> String {
     let mut svg = String::new();
     draw_distribution(&mut svg, d).expect(SVG_INFALLIBLE);
     svg
