@@ -28,7 +28,7 @@ pub enum Command {
     Pack(PackArgs),
     /// Check that a packing is overlap-free and inside its box (exit 1 when not).
     Check(CheckArgs),
-    /// Draw a packing as SVG, like the paper's Figs. 5-13.
+    /// Draw a packing as SVG, like the paper's Figs. 5-13 (or as PNG for large packings).
     Render(RenderArgs),
     /// Run every strategy on identical draws and write the comparison report.
     Compare(CompareArgs),
@@ -470,8 +470,9 @@ pub struct ForcesArgs {
 pub struct RenderArgs {
     /// A packing file.
     pub file: PathBuf,
-    /// The SVG file to write.
-    #[arg(short, long, value_name = "FILE.svg")]
+    /// The picture to write: FILE.svg (up to 200,000 disks), or FILE.png, a bitmap of at most
+    /// 2048 px a side shading each pixel by the solid it holds (for large packings).
+    #[arg(short, long, value_name = "FILE.svg|FILE.png")]
     pub output: PathBuf,
     /// Draw contacts (from the file, or detected with the default tolerance).
     #[arg(long)]

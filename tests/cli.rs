@@ -523,7 +523,7 @@ fn flags_that_would_be_ignored_or_mislabel_the_output_are_errors() {
         &["check", "--physics", "p.json", "--tolerance", "0.02"],
         "--tolerance",
     );
-    fails_with(&dir, &["render", "p.json", "-o", "p.png"], "--output");
+    fails_with(&dir, &["render", "p.json", "-o", "p.gif"], "--output");
     fails_with(
         &dir,
         &[

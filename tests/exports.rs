@@ -288,3 +288,147 @@ fn floats_are_written_byte_for_byte_as_the_standard_formatter_writes_them() {
         assert_eq!(text, format!("{x}"), "bits {:#x}", x.to_bits());
     }
 }
+
+/// The pixels of a PNG that `render` wrote, read back by an independent reader of what it
+/// writes (stored deflate blocks, RGB, filter 0): width, height and the RGB rows, after checking
+/// every chunk's CRC-32 (bitwise, not by table) and the zlib stream's Adler-32.
+fn read_stored_png(bytes: &[u8]) -> (usize, usize, Vec<u8>) {
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let crc = |data: &[u8]| {
+        let mut c = !0u32;
+        for &b in data {
+            c ^= u32::from(b);
+            for _ in 0..8 {
+                c = if c & 1 == 1 {
+                    (c >> 1) ^ 0xedb8_8320
+                } else {
+                    c >> 1
+                };
+            }
+        }
+        !c
+    };
+    let be = |b: &[u8]| u32::from_be_bytes(b.try_into().unwrap()) as usize;
+    let (mut at, mut size, mut idat) = (8, (0, 0), Vec::new());
+    while at < bytes.len() {
+        let len = be(&bytes[at..at + 4]);
+        let body = &bytes[at + 4..at + 8 + len];
+        assert_eq!(crc(body) as usize, be(&bytes[at + 8 + len..at + 12 + len]));
+        match &body[..4] {
+            b"IHDR" => {
+                size = (be(&body[4..8]), be(&body[8..12]));
+                assert_eq!(&body[12..17], &[8, 2, 0, 0, 0]);
+            }
+            b"IDAT" => idat.extend_from_slice(&body[4..]),
+            b"IEND" => assert_eq!(at + 12 + len, bytes.len()),
+            other => panic!("unexpected chunk {other:?}"),
+        }
+        at += 12 + len;
+    }
+    assert_eq!(idat[0] & 0x0f, 8, "deflate");
+    let (mut raw, mut i) = (Vec::new(), 2);
+    loop {
+        let last = idat[i] & 1 == 1;
+        assert_eq!(idat[i] >> 1, 0, "stored block");
+        let n = usize::from(u16::from_le_bytes([idat[i + 1], idat[i + 2]]));
+        raw.extend_from_slice(&idat[i + 5..i + 5 + n]);
+        i += 5 + n;
+        if last {
+            break;
+        }
+    }
+    let (mut a, mut b) = (1u64, 0u64);
+    for &x in &raw {
+        a = (a + u64::from(x)) % 65_521;
+        b = (b + a) % 65_521;
+    }
+    assert_eq!(((b << 16) | a) as usize, be(&idat[i..i + 4]));
+    let (w, h) = size;
+    assert_eq!(raw.len(), h * (3 * w + 1));
+    (w, h, raw)
+}
+
+/// A packing too large for an SVG a viewer opens is drawn as a PNG: `-o FILE.png` writes a valid
+/// bitmap of the box whose shaded fraction is the packing's solid fraction (the shading is the
+/// solid each pixel holds), at most 2048 px a side, and the flags a PNG does not draw are refused.
+#[test]
+fn render_writes_a_png_whose_shaded_fraction_is_the_packings_solid_fraction() {
+    let dir = TempDir::new().unwrap();
+    let packing = packing_with_contacts(&dir);
+    run(&dir, &["render", "a.json", "-o", "a.png", "--scale", "2"]);
+    let (w, h, raw) = read_stored_png(&fs::read(dir.path().join("a.png")).unwrap());
+    let top = packing
+        .particles
+        .iter()
+        .map(|p| p.y + p.r)
+        .fold(packing.box_spec.ceiling(), f64::max);
+    assert_eq!(
+        (w, h),
+        ((250.0 * 2.0) as usize, (top * 2.0).ceil() as usize)
+    );
+    // Shaded pixels (not white) against the disks' area in the picture's area.
+    let shaded = raw
+        .chunks(3 * w + 1)
+        .flat_map(|row| row[1..].chunks(3))
+        .filter(|px| px != &[255, 255, 255])
+        .count() as f64;
+    let solid: f64 = packing
+        .particles
+        .iter()
+        .map(|p| std::f64::consts::PI * p.r * p.r)
+        .sum();
+    let want = solid / (250.0 * top);
+    let got = shaded / (w * h) as f64;
+    assert!(
+        (got - want).abs() < 0.01,
+        "shaded {got}, solid fraction {want}"
+    );
+    // A picture larger than the cap is drawn at a lower scale.
+    run(
+        &dir,
+        &["render", "a.json", "-o", "big.png", "--scale", "1000"],
+    );
+    let (w, h, _) = read_stored_png(&fs::read(dir.path().join("big.png")).unwrap());
+    assert!(w.max(h) == 2048, "{w} x {h}");
+    for flag in ["--contacts", "--forces"] {
+        let out = grainpack(dir.path(), &["render", "a.json", "-o", "c.png", flag]);
+        assert_eq!(out.status.code(), Some(2));
+        assert!(stderr(&out).contains(flag), "{}", stderr(&out));
+        assert!(!dir.path().join("c.png").exists());
+    }
+}
+
+/// Past 200,000 disks `render` refuses an SVG (about 200 bytes a disk, more than a viewer opens)
+/// and names the PNG that draws it.
+#[test]
+fn render_refuses_an_svg_of_more_than_200000_disks_and_draws_them_as_png() {
+    let dir = TempDir::new().unwrap();
+    run(
+        &dir,
+        &[
+            "pack",
+            "--method",
+            "rolling",
+            "--grading",
+            "A",
+            "--seed",
+            "1",
+            "--width",
+            "25000",
+            "--height",
+            "1e6",
+            "--max-particles",
+            "200001",
+            "-o",
+            "big.json",
+        ],
+    );
+    let out = grainpack(dir.path(), &["render", "big.json", "-o", "big.svg"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert!(err.contains("--output") && err.contains("*.png"), "{err}");
+    assert!(!dir.path().join("big.svg").exists());
+    run(&dir, &["render", "big.json", "-o", "big.png"]);
+    let (w, h, _) = read_stored_png(&fs::read(dir.path().join("big.png")).unwrap());
+    assert!(w <= 2048 && h <= 2048 && w.max(h) == 2048, "{w} x {h}");
+}

@@ -1,4 +1,5 @@
-//! `grainpack render`: a packing as SVG.
+//! `grainpack render`: a packing as SVG, or as a PNG bitmap (`-o FILE.png`) for packings too large
+//! for an SVG a viewer opens.
 
 use std::process::ExitCode;
 
@@ -15,6 +16,11 @@ use crate::cli::RenderArgs;
 
 /// The largest `--scale`, px/mm: beyond it a 250 mm box is a picture of more than 250,000 px.
 pub const MAX_SCALE: f64 = 1000.0;
+
+/// The most disks `render` draws as SVG (about 200 bytes a disk: 40 MB); past it a PNG
+/// (`-o FILE.png`, [`grainpack::render::PNG_MAX_SIDE`] px at most) is the picture a person can
+/// open.
+pub const MAX_SVG_DISKS: usize = 200_000;
 
 /// The ring around a disk its earlier disks and the box cannot hold up (a lid, Fig. 14): a
 /// magenta no strategy's colour or the size shading uses.
@@ -34,21 +40,52 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         )
         .into());
     }
-    let is_svg = args
-        .output
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
-    if !is_svg {
+    let is = |ext: &str| {
+        args.output
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case(ext))
+    };
+    let (is_svg, is_png) = (is("svg"), is("png"));
+    if !is_svg && !is_png {
         return Err(Error::flag(
             "--output",
             format!(
-                "{}: the picture is SVG; name the file *.svg",
+                "{}: the picture is SVG or PNG; name the file *.svg or *.png",
                 args.output.display()
             ),
         )
         .into());
     }
+    if is_png && (args.contacts || args.forces) {
+        let flag = if args.contacts {
+            "--contacts"
+        } else {
+            "--forces"
+        };
+        return Err(Error::flag(
+            flag,
+            "is drawn in an SVG only; a PNG shows the disks (name the file *.svg)",
+        )
+        .into());
+    }
     let mut packing = read_packing(&args.file)?;
+    if is_png {
+        let (png, _) = grainpack::render::packing_png(&packing, args.scale);
+        super::write_outputs(&[("--output", &output, &png)])?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    if packing.particles.len() > MAX_SVG_DISKS {
+        return Err(Error::flag(
+            "--output",
+            format!(
+                "{}: {} disks make an SVG of about {} MB that few viewers open (the limit is {MAX_SVG_DISKS}); name the file *.png for a bitmap",
+                args.output.display(),
+                packing.particles.len(),
+                packing.particles.len() * 200 / 1_000_000
+            ),
+        )
+        .into());
+    }
     if args.contacts && packing.contacts.is_none() {
         // The tolerance `analyze` and `contacts` use (the envelope's Δx for its packings).
         let tolerance = grainpack::analysis::default_contact_tolerance(&packing);

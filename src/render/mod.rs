@@ -3,10 +3,12 @@
 
 mod forces_svg;
 mod key;
+mod packing_png;
 mod packing_svg;
 
 pub use forces_svg::forces_svg;
 pub use key::{diameters_present, scale_bar_mm};
+pub use packing_png::{packing_png, PNG_MAX_SIDE};
 pub use packing_svg::{
     fill_for, legend_panel, packing_panel, packing_panel_frame, packing_svg, panels_svg,
     radius_range, LegendItem, Panel, RenderOptions,
