@@ -23,6 +23,7 @@ pub mod failures;
 pub mod friction;
 mod progress;
 pub mod scaling;
+pub mod scaling_targets;
 pub mod scenario;
 pub mod statics;
 pub mod stats;
@@ -52,7 +53,7 @@ use sweep::SweepPoint;
 pub const REPORT_FORMAT: &str = "grainpack-comparison/1";
 
 /// The particle counts the paper reports for its gradings (§4).
-pub fn paper_particle_range(grading: &str) -> Option<&'static str> {
+pub(crate) fn paper_particle_range(grading: &str) -> Option<&'static str> {
     match grading {
         "A" => Some("28–37"),
         "B" => Some("32–43"),
@@ -138,7 +139,7 @@ pub struct ComparisonReport {
 
 impl ComparisonReport {
     /// The scenario's grading names (presets or file names), in the scenario's order.
-    pub fn grading_names(&self) -> Vec<&str> {
+    pub(crate) fn grading_names(&self) -> Vec<&str> {
         let mut names: Vec<&str> = Vec::new();
         for row in &self.ensemble {
             if !names.contains(&row.grading.as_str()) {
@@ -262,11 +263,9 @@ fn run_agreement(
             let mut disks = Vec::new();
             for &method in &methods {
                 let mut strategy = method.build_default()?;
-                let fixed = strategy.fixed_pile().ok_or_else(|| {
-                    crate::error::Error::deposition(format!(
-                        "{method} moves its pile: the one-step replay needs a fixed pile"
-                    ))
-                })?;
+                let fixed = strategy
+                    .fixed_pile()
+                    .expect("the measured methods have fixed piles");
                 disks.extend(replay_classified(
                     fixed,
                     method,

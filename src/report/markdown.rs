@@ -6,26 +6,26 @@ use crate::compare::agreement::{Disagreement, ACCURACY_DISTANCE, DISTANCE_EDGES}
 use crate::compare::stats::{Summary, DIRECTION_MIN_RAYLEIGH_Z};
 use crate::compare::sweep::{SweepPoint, ERROR_TARGET, OVERLAP_BOUND, TIMING_REPEATS};
 use crate::compare::{ComparisonReport, Timings};
-use crate::deposition::{EnvelopeParams, StrategyKind};
+use crate::deposition::{EnvelopeParams, Method, StrategyKind};
 use crate::Mm;
 
 /// Names of the figure files the Markdown links to (written by [`super::figures`]).
-pub fn packings_figure(grading: &str) -> String {
+pub(crate) fn packings_figure(grading: &str) -> String {
     format!("packings_{}.svg", file_stem(grading))
 }
-pub fn rose_figure(grading: &str) -> String {
+pub(crate) fn rose_figure(grading: &str) -> String {
     format!("rose_{}.svg", file_stem(grading))
 }
-pub fn grading_figure(grading: &str) -> String {
+pub(crate) fn grading_figure(grading: &str) -> String {
     format!("grading_{}.svg", file_stem(grading))
 }
-pub const VOID_RATIO_FIGURE: &str = "void_ratio_per_seed.svg";
-pub const SPEED_ACCURACY_FIGURE: &str = "speed_accuracy.svg";
-pub const GALLERY_FIGURE: &str = "disagreements.svg";
-pub const BOUNDARY_FIGURE: &str = "boundary.svg";
+pub(crate) const VOID_RATIO_FIGURE: &str = "void_ratio_per_seed.svg";
+pub(crate) const SPEED_ACCURACY_FIGURE: &str = "speed_accuracy.svg";
+pub(crate) const GALLERY_FIGURE: &str = "disagreements.svg";
+pub(crate) const BOUNDARY_FIGURE: &str = "boundary.svg";
 /// The speed chart against measured time per disk: every method on one axis, the one figure of
 /// the report that changes from run to run.
-pub const SPEED_TIME_FIGURE: &str = "speed_accuracy_time.svg";
+pub(crate) const SPEED_TIME_FIGURE: &str = "speed_accuracy_time.svg";
 
 /// A grading name fit for a file name (grading files are named by their path).
 fn file_stem(grading: &str) -> String {
@@ -217,7 +217,7 @@ fn section_summary(md: &mut String, report: &ComparisonReport, timings: Option<&
         .map(|p| sweep_times(p, timings))
         .unwrap_or_default();
     let default_point = |method: &str| sweep.iter().find(|(p, _)| p.method == method && p.default);
-    let envelope_time = default_point("envelope").and_then(|(_, t)| *t);
+    let envelope_time = default_point(Method::Envelope.name()).and_then(|(_, t)| *t);
     let has = |k| report.scenario.strategies.contains(&k);
 
     if has(StrategyKind::Rolling) {
@@ -234,7 +234,7 @@ fn section_summary(md: &mut String, report: &ComparisonReport, timings: Option<&
             .map(|r| r.particles)
             .sum();
         let mut text = format!("**rolling**, the ground truth: the exact frictionless rest of every disk, in closed form; {unstable} of its {disks} disks move under `check --physics`");
-        if let Some((p, t)) = default_point("rolling") {
+        if let Some((p, t)) = default_point(Method::Rolling.name()) {
             let _ = write!(text, "; {} events per disk", format_cost(p.cost));
             if let (Some(t), Some(e)) = (t, envelope_time) {
                 let _ = write!(
@@ -255,7 +255,7 @@ fn section_summary(md: &mut String, report: &ComparisonReport, timings: Option<&
             pct(a.within_0_05_mm),
             pct(a.within_0_5_mm)
         );
-        if let Some((p, t)) = default_point("rapier") {
+        if let Some((p, t)) = default_point(Method::Rapier.name()) {
             let _ = write!(text, ", at {} solver steps per disk", format_cost(p.cost));
             if let (Some(t), Some(e)) = (t, envelope_time) {
                 let _ = write!(
@@ -629,7 +629,7 @@ fn section_sweep(md: &mut String, report: &ComparisonReport, timings: Option<&Ti
         md,
         "\nTarget: 95 % of rests within {ERROR_TARGET} mm of the rolling rests, deepest overlap at most {OVERLAP_BOUND} mm, nothing unsettled."
     );
-    for method in ["envelope", "rapier"] {
+    for method in [Method::Envelope.name(), Method::Rapier.name()] {
         let find = |pick: fn(&SweepPoint) -> bool| {
             points
                 .iter()
@@ -645,7 +645,7 @@ fn section_sweep(md: &mut String, report: &ComparisonReport, timings: Option<&Ti
                 format!("the cheapest setting on target is {t}")
             });
         let default = find(|p| p.default).unwrap_or("not in the sweep");
-        let why = if method == "envelope" {
+        let why = if method == Method::Envelope.name() {
             format!("the default, {default}, is the paper's grid, kept so that the method stays the paper's; a finer Δx costs little (the envelope is cheap at any Δx) and is one flag away, `--dx`")
         } else if find(|p| p.default) == find(|p| p.cheapest_on_target) {
             format!("the default is that setting, {default}")
@@ -682,7 +682,8 @@ fn section_failures(md: &mut String, report: &ComparisonReport) {
     for lid in &f.lids {
         let confirmed = match (lid.confirmed_by_physics, lid.unstable_envelope) {
             (Some(c), Some(u)) => format!(
-                "; `check --physics --pile fixed` moves {c} of them ({u} envelope disks move in all{})",
+                "; `check --physics --pile fixed` moves {c} of them ({} in all{})",
+                super::counted(u, "envelope disk moves", "envelope disks move"),
                 lid.unstable_rapier_fixed.map_or(String::new(), |r| format!(
                     ", against {r} in the rapier-fixed packings"
                 ))
@@ -705,7 +706,11 @@ fn section_failures(md: &mut String, report: &ComparisonReport) {
         let errors = if p.errors.is_empty() {
             String::new()
         } else {
-            format!("; {} runs stopped: {}", p.errors.len(), p.errors.join("; "))
+            format!(
+                "; {} stopped: {}",
+                super::counted(p.errors.len(), "run", "runs"),
+                p.errors.join("; ")
+            )
         };
         let _ = writeln!(
             md,
@@ -907,7 +912,7 @@ fn section_cost(md: &mut String, report: &ComparisonReport) {
 }
 
 /// The machine-dependent companion of the report: `timings.md`.
-pub const TIMINGS_MARKDOWN: &str = "timings.md";
+pub(crate) const TIMINGS_MARKDOWN: &str = "timings.md";
 
 /// `timings.md`: wall-clock time of each phase and strategy of one run, on this machine.
 pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {
