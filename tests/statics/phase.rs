@@ -78,7 +78,7 @@ fn the_statics_part_finds_mu_star_checks_it_against_the_moving_pile_and_draws_it
     // Two packings give a range, not a 95 % CI (its t quantile at n = 2 is 12.7).
     let row = md
         .lines()
-        .find(|l| l.starts_with("| A | rolling | 2 |"))
+        .find(|l| l.starts_with(&format!("| A | rolling | 2 | {mean:.3} |")))
         .unwrap();
     assert!(row.contains("| – (n = 2) |") && !row.contains('±'), "{row}");
     for r in &part.records {
