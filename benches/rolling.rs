@@ -20,7 +20,6 @@
 //! (`cargo bench --bench rolling -- quick`) for fewer seeds; `ROLLING_N` and `ROLLING_WIDTH`
 //! change the speed run's disk count (default 20,000) and box width (default 10,000 mm).
 
-use std::f64::consts::PI;
 use std::time::{Duration, Instant};
 
 use grainpack::analysis::{analyze_detected, void_ratio, Window};
@@ -30,7 +29,7 @@ use grainpack::geometry::Disk;
 use grainpack::grading::{Grading, SizeClass, PRESETS};
 use grainpack::packing::{BoxSpec, Packing};
 use grainpack::rng::{RngKind, Seed};
-use grainpack::validate::{check_geometry, support_angles, unsupported_disks};
+use grainpack::validate::{check_geometry, holds_up, support_angles, unsupported_disks};
 use grainpack::Mm;
 
 /// Each trial's time (the clock read as the driver ends each one) and events.
@@ -158,20 +157,18 @@ fn wide_box_speed() {
     );
 }
 
-/// Disks balanced on a single support straight below (an unstable balance), off the floor.
+/// Disks off the floor that the supports beside a support straight below would not hold up: an
+/// unstable balance on a crest (or no support at all, which `unsupported_disks` counts too).
 fn crest_balanced(packing: &Packing, tolerance: Mm) -> usize {
     let disks = packing.disks();
     disks
         .iter()
         .enumerate()
         .filter(|(i, d)| {
-            if d.y - d.r <= tolerance {
-                return false;
-            }
-            let angles = support_angles(d, &disks[..*i], &packing.box_spec, tolerance);
-            let left = angles.iter().copied().filter(|&a| a < 0.0).reduce(f64::max);
-            let right = angles.iter().copied().filter(|&a| a > 0.0).reduce(f64::min);
-            !matches!((left, right), (Some(l), Some(r)) if r - l <= PI + 1e-9)
+            let mut angles = support_angles(d, &disks[..*i], &packing.box_spec, tolerance);
+            // Straight below, as `holds_up` counts it.
+            angles.retain(|a| a.abs() > 1e-9);
+            d.y - d.r > tolerance && !holds_up(&angles)
         })
         .count()
 }

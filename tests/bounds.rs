@@ -6,34 +6,24 @@ use std::path::Path;
 
 use grainpack::analysis::{detect_contacts, DEFAULT_CONTACT_TOLERANCE};
 use grainpack::geometry::Disk;
-use grainpack::packing::{BoxSpec, ContactTarget, Packing, Particle};
+use grainpack::packing::{BoxSpec, ContactTarget, Packing};
 use grainpack::validate::{check_geometry, holds_up, support_angles, unsupported_disks};
 use tempfile::TempDir;
 
-use crate::common::{envelope_packing, fails_with, grainpack, stderr, stdout};
+use crate::common::{
+    close_pairs_by_brute_force, detected_pairs, envelope_packing, fails_with, grainpack,
+    hand_built, stderr, stdout,
+};
 
 /// A packing of `disks` in a box of `width` × `height`, drawn in order.
 fn packing_of(disks: &[Disk], width: f64, height: f64) -> Packing {
-    let mut p = Packing::new(
-        "rapier",
-        BoxSpec {
-            width,
-            height,
-            overfill: 0.0,
-        },
-    );
-    p.particles = disks
-        .iter()
-        .enumerate()
-        .map(|(i, d)| Particle {
-            x: d.x,
-            y: d.y,
-            r: d.r,
-            drop_x: d.x,
-            draw: i,
-        })
-        .collect();
-    p
+    let box_spec = BoxSpec {
+        width,
+        height,
+        overfill: 0.0,
+    };
+    let disks: Vec<_> = disks.iter().map(|d| (d.x, d.y, d.r)).collect();
+    hand_built("rapier", box_spec, &disks)
 }
 
 /// A 200 × 200 square lattice of touching 1 mm disks under one disk of radius `big`.
@@ -82,23 +72,9 @@ fn the_neighbour_search_finds_what_a_scan_of_every_pair_finds() {
     disks.push(Disk::new(3.0, 3.0 + 2e-9, 1e-9));
     let packing = packing_of(&disks, 2000.0, 2000.0);
     for tolerance in [0.0, 0.5, 20.0] {
-        let mut found: Vec<(usize, usize)> = detect_contacts(&packing, tolerance)
-            .unwrap()
-            .iter()
-            .filter_map(|c| match c.b {
-                ContactTarget::Particle(b) => Some((c.a, b)),
-                _ => None,
-            })
-            .collect();
+        let mut found = detected_pairs(&packing, tolerance);
         found.sort_unstable();
-        let mut all = Vec::new();
-        for i in 0..disks.len() {
-            for j in i + 1..disks.len() {
-                if disks[i].gap(&disks[j]) < tolerance {
-                    all.push((i, j));
-                }
-            }
-        }
+        let all = close_pairs_by_brute_force(&disks, tolerance);
         assert_eq!(found, all, "tolerance {tolerance}");
     }
     // The deepest overlap too, with its pair.

@@ -11,25 +11,11 @@ use grainpack::deposition::{
 use grainpack::draws::DrawSource;
 use grainpack::geometry::Disk;
 use grainpack::grading::Grading;
-use grainpack::packing::{BoxSpec, Packing, Particle};
+use grainpack::packing::{BoxSpec, Packing};
 use grainpack::rng::{RngKind, Seed};
 use grainpack::validate::{check_physics, PhysicsCheckParams};
 
-fn packing_of(disks: &[(f64, f64, f64)]) -> Packing {
-    let mut p = Packing::new("hand-built", BoxSpec::default());
-    p.particles = disks
-        .iter()
-        .enumerate()
-        .map(|(i, &(x, y, r))| Particle {
-            x,
-            y,
-            r,
-            drop_x: x,
-            draw: i,
-        })
-        .collect();
-    p
-}
+use crate::common::hand_built;
 
 /// The wall column: a disk clamped to x = r by the wall rule on a same-size disk at x = r.
 const WALL_COLUMN: [(f64, f64, f64); 2] = [(10.0, 10.0, 10.0), (10.0, 30.0, 10.0)];
@@ -47,7 +33,7 @@ fn fixed(nudge: f64) -> PhysicsCheckParams {
 #[test]
 fn check_physics_reports_a_disk_balanced_on_a_crest_as_unstable() {
     for column in [WALL_COLUMN, MID_COLUMN] {
-        let packing = packing_of(&column);
+        let packing = hand_built("hand-built", BoxSpec::default(), &column);
         let report = check_physics(&packing, &fixed(PhysicsCheckParams::default().nudge)).unwrap();
         assert_eq!(report.unstable, [1], "{column:?}: {}", report.verdict());
         let d = &report.displacements[1];
@@ -83,12 +69,16 @@ fn check_physics_reports_a_disk_balanced_on_a_crest_as_unstable() {
 #[test]
 fn check_physics_with_its_nudge_passes_disks_resting_in_valleys_and_on_the_floor() {
     // Two floor disks touching, a third in the valley on top, a fourth alone on the floor.
-    let packing = packing_of(&[
-        (10.0, 10.0, 10.0),
-        (30.0, 10.0, 10.0),
-        (20.0, 10.0 + 300.0f64.sqrt(), 10.0),
-        (150.0, 15.0, 15.0),
-    ]);
+    let packing = hand_built(
+        "hand-built",
+        BoxSpec::default(),
+        &[
+            (10.0, 10.0, 10.0),
+            (30.0, 10.0, 10.0),
+            (20.0, 10.0 + 300.0f64.sqrt(), 10.0),
+            (150.0, 15.0, 15.0),
+        ],
+    );
     let params = fixed(PhysicsCheckParams::default().nudge);
     let report = check_physics(&packing, &params).unwrap();
     assert!(report.passes(), "{}", report.verdict());
@@ -205,7 +195,7 @@ fn a_bad_nudge_is_a_one_line_error_naming_the_flag() {
     let file = dir.path().join("column.json");
     std::fs::write(
         &file,
-        grainpack::io::packing_to_json(&packing_of(&WALL_COLUMN)),
+        grainpack::io::packing_to_json(&hand_built("hand-built", BoxSpec::default(), &WALL_COLUMN)),
     )
     .unwrap();
     for nudge in ["-0.1", "0.5", "nan"] {
@@ -238,10 +228,14 @@ fn a_disk_jammed_between_a_wall_and_a_disk_is_not_reported_unstable() {
     // it through (the rolling packing of C seed 20 has one).
     let angle = 87.8767f64.to_radians();
     let (x, y) = (10.0, 10.741);
-    let packing = packing_of(&[
-        (x + 20.0 * angle.sin(), y - 20.0 * angle.cos(), 10.0),
-        (x, y, 10.0),
-    ]);
+    let packing = hand_built(
+        "hand-built",
+        BoxSpec::default(),
+        &[
+            (x + 20.0 * angle.sin(), y - 20.0 * angle.cos(), 10.0),
+            (x, y, 10.0),
+        ],
+    );
     let report = check_physics(&packing, &fixed(PhysicsCheckParams::default().nudge)).unwrap();
     assert!(report.passes(), "{}", report.verdict());
     if report.displacements[1].distance > report.params.threshold {
@@ -280,7 +274,11 @@ fn the_nudge_leaves_an_exact_rest_near_a_crest_where_it_is_and_still_tips_the_la
     let pushed_over = check_physics(&packing, &fixed(0.05)).unwrap();
     assert_eq!(pushed_over.unstable, [21], "{}", pushed_over.verdict());
     // The default still tips a disk off the crest of two 50 mm disks, the presets' largest R.
-    let column = packing_of(&[(125.0, 25.0, 25.0), (125.0, 75.0, 25.0)]);
+    let column = hand_built(
+        "hand-built",
+        BoxSpec::default(),
+        &[(125.0, 25.0, 25.0), (125.0, 75.0, 25.0)],
+    );
     let report = check_physics(&column, &fixed(PhysicsCheckParams::default().nudge)).unwrap();
     assert_eq!(report.unstable, [1], "{}", report.verdict());
 }

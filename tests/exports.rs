@@ -34,16 +34,7 @@ fn packing_with_contacts(dir: &TempDir) -> Packing {
 
 /// The disk–disk pairs of a packing's contacts.
 fn pairs(packing: &Packing) -> Vec<(usize, usize)> {
-    packing
-        .contacts
-        .as_ref()
-        .unwrap()
-        .iter()
-        .filter_map(|c| match c.b {
-            ContactTarget::Particle(b) => Some((c.a, b)),
-            _ => None,
-        })
-        .collect()
+    crate::common::particle_pairs(packing.contacts.as_ref().unwrap())
 }
 
 /// The numbers after a VTK section keyword, up to the next keyword line.

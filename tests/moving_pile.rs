@@ -4,30 +4,11 @@
 
 use grainpack::deposition::{
     deposit_with, MovingPileDeposition, PileMode, Rest, RigidBodyDeposition, RigidBodyParams,
-    StopRule, Strategy, StrategyKind, StrategyParams,
+    Strategy, StrategyKind, StrategyParams,
 };
-use grainpack::draws::DrawSource;
-use grainpack::grading::Grading;
 use grainpack::packing::BoxSpec;
-use grainpack::rng::{RngKind, Seed};
 
-fn draws(preset: &str, seed: u64) -> DrawSource {
-    let width = BoxSpec::default().width;
-    DrawSource::new(
-        Grading::preset(preset).unwrap(),
-        RngKind::Pcg,
-        Seed::Pcg(seed),
-        width,
-    )
-    .unwrap()
-}
-
-fn up_to(n: usize) -> StopRule {
-    StopRule {
-        max_particles: Some(n),
-        ..StopRule::default()
-    }
-}
+use crate::common::{pcg_draws, up_to};
 
 #[test]
 fn the_fixed_pile_rigid_body_strategy_refuses_to_be_built_as_a_moving_pile() {
@@ -68,7 +49,7 @@ fn kept_rests(strategy: &mut Strategy, preset: &str, n: usize) -> (Vec<Rest>, Ve
     let deposited = deposit_with(
         strategy,
         BoxSpec::default(),
-        draws(preset, 2),
+        pcg_draws(preset, 2),
         &up_to(n),
         &mut |trial| {
             if trial.kept {

@@ -12,9 +12,11 @@ use grainpack::deposition::{
 use grainpack::draws::DrawSource;
 use grainpack::geometry::Disk;
 use grainpack::grading::Grading;
-use grainpack::packing::{BoxSpec, ContactTarget, Packing, Particle};
+use grainpack::packing::{BoxSpec, ContactTarget, Packing};
 use grainpack::rng::{RngKind, Seed};
 use grainpack::validate::{check_geometry, check_physics, PhysicsCheckParams};
+
+use crate::common::{hand_built, pcg_draws, up_to};
 
 /// The documented bound on disk–disk overlap of fixed-pile rapier packings, mm.
 const OVERLAP_BOUND: f64 = 0.02;
@@ -47,51 +49,15 @@ fn settle(disks: &[(f64, f64, f64)], r: f64, drop_x: f64) -> (f64, f64) {
     (rest.x, rest.y)
 }
 
-/// The paper's stop rule, or at most `n` disks.
-fn up_to(n: usize) -> StopRule {
-    StopRule {
-        max_particles: Some(n),
-        ..StopRule::default()
-    }
-}
-
-/// The pcg draws of a preset for the paper's box.
-fn draws(preset: &str, seed: u64) -> DrawSource {
-    let width = BoxSpec::default().width;
-    DrawSource::new(
-        Grading::preset(preset).unwrap(),
-        RngKind::Pcg,
-        Seed::Pcg(seed),
-        width,
-    )
-    .unwrap()
-}
-
 fn rapier_packing(preset: &str, seed: u64, params: RigidBodyParams, stop: StopRule) -> Packing {
     let mut strategy = RigidBodyDeposition::new(params).unwrap();
     deposit(
         &mut strategy,
         BoxSpec::default(),
-        draws(preset, seed),
+        pcg_draws(preset, seed),
         &stop,
     )
     .unwrap()
-}
-
-fn packing_of(box_spec: BoxSpec, disks: &[(f64, f64, f64)]) -> Packing {
-    let mut p = Packing::new("hand-built", box_spec);
-    p.particles = disks
-        .iter()
-        .enumerate()
-        .map(|(i, &(x, y, r))| Particle {
-            x,
-            y,
-            r,
-            drop_x: x,
-            draw: i,
-        })
-        .collect();
-    p
 }
 
 #[test]
@@ -198,7 +164,8 @@ fn a_disk_that_leaves_the_box_is_unstable_in_the_physics_check() {
     // A verdict on the packing, not a failed run. (The moving pile, which owns its disks, is
     // never handed a pile disk outside the box.)
     let report = check_physics(
-        &packing_of(
+        &hand_built(
+            "hand-built",
             BoxSpec::default(),
             &[(50.0, 10.0, 10.0), (-1.0, 30.0, 10.0)],
         ),
@@ -306,7 +273,13 @@ fn a_dynamic_pile_records_where_its_disks_ended_and_its_mode() {
         ..RigidBodyParams::default()
     };
     let mut moving = MovingPileDeposition::new(params).unwrap();
-    let p = deposit(&mut moving, BoxSpec::default(), draws("B", 2), &up_to(12)).unwrap();
+    let p = deposit(
+        &mut moving,
+        BoxSpec::default(),
+        pcg_draws("B", 2),
+        &up_to(12),
+    )
+    .unwrap();
     assert_eq!(p.particles.len(), 12);
     assert_eq!(p.run.as_ref().unwrap().parameters["pile"], "dynamic");
     // Positions are the final ones: the pile is at rest and overlap-free to within the soft
@@ -451,7 +424,8 @@ fn stable_packing() -> Packing {
         ..BoxSpec::default()
     };
     let top = 10.0 + (400.0f64 - 100.0).sqrt();
-    packing_of(
+    hand_built(
+        "hand-built",
         b,
         &[(10.0, 10.0, 10.0), (30.0, 10.0, 10.0), (20.0, top, 10.0)],
     )
@@ -460,7 +434,8 @@ fn stable_packing() -> Packing {
 /// A floor disk and a small disk on its flank at 45°, touching nothing else.
 fn unstable_packing() -> Packing {
     let s = 30.0 * std::f64::consts::FRAC_1_SQRT_2;
-    packing_of(
+    hand_built(
+        "hand-built",
         BoxSpec::default(),
         &[(100.0, 20.0, 20.0), (100.0 + s, 20.0 + s, 10.0)],
     )
@@ -546,7 +521,7 @@ fn check_physics_with_a_fixed_pile_finds_envelope_disks_resting_against_nothing(
         let e = deposit(
             &mut EnvelopeDeposition::default(),
             BoxSpec::default(),
-            draws("A", seed),
+            pcg_draws("A", seed),
             &StopRule::default(),
         )
         .unwrap();

@@ -3,15 +3,7 @@
 use grainpack::deposition::{deposit_with, grid_limits, replay, start_index, Trial, REPLAY_FORMAT};
 use grainpack::prelude::*;
 
-fn draws(seed: u64) -> DrawSource {
-    DrawSource::new(
-        Grading::preset("A").unwrap(),
-        RngKind::Pcg,
-        Seed::Pcg(seed),
-        BoxSpec::default().width,
-    )
-    .unwrap()
-}
+use crate::common::pcg_draws;
 
 /// Runs `kind` on preset A and returns the run and every trial the driver reported.
 fn run(kind: StrategyKind, seed: u64) -> (Deposited, Vec<Trial>) {
@@ -20,7 +12,7 @@ fn run(kind: StrategyKind, seed: u64) -> (Deposited, Vec<Trial>) {
     let deposited = deposit_with(
         &mut strategy,
         BoxSpec::default(),
-        draws(seed),
+        pcg_draws("A", seed),
         &StopRule::default(),
         &mut |t| trials.push(*t),
     )

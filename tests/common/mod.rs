@@ -5,10 +5,12 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
+use grainpack::analysis::detect_contacts;
 use grainpack::deposition::{deposit, EnvelopeDeposition, StopRule};
 use grainpack::draws::DrawSource;
+use grainpack::geometry::Disk;
 use grainpack::grading::Grading;
-use grainpack::packing::{BoxSpec, Packing, Particle};
+use grainpack::packing::{BoxSpec, Contact, ContactTarget, Packing, Particle};
 use grainpack::rng::{RngKind, Seed};
 
 /// The built `grainpack` binary with `args`, run in `dir`.
@@ -52,28 +54,19 @@ pub fn stdout(out: &Output) -> String {
 
 /// An envelope packing of a preset in the paper's box with the pcg generator.
 pub fn envelope_packing(preset: &str, seed: u64) -> Packing {
-    let grading = Grading::preset(preset).expect("preset exists");
-    let box_spec = BoxSpec::default();
-    let source = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(seed), box_spec.width).unwrap();
     deposit(
         &mut EnvelopeDeposition::default(),
-        box_spec,
-        source,
+        BoxSpec::default(),
+        pcg_draws(preset, seed),
         &StopRule::default(),
     )
     .unwrap()
 }
 
-/// A packing of `disks` (x, y, r) in a box `width` × `height`, as the tests build them.
-pub fn packing_in(width: f64, height: f64, disks: &[(f64, f64, f64)]) -> Packing {
-    let mut packing = Packing::new(
-        "test",
-        BoxSpec {
-            width,
-            height,
-            overfill: 10.0,
-        },
-    );
+/// A packing recorded as made by `method`, of `disks` (x, y, r) in `box_spec`, in draw order,
+/// each dropped above its centre.
+pub fn hand_built(method: &str, box_spec: BoxSpec, disks: &[(f64, f64, f64)]) -> Packing {
+    let mut packing = Packing::new(method, box_spec);
     packing.particles = disks
         .iter()
         .enumerate()
@@ -86,6 +79,66 @@ pub fn packing_in(width: f64, height: f64, disks: &[(f64, f64, f64)]) -> Packing
         })
         .collect();
     packing
+}
+
+/// A packing of `disks` (x, y, r) in a box `width` × `height`, as the tests build them.
+pub fn packing_in(width: f64, height: f64, disks: &[(f64, f64, f64)]) -> Packing {
+    let box_spec = BoxSpec {
+        width,
+        height,
+        overfill: 10.0,
+    };
+    hand_built("test", box_spec, disks)
+}
+
+/// The pcg draws of a preset for the paper's box.
+pub fn pcg_draws(preset: &str, seed: u64) -> DrawSource {
+    let grading = Grading::preset(preset).expect("preset exists");
+    DrawSource::new(
+        grading,
+        RngKind::Pcg,
+        Seed::Pcg(seed),
+        BoxSpec::default().width,
+    )
+    .unwrap()
+}
+
+/// The paper's stop rule, or at most `n` disks.
+pub fn up_to(n: usize) -> StopRule {
+    StopRule {
+        max_particles: Some(n),
+        ..StopRule::default()
+    }
+}
+
+/// The disk–disk pairs (a, b) of `contacts`, in their order.
+pub fn particle_pairs(contacts: &[Contact]) -> Vec<(usize, usize)> {
+    contacts
+        .iter()
+        .filter_map(|c| match c.b {
+            ContactTarget::Particle(b) => Some((c.a, b)),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The disk–disk contacts `detect_contacts` finds at `tolerance`, as (a, b) in its order.
+pub fn detected_pairs(packing: &Packing, tolerance: f64) -> Vec<(usize, usize)> {
+    particle_pairs(&detect_contacts(packing, tolerance).unwrap())
+}
+
+/// Every pair i < j of `disks` closer than `tolerance`, by testing them all: what a neighbour
+/// search must find.
+pub fn close_pairs_by_brute_force(disks: &[Disk], tolerance: f64) -> Vec<(usize, usize)> {
+    let mut pairs = Vec::new();
+    for i in 0..disks.len() {
+        for j in i + 1..disks.len() {
+            if disks[i].gap(&disks[j]) < tolerance {
+                pairs.push((i, j));
+            }
+        }
+    }
+    pairs
 }
 
 /// A five-disk envelope packing (grading A, seed 1) written to `dir/name`.

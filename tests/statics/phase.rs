@@ -3,11 +3,9 @@
 
 use std::path::Path;
 
-use grainpack::analysis::detect_contacts;
 use grainpack::compare::statics::{mean_least_friction, StaticsSection};
 use grainpack::compare::{run_scenario, Progress, Scenario};
 use grainpack::deposition::StrategyKind;
-use grainpack::packing::ContactTarget;
 use grainpack::report::statics::{summary_sentence, FORCE_DISTRIBUTION_FIGURE};
 use grainpack::report::{comparison_files, report_markdown};
 use grainpack::statics::{forces, ForceParams};
@@ -129,23 +127,8 @@ fn the_contact_search_finds_exactly_the_pairs_a_scan_of_every_pair_finds() {
     piles.push(super::packing_of(x + 50.0, &mixed));
     for p in &piles {
         for tolerance in [0.0, 0.05, 0.5, 5.0] {
-            let found: Vec<(usize, usize)> = detect_contacts(p, tolerance)
-                .unwrap()
-                .iter()
-                .filter_map(|c| match c.b {
-                    ContactTarget::Particle(b) => Some((c.a, b)),
-                    _ => None,
-                })
-                .collect();
-            let disks = p.disks();
-            let mut every = Vec::new();
-            for i in 0..disks.len() {
-                for j in i + 1..disks.len() {
-                    if disks[i].gap(&disks[j]) < tolerance {
-                        every.push((i, j));
-                    }
-                }
-            }
+            let found = crate::common::detected_pairs(p, tolerance);
+            let every = crate::common::close_pairs_by_brute_force(&p.disks(), tolerance);
             assert_eq!(found, every, "tolerance {tolerance}");
         }
     }
