@@ -70,7 +70,7 @@ pub struct DrawArgs {
     #[arg(long, value_name = "SEED", conflicts_with = "draws")]
     pub seed: Option<String>,
     /// Random number generator.
-    #[arg(long, value_parser = choice(RNGS), default_value = "pcg", conflicts_with = "draws")]
+    #[arg(long, value_parser = choice(RNGS), default_value_t = RngKind::default(), conflicts_with = "draws")]
     pub rng: RngKind,
     /// Consume this draws file (from `grainpack sample`) instead of drawing.
     #[arg(long, value_name = "FILE")]
@@ -87,7 +87,7 @@ pub struct SampleArgs {
     #[arg(long)]
     pub seed: String,
     /// Random number generator.
-    #[arg(long, value_parser = choice(RNGS), default_value = "pcg")]
+    #[arg(long, value_parser = choice(RNGS), default_value_t = RngKind::default())]
     pub rng: RngKind,
     /// Box width B the drop points span, mm.
     #[arg(
@@ -158,12 +158,12 @@ type Choices<T> = &'static [(T, &'static str, &'static str)];
 pub const RNGS: Choices<RngKind> = &[
     (
         RngKind::Pcg,
-        "pcg",
+        RngKind::Pcg.name(),
         "PCG-64 (rand_pcg's Lcg128Xsl64), seeded with one unsigned integer",
     ),
     (
         RngKind::Konishi,
-        "konishi",
+        RngKind::Konishi.name(),
         "The paper's middle-product generator, seeded with two 6-digit numbers",
     ),
 ];
@@ -446,7 +446,7 @@ pub struct ForcesArgs {
     #[arg(
         long,
         value_name = "MU",
-        default_value_t = 0.0,
+        default_value_t = grainpack::statics::ForceParams::default().friction,
         allow_hyphen_values = true
     )]
     pub friction: f64,
@@ -457,7 +457,7 @@ pub struct ForcesArgs {
     #[arg(long, conflicts_with = "friction")]
     pub least_friction: bool,
     /// Density of the disks, kg/m³ (forces are N per metre of thickness, g = 9.81 m/s²).
-    #[arg(long, value_name = "KG_M3", default_value_t = grainpack::statics::QUARTZ_DENSITY, allow_hyphen_values = true)]
+    #[arg(long, value_name = "KG_M3", default_value_t = grainpack::statics::ForceParams::default().density, allow_hyphen_values = true)]
     pub density: f64,
     /// Surfaces closer than this touch, mm [default: the envelope's Δx for envelope packings,
     /// 0.05 for others, as `contacts`].
@@ -484,7 +484,7 @@ pub struct RenderArgs {
     #[arg(
         long,
         value_name = "MU",
-        default_value_t = 0.0,
+        default_value_t = grainpack::statics::ForceParams::default().friction,
         allow_hyphen_values = true,
         requires = "forces"
     )]

@@ -25,14 +25,31 @@ pub trait UniformSource {
     fn next_uniform(&mut self) -> Result<f64>;
 }
 
-/// Which generator `--rng` names.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+/// Which generator `--rng` names (default [`RngKind::Pcg`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RngKind {
     /// PCG-64 (rand_pcg's Lcg128Xsl64), seeded with one unsigned integer.
+    #[default]
     Pcg,
     /// The paper's middle-product generator, seeded with two 6-digit numbers.
     Konishi,
+}
+
+impl RngKind {
+    /// The name files and `--rng` use.
+    pub const fn name(self) -> &'static str {
+        match self {
+            RngKind::Pcg => "pcg",
+            RngKind::Konishi => "konishi",
+        }
+    }
+}
+
+impl std::fmt::Display for RngKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// A parsed `--seed`.

@@ -485,3 +485,70 @@ fn the_pack_flags_of_each_strategy_make_the_packing_the_library_makes() {
     let file = grainpack::io::read_packing(&dir.path().join("d.json")).unwrap();
     assert_eq!(file.method, Method::default().name());
 }
+
+/// The default `grainpack <command> --help` gives `flag`.
+fn help_default(command: &str, flag: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let help = crate::common::stdout(&grainpack(dir.path(), &[command, "--help"]));
+    let entry = help
+        .split(&format!("      {flag} "))
+        .nth(1)
+        .unwrap_or_else(|| panic!("{flag} in {help}"));
+    // Up to the next flag, long ("      --x") or short ("  -o, --x").
+    let end = ["\n      -", "\n  -"]
+        .iter()
+        .filter_map(|next| entry.find(next))
+        .min()
+        .unwrap_or(entry.len());
+    let entry = &entry[..end];
+    entry
+        .split("[default: ")
+        .nth(1)
+        .and_then(|rest| rest.split(']').next())
+        .unwrap_or_else(|| panic!("{flag} has no default: {entry}"))
+        .to_string()
+}
+
+#[test]
+fn the_command_lines_defaults_are_the_librarys() {
+    use grainpack::statics::ForceParams;
+    assert_eq!(help_default("pack", "--method"), Method::default().name());
+    assert_eq!(help_default("pack", "--rng"), RngKind::default().name());
+    assert_eq!(help_default("sample", "--rng"), RngKind::default().name());
+    let forces = ForceParams::default();
+    assert_eq!(
+        help_default("forces", "--friction"),
+        forces.friction.to_string()
+    );
+    assert_eq!(
+        help_default("forces", "--density"),
+        forces.density.to_string()
+    );
+    assert_eq!(
+        help_default("render", "--friction"),
+        forces.friction.to_string()
+    );
+    let box_spec = BoxSpec::default();
+    assert!(help_default("pack", "--width").starts_with(&format!("{}, ", box_spec.width)));
+    assert_eq!(
+        help_default("pack", "--height"),
+        box_spec.height.to_string()
+    );
+    // Flags left unset take the library's parameters; their help says what those are.
+    let name = |v: serde_json::Value| v.as_str().unwrap().to_string();
+    let rigid = RigidBodyParams::default();
+    let rolling = RollingParams::default();
+    for (flag, default) in [
+        ("--dx", EnvelopeParams::default().dx.to_string()),
+        ("--friction", rigid.friction.to_string()),
+        ("--pile", name(serde_json::to_value(rigid.pile).unwrap())),
+        ("--max-steps", rigid.max_steps.to_string()),
+        (
+            "--roll-off",
+            name(serde_json::to_value(rolling.roll_off).unwrap()),
+        ),
+        ("--max-events", rolling.max_events.to_string()),
+    ] {
+        assert_eq!(help_default("pack", flag), default, "{flag}");
+    }
+}

@@ -299,7 +299,7 @@ pub struct Scenario {
 }
 
 fn default_rng() -> RngKind {
-    RngKind::Pcg
+    RngKind::default()
 }
 fn default_max_discards() -> usize {
     10

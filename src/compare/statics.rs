@@ -448,7 +448,10 @@ fn distribution(ratios: &[f64], packings: usize) -> ForceDistribution {
 }
 
 /// One force set per strategy for the figures: the first grading's first seed.
-pub(crate) fn force_figures(report: &ComparisonReport, ensemble: &Ensemble) -> Result<Vec<ForceFigure>> {
+pub(crate) fn force_figures(
+    report: &ComparisonReport,
+    ensemble: &Ensemble,
+) -> Result<Vec<ForceFigure>> {
     let (Some(g), seed) = (
         report.grading_names().first().copied(),
         report.scenario.seeds[0],
