@@ -3,7 +3,7 @@
 
 use grainpack::deposition::{
     deposit, grid_limits, highest_boundary_line, Deposition, EnvelopeDeposition, EnvelopeParams,
-    LineWindow, Pile, StopRule,
+    Pile, StopRule,
 };
 use grainpack::draws::DrawSource;
 use grainpack::geometry::Disk;
@@ -316,84 +316,6 @@ fn a_tiny_first_disk_does_not_make_every_later_query_read_thousands_of_columns()
         assert_eq!(
             tiny_first.highest_boundary_line(10.0, x).to_bits(),
             full.to_bits()
-        );
-    }
-}
-
-/// A walk reads the line from a window of the disks that can be highest over an interval: the
-/// value anywhere in it is the full scan's, bit for bit, over deposited piles and scattered ones,
-/// for windows narrow and wide.
-#[test]
-fn a_line_window_gives_the_full_scans_line_bit_for_bit_everywhere_in_it() {
-    let mut piles = Vec::new();
-    for (preset, seed) in [("A", 1), ("C", 2)] {
-        let packing = envelope_packing(preset, seed);
-        piles.push(Pile::from_packing_prefix(&packing, packing.particles.len()));
-    }
-    // A loose scatter (overhangs, gaps no disk spans), by a small LCG.
-    let mut s: u64 = 7;
-    let mut u = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let scatter: Vec<Disk> = (0..800)
-        .map(|_| {
-            let r = 0.5 + 24.0 * u();
-            Disk::new(r + (250.0 - 2.0 * r) * u(), r + 400.0 * u(), r)
-        })
-        .collect();
-    piles.push(Pile::from_disks(BoxSpec::default(), scatter));
-    let mut window = LineWindow::default();
-    for pile in &piles {
-        for i in 0..200 {
-            let x = 250.0 * (i as f64 + 0.31) / 200.0;
-            for (r, half) in [(10.0, 10.0), (25.0, 2.0), (3.0, 40.0), (0.5, 0.25)] {
-                if !pile.line_window(r, x - half, x + half, &mut window) {
-                    continue;
-                }
-                for j in 0..=20 {
-                    let at = x - half + 2.0 * half * j as f64 / 20.0;
-                    assert!(window.covers(r, at));
-                    let full = highest_boundary_line(pile.disks(), r, at);
-                    assert_eq!(
-                        window.value(at).to_bits(),
-                        full.to_bits(),
-                        "x = {at}, r = {r}, window {half}"
-                    );
-                }
-            }
-        }
-    }
-}
-
-/// Over a gap that no disk spans the line has no floor above the box's, and laying a window
-/// there would read a whole column: past [`LineWindow::MAX_READ`] disks it is given up (the walk
-/// then reads the index point by point, and the packing is still the reference's).
-#[test]
-fn a_line_window_over_a_tall_column_of_small_disks_is_given_up_rather_than_read_to_the_bottom() {
-    let box_spec = BoxSpec {
-        width: 250.0,
-        height: 5_000.0,
-        overfill: 10.0,
-    };
-    let column = (0..2_000).map(|k| Disk::new(125.0, 0.5 + k as f64, 0.5));
-    let pile = Pile::from_disks(box_spec, column);
-    let mut window = LineWindow::default();
-    assert!(!pile.line_window(0.5, 60.0, 190.0, &mut window));
-    assert!(
-        !window.covers(0.5, 125.0),
-        "a window given up covers nothing"
-    );
-    let mut envelope = EnvelopeDeposition::default();
-    let mut reference = EnvelopeDeposition::reference(EnvelopeParams::default()).unwrap();
-    for drop_x in [20.0, 124.0, 125.2, 230.0] {
-        let fast = envelope.settle(&pile, 0.5, drop_x).unwrap();
-        let full = reference.settle(&pile, 0.5, drop_x).unwrap();
-        assert_eq!(
-            (fast.x.to_bits(), fast.y.to_bits()),
-            (full.x.to_bits(), full.y.to_bits())
         );
     }
 }

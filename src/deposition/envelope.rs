@@ -24,9 +24,7 @@
 //!   bit-identical to the full scan because the maximum over disks does not depend on the order
 //!   they are visited in) and evaluates each grid point of a walk once: after a step the old
 //!   point and its height become the new neighbour, so a step costs one new value. A value costs
-//!   a few disks whatever N: the walk lays a window of the line about itself
-//!   ([`Pile::line_window`]: the disks that can be highest there, from the top surface of the
-//!   few columns within reach) and reads the values from it.
+//!   the top surface of the few columns within reach, whatever N.
 //!
 //! ## References
 //! Konishi (1971) §3 ("highest boundary line", the walk, the wall rule) and Fig. 14 (the lid);
@@ -36,7 +34,7 @@ use std::cell::Cell;
 
 use serde::{Deserialize, Serialize};
 
-use super::{highest_boundary_line, Deposition, LineWindow, Pile, Rest, Work};
+use super::{highest_boundary_line, Deposition, Pile, Rest, Work};
 use crate::error::{num, DepositionFailure, Error, Result};
 use crate::packing::BoxSpec;
 use crate::Mm;
@@ -114,8 +112,6 @@ pub struct EnvelopeDeposition {
     /// --reference`). Default false. The packing is the same, bit for bit; only the time differs,
     /// so it is not recorded in the packing file.
     pub full_scan: bool,
-    /// The walk's window of the line, kept from disk to disk so that a disk allocates nothing.
-    window: LineWindow,
 }
 
 impl EnvelopeDeposition {
@@ -124,7 +120,6 @@ impl EnvelopeDeposition {
         Ok(EnvelopeDeposition {
             params,
             full_scan: false,
-            window: LineWindow::default(),
         })
     }
 
@@ -197,35 +192,16 @@ fn walk_by_full_scan(
 }
 
 /// The same walk through the pile's index, each grid point evaluated once: a step makes the
-/// point it leaves the neighbour on the other side, so only the point ahead is new. The values
-/// come from a [`LineWindow`] about the walk, `window` (a buffer kept from disk to disk), laid
-/// anew when the walk leaves it; where no window can be laid, from the index point by point.
-fn walk_by_index(
-    pile: &Pile,
-    r: Mm,
-    dx: Mm,
-    (lo, hi): (i64, i64),
-    start: i64,
-    window: &mut LineWindow,
-) -> (i64, Mm, usize) {
+/// point it leaves the neighbour on the other side, so only the point ahead is new.
+fn walk_by_index(pile: &Pile, r: Mm, dx: Mm, (lo, hi): (i64, i64), start: i64) -> (i64, Mm, usize) {
     // Counted through a Cell: the walk reads the count while it still holds `env`.
     let points = Cell::new(0);
-    // A window reaching r either side: the disk under the walk mostly spans it, which sets a
-    // floor close under the line and leaves a few disks in the window.
-    let mut by_window = pile.line_window(r, start as f64 * dx - r, start as f64 * dx + r, window);
-    let mut env = |m: i64| -> Mm {
-        if !(lo..=hi).contains(&m) {
-            return f64::INFINITY;
-        }
-        points.set(points.get() + 1);
-        let x = m as f64 * dx;
-        if by_window && !window.covers(r, x) {
-            by_window = pile.line_window(r, x - r, x + r, window);
-        }
-        if by_window {
-            window.value(x)
+    let env = |m: i64| -> Mm {
+        if (lo..=hi).contains(&m) {
+            points.set(points.get() + 1);
+            pile.highest_boundary_line(r, m as f64 * dx)
         } else {
-            pile.highest_boundary_line(r, x)
+            f64::INFINITY
         }
     };
     let mut m = start;
@@ -265,7 +241,7 @@ impl Deposition for EnvelopeDeposition {
         let (m, y, grid_points) = if self.full_scan {
             walk_by_full_scan(pile, r, dx, (lo, hi), start)
         } else {
-            walk_by_index(pile, r, dx, (lo, hi), start, &mut self.window)
+            walk_by_index(pile, r, dx, (lo, hi), start)
         };
         Ok(Rest {
             x: m as f64 * dx,

@@ -25,8 +25,8 @@ use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Packing, Particle};
 use crate::Mm;
 
-/// The most columns the index lays across a box: bounds its memory (about 12 MB of empty
-/// columns, 48 bytes each) whatever the box and disk sizes.
+/// The most columns the index lays across a box: bounds its memory (about 6 MB of empty
+/// columns) whatever the box and disk sizes.
 pub const MAX_COLUMNS: usize = 1 << 18;
 
 /// The highest boundary line for a disk of radius `r` at abscissa `x`, by a full scan of `disks`:
@@ -59,22 +59,6 @@ struct Entry {
     disk: Disk,
 }
 
-/// One column of the index: its disks by ascending top, and the tops again on their own so that
-/// the searches from the top, which read only tops, touch one cache line where they would touch
-/// five (at 10⁶ disks the column tops a query reads are mostly not in cache); the scans read the
-/// entries alone.
-#[derive(Clone, Debug, Default, PartialEq)]
-struct Column {
-    tops: Vec<Mm>,
-    entries: Vec<Entry>,
-}
-
-impl Column {
-    fn len(&self) -> usize {
-        self.tops.len()
-    }
-}
-
 /// Columns of x, each sorted by ascending top.
 #[derive(Clone, Debug, Default, PartialEq)]
 struct ColumnIndex {
@@ -83,7 +67,7 @@ struct ColumnIndex {
     /// 1 / width: a column is found by a product, not a division (any monotone map of x to
     /// columns will do).
     inv_width: Mm,
-    columns: Vec<Column>,
+    columns: Vec<Vec<Entry>>,
     /// The largest radius indexed, mm.
     r_max: Mm,
 }
@@ -106,11 +90,11 @@ impl ColumnIndex {
         let count = (box_spec.width / diameter)
             .ceil()
             .clamp(1.0, MAX_COLUMNS as f64);
-        let mut entries: Vec<Entry> = self.columns.drain(..).flat_map(|c| c.entries).collect();
+        let mut entries: Vec<Entry> = self.columns.drain(..).flatten().collect();
         entries.sort_unstable_by_key(|e| e.index);
         self.width = box_spec.width / count;
         self.inv_width = 1.0 / self.width;
-        self.columns = vec![Column::default(); count as usize];
+        self.columns = vec![Vec::new(); count as usize];
         for e in entries {
             self.put(e);
         }
@@ -137,23 +121,22 @@ impl ColumnIndex {
     fn put(&mut self, entry: Entry) {
         let top = entry.top;
         let column = self.column_of(entry.disk.x);
-        let Column { tops, entries } = &mut self.columns[column];
+        let column = &mut self.columns[column];
         // Later disks mostly lie on top: look for the insertion point from the end, and search
         // only when it is not within a few entries of it.
-        let mut at = tops.len();
-        while at > 0 && tops[at - 1] > top {
+        let mut at = column.len();
+        while at > 0 && column[at - 1].top > top {
             at -= 1;
-            if tops.len() - at > 8 {
-                at = tops[..at].partition_point(|&t| t <= top);
+            if column.len() - at > 8 {
+                at = column[..at].partition_point(|e| e.top <= top);
                 break;
             }
         }
-        tops.insert(at, top);
-        entries.insert(at, entry);
+        column.insert(at, entry);
     }
 
     /// The columns that hold every disk whose centre lies in [x0, x1].
-    fn columns_over(&self, x0: Mm, x1: Mm) -> &[Column] {
+    fn columns_over(&self, x0: Mm, x1: Mm) -> &[Vec<Entry>] {
         if self.columns.is_empty() || x1 < x0 {
             return &[];
         }
@@ -161,26 +144,26 @@ impl ColumnIndex {
     }
 }
 
-/// `tops.partition_point(|&t| t <= y)` (or `< y` when `strict`), searched from the top
+/// `column.partition_point(|e| e.top <= y)` (or `< y` when `strict`), searched from the top
 /// down: queries come from the pile's surface, so the answer is near the end and this costs
 /// O(log of its distance from the top) instead of O(log of the column's length), which keeps the
 /// cost of a query flat as tall piles grow.
-fn split_from_top(tops: &[Mm], y: Mm, strict: bool) -> usize {
-    split_below(tops, tops.len(), y, strict)
+fn split_from_top(column: &[Entry], y: Mm, strict: bool) -> usize {
+    split_below(column, column.len(), y, strict)
 }
 
-/// [`split_from_top`] of `tops[..n]`: the split of a lower y searched from a higher one's.
-fn split_below(tops: &[Mm], n: usize, y: Mm, strict: bool) -> usize {
-    let below = |&t: &Mm| if strict { t < y } else { t <= y };
+/// [`split_from_top`] of `column[..n]`: the split of a lower y searched from a higher one's.
+fn split_below(column: &[Entry], n: usize, y: Mm, strict: bool) -> usize {
+    let below = |e: &Entry| if strict { e.top < y } else { e.top <= y };
     // Gallop down from the top until an entry below y is found.
     let (mut lo, mut hi, mut step) = (n, n, 1);
-    while lo > 0 && !below(&tops[lo - 1]) {
+    while lo > 0 && !below(&column[lo - 1]) {
         hi = lo - 1;
         lo = lo.saturating_sub(step);
         step *= 2;
     }
-    // tops[..lo] are below y (sorted), tops[hi..] are not: the split lies in [lo, hi].
-    lo + tops[lo..hi].partition_point(below)
+    // column[..lo] are below y (sorted), column[hi..] are not: the split lies in [lo, hi].
+    lo + column[lo..hi].partition_point(below)
 }
 
 /// Whether `best` is beyond anything a disk with crest `crest` could reach, with a margin far
@@ -190,12 +173,12 @@ fn beyond(best: Mm, crest: Mm) -> bool {
     best > crest + crest.abs() * 1e-12
 }
 
-/// The highest offset height at most `ceiling` at `x` among the first `n` disks of `column`
-/// (ascending tops), or `best` when none is higher: read from the highest top down, and left
-/// where no lower top can beat the best value so far.
+/// The highest offset height at most `ceiling` at `x` among the disks of `column` (a column's
+/// slice, ascending tops), or `best` when none is higher: read from the highest top down, and
+/// left where no lower top can beat the best value so far.
 #[inline]
-fn highest_in_column(column: &Column, n: usize, r: Mm, x: Mm, ceiling: Mm, mut best: Mm) -> Mm {
-    for e in column.entries[..n].iter().rev() {
+fn highest_in_column(column: &[Entry], r: Mm, x: Mm, ceiling: Mm, mut best: Mm) -> Mm {
+    for e in column.iter().rev() {
         if beyond(best, e.top + r) {
             break;
         }
@@ -206,47 +189,6 @@ fn highest_in_column(column: &Column, n: usize, r: Mm, x: Mm, ceiling: Mm, mut b
         }
     }
     best
-}
-
-/// The disks that can give the highest boundary line over an interval of x ([`Pile::line_window`]),
-/// highest crest first: the line anywhere in the interval from these alone, bit-identical to
-/// [`highest_boundary_line`].
-#[derive(Clone, Debug, Default)]
-pub struct LineWindow {
-    r: Mm,
-    a: Mm,
-    b: Mm,
-    /// (crest, disk), by descending crest.
-    disks: Vec<(Mm, Disk)>,
-}
-
-impl LineWindow {
-    /// The most index entries a window may read before the walk gives it up (bounds the cost of
-    /// a window over a gap no disk spans).
-    pub const MAX_READ: usize = 256;
-
-    /// Whether `x` lies in the window and the window was laid for radius `r`.
-    pub fn covers(&self, r: Mm, x: Mm) -> bool {
-        r == self.r && self.a <= x && x <= self.b
-    }
-
-    /// The highest boundary line at `x` (which [`LineWindow::covers`]): the floor, or the highest
-    /// offset circle, read in descending crests and left where no crest can beat the best value.
-    pub fn value(&self, x: Mm) -> Mm {
-        let r = self.r;
-        let mut best = r;
-        for (crest, disk) in &self.disks {
-            if beyond(best, *crest) {
-                break;
-            }
-            if let Some(y) = offset_circle_height(disk, r, x) {
-                if y > best {
-                    best = y;
-                }
-            }
-        }
-        best
-    }
 }
 
 /// The deposited disks a new disk falls onto, in deposition order, their box, and the index.
@@ -332,68 +274,13 @@ impl Pile {
         // The column under x first: its top surface is the likeliest to hold the maximum, and
         // the higher the best value found, the less of the other columns is read.
         let centre = index.column_of(x) - c0;
-        let c = &columns[centre];
-        let mut best = highest_in_column(c, c.len(), r, x, f64::INFINITY, r);
+        let mut best = highest_in_column(&columns[centre], r, x, f64::INFINITY, r);
         for (i, column) in columns.iter().enumerate() {
             if i != centre {
-                best = highest_in_column(column, column.len(), r, x, f64::INFINITY, best);
+                best = highest_in_column(column, r, x, f64::INFINITY, best);
             }
         }
         best
-    }
-
-    /// Fills `window` with the disks that can give the highest boundary line for radius `r`
-    /// anywhere in [a, b], so that a walk along the line evaluates it from a short list in cache
-    /// instead of the index. Returns false, leaving the window covering nothing, when that takes more than
-    /// [`LineWindow::MAX_READ`] disks (a window no disk spans, in a tall narrow pile), for the
-    /// caller to read the index point by point.
-    ///
-    /// A disk j spanning the whole window (|a − x_j| and |b − x_j| within r + r_j) puts the line at
-    /// least at the lower of its offset heights at a and b everywhere between (an offset circle is
-    /// concave): the highest such bound T, or the floor r, is a floor of the line over the window,
-    /// and a disk whose crest top_j + r is below T cannot give its maximum there.
-    pub fn line_window(&self, r: Mm, a: Mm, b: Mm, window: &mut LineWindow) -> bool {
-        window.r = r;
-        window.a = a;
-        window.b = b;
-        window.disks.clear();
-        let index = &self.index;
-        if index.columns.is_empty() {
-            return true;
-        }
-        let reach = r + index.r_max;
-        let (c0, c1) = (index.column_of(a - reach), index.column_of(b + reach));
-        let columns = &index.columns[c0..=c1];
-        let centre = index.column_of(0.5 * (a + b)) - c0;
-        let mut floor = r;
-        let mut read = 0;
-        let order = std::iter::once(centre).chain((0..columns.len()).filter(|&i| i != centre));
-        for i in order {
-            for e in columns[i].entries.iter().rev() {
-                let crest = e.top + r;
-                if beyond(floor, crest) {
-                    break;
-                }
-                read += 1;
-                if read > LineWindow::MAX_READ {
-                    window.disks.clear();
-                    (window.a, window.b) = (f64::INFINITY, f64::NEG_INFINITY);
-                    return false;
-                }
-                if let (Some(ya), Some(yb)) = (
-                    offset_circle_height(&e.disk, r, a),
-                    offset_circle_height(&e.disk, r, b),
-                ) {
-                    floor = floor.max(ya.min(yb));
-                }
-                window.disks.push((crest, e.disk));
-            }
-        }
-        // Rounding may put a value between a and b a few ulp under the lower end's: the margin
-        // of `beyond` (1e-12, relative) keeps every disk that could be the highest.
-        window.disks.retain(|&(crest, _)| !beyond(floor, crest));
-        window.disks.sort_unstable_by(|p, q| q.0.total_cmp(&p.0));
-        true
     }
 
     /// How many columns of the index a query for a disk of radius `r` at `x` reads (those within
@@ -412,11 +299,11 @@ impl Pile {
         let reach = r + self.index.r_max;
         // A disk whose centre is above the ceiling cannot be met from it: only tops up to
         // ceiling + r_max can belong to disks with y_k ≤ ceiling.
-        let below_ceiling = |column: &Column| -> usize {
+        let below_ceiling = |column: &[Entry]| -> usize {
             if ceiling.is_finite() {
                 // From the top: the ceiling is near the surface, and a binary search over a
                 // whole column misses the cache in tall piles.
-                split_from_top(&column.tops, ceiling + self.index.r_max, false)
+                split_from_top(column, ceiling + self.index.r_max, false)
             } else {
                 column.len()
             }
@@ -430,12 +317,11 @@ impl Pile {
             .columns_over(x, x)
             .first()
             .map_or(f64::NEG_INFINITY, |c| {
-                highest_in_column(c, below_ceiling(c), r, x, ceiling, f64::NEG_INFINITY)
+                highest_in_column(&c[..below_ceiling(c)], r, x, ceiling, f64::NEG_INFINITY)
             });
         let mut best: Option<(Mm, usize)> = None;
         for column in self.index.columns_over(x - reach, x + reach) {
-            let n = below_ceiling(column);
-            for e in column.entries[..n].iter().rev() {
+            for e in column[..below_ceiling(column)].iter().rev() {
                 if beyond(best.map_or(bound, |(b, _)| b.max(bound)), e.top + r) {
                     break;
                 }
@@ -458,13 +344,13 @@ impl Pile {
         for column in self.index.columns_over(x0 - r_max, x1 + r_max) {
             // A disk reaches above y0 when its top does, and below y1 only if its top is within
             // a diameter (at most 2 r_max) of y1.
-            let end = split_from_top(&column.tops, y1 + 2.0 * r_max, false);
+            let end = split_from_top(column, y1 + 2.0 * r_max, false);
             let start = if y0 <= y1 + 2.0 * r_max {
-                split_below(&column.tops, end, y0, true)
+                split_below(column, end, y0, true)
             } else {
                 end
             };
-            for e in column.entries[start..end].iter() {
+            for e in column[start..end].iter() {
                 let d = &e.disk;
                 if d.x + d.r >= x0 && d.x - d.r <= x1 && d.y - d.r <= y1 {
                     f(e.index, d);
@@ -595,12 +481,23 @@ mod tests {
 
     #[test]
     fn the_split_searched_from_the_top_is_the_partition_point() {
-        let column = [0.0, 1.0, 1.0, 2.0, 3.0, 3.0, 3.0, 7.0, 9.0];
+        let column: Vec<Entry> = [0.0, 1.0, 1.0, 2.0, 3.0, 3.0, 3.0, 7.0, 9.0]
+            .iter()
+            .enumerate()
+            .map(|(index, &top)| Entry {
+                top,
+                index,
+                disk: Disk::new(0.0, top - 1.0, 1.0),
+            })
+            .collect();
         for n in 0..=column.len() {
             let c = &column[..n];
             for y in [-1.0, 0.0, 0.5, 1.0, 2.0, 3.0, 5.0, 7.0, 9.0, 10.0] {
-                assert_eq!(split_from_top(c, y, false), c.partition_point(|&t| t <= y));
-                assert_eq!(split_from_top(c, y, true), c.partition_point(|&t| t < y));
+                assert_eq!(
+                    split_from_top(c, y, false),
+                    c.partition_point(|e| e.top <= y)
+                );
+                assert_eq!(split_from_top(c, y, true), c.partition_point(|e| e.top < y));
             }
         }
     }

@@ -153,24 +153,12 @@ impl RollingParams {
 #[derive(Clone, Debug, Default)]
 pub struct RollingDeposition {
     pub params: RollingParams,
-    /// The walk's buffers, kept from disk to disk so that a disk allocates nothing.
-    scratch: Scratch,
-}
-
-/// The obstacles met by uncommitted events and those touched at the current point.
-#[derive(Clone, Debug, Default)]
-struct Scratch {
-    kept: Vec<Obstacle>,
-    touches: Vec<Touch>,
 }
 
 impl RollingDeposition {
     pub fn new(params: RollingParams) -> Result<Self> {
         params.validate()?;
-        Ok(RollingDeposition {
-            params,
-            scratch: Scratch::default(),
-        })
+        Ok(RollingDeposition { params })
     }
 }
 
@@ -184,30 +172,20 @@ enum Obstacle {
     RightWall,
 }
 
-/// An obstacle touched at the current point, with its unit normal towards the disk's centre and,
-/// for a pile disk, the disk itself (so the decisions read no random place of [`Pile::disks`]).
+/// An obstacle touched at the current point, with its unit normal towards the disk's centre.
 #[derive(Clone, Copy, Debug)]
 struct Touch {
     obstacle: Obstacle,
     n: [f64; 2],
-    disk: Disk,
 }
-
-/// Where a touch that is not a pile disk keeps its (unused) disk.
-const NO_DISK: Disk = Disk {
-    x: 0.0,
-    y: 0.0,
-    r: 0.0,
-};
 
 /// The next motion.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Motion {
     Fall,
-    /// Roll on pile disk `k` (`c`) towards `side` (+1: φ growing, to the right; −1: to the left).
+    /// Roll on pile disk `k` towards `side` (+1: φ growing, to the right; −1: to the left).
     Roll {
         k: usize,
-        c: Disk,
         side: f64,
     },
     Rest,
@@ -277,60 +255,56 @@ impl Walk<'_> {
                     out.push(Touch {
                         obstacle: Obstacle::Disk(k),
                         n: unit(dx, dy, len),
-                        disk: *c,
                     });
                 }
             },
         );
-        let mut add = |o: Obstacle, n: [f64; 2], disk: Disk| {
+        let mut add = |o: Obstacle, n: [f64; 2]| {
             if !out.iter().any(|t| t.obstacle == o) {
-                out.push(Touch {
-                    obstacle: o,
-                    n,
-                    disk,
-                });
+                out.push(Touch { obstacle: o, n });
             }
         };
         if p[1] - r <= d {
-            add(Obstacle::Floor, [0.0, 1.0], NO_DISK);
+            add(Obstacle::Floor, [0.0, 1.0]);
         }
         if p[0] - self.x_min <= d {
-            add(Obstacle::LeftWall, [1.0, 0.0], NO_DISK);
+            add(Obstacle::LeftWall, [1.0, 0.0]);
         }
         if self.x_max - p[0] <= d {
-            add(Obstacle::RightWall, [-1.0, 0.0], NO_DISK);
+            add(Obstacle::RightWall, [-1.0, 0.0]);
         }
         let disks = self.pile.disks();
         for &o in kept {
-            let (n, disk) = match o {
+            let n = match o {
                 Obstacle::Disk(k) => {
                     let (dx, dy) = (p[0] - disks[k].x, p[1] - disks[k].y);
-                    (unit(dx, dy, norm(dx, dy)), disks[k])
+                    unit(dx, dy, norm(dx, dy))
                 }
-                Obstacle::Floor => ([0.0, 1.0], NO_DISK),
-                Obstacle::LeftWall => ([1.0, 0.0], NO_DISK),
-                Obstacle::RightWall => ([-1.0, 0.0], NO_DISK),
+                Obstacle::Floor => [0.0, 1.0],
+                Obstacle::LeftWall => [1.0, 0.0],
+                Obstacle::RightWall => [-1.0, 0.0],
             };
-            add(o, n, disk);
+            add(o, n);
         }
         deepest
     }
 
     /// The steepest allowed descent from `p`, touching `touches`, or rest.
     fn decide(&self, p: [Mm; 2], touches: &[Touch]) -> Motion {
+        let disks = self.pile.disks();
         // The fall descends fastest of all (rate 1).
         if touches.iter().all(|t| self.passes(p, t, [0.0, -1.0], None)) {
             return Motion::Fall;
         }
-        let allowed = |v: [f64; 2], k: usize, c: Disk| {
-            let arc = (c, norm(p[0] - c.x, p[1] - c.y));
+        let allowed = |v: [f64; 2], k: usize| {
+            let arc = (disks[k], norm(p[0] - disks[k].x, p[1] - disks[k].y));
             touches
                 .iter()
                 .all(|t| t.obstacle == Obstacle::Disk(k) || self.passes(p, t, v, Some(arc)))
         };
         let da = self.delta_a;
         let mut best: Option<(f64, Motion)> = None;
-        let mut balance: Option<(usize, Disk)> = None;
+        let mut balance: Option<usize> = None;
         for t in touches {
             let Obstacle::Disk(k) = t.obstacle else {
                 continue;
@@ -339,26 +313,25 @@ impl Walk<'_> {
                 continue; // at or below its equator: it does not hold the disk up
             }
             let rate = t.n[0].abs();
-            let c = t.disk;
             if rate <= da {
-                balance = Some((k, c));
+                balance = Some(k);
                 continue;
             }
             let side = t.n[0].signum();
             // The tangent of a roll towards `side`: d p / d φ · side.
             let v = [side * t.n[1], -side * t.n[0]];
-            if best.is_none_or(|(b, _)| rate > b) && allowed(v, k, c) {
-                best = Some((rate, Motion::Roll { k, c, side }));
+            if best.is_none_or(|(b, _)| rate > b) && allowed(v, k) {
+                best = Some((rate, Motion::Roll { k, side }));
             }
         }
         if let Some((_, m)) = best {
             return m;
         }
         // An unstable balance: straight on top of k, both rolls descend at second order.
-        if let Some((k, c)) = balance {
+        if let Some(k) = balance {
             for side in [self.roll_off, -self.roll_off] {
-                if allowed([side, 0.0], k, c) {
-                    return Motion::Roll { k, c, side };
+                if allowed([side, 0.0], k) {
+                    return Motion::Roll { k, side };
                 }
             }
         }
@@ -375,10 +348,15 @@ impl Walk<'_> {
         }
         let r = self.r;
         // The deepest the path reaches into t.
-        let d = t.disk;
         let depth = match (t.obstacle, arc) {
-            (Obstacle::Disk(_), None) => r + d.r - (p[0] - d.x).abs(),
-            (Obstacle::Disk(_), Some((k, rho))) => rho + r + d.r - norm(d.x - k.x, d.y - k.y),
+            (Obstacle::Disk(j), None) => {
+                let d = self.pile.disks()[j];
+                r + d.r - (p[0] - d.x).abs()
+            }
+            (Obstacle::Disk(j), Some((k, rho))) => {
+                let d = self.pile.disks()[j];
+                rho + r + d.r - norm(d.x - k.x, d.y - k.y)
+            }
             (Obstacle::Floor, None) => f64::INFINITY,
             // The arc ends at k's equator.
             (Obstacle::Floor, Some((k, _))) => r - k.y,
@@ -408,8 +386,9 @@ impl Walk<'_> {
         }
     }
 
-    /// The first event of a roll on disk `k` (`c`) towards `side` from `p`.
-    fn roll(&self, p: [Mm; 2], k: usize, c: Disk, side: f64, touches: &[Touch]) -> Event {
+    /// The first event of a roll on disk `k` towards `side` from `p`.
+    fn roll(&self, p: [Mm; 2], k: usize, side: f64, touches: &[Touch]) -> Event {
+        let c = self.pile.disks()[k];
         let (r, s) = (self.r, side);
         // Roll at the current distance (never inside k): the snap onto k is outward only.
         let (ax, ay) = (p[0] - c.x, p[1] - c.y);
@@ -564,12 +543,12 @@ impl Deposition for RollingDeposition {
         };
         // The height of the last committed move, and the obstacles met since.
         let mut y_ref = p[1];
-        let Scratch { kept, touches } = &mut self.scratch;
-        kept.clear();
+        let mut kept: Vec<Obstacle> = Vec::new();
+        let mut touches: Vec<Touch> = Vec::with_capacity(8);
         for events in 1..=params.max_events {
             let eta = walk.eta_at(p[1]);
-            let deepest = walk.touches(p, kept, touches);
-            let event = match walk.decide(p, touches) {
+            let deepest = walk.touches(p, &kept, &mut touches);
+            let event = match walk.decide(p, &touches) {
                 Motion::Rest => {
                     check_rest(&walk, p, deepest)?;
                     return Ok(Rest {
@@ -583,7 +562,7 @@ impl Deposition for RollingDeposition {
                     });
                 }
                 Motion::Fall => walk.fall(p),
-                Motion::Roll { k, c, side } => walk.roll(p, k, c, side, touches),
+                Motion::Roll { k, side } => walk.roll(p, k, side, &touches),
             };
             p = event.p;
             if p[1] <= y_ref - eta {

@@ -6,6 +6,8 @@
 
 use std::fmt::Write;
 
+use super::push_f64;
+
 use crate::packing::ContactTarget;
 use crate::statics::Forces;
 
@@ -24,17 +26,21 @@ pub fn forces_to_csv(forces: &Forces) -> String {
             ContactTarget::Right => "right".into(),
         };
         let b_draw = c.b_draw.map(|d| d.to_string()).unwrap_or_default();
-        let _ = writeln!(
-            text,
-            "{},{},{b},{b_draw},{},{},{},{},{},{},{},{}",
-            c.a,
-            c.a_draw,
+        let _ = write!(text, "{},{},{b},{b_draw}", c.a, c.a_draw);
+        for x in [
             c.normal[0],
             c.normal[1],
             c.gap_mm,
             c.normal_force,
             c.tangential_force,
             c.normal_force_ratio,
+        ] {
+            text.push(',');
+            push_f64(&mut text, x);
+        }
+        let _ = writeln!(
+            text,
+            ",{},{}",
             u8::from(c.at_limit),
             u8::from(c.normal_force < 0.0)
         );

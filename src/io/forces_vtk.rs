@@ -12,6 +12,7 @@
 
 use std::fmt::Write;
 
+use super::push_f64;
 use crate::packing::{ContactTarget, Packing};
 use crate::statics::Forces;
 
@@ -44,11 +45,17 @@ pub fn forces_to_vtk(packing: &Packing, forces: &Forces) -> String {
     let _ = writeln!(w, "ASCII");
     let _ = writeln!(w, "DATASET POLYDATA");
     let _ = writeln!(w, "POINTS {points} double");
-    for p in &packing.particles {
-        let _ = writeln!(w, "{} {} 0", p.x, p.y);
-    }
-    for e in &ends {
-        let _ = writeln!(w, "{} {} 0", e[0], e[1]);
+    // Floats through push_f64: `{}`'s bytes at a fraction of its cost.
+    for [x, y] in packing
+        .particles
+        .iter()
+        .map(|p| [p.x, p.y])
+        .chain(ends.iter().copied())
+    {
+        push_f64(w, x);
+        w.push(' ');
+        push_f64(w, y);
+        w.push_str(" 0\n");
     }
     let _ = writeln!(w, "LINES {lines} {}", 3 * lines);
     let mut next_end = n;
@@ -67,7 +74,8 @@ pub fn forces_to_vtk(packing: &Packing, forces: &Forces) -> String {
         let _ = writeln!(w, "SCALARS {name} double 1");
         let _ = writeln!(w, "LOOKUP_TABLE default");
         for i in 0..points {
-            let _ = writeln!(w, "{}", if i < n { values(i) } else { 0.0 });
+            push_f64(w, if i < n { values(i) } else { 0.0 });
+            w.push('\n');
         }
     };
     point_scalars("radius", &|i| packing.particles[i].r);
@@ -82,11 +90,16 @@ pub fn forces_to_vtk(packing: &Packing, forces: &Forces) -> String {
         }
     };
     let c = &forces.contacts;
-    cell_scalars("normal_force", "double", &|k| c[k].normal_force.to_string());
+    let float = |x: f64| {
+        let mut s = String::new();
+        push_f64(&mut s, x);
+        s
+    };
+    cell_scalars("normal_force", "double", &|k| float(c[k].normal_force));
     cell_scalars("tangential_force", "double", &|k| {
-        c[k].tangential_force.to_string()
+        float(c[k].tangential_force)
     });
-    cell_scalars("ratio", "double", &|k| c[k].normal_force_ratio.to_string());
+    cell_scalars("ratio", "double", &|k| float(c[k].normal_force_ratio));
     cell_scalars("at_limit", "int", &|k| u8::from(c[k].at_limit).to_string());
     cell_scalars("tension", "int", &|k| {
         u8::from(c[k].normal_force < 0.0).to_string()
