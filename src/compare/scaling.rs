@@ -34,18 +34,6 @@ use crate::Mm;
 /// The `format` of the scaling study's report.json.
 pub const SCALING_FORMAT: &str = "grainpack-scaling/1";
 
-/// The `pack` flags that choose `strategy`.
-fn pack_flags(strategy: StrategyKind) -> Vec<&'static str> {
-    let mut flags = vec!["--method", strategy.method().name()];
-    match strategy {
-        StrategyKind::EnvelopeReference => flags.push("--reference"),
-        StrategyKind::RapierFixed => flags.extend(["--pile", "fixed"]),
-        StrategyKind::RapierDynamic => flags.extend(["--pile", "dynamic"]),
-        _ => {}
-    }
-    flags
-}
-
 /// One curve of the study: a strategy, a grading and a box width, at several N.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -108,7 +96,7 @@ pub struct ScalingScenario {
 }
 
 /// The most disks a series may ask for (`pack --max-particles`'s limit).
-pub const MAX_SCALING_COUNT: usize = 10_000_000;
+pub(crate) const MAX_SCALING_COUNT: usize = 10_000_000;
 
 impl ScalingScenario {
     /// Whether scenario `text` is a scaling scenario (has a `[scaling]` table); false when it is
@@ -445,7 +433,7 @@ fn process_runs(
     );
     let file_arg = file.to_string_lossy().into_owned();
     let mut pack: Vec<&str> = vec!["pack"];
-    pack.extend_from_slice(&pack_flags(series.strategy));
+    pack.extend_from_slice(&series.strategy.pack_flags());
     pack.extend_from_slice(&[
         "--grading",
         &grading,
@@ -508,7 +496,7 @@ pub type RunCommand<'a> = &'a dyn Fn(&[&str]) -> Result<Measured>;
 
 /// The calling thread's CPU time, s.
 #[cfg(unix)]
-pub fn thread_cpu_seconds() -> f64 {
+pub(crate) fn thread_cpu_seconds() -> f64 {
     let mut t = libc::timespec {
         tv_sec: 0,
         tv_nsec: 0,
@@ -520,7 +508,7 @@ pub fn thread_cpu_seconds() -> f64 {
 
 /// Wall time where no thread CPU clock is available.
 #[cfg(not(unix))]
-pub fn thread_cpu_seconds() -> f64 {
+pub(crate) fn thread_cpu_seconds() -> f64 {
     use std::sync::OnceLock;
     static START: OnceLock<Instant> = OnceLock::new();
     START.get_or_init(Instant::now).elapsed().as_secs_f64()
