@@ -3,13 +3,15 @@
 //! measures time.
 
 use grainpack::deposition::{
-    deposit_with, MovingPileDeposition, PileMode, Rest, RigidBodyDeposition, RigidBodyParams,
-    StopRule, Strategy, StrategyKind, StrategyParams,
+    deposit, deposit_with, MovingPileDeposition, PileMode, Rest, RigidBodyDeposition,
+    RigidBodyParams, StopRule, Strategy, StrategyKind, StrategyParams, DEFAULT_WAKE_THRESHOLD,
+    RIGID_BODY_OVERLAP_BOUND,
 };
-use grainpack::draws::DrawSource;
+use grainpack::draws::{Draw, DrawSource};
 use grainpack::grading::Grading;
 use grainpack::packing::BoxSpec;
 use grainpack::rng::{RngKind, Seed};
+use grainpack::validate::check_geometry;
 
 fn draws(preset: &str, seed: u64) -> DrawSource {
     let width = BoxSpec::default().width;
@@ -114,4 +116,134 @@ fn a_moving_pile_records_where_each_disk_first_came_to_rest_and_how_far_it_moved
     // A second run starts from an empty pile and a fresh record.
     let again = kept_rests(&mut strategy, "B", 12);
     assert_eq!(again.0, rests);
+}
+
+fn with_threshold(tau: f64) -> MovingPileDeposition {
+    MovingPileDeposition::new(RigidBodyParams {
+        wake_threshold: Some(tau),
+        ..RigidBodyParams::default()
+    })
+    .unwrap()
+}
+
+fn dropped(disks: &[(f64, f64)]) -> impl Iterator<Item = grainpack::error::Result<Draw>> + '_ {
+    disks
+        .iter()
+        .map(|&(diameter, drop_x)| Ok(Draw { diameter, drop_x }))
+}
+
+#[test]
+fn the_wake_threshold_must_be_a_non_negative_number_and_the_error_names_it() {
+    for tau in [-0.1, f64::NAN, f64::INFINITY] {
+        let err = MovingPileDeposition::new(RigidBodyParams {
+            wake_threshold: Some(tau),
+            ..RigidBodyParams::default()
+        })
+        .err()
+        .unwrap_or_else(|| panic!("τ = {tau} was accepted"));
+        assert_eq!(
+            err.parameter(),
+            Some("rigid-body parameter wake_threshold"),
+            "{err}"
+        );
+    }
+    // Not given, the moving pile takes the default and records it; a fixed pile records none.
+    let moving = MovingPileDeposition::new(RigidBodyParams::default()).unwrap();
+    assert_eq!(moving.params().wake_threshold, Some(DEFAULT_WAKE_THRESHOLD));
+    assert_eq!(
+        moving.parameters()["wake_threshold"],
+        DEFAULT_WAKE_THRESHOLD
+    );
+    let fixed = StrategyKind::RapierFixed.build_default().unwrap();
+    assert!(fixed.parameters().get("wake_threshold").is_none());
+}
+
+#[test]
+fn a_disk_far_from_where_later_disks_fall_is_never_simulated_again() {
+    let box_spec = BoxSpec {
+        width: 1000.0,
+        height: 200.0,
+        overfill: 10.0,
+    };
+    // One disk at the left, then a heap at the right, 600 mm away.
+    let mut disks = vec![(20.0, 100.0)];
+    disks.extend((0..12).map(|i| (16.0 + (i % 3) as f64 * 4.0, 700.0 + (i % 4) as f64 * 9.0)));
+    for (tau, woken) in [(DEFAULT_WAKE_THRESHOLD, 0), (0.0, disks.len() - 1)] {
+        let mut moving = with_threshold(tau);
+        let packing = deposit(&mut moving, box_spec, dropped(&disks), &up_to(disks.len())).unwrap();
+        assert_eq!(packing.particles.len(), disks.len());
+        assert_eq!(moving.wakes()[0], woken, "τ = {tau}");
+        // The heap's disks disturbed one another: the awake set grew beyond the new disk.
+        if tau > 0.0 {
+            assert!(
+                moving.wakes()[1..].iter().any(|&w| w > 0),
+                "{:?}",
+                moving.wakes()
+            );
+        }
+    }
+}
+
+#[test]
+fn the_awake_set_pile_rests_where_the_reference_does_when_nothing_else_is_disturbed() {
+    let box_spec = BoxSpec {
+        width: 400.0,
+        height: 100.0,
+        overfill: 10.0,
+    };
+    // Three disks apart on the floor, then a small one onto the middle one: it rolls off to the
+    // floor beside it, pushing nothing far away.
+    let disks = [(20.0, 60.0), (20.0, 200.0), (20.0, 340.0), (8.0, 203.0)];
+    let run = |tau: f64| {
+        let mut moving = with_threshold(tau);
+        let packing = deposit(&mut moving, box_spec, dropped(&disks), &up_to(4)).unwrap();
+        (packing, moving.first_rest().to_vec())
+    };
+    let ((awake, awake_rests), (reference, reference_rests)) =
+        (run(DEFAULT_WAKE_THRESHOLD), run(0.0));
+    assert_eq!(awake.particles.len(), 4);
+    // The outer disks, never touched, rest where they first came to rest in both: single-precision
+    // worlds about different origins agree to within 1e-4 mm. The middle disk, pushed aside by
+    // the small one, and the small one agree to within 0.01 mm (the reference simulates both in
+    // one world from the first step, the awake set wakes the middle one within 8 steps).
+    for (i, tolerance) in [(0, 1e-4), (2, 1e-4), (1, 0.01), (3, 0.01)] {
+        let (a, b) = (&awake.particles[i], &reference.particles[i]);
+        assert!(
+            (a.x - b.x).abs() < tolerance && (a.y - b.y).abs() < tolerance,
+            "{a:?} {b:?}"
+        );
+        let (a, b) = (&awake_rests[i], &reference_rests[i]);
+        assert!(
+            (a.x - b.x).abs() < tolerance && (a.y - b.y).abs() < tolerance,
+            "{a:?} {b:?}"
+        );
+        assert!(a.settled && b.settled);
+    }
+    assert!(
+        (reference.particles[1].x - reference_rests[1].x).abs() > 0.1,
+        "the middle disk was pushed"
+    );
+    // The small disk did not stay on top.
+    assert!(awake.particles[3].y < 20.0, "{:?}", awake.particles[3]);
+}
+
+#[test]
+fn the_awake_set_pile_keeps_its_overlaps_within_the_rigid_body_bound() {
+    for (preset, seed) in [("A", 1), ("B", 3), ("C", 2)] {
+        let mut moving = with_threshold(DEFAULT_WAKE_THRESHOLD);
+        let packing = deposit(
+            &mut moving,
+            BoxSpec::default(),
+            draws(preset, seed),
+            &up_to(25),
+        )
+        .unwrap();
+        let geometry = check_geometry(&packing, RIGID_BODY_OVERLAP_BOUND);
+        assert!(
+            geometry.max_overlap <= RIGID_BODY_OVERLAP_BOUND,
+            "{preset} seed {seed}: {}",
+            geometry.max_overlap
+        );
+        assert!(packing.unsettled.is_empty(), "{preset} seed {seed}");
+    }
 }

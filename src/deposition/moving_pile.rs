@@ -8,17 +8,39 @@
 //! can tell how far each disk moved after deposition
 //! ([`MovingPileDeposition::displacements`]).
 //!
+//! ## Which disks are simulated
+//! With [`RigidBodyParams::wake_threshold`] τ = 0 every disk of the pile is a body of one world
+//! of the whole box and every one is simulated until the whole pile is at rest: the reference,
+//! whose cost per disk grows as the pile (10³ disks took over 15 CPU minutes). With τ > 0 (the
+//! default [`DEFAULT_WAKE_THRESHOLD`](crate::physics::DEFAULT_WAKE_THRESHOLD)) the pile sleeps
+//! and only an **awake set** is simulated: the new disk, and the pile disks it disturbs. Each
+//! stretch is a local world (as the fixed pile's, [`RigidBodyDeposition`](super::RigidBodyDeposition)):
+//! a square around the awake set holding the awake disks as dynamic bodies and the sleeping
+//! disks that reach into it as fixed colliders, rebuilt when an awake disk nears its edge. When
+//! the awake set is quiet, each sleeping disk it touches is tested: if the normal contact forces
+//! on it from awake disks have changed since the pile last came to rest by Σ|ΔF| > τ·m·g (m its
+//! mass, g gravity; a contact that opened counts its whole former force), it wakes and the
+//! simulation goes on, so that a disturbance spreads from disk to disk as far as it is felt.
+//! A disk that nothing disturbs is never simulated again, and a new disk costs what its awake
+//! set holds, not the pile. Two things the reference does that this does not: a sleeping disk
+//! does not feel a change below τ·m·g (its soft contacts would have yielded micrometres), and a
+//! disk discarded by the stop rule leaves the disks it rested on as they were under its load.
+//!
 //! ## References
 //! Konishi (1971) §2.2 (assumption 1); `docs/rapier.md` (rapier2d 0.36 facts).
 
-use rapier2d::prelude::RigidBodyHandle;
+use std::collections::HashMap;
+
+use rapier2d::prelude::{ColliderHandle, RigidBodyHandle};
 
 use super::driver::RunPile;
 use super::{Pile, Rest, Work};
 use crate::error::{Error, Result};
 use crate::geometry::Disk;
 use crate::packing::BoxSpec;
-use crate::physics::{PileMode, RigidBodyParams, World};
+use crate::physics::{
+    Escape, PileMode, Quiet, RigidBodyParams, Stop, World, DEFAULT_WAKE_THRESHOLD, GRAVITY,
+};
 use crate::Mm;
 
 /// The moving pile: rapier2d with every deposited disk a dynamic body (`--method rapier --pile
@@ -38,24 +60,69 @@ use crate::Mm;
 /// ```
 pub struct MovingPileDeposition {
     params: RigidBodyParams,
-    /// The run's world, every kept disk a body in it (`bodies`, in pile order).
+    /// The reference's world (τ = 0), every kept disk a body in it (`bodies`, in pile order).
     world: Option<World>,
     bodies: Vec<RigidBodyHandle>,
     /// The kept disks where they are now (the release height reads it).
     pile: Pile,
-    /// The body of the disk the last `settle` placed and where it came to rest, until the
-    /// driver keeps or discards it.
-    pending: Option<(RigidBodyHandle, Rest)>,
+    /// Where the disk the last `settle` placed came to rest and what it left, until the driver
+    /// keeps or discards it.
+    pending: Option<(Rest, Pending)>,
     /// Where each disk of the pile first came to rest, in pile order.
     first_rest: Vec<Rest>,
+    /// For the awake-set pile (τ > 0), per pile disk: the normal force on it from each pile
+    /// disk it touched when it was last simulated, (other disk, force in mass·mm/s²).
+    contacts: Vec<Vec<(usize, f64)>>,
+    /// Per pile disk, in how many later disks' settles it was simulated again.
+    wakes: Vec<usize>,
 }
+
+/// The disk the last `settle` placed.
+enum Pending {
+    /// Its body in the reference's world.
+    Body(RigidBodyHandle),
+    /// Its normal forces from the pile disks it touches (awake-set pile).
+    Contacts(Vec<(usize, f64)>),
+}
+
+/// The index a new disk has before it is kept.
+const NEW: usize = usize::MAX;
+
+/// An awake disk: its pile index ([`NEW`] for the new disk), where it is and how it moves.
+#[derive(Clone, Copy)]
+struct Awake {
+    index: usize,
+    disk: Disk,
+    velocity: (f64, f64),
+    spin: f64,
+}
+
+/// A local world of the awake-set pile: the awake disks' bodies (in the awake set's order), the
+/// sleeping disks' by pile index, and each disk collider's pile index.
+struct Frame {
+    world: World,
+    awake: Vec<RigidBodyHandle>,
+    asleep: HashMap<usize, RigidBodyHandle>,
+    index: HashMap<ColliderHandle, usize>,
+}
+
+/// The awake set is tested for disks it disturbs every this many steps, moving or quiet: a
+/// disturbance then spreads while the disks move, as it does in the reference, instead of one
+/// ring of disks per quiet window.
+const WAKE_TEST_EVERY: usize = 8;
+
+/// How far beyond its radius an awake disk must stay inside its local world, mm (as the fixed
+/// pile's falling disk).
+const FRAME_MARGIN: Mm = 5.0;
 
 impl MovingPileDeposition {
     /// The moving pile with the rigid-body settings `params`; their `pile` is recorded as
-    /// `dynamic` whatever it was.
+    /// `dynamic` whatever it was, and their `wake_threshold` as
+    /// [`DEFAULT_WAKE_THRESHOLD`](crate::physics::DEFAULT_WAKE_THRESHOLD) when not given.
     pub fn new(params: RigidBodyParams) -> Result<Self> {
         let params = RigidBodyParams {
             pile: PileMode::Dynamic,
+            wake_threshold: Some(params.wake_threshold.unwrap_or(DEFAULT_WAKE_THRESHOLD)),
             ..params
         };
         params.validate()?;
@@ -66,6 +133,8 @@ impl MovingPileDeposition {
             pile: Pile::empty(BoxSpec::default()),
             pending: None,
             first_rest: Vec::new(),
+            contacts: Vec::new(),
+            wakes: Vec::new(),
         })
     }
 
@@ -103,14 +172,321 @@ impl MovingPileDeposition {
             .collect()
     }
 
+    /// For each disk of the last run's pile, in pile order, in how many later disks' settles it
+    /// was simulated again (woken): with τ = 0 every disk is, in every later settle.
+    pub fn wakes(&self) -> &[usize] {
+        &self.wakes
+    }
+
+    fn threshold(&self) -> f64 {
+        self.params.wake_threshold.unwrap_or(DEFAULT_WAKE_THRESHOLD)
+    }
+
     /// Starts a run in `box_spec` on an empty pile (the driver calls it).
     pub(super) fn begin(&mut self, box_spec: BoxSpec) {
-        self.world = Some(World::new(self.params, box_spec));
+        self.world = (self.threshold() == 0.0).then(|| World::new(self.params, box_spec));
         self.bodies.clear();
         self.pile = Pile::empty(box_spec);
         self.pending = None;
         self.first_rest.clear();
+        self.contacts.clear();
+        self.wakes.clear();
     }
+
+    /// The reference (τ = 0): the new disk `disk` in the world of the whole pile, every body
+    /// simulated until all are quiet.
+    fn settle_all(&mut self, disk: Disk, drop_x: Mm) -> Result<Rest> {
+        let box_spec = self.pile.box_spec;
+        let world = self
+            .world
+            .get_or_insert_with(|| World::new(self.params, box_spec));
+        let h = world.add_dynamic(&disk);
+        let mut tracked = vec![h];
+        tracked.extend(self.bodies.iter().copied());
+        let outcome = world.run_until_quiet(&tracked, self.params.max_steps);
+        let (settled, steps) = match outcome {
+            Ok(ok) => ok,
+            Err((i, escape)) => {
+                // The world is no longer the pile: the next run starts afresh.
+                self.world = None;
+                let pile_disk = (i > 0).then(|| i - 1);
+                return Err(escaped(pile_disk, escape, disk.r, drop_x));
+            }
+        };
+        let (x, y) = world.position(h);
+        let rest = rest(x, y, settled, steps);
+        self.pending = Some((rest, Pending::Body(h)));
+        self.wakes.iter_mut().for_each(|w| *w += 1);
+        Ok(rest)
+    }
+
+    /// The awake-set pile (τ > 0): `disk` and the pile disks it disturbs simulated in local
+    /// worlds, the rest of the pile asleep, until the awake set is quiet and wakes no one.
+    fn settle_awake(&mut self, disk: Disk, drop_x: Mm) -> Result<Rest> {
+        let p = self.params;
+        let mut awake = vec![Awake {
+            index: NEW,
+            disk,
+            velocity: (0.0, 0.0),
+            spin: 0.0,
+        }];
+        let mut quiet = Quiet::new(vec![(disk.x, disk.y)]);
+        let mut steps = 0;
+        let (settled, forces) = 'fall: loop {
+            let mut frame = self.awake_world(&awake);
+            let reach = awake.iter().map(|a| a.disk.r).fold(0.0, f64::max) + FRAME_MARGIN;
+            let half = frame_half_side(&awake, self.pile.r_max());
+            loop {
+                let chunk = WAKE_TEST_EVERY.min(p.max_steps - steps);
+                let outcome = frame
+                    .world
+                    .run(&frame.awake, chunk, &mut quiet, Some((reach, half)))
+                    .map_err(|(i, escape)| {
+                        let index = awake[i].index;
+                        escaped((index != NEW).then_some(index), escape, disk.r, drop_x)
+                    })?;
+                for (a, h) in awake.iter_mut().zip(&frame.awake) {
+                    let (x, y) = frame.world.position(*h);
+                    a.disk = Disk::new(x, y, a.disk.r);
+                    (a.velocity, a.spin) = (frame.world.velocity(*h), frame.world.spin(*h));
+                }
+                let is_quiet = match outcome {
+                    Stop::Quiet(n) => {
+                        steps += n;
+                        true
+                    }
+                    Stop::StepLimit => {
+                        steps += chunk;
+                        false
+                    }
+                    Stop::LeftFrame(n) => {
+                        steps += n;
+                        if steps < p.max_steps {
+                            continue 'fall;
+                        }
+                        false
+                    }
+                };
+                let forces = self.awake_forces(&frame, &awake);
+                let wake = self.disturbed(&awake, &forces);
+                if steps >= p.max_steps || (is_quiet && wake.is_empty()) {
+                    break 'fall (is_quiet && wake.is_empty(), forces);
+                }
+                if wake.is_empty() {
+                    continue;
+                }
+                // A disk left behind outside this world (a contact that opened) needs a world
+                // grown to it; the others wake in place.
+                let in_frame = wake.iter().all(|s| frame.asleep.contains_key(s));
+                for s in wake {
+                    if in_frame {
+                        let h = frame.asleep[&s];
+                        frame.world.wake(h);
+                        frame.awake.push(h);
+                    }
+                    awake.push(Awake {
+                        index: s,
+                        disk: self.pile.disks()[s],
+                        velocity: (0.0, 0.0),
+                        spin: 0.0,
+                    });
+                }
+                // The quiet test afresh, every awake disk anchored where it is.
+                quiet = Quiet::new(awake.iter().map(|a| (a.disk.x, a.disk.y)).collect());
+                if !in_frame {
+                    continue 'fall;
+                }
+            }
+        };
+        // The woken pile disks where they ended, with the forces they rest under; the new
+        // disk's wait for the driver.
+        let mut new_contacts = Vec::new();
+        for (a, now) in awake.iter().zip(forces) {
+            if a.index == NEW {
+                new_contacts = now;
+                continue;
+            }
+            self.pile.move_disk(a.index, (a.disk.x, a.disk.y));
+            self.wakes[a.index] += 1;
+            self.set_contacts(a.index, now);
+        }
+        let d = awake[0].disk;
+        let rest = rest(d.x, d.y, settled, steps);
+        self.pending = Some((rest, Pending::Contacts(new_contacts)));
+        Ok(rest)
+    }
+
+    /// The sleeping disks whose normal forces from the awake disks (`forces`, in `awake` order)
+    /// have changed since the pile last came to rest by more than τ·m·g, in pile order.
+    fn disturbed(&self, awake: &[Awake], forces: &[Vec<(usize, f64)>]) -> Vec<usize> {
+        let tau = self.threshold();
+        let is_awake = |s: usize| awake.iter().any(|a| a.index == s);
+        let mut change: Vec<(usize, f64)> = Vec::new();
+        let mut add = |s: usize, df: f64| match change.iter_mut().find(|c| c.0 == s) {
+            Some(c) => c.1 += df,
+            None => change.push((s, df)),
+        };
+        for (a, now) in awake.iter().zip(forces) {
+            let before: &[(usize, f64)] = match a.index {
+                NEW => &[],
+                i => &self.contacts[i],
+            };
+            for &(s, f) in now.iter().filter(|c| !is_awake(c.0)) {
+                let was = before.iter().find(|c| c.0 == s).map_or(0.0, |c| c.1);
+                add(s, (f - was).abs());
+            }
+            // A contact that opened: its whole former force is the change.
+            for &(s, was) in before.iter().filter(|c| !is_awake(c.0)) {
+                if !now.iter().any(|c| c.0 == s) {
+                    add(s, was);
+                }
+            }
+        }
+        let mut wake: Vec<usize> = change
+            .into_iter()
+            .filter(|&(s, df)| {
+                let r = self.pile.disks()[s].r;
+                df > tau * std::f64::consts::PI * r * r * GRAVITY
+            })
+            .map(|(s, _)| s)
+            .collect();
+        wake.sort_unstable();
+        wake
+    }
+
+    /// A local world around the awake set: its disks as dynamic bodies (with their velocities),
+    /// the other pile disks that reach into the square asleep (fixed bodies that can be woken
+    /// in place).
+    fn awake_world(&self, awake: &[Awake]) -> Frame {
+        let (x0, x1, y0, y1) = bounds(awake);
+        let centre = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+        let half = frame_half_side(awake, self.pile.r_max());
+        let mut world = World::local(self.params, self.pile.box_spec, centre, half);
+        let mut index = HashMap::new();
+        let mut asleep = HashMap::new();
+        self.pile.for_each_near(
+            centre.0 - half,
+            centre.0 + half,
+            centre.1 - half,
+            centre.1 + half,
+            |i, d| {
+                if !awake.iter().any(|a| a.index == i) {
+                    let h = world.add_sleeping(d);
+                    index.insert(world.collider_of(h), i);
+                    asleep.insert(i, h);
+                }
+            },
+        );
+        let awake = awake
+            .iter()
+            .map(|a| {
+                let h = world.add_dynamic(&a.disk);
+                world.set_velocity(h, a.velocity);
+                world.set_spin(h, a.spin);
+                index.insert(world.collider_of(h), a.index);
+                h
+            })
+            .collect();
+        Frame {
+            world,
+            awake,
+            asleep,
+            index,
+        }
+    }
+
+    /// Each awake disk's normal forces from the pile disks it touches (awake or asleep), by
+    /// pile index; the new disk's as [`NEW`].
+    fn awake_forces(&self, frame: &Frame, awake: &[Awake]) -> Vec<Vec<(usize, f64)>> {
+        debug_assert_eq!(frame.awake.len(), awake.len());
+        frame
+            .awake
+            .iter()
+            .map(|h| {
+                frame
+                    .world
+                    .contact_forces(*h)
+                    .into_iter()
+                    // Walls and floor are not pile disks: they never wake.
+                    .filter_map(|(c, f)| frame.index.get(&c).map(|&i| (i, f)))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Records `forces` as the forces on pile disk `i` at rest, and on each disk it touches
+    /// (equal and opposite), dropping the contacts it no longer has.
+    fn set_contacts(&mut self, i: usize, forces: Vec<(usize, f64)>) {
+        for (k, _) in std::mem::take(&mut self.contacts[i]) {
+            if k != NEW {
+                self.contacts[k].retain(|c| c.0 != i);
+            }
+        }
+        for &(k, f) in &forces {
+            if k != NEW {
+                self.contacts[k].retain(|c| c.0 != i);
+                self.contacts[k].push((i, f));
+            }
+        }
+        self.contacts[i] = forces.into_iter().filter(|c| c.0 != NEW).collect();
+    }
+}
+
+/// The bounding box of the awake disks' centres, (x0, x1, y0, y1).
+fn bounds(awake: &[Awake]) -> (Mm, Mm, Mm, Mm) {
+    awake.iter().fold(
+        (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ),
+        |(x0, x1, y0, y1), a| {
+            (
+                x0.min(a.disk.x),
+                x1.max(a.disk.x),
+                y0.min(a.disk.y),
+                y1.max(a.disk.y),
+            )
+        },
+    )
+}
+
+/// The half-side of the awake set's local world, mm: its centres' extent, and room for each
+/// disk to roll about four diameters (the fixed pile's falling-disk square) before a rebuild.
+fn frame_half_side(awake: &[Awake], r_max: Mm) -> Mm {
+    let (x0, x1, y0, y1) = bounds(awake);
+    let r = awake.iter().map(|a| a.disk.r).fold(0.0, f64::max);
+    (x1 - x0).max(y1 - y0) / 2.0 + 4.0 * (r + r_max) + FRAME_MARGIN
+}
+
+fn rest(x: Mm, y: Mm, settled: bool, steps: usize) -> Rest {
+    Rest {
+        x,
+        y,
+        settled,
+        work: Work {
+            steps,
+            ..Work::default()
+        },
+    }
+}
+
+/// The error of a disk that escaped: the new disk (`pile_disk` None) or a pile disk.
+fn escaped(pile_disk: Option<usize>, escape: Escape, r: Mm, drop_x: Mm) -> Error {
+    Error::deposition(match pile_disk {
+        None => format!(
+            "the disk of radius {} mm dropped at x = {} mm {}",
+            crate::error::num(r),
+            crate::error::num(drop_x),
+            escape.describe()
+        ),
+        Some(i) => format!(
+            "pile disk {i} {} while a disk of radius {} mm settled",
+            escape.describe(),
+            crate::error::num(r)
+        ),
+    })
 }
 
 impl RunPile for MovingPileDeposition {
@@ -130,67 +506,43 @@ impl RunPile for MovingPileDeposition {
         let x0 = box_spec.clamp_to_walls(drop_x, r);
         let y0 = self.pile.highest_boundary_line(r, x0) + self.params.release_gap;
         let disk = Disk::new(x0, y0, r);
-        let world = self
-            .world
-            .get_or_insert_with(|| World::new(self.params, box_spec));
-        let h = world.add_dynamic(&disk);
-        let mut tracked = vec![h];
-        tracked.extend(self.bodies.iter().copied());
-        let outcome = world.run_until_quiet(&tracked, self.params.max_steps);
-        let (settled, steps) = match outcome {
-            Ok(ok) => ok,
-            Err((i, escape)) => {
-                let what = if i == 0 {
-                    format!(
-                        "the disk of radius {} mm dropped at x = {} mm {}",
-                        crate::error::num(r),
-                        crate::error::num(drop_x),
-                        escape.describe()
-                    )
-                } else {
-                    format!(
-                        "pile disk {} {} while a disk of radius {} mm settled",
-                        i - 1,
-                        escape.describe(),
-                        crate::error::num(r)
-                    )
-                };
-                // The world is no longer the pile: the next run starts afresh.
-                self.world = None;
-                return Err(Error::deposition(what));
-            }
-        };
-        let (x, y) = world.position(h);
-        let rest = Rest {
-            x,
-            y,
-            settled,
-            work: Work {
-                steps,
-                ..Work::default()
-            },
-        };
-        self.pending = Some((h, rest));
-        Ok(rest)
+        if self.threshold() == 0.0 {
+            self.settle_all(disk, drop_x)
+        } else {
+            self.settle_awake(disk, drop_x)
+        }
     }
 
     fn end_trial(&mut self, kept: Option<Disk>) {
-        let Some((h, rest)) = self.pending.take() else {
+        let Some((rest, pending)) = self.pending.take() else {
             return;
         };
-        let world = self.world.as_mut().expect("a pending disk has a world");
-        match kept {
-            Some(disk) => {
-                self.bodies.push(h);
-                self.first_rest.push(rest);
-                self.pile.push(disk);
-            }
-            None => world.remove(h),
+        if let Some(disk) = kept {
+            self.first_rest.push(rest);
+            self.pile.push(disk);
+            self.wakes.push(0);
+            self.contacts.push(Vec::new());
         }
-        // Every disk to where its body is now.
-        let bodies = &self.bodies;
-        self.pile
-            .move_disks(|i, d| (d.x, d.y) = world.position(bodies[i]));
+        match pending {
+            Pending::Body(h) => {
+                let world = self.world.as_mut().expect("a pending body has a world");
+                match kept {
+                    Some(_) => self.bodies.push(h),
+                    None => world.remove(h),
+                }
+                // Every disk to where its body is now.
+                let bodies = &self.bodies;
+                self.pile
+                    .move_disks(|i, d| (d.x, d.y) = world.position(bodies[i]));
+            }
+            Pending::Contacts(forces) => {
+                if kept.is_some() {
+                    let i = self.pile.len() - 1;
+                    let forces = forces.into_iter().filter(|c| c.0 != NEW).collect();
+                    self.set_contacts(i, forces);
+                }
+            }
+        }
     }
 
     fn disks(&self) -> &[Disk] {

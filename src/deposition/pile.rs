@@ -135,6 +135,20 @@ impl ColumnIndex {
         column.insert(at, entry);
     }
 
+    /// Takes disk `index`, indexed as `disk`, out of its column.
+    fn take(&mut self, index: usize, disk: &Disk) {
+        let column = self.column_of(disk.x);
+        let column = &mut self.columns[column];
+        // Equal tops are few: from the first of them, the entry is found in a step or two.
+        let from = column.partition_point(|e| e.top < disk.top());
+        let at = from
+            + column[from..]
+                .iter()
+                .position(|e| e.index == index)
+                .expect("an indexed disk is in its column");
+        column.remove(at);
+    }
+
     /// The columns that hold every disk whose centre lies in [x0, x1].
     fn columns_over(&self, x0: Mm, x1: Mm) -> &[Vec<Entry>] {
         if self.columns.is_empty() || x1 < x0 {
@@ -259,6 +273,21 @@ impl Pile {
         for (i, d) in self.disks.iter().enumerate() {
             self.index.insert(&self.box_spec, i, *d);
         }
+    }
+
+    /// Moves disk `i` to the centre of `to` (its radius stays): O(1) in the pile's size but for
+    /// the shift within its column, so that moving k disks costs O(k) where
+    /// [`Pile::move_disks`] rebuilds the whole index.
+    pub fn move_disk(&mut self, i: usize, to: (Mm, Mm)) {
+        let old = self.disks[i];
+        let disk = Disk::new(to.0, to.1, old.r);
+        self.index.take(i, &old);
+        self.index.put(Entry {
+            top: disk.top(),
+            index: i,
+            disk,
+        });
+        self.disks[i] = disk;
     }
 
     /// The highest boundary line for a disk of radius `r` at abscissa `x`: bit-identical to
@@ -508,5 +537,42 @@ mod tests {
         pile.move_disks(|_, d| d.x = 200.0);
         assert_eq!(pile.highest_boundary_line(10.0, 50.0), 10.0);
         assert_eq!(pile.highest_boundary_line(10.0, 200.0), 30.0);
+    }
+
+    #[test]
+    fn disks_moved_one_at_a_time_answer_every_query_as_a_pile_built_where_they_ended() {
+        let box_spec = BoxSpec {
+            width: 1000.0,
+            height: 400.0,
+            overfill: 0.0,
+        };
+        let disks = scatter(800, 1000.0, 400.0, 11);
+        let mut moved = Pile::from_disks(box_spec, disks.iter().copied());
+        let targets = scatter(800, 1000.0, 400.0, 12);
+        let mut ended = disks.clone();
+        // Every third disk, some twice, to places across the box.
+        for (i, t) in targets.iter().enumerate().filter(|(i, _)| i % 3 == 0) {
+            let j = (i * 7) % disks.len();
+            moved.move_disk(j, (t.x, t.y));
+            ended[j] = Disk::new(t.x, t.y, ended[j].r);
+        }
+        assert_eq!(moved.disks(), &ended[..]);
+        for i in 0..1500 {
+            let x = 1000.0 * (i as f64 + 0.29) / 1500.0;
+            for r in [0.5, 10.0, 25.0] {
+                let full = highest_boundary_line(&ended, r, x);
+                assert_eq!(full.to_bits(), moved.highest_boundary_line(r, x).to_bits());
+            }
+        }
+        let mut found = Vec::new();
+        moved.for_each_near(300.0, 420.0, 100.0, 180.0, |i, _| found.push(i));
+        found.sort_unstable();
+        for (i, d) in ended.iter().enumerate() {
+            let meets = d.x + d.r >= 300.0
+                && d.x - d.r <= 420.0
+                && d.y + d.r >= 100.0
+                && d.y - d.r <= 180.0;
+            assert_eq!(meets, found.binary_search(&i).is_ok(), "disk {i}");
+        }
     }
 }

@@ -85,7 +85,18 @@ pub struct RigidBodyParams {
     /// trial 460 / 419 / 375 → 495 / 459 / 416, the deepest overlap unchanged.
     #[serde(default = "default_crest_nudge")]
     pub crest_nudge: Mm,
+    /// The moving pile's wake threshold τ: a sleeping disk of mass m is simulated again when the
+    /// normal contact forces on it from the simulated disks have changed by Σ|ΔF| > τ·m·g since
+    /// the pile last came to rest (see [`MovingPileDeposition`](crate::deposition::MovingPileDeposition)).
+    /// 0 simulates every disk of the pile for every new disk (the reference). `None` (the
+    /// default) is a fixed pile's, which records none; the moving pile makes it
+    /// [`DEFAULT_WAKE_THRESHOLD`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wake_threshold: Option<f64>,
 }
+
+/// The moving pile's default wake threshold τ ([`RigidBodyParams::wake_threshold`]).
+pub const DEFAULT_WAKE_THRESHOLD: f64 = 1.0;
 
 fn default_crest_nudge() -> Mm {
     RigidBodyParams::default().crest_nudge
@@ -107,6 +118,7 @@ impl Default for RigidBodyParams {
             max_steps: 20_000,
             release_gap: 0.5,
             crest_nudge: 0.05,
+            wake_threshold: None,
         }
     }
 }
@@ -171,6 +183,9 @@ impl RigidBodyParams {
         non_negative("rigid-body parameter settle_speed", self.settle_speed)?;
         non_negative("rigid-body parameter release_gap", self.release_gap)?;
         non_negative("rigid-body parameter crest_nudge", self.crest_nudge)?;
+        if let Some(tau) = self.wake_threshold {
+            non_negative("rigid-body parameter wake_threshold", tau)?;
+        }
         if self.crest_nudge > 0.0 && self.linear_damping == 0.0 {
             return Err(Error::flag(
                 "rigid-body parameter crest_nudge",

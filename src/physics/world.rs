@@ -2,8 +2,8 @@
 //! solver settings (`docs/rapier.md`).
 
 use rapier2d::prelude::{
-    ColliderBuilder, ColliderHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, SharedShape,
-    SpringCoefficients, Vector,
+    ColliderBuilder, ColliderHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
+    RigidBodyType, SharedShape, SpringCoefficients, Vector,
 };
 
 use super::{RigidBodyParams, GRAVITY};
@@ -159,8 +159,26 @@ impl World {
     /// A dynamic disk at rest at its centre; it never sleeps (the sleep threshold is a speed that
     /// a disk creeping down a gentle slope stays under, docs/rapier.md).
     pub(crate) fn add_dynamic(&mut self, d: &Disk) -> RigidBodyHandle {
+        self.add_body(d, RigidBodyBuilder::dynamic())
+    }
+
+    /// A disk of the moving pile asleep: a fixed body, never in the active set, that
+    /// [`World::wake`] makes the dynamic disk [`World::add_dynamic`] would have made.
+    pub(crate) fn add_sleeping(&mut self, d: &Disk) -> RigidBodyHandle {
+        self.add_body(d, RigidBodyBuilder::fixed())
+    }
+
+    /// Sleeping body `h` becomes dynamic, at rest where it is.
+    pub(crate) fn wake(&mut self, h: RigidBodyHandle) {
+        let body = &mut self.physics.bodies[h];
+        body.set_body_type(RigidBodyType::Dynamic, true);
+        body.set_linvel(Vector::ZERO, true);
+        body.set_angvel(0.0, true);
+    }
+
+    fn add_body(&mut self, d: &Disk, builder: RigidBodyBuilder) -> RigidBodyHandle {
         let c = self.params.linear_damping as f32;
-        let mut body = RigidBodyBuilder::dynamic()
+        let mut body = builder
             .translation(self.to_local(d.x, d.y))
             .linear_damping(c)
             .angular_damping(c)
@@ -240,6 +258,39 @@ impl World {
         self.physics.bodies[h].set_linvel(Vector::new(vx as f32, vy as f32), true);
     }
 
+    /// Body `h`'s angular velocity, rad/s.
+    pub(crate) fn spin(&self, h: RigidBodyHandle) -> f64 {
+        self.physics.bodies[h].angvel() as f64
+    }
+
+    pub(crate) fn set_spin(&mut self, h: RigidBodyHandle, w: f64) {
+        self.physics.bodies[h].set_angvel(w as f32, true);
+    }
+
+    /// The collider of dynamic body `h`.
+    pub(crate) fn collider_of(&self, h: RigidBodyHandle) -> ColliderHandle {
+        self.physics.bodies[h].colliders()[0]
+    }
+
+    /// The normal contact force of the last step between dynamic body `h` and each collider it
+    /// touches, in mass·mm/s² (rapier's impulse over the step, divided by the step).
+    pub(crate) fn contact_forces(&self, h: RigidBodyHandle) -> Vec<(ColliderHandle, f64)> {
+        let c = self.collider_of(h);
+        let dt = self.params.dt;
+        self.physics
+            .contact_pairs_with(c)
+            .filter(|pair| pair.has_any_active_contact())
+            .map(|pair| {
+                let other = if pair.collider1 == c {
+                    pair.collider2
+                } else {
+                    pair.collider1
+                };
+                (other, pair.total_impulse_magnitude() as f64 / dt)
+            })
+            .collect()
+    }
+
     /// Steps until every body of `tracked` has been quiet for the settle window, or `max_steps`.
     /// Returns (settled, steps), or the index in `tracked` of a body that escaped.
     pub(crate) fn run_until_quiet(
@@ -256,8 +307,8 @@ impl World {
 
     /// Steps at most `max_steps` times, the settle test's state in `quiet` (carried over from
     /// an earlier world of the same fall), until every body of `tracked` is quiet, or, given
-    /// `frame_reach`, until the first body comes within that distance of this world's square
-    /// (a local world of half-side `frame_reach.1`, the disk's radius and a margin as `.0`).
+    /// `frame_reach`, until a body comes within that distance of this world's square (a local
+    /// world of half-side `frame_reach.1`, the largest tracked radius and a margin as `.0`).
     pub(crate) fn run(
         &mut self,
         tracked: &[RigidBodyHandle],
@@ -292,8 +343,11 @@ impl World {
                 return Ok(Stop::Quiet(step));
             }
             if let Some((reach, half)) = frame_reach {
-                let t = self.physics.bodies[tracked[0]].translation();
-                if (t.x.abs().max(t.y.abs()) as f64) + reach > half {
+                let near_edge = tracked.iter().any(|h| {
+                    let t = self.physics.bodies[*h].translation();
+                    (t.x.abs().max(t.y.abs()) as f64) + reach > half
+                });
+                if near_edge {
                     return Ok(Stop::LeftFrame(step));
                 }
             }
