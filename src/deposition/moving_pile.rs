@@ -34,12 +34,13 @@ use std::collections::HashMap;
 use rapier2d::prelude::{ColliderHandle, RigidBodyHandle};
 
 use super::driver::RunPile;
+use super::rigid_body::escaped;
 use super::{Pile, Rest, Work};
-use crate::error::{Error, Result};
+use crate::error::{DepositionFailure, Error, Result};
 use crate::geometry::Disk;
 use crate::packing::BoxSpec;
 use crate::physics::{
-    Escape, PileMode, Quiet, RigidBodyParams, Stop, World, DEFAULT_WAKE_THRESHOLD, GRAVITY,
+    PileMode, Quiet, RigidBodyParams, Stop, World, DEFAULT_WAKE_THRESHOLD, GRAVITY,
 };
 use crate::Mm;
 
@@ -210,7 +211,7 @@ impl MovingPileDeposition {
                 // The world is no longer the pile: the next run starts afresh.
                 self.world = None;
                 let pile_disk = (i > 0).then(|| i - 1);
-                return Err(escaped(pile_disk, escape, disk.r, drop_x));
+                return Err(escaped(disk.r, drop_x, pile_disk, &escape));
             }
         };
         let (x, y) = world.position(h);
@@ -243,7 +244,7 @@ impl MovingPileDeposition {
                     .run(&frame.awake, chunk, &mut quiet, Some((reach, half)))
                     .map_err(|(i, escape)| {
                         let index = awake[i].index;
-                        escaped((index != NEW).then_some(index), escape, disk.r, drop_x)
+                        escaped(disk.r, drop_x, (index != NEW).then_some(index), &escape)
                     })?;
                 for (a, h) in awake.iter_mut().zip(&frame.awake) {
                     let (x, y) = frame.world.position(*h);
@@ -472,23 +473,6 @@ fn rest(x: Mm, y: Mm, settled: bool, steps: usize) -> Rest {
     }
 }
 
-/// The error of a disk that escaped: the new disk (`pile_disk` None) or a pile disk.
-fn escaped(pile_disk: Option<usize>, escape: Escape, r: Mm, drop_x: Mm) -> Error {
-    Error::deposition(match pile_disk {
-        None => format!(
-            "the disk of radius {} mm dropped at x = {} mm {}",
-            crate::error::num(r),
-            crate::error::num(drop_x),
-            escape.describe()
-        ),
-        Some(i) => format!(
-            "pile disk {i} {} while a disk of radius {} mm settled",
-            escape.describe(),
-            crate::error::num(r)
-        ),
-    })
-}
-
 impl RunPile for MovingPileDeposition {
     fn name(&self) -> &'static str {
         super::Method::Rapier.name()
@@ -497,11 +481,10 @@ impl RunPile for MovingPileDeposition {
     fn settle(&mut self, r: Mm, drop_x: Mm) -> Result<Rest> {
         let box_spec = self.pile.box_spec;
         if !(r.is_finite() && r > 0.0 && 2.0 * r < box_spec.width) {
-            return Err(Error::deposition(format!(
-                "a disk of radius {} mm does not fit between the walls (--width {})",
-                crate::error::num(r),
-                crate::error::num(box_spec.width)
-            )));
+            return Err(Error::deposition(DepositionFailure::DoesNotFit {
+                radius: r,
+                width: box_spec.width,
+            }));
         }
         let x0 = box_spec.clamp_to_walls(drop_x, r);
         let y0 = self.pile.highest_boundary_line(r, x0) + self.params.release_gap;
