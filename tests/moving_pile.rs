@@ -199,8 +199,11 @@ fn the_awake_set_pile_rests_where_the_reference_does_when_nothing_else_is_distur
         let packing = deposit(&mut moving, box_spec, dropped(&disks), &up_to(4)).unwrap();
         (packing, moving.first_rest().to_vec())
     };
-    let ((awake, awake_rests), (reference, reference_rests)) =
-        (run(DEFAULT_WAKE_THRESHOLD), run(0.0));
+    // The small disk weighs 0.16 of the middle one: τ = 0.1 wakes the middle one, the default
+    // 0.5 does not (it stays where it rested, below the threshold).
+    let ((awake, awake_rests), (reference, reference_rests)) = (run(0.1), run(0.0));
+    let (unwoken, _) = run(DEFAULT_WAKE_THRESHOLD);
+    assert_eq!(unwoken.particles[1].x, 200.0);
     assert_eq!(awake.particles.len(), 4);
     // The outer disks, never touched, rest where they first came to rest in both: single-precision
     // worlds about different origins agree to within 1e-4 mm. The middle disk, pushed aside by

@@ -95,8 +95,12 @@ pub struct RigidBodyParams {
     pub wake_threshold: Option<f64>,
 }
 
-/// The moving pile's default wake threshold τ ([`RigidBodyParams::wake_threshold`]).
-pub const DEFAULT_WAKE_THRESHOLD: f64 = 1.0;
+/// The moving pile's default wake threshold τ ([`RigidBodyParams::wake_threshold`]): the one
+/// that kept void ratio, coordination and anisotropy within the 95 % CI of the whole-pile
+/// reference (τ = 0) on the paper's box, 20 seeds of A, B and C at μ = 0 and 0.5, re-simulating
+/// about half the disks the reference does; τ = 1 re-simulated a fifth but left the void ratio
+/// 0.01–0.02 higher (`docs/moving-pile.md`).
+pub const DEFAULT_WAKE_THRESHOLD: f64 = 0.5;
 
 fn default_crest_nudge() -> Mm {
     RigidBodyParams::default().crest_nudge
