@@ -4,32 +4,14 @@
 
 use grainpack::deposition::{
     deposit, deposit_with, MovingPileDeposition, PileMode, Rest, RigidBodyDeposition,
-    RigidBodyParams, StopRule, Strategy, StrategyKind, StrategyParams, DEFAULT_WAKE_THRESHOLD,
+    RigidBodyParams, Strategy, StrategyKind, StrategyParams, DEFAULT_WAKE_THRESHOLD,
     RIGID_BODY_OVERLAP_BOUND,
 };
-use grainpack::draws::{Draw, DrawSource};
-use grainpack::grading::Grading;
+use grainpack::draws::Draw;
 use grainpack::packing::BoxSpec;
-use grainpack::rng::{RngKind, Seed};
 use grainpack::validate::check_geometry;
 
-fn draws(preset: &str, seed: u64) -> DrawSource {
-    let width = BoxSpec::default().width;
-    DrawSource::new(
-        Grading::preset(preset).unwrap(),
-        RngKind::Pcg,
-        Seed::Pcg(seed),
-        width,
-    )
-    .unwrap()
-}
-
-fn up_to(n: usize) -> StopRule {
-    StopRule {
-        max_particles: Some(n),
-        ..StopRule::default()
-    }
-}
+use crate::common::{pcg_draws, up_to};
 
 #[test]
 fn the_fixed_pile_rigid_body_strategy_refuses_to_be_built_as_a_moving_pile() {
@@ -70,7 +52,7 @@ fn kept_rests(strategy: &mut Strategy, preset: &str, n: usize) -> (Vec<Rest>, Ve
     let deposited = deposit_with(
         strategy,
         BoxSpec::default(),
-        draws(preset, 2),
+        pcg_draws(preset, 2),
         &up_to(n),
         &mut |trial| {
             if trial.kept {
@@ -237,7 +219,7 @@ fn the_awake_set_pile_keeps_its_overlaps_within_the_rigid_body_bound() {
         let packing = deposit(
             &mut moving,
             BoxSpec::default(),
-            draws(preset, seed),
+            pcg_draws(preset, seed),
             &up_to(25),
         )
         .unwrap();
