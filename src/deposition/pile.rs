@@ -138,15 +138,14 @@ impl ColumnIndex {
     /// Takes disk `index`, indexed as `disk`, out of its column.
     fn take(&mut self, index: usize, disk: &Disk) {
         let column = self.column_of(disk.x);
-        let Column { tops, entries } = &mut self.columns[column];
+        let entries = &mut self.columns[column];
         // Equal tops are few: from the first of them, the entry is found in a step or two.
-        let from = tops.partition_point(|&t| t < disk.top());
+        let from = entries.partition_point(|e| e.top < disk.top());
         let at = from
             + entries[from..]
                 .iter()
                 .position(|e| e.index == index)
                 .expect("an indexed disk is in its column");
-        tops.remove(at);
         entries.remove(at);
     }
 
