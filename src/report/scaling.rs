@@ -31,9 +31,10 @@ pub fn write_scaling(report: &ScalingReport, dir: &Path) -> Result<()> {
     write_folder(dir, &files)
 }
 
-/// Colours of the chart's series, in scenario order: ten distinct hues (Tableau 10, darkened
-/// where light), more than the shared palette has; each series also gets its own marker shape.
-const SERIES_COLOURS: [RGBColor; 10] = [
+/// Colours of the chart's series, in scenario order: twelve distinct hues (Tableau 10, darkened
+/// where light, then a deep violet and black: the shipped study has twelve series, so no two
+/// share a colour), more than the shared palette has; each series also gets its own marker shape.
+const SERIES_COLOURS: [RGBColor; 12] = [
     RGBColor(78, 121, 167),
     RGBColor(242, 142, 43),
     RGBColor(225, 87, 89),
@@ -44,6 +45,8 @@ const SERIES_COLOURS: [RGBColor; 10] = [
     RGBColor(255, 120, 140),
     RGBColor(156, 117, 95),
     RGBColor(110, 110, 110),
+    RGBColor(106, 61, 154),
+    RGBColor(20, 20, 20),
 ];
 
 /// The targets' dashed lines: grey, a colour no series has.
