@@ -4,8 +4,8 @@
 
 use grainpack::deposition::{
     deposit, deposit_with, MovingPileDeposition, PileMode, Rest, RigidBodyDeposition,
-    RigidBodyParams, Strategy, StrategyKind, StrategyParams, DEFAULT_WAKE_THRESHOLD,
-    RIGID_BODY_OVERLAP_BOUND,
+    RigidBodyParams, Strategy, StrategyKind, StrategyParams, DEFAULT_SLEEP_SPEED,
+    DEFAULT_WAKE_THRESHOLD, RIGID_BODY_OVERLAP_BOUND,
 };
 use grainpack::draws::Draw;
 use grainpack::packing::BoxSpec;
@@ -231,4 +231,107 @@ fn the_awake_set_pile_keeps_its_overlaps_within_the_rigid_body_bound() {
         );
         assert!(packing.unsettled.is_empty(), "{preset} seed {seed}");
     }
+}
+
+#[test]
+fn the_sleep_speed_must_be_a_non_negative_number_and_the_error_names_it() {
+    for v in [-0.5, f64::NAN, f64::INFINITY] {
+        let err = MovingPileDeposition::new(RigidBodyParams {
+            sleep_speed: Some(v),
+            ..RigidBodyParams::default()
+        })
+        .err()
+        .unwrap_or_else(|| panic!("sleep speed {v} was accepted"));
+        assert_eq!(
+            err.parameter(),
+            Some("rigid-body parameter sleep_speed"),
+            "{err}"
+        );
+    }
+    // Not given, the moving pile takes the default and records it; a fixed pile records none.
+    let moving = MovingPileDeposition::new(RigidBodyParams::default()).unwrap();
+    assert_eq!(moving.params().sleep_speed, Some(DEFAULT_SLEEP_SPEED));
+    assert_eq!(moving.parameters()["sleep_speed"], DEFAULT_SLEEP_SPEED);
+    let fixed = StrategyKind::RapierFixed.build_default().unwrap();
+    assert!(fixed.parameters().get("sleep_speed").is_none());
+}
+
+/// Every trial's rest of a moving pile on `preset`'s draws, with `params`.
+fn trial_rests(params: RigidBodyParams, preset: &str, n: usize) -> Vec<Rest> {
+    let mut moving = MovingPileDeposition::new(params).unwrap();
+    let mut rests = Vec::new();
+    deposit_with(
+        &mut moving,
+        BoxSpec::default(),
+        pcg_draws(preset, 3),
+        &up_to(n),
+        &mut |trial| rests.push(trial.rest),
+    )
+    .unwrap();
+    rests
+}
+
+#[test]
+fn a_settle_ends_once_its_awake_disks_are_slow_under_a_steady_load_though_they_still_creep() {
+    // A quiet test no moving disk passes (not a micrometre in a window): only the calm test
+    // (slower than the sleep speed, its contact forces steady) can end a settle.
+    let strict = RigidBodyParams {
+        settle_distance: 0.0,
+        settle_speed: 0.0,
+        max_steps: 3000,
+        ..RigidBodyParams::default()
+    };
+    let calm = trial_rests(strict, "B", 8);
+    assert!(
+        calm.iter().all(|r| r.settled && r.work.steps < 3000),
+        "{calm:?}"
+    );
+    // With the sleep speed 0 nothing is calm: every settle but those the quiet test ends runs
+    // to the step limit.
+    let never = trial_rests(
+        RigidBodyParams {
+            sleep_speed: Some(0.0),
+            ..strict
+        },
+        "B",
+        8,
+    );
+    assert!(
+        never.iter().any(|r| !r.settled && r.work.steps == 3000),
+        "{never:?}"
+    );
+}
+
+#[test]
+fn woken_disks_that_no_longer_touch_the_new_disk_go_back_to_sleep_and_cost_no_more_steps() {
+    let box_spec = BoxSpec {
+        width: 1000.0,
+        height: 200.0,
+        overfill: 10.0,
+    };
+    // A heap at the right, then disks far from it at the left: the heap's late disks wake
+    // disks that come to rest away from the falling one.
+    let mut disks: Vec<(f64, f64)> = (0..14)
+        .map(|i| (16.0 + (i % 3) as f64 * 4.0, 700.0 + (i % 4) as f64 * 9.0))
+        .collect();
+    disks.extend((0..4).map(|i| (20.0, 100.0 + 30.0 * i as f64)));
+    let cost = |sleep_speed: f64| {
+        let mut moving = MovingPileDeposition::new(RigidBodyParams {
+            sleep_speed: Some(sleep_speed),
+            ..RigidBodyParams::default()
+        })
+        .unwrap();
+        let mut body_steps = 0;
+        deposit_with(
+            &mut moving,
+            box_spec,
+            dropped(&disks),
+            &up_to(disks.len()),
+            &mut |trial| body_steps += trial.rest.work.body_steps,
+        )
+        .unwrap();
+        body_steps
+    };
+    let (asleep, awake) = (cost(DEFAULT_SLEEP_SPEED), cost(0.0));
+    assert!(asleep < awake, "{asleep} body steps against {awake}");
 }

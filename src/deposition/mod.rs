@@ -29,8 +29,8 @@ mod rolling;
 mod work;
 
 pub use crate::physics::{
-    PileMode, RigidBodyParams, DEFAULT_WAKE_THRESHOLD, GRAVITY, MAX_CONTACT_HZ, MAX_DT, MAX_STEPS,
-    MIN_DT,
+    PileMode, RigidBodyParams, DEFAULT_SLEEP_SPEED, DEFAULT_WAKE_THRESHOLD, GRAVITY,
+    MAX_CONTACT_HZ, MAX_DT, MAX_STEPS, MIN_DT,
 };
 pub use driver::{deposit, deposit_with, Depositor};
 pub use envelope::{

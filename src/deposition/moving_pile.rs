@@ -22,7 +22,21 @@
 //! mass, g gravity; a contact that opened counts its whole former force), it wakes and the
 //! simulation goes on, so that a disturbance spreads from disk to disk as far as it is felt.
 //! A disk that nothing disturbs is never simulated again, and a new disk costs what its awake
-//! set holds, not the pile. Two things the reference does that this does not: a sleeping disk
+//! set holds, not the pile.
+//!
+//! ## When a settle ends
+//! Every awake disk is **calm** after a settle window of tests (every 8 steps) slower than
+//! [`RigidBodyParams::sleep_speed`] (default [`DEFAULT_SLEEP_SPEED`](crate::deposition::DEFAULT_SLEEP_SPEED),
+//! 0.5 mm/s) with the normal forces on it from pile disks within τ·m·g of those at its first calm
+//! test. A group of awake disks in contact with one another and with no other awake disk goes
+//! back to sleep, where it is, once all of it is calm; the new disk's group stays awake. A
+//! settle ends when the awake set is quiet (the settle test of every rigid-body strategy) or all
+//! calm, and wakes no one. Without it, a wide frictionless pile that creeps as a whole at
+//! 0.01–0.3 mm/s (under the quiet test's speed, over its 0.002 mm per window) held every
+//! settle open, each costing the whole pile × thousands of steps. The price: a disk creeping
+//! slower than the sleep speed under a steady load is stopped where it is until a later disk
+//! disturbs it, a modelling choice whose measured effect `docs/moving-pile.md` gives (none on the
+//! paper's box: all 120 packings there are the same with the sleep speed 0). Two things the reference does that this does not: a sleeping disk
 //! does not feel a change below τ·m·g (its soft contacts would have yielded micrometres), and a
 //! disk discarded by the stop rule leaves the disks it rested on as they were under its load.
 //!
@@ -40,7 +54,8 @@ use crate::error::{DepositionFailure, Error, Result};
 use crate::geometry::Disk;
 use crate::packing::BoxSpec;
 use crate::physics::{
-    PileMode, Quiet, RigidBodyParams, Stop, World, DEFAULT_WAKE_THRESHOLD, GRAVITY,
+    PileMode, Quiet, RigidBodyParams, Stop, World, DEFAULT_SLEEP_SPEED, DEFAULT_WAKE_THRESHOLD,
+    GRAVITY,
 };
 use crate::Mm;
 
@@ -73,7 +88,7 @@ pub struct MovingPileDeposition {
     first_rest: Vec<Rest>,
     /// For the awake-set pile (τ > 0), per pile disk: the normal force on it from each pile
     /// disk it touched when it was last simulated, (other disk, force in mass·mm/s²).
-    contacts: Vec<Vec<(usize, f64)>>,
+    contacts: Vec<Contacts>,
     /// Per pile disk, in how many later disks' settles it was simulated again.
     wakes: Vec<usize>,
 }
@@ -89,13 +104,51 @@ enum Pending {
 /// The index a new disk has before it is kept.
 const NEW: usize = usize::MAX;
 
-/// An awake disk: its pile index ([`NEW`] for the new disk), where it is and how it moves.
-#[derive(Clone, Copy)]
+/// Normal contact forces on a disk: (pile index of the other disk, force in mass·mm/s²).
+type Contacts = Vec<(usize, f64)>;
+
+/// An awake disk: its pile index ([`NEW`] for the new disk), where it is and how it moves, and
+/// how many wake tests in a row it has been calm (slow under a steady load, from `calm_load`).
+#[derive(Clone)]
 struct Awake {
     index: usize,
     disk: Disk,
     velocity: (f64, f64),
     spin: f64,
+    calm: usize,
+    calm_load: Contacts,
+}
+
+impl Awake {
+    /// Disk `index` awake at rest at `disk`.
+    fn at(index: usize, disk: Disk) -> Self {
+        Awake {
+            index,
+            disk,
+            velocity: (0.0, 0.0),
+            spin: 0.0,
+            calm: 0,
+            calm_load: Vec::new(),
+        }
+    }
+}
+
+/// A disk's weight m·g (density 1, as its body), mass·mm/s².
+fn weight(r: Mm) -> f64 {
+    std::f64::consts::PI * r * r * GRAVITY
+}
+
+/// How far the forces `now` are from `before`, Σ|ΔF| over the disks either touches (a contact
+/// that opened or closed counts its whole force).
+fn load_change(before: &[(usize, f64)], now: &[(usize, f64)]) -> f64 {
+    let was = |s: usize| before.iter().find(|c| c.0 == s).map_or(0.0, |c| c.1);
+    let changed: f64 = now.iter().map(|&(s, f)| (f - was(s)).abs()).sum();
+    let opened: f64 = before
+        .iter()
+        .filter(|c| !now.iter().any(|n| n.0 == c.0))
+        .map(|c| c.1)
+        .sum();
+    changed + opened
 }
 
 /// A local world of the awake-set pile: the awake disks' bodies (in the awake set's order), the
@@ -124,6 +177,7 @@ impl MovingPileDeposition {
         let params = RigidBodyParams {
             pile: PileMode::Dynamic,
             wake_threshold: Some(params.wake_threshold.unwrap_or(DEFAULT_WAKE_THRESHOLD)),
+            sleep_speed: Some(params.sleep_speed.unwrap_or(DEFAULT_SLEEP_SPEED)),
             ..params
         };
         params.validate()?;
@@ -183,6 +237,10 @@ impl MovingPileDeposition {
         self.params.wake_threshold.unwrap_or(DEFAULT_WAKE_THRESHOLD)
     }
 
+    fn sleep_speed(&self) -> f64 {
+        self.params.sleep_speed.unwrap_or(DEFAULT_SLEEP_SPEED)
+    }
+
     /// Starts a run in `box_spec` on an empty pile (the driver calls it).
     pub(super) fn begin(&mut self, box_spec: BoxSpec) {
         self.world = (self.threshold() == 0.0).then(|| World::new(self.params, box_spec));
@@ -215,24 +273,25 @@ impl MovingPileDeposition {
             }
         };
         let (x, y) = world.position(h);
-        let rest = rest(x, y, settled, steps);
+        let rest = rest(x, y, settled, steps, steps * tracked.len());
         self.pending = Some((rest, Pending::Body(h)));
         self.wakes.iter_mut().for_each(|w| *w += 1);
         Ok(rest)
     }
 
     /// The awake-set pile (τ > 0): `disk` and the pile disks it disturbs simulated in local
-    /// worlds, the rest of the pile asleep, until the awake set is quiet and wakes no one.
+    /// worlds, the rest of the pile asleep, until the awake set is quiet and wakes no one. A
+    /// woken pile disk that has been slow under a steady load for a settle window goes back to
+    /// sleep ([`RigidBodyParams::sleep_speed`]), so the awake set shrinks to what still moves.
     fn settle_awake(&mut self, disk: Disk, drop_x: Mm) -> Result<Rest> {
         let p = self.params;
-        let mut awake = vec![Awake {
-            index: NEW,
-            disk,
-            velocity: (0.0, 0.0),
-            spin: 0.0,
-        }];
+        let mut awake = vec![Awake::at(NEW, disk)];
         let mut quiet = Quiet::new(vec![(disk.x, disk.y)]);
-        let mut steps = 0;
+        let (mut steps, mut body_steps) = (0, 0);
+        // Every pile disk simulated in this settle.
+        let mut woken: Vec<usize> = Vec::new();
+        // Tests of a settle window's length: a disk slow for this many tests sleeps.
+        let calm_tests = p.settle_window.div_ceil(WAKE_TEST_EVERY);
         let (settled, forces) = 'fall: loop {
             let mut frame = self.awake_world(&awake);
             let reach = awake.iter().map(|a| a.disk.r).fold(0.0, f64::max) + FRAME_MARGIN;
@@ -251,27 +310,31 @@ impl MovingPileDeposition {
                     a.disk = Disk::new(x, y, a.disk.r);
                     (a.velocity, a.spin) = (frame.world.velocity(*h), frame.world.spin(*h));
                 }
+                let ran = match outcome {
+                    Stop::Quiet(n) | Stop::LeftFrame(n) => n,
+                    Stop::StepLimit => chunk,
+                };
+                steps += ran;
+                body_steps += ran * frame.awake.len();
                 let is_quiet = match outcome {
-                    Stop::Quiet(n) => {
-                        steps += n;
-                        true
-                    }
-                    Stop::StepLimit => {
-                        steps += chunk;
-                        false
-                    }
-                    Stop::LeftFrame(n) => {
-                        steps += n;
+                    Stop::Quiet(_) => true,
+                    Stop::StepLimit => false,
+                    Stop::LeftFrame(_) => {
                         if steps < p.max_steps {
                             continue 'fall;
                         }
                         false
                     }
                 };
-                let forces = self.awake_forces(&frame, &awake);
+                let mut forces = self.awake_forces(&frame, &awake);
+                let calm = self.put_calm_to_sleep(
+                    (&mut frame, &mut awake, &mut forces, &mut quiet),
+                    calm_tests,
+                );
                 let wake = self.disturbed(&awake, &forces);
-                if steps >= p.max_steps || (is_quiet && wake.is_empty()) {
-                    break 'fall (is_quiet && wake.is_empty(), forces);
+                let at_rest = (is_quiet || calm) && wake.is_empty();
+                if steps >= p.max_steps || at_rest {
+                    break 'fall (at_rest, forces);
                 }
                 if wake.is_empty() {
                     continue;
@@ -285,12 +348,8 @@ impl MovingPileDeposition {
                         frame.world.wake(h);
                         frame.awake.push(h);
                     }
-                    awake.push(Awake {
-                        index: s,
-                        disk: self.pile.disks()[s],
-                        velocity: (0.0, 0.0),
-                        spin: 0.0,
-                    });
+                    woken.push(s);
+                    awake.push(Awake::at(s, self.pile.disks()[s]));
                 }
                 // The quiet test afresh, every awake disk anchored where it is.
                 quiet = Quiet::new(awake.iter().map(|a| (a.disk.x, a.disk.y)).collect());
@@ -299,8 +358,8 @@ impl MovingPileDeposition {
                 }
             }
         };
-        // The woken pile disks where they ended, with the forces they rest under; the new
-        // disk's wait for the driver.
+        // The pile disks still awake where they ended, with the forces they rest under; the
+        // new disk's wait for the driver.
         let mut new_contacts = Vec::new();
         for (a, now) in awake.iter().zip(forces) {
             if a.index == NEW {
@@ -308,18 +367,102 @@ impl MovingPileDeposition {
                 continue;
             }
             self.pile.move_disk(a.index, (a.disk.x, a.disk.y));
-            self.wakes[a.index] += 1;
             self.set_contacts(a.index, now);
         }
+        woken.sort_unstable();
+        woken.dedup();
+        for i in woken {
+            self.wakes[i] += 1;
+        }
         let d = awake[0].disk;
-        let rest = rest(d.x, d.y, settled, steps);
+        let rest = rest(d.x, d.y, settled, steps, body_steps);
         self.pending = Some((rest, Pending::Contacts(new_contacts)));
         Ok(rest)
     }
 
+    /// Counts each awake disk's calm tests (slower than the sleep speed, with the normal forces
+    /// on it from pile disks within τ·m·g, Σ|ΔF|, of those at its first calm test), and puts
+    /// back to sleep, where they are, the groups of awake disks in contact with one another
+    /// and with no other awake disk that have all been calm for `calm_tests` tests: each a
+    /// fixed body of `frame`, wakeable in place, with its forces recorded as those it rests
+    /// under. Only a whole group sleeps: a fixed body neither weighs on nor passes a push to
+    /// the awake disks it touches, which would feel their load change and wake it again. The
+    /// new disk's group stays awake (its rest is what the settle returns). Returns whether every
+    /// disk still awake, the new one included, has been calm for `calm_tests` tests.
+    fn put_calm_to_sleep(
+        &mut self,
+        (frame, awake, forces, quiet): (
+            &mut Frame,
+            &mut Vec<Awake>,
+            &mut Vec<Contacts>,
+            &mut Quiet,
+        ),
+        calm_tests: usize,
+    ) -> bool {
+        let v_sleep = self.sleep_speed();
+        if v_sleep == 0.0 {
+            return false;
+        }
+        let tau = self.threshold();
+        for (a, now) in awake.iter_mut().zip(forces.iter()) {
+            let speed = a.velocity.0.hypot(a.velocity.1);
+            if speed >= v_sleep {
+                a.calm = 0;
+            } else if a.calm > 0 && load_change(&a.calm_load, now) <= tau * weight(a.disk.r) {
+                a.calm += 1;
+            } else {
+                (a.calm, a.calm_load) = (1, now.clone());
+            }
+        }
+        // The groups: components of the contacts between awake disks (awake[0] is the new disk).
+        let n = awake.len();
+        let mut group: Vec<usize> = (0..n).collect();
+        fn root(group: &mut [usize], mut i: usize) -> usize {
+            while group[i] != i {
+                group[i] = group[group[i]];
+                i = group[i];
+            }
+            i
+        }
+        let at: HashMap<usize, usize> = awake
+            .iter()
+            .enumerate()
+            .map(|(j, a)| (a.index, j))
+            .collect();
+        for (j, now) in forces.iter().enumerate() {
+            for (k, _) in now {
+                if let Some(&l) = at.get(k) {
+                    let (rj, rl) = (root(&mut group, j), root(&mut group, l));
+                    group[rj.max(rl)] = rj.min(rl);
+                }
+            }
+        }
+        let mut restless = vec![false; n];
+        for (j, a) in awake.iter().enumerate() {
+            let r = root(&mut group, j);
+            restless[r] |= a.calm < calm_tests;
+        }
+        let new_group = root(&mut group, 0);
+        for j in (1..n).rev() {
+            let r = root(&mut group, j);
+            if r == new_group || restless[r] {
+                continue;
+            }
+            let a = awake.remove(j);
+            let now = forces.remove(j);
+            let h = frame.awake.remove(j);
+            quiet.forget(j);
+            frame.world.sleep(h);
+            frame.asleep.insert(a.index, h);
+            self.pile.move_disk(a.index, (a.disk.x, a.disk.y));
+            self.set_contacts(a.index, now);
+        }
+        !restless[new_group]
+    }
+
     /// The sleeping disks whose normal forces from the awake disks (`forces`, in `awake` order)
     /// have changed since the pile last came to rest by more than τ·m·g, in pile order.
-    fn disturbed(&self, awake: &[Awake], forces: &[Vec<(usize, f64)>]) -> Vec<usize> {
+    fn disturbed(&self, awake: &[Awake], forces: &[Contacts]) -> Vec<usize> {
         let tau = self.threshold();
         let is_awake = |s: usize| awake.iter().any(|a| a.index == s);
         let mut change: Vec<(usize, f64)> = Vec::new();
@@ -345,10 +488,7 @@ impl MovingPileDeposition {
         }
         let mut wake: Vec<usize> = change
             .into_iter()
-            .filter(|&(s, df)| {
-                let r = self.pile.disks()[s].r;
-                df > tau * std::f64::consts::PI * r * r * GRAVITY
-            })
+            .filter(|&(s, df)| df > tau * weight(self.pile.disks()[s].r))
             .map(|(s, _)| s)
             .collect();
         wake.sort_unstable();
@@ -398,7 +538,7 @@ impl MovingPileDeposition {
 
     /// Each awake disk's normal forces from the pile disks it touches (awake or asleep), by
     /// pile index; the new disk's as [`NEW`].
-    fn awake_forces(&self, frame: &Frame, awake: &[Awake]) -> Vec<Vec<(usize, f64)>> {
+    fn awake_forces(&self, frame: &Frame, awake: &[Awake]) -> Vec<Contacts> {
         debug_assert_eq!(frame.awake.len(), awake.len());
         frame
             .awake
@@ -461,13 +601,14 @@ fn frame_half_side(awake: &[Awake], r_max: Mm) -> Mm {
     (x1 - x0).max(y1 - y0) / 2.0 + 4.0 * (r + r_max) + FRAME_MARGIN
 }
 
-fn rest(x: Mm, y: Mm, settled: bool, steps: usize) -> Rest {
+fn rest(x: Mm, y: Mm, settled: bool, steps: usize, body_steps: usize) -> Rest {
     Rest {
         x,
         y,
         settled,
         work: Work {
             steps,
+            body_steps,
             ..Work::default()
         },
     }

@@ -20,6 +20,9 @@ pub struct Work {
     pub grid_points: usize,
     /// Crest nudges given (rigid body, see [`super::crest_nudge_direction`]).
     pub nudges: usize,
+    /// Dynamic bodies × steps simulated (the moving pile): a step's cost grows with the bodies
+    /// it moves, so this, not `steps`, is the moving pile's cost.
+    pub body_steps: usize,
 }
 
 impl AddAssign for Work {
@@ -28,6 +31,7 @@ impl AddAssign for Work {
         self.events += other.events;
         self.grid_points += other.grid_points;
         self.nudges += other.nudges;
+        self.body_steps += other.body_steps;
     }
 }
 

@@ -14,7 +14,7 @@ mod params;
 mod world;
 
 pub use params::{
-    PileMode, RigidBodyParams, DEFAULT_WAKE_THRESHOLD, GRAVITY, MAX_CONTACT_HZ, MAX_DT, MAX_STEPS,
-    MIN_DT,
+    PileMode, RigidBodyParams, DEFAULT_SLEEP_SPEED, DEFAULT_WAKE_THRESHOLD, GRAVITY,
+    MAX_CONTACT_HZ, MAX_DT, MAX_STEPS, MIN_DT,
 };
 pub(crate) use world::{nudge_speed, Escape, Quiet, Stop, World};

@@ -93,6 +93,15 @@ pub struct RigidBodyParams {
     /// [`DEFAULT_WAKE_THRESHOLD`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wake_threshold: Option<f64>,
+    /// The moving pile's sleep speed, mm/s (awake-set pile, τ > 0, only): a woken pile disk
+    /// goes back to sleep, a fixed body again, once it has been slower than this, with the
+    /// normal forces on it from pile disks within τ·m·g of where they were, for a settle window
+    /// (tested every 8 steps), so that a slow disk far from the new one cannot hold its settle
+    /// open. 0 keeps every woken disk awake until the whole awake set is quiet (the engine
+    /// before it). `None` (the default) is a fixed pile's; the moving pile makes it
+    /// [`DEFAULT_SLEEP_SPEED`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sleep_speed: Option<f64>,
 }
 
 /// The moving pile's default wake threshold τ ([`RigidBodyParams::wake_threshold`]): the one
@@ -101,6 +110,12 @@ pub struct RigidBodyParams {
 /// about half the disks the reference does; τ = 1 re-simulated a fifth but left the void ratio
 /// 0.01–0.02 higher (`docs/moving-pile.md`).
 pub const DEFAULT_WAKE_THRESHOLD: f64 = 0.5;
+
+/// The moving pile's default sleep speed, mm/s ([`RigidBodyParams::sleep_speed`]): the settle
+/// test's speed ([`RigidBodyParams::settle_speed`]), at the default damping a net force of
+/// c·v/g = 1.5 % of the disk's weight. A disk put to sleep at that speed stops there: it is the
+/// modelling choice of the awake-set pile, whose measured effect `docs/moving-pile.md` gives.
+pub const DEFAULT_SLEEP_SPEED: f64 = 0.5;
 
 fn default_crest_nudge() -> Mm {
     RigidBodyParams::default().crest_nudge
@@ -123,6 +138,7 @@ impl Default for RigidBodyParams {
             release_gap: 0.5,
             crest_nudge: 0.05,
             wake_threshold: None,
+            sleep_speed: None,
         }
     }
 }
@@ -189,6 +205,9 @@ impl RigidBodyParams {
         non_negative("rigid-body parameter crest_nudge", self.crest_nudge)?;
         if let Some(tau) = self.wake_threshold {
             non_negative("rigid-body parameter wake_threshold", tau)?;
+        }
+        if let Some(v) = self.sleep_speed {
+            non_negative("rigid-body parameter sleep_speed", v)?;
         }
         if self.crest_nudge > 0.0 && self.linear_damping == 0.0 {
             return Err(Error::flag(

@@ -176,6 +176,15 @@ impl World {
         body.set_angvel(0.0, true);
     }
 
+    /// Dynamic body `h` goes to sleep where it is: a fixed body again, that [`World::wake`]
+    /// makes dynamic.
+    pub(crate) fn sleep(&mut self, h: RigidBodyHandle) {
+        let body = &mut self.physics.bodies[h];
+        body.set_linvel(Vector::ZERO, false);
+        body.set_angvel(0.0, false);
+        body.set_body_type(RigidBodyType::Fixed, true);
+    }
+
     fn add_body(&mut self, d: &Disk, builder: RigidBodyBuilder) -> RigidBodyHandle {
         let c = self.params.linear_damping as f32;
         let mut body = builder
@@ -366,6 +375,11 @@ pub(crate) struct Quiet {
 impl Quiet {
     pub(crate) fn new(anchors: Vec<(f64, f64)>) -> Self {
         Quiet { anchors, count: 0 }
+    }
+
+    /// Stops tracking body `i` (of the tracked bodies, in order): the others' window goes on.
+    pub(crate) fn forget(&mut self, i: usize) {
+        self.anchors.remove(i);
     }
 }
 
