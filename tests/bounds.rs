@@ -12,7 +12,7 @@ use tempfile::TempDir;
 
 use crate::common::{
     close_pairs_by_brute_force, detected_pairs, envelope_packing, fails_with, grainpack,
-    hand_built, stderr, stdout,
+    hand_built, stderr, stdout, words,
 };
 
 /// A packing of `disks` in a box of `width` × `height`, drawn in order.
@@ -260,11 +260,7 @@ fn a_grading_file_too_wide_for_the_box_is_named_by_the_file() {
     )
     .unwrap();
     for command in [&["pack"][..], &["sample", "--count", "3"]] {
-        let args = [
-            command,
-            &["--grading", "g.json", "--seed", "1", "--width", "10"],
-        ]
-        .concat();
+        let args = [command, &words("--grading g.json --seed 1 --width 10")].concat();
         let err = fails_with(
             dir.path(),
             &args,
@@ -300,8 +296,8 @@ fn render_draws_the_contacts_analyze_and_contacts_count() {
         assert!(out.status.success(), "{args:?}: {}", stderr(&out));
         out
     };
-    run(&["pack", "--grading", "A", "--seed", "1", "-o", "p.json"]);
-    run(&["render", "p.json", "--contacts", "-o", "c.svg"]);
+    run(&words("pack --grading A --seed 1 -o p.json"));
+    run(&words("render p.json --contacts -o c.svg"));
     run(&["render", "p.json", "-o", "plain.svg"]);
     let csv = stdout(&run(&["contacts", "p.json", "--format", "csv"]));
     let contacts = csv.lines().count() - 1;
@@ -321,7 +317,7 @@ fn numbers_a_user_gave_are_echoed_in_short_form() {
     let dir = TempDir::new().unwrap();
     let err = fails_with(
         dir.path(),
-        &["pack", "--grading", "A", "--seed", "1", "--dx", "1e300"],
+        &words("pack --grading A --seed 1 --dx 1e300"),
         "--dx 1e300)",
     );
     assert!(err.len() < 200, "{err}");
@@ -346,40 +342,12 @@ fn exactly_a_million_grid_points_are_accepted() {
     let dir = TempDir::new().unwrap();
     let ok = grainpack(
         dir.path(),
-        &[
-            "pack",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--width",
-            "150",
-            "--dx",
-            "0.00015",
-            "--max-particles",
-            "1",
-            "-o",
-            "p.json",
-        ],
+        &words("pack --grading A --seed 1 --width 150 --dx 0.00015 --max-particles 1 -o p.json"),
     );
     assert!(ok.status.success(), "{}", stderr(&ok));
     fails_with(
         dir.path(),
-        &[
-            "pack",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--width",
-            "150",
-            "--dx",
-            "0.000149",
-            "--max-particles",
-            "1",
-            "-o",
-            "p.json",
-        ],
+        &words("pack --grading A --seed 1 --width 150 --dx 0.000149 --max-particles 1 -o p.json"),
         "--dx: 0.000149 mm puts more than 1000000 grid points across the 150 mm box",
     );
 }
@@ -391,15 +359,7 @@ fn the_physics_check_refuses_a_threshold_no_run_can_resolve() {
     one_disk_packing(dir.path(), "envelope");
     fails_with(
         dir.path(),
-        &[
-            "check",
-            "--physics",
-            "--threshold",
-            "1e300",
-            "--nudge",
-            "1e299",
-            "one.json",
-        ],
+        &words("check --physics --threshold 1e300 --nudge 1e299 one.json"),
         "--threshold: must be a positive number of mm up to 1000000, got 1e300",
     );
 }

@@ -6,7 +6,7 @@ use std::fs;
 use grainpack::io::read_packing;
 use tempfile::TempDir;
 
-use crate::common::{grainpack, stderr, stdout};
+use crate::common::{grainpack, stderr, stdout, words};
 
 fn ok(dir: &TempDir, args: &[&str]) -> String {
     let out = grainpack(dir.path(), args);
@@ -36,17 +36,7 @@ fn pack_then_check_succeeds_on_the_papers_default_scenario() {
     let dir = TempDir::new().unwrap();
     ok(
         &dir,
-        &[
-            "pack",
-            "--method",
-            "envelope",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "-o",
-            "a.json",
-        ],
+        &words("pack --method envelope --grading A --seed 1 -o a.json"),
     );
     let verdict = ok(&dir, &["check", "a.json"]);
     assert!(verdict.starts_with("ok: "), "{verdict}");
@@ -82,12 +72,9 @@ fn the_same_inputs_give_byte_identical_packing_files() {
         fs::read(dir.path().join("2.json")).unwrap(),
     );
     assert_eq!(a, b);
-    let stdout_run = ok(&dir, &["pack", "--grading", "C", "--seed", "42"]);
+    let stdout_run = ok(&dir, &words("pack --grading C --seed 42"));
     assert_eq!(stdout_run.as_bytes(), a.as_slice(), "stdout and -o agree");
-    let reference = ok(
-        &dir,
-        &["pack", "--grading", "C", "--seed", "42", "--reference"],
-    );
+    let reference = ok(&dir, &words("pack --grading C --seed 42 --reference"));
     assert_eq!(
         reference.as_bytes(),
         a.as_slice(),
@@ -100,53 +87,21 @@ fn a_draws_file_reproduces_the_packing_drawn_on_the_fly() {
     let dir = TempDir::new().unwrap();
     fails_with(
         &dir,
-        &[
-            "sample",
-            "--grading",
-            "B",
-            "--seed",
-            "5",
-            "--rng",
-            "konishi",
-            "--count",
-            "5",
-        ],
+        &words("sample --grading B --seed 5 --rng konishi --count 5"),
         "--seed",
     );
     ok(
         &dir,
-        &[
-            "sample",
-            "--grading",
-            "B",
-            "--seed",
-            "123456,654321",
-            "--rng",
-            "konishi",
-            "--count",
-            "500",
-            "-o",
-            "d.json",
-        ],
+        &words("sample --grading B --seed 123456,654321 --rng konishi --count 500 -o d.json"),
     );
     let draws: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(dir.path().join("d.json")).unwrap()).unwrap();
     assert_eq!(draws["format"], "grainpack-draws/1");
     assert_eq!(draws["draws"].as_array().unwrap().len(), 500);
-    ok(&dir, &["pack", "--draws", "d.json", "-o", "from_file.json"]);
+    ok(&dir, &words("pack --draws d.json -o from_file.json"));
     ok(
         &dir,
-        &[
-            "pack",
-            "--grading",
-            "B",
-            "--seed",
-            "123456,654321",
-            "--rng",
-            "konishi",
-            "-o",
-            "direct.json",
-        ],
+        &words("pack --grading B --seed 123456,654321 --rng konishi -o direct.json"),
     );
     let a = read_packing(&dir.path().join("from_file.json")).unwrap();
     let b = read_packing(&dir.path().join("direct.json")).unwrap();
@@ -162,11 +117,8 @@ fn a_draws_file_reproduces_the_packing_drawn_on_the_fly() {
 #[test]
 fn csv_output_has_a_header_and_one_disk_per_line() {
     let dir = TempDir::new().unwrap();
-    let csv = ok(
-        &dir,
-        &["pack", "--grading", "A", "--seed", "3", "--format", "csv"],
-    );
-    let json = ok(&dir, &["pack", "--grading", "A", "--seed", "3"]);
+    let csv = ok(&dir, &words("pack --grading A --seed 3 --format csv"));
+    let json = ok(&dir, &words("pack --grading A --seed 3"));
     let packing: grainpack::packing::Packing = serde_json::from_str(&json).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines[0], "x,y,r");
@@ -179,10 +131,7 @@ fn csv_output_has_a_header_and_one_disk_per_line() {
 #[test]
 fn check_exits_1_with_the_worst_pair_when_disks_overlap() {
     let dir = TempDir::new().unwrap();
-    ok(
-        &dir,
-        &["pack", "--grading", "A", "--seed", "1", "-o", "a.json"],
-    );
+    ok(&dir, &words("pack --grading A --seed 1 -o a.json"));
     let mut packing = read_packing(&dir.path().join("a.json")).unwrap();
     packing.particles[1].x = packing.particles[0].x + 0.5;
     packing.particles[1].y = packing.particles[0].y;
@@ -204,11 +153,8 @@ fn check_exits_1_with_the_worst_pair_when_disks_overlap() {
 #[test]
 fn render_writes_an_svg_with_one_circle_per_disk() {
     let dir = TempDir::new().unwrap();
-    ok(
-        &dir,
-        &["pack", "--grading", "A", "--seed", "1", "-o", "a.json"],
-    );
-    ok(&dir, &["render", "a.json", "-o", "a.svg", "--contacts"]);
+    ok(&dir, &words("pack --grading A --seed 1 -o a.json"));
+    ok(&dir, &words("render a.json -o a.svg --contacts"));
     let svg = fs::read_to_string(dir.path().join("a.svg")).unwrap();
     let packing = read_packing(&dir.path().join("a.json")).unwrap();
     assert!(svg.starts_with("<svg"));
@@ -413,33 +359,30 @@ fn malformed_grading_draws_and_packing_files_exit_2_naming_the_field() {
     );
     let cases: [(&[&str], &str); 13] = [
         (
-            &["pack", "--grading", "notjson.json", "--seed", "1"],
+            &words("pack --grading notjson.json --seed 1"),
             "notjson.json",
         ),
         (
-            &["pack", "--grading", "g_order.json", "--seed", "1"],
+            &words("pack --grading g_order.json --seed 1"),
             "classes[1].diameter",
         ),
+        (&words("pack --grading g_sum.json --seed 1"), "sum to 100"),
         (
-            &["pack", "--grading", "g_sum.json", "--seed", "1"],
-            "sum to 100",
-        ),
-        (
-            &["pack", "--grading", "g_neg.json", "--seed", "1"],
+            &words("pack --grading g_neg.json --seed 1"),
             "classes[1].percent",
         ),
         (
-            &["pack", "--grading", "g_wide.json", "--seed", "1"],
+            &words("pack --grading g_wide.json --seed 1"),
             "classes[1].diameter",
         ),
         (
-            &["pack", "--grading", "g_type.json", "--seed", "1"],
+            &words("pack --grading g_type.json --seed 1"),
             "classes[0].diameter",
         ),
         (&["pack", "--draws", "d_format.json"], "format"),
         (&["pack", "--draws", "d_drop.json"], "draws[0].drop_x"),
         (&["pack", "--draws", "d_diam.json"], "draws[0].diameter"),
-        (&["pack", "--draws", "d_ok.json", "--seed", "1"], "--seed"),
+        (&words("pack --draws d_ok.json --seed 1"), "--seed"),
         (&["check", "p_r.json"], "particles[0].r"),
         (&["check", "p_missing.json"], "particles[0]"),
         (&["check", "p_draw.json"], "particles[1].draw"),
@@ -449,17 +392,9 @@ fn malformed_grading_draws_and_packing_files_exit_2_naming_the_field() {
     }
     ok(
         &dir,
-        &[
-            "pack",
-            "--grading",
-            "g_ok.json",
-            "--seed",
-            "1",
-            "-o",
-            "mine.json",
-        ],
+        &words("pack --grading g_ok.json --seed 1 -o mine.json"),
     );
-    ok(&dir, &["pack", "--draws", "d_ok.json", "-o", "one.json"]);
+    ok(&dir, &words("pack --draws d_ok.json -o one.json"));
     assert_eq!(
         read_packing(&dir.path().join("one.json"))
             .unwrap()
@@ -474,22 +409,9 @@ fn a_file_of_the_wrong_kind_is_named_as_such() {
     let dir = TempDir::new().unwrap();
     ok(
         &dir,
-        &[
-            "sample",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--count",
-            "3",
-            "-o",
-            "d.json",
-        ],
+        &words("sample --grading A --seed 1 --count 3 -o d.json"),
     );
-    ok(
-        &dir,
-        &["pack", "--grading", "A", "--seed", "1", "-o", "p.json"],
-    );
+    ok(&dir, &words("pack --grading A --seed 1 -o p.json"));
     fs::write(dir.path().join("x.svg"), "<svg/>").unwrap();
     fails_with(
         &dir,
@@ -514,28 +436,16 @@ fn a_file_of_the_wrong_kind_is_named_as_such() {
 #[test]
 fn flags_that_would_be_ignored_or_mislabel_the_output_are_errors() {
     let dir = TempDir::new().unwrap();
-    ok(
-        &dir,
-        &["pack", "--grading", "A", "--seed", "1", "-o", "p.json"],
-    );
+    ok(&dir, &words("pack --grading A --seed 1 -o p.json"));
     fails_with(
         &dir,
-        &["check", "--physics", "p.json", "--tolerance", "0.02"],
+        &words("check --physics p.json --tolerance 0.02"),
         "--tolerance",
     );
     fails_with(&dir, &["render", "p.json", "-o", "p.gif"], "--output");
     fails_with(
         &dir,
-        &[
-            "pack",
-            "--method",
-            "rapier",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--reference",
-        ],
+        &words("pack --method rapier --grading A --seed 1 --reference"),
         "--reference: applies to --method envelope only",
     );
     assert!(!dir.path().join("p.png").exists());
@@ -556,12 +466,12 @@ fn with(base: &[&'static str], extra: &[&'static str]) -> Vec<&'static str> {
 
 /// `pack --grading A --seed 1` followed by `extra`.
 fn pack_a(extra: &[&'static str]) -> Vec<&'static str> {
-    with(&["pack", "--grading", "A", "--seed", "1"], extra)
+    with(&words("pack --grading A --seed 1"), extra)
 }
 
 /// `sample --grading A --seed 1` followed by `extra`.
 fn sample_a(extra: &[&'static str]) -> Vec<&'static str> {
-    with(&["sample", "--grading", "A", "--seed", "1"], extra)
+    with(&words("sample --grading A --seed 1"), extra)
 }
 
 #[test]
@@ -607,7 +517,7 @@ fn a_number_too_large_or_too_small_is_shown_in_exponent_form() {
     fails_with(&dir, &pack_a(&["--width", "1e300"]), "got 1e300");
     fails_with(
         &dir,
-        &["pack", "--grading", "g_tiny.json", "--seed", "1"],
+        &words("pack --grading g_tiny.json --seed 1"),
         "got 1e-200",
     );
     let err = stderr(&grainpack(dir.path(), &pack_a(&["--width", "1e300"])));
@@ -632,20 +542,12 @@ fn grading_diameters_must_lie_between_a_micrometre_and_a_kilometre() {
     }
     fails_with(
         &dir,
-        &["pack", "--grading", "g_tiny.json", "--seed", "1"],
+        &words("pack --grading g_tiny.json --seed 1"),
         "classes[0].diameter",
     );
     fails_with(
         &dir,
-        &[
-            "sample",
-            "--grading",
-            "g_huge.json",
-            "--seed",
-            "1",
-            "--count",
-            "3",
-        ],
+        &words("sample --grading g_huge.json --seed 1 --count 3"),
         "classes[1].diameter",
     );
 }
@@ -666,48 +568,25 @@ fn an_output_that_is_one_of_the_inputs_is_refused_and_the_input_survives() {
         .collect();
     let cases: [(&[&str], &str); 10] = [
         (&["render", "p.json", "-o", "p.json"], "--output"),
-        (&["pack", "--draws", "d.json", "-o", "d.json"], "--output"),
-        (
-            &["pack", "--replay", "p.json", "-o", "./p.json"],
-            "--output",
-        ),
+        (&words("pack --draws d.json -o d.json"), "--output"),
+        (&words("pack --replay p.json -o ./p.json"), "--output"),
         (&["contacts", "p.json", "-o", "p.json"], "--output"),
-        (
-            &["check", "--physics", "p.json", "-o", "p.json"],
-            "--output",
-        ),
+        (&words("check --physics p.json -o p.json"), "--output"),
         (&["analyze", "p.json", "--rose", "p.json"], "--rose"),
         (
             &["analyze", "./p.json", "--grading-plot", "p.json"],
             "--grading-plot",
         ),
         (
-            &[
-                "analyze",
-                "p.json",
-                "--rose",
-                "a.svg",
-                "--grading-plot",
-                "./a.svg",
-            ],
+            &words("analyze p.json --rose a.svg --grading-plot ./a.svg"),
             "--grading-plot",
         ),
         (
-            &["pack", "--grading", "g.json", "--seed", "1", "-o", "g.json"],
+            &words("pack --grading g.json --seed 1 -o g.json"),
             "--output",
         ),
         (
-            &[
-                "sample",
-                "--grading",
-                "g.json",
-                "--seed",
-                "1",
-                "--count",
-                "3",
-                "-o",
-                "g.json",
-            ],
+            &words("sample --grading g.json --seed 1 --count 3 -o g.json"),
             "--output",
         ),
     ];
@@ -728,7 +607,7 @@ fn a_missing_output_folder_fails_before_any_output_is_written() {
     ok(&dir, &pack_a(&["-o", "p.json"]));
     let analyze = |plot: &'static str| {
         with(
-            &["analyze", "p.json", "--rose", "ok.svg", "--grading-plot"],
+            &words("analyze p.json --rose ok.svg --grading-plot"),
             &[plot],
         )
     };
@@ -774,17 +653,14 @@ fn draws_files_without_draws_or_with_a_bad_origin_or_drop_point_are_refused_nami
         ),
         (&["pack", "--draws", "no_origin.json"], "draws[0].drop_x"),
         (
-            &["pack", "--draws", "no_origin.json", "--width", "280"],
+            &words("pack --draws no_origin.json --width 280"),
             "draws[0].drop_x",
         ),
     ];
     for (args, needle) in cases {
         fails_with(&dir, args, needle);
     }
-    ok(
-        &dir,
-        &["pack", "--draws", "no_origin.json", "--width", "300"],
-    );
+    ok(&dir, &words("pack --draws no_origin.json --width 300"));
 }
 
 #[test]
@@ -885,14 +761,8 @@ fn compare_off_a_terminal_prints_each_phase_start_and_end_with_its_duration_on_s
 fn check_physics_asks_the_papers_fixed_pile_question_by_default_and_names_disks_by_particle_and_draw(
 ) {
     let dir = TempDir::new().unwrap();
-    ok(
-        &dir,
-        &["pack", "--grading", "A", "--seed", "1", "-o", "a.json"],
-    );
-    let out = grainpack(
-        dir.path(),
-        &["check", "--physics", "a.json", "-o", "phys.json"],
-    );
+    ok(&dir, &words("pack --grading A --seed 1 -o a.json"));
+    let out = grainpack(dir.path(), &words("check --physics a.json -o phys.json"));
     let verdict = stdout(&out);
     let report: serde_json::Value =
         serde_json::from_slice(&fs::read(dir.path().join("phys.json")).unwrap()).unwrap();
@@ -934,19 +804,7 @@ fn pack_in_a_box_wider_than_the_papers_scales_the_discard_count_with_the_width()
     }
     ok(
         &dir,
-        &[
-            "pack",
-            "--grading",
-            "B",
-            "--seed",
-            "2",
-            "--width",
-            "1000",
-            "--max-discards",
-            "10",
-            "-o",
-            "f.json",
-        ],
+        &words("pack --grading B --seed 2 --width 1000 --max-discards 10 -o f.json"),
     );
     let fixed = read_packing(&dir.path().join("f.json")).unwrap();
     assert_eq!(fixed.run.unwrap().stop_rule.max_discards, 10);

@@ -7,7 +7,7 @@ use grainpack::io::read_packing;
 use grainpack::packing::{ContactTarget, Packing};
 use tempfile::TempDir;
 
-use crate::common::{grainpack, stderr};
+use crate::common::{grainpack, stderr, words};
 
 fn run(dir: &TempDir, args: &[&str]) {
     let out = grainpack(dir.path(), args);
@@ -18,16 +18,7 @@ fn run(dir: &TempDir, args: &[&str]) {
 fn packing_with_contacts(dir: &TempDir) -> Packing {
     run(
         dir,
-        &[
-            "pack",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--contacts",
-            "-o",
-            "a.json",
-        ],
+        &words("pack --grading A --seed 1 --contacts -o a.json"),
     );
     read_packing(&dir.path().join("a.json")).unwrap()
 }
@@ -63,17 +54,7 @@ fn pack_format_vtk_is_legacy_polydata_with_radius_and_draw_per_disk_and_contacts
     let packing = packing_with_contacts(&dir);
     run(
         &dir,
-        &[
-            "pack",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--format",
-            "vtk",
-            "-o",
-            "a.vtk",
-        ],
+        &words("pack --grading A --seed 1 --format vtk -o a.vtk"),
     );
     let text = fs::read_to_string(dir.path().join("a.vtk")).unwrap();
     let lines: Vec<&str> = text.lines().collect();
@@ -130,10 +111,7 @@ fn pack_format_vtk_is_legacy_polydata_with_radius_and_draw_per_disk_and_contacts
 fn pack_format_lammps_is_a_read_data_file_of_spheres_with_each_disks_diameter_and_centre() {
     let dir = TempDir::new().unwrap();
     let packing = packing_with_contacts(&dir);
-    run(
-        &dir,
-        &["contacts", "a.json", "--format", "lammps", "-o", "a.data"],
-    );
+    run(&dir, &words("contacts a.json --format lammps -o a.data"));
     let text = fs::read_to_string(dir.path().join("a.data")).unwrap();
     let line_with = |suffix: &str| {
         text.lines()
@@ -187,10 +165,7 @@ fn pack_format_lammps_is_a_read_data_file_of_spheres_with_each_disks_diameter_an
 fn contacts_format_csv_lists_every_contact_of_the_packing_file_with_draws_normal_and_gap() {
     let dir = TempDir::new().unwrap();
     let packing = packing_with_contacts(&dir);
-    run(
-        &dir,
-        &["contacts", "a.json", "--format", "csv", "-o", "c.csv"],
-    );
+    run(&dir, &words("contacts a.json --format csv -o c.csv"));
     let text = fs::read_to_string(dir.path().join("c.csv")).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some(grainpack::io::CONTACTS_CSV_HEADER));
@@ -217,10 +192,7 @@ fn contacts_format_csv_lists_every_contact_of_the_packing_file_with_draws_normal
         assert_eq!(numbers, vec![c.normal[0], c.normal[1], c.gap]);
     }
     // The vtk export of `contacts` carries the same disk–disk pairs.
-    run(
-        &dir,
-        &["contacts", "a.json", "--format", "vtk", "-o", "c.vtk"],
-    );
+    run(&dir, &words("contacts a.json --format vtk -o c.vtk"));
     let vtk = fs::read_to_string(dir.path().join("c.vtk")).unwrap();
     let header = vtk.lines().find(|l| l.starts_with("LINES ")).unwrap();
     assert_eq!(
@@ -346,7 +318,7 @@ fn read_stored_png(bytes: &[u8]) -> (usize, usize, Vec<u8>) {
 fn render_writes_a_png_whose_shaded_fraction_is_the_packings_solid_fraction() {
     let dir = TempDir::new().unwrap();
     let packing = packing_with_contacts(&dir);
-    run(&dir, &["render", "a.json", "-o", "a.png", "--scale", "2"]);
+    run(&dir, &words("render a.json -o a.png --scale 2"));
     let (w, h, raw) = read_stored_png(&fs::read(dir.path().join("a.png")).unwrap());
     let top = packing
         .particles
@@ -375,10 +347,7 @@ fn render_writes_a_png_whose_shaded_fraction_is_the_packings_solid_fraction() {
         "shaded {got}, solid fraction {want}"
     );
     // A picture larger than the cap is drawn at a lower scale.
-    run(
-        &dir,
-        &["render", "a.json", "-o", "big.png", "--scale", "1000"],
-    );
+    run(&dir, &words("render a.json -o big.png --scale 1000"));
     let (w, h, _) = read_stored_png(&fs::read(dir.path().join("big.png")).unwrap());
     assert!(w.max(h) == 2048, "{w} x {h}");
     for flag in ["--contacts", "--forces"] {
@@ -396,23 +365,7 @@ fn render_refuses_an_svg_of_more_than_200000_disks_and_draws_them_as_png() {
     let dir = TempDir::new().unwrap();
     run(
         &dir,
-        &[
-            "pack",
-            "--method",
-            "rolling",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--width",
-            "25000",
-            "--height",
-            "1e6",
-            "--max-particles",
-            "200001",
-            "-o",
-            "big.json",
-        ],
+        &words("pack --method rolling --grading A --seed 1 --width 25000 --height 1e6 --max-particles 200001 -o big.json"),
     );
     let out = grainpack(dir.path(), &["render", "big.json", "-o", "big.svg"]);
     assert_eq!(out.status.code(), Some(2));

@@ -7,7 +7,7 @@ use std::process::{Command, Stdio};
 
 use tempfile::TempDir;
 
-use crate::common::{fails_with, five_disk_packing, grainpack, ok, stderr, stdout};
+use crate::common::{fails_with, five_disk_packing, grainpack, ok, stderr, stdout, words};
 
 /// A small envelope packing `a.json` in `dir`, returned as JSON for editing.
 fn packing_json(dir: &Path) -> serde_json::Value {
@@ -43,20 +43,7 @@ fn an_output_that_is_a_fifo_or_a_device_is_written_in_place_and_a_symlink_stays_
         let fifo = fifo.clone();
         std::thread::spawn(move || fs::read_to_string(fifo).unwrap())
     };
-    ok(
-        d,
-        &[
-            "sample",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--count",
-            "3",
-            "-o",
-            "pipe",
-        ],
-    );
+    ok(d, &words("sample --grading A --seed 1 --count 3 -o pipe"));
     let got = reader.join().unwrap();
     assert!(got.contains("grainpack-draws/1"), "{got}");
     assert!(fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo());
@@ -66,17 +53,7 @@ fn an_output_that_is_a_fifo_or_a_device_is_written_in_place_and_a_symlink_stays_
     std::os::unix::fs::symlink("real.json", d.join("link.json")).unwrap();
     ok(
         d,
-        &[
-            "sample",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--count",
-            "3",
-            "-o",
-            "link.json",
-        ],
+        &words("sample --grading A --seed 1 --count 3 -o link.json"),
     );
     assert!(fs::symlink_metadata(d.join("link.json"))
         .unwrap()
@@ -88,17 +65,7 @@ fn an_output_that_is_a_fifo_or_a_device_is_written_in_place_and_a_symlink_stays_
     // `-o /dev/stdout` (a link to /proc/self/fd/1) goes to standard output; the link stays.
     let out = ok(
         d,
-        &[
-            "sample",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--count",
-            "3",
-            "-o",
-            "/dev/stdout",
-        ],
+        &words("sample --grading A --seed 1 --count 3 -o /dev/stdout"),
     );
     assert!(stdout(&out).contains("grainpack-draws/1"));
     assert!(fs::symlink_metadata("/dev/stdout")
@@ -114,20 +81,7 @@ fn an_output_that_is_a_fifo_or_a_device_is_written_in_place_and_a_symlink_stays_
             .status()
             .is_ok_and(|s| s.success());
     if made {
-        ok(
-            d,
-            &[
-                "sample",
-                "--grading",
-                "A",
-                "--seed",
-                "1",
-                "--count",
-                "3",
-                "-o",
-                "null",
-            ],
-        );
+        ok(d, &words("sample --grading A --seed 1 --count 3 -o null"));
         assert!(fs::symlink_metadata(&null)
             .unwrap()
             .file_type()
@@ -135,17 +89,7 @@ fn an_output_that_is_a_fifo_or_a_device_is_written_in_place_and_a_symlink_stays_
         // With the fix proven on our own node, the real one too.
         ok(
             d,
-            &[
-                "sample",
-                "--grading",
-                "A",
-                "--seed",
-                "1",
-                "--count",
-                "3",
-                "-o",
-                "/dev/null",
-            ],
+            &words("sample --grading A --seed 1 --count 3 -o /dev/null"),
         );
         assert!(fs::symlink_metadata("/dev/null")
             .unwrap()
@@ -232,15 +176,7 @@ fn sigterm_during_a_large_write_removes_the_temporary_file() {
     let d = dir.path();
     let mut child = Command::new(env!("CARGO_BIN_EXE_grainpack"))
         .current_dir(d)
-        .args([
-            "sample",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--count",
-            "2000000",
-        ])
+        .args(words("sample --grading A --seed 1 --count 2000000"))
         .args(["-o", "big.json"])
         .stderr(Stdio::null())
         .spawn()
@@ -376,15 +312,7 @@ fn input_files_are_read_up_to_a_documented_size_and_dev_zero_fails_at_once() {
         .unwrap();
     fails_with(
         d,
-        &[
-            "sample",
-            "--grading",
-            "g.json",
-            "--seed",
-            "1",
-            "--count",
-            "1",
-        ],
+        &words("sample --grading g.json --seed 1 --count 1"),
         "g.json: is larger than 16 MiB",
     );
 }
@@ -411,17 +339,7 @@ fn a_large_file_is_read_and_written_in_a_fraction_of_its_size_and_a_wrong_kind_i
     let d = dir.path();
     ok(
         d,
-        &[
-            "sample",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--count",
-            "200000",
-            "-o",
-            "d.json",
-        ],
+        &words("sample --grading A --seed 1 --count 200000 -o d.json"),
     );
     fails_with(
         d,
@@ -498,7 +416,7 @@ fn check_physics_time_limit_has_an_upper_bound() {
     packing_json(d);
     fails_with(
         d,
-        &["check", "--physics", "a.json", "--time-limit", "1e9"],
+        &words("check --physics a.json --time-limit 1e9"),
         "--time-limit: must be a positive number of s up to 60, got 1e9",
     );
 }
@@ -566,16 +484,7 @@ fn csv_output_with_contacts_is_refused_rather_than_dropping_them() {
     let dir = TempDir::new().unwrap();
     fails_with(
         dir.path(),
-        &[
-            "pack",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--format",
-            "csv",
-            "--contacts",
-        ],
+        &words("pack --grading A --seed 1 --format csv --contacts"),
         "--contacts",
     );
 }
@@ -590,30 +499,11 @@ fn percents_summing_to_100_01_are_within_the_documented_tolerance() {
         )
     };
     fs::write(d.join("edge.json"), grading(60.005, 40.005)).unwrap();
-    ok(
-        d,
-        &[
-            "sample",
-            "--grading",
-            "edge.json",
-            "--seed",
-            "1",
-            "--count",
-            "1",
-        ],
-    );
+    ok(d, &words("sample --grading edge.json --seed 1 --count 1"));
     fs::write(d.join("over.json"), grading(60.006, 40.005)).unwrap();
     fails_with(
         d,
-        &[
-            "sample",
-            "--grading",
-            "over.json",
-            "--seed",
-            "1",
-            "--count",
-            "1",
-        ],
+        &words("sample --grading over.json --seed 1 --count 1"),
         "percents must sum to 100",
     );
 }
@@ -661,20 +551,7 @@ fn unknown_fields_are_refused_at_the_top_level_as_they_are_nested() {
     p["colour"] = serde_json::json!("red");
     write_json(d, "extra.json", &p);
     fails_with(d, &["check", "extra.json"], "unknown field `colour`");
-    ok(
-        d,
-        &[
-            "sample",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--count",
-            "2",
-            "-o",
-            "d.json",
-        ],
-    );
+    ok(d, &words("sample --grading A --seed 1 --count 2 -o d.json"));
     let mut draws: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(d.join("d.json")).unwrap()).unwrap();
     draws["colour"] = serde_json::json!("red");

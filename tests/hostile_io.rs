@@ -11,24 +11,13 @@ use std::process::{Child, Command, Output, Stdio};
 
 use tempfile::TempDir;
 
-use crate::common::{fails_with, five_disk_packing, ok, stderr};
+use crate::common::{fails_with, five_disk_packing, ok, stderr, words};
 
 const BIN: &str = env!("CARGO_BIN_EXE_grainpack");
 
 fn sample(count: &str, output: &str) -> Vec<String> {
-    [
-        "sample",
-        "--grading",
-        "A",
-        "--seed",
-        "1",
-        "--count",
-        count,
-        "-o",
-        output,
-    ]
-    .map(String::from)
-    .to_vec()
+    let line = format!("sample --grading A --seed 1 --count {count} -o {output}");
+    words(&line).into_iter().map(String::from).collect()
 }
 
 fn run_with_stdout(dir: &Path, args: &[&str], stdout: fs::File) -> Output {
@@ -167,14 +156,7 @@ fn an_output_that_is_an_input_by_a_hard_link_a_link_to_one_or_standard_output_is
     std::os::unix::fs::symlink("r.svg", d.join("l.svg")).unwrap();
     fails_with(
         d,
-        &[
-            "analyze",
-            "in.json",
-            "--rose",
-            "r.svg",
-            "--grading-plot",
-            "l.svg",
-        ],
+        &words("analyze in.json --rose r.svg --grading-plot l.svg"),
         "--grading-plot: l.svg is also the file of --rose",
     );
     assert!(!d.join("r.svg").exists());
@@ -244,14 +226,7 @@ fn the_outputs_of_one_command_are_written_all_or_none() {
         .unwrap();
     let out = run_with_stdout(
         d,
-        &[
-            "analyze",
-            "in.json",
-            "--rose",
-            "rose.svg",
-            "--grading-plot",
-            "plot.svg",
-        ],
+        &words("analyze in.json --rose rose.svg --grading-plot plot.svg"),
         full,
     );
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
@@ -262,28 +237,14 @@ fn the_outputs_of_one_command_are_written_all_or_none() {
     fs::create_dir(d.join("folder.svg")).unwrap();
     fails_with(
         d,
-        &[
-            "analyze",
-            "in.json",
-            "--rose",
-            "rose.svg",
-            "--grading-plot",
-            "folder.svg",
-        ],
+        &words("analyze in.json --rose rose.svg --grading-plot folder.svg"),
         "--grading-plot: folder.svg: is a folder",
     );
     assert_eq!(fs::read_to_string(d.join("real.svg")).unwrap(), "old");
     // Both written when everything can be.
     ok(
         d,
-        &[
-            "analyze",
-            "in.json",
-            "--rose",
-            "rose.svg",
-            "--grading-plot",
-            "plot.svg",
-        ],
+        &words("analyze in.json --rose rose.svg --grading-plot plot.svg"),
     );
     assert!(fs::read_to_string(d.join("real.svg"))
         .unwrap()
@@ -314,15 +275,9 @@ fn a_full_standard_error_neither_panics_nor_costs_the_result() {
     };
     assert_eq!(run(&["check", "nope.json"]).code(), Some(2));
     // The replay prints its summary line on stderr, then writes its report.
-    let status = run(&[
-        "pack",
-        "--replay",
-        "in.json",
-        "--method",
-        "envelope",
-        "-o",
-        "replay.json",
-    ]);
+    let status = run(&words(
+        "pack --replay in.json --method envelope -o replay.json",
+    ));
     assert_eq!(status.code(), Some(0));
     assert!(fs::read_to_string(d.join("replay.json"))
         .unwrap()

@@ -3,7 +3,7 @@
 use grainpack::analysis::default_contact_tolerance;
 use grainpack::prelude::*;
 
-use crate::common::{grainpack, stderr};
+use crate::common::{grainpack, stderr, words};
 
 /// `n` draws of preset A for the paper's box, the same for every strategy.
 fn draws_a(seed: u64, n: usize) -> Vec<Draw> {
@@ -349,10 +349,7 @@ fn a_bad_parameter_is_matched_by_its_name_and_the_command_line_names_its_flag() 
         "RAYON_NUM_THREADS: must be a count"
     );
     let dir = tempfile::tempdir().unwrap();
-    let out = grainpack(
-        dir.path(),
-        &["pack", "--grading", "A", "--seed", "1", "--dx", "-1"],
-    );
+    let out = grainpack(dir.path(), &words("pack --grading A --seed 1 --dx -1"));
     assert_eq!(out.status.code(), Some(2));
     assert_eq!(stderr(&out), format!("error: {}\n", err.flag_message()));
     assert_eq!(
@@ -437,15 +434,7 @@ fn the_pack_flags_of_each_strategy_make_the_packing_the_library_makes() {
     let dir = tempfile::tempdir().unwrap();
     let draws = draws_a(1, 4);
     for kind in StrategyKind::ALL {
-        let mut args = vec![
-            "pack",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--max-particles",
-            "4",
-        ];
+        let mut args = words("pack --grading A --seed 1 --max-particles 4");
         args.extend(kind.pack_flags());
         args.extend(["-o", "p.json"]);
         let out = grainpack(dir.path(), &args);
@@ -469,17 +458,7 @@ fn the_pack_flags_of_each_strategy_make_the_packing_the_library_makes() {
     // Without --method, the library's default method.
     let out = grainpack(
         dir.path(),
-        &[
-            "pack",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--max-particles",
-            "1",
-            "-o",
-            "d.json",
-        ],
+        &words("pack --grading A --seed 1 --max-particles 1 -o d.json"),
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let file = grainpack::io::read_packing(&dir.path().join("d.json")).unwrap();

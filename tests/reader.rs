@@ -8,7 +8,7 @@ use grainpack::compare::ProgressMode;
 use grainpack::io::{check_terminal_output, read_packing, MAX_TERMINAL_DISKS};
 use tempfile::TempDir;
 
-use crate::common::{grainpack, stderr, stdout};
+use crate::common::{grainpack, stderr, stdout, words};
 
 fn ok(dir: &TempDir, args: &[&str]) -> String {
     let out = grainpack(dir.path(), args);
@@ -27,10 +27,7 @@ fn error_line(dir: &TempDir, args: &[&str]) -> String {
 #[test]
 fn render_names_how_the_packing_was_made_and_keys_its_sizes_scale_and_lids() {
     let dir = TempDir::new().unwrap();
-    ok(
-        &dir,
-        &["pack", "--grading", "A", "--seed", "1", "-o", "a.json"],
-    );
+    ok(&dir, &words("pack --grading A --seed 1 -o a.json"));
     ok(&dir, &["render", "a.json", "-o", "a.svg"]);
     let svg = fs::read_to_string(dir.path().join("a.svg")).unwrap();
     assert!(svg.contains("envelope, grading A, seed 1 (pcg)"), "{svg}");
@@ -61,21 +58,9 @@ fn render_of_a_moving_pile_says_it_has_no_lid_count() {
     let dir = TempDir::new().unwrap();
     ok(
         &dir,
-        &[
-            "pack",
-            "--method",
-            "rapier",
-            "--pile",
-            "dynamic",
-            "--grading",
-            "C",
-            "--seed",
-            "2",
-            "--max-particles",
-            "8",
-            "-o",
-            "d.json",
-        ],
+        &words(
+            "pack --method rapier --pile dynamic --grading C --seed 2 --max-particles 8 -o d.json",
+        ),
     );
     ok(&dir, &["render", "d.json", "-o", "d.svg"]);
     let svg = fs::read_to_string(dir.path().join("d.svg")).unwrap();
@@ -100,11 +85,11 @@ fn pack_with_a_grading_and_no_seed_names_the_missing_seed() {
 #[test]
 fn a_preset_grading_in_the_wrong_case_gets_a_tip() {
     let dir = TempDir::new().unwrap();
-    let err = error_line(&dir, &["pack", "--grading", "a", "--seed", "1"]);
+    let err = error_line(&dir, &words("pack --grading a --seed 1"));
     assert!(err.contains("--grading"), "{err}");
     assert!(err.contains("a similar value exists: 'A'"), "{err}");
     // A name near no preset gets none.
-    let err = error_line(&dir, &["pack", "--grading", "nothing", "--seed", "1"]);
+    let err = error_line(&dir, &words("pack --grading nothing --seed 1"));
     assert!(!err.contains("similar"), "{err}");
 }
 
@@ -127,10 +112,7 @@ fn pack_off_a_terminal_keeps_a_heartbeat_and_a_short_run_prints_nothing() {
         ProgressMode::Bars
     );
     let dir = TempDir::new().unwrap();
-    let out = grainpack(
-        dir.path(),
-        &["pack", "--grading", "A", "--seed", "1", "-o", "a.json"],
-    );
+    let out = grainpack(dir.path(), &words("pack --grading A --seed 1 -o a.json"));
     assert!(out.status.success());
     assert_eq!(stderr(&out), "", "scripts read pack's stderr");
 }

@@ -22,6 +22,11 @@ pub fn grainpack(dir: &Path, args: &[&str]) -> Output {
         .expect("the grainpack binary runs")
 }
 
+/// A command line's arguments, split at spaces (for lines none of whose arguments holds one).
+pub fn words(line: &str) -> Vec<&str> {
+    line.split_whitespace().collect()
+}
+
 /// Runs `args` in `dir` and expects success; returns the output.
 pub fn ok(dir: &Path, args: &[&str]) -> Output {
     let out = grainpack(dir, args);
@@ -143,18 +148,6 @@ pub fn close_pairs_by_brute_force(disks: &[Disk], tolerance: f64) -> Vec<(usize,
 
 /// A five-disk envelope packing (grading A, seed 1) written to `dir/name`.
 pub fn five_disk_packing(dir: &Path, name: &str) {
-    ok(
-        dir,
-        &[
-            "pack",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--max-particles",
-            "5",
-            "-o",
-            name,
-        ],
-    );
+    let line = format!("pack --grading A --seed 1 --max-particles 5 -o {name}");
+    ok(dir, &words(&line));
 }
