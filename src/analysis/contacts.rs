@@ -124,9 +124,33 @@ pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Result<Vec<Contact>>
             }
         }
     }
-    // Each (a, b) is found once, so an unstable sort gives the one order.
-    contacts.sort_unstable_by_key(|c| (c.a, c.b));
-    Ok(contacts)
+    Ok(sorted_by_pair(contacts, disks.len()))
+}
+
+/// `contacts` in (a, b) order: a counting pass by a, then each disk's few contacts by b. Each
+/// (a, b) is found once, so this is the one order; one sort of them all cost a tenth of a
+/// 10⁶-disk frictionless forces pass.
+fn sorted_by_pair(contacts: Vec<Contact>, disks: usize) -> Vec<Contact> {
+    let Some(&first) = contacts.first() else {
+        return contacts;
+    };
+    let mut start = vec![0usize; disks + 1];
+    for c in &contacts {
+        start[c.a + 1] += 1;
+    }
+    for i in 0..disks {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut sorted = vec![first; contacts.len()];
+    for c in contacts {
+        sorted[fill[c.a]] = c;
+        fill[c.a] += 1;
+    }
+    for i in 0..disks {
+        sorted[start[i]..start[i + 1]].sort_unstable_by_key(|c| c.b);
+    }
+    sorted
 }
 
 /// The floor and the two walls as seen from `disk`: each with the gap to it (mm, negative =

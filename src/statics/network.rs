@@ -54,11 +54,11 @@ impl Network {
     /// a disk touching no earlier one is not a lid but unsupported). The test of
     /// [`crate::validate::unsupported_disks`], on this network's contacts (O(N), not O(N²)).
     pub fn lids(&self) -> Vec<usize> {
-        // The angle from the upward vertical of the push each support gives its later disk,
-        // grouped by that disk in one flat array.
+        // The push each support gives its later disk (a unit vector; its angle from the upward
+        // vertical is atan2(x, y)), grouped by that disk in one flat array.
         let owned = |c: &Contact| match c.b {
-            ContactTarget::Particle(b) => (b, c.normal[0].atan2(c.normal[1])),
-            _ => (c.a, (-c.normal[0]).atan2(-c.normal[1])),
+            ContactTarget::Particle(b) => (b, c.normal),
+            _ => (c.a, [-c.normal[0], -c.normal[1]]),
         };
         let mut start = vec![0usize; self.len() + 1];
         for c in &self.contacts {
@@ -68,16 +68,19 @@ impl Network {
             start[i + 1] += start[i];
         }
         let mut fill = start.clone();
-        let mut angles = vec![0.0; self.contacts.len()];
+        let mut pushes = vec![[0.0; 2]; self.contacts.len()];
         for c in &self.contacts {
-            let (i, angle) = owned(c);
-            angles[fill[i]] = angle;
+            let (i, push) = owned(c);
+            pushes[fill[i]] = push;
             fill[i] += 1;
         }
         (0..self.len())
             .filter(|&i| {
-                let mine = &angles[start[i]..start[i + 1]];
-                !mine.is_empty() && !holds_up(mine)
+                let mine = &pushes[start[i]..start[i + 1]];
+                !mine.is_empty() && !clearly_held(mine) && {
+                    let angles: Vec<f64> = mine.iter().map(|u| u[0].atan2(u[1])).collect();
+                    !holds_up(&angles)
+                }
             })
             .collect()
     }
@@ -86,6 +89,20 @@ impl Network {
     pub fn mean_weight(&self) -> f64 {
         self.weights.iter().sum::<f64>() / self.len().max(1) as f64
     }
+}
+
+/// Whether pushes (unit vectors) hold a disk up without friction by a clear margin: one from
+/// the left and one from the right less than π − 10⁻⁶ apart through the upward vertical
+/// (sin of the angle from the left one to the right one above 10⁻⁶). Implies [`holds_up`] of
+/// their angles, which only the rest need: atan2 on every contact was a tenth of a 10⁶-disk
+/// frictionless pass.
+fn clearly_held(pushes: &[[f64; 2]]) -> bool {
+    pushes.iter().filter(|l| l[0] < 0.0).any(|l| {
+        pushes
+            .iter()
+            .filter(|r| r[0] > 0.0)
+            .any(|r| r[0] * l[1] - r[1] * l[0] > 1e-6)
+    })
 }
 
 /// Why a packing cannot stand whatever the friction, found without a solver.
