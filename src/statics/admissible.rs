@@ -47,8 +47,12 @@ pub(crate) enum Outcome {
         normal: Vec<f64>,
         tangential: Vec<f64>,
     },
-    /// None exists; the disks the infeasibility certificate moves (a mechanism), largest first.
-    Inadmissible { mechanism: Vec<usize> },
+    /// None exists; the disks the infeasibility certificate moves (a mechanism), largest first,
+    /// and the certificate itself (`None` when the solver's "solved" was not believed).
+    Inadmissible {
+        mechanism: Vec<usize>,
+        certificate: Option<Certificate>,
+    },
     /// The solver stopped at its iteration limit or without progress: a problem on the edge of
     /// admissibility (μ within about 1e-3 of μ*) is numerically degenerate.
     Undecided(String),
@@ -220,8 +224,12 @@ impl Balance {
 }
 
 /// Solves the admissibility problem of `network` under `bound`, in at most `max_iterations`
-/// interior-point iterations.
-pub(crate) fn solve(network: &Network, bound: Bound, max_iterations: u32) -> Result<Outcome> {
+/// interior-point iterations; also returns the iterations taken.
+pub(crate) fn solve(
+    network: &Network,
+    bound: Bound,
+    max_iterations: u32,
+) -> Result<(Outcome, u32)> {
     check_size(network)?;
     let nc = network.contacts.len();
     let nd = network.len();
@@ -251,7 +259,7 @@ pub(crate) fn solve(network: &Network, bound: Bound, max_iterations: u32) -> Res
     }
     let m = row;
     let solution = &balance.solve(m, CscMatrix::identity(nv), &vec![0.0; nv], max_iterations)?;
-    match solution.status {
+    let outcome = match solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {
             let normal: Vec<f64> = solution.x[..nc].iter().map(|n| n * scale).collect();
             let tangential: Vec<f64> = t_index
@@ -264,18 +272,104 @@ pub(crate) fn solve(network: &Network, bound: Bound, max_iterations: u32) -> Res
                 // Near μ*, the solver's "solved" may be only nearly admissible: not believed.
                 Ok(Outcome::Inadmissible {
                     mechanism: Vec::new(),
+                    certificate: None,
                 })
             }
         }
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            let y = &solution.z[..m_eq];
             Ok(Outcome::Inadmissible {
-                mechanism: mechanism(&solution.z[..m_eq], nd, &torque_row),
+                mechanism: mechanism(y, nd, &torque_row),
+                certificate: Certificate::new(network, y, &torque_row),
             })
         }
         SolverStatus::MaxTime => Err(past_time_limit(nc)),
         status => Ok(Outcome::Undecided(format!(
             "the friction solver stopped undecided ({status:?}, at most {max_iterations} iterations, {nc} contacts): μ is on the edge of admissibility; --least-friction brackets μ*"
         ))),
+    }?;
+    Ok((outcome, solution.iterations))
+}
+
+/// An infeasibility certificate as a virtual motion of every disk (displacement x, y and
+/// rotation × radius), scaled so that the weights do unit work along it: every contact force
+/// the friction cones allow does none or negative work, so no admissible set exists.
+#[derive(Clone, Debug)]
+pub(crate) struct Certificate {
+    motion: Vec<[f64; 3]>,
+}
+
+impl Certificate {
+    /// The certificate of the solver's y on the equilibrium rows, when the weights do positive
+    /// work along it.
+    fn new(network: &Network, y: &[f64], torque_row: &[usize]) -> Option<Certificate> {
+        let work: f64 = -(0..network.len())
+            .map(|i| network.weights[i] * y[2 * i + 1])
+            .sum::<f64>();
+        (work > 0.0).then(|| Certificate {
+            motion: (0..network.len())
+                .map(|i| {
+                    let spin = match torque_row[i] {
+                        usize::MAX => 0.0,
+                        r => y[r],
+                    };
+                    [y[2 * i] / work, y[2 * i + 1] / work, spin / work]
+                })
+                .collect(),
+        })
+    }
+
+    /// The largest μ at which this certificate still proves the pile inadmissible, with the
+    /// floor and walls at `wall` (`None`: at μ too); 0 when it proves nothing.
+    ///
+    /// Farkas: no admissible set exists at μ if the weights do positive work along the motion
+    /// while every contact's relative motion (δn, δt) lies in the dual of its friction cone,
+    /// δn ≥ μ |δt| — so the certificate of one μ covers every μ up to min δn / |δt|. Computed
+    /// here from the network, not from the solver's matrices, and used only to place probes:
+    /// the reported bracket comes from solves alone. Motions below 1e-9 of the largest count as
+    /// zero (the solver's certificate is exact only to its tolerance).
+    pub(crate) fn reach(&self, network: &Network, wall: Option<f64>) -> f64 {
+        let m = &self.motion;
+        let motions: Vec<(f64, f64, bool)> = network
+            .contacts
+            .iter()
+            .map(|c| {
+                let [nx, ny] = c.normal;
+                let (mut dx, mut dy, mut rot) = (-m[c.a][0], -m[c.a][1], m[c.a][2]);
+                let fixed = match c.b {
+                    ContactTarget::Particle(b) => {
+                        dx += m[b][0];
+                        dy += m[b][1];
+                        rot += m[b][2];
+                        false
+                    }
+                    _ => wall.is_some(),
+                };
+                // b's motion relative to a along the normal, and against a's tangential force
+                // (along τ = (−ny, nx) on a) with both surfaces' spins.
+                (nx * dx + ny * dy, ny * dx - nx * dy + rot, fixed)
+            })
+            .collect();
+        let largest = motions
+            .iter()
+            .map(|&(n, t, _)| n.abs().max(t.abs()))
+            .fold(0.0, f64::max);
+        let zero = 1e-9 * largest;
+        let mut reach = f64::INFINITY;
+        for &(dn, dt, fixed) in &motions {
+            let dt = if dt.abs() <= zero { 0.0 } else { dt.abs() };
+            if dn < -zero || (fixed && dn < wall.unwrap_or(0.0) * dt - zero) {
+                return 0.0;
+            }
+            if !fixed && dt > 0.0 {
+                reach = reach.min(dn.max(0.0) / dt);
+            }
+        }
+        if reach.is_finite() {
+            reach
+        } else {
+            0.0
+        }
     }
 }
 

@@ -30,7 +30,7 @@ pub use admissible::{
     MAX_LP_CONTACTS, MAX_SOLVER_ITERATIONS, RESIDUAL_TOLERANCE, SOLVER_TIME_LIMIT,
 };
 pub use least_friction::{
-    LEAST_FRICTION_RESOLUTION, LEAST_FRICTION_TIME_LIMIT, MAX_LEAST_FRICTION,
+    Probe, LEAST_FRICTION_RESOLUTION, LEAST_FRICTION_TIME_LIMIT, MAX_LEAST_FRICTION,
 };
 pub use split::SplitKind;
 
@@ -198,6 +198,8 @@ pub struct LeastFriction {
     pub resolution: f64,
     /// Indices in `contacts` of those beyond `lower`'s friction cone: the contacts at the limit.
     pub limit_contacts: Vec<usize>,
+    /// The search's solves, in order: the work it took, counted independently of the machine.
+    pub probes: Vec<Probe>,
 }
 
 /// The verdict and the figures of a forces run.
@@ -362,6 +364,7 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
                 lower,
                 normal,
                 tangential,
+                probes,
             } => {
                 let limit_contacts: Vec<usize> = (0..nc)
                     .filter(|&k| mu > 0.0 && tangential[k].abs() > lower * normal[k])
@@ -379,6 +382,7 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
                     lower,
                     resolution: LEAST_FRICTION_RESOLUTION,
                     limit_contacts,
+                    probes,
                 });
                 (normal, tangential)
             }
@@ -409,13 +413,13 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
             num(params.friction),
             wall_note(params.wall_friction)
         );
-        match solve(&network, bound, params.max_iterations)? {
+        match solve(&network, bound, params.max_iterations)?.0 {
             Outcome::Admissible { normal, tangential } => {
                 summary.feasible = true;
                 summary.verdict = format!("stands at {at}");
                 (normal, tangential)
             }
-            Outcome::Inadmissible { mechanism } => cannot_stand(
+            Outcome::Inadmissible { mechanism, .. } => cannot_stand(
                 &mut summary,
                 packing,
                 format!("cannot stand at {at}: no admissible force set"),

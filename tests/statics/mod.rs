@@ -562,8 +562,12 @@ fn a_solver_stopped_undecided_reports_no_mu_star_but_a_verdict_that_says_so() {
 }
 
 pub fn rolling_packing(seed: u64) -> Packing {
+    rolling_packing_of("A", seed)
+}
+
+fn rolling_packing_of(preset: &str, seed: u64) -> Packing {
     let box_spec = BoxSpec::default();
-    let grading = Grading::preset("A").unwrap();
+    let grading = Grading::preset(preset).unwrap();
     let source = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(seed), box_spec.width).unwrap();
     deposit(
         &mut RollingDeposition::default(),
@@ -607,5 +611,81 @@ fn mu_star_of_rolling_packings_of_a_seeds_1_to_6_agrees_with_the_frictionless_sp
             };
             assert!(!forces(&p, &params).unwrap().summary.feasible, "{what}");
         }
+    }
+}
+
+/// μ* by plain bisection on the fixed-μ admissibility check alone (`--friction μ`): doubling
+/// from 1 until it stands, then halving to the resolution; `None` past μ = 1024. Also the
+/// number of solves it made.
+fn bisected_mu_star(p: &Packing, wall: Option<f64>) -> Option<(f64, usize)> {
+    let solves = std::cell::Cell::new(0);
+    let stands = |mu: f64| {
+        solves.set(solves.get() + 1);
+        let params = ForceParams {
+            friction: mu,
+            wall_friction: wall,
+            ..ForceParams::default()
+        };
+        forces(p, &params).unwrap().summary.feasible
+    };
+    let (mut lo, mut hi) = (0.0, 1.0);
+    while !stands(hi) {
+        if hi >= 1024.0 {
+            return None;
+        }
+        (lo, hi) = (hi, 2.0 * hi);
+    }
+    while hi - lo > LEAST_FRICTION_RESOLUTION {
+        let mid = 0.5 * (lo + hi);
+        if stands(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some((hi, solves.get()))
+}
+
+#[test]
+fn the_least_friction_search_finds_the_mu_star_plain_bisection_finds_on_random_piles() {
+    // Rolling piles of the three gradings (none stands without friction), walls at μ too or
+    // at their own μ; both routes end on brackets of the resolution around the same μ*.
+    for (preset, seed, wall) in [
+        ("A", 7, None),
+        ("A", 8, Some(0.3)),
+        ("B", 1, None),
+        ("B", 2, Some(0.0)),
+        ("C", 1, None),
+        ("C", 3, Some(1.0)),
+    ] {
+        let p = rolling_packing_of(preset, seed);
+        let f = least_friction(&p, wall);
+        let what = format!(
+            "{preset} seed {seed}, walls {wall:?}: {}",
+            f.summary.verdict
+        );
+        let lf = f.summary.least_friction.as_ref().expect(&what);
+        let (plain, solves) = bisected_mu_star(&p, wall).expect(&what);
+        assert!(lf.mu > 0.0, "{what}");
+        assert!(
+            (lf.mu - plain).abs() < LEAST_FRICTION_RESOLUTION,
+            "{what}: μ* {} by the search, {plain} by plain bisection",
+            lf.mu
+        );
+        assert_admissible(&p, &f, lf.mu, wall.unwrap_or(lf.mu));
+        // The probes it reports are the solves it made: no more than plain bisection's and the
+        // two it makes first (unlimited friction, none), and one admissible at μ* or above.
+        assert!(
+            lf.probes.len() <= solves + 2,
+            "{what}: {solves}, {:?}",
+            lf.probes
+        );
+        assert!(
+            lf.probes
+                .iter()
+                .any(|p| p.outcome == "admissible" && p.mu.is_some_and(|mu| mu >= lf.mu)),
+            "{what}: {:?}",
+            lf.probes
+        );
     }
 }
