@@ -88,8 +88,36 @@ pub enum Error {
     },
 
     /// A statics problem the solver could not decide within its limits (they are named).
-    #[error("{0}")]
-    Statics(String),
+    #[error(transparent)]
+    Statics(#[from] StaticsLimit),
+}
+
+/// Which limit stopped a statics solve ([`Error::Statics`]). Match a cause by its variant.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum StaticsLimit {
+    /// The interior point stopped at its iteration limit or without progress: μ within about the
+    /// resolution of μ* makes the problem degenerate.
+    #[error("the friction solver stopped undecided ({status}, at most {max_iterations} iterations, {contacts} contacts): μ is on the edge of admissibility; --least-friction brackets μ*")]
+    Undecided {
+        /// The solver's status, as clarabel names it.
+        status: String,
+        max_iterations: u32,
+        contacts: usize,
+    },
+    /// One solve passed its wall-time limit, s.
+    #[error("the friction solver did not decide within its time limit of {} s ({contacts} contacts)", num(*seconds))]
+    SolveTime { seconds: f64, contacts: usize },
+    /// The least-friction search passed its wall-time limit, s, with μ* in [lower, upper].
+    #[error("the least-friction search passed its time limit of {} s with μ* in [{lower:.4}, {upper:.4}]", num(*seconds))]
+    SearchTime {
+        seconds: f64,
+        lower: f64,
+        upper: f64,
+    },
+    /// The solver refused the problem's data.
+    #[error("the friction problem was refused by the solver: {0}")]
+    Refused(String),
 }
 
 /// Why a strategy could not place a disk ([`Error::Deposition`]). Match a cause by its variant;

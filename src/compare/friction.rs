@@ -34,7 +34,7 @@ use crate::deposition::{StrategyKind, Trial};
 use crate::error::{num, Error, Result};
 use crate::packing::Packing;
 use crate::rng::Seed;
-use crate::statics::{forces, ForceParams};
+use crate::statics::ForceParams;
 use crate::Mm;
 
 /// The largest friction coefficient a scenario or `--friction` may ask for: a contact at
@@ -247,9 +247,9 @@ fn least_friction_of(packing: &Packing) -> std::result::Result<Option<f64>, Opti
         least_friction: true,
         ..ForceParams::default()
     };
-    match forces(packing, &params) {
-        Ok(found) => Ok(found.summary.least_friction.map(|l| l.mu)),
-        Err(Error::Statics(_)) => Err(None),
+    match super::statics::least_friction_verdict(packing, &params) {
+        Ok((Some(found), _)) => Ok(found.summary.least_friction.map(|l| l.mu)),
+        Ok((None, _)) => Err(None),
         Err(e) => Err(Some(e)),
     }
 }

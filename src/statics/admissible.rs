@@ -14,7 +14,7 @@ use clarabel::solver::{
 };
 
 use super::network::Network;
-use crate::error::{num, Error, Result};
+use crate::error::{Error, Result, StaticsLimit};
 use crate::packing::ContactTarget;
 
 /// The friction that bounds the tangential forces.
@@ -55,14 +55,14 @@ pub(crate) enum Outcome {
     },
     /// The solver stopped at its iteration limit or without progress: a problem on the edge of
     /// admissibility (μ within about 1e-3 of μ*) is numerically degenerate.
-    Undecided(String),
+    Undecided(StaticsLimit),
 }
 
 impl Outcome {
     /// The forces, or the error that names the solver's limit when it did not decide.
     pub(crate) fn decided(self) -> Result<Outcome> {
         match self {
-            Outcome::Undecided(why) => Err(Error::Statics(why)),
+            Outcome::Undecided(why) => Err(why.into()),
             other => Ok(other),
         }
     }
@@ -85,10 +85,11 @@ pub const RESIDUAL_TOLERANCE: f64 = 1e-6;
 
 /// The error of a solve stopped by [`SOLVER_TIME_LIMIT`].
 fn past_time_limit(contacts: usize) -> Error {
-    Error::Statics(format!(
-        "the friction solver did not decide within its time limit of {} s ({contacts} contacts)",
-        num(SOLVER_TIME_LIMIT)
-    ))
+    StaticsLimit::SolveTime {
+        seconds: SOLVER_TIME_LIMIT,
+        contacts,
+    }
+    .into()
 }
 
 /// Refuses a problem larger than [`MAX_LP_CONTACTS`], naming the limit.
@@ -213,11 +214,8 @@ impl Balance {
             .time_limit(SOLVER_TIME_LIMIT)
             .build()
             .expect("the settings are valid");
-        let mut solver = DefaultSolver::new(&p, q, &a, &rhs, &cones, settings).map_err(|e| {
-            Error::Statics(format!(
-                "the friction problem was refused by the solver: {e}"
-            ))
-        })?;
+        let mut solver = DefaultSolver::new(&p, q, &a, &rhs, &cones, settings)
+            .map_err(|e| StaticsLimit::Refused(e.to_string()))?;
         solver.solve();
         Ok(solver.solution)
     }
@@ -264,7 +262,13 @@ pub(crate) fn solve(
             let normal: Vec<f64> = solution.x[..nc].iter().map(|n| n * scale).collect();
             let tangential: Vec<f64> = t_index
                 .iter()
-                .map(|&t| if t == usize::MAX { 0.0 } else { solution.x[t] * scale })
+                .map(|&t| {
+                    if t == usize::MAX {
+                        0.0
+                    } else {
+                        solution.x[t] * scale
+                    }
+                })
                 .collect();
             if worst_violation(network, bound, &normal, &tangential) <= RESIDUAL_TOLERANCE * scale {
                 Ok(Outcome::Admissible { normal, tangential })
@@ -284,9 +288,11 @@ pub(crate) fn solve(
             })
         }
         SolverStatus::MaxTime => Err(past_time_limit(nc)),
-        status => Ok(Outcome::Undecided(format!(
-            "the friction solver stopped undecided ({status:?}, at most {max_iterations} iterations, {nc} contacts): μ is on the edge of admissibility; --least-friction brackets μ*"
-        ))),
+        status => Ok(Outcome::Undecided(StaticsLimit::Undecided {
+            status: format!("{status:?}"),
+            max_iterations,
+            contacts: nc,
+        })),
     }?;
     Ok((outcome, solution.iterations))
 }

@@ -16,7 +16,7 @@ use serde::Serialize;
 
 use super::admissible::{solve, worst_violation, Bound, Outcome, RESIDUAL_TOLERANCE};
 use super::network::Network;
-use crate::error::{Error, Result};
+use crate::error::{Result, StaticsLimit};
 use crate::packing::ContactTarget;
 
 /// The longest the whole search may take, s of wall time (about ten solves).
@@ -162,9 +162,12 @@ pub(crate) fn least_friction(
     };
     while hi - lo > LEAST_FRICTION_RESOLUTION {
         if start.elapsed().as_secs_f64() > LEAST_FRICTION_TIME_LIMIT {
-            return Err(Error::Statics(format!(
-                "the least-friction search passed its time limit of {LEAST_FRICTION_TIME_LIMIT} s with μ* in [{lo:.4}, {hi:.4}]"
-            )));
+            return Err(StaticsLimit::SearchTime {
+                seconds: LEAST_FRICTION_TIME_LIMIT,
+                lower: lo,
+                upper: hi,
+            }
+            .into());
         }
         if hint >= hi {
             // A certificate the solves contradict is dropped.

@@ -534,7 +534,17 @@ fn a_solver_stopped_undecided_reports_no_mu_star_but_a_verdict_that_says_so() {
         ..ForceParams::default()
     };
     let e = forces(&p, &params).unwrap_err();
-    assert!(matches!(e, grainpack::error::Error::Statics(_)), "{e}");
+    // Typed: the variant names the limit that stopped it, with the limit's value.
+    assert!(
+        matches!(
+            e,
+            grainpack::error::Error::Statics(grainpack::error::StaticsLimit::Undecided {
+                max_iterations: 1,
+                ..
+            })
+        ),
+        "{e}"
+    );
     let (least, verdict) =
         grainpack::compare::statics::least_friction_verdict(&p, &params).unwrap();
     assert!(least.is_none());
