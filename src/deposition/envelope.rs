@@ -34,8 +34,9 @@ use std::cell::Cell;
 
 use serde::{Deserialize, Serialize};
 
-use super::{highest_boundary_line, Deposition, Pile, Rest, Work};
+use super::{highest_boundary_line, offset_circle_height, Deposition, Pile, Rest, Work};
 use crate::error::{num, DepositionFailure, Error, Result};
+use crate::geometry::Disk;
 use crate::packing::BoxSpec;
 use crate::Mm;
 
@@ -193,35 +194,109 @@ fn walk_by_full_scan(
 
 /// The same walk through the pile's index, each grid point evaluated once: a step makes the
 /// point it leaves the neighbour on the other side, so only the point ahead is new.
+///
+/// The walk is monotone (a step leaves a higher point behind, so it never turns back), and along
+/// it the line is mostly one disk's offset circle: the disk that gave the line at the last point
+/// is proved highest over a run of the points ahead at once ([`Pile::offset_circle_is_highest_over`]),
+/// and the line there is that circle's height, the very value the full scan takes as its
+/// maximum. Where the proof fails (a valley, where another circle takes over), points are read
+/// from the index one by one and the runs tried shorter.
 fn walk_by_index(pile: &Pile, r: Mm, dx: Mm, (lo, hi): (i64, i64), start: i64) -> (i64, Mm, usize) {
-    // Counted through a Cell: the walk reads the count while it still holds `env`.
-    let points = Cell::new(0);
-    let env = |m: i64| -> Mm {
-        if (lo..=hi).contains(&m) {
-            points.set(points.get() + 1);
-            pile.highest_boundary_line(r, m as f64 * dx)
-        } else {
-            f64::INFINITY
-        }
+    let mut line = IndexedLine {
+        pile,
+        r,
+        dx,
+        limits: (lo, hi),
+        points: 0,
+        run: None,
+        run_length: 8,
     };
     let mut m = start;
-    let (mut left, mut here, mut right) = (env(m - 1), env(m), env(m + 1));
+    let here = line.at(m, (m, m), None);
+    let around = (m - line.run_length, m + line.run_length);
+    let (mut left, mut here, mut right) = (
+        line.at(m - 1, around, here.1),
+        here,
+        line.at(m + 1, around, here.1),
+    );
     loop {
-        match downhill_step(left, here, right) {
-            0 => return (m, here, points.get()),
+        match downhill_step(left.0, here.0, right.0) {
+            0 => return (m, here.0, line.points),
             -1 => {
                 m -= 1;
                 (right, here) = (here, left);
-                left = env(m - 1);
+                left = line.at(m - 1, (m - line.run_length, m - 1), here.1);
             }
             _ => {
                 m += 1;
                 (left, here) = (here, right);
-                right = env(m + 1);
+                right = line.at(m + 1, (m + 1, m + line.run_length), here.1);
             }
         }
     }
 }
+
+/// The line read through the pile's index by one walk, with the run of grid points where one
+/// disk's offset circle is proved to give it.
+struct IndexedLine<'a> {
+    pile: &'a Pile,
+    r: Mm,
+    dx: Mm,
+    limits: (i64, i64),
+    /// Grid points evaluated.
+    points: usize,
+    /// Grid points [a, b] where disk k (that is the disk given) is the line.
+    run: Option<(i64, i64, usize, Disk)>,
+    /// How many points the next proof covers: doubled after a proof, halved after a failure.
+    run_length: i64,
+}
+
+impl IndexedLine<'_> {
+    /// The line's height at grid point `m` (+∞ beyond the wall limits) and the pile disk giving
+    /// it; `from` gave it at the point before, and `span` (holding m) is the run to prove for it
+    /// when m lies in no proved run.
+    #[inline]
+    fn at(&mut self, m: i64, span: (i64, i64), from: Option<usize>) -> (Mm, Option<usize>) {
+        let (lo, hi) = self.limits;
+        if !(lo..=hi).contains(&m) {
+            return (f64::INFINITY, None);
+        }
+        self.points += 1;
+        let x = |m: i64| m as f64 * self.dx;
+        // (A proved run lies within its disk's reach: the height is there.)
+        let on_run = |k: usize, disk: &Disk| {
+            let y = offset_circle_height(disk, self.r, x(m)).unwrap_or(f64::NAN);
+            (y, Some(k))
+        };
+        match (&self.run, from) {
+            (Some((a, b, k, disk)), _) if (*a..=*b).contains(&m) => on_run(*k, disk),
+            (_, Some(k)) if self.run_length > 1 => {
+                let (a, b) = (span.0.max(lo), span.1.min(hi));
+                if self
+                    .pile
+                    .offset_circle_is_highest_over(k, self.r, x(a), x(b))
+                {
+                    let disk = self.pile.disks()[k];
+                    self.run = Some((a, b, k, disk));
+                    self.run_length = (2 * self.run_length).min(MAX_RUN);
+                    on_run(k, &disk)
+                } else {
+                    self.run_length /= 2;
+                    self.pile.highest_boundary_line_by(self.r, x(m))
+                }
+            }
+            _ => {
+                // After a point read alone, the next is tried again.
+                self.run_length = self.run_length.max(2);
+                self.pile.highest_boundary_line_by(self.r, x(m))
+            }
+        }
+    }
+}
+
+/// The most grid points one proof of [`IndexedLine`] covers: a walk is a few dozen points, and
+/// a longer run reads more of the pile than the points it spares.
+const MAX_RUN: i64 = 32;
 
 impl Deposition for EnvelopeDeposition {
     fn name(&self) -> &'static str {

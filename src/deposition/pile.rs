@@ -188,17 +188,23 @@ fn beyond(best: Mm, crest: Mm) -> bool {
 }
 
 /// The highest offset height at most `ceiling` at `x` among the disks of `column` (a column's
-/// slice, ascending tops), or `best` when none is higher: read from the highest top down, and
-/// left where no lower top can beat the best value so far.
+/// slice, ascending tops) with its disk's index, or `best` when none is higher: read from the
+/// highest top down, and left where no lower top can beat the best value so far.
 #[inline]
-fn highest_in_column(column: &[Entry], r: Mm, x: Mm, ceiling: Mm, mut best: Mm) -> Mm {
+fn highest_in_column(
+    column: &[Entry],
+    r: Mm,
+    x: Mm,
+    ceiling: Mm,
+    mut best: (Mm, Option<usize>),
+) -> (Mm, Option<usize>) {
     for e in column.iter().rev() {
-        if beyond(best, e.top + r) {
+        if beyond(best.0, e.top + r) {
             break;
         }
         if let Some(y) = offset_circle_height(&e.disk, r, x) {
-            if y <= ceiling && y > best {
-                best = y;
+            if y <= ceiling && y > best.0 {
+                best = (y, Some(e.index));
             }
         }
     }
@@ -293,9 +299,15 @@ impl Pile {
     /// The highest boundary line for a disk of radius `r` at abscissa `x`: bit-identical to
     /// [`highest_boundary_line`] over [`Pile::disks`], from the columns within reach only.
     pub fn highest_boundary_line(&self, r: Mm, x: Mm) -> Mm {
+        self.highest_boundary_line_by(r, x).0
+    }
+
+    /// [`Pile::highest_boundary_line`] and the pile disk whose offset circle gives it (`None`:
+    /// the floor; one of them where several give the same value).
+    pub fn highest_boundary_line_by(&self, r: Mm, x: Mm) -> (Mm, Option<usize>) {
         let index = &self.index;
         if index.columns.is_empty() {
-            return r;
+            return (r, None);
         }
         let reach = r + index.r_max;
         let (c0, c1) = (index.column_of(x - reach), index.column_of(x + reach));
@@ -303,13 +315,53 @@ impl Pile {
         // The column under x first: its top surface is the likeliest to hold the maximum, and
         // the higher the best value found, the less of the other columns is read.
         let centre = index.column_of(x) - c0;
-        let mut best = highest_in_column(&columns[centre], r, x, f64::INFINITY, r);
+        let mut best = highest_in_column(&columns[centre], r, x, f64::INFINITY, (r, None));
         for (i, column) in columns.iter().enumerate() {
             if i != centre {
                 best = highest_in_column(column, r, x, f64::INFINITY, best);
             }
         }
         best
+    }
+
+    /// Whether pile disk `k`'s offset circle (radius r + r_k) gives the highest boundary line at
+    /// every x in [`xa`, `xb`] where it is evaluated, bit for bit: the line is then
+    /// [`offset_circle_height`] of `k` there, with no query of the pile per point.
+    ///
+    /// The computed height of a disk's offset circle is monotone in the computed |x − x_j| on
+    /// either side of its centre (each rounded operation is monotone), so over [xa, xb] it is
+    /// highest at x_j clamped to the interval, and k's is lowest at one end. If every other disk
+    /// stays below k's lower end there, and so does the floor, the maximum at every point of the
+    /// interval is k's own value, whichever points are evaluated. Read like
+    /// [`Pile::highest_boundary_line`]: each column within reach from its highest top down.
+    pub fn offset_circle_is_highest_over(&self, k: usize, r: Mm, xa: Mm, xb: Mm) -> bool {
+        let own = &self.disks[k];
+        let (Some(ya), Some(yb)) = (
+            offset_circle_height(own, r, xa),
+            offset_circle_height(own, r, xb),
+        ) else {
+            return false;
+        };
+        let low = ya.min(yb);
+        if low <= r {
+            return false;
+        }
+        let reach = r + self.index.r_max;
+        for column in self.index.columns_over(xa - reach, xb + reach) {
+            for e in column.iter().rev() {
+                if beyond(low, e.top + r) {
+                    break;
+                }
+                if e.index == k {
+                    continue;
+                }
+                let x = e.disk.x.clamp(xa, xb);
+                if offset_circle_height(&e.disk, r, x).is_some_and(|y| y >= low) {
+                    return false;
+                }
+            }
+        }
+        true
     }
 
     /// How many columns of the index a query for a disk of radius `r` at `x` reads (those within
@@ -346,7 +398,8 @@ impl Pile {
             .columns_over(x, x)
             .first()
             .map_or(f64::NEG_INFINITY, |c| {
-                highest_in_column(&c[..below_ceiling(c)], r, x, ceiling, f64::NEG_INFINITY)
+                let column = &c[..below_ceiling(c)];
+                highest_in_column(column, r, x, ceiling, (f64::NEG_INFINITY, None)).0
             });
         let mut best: Option<(Mm, usize)> = None;
         for column in self.index.columns_over(x - reach, x + reach) {
@@ -429,6 +482,46 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_disk_proved_highest_over_an_interval_gives_the_full_scan_line_at_every_point_of_it() {
+        let (width, height) = (600.0, 300.0);
+        let box_spec = BoxSpec {
+            width,
+            height,
+            overfill: 10.0,
+        };
+        let disks = scatter(400, width, height, 13);
+        let pile = Pile::from_disks(box_spec, disks.iter().copied());
+        let dx = 0.5;
+        let (mut proved, mut refused) = (0, 0);
+        for r in [10.0, 25.0] {
+            for m in (60..1100).step_by(7) {
+                let (_, Some(k)) = pile.highest_boundary_line_by(r, m as f64 * dx) else {
+                    continue;
+                };
+                for len in [1, 4, 16, 64] {
+                    let (a, b) = (m, m + len);
+                    if !pile.offset_circle_is_highest_over(k, r, a as f64 * dx, b as f64 * dx) {
+                        refused += 1;
+                        continue;
+                    }
+                    proved += 1;
+                    for n in a..=b {
+                        let x = n as f64 * dx;
+                        let own = offset_circle_height(&disks[k], r, x).unwrap();
+                        let full = highest_boundary_line(&disks, r, x);
+                        assert_eq!(own.to_bits(), full.to_bits(), "k = {k}, x = {x}, r = {r}");
+                    }
+                }
+            }
+        }
+        // Both outcomes occur, so the check above is not vacuous.
+        assert!(
+            proved > 100 && refused > 10,
+            "{proved} proved, {refused} refused"
+        );
     }
 
     #[test]

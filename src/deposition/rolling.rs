@@ -177,15 +177,21 @@ enum Obstacle {
 struct Touch {
     obstacle: Obstacle,
     n: [f64; 2],
+    /// The pile disk touched (for [`Obstacle::Disk`]; the floor and walls leave a point disk at
+    /// the origin), as the index gave it: the decision and the roll read it here, where the
+    /// pile's own array would be a cache miss in a large pile.
+    disk: Disk,
 }
 
 /// The next motion.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Motion {
     Fall,
-    /// Roll on pile disk `k` towards `side` (+1: φ growing, to the right; −1: to the left).
+    /// Roll on pile disk `k` (that is `c`) towards `side` (+1: φ growing, to the right; −1: to
+    /// the left).
     Roll {
         k: usize,
+        c: Disk,
         side: f64,
     },
     Rest,
@@ -255,56 +261,61 @@ impl Walk<'_> {
                     out.push(Touch {
                         obstacle: Obstacle::Disk(k),
                         n: unit(dx, dy, len),
+                        disk: *c,
                     });
                 }
             },
         );
-        let mut add = |o: Obstacle, n: [f64; 2]| {
+        let mut add = |o: Obstacle, n: [f64; 2], disk: Disk| {
             if !out.iter().any(|t| t.obstacle == o) {
-                out.push(Touch { obstacle: o, n });
+                out.push(Touch {
+                    obstacle: o,
+                    n,
+                    disk,
+                });
             }
         };
+        let no_disk = Disk::new(0.0, 0.0, 0.0);
         if p[1] - r <= d {
-            add(Obstacle::Floor, [0.0, 1.0]);
+            add(Obstacle::Floor, [0.0, 1.0], no_disk);
         }
         if p[0] - self.x_min <= d {
-            add(Obstacle::LeftWall, [1.0, 0.0]);
+            add(Obstacle::LeftWall, [1.0, 0.0], no_disk);
         }
         if self.x_max - p[0] <= d {
-            add(Obstacle::RightWall, [-1.0, 0.0]);
+            add(Obstacle::RightWall, [-1.0, 0.0], no_disk);
         }
         let disks = self.pile.disks();
         for &o in kept {
-            let n = match o {
+            let (n, disk) = match o {
                 Obstacle::Disk(k) => {
                     let (dx, dy) = (p[0] - disks[k].x, p[1] - disks[k].y);
-                    unit(dx, dy, norm(dx, dy))
+                    (unit(dx, dy, norm(dx, dy)), disks[k])
                 }
-                Obstacle::Floor => [0.0, 1.0],
-                Obstacle::LeftWall => [1.0, 0.0],
-                Obstacle::RightWall => [-1.0, 0.0],
+                Obstacle::Floor => ([0.0, 1.0], no_disk),
+                Obstacle::LeftWall => ([1.0, 0.0], no_disk),
+                Obstacle::RightWall => ([-1.0, 0.0], no_disk),
             };
-            add(o, n);
+            add(o, n, disk);
         }
         deepest
     }
 
     /// The steepest allowed descent from `p`, touching `touches`, or rest.
     fn decide(&self, p: [Mm; 2], touches: &[Touch]) -> Motion {
-        let disks = self.pile.disks();
         // The fall descends fastest of all (rate 1).
         if touches.iter().all(|t| self.passes(p, t, [0.0, -1.0], None)) {
             return Motion::Fall;
         }
-        let allowed = |v: [f64; 2], k: usize| {
-            let arc = (disks[k], norm(p[0] - disks[k].x, p[1] - disks[k].y));
+        let allowed = |v: [f64; 2], k: usize, c: Disk| {
+            let arc = (c, norm(p[0] - c.x, p[1] - c.y));
             touches
                 .iter()
                 .all(|t| t.obstacle == Obstacle::Disk(k) || self.passes(p, t, v, Some(arc)))
         };
         let da = self.delta_a;
         let mut best: Option<(f64, Motion)> = None;
-        let mut balance: Option<usize> = None;
+        let mut balance: Option<(usize, Disk)> = None;
         for t in touches {
             let Obstacle::Disk(k) = t.obstacle else {
                 continue;
@@ -314,24 +325,24 @@ impl Walk<'_> {
             }
             let rate = t.n[0].abs();
             if rate <= da {
-                balance = Some(k);
+                balance = Some((k, t.disk));
                 continue;
             }
             let side = t.n[0].signum();
             // The tangent of a roll towards `side`: d p / d φ · side.
             let v = [side * t.n[1], -side * t.n[0]];
-            if best.is_none_or(|(b, _)| rate > b) && allowed(v, k) {
-                best = Some((rate, Motion::Roll { k, side }));
+            if best.is_none_or(|(b, _)| rate > b) && allowed(v, k, t.disk) {
+                best = Some((rate, Motion::Roll { k, c: t.disk, side }));
             }
         }
         if let Some((_, m)) = best {
             return m;
         }
         // An unstable balance: straight on top of k, both rolls descend at second order.
-        if let Some(k) = balance {
+        if let Some((k, c)) = balance {
             for side in [self.roll_off, -self.roll_off] {
-                if allowed([side, 0.0], k) {
-                    return Motion::Roll { k, side };
+                if allowed([side, 0.0], k, c) {
+                    return Motion::Roll { k, c, side };
                 }
             }
         }
@@ -349,12 +360,12 @@ impl Walk<'_> {
         let r = self.r;
         // The deepest the path reaches into t.
         let depth = match (t.obstacle, arc) {
-            (Obstacle::Disk(j), None) => {
-                let d = self.pile.disks()[j];
+            (Obstacle::Disk(_), None) => {
+                let d = t.disk;
                 r + d.r - (p[0] - d.x).abs()
             }
-            (Obstacle::Disk(j), Some((k, rho))) => {
-                let d = self.pile.disks()[j];
+            (Obstacle::Disk(_), Some((k, rho))) => {
+                let d = t.disk;
                 rho + r + d.r - norm(d.x - k.x, d.y - k.y)
             }
             (Obstacle::Floor, None) => f64::INFINITY,
@@ -386,9 +397,8 @@ impl Walk<'_> {
         }
     }
 
-    /// The first event of a roll on disk `k` towards `side` from `p`.
-    fn roll(&self, p: [Mm; 2], k: usize, side: f64, touches: &[Touch]) -> Event {
-        let c = self.pile.disks()[k];
+    /// The first event of a roll on disk `k` (that is `c`) towards `side` from `p`.
+    fn roll(&self, p: [Mm; 2], k: usize, c: Disk, side: f64, touches: &[Touch]) -> Event {
         let (r, s) = (self.r, side);
         // Roll at the current distance (never inside k): the snap onto k is outward only.
         let (ax, ay) = (p[0] - c.x, p[1] - c.y);
@@ -562,7 +572,7 @@ impl Deposition for RollingDeposition {
                     });
                 }
                 Motion::Fall => walk.fall(p),
-                Motion::Roll { k, side } => walk.roll(p, k, side, &touches),
+                Motion::Roll { k, c, side } => walk.roll(p, k, c, side, &touches),
             };
             p = event.p;
             if p[1] <= y_ref - eta {
