@@ -14,7 +14,7 @@ use clarabel::solver::{
 };
 
 use super::network::Network;
-use crate::error::{num, Error, Result};
+use crate::error::{Error, Result, StaticsLimit};
 use crate::packing::ContactTarget;
 
 /// The friction that bounds the tangential forces.
@@ -47,18 +47,22 @@ pub(crate) enum Outcome {
         normal: Vec<f64>,
         tangential: Vec<f64>,
     },
-    /// None exists; the disks the infeasibility certificate moves (a mechanism), largest first.
-    Inadmissible { mechanism: Vec<usize> },
+    /// None exists; the disks the infeasibility certificate moves (a mechanism), largest first,
+    /// and the certificate itself (`None` when the solver's "solved" was not believed).
+    Inadmissible {
+        mechanism: Vec<usize>,
+        certificate: Option<Certificate>,
+    },
     /// The solver stopped at its iteration limit or without progress: a problem on the edge of
     /// admissibility (μ within about 1e-3 of μ*) is numerically degenerate.
-    Undecided(String),
+    Undecided(StaticsLimit),
 }
 
 impl Outcome {
     /// The forces, or the error that names the solver's limit when it did not decide.
     pub(crate) fn decided(self) -> Result<Outcome> {
         match self {
-            Outcome::Undecided(why) => Err(Error::Statics(why)),
+            Outcome::Undecided(why) => Err(why.into()),
             other => Ok(other),
         }
     }
@@ -81,10 +85,11 @@ pub const RESIDUAL_TOLERANCE: f64 = 1e-6;
 
 /// The error of a solve stopped by [`SOLVER_TIME_LIMIT`].
 fn past_time_limit(contacts: usize) -> Error {
-    Error::Statics(format!(
-        "the friction solver did not decide within its time limit of {} s ({contacts} contacts)",
-        num(SOLVER_TIME_LIMIT)
-    ))
+    StaticsLimit::SolveTime {
+        seconds: SOLVER_TIME_LIMIT,
+        contacts,
+    }
+    .into()
 }
 
 /// Refuses a problem larger than [`MAX_LP_CONTACTS`], naming the limit.
@@ -209,19 +214,20 @@ impl Balance {
             .time_limit(SOLVER_TIME_LIMIT)
             .build()
             .expect("the settings are valid");
-        let mut solver = DefaultSolver::new(&p, q, &a, &rhs, &cones, settings).map_err(|e| {
-            Error::Statics(format!(
-                "the friction problem was refused by the solver: {e}"
-            ))
-        })?;
+        let mut solver = DefaultSolver::new(&p, q, &a, &rhs, &cones, settings)
+            .map_err(|e| StaticsLimit::Refused(e.to_string()))?;
         solver.solve();
         Ok(solver.solution)
     }
 }
 
 /// Solves the admissibility problem of `network` under `bound`, in at most `max_iterations`
-/// interior-point iterations.
-pub(crate) fn solve(network: &Network, bound: Bound, max_iterations: u32) -> Result<Outcome> {
+/// interior-point iterations; also returns the iterations taken.
+pub(crate) fn solve(
+    network: &Network,
+    bound: Bound,
+    max_iterations: u32,
+) -> Result<(Outcome, u32)> {
     check_size(network)?;
     let nc = network.contacts.len();
     let nd = network.len();
@@ -251,12 +257,18 @@ pub(crate) fn solve(network: &Network, bound: Bound, max_iterations: u32) -> Res
     }
     let m = row;
     let solution = &balance.solve(m, CscMatrix::identity(nv), &vec![0.0; nv], max_iterations)?;
-    match solution.status {
+    let outcome = match solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {
             let normal: Vec<f64> = solution.x[..nc].iter().map(|n| n * scale).collect();
             let tangential: Vec<f64> = t_index
                 .iter()
-                .map(|&t| if t == usize::MAX { 0.0 } else { solution.x[t] * scale })
+                .map(|&t| {
+                    if t == usize::MAX {
+                        0.0
+                    } else {
+                        solution.x[t] * scale
+                    }
+                })
                 .collect();
             if worst_violation(network, bound, &normal, &tangential) <= RESIDUAL_TOLERANCE * scale {
                 Ok(Outcome::Admissible { normal, tangential })
@@ -264,18 +276,106 @@ pub(crate) fn solve(network: &Network, bound: Bound, max_iterations: u32) -> Res
                 // Near μ*, the solver's "solved" may be only nearly admissible: not believed.
                 Ok(Outcome::Inadmissible {
                     mechanism: Vec::new(),
+                    certificate: None,
                 })
             }
         }
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            let y = &solution.z[..m_eq];
             Ok(Outcome::Inadmissible {
-                mechanism: mechanism(&solution.z[..m_eq], nd, &torque_row),
+                mechanism: mechanism(y, nd, &torque_row),
+                certificate: Certificate::new(network, y, &torque_row),
             })
         }
         SolverStatus::MaxTime => Err(past_time_limit(nc)),
-        status => Ok(Outcome::Undecided(format!(
-            "the friction solver stopped undecided ({status:?}, at most {max_iterations} iterations, {nc} contacts): μ is on the edge of admissibility; --least-friction brackets μ*"
-        ))),
+        status => Ok(Outcome::Undecided(StaticsLimit::Undecided {
+            status: format!("{status:?}"),
+            max_iterations,
+            contacts: nc,
+        })),
+    }?;
+    Ok((outcome, solution.iterations))
+}
+
+/// An infeasibility certificate as a virtual motion of every disk (displacement x, y and
+/// rotation × radius), scaled so that the weights do unit work along it: every contact force
+/// the friction cones allow does none or negative work, so no admissible set exists.
+#[derive(Clone, Debug)]
+pub(crate) struct Certificate {
+    motion: Vec<[f64; 3]>,
+}
+
+impl Certificate {
+    /// The certificate of the solver's y on the equilibrium rows, when the weights do positive
+    /// work along it.
+    fn new(network: &Network, y: &[f64], torque_row: &[usize]) -> Option<Certificate> {
+        let work: f64 = -(0..network.len())
+            .map(|i| network.weights[i] * y[2 * i + 1])
+            .sum::<f64>();
+        (work > 0.0).then(|| Certificate {
+            motion: (0..network.len())
+                .map(|i| {
+                    let spin = match torque_row[i] {
+                        usize::MAX => 0.0,
+                        r => y[r],
+                    };
+                    [y[2 * i] / work, y[2 * i + 1] / work, spin / work]
+                })
+                .collect(),
+        })
+    }
+
+    /// The largest μ at which this certificate still proves the pile inadmissible, with the
+    /// floor and walls at `wall` (`None`: at μ too); 0 when it proves nothing.
+    ///
+    /// Farkas: no admissible set exists at μ if the weights do positive work along the motion
+    /// while every contact's relative motion (δn, δt) lies in the dual of its friction cone,
+    /// δn ≥ μ |δt| — so the certificate of one μ covers every μ up to min δn / |δt|. Computed
+    /// here from the network, not from the solver's matrices, and used only to place probes:
+    /// the reported bracket comes from solves alone. Motions below 1e-9 of the largest count as
+    /// zero (the solver's certificate is exact only to its tolerance).
+    pub(crate) fn reach(&self, network: &Network, wall: Option<f64>) -> f64 {
+        let m = &self.motion;
+        let motions: Vec<(f64, f64, bool)> = network
+            .contacts
+            .iter()
+            .map(|c| {
+                let [nx, ny] = c.normal;
+                let (mut dx, mut dy, mut rot) = (-m[c.a][0], -m[c.a][1], m[c.a][2]);
+                let fixed = match c.b {
+                    ContactTarget::Particle(b) => {
+                        dx += m[b][0];
+                        dy += m[b][1];
+                        rot += m[b][2];
+                        false
+                    }
+                    _ => wall.is_some(),
+                };
+                // b's motion relative to a along the normal, and against a's tangential force
+                // (along τ = (−ny, nx) on a) with both surfaces' spins.
+                (nx * dx + ny * dy, ny * dx - nx * dy + rot, fixed)
+            })
+            .collect();
+        let largest = motions
+            .iter()
+            .map(|&(n, t, _)| n.abs().max(t.abs()))
+            .fold(0.0, f64::max);
+        let zero = 1e-9 * largest;
+        let mut reach = f64::INFINITY;
+        for &(dn, dt, fixed) in &motions {
+            let dt = if dt.abs() <= zero { 0.0 } else { dt.abs() };
+            if dn < -zero || (fixed && dn < wall.unwrap_or(0.0) * dt - zero) {
+                return 0.0;
+            }
+            if !fixed && dt > 0.0 {
+                reach = reach.min(dn.max(0.0) / dt);
+            }
+        }
+        if reach.is_finite() {
+            reach
+        } else {
+            0.0
+        }
     }
 }
 
