@@ -314,7 +314,12 @@ fn draw_distribution(
     chart
         .draw_series(DashedLineSeries::new(curve, 8, 5, grey.stroke_width(2)))?
         .label("exp(−f / ⟨f⟩), the exponential tail")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], grey.stroke_width(2)));
+        .legend(move |(x, y)| {
+            // Dashed in the key as on the plot: two dashes.
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), (7, 0)], grey.stroke_width(2))
+                + PathElement::new(vec![(11, 0), (18, 0)], grey.stroke_width(2))
+        });
     if let Some(beta) = d.tail_beta {
         // The fit through the tail's bins, drawn over the range it was fitted on.
         let tail: Vec<(f64, f64)> = points.iter().filter(|p| p.0 >= 1.0).copied().collect();
