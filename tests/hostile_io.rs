@@ -393,14 +393,20 @@ fn spawn_until(dir: &Path, args: &[&str], line: &str, ignore_hup: bool) -> Child
         .args(args)
         .stdout(Stdio::null())
         .stderr(Stdio::piped());
-    if ignore_hup {
-        // SAFETY: signal() in the child before exec, as nohup does.
-        unsafe {
-            command.pre_exec(|| {
+    // The child starts from the default dispositions whatever this test runs under (nohup, or a
+    // shell's background job, ignores HUP or INT in every process it starts), then ignores HUP
+    // as nohup does when asked.
+    // SAFETY: signal() in the child before exec.
+    unsafe {
+        command.pre_exec(move || {
+            for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+                libc::signal(signal, libc::SIG_DFL);
+            }
+            if ignore_hup {
                 libc::signal(libc::SIGHUP, libc::SIG_IGN);
-                Ok(())
-            });
-        }
+            }
+            Ok(())
+        });
     }
     let mut child = command.spawn().unwrap();
     let mut err = BufReader::new(child.stderr.take().unwrap());
@@ -500,12 +506,13 @@ fn writing_an_output_through_the_library_leaves_the_hosts_signals_alone() {
             old.sa_sigaction
         }
     };
+    // As the host had them, which under nohup or in a background job is not the default.
+    let signals = [libc::SIGINT, libc::SIGTERM, libc::SIGHUP];
+    let before = signals.map(disposition);
     let output = grainpack::io::Output::File(dir.path().join("x.txt"));
     grainpack::io::write_output(&output, b"x").unwrap();
     grainpack::io::write_folder(&dir.path().join("f"), &[("a".into(), "b".into())]).unwrap();
-    for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
-        assert_eq!(disposition(signal), libc::SIG_DFL, "signal {signal}");
-    }
+    assert_eq!(signals.map(disposition), before);
 }
 
 #[test]
