@@ -15,7 +15,7 @@ use grainpack::packing::{BoxSpec, Packing};
 use grainpack::rng::{RngKind, Seed};
 use grainpack::validate::{check_physics, PhysicsCheckParams};
 
-use crate::common::hand_built;
+use crate::common::{hand_built, words};
 
 /// The wall column: a disk clamped to x = r by the wall rule on a same-size disk at x = r.
 const WALL_COLUMN: [(f64, f64, f64); 2] = [(10.0, 10.0, 10.0), (10.0, 30.0, 10.0)];
@@ -211,7 +211,7 @@ fn a_bad_nudge_is_a_one_line_error_naming_the_flag() {
     }
     let out = Command::new(env!("CARGO_BIN_EXE_grainpack"))
         .current_dir(dir.path())
-        .args(["check", "--physics", "column.json", "--pile", "fixed"])
+        .args(words("check --physics column.json --pile fixed"))
         .output()
         .unwrap();
     assert_eq!(

@@ -16,7 +16,7 @@ use grainpack::packing::{BoxSpec, ContactTarget, Packing};
 use grainpack::rng::{RngKind, Seed};
 use grainpack::validate::{check_geometry, check_physics, PhysicsCheckParams};
 
-use crate::common::{hand_built, pcg_draws, up_to};
+use crate::common::{hand_built, pcg_draws, up_to, words};
 
 /// The documented bound on disk–disk overlap of fixed-pile rapier packings, mm.
 const OVERLAP_BOUND: f64 = 0.02;
@@ -132,21 +132,9 @@ fn a_disk_that_does_not_rest_within_max_steps_is_recorded_as_unsettled_not_waite
     let dir = tempfile::tempdir().unwrap();
     let out = run(
         dir.path(),
-        &[
-            "pack",
-            "--method",
-            "rapier",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--max-particles",
-            "2",
-            "--max-steps",
-            "3",
-            "-o",
-            "u.json",
-        ],
+        &words(
+            "pack --method rapier --grading A --seed 1 --max-particles 2 --max-steps 3 -o u.json",
+        ),
     );
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(stderr(&out).contains("unsettled"), "{}", stderr(&out));
@@ -189,15 +177,7 @@ fn invalid_rapier_flags_are_one_line_errors_naming_the_flag() {
         (vec!["--max-steps", "0"], "--max-steps"),
         (vec!["--pile", "sideways"], "--pile"),
     ] {
-        let mut all = vec![
-            "pack",
-            "--method",
-            "rapier",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-        ];
+        let mut all = words("pack --method rapier --grading A --seed 1");
         all.extend(args);
         let out = run(dir.path(), &all);
         assert_eq!(out.status.code(), Some(2), "{all:?}");
@@ -402,7 +382,7 @@ fn detected_contacts_agree_with_parry2d_and_serialise_with_named_walls() {
     .unwrap();
     let out = run(
         dir.path(),
-        &["contacts", "p.json", "--tolerance", "0.05", "-o", "c.json"],
+        &words("contacts p.json --tolerance 0.05 -o c.json"),
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let text = std::fs::read_to_string(dir.path().join("c.json")).unwrap();
@@ -485,17 +465,7 @@ fn check_physics_exits_1_on_an_unstable_packing_and_0_on_a_stable_one() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let out = run(
         dir.path(),
-        &[
-            "check",
-            "--physics",
-            "unstable.json",
-            "--pile",
-            "fixed",
-            "--friction",
-            "0",
-            "-o",
-            "phys.json",
-        ],
+        &words("check --physics unstable.json --pile fixed --friction 0 -o phys.json"),
     );
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     assert!(String::from_utf8_lossy(&out.stdout).contains("1 unstable"));
@@ -504,7 +474,7 @@ fn check_physics_exits_1_on_an_unstable_packing_and_0_on_a_stable_one() {
     assert_eq!(rep["displacements"].as_array().unwrap().len(), 2);
     let out = run(
         dir.path(),
-        &["check", "--physics", "stable.json", "--threshold", "0"],
+        &words("check --physics stable.json --threshold 0"),
     );
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("--threshold"));

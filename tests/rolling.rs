@@ -14,7 +14,7 @@ use grainpack::packing::{BoxSpec, Packing};
 use grainpack::rng::{RngKind, Seed};
 use grainpack::validate::{check_geometry, support_angles, unsupported_disks};
 
-use crate::common::{grainpack, stderr};
+use crate::common::{grainpack, stderr, words};
 
 fn pile(disks: &[(f64, f64, f64)]) -> Pile {
     Pile::from_disks(
@@ -363,19 +363,7 @@ fn an_event_cap_too_small_fails_naming_the_draw() {
     let dir = tempfile::tempdir().unwrap();
     let out = grainpack(
         dir.path(),
-        &[
-            "pack",
-            "--method",
-            "rolling",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "--max-events",
-            "1",
-            "-o",
-            "p.json",
-        ],
+        &words("pack --method rolling --grading A --seed 1 --max-events 1 -o p.json"),
     );
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("(--max-events)"), "{}", stderr(&out));
@@ -386,17 +374,7 @@ fn pack_method_rolling_writes_a_packing_with_its_rules_and_tolerances() {
     let dir = tempfile::tempdir().unwrap();
     let out = grainpack(
         dir.path(),
-        &[
-            "pack",
-            "--method",
-            "rolling",
-            "--grading",
-            "A",
-            "--seed",
-            "1",
-            "-o",
-            "r.json",
-        ],
+        &words("pack --method rolling --grading A --seed 1 -o r.json"),
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let text = std::fs::read_to_string(dir.path().join("r.json")).unwrap();
@@ -409,16 +387,11 @@ fn pack_method_rolling_writes_a_packing_with_its_rules_and_tolerances() {
     assert_eq!(params["min_drop"], 1e-12);
     assert_eq!(params["max_events"], 10_000);
     // And the one-step replay of another strategy's packing.
-    let out = grainpack(
-        dir.path(),
-        &["pack", "--grading", "A", "--seed", "1", "-o", "e.json"],
-    );
+    let out = grainpack(dir.path(), &words("pack --grading A --seed 1 -o e.json"));
     assert!(out.status.success());
     let out = grainpack(
         dir.path(),
-        &[
-            "pack", "--method", "rolling", "--replay", "e.json", "-o", "rep.json",
-        ],
+        &words("pack --method rolling --replay e.json -o rep.json"),
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let rep: serde_json::Value =

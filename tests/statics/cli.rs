@@ -6,7 +6,7 @@ use grainpack::io::{packing_to_json, FORCES_CSV_HEADER};
 use tempfile::TempDir;
 
 use super::packing_of;
-use crate::common::{grainpack, stderr, stdout};
+use crate::common::{grainpack, stderr, stdout, words};
 
 fn pyramid_file(dir: &TempDir) {
     let r = 10.0;
@@ -35,7 +35,7 @@ fn forces_writes_json_csv_and_vtk_and_exits_by_the_verdict() {
     assert_eq!(json["summary"]["feasible"], false);
     let out = grainpack(
         dir.path(),
-        &["forces", "p.json", "--least-friction", "-o", "l.json"],
+        &words("forces p.json --least-friction -o l.json"),
     );
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let json: serde_json::Value =
@@ -44,7 +44,7 @@ fn forces_writes_json_csv_and_vtk_and_exits_by_the_verdict() {
     assert!((mu - (2.0 - 3f64.sqrt())).abs() < 2e-3, "{mu}");
     let out = grainpack(
         dir.path(),
-        &["forces", "p.json", "--friction", "0.5", "--format", "csv"],
+        &words("forces p.json --friction 0.5 --format csv"),
     );
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let csv = stdout(&out);
@@ -55,16 +55,7 @@ fn forces_writes_json_csv_and_vtk_and_exits_by_the_verdict() {
     assert!(stderr(&out).starts_with("stands at μ = 0.5"));
     let out = grainpack(
         dir.path(),
-        &[
-            "forces",
-            "p.json",
-            "--friction",
-            "0.5",
-            "--format",
-            "vtk",
-            "-o",
-            "f.vtk",
-        ],
+        &words("forces p.json --friction 0.5 --format vtk -o f.vtk"),
     );
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let vtk = fs::read_to_string(dir.path().join("f.vtk")).unwrap();
@@ -116,7 +107,7 @@ fn forces_refuses_bad_flags_with_exit_2_naming_the_flag_and_writes_nothing() {
 fn render_forces_draws_pulls_in_red_limit_contacts_in_orange_and_a_force_scale() {
     let dir = TempDir::new().unwrap();
     pyramid_file(&dir);
-    let out = grainpack(dir.path(), &["render", "p.json", "--forces", "-o", "s.svg"]);
+    let out = grainpack(dir.path(), &words("render p.json --forces -o s.svg"));
     assert!(out.status.success(), "{}", stderr(&out));
     let svg = fs::read_to_string(dir.path().join("s.svg")).unwrap();
     assert!(svg.contains("normal force, N/m"));
@@ -128,14 +119,7 @@ fn render_forces_draws_pulls_in_red_limit_contacts_in_orange_and_a_force_scale()
     );
     let out = grainpack(
         dir.path(),
-        &[
-            "render",
-            "p.json",
-            "--forces",
-            "--least-friction",
-            "-o",
-            "l.svg",
-        ],
+        &words("render p.json --forces --least-friction -o l.svg"),
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let svg = fs::read_to_string(dir.path().join("l.svg")).unwrap();
@@ -161,14 +145,7 @@ fn a_force_chain_picture_without_a_force_set_keys_only_what_it_draws() {
     fs::write(dir.path().join("p.json"), packing_to_json(&p)).unwrap();
     let out = grainpack(
         dir.path(),
-        &[
-            "render",
-            "p.json",
-            "--forces",
-            "--least-friction",
-            "-o",
-            "s.svg",
-        ],
+        &words("render p.json --forces --least-friction -o s.svg"),
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let svg = fs::read_to_string(dir.path().join("s.svg")).unwrap();
