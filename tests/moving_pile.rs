@@ -115,29 +115,40 @@ fn dropped(disks: &[(f64, f64)]) -> impl Iterator<Item = grainpack::error::Resul
 }
 
 #[test]
-fn the_wake_threshold_must_be_a_non_negative_number_and_the_error_names_it() {
-    for tau in [-0.1, f64::NAN, f64::INFINITY] {
-        let err = MovingPileDeposition::new(RigidBodyParams {
-            wake_threshold: Some(tau),
-            ..RigidBodyParams::default()
-        })
-        .err()
-        .unwrap_or_else(|| panic!("τ = {tau} was accepted"));
-        assert_eq!(
-            err.parameter(),
-            Some("rigid-body parameter wake_threshold"),
-            "{err}"
-        );
-    }
+fn the_wake_threshold_and_the_sleep_speed_must_be_non_negative_numbers_and_errors_name_them() {
+    type Set = fn(&mut RigidBodyParams, f64);
+    type Get = fn(&RigidBodyParams) -> Option<f64>;
+    let fields: [(&str, Set, Get, f64); 2] = [
+        (
+            "wake_threshold",
+            |p, v| p.wake_threshold = Some(v),
+            |p| p.wake_threshold,
+            DEFAULT_WAKE_THRESHOLD,
+        ),
+        (
+            "sleep_speed",
+            |p, v| p.sleep_speed = Some(v),
+            |p| p.sleep_speed,
+            DEFAULT_SLEEP_SPEED,
+        ),
+    ];
     // Not given, the moving pile takes the default and records it; a fixed pile records none.
     let moving = MovingPileDeposition::new(RigidBodyParams::default()).unwrap();
-    assert_eq!(moving.params().wake_threshold, Some(DEFAULT_WAKE_THRESHOLD));
-    assert_eq!(
-        moving.parameters()["wake_threshold"],
-        DEFAULT_WAKE_THRESHOLD
-    );
     let fixed = StrategyKind::RapierFixed.build_default().unwrap();
-    assert!(fixed.parameters().get("wake_threshold").is_none());
+    for (name, set, get, default) in fields {
+        for v in [-0.5, -0.1, f64::NAN, f64::INFINITY] {
+            let mut params = RigidBodyParams::default();
+            set(&mut params, v);
+            let err = MovingPileDeposition::new(params)
+                .err()
+                .unwrap_or_else(|| panic!("{name} = {v} was accepted"));
+            let expected = format!("rigid-body parameter {name}");
+            assert_eq!(err.parameter(), Some(expected.as_str()), "{err}");
+        }
+        assert_eq!(get(moving.params()), Some(default), "{name}");
+        assert_eq!(moving.parameters()[name], default, "{name}");
+        assert!(fixed.parameters().get(name).is_none(), "{name}");
+    }
 }
 
 #[test]
@@ -231,29 +242,6 @@ fn the_awake_set_pile_keeps_its_overlaps_within_the_rigid_body_bound() {
         );
         assert!(packing.unsettled.is_empty(), "{preset} seed {seed}");
     }
-}
-
-#[test]
-fn the_sleep_speed_must_be_a_non_negative_number_and_the_error_names_it() {
-    for v in [-0.5, f64::NAN, f64::INFINITY] {
-        let err = MovingPileDeposition::new(RigidBodyParams {
-            sleep_speed: Some(v),
-            ..RigidBodyParams::default()
-        })
-        .err()
-        .unwrap_or_else(|| panic!("sleep speed {v} was accepted"));
-        assert_eq!(
-            err.parameter(),
-            Some("rigid-body parameter sleep_speed"),
-            "{err}"
-        );
-    }
-    // Not given, the moving pile takes the default and records it; a fixed pile records none.
-    let moving = MovingPileDeposition::new(RigidBodyParams::default()).unwrap();
-    assert_eq!(moving.params().sleep_speed, Some(DEFAULT_SLEEP_SPEED));
-    assert_eq!(moving.parameters()["sleep_speed"], DEFAULT_SLEEP_SPEED);
-    let fixed = StrategyKind::RapierFixed.build_default().unwrap();
-    assert!(fixed.parameters().get("sleep_speed").is_none());
 }
 
 /// Every trial's rest of a moving pile on `preset`'s draws, with `params`.

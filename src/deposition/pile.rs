@@ -463,16 +463,43 @@ mod tests {
             .collect()
     }
 
+    /// `n` disks scattered over a `width` × `height` box, and the pile they make in it.
+    fn scattered_pile(
+        width: Mm,
+        height: Mm,
+        overfill: Mm,
+        n: usize,
+        seed: u64,
+    ) -> (Vec<Disk>, Pile) {
+        let box_spec = BoxSpec {
+            width,
+            height,
+            overfill,
+        };
+        let disks = scatter(n, width, height, seed);
+        let pile = Pile::from_disks(box_spec, disks.iter().copied());
+        (disks, pile)
+    }
+
+    /// `for_each_near` over the rectangle finds exactly the disks of `disks` that meet it.
+    fn assert_near_is_every_disk_meeting(
+        pile: &Pile,
+        disks: &[Disk],
+        (x0, x1, y0, y1): (Mm, Mm, Mm, Mm),
+    ) {
+        let mut found = Vec::new();
+        pile.for_each_near(x0, x1, y0, y1, |i, _| found.push(i));
+        found.sort_unstable();
+        for (i, d) in disks.iter().enumerate() {
+            let meets = d.x + d.r >= x0 && d.x - d.r <= x1 && d.y + d.r >= y0 && d.y - d.r <= y1;
+            assert_eq!(meets, found.binary_search(&i).is_ok(), "disk {i}");
+        }
+    }
+
     #[test]
     fn indexed_highest_boundary_line_is_bit_identical_to_the_full_scan() {
         for (width, height, seed) in [(250.0, 125.0, 1), (250.0, 20_000.0, 2), (9_000.0, 50.0, 3)] {
-            let box_spec = BoxSpec {
-                width,
-                height,
-                overfill: 10.0,
-            };
-            let disks = scatter(1500, width, height, seed);
-            let pile = Pile::from_disks(box_spec, disks.iter().copied());
+            let (disks, pile) = scattered_pile(width, height, 10.0, 1500, seed);
             for i in 0..4000 {
                 let x = width * (i as f64 + 0.37) / 4000.0;
                 for r in [0.5, 10.0, 25.0] {
@@ -487,13 +514,7 @@ mod tests {
     #[test]
     fn a_disk_proved_highest_over_an_interval_gives_the_full_scan_line_at_every_point_of_it() {
         let (width, height) = (600.0, 300.0);
-        let box_spec = BoxSpec {
-            width,
-            height,
-            overfill: 10.0,
-        };
-        let disks = scatter(400, width, height, 13);
-        let pile = Pile::from_disks(box_spec, disks.iter().copied());
+        let (disks, pile) = scattered_pile(width, height, 10.0, 400, 13);
         let dx = 0.5;
         let (mut proved, mut refused) = (0, 0);
         for r in [10.0, 25.0] {
@@ -527,13 +548,7 @@ mod tests {
     #[test]
     fn first_contact_below_finds_the_highest_contact_under_the_ceiling_as_a_full_scan_does() {
         for (width, height, seed) in [(250.0, 20_000.0, 4), (9_000.0, 50.0, 5)] {
-            let box_spec = BoxSpec {
-                width,
-                height,
-                overfill: 10.0,
-            };
-            let disks = scatter(1500, width, height, seed);
-            let pile = Pile::from_disks(box_spec, disks.iter().copied());
+            let (disks, pile) = scattered_pile(width, height, 10.0, 1500, seed);
             for i in 0..2000 {
                 let x = width * (i as f64 + 0.61) / 2000.0;
                 for (r, ceiling) in [(10.0, f64::INFINITY), (3.0, height / 2.0), (25.0, 40.0)] {
@@ -578,26 +593,13 @@ mod tests {
 
     #[test]
     fn for_each_near_finds_every_disk_that_meets_a_rectangle() {
-        let box_spec = BoxSpec {
-            width: 1000.0,
-            height: 1000.0,
-            overfill: 0.0,
-        };
-        let disks = scatter(3000, 1000.0, 1000.0, 7);
-        let pile = Pile::from_disks(box_spec, disks.iter().copied());
+        let (disks, pile) = scattered_pile(1000.0, 1000.0, 0.0, 3000, 7);
         for (x0, x1, y0, y1) in [
             (100.0, 180.0, 40.0, 90.0),
             (0.0, 5.0, 0.0, 1000.0),
             (500.0, 500.0, 500.0, 500.0),
         ] {
-            let mut found = Vec::new();
-            pile.for_each_near(x0, x1, y0, y1, |i, _| found.push(i));
-            found.sort_unstable();
-            for (i, d) in disks.iter().enumerate() {
-                let meets =
-                    d.x + d.r >= x0 && d.x - d.r <= x1 && d.y + d.r >= y0 && d.y - d.r <= y1;
-                assert_eq!(meets, found.binary_search(&i).is_ok(), "disk {i}");
-            }
+            assert_near_is_every_disk_meeting(&pile, &disks, (x0, x1, y0, y1));
         }
     }
 
@@ -634,13 +636,7 @@ mod tests {
 
     #[test]
     fn disks_moved_one_at_a_time_answer_every_query_as_a_pile_built_where_they_ended() {
-        let box_spec = BoxSpec {
-            width: 1000.0,
-            height: 400.0,
-            overfill: 0.0,
-        };
-        let disks = scatter(800, 1000.0, 400.0, 11);
-        let mut moved = Pile::from_disks(box_spec, disks.iter().copied());
+        let (disks, mut moved) = scattered_pile(1000.0, 400.0, 0.0, 800, 11);
         let targets = scatter(800, 1000.0, 400.0, 12);
         let mut ended = disks.clone();
         // Every third disk, some twice, to places across the box.
@@ -657,15 +653,6 @@ mod tests {
                 assert_eq!(full.to_bits(), moved.highest_boundary_line(r, x).to_bits());
             }
         }
-        let mut found = Vec::new();
-        moved.for_each_near(300.0, 420.0, 100.0, 180.0, |i, _| found.push(i));
-        found.sort_unstable();
-        for (i, d) in ended.iter().enumerate() {
-            let meets = d.x + d.r >= 300.0
-                && d.x - d.r <= 420.0
-                && d.y + d.r >= 100.0
-                && d.y - d.r <= 180.0;
-            assert_eq!(meets, found.binary_search(&i).is_ok(), "disk {i}");
-        }
+        assert_near_is_every_disk_meeting(&moved, &ended, (300.0, 420.0, 100.0, 180.0));
     }
 }
