@@ -83,15 +83,6 @@ pub const SOLVER_TIME_LIMIT: f64 = 120.0;
 /// friction cone and still count as admissible.
 pub const RESIDUAL_TOLERANCE: f64 = 1e-6;
 
-/// The error of a solve stopped by [`SOLVER_TIME_LIMIT`].
-fn past_time_limit(contacts: usize) -> Error {
-    StaticsLimit::SolveTime {
-        seconds: SOLVER_TIME_LIMIT,
-        contacts,
-    }
-    .into()
-}
-
 /// Refuses a problem larger than [`MAX_LP_CONTACTS`], naming the limit.
 pub(crate) fn check_size(network: &Network) -> Result<()> {
     if network.contacts.len() > MAX_LP_CONTACTS {
@@ -195,18 +186,18 @@ impl Balance {
     }
 
     /// Solves with the inequality rows pushed after the equalities (`m` rows in all, A x + s =
-    /// b with s ≥ 0) and objective ½ xᵀ P x + qᵀ x.
+    /// b with s ≥ 0) for the least-squares objective ½ xᵀ x; the rows are used up.
     fn solve(
-        self,
+        &mut self,
         m: usize,
-        p: CscMatrix<f64>,
-        q: &[f64],
         max_iterations: u32,
     ) -> Result<clarabel::solver::DefaultSolution<f64>> {
-        let (ri, ci, vals) = self.triplets;
-        let mut rhs = self.rhs;
+        let (ri, ci, vals) = std::mem::take(&mut self.triplets);
+        let mut rhs = std::mem::take(&mut self.rhs);
         rhs.resize(m, 0.0);
-        let a = CscMatrix::new_from_triplets(m, p.n, ri, ci, vals);
+        let p = CscMatrix::identity(self.vars);
+        let q = vec![0.0; self.vars];
+        let a = CscMatrix::new_from_triplets(m, self.vars, ri, ci, vals);
         let cones = [ZeroConeT(self.rows), NonnegativeConeT(m - self.rows)];
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
@@ -214,7 +205,7 @@ impl Balance {
             .time_limit(SOLVER_TIME_LIMIT)
             .build()
             .expect("the settings are valid");
-        let mut solver = DefaultSolver::new(&p, q, &a, &rhs, &cones, settings)
+        let mut solver = DefaultSolver::new(&p, &q, &a, &rhs, &cones, settings)
             .map_err(|e| StaticsLimit::Refused(e.to_string()))?;
         solver.solve();
         Ok(solver.solution)
@@ -232,31 +223,28 @@ pub(crate) fn solve(
     let nc = network.contacts.len();
     let nd = network.len();
     let mut balance = Balance::new(network, |c| bound.mu(c).is_none_or(|mu| mu > 0.0));
-    let (m_eq, nv, scale) = (balance.rows, balance.vars, balance.scale);
-    let t_index = balance.t_index.clone();
-    let torque_row = balance.torque_row.clone();
+    let (m_eq, scale) = (balance.rows, balance.scale);
     // Inequalities (A x + s = 0, s ≥ 0): −n ≥ … for frictionless contacts, the two cone
     // half-planes for Coulomb ones, n ≥ 0 alone for unlimited ones.
-    let mut push = |r: usize, c: usize, v: f64| balance.push(r, c, v);
     let mut row = m_eq;
     for (k, c) in network.contacts.iter().enumerate() {
-        let t = t_index[k];
+        let t = balance.t_index[k];
         match bound.mu(c) {
             Some(mu) if t != usize::MAX => {
-                push(row, k, -mu);
-                push(row, t, 1.0);
-                push(row + 1, k, -mu);
-                push(row + 1, t, -1.0);
+                balance.push(row, k, -mu);
+                balance.push(row, t, 1.0);
+                balance.push(row + 1, k, -mu);
+                balance.push(row + 1, t, -1.0);
                 row += 2;
             }
             _ => {
-                push(row, k, -1.0);
+                balance.push(row, k, -1.0);
                 row += 1;
             }
         }
     }
-    let m = row;
-    let solution = &balance.solve(m, CscMatrix::identity(nv), &vec![0.0; nv], max_iterations)?;
+    let solution = &balance.solve(row, max_iterations)?;
+    let (t_index, torque_row) = (&balance.t_index, &balance.torque_row);
     let outcome = match solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {
             let normal: Vec<f64> = solution.x[..nc].iter().map(|n| n * scale).collect();
@@ -283,11 +271,14 @@ pub(crate) fn solve(
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
             let y = &solution.z[..m_eq];
             Ok(Outcome::Inadmissible {
-                mechanism: mechanism(y, nd, &torque_row),
-                certificate: Certificate::new(network, y, &torque_row),
+                mechanism: mechanism(y, nd, torque_row),
+                certificate: Certificate::new(network, y, torque_row),
             })
         }
-        SolverStatus::MaxTime => Err(past_time_limit(nc)),
+        SolverStatus::MaxTime => Err(Error::from(StaticsLimit::SolveTime {
+            seconds: SOLVER_TIME_LIMIT,
+            contacts: nc,
+        })),
         status => Ok(Outcome::Undecided(StaticsLimit::Undecided {
             status: format!("{status:?}"),
             max_iterations,
