@@ -138,17 +138,29 @@ fn weight(r: Mm) -> f64 {
     std::f64::consts::PI * r * r * GRAVITY
 }
 
-/// How far the forces `now` are from `before`, Σ|ΔF| over the disks either touches (a contact
-/// that opened or closed counts its whole force).
-fn load_change(before: &[(usize, f64)], now: &[(usize, f64)]) -> f64 {
+/// How the forces (other disk, force) on one disk changed from `before` to `now`: |ΔF| per
+/// contact in `now` (one that closed counts its whole force), then per contact of `before`
+/// that opened, its whole former force.
+fn force_changes<'a>(
+    before: &'a [(usize, f64)],
+    now: &'a [(usize, f64)],
+) -> (
+    impl Iterator<Item = (usize, f64)> + 'a,
+    impl Iterator<Item = (usize, f64)> + 'a,
+) {
     let was = |s: usize| before.iter().find(|c| c.0 == s).map_or(0.0, |c| c.1);
-    let changed: f64 = now.iter().map(|&(s, f)| (f - was(s)).abs()).sum();
-    let opened: f64 = before
+    let changed = now.iter().map(move |&(s, f)| (s, (f - was(s)).abs()));
+    let opened = before
         .iter()
         .filter(|c| !now.iter().any(|n| n.0 == c.0))
-        .map(|c| c.1)
-        .sum();
-    changed + opened
+        .copied();
+    (changed, opened)
+}
+
+/// How far the forces `now` are from `before`, Σ|ΔF| over the disks either touches.
+fn load_change(before: &[(usize, f64)], now: &[(usize, f64)]) -> f64 {
+    let (changed, opened) = force_changes(before, now);
+    changed.map(|c| c.1).sum::<f64>() + opened.map(|c| c.1).sum::<f64>()
 }
 
 /// A local world of the awake-set pile: the awake disks' bodies (in the awake set's order), the
@@ -475,15 +487,9 @@ impl MovingPileDeposition {
                 NEW => &[],
                 i => &self.contacts[i],
             };
-            for &(s, f) in now.iter().filter(|c| !is_awake(c.0)) {
-                let was = before.iter().find(|c| c.0 == s).map_or(0.0, |c| c.1);
-                add(s, (f - was).abs());
-            }
-            // A contact that opened: its whole former force is the change.
-            for &(s, was) in before.iter().filter(|c| !is_awake(c.0)) {
-                if !now.iter().any(|c| c.0 == s) {
-                    add(s, was);
-                }
+            let (changed, opened) = force_changes(before, now);
+            for (s, df) in changed.chain(opened).filter(|c| !is_awake(c.0)) {
+                add(s, df);
             }
         }
         let mut wake: Vec<usize> = change
