@@ -308,3 +308,33 @@ fn a_tiny_first_disk_does_not_make_every_later_query_read_thousands_of_columns()
         );
     }
 }
+
+/// A radius whose line on the grid would pass the memory bound is walked through the index,
+/// to the rest the full scan gives.
+#[test]
+fn a_grid_too_fine_to_keep_is_walked_through_the_index_to_the_full_scan_rest() {
+    let box_spec = BoxSpec {
+        width: 5_000.0,
+        height: 100.0,
+        overfill: 10.0,
+    };
+    let dx = 0.001;
+    assert!((box_spec.width / dx) as usize > grainpack::deposition::MAX_SURFACE_POINTS);
+    let disks = [
+        Disk::new(2_000.0, 10.0, 10.0),
+        Disk::new(2_020.0, 10.0, 10.0),
+    ];
+    let pile = Pile::from_disks(box_spec, disks);
+    let params = EnvelopeParams { dx };
+    let mut fast = EnvelopeDeposition::new(params).unwrap();
+    let mut reference = EnvelopeDeposition::reference(params).unwrap();
+    for (r, drop_x) in [(10.0, 2_009.0), (15.0, 2_010.7)] {
+        let a = fast.settle(&pile, r, drop_x).unwrap();
+        let b = reference.settle(&pile, r, drop_x).unwrap();
+        assert_eq!(
+            (a.x.to_bits(), a.y.to_bits()),
+            (b.x.to_bits(), b.y.to_bits())
+        );
+        assert!(a.y > r, "it rests on the two disks");
+    }
+}

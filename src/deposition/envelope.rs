@@ -20,11 +20,14 @@
 //! - the **reference** ([`EnvelopeDeposition::reference`], `pack --reference`) is the readable
 //!   specification: each value of the line is evaluated from scratch by a full scan of the pile
 //!   ([`highest_boundary_line`]), both neighbours anew at every step; O(N) per grid point.
-//! - the default reads the line through the pile's index ([`Pile::highest_boundary_line`],
+//! - the default keeps the line itself on the grid, one contiguous array per radius of new disk,
+//!   raised by each deposited disk over the points its offset circle spans (`surface.rs`:
 //!   bit-identical to the full scan because the maximum over disks does not depend on the order
-//!   they are visited in) and evaluates each grid point of a walk once: after a step the old
-//!   point and its height become the new neighbour, so a step costs one new value. A value costs
-//!   the top surface of the few columns within reach, whatever N.
+//!   they are visited in), and evaluates each grid point of a walk once: after a step the old
+//!   point and its height become the new neighbour, so a step costs one new value, one read of
+//!   an array. A radius whose array would pass [`super::MAX_SURFACE_POINTS`] reads the line through
+//!   the pile's index instead ([`Pile::highest_boundary_line`], the same values), the top
+//!   surface of the few columns within reach, whatever N.
 //!
 //! ## References
 //! Konishi (1971) §3 ("highest boundary line", the walk, the wall rule) and Fig. 14 (the lid);
@@ -34,6 +37,7 @@ use std::cell::Cell;
 
 use serde::{Deserialize, Serialize};
 
+use super::surface::Surfaces;
 use super::{highest_boundary_line, offset_circle_height, Deposition, Pile, Rest, Work};
 use crate::error::{num, DepositionFailure, Error, Result};
 use crate::geometry::Disk;
@@ -113,6 +117,8 @@ pub struct EnvelopeDeposition {
     /// --reference`). Default false. The packing is the same, bit for bit; only the time differs,
     /// so it is not recorded in the packing file.
     pub full_scan: bool,
+    /// The line on the grid, per radius, of the pile last settled on.
+    surfaces: Surfaces,
 }
 
 impl EnvelopeDeposition {
@@ -121,6 +127,7 @@ impl EnvelopeDeposition {
         Ok(EnvelopeDeposition {
             params,
             full_scan: false,
+            surfaces: Surfaces::default(),
         })
     }
 
@@ -189,6 +196,37 @@ fn walk_by_full_scan(
         }
         m += step;
         here = if step < 0 { left } else { right };
+    }
+}
+
+/// The same walk on the line kept on the grid (`line[m − lo]`), each grid point evaluated once
+/// as in [`walk_by_index`].
+fn walk_on_surface(line: &[Mm], (lo, hi): (i64, i64), start: i64) -> (i64, Mm, usize) {
+    let mut points = 0;
+    let mut at = |m: i64| -> Mm {
+        if (lo..=hi).contains(&m) {
+            points += 1;
+            line[(m - lo) as usize]
+        } else {
+            f64::INFINITY
+        }
+    };
+    let mut m = start;
+    let (mut left, mut here, mut right) = (at(m - 1), at(m), at(m + 1));
+    loop {
+        match downhill_step(left, here, right) {
+            0 => return (m, here, points),
+            -1 => {
+                m -= 1;
+                (right, here) = (here, left);
+                left = at(m - 1);
+            }
+            _ => {
+                m += 1;
+                (left, here) = (here, right);
+                right = at(m + 1);
+            }
+        }
     }
 }
 
@@ -315,6 +353,8 @@ impl Deposition for EnvelopeDeposition {
         let start = start_index(drop_x, dx, (lo, hi));
         let (m, y, grid_points) = if self.full_scan {
             walk_by_full_scan(pile, r, dx, (lo, hi), start)
+        } else if let Some(line) = self.surfaces.line(pile, r, dx, (lo, hi)) {
+            walk_on_surface(line, (lo, hi), start)
         } else {
             walk_by_index(pile, r, dx, (lo, hi), start)
         };

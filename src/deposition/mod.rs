@@ -26,6 +26,7 @@ mod pile;
 mod replay;
 mod rigid_body;
 mod rolling;
+mod surface;
 mod work;
 
 pub use crate::physics::{
@@ -46,6 +47,7 @@ pub use pile::{highest_boundary_line, offset_circle_height, Pile, MAX_COLUMNS};
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
 pub use rigid_body::{crest_nudge_direction, RigidBodyDeposition, MAX_CREST_NUDGES};
 pub use rolling::{RollOff, RollingDeposition, RollingParams};
+pub use surface::MAX_SURFACE_POINTS;
 pub use work::{Deposited, Trial, Work};
 
 // The stop rule is part of every packing's run record, so it lives with it.

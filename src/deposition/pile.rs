@@ -21,6 +21,8 @@
 //! Konishi (1971) §3 ("highest boundary line": every deposited disk offset outward by the new
 //! disk's radius, the highest of the offset curves kept at each x).
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Packing, Particle};
 use crate::Mm;
@@ -211,12 +213,40 @@ fn highest_in_column(
     best
 }
 
+/// The next [`Lineage`] drawn.
+static NEXT_LINEAGE: AtomicU64 = AtomicU64::new(1);
+
+/// Which history a pile has: kept while it only grows, new when its disks move or it is
+/// cloned (the clone may then grow otherwise). Not part of the pile's value: two piles of the
+/// same disks are equal whatever their histories.
+#[derive(Debug)]
+struct Lineage(u64);
+
+impl Lineage {
+    fn fresh() -> Self {
+        Lineage(NEXT_LINEAGE.fetch_add(1, Ordering::Relaxed))
+    }
+}
+
+impl Clone for Lineage {
+    fn clone(&self) -> Self {
+        Lineage::fresh()
+    }
+}
+
+impl PartialEq for Lineage {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
 /// The deposited disks a new disk falls onto, in deposition order, their box, and the index.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pile {
     pub box_spec: BoxSpec,
     disks: Vec<Disk>,
     index: ColumnIndex,
+    lineage: Lineage,
 }
 
 impl Pile {
@@ -225,6 +255,7 @@ impl Pile {
             box_spec,
             disks: Vec::new(),
             index: ColumnIndex::default(),
+            lineage: Lineage::fresh(),
         }
     }
 
@@ -258,6 +289,14 @@ impl Pile {
         self.disks.is_empty()
     }
 
+    /// An id that stays the same while the pile only grows ([`Pile::push`]) and changes when its
+    /// disks move or it is cloned: a strategy that cached what it learned from
+    /// `disks()[..n]` may keep it, and learn only the disks after n, while the lineage is the
+    /// one it saw.
+    pub fn lineage(&self) -> u64 {
+        self.lineage.0
+    }
+
     /// The largest radius in the pile, mm (0 when empty).
     pub fn r_max(&self) -> Mm {
         self.index.r_max
@@ -279,6 +318,7 @@ impl Pile {
         for (i, d) in self.disks.iter().enumerate() {
             self.index.insert(&self.box_spec, i, *d);
         }
+        self.lineage = Lineage::fresh();
     }
 
     /// Moves disk `i` to the centre of `to` (its radius stays): O(1) in the pile's size but for
@@ -294,6 +334,7 @@ impl Pile {
             disk,
         });
         self.disks[i] = disk;
+        self.lineage = Lineage::fresh();
     }
 
     /// The highest boundary line for a disk of radius `r` at abscissa `x`: bit-identical to
