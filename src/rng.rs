@@ -14,6 +14,11 @@
 
 use std::collections::HashSet;
 
+/// A fixed, fast hash for the generator's seen states: SipHash (std's default) was most of the
+/// cost of following a pair for its whole life (the failure study's 2000 pairs, median life
+/// about 12,000 numbers); the states are the generator's own, so no flooding defence is needed.
+type StateSet = HashSet<u64, foldhash::fast::FixedState>;
+
 use rand_core::{RngCore, SeedableRng};
 use serde::{Deserialize, Serialize};
 
@@ -132,7 +137,7 @@ pub struct MiddleProduct {
     produced: u64,
     /// Every pair state (previous, current) seen, as previous · 10⁶ + current: the state
     /// determines all later numbers, so a repeated state means a cycle from here on.
-    seen: HashSet<u64>,
+    seen: StateSet,
 }
 
 impl MiddleProduct {
@@ -143,7 +148,7 @@ impl MiddleProduct {
             previous,
             current,
             produced: 0,
-            seen: HashSet::from([previous * MODULUS + current]),
+            seen: StateSet::from_iter([previous * MODULUS + current]),
         }
     }
 

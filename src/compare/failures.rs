@@ -225,17 +225,31 @@ fn degeneration(settings: &super::scenario::FailureSettings) -> GeneratorDegener
     const LIMIT: u64 = KONISHI_LIFE_LIMIT;
     // Seed pairs drawn from pcg seed 0: reproducible, and independent of the generator tested.
     let mut pairs = Seed::Pcg(0).generator();
+    let seeds: Vec<(u32, u32)> = (0..settings.konishi_seed_pairs)
+        .map(|_| {
+            let mut draw = || (pairs.next_uniform().expect("pcg does not degenerate") * 1e6) as u32;
+            (draw(), draw())
+        })
+        .collect();
+    // Each pair's life (numbers, and whether it ended in a cycle), in the pairs' order.
+    let ends: Vec<Option<(u64, bool)>> = seeds
+        .par_iter()
+        .map(|&(x0, x1)| {
+            let mut g = MiddleProduct::new(x0, x1);
+            match (0..LIMIT).find_map(|_| g.next_number().err()) {
+                Some(Error::DegenerateGenerator { numbers, what, .. }) => {
+                    Some((numbers, what.contains("cycle")))
+                }
+                _ => None,
+            }
+        })
+        .collect();
     let mut lives = Vec::new();
     let (mut zero, mut cycle) = (0, 0);
     let mut shortest: Option<(u64, u32, u32)> = None;
-    for _ in 0..settings.konishi_seed_pairs {
-        let x0 = (pairs.next_uniform().expect("pcg does not degenerate") * 1e6) as u32;
-        let x1 = (pairs.next_uniform().expect("pcg does not degenerate") * 1e6) as u32;
-        let mut g = MiddleProduct::new(x0, x1);
-        if let Some(Error::DegenerateGenerator { numbers, what, .. }) =
-            (0..LIMIT).find_map(|_| g.next_number().err())
-        {
-            if what.contains("cycle") {
+    for (&(x0, x1), end) in seeds.iter().zip(ends) {
+        if let Some((numbers, cycled)) = end {
+            if cycled {
                 cycle += 1;
             } else {
                 zero += 1;
