@@ -101,6 +101,10 @@ fn the_tiny_scenario_produces_every_table_and_figure() {
             "timings.md lists the {phase} phase: {timings}"
         );
     }
+    // The per-seed figure says which seeds a strategy with fewer seeds ran.
+    let per_seed = std::fs::read_to_string(dir.path().join("void_ratio_per_seed.svg")).unwrap();
+    assert!(per_seed.contains("rapier-dynamic (seed 1)"));
+    assert!(!per_seed.contains("envelope (seed"));
     let r = &comparison.report;
     assert_eq!(r.ensemble.len(), 2 * 4, "2 gradings × 4 strategies");
     // Two seeds each, but rapier-dynamic on the first only (`strategy_seeds`).

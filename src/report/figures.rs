@@ -211,7 +211,14 @@ fn draw_void_ratio(
             .configure_mesh()
             .label_style(("sans-serif", TEXT_SIZE))
             .axis_desc_style(("sans-serif", TEXT_SIZE))
-            .x_label_formatter(&|x| format!("{x:.0}"))
+            // Seeds are whole: a few seeds get ticks at halves, which stay unlabelled.
+            .x_label_formatter(&|x| {
+                if x.fract() == 0.0 {
+                    format!("{x:.0}")
+                } else {
+                    String::new()
+                }
+            })
             .x_desc("seed")
             .y_desc("void ratio e")
             .light_line_style(WHITE.mix(0.0))
@@ -224,9 +231,20 @@ fn draw_void_ratio(
                 .filter(|r| &r.grading == g && r.strategy == strategy)
                 .map(|r| (r.seed as f64, r.void_ratio))
                 .collect();
+            // A strategy run on fewer seeds than the scenario (`strategy_seeds`) says which.
+            let label = match (points.first(), points.last()) {
+                (Some(a), Some(b)) if points.len() as u64 <= last - first => {
+                    if a.0 == b.0 {
+                        format!("{} (seed {})", strategy.label(), a.0)
+                    } else {
+                        format!("{} (seeds {}–{})", strategy.label(), a.0, b.0)
+                    }
+                }
+                _ => strategy.label().to_string(),
+            };
             chart
                 .draw_series(LineSeries::new(points.clone(), colour.stroke_width(1)))?
-                .label(strategy.label())
+                .label(label)
                 .legend(move |(x, y)| {
                     EmptyElement::at((x, y))
                         + PathElement::new(vec![(0, 0), (18, 0)], colour.stroke_width(2))
@@ -449,9 +467,12 @@ fn draw_sweep_panel(
         .chain([40])
         .max()
         .unwrap_or(40);
+    // The legend's size as plotters draws it at TEXT_SIZE: about 7 px a character beside a
+    // 40 px mark column, 20 px a row (measured on the drawn SVG: a larger guess pushed labels
+    // needlessly far from their points).
     placer.avoid_corner(
-        (8 * legend_chars + 50) as i32,
-        (21 * legend_rows + 16) as i32,
+        (7 * legend_chars + 44) as i32,
+        (20 * legend_rows + 10) as i32,
     );
     for (_, colour, series) in curves {
         for s in series {
@@ -532,6 +553,20 @@ impl LabelPlacer {
             .push((self.plot.2 - w, self.plot.1, self.plot.2, self.plot.1 + h));
     }
 
+    /// Pixels of box `b` over what is taken; `None` when it leaves the plot.
+    fn covered(&self, b: PixelBox) -> Option<i32> {
+        let inside =
+            b.0 >= self.plot.0 && b.1 >= self.plot.1 && b.2 <= self.plot.2 && b.3 <= self.plot.3;
+        inside.then(|| {
+            self.taken
+                .iter()
+                .map(|t| {
+                    (b.2.min(t.2) - b.0.max(t.0)).max(0) * (b.3.min(t.3) - b.1.max(t.1)).max(0)
+                })
+                .sum()
+        })
+    }
+
     /// The offset from `at` of the top left of `text`, now taken.
     fn place(&mut self, at: (i32, i32), text: &str) -> (i32, i32) {
         let w = (LABEL_CHAR * text.chars().count() as f64).ceil() as i32;
@@ -548,22 +583,23 @@ impl LabelPlacer {
             (-r + 4 - w, r),
             (r + 2, -r - 2 * h),
             (r + 2, r + h),
+            (-r - 2 - w, -r - 2 * h),
+            (-r - 2 - w, r + h),
         ];
-        let fits = |(dx, dy): (i32, i32)| {
-            let b = (at.0 + dx, at.1 + dy, at.0 + dx + w, at.1 + dy + h);
-            let inside = b.0 >= self.plot.0
-                && b.1 >= self.plot.1
-                && b.2 <= self.plot.2
-                && b.3 <= self.plot.3;
-            let clear = self
-                .taken
-                .iter()
-                .all(|t| b.2 <= t.0 || t.2 <= b.0 || b.3 <= t.1 || t.3 <= b.1);
-            inside && clear
+        let overlap = |(dx, dy): (i32, i32)| {
+            self.covered((at.0 + dx, at.1 + dy, at.0 + dx + w, at.1 + dy + h))
         };
+        // The first clear candidate; in a crowd, the one that covers least.
         let offset = candidates
             .into_iter()
-            .find(|&c| fits(c))
+            .find(|&c| overlap(c) == Some(0))
+            .or_else(|| {
+                candidates
+                    .into_iter()
+                    .filter_map(|c| overlap(c).map(|o| (o, c)))
+                    .min_by_key(|&(o, _)| o)
+                    .map(|(_, c)| c)
+            })
             .unwrap_or(candidates[0]);
         self.taken.push((
             at.0 + offset.0,
@@ -842,4 +878,31 @@ fn draw_boundary(
     draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     root.present()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_crowded_label_takes_the_place_that_covers_least() {
+        let mut placer = LabelPlacer::new((0..400, 0..400), std::iter::empty());
+        // Every candidate around (200, 200) is partly covered, the right side more.
+        placer.taken.push((150, 150, 270, 250));
+        let text = "0123456789";
+        let w = (LABEL_CHAR * text.len() as f64).ceil() as i32;
+        let first = placer
+            .covered((216, 193, 216 + w, 193 + LABEL_HEIGHT))
+            .unwrap();
+        assert!(first > 0, "the first candidate is covered");
+        let (dx, dy) = placer.place((200, 200), text);
+        let taken = *placer.taken.last().unwrap();
+        assert_eq!(
+            taken,
+            (200 + dx, 200 + dy, 200 + dx + w, 200 + dy + LABEL_HEIGHT)
+        );
+        placer.taken.pop();
+        let chosen = placer.covered(taken).unwrap();
+        assert!(chosen > 0 && chosen < first, "{chosen} against {first}");
+    }
 }
