@@ -53,7 +53,7 @@ pub fn forces_svg(packing: &Packing, forces: &Forces, options: &RenderOptions) -
                 a.y + c.normal[1] * (a.r + c.gap_mm),
             ),
         };
-        let colour = if c.normal_force < 0.0 {
+        let colour = if is_pull(forces, c) {
             PULL
         } else if c.at_limit {
             LIMIT
@@ -73,6 +73,13 @@ pub fn forces_svg(packing: &Packing, forces: &Forces, options: &RenderOptions) -
     }
     let legend = legend(packing, forces, largest, &options, panel.height);
     panels_svg(&[panel, legend], 2)
+}
+
+/// Whether `c` is a pull: only the frictionless split has them. The force sets of the friction
+/// models hold n ≥ 0 to the solver's tolerance, so a normal force a few 1e-8 N/m below zero
+/// there is rounding, not a pull to mark.
+fn is_pull(forces: &Forces, c: &crate::statics::ContactForce) -> bool {
+    forces.summary.model == Model::FrictionlessSplit && c.normal_force < 0.0
 }
 
 /// Width of the legend panel, px.
@@ -118,7 +125,7 @@ fn legend(
         .contacts
         .iter()
         .filter(drawn)
-        .any(|c| c.normal_force < 0.0);
+        .any(|c| is_pull(forces, c));
     let limits = forces
         .contacts
         .iter()

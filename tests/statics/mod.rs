@@ -699,3 +699,29 @@ fn the_least_friction_search_finds_the_mu_star_plain_bisection_finds_on_random_p
         );
     }
 }
+
+#[test]
+fn a_force_set_at_least_friction_marks_no_pull_for_a_normal_force_rounded_below_zero() {
+    // The interior point holds n ≥ 0 to its tolerance: a set at μ* may carry a normal force a
+    // few 1e-8 N/m below zero (rapier-dynamic A seed 1 of the paper box has one), which is
+    // rounding, not the frictionless split's pull.
+    let r = 10.0;
+    let p = packing_of(
+        100.0,
+        &[
+            (40.0, r, r),
+            (60.0, r, r),
+            (50.0, r + 2.0 * r * (PI / 3.0).sin(), r),
+        ],
+    );
+    let mut f = least_friction(&p, None);
+    f.contacts[0].normal_force = -2e-8;
+    let options = grainpack::render::RenderOptions::default();
+    let svg = grainpack::render::forces_svg(&p, &f, &options);
+    assert!(!svg.contains(r##"stroke="#d22""##), "{svg}");
+    assert!(!svg.contains("pull"), "{svg}");
+    // The frictionless split's own pulls stay marked.
+    let split = frictionless(&p);
+    assert!(split.contacts.iter().any(|c| c.normal_force < 0.0));
+    assert!(grainpack::render::forces_svg(&p, &split, &options).contains("pull"));
+}
