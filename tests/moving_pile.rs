@@ -323,3 +323,54 @@ fn woken_disks_that_no_longer_touch_the_new_disk_go_back_to_sleep_and_cost_no_mo
     let (asleep, awake) = (cost(DEFAULT_SLEEP_SPEED), cost(0.0));
     assert!(asleep < awake, "{asleep} body steps against {awake}");
 }
+
+/// A row of four 20 mm disks on the floor of a box about 80 mm wide, with the gaps `gaps` (mm:
+/// at each wall, then between the disks), a 10 mm disk resting on the first two, then a
+/// 20 mm disk dropped into the pocket of the second and third, which it wakes (its force on
+/// each, 0.58 of their weight, is over τ = 0.5). Returns each disk's wakes.
+fn row_under_a_small_disk(friction: f64, gaps: [f64; 4]) -> Vec<usize> {
+    let mut x = gaps[0] + 10.0;
+    let mut row = Vec::new();
+    for g in &gaps[1..] {
+        row.push(x);
+        x += 20.0 + g;
+    }
+    row.push(x);
+    let width = x + 10.0 + gaps[0];
+    let mut disks: Vec<(f64, f64)> = row.iter().map(|&x| (20.0, x)).collect();
+    disks.push((10.0, (row[0] + row[1]) / 2.0));
+    disks.push((20.0, (row[1] + row[2]) / 2.0));
+    let box_spec = BoxSpec {
+        width,
+        height: 200.0,
+        overfill: 10.0,
+    };
+    let mut moving = MovingPileDeposition::new(RigidBodyParams {
+        friction,
+        ..RigidBodyParams::default()
+    })
+    .unwrap();
+    let packing = deposit(&mut moving, box_spec, dropped(&disks), &up_to(disks.len())).unwrap();
+    assert_eq!(packing.particles.len(), disks.len());
+    assert!(packing.unsettled.is_empty());
+    moving.wakes().to_vec()
+}
+
+#[test]
+fn a_disk_woken_under_a_sleeping_disk_that_does_not_move_does_not_wake_the_disk_above_it() {
+    // With friction the floor holds the woken second disk where it was (it moves micrometres):
+    // the small disk on it keeps its support. To the solver the sleeping small disk is a fixed
+    // ceiling, so its force on the woken disk falls from 0.67 of its weight to about 0; that
+    // fall woke it, and in a wide pile the disks above it in turn.
+    let wakes = row_under_a_small_disk(0.5, [0.005, 0.01, 0.01, 0.01]);
+    assert_eq!(wakes[1..3], [1, 1], "{wakes:?}");
+    assert_eq!(wakes[4], 0, "{wakes:?}");
+}
+
+#[test]
+fn a_woken_disk_that_moves_wakes_the_disk_resting_on_it() {
+    // Frictionless, with 0.2 mm between the first two disks, the new disk pushes the second
+    // one that far along the floor, under the small disk, which is woken and moves.
+    let wakes = row_under_a_small_disk(0.0, [0.0, 0.2, 0.0, 0.0]);
+    assert!(wakes[1] >= 1 && wakes[4] >= 1, "{wakes:?}");
+}

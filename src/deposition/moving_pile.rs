@@ -20,7 +20,12 @@
 //! the awake set is quiet, each sleeping disk it touches is tested: if the normal contact forces
 //! on it from awake disks have changed since the pile last came to rest by Σ|ΔF| > τ·m·g (m its
 //! mass, g gravity; a contact that opened counts its whole former force), it wakes and the
-//! simulation goes on, so that a disturbance spreads from disk to disk as far as it is felt.
+//! simulation goes on, so that a disturbance spreads from disk to disk as far as it is felt. A
+//! force that grew (a push, an added load) always counts; one from a woken pile disk that fell
+//! counts only once the gap between the two has opened by more than `WAKE_DISTANCE` (0.005
+//! mm), because a sleeping disk is a fixed body, and one resting on a woken disk no longer weighs
+//! on it: the force between them falls to about 0 though the support is where it was. For the
+//! same reason such a fall is not recorded as the force the sleeping disk rests under.
 //! A disk that nothing disturbs is never simulated again, and a new disk costs what its awake
 //! set holds, not the pile.
 //!
@@ -107,12 +112,14 @@ const NEW: usize = usize::MAX;
 /// Normal contact forces on a disk: (pile index of the other disk, force in mass·mm/s²).
 type Contacts = Vec<(usize, f64)>;
 
-/// An awake disk: its pile index ([`NEW`] for the new disk), where it is and how it moves, and
-/// how many wake tests in a row it has been calm (slow under a steady load, from `calm_load`).
+/// An awake disk: its pile index ([`NEW`] for the new disk), where it is, where it woke, how it
+/// moves, and how many wake tests in a row it has been calm (slow under a steady load, from
+/// `calm_load`).
 #[derive(Clone)]
 struct Awake {
     index: usize,
     disk: Disk,
+    woke_at: (Mm, Mm),
     velocity: (f64, f64),
     spin: f64,
     calm: usize,
@@ -125,6 +132,7 @@ impl Awake {
         Awake {
             index,
             disk,
+            woke_at: (disk.x, disk.y),
             velocity: (0.0, 0.0),
             spin: 0.0,
             calm: 0,
@@ -133,34 +141,46 @@ impl Awake {
     }
 }
 
+impl Awake {
+    /// Whether its gap to the sleeping disk `s` has opened since it woke by more than
+    /// [`WAKE_DISTANCE`]: whether `s`'s support from it moved away.
+    fn left(&self, s: &Disk) -> bool {
+        let gap = |(x, y): (Mm, Mm)| (x - s.x).hypot(y - s.y);
+        gap((self.disk.x, self.disk.y)) - gap(self.woke_at) > WAKE_DISTANCE
+    }
+}
+
+/// How far the gap between a woken pile disk and a sleeping disk it touches must open before a
+/// fall in the force between them counts as a disturbance of the sleeping one, mm: rapier's allowed contact error (0.005 mm at
+/// `length_unit` 1, `docs/rapier.md`), the depth to which the solver leaves a contact
+/// unresolved, so that a support that moved away less is, to the solver, where it was.
+pub(crate) const WAKE_DISTANCE: Mm = 0.005;
+
 /// A disk's weight m·g (density 1, as its body), mass·mm/s².
 fn weight(r: Mm) -> f64 {
     std::f64::consts::PI * r * r * GRAVITY
 }
 
-/// How the forces (other disk, force) on one disk changed from `before` to `now`: |ΔF| per
-/// contact in `now` (one that closed counts its whole force), then per contact of `before`
-/// that opened, its whole former force.
-fn force_changes<'a>(
+/// The forces (other disk, force) on one disk `before` and `now`, per contact either has:
+/// (other disk, force before, force now), 0 where it had no contact.
+fn force_pairs<'a>(
     before: &'a [(usize, f64)],
     now: &'a [(usize, f64)],
-) -> (
-    impl Iterator<Item = (usize, f64)> + 'a,
-    impl Iterator<Item = (usize, f64)> + 'a,
-) {
+) -> impl Iterator<Item = (usize, f64, f64)> + 'a {
     let was = |s: usize| before.iter().find(|c| c.0 == s).map_or(0.0, |c| c.1);
-    let changed = now.iter().map(move |&(s, f)| (s, (f - was(s)).abs()));
+    let closed = now.iter().map(move |&(s, f)| (s, was(s), f));
     let opened = before
         .iter()
         .filter(|c| !now.iter().any(|n| n.0 == c.0))
-        .copied();
-    (changed, opened)
+        .map(|&(s, f)| (s, f, 0.0));
+    closed.chain(opened)
 }
 
 /// How far the forces `now` are from `before`, Σ|ΔF| over the disks either touches.
 fn load_change(before: &[(usize, f64)], now: &[(usize, f64)]) -> f64 {
-    let (changed, opened) = force_changes(before, now);
-    changed.map(|c| c.1).sum::<f64>() + opened.map(|c| c.1).sum::<f64>()
+    force_pairs(before, now)
+        .map(|(_, f0, f1)| (f1 - f0).abs())
+        .sum()
 }
 
 /// A local world of the awake-set pile: the awake disks' bodies (in the awake set's order), the
@@ -378,6 +398,7 @@ impl MovingPileDeposition {
                 new_contacts = now;
                 continue;
             }
+            let now = self.record(a, now, |s| awake.iter().any(|b| b.index == s));
             self.pile.move_disk(a.index, (a.disk.x, a.disk.y));
             self.set_contacts(a.index, now);
         }
@@ -461,7 +482,7 @@ impl MovingPileDeposition {
                 continue;
             }
             let a = awake.remove(j);
-            let now = forces.remove(j);
+            let now = self.record(&a, forces.remove(j), |s| at.contains_key(&s));
             let h = frame.awake.remove(j);
             quiet.forget(j);
             frame.world.sleep(h);
@@ -473,7 +494,9 @@ impl MovingPileDeposition {
     }
 
     /// The sleeping disks whose normal forces from the awake disks (`forces`, in `awake` order)
-    /// have changed since the pile last came to rest by more than τ·m·g, in pile order.
+    /// have changed since the pile last came to rest by more than τ·m·g (Σ|ΔF|, a contact that
+    /// opened counting its whole former force), in pile order, each change judged by
+    /// [`Self::felt`].
     fn disturbed(&self, awake: &[Awake], forces: &[Contacts]) -> Vec<usize> {
         let tau = self.threshold();
         let is_awake = |s: usize| awake.iter().any(|a| a.index == s);
@@ -483,13 +506,10 @@ impl MovingPileDeposition {
             None => change.push((s, df)),
         };
         for (a, now) in awake.iter().zip(forces) {
-            let before: &[(usize, f64)] = match a.index {
-                NEW => &[],
-                i => &self.contacts[i],
-            };
-            let (changed, opened) = force_changes(before, now);
-            for (s, df) in changed.chain(opened).filter(|c| !is_awake(c.0)) {
-                add(s, df);
+            for (s, f0, f1) in force_pairs(self.before(a), now) {
+                if !is_awake(s) && self.felt(a, s, f0, f1) {
+                    add(s, (f1 - f0).abs());
+                }
             }
         }
         let mut wake: Vec<usize> = change
@@ -499,6 +519,43 @@ impl MovingPileDeposition {
             .collect();
         wake.sort_unstable();
         wake
+    }
+
+    /// The forces on awake disk `a` when the pile last came to rest (none for the new disk).
+    fn before(&self, a: &Awake) -> &[(usize, f64)] {
+        match a.index {
+            NEW => &[],
+            i => &self.contacts[i],
+        }
+    }
+
+    /// Whether sleeping disk `s` feels the change of the force on it from awake disk `a`, from
+    /// `f0` at rest to `f1` now: a force that grew (a push, an added load) always; one that fell
+    /// only if `a` is the new disk or its gap to `s` has opened ([`Awake::left`]). Sleeping
+    /// disks are fixed bodies: one resting on a woken disk no longer weighs on it, so the force
+    /// between them falls to about 0 while the support is where it was. Counting that fall woke
+    /// the disk above, whose woken support then woke the disks above it: on a 300-disk pile in
+    /// a 1 m box the awake set of the last tenth was the whole pile.
+    fn felt(&self, a: &Awake, s: usize, f0: f64, f1: f64) -> bool {
+        f1 > f0 || a.index == NEW || a.left(&self.pile.disks()[s])
+    }
+
+    /// What to record as the forces `now` on awake disk `a` when it goes to sleep, the awake
+    /// disks being `is_awake`: a fall in the force from a sleeping disk that `s` does not feel
+    /// ([`Self::felt`]) is the fixed body's, not the pile's, and the force it rested under is
+    /// kept. Recording the fall made it a disturbance later, when that disk woke and weighed on
+    /// `a` again.
+    fn record(&self, a: &Awake, now: Contacts, is_awake: impl Fn(usize) -> bool) -> Contacts {
+        if a.index == NEW {
+            return now;
+        }
+        force_pairs(self.before(a), &now)
+            .filter_map(|(s, f0, f1)| {
+                let kept = !is_awake(s) && !self.felt(a, s, f0, f1);
+                let f = if kept { f0 } else { f1 };
+                (kept || now.iter().any(|c| c.0 == s)).then_some((s, f))
+            })
+            .collect()
     }
 
     /// A local world around the awake set: its disks as dynamic bodies (with their velocities),

@@ -87,7 +87,8 @@ pub struct RigidBodyParams {
     pub crest_nudge: Mm,
     /// The moving pile's wake threshold τ: a sleeping disk of mass m is simulated again when the
     /// normal contact forces on it from the simulated disks have changed by Σ|ΔF| > τ·m·g since
-    /// the pile last came to rest (see [`MovingPileDeposition`](crate::deposition::MovingPileDeposition)).
+    /// the pile last came to rest, a fall in the force from a woken pile disk counting only once
+    /// their gap has opened by more than 0.005 mm (see [`MovingPileDeposition`](crate::deposition::MovingPileDeposition)).
     /// 0 simulates every disk of the pile for every new disk (the reference). `None` (the
     /// default) is a fixed pile's, which records none; the moving pile makes it
     /// [`DEFAULT_WAKE_THRESHOLD`].
