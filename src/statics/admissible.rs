@@ -47,12 +47,9 @@ pub(crate) enum Outcome {
         normal: Vec<f64>,
         tangential: Vec<f64>,
     },
-    /// None exists; the disks the infeasibility certificate moves (a mechanism), largest first,
-    /// and the certificate itself (`None` when the solver's "solved" was not believed).
-    Inadmissible {
-        mechanism: Vec<usize>,
-        certificate: Option<Certificate>,
-    },
+    /// None exists; the disks the infeasibility certificate moves (a mechanism), largest first
+    /// (none when the solver's "solved" was not believed).
+    Inadmissible { mechanism: Vec<usize> },
     /// The solver stopped at its iteration limit or without progress: a problem on the edge of
     /// admissibility (μ within about 1e-3 of μ*) is numerically degenerate.
     Undecided(StaticsLimit),
@@ -95,6 +92,15 @@ pub(crate) fn check_size(network: &Network) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+/// What a solve minimises.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Objective {
+    /// ½ xᵀ x.
+    LeastSquares,
+    /// The last variable (the cones' common slack), a linear program.
+    LastVariable,
 }
 
 /// The balance of every disk as sparse rows A x = b: variables n_k for every contact, then t_k
@@ -186,17 +192,24 @@ impl Balance {
     }
 
     /// Solves with the inequality rows pushed after the equalities (`m` rows in all, A x + s =
-    /// b with s ≥ 0) for the least-squares objective ½ xᵀ x; the rows are used up.
+    /// b with s ≥ 0) for `objective`; the rows are used up.
     fn solve(
         &mut self,
         m: usize,
+        objective: Objective,
         max_iterations: u32,
     ) -> Result<clarabel::solver::DefaultSolution<f64>> {
         let (ri, ci, vals) = std::mem::take(&mut self.triplets);
         let mut rhs = std::mem::take(&mut self.rhs);
         rhs.resize(m, 0.0);
-        let p = CscMatrix::identity(self.vars);
-        let q = vec![0.0; self.vars];
+        let (p, q) = match objective {
+            Objective::LeastSquares => (CscMatrix::identity(self.vars), vec![0.0; self.vars]),
+            Objective::LastVariable => {
+                let mut q = vec![0.0; self.vars];
+                q[self.vars - 1] = 1.0;
+                (CscMatrix::zeros((self.vars, self.vars)), q)
+            }
+        };
         let a = CscMatrix::new_from_triplets(m, self.vars, ri, ci, vals);
         let cones = [ZeroConeT(self.rows), NonnegativeConeT(m - self.rows)];
         let settings = DefaultSettingsBuilder::default()
@@ -243,7 +256,7 @@ pub(crate) fn solve(
             }
         }
     }
-    let solution = &balance.solve(row, max_iterations)?;
+    let solution = &balance.solve(row, Objective::LeastSquares, max_iterations)?;
     let (t_index, torque_row) = (&balance.t_index, &balance.torque_row);
     let outcome = match solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {
@@ -264,7 +277,6 @@ pub(crate) fn solve(
                 // Near μ*, the solver's "solved" may be only nearly admissible: not believed.
                 Ok(Outcome::Inadmissible {
                     mechanism: Vec::new(),
-                    certificate: None,
                 })
             }
         }
@@ -272,7 +284,6 @@ pub(crate) fn solve(
             let y = &solution.z[..m_eq];
             Ok(Outcome::Inadmissible {
                 mechanism: mechanism(y, nd, torque_row),
-                certificate: Certificate::new(network, y, torque_row),
             })
         }
         SolverStatus::MaxTime => Err(Error::from(StaticsLimit::SolveTime {
@@ -288,86 +299,115 @@ pub(crate) fn solve(
     Ok((outcome, solution.iterations))
 }
 
-/// An infeasibility certificate as a virtual motion of every disk (displacement x, y and
-/// rotation × radius), scaled so that the weights do unit work along it: every contact force
-/// the friction cones allow does none or negative work, so no admissible set exists.
+/// What the least-slack linear program found at one μ.
 #[derive(Clone, Debug)]
-pub(crate) struct Certificate {
-    motion: Vec<[f64; 3]>,
+pub(crate) enum Slack {
+    Solved(SlackSet),
+    /// The solver stopped at its iteration limit or without progress.
+    Undecided(StaticsLimit),
 }
 
-impl Certificate {
-    /// The certificate of the solver's y on the equilibrium rows, when the weights do positive
-    /// work along it.
-    fn new(network: &Network, y: &[f64], torque_row: &[usize]) -> Option<Certificate> {
-        let work: f64 = -(0..network.len())
-            .map(|i| network.weights[i] * y[2 * i + 1])
-            .sum::<f64>();
-        (work > 0.0).then(|| Certificate {
-            motion: (0..network.len())
-                .map(|i| {
-                    let spin = match torque_row[i] {
-                        usize::MAX => 0.0,
-                        r => y[r],
-                    };
-                    [y[2 * i] / work, y[2 * i + 1] / work, spin / work]
-                })
-                .collect(),
-        })
-    }
+/// The optimum of LP(μ), [`least_slack`].
+#[derive(Clone, Debug)]
+pub(crate) struct SlackSet {
+    /// s*, the solver's primal value, in units of the mean weight.
+    pub slack: f64,
+    /// The dual objective, a lower bound on s* (weak duality): well above the residual
+    /// tolerance, it proves the pile inadmissible at this μ.
+    pub proven: f64,
+    /// ds*/dμ (≤ 0): −Σ (z⁺ + z⁻) n over the contacts whose μ is the searched one, z± the duals
+    /// of their two cone rows (the derivative of the Lagrangian in μ at the optimum).
+    pub slope: f64,
+    /// The optimal force set, N/m by contact: within s* W̄ of every cone.
+    pub normal: Vec<f64>,
+    pub tangential: Vec<f64>,
+}
 
-    /// The largest μ at which this certificate still proves the pile inadmissible, with the
-    /// floor and walls at `wall` (`None`: at μ too); 0 when it proves nothing.
-    ///
-    /// Farkas: no admissible set exists at μ if the weights do positive work along the motion
-    /// while every contact's relative motion (δn, δt) lies in the dual of its friction cone,
-    /// δn ≥ μ |δt| — so the certificate of one μ covers every μ up to min δn / |δt|. Computed
-    /// here from the network, not from the solver's matrices, and used only to place probes:
-    /// the reported bracket comes from solves alone. Motions below 1e-9 of the largest count as
-    /// zero (the solver's certificate is exact only to its tolerance).
-    pub(crate) fn reach(&self, network: &Network, wall: Option<f64>) -> f64 {
-        let m = &self.motion;
-        let motions: Vec<(f64, f64, bool)> = network
-            .contacts
-            .iter()
-            .map(|c| {
-                let [nx, ny] = c.normal;
-                let (mut dx, mut dy, mut rot) = (-m[c.a][0], -m[c.a][1], m[c.a][2]);
-                let fixed = match c.b {
-                    ContactTarget::Particle(b) => {
-                        dx += m[b][0];
-                        dy += m[b][1];
-                        rot += m[b][2];
-                        false
-                    }
-                    _ => wall.is_some(),
-                };
-                // b's motion relative to a along the normal, and against a's tangential force
-                // (along τ = (−ny, nx) on a) with both surfaces' spins.
-                (nx * dx + ny * dy, ny * dx - nx * dy + rot, fixed)
-            })
-            .collect();
-        let largest = motions
-            .iter()
-            .map(|&(n, t, _)| n.abs().max(t.abs()))
-            .fold(0.0, f64::max);
-        let zero = 1e-9 * largest;
-        let mut reach = f64::INFINITY;
-        for &(dn, dt, fixed) in &motions {
-            let dt = if dt.abs() <= zero { 0.0 } else { dt.abs() };
-            if dn < -zero || (fixed && dn < wall.unwrap_or(0.0) * dt - zero) {
-                return 0.0;
-            }
-            if !fixed && dt > 0.0 {
-                reach = reach.min(dn.max(0.0) / dt);
-            }
-        }
-        if reach.is_finite() {
-            reach
-        } else {
-            0.0
+/// LP(μ), the relaxation that is always feasible when the pile stands with unlimited friction:
+/// minimise s subject to every disk's balance, n ≥ 0, |t| ≤ μ_c n + s W̄ at every contact
+/// (μ_c = `particle` between disks, `wall` with the floor and walls, or `particle` too when
+/// `None`; W̄ the mean weight, the solver's force scale) and s ≥ 0, which keeps a self-stress
+/// from driving s below zero. s*(μ) = 0 iff the pile is admissible at μ, and it never increases
+/// with μ; the solver never has to prove infeasibility, the problem that makes solves near μ*
+/// slow. Also returns the iterations taken.
+///
+/// The balance is exact here, where [`worst_violation`] allows a residual: a contact that may
+/// carry next to no normal force but must carry a tangential one of 10⁻⁶ W̄ holds s* at that
+/// level over a range of μ where the least-squares set, balanced within the tolerance, passes.
+/// Relaxing the balance too (s* the least violation of any kind) was tried: near the tolerance
+/// the solver's answers were noise at 10⁻⁷ (its residuals scale with the forces, ~100 W̄ deep
+/// in a pile) and cost 30–40 iterations a solve.
+pub(crate) fn least_slack(
+    network: &Network,
+    particle: f64,
+    wall: Option<f64>,
+    max_iterations: u32,
+) -> Result<(Slack, u32)> {
+    check_size(network)?;
+    let nc = network.contacts.len();
+    let bound = Bound::Coulomb {
+        particle,
+        wall: wall.unwrap_or(particle),
+    };
+    let mut balance = Balance::new(network, |_| true);
+    let (m_eq, scale) = (balance.rows, balance.scale);
+    let s = balance.vars;
+    balance.vars += 1;
+    // A x + slack = 0: −n ≥ 0, then μ n ∓ t + s ≥ 0, then s ≥ 0 (pushed after the cones).
+    let mut row = m_eq;
+    for k in 0..nc {
+        balance.push(row, k, -1.0);
+        row += 1;
+    }
+    let cones = row;
+    for (k, c) in network.contacts.iter().enumerate() {
+        let (t, mu) = (balance.t_index[k], bound.mu(c).expect("a Coulomb bound"));
+        for sign in [1.0, -1.0] {
+            balance.push(row, k, -mu);
+            balance.push(row, t, sign);
+            balance.push(row, s, -1.0);
+            row += 1;
         }
     }
+    balance.push(row, s, -1.0);
+    row += 1;
+    let solution = balance.solve(row, Objective::LastVariable, max_iterations)?;
+    let outcome = match solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {
+            let x = &solution.x;
+            let searched = |c: &crate::packing::Contact| {
+                wall.is_none() || matches!(c.b, ContactTarget::Particle(_))
+            };
+            let slope = -network
+                .contacts
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| searched(c))
+                .map(|(k, _)| (solution.z[cones + 2 * k] + solution.z[cones + 2 * k + 1]) * x[k])
+                .sum::<f64>();
+            let t_index = &balance.t_index;
+            Slack::Solved(SlackSet {
+                slack: x[s],
+                proven: solution.obj_val_dual,
+                slope,
+                normal: x[..nc].iter().map(|n| n * scale).collect(),
+                tangential: t_index.iter().map(|&t| x[t] * scale).collect(),
+            })
+        }
+        SolverStatus::MaxTime => {
+            return Err(StaticsLimit::SolveTime {
+                seconds: SOLVER_TIME_LIMIT,
+                contacts: nc,
+            }
+            .into())
+        }
+        status => Slack::Undecided(StaticsLimit::Undecided {
+            status: format!("{status:?}"),
+            max_iterations,
+            contacts: nc,
+        }),
+    };
+    Ok((outcome, solution.iterations))
 }
 
 /// The disks an infeasibility certificate moves: y on the equilibrium rows is a virtual motion

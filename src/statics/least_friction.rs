@@ -3,21 +3,26 @@
 //! [μ*, ∞), and a bracket [inadmissible, admissible] around its end is narrowed to the
 //! resolution.
 //!
-//! Every solve gives more than its verdict: an admissible force set is admissible down to the
-//! largest ratio |t| / n it uses, which tightens the upper end at no cost (the unlimited-friction
-//! solve, needed anyway to rule out a mechanism, gives the first); an infeasibility certificate
-//! proves inadmissibility up to its reach ([`Certificate::reach`]), which moves the next probe
-//! past what is already proven. The bracket's lower end is always a μ a solve found
-//! inadmissible, and its upper end comes with a force set checked admissible.
+//! The search does not bisect feasibility solves: near μ* an interior point struggles to decide
+//! feasibility (40–90 iterations against 13–20 far from it). It finds where s*(μ), the least
+//! violation of the always-feasible [`least_slack`] program (non-increasing), falls to the
+//! residual tolerance that admissibility allows, by Newton steps from the inadmissible side on the slope the LP's duals give.
+//! Each step aims a quarter of the resolution short of the predicted root, so that no probe sits
+//! on the edge of admissibility; once the predicted root is within 0.7 of the resolution, one
+//! probe at 0.99 of it from the lower end closes the bracket. A step that lands admissible (s* not
+//! convex there) leaves a bracket that later steps bisect where Newton leaves it. The lower end
+//! is always a μ whose dual objective proves s* > 0, the upper end a μ whose force set
+//! [`worst_violation`] accepts; the reported forces are the least-squares set at the upper end.
 
 use std::time::Instant;
 
 use serde::Serialize;
 
-use super::admissible::{solve, worst_violation, Bound, Outcome, RESIDUAL_TOLERANCE};
+use super::admissible::{
+    least_slack, solve, worst_violation, Bound, Outcome, Slack, RESIDUAL_TOLERANCE,
+};
 use super::network::Network;
 use crate::error::{Result, StaticsLimit};
-use crate::packing::ContactTarget;
 
 /// The longest the whole search may take, s of wall time (about ten solves).
 pub const LEAST_FRICTION_TIME_LIMIT: f64 = 600.0;
@@ -28,30 +33,43 @@ pub const LEAST_FRICTION_RESOLUTION: f64 = 1e-3;
 /// The largest μ the search tries: a pile that needs more stands on its friction alone.
 pub const MAX_LEAST_FRICTION: f64 = 1024.0;
 
+/// s*(μ) above this (in units of the mean weight, proven by the dual objective) is clearly
+/// inadmissible; between it and an accepted set, the least-squares solve decides.
+const CLEARLY_INADMISSIBLE: f64 = 10.0 * RESIDUAL_TOLERANCE;
+
+/// The most iterations of the least-squares solve for the reported set, once the bracket is
+/// closed: it takes 40–60 within a resolution of μ*, and one on the very edge can run to the
+/// solver's limit, where the least-slack set already in hand does instead.
+const FINAL_ITERATIONS: u32 = 100;
+
 /// One solve of the search, in the order they ran.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Probe {
     /// μ between disks; `None`: unlimited friction.
     pub mu: Option<f64>,
+    /// "least slack" (the search's LP) or "least squares" (unlimited friction, and the reported
+    /// set at μ*).
+    pub objective: &'static str,
     /// "admissible", "inadmissible" or "undecided".
     pub outcome: &'static str,
     /// Interior-point iterations.
     pub iterations: u32,
-    /// What the solve proved beyond its own μ: the friction its force set uses (admissible), or
-    /// the reach of its infeasibility certificate (inadmissible); `None` when neither held.
-    pub bound: Option<f64>,
+    /// s*(μ), the least slack, in units of the mean weight (least-slack solves only).
+    pub slack: Option<f64>,
 }
 
 /// What the search found.
 #[derive(Clone, Debug)]
 pub(crate) enum Search {
     /// Admissible at `mu` (with these forces, N/m by contact), not at `lower`
-    /// (`lower == mu == 0` when it stands without friction).
+    /// (`lower == mu == 0` when it stands without friction). `least_squares`: the forces are
+    /// the least-squares set at `mu`; else (that solve did not decide) the least-slack one.
     Found {
         mu: f64,
         lower: f64,
         normal: Vec<f64>,
         tangential: Vec<f64>,
+        least_squares: bool,
         probes: Vec<Probe>,
     },
     /// Not admissible even with unlimited friction; the disks of the certificate's mechanism.
@@ -60,147 +78,186 @@ pub(crate) enum Search {
     Beyond,
 }
 
-/// The least μ (between disks; the walls at `wall`, or at μ too when `None`) at which `normal`
-/// and `tangential` are admissible: the largest |t| / n they use (between disks only, when the
-/// walls keep their own μ), when they balance the pile within the residual tolerance. Exactly
-/// the ratio, not less the tolerance, so that it never falls below the μ* of a set on the
-/// cones' very edge; contacts whose tangential force is within half the tolerance of zero
-/// need none.
-fn used_friction(
-    network: &Network,
-    wall: Option<f64>,
-    normal: &[f64],
-    tangential: &[f64],
-) -> Option<f64> {
-    let slack = 0.5 * RESIDUAL_TOLERANCE * network.mean_weight();
-    let mut used: f64 = 0.0;
-    for (k, c) in network.contacts.iter().enumerate() {
-        let (n, t) = (normal[k], tangential[k].abs());
-        let own_mu = wall.is_some() && !matches!(c.b, ContactTarget::Particle(_));
-        if !own_mu && t > slack {
-            used = used.max(if n > 0.0 { t / n } else { f64::INFINITY });
-        }
-    }
-    let bound = Bound::Coulomb {
-        particle: used,
-        wall: wall.unwrap_or(used),
+/// A Newton step from the inadmissible side that lands admissible overshot (s* is concave
+/// there) by about the square of its length; after one no longer than this, the bracket's upper
+/// end is taken to lie within the resolution of μ*, and the next probe tries to close the
+/// bracket from below (measured on rolling B seed 1: overshoots of 0.023, 0.0045 and 0.0009
+/// after steps of 0.17, 0.069 and 0.032).
+const SHORT_OVERSHOOT: f64 = 0.05;
+
+/// The next μ to try from the bracket's lower end `lo`, `step` the Newton step from it
+/// (infinite without a slope) and `hi` its upper end, if any, with the length of the Newton
+/// step that overshot to it: a quarter of the resolution short of the predicted root, or just
+/// inside the resolution from `lo` once that lies at least 0.29 of it past the root, which
+/// closes the bracket if the prediction holds; when Newton leaves the bracket, just inside the
+/// resolution below `hi` after a short overshoot, else the midpoint; doubling (from 1) while
+/// there is neither. Also whether it is Newton's target.
+fn next_mu(lo: f64, step: f64, hi: Option<(f64, Option<f64>)>) -> (f64, bool) {
+    let res = LEAST_FRICTION_RESOLUTION;
+    let (target, newton) = if !step.is_finite() {
+        ((2.0 * lo).max(1.0), false)
+    } else if step <= 0.7 * res {
+        (lo + 0.99 * res, false)
+    } else {
+        (lo + step - 0.25 * res, true)
     };
-    (used.is_finite()
-        && worst_violation(network, bound, normal, tangential)
-            <= RESIDUAL_TOLERANCE * network.mean_weight())
-    .then_some(used)
+    match hi {
+        Some((hi, overshoot)) if !(target > lo && target < hi) => {
+            let below = hi - 0.99 * res;
+            if overshoot.is_some_and(|d| d <= SHORT_OVERSHOOT) && below > lo {
+                (below, false)
+            } else {
+                (0.5 * (lo + hi), false)
+            }
+        }
+        _ => (target.min(MAX_LEAST_FRICTION), newton),
+    }
 }
 
 /// Searches μ* of `network`, with the floor and walls at `wall` (`None`: the same μ as between
 /// disks), each solve in at most `max_iterations` solver iterations.
 ///
-/// Undecided solves inside the bracket count as inadmissible: the reported μ always comes with
-/// a force set checked admissible, and only a problem within about the resolution of μ* is
-/// numerically degenerate enough to stop the solver.
+/// A least-slack solve that neither proves s* > 0 nor gives an accepted set counts as
+/// inadmissible: the reported μ always comes with a force set checked admissible.
 pub(crate) fn least_friction(
     network: &Network,
     wall: Option<f64>,
     max_iterations: u32,
 ) -> Result<Search> {
     let start = Instant::now();
+    let tolerance = RESIDUAL_TOLERANCE * network.mean_weight();
+    let bound = |mu: f64| Bound::Coulomb {
+        particle: mu,
+        wall: wall.unwrap_or(mu),
+    };
     let mut probes = Vec::new();
-    // One solve, recorded with what it proved beyond its μ.
-    let mut probe = |mu: Option<f64>| -> Result<(Outcome, Option<f64>)> {
-        let bound = mu.map_or(Bound::Unlimited, |mu| Bound::Coulomb {
-            particle: mu,
-            wall: wall.unwrap_or(mu),
-        });
-        let (outcome, iterations) = solve(network, bound, max_iterations)?;
-        let (name, proved) = match &outcome {
-            Outcome::Admissible { normal, tangential } => (
-                "admissible",
-                used_friction(network, wall, normal, tangential),
-            ),
-            Outcome::Inadmissible { certificate, .. } => (
-                "inadmissible",
-                certificate
-                    .as_ref()
-                    .filter(|_| mu.is_some())
-                    .map(|c| c.reach(network, wall))
-                    .filter(|&reach| reach > 0.0),
-            ),
-            Outcome::Undecided(_) => ("undecided", None),
-        };
-        probes.push(Probe {
-            mu,
-            outcome: name,
-            iterations,
-            bound: proved,
-        });
-        Ok((outcome, proved))
+    let name = |outcome: &Outcome| match outcome {
+        Outcome::Admissible { .. } => "admissible",
+        Outcome::Inadmissible { .. } => "inadmissible",
+        Outcome::Undecided(_) => "undecided",
     };
-    let (unlimited, used) = probe(None)?;
-    let mut best = match unlimited.decided()? {
-        Outcome::Inadmissible { mechanism, .. } => return Ok(Search::AnyMu { mechanism }),
-        Outcome::Admissible { normal, tangential } => (normal, tangential),
-        Outcome::Undecided(_) => unreachable!("decided() turns undecided into an error"),
-    };
-    let (frictionless, reach) = probe(Some(0.0))?;
-    // The largest μ a certificate proves inadmissible: only ever a hint for the next probe.
-    let mut hint = reach.unwrap_or(0.0);
-    match frictionless.decided()? {
-        Outcome::Admissible { normal, tangential } => {
-            return Ok(Search::Found {
-                mu: 0.0,
-                lower: 0.0,
-                normal,
-                tangential,
-                probes,
-            })
-        }
-        Outcome::Inadmissible { .. } => {}
-        Outcome::Undecided(_) => unreachable!("decided() turns undecided into an error"),
+    let (unlimited, iterations) = solve(network, Bound::Unlimited, max_iterations)?;
+    probes.push(Probe {
+        mu: None,
+        objective: "least squares",
+        outcome: name(&unlimited),
+        iterations,
+        slack: None,
+    });
+    if let Outcome::Inadmissible { mechanism, .. } = unlimited.decided()? {
+        return Ok(Search::AnyMu { mechanism });
     }
-    let (mut lo, mut hi) = match used {
-        Some(used) if used > 0.0 && used <= MAX_LEAST_FRICTION => (0.0, used),
-        _ => (0.0, f64::INFINITY),
-    };
-    while hi - lo > LEAST_FRICTION_RESOLUTION {
+    // The lower end and the Newton step from it; the upper end with its force set, and whether
+    // that set is the least-squares one.
+    let (mut lo, mut step) = (0.0, f64::INFINITY);
+    let mut hi: Option<(f64, Vec<f64>, Vec<f64>, bool)> = None;
+    // The Newton step that last overshot to the upper end, and whether μ is Newton's target.
+    let mut overshoot = None;
+    let (mut mu, mut from_newton) = (0.0, false);
+    loop {
         if start.elapsed().as_secs_f64() > LEAST_FRICTION_TIME_LIMIT {
             return Err(StaticsLimit::SearchTime {
                 seconds: LEAST_FRICTION_TIME_LIMIT,
                 lower: lo,
-                upper: hi,
+                upper: hi.as_ref().map_or(f64::INFINITY, |h| h.0),
             }
             .into());
         }
-        if hint >= hi {
-            // A certificate the solves contradict is dropped.
-            hint = lo;
-        }
-        let floor = lo.max(hint);
-        // Without a first admissible set, double; then bisect what is not yet proven, and
-        // once a certificate leaves less than the resolution, close the bracket with one solve
-        // just inside it.
-        let mu = if hi.is_infinite() {
-            (2.0 * floor).clamp(1.0, MAX_LEAST_FRICTION)
-        } else if hi - floor > LEAST_FRICTION_RESOLUTION {
-            0.5 * (floor + hi)
-        } else {
-            hi - 0.99 * LEAST_FRICTION_RESOLUTION
+        let (slack, iterations) = least_slack(network, mu, wall, max_iterations)?;
+        let (outcome, value, newton) = match slack {
+            Slack::Solved(set) if set.proven > CLEARLY_INADMISSIBLE => (
+                "inadmissible",
+                Some(set.slack),
+                if set.slope < 0.0 {
+                    set.slack / -set.slope
+                } else {
+                    f64::INFINITY
+                },
+            ),
+            Slack::Solved(set)
+                if worst_violation(network, bound(mu), &set.normal, &set.tangential)
+                    <= tolerance =>
+            {
+                hi = Some((mu, set.normal, set.tangential, false));
+                ("admissible", Some(set.slack), f64::INFINITY)
+            }
+            Slack::Undecided(why) if mu == 0.0 => return Err(why.into()),
+            Slack::Solved(set) => ("undecided", Some(set.slack), f64::INFINITY),
+            Slack::Undecided(_) => ("undecided", None, f64::INFINITY),
         };
-        match probe(Some(mu))? {
-            (Outcome::Admissible { normal, tangential }, used) => {
-                hi = used.filter(|&u| u > lo).unwrap_or(mu).min(mu);
-                best = (normal, tangential);
+        probes.push(Probe {
+            mu: Some(mu),
+            objective: "least slack",
+            outcome,
+            iterations,
+            slack: value,
+        });
+        let inadmissible = match outcome {
+            "inadmissible" => true,
+            "admissible" => false,
+            // Within the tolerance of the edge: the least-squares set decides, as it would
+            // without the search (a set balanced within the tolerance may pass where the
+            // balanced ones miss a cone by 10⁻⁶ W̄). Undecided counts as inadmissible.
+            _ => {
+                let (decision, iterations) = solve(network, bound(mu), max_iterations)?;
+                probes.push(Probe {
+                    mu: Some(mu),
+                    objective: "least squares",
+                    outcome: name(&decision),
+                    iterations,
+                    slack: None,
+                });
+                match decision {
+                    Outcome::Admissible { normal, tangential } => {
+                        hi = Some((mu, normal, tangential, true));
+                        false
+                    }
+                    _ => true,
+                }
             }
-            _ if mu >= MAX_LEAST_FRICTION => return Ok(Search::Beyond),
-            (_, reach) => {
-                lo = mu;
-                hint = hint.max(reach.unwrap_or(0.0));
-            }
+        };
+        if inadmissible {
+            (lo, step) = (mu, newton);
+        } else if from_newton {
+            overshoot = Some(mu - lo);
         }
+        match &hi {
+            Some((h, ..)) if *h == 0.0 || h - lo <= LEAST_FRICTION_RESOLUTION => break,
+            None if lo >= MAX_LEAST_FRICTION => return Ok(Search::Beyond),
+            _ => {}
+        }
+        (mu, from_newton) = next_mu(lo, step, hi.as_ref().map(|h| (h.0, overshoot)));
     }
+    let (mu, normal, tangential, mut least_squares) = hi.expect("the loop ends with an upper end");
+    let lower = if mu == 0.0 { 0.0 } else { lo };
+    // The reported set: the least-squares one at μ, a well-defined set (the least-slack LP's
+    // optimum is not unique), when that solve confirms it.
+    let (normal, tangential) = if least_squares {
+        (normal, tangential)
+    } else {
+        let cap = max_iterations.min(FINAL_ITERATIONS);
+        let (outcome, iterations) = solve(network, bound(mu), cap)?;
+        probes.push(Probe {
+            mu: Some(mu),
+            objective: "least squares",
+            outcome: name(&outcome),
+            iterations,
+            slack: None,
+        });
+        match outcome {
+            Outcome::Admissible { normal, tangential } => {
+                least_squares = true;
+                (normal, tangential)
+            }
+            _ => (normal, tangential),
+        }
+    };
     Ok(Search::Found {
-        mu: hi,
-        lower: lo,
-        normal: best.0,
-        tangential: best.1,
+        mu,
+        lower,
+        normal,
+        tangential,
+        least_squares,
         probes,
     })
 }

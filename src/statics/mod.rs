@@ -44,6 +44,11 @@ use admissible::{solve, Bound, Outcome};
 use least_friction::Search;
 use network::{hopeless, Network};
 
+/// `summary.objective` at μ* when the least-squares solve there did not decide: the search's
+/// own admissible set, the interior-point optimum of its least-slack program.
+pub const LEAST_SLACK_OBJECTIVE: &str =
+    "least slack: the interior-point optimum of the μ* search's linear program (the least-squares solve at μ* did not decide)";
+
 /// The `format` value of forces files.
 pub const FORCES_FORMAT: &str = "grainpack-forces/1";
 
@@ -364,8 +369,12 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
                 lower,
                 normal,
                 tangential,
+                least_squares,
                 probes,
             } => {
+                if !least_squares {
+                    summary.objective = LEAST_SLACK_OBJECTIVE;
+                }
                 let limit_contacts: Vec<usize> = (0..nc)
                     .filter(|&k| mu > 0.0 && tangential[k].abs() > lower * normal[k])
                     .collect();

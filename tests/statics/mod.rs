@@ -310,6 +310,67 @@ fn an_asymmetric_pile_needs_the_friction_derived_by_hand() {
 }
 
 #[test]
+fn the_search_finds_the_least_slack_derived_by_hand_and_needs_few_solves_where_it_is_linear() {
+    // The asymmetric pile's forces are unique (above), so s*(μ), the least slack by which the
+    // cones |t| ≤ μ n + s W miss, is the largest miss of that one set: with h = tan(θ/2) and
+    // P = W / (cos θ + h (1 + sin θ)) from B's vertical balance, the wall misses by P h (1 − μ),
+    // A–B by P (h − μ), the floor (n = W + P (cos θ + h sin θ), |t| = P h) by less. So
+    // s*(μ) = P h (1 − μ) / W with one μ, and P (h − μ) / W between the disks with the wall at
+    // 1.5: both linear, so Newton's first step from μ = 0 lands on μ*.
+    let theta = 40f64.to_radians();
+    let p = leaning(theta, false);
+    let h = (theta / 2.0).tan();
+    let load = 1.0 / (theta.cos() + h * (1.0 + theta.sin()));
+    type Slack = Box<dyn Fn(f64) -> f64>;
+    // At μ = 0 with one μ all three contacts miss by P h, a kink where the LP's duals give a
+    // slope of the three lines together: one Newton step more.
+    let cases: [(Option<f64>, Slack, f64, usize); 2] = [
+        (
+            None,
+            Box::new(move |mu| (load * h * (1.0 - mu)).max(0.0)),
+            1.0,
+            4,
+        ),
+        (
+            Some(1.5),
+            Box::new(move |mu| (load * (h - mu)).max(0.0)),
+            h,
+            3,
+        ),
+    ];
+    for (wall, slack, expected, solves) in cases {
+        let f = least_friction(&p, wall);
+        let lf = f.summary.least_friction.as_ref().unwrap();
+        let what = format!("walls {wall:?}: {:?}", lf.probes);
+        let lp: Vec<_> = lf.probes.iter().filter(|p| p.slack.is_some()).collect();
+        for probe in &lp {
+            let mu = probe.mu.unwrap();
+            let s = probe.slack.unwrap();
+            assert!(
+                (s - slack(mu)).abs() < 1e-6,
+                "s*({mu}) = {s}, by hand {}: {what}",
+                slack(mu)
+            );
+            assert_eq!(probe.outcome == "admissible", mu >= expected, "{what}");
+        }
+        assert!(
+            lf.mu >= expected && lf.mu - LEAST_FRICTION_RESOLUTION <= expected,
+            "{what}"
+        );
+        // μ = 0, Newton's step a quarter resolution short of μ*, the closing probe past it;
+        // then the least-squares set at the upper end.
+        assert_eq!(lp.len(), solves, "{what}");
+        let last = lf.probes.last().unwrap();
+        assert_eq!(
+            (last.mu, last.objective, last.outcome),
+            (Some(lf.mu), "least squares", "admissible"),
+            "{what}"
+        );
+        assert_eq!(f.summary.objective, "least squares of the contact forces");
+    }
+}
+
+#[test]
 fn a_disk_touching_nothing_is_infeasible_at_any_friction_and_named() {
     let p = packing_of(100.0, &[(30.0, 10.0, 10.0), (70.0, 50.0, 10.0)]);
     for f in [
