@@ -89,12 +89,11 @@ pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Result<Vec<Contact>>
     let disks = packing.disks();
     let limit = MAX_CONTACTS_PER_DISK * disks.len().max(1);
     let mut contacts = Vec::new();
-    let search = try_for_each_close_pair(&disks, tolerance, |a, b, gap| {
+    let search = try_for_each_close_pair(&disks, tolerance, |a, b, gap, d| {
         if contacts.len() >= limit {
             return std::ops::ControlFlow::Break(());
         }
         let (da, db) = (&disks[a], &disks[b]);
-        let d = da.centre_distance(db);
         let normal = if d > 0.0 {
             [(db.x - da.x) / d, (db.y - da.y) / d]
         } else {

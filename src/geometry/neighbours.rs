@@ -34,7 +34,7 @@ pub(crate) fn for_each_close_pair(
     max_gap: Mm,
     mut f: impl FnMut(usize, usize, Mm),
 ) {
-    let _ = search(disks, max_gap, usize::MAX, |i, j, gap| {
+    let _ = search(disks, max_gap, usize::MAX, |i, j, gap, _| {
         f(i, j, gap);
         ControlFlow::Continue(())
     });
@@ -42,11 +42,13 @@ pub(crate) fn for_each_close_pair(
 
 /// [`for_each_close_pair`] that stops as soon as `f` breaks, or once it has tested
 /// [`MAX_CANDIDATES_PER_DISK`] candidates per disk (a heap of overlapping disks): a search with a
-/// bounded output need not visit the N² pairs of a heap.
+/// bounded output need not visit the N² pairs of a heap. `f(i, j, gap, distance)` also gets the
+/// centre distance the gap came from (`gap = distance − r_i − r_j`, bit for bit), so that a
+/// caller needing it does not take the square root again.
 pub(crate) fn try_for_each_close_pair(
     disks: &[Disk],
     max_gap: Mm,
-    f: impl FnMut(usize, usize, Mm) -> ControlFlow<()>,
+    f: impl FnMut(usize, usize, Mm, Mm) -> ControlFlow<()>,
 ) -> ControlFlow<()> {
     let budget = MAX_CANDIDATES_PER_DISK.saturating_mul(disks.len().max(1));
     search(disks, max_gap, budget, f)
@@ -120,7 +122,7 @@ fn search(
     disks: &[Disk],
     max_gap: Mm,
     mut budget: usize,
-    mut f: impl FnMut(usize, usize, Mm) -> ControlFlow<()>,
+    mut f: impl FnMut(usize, usize, Mm, Mm) -> ControlFlow<()>,
 ) -> ControlFlow<()> {
     let gap = max_gap.max(0.0);
     let levels: Vec<i32> = disks.iter().map(|d| level(d.r, gap)).collect();
@@ -154,7 +156,7 @@ fn search(
     // binary search over the whole array missed the cache at every probe (most of the search at
     // 10⁶ disks).
     let mut hints: Vec<[usize; 3]> = vec![[0; 3]; occupied.len()];
-    for entry in &keyed {
+    for (position, entry) in keyed.iter().enumerate() {
         let (i, d) = (entry.index, &entry.disk);
         let own = entry.key.0;
         for (slot, &level) in occupied.iter().enumerate().filter(|&(_, &l)| l >= own) {
@@ -163,18 +165,25 @@ fn search(
             let columns = [cx.saturating_sub(1), cx, cx.saturating_add(1)];
             let mut runs = [0..0, 0..0, 0..0];
             for (k, &gx) in columns.iter().enumerate() {
+                // In its own level a disk looks only forward in the sorted order: the disks
+                // after it in its own cell, the cell above, and the next column's three cells;
+                // every pair of the level lies in one of those of its earlier disk, so each is
+                // found once and half the candidates are never read.
+                if level == own && k == 0 {
+                    continue;
+                }
                 let from = partition_from(&keyed, hints[slot][k], |e| e.key < (level, gx, y0));
                 let to = partition_from(&keyed, from, |e| e.key <= (level, gx, y1));
                 hints[slot][k] = from;
-                runs[k] = from..to;
+                runs[k] = if level == own && k == 1 {
+                    position + 1..to
+                } else {
+                    from..to
+                };
             }
             for run in runs {
                 for other in &keyed[run] {
                     let j = other.index;
-                    // A pair within one level is found from its lower index.
-                    if level == own && j <= i {
-                        continue;
-                    }
                     if budget == 0 {
                         return ControlFlow::Break(());
                     }
@@ -186,13 +195,16 @@ fn search(
                     if dx * dx + dy * dy > reach * reach * (1.0 + 1e-9) {
                         continue;
                     }
+                    // Disk::gap's arithmetic (hypot is exact under a change of sign), from the
+                    // lower index.
+                    let distance = dx.hypot(dy);
                     let (a, b, g) = if i < j {
-                        (i, j, da.gap(db))
+                        (i, j, distance - da.r - db.r)
                     } else {
-                        (j, i, db.gap(da))
+                        (j, i, distance - db.r - da.r)
                     };
                     if g < max_gap {
-                        f(a, b, g)?;
+                        f(a, b, g, distance)?;
                     }
                 }
             }

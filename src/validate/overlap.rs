@@ -104,7 +104,7 @@ pub fn check_geometry(packing: &Packing, tolerance: Mm) -> GeometryReport {
         }
     }
     let mut worst_pair: Option<WorstPair> = None;
-    let search = try_for_each_close_pair(&disks, 0.0, |a, b, gap| {
+    let search = try_for_each_close_pair(&disks, 0.0, |a, b, gap, _| {
         let overlap = -gap;
         // Ties go to the first pair in (a, b) order, whatever order the search visits them in.
         let deeper = worst_pair.map_or(overlap > 0.0, |w| {
