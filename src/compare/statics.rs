@@ -509,7 +509,10 @@ pub(crate) fn force_figures(
             },
         )?;
         let (forces, at) = match least.summary.least_friction.as_ref().map(|l| l.mu) {
-            Some(mu) => (least, format!("forces at μ* = {mu:.3}")),
+            Some(mu) => (
+                least,
+                format!("forces at μ* = {}", crate::statics::mu_star_text(mu)),
+            ),
             None if least.contacts.is_empty() => (least, "no force set at any μ".into()),
             None => (
                 forces(packing, &ForceParams::default())?,

@@ -150,7 +150,9 @@ fn legend(
     let model = match (s.model, &s.least_friction) {
         (Model::FrictionlessSplit, _) => "frictionless split".to_string(),
         (Model::Coulomb, _) => format!("μ = {}", crate::error::num(s.friction.unwrap_or(0.0))),
-        (Model::LeastFriction, Some(l)) => format!("at μ* = {:.3}", l.mu),
+        (Model::LeastFriction, Some(l)) => {
+            format!("at μ* = {}", crate::statics::mu_star_text(l.mu))
+        }
         (Model::LeastFriction, None) => "μ* searched: none found".to_string(),
     };
     text(&mut svg, x0, y + 6.0, &model);

@@ -201,7 +201,7 @@ pub(crate) fn section_statics(md: &mut String, report: &ComparisonReport) {
                     c.seed,
                     c.friction,
                     c.least_friction
-                        .map_or("none".to_string(), |m| format!("{m:.3}")),
+                        .map_or("none".to_string(), crate::statics::mu_star_text),
                     if c.predicted { "stand" } else { "fall" },
                     if c.stood { "stood" } else { "moved" },
                     c.unstable,

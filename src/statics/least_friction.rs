@@ -42,6 +42,26 @@ const CLEARLY_INADMISSIBLE: f64 = 10.0 * RESIDUAL_TOLERANCE;
 /// solver's limit, where the least-slack set already in hand does instead.
 const FINAL_ITERATIONS: u32 = 100;
 
+/// μ* as printed, to the resolution: rounded up, so that the pile stands at the printed value
+/// (an upper end of 0.0004 reads 0.001, not 0.000, at which the pile does not stand).
+pub fn mu_star_text(mu: f64) -> String {
+    format!(
+        "{:.3}",
+        ((mu / LEAST_FRICTION_RESOLUTION) - 1e-6).ceil().max(0.0) * LEAST_FRICTION_RESOLUTION
+    )
+}
+
+/// The bracket's lower end as printed, rounded down: the pile does not stand there.
+pub fn inadmissible_text(lower: f64) -> String {
+    format!(
+        "{:.3}",
+        ((lower / LEAST_FRICTION_RESOLUTION) + 1e-6)
+            .floor()
+            .max(0.0)
+            * LEAST_FRICTION_RESOLUTION
+    )
+}
+
 /// One solve of the search, in the order they ran.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Probe {

@@ -30,7 +30,8 @@ pub use admissible::{
     MAX_LP_CONTACTS, MAX_SOLVER_ITERATIONS, RESIDUAL_TOLERANCE, SOLVER_TIME_LIMIT,
 };
 pub use least_friction::{
-    Probe, LEAST_FRICTION_RESOLUTION, LEAST_FRICTION_TIME_LIMIT, MAX_LEAST_FRICTION,
+    inadmissible_text, mu_star_text, Probe, LEAST_FRICTION_RESOLUTION, LEAST_FRICTION_TIME_LIMIT,
+    MAX_LEAST_FRICTION,
 };
 pub use split::SplitKind;
 
@@ -381,7 +382,9 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
                 summary.feasible = true;
                 summary.friction = Some(mu);
                 summary.verdict = format!(
-                    "stands from μ* = {mu:.3} on (inadmissible at {lower:.3}{}); {} contact{} at the friction limit",
+                    "stands from μ* = {} on (inadmissible at {}{}); {} contact{} at the friction limit",
+                    mu_star_text(mu),
+                    inadmissible_text(lower),
                     wall_note(params.wall_friction),
                     limit_contacts.len(),
                     if limit_contacts.len() == 1 { "" } else { "s" }

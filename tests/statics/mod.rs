@@ -786,3 +786,20 @@ fn a_force_set_at_least_friction_marks_no_pull_for_a_normal_force_rounded_below_
     assert!(split.contacts.iter().any(|c| c.normal_force < 0.0));
     assert!(grainpack::render::forces_svg(&p, &split, &options).contains("pull"));
 }
+
+#[test]
+fn mu_star_is_printed_rounded_up_to_the_resolution_and_the_lower_end_rounded_down() {
+    use grainpack::statics::{inadmissible_text, mu_star_text};
+    // The pile stands at the printed μ*: an upper end of 0.0004 is not "0.000".
+    for (mu, text) in [
+        (0.0, "0.000"),
+        (0.0004, "0.001"),
+        (0.026, "0.026"),
+        (1.4282, "1.429"),
+    ] {
+        assert_eq!(mu_star_text(mu), text, "{mu}");
+    }
+    for (lower, text) in [(0.0, "0.000"), (0.0259, "0.025"), (0.026, "0.026")] {
+        assert_eq!(inadmissible_text(lower), text, "{lower}");
+    }
+}
