@@ -102,7 +102,7 @@ pub(crate) fn cost_row(report: &ComparisonReport) -> Option<String> {
         format!("{} {} packings ({disks} disks)", s.label(), runs.len())
     };
     Some(format!(
-        "| friction | {}, {}, {}, {}; μ* of each by bisection |",
+        "| friction | {}, {}, {}, {}; μ* of each (`forces --least-friction`) |",
         count(MOVING),
         count(StrategyKind::RapierFixed),
         count(StrategyKind::Envelope),
