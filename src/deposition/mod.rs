@@ -91,3 +91,16 @@ pub trait Deposition {
 pub fn exceeds_ceiling(box_spec: &BoxSpec, rest_y: Mm, r: Mm) -> bool {
     rest_y + r > box_spec.ceiling()
 }
+
+/// Reproducible uniforms in [0, 1) for unit tests' scattered piles (a 64-bit LCG, no
+/// dependency).
+#[cfg(test)]
+pub(crate) fn test_uniforms(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed;
+    move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    }
+}

@@ -489,13 +489,7 @@ mod tests {
 
     /// A reproducible scatter of disks (a small LCG, no dependency).
     fn scatter(n: usize, width: Mm, height: Mm, seed: u64) -> Vec<Disk> {
-        let mut s = seed;
-        let mut u = move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut u = crate::deposition::test_uniforms(seed);
         (0..n)
             .map(|_| {
                 let r = 1.0 + 24.0 * u();

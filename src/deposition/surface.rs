@@ -207,13 +207,7 @@ mod tests {
 
     /// A reproducible scatter of disks, their centres on the grid of `dx` or anywhere.
     fn scatter(n: usize, width: Mm, dx: Mm, on_grid: bool, seed: u64) -> Vec<Disk> {
-        let mut s = seed;
-        let mut u = move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut u = crate::deposition::test_uniforms(seed);
         (0..n)
             .map(|_| {
                 let r = [10.0, 15.0, 20.0, 25.0][(4.0 * u()) as usize];

@@ -134,6 +134,35 @@ fn next_mu(lo: f64, step: f64, hi: Option<(f64, Option<f64>)>) -> (f64, bool) {
     }
 }
 
+/// A probe's outcome as `Probe::outcome` names it.
+fn outcome_name(outcome: &Outcome) -> &'static str {
+    match outcome {
+        Outcome::Admissible { .. } => "admissible",
+        Outcome::Inadmissible { .. } => "inadmissible",
+        Outcome::Undecided(_) => "undecided",
+    }
+}
+
+/// A least-squares solve under `bound` (μ `mu` between disks; `None`: unlimited), recorded in
+/// `probes`.
+fn least_squares_probe(
+    network: &Network,
+    mu: Option<f64>,
+    bound: Bound,
+    max_iterations: u32,
+    probes: &mut Vec<Probe>,
+) -> Result<Outcome> {
+    let (outcome, iterations) = solve(network, bound, max_iterations)?;
+    probes.push(Probe {
+        mu,
+        objective: "least squares",
+        outcome: outcome_name(&outcome),
+        iterations,
+        slack: None,
+    });
+    Ok(outcome)
+}
+
 /// Searches μ* of `network`, with the floor and walls at `wall` (`None`: the same μ as between
 /// disks), each solve in at most `max_iterations` solver iterations.
 ///
@@ -151,19 +180,8 @@ pub(crate) fn least_friction(
         wall: wall.unwrap_or(mu),
     };
     let mut probes = Vec::new();
-    let name = |outcome: &Outcome| match outcome {
-        Outcome::Admissible { .. } => "admissible",
-        Outcome::Inadmissible { .. } => "inadmissible",
-        Outcome::Undecided(_) => "undecided",
-    };
-    let (unlimited, iterations) = solve(network, Bound::Unlimited, max_iterations)?;
-    probes.push(Probe {
-        mu: None,
-        objective: "least squares",
-        outcome: name(&unlimited),
-        iterations,
-        slack: None,
-    });
+    let unlimited =
+        least_squares_probe(network, None, Bound::Unlimited, max_iterations, &mut probes)?;
     if let Outcome::Inadmissible { mechanism, .. } = unlimited.decided()? {
         return Ok(Search::AnyMu { mechanism });
     }
@@ -219,15 +237,13 @@ pub(crate) fn least_friction(
             // without the search (a set balanced within the tolerance may pass where the
             // balanced ones miss a cone by 10⁻⁶ W̄). Undecided counts as inadmissible.
             _ => {
-                let (decision, iterations) = solve(network, bound(mu), max_iterations)?;
-                probes.push(Probe {
-                    mu: Some(mu),
-                    objective: "least squares",
-                    outcome: name(&decision),
-                    iterations,
-                    slack: None,
-                });
-                match decision {
+                match least_squares_probe(
+                    network,
+                    Some(mu),
+                    bound(mu),
+                    max_iterations,
+                    &mut probes,
+                )? {
                     Outcome::Admissible { normal, tangential } => {
                         hi = Some((mu, normal, tangential, true));
                         false
@@ -256,15 +272,7 @@ pub(crate) fn least_friction(
         (normal, tangential)
     } else {
         let cap = max_iterations.min(FINAL_ITERATIONS);
-        let (outcome, iterations) = solve(network, bound(mu), cap)?;
-        probes.push(Probe {
-            mu: Some(mu),
-            objective: "least squares",
-            outcome: name(&outcome),
-            iterations,
-            slack: None,
-        });
-        match outcome {
+        match least_squares_probe(network, Some(mu), bound(mu), cap, &mut probes)? {
             Outcome::Admissible { normal, tangential } => {
                 least_squares = true;
                 (normal, tangential)
