@@ -260,7 +260,12 @@ pub(crate) fn solve(
     let (t_index, torque_row) = (&balance.t_index, &balance.torque_row);
     let outcome = match solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            let normal: Vec<f64> = solution.x[..nc].iter().map(|n| n * scale).collect();
+            // n ≥ 0 holds to the solver's tolerance: a normal force of −1e-8 N/m is its rounding,
+            // not a pull, and is reported as none.
+            let normal: Vec<f64> = solution.x[..nc]
+                .iter()
+                .map(|n| (n * scale).max(0.0))
+                .collect();
             let tangential: Vec<f64> = t_index
                 .iter()
                 .map(|&t| {
@@ -390,7 +395,7 @@ pub(crate) fn least_slack(
                 slack: x[s],
                 proven: solution.obj_val_dual,
                 slope,
-                normal: x[..nc].iter().map(|n| n * scale).collect(),
+                normal: x[..nc].iter().map(|n| (n * scale).max(0.0)).collect(),
                 tangential: t_index.iter().map(|&t| x[t] * scale).collect(),
             })
         }

@@ -161,3 +161,31 @@ fn a_force_chain_picture_without_a_force_set_keys_only_what_it_draws() {
     assert!(svg.contains("μ* searched: none found") && svg.contains("cannot stand"));
     assert!(svg.contains("H, the box height"));
 }
+
+#[test]
+fn a_force_set_at_least_friction_reports_no_normal_force_below_zero() {
+    // A moving pile (rapier-dynamic, grading A, seed 1 of the paper's box, made before its
+    // wake test changed) whose set at μ* had one normal force at −2·10⁻⁸ N/m: the solver's
+    // rounding of n ≥ 0, which a reader of the file would take for a pull.
+    let dir = TempDir::new().unwrap();
+    fs::write(
+        dir.path().join("p.json"),
+        include_str!("../fixtures/moving_pile_a1.json"),
+    )
+    .unwrap();
+    let out = grainpack(
+        dir.path(),
+        &words("forces p.json --least-friction -o l.json"),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(dir.path().join("l.json")).unwrap()).unwrap();
+    let normal: Vec<f64> = json["contacts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["normal_force"].as_f64().unwrap())
+        .collect();
+    assert!(normal.len() > 50, "{}", normal.len());
+    assert!(normal.iter().all(|&n| n >= 0.0), "{normal:?}");
+}
