@@ -126,30 +126,73 @@ pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Result<Vec<Contact>>
     Ok(sorted_by_pair(contacts, disks.len()))
 }
 
-/// `contacts` in (a, b) order: a counting pass by a, then each disk's few contacts by b. Each
-/// (a, b) is found once, so this is the one order; one sort of them all cost a tenth of a
+/// `contacts` in (a, b) order: grouped by a ([`ByDisk`]), then each disk's few contacts by b.
+/// Each (a, b) is found once, so this is the one order; one sort of them all cost a tenth of a
 /// 10⁶-disk frictionless forces pass.
 fn sorted_by_pair(contacts: Vec<Contact>, disks: usize) -> Vec<Contact> {
-    let Some(&first) = contacts.first() else {
-        return contacts;
-    };
-    let mut start = vec![0usize; disks + 1];
-    for c in &contacts {
-        start[c.a + 1] += 1;
-    }
+    let mut by_a = ByDisk::new(disks, contacts.iter().map(|c| (c.a, *c)));
     for i in 0..disks {
-        start[i + 1] += start[i];
+        by_a.of_mut(i).sort_unstable_by_key(|c| c.b);
     }
-    let mut fill = start.clone();
-    let mut sorted = vec![first; contacts.len()];
-    for c in contacts {
-        sorted[fill[c.a]] = c;
-        fill[c.a] += 1;
+    by_a.into_items()
+}
+
+/// Items of the contacts (or anything else) grouped by a disk index in one flat array, each
+/// disk's in their input order: a counting pass, O(N), and no `Vec` per disk (which was a tenth
+/// of a 10⁶-disk frictionless forces pass).
+pub(crate) struct ByDisk<T> {
+    /// Disk i's items are `items[start[i]..start[i + 1]]`.
+    start: Vec<usize>,
+    items: Vec<T>,
+}
+
+impl<T: Copy> ByDisk<T> {
+    /// `items` (disk, item), every disk below `disks`, grouped; read twice (count, then place).
+    pub(crate) fn new<I>(disks: usize, items: I) -> Self
+    where
+        I: Iterator<Item = (usize, T)> + Clone,
+    {
+        let mut start = vec![0usize; disks + 1];
+        let mut first = None;
+        for (i, t) in items.clone() {
+            start[i + 1] += 1;
+            first.get_or_insert(t);
+        }
+        for i in 0..disks {
+            start[i + 1] += start[i];
+        }
+        let Some(first) = first else {
+            return ByDisk {
+                start,
+                items: Vec::new(),
+            };
+        };
+        let mut fill = start.clone();
+        let mut grouped = vec![first; start[disks]];
+        for (i, t) in items {
+            grouped[fill[i]] = t;
+            fill[i] += 1;
+        }
+        ByDisk {
+            start,
+            items: grouped,
+        }
     }
-    for i in 0..disks {
-        sorted[start[i]..start[i + 1]].sort_unstable_by_key(|c| c.b);
+
+    /// Disk i's items.
+    pub(crate) fn of(&self, i: usize) -> &[T] {
+        &self.items[self.start[i]..self.start[i + 1]]
     }
-    sorted
+
+    /// Disk i's items, to reorder.
+    pub(crate) fn of_mut(&mut self, i: usize) -> &mut [T] {
+        &mut self.items[self.start[i]..self.start[i + 1]]
+    }
+
+    /// All the items, disk by disk.
+    pub(crate) fn into_items(self) -> Vec<T> {
+        self.items
+    }
 }
 
 /// The floor and the two walls as seen from `disk`: each with the gap to it (mm, negative =

@@ -2,7 +2,7 @@
 //! each disk's weight, and the screening that turns hopeless inputs into verdicts before any
 //! solver runs.
 
-use crate::analysis::detect_contacts;
+use crate::analysis::{detect_contacts, ByDisk};
 use crate::error::{num, Result};
 use crate::geometry::holds_up;
 use crate::packing::{Contact, ContactTarget, Packing};
@@ -55,28 +55,15 @@ impl Network {
     /// [`crate::validate::unsupported_disks`], on this network's contacts (O(N), not O(N²)).
     pub fn lids(&self) -> Vec<usize> {
         // The push each support gives its later disk (a unit vector; its angle from the upward
-        // vertical is atan2(x, y)), grouped by that disk in one flat array.
+        // vertical is atan2(x, y)), grouped by that disk.
         let owned = |c: &Contact| match c.b {
             ContactTarget::Particle(b) => (b, c.normal),
             _ => (c.a, [-c.normal[0], -c.normal[1]]),
         };
-        let mut start = vec![0usize; self.len() + 1];
-        for c in &self.contacts {
-            start[owned(c).0 + 1] += 1;
-        }
-        for i in 0..self.len() {
-            start[i + 1] += start[i];
-        }
-        let mut fill = start.clone();
-        let mut pushes = vec![[0.0; 2]; self.contacts.len()];
-        for c in &self.contacts {
-            let (i, push) = owned(c);
-            pushes[fill[i]] = push;
-            fill[i] += 1;
-        }
+        let pushes = ByDisk::new(self.len(), self.contacts.iter().map(owned));
         (0..self.len())
             .filter(|&i| {
-                let mine = &pushes[start[i]..start[i + 1]];
+                let mine = pushes.of(i);
                 !mine.is_empty() && !clearly_held(mine) && {
                     let angles: Vec<f64> = mine.iter().map(|u| u[0].atan2(u[1])).collect();
                     !holds_up(&angles)

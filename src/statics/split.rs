@@ -12,6 +12,7 @@
 use serde::Serialize;
 
 use super::network::Network;
+use crate::analysis::ByDisk;
 use crate::packing::ContactTarget;
 
 /// How a disk's load was split onto its supports.
@@ -40,32 +41,25 @@ pub(crate) struct Split {
 /// Splits every disk's load onto its supports, last deposited first.
 pub(crate) fn split(network: &Network) -> Split {
     let n = network.len();
-    // Each disk's supports, (contact, unit vector from the disk towards the support), in one
-    // flat array by disk (a Vec per disk was a tenth of the pass at 10⁶ disks).
+    // Each disk's supports, (contact, unit vector from the disk towards the support), grouped
+    // by disk.
     let owner = |c: &crate::packing::Contact| match c.b {
         ContactTarget::Particle(b) => (b, [-c.normal[0], -c.normal[1]]),
         _ => (c.a, c.normal),
     };
-    let mut start = vec![0usize; n + 1];
-    for c in &network.contacts {
-        start[owner(c).0 + 1] += 1;
-    }
-    for i in 0..n {
-        start[i + 1] += start[i];
-    }
-    let mut fill = start.clone();
-    let mut supports = vec![(0usize, [0.0f64; 2]); network.contacts.len()];
-    for (k, c) in network.contacts.iter().enumerate() {
-        let (i, u) = owner(c);
-        supports[fill[i]] = (k, u);
-        fill[i] += 1;
-    }
+    let supports = ByDisk::new(
+        n,
+        network.contacts.iter().enumerate().map(|(k, c)| {
+            let (i, u) = owner(c);
+            (i, (k, u))
+        }),
+    );
     let mut loads: Vec<[f64; 2]> = network.weights.iter().map(|&w| [0.0, -w]).collect();
     let mut normal = vec![0.0; network.contacts.len()];
     let mut kinds = vec![SplitKind::Exact; n];
     let mut us = Vec::new();
     for i in (0..n).rev() {
-        let mine = &supports[start[i]..start[i + 1]];
+        let mine = supports.of(i);
         us.clear();
         us.extend(mine.iter().map(|s| s.1));
         let (forces, kind) = split_load(&us, loads[i]);
