@@ -191,6 +191,28 @@ impl Balance {
         self.triplets.2.push(value);
     }
 
+    /// The contact forces of solution `x`, N/m by contact: normal, then tangential (0 where a
+    /// contact has none). n ≥ 0 holds to the solver's tolerance: a normal force of −1e-8 N/m
+    /// is its rounding, not a pull, and is reported as none.
+    fn forces(&self, x: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let normal = x[..self.t_index.len()]
+            .iter()
+            .map(|n| (n * self.scale).max(0.0))
+            .collect();
+        let tangential = self
+            .t_index
+            .iter()
+            .map(|&t| {
+                if t == usize::MAX {
+                    0.0
+                } else {
+                    x[t] * self.scale
+                }
+            })
+            .collect();
+        (normal, tangential)
+    }
+
     /// Solves with the inequality rows pushed after the equalities (`m` rows in all, A x + s =
     /// b with s ≥ 0) for `objective`; the rows are used up.
     fn solve(
@@ -257,51 +279,43 @@ pub(crate) fn solve(
         }
     }
     let solution = &balance.solve(row, Objective::LeastSquares, max_iterations)?;
-    let (t_index, torque_row) = (&balance.t_index, &balance.torque_row);
     let outcome = match solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            // n ≥ 0 holds to the solver's tolerance: a normal force of −1e-8 N/m is its rounding,
-            // not a pull, and is reported as none.
-            let normal: Vec<f64> = solution.x[..nc]
-                .iter()
-                .map(|n| (n * scale).max(0.0))
-                .collect();
-            let tangential: Vec<f64> = t_index
-                .iter()
-                .map(|&t| {
-                    if t == usize::MAX {
-                        0.0
-                    } else {
-                        solution.x[t] * scale
-                    }
-                })
-                .collect();
+            let (normal, tangential) = balance.forces(&solution.x);
             if worst_violation(network, bound, &normal, &tangential) <= RESIDUAL_TOLERANCE * scale {
-                Ok(Outcome::Admissible { normal, tangential })
+                Outcome::Admissible { normal, tangential }
             } else {
                 // Near μ*, the solver's "solved" may be only nearly admissible: not believed.
-                Ok(Outcome::Inadmissible {
+                Outcome::Inadmissible {
                     mechanism: Vec::new(),
-                })
+                }
             }
         }
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-            let y = &solution.z[..m_eq];
-            Ok(Outcome::Inadmissible {
-                mechanism: mechanism(y, nd, torque_row),
-            })
+            Outcome::Inadmissible {
+                mechanism: mechanism(&solution.z[..m_eq], nd, &balance.torque_row),
+            }
         }
-        SolverStatus::MaxTime => Err(Error::from(StaticsLimit::SolveTime {
+        status => Outcome::Undecided(stopped(status, max_iterations, nc)?),
+    };
+    Ok((outcome, solution.iterations))
+}
+
+/// A solve that stopped without an answer (`status`, neither solved nor infeasible): past
+/// [`SOLVER_TIME_LIMIT`], an error; else undecided, at most `max_iterations` iterations.
+fn stopped(status: SolverStatus, max_iterations: u32, contacts: usize) -> Result<StaticsLimit> {
+    match status {
+        SolverStatus::MaxTime => Err(StaticsLimit::SolveTime {
             seconds: SOLVER_TIME_LIMIT,
-            contacts: nc,
-        })),
-        status => Ok(Outcome::Undecided(StaticsLimit::Undecided {
+            contacts,
+        }
+        .into()),
+        status => Ok(StaticsLimit::Undecided {
             status: format!("{status:?}"),
             max_iterations,
-            contacts: nc,
-        })),
-    }?;
-    Ok((outcome, solution.iterations))
+            contacts,
+        }),
+    }
 }
 
 /// What the least-slack linear program found at one μ.
@@ -355,7 +369,7 @@ pub(crate) fn least_slack(
         wall: wall.unwrap_or(particle),
     };
     let mut balance = Balance::new(network, |_| true);
-    let (m_eq, scale) = (balance.rows, balance.scale);
+    let m_eq = balance.rows;
     let s = balance.vars;
     balance.vars += 1;
     // A x + slack = 0: −n ≥ 0, then μ n ∓ t + s ≥ 0, then s ≥ 0 (pushed after the cones).
@@ -390,27 +404,16 @@ pub(crate) fn least_slack(
                 .filter(|(_, c)| searched(c))
                 .map(|(k, _)| (solution.z[cones + 2 * k] + solution.z[cones + 2 * k + 1]) * x[k])
                 .sum::<f64>();
-            let t_index = &balance.t_index;
+            let (normal, tangential) = balance.forces(x);
             Slack::Solved(SlackSet {
                 slack: x[s],
                 proven: solution.obj_val_dual,
                 slope,
-                normal: x[..nc].iter().map(|n| (n * scale).max(0.0)).collect(),
-                tangential: t_index.iter().map(|&t| x[t] * scale).collect(),
+                normal,
+                tangential,
             })
         }
-        SolverStatus::MaxTime => {
-            return Err(StaticsLimit::SolveTime {
-                seconds: SOLVER_TIME_LIMIT,
-                contacts: nc,
-            }
-            .into())
-        }
-        status => Slack::Undecided(StaticsLimit::Undecided {
-            status: format!("{status:?}"),
-            max_iterations,
-            contacts: nc,
-        }),
+        status => Slack::Undecided(stopped(status, max_iterations, nc)?),
     };
     Ok((outcome, solution.iterations))
 }
