@@ -139,9 +139,7 @@ impl Awake {
             calm_load: Vec::new(),
         }
     }
-}
 
-impl Awake {
     /// Whether its gap to the sleeping disk `s` has opened since it woke by more than
     /// [`WAKE_DISTANCE`]: whether `s`'s support from it moved away.
     fn left(&self, s: &Disk) -> bool {
