@@ -374,3 +374,117 @@ fn a_woken_disk_that_moves_wakes_the_disk_resting_on_it() {
     let wakes = row_under_a_small_disk(0.0, [0.0, 0.2, 0.0, 0.0]);
     assert!(wakes[1] >= 1 && wakes[4] >= 1, "{wakes:?}");
 }
+
+/// The moving pile's defaults with the load test on ([`RigidBodyParams::carry_load`]).
+fn carrying_load() -> RigidBodyParams {
+    RigidBodyParams {
+        carry_load: true,
+        ..RigidBodyParams::default()
+    }
+}
+
+/// A row of four 20 mm disks 0.01 mm apart on the floor of a box 0.02 mm wider at each wall
+/// (neither the walls nor the neighbours touch them), two 20 mm disks in the pockets of the
+/// first three, then, if given, a disk (diameter, dropped at a row disk's centre plus an
+/// offset, mm). Returns each disk's wakes.
+fn two_disks_on_a_row_then(last: Option<(f64, usize, f64)>) -> Vec<usize> {
+    let row: Vec<f64> = (0..4).map(|i| 10.02 + 20.01 * i as f64).collect();
+    let mut disks: Vec<(f64, f64)> = row.iter().map(|&x| (20.0, x)).collect();
+    disks.push((20.0, (row[0] + row[1]) / 2.0));
+    disks.push((20.0, (row[1] + row[2]) / 2.0));
+    if let Some((diameter, at, offset)) = last {
+        disks.push((diameter, row[at] + offset));
+    }
+    let box_spec = BoxSpec {
+        width: row[3] + 10.02,
+        height: 200.0,
+        overfill: 10.0,
+    };
+    let mut moving = MovingPileDeposition::new(carrying_load()).unwrap();
+    let packing = deposit(&mut moving, box_spec, dropped(&disks), &up_to(disks.len())).unwrap();
+    assert_eq!(packing.particles.len(), disks.len());
+    assert!(packing.unsettled.is_empty());
+    let geometry = check_geometry(&packing, RIGID_BODY_OVERLAP_BOUND);
+    assert!(
+        geometry.max_overlap <= RIGID_BODY_OVERLAP_BOUND,
+        "{}",
+        geometry.max_overlap
+    );
+    moving.wakes().to_vec()
+}
+
+#[test]
+fn a_sleeping_disk_whose_supports_carry_an_added_load_stays_asleep() {
+    // A 40 mm disk, four times their weight, in the pocket between the two upper disks: 2.1
+    // of a weight on each (over τ = 0.5), but 13° from the vertical, inside the 60° between
+    // the normals of the two floor disks each rests on. Without the load test it wakes both.
+    let before = two_disks_on_a_row_then(None);
+    let after = two_disks_on_a_row_then(Some((40.0, 1, 0.0)));
+    assert_eq!(after[4..6], before[4..6], "{before:?} then {after:?}");
+}
+
+#[test]
+fn a_sleeping_disk_whose_supports_cannot_carry_an_added_load_wakes() {
+    // A 20 mm disk dropped at the row's last disk comes to rest on it and its neighbour and
+    // pushes it sideways, which only the floor holds: frictionless, the floor cannot carry it.
+    let before = two_disks_on_a_row_then(None);
+    let after = two_disks_on_a_row_then(Some((20.0, 3, -5.0)));
+    assert!(after[3] > before[3], "{before:?} then {after:?}");
+}
+
+#[test]
+fn with_the_load_test_each_disk_of_a_wide_pile_is_woken_about_once_whatever_the_pile_holds() {
+    // Each new disk's load is carried down its force chains to the floor; a sleeping disk that
+    // can carry it where it is stays asleep, so a disk wakes about once, when it is buried.
+    // Without the load test (A pcg seed 1, 100 disks, 1 m box): 6.2 wakes per disk on average,
+    // 94 times the body steps in the last tenth of the disks as in the first.
+    let box_spec = BoxSpec {
+        width: 1000.0,
+        height: 1e6,
+        ..BoxSpec::default()
+    };
+    let draws = grainpack::draws::DrawSource::new(
+        grainpack::grading::Grading::preset("A").unwrap(),
+        grainpack::rng::RngKind::Pcg,
+        grainpack::rng::Seed::Pcg(1),
+        box_spec.width,
+    )
+    .unwrap();
+    let mut moving = MovingPileDeposition::new(carrying_load()).unwrap();
+    let mut body_steps = Vec::new();
+    deposit_with(&mut moving, box_spec, draws, &up_to(100), &mut |trial| {
+        body_steps.push(trial.rest.work.body_steps)
+    })
+    .unwrap();
+    let wakes = moving.wakes();
+    let mean = wakes.iter().sum::<usize>() as f64 / wakes.len() as f64;
+    assert!(mean < 2.5, "{mean} wakes per disk");
+    let tenth = body_steps.len() / 10;
+    let (first, last): (usize, usize) = (
+        body_steps[..tenth].iter().sum(),
+        body_steps[body_steps.len() - tenth..].iter().sum(),
+    );
+    assert!(last < 10 * first, "{last} body steps against {first}");
+}
+
+#[test]
+fn with_the_load_test_no_floor_disk_is_squeezed_into_its_neighbour_under_a_wedge() {
+    // A pcg seed 9 on the paper's box, frictionless: without the load test a floor disk is
+    // left 0.21 mm into its neighbour (in a 300-disk pile in a 1 m box, 12.2 mm), the awake
+    // disks squeezed under the pile's load into a wedge of fixed ones. With it a sleeping disk
+    // that carries its added load stays where it is and passes no load down.
+    let mut moving = MovingPileDeposition::new(carrying_load()).unwrap();
+    let packing = deposit(
+        &mut moving,
+        BoxSpec::default(),
+        pcg_draws("A", 9),
+        &grainpack::deposition::StopRule::default(),
+    )
+    .unwrap();
+    let geometry = check_geometry(&packing, RIGID_BODY_OVERLAP_BOUND);
+    assert!(
+        geometry.max_overlap <= RIGID_BODY_OVERLAP_BOUND,
+        "{}",
+        geometry.max_overlap
+    );
+}

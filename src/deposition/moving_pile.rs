@@ -45,6 +45,27 @@
 //! does not feel a change below τ·m·g (its soft contacts would have yielded micrometres), and a
 //! disk discarded by the stop rule leaves the disks it rested on as they were under its load.
 //!
+//! ## Carrying an added load (opt-in)
+//! Most wakes on a wide pile are loads that grew: each new disk's weight is carried down its
+//! force chains to the floor and wakes the sleeping disks on the way, so a disk costs what the
+//! pile below it holds (150 disks in a 1 m box: 5,309 of 5,444 counted wakes). With
+//! [`RigidBodyParams::carry_load`] a sleeping disk whose felt change is over τ·m·g but lost no
+//! support stays asleep while it can carry the load as a rigid body where it is: the resultant
+//! of its weight, the forces from awake disks (normal, along the centre lines) and those it
+//! rests under from sleeping disks above its centre lies, reversed, in the cone of the normals
+//! of its supports (its recorded sleeping contacts below its centre, the floor and the walls
+//! within `SUPPORT_GAP`, 0.01 mm); in 2D that cone is a sector or the plane, an exact test of
+//! a few angles. Normals only: a lone disk on one frictional support rolls (the friction
+//! forces must cancel in its moments), so with friction the test is conservative. The cost:
+//! the load passes no further, where the reference's soft contacts yield micrometres and its
+//! pile below rearranges. Measured (`docs/moving-pile.md`): a 1 m box's cost per disk no
+//! longer grows with the pile (10³ disks, the last tenth 0.9–1.3× the first), but on the
+//! paper's box the void ratio is 0.02–0.03 higher than the reference's, outside its 95 % CI
+//! in all six (grading, μ) groups: the loads that no longer pass down are what compacts the
+//! reference's pile. So it is off by default. Passing each carried load on down, statically,
+//! to the disks below (waking the path to the first disk that cannot carry it) restored the
+//! paper box's figures and the cost with them (a 300-disk pile: 27 M body steps); not kept.
+//!
 //! ## References
 //! Konishi (1971) §2.2 (assumption 1); `docs/rapier.md` (rapier2d 0.36 facts).
 
@@ -157,6 +178,66 @@ pub(crate) const WAKE_DISTANCE: Mm = 0.005;
 /// A disk's weight m·g (density 1, as its body), mass·mm/s².
 fn weight(r: Mm) -> f64 {
     std::f64::consts::PI * r * r * GRAVITY
+}
+
+/// What the awake disks do to one sleeping disk `s` in a wake test: the felt change of its
+/// forces (Σ|ΔF|), whether a felt one fell (a support left), the resultant of the forces on it
+/// from awake disks.
+struct Touch {
+    s: usize,
+    change: f64,
+    left: bool,
+    load: (f64, f64),
+}
+
+impl Touch {
+    fn new(s: usize) -> Self {
+        Touch {
+            s,
+            change: 0.0,
+            left: false,
+            load: (0.0, 0.0),
+        }
+    }
+}
+
+/// How close a sleeping disk must be to the floor or a wall for it to count as a support in the
+/// load test (`carries`), mm: twice [`WAKE_DISTANCE`], rapier's allowed contact error, the
+/// floor and wall contacts not being among the recorded pile contacts.
+pub(crate) const SUPPORT_GAP: Mm = 2.0 * WAKE_DISTANCE;
+
+/// How far, rad, a direction may lie outside the cone of the generators and still count as in
+/// it (a disk on the floor alone carries its own weight, exactly along the floor's normal).
+const CONE_SLACK: f64 = 1e-9;
+
+/// Whether direction `d` is a non-negative combination of the unit vectors `generators` (their
+/// conic hull, in 2D the union of the cones of pairs): `d` along one of them, or between the
+/// nearest on each side of it when these are less than π apart. No generators hold only 0.
+pub(crate) fn within_cone(generators: &[(f64, f64)], d: (f64, f64)) -> bool {
+    use std::f64::consts::PI;
+    if d.0 == 0.0 && d.1 == 0.0 {
+        return true;
+    }
+    let phi = d.1.atan2(d.0);
+    let (mut left, mut right) = (f64::INFINITY, f64::NEG_INFINITY);
+    for g in generators {
+        // The angle from d to g in (-π, π].
+        let mut delta = g.1.atan2(g.0) - phi;
+        if delta > PI {
+            delta -= 2.0 * PI;
+        } else if delta <= -PI {
+            delta += 2.0 * PI;
+        }
+        if delta.abs() <= CONE_SLACK {
+            return true;
+        }
+        if delta > 0.0 {
+            left = left.min(delta);
+        } else {
+            right = right.max(delta);
+        }
+    }
+    left - right < PI - CONE_SLACK
 }
 
 /// The forces (other disk, force) on one disk `before` and `now`, per contact either has:
@@ -491,32 +572,96 @@ impl MovingPileDeposition {
         !restless[new_group]
     }
 
-    /// The sleeping disks whose normal forces from the awake disks (`forces`, in `awake` order)
-    /// have changed since the pile last came to rest by more than τ·m·g (Σ|ΔF|, a contact that
-    /// opened counting its whole former force), in pile order, each change judged by
-    /// [`Self::felt`].
+    /// The sleeping disks the awake disks (`forces`, in `awake` order) disturb, in pile order:
+    /// those whose normal forces from awake disks have changed since the pile last came to rest
+    /// by more than τ·m·g (Σ|ΔF|, a contact that opened counting its whole former force; each
+    /// change judged by [`Self::felt`]); with [`RigidBodyParams::carry_load`], only those that
+    /// lost a support (a felt fall) or can no longer carry their load where they are
+    /// ([`Self::carries`]).
     fn disturbed(&self, awake: &[Awake], forces: &[Contacts]) -> Vec<usize> {
         let tau = self.threshold();
         let is_awake = |s: usize| awake.iter().any(|a| a.index == s);
-        let mut change: Vec<(usize, f64)> = Vec::new();
-        let mut add = |s: usize, df: f64| match change.iter_mut().find(|c| c.0 == s) {
-            Some(c) => c.1 += df,
-            None => change.push((s, df)),
-        };
+        let disks = self.pile.disks();
+        let mut touched: Vec<Touch> = Vec::new();
         for (a, now) in awake.iter().zip(forces) {
             for (s, f0, f1) in force_pairs(self.before(a), now) {
-                if !is_awake(s) && self.felt(a, s, f0, f1) {
-                    add(s, (f1 - f0).abs());
+                if is_awake(s) {
+                    continue;
+                }
+                let t = match touched.iter().position(|t| t.s == s) {
+                    Some(j) => &mut touched[j],
+                    None => {
+                        touched.push(Touch::new(s));
+                        touched.last_mut().expect("just pushed")
+                    }
+                };
+                let felt = self.felt(a, s, f0, f1);
+                if felt {
+                    t.change += (f1 - f0).abs();
+                    t.left |= f1 < f0;
+                }
+                let d = &disks[s];
+                let (dx, dy) = (d.x - a.disk.x, d.y - a.disk.y);
+                let l = dx.hypot(dy);
+                // An unfelt fall is the fixed body's (see `felt`): the load is what it was.
+                let f = if felt { f1 } else { f0 };
+                if l > 0.0 {
+                    (t.load.0, t.load.1) = (t.load.0 + f * dx / l, t.load.1 + f * dy / l);
                 }
             }
         }
-        let mut wake: Vec<usize> = change
+        let mut wake: Vec<usize> = touched
             .into_iter()
-            .filter(|&(s, df)| df > tau * weight(self.pile.disks()[s].r))
-            .map(|(s, _)| s)
+            .filter(|t| {
+                t.change > tau * weight(disks[t.s].r)
+                    && (!self.params.carry_load || t.left || !self.carries(t.s, t.load, is_awake))
+            })
+            .map(|t| t.s)
             .collect();
         wake.sort_unstable();
         wake
+    }
+
+    /// Whether sleeping disk `s` can carry, as a rigid body where it is, its weight, the forces
+    /// `load` (their resultant, mass·mm/s²) from awake disks and the forces it rests under from
+    /// the sleeping disks above its centre: whether the resultant's opposite lies in the cone
+    /// the normals of its supports span (the sleeping disks of its recorded contacts below its
+    /// centre, and the floor and walls, within [`SUPPORT_GAP`]). Normals only: a frictional
+    /// contact's n ± μ·t is no support of a lone disk, which rolls (its moments need the
+    /// friction forces to cancel), so with friction the test is conservative. A sleeping disk
+    /// above is a load, not a support: it only rests there, and a push lifts it.
+    fn carries(&self, s: usize, load: (f64, f64), is_awake: impl Fn(usize) -> bool) -> bool {
+        let disks = self.pile.disks();
+        let d = disks[s];
+        let width = self.pile.box_spec.width;
+        let (mut rx, mut ry) = (load.0, load.1 - weight(d.r));
+        let mut supports: Vec<(f64, f64)> = Vec::new();
+        for &(k, f) in &self.contacts[s] {
+            if is_awake(k) {
+                continue;
+            }
+            let o = disks[k];
+            let (dx, dy) = (d.x - o.x, d.y - o.y);
+            let l = dx.hypot(dy);
+            if l == 0.0 {
+                continue;
+            }
+            if o.y < d.y {
+                supports.push((dx / l, dy / l));
+            } else {
+                (rx, ry) = (rx + f * dx / l, ry + f * dy / l);
+            }
+        }
+        if d.y - d.r <= SUPPORT_GAP {
+            supports.push((0.0, 1.0));
+        }
+        if d.x - d.r <= SUPPORT_GAP {
+            supports.push((1.0, 0.0));
+        }
+        if width - d.x - d.r <= SUPPORT_GAP {
+            supports.push((-1.0, 0.0));
+        }
+        within_cone(&supports, (-rx, -ry))
     }
 
     /// The forces on awake disk `a` when the pile last came to rest (none for the new disk).

@@ -103,6 +103,16 @@ pub struct RigidBodyParams {
     /// [`DEFAULT_SLEEP_SPEED`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sleep_speed: Option<f64>,
+    /// The moving pile's load test (awake-set pile, τ > 0, only; library only, no flag): a
+    /// sleeping disk whose forces from awake disks grew past τ·m·g stays asleep while it can
+    /// carry them as a rigid body where it is (their resultant with its weight in the cone of
+    /// its supports' normals). Default false. The cost per disk no longer grows with the pile
+    /// (10³ disks in a 1 m box: the last tenth 0.9–1.3× the first, against 24–94× at 100
+    /// without), but the pile stays looser than the reference's: on the paper's box the void
+    /// ratio is 0.02–0.03 higher, outside the reference's 95 % CI in all six (grading, μ)
+    /// groups, the loads no longer compacting the pile below (`docs/moving-pile.md`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub carry_load: bool,
 }
 
 /// The moving pile's default wake threshold τ ([`RigidBodyParams::wake_threshold`]): the one
@@ -140,6 +150,7 @@ impl Default for RigidBodyParams {
             crest_nudge: 0.05,
             wake_threshold: None,
             sleep_speed: None,
+            carry_load: false,
         }
     }
 }
