@@ -126,9 +126,6 @@ fn search(
 ) -> ControlFlow<()> {
     let gap = max_gap.max(0.0);
     let levels: Vec<i32> = disks.iter().map(|d| level(d.r, gap)).collect();
-    // The disks sorted by (level, cell): the cells of one column (level, cx) are consecutive,
-    // so the three cells cy − 1..=cy + 1 of a column are one run, found by a binary search. No
-    // hash map: at 10⁷ disks one took about 700 MB.
     // The disks sorted by (level, cell), with their geometry beside the key: the cells of one
     // column (level, cx) are consecutive, so the three cells cy − 1..=cy + 1 of a column are one
     // run, found by a binary search, and its candidates are read in order rather than from all
@@ -151,6 +148,8 @@ fn search(
     let mut occupied: Vec<i32> = levels.clone();
     occupied.sort_unstable();
     occupied.dedup();
+    // Each occupied level with its cell size, computed once rather than per disk and level.
+    let occupied: Vec<(i32, f64)> = occupied.into_iter().map(|l| (l, cell_size(l))).collect();
     // The disks are visited in cell order, so each query's runs lie near the last query's at
     // the same level and column offset: a gallop from there finds them in a few probes, where a
     // binary search over the whole array missed the cache at every probe (most of the search at
@@ -159,8 +158,8 @@ fn search(
     for (position, entry) in keyed.iter().enumerate() {
         let (i, d) = (entry.index, &entry.disk);
         let own = entry.key.0;
-        for (slot, &level) in occupied.iter().enumerate().filter(|&(_, &l)| l >= own) {
-            let (cx, cy) = cell_of(d, cell_size(level));
+        for (slot, &(level, size)) in occupied.iter().enumerate().filter(|&(_, l)| l.0 >= own) {
+            let (cx, cy) = cell_of(d, size);
             let (y0, y1) = (cy.saturating_sub(1), cy.saturating_add(1));
             let columns = [cx.saturating_sub(1), cx, cx.saturating_add(1)];
             let mut runs = [0..0, 0..0, 0..0];

@@ -62,16 +62,37 @@ pub fn inadmissible_text(lower: f64) -> String {
     )
 }
 
+/// Which program a probe solved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum ProbeObjective {
+    /// The search's LP, s*(μ) ([`least_slack`]): "least slack".
+    #[serde(rename = "least slack")]
+    LeastSlack,
+    /// The least-squares forces (unlimited friction, the edge, and the reported set at μ*):
+    /// "least squares".
+    #[serde(rename = "least squares")]
+    LeastSquares,
+}
+
+/// What a probe decided.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ProbeOutcome {
+    /// A force set that [`worst_violation`] accepts: "admissible".
+    Admissible,
+    /// Proven not to stand at its μ: "inadmissible".
+    Inadmissible,
+    /// Neither, within the solver's iterations or the residual tolerance: "undecided".
+    Undecided,
+}
+
 /// One solve of the search, in the order they ran.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Probe {
     /// μ between disks; `None`: unlimited friction.
     pub mu: Option<f64>,
-    /// "least slack" (the search's LP) or "least squares" (unlimited friction, and the reported
-    /// set at μ*).
-    pub objective: &'static str,
-    /// "admissible", "inadmissible" or "undecided".
-    pub outcome: &'static str,
+    pub objective: ProbeObjective,
+    pub outcome: ProbeOutcome,
     /// Interior-point iterations.
     pub iterations: u32,
     /// s*(μ), the least slack, in units of the mean weight (least-slack solves only).
@@ -134,12 +155,12 @@ fn next_mu(lo: f64, step: f64, hi: Option<(f64, Option<f64>)>) -> (f64, bool) {
     }
 }
 
-/// A probe's outcome as `Probe::outcome` names it.
-fn outcome_name(outcome: &Outcome) -> &'static str {
+/// A least-squares solve's outcome as a probe records it.
+fn probe_outcome(outcome: &Outcome) -> ProbeOutcome {
     match outcome {
-        Outcome::Admissible { .. } => "admissible",
-        Outcome::Inadmissible { .. } => "inadmissible",
-        Outcome::Undecided(_) => "undecided",
+        Outcome::Admissible { .. } => ProbeOutcome::Admissible,
+        Outcome::Inadmissible { .. } => ProbeOutcome::Inadmissible,
+        Outcome::Undecided(_) => ProbeOutcome::Undecided,
     }
 }
 
@@ -155,8 +176,8 @@ fn least_squares_probe(
     let (outcome, iterations) = solve(network, bound, max_iterations)?;
     probes.push(Probe {
         mu,
-        objective: "least squares",
-        outcome: outcome_name(&outcome),
+        objective: ProbeObjective::LeastSquares,
+        outcome: probe_outcome(&outcome),
         iterations,
         slack: None,
     });
@@ -204,7 +225,7 @@ pub(crate) fn least_friction(
         let (slack, iterations) = least_slack(network, mu, wall, max_iterations)?;
         let (outcome, value, newton) = match slack {
             Slack::Solved(set) if set.proven > CLEARLY_INADMISSIBLE => (
-                "inadmissible",
+                ProbeOutcome::Inadmissible,
                 Some(set.slack),
                 if set.slope < 0.0 {
                     set.slack / -set.slope
@@ -217,26 +238,26 @@ pub(crate) fn least_friction(
                     <= tolerance =>
             {
                 hi = Some((mu, set.normal, set.tangential, false));
-                ("admissible", Some(set.slack), f64::INFINITY)
+                (ProbeOutcome::Admissible, Some(set.slack), f64::INFINITY)
             }
             Slack::Undecided(why) if mu == 0.0 => return Err(why.into()),
-            Slack::Solved(set) => ("undecided", Some(set.slack), f64::INFINITY),
-            Slack::Undecided(_) => ("undecided", None, f64::INFINITY),
+            Slack::Solved(set) => (ProbeOutcome::Undecided, Some(set.slack), f64::INFINITY),
+            Slack::Undecided(_) => (ProbeOutcome::Undecided, None, f64::INFINITY),
         };
         probes.push(Probe {
             mu: Some(mu),
-            objective: "least slack",
+            objective: ProbeObjective::LeastSlack,
             outcome,
             iterations,
             slack: value,
         });
         let inadmissible = match outcome {
-            "inadmissible" => true,
-            "admissible" => false,
+            ProbeOutcome::Inadmissible => true,
+            ProbeOutcome::Admissible => false,
             // Within the tolerance of the edge: the least-squares set decides, as it would
             // without the search (a set balanced within the tolerance may pass where the
             // balanced ones miss a cone by 10⁻⁶ W̄). Undecided counts as inadmissible.
-            _ => {
+            ProbeOutcome::Undecided => {
                 match least_squares_probe(
                     network,
                     Some(mu),

@@ -30,8 +30,8 @@ pub use admissible::{
     MAX_LP_CONTACTS, MAX_SOLVER_ITERATIONS, RESIDUAL_TOLERANCE, SOLVER_TIME_LIMIT,
 };
 pub use least_friction::{
-    inadmissible_text, mu_star_text, Probe, LEAST_FRICTION_RESOLUTION, LEAST_FRICTION_TIME_LIMIT,
-    MAX_LEAST_FRICTION,
+    inadmissible_text, mu_star_text, Probe, ProbeObjective, ProbeOutcome,
+    LEAST_FRICTION_RESOLUTION, LEAST_FRICTION_TIME_LIMIT, MAX_LEAST_FRICTION,
 };
 pub use split::SplitKind;
 

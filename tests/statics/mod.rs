@@ -13,8 +13,8 @@ use grainpack::grading::Grading;
 use grainpack::packing::{BoxSpec, ContactTarget, Packing};
 use grainpack::rng::{RngKind, Seed};
 use grainpack::statics::{
-    forces, ContactForce, ForceParams, Forces, SplitKind, GRAVITY, LEAST_FRICTION_RESOLUTION,
-    QUARTZ_DENSITY,
+    forces, ContactForce, ForceParams, Forces, ProbeObjective, ProbeOutcome, SplitKind, GRAVITY,
+    LEAST_FRICTION_RESOLUTION, QUARTZ_DENSITY,
 };
 
 /// A packing of `disks` (x, y, r) in a box `width` × 200 mm.
@@ -351,7 +351,11 @@ fn the_search_finds_the_least_slack_derived_by_hand_and_needs_few_solves_where_i
                 "s*({mu}) = {s}, by hand {}: {what}",
                 slack(mu)
             );
-            assert_eq!(probe.outcome == "admissible", mu >= expected, "{what}");
+            assert_eq!(
+                probe.outcome == ProbeOutcome::Admissible,
+                mu >= expected,
+                "{what}"
+            );
         }
         assert!(
             lf.mu >= expected && lf.mu - LEAST_FRICTION_RESOLUTION <= expected,
@@ -363,7 +367,11 @@ fn the_search_finds_the_least_slack_derived_by_hand_and_needs_few_solves_where_i
         let last = lf.probes.last().unwrap();
         assert_eq!(
             (last.mu, last.objective, last.outcome),
-            (Some(lf.mu), "least squares", "admissible"),
+            (
+                Some(lf.mu),
+                ProbeObjective::LeastSquares,
+                ProbeOutcome::Admissible
+            ),
             "{what}"
         );
         assert_eq!(f.summary.objective, "least squares of the contact forces");
@@ -752,9 +760,9 @@ fn the_least_friction_search_finds_the_mu_star_plain_bisection_finds_on_random_p
             lf.probes
         );
         assert!(
-            lf.probes
-                .iter()
-                .any(|p| p.outcome == "admissible" && p.mu.is_some_and(|mu| mu >= lf.mu)),
+            lf.probes.iter().any(
+                |p| p.outcome == ProbeOutcome::Admissible && p.mu.is_some_and(|mu| mu >= lf.mu)
+            ),
             "{what}: {:?}",
             lf.probes
         );
