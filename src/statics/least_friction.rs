@@ -65,7 +65,7 @@ pub fn inadmissible_text(lower: f64) -> String {
 /// Which program a probe solved.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 pub enum ProbeObjective {
-    /// The search's LP, s*(μ) ([`least_slack`]): "least slack".
+    /// The search's LP, s*(μ), the least slack: "least slack".
     #[serde(rename = "least slack")]
     LeastSlack,
     /// The least-squares forces (unlimited friction, the edge, and the reported set at μ*):
@@ -78,7 +78,7 @@ pub enum ProbeObjective {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ProbeOutcome {
-    /// A force set that [`worst_violation`] accepts: "admissible".
+    /// A force set that the check of every cone and balance accepts: "admissible".
     Admissible,
     /// Proven not to stand at its μ: "inadmissible".
     Inadmissible,
