@@ -63,6 +63,8 @@
 //!   J. Comput. Phys. 308, 421–437 (event-driven, gather-every-contact decisions).
 //! - `docs/rolling.md` (design notes and how a published implementation fails).
 
+use std::cmp::Ordering;
+
 use serde::{Deserialize, Serialize};
 
 use super::{Deposition, Pile, Rest, Work};
@@ -153,12 +155,26 @@ impl RollingParams {
 #[derive(Clone, Debug, Default)]
 pub struct RollingDeposition {
     pub params: RollingParams,
+    /// The walk's buffers, kept from disk to disk so that a disk allocates nothing.
+    scratch: Scratch,
+}
+
+/// [`RollingDeposition`]'s buffers: the obstacles kept since the last committed move, and the
+/// touches at the current point.
+#[derive(Clone, Debug, Default)]
+struct Scratch {
+    kept: Vec<Obstacle>,
+    touches: Vec<Touch>,
+    near: Near,
 }
 
 impl RollingDeposition {
     pub fn new(params: RollingParams) -> Result<Self> {
         params.validate()?;
-        Ok(RollingDeposition { params })
+        Ok(RollingDeposition {
+            params,
+            scratch: Scratch::default(),
+        })
     }
 }
 
@@ -228,7 +244,17 @@ impl Walk<'_> {
     /// Returns the pile disk the disk at `p` overlaps most and by how much, mm (negative: a
     /// gap), among those within δ: every disk that overlaps it is, so at a rest this is the
     /// check of [`check_rest`] without a second query.
-    fn touches(&self, p: [Mm; 2], kept: &[Obstacle], out: &mut Vec<Touch>) -> Option<(Mm, usize)> {
+    ///
+    /// `near`: the disks a roll just gathered from the pile ([`Near`]); when their rectangle
+    /// holds this query's, they are read instead of the pile, with the pile query's own filter,
+    /// so the same disks come in the same order.
+    fn touches(
+        &self,
+        p: [Mm; 2],
+        kept: &[Obstacle],
+        near: Option<&Near>,
+        out: &mut Vec<Touch>,
+    ) -> Option<(Mm, usize)> {
         let (r, d) = (self.r, self.delta);
         out.clear();
         let mut deepest: Option<(Mm, usize)> = None;
@@ -241,31 +267,32 @@ impl Walk<'_> {
         };
         // Each pile disk is visited once (it lies in one column), so only the floor, the walls
         // and the kept obstacles can repeat one already found.
-        self.pile.for_each_near(
-            p[0] - r - d,
-            p[0] + r + d,
-            p[1] - r - d,
-            p[1] + r + d,
-            |k, c| {
-                let (dx, dy) = (p[0] - c.x, p[1] - c.y);
-                let reach = r + c.r + d;
-                if outside_squared(dx * dx + dy * dy, reach) {
-                    return;
-                }
-                let len = norm(dx, dy);
-                let overlap = r + c.r - len;
-                if deepest.is_none_or(|(o, _)| overlap > o) {
-                    deepest = Some((overlap, k));
-                }
-                if len - (r + c.r) <= d {
-                    out.push(Touch {
-                        obstacle: Obstacle::Disk(k),
-                        n: unit(dx, dy, len),
-                        disk: *c,
-                    });
-                }
-            },
-        );
+        let visit = |k: usize, c: &Disk| {
+            let (dx, dy) = (p[0] - c.x, p[1] - c.y);
+            let reach = r + c.r + d;
+            if outside_squared(dx * dx + dy * dy, reach) {
+                return;
+            }
+            let len = norm(dx, dy);
+            let overlap = r + c.r - len;
+            if deepest.is_none_or(|(o, _)| overlap > o) {
+                deepest = Some((overlap, k));
+            }
+            if len - (r + c.r) <= d {
+                out.push(Touch {
+                    obstacle: Obstacle::Disk(k),
+                    n: unit(dx, dy, len),
+                    disk: *c,
+                });
+            }
+        };
+        let rect = [p[0] - r - d, p[0] + r + d, p[1] - r - d, p[1] + r + d];
+        match near {
+            Some(near) if near.holds(rect) => near.for_each_near(rect, self.pile.r_max(), visit),
+            _ => self
+                .pile
+                .for_each_near(rect[0], rect[1], rect[2], rect[3], visit),
+        }
         let mut add = |o: Obstacle, n: [f64; 2], disk: Disk| {
             if !out.iter().any(|t| t.obstacle == o) {
                 out.push(Touch {
@@ -398,54 +425,63 @@ impl Walk<'_> {
     }
 
     /// The first event of a roll on disk `k` (that is `c`) towards `side` from `p`.
-    fn roll(&self, p: [Mm; 2], k: usize, c: Disk, side: f64, touches: &[Touch]) -> Event {
+    ///
+    /// Advances are compared as directions about c, by cross products ([`Arc::before`]), not as
+    /// angles: no `atan2` (54 ns) per candidate, and two advances however close (below 1e-8 rad,
+    /// where a cosine cannot tell them apart) are ordered to the rounding of one product.
+    ///
+    /// The disks read from the pile are left in `near`, for the touches at the event point.
+    fn roll(
+        &self,
+        p: [Mm; 2],
+        (k, c, side): (usize, Disk, f64),
+        touches: &[Touch],
+        near: &mut Near,
+    ) -> Event {
         let (r, s) = (self.r, side);
         // Roll at the current distance (never inside k): the snap onto k is outward only.
         let (ax, ay) = (p[0] - c.x, p[1] - c.y);
         let na = norm(ax, ay);
         let rho = na.max(r + c.r);
-        let phi0 = ax.atan2(ay);
-        // Angular advance to the equator, where the roll ends.
-        let range = std::f64::consts::FRAC_PI_2 - s * phi0;
+        // A centre on k's own (never met) starts from the upward vertical, as atan2(0, 0) did.
+        let arc = if na > 0.0 {
+            Arc::new([ax, ay], s)
+        } else {
+            Arc::new([0.0, 1.0], s)
+        };
+        // The roll ends at k's equator, unless something is met first (at the same advance, the
+        // obstacle: it is what the disk then touches).
         let mut best = Event {
             p: [c.x + s * rho, c.y],
             met: None,
         };
-        let mut best_adv = range;
-        // The cosine of the best advance so far (cos(range) = sin(s φ0) at first), for a cheap
-        // test that spares the `atan2` of a disk met beyond it (most are).
-        let cos_of = |q: [Mm; 2]| {
-            let (bx, by) = (q[0] - c.x, q[1] - c.y);
-            (ax * bx + ay * by) / (na * norm(bx, by))
+        let mut best_at = Advance {
+            b: [s * rho, 0.0],
+            mark: Mark::Equator,
         };
-        let best_cos = std::cell::Cell::new(if na > 0.0 {
-            s * ax / na
-        } else {
-            f64::NEG_INFINITY
-        });
         let touching = |o: Obstacle| touches.iter().any(|t| t.obstacle == o);
         // An obstacle being touched is left or grazed: it only stops the roll beyond η.
-        let mut consider = |adv: f64, q: [Mm; 2], o: Obstacle| {
-            if !(0.0..=best_adv).contains(&adv) {
-                return;
-            }
+        let mut consider = |at: Advance, q: [Mm; 2], o: Obstacle| {
             if touching(o) && q[1] > p[1] - self.eta_at(p[1]) {
                 return;
             }
-            if adv < best_adv || (adv == best_adv && best.met.is_none()) {
-                best_adv = adv;
+            let order = arc.order(at, best_at);
+            if order == Ordering::Less || (order == Ordering::Equal && best.met.is_none()) {
+                best_at = at;
                 best = Event { p: q, met: Some(o) };
-                if na > 0.0 {
-                    best_cos.set(cos_of(q));
-                }
             }
         };
         // The floor, where the arc reaches y = r above k's equator (k smaller than the disk).
         let cos_f = (r - c.y) / rho;
         if (0.0..=1.0).contains(&cos_f) {
-            let phi = s * cos_f.acos();
-            let q = [c.x + s * (rho * rho - (r - c.y).powi(2)).max(0.0).sqrt(), r];
-            consider(s * (phi - phi0), q, Obstacle::Floor);
+            let bx = s * (rho * rho - (r - c.y).powi(2)).max(0.0).sqrt();
+            let at = Advance {
+                b: [bx, r - c.y],
+                mark: Mark::Floor { cos: cos_f },
+            };
+            if arc.ahead(at) {
+                consider(at, [c.x + bx, r], Obstacle::Floor);
+            }
         }
         // The wall ahead.
         let (wall_x, wall) = if s > 0.0 {
@@ -455,12 +491,14 @@ impl Walk<'_> {
         };
         let sin_w = (wall_x - c.x) / rho;
         if (-1.0..=1.0).contains(&sin_w) {
-            let phi = sin_w.asin();
-            let q = [
-                wall_x,
-                c.y + (rho * rho - (wall_x - c.x).powi(2)).max(0.0).sqrt(),
-            ];
-            consider(s * (phi - phi0), q, wall);
+            let by = (rho * rho - (wall_x - c.x).powi(2)).max(0.0).sqrt();
+            let at = Advance {
+                b: [wall_x - c.x, by],
+                mark: Mark::Wall { sin: sin_w },
+            };
+            if arc.ahead(at) {
+                consider(at, [wall_x, c.y + by], wall);
+            }
         }
         // Other disks: where the arc enters the circle of radius r + r_j about c_j.
         let x_end = c.x + s * rho;
@@ -469,47 +507,218 @@ impl Walk<'_> {
         } else {
             (x_end, p[0])
         };
-        let reach = r + self.delta;
-        self.pile
-            .for_each_near(x0 - reach, x1 + reach, c.y - reach, p[1] + reach, |j, d| {
-                if j == k {
-                    return;
-                }
-                let big = r + d.r;
-                let (ux, uy) = (d.x - c.x, d.y - c.y);
-                // Most disks near the arc do not cross it: rejected by squared distances before
-                // the exact intersection.
-                let s2 = ux * ux + uy * uy;
-                if outside_squared(s2, rho + big) || inside_squared(s2, rho - big) {
-                    return;
-                }
-                let dist = norm(ux, uy);
-                if dist == 0.0 || dist >= rho + big || dist <= (rho - big).abs() {
-                    return;
-                }
-                let (ux, uy) = (ux / dist, uy / dist);
-                let a = (dist * dist + rho * rho - big * big) / (2.0 * dist);
-                let h = (rho * rho - a * a).max(0.0).sqrt();
-                // Entering point for a roll towards `side`: rotate u by −side·α in φ.
-                let q = [c.x + a * ux - s * h * uy, c.y + a * uy + s * h * ux];
-                // Certainly beyond the best advance (every advance considered is below π): behind
-                // the start by more than rounding (sin < 0: wrapped past π), or ahead with a
-                // smaller cosine, with a margin of 1e-9 far above the rounding of either side.
-                let (bx, by) = (q[0] - c.x, q[1] - c.y);
-                let scale = na * rho;
-                let sin = s * (bx * ay - by * ax);
-                let cos = ax * bx + ay * by;
-                if sin < -1e-9 * scale || cos < (best_cos.get() - 1e-9) * scale {
-                    return;
-                }
-                let phi = bx.atan2(by);
-                let mut adv = s * (phi - phi0);
+        // The rectangle holds the disk wherever on the arc it stops (the margin covers the
+        // rounding of a point computed on the arc), so the touches there read `near`.
+        let reach = r + self.delta + NEAR_MARGIN;
+        near.rect = [x0 - reach, x1 + reach, c.y - reach, p[1] + reach];
+        near.disks.clear();
+        let [qx0, qx1, qy0, qy1] = near.rect;
+        let gathered = &mut near.disks;
+        self.pile.for_each_near(qx0, qx1, qy0, qy1, |j, d| {
+            gathered.push((j, *d));
+            if j == k {
+                return;
+            }
+            let big = r + d.r;
+            let (ux, uy) = (d.x - c.x, d.y - c.y);
+            // Most disks near the arc do not cross it: rejected by squared distances before
+            // the exact intersection.
+            let s2 = ux * ux + uy * uy;
+            if outside_squared(s2, rho + big) || inside_squared(s2, rho - big) {
+                return;
+            }
+            let dist = norm(ux, uy);
+            if dist == 0.0 || dist >= rho + big || dist <= (rho - big).abs() {
+                return;
+            }
+            let (ux, uy) = (ux / dist, uy / dist);
+            let a = (dist * dist + rho * rho - big * big) / (2.0 * dist);
+            let h = (rho * rho - a * a).max(0.0).sqrt();
+            // Entering point for a roll towards `side`: rotate u by −side·α in φ.
+            let q = [c.x + a * ux - s * h * uy, c.y + a * uy + s * h * ux];
+            let b = [q[0] - c.x, q[1] - c.y];
+            // A disk entered just behind the start (by rounding) is met at once.
+            let mark = Mark::Disk { b };
+            match arc.ahead_or_at_start(b) {
+                Some(true) => consider(Advance { b, mark }, q, Obstacle::Disk(j)),
+                Some(false) => consider(Advance { b: arc.start, mark }, q, Obstacle::Disk(j)),
+                None => {}
+            }
+        });
+        best
+    }
+}
+
+/// The directions about a roll's disk, compared by how far the roll must turn to reach them:
+/// sin and cos of the angle from the start, up to a positive factor, by cross and dot products.
+/// Every advance the roll considers lies in [0, π) (it ends at the equator, at most about π/2
+/// on), where the order of two directions is the sign of their cross product. Within 1e-12 of a
+/// tie (a turn below 1e-12 rad, far above the products' rounding, far below any gap the walk
+/// resolves), the angles are compared as the walk computed them before (`atan2`, `acos`,
+/// `asin` from the start's angle), so that ties, common among equal disks, resolve as they did.
+#[derive(Clone, Debug)]
+struct Arc {
+    /// The start direction, from the disk's centre to the rolling disk's.
+    start: [f64; 2],
+    /// +1: φ growing (clockwise, to the right); −1: to the left.
+    side: f64,
+    /// φ of the start, computed at the first near-tie.
+    phi0: std::cell::Cell<Option<f64>>,
+}
+
+/// Where on a roll an obstacle is met (or the roll ends): `b`, the direction compared (from
+/// the roll's disk's centre), and what gives its angle for a near-tie.
+#[derive(Clone, Copy, Debug)]
+struct Advance {
+    b: [f64; 2],
+    mark: Mark,
+}
+
+/// How [`Arc::angle`] computes an advance's angle.
+#[derive(Clone, Copy, Debug)]
+enum Mark {
+    /// The roll's disk's equator.
+    Equator,
+    /// The floor, met where cos φ is `cos`.
+    Floor { cos: f64 },
+    /// The wall, met where sin φ is `sin`.
+    Wall { sin: f64 },
+    /// A disk, entered at direction `b` (met at once when just behind the start).
+    Disk { b: [f64; 2] },
+}
+
+/// Whether a turn `t` (a cross product of `u` and `v`) is within 1e-12 of a tie: |t| ≤ 1e-12
+/// |u| |v|, the norms bounded above by their sums of absolute values (no square root).
+#[inline]
+fn near_tie(t: f64, u: [f64; 2], v: [f64; 2]) -> bool {
+    t.abs() <= 1e-12 * (u[0].abs() + u[1].abs()) * (v[0].abs() + v[1].abs())
+}
+
+impl Arc {
+    fn new(start: [f64; 2], side: f64) -> Self {
+        Arc {
+            start,
+            side,
+            phi0: std::cell::Cell::new(None),
+        }
+    }
+
+    /// The sine of the turn from `u` to `v` in the roll's sense, times |u| |v|.
+    #[inline]
+    fn turn(&self, u: [f64; 2], v: [f64; 2]) -> f64 {
+        self.side * (u[1] * v[0] - u[0] * v[1])
+    }
+
+    /// The advance to `mark` as an angle from the start, rad, as the walk computed it before
+    /// cross products: for near-ties only.
+    fn angle(&self, mark: Mark) -> f64 {
+        let s = self.side;
+        let phi0 = match self.phi0.get() {
+            Some(phi0) => phi0,
+            None => {
+                let phi0 = self.start[0].atan2(self.start[1]);
+                self.phi0.set(Some(phi0));
+                phi0
+            }
+        };
+        match mark {
+            Mark::Equator => std::f64::consts::FRAC_PI_2 - s * phi0,
+            Mark::Floor { cos } => s * (s * cos.acos() - phi0),
+            Mark::Wall { sin } => s * (sin.asin() - phi0),
+            Mark::Disk { b } => {
+                let mut adv = s * (b[0].atan2(b[1]) - phi0);
                 if adv < -1e-12 {
                     adv += std::f64::consts::TAU;
                 }
-                consider(adv.max(0.0), q, Obstacle::Disk(j));
-            });
-        best
+                adv.max(0.0)
+            }
+        }
+    }
+
+    /// Whether the roll reaches the floor's or a wall's `at` within [0, π): at the start or
+    /// ahead of it.
+    #[inline]
+    fn ahead(&self, at: Advance) -> bool {
+        let sin = self.turn(self.start, at.b);
+        if near_tie(sin, self.start, at.b) {
+            self.angle(at.mark) >= 0.0
+        } else {
+            sin > 0.0
+        }
+    }
+
+    /// Whether the roll reaches a disk entered at direction `b`: ahead of the start or at it
+    /// (`Some(true)`), behind it by at most 1e-12 rad, rounding of a point computed on the arc
+    /// (`Some(false)`: it is met at the start), or neither (`None`).
+    #[inline]
+    fn ahead_or_at_start(&self, b: [f64; 2]) -> Option<bool> {
+        let (sin, cos) = (
+            self.turn(self.start, b),
+            self.start[0] * b[0] + self.start[1] * b[1],
+        );
+        if sin > 0.0 || (sin == 0.0 && cos > 0.0) {
+            return Some(true);
+        }
+        let scale = norm(self.start[0], self.start[1]) * norm(b[0], b[1]);
+        (cos > 0.0 && sin >= -1e-12 * scale).then_some(false)
+    }
+
+    /// The order of the advances to `u` and to `v` (both reached, [`Arc::ahead`]): `Less` when
+    /// the roll reaches `u` first; near a tie, the order of their angles ([`Arc::angle`]),
+    /// `Equal` when those are equal.
+    #[inline]
+    fn order(&self, u: Advance, v: Advance) -> Ordering {
+        // The turn from u to v: positive when v lies beyond u.
+        let t = self.turn(u.b, v.b);
+        if !near_tie(t, u.b, v.b) {
+            return if t > 0.0 {
+                Ordering::Less
+            } else {
+                Ordering::Greater
+            };
+        }
+        self.angle(u.mark)
+            .partial_cmp(&self.angle(v.mark))
+            .unwrap_or(Ordering::Greater)
+    }
+}
+
+/// The widening of a roll's query rectangle beyond its arc, mm: far above the rounding of a point
+/// computed on the arc (coordinates are at most 1e6 mm, an ulp 1.2e-10 there; a start is taken
+/// back by at most 1e-12 rad of a radius of at most 1e6 mm), far below a disk.
+const NEAR_MARGIN: Mm = 1e-5;
+
+/// The pile disks a roll read ([`Pile::for_each_near`] over `rect`), in the order it gave them.
+#[derive(Clone, Debug, Default)]
+struct Near {
+    /// [x0, x1, y0, y1], mm.
+    rect: [Mm; 4],
+    disks: Vec<(usize, Disk)>,
+}
+
+impl Near {
+    /// Whether the query over `rect` is answered by these disks: its rectangle lies in theirs.
+    fn holds(&self, rect: [Mm; 4]) -> bool {
+        self.rect[0] <= rect[0]
+            && rect[1] <= self.rect[1]
+            && self.rect[2] <= rect[2]
+            && rect[3] <= self.rect[3]
+    }
+
+    /// [`Pile::for_each_near`] over `rect` (held, [`Near::holds`]) answered from these disks,
+    /// with its filter: a disk whose column it reads (implied by the bounding square), whose top
+    /// is between its row bounds, and whose bounding square reaches the rectangle; `r_max` is
+    /// the pile's largest radius.
+    fn for_each_near(&self, rect: [Mm; 4], r_max: Mm, mut f: impl FnMut(usize, &Disk)) {
+        let [x0, x1, y0, y1] = rect;
+        let top_max = y1 + 2.0 * r_max;
+        for (k, d) in &self.disks {
+            let top = d.top();
+            if top >= y0 && top <= top_max && d.x + d.r >= x0 && d.x - d.r <= x1 && d.y - d.r <= y1
+            {
+                f(*k, d);
+            }
+        }
     }
 }
 
@@ -553,12 +762,18 @@ impl Deposition for RollingDeposition {
         };
         // The height of the last committed move, and the obstacles met since.
         let mut y_ref = p[1];
-        let mut kept: Vec<Obstacle> = Vec::new();
-        let mut touches: Vec<Touch> = Vec::with_capacity(8);
+        let Scratch {
+            kept,
+            touches,
+            near,
+        } = &mut self.scratch;
+        kept.clear();
+        // Whether `near` holds what the last motion (a roll) read of the pile.
+        let mut rolled = false;
         for events in 1..=params.max_events {
             let eta = walk.eta_at(p[1]);
-            let deepest = walk.touches(p, &kept, &mut touches);
-            let event = match walk.decide(p, &touches) {
+            let deepest = walk.touches(p, kept, rolled.then_some(&*near), touches);
+            let event = match walk.decide(p, touches) {
                 Motion::Rest => {
                     check_rest(&walk, p, deepest)?;
                     return Ok(Rest {
@@ -571,8 +786,14 @@ impl Deposition for RollingDeposition {
                         },
                     });
                 }
-                Motion::Fall => walk.fall(p),
-                Motion::Roll { k, c, side } => walk.roll(p, k, c, side, &touches),
+                Motion::Fall => {
+                    rolled = false;
+                    walk.fall(p)
+                }
+                Motion::Roll { k, c, side } => {
+                    rolled = true;
+                    walk.roll(p, (k, c, side), touches, near)
+                }
             };
             p = event.p;
             if p[1] <= y_ref - eta {
@@ -642,4 +863,77 @@ fn check_rest(walk: &Walk, p: [Mm; 2], deepest: Option<(Mm, usize)>) -> Result<(
         }));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The direction at φ (from the upward vertical, positive to the right), of length ρ.
+    fn at(phi: f64, rho: f64) -> [f64; 2] {
+        [rho * phi.sin(), rho * phi.cos()]
+    }
+
+    fn disk_at(phi: f64, rho: f64) -> Advance {
+        let b = at(phi, rho);
+        Advance {
+            b,
+            mark: Mark::Disk { b },
+        }
+    }
+
+    #[test]
+    fn advances_1e_9_rad_apart_are_ordered_by_their_cross_product_either_way_round() {
+        for side in [1.0, -1.0] {
+            for phi0 in [-0.3, 0.0, 0.7] {
+                let arc = Arc::new(at(phi0, 35.0), side);
+                // From the start itself (where a cosine cannot tell 1e-9 rad apart) to the
+                // equator; the second direction a little longer, as a point computed elsewhere.
+                for adv in [0.0, 1e-9, 0.1, 1.0, 1.5] {
+                    let u = disk_at(phi0 + side * adv, 35.0);
+                    let v = disk_at(phi0 + side * (adv + 1e-9), 35.000001);
+                    assert_eq!(arc.order(u, v), Ordering::Less, "{side} {phi0} {adv}");
+                    assert_eq!(arc.order(v, u), Ordering::Greater, "{side} {phi0} {adv}");
+                    assert!(arc.ahead(v), "{side} {phi0} {adv}");
+                }
+                // Decided by the products alone: no angle computed.
+                assert!(arc.phi0.get().is_none());
+                // Behind the start by 1e-9 rad: not reached; by rounding (1e-13): met at once.
+                let behind = |d: f64| at(phi0 - side * d, 35.0);
+                assert!(!arc.ahead(disk_at(phi0 - side * 1e-9, 35.0)));
+                assert_eq!(arc.ahead_or_at_start(behind(1e-9)), None);
+                assert_eq!(arc.ahead_or_at_start(behind(1e-13)), Some(false));
+                assert_eq!(
+                    arc.ahead_or_at_start(at(phi0 + side * 1e-9, 35.0)),
+                    Some(true)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn advances_within_1e_12_of_a_tie_are_ordered_by_the_angles_the_walk_computed_before() {
+        // A disk on the floor rolling on an equal one that rests on the floor meets the floor
+        // exactly at the equator: a tie, which the walk gives to the floor (`Equal`).
+        let arc = Arc::new(at(0.5, 20.0), 1.0);
+        let equator = Advance {
+            b: [20.0, 0.0],
+            mark: Mark::Equator,
+        };
+        let floor = Advance {
+            b: [20.0, 0.0],
+            mark: Mark::Floor { cos: 0.0 },
+        };
+        assert_eq!(arc.order(floor, equator), Ordering::Equal);
+        assert!(arc.phi0.get().is_some());
+        // 1e-14 rad apart: the angles (atan2 resolves 1e-16 rad there) order them.
+        for side in [1.0, -1.0] {
+            let arc = Arc::new(at(0.2, 30.0), side);
+            let u = disk_at(0.2 + side * 0.8, 30.0);
+            let v = disk_at(0.2 + side * (0.8 + 1e-14), 30.0);
+            assert_eq!(arc.order(u, v), Ordering::Less, "{side}");
+            assert_eq!(arc.order(v, u), Ordering::Greater, "{side}");
+            assert_eq!(arc.order(u, u), Ordering::Equal, "{side}");
+        }
+    }
 }
