@@ -426,7 +426,7 @@ impl Walk<'_> {
 
     /// The first event of a roll on disk `k` (that is `c`) towards `side` from `p`.
     ///
-    /// Advances are compared as directions about c, by cross products ([`Arc::before`]), not as
+    /// Advances are compared as directions about c, by cross products ([`Arc::order`]), not as
     /// angles: no `atan2` (54 ns) per candidate, and two advances however close (below 1e-8 rad,
     /// where a cosine cannot tell them apart) are ordered to the rounding of one product.
     ///
