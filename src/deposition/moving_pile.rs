@@ -62,7 +62,8 @@
 //! longer grows with the pile (10³ disks, the last tenth 0.9–1.3× the first), but on the
 //! paper's box the void ratio is 0.02–0.03 higher than the reference's, outside its 95 % CI
 //! in all six (grading, μ) groups: the loads that no longer pass down are what compacts the
-//! reference's pile. So it is off by default. Passing each carried load on down, statically,
+//! reference's pile; and 10⁴ disks in a 10 m box failed (a woken floor disk pushed through the
+//! floor under the column left asleep on it). So it is off by default. Passing each carried load on down, statically,
 //! to the disks below (waking the path to the first disk that cannot carry it) restored the
 //! paper box's figures and the cost with them (a 300-disk pile: 27 M body steps); not kept.
 //!

@@ -110,7 +110,8 @@ pub struct RigidBodyParams {
     /// (10³ disks in a 1 m box: the last tenth 0.9–1.3× the first, against 24–94× at 100
     /// without), but the pile stays looser than the reference's: on the paper's box the void
     /// ratio is 0.02–0.03 higher, outside the reference's 95 % CI in all six (grading, μ)
-    /// groups, the loads no longer compacting the pile below (`docs/moving-pile.md`).
+    /// groups, the loads no longer compacting the pile below; and 10⁴ disks in a 10 m box
+    /// failed at draw 7,404, a woken floor disk pushed through the floor (`docs/moving-pile.md`).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub carry_load: bool,
 }
