@@ -353,8 +353,10 @@ impl Deposition for EnvelopeDeposition {
         let start = start_index(drop_x, dx, (lo, hi));
         let (m, y, grid_points) = if self.full_scan {
             walk_by_full_scan(pile, r, dx, (lo, hi), start)
-        } else if let Some(line) = self.surfaces.line(pile, r, dx, (lo, hi)) {
-            walk_on_surface(line, (lo, hi), start)
+        } else if let Some(line) = self.surfaces.line(pile, r, dx, (lo, hi), start) {
+            let rest = walk_on_surface(line, (lo, hi), start);
+            self.surfaces.prefetch_fold(rest.0 as f64 * dx, r);
+            rest
         } else {
             walk_by_index(pile, r, dx, (lo, hi), start)
         };

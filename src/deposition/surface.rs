@@ -53,13 +53,25 @@ impl Surface {
         // on either side are the same numbers, and each square root serves two points.
         let exact_grid = dx.is_normal() && dx.to_bits() & ((1 << 52) - 1) == 0;
         if exact_grid && centre * dx == k.x && centre.abs() < f64::from(i32::MAX) {
-            let (mk, half) = (centre as i64, (reach / dx).floor() as i64 + 1);
-            ys.clear();
-            ys.resize(half as usize + 1, 0.0);
-            for (j, y) in ys.iter_mut().enumerate() {
+            let mk = centre as i64;
+            // The points within reach are j·Δx ≤ reach (the quotient is exact for a
+            // power-of-two Δx; the checks keep the count right if it is not, near underflow):
+            // the full scan skips the others, and so does the fold.
+            let mut half = (reach / dx).floor() as i64;
+            if f64::from(half as i32) * dx > reach {
+                half -= 1;
+            }
+            if f64::from((half + 1) as i32) * dx <= reach {
+                half += 1;
+            }
+            let n = half as usize + 1;
+            // (Grown only: filling it at every fold was 2.5 % of the run's instructions.)
+            if ys.len() < n {
+                ys.resize(n, 0.0);
+            }
+            for (j, y) in ys[..n].iter_mut().enumerate() {
                 let d = f64::from(j as i32) * dx;
-                let h = k.y + (reach * reach - d * d).sqrt();
-                *y = if d <= reach { h } else { f64::NEG_INFINITY };
+                *y = k.y + (reach * reach - d * d).sqrt();
             }
             let (lo, hi) = (self.lo, self.hi);
             // m = m_k + j, j in [ja, jb]; then m = m_k − j, j in [jc, jd] (m_k itself once).
@@ -115,6 +127,27 @@ fn raise<'a>(pairs: impl Iterator<Item = (&'a mut Mm, &'a Mm)>) {
     }
 }
 
+/// Asks the cache for `heights[from..=to]` (clamped to the slice) ahead of their use, one hint
+/// per cache line of 8 heights: a surface is 400 KB across a 25 m box, four of them pass the L2
+/// cache, and a fold or a walk reads a stretch last read some 400 disks before. A hint only:
+/// nothing is read or written.
+#[inline]
+fn prefetch(heights: &[Mm], from: i64, to: i64) {
+    let (from, to) = (from.max(0), to.min(heights.len() as i64 - 1));
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let mut i = from;
+        while i <= to {
+            // SAFETY: a prefetch never faults nor changes memory, and i is within the slice.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(heights.as_ptr().add(i as usize).cast()) };
+            i += 8;
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (heights, from, to);
+}
+
 /// The surfaces one envelope strategy keeps, and the pile (lineage, disks folded in) they are of.
 #[derive(Clone, Default)]
 pub(super) struct Surfaces {
@@ -143,14 +176,30 @@ impl Surfaces {
         self.by_radius.iter().map(|s| s.heights.len()).sum()
     }
 
+    /// Hints the cache with the heights a disk of radius `r` resting at `x` will raise when it
+    /// is folded in (at the next [`Surfaces::line`]), so that their loads overlap the work
+    /// between two walks.
+    pub(super) fn prefetch_fold(&self, x: Mm, r: Mm) {
+        if self.dx <= 0.0 {
+            return;
+        }
+        let m = (x / self.dx).round() as i64;
+        for s in &self.by_radius {
+            let half = ((s.r + r) / self.dx) as i64 + 1;
+            prefetch(&s.heights, m - half - s.lo, m + half - s.lo);
+        }
+    }
+
     /// The line env_r(m) for m in `limits` (the grid limits of a disk of radius `r`) over
-    /// `pile`, at `[m − limits.0]`; `None` when holding it would pass [`MAX_SURFACE_POINTS`].
+    /// `pile`, at `[m − limits.0]`, for a walk from grid point `start`; `None` when holding it
+    /// would pass [`MAX_SURFACE_POINTS`].
     pub(super) fn line(
         &mut self,
         pile: &Pile,
         r: Mm,
         dx: Mm,
         (lo, hi): (i64, i64),
+        start: i64,
     ) -> Option<&[Mm]> {
         let disks = pile.disks();
         if pile.lineage() != self.lineage || disks.len() < self.folded || dx != self.dx {
@@ -160,6 +209,10 @@ impl Surfaces {
                 dx,
                 ..Surfaces::default()
             };
+        }
+        if let Some(s) = self.by_radius.iter().find(|s| s.r.to_bits() == r.to_bits()) {
+            // The walk's first points, fetched while the disks since the last walk are folded.
+            prefetch(&s.heights, start - 1 - s.lo, start + 1 - s.lo);
         }
         for k in &disks[self.folded..] {
             for s in &mut self.by_radius {
@@ -222,7 +275,10 @@ mod tests {
     fn assert_full_scan_line(surfaces: &mut Surfaces, pile: &Pile, dx: Mm) {
         for r in [10.0, 25.0, 12.5] {
             let limits = grid_limits(&pile.box_spec, r, dx).unwrap();
-            let line = surfaces.line(pile, r, dx, limits).unwrap().to_vec();
+            let line = surfaces
+                .line(pile, r, dx, limits, limits.0)
+                .unwrap()
+                .to_vec();
             for (m, y) in (limits.0..=limits.1).zip(line) {
                 let full = highest_boundary_line(pile.disks(), r, m as f64 * dx);
                 assert_eq!(y.to_bits(), full.to_bits(), "r {r}, m {m}, dx {dx}");
@@ -291,9 +347,9 @@ mod tests {
         // 2.5 million grid points: one radius fits, a second does not.
         let dx = 0.002;
         let first = grid_limits(&box_spec, 10.0, dx).unwrap();
-        assert!(surfaces.line(&pile, 10.0, dx, first).is_some());
+        assert!(surfaces.line(&pile, 10.0, dx, first, first.0).is_some());
         let second = grid_limits(&box_spec, 20.0, dx).unwrap();
-        assert!(surfaces.line(&pile, 20.0, dx, second).is_none());
+        assert!(surfaces.line(&pile, 20.0, dx, second, second.0).is_none());
         assert!(surfaces.points() <= MAX_SURFACE_POINTS);
     }
 }
