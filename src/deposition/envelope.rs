@@ -355,7 +355,7 @@ impl Deposition for EnvelopeDeposition {
             walk_by_full_scan(pile, r, dx, (lo, hi), start)
         } else if let Some(line) = self.surfaces.line(pile, r, dx, (lo, hi), start) {
             let rest = walk_on_surface(line, (lo, hi), start);
-            self.surfaces.prefetch_fold(rest.0 as f64 * dx, r);
+            self.surfaces.prefetch_fold(rest.0, r);
             rest
         } else {
             walk_by_index(pile, r, dx, (lo, hi), start)

@@ -45,19 +45,18 @@ impl Surface {
     /// so that the loops run two points per instruction: the fold is most of the strategy's
     /// cost, a disk raising some 70 % of the ~500 points its circles span in the four surfaces
     /// of a preset, each by a square root.
-    fn fold(&mut self, k: &Disk, dx: Mm, ys: &mut Vec<Mm>) {
+    ///
+    /// `on_grid` is [`grid_point`] of `k`.
+    fn fold(&mut self, k: &Disk, dx: Mm, on_grid: Option<i64>, ys: &mut Vec<Mm>) {
         let reach = self.r + k.r;
-        let centre = (k.x / dx).round();
-        // A disk the envelope put down sits on a grid point m_k. With Δx a power of two every
-        // m·Δx is exact, so x_m − x_k is exactly ±j·Δx at m = m_k ± j: the circle's heights
+        // On the exact grid x_m − x_k is exactly ±j·Δx at m = m_k ± j: the circle's heights
         // on either side are the same numbers, and each square root serves two points.
-        let exact_grid = dx.is_normal() && dx.to_bits() & ((1 << 52) - 1) == 0;
-        if exact_grid && centre * dx == k.x && centre.abs() < f64::from(i32::MAX) {
-            let mk = centre as i64;
+        if let Some(mk) = on_grid {
             // The points within reach are j·Δx ≤ reach (the quotient is exact for a
             // power-of-two Δx; the checks keep the count right if it is not, near underflow):
-            // the full scan skips the others, and so does the fold.
-            let mut half = (reach / dx).floor() as i64;
+            // the full scan skips the others, and so does the fold. (The cast truncates, the
+            // floor of a positive quotient, without a libm call.)
+            let mut half = (reach / dx) as i64;
             if f64::from(half as i32) * dx > reach {
                 half -= 1;
             }
@@ -118,6 +117,18 @@ impl Surface {
     }
 }
 
+/// The grid point m_k disk `k` sits on, when every m·Δx is exact (Δx a power of two) and
+/// x_k = m_k·Δx, as for a disk the envelope put down; `None` otherwise. Found once per disk for
+/// all the surfaces it is folded into.
+fn grid_point(k: &Disk, dx: Mm) -> Option<i64> {
+    let exact_grid = dx.is_normal() && dx.to_bits() & ((1 << 52) - 1) == 0;
+    let q = k.x / dx;
+    // On the grid q is that integer exactly, so the truncating cast finds it (no libm round);
+    // off it no integer passes the product's check.
+    let m = q as i32;
+    (exact_grid && q.abs() < f64::from(i32::MAX) && f64::from(m) * dx == k.x).then_some(m.into())
+}
+
 /// Each height raised to its paired value where that is higher (every height written, so the
 /// loop has no branch).
 #[inline]
@@ -176,14 +187,13 @@ impl Surfaces {
         self.by_radius.iter().map(|s| s.heights.len()).sum()
     }
 
-    /// Hints the cache with the heights a disk of radius `r` resting at `x` will raise when it
+    /// Hints the cache with the heights a disk of radius `r` resting at grid point `m` will raise when it
     /// is folded in (at the next [`Surfaces::line`]), so that their loads overlap the work
     /// between two walks.
-    pub(super) fn prefetch_fold(&self, x: Mm, r: Mm) {
+    pub(super) fn prefetch_fold(&self, m: i64, r: Mm) {
         if self.dx <= 0.0 {
             return;
         }
-        let m = (x / self.dx).round() as i64;
         for s in &self.by_radius {
             let half = ((s.r + r) / self.dx) as i64 + 1;
             prefetch(&s.heights, m - half - s.lo, m + half - s.lo);
@@ -215,8 +225,9 @@ impl Surfaces {
             prefetch(&s.heights, start - 1 - s.lo, start + 1 - s.lo);
         }
         for k in &disks[self.folded..] {
+            let on_grid = grid_point(k, dx);
             for s in &mut self.by_radius {
-                s.fold(k, dx, &mut self.ys);
+                s.fold(k, dx, on_grid, &mut self.ys);
             }
         }
         self.folded = disks.len();
@@ -242,7 +253,7 @@ impl Surfaces {
                     heights: vec![r; len],
                 };
                 for k in disks {
-                    s.fold(k, dx, &mut self.ys);
+                    s.fold(k, dx, grid_point(k, dx), &mut self.ys);
                 }
                 self.by_radius.push(s);
                 self.by_radius.len() - 1
