@@ -89,7 +89,8 @@ fn the_tiny_scenario_produces_every_table_and_figure() {
     ] {
         assert!(md.contains(heading), "missing {heading}");
     }
-    // The report holds no time: a rerun leaves a committed report unchanged.
+    // The report holds no phase times (those are timings.md's): only the CPU time per disk that
+    // its speed parts need changes from one run to the next.
     assert!(
         !md.contains(" s in all"),
         "report.md has no wall-clock time"

@@ -924,7 +924,7 @@ pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {
     );
     let _ = writeln!(
         md,
-        "{} threads, {:.1} s in all, by {}. Written by every run beside [report.md](report.md) (which holds no time) and not committed. Also in `timings.json`.\n",
+        "{} threads, {:.1} s in all, by {}. Written by every run beside [report.md](report.md) (which holds no phase times, only the CPU time per disk its speed parts need) and not committed. Also in `timings.json`.\n",
         t.threads, t.total_seconds, report.generator
     );
     let _ = writeln!(md, "| phase | tasks | seconds | share | budget, s |");
