@@ -35,7 +35,21 @@ struct Surface {
     hi: i64,
     /// env_r(m) for m in [lo, hi], at `heights[m − lo]`.
     heights: Vec<Mm>,
+    /// The rises of the offset circles of the radii folded in on the grid so far (at most
+    /// [`MAX_RISE_TABLES`]), found by radius.
+    rises: Vec<Rises>,
 }
+
+/// [`fill_rises`] for a surface's radius plus a folded disk's radius `r`.
+#[derive(Clone)]
+struct Rises {
+    r: Mm,
+    values: Vec<Mm>,
+}
+
+/// The most rise tables a surface keeps: a grading's few sizes fit many times over; the radii
+/// past it (a grading of many sizes) have their rises computed at every fold, as before.
+const MAX_RISE_TABLES: usize = 64;
 
 impl Surface {
     /// Raises the line by disk `k`'s offset circle over the grid points it spans. `ys` is a
@@ -44,34 +58,35 @@ impl Surface {
     /// The heights are [`super::offset_circle_height`]'s expression, written without branches
     /// so that the loops run two points per instruction: the fold is most of the strategy's
     /// cost, a disk raising some 70 % of the ~500 points its circles span in the four surfaces
-    /// of a preset, each by a square root.
+    /// of a preset. On the grid their square roots come from the surface's rise tables, so a
+    /// point costs an addition and a comparison.
     ///
     /// `on_grid` is [`grid_point`] of `k`.
     fn fold(&mut self, k: &Disk, dx: Mm, on_grid: Option<i64>, ys: &mut Vec<Mm>) {
         let reach = self.r + k.r;
         // On the exact grid x_m − x_k is exactly ±j·Δx at m = m_k ± j: the circle's heights
-        // on either side are the same numbers, and each square root serves two points.
+        // on either side are the same numbers, and each square root serves two points. They
+        // are y_k plus a rise that depends on the two radii only, so the rises are computed
+        // once per radius of folded disk and kept: y_k + rise is the very expression's value.
         if let Some(mk) = on_grid {
-            // The points within reach are j·Δx ≤ reach (the quotient is exact for a
-            // power-of-two Δx; the checks keep the count right if it is not, near underflow):
-            // the full scan skips the others, and so does the fold. (The cast truncates, the
-            // floor of a positive quotient, without a libm call.)
-            let mut half = (reach / dx) as i64;
-            if f64::from(half as i32) * dx > reach {
-                half -= 1;
-            }
-            if f64::from((half + 1) as i32) * dx <= reach {
-                half += 1;
-            }
-            let n = half as usize + 1;
-            // (Grown only: filling it at every fold was 2.5 % of the run's instructions.)
-            if ys.len() < n {
-                ys.resize(n, 0.0);
-            }
-            for (j, y) in ys[..n].iter_mut().enumerate() {
-                let d = f64::from(j as i32) * dx;
-                *y = k.y + (reach * reach - d * d).sqrt();
-            }
+            let rises: &[Mm] = match self
+                .rises
+                .iter()
+                .position(|t| t.r.to_bits() == k.r.to_bits())
+            {
+                Some(i) => &self.rises[i].values,
+                None if self.rises.len() < MAX_RISE_TABLES => {
+                    let mut values = Vec::new();
+                    fill_rises(reach, dx, &mut values);
+                    self.rises.push(Rises { r: k.r, values });
+                    &self.rises[self.rises.len() - 1].values
+                }
+                None => {
+                    fill_rises(reach, dx, ys);
+                    ys
+                }
+            };
+            let half = rises.len() as i64 - 1;
             let (lo, hi) = (self.lo, self.hi);
             // m = m_k + j, j in [ja, jb]; then m = m_k − j, j in [jc, jd] (m_k itself once).
             let (ja, jb) = ((lo - mk).max(0), (hi - mk).min(half));
@@ -79,7 +94,10 @@ impl Surface {
                 let at = (mk + ja - lo) as usize;
                 let span = (jb - ja) as usize;
                 let heights = &mut self.heights[at..=at + span];
-                raise(heights.iter_mut().zip(&ys[ja as usize..=jb as usize]));
+                raise(
+                    k.y,
+                    heights.iter_mut().zip(&rises[ja as usize..=jb as usize]),
+                );
             }
             let (jc, jd) = ((mk - hi).max(1), (mk - lo).min(half));
             if jc <= jd {
@@ -87,9 +105,10 @@ impl Surface {
                 let span = (jd - jc) as usize;
                 let heights = &mut self.heights[at..=at + span];
                 raise(
+                    k.y,
                     heights
                         .iter_mut()
-                        .zip(ys[jc as usize..=jd as usize].iter().rev()),
+                        .zip(rises[jc as usize..=jd as usize].iter().rev()),
                 );
             }
             return;
@@ -129,13 +148,35 @@ fn grid_point(k: &Disk, dx: Mm) -> Option<i64> {
     (exact_grid && q.abs() < f64::from(i32::MAX) && f64::from(m) * dx == k.x).then_some(m.into())
 }
 
-/// Each height raised to its paired value where that is higher (every height written, so the
-/// loop has no branch).
+/// Each height raised to `y0` plus its paired rise where that is higher (every height written,
+/// so the loop has no branch).
 #[inline]
-fn raise<'a>(pairs: impl Iterator<Item = (&'a mut Mm, &'a Mm)>) {
-    for (h, &y) in pairs {
+fn raise<'a>(y0: Mm, pairs: impl Iterator<Item = (&'a mut Mm, &'a Mm)>) {
+    for (h, &rise) in pairs {
+        let y = y0 + rise;
         *h = if y > *h { y } else { *h };
     }
+}
+
+/// Fills `rises` with sqrt(reach² − (j·Δx)²) for the j ≥ 0 with j·Δx ≤ reach: how far an offset
+/// circle of radius `reach` rises above its centre at the grid points j from it.
+fn fill_rises(reach: Mm, dx: Mm, rises: &mut Vec<Mm>) {
+    // The points within reach are j·Δx ≤ reach (the quotient is exact for a power-of-two Δx;
+    // the checks keep the count right if it is not, near underflow): the full scan skips the
+    // others, and so does the fold. (The cast truncates, the floor of a positive quotient,
+    // without a libm call.)
+    let mut half = (reach / dx) as i64;
+    if f64::from(half as i32) * dx > reach {
+        half -= 1;
+    }
+    if f64::from((half + 1) as i32) * dx <= reach {
+        half += 1;
+    }
+    rises.clear();
+    rises.extend((0..=half).map(|j| {
+        let d = f64::from(j as i32) * dx;
+        (reach * reach - d * d).sqrt()
+    }));
 }
 
 /// Asks the cache for `heights[from..=to]` (clamped to the slice) ahead of their use, one hint
@@ -251,6 +292,7 @@ impl Surfaces {
                     lo,
                     hi,
                     heights: vec![r; len],
+                    rises: Vec::new(),
                 };
                 for k in disks {
                     s.fold(k, dx, grid_point(k, dx), &mut self.ys);
