@@ -53,12 +53,21 @@ pub fn offset_circle_height(k: &Disk, r: Mm, x: Mm) -> Option<Mm> {
     (dx.abs() <= reach).then(|| k.y + (reach * reach - dx * dx).sqrt())
 }
 
-/// One disk in a column of the index: its top, for the pruning, and where it is in the pile.
+/// One disk in a column of the index and where it is in the pile. 32 bytes, aligned to 32, so
+/// two share a cache line and none straddles one: its top, for the sort and the pruning, is
+/// computed again (one addition) rather than stored.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(align(32))]
 struct Entry {
-    top: Mm,
     index: usize,
     disk: Disk,
+}
+
+impl Entry {
+    #[inline]
+    fn top(&self) -> Mm {
+        self.disk.top()
+    }
 }
 
 /// Columns of x, each sorted by ascending top.
@@ -113,24 +122,20 @@ impl ColumnIndex {
             self.lay_out(box_spec, 2.0 * disk.r);
         }
         self.r_max = self.r_max.max(disk.r);
-        self.put(Entry {
-            top: disk.top(),
-            index,
-            disk,
-        });
+        self.put(Entry { index, disk });
     }
 
     fn put(&mut self, entry: Entry) {
-        let top = entry.top;
+        let top = entry.top();
         let column = self.column_of(entry.disk.x);
         let column = &mut self.columns[column];
         // Later disks mostly lie on top: look for the insertion point from the end, and search
         // only when it is not within a few entries of it.
         let mut at = column.len();
-        while at > 0 && column[at - 1].top > top {
+        while at > 0 && column[at - 1].top() > top {
             at -= 1;
             if column.len() - at > 8 {
-                at = column[..at].partition_point(|e| e.top <= top);
+                at = column[..at].partition_point(|e| e.top() <= top);
                 break;
             }
         }
@@ -142,7 +147,7 @@ impl ColumnIndex {
         let column = self.column_of(disk.x);
         let entries = &mut self.columns[column];
         // Equal tops are few: from the first of them, the entry is found in a step or two.
-        let from = entries.partition_point(|e| e.top < disk.top());
+        let from = entries.partition_point(|e| e.top() < disk.top());
         let at = from
             + entries[from..]
                 .iter()
@@ -160,19 +165,31 @@ impl ColumnIndex {
     }
 }
 
-/// `column.partition_point(|e| e.top <= y)` (or `< y` when `strict`), searched from the top
+/// `column.partition_point(|e| e.top() <= y)` (or `< y` when `strict`), searched from the top
 /// down: queries come from the pile's surface, so the answer is near the end and this costs
 /// O(log of its distance from the top) instead of O(log of the column's length), which keeps the
 /// cost of a query flat as tall piles grow.
+#[inline(always)]
 fn split_from_top(column: &[Entry], y: Mm, strict: bool) -> usize {
     split_below(column, column.len(), y, strict)
 }
 
 /// [`split_from_top`] of `column[..n]`: the split of a lower y searched from a higher one's.
+/// Inlined, so that `strict` is a constant at each call.
+#[inline(always)]
 fn split_below(column: &[Entry], n: usize, y: Mm, strict: bool) -> usize {
-    let below = |e: &Entry| if strict { e.top < y } else { e.top <= y };
-    // Gallop down from the top until an entry below y is found.
-    let (mut lo, mut hi, mut step) = (n, n, 1);
+    let below = |e: &Entry| if strict { e.top() < y } else { e.top() <= y };
+    // The split is mostly within a few entries of the top: stepped down to first, which costs
+    // less than a gallop's bookkeeping (column[..i] are below y once column[i - 1] is).
+    let mut lo = n;
+    for _ in 0..4 {
+        if lo == 0 || below(&column[lo - 1]) {
+            return lo;
+        }
+        lo -= 1;
+    }
+    // Then gallop down until an entry below y is found.
+    let (mut hi, mut step) = (lo, 4);
     while lo > 0 && !below(&column[lo - 1]) {
         hi = lo - 1;
         lo = lo.saturating_sub(step);
@@ -201,7 +218,7 @@ fn highest_in_column(
     mut best: (Mm, Option<usize>),
 ) -> (Mm, Option<usize>) {
     for e in column.iter().rev() {
-        if beyond(best.0, e.top + r) {
+        if beyond(best.0, e.top() + r) {
             break;
         }
         if let Some(y) = offset_circle_height(&e.disk, r, x) {
@@ -328,11 +345,7 @@ impl Pile {
         let old = self.disks[i];
         let disk = Disk::new(to.0, to.1, old.r);
         self.index.take(i, &old);
-        self.index.put(Entry {
-            top: disk.top(),
-            index: i,
-            disk,
-        });
+        self.index.put(Entry { index: i, disk });
         self.disks[i] = disk;
         self.lineage = Lineage::fresh();
     }
@@ -390,7 +403,7 @@ impl Pile {
         let reach = r + self.index.r_max;
         for column in self.index.columns_over(xa - reach, xb + reach) {
             for e in column.iter().rev() {
-                if beyond(low, e.top + r) {
+                if beyond(low, e.top() + r) {
                     break;
                 }
                 if e.index == k {
@@ -445,7 +458,7 @@ impl Pile {
         let mut best: Option<(Mm, usize)> = None;
         for column in self.index.columns_over(x - reach, x + reach) {
             for e in column[..below_ceiling(column)].iter().rev() {
-                if beyond(best.map_or(bound, |(b, _)| b.max(bound)), e.top + r) {
+                if beyond(best.map_or(bound, |(b, _)| b.max(bound)), e.top() + r) {
                     break;
                 }
                 let Some(y) = offset_circle_height(&e.disk, r, x) else {
@@ -644,7 +657,6 @@ mod tests {
             .iter()
             .enumerate()
             .map(|(index, &top)| Entry {
-                top,
                 index,
                 disk: Disk::new(0.0, top - 1.0, 1.0),
             })
@@ -654,9 +666,12 @@ mod tests {
             for y in [-1.0, 0.0, 0.5, 1.0, 2.0, 3.0, 5.0, 7.0, 9.0, 10.0] {
                 assert_eq!(
                     split_from_top(c, y, false),
-                    c.partition_point(|e| e.top <= y)
+                    c.partition_point(|e| e.top() <= y)
                 );
-                assert_eq!(split_from_top(c, y, true), c.partition_point(|e| e.top < y));
+                assert_eq!(
+                    split_from_top(c, y, true),
+                    c.partition_point(|e| e.top() < y)
+                );
             }
         }
     }
