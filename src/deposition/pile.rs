@@ -443,22 +443,39 @@ impl Pile {
                 column.len()
             }
         };
-        // A lower bound of the answer from the column under x, so that the pass below prunes
-        // from its first column on, even one whose top disks are all out of reach (in a tall box
-        // it would otherwise be read to the bottom). Only a disk that could reach the bound
-        // survives the pruning, so ties are kept and the answer is the same.
-        let bound = self
-            .index
-            .columns_over(x, x)
-            .first()
-            .map_or(f64::NEG_INFINITY, |c| {
-                let column = &c[..below_ceiling(c)];
-                highest_in_column(column, r, x, ceiling, (f64::NEG_INFINITY, None)).0
-            });
+        // The answer in the column under x first, so that the pass below prunes from its first
+        // column on, even one whose top disks are all out of reach (in a tall box it would
+        // otherwise be read to the bottom). Only a disk that could reach the bound survives the
+        // pruning, so ties are kept; and that column's own answer is its first disk at its
+        // highest value in the order it is read, so taking it where the pass comes to the column
+        // (when strictly higher than the best so far) is what reading the column again gives.
+        let columns = self.index.columns_over(x - reach, x + reach);
+        let centre = match columns.first() {
+            Some(_) => self.index.column_of(x) - self.index.column_of(x - reach),
+            None => return None,
+        };
+        let centre_column = &columns[centre];
+        let (bound, centre_best) = highest_in_column(
+            &centre_column[..below_ceiling(centre_column)],
+            r,
+            x,
+            ceiling,
+            (f64::NEG_INFINITY, None),
+        );
+        // max(best, bound), the value a disk must be able to reach.
+        let mut prune = bound;
         let mut best: Option<(Mm, usize)> = None;
-        for column in self.index.columns_over(x - reach, x + reach) {
+        for (i, column) in columns.iter().enumerate() {
+            if i == centre {
+                if let Some(k) = centre_best {
+                    if best.is_none_or(|(b, _)| bound > b) {
+                        best = Some((bound, k));
+                    }
+                }
+                continue;
+            }
             for e in column[..below_ceiling(column)].iter().rev() {
-                if beyond(best.map_or(bound, |(b, _)| b.max(bound)), e.top() + r) {
+                if beyond(prune, e.top() + r) {
                     break;
                 }
                 let Some(y) = offset_circle_height(&e.disk, r, x) else {
@@ -466,6 +483,7 @@ impl Pile {
                 };
                 if y <= ceiling && best.is_none_or(|(b, _)| y > b) {
                     best = Some((y, e.index));
+                    prune = prune.max(y);
                 }
             }
         }
