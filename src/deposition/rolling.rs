@@ -527,6 +527,17 @@ impl Walk<'_> {
             if outside_squared(s2, rho + big) || inside_squared(s2, rho - big) {
                 return;
             }
+            // A disk centred below c's equator whose circle keeps off the arc's upper half by
+            // 1e-6 ρ (for a centre below the diameter the nearest point of the half is the end
+            // on its side) is entered at least 1e-6 rad past the equator, where the roll has
+            // already ended (or behind the start): never met, so its square root and divisions
+            // are spared (a third of the disks that cross the circle).
+            if uy < 0.0 {
+                let (ex, off) = (ux.abs() - rho, big + 1e-6 * rho);
+                if ex * ex + uy * uy > off * off {
+                    return;
+                }
+            }
             let dist = norm(ux, uy);
             if dist == 0.0 || dist >= rho + big || dist <= (rho - big).abs() {
                 return;
