@@ -334,12 +334,7 @@ impl Walk<'_> {
         if touches.iter().all(|t| self.passes(p, t, [0.0, -1.0], None)) {
             return Motion::Fall;
         }
-        let allowed = |v: [f64; 2], k: usize, c: Disk| {
-            let arc = (c, norm(p[0] - c.x, p[1] - c.y));
-            touches
-                .iter()
-                .all(|t| t.obstacle == Obstacle::Disk(k) || self.passes(p, t, v, Some(arc)))
-        };
+        let allowed = |v: [f64; 2], k: usize, c: Disk| self.allowed(p, touches, v, k, c);
         let da = self.delta_a;
         let mut best: Option<(f64, Motion)> = None;
         let mut balance: Option<(usize, Disk)> = None;
@@ -376,33 +371,58 @@ impl Walk<'_> {
         Motion::Rest
     }
 
+    /// Whether the roll on pile disk `k` (that is `c`) from `p`, in direction `v`, passes every
+    /// other touch. Inlined into [`Walk::decide`] (a call per candidate roll cost a fifth of its
+    /// instructions).
+    #[inline(always)]
+    fn allowed(&self, p: [Mm; 2], touches: &[Touch], v: [f64; 2], k: usize, c: Disk) -> bool {
+        touches
+            .iter()
+            .all(|t| t.obstacle == Obstacle::Disk(k) || self.passes(p, t, v, Some(c)))
+    }
+
     /// Whether a motion from `p` in direction `v` may go on past the touched `t`: it moves away
-    /// from t or along it (v·n ≥ −δ_a), or its whole path (the fall down x = p_x, or the `arc` of
-    /// radius ρ about a disk) stays within δ of t's surface, so that a slot exactly as wide as the
-    /// disk, up to rounding, lets it through rather than jamming it.
-    fn passes(&self, p: [Mm; 2], t: &Touch, v: [f64; 2], arc: Option<(Disk, Mm)>) -> bool {
+    /// from t or along it (v·n ≥ −δ_a), or its whole path (the fall down x = p_x, or the arc
+    /// about disk `arc`, of radius ρ = |p − c|) stays within δ of t's surface, so that a slot
+    /// exactly as wide as the disk, up to rounding, lets it through rather than jamming it. ρ is
+    /// computed only where a touch is not left by the direction alone. Inlined but for the
+    /// arc's depth, which few decisions reach.
+    #[inline(always)]
+    fn passes(&self, p: [Mm; 2], t: &Touch, v: [f64; 2], arc: Option<Disk>) -> bool {
         if v[0] * t.n[0] + v[1] * t.n[1] >= -self.delta_a {
             return true;
         }
-        let r = self.r;
         // The deepest the path reaches into t.
-        let depth = match (t.obstacle, arc) {
-            (Obstacle::Disk(_), None) => {
-                let d = t.disk;
-                r + d.r - (p[0] - d.x).abs()
-            }
-            (Obstacle::Disk(_), Some((k, rho))) => {
+        let depth = match arc {
+            None => match t.obstacle {
+                Obstacle::Disk(_) => {
+                    let d = t.disk;
+                    self.r + d.r - (p[0] - d.x).abs()
+                }
+                Obstacle::Floor => f64::INFINITY,
+                Obstacle::LeftWall | Obstacle::RightWall => 0.0,
+            },
+            Some(k) => self.arc_depth(p, t, k),
+        };
+        depth <= self.delta
+    }
+
+    /// How deep the arc from `p` about pile disk `k` (radius ρ = |p − k|) reaches into the
+    /// touched `t`, mm.
+    #[inline(never)]
+    fn arc_depth(&self, p: [Mm; 2], t: &Touch, k: Disk) -> Mm {
+        let r = self.r;
+        let rho = norm(p[0] - k.x, p[1] - k.y);
+        match t.obstacle {
+            Obstacle::Disk(_) => {
                 let d = t.disk;
                 rho + r + d.r - norm(d.x - k.x, d.y - k.y)
             }
-            (Obstacle::Floor, None) => f64::INFINITY,
             // The arc ends at k's equator.
-            (Obstacle::Floor, Some((k, _))) => r - k.y,
-            (Obstacle::LeftWall, Some((k, rho))) => self.x_min - (k.x - rho),
-            (Obstacle::RightWall, Some((k, rho))) => k.x + rho - self.x_max,
-            (Obstacle::LeftWall | Obstacle::RightWall, None) => 0.0,
-        };
-        depth <= self.delta
+            Obstacle::Floor => r - k.y,
+            Obstacle::LeftWall => self.x_min - (k.x - rho),
+            Obstacle::RightWall => k.x + rho - self.x_max,
+        }
     }
 
     /// The first event of a fall from `p`: the first disk met below p (ignoring those met within
