@@ -53,11 +53,11 @@ pub fn offset_circle_height(k: &Disk, r: Mm, x: Mm) -> Option<Mm> {
     (dx.abs() <= reach).then(|| k.y + (reach * reach - dx * dx).sqrt())
 }
 
-/// One disk in a column of the index and where it is in the pile. 32 bytes, aligned to 32, so
-/// two share a cache line and none straddles one: its top, for the sort and the pruning, is
-/// computed again (one addition) rather than stored.
+/// One disk in a column of the index and where it is in the pile. 32 bytes (a cache line holds
+/// two): its top, for the sort and the pruning, is computed again (one addition) rather than
+/// stored. Not aligned to 32: the aligned allocation copies a column at every growth, and
+/// cachegrind counted more misses with it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[repr(align(32))]
 struct Entry {
     index: usize,
     disk: Disk,
