@@ -503,7 +503,7 @@ series = [
   { label = "reference A", strategy = "envelope-reference", grading = "A", width = 2000.0, counts = [10, 40] },
   { label = "rapier A", strategy = "rapier-fixed", grading = "A", width = 2000.0, counts = [5] },
   { label = "dynamic A", strategy = "rapier-dynamic", grading = "A", width = 400.0, counts = [3] },
-  { label = "rolling A", strategy = "rolling", grading = "A", width = 2000.0, counts = [10, 40] },
+  { label = "rolling A", strategy = "rolling", grading = "A", width = 2000.0, counts = [10, 40], repeats = 3 },
 ]
 targets = [
   { series = "envelope A", quantity = "cpu-seconds", at_most = 1000.0, line = "envelope in 1000 s" },
@@ -539,6 +539,13 @@ targets = [
     assert_eq!(
         series[0]["points"][1]["pile_height"],
         series[2]["points"][1]["pile_height"]
+    );
+    // A series run several times a point says so, and only it.
+    assert_eq!(series[5]["settings"]["repeats"], 3);
+    assert_eq!(series[0]["settings"]["repeats"], 1);
+    assert!(
+        report.contains("but in rolling A (3 runs), where each time is the least over the runs"),
+        "{report}"
     );
     let processes = json["processes"].as_array().unwrap();
     let commands: Vec<&str> = processes
@@ -689,6 +696,27 @@ fn a_scaling_target_that_cannot_be_checked_is_refused_naming_its_field() {
            { series = "r", quantity = "per-disk-us", against = "e", at_most = 2.0 }"#,
     );
     assert_eq!(fine.unwrap().scaling.targets.len(), 2);
+}
+
+#[test]
+fn a_scaling_series_asking_no_runs_or_more_than_ten_per_point_is_refused_naming_repeats() {
+    for repeats in ["0", "11"] {
+        let text = format!(
+            r#"
+name = "s"
+title = "s"
+[scaling]
+series = [{{ label = "e", strategy = "envelope", grading = "A", width = 2000.0, counts = [10], repeats = {repeats} }}]
+"#
+        );
+        let e = ScalingScenario::from_toml(&text, Path::new("s.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("s.toml: scaling.series[0].repeats: must be a count of runs in 1..=10"),
+            "{repeats}: {e}"
+        );
+    }
 }
 
 #[test]

@@ -55,6 +55,18 @@ pub struct SeriesSettings {
     /// What is timed on each packing (default `deposition`).
     #[serde(default)]
     pub kind: SeriesKind,
+    /// Runs per point, at most [`MAX_REPEATS`] (default 1): each time reported is its least
+    /// over the runs, each tenth's separately, since a fast strategy's single run moves with
+    /// the machine's load and cache contention by more than what it measures.
+    #[serde(default = "one_run")]
+    pub repeats: usize,
+}
+
+/// The most runs [`SeriesSettings::repeats`] asks per point.
+pub const MAX_REPEATS: usize = 10;
+
+fn one_run() -> usize {
+    1
 }
 
 /// What a series times on the packings its strategy forms.
@@ -193,6 +205,12 @@ impl ScalingScenario {
                     format!("must be strictly ascending counts in 1..={MAX_SCALING_COUNT}"),
                 );
             }
+            if !(1..=MAX_REPEATS).contains(&series.repeats) {
+                return bad(
+                    field("repeats"),
+                    format!("must be a count of runs in 1..={MAX_REPEATS}"),
+                );
+            }
             self.grading(series)
                 .map_err(|e| Error::file(path, field("grading"), e.flag_message()))?;
         }
@@ -255,6 +273,15 @@ pub struct ScalingPoint {
 }
 
 impl ScalingPoint {
+    /// Keeps the least of each time of this run and `other`, a run of the same packing.
+    fn keep_least(&mut self, other: &ScalingPoint) {
+        self.cpu_seconds = self.cpu_seconds.min(other.cpu_seconds);
+        self.wall_seconds = self.wall_seconds.min(other.wall_seconds);
+        self.per_disk_us = self.per_disk_us.min(other.per_disk_us);
+        self.first_tenth_us = self.first_tenth_us.min(other.first_tenth_us);
+        self.last_tenth_us = self.last_tenth_us.min(other.last_tenth_us);
+    }
+
     /// The last tenth's cost per disk over the first tenth's.
     pub fn growth(&self) -> f64 {
         self.last_tenth_us / self.first_tenth_us
@@ -347,7 +374,11 @@ pub fn run_scaling(
         let grading = scenario.grading(s)?;
         let mut points = Vec::new();
         for &n in &s.counts {
-            points.push(measure(scenario, s, &grading, n)?);
+            let mut point = measure(scenario, s, &grading, n)?;
+            for _ in 1..s.repeats {
+                point.keep_least(&measure(scenario, s, &grading, n)?);
+            }
+            points.push(point);
             progress.tick();
         }
         progress.finish();
@@ -590,4 +621,38 @@ fn load_average() -> Option<f64> {
         .next()?
         .parse()
         .ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ScalingPoint;
+
+    fn point(cpu: f64, first: f64, last: f64) -> ScalingPoint {
+        ScalingPoint {
+            requested: 10,
+            particles: 10,
+            cpu_seconds: cpu,
+            wall_seconds: 2.0 * cpu,
+            per_disk_us: cpu * 1e5,
+            first_tenth_us: first,
+            last_tenth_us: last,
+            unsettled: 0,
+            max_overlap: 0.0,
+            pile_height: 50.0,
+            statics: None,
+        }
+    }
+
+    #[test]
+    fn a_repeated_point_keeps_the_least_of_each_time_each_tenth_apart() {
+        let mut p = point(3.0, 1.0, 9.0);
+        p.keep_least(&point(2.0, 4.0, 5.0));
+        p.keep_least(&point(4.0, 0.5, 7.0));
+        assert_eq!(
+            (p.cpu_seconds, p.wall_seconds, p.per_disk_us),
+            (2.0, 4.0, 2.0e5)
+        );
+        assert_eq!((p.first_tenth_us, p.last_tenth_us), (0.5, 5.0));
+        assert_eq!(p.growth(), 10.0);
+    }
 }

@@ -251,12 +251,27 @@ pub fn scaling_markdown(report: &ScalingReport) -> String {
         report.height,
         report.total_wall_seconds
     );
+    let repeated: Vec<String> = report
+        .series
+        .iter()
+        .filter(|s| s.settings.repeats > 1)
+        .map(|s| format!("{} ({} runs)", s.settings.label, s.settings.repeats))
+        .collect();
+    let runs = if repeated.is_empty() {
+        "each point is one run".to_string()
+    } else {
+        format!(
+            "each point is one run, but in {}, where each time is the least over the runs \
+             (each tenth's separately)",
+            repeated.join(", ")
+        )
+    };
     let _ = writeln!(
         md,
         "**Measured on** {} cores, one-minute load average {} at the start and {} at the end \
          of the run (load from other work disturbs the times). Times are **CPU times** \
          of the depositing thread (`CLOCK_THREAD_CPUTIME_ID`), which load disturbs far less than \
-         wall time (wall times are in report.json); each point is one run. The deposition is \
+         wall time (wall times are in report.json); {runs}. The deposition is \
          timed alone (draws included, no file written); the process runs below time whole \
          commands with `wait4`.\n",
         report.cores,
