@@ -55,9 +55,10 @@ pub struct SeriesSettings {
     /// What is timed on each packing (default `deposition`).
     #[serde(default)]
     pub kind: SeriesKind,
-    /// Runs per point, at most [`MAX_REPEATS`] (default 1): each time reported is its least
-    /// over the runs, each tenth's separately, since a fast strategy's single run moves with
-    /// the machine's load and cache contention by more than what it measures.
+    /// Runs per point, at most [`MAX_REPEATS`] (default 1), in rounds over the whole study:
+    /// each time reported is its least over the runs, each tenth's separately, since a fast
+    /// strategy's single run moves with the machine's load and cache contention by more than
+    /// what it measures.
     #[serde(default = "one_run")]
     pub repeats: usize,
 }
@@ -368,24 +369,45 @@ pub fn run_scaling(
         processes.extend(process_runs(scenario, s, run_command, progress)?);
         progress.finish();
     }
-    let mut series = Vec::new();
-    for s in &scenario.scaling.series {
-        progress.start(&s.label, s.counts.len());
-        let grading = scenario.grading(s)?;
-        let mut points = Vec::new();
-        for &n in &s.counts {
-            let mut point = measure(scenario, s, &grading, n)?;
-            for _ in 1..s.repeats {
-                point.keep_least(&measure(scenario, s, &grading, n)?);
+    // A repeated series runs again in rounds over the whole study, not back to back: the
+    // machine's slow phases (a neighbour's load) last longer than one point's runs.
+    let gradings = scenario
+        .scaling
+        .series
+        .iter()
+        .map(|s| scenario.grading(s))
+        .collect::<Result<Vec<_>>>()?;
+    let mut series: Vec<SeriesResult> = Vec::new();
+    let rounds = scenario.scaling.series.iter().map(|s| s.repeats).max();
+    for round in 0..rounds.unwrap_or(0) {
+        for (i, s) in scenario.scaling.series.iter().enumerate() {
+            if s.repeats <= round {
+                continue;
             }
-            points.push(point);
-            progress.tick();
+            let phase = if s.repeats > 1 {
+                format!("{} (run {} of {})", s.label, round + 1, s.repeats)
+            } else {
+                s.label.clone()
+            };
+            progress.start(&phase, s.counts.len());
+            let mut points = Vec::new();
+            for &n in &s.counts {
+                points.push(measure(scenario, s, &gradings[i], n)?);
+                progress.tick();
+            }
+            progress.finish();
+            match series.get_mut(i) {
+                Some(kept) => {
+                    for (kept, p) in kept.points.iter_mut().zip(&points) {
+                        kept.keep_least(p);
+                    }
+                }
+                None => series.push(SeriesResult {
+                    settings: s.clone(),
+                    points,
+                }),
+            }
         }
-        progress.finish();
-        series.push(SeriesResult {
-            settings: s.clone(),
-            points,
-        });
     }
     let mut report = ScalingReport {
         format: SCALING_FORMAT,
