@@ -396,16 +396,16 @@ pub fn run_scaling(
                 progress.tick();
             }
             progress.finish();
-            match series.get_mut(i) {
-                Some(kept) => {
-                    for (kept, p) in kept.points.iter_mut().zip(&points) {
-                        kept.keep_least(p);
-                    }
-                }
-                None => series.push(SeriesResult {
+            if round == 0 {
+                // Every series runs in the first round, in order: series[i] is s's.
+                series.push(SeriesResult {
                     settings: s.clone(),
                     points,
-                }),
+                });
+            } else {
+                for (kept, p) in series[i].points.iter_mut().zip(&points) {
+                    kept.keep_least(p);
+                }
             }
         }
     }

@@ -450,10 +450,10 @@ impl Pile {
         // highest value in the order it is read, so taking it where the pass comes to the column
         // (when strictly higher than the best so far) is what reading the column again gives.
         let columns = self.index.columns_over(x - reach, x + reach);
-        let centre = match columns.first() {
-            Some(_) => self.index.column_of(x) - self.index.column_of(x - reach),
-            None => return None,
-        };
+        if columns.is_empty() {
+            return None;
+        }
+        let centre = self.index.column_of(x) - self.index.column_of(x - reach);
         let centre_column = &columns[centre];
         let (bound, centre_best) = highest_in_column(
             &centre_column[..below_ceiling(centre_column)],

@@ -261,7 +261,12 @@ impl Surfaces {
                 ..Surfaces::default()
             };
         }
-        if let Some(s) = self.by_radius.iter().find(|s| s.r.to_bits() == r.to_bits()) {
+        // Found once: folding changes the surfaces' heights, not which there are.
+        let found = self
+            .by_radius
+            .iter()
+            .position(|s| s.r.to_bits() == r.to_bits());
+        if let Some(s) = found.map(|i| &self.by_radius[i]) {
             // The walk's first points, fetched while the disks since the last walk are folded.
             prefetch(&s.heights, start - 1 - s.lo, start + 1 - s.lo);
         }
@@ -272,11 +277,7 @@ impl Surfaces {
             }
         }
         self.folded = disks.len();
-        let at = match self
-            .by_radius
-            .iter()
-            .position(|s| s.r.to_bits() == r.to_bits())
-        {
+        let at = match found {
             // (A box changed under the pile changes the limits.)
             Some(i) if (self.by_radius[i].lo, self.by_radius[i].hi) == (lo, hi) => i,
             found => {
