@@ -43,7 +43,7 @@ pub use kind::{
     RIGID_BODY_OVERLAP_BOUND,
 };
 pub use moving_pile::MovingPileDeposition;
-pub use pile::{highest_boundary_line, offset_circle_height, Pile, MAX_COLUMNS};
+pub use pile::{highest_boundary_line, offset_circle_height, FirstContact, Pile, MAX_COLUMNS};
 pub use replay::{replay, ReplayDisk, ReplayReport, ReplaySummary, REPLAY_FORMAT};
 pub use rigid_body::{crest_nudge_direction, RigidBodyDeposition, MAX_CREST_NUDGES};
 pub use rolling::{RollOff, RollingDeposition, RollingParams};

@@ -79,6 +79,9 @@ struct ColumnIndex {
     /// columns will do).
     inv_width: Mm,
     columns: Vec<Vec<Entry>>,
+    /// The last column's number, as the clamp of [`ColumnIndex::column_of`] reads it (converting
+    /// `columns.len()` at each call cost a few per cent of a rolling deposition's instructions).
+    last_column: f64,
     /// The largest radius indexed, mm.
     r_max: Mm,
 }
@@ -87,9 +90,11 @@ impl ColumnIndex {
     fn column_of(&self, x: Mm) -> usize {
         let c = x * self.inv_width;
         // The cast truncates, which is the floor for c > 0: no libm call; clamped first, so the
-        // cast to u32 (MAX_COLUMNS fits) needs no saturating sequence.
+        // cast to u32 (MAX_COLUMNS fits) needs no saturating sequence. The clamp is a plain
+        // comparison (one `minsd`): `f64::min` spends instructions on a NaN neither side is.
         if c > 0.0 {
-            c.min((self.columns.len() - 1) as f64) as u32 as usize
+            let last = self.last_column;
+            (if c < last { c } else { last }) as u32 as usize
         } else {
             0
         }
@@ -106,6 +111,7 @@ impl ColumnIndex {
         self.width = box_spec.width / count;
         self.inv_width = 1.0 / self.width;
         self.columns = vec![Vec::new(); count as usize];
+        self.last_column = count - 1.0;
         for e in entries {
             self.put(e);
         }
@@ -158,10 +164,18 @@ impl ColumnIndex {
 
     /// The columns that hold every disk whose centre lies in [x0, x1].
     fn columns_over(&self, x0: Mm, x1: Mm) -> &[Vec<Entry>] {
-        if self.columns.is_empty() || x1 < x0 {
-            return &[];
+        match self.column_range(x0, x1) {
+            Some((c0, c1)) => &self.columns[c0..=c1],
+            None => &[],
         }
-        &self.columns[self.column_of(x0)..=self.column_of(x1)]
+    }
+
+    /// The first and last of [`ColumnIndex::columns_over`], `None` when there are none.
+    fn column_range(&self, x0: Mm, x1: Mm) -> Option<(usize, usize)> {
+        if self.columns.is_empty() || x1 < x0 {
+            return None;
+        }
+        Some((self.column_of(x0), self.column_of(x1)))
     }
 }
 
@@ -228,6 +242,89 @@ fn highest_in_column(
         }
     }
     best
+}
+
+/// The first disk a disk falling down a line meets ([`Pile::first_contact_within`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FirstContact {
+    /// The falling disk's centre height where it touches the disk, mm.
+    pub y: Mm,
+    /// The disk's index in [`Pile::disks`].
+    pub index: usize,
+    /// The disk, as the index holds it (no read of the pile's own array, a cache miss in a large
+    /// pile).
+    pub disk: Disk,
+    /// The highest such height among the other disks read, mm, a disk whose offset circle misses
+    /// the line by at most the window counting at its centre's height (−∞: none). Exact when it
+    /// is within the window of `y`; otherwise some value more than the window below `y`, the
+    /// disks further down being left unread.
+    pub runner_up: Mm,
+}
+
+/// A reading of columns for [`Pile::first_contact_within`]: the best contact so far (−∞ and
+/// `None` before one), the value a disk must be able to reach to be read, and the runner-up.
+struct Scan<'a> {
+    best_y: Mm,
+    best: Option<&'a Entry>,
+    prune: Mm,
+    runner_up: Mm,
+}
+
+impl<'a> Scan<'a> {
+    fn new(prune: Mm) -> Self {
+        Scan {
+            best_y: f64::NEG_INFINITY,
+            best: None,
+            prune,
+            runner_up: f64::NEG_INFINITY,
+        }
+    }
+
+    /// Takes `e`, touched at height `y`, as the best when strictly higher (the first of equal
+    /// heights is kept); the other becomes a runner-up. Comparisons, not `f64::max`: no value
+    /// here is NaN, and the NaN handling cost instructions on every disk read.
+    #[inline(always)]
+    fn offer(&mut self, y: Mm, e: &'a Entry) {
+        if y > self.best_y {
+            if self.best_y > self.runner_up {
+                self.runner_up = self.best_y;
+            }
+            self.best_y = y;
+            self.best = Some(e);
+            if y > self.prune {
+                self.prune = y;
+            }
+        } else if y > self.runner_up {
+            self.runner_up = y;
+        }
+    }
+
+    /// Reads `column` (a column's slice, ascending tops) from its highest top down, and leaves
+    /// it where no lower top can come within `window` of what a disk must reach: each disk's
+    /// offset height at `x` for a disk of radius `r`, at most `ceiling`. With no window (a
+    /// constant 0 at the call, the runner-up unread) this is the reading of
+    /// [`highest_in_column`].
+    #[inline(always)]
+    fn read(&mut self, column: &'a [Entry], r: Mm, x: Mm, ceiling: Mm, window: Mm) {
+        for e in column.iter().rev() {
+            if beyond(self.prune - window, e.top() + r) {
+                break;
+            }
+            match offset_circle_height(&e.disk, r, x) {
+                Some(y) if y <= ceiling => self.offer(y, e),
+                Some(_) => {}
+                None => {
+                    if window > 0.0
+                        && (x - e.disk.x).abs() <= r + e.disk.r + window
+                        && e.disk.y <= ceiling
+                        && e.disk.y > self.runner_up
+                    {
+                        self.runner_up = e.disk.y;
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// The next [`Lineage`] drawn.
@@ -431,14 +528,29 @@ impl Pile {
     /// meets no disk. Among disks touched at exactly the same height, the first in column order
     /// is returned. The floor is the caller's.
     pub fn first_contact_below(&self, r: Mm, x: Mm, ceiling: Mm) -> Option<(Mm, usize)> {
-        let reach = r + self.index.r_max;
+        self.first_contact_within(r, x, ceiling, 0.0)
+            .map(|c| (c.y, c.index))
+    }
+
+    /// [`Pile::first_contact_below`], and how near the other disks come ([`FirstContact`]): the
+    /// same contact, found by the same reading of the columns, read further by `window` (mm, ≥ 0)
+    /// to give [`FirstContact::runner_up`].
+    pub fn first_contact_within(
+        &self,
+        r: Mm,
+        x: Mm,
+        ceiling: Mm,
+        window: Mm,
+    ) -> Option<FirstContact> {
+        let r_max = self.index.r_max;
+        let reach = r + r_max + window;
         // A disk whose centre is above the ceiling cannot be met from it: only tops up to
         // ceiling + r_max can belong to disks with y_k ≤ ceiling.
         let below_ceiling = |column: &[Entry]| -> usize {
             if ceiling.is_finite() {
                 // From the top: the ceiling is near the surface, and a binary search over a
                 // whole column misses the cache in tall piles.
-                split_from_top(column, ceiling + self.index.r_max, false)
+                split_from_top(column, ceiling + r_max, false)
             } else {
                 column.len()
             }
@@ -449,45 +561,33 @@ impl Pile {
         // pruning, so ties are kept; and that column's own answer is its first disk at its
         // highest value in the order it is read, so taking it where the pass comes to the column
         // (when strictly higher than the best so far) is what reading the column again gives.
-        let columns = self.index.columns_over(x - reach, x + reach);
-        if columns.is_empty() {
-            return None;
-        }
-        let centre = self.index.column_of(x) - self.index.column_of(x - reach);
-        let centre_column = &columns[centre];
-        let (bound, centre_best) = highest_in_column(
-            &centre_column[..below_ceiling(centre_column)],
-            r,
-            x,
-            ceiling,
-            (f64::NEG_INFINITY, None),
-        );
-        // max(best, bound), the value a disk must be able to reach.
-        let mut prune = bound;
-        let mut best: Option<(Mm, usize)> = None;
+        let (c0, c1) = self.index.column_range(x - reach, x + reach)?;
+        let columns = &self.index.columns[c0..=c1];
+        let centre = self.index.column_of(x) - c0;
+        let mut under = Scan::new(f64::NEG_INFINITY);
+        let column = &columns[centre];
+        under.read(&column[..below_ceiling(column)], r, x, ceiling, window);
+        // max(best, bound), the value a disk must be able to reach, starts at the bound.
+        let mut pass = Scan {
+            prune: under.best_y,
+            runner_up: under.runner_up,
+            ..Scan::new(f64::NEG_INFINITY)
+        };
         for (i, column) in columns.iter().enumerate() {
             if i == centre {
-                if let Some(k) = centre_best {
-                    if best.is_none_or(|(b, _)| bound > b) {
-                        best = Some((bound, k));
-                    }
+                if let Some(e) = under.best {
+                    pass.offer(under.best_y, e);
                 }
                 continue;
             }
-            for e in column[..below_ceiling(column)].iter().rev() {
-                if beyond(prune, e.top() + r) {
-                    break;
-                }
-                let Some(y) = offset_circle_height(&e.disk, r, x) else {
-                    continue;
-                };
-                if y <= ceiling && best.is_none_or(|(b, _)| y > b) {
-                    best = Some((y, e.index));
-                    prune = prune.max(y);
-                }
-            }
+            pass.read(&column[..below_ceiling(column)], r, x, ceiling, window);
         }
-        best
+        pass.best.map(|e| FirstContact {
+            y: pass.best_y,
+            index: e.index,
+            disk: e.disk,
+            runner_up: pass.runner_up,
+        })
     }
 
     /// Calls `f` with every disk (index and disk) that reaches into the rectangle
@@ -634,6 +734,53 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    #[test]
+    fn first_contact_within_a_window_is_first_contact_below_with_the_runner_up_a_full_scan_gives() {
+        for (width, height, seed) in [(250.0, 20_000.0, 6), (9_000.0, 50.0, 7)] {
+            let (disks, pile) = scattered_pile(width, height, 10.0, 1500, seed);
+            let (mut exact, mut below) = (0, 0);
+            for i in 0..2000 {
+                let x = width * (i as f64 + 0.37) / 2000.0;
+                for (r, ceiling, window) in [
+                    (10.0, f64::INFINITY, 1e-3),
+                    (3.0, height / 2.0, 0.5),
+                    (25.0, 40.0, 5.0),
+                ] {
+                    let c = pile.first_contact_within(r, x, ceiling, window);
+                    assert_eq!(
+                        c.map(|c| (c.y.to_bits(), c.index)),
+                        pile.first_contact_below(r, x, ceiling)
+                            .map(|(y, k)| (y.to_bits(), k)),
+                        "x = {x}, r = {r}"
+                    );
+                    let Some(c) = c else { continue };
+                    assert_eq!(c.disk, disks[c.index]);
+                    // The specification: every other disk's offset height at most the ceiling,
+                    // or, missing x by at most the window, its centre's height.
+                    let full = disks
+                        .iter()
+                        .enumerate()
+                        .filter(|&(k, _)| k != c.index)
+                        .filter_map(|(_, d)| match offset_circle_height(d, r, x) {
+                            Some(y) => (y <= ceiling).then_some(y),
+                            None => ((x - d.x).abs() <= r + d.r + window && d.y <= ceiling)
+                                .then_some(d.y),
+                        })
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    if full >= c.y - window {
+                        exact += 1;
+                        assert_eq!(c.runner_up.to_bits(), full.to_bits(), "x = {x}, r = {r}");
+                    } else {
+                        below += 1;
+                        assert!(c.runner_up <= full && c.runner_up < c.y - window);
+                    }
+                }
+            }
+            // Both branches are exercised.
+            assert!(exact > 50 && below > 50, "{exact} {below}");
         }
     }
 

@@ -193,22 +193,40 @@ enum Obstacle {
 struct Touch {
     obstacle: Obstacle,
     n: [f64; 2],
+    /// |p − c|, the distance from the disk's centre to the pile disk's, mm (0 for the floor and
+    /// walls): the radius of a roll on it, computed once.
+    dist: Mm,
     /// The pile disk touched (for [`Obstacle::Disk`]; the floor and walls leave a point disk at
     /// the origin), as the index gave it: the decision and the roll read it here, where the
     /// pile's own array would be a cache miss in a large pile.
     disk: Disk,
 }
 
+/// Where [`Walk::touches`] reads the pile disks near a point.
+#[derive(Clone, Copy, Debug)]
+enum Source<'a> {
+    /// The pile's index.
+    Pile,
+    /// The disks a roll just gathered from the pile ([`Near`]): read instead of the pile when
+    /// their rectangle holds the query's, with the pile query's own filter, so the same disks
+    /// come in the same order.
+    Near(&'a Near),
+    /// Pile disk k, which is that disk: the one disk within reach, as the drop that landed on it
+    /// proved ([`Walk::drop_from_above`]).
+    Alone(usize, Disk),
+}
+
 /// The next motion.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Motion {
     Fall,
-    /// Roll on pile disk `k` (that is `c`) towards `side` (+1: φ growing, to the right; −1: to
-    /// the left).
+    /// Roll on pile disk `k` (that is `c`, at distance `rho` from the disk's centre) towards
+    /// `side` (+1: φ growing, to the right; −1: to the left).
     Roll {
         k: usize,
         c: Disk,
         side: f64,
+        rho: Mm,
     },
     Rest,
 }
@@ -236,7 +254,14 @@ struct Walk<'a> {
 impl Walk<'_> {
     /// η at height `y`: never below 4 ulp of y, so rounding cannot undo a committed drop.
     fn eta_at(&self, y: Mm) -> Mm {
-        self.eta.max(4.0 * f64::EPSILON * y.abs())
+        // A comparison, not `f64::max` (neither side is NaN; its NaN handling costs on every
+        // event).
+        let floor = 4.0 * f64::EPSILON * y.abs();
+        if floor > self.eta {
+            floor
+        } else {
+            self.eta
+        }
     }
 
     /// Every obstacle within δ of the disk at `p`, and the `kept` ones (met by uncommitted
@@ -245,14 +270,12 @@ impl Walk<'_> {
     /// gap), among those within δ: every disk that overlaps it is, so at a rest this is the
     /// check of [`check_rest`] without a second query.
     ///
-    /// `near`: the disks a roll just gathered from the pile ([`Near`]); when their rectangle
-    /// holds this query's, they are read instead of the pile, with the pile query's own filter,
-    /// so the same disks come in the same order.
+    /// `source`: where the pile disks near `p` are read ([`Source`]).
     fn touches(
         &self,
         p: [Mm; 2],
         kept: &[Obstacle],
-        near: Option<&Near>,
+        source: Source,
         out: &mut Vec<Touch>,
     ) -> Option<(Mm, usize)> {
         let (r, d) = (self.r, self.delta);
@@ -267,7 +290,7 @@ impl Walk<'_> {
         };
         // Each pile disk is visited once (it lies in one column), so only the floor, the walls
         // and the kept obstacles can repeat one already found.
-        let visit = |k: usize, c: &Disk| {
+        let mut visit = |k: usize, c: &Disk| {
             let (dx, dy) = (p[0] - c.x, p[1] - c.y);
             let reach = r + c.r + d;
             if outside_squared(dx * dx + dy * dy, reach) {
@@ -282,48 +305,54 @@ impl Walk<'_> {
                 out.push(Touch {
                     obstacle: Obstacle::Disk(k),
                     n: unit(dx, dy, len),
+                    dist: len,
                     disk: *c,
                 });
             }
         };
         let rect = [p[0] - r - d, p[0] + r + d, p[1] - r - d, p[1] + r + d];
-        match near {
-            Some(near) if near.holds(rect) => near.for_each_near(rect, self.pile.r_max(), visit),
+        match source {
+            Source::Near(near) if near.holds(rect) => {
+                near.for_each_near(rect, self.pile.r_max(), visit)
+            }
+            Source::Alone(k, c) => visit(k, &c),
             _ => self
                 .pile
                 .for_each_near(rect[0], rect[1], rect[2], rect[3], visit),
         }
-        let mut add = |o: Obstacle, n: [f64; 2], disk: Disk| {
+        let mut add = |o: Obstacle, n: [f64; 2], dist: Mm, disk: Disk| {
             if !out.iter().any(|t| t.obstacle == o) {
                 out.push(Touch {
                     obstacle: o,
                     n,
+                    dist,
                     disk,
                 });
             }
         };
         let no_disk = Disk::new(0.0, 0.0, 0.0);
         if p[1] - r <= d {
-            add(Obstacle::Floor, [0.0, 1.0], no_disk);
+            add(Obstacle::Floor, [0.0, 1.0], 0.0, no_disk);
         }
         if p[0] - self.x_min <= d {
-            add(Obstacle::LeftWall, [1.0, 0.0], no_disk);
+            add(Obstacle::LeftWall, [1.0, 0.0], 0.0, no_disk);
         }
         if self.x_max - p[0] <= d {
-            add(Obstacle::RightWall, [-1.0, 0.0], no_disk);
+            add(Obstacle::RightWall, [-1.0, 0.0], 0.0, no_disk);
         }
         let disks = self.pile.disks();
         for &o in kept {
-            let (n, disk) = match o {
+            let (n, dist, disk) = match o {
                 Obstacle::Disk(k) => {
                     let (dx, dy) = (p[0] - disks[k].x, p[1] - disks[k].y);
-                    (unit(dx, dy, norm(dx, dy)), disks[k])
+                    let len = norm(dx, dy);
+                    (unit(dx, dy, len), len, disks[k])
                 }
-                Obstacle::Floor => ([0.0, 1.0], no_disk),
-                Obstacle::LeftWall => ([1.0, 0.0], no_disk),
-                Obstacle::RightWall => ([-1.0, 0.0], no_disk),
+                Obstacle::Floor => ([0.0, 1.0], 0.0, no_disk),
+                Obstacle::LeftWall => ([1.0, 0.0], 0.0, no_disk),
+                Obstacle::RightWall => ([-1.0, 0.0], 0.0, no_disk),
             };
-            add(o, n, disk);
+            add(o, n, dist, disk);
         }
         deepest
     }
@@ -334,10 +363,10 @@ impl Walk<'_> {
         if touches.iter().all(|t| self.passes(p, t, [0.0, -1.0], None)) {
             return Motion::Fall;
         }
-        let allowed = |v: [f64; 2], k: usize, c: Disk| self.allowed(p, touches, v, k, c);
+        let allowed = |v: [f64; 2], on: &Touch| self.allowed(p, touches, v, on);
         let da = self.delta_a;
         let mut best: Option<(f64, Motion)> = None;
-        let mut balance: Option<(usize, Disk)> = None;
+        let mut balance: Option<&Touch> = None;
         for t in touches {
             let Obstacle::Disk(k) = t.obstacle else {
                 continue;
@@ -347,38 +376,43 @@ impl Walk<'_> {
             }
             let rate = t.n[0].abs();
             if rate <= da {
-                balance = Some((k, t.disk));
+                balance = Some(t);
                 continue;
             }
-            let side = t.n[0].signum();
-            // The tangent of a roll towards `side`: d p / d φ · side.
+            let side = if t.n[0] > 0.0 { 1.0 } else { -1.0 }; // |n_x| > δ_a here
+                                                              // The tangent of a roll towards `side`: d p / d φ · side.
             let v = [side * t.n[1], -side * t.n[0]];
-            if best.is_none_or(|(b, _)| rate > b) && allowed(v, k, t.disk) {
-                best = Some((rate, Motion::Roll { k, c: t.disk, side }));
+            if best.is_none_or(|(b, _)| rate > b) && allowed(v, t) {
+                let (c, rho) = (t.disk, t.dist);
+                best = Some((rate, Motion::Roll { k, c, side, rho }));
             }
         }
         if let Some((_, m)) = best {
             return m;
         }
         // An unstable balance: straight on top of k, both rolls descend at second order.
-        if let Some((k, c)) = balance {
+        if let Some(t) = balance {
+            let Obstacle::Disk(k) = t.obstacle else {
+                unreachable!("a balance is on a pile disk");
+            };
             for side in [self.roll_off, -self.roll_off] {
-                if allowed([side, 0.0], k, c) {
-                    return Motion::Roll { k, c, side };
+                if allowed([side, 0.0], t) {
+                    let (c, rho) = (t.disk, t.dist);
+                    return Motion::Roll { k, c, side, rho };
                 }
             }
         }
         Motion::Rest
     }
 
-    /// Whether the roll on pile disk `k` (that is `c`) from `p`, in direction `v`, passes every
+    /// Whether the roll on the touched pile disk `on` from `p`, in direction `v`, passes every
     /// other touch. Inlined into [`Walk::decide`] (a call per candidate roll cost a fifth of its
     /// instructions).
     #[inline(always)]
-    fn allowed(&self, p: [Mm; 2], touches: &[Touch], v: [f64; 2], k: usize, c: Disk) -> bool {
+    fn allowed(&self, p: [Mm; 2], touches: &[Touch], v: [f64; 2], on: &Touch) -> bool {
         touches
             .iter()
-            .all(|t| t.obstacle == Obstacle::Disk(k) || self.passes(p, t, v, Some(c)))
+            .all(|t| t.obstacle == on.obstacle || self.passes(p, t, v, Some(on)))
     }
 
     /// Whether a motion from `p` in direction `v` may go on past the touched `t`: it moves away
@@ -388,7 +422,7 @@ impl Walk<'_> {
     /// computed only where a touch is not left by the direction alone. Inlined but for the
     /// arc's depth, which few decisions reach.
     #[inline(always)]
-    fn passes(&self, p: [Mm; 2], t: &Touch, v: [f64; 2], arc: Option<Disk>) -> bool {
+    fn passes(&self, p: [Mm; 2], t: &Touch, v: [f64; 2], arc: Option<&Touch>) -> bool {
         if v[0] * t.n[0] + v[1] * t.n[1] >= -self.delta_a {
             return true;
         }
@@ -402,17 +436,16 @@ impl Walk<'_> {
                 Obstacle::Floor => f64::INFINITY,
                 Obstacle::LeftWall | Obstacle::RightWall => 0.0,
             },
-            Some(k) => self.arc_depth(p, t, k),
+            Some(on) => self.arc_depth(t, on.disk, on.dist),
         };
         depth <= self.delta
     }
 
-    /// How deep the arc from `p` about pile disk `k` (radius ρ = |p − k|) reaches into the
-    /// touched `t`, mm.
+    /// How deep the arc about pile disk `k`, of radius `rho` (|p − k|, the touch's distance),
+    /// reaches into the touched `t`, mm.
     #[inline(never)]
-    fn arc_depth(&self, p: [Mm; 2], t: &Touch, k: Disk) -> Mm {
+    fn arc_depth(&self, t: &Touch, k: Disk, rho: Mm) -> Mm {
         let r = self.r;
-        let rho = norm(p[0] - k.x, p[1] - k.y);
         match t.obstacle {
             Obstacle::Disk(_) => {
                 let d = t.disk;
@@ -422,6 +455,42 @@ impl Walk<'_> {
             Obstacle::Floor => r - k.y,
             Obstacle::LeftWall => self.x_min - (k.x - rho),
             Obstacle::RightWall => k.x + rho - self.x_max,
+        }
+    }
+
+    /// The window of [`Pile::first_contact_within`] within which a drop landing at `p` would
+    /// see any other pile disk it touches there (see [`Walk::drop_from_above`]), mm.
+    ///
+    /// Landing at p = (x, y) on a disk, any other pile disk j within δ of touching (|p − c_j| ≤
+    /// R + δ, R = r + r_j) has its top at y_j + R ≥ y − δ, so it is read (the window exceeds δ),
+    /// and its offset height at x, or its centre's height where its offset circle misses x
+    /// (|x − x_j| ≤ R + δ), lies within sqrt((2R + δ) δ) of y: a circle through p leaves the
+    /// vertical through p no faster than that. δ is widened by the rounding of the coordinates
+    /// (1e-12 of their size, far above it), the offset height's own rounding near the circle's
+    /// side (sqrt(ε) R) is added, and the whole doubled.
+    fn landing_window(&self, p: [Mm; 2]) -> Mm {
+        let d = self.delta + 1e-12 * (1.0 + p[0].abs() + p[1].abs());
+        let big = self.r + self.pile.r_max();
+        2.0 * (((2.0 * big + d) * d).sqrt() + d + 4.0 * f64::EPSILON.sqrt() * big)
+    }
+
+    /// The drop from above the pile at `x`: where the disk lands (on the floor when it meets no
+    /// disk), and, when no other pile disk comes within [`Walk::landing_window`] of the height
+    /// it lands at, the disk it landed on, for [`Source::Alone`]: the touches there then need no
+    /// query of the pile, which cost a tenth of a rolling deposition.
+    fn drop_from_above(&self, x: Mm) -> ([Mm; 2], Option<(usize, Disk)>) {
+        // The window above the highest point a landing can have bounds it at the landing point.
+        let top = self.pile.box_spec.ceiling() + 2.0 * (self.pile.r_max() + self.r);
+        let window = self.landing_window([x, top]);
+        match self
+            .pile
+            .first_contact_within(self.r, x, f64::INFINITY, window)
+        {
+            Some(c) if c.y > self.r => {
+                let alone = c.runner_up < c.y - window;
+                ([x, c.y], alone.then_some((c.index, c.disk)))
+            }
+            _ => ([x, self.r], None),
         }
     }
 
@@ -444,7 +513,8 @@ impl Walk<'_> {
         }
     }
 
-    /// The first event of a roll on disk `k` (that is `c`) towards `side` from `p`.
+    /// The first event of a roll on disk `k` (that is `c`, at distance `na` from `p`) towards
+    /// `side` from `p`.
     ///
     /// Advances are compared as directions about c, by cross products ([`Arc::order`]), not as
     /// angles: no `atan2` (54 ns) per candidate, and two advances however close (below 1e-8 rad,
@@ -454,15 +524,15 @@ impl Walk<'_> {
     fn roll(
         &self,
         p: [Mm; 2],
-        (k, c, side): (usize, Disk, f64),
+        (k, c, side, na): (usize, Disk, f64, Mm),
         touches: &[Touch],
         near: &mut Near,
     ) -> Event {
         let (r, s) = (self.r, side);
-        // Roll at the current distance (never inside k): the snap onto k is outward only.
+        // Roll at the current distance `na` (|p − c|, the touch's; never inside k): the snap
+        // onto k is outward only.
         let (ax, ay) = (p[0] - c.x, p[1] - c.y);
-        let na = norm(ax, ay);
-        let rho = na.max(r + c.r);
+        let rho = if na > r + c.r { na } else { r + c.r };
         // A centre on k's own (never met) starts from the upward vertical, as atan2(0, 0) did.
         let arc = if na > 0.0 {
             Arc::new([ax, ay], s)
@@ -564,7 +634,8 @@ impl Walk<'_> {
             }
             let (ux, uy) = (ux / dist, uy / dist);
             let a = (dist * dist + rho * rho - big * big) / (2.0 * dist);
-            let h = (rho * rho - a * a).max(0.0).sqrt();
+            let h2 = rho * rho - a * a;
+            let h = if h2 > 0.0 { h2.sqrt() } else { 0.0 };
             // Entering point for a roll towards `side`: rotate u by −side·α in φ.
             let q = [c.x + a * ux - s * h * uy, c.y + a * uy + s * h * ux];
             let b = [q[0] - c.x, q[1] - c.y];
@@ -786,11 +857,7 @@ impl Deposition for RollingDeposition {
                 RollOff::Left => -1.0,
             },
         };
-        let x0 = b.clamp_to_walls(drop_x, r);
-        let mut p = match pile.first_contact_below(r, x0, f64::INFINITY) {
-            Some((y, _)) if y > r => [x0, y],
-            _ => [x0, r],
-        };
+        let (mut p, mut alone) = walk.drop_from_above(b.clamp_to_walls(drop_x, r));
         // The height of the last committed move, and the obstacles met since.
         let mut y_ref = p[1];
         let Scratch {
@@ -803,7 +870,12 @@ impl Deposition for RollingDeposition {
         let mut rolled = false;
         for events in 1..=params.max_events {
             let eta = walk.eta_at(p[1]);
-            let deepest = walk.touches(p, kept, rolled.then_some(&*near), touches);
+            let source = match alone.take() {
+                Some((k, c)) => Source::Alone(k, c),
+                None if rolled => Source::Near(near),
+                None => Source::Pile,
+            };
+            let deepest = walk.touches(p, kept, source, touches);
             let event = match walk.decide(p, touches) {
                 Motion::Rest => {
                     check_rest(&walk, p, deepest)?;
@@ -821,9 +893,9 @@ impl Deposition for RollingDeposition {
                     rolled = false;
                     walk.fall(p)
                 }
-                Motion::Roll { k, c, side } => {
+                Motion::Roll { k, c, side, rho } => {
                     rolled = true;
-                    walk.roll(p, (k, c, side), touches, near)
+                    walk.roll(p, (k, c, side, rho), touches, near)
                 }
             };
             p = event.p;
@@ -966,5 +1038,53 @@ mod tests {
             assert_eq!(arc.order(v, u), Ordering::Greater, "{side}");
             assert_eq!(arc.order(u, u), Ordering::Equal, "{side}");
         }
+    }
+
+    #[test]
+    fn a_drop_skips_the_touch_query_only_where_no_second_disk_can_be_touched() {
+        use crate::packing::BoxSpec;
+        // Two equal disks side by side with a gap of 1 mm, and a third one's crest above them.
+        let pile = Pile::from_disks(
+            BoxSpec::default(),
+            [
+                Disk::new(100.0, 10.0, 10.0),
+                Disk::new(121.0, 10.0, 10.0),
+                Disk::new(160.0, 10.0, 10.0),
+            ],
+        );
+        let walk = Walk {
+            pile: &pile,
+            r: 10.0,
+            x_min: 10.0,
+            x_max: 240.0,
+            delta: 1e-10,
+            delta_a: 1e-9,
+            eta: 1e-12,
+            roll_off: 1.0,
+        };
+        let touched = |p: [Mm; 2], source: Source| {
+            let mut out = Vec::new();
+            walk.touches(p, &[], source, &mut out);
+            out.iter().map(|t| t.obstacle).collect::<Vec<_>>()
+        };
+        // Over one disk: landed alone, and the touches are what the pile's query gives.
+        let (p, alone) = walk.drop_from_above(95.0);
+        let (k, c) = alone.expect("one disk within reach");
+        assert_eq!((k, c), (0, pile.disks()[0]));
+        assert_eq!(touched(p, Source::Alone(k, c)), touched(p, Source::Pile));
+        // Midway over the gap: both disks are touched at once, so the pile is queried.
+        let (p, alone) = walk.drop_from_above(110.5);
+        assert!(alone.is_none());
+        assert_eq!(
+            touched(p, Source::Pile),
+            [Obstacle::Disk(0), Obstacle::Disk(1)]
+        );
+        // Off centre by 1e-7 mm, a second disk comes within 1e-10 mm of touching only by the
+        // gap the window allows for: still queried.
+        let (_, alone) = walk.drop_from_above(110.5 + 1e-7);
+        assert!(alone.is_none());
+        // On the floor, nothing is proved.
+        let (p, alone) = walk.drop_from_above(200.0);
+        assert_eq!((p, alone), ([200.0, 10.0], None));
     }
 }
