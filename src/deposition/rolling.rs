@@ -50,7 +50,9 @@
 //! draw, and a last check refuses a rest overlapping the pile by more than 100 δ.
 //!
 //! The cost of a trial does not grow with the pile: falls query the shared [`Pile`] index
-//! ([`Pile::first_contact_below`]), rolls and contact gathering only the disks near the arc
+//! ([`Pile::first_contact_below`]; the drop from above, [`Pile::first_contact_within`], also
+//! proves where no second disk can be touched at the landing point, which spares almost every
+//! landing its query for touches), rolls and contact gathering only the disks near the arc
 //! ([`Pile::for_each_near`]).
 //!
 //! ## References
