@@ -271,11 +271,12 @@ struct Scan<'a> {
 }
 
 impl<'a> Scan<'a> {
-    fn new(prune: Mm) -> Self {
+    /// No contact yet, and nothing pruned.
+    fn new() -> Self {
         Scan {
             best_y: f64::NEG_INFINITY,
             best: None,
-            prune,
+            prune: f64::NEG_INFINITY,
             runner_up: f64::NEG_INFINITY,
         }
     }
@@ -301,9 +302,8 @@ impl<'a> Scan<'a> {
 
     /// Reads `column` (a column's slice, ascending tops) from its highest top down, and leaves
     /// it where no lower top can come within `window` of what a disk must reach: each disk's
-    /// offset height at `x` for a disk of radius `r`, at most `ceiling`. With no window (a
-    /// constant 0 at the call, the runner-up unread) this is the reading of
-    /// [`highest_in_column`].
+    /// offset height at `x` for a disk of radius `r`, at most `ceiling`. With no window this is
+    /// the reading of [`highest_in_column`].
     #[inline(always)]
     fn read(&mut self, column: &'a [Entry], r: Mm, x: Mm, ceiling: Mm, window: Mm) {
         for e in column.iter().rev() {
@@ -564,14 +564,14 @@ impl Pile {
         let (c0, c1) = self.index.column_range(x - reach, x + reach)?;
         let columns = &self.index.columns[c0..=c1];
         let centre = self.index.column_of(x) - c0;
-        let mut under = Scan::new(f64::NEG_INFINITY);
+        let mut under = Scan::new();
         let column = &columns[centre];
         under.read(&column[..below_ceiling(column)], r, x, ceiling, window);
         // max(best, bound), the value a disk must be able to reach, starts at the bound.
         let mut pass = Scan {
             prune: under.best_y,
             runner_up: under.runner_up,
-            ..Scan::new(f64::NEG_INFINITY)
+            ..Scan::new()
         };
         for (i, column) in columns.iter().enumerate() {
             if i == centre {
