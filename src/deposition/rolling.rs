@@ -213,8 +213,8 @@ enum Source<'a> {
     /// their rectangle holds the query's, with the pile query's own filter, so the same disks
     /// come in the same order.
     Near(&'a Near),
-    /// Pile disk k, which is that disk: the one disk within reach, as the drop that landed on it
-    /// proved ([`Walk::drop_from_above`]).
+    /// Pile disk k, which is that disk: the only pile disk within δ of the point, as the drop
+    /// that landed on it there proved ([`Walk::drop_from_above`]).
     Alone(usize, Disk),
 }
 
@@ -368,7 +368,7 @@ impl Walk<'_> {
         let allowed = |v: [f64; 2], on: &Touch| self.allowed(p, touches, v, on);
         let da = self.delta_a;
         let mut best: Option<(f64, Motion)> = None;
-        let mut balance: Option<&Touch> = None;
+        let mut balance: Option<(usize, &Touch)> = None;
         for t in touches {
             let Obstacle::Disk(k) = t.obstacle else {
                 continue;
@@ -378,11 +378,12 @@ impl Walk<'_> {
             }
             let rate = t.n[0].abs();
             if rate <= da {
-                balance = Some(t);
+                balance = Some((k, t));
                 continue;
             }
-            let side = if t.n[0] > 0.0 { 1.0 } else { -1.0 }; // |n_x| > δ_a here
-                                                              // The tangent of a roll towards `side`: d p / d φ · side.
+            // |n_x| > δ_a here, so the side is its sign.
+            let side = if t.n[0] > 0.0 { 1.0 } else { -1.0 };
+            // The tangent of a roll towards `side`: d p / d φ · side.
             let v = [side * t.n[1], -side * t.n[0]];
             if best.is_none_or(|(b, _)| rate > b) && allowed(v, t) {
                 let (c, rho) = (t.disk, t.dist);
@@ -393,10 +394,7 @@ impl Walk<'_> {
             return m;
         }
         // An unstable balance: straight on top of k, both rolls descend at second order.
-        if let Some(t) = balance {
-            let Obstacle::Disk(k) = t.obstacle else {
-                unreachable!("a balance is on a pile disk");
-            };
+        if let Some((k, t)) = balance {
             for side in [self.roll_off, -self.roll_off] {
                 if allowed([side, 0.0], t) {
                     let (c, rho) = (t.disk, t.dist);
@@ -1045,7 +1043,7 @@ mod tests {
     #[test]
     fn a_drop_skips_the_touch_query_only_where_no_second_disk_can_be_touched() {
         use crate::packing::BoxSpec;
-        // Two equal disks side by side with a gap of 1 mm, and a third one's crest above them.
+        // Two equal disks on the floor with a gap of 1 mm between them, and a third apart.
         let pile = Pile::from_disks(
             BoxSpec::default(),
             [
