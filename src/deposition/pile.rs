@@ -220,30 +220,6 @@ fn beyond(best: Mm, crest: Mm) -> bool {
     best > crest + crest.abs() * 1e-12
 }
 
-/// The highest offset height at most `ceiling` at `x` among the disks of `column` (a column's
-/// slice, ascending tops) with its disk's index, or `best` when none is higher: read from the
-/// highest top down, and left where no lower top can beat the best value so far.
-#[inline]
-fn highest_in_column(
-    column: &[Entry],
-    r: Mm,
-    x: Mm,
-    ceiling: Mm,
-    mut best: (Mm, Option<usize>),
-) -> (Mm, Option<usize>) {
-    for e in column.iter().rev() {
-        if beyond(best.0, e.top() + r) {
-            break;
-        }
-        if let Some(y) = offset_circle_height(&e.disk, r, x) {
-            if y <= ceiling && y > best.0 {
-                best = (y, Some(e.index));
-            }
-        }
-    }
-    best
-}
-
 /// The first disk a disk falling down a line meets ([`Pile::first_contact_within`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FirstContact {
@@ -261,8 +237,9 @@ pub struct FirstContact {
     pub runner_up: Mm,
 }
 
-/// A reading of columns for [`Pile::first_contact_within`]: the best contact so far (−∞ and
-/// `None` before one), the value a disk must be able to reach to be read, and the runner-up.
+/// A reading of columns, from each one's highest top down, for [`Pile::first_contact_within`]
+/// and [`Pile::highest_boundary_line_by`]: the best contact so far (−∞ and `None` before one),
+/// the value a disk must be able to reach to be read, and the runner-up.
 struct Scan<'a> {
     best_y: Mm,
     best: Option<&'a Entry>,
@@ -302,8 +279,8 @@ impl<'a> Scan<'a> {
 
     /// Reads `column` (a column's slice, ascending tops) from its highest top down, and leaves
     /// it where no lower top can come within `window` of what a disk must reach: each disk's
-    /// offset height at `x` for a disk of radius `r`, at most `ceiling`. With no window this is
-    /// the reading of [`highest_in_column`].
+    /// offset height at `x` for a disk of radius `r`, at most `ceiling`. With no window, the
+    /// runner-up is not needed and the column is left where no lower top can beat the best.
     #[inline(always)]
     fn read(&mut self, column: &'a [Entry], r: Mm, x: Mm, ceiling: Mm, window: Mm) {
         for e in column.iter().rev() {
@@ -463,16 +440,22 @@ impl Pile {
         let reach = r + index.r_max;
         let (c0, c1) = (index.column_of(x - reach), index.column_of(x + reach));
         let columns = &index.columns[c0..=c1];
+        // From the floor's offset, r, which a disk must beat.
+        let mut scan = Scan {
+            best_y: r,
+            prune: r,
+            ..Scan::new()
+        };
         // The column under x first: its top surface is the likeliest to hold the maximum, and
         // the higher the best value found, the less of the other columns is read.
         let centre = index.column_of(x) - c0;
-        let mut best = highest_in_column(&columns[centre], r, x, f64::INFINITY, (r, None));
+        scan.read(&columns[centre], r, x, f64::INFINITY, 0.0);
         for (i, column) in columns.iter().enumerate() {
             if i != centre {
-                best = highest_in_column(column, r, x, f64::INFINITY, best);
+                scan.read(column, r, x, f64::INFINITY, 0.0);
             }
         }
-        best
+        (scan.best_y, scan.best.map(|e| e.index))
     }
 
     /// Whether pile disk `k`'s offset circle (radius r + r_k) gives the highest boundary line at
