@@ -98,7 +98,8 @@ fn one_line(message: &str) -> String {
 /// which removes the temporary files and staging folders of unfinished writes
 /// ([`grainpack::io::clean_up_pending`]) and exits 128 + the signal's number (130, 143, 129), as a
 /// shell reports a signal. A signal the process inherited ignored (`nohup`, `trap '' HUP`) stays
-/// ignored. Child processes (the scaling study's runs) start with an empty mask (std resets it).
+/// ignored. Child processes (the scaling study's runs) start with an empty mask (std resets it)
+/// and are passed the signal, and waited for, before the clean-up.
 fn handle_signals() {
     // SAFETY: sigaction with a null new action only reads the disposition; the sigset calls
     // fill a local set; pthread_sigmask changes this thread's mask before any other exists.
@@ -122,6 +123,8 @@ fn handle_signals() {
         let mut signal = 0;
         // SAFETY: sigwait reads the set and writes the signal taken into a local.
         if unsafe { libc::sigwait(&set, &mut signal) } == 0 {
+            // The children first: their files are in folders the clean-up removes.
+            commands::stop_children(signal);
             grainpack::io::clean_up_pending();
             std::process::exit(128 + signal);
         }

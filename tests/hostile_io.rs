@@ -4,7 +4,7 @@
 
 use std::fs;
 use std::io::{BufRead, BufReader};
-use std::os::unix::fs::MetadataExt;
+use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
@@ -233,6 +233,25 @@ fn the_outputs_of_one_command_are_written_all_or_none() {
     assert_eq!(fs::read_to_string(d.join("real.svg")).unwrap(), "old");
     assert!(!d.join("plot.svg").exists());
     assert!(debris(d).is_empty(), "{:?}", debris(d));
+    // A command that prints its verdict beside its file: the file is put back as well.
+    for line in [
+        "forces in.json -o f.json",
+        "check --physics in.json -o f.json",
+    ] {
+        fs::write(d.join("f.json"), "old").unwrap();
+        let full = fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let out = run_with_stdout(d, &words(line), full);
+        assert_eq!(out.status.code(), Some(2), "{line}: {}", stderr(&out));
+        assert_eq!(
+            fs::read_to_string(d.join("f.json")).unwrap(),
+            "old",
+            "{line}"
+        );
+        assert!(debris(d).is_empty(), "{line}: {:?}", debris(d));
+    }
     // A target that cannot be written is refused before any work, the others untouched.
     fs::create_dir(d.join("folder.svg")).unwrap();
     fails_with(
@@ -274,6 +293,12 @@ fn a_full_standard_error_neither_panics_nor_costs_the_result() {
             .unwrap()
     };
     assert_eq!(run(&["check", "nope.json"]).code(), Some(2));
+    // `forces` prints its verdict on stderr when its data go to stdout.
+    let verdict = crate::common::grainpack(d, &["forces", "in.json"])
+        .status
+        .code();
+    assert!(matches!(verdict, Some(0 | 1)));
+    assert_eq!(run(&["forces", "in.json"]).code(), verdict);
     // The replay prints its summary line on stderr, then writes its report.
     let status = run(&words(
         "pack --replay in.json --method envelope -o replay.json",
@@ -282,6 +307,33 @@ fn a_full_standard_error_neither_panics_nor_costs_the_result() {
     assert!(fs::read_to_string(d.join("replay.json"))
         .unwrap()
         .contains("grainpack-replay"));
+}
+
+#[test]
+fn a_command_run_in_a_removed_current_folder_is_refused_before_its_work() {
+    let dir = TempDir::new().unwrap();
+    for line in [
+        "pack --grading A --seed 1 -o out.json",
+        "sample --grading A --seed 1 --count 10 -o out.json",
+    ] {
+        // The shell's current folder is removed under it before grainpack starts.
+        let out = Command::new("sh")
+            .current_dir(dir.path())
+            .args([
+                "-c",
+                &format!("mkdir gone && cd gone && rmdir ../gone && exec \"$0\" {line}"),
+                BIN,
+            ])
+            .output()
+            .unwrap();
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{line}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{line}: {err}");
+        assert!(
+            err.contains("--output: out.json: the current folder has been removed"),
+            "{line}: {err}"
+        );
+    }
 }
 
 #[test]
@@ -385,9 +437,19 @@ fn a_scenario_is_read_once_so_a_stream_works_and_dev_zero_stops_at_the_cap() {
     assert!(stderr(&out).contains("zeros: is larger than 16 MiB"));
 }
 
-/// Starts `args` in `dir` with stderr piped; returns once a stderr line contains `line`.
-fn spawn_until(dir: &Path, args: &[&str], line: &str, ignore_hup: bool) -> Child {
+/// Starts `args` in `dir` with stderr piped (and `TMPDIR` set to `tmp`, if given); returns once a
+/// stderr line contains `line`.
+fn spawn_until(
+    dir: &Path,
+    args: &[&str],
+    line: &str,
+    ignore_hup: bool,
+    tmp: Option<&Path>,
+) -> Child {
     let mut command = Command::new(BIN);
+    if let Some(tmp) = tmp {
+        command.env("TMPDIR", tmp);
+    }
     command
         .current_dir(dir)
         .args(args)
@@ -452,17 +514,108 @@ fn a_signal_during_the_computation_exits_128_plus_its_number_and_an_ignored_one_
         (libc::SIGTERM, 143),
         (libc::SIGHUP, 129),
     ] {
-        let mut child = spawn_until(d, &["compare", "long.toml"], "started", false);
+        let mut child = spawn_until(d, &["compare", "long.toml"], "started", false, None);
         signal(&child, sig);
         assert_eq!(child.wait().unwrap().code(), Some(code), "signal {sig}");
     }
     // Under nohup a HUP is ignored; a TERM after it still ends the run (143, not 129).
-    let mut child = spawn_until(d, &["compare", "long.toml"], "started", true);
+    let mut child = spawn_until(d, &["compare", "long.toml"], "started", true, None);
     signal(&child, libc::SIGHUP);
     signal(&child, libc::SIGTERM);
     assert_eq!(child.wait().unwrap().code(), Some(143));
     assert!(!d.join("q").exists());
     assert!(debris(d).is_empty(), "{:?}", debris(d));
+}
+
+/// The processes whose parent is `parent` (from /proc/*/stat).
+fn children_of(parent: u32) -> Vec<u32> {
+    fs::read_dir("/proc")
+        .unwrap()
+        .flatten()
+        .filter_map(|e| {
+            let pid: u32 = e.file_name().to_str()?.parse().ok()?;
+            let stat = fs::read_to_string(e.path().join("stat")).ok()?;
+            // pid (comm) state ppid …: comm may hold spaces, so read after its ')'.
+            let ppid: u32 = stat
+                .rsplit_once(')')?
+                .1
+                .split_whitespace()
+                .nth(1)?
+                .parse()
+                .ok()?;
+            (ppid == parent).then_some(pid)
+        })
+        .collect()
+}
+
+#[test]
+fn a_signal_to_the_scaling_study_stops_its_child_and_removes_its_own_scratch_folder_alone() {
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let tmp = d.join("tmp");
+    // A folder of the user's under the old, predictable naming: never entered, never removed.
+    fs::create_dir_all(tmp.join("grainpack-scaling-mine")).unwrap();
+    fs::write(tmp.join("grainpack-scaling-mine/keep.txt"), "mine").unwrap();
+    // A process run that takes minutes: always interrupted during its `pack`.
+    fs::write(
+        d.join("s.toml"),
+        "name = \"s\"\ntitle = \"s\"\n[scaling]\nseries = [{ label = \"r\", strategy = \"rapier-fixed\", grading = \"A\", width = 250.0, counts = [100000], process = true }]\n",
+    )
+    .unwrap();
+    for (sig, code) in [
+        (libc::SIGTERM, 143),
+        (libc::SIGINT, 130),
+        (libc::SIGHUP, 129),
+    ] {
+        let mut study = spawn_until(
+            d,
+            &["compare", "s.toml"],
+            "(process): started",
+            false,
+            Some(&tmp),
+        );
+        let start = std::time::Instant::now();
+        let pack = loop {
+            if let [pid] = children_of(study.id())[..] {
+                break pid;
+            }
+            assert!(start.elapsed().as_secs() < 60, "no pack child");
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        };
+        let scratch: Vec<_> = fs::read_dir(&tmp)
+            .unwrap()
+            .flatten()
+            .filter(|e| e.file_name() != "grainpack-scaling-mine")
+            .collect();
+        assert_eq!(scratch.len(), 1, "one scratch folder");
+        let name = scratch[0].file_name().to_string_lossy().into_owned();
+        // Made by mkdtemp: a name no other process can foresee, entered by its owner alone.
+        assert!(
+            !name.contains(&study.id().to_string()),
+            "{name}: a predictable name"
+        );
+        assert_eq!(
+            scratch[0].metadata().unwrap().permissions().mode() & 0o777,
+            0o700,
+            "{name}"
+        );
+        signal(&study, sig);
+        assert_eq!(study.wait().unwrap().code(), Some(code), "signal {sig}");
+        assert!(
+            !Path::new(&format!("/proc/{pack}")).exists(),
+            "signal {sig}: the pack child still runs"
+        );
+        let left: Vec<_> = fs::read_dir(&tmp)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name())
+            .collect();
+        assert_eq!(left, ["grainpack-scaling-mine"], "signal {sig}");
+        assert_eq!(
+            fs::read_to_string(tmp.join("grainpack-scaling-mine/keep.txt")).unwrap(),
+            "mine"
+        );
+    }
 }
 
 #[test]
@@ -558,7 +711,6 @@ fn a_read_only_report_folder_is_replaced_without_leaving_its_staging_copy() {
     }
     let out = as_user(&["compare", "s.toml"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    use std::os::unix::fs::PermissionsExt;
     fs::set_permissions(d.join("q"), fs::Permissions::from_mode(0o555)).unwrap();
     let out = as_user(&["compare", "s.toml"]);
     assert!(out.status.success(), "{}", stderr(&out));

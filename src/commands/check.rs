@@ -45,12 +45,19 @@ fn run_physics(args: CheckArgs) -> anyhow::Result<ExitCode> {
     super::check_outputs(&outputs, &[&args.file])?;
     let packing = super::read_nonempty_packing(&args.file)?;
     let report = check_physics(&packing, &params)?;
-    if let Some(output) = &output {
-        let mut text = serde_json::to_string_pretty(&report)?;
-        text.push('\n');
-        super::write_outputs(&[("--output", output, text.as_bytes())])?;
+    let verdict = format!("{}\n", report.verdict());
+    match &output {
+        Some(output) => {
+            let mut text = serde_json::to_string_pretty(&report)?;
+            text.push('\n');
+            // One all-or-none write: a stdout that fails puts the file back as it was.
+            super::write_outputs(&[
+                ("--output", output, text.as_bytes()),
+                ("standard output", &Output::Stdout, verdict.as_bytes()),
+            ])?;
+        }
+        None => super::print(&verdict)?,
     }
-    super::print(&format!("{}\n", report.verdict()))?;
     Ok(if report.passes() {
         ExitCode::SUCCESS
     } else {

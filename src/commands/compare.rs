@@ -113,7 +113,7 @@ fn run_scaling_study(
     check_report_outputs(&names, &inputs, &output)?;
     let exe = std::env::current_exe()?;
     let run_command = |args: &[&str]| super::process::run_measured(&exe, args);
-    let report = run_scaling(&scenario, &run_command, &super::progress_bar::on_terminal())?;
+    let report = run_scaling(&scenario, &run_command, &super::progress_bar::for_stderr())?;
     write_scaling(&report, &output)?;
     say!(
         "wrote {} ({:.0} s)",

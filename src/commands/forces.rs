@@ -27,12 +27,19 @@ pub fn run(args: ForcesArgs) -> anyhow::Result<ExitCode> {
         ForcesFormat::Csv => forces_to_csv(&result),
         ForcesFormat::Vtk => forces_to_vtk(&packing, &result),
     };
-    super::write_outputs(&[("--output", &output, text.as_bytes())])?;
     let verdict = format!("{}\n", result.summary.verdict);
     if output == Output::Stdout {
-        eprint!("{verdict}");
+        super::write_outputs(&[("--output", &output, text.as_bytes())])?;
+        // The verdict beside the data on stdout goes to stderr, where a lost line (a closed or
+        // full stderr) costs nothing of the result.
+        let _ = grainpack::io::write_stderr(&verdict);
     } else {
-        super::print(&verdict)?;
+        // The verdict printed in the same all-or-none write: a stdout that fails puts the file
+        // back as it was.
+        super::write_outputs(&[
+            ("--output", &output, text.as_bytes()),
+            ("standard output", &Output::Stdout, verdict.as_bytes()),
+        ])?;
     }
     Ok(if result.summary.feasible {
         ExitCode::SUCCESS

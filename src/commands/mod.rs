@@ -7,6 +7,7 @@ mod contacts;
 mod forces;
 mod pack;
 mod process;
+pub(crate) use process::stop_children;
 mod progress_bar;
 mod render;
 mod sample;

@@ -514,18 +514,9 @@ fn process_runs(
     progress: &Progress,
 ) -> Result<Vec<ProcessRun>> {
     let n = *series.counts.last().expect("validated: not empty");
-    let dir = std::env::temp_dir().join(format!(
-        "grainpack-scaling-{}-{}",
-        std::process::id(),
-        series
-            .label
-            .replace(|c: char| !c.is_ascii_alphanumeric(), "_")
-    ));
-    std::fs::create_dir_all(&dir).map_err(|source| Error::Io {
-        path: dir.clone(),
-        source,
-    })?;
-    let file = dir.join("packing.json");
+    // Removed (with the packing in it) when the runs end, fail or are interrupted.
+    let dir = crate::io::ScratchFolder::new("grainpack-scaling-")?;
+    let file = dir.path().join("packing.json");
     let grading = if Grading::preset(&series.grading).is_some() {
         series.grading.clone()
     } else {
@@ -576,13 +567,7 @@ fn process_runs(
     };
     let mut runs = Vec::new();
     for (command, args) in commands {
-        let run = match run_command(&args) {
-            Ok(run) => run,
-            Err(e) => {
-                let _ = std::fs::remove_dir_all(&dir);
-                return Err(e);
-            }
-        };
+        let run = run_command(&args)?;
         runs.push(ProcessRun {
             series: series.label.clone(),
             command: command.to_string(),
@@ -595,7 +580,6 @@ fn process_runs(
         });
         progress.tick();
     }
-    let _ = std::fs::remove_dir_all(&dir);
     Ok(runs)
 }
 

@@ -34,6 +34,7 @@ pub use input::{
     parse_json, read_json, read_tagged_json, read_text, MAX_DATA_FILE_BYTES, MAX_SMALL_FILE_BYTES,
     MAX_TAG_OFFSET_BYTES,
 };
+pub(crate) use output::ScratchFolder;
 pub use output::{
     check_not_inputs, check_outputs, clean_up_pending, folder_of, write_atomically, write_output,
     write_output_content, write_outputs, write_stderr, write_stdout, write_stdout_content, Content,

@@ -493,6 +493,19 @@ pub(crate) fn check_writable_folder(flag: &'static str, path: &Path, dir: &Path)
             format!("{shown}: the folder {} does not exist", dir.display()),
         ));
     }
+    // A removed folder (a shell's current folder deleted under it) still answers `stat`, with no
+    // links left: nothing can be made in it.
+    if std::fs::metadata(dir).is_ok_and(|m| m.nlink() == 0) {
+        let which = if dir == Path::new(".") || dir.as_os_str().is_empty() {
+            "the current folder".to_string()
+        } else {
+            format!("the folder {}", dir.display())
+        };
+        return Err(Error::flag(
+            flag,
+            format!("{shown}: {which} has been removed"),
+        ));
+    }
     let writable = std::ffi::CString::new(dir.as_os_str().as_bytes()).is_ok_and(|c| {
         // SAFETY: access reads a valid NUL-terminated path.
         unsafe { libc::access(c.as_ptr(), libc::W_OK | libc::X_OK) == 0 }
@@ -800,6 +813,50 @@ fn undo(c: &Committed) {
         None => {
             let _ = std::fs::remove_file(&c.real);
         }
+    }
+}
+
+/// A folder of this process's own for scratch files (the scaling study's process runs write
+/// their packing there): made by `mkdtemp` (the `tempfile` crate), so its name cannot be
+/// predicted, it is new (never a folder of the user's or a link planted at the name) and only
+/// its owner may enter it (0700). An interruption removes it with everything in it
+/// ([`clean_up_pending`]), as dropping it does.
+#[derive(Debug)]
+pub(crate) struct ScratchFolder {
+    path: PathBuf,
+}
+
+impl ScratchFolder {
+    /// A new folder named `PREFIX` and random characters in the system's temporary folder.
+    pub(crate) fn new(prefix: &str) -> Result<ScratchFolder> {
+        let parent = std::env::temp_dir();
+        let mut pending = lock_pending();
+        // Made under the lock, so that an interruption cannot slip between making and registering.
+        let path = pending
+            .check_open()
+            .and_then(|()| {
+                use std::os::unix::fs::PermissionsExt;
+                tempfile::Builder::new()
+                    .prefix(prefix)
+                    .permissions(std::fs::Permissions::from_mode(0o700))
+                    .tempdir_in(&parent)
+            })
+            .map_err(io_error(&parent))?
+            .keep();
+        pending.entries.push(Entry::Remove(path.clone()));
+        Ok(ScratchFolder { path })
+    }
+
+    pub(crate) fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl Drop for ScratchFolder {
+    fn drop(&mut self) {
+        let mut pending = lock_pending();
+        remove_any(&self.path);
+        pending.forget(&self.path);
     }
 }
 
