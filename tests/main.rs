@@ -15,6 +15,7 @@ mod friction;
 mod grading_and_draws;
 mod hostile;
 mod hostile_io;
+mod hostile_scenario;
 mod library;
 mod middle_product;
 mod moving_pile;

@@ -23,8 +23,9 @@ use serde::{Deserialize, Serialize};
 use super::ensemble::make_packing_with;
 use super::progress::Progress;
 use super::scaling_targets::{check, Target, TargetCheck};
+use super::scenario::{parse_toml, MAX_LIST};
 use crate::deposition::{StopRule, StrategyKind};
-use crate::error::{Error, Result};
+use crate::error::{length_problem, num, Error, Result};
 use crate::grading::Grading;
 use crate::packing::BoxSpec;
 use crate::rng::{RngKind, Seed};
@@ -86,6 +87,17 @@ pub enum SeriesKind {
 }
 
 impl SeriesKind {
+    /// What a `process = true` series of this kind runs as processes, in order, as
+    /// [`ProcessRun::command`] and a target's `command` name them: `pack`, then what is timed on
+    /// the file it writes (each of those is its words followed by the file).
+    pub fn process_commands(self) -> &'static [&'static str] {
+        match self {
+            SeriesKind::Deposition => &["pack", "analyze --json", "check"],
+            SeriesKind::Forces => &["pack", "forces"],
+            SeriesKind::LeastFriction => &["pack", "forces --least-friction"],
+        }
+    }
+
     /// The statics a series of this kind times, or `None` for the deposition.
     fn force_params(self) -> Option<crate::statics::ForceParams> {
         let least_friction = match self {
@@ -104,8 +116,8 @@ impl SeriesKind {
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScalingSettings {
-    /// The pcg seed of every run (default 1).
-    #[serde(default = "default_seed")]
+    /// The pcg seed of every run (default 1), a TOML integer: at most 2⁶³ − 1.
+    #[serde(default = "default_seed", deserialize_with = "toml_seed")]
     pub seed: u64,
     /// Box height H, mm (default 1e6, the largest a box may have: no disk is discarded, so a
     /// run of N deposits N disks).
@@ -119,6 +131,32 @@ pub struct ScalingSettings {
 
 fn default_seed() -> u64 {
     1
+}
+
+/// A seed as TOML has integers: 0 to 2⁶³ − 1 (the reader takes larger ones, which no other TOML
+/// reader need).
+fn toml_seed<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<u64, D::Error> {
+    struct Seed;
+    impl serde::de::Visitor<'_> for Seed {
+        type Value = u64;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            write!(f, "a seed within 0-{}", i64::MAX)
+        }
+        fn visit_i64<E: serde::de::Error>(self, v: i64) -> std::result::Result<u64, E> {
+            u64::try_from(v)
+                .map_err(|_| E::custom(format!("must be a seed within 0-{}, got {v}", i64::MAX)))
+        }
+        fn visit_u64<E: serde::de::Error>(self, v: u64) -> std::result::Result<u64, E> {
+            match i64::try_from(v) {
+                Ok(_) => Ok(v),
+                Err(_) => Err(E::custom(format!(
+                    "must be a seed within 0-{} (a TOML integer is 64-bit signed), got {v}",
+                    i64::MAX
+                ))),
+            }
+        }
+    }
+    d.deserialize_u64(Seed)
 }
 fn default_height() -> Mm {
     1e6
@@ -145,12 +183,15 @@ pub struct ScalingScenario {
 /// The most disks a series may ask for (`pack --max-particles`'s limit).
 pub(crate) const MAX_SCALING_COUNT: usize = 10_000_000;
 
+/// The most bytes of a series' label.
+pub const MAX_LABEL: usize = 100;
+
 impl ScalingScenario {
     /// Whether scenario `text` is a scaling scenario (has a `[scaling]` table); false when it is
-    /// not TOML, for the comparison's loader to report.
+    /// not TOML, for the comparison's loader to report. Its values are read as the loader reads
+    /// them, so a value out of range is the loader's to name.
     pub fn is_scaling_toml(text: &str) -> bool {
-        text.parse::<toml::Table>()
-            .is_ok_and(|table| table.contains_key("scaling"))
+        toml::de::DeTable::parse(text).is_ok_and(|table| table.get_ref().contains_key("scaling"))
     }
 
     /// Reads and validates a scaling scenario.
@@ -161,8 +202,7 @@ impl ScalingScenario {
     /// Parses and validates scaling scenario `text` read from `path` (see
     /// [`crate::compare::scenario_base_dir`] for where its relative paths start).
     pub fn from_toml(text: &str, path: &Path) -> Result<ScalingScenario> {
-        let mut scenario: ScalingScenario = toml::from_str(text)
-            .map_err(|e| Error::file(path, "", format!("is not a scaling scenario: {e}")))?;
+        let mut scenario: ScalingScenario = parse_toml(text, path)?;
         scenario.base_dir = crate::compare::scenario_base_dir(path);
         scenario.validate(path)?;
         Ok(scenario)
@@ -181,21 +221,40 @@ impl ScalingScenario {
     fn validate(&self, path: &Path) -> Result<()> {
         let bad = |field: String, reason: String| Err(Error::file(path, field, reason));
         let s = &self.scaling;
+        if let Some(reason) = length_problem(s.height, false) {
+            return bad("scaling.height".into(), reason);
+        }
         if s.series.is_empty() {
             return bad(
                 "scaling.series".into(),
                 "must name at least one series".into(),
             );
         }
+        for (field, len) in [
+            ("scaling.series", s.series.len()),
+            ("scaling.targets", s.targets.len()),
+        ] {
+            if len > MAX_LIST {
+                return bad(
+                    field.into(),
+                    format!("has {len} entries, at most {MAX_LIST}"),
+                );
+            }
+        }
         for (i, series) in s.series.iter().enumerate() {
             let field = |name: &str| format!("scaling.series[{i}].{name}");
-            BoxSpec {
-                width: series.width,
-                height: s.height,
-                overfill: 10.0,
+            if let Some(reason) = label_problem(&series.label, &s.series[..i]) {
+                return bad(field("label"), reason);
             }
-            .validate()
-            .map_err(|e| Error::file(path, field("width"), e.flag_message()))?;
+            if let Some(reason) = length_problem(series.width, false) {
+                return bad(field("width"), reason);
+            }
+            if series.counts.len() > MAX_LIST {
+                return bad(
+                    field("counts"),
+                    format!("has {} entries, at most {MAX_LIST}", series.counts.len()),
+                );
+            }
             if series.counts.is_empty()
                 || series.counts.windows(2).any(|w| w[0] >= w[1])
                 || series.counts[0] == 0
@@ -212,8 +271,38 @@ impl ScalingScenario {
                     format!("must be a count of runs in 1..={MAX_REPEATS}"),
                 );
             }
-            self.grading(series)
+            let grading = self
+                .grading(series)
                 .map_err(|e| Error::file(path, field("grading"), e.flag_message()))?;
+            // The box must hold a disk of every size the grading draws, across and upright.
+            let largest = grading
+                .classes
+                .iter()
+                .map(|c| c.diameter)
+                .fold(0.0, f64::max);
+            if series.width <= largest {
+                return bad(
+                    field("width"),
+                    format!(
+                        "must be wider than the largest disk of grading {} ({} mm), got {}",
+                        series.grading,
+                        num(largest),
+                        num(series.width)
+                    ),
+                );
+            }
+            if s.height <= largest {
+                return bad(
+                    "scaling.height".into(),
+                    format!(
+                        "must be taller than the largest disk of {} (grading {}, {} mm), got {}",
+                        field("grading"),
+                        series.grading,
+                        num(largest),
+                        num(s.height)
+                    ),
+                );
+            }
         }
         for (i, target) in s.targets.iter().enumerate() {
             if let Some((name, reason)) = target.problem(&s.series) {
@@ -247,6 +336,24 @@ impl ScalingScenario {
             overfill: 10.0,
         }
     }
+}
+
+/// Why `label` cannot label a series after `earlier`, or `None` when it can: targets name a series
+/// by its label, and the reports print it in their tables.
+fn label_problem(label: &str, earlier: &[SeriesSettings]) -> Option<String> {
+    if label.is_empty() || label.len() > MAX_LABEL {
+        return Some(format!(
+            "must be a label of 1-{MAX_LABEL} bytes, got {} bytes",
+            label.len()
+        ));
+    }
+    if label.chars().any(char::is_control) {
+        return Some("must have no control characters (a newline, a tab)".into());
+    }
+    let twin = earlier.iter().position(|s| s.label == label)?;
+    Some(format!(
+        "{label:?} is already the label of scaling.series[{twin}]: a target names a series by its label"
+    ))
 }
 
 /// One run of the study: N disks by one strategy, timed.
@@ -312,7 +419,7 @@ impl SeriesResult {
 pub struct ProcessRun {
     /// The series it belongs to.
     pub series: String,
-    /// `pack`, `analyze --json`, `check`, `forces` or `forces --least-friction`.
+    /// One of its series' [`SeriesKind::process_commands`].
     pub command: String,
     /// The command line, as a user would type it (file names shortened).
     pub command_line: String,
@@ -360,11 +467,7 @@ pub fn run_scaling(
     // child starts as a copy of it, or on its memory, before it executes grainpack).
     let mut processes = Vec::new();
     for s in scenario.scaling.series.iter().filter(|s| s.process) {
-        let commands = if s.kind == SeriesKind::Deposition {
-            3
-        } else {
-            2
-        };
+        let commands = s.kind.process_commands().len();
         progress.start(&format!("{} (process)", s.label), commands);
         processes.extend(process_runs(scenario, s, run_command, progress)?);
         progress.finish();
@@ -550,21 +653,18 @@ fn process_runs(
         &file_arg,
     ]);
     // A statics series times its own command on the file instead of analyze and check.
-    let commands: Vec<(&str, Vec<&str>)> = match series.kind {
-        SeriesKind::Deposition => vec![
-            ("pack", pack),
-            ("analyze --json", vec!["analyze", "--json", &file_arg]),
-            ("check", vec!["check", &file_arg]),
-        ],
-        SeriesKind::Forces => vec![("pack", pack), ("forces", vec!["forces", &file_arg])],
-        SeriesKind::LeastFriction => vec![
-            ("pack", pack),
-            (
-                "forces --least-friction",
-                vec!["forces", "--least-friction", &file_arg],
+    let commands: Vec<(&str, Vec<&str>)> = series
+        .kind
+        .process_commands()
+        .iter()
+        .map(|&command| match command {
+            "pack" => (command, pack.clone()),
+            _ => (
+                command,
+                command.split(' ').chain([file_arg.as_str()]).collect(),
             ),
-        ],
-    };
+        })
+        .collect();
     let mut runs = Vec::new();
     for (command, args) in commands {
         let run = run_command(&args)?;

@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::scaling::{ProcessRun, ScalingPoint, ScalingReport, SeriesResult, SeriesSettings};
+use crate::error::num;
 
 /// What a target bounds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
@@ -53,14 +54,16 @@ impl Quantity {
         }
     }
 
-    /// A bound with its unit: the value as given, not rounded.
+    /// A bound with its unit: the value as given, not rounded (in exponent form when huge or
+    /// tiny).
     fn show_bound(self, value: f64) -> String {
+        let value = num(value);
         match self {
             Quantity::CpuSeconds => format!("{value} s"),
             Quantity::PerDiskUs => format!("{value} µs per disk"),
             Quantity::DisksPerSecond => format!("{value} disks/s"),
             Quantity::Growth => format!("{value}×"),
-            Quantity::Unsettled => format!("{value}"),
+            Quantity::Unsettled => value,
             Quantity::MaxOverlap => format!("{value} mm"),
             Quantity::PeakMemoryMb => format!("{value} MB"),
         }
@@ -110,7 +113,9 @@ pub struct Target {
     #[serde(default)]
     pub n: Option<usize>,
     /// Bound the process run `pack`, `analyze --json` or `check` of a series with
-    /// `process = true` instead of its deposition (default none: the deposition).
+    /// `process = true` (`pack`, or `forces` or `forces --least-friction` of a statics series:
+    /// [`super::scaling::SeriesKind::process_commands`]) instead of its deposition (default
+    /// none: the deposition).
     #[serde(default)]
     pub command: Option<String>,
     /// Bound the ratio of the quantity to the same quantity of this series at the same N
@@ -129,19 +134,12 @@ pub struct Target {
     pub line: Option<String>,
 }
 
-/// The process runs' commands, as a target's `command` names them.
-pub(crate) const PROCESS_COMMANDS: [&str; 3] = ["pack", "analyze --json", "check"];
-
-/// The series labelled `label`, or why a target cannot name it.
+/// The series labelled `label` (labels are unique: validated), or why a target cannot name it.
 fn named<'a>(series: &'a [SeriesSettings], label: &str) -> Result<&'a SeriesSettings, String> {
-    let mut matching = series.iter().filter(|s| s.label == label);
-    match (matching.next(), matching.next()) {
-        (Some(s), None) => Ok(s),
-        (None, _) => Err(format!("names no series: no series is labelled {label:?}")),
-        (Some(_), Some(_)) => Err(format!(
-            "names series {label:?}, a label more than one series has"
-        )),
-    }
+    series
+        .iter()
+        .find(|s| s.label == label)
+        .ok_or_else(|| format!("names no series: no series is labelled {label:?}"))
 }
 
 impl Target {
@@ -173,15 +171,22 @@ impl Target {
                 } else {
                     "at_least"
                 };
-                return Some((field, format!("must be a non-negative number, got {v}")));
+                return Some((
+                    field,
+                    format!("must be a non-negative number, got {}", num(v)),
+                ));
             }
             _ => {}
         }
         if let Some(command) = &self.command {
-            if !PROCESS_COMMANDS.contains(&command.as_str()) {
+            let commands = bounded.kind.process_commands();
+            if !commands.contains(&command.as_str()) {
                 return Some((
                     "command",
-                    format!("must be one of {PROCESS_COMMANDS:?}, got {command:?}"),
+                    format!(
+                        "must be one of {commands:?}, the process runs of series {:?}, got {command:?}",
+                        bounded.label
+                    ),
                 ));
             }
             if !bounded.process {
@@ -378,7 +383,7 @@ pub fn check(report: &ScalingReport, target: &Target) -> TargetCheck {
 
 fn show_bound(target: &Target, value: f64) -> String {
     match &target.against {
-        Some(against) => format!("{value}× {against}'s"),
+        Some(against) => format!("{}× {against}'s", num(value)),
         None => target.quantity.show_bound(value),
     }
 }

@@ -24,6 +24,12 @@ pub(crate) const MAX_SEEDS: usize = 10_000;
 /// classes) and of the gallery: each entry is a set of runs.
 pub(crate) const MAX_LIST: usize = 100;
 
+/// The phases of a comparison run, in order, as its progress and `timings.md` name them: the
+/// keys `budget_seconds` may have.
+pub const PHASES: [&str; 7] = [
+    "ensemble", "replays", "sweeps", "failures", "boundary", "statics", "friction",
+];
+
 /// The most middle-product seed pairs the failure study tries (each follows up to
 /// `compare::failures::KONISHI_LIFE_LIMIT` numbers): 50 times the paper's 2000.
 pub(crate) const MAX_KONISHI_SEED_PAIRS: usize = 100_000;
@@ -337,6 +343,37 @@ pub fn scenario_base_dir(path: &Path) -> PathBuf {
     path.parent().map(Path::to_path_buf).unwrap_or_default()
 }
 
+/// Parses scenario `text` (read from `path`) as a `T`: an error is one line naming the file, the
+/// field's path (`scaling.series[0].width`) and the line.
+pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<T> {
+    let line_of = |e: &toml::de::Error| {
+        e.span()
+            .map(|s| format!(" (line {})", text[..s.start].matches('\n').count() + 1))
+            .unwrap_or_default()
+    };
+    let de = toml::Deserializer::parse(text).map_err(|e| {
+        Error::file(
+            path,
+            "",
+            format!("is not TOML: {}{}", e.message(), line_of(&e)),
+        )
+    })?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let field = e.path().to_string();
+        let field = if field == "." || field == "?" {
+            String::new()
+        } else {
+            field
+        };
+        let inner = e.into_inner();
+        Error::file(
+            path,
+            field,
+            format!("{}{}", inner.message(), line_of(&inner)),
+        )
+    })
+}
+
 impl Scenario {
     /// Reads and validates a scenario file (once, capped: it may be a stream).
     pub fn load(path: &Path) -> Result<Scenario> {
@@ -357,32 +394,7 @@ impl Scenario {
     /// Parses and validates scenario `text`; `path` names it in errors, and its folder is the
     /// base of the scenario's relative paths.
     pub fn from_toml(text: &str, path: &Path) -> Result<Scenario> {
-        let line_of = |e: &toml::de::Error| {
-            e.span()
-                .map(|s| format!(" (line {})", text[..s.start].matches('\n').count() + 1))
-                .unwrap_or_default()
-        };
-        let de = toml::Deserializer::parse(text).map_err(|e| {
-            Error::file(
-                path,
-                "",
-                format!("is not TOML: {}{}", e.message(), line_of(&e)),
-            )
-        })?;
-        let mut scenario: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
-            let field = e.path().to_string();
-            let field = if field == "." || field == "?" {
-                String::new()
-            } else {
-                field
-            };
-            let inner = e.into_inner();
-            Error::file(
-                path,
-                field,
-                format!("{}{}", inner.message(), line_of(&inner)),
-            )
-        })?;
+        let mut scenario: Scenario = parse_toml(text, path)?;
         scenario.base_dir = scenario_base_dir(path);
         if scenario.title.is_empty() {
             scenario.title = scenario.name.clone();
@@ -580,21 +592,18 @@ impl Scenario {
             }
         }
         for (phase, &seconds) in &self.budget_seconds {
+            if !PHASES.contains(&phase.as_str()) {
+                return Err(bad(
+                    &format!("budget_seconds.{phase}"),
+                    format!("is not a phase of the run: one of {}", PHASES.join(", ")),
+                ));
+            }
             if !(seconds.is_finite() && seconds > 0.0) {
                 return Err(bad(
                     &format!("budget_seconds.{phase}"),
                     format!("must be a positive number of seconds, got {}", num(seconds)),
                 ));
             }
-        }
-        if self.budget_seconds.len() > MAX_LIST {
-            return Err(bad(
-                "budget_seconds",
-                format!(
-                    "has {} entries, at most {MAX_LIST}",
-                    self.budget_seconds.len()
-                ),
-            ));
         }
         if !(self.physics_friction.is_finite() && self.physics_friction >= 0.0) {
             return Err(bad(

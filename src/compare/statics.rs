@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use super::ensemble::Ensemble;
 use super::progress::Progress;
-use super::scenario::{Scenario, SeedRange};
+use super::scenario::{Scenario, SeedRange, MAX_LIST};
 use super::stats::Summary;
 use super::ComparisonReport;
 use crate::deposition::{PileMode, StrategyKind};
@@ -90,6 +90,12 @@ impl StaticsSettings {
             return Err(bad(
                 "statics.frictions",
                 "needs at least one μ when check_seeds > 0".into(),
+            ));
+        }
+        if self.frictions.len() > MAX_LIST {
+            return Err(bad(
+                "statics.frictions",
+                format!("has {} entries, at most {MAX_LIST}", self.frictions.len()),
             ));
         }
         for (i, &mu) in self.frictions.iter().enumerate() {

@@ -7,6 +7,7 @@ use crate::compare::stats::{Summary, DIRECTION_MIN_RAYLEIGH_Z};
 use crate::compare::sweep::{SweepPoint, ERROR_TARGET, OVERLAP_BOUND, TIMING_REPEATS};
 use crate::compare::{ComparisonReport, Timings};
 use crate::deposition::{EnvelopeParams, Method, StrategyKind};
+use crate::error::fixed;
 use crate::Mm;
 
 /// Names of the figure files the Markdown links to (written by [`super::figures`]).
@@ -931,8 +932,8 @@ pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {
     let _ = writeln!(md, "|---|---|---|---|---|");
     for p in &t.phases {
         let budget = match t.budget_seconds.get(&p.phase) {
-            Some(&b) if p.seconds > b => format!("{b:.1} (over)"),
-            Some(&b) => format!("{b:.1}"),
+            Some(&b) if p.seconds > b => format!("{} (over)", fixed(b, 1)),
+            Some(&b) => fixed(b, 1),
             None => "—".into(),
         };
         let _ = writeln!(
@@ -946,14 +947,14 @@ pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {
     }
     for (phase, b) in &t.budget_seconds {
         if !t.phases.iter().any(|p| &p.phase == phase) {
-            let _ = writeln!(md, "| {phase} | not run | — | — | {b:.1} |");
+            let _ = writeln!(md, "| {phase} | not run | — | — | {} |", fixed(*b, 1));
         }
     }
     if !t.budget_seconds.is_empty() {
         let _ = writeln!(
             md,
-            "\nBudgets (the scenario's `budget_seconds`) are for an idle 2-core machine on 2 threads, {:.1} s in all; a loaded or slower machine exceeds them in proportion.",
-            t.budget_seconds.values().sum::<f64>()
+            "\nBudgets (the scenario's `budget_seconds`) are for an idle 2-core machine on 2 threads, {} s in all; a loaded or slower machine exceeds them in proportion.",
+            fixed(t.budget_seconds.values().sum::<f64>(), 1)
         );
     }
     let _ = writeln!(md, "\n| strategy | s per packing | ms per disk |");

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use super::{SVG_INFALLIBLE, TEXT_SIZE};
 use crate::compare::scaling::ScalingReport;
 use crate::deposition::StrategyKind;
-use crate::error::Result;
+use crate::error::{num, Result};
 use crate::io::write_folder;
 
 /// The chart's file name in the report folder.
@@ -233,7 +233,7 @@ fn format_us(us: f64) -> String {
         us if us >= 1e3 => (us / 1e3, "ms"),
         us => (us, "µs"),
     };
-    format!("{} {unit}", (value * 1000.0).round() / 1000.0)
+    format!("{} {unit}", num((value * 1000.0).round() / 1000.0))
 }
 
 /// The report in Markdown.
@@ -241,14 +241,26 @@ pub fn scaling_markdown(report: &ScalingReport) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "# {}\n", report.title);
     let load = |l: Option<f64>| l.map_or("unknown".to_string(), |l| format!("{l:.2}"));
+    let points = report.series.iter().flat_map(|s| &s.points);
+    let short = points.clone().filter(|p| p.particles < p.requested).count();
+    let height = if short == 0 {
+        "high, and no run filled its box: a run of N deposited N disks".to_string()
+    } else {
+        format!(
+            "high; {short} run{} filled {} box before N disks and deposited fewer (N below is \
+             the disks deposited)",
+            if short == 1 { "" } else { "s" },
+            if short == 1 { "its" } else { "their" }
+        )
+    };
     let _ = writeln!(
         md,
-        "Written by `grainpack compare` ({}), {} runs, seed {} (pcg), boxes {} mm high so that \
-         no disk is discarded: a run of N deposits N disks. Run time {:.0} s.\n",
+        "Written by `grainpack compare` ({}), {} runs, seed {} (pcg), boxes {} mm {height}. Run \
+         time {:.0} s.\n",
         report.generator,
-        report.series.iter().map(|s| s.points.len()).sum::<usize>(),
+        points.count(),
         report.seed,
-        report.height,
+        num(report.height),
         report.total_wall_seconds
     );
     let repeated: Vec<String> = report
@@ -310,7 +322,7 @@ pub fn scaling_markdown(report: &ScalingReport) -> String {
                 s.settings.label,
                 s.settings.strategy.label(),
                 s.settings.grading,
-                s.settings.width,
+                num(s.settings.width),
                 p.particles,
                 p.cpu_seconds,
                 p.per_disk_us,
