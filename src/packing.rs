@@ -398,7 +398,9 @@ impl Packing {
 
     /// Checks what a file could get wrong: the format tag, the box, finite positive numbers,
     /// unique draw indices, unsettled draws that are particles, contacts that refer to existing
-    /// particles with unit normals and finite gaps, and a positive `run.parameters.dx`.
+    /// particles with unit normals and finite gaps, each pair once and at most
+    /// [`crate::analysis::MAX_CONTACTS_PER_DISK`] particle pairs per particle, and a positive
+    /// `run.parameters.dx`.
     pub fn validate(&self, path: &std::path::Path) -> Result<()> {
         let bad = |field: String, reason: String| Error::file(path, field, reason);
         if self.format != PACKING_FORMAT {
@@ -460,7 +462,34 @@ impl Packing {
         }
         if let Some(contacts) = &self.contacts {
             let n = self.particles.len();
+            // A hand-edited list could hold N² pairs: the detector's bound holds for a file's too.
+            let pairs = contacts
+                .iter()
+                .filter(|c| matches!(c.b, ContactTarget::Particle(_)))
+                .count();
+            let most = crate::analysis::MAX_CONTACTS_PER_DISK;
+            if pairs > most.saturating_mul(n) {
+                return Err(bad(
+                    "contacts".into(),
+                    format!(
+                        "{pairs} contacts between particles, more than {most} per particle ({n} particles)"
+                    ),
+                ));
+            }
+            // Each pair once, in either order: a repeat would be counted twice (coordination,
+            // fabric, the statics' unknowns).
+            let mut seen = std::collections::HashMap::with_capacity(contacts.len());
             for (i, c) in contacts.iter().enumerate() {
+                let key = match c.b {
+                    ContactTarget::Particle(j) => (c.a.min(j), ContactTarget::Particle(c.a.max(j))),
+                    wall => (c.a, wall),
+                };
+                if let Some(first) = seen.insert(key, i) {
+                    return Err(bad(
+                        format!("contacts[{i}]"),
+                        format!("duplicates contacts[{first}]: each pair is listed once"),
+                    ));
+                }
                 if c.b == ContactTarget::Particle(c.a) {
                     return Err(bad(
                         format!("contacts[{i}]"),

@@ -205,6 +205,62 @@ fn an_unknown_field_in_a_strategys_parameters_is_refused() {
 }
 
 #[test]
+fn a_strategys_parameters_as_a_positional_array_are_refused_and_checked_as_the_flags_are() {
+    // serde took `[-5]` as an envelope's Δx, past the check of `run.parameters.dx` by name.
+    let dir = TempDir::new().unwrap();
+    for (method, fields) in [
+        ("envelope", serde_json::json!([-5])),
+        ("rapier", serde_json::json!([1, 4])),
+        (
+            "rolling",
+            serde_json::json!([1e-10, 1e-9, 1e-12, 0, "right"]),
+        ),
+    ] {
+        let mut p = one_disk_packing(dir.path(), method);
+        p["run"]["parameters"] = fields;
+        fs::write(dir.path().join("seq.json"), p.to_string()).unwrap();
+        for command in ["check", "analyze", "render"] {
+            let mut args = vec![command, "seq.json"];
+            if command == "render" {
+                args.extend(["-o", "seq.svg"]);
+            }
+            fails_with(
+                dir.path(),
+                &args,
+                "seq.json: run.parameters: must be an object of named parameters (as `pack` writes them), got an array",
+            );
+        }
+        assert!(!dir.path().join("seq.svg").exists());
+    }
+    // The object form's values meet the flags' checks, named by their field.
+    for (method, field, value, needle) in [
+        (
+            "rapier",
+            "dt",
+            serde_json::json!(-1.0),
+            "run.parameters.dt: must be a positive number",
+        ),
+        (
+            "rolling",
+            "max_events",
+            serde_json::json!(0),
+            "run.parameters.max_events: must be at least 1",
+        ),
+        (
+            "rolling",
+            "min_drop",
+            serde_json::json!(1.0),
+            "run.parameters.min_drop: must be in (0, 0.001]",
+        ),
+    ] {
+        let mut p = one_disk_packing(dir.path(), method);
+        p["run"]["parameters"][field] = value;
+        fs::write(dir.path().join("bad.json"), p.to_string()).unwrap();
+        fails_with(dir.path(), &["analyze", "bad.json"], needle);
+    }
+}
+
+#[test]
 fn every_scenario_count_is_bounded_and_checked_before_the_run() {
     let dir = TempDir::new().unwrap();
     fs::write(
@@ -310,6 +366,49 @@ fn render_draws_the_contacts_analyze_and_contacts_count() {
     assert!(contacts > 60, "{contacts}");
     // And the contact line's legend entry.
     assert_eq!(lines("c.svg") - lines("plain.svg"), contacts + 1);
+}
+
+#[test]
+fn render_bounds_the_contact_lines_of_an_svg_as_it_bounds_its_disks() {
+    // 2 disks with 2 M contacts made a 176 MB SVG: the disk count was the only bound. Here 26,000
+    // disks (within the SVG's 200,000) list 31 distinct contacts each (within a file's 32).
+    let dir = TempDir::new().unwrap();
+    let n = 26_000usize;
+    let mut p = Packing::new("hand", BoxSpec::default());
+    p.particles = (0..n)
+        .map(|i| grainpack::packing::Particle {
+            x: 1.0 + (i % 200) as f64,
+            y: 1.0 + (i / 200) as f64,
+            r: 0.5,
+            drop_x: 1.0 + (i % 200) as f64,
+            draw: i,
+        })
+        .collect();
+    p.contacts = Some(
+        (0..n)
+            .flat_map(|a| (1..=31).map(move |k| (a, (a + k) % n)))
+            .map(|(a, b)| grainpack::packing::Contact {
+                a: a.min(b),
+                b: ContactTarget::Particle(a.max(b)),
+                normal: [1.0, 0.0],
+                gap: 0.0,
+            })
+            .collect(),
+    );
+    fs::write(
+        dir.path().join("many.json"),
+        grainpack::io::packing_to_json(&p),
+    )
+    .unwrap();
+    fails_with(
+        dir.path(),
+        &words("render many.json --contacts -o many.svg"),
+        "--contacts: many.svg: 806000 contacts make an SVG of about 72 MB",
+    );
+    assert!(!dir.path().join("many.svg").exists());
+    // Without the contacts the disks alone are drawn.
+    let out = grainpack(dir.path(), &words("render many.json -o disks.svg"));
+    assert!(out.status.success(), "{}", stderr(&out));
 }
 
 #[test]

@@ -470,6 +470,84 @@ fn a_contact_of_a_particle_with_itself_is_named_as_such() {
 }
 
 #[test]
+fn a_contact_listed_twice_in_either_order_is_refused_naming_both_entries() {
+    // A hand-edited file with its 58 particle contacts listed twice read as 116 (coordination
+    // 5.95 for 2.97).
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    ok(d, &words("pack --grading A --seed 1 -o p.json"));
+    ok(d, &words("contacts p.json -o c.json"));
+    let p: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(d.join("c.json")).unwrap()).unwrap();
+    let contacts = p["contacts"].as_array().unwrap().clone();
+    let n = contacts.len();
+    let pair = contacts.iter().position(|c| c["b"].is_u64()).unwrap();
+    let wall = contacts.iter().position(|c| c["b"].is_string()).unwrap();
+    // The same pair the other way round (b–a, the normal flipped), and the same wall contact.
+    let c = &contacts[pair];
+    let flipped = serde_json::json!({
+        "a": c["b"], "b": c["a"], "gap": c["gap"],
+        "normal": [-c["normal"][0].as_f64().unwrap(), -c["normal"][1].as_f64().unwrap()],
+    });
+    for (name, extra, first) in [
+        ("flipped.json", flipped, pair),
+        ("wall.json", contacts[wall].clone(), wall),
+        ("same.json", contacts[pair].clone(), pair),
+    ] {
+        let mut twice = p.clone();
+        twice["contacts"].as_array_mut().unwrap().push(extra);
+        write_json(d, name, &twice);
+        for command in ["analyze", "check", "forces"] {
+            fails_with(
+                d,
+                &[command, name],
+                &format!("{name}: contacts[{n}]: duplicates contacts[{first}]"),
+            );
+        }
+    }
+    // The whole list twice: the first repeat is named.
+    let mut doubled = p.clone();
+    doubled["contacts"] = serde_json::Value::Array([contacts.clone(), contacts].concat());
+    write_json(d, "doubled.json", &doubled);
+    fails_with(
+        d,
+        &["analyze", "doubled.json"],
+        &format!("doubled.json: contacts[{n}]: duplicates contacts[0]"),
+    );
+}
+
+#[test]
+fn a_files_contacts_between_particles_are_bounded_as_the_detector_bounds_them() {
+    // Distinct pairs, but more than the detector's 32 a disk: a list growing as N².
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let mut p = packing_json(d);
+    let disk = p["particles"][0].clone();
+    let n = 70;
+    p["particles"] = (0..n)
+        .map(|i| {
+            let mut q = disk.clone();
+            q["x"] = serde_json::json!(1.0 + 0.001 * i as f64);
+            q["draw"] = serde_json::json!(i);
+            q
+        })
+        .collect();
+    p["discarded"] = serde_json::json!([]);
+    let pairs: Vec<_> = (0..n)
+        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+        .map(|(a, b)| serde_json::json!({"a": a, "b": b, "normal": [1.0, 0.0], "gap": -1.0}))
+        .collect();
+    assert_eq!(pairs.len(), 2415);
+    p["contacts"] = serde_json::Value::Array(pairs);
+    write_json(d, "heap.json", &p);
+    fails_with(
+        d,
+        &["analyze", "heap.json"],
+        "heap.json: contacts: 2415 contacts between particles, more than 32 per particle (70 particles)",
+    );
+}
+
+#[test]
 fn a_negative_contact_tolerance_in_a_packing_file_is_refused() {
     let dir = TempDir::new().unwrap();
     let d = dir.path();

@@ -22,6 +22,10 @@ pub const MAX_SCALE: f64 = 1000.0;
 /// open.
 pub const MAX_SVG_DISKS: usize = 200_000;
 
+/// The most contact lines `render --contacts` draws (about 90 bytes a line: 36 MB); a file's
+/// contacts are bounded per particle, not in all, so 200,000 disks could list millions.
+pub const MAX_SVG_CONTACTS: usize = 400_000;
+
 /// The ring around a disk its earlier disks and the box cannot hold up (a lid, Fig. 14): a
 /// magenta no strategy's colour or the size shading uses.
 const UNSUPPORTED_RING: &str = "#d6007c";
@@ -93,6 +97,18 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
             grainpack::analysis::detect_contacts(&packing, tolerance)
                 .map_err(|e| e.for_flag("--contacts"))?,
         );
+    }
+    let drawn = packing.contacts.as_ref().map_or(0, Vec::len);
+    if args.contacts && drawn > MAX_SVG_CONTACTS {
+        return Err(Error::flag(
+            "--contacts",
+            format!(
+                "{}: {drawn} contacts make an SVG of about {} MB that few viewers open (the limit is {MAX_SVG_CONTACTS}); render the disks alone",
+                args.output.display(),
+                drawn * 90 / 1_000_000
+            ),
+        )
+        .into());
     }
     // The lid count `check` and the report make: against the disks before each disk, which only
     // holds where those stayed put (not in a moving pile).

@@ -97,23 +97,54 @@ impl Method {
     }
 
     /// Parses a packing file's `run.parameters` as this method's parameter struct, unknown
-    /// fields refused as in every file. On failure: the path within the parameters (serde's,
-    /// `.` for the whole) and why.
+    /// fields refused as in every file, and checks the values as the flags' are checked. Only
+    /// the object form `pack` writes is read: serde would take an array as the fields in order
+    /// (`[-5]` as an envelope's Δx), past the checks that look a field up by name. On failure:
+    /// the path within the parameters (serde's, `.` for the whole) and why.
     pub fn check_parameters(
         self,
         parameters: &serde_json::Value,
     ) -> std::result::Result<(), (String, String)> {
         fn parse<T: serde::de::DeserializeOwned>(
             v: &serde_json::Value,
+            validate: fn(&T) -> Result<()>,
         ) -> std::result::Result<(), (String, String)> {
-            serde_path_to_error::deserialize::<_, T>(v)
-                .map(|_| ())
-                .map_err(|e| (e.path().to_string(), e.into_inner().to_string()))
+            let typed = serde_path_to_error::deserialize::<_, T>(v)
+                .map_err(|e| (e.path().to_string(), e.into_inner().to_string()))?;
+            validate(&typed).map_err(|e| match e {
+                // `--max-events`, `rigid-body parameter dt`: the field the flag or name sets.
+                crate::Error::InvalidParameter {
+                    parameter, reason, ..
+                } => (
+                    parameter
+                        .strip_prefix("rigid-body parameter ")
+                        .unwrap_or(parameter)
+                        .replace('-', "_"),
+                    reason,
+                ),
+                other => (".".to_string(), other.to_string()),
+            })
+        }
+        if !parameters.is_object() {
+            let kind = match parameters {
+                serde_json::Value::Array(_) => "an array",
+                serde_json::Value::Null => "null",
+                serde_json::Value::Bool(_) => "a boolean",
+                serde_json::Value::Number(_) => "a number",
+                serde_json::Value::String(_) => "a string",
+                serde_json::Value::Object(_) => "an object",
+            };
+            return Err((
+                ".".to_string(),
+                format!(
+                    "must be an object of named parameters (as `pack` writes them), got {kind}"
+                ),
+            ));
         }
         match self {
-            Method::Envelope => parse::<EnvelopeParams>(parameters),
-            Method::Rapier => parse::<RigidBodyParams>(parameters),
-            Method::Rolling => parse::<RollingParams>(parameters),
+            Method::Envelope => parse(parameters, EnvelopeParams::validate),
+            Method::Rapier => parse(parameters, RigidBodyParams::validate),
+            Method::Rolling => parse(parameters, RollingParams::validate),
         }
     }
 }
