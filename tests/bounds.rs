@@ -452,6 +452,74 @@ fn exactly_a_million_grid_points_are_accepted() {
 }
 
 #[test]
+fn a_pack_that_outgrows_a_memory_limit_ends_naming_max_particles_not_aborting() {
+    // Under `ulimit -v` 250 MB the default cap of 10⁷ disks in a 1 km box aborted (exit 134) at
+    // an allocation of the pile's.
+    use std::os::unix::process::CommandExt;
+    let dir = TempDir::new().unwrap();
+    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_grainpack"));
+    command.current_dir(dir.path()).args(words(
+        "pack --grading A --seed 1 --method rolling --width 1e6 --height 1e6 -o p.json",
+    ));
+    // SAFETY: setrlimit in the child before exec.
+    unsafe {
+        command.pre_exec(|| {
+            let limit = libc::rlimit {
+                rlim_cur: 250 << 20,
+                rlim_max: 250 << 20,
+            };
+            libc::setrlimit(libc::RLIMIT_AS, &limit);
+            Ok(())
+        });
+    }
+    let out = command.output().unwrap();
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.starts_with("error: --max-particles: out of memory at ") && err.lines().count() == 1,
+        "{err}"
+    );
+    assert!(!dir.path().join("p.json").exists());
+}
+
+#[test]
+fn a_nudge_farther_than_rapiers_speed_limit_lets_it_travel_is_refused_and_one_within_is_honoured() {
+    // rapier caps a body's speed at 400 mm/s: a 5 mm nudge moved a disk 2.167 mm, as 3 and 20 did.
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let out = grainpack(
+        d,
+        &words("pack --grading A --seed 1 --max-particles 3 -o p3.json"),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    for nudge in ["2.2", "5", "20"] {
+        fails_with(
+            d,
+            &[
+                "check",
+                "--physics",
+                "--threshold",
+                "100",
+                "--nudge",
+                nudge,
+                "p3.json",
+            ],
+            "--nudge: at most 2.166 mm: ",
+        );
+    }
+    // Within the limit, a disk on the floor (neutral) ends the nudge that far away.
+    let out = grainpack(
+        d,
+        &words("check --physics --threshold 100 --nudge 2 p3.json -o r.json"),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(d.join("r.json")).unwrap()).unwrap();
+    let moved = report["max_distance"].as_f64().unwrap();
+    assert!((moved - 2.0).abs() < 0.01, "{moved}");
+}
+
+#[test]
 fn the_physics_check_refuses_a_threshold_no_run_can_resolve() {
     // A threshold of 1e300 with a 1e299 nudge reported ok while the nudged runs turned NaN.
     let dir = TempDir::new().unwrap();

@@ -827,7 +827,13 @@ fn compare_without_threads_takes_its_pool_size_from_rayon_num_threads_and_refuse
     let err = stderr(&out);
     assert!(out.status.success(), "{err}");
     assert!(err.contains(" on 1 thread)"), "{err}");
-    for bad in ["x", "-1", "257", ""] {
+    // Set but empty (or blank) reads as unset, as rayon's own pool reads it: every core.
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let out = run("");
+    let err = stderr(&out);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains(&format!(" on {cores} thread")), "{err}");
+    for bad in ["x", "-1", "257"] {
         let out = run(bad);
         assert_eq!(out.status.code(), Some(2), "{bad:?}");
         let err = stderr(&out);

@@ -71,11 +71,15 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// `RAYON_NUM_THREADS`, honoured as rayon's global pool would when `--threads` is not given: an
-/// integer 1-256, or 0 or unset for every core (`None`); anything else is refused by name.
+/// integer 1-256, or 0, unset or empty (blank) for every core (`None`), as rayon reads it;
+/// anything else is refused by name.
 fn threads_from_env() -> anyhow::Result<Option<usize>> {
     let Some(value) = std::env::var_os("RAYON_NUM_THREADS") else {
         return Ok(None);
     };
+    if value.to_str().is_some_and(|v| v.trim().is_empty()) {
+        return Ok(None);
+    }
     match value.to_str().and_then(|v| v.trim().parse::<u64>().ok()) {
         Some(0) => Ok(None),
         Some(n) if n <= crate::cli::MAX_THREADS => Ok(Some(n as usize)),

@@ -163,6 +163,40 @@ where
     }
 }
 
+/// What a run holds per kept disk besides its particle, bytes: the pile's disk and index, the
+/// strategy's own (measured: `pack` of 10⁷ disks peaks at about 100 bytes a disk in all, 40 of
+/// them the particle; docs/performance.md), with room to spare.
+const HELD_PER_DISK_BYTES: usize = 96;
+
+/// Before the list of particles grows, the memory for as many disks again is asked for, and the
+/// part of it the pile and the strategy will take given back at once: a run that would outgrow
+/// the memory it may have (`ulimit -v`, a container's limit) ends with an error naming
+/// `--max-particles` while there is memory left to report it, instead of an abort at some later
+/// allocation of the pile's.
+fn reserve_for_as_many_more(particles: &mut Vec<Particle>) -> Result<()> {
+    let more = particles.len().max(1024);
+    let mut held = Vec::<u8>::new();
+    let enough = particles.try_reserve_exact(more).is_ok()
+        && held
+            .try_reserve_exact(more.saturating_mul(HELD_PER_DISK_BYTES))
+            .is_ok();
+    // Kept alive until here, so that the probe is not optimised away.
+    std::hint::black_box(&held);
+    if enough {
+        return Ok(());
+    }
+    let per_disk = HELD_PER_DISK_BYTES + std::mem::size_of::<Particle>();
+    Err(Error::flag(
+        "--max-particles",
+        format!(
+            "out of memory at {} disks: {} more need about {} MB, more than this process may have (about {per_disk} bytes a disk); lower --max-particles or make the box smaller",
+            particles.len(),
+            more,
+            more * per_disk / 1_000_000
+        ),
+    ))
+}
+
 /// The loop of [`deposit_with`] on one run's pile.
 fn run(
     pile: &mut dyn RunPile,
@@ -222,6 +256,9 @@ fn run(
         }
         if !rest.settled {
             packing.unsettled.push(index);
+        }
+        if packing.particles.len() == packing.particles.capacity() {
+            reserve_for_as_many_more(&mut packing.particles)?;
         }
         packing.particles.push(Particle {
             x: rest.x,

@@ -17,4 +17,4 @@ pub use params::{
     PileMode, RigidBodyParams, DEFAULT_SLEEP_SPEED, DEFAULT_WAKE_THRESHOLD, GRAVITY,
     MAX_CONTACT_HZ, MAX_DT, MAX_STEPS, MIN_DT,
 };
-pub(crate) use world::{nudge_speed, Escape, Quiet, Stop, World};
+pub(crate) use world::{max_nudge, max_nudge_shown, nudge_speed, Escape, Quiet, Stop, World};

@@ -228,6 +228,16 @@ impl RigidBodyParams {
                 "needs a positive linear_damping, which turns the nudge into a distance",
             ));
         }
+        if self.crest_nudge > 0.0 && self.crest_nudge > super::max_nudge(self) {
+            return Err(Error::flag(
+                "rigid-body parameter crest_nudge",
+                format!(
+                    "at most {} mm: a nudge is a speed, and rapier's cap of 400 mm/s carries a disk no farther; got {}",
+                    super::max_nudge_shown(self),
+                    crate::error::num(self.crest_nudge)
+                ),
+            ));
+        }
         if self.substeps == 0 {
             return Err(Error::flag(
                 "rigid-body parameter substeps",

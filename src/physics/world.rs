@@ -400,6 +400,23 @@ pub(crate) fn nudge_speed(params: &RigidBodyParams, dx: Mm) -> f64 {
     dx * c / (1.0 + dt * c)
 }
 
+/// The farthest a nudge carries a disk, mm: rapier caps a body's speed (400 length units per
+/// second, mm/s with `length_unit` 1), and the damping brings that speed to rest after this much
+/// free travel ([`nudge_speed`] inverted). A longer nudge would move the disk no farther.
+pub(crate) fn max_nudge(params: &RigidBodyParams) -> Mm {
+    let (c, dt) = (params.linear_damping, params.dt);
+    let ip = rapier2d::prelude::IntegrationParameters {
+        length_unit: 1.0, // as `World::physics` sets it
+        ..Default::default()
+    };
+    ip.max_linear_velocity() as f64 * (1.0 + dt * c) / c
+}
+
+/// The nudge limit as a message shows it: rounded down, so that the value shown is accepted.
+pub(crate) fn max_nudge_shown(params: &RigidBodyParams) -> String {
+    crate::error::num((max_nudge(params) * 1000.0).floor() / 1000.0)
+}
+
 impl Escape {
     pub(crate) fn describe(&self) -> String {
         match self {

@@ -153,7 +153,19 @@ impl PhysicsCheckParams {
                 "needs a positive linear damping, which turns the nudge into a distance",
             ));
         }
-        self.solver.validate()
+        self.solver.validate()?;
+        // A nudge is a speed; past rapier's speed cap it would carry the disk no farther.
+        if self.nudge > crate::physics::max_nudge(&self.solver) {
+            return Err(Error::flag(
+                "--nudge",
+                format!(
+                    "at most {} mm: a nudge is a speed, and rapier's cap of 400 mm/s carries a disk no farther; got {}",
+                    crate::physics::max_nudge_shown(&self.solver),
+                    num(self.nudge)
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// The nudged runs' offsets of a disk's start in x: +ε and −ε, none with ε = 0.
