@@ -82,6 +82,12 @@ impl Particle {
     }
 }
 
+/// The most contacts [`detect_contacts`](crate::analysis::detect_contacts) lists per disk on
+/// average, and the most contacts between particles a packing file may list per particle: a
+/// packing of non-overlapping disks has at most about 10 within one diameter; more means a
+/// heavily overlapping file, and the list would grow as N².
+pub const MAX_CONTACTS_PER_DISK: usize = 32;
+
 /// What a contact's second body is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum ContactTarget {
@@ -399,7 +405,7 @@ impl Packing {
     /// Checks what a file could get wrong: the format tag, the box, finite positive numbers,
     /// unique draw indices, unsettled draws that are particles, contacts that refer to existing
     /// particles with unit normals and finite gaps, each pair once and at most
-    /// [`crate::analysis::MAX_CONTACTS_PER_DISK`] particle pairs per particle, and a positive
+    /// [`MAX_CONTACTS_PER_DISK`] particle pairs per particle, and a positive
     /// `run.parameters.dx`.
     pub fn validate(&self, path: &std::path::Path) -> Result<()> {
         let bad = |field: String, reason: String| Error::file(path, field, reason);
@@ -467,7 +473,7 @@ impl Packing {
                 .iter()
                 .filter(|c| matches!(c.b, ContactTarget::Particle(_)))
                 .count();
-            let most = crate::analysis::MAX_CONTACTS_PER_DISK;
+            let most = MAX_CONTACTS_PER_DISK;
             if pairs > most.saturating_mul(n) {
                 return Err(bad(
                     "contacts".into(),

@@ -570,7 +570,7 @@ targets = [
         "A note beside the figure.",
         "## Targets",
         "| envelope A, N = 40: CPU time | at most 1000 s |",
-        "| the index against the full scan | at least 1000000000× envelope A's |",
+        "| the index against the full scan | at least 1e9× envelope A's |",
         "| envelope A, N = 10: last 10 % of the disks against the first 10 % | at most 1000000× |",
         "| rapier A, N = 5: unsettled disks | at most 0 | 0 | yes |",
         "| envelope A, N = 40: peak memory of `check` | at most 100000 MB |",

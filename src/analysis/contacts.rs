@@ -46,10 +46,7 @@ pub fn max_contact_tolerance(packing: &Packing) -> Mm {
     2.0 * packing.particles.iter().map(|p| p.r).fold(0.0, f64::max)
 }
 
-/// The most contacts [`detect_contacts`] lists per disk on average: a packing of non-overlapping
-/// disks has at most about 10 within one diameter; more means a heavily overlapping file, and the
-/// list would grow as N².
-pub const MAX_CONTACTS_PER_DISK: usize = 32;
+pub use crate::packing::MAX_CONTACTS_PER_DISK;
 
 /// Every contact with a gap below `tolerance`: particle pairs (a < b), then floor and walls, each
 /// with the unit normal from `a` towards `b` and the gap (negative: overlap). Sorted by (a, b).
