@@ -442,7 +442,8 @@ pub struct ForcesArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = ForcesFormat::Json)]
     pub format: ForcesFormat,
-    /// Coulomb friction μ at every contact; 0 is the frictionless deposition-order split.
+    /// Coulomb friction μ at every contact; 0 (with no --wall-friction above 0) is the
+    /// frictionless deposition-order split.
     #[arg(
         long,
         value_name = "MU",

@@ -360,6 +360,17 @@ pub fn disk_label(particle: usize, draw: usize) -> String {
 }
 
 impl Packing {
+    /// Whether the pile moved as disks arrived (rapier's dynamic pile, as `run.parameters.pile`
+    /// records it), so that its disks are no longer where the disks before them held them, and
+    /// the deposition order is not the order in which they support each other.
+    pub fn pile_moved(&self) -> bool {
+        self.run
+            .as_ref()
+            .and_then(|r| r.parameters.get("pile"))
+            .and_then(|p| p.as_str())
+            == Some("dynamic")
+    }
+
     /// [`disk_label`] of particle `i`.
     pub fn label(&self, i: usize) -> String {
         disk_label(i, self.particles.get(i).map_or(i, |p| p.draw))

@@ -112,7 +112,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     }
     // The lid count `check` and the report make: against the disks before each disk, which only
     // holds where those stayed put (not in a moving pile).
-    let unsupported = (!moves_pile(&packing)).then(|| {
+    let unsupported = (!packing.pile_moved()).then(|| {
         grainpack::validate::unsupported_disks(
             &packing,
             grainpack::analysis::default_contact_tolerance(&packing),
@@ -188,17 +188,6 @@ fn packing_with_key(
     }
     let legend = legend_panel(&key, picture.width, args.scale);
     panels_svg(&[picture, legend], 1)
-}
-
-/// Whether the packing's pile moved as disks arrived (rapier's dynamic pile), so that its disks
-/// are no longer where the disks before them held them.
-fn moves_pile(packing: &Packing) -> bool {
-    packing
-        .run
-        .as_ref()
-        .and_then(|r| r.parameters.get("pile"))
-        .and_then(|p| p.as_str())
-        == Some("dynamic")
 }
 
 /// The picture's caption: the file, the count, and how it was made — method, grading, seed —

@@ -363,7 +363,7 @@ pub(crate) fn run_statics(
                     seed: r.seed,
                     strategy: r.strategy,
                     particles: r.particles,
-                    tension: split.summary.tension.len(),
+                    tension: split.summary.tension.len() + split.summary.sideways.len(),
                     least_friction: mu,
                     standing: match &least {
                         None => Standing::Undecided,

@@ -149,6 +149,7 @@ fn legend(
     let s = &forces.summary;
     let model = match (s.model, &s.least_friction) {
         (Model::FrictionlessSplit, _) => "frictionless split".to_string(),
+        (Model::FrictionlessWholePile, _) => "frictionless, whole pile".to_string(),
         (Model::Coulomb, _) => format!("μ = {}", crate::error::num(s.friction.unwrap_or(0.0))),
         (Model::LeastFriction, Some(l)) => {
             format!("at μ* = {}", crate::statics::mu_star_text(l.mu))

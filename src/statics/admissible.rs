@@ -22,8 +22,9 @@ use crate::packing::ContactTarget;
 pub(crate) enum Bound {
     /// Coulomb: |t| ≤ μ n, with μ between disks and μ_wall with the floor and the walls.
     Coulomb { particle: f64, wall: f64 },
-    /// Any tangential force (a rough, non-slipping contact): whether the pile can stand at all.
-    Unlimited,
+    /// Any tangential force between disks (rough, non-slipping contacts), and μ `wall` with the
+    /// floor and the walls (`None`: any force there too): whether the pile can stand at all.
+    Unlimited { wall: Option<f64> },
 }
 
 impl Bound {
@@ -34,7 +35,10 @@ impl Bound {
                 ContactTarget::Particle(_) => particle,
                 _ => wall,
             }),
-            Bound::Unlimited => None,
+            Bound::Unlimited { wall } => match c.b {
+                ContactTarget::Particle(_) => None,
+                _ => wall,
+            },
         }
     }
 }

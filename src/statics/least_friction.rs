@@ -113,7 +113,8 @@ pub(crate) enum Search {
         least_squares: bool,
         probes: Vec<Probe>,
     },
-    /// Not admissible even with unlimited friction; the disks of the certificate's mechanism.
+    /// Not admissible even with unlimited friction between disks (the floor and walls at their
+    /// given μ, if any); the disks of the certificate's mechanism.
     AnyMu { mechanism: Vec<usize> },
     /// Admissible with unlimited friction but not at [`MAX_LEAST_FRICTION`].
     Beyond,
@@ -201,8 +202,15 @@ pub(crate) fn least_friction(
         wall: wall.unwrap_or(mu),
     };
     let mut probes = Vec::new();
-    let unlimited =
-        least_squares_probe(network, None, Bound::Unlimited, max_iterations, &mut probes)?;
+    // Unlimited between disks only: a floor and walls held at their μ stay there (a
+    // frictionless floor under a pile that needs it rough is hopeless at every μ).
+    let unlimited = least_squares_probe(
+        network,
+        None,
+        Bound::Unlimited { wall },
+        max_iterations,
+        &mut probes,
+    )?;
     if let Outcome::Inadmissible { mechanism, .. } = unlimited.decided()? {
         return Ok(Search::AnyMu { mechanism });
     }

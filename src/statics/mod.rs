@@ -43,6 +43,7 @@ use crate::packing::{ContactTarget, Packing};
 use crate::Mm;
 use admissible::{solve, Bound, Outcome};
 use least_friction::Search;
+pub use network::MIN_WEIGHT;
 use network::{hopeless, Network};
 
 /// `summary.objective` at μ* when the least-squares solve there did not decide: the search's
@@ -148,6 +149,9 @@ fn check_friction(flag: &'static str, mu: f64) -> Result<()> {
 pub enum Model {
     /// Frictionless, each disk's load split onto its earlier supports.
     FrictionlessSplit,
+    /// Frictionless, the whole pile at once (the linear program at μ = 0): for a pile whose
+    /// disks moved after deposition, where the split found a pull.
+    FrictionlessWholePile,
     /// Coulomb friction at the given μ, the whole pile at once.
     Coulomb,
     /// Coulomb friction at μ*.
@@ -229,6 +233,14 @@ pub struct Summary {
     pub contacts: usize,
     /// Particles whose frictionless split needs a pull (or has no earlier support).
     pub tension: Vec<usize>,
+    /// Particles whose frictionless split needs a sideways force their supports cannot give (a
+    /// floor disk pushed sideways: friction, not a pull; [`SplitKind::Sideways`]).
+    pub sideways: Vec<usize>,
+    /// Particles below one the frictionless split cannot balance (in `tension`, `sideways` or
+    /// `unsupported`, or below such a one): their loads hold its unbalanced forces, which
+    /// multiply down the pile, so the split gives them none ([`SplitKind::Undefined`]); their
+    /// supports' contacts are listed with no force and left out of ⟨f⟩.
+    pub undefined: Vec<usize>,
     /// Particles no earlier disk, floor or wall touches (frictionless split).
     pub unsupported: Vec<usize>,
     /// Particles their earlier supports cannot hold up without friction (one-sided: the lid).
@@ -279,7 +291,11 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
         .tolerance
         .unwrap_or_else(|| default_contact_tolerance(packing));
     let network = Network::new(packing, tolerance, params.density, GRAVITY)?;
-    let frictionless = params.friction == 0.0 && !params.least_friction;
+    // A rough floor or walls under frictionless disks is a friction problem, not the split
+    // (which has no tangential force anywhere).
+    let frictionless = params.friction == 0.0
+        && !params.least_friction
+        && params.wall_friction.is_none_or(|w| w == 0.0);
     let wall = if frictionless {
         Some(0.0)
     } else {
@@ -313,6 +329,8 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
         particles: network.len(),
         contacts: network.contacts.len(),
         tension: Vec::new(),
+        sideways: Vec::new(),
+        undefined: Vec::new(),
         unsupported: Vec::new(),
         lids,
         indeterminate: Vec::new(),
@@ -359,9 +377,16 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
         summary.tension = (0..network.len())
             .filter(|&i| matches!(s.kinds[i], SplitKind::Tension | SplitKind::Unsupported))
             .collect();
-        summary.feasible = summary.tension.is_empty();
+        summary.sideways = with(SplitKind::Sideways);
+        summary.undefined = with(SplitKind::Undefined);
+        summary.feasible = summary.tension.is_empty() && summary.sideways.is_empty();
         summary.verdict = split_verdict(packing, &summary);
-        (s.normal, vec![0.0; nc])
+        if !summary.feasible && packing.pile_moved() {
+            whole_pile_without_friction(&network, packing, params, &mut summary, &mut disks)?
+                .unwrap_or((s.normal, vec![0.0; nc]))
+        } else {
+            (s.normal, vec![0.0; nc])
+        }
     } else if params.least_friction {
         match least_friction::least_friction(&network, params.wall_friction, params.max_iterations)?
         {
@@ -381,14 +406,22 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
                     .collect();
                 summary.feasible = true;
                 summary.friction = Some(mu);
-                summary.verdict = format!(
-                    "stands from μ* = {} on (inadmissible at {}{}); {} contact{} at the friction limit",
-                    mu_star_text(mu),
-                    inadmissible_text(lower),
-                    wall_note(params.wall_friction),
-                    limit_contacts.len(),
-                    if limit_contacts.len() == 1 { "" } else { "s" }
-                );
+                summary.verdict = if mu == 0.0 {
+                    // No bracket to print: "μ* = 0.000 (inadmissible at 0.000)" read as both.
+                    format!(
+                        "stands without friction between disks (μ* = 0{})",
+                        wall_note(params.wall_friction)
+                    )
+                } else {
+                    format!(
+                        "stands from μ* = {} on (inadmissible at {}{}); {} contact{} at the friction limit",
+                        mu_star_text(mu),
+                        inadmissible_text(lower),
+                        wall_note(params.wall_friction),
+                        limit_contacts.len(),
+                        if limit_contacts.len() == 1 { "" } else { "s" }
+                    )
+                };
                 summary.least_friction = Some(LeastFriction {
                     mu,
                     lower,
@@ -401,8 +434,13 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
             Search::AnyMu { mechanism } => cannot_stand(
                 &mut summary,
                 packing,
-                "infeasible at any μ: no force set balances the pile even with unlimited friction"
-                    .into(),
+                match params.wall_friction {
+                    None => "infeasible at any μ: no force set balances the pile even with unlimited friction".into(),
+                    Some(w) => format!(
+                        "infeasible at any μ between disks with the floor and walls at μ = {}: no force set balances the pile even with unlimited friction between disks",
+                        num(w)
+                    ),
+                },
                 mechanism,
             ),
             Search::Beyond => {
@@ -471,6 +509,76 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
     })
 }
 
+/// The frictionless verdict of a pile whose disks moved after deposition, where the split found
+/// a pull: the split takes the deposition order for the order in which the disks hold each
+/// other up, which only a fixed pile guarantees (rapier's moving pile "needed a pull at 9 of 30
+/// disks" and stood at μ = 10⁻⁹). Decided by the linear program at μ = 0, one verdict for the
+/// pile; the forces when it stands, `None` to keep the split's when the program cannot run
+/// (past [`MAX_LP_CONTACTS`]) or does not decide, which the verdict then says.
+fn whole_pile_without_friction(
+    network: &Network,
+    packing: &Packing,
+    params: &ForceParams,
+    summary: &mut Summary,
+    disks: &mut [DiskLoad],
+) -> Result<Option<(Vec<f64>, Vec<f64>)>> {
+    let split = format!(
+        "its disks moved after deposition, so the deposition-order split, which left {} of {} disks unbalanced, does not apply",
+        summary.tension.len() + summary.sideways.len(),
+        summary.particles
+    );
+    if network.contacts.len() > MAX_LP_CONTACTS {
+        summary.verdict = format!(
+            "{}; not decided by the whole pile at μ = 0: more than {MAX_LP_CONTACTS} contacts",
+            summary.verdict
+        );
+        return Ok(None);
+    }
+    let frictionless = Bound::Coulomb {
+        particle: 0.0,
+        wall: 0.0,
+    };
+    let (outcome, _) = solve(network, frictionless, params.max_iterations)?;
+    // One verdict: the split's lists describe a force field the pile does not have.
+    let forget_split = |summary: &mut Summary, disks: &mut [DiskLoad]| {
+        summary.model = Model::FrictionlessWholePile;
+        summary.objective = "least squares of the contact forces, without friction";
+        summary.tension.clear();
+        summary.sideways.clear();
+        summary.undefined.clear();
+        summary.indeterminate.clear();
+        for d in disks.iter_mut() {
+            d.split = None;
+        }
+    };
+    Ok(match outcome {
+        Outcome::Admissible { normal, tangential } => {
+            forget_split(summary, disks);
+            summary.feasible = true;
+            summary.verdict = format!(
+                "stands without friction: a frictionless force set balances the whole pile ({split})"
+            );
+            Some((normal, tangential))
+        }
+        Outcome::Inadmissible { mechanism } => {
+            forget_split(summary, disks);
+            Some(cannot_stand(
+                summary,
+                packing,
+                format!("cannot stand without friction: no frictionless force set balances the whole pile ({split})"),
+                mechanism,
+            ))
+        }
+        Outcome::Undecided(why) => {
+            summary.verdict = format!(
+                "{}; not decided by the whole pile at μ = 0: {why}",
+                summary.verdict
+            );
+            None
+        }
+    })
+}
+
 /// The contacts with their forces, f / ⟨f⟩ and the limit flags; sets ⟨f⟩ in `summary`.
 fn contact_forces(
     packing: &Packing,
@@ -479,12 +587,17 @@ fn contact_forces(
     tangential: &[f64],
     summary: &mut Summary,
 ) -> Vec<ContactForce> {
+    // A contact's force is set by the disk it supports, the later one; an undefined disk's are
+    // no forces of the pile.
+    let undefined: std::collections::HashSet<usize> = summary.undefined.iter().copied().collect();
     let between: Vec<f64> = network
         .contacts
         .iter()
         .zip(normal)
-        .filter(|(c, _)| matches!(c.b, ContactTarget::Particle(_)))
-        .map(|(_, &n)| n)
+        .filter_map(|(c, &n)| match c.b {
+            ContactTarget::Particle(b) if !undefined.contains(&b) => Some(n),
+            _ => None,
+        })
         .collect();
     let mean = if between.is_empty() {
         0.0
@@ -590,10 +703,45 @@ fn split_verdict(packing: &Packing, summary: &Summary) -> String {
         return format!("stands without friction: the deposition-order split needs no pull{ties}");
     }
     let lids = lid_note(packing, &summary.lids);
+    let sideways =
+        |lead: &str| {
+            format!(
+            "{lead}{} of {} disks {} a sideways force {} supports cannot give without friction: {}",
+            summary.sideways.len(),
+            summary.particles,
+            if summary.sideways.len() == 1 { "needs" } else { "need" },
+            if summary.sideways.len() == 1 { "its" } else { "their" },
+            labels(packing, &summary.sideways)
+        )
+        };
+    if summary.tension.is_empty() {
+        return format!(
+            "cannot stand without friction: {}{}{lids}{ties}",
+            sideways(""),
+            undefined_note(summary)
+        );
+    }
+    let more = if summary.sideways.is_empty() {
+        String::new()
+    } else {
+        sideways("; ")
+    };
     format!(
-        "needs a pull without friction at {} of {} disks: {}{lids}{ties}",
+        "needs a pull without friction at {} of {} disks: {}{more}{}{lids}{ties}",
         summary.tension.len(),
         summary.particles,
-        labels(packing, &summary.tension)
+        labels(packing, &summary.tension),
+        undefined_note(summary)
     )
+}
+
+/// `; the split is undefined below them, at 12 disks`, or nothing.
+fn undefined_note(summary: &Summary) -> String {
+    match summary.undefined.len() {
+        0 => String::new(),
+        n => format!(
+            "; the split is undefined below them, at {n} disk{}",
+            if n == 1 { "" } else { "s" }
+        ),
+    }
 }

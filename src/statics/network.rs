@@ -3,10 +3,15 @@
 //! solver runs.
 
 use crate::analysis::{detect_contacts, ByDisk};
-use crate::error::{num, Result};
+use crate::error::{num, Error, Result};
 use crate::geometry::holds_up;
 use crate::packing::{Contact, ContactTarget, Packing};
 use crate::Mm;
+
+/// The least weight of a disk, N/m: the split's tolerance is 10⁻⁹ of a load, the friction
+/// solver's 10⁻⁶ of the mean weight, and both must stay normal floats (weights that underflowed
+/// turned standing piles into "cannot stand", and one needing a pull into "stands").
+pub const MIN_WEIGHT: f64 = 1e-290;
 
 /// The contacts and weights of a packing under self-weight.
 #[derive(Clone, Debug)]
@@ -21,12 +26,44 @@ impl Network {
     /// The contacts of `packing` within `tolerance` (mm) and the disks' weights at `density`
     /// (kg/m³) and `gravity` (m/s²).
     pub fn new(packing: &Packing, tolerance: Mm, density: f64, gravity: f64) -> Result<Self> {
-        let contacts = detect_contacts(packing, tolerance)?;
-        let weights = packing
+        let weight =
+            |r: Mm, density: f64| density * gravity * std::f64::consts::PI * (r * 1e-3).powi(2);
+        let weights: Vec<f64> = packing
             .particles
             .iter()
-            .map(|p| density * gravity * std::f64::consts::PI * (p.r * 1e-3).powi(2))
+            .map(|p| weight(p.r, density))
             .collect();
+        if let Some((i, &w)) = weights
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(b.1))
+            .filter(|(_, &w)| w < MIN_WEIGHT || w.is_nan())
+        {
+            let (p, label) = (&packing.particles[i], packing.label(i));
+            // The problem is scale-free: the same pile at any density stands or not alike.
+            return Err(if weight(p.r, super::QUARTZ_DENSITY) >= MIN_WEIGHT {
+                Error::flag(
+                    "--density",
+                    format!(
+                        "{} kg/m³ makes {label} weigh {} N/m, below the {} N/m the solvers' tolerances need to stay normal numbers; the verdict does not depend on the density, so any ordinary one gives it",
+                        num(density),
+                        num(w),
+                        num(MIN_WEIGHT)
+                    ),
+                )
+            } else {
+                Error::flag(
+                    "FILE",
+                    format!(
+                        "{label} of radius {} mm weighs {} N/m, below the {} N/m the solvers' tolerances need to stay normal numbers; the verdict does not depend on the scale, so the packing scaled up gives it",
+                        num(p.r),
+                        num(w),
+                        num(MIN_WEIGHT)
+                    ),
+                )
+            });
+        }
+        let contacts = detect_contacts(packing, tolerance)?;
         Ok(Network { contacts, weights })
     }
 
@@ -100,9 +137,10 @@ pub(crate) enum Hopeless {
     /// Disks with a single contact that is not straight below the centre: one contact force must
     /// pass through the centre (torque) and be vertical (weight), so no friction helps.
     OneSidedSingle(Vec<usize>),
-    /// The deepest disk–disk overlap beyond the contact tolerance (a, b, depth mm): forces are
-    /// defined for disks that touch, not for interpenetrating ones.
-    Overlap(usize, usize, Mm),
+    /// The deepest overlap beyond the contact tolerance, of two disks or of a disk and the floor
+    /// or a wall (a, b, depth mm): forces are defined for bodies that touch, not for
+    /// interpenetrating ones.
+    Overlap(usize, ContactTarget, Mm),
 }
 
 impl Hopeless {
@@ -123,7 +161,12 @@ impl Hopeless {
             Hopeless::Overlap(a, b, depth) => format!(
                 "not a packing of touching disks: {} and {} overlap by {} mm, more than the contact tolerance {} mm",
                 packing.label(*a),
-                packing.label(*b),
+                match *b {
+                    ContactTarget::Particle(b) => packing.label(b),
+                    ContactTarget::Floor => "the floor".into(),
+                    ContactTarget::Left => "the left wall".into(),
+                    ContactTarget::Right => "the right wall".into(),
+                },
                 num(*depth),
                 num(tolerance)
             ),
@@ -135,16 +178,15 @@ impl Hopeless {
 const VERTICAL: f64 = 1e-9;
 
 /// The first reason in `network` why no force set can exist at any friction, if there is one:
-/// an overlap deeper than `tolerance`, a disk touching nothing, a disk on a single off-centre
+/// an overlap deeper than `tolerance` (with a disk, the floor or a wall: a disk sunk into the
+/// floor "stood" on its forces), a disk touching nothing, a disk on a single off-centre
 /// contact.
 pub(crate) fn hopeless(network: &Network, tolerance: Mm) -> Option<Hopeless> {
     let deepest = network
         .contacts
         .iter()
-        .filter_map(|c| match c.b {
-            ContactTarget::Particle(b) if -c.gap > tolerance => Some((c.a, b, -c.gap)),
-            _ => None,
-        })
+        .filter(|c| -c.gap > tolerance)
+        .map(|c| (c.a, c.b, -c.gap))
         .max_by(|x, y| x.2.total_cmp(&y.2));
     if let Some((a, b, depth)) = deepest {
         return Some(Hopeless::Overlap(a, b, depth));

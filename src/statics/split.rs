@@ -23,11 +23,20 @@ pub enum SplitKind {
     Exact,
     /// More supports than the load needs: the least-norm non-negative split, one of many.
     LeastNorm,
-    /// No non-negative split exists: the least-norm split, with a pull (or an unbalanced
-    /// remainder when its supports do not span the load).
+    /// No non-negative split exists: the least-norm split, with a pull.
     Tension,
+    /// Its supports push along one line (the floor alone, or one support straight below) and
+    /// its load has a part across it: pushes balance the rest, but that part needs a sideways
+    /// force no frictionless support gives (friction, not a pull). The least-norm split, with
+    /// the remainder unbalanced.
+    Sideways,
     /// No support among the floor, the walls and earlier disks.
     Unsupported,
+    /// Below a disk the split cannot balance (a pull, a sideways force or no support): its load
+    /// holds that disk's unbalanced forces, which pass on down and multiply layer by layer
+    /// (10¹⁰⁴ N/m under a 10⁶-disk pile), so the split says nothing of it. Its supports are
+    /// reported with no force, and are undefined in turn.
+    Undefined,
 }
 
 /// The result of [`split`]: a normal force per contact and how each disk was split.
@@ -57,13 +66,28 @@ pub(crate) fn split(network: &Network) -> Split {
     let mut loads: Vec<[f64; 2]> = network.weights.iter().map(|&w| [0.0, -w]).collect();
     let mut normal = vec![0.0; network.contacts.len()];
     let mut kinds = vec![SplitKind::Exact; n];
+    // Disks under an unbalanced one: their loads are no force of the pile.
+    let mut undefined = vec![false; n];
     let mut us = Vec::new();
     for i in (0..n).rev() {
         let mine = supports.of(i);
+        if undefined[i] {
+            kinds[i] = SplitKind::Undefined;
+            for &(k, _) in mine {
+                if let ContactTarget::Particle(_) = network.contacts[k].b {
+                    undefined[network.contacts[k].a] = true;
+                }
+            }
+            continue;
+        }
         us.clear();
         us.extend(mine.iter().map(|s| s.1));
         let (forces, kind) = split_load(&us, loads[i]);
         kinds[i] = kind;
+        let unbalanced = matches!(
+            kind,
+            SplitKind::Tension | SplitKind::Sideways | SplitKind::Unsupported
+        );
         for (&(k, _), f) in mine.iter().zip(forces) {
             normal[k] = f;
             let c = &network.contacts[k];
@@ -72,6 +96,7 @@ pub(crate) fn split(network: &Network) -> Split {
                 // The support a is pushed away from i: along −normal (normal points a → i).
                 loads[c.a][0] -= f * c.normal[0];
                 loads[c.a][1] -= f * c.normal[1];
+                undefined[c.a] |= unbalanced;
             }
         }
     }
@@ -113,7 +138,8 @@ pub(crate) fn split_load(us: &[[f64; 2]], f: [f64; 2]) -> (Vec<f64>, SplitKind) 
                 SplitKind::Exact,
             );
         }
-        return (n, SplitKind::Tension);
+        let kind = unbalanced_kind(&n, eps);
+        return (n, kind);
     }
     let mut breaks: Vec<f64> = us
         .iter()
@@ -160,11 +186,22 @@ pub(crate) fn split_load(us: &[[f64; 2]], f: [f64; 2]) -> (Vec<f64>, SplitKind) 
         }
     }
     let lambda = least_norm_multiplier(us, &all, f);
-    let n = us
+    let n: Vec<f64> = us
         .iter()
         .map(|u| u[0] * lambda[0] + u[1] * lambda[1])
         .collect();
-    (n, SplitKind::Tension)
+    let kind = unbalanced_kind(&n, eps);
+    (n, kind)
+}
+
+/// What a least-norm split `n` that does not balance its load lacks: a pull where one of its
+/// forces is negative, else a force across its supports' line ([`SplitKind::Sideways`]).
+fn unbalanced_kind(n: &[f64], eps: f64) -> SplitKind {
+    if n.iter().any(|&x| x < -eps) {
+        SplitKind::Tension
+    } else {
+        SplitKind::Sideways
+    }
 }
 
 /// λ = M⁺ f with M = Σ_{active} u uᵀ (pseudo-inverse: a rank-1 M gets its one direction).

@@ -189,3 +189,60 @@ fn a_force_set_at_least_friction_reports_no_normal_force_below_zero() {
     assert!(normal.len() > 50, "{}", normal.len());
     assert!(normal.iter().all(|&n| n >= 0.0), "{normal:?}");
 }
+
+#[test]
+fn a_pile_whose_disks_moved_after_deposition_gets_one_frictionless_verdict_from_the_whole_pile() {
+    // Rapier's moving pile, A seed 2: the deposition-order split "needed a pull at 9 of 30
+    // disks" (exit 1) while the least-friction search said it stood from μ* = 0.000.
+    let dir = TempDir::new().unwrap();
+    let d = dir.path();
+    let out = grainpack(
+        d,
+        &words("pack --method rapier --pile dynamic --grading A --seed 2 -o m.json"),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let read = |name: &str| -> serde_json::Value {
+        serde_json::from_str(&fs::read_to_string(d.join(name)).unwrap()).unwrap()
+    };
+    let split = grainpack(d, &words("forces m.json -o f.json"));
+    let least = grainpack(d, &words("forces m.json --least-friction -o l.json"));
+    let (f, l) = (read("f.json"), read("l.json"));
+    assert_eq!(
+        f["summary"]["model"],
+        "frictionless-whole-pile",
+        "{}",
+        stdout(&split)
+    );
+    let stands = f["summary"]["feasible"].as_bool().unwrap();
+    assert_eq!(split.status.code(), Some(if stands { 0 } else { 1 }));
+    assert!(
+        !stdout(&split).contains("needs a pull"),
+        "{}",
+        stdout(&split)
+    );
+    assert_eq!(f["summary"]["tension"], serde_json::json!([]));
+    // The same answer as the search's: μ* = 0 exactly when it stands without friction.
+    let mu = l["summary"]["least_friction"]["mu"].as_f64();
+    assert_eq!(
+        stands,
+        mu == Some(0.0),
+        "{} / {}",
+        stdout(&split),
+        stdout(&least)
+    );
+    if stands {
+        assert!(
+            stdout(&least).starts_with("stands without friction between disks (μ* = 0)"),
+            "{}",
+            stdout(&least)
+        );
+    }
+    // A fixed pile keeps the split: its deposition order is its support order.
+    let out = grainpack(
+        d,
+        &words("pack --method rolling --grading A --seed 2 -o r.json"),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    grainpack(d, &words("forces r.json -o fr.json"));
+    assert_eq!(read("fr.json")["summary"]["model"], "frictionless-split");
+}

@@ -379,6 +379,200 @@ fn the_search_finds_the_least_slack_derived_by_hand_and_needs_few_solves_where_i
 }
 
 #[test]
+fn a_floor_disk_pushed_sideways_needs_friction_not_a_pull() {
+    // A stands on the floor alone; B leans on it and on the right wall, pushing A sideways.
+    // No pull helps A: its one support pushes straight up, and the push it lacks is sideways.
+    let p = leaning(40f64.to_radians(), false);
+    let f = frictionless(&p);
+    assert!(!f.summary.feasible);
+    assert_eq!(f.summary.sideways, vec![0], "{}", f.summary.verdict);
+    assert!(f.summary.tension.is_empty(), "{}", f.summary.verdict);
+    assert_eq!(f.disks[0].split, Some(SplitKind::Sideways));
+    assert_eq!(
+        f.summary.verdict,
+        "cannot stand without friction: 1 of 2 disks needs a sideways force its supports cannot give without friction: particle 0 (draw 0)"
+    );
+    // The pyramid's bottom disk is pulled in by its neighbour: a pull, not a sideways force.
+    let f = frictionless(&pyramid());
+    assert_eq!(f.summary.tension, vec![1]);
+    assert!(f.summary.sideways.is_empty());
+}
+
+#[test]
+fn the_frictionless_split_gives_no_force_below_a_disk_it_cannot_balance() {
+    // The pyramid's second bottom disk needs the first to pull it in: the first's load holds
+    // that pull, and its floor contact no force of the pile.
+    let f = frictionless(&pyramid());
+    assert_eq!(f.summary.undefined, vec![0], "{}", f.summary.verdict);
+    assert_eq!(f.disks[0].split, Some(SplitKind::Undefined));
+    assert_eq!(contact(&f, 0, ContactTarget::Floor).normal_force, 0.0);
+    assert!(
+        f.summary
+            .verdict
+            .ends_with("; the split is undefined below them, at 1 disk"),
+        "{}",
+        f.summary.verdict
+    );
+    // A deep pile: pulls passed down multiplied layer by layer, to 1.2e22 N/m (the pile weighs
+    // 5.8e5) in this one of 3·10⁴ disks, with 20,412 disks "in tension". What the split gives
+    // now comes from balanced disks only (measured: 49 in tension, 29,096 below them undefined,
+    // the largest force 498 N/m).
+    let box_spec = BoxSpec {
+        width: 4000.0,
+        height: 1e6,
+        overfill: 10.0,
+    };
+    let source = DrawSource::new(
+        Grading::preset("A").unwrap(),
+        RngKind::Pcg,
+        Seed::Pcg(1),
+        box_spec.width,
+    )
+    .unwrap();
+    let stop = StopRule {
+        max_particles: Some(30_000),
+        ..StopRule::default()
+    };
+    let p = deposit(&mut RollingDeposition::default(), box_spec, source, &stop).unwrap();
+    assert_eq!(p.particles.len(), 30_000);
+    let f = frictionless(&p);
+    let pile: f64 = f.disks.iter().map(|d| d.weight).sum();
+    assert!(
+        f.summary.largest_normal_force <= 0.01 * pile,
+        "{} N/m against the pile's {pile} N/m: {}",
+        f.summary.largest_normal_force,
+        f.summary.verdict
+    );
+    assert!(f.summary.tension.len() < 100, "{}", f.summary.verdict);
+    assert!(!f.summary.undefined.is_empty());
+    for c in &f.contacts {
+        let owner = match c.b {
+            ContactTarget::Particle(b) => b,
+            _ => c.a,
+        };
+        if f.disks[owner].split == Some(SplitKind::Undefined) {
+            assert_eq!(c.normal_force, 0.0, "{c:?}");
+        }
+    }
+}
+
+#[test]
+fn a_fixed_wall_friction_holds_in_the_unlimited_probe_of_the_least_friction_search() {
+    // A on a frictionless floor has no torque but the A-B contact's tangential force, so that
+    // force is 0, and B's push on A has a sideways part nothing balances: no μ between disks
+    // holds the pile. With the floor and walls free to take any friction, the probe said it
+    // stood, and the search ran to "needs a friction coefficient above 1024".
+    let p = leaning(40f64.to_radians(), false);
+    let f = least_friction(&p, Some(0.0));
+    assert!(!f.summary.feasible);
+    assert!(
+        f.summary
+            .verdict
+            .starts_with("infeasible at any μ between disks with the floor and walls at μ = 0: "),
+        "{}",
+        f.summary.verdict
+    );
+    assert_eq!(f.summary.least_friction_above, None);
+    // A rough floor and walls hold it from tan 20° between the disks on (the hand-derived test).
+    assert!(least_friction(&p, Some(1.5)).summary.feasible);
+}
+
+#[test]
+fn a_wall_friction_without_disk_friction_is_honoured_and_a_pile_standing_without_friction_says_so()
+{
+    // `--wall-friction 0.5` alone used to run the frictionless split and report 0 at the walls.
+    let p = leaning(40f64.to_radians(), false);
+    let params = ForceParams {
+        wall_friction: Some(0.5),
+        ..ForceParams::default()
+    };
+    let f = forces(&p, &params).unwrap();
+    assert_eq!(f.summary.model, grainpack::statics::Model::Coulomb);
+    assert_eq!(f.summary.wall_friction, Some(0.5));
+    assert_eq!(f.summary.friction, Some(0.0));
+    // A's torque still leaves the floor's tangential force 0 (the disks are frictionless).
+    assert!(
+        f.summary
+            .verdict
+            .starts_with("cannot stand at μ = 0, floor and walls μ = 0.5"),
+        "{}",
+        f.summary.verdict
+    );
+    // A disk on the floor stands without friction: said so, with no bracket "0.000 (inadmissible
+    // at 0.000)".
+    let one = packing_of(100.0, &[(50.0, 10.0, 10.0)]);
+    let f = least_friction(&one, None);
+    assert!(f.summary.feasible);
+    assert_eq!(
+        f.summary.verdict,
+        "stands without friction between disks (μ* = 0)"
+    );
+    let f = least_friction(&one, Some(0.3));
+    assert_eq!(
+        f.summary.verdict,
+        "stands without friction between disks (μ* = 0, floor and walls μ = 0.3)"
+    );
+}
+
+#[test]
+fn a_disk_sunk_into_the_floor_or_through_a_wall_gets_the_overlap_verdict_not_forces() {
+    for (disks, body, depth) in [
+        (vec![(50.0, 5.0, 10.0)], "the floor", "5"),
+        (vec![(-5.0, 10.0, 10.0)], "the left wall", "15"),
+        (vec![(105.0, 10.0, 10.0)], "the right wall", "15"),
+    ] {
+        let p = packing_of(100.0, &disks);
+        for f in [
+            frictionless(&p),
+            with_friction(&p, 0.5),
+            least_friction(&p, None),
+        ] {
+            assert!(!f.summary.feasible, "{}", f.summary.verdict);
+            let said = format!(
+                "not a packing of touching disks: particle 0 (draw 0) and {body} overlap by {depth} mm, more than the contact tolerance "
+            );
+            assert!(
+                f.summary.verdict.starts_with(&said),
+                "{}",
+                f.summary.verdict
+            );
+        }
+    }
+}
+
+#[test]
+fn weights_too_small_for_the_solvers_are_refused_naming_the_density_or_the_radius() {
+    // 1e-320 kg/m³ made standing piles "cannot stand"; 5e-324 made one that needs a pull
+    // "stand". The problem is scale-free: refused, with what gives the verdict instead.
+    for density in [1e-320, 5e-324, 1e-300] {
+        let params = ForceParams {
+            density,
+            ..ForceParams::default()
+        };
+        for p in [pyramid(), leaning(PI / 6.0, true)] {
+            let e = forces(&p, &params).unwrap_err().flag_message();
+            assert!(e.starts_with("--density: "), "{density}: {e}");
+            assert!(e.contains("any ordinary one gives it"), "{e}");
+        }
+    }
+    // An extreme density whose weights stay normal numbers still runs.
+    let params = ForceParams {
+        density: 1e-200,
+        ..ForceParams::default()
+    };
+    assert!(forces(&packing_of(100.0, &[(50.0, 1e-3, 1e-3)]), &params).is_ok());
+    // Radii of 1e-160 mm weigh 1e-322 N/m at quartz's density: the file is named.
+    let tiny = packing_of(1e-158, &[(5e-161, 1e-160, 1e-160)]);
+    let e = forces(&tiny, &ForceParams::default())
+        .unwrap_err()
+        .flag_message();
+    assert!(
+        e.starts_with("FILE: particle 0 (draw 0) of radius 1e-160 mm weighs "),
+        "{e}"
+    );
+}
+
+#[test]
 fn a_disk_touching_nothing_is_infeasible_at_any_friction_and_named() {
     let p = packing_of(100.0, &[(30.0, 10.0, 10.0), (70.0, 50.0, 10.0)]);
     for f in [
@@ -460,8 +654,9 @@ fn envelope_lids_resting_on_one_side_only_are_named_as_the_support_check_names_t
     assert!(f.summary.verdict.contains("(resting on one side only)"));
     if !f.contacts.is_empty() {
         for &i in &lids {
+            // A lid below another unbalanced disk has no split of its own (undefined).
             assert!(
-                f.summary.tension.contains(&i),
+                f.summary.tension.contains(&i) || f.summary.undefined.contains(&i),
                 "A seed {seed}: lid {i} not in tension"
             );
         }
