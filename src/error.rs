@@ -115,6 +115,9 @@ pub enum StaticsLimit {
         lower: f64,
         upper: f64,
     },
+    /// The least-friction search made its most solves without a certified force set.
+    #[error("the least-friction search found no certified force set in {probes} solves, with μ* in [{lower:.4}, ∞)")]
+    SearchProbes { probes: usize, lower: f64 },
     /// The solver refused the problem's data.
     #[error("the friction problem was refused by the solver: {0}")]
     Refused(String),

@@ -52,8 +52,11 @@ pub(crate) enum Outcome {
         tangential: Vec<f64>,
     },
     /// None exists; the disks the infeasibility certificate moves (a mechanism), largest first
-    /// (none when the solver's "solved" was not believed).
-    Inadmissible { mechanism: Vec<usize> },
+    /// (none when the solver's "solved" was not believed). `proven`: the solver's certificate
+    /// met its full tolerances (`PrimalInfeasible`); a set not believed, or a certificate to
+    /// the reduced tolerances only, is no proof (seen: "almost infeasible" at μ = 1.825 on a
+    /// pile that stands from 1.820).
+    Inadmissible { mechanism: Vec<usize>, proven: bool },
     /// The solver stopped at its iteration limit or without progress: a problem on the edge of
     /// admissibility (μ within about 1e-3 of μ*) is numerically degenerate.
     Undecided(StaticsLimit),
@@ -80,9 +83,16 @@ pub const MAX_SOLVER_ITERATIONS: u32 = 200;
 /// about 1 s of CPU, but a shared machine can stretch wall time sevenfold.
 pub const SOLVER_TIME_LIMIT: f64 = 120.0;
 
-/// How far, relative to the mean weight, a returned force set may miss an equation or the
-/// friction cone and still count as admissible.
-pub const RESIDUAL_TOLERANCE: f64 = 1e-6;
+/// The balance a solve reaches relative to its largest force, beyond [`RESIDUAL_TOLERANCE`].
+const ROUNDING: f64 = 1e-10;
+
+/// The interior point's feasibility and gap tolerances (clarabel's default 1e-8).
+const SOLVER_FEASIBILITY_TOLERANCE: f64 = 1e-11;
+
+/// How far, relative to the mean weight, a returned force set, projected onto its friction
+/// cones, may miss a disk's balance and still count as admissible (every cone is then met
+/// exactly).
+pub const RESIDUAL_TOLERANCE: f64 = 1e-8;
 
 /// Refuses a problem larger than [`MAX_LP_CONTACTS`], naming the limit.
 pub(crate) fn check_size(network: &Network) -> Result<()> {
@@ -238,8 +248,14 @@ impl Balance {
         };
         let a = CscMatrix::new_from_triplets(m, self.vars, ri, ci, vals);
         let cones = [ZeroConeT(self.rows), NonnegativeConeT(m - self.rows)];
+        // Tighter than clarabel's 1e-8: a set is believed only once projected onto its cones
+        // and balanced within RESIDUAL_TOLERANCE ([`certified`]), which a solve to 1e-8 of
+        // forces of up to ~100 W̄ deep in a pile misses.
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
+            .tol_feas(SOLVER_FEASIBILITY_TOLERANCE)
+            .tol_gap_abs(SOLVER_FEASIBILITY_TOLERANCE)
+            .tol_gap_rel(SOLVER_FEASIBILITY_TOLERANCE)
             .max_iter(max_iterations)
             .time_limit(SOLVER_TIME_LIMIT)
             .build()
@@ -262,7 +278,7 @@ pub(crate) fn solve(
     let nc = network.contacts.len();
     let nd = network.len();
     let mut balance = Balance::new(network, |c| bound.mu(c).is_none_or(|mu| mu > 0.0));
-    let (m_eq, scale) = (balance.rows, balance.scale);
+    let m_eq = balance.rows;
     // Inequalities (A x + s = 0, s ≥ 0): −n ≥ … for frictionless contacts, the two cone
     // half-planes for Coulomb ones, n ≥ 0 alone for unlimited ones.
     let mut row = m_eq;
@@ -286,18 +302,19 @@ pub(crate) fn solve(
     let outcome = match solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {
             let (normal, tangential) = balance.forces(&solution.x);
-            if worst_violation(network, bound, &normal, &tangential) <= RESIDUAL_TOLERANCE * scale {
-                Outcome::Admissible { normal, tangential }
-            } else {
+            match certified(network, bound, &normal, &tangential) {
+                Some((normal, tangential)) => Outcome::Admissible { normal, tangential },
                 // Near μ*, the solver's "solved" may be only nearly admissible: not believed.
-                Outcome::Inadmissible {
+                None => Outcome::Inadmissible {
                     mechanism: Vec::new(),
-                }
+                    proven: false,
+                },
             }
         }
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
             Outcome::Inadmissible {
                 mechanism: mechanism(&solution.z[..m_eq], nd, &balance.torque_row),
+                proven: solution.status == SolverStatus::PrimalInfeasible,
             }
         }
         status => Outcome::Undecided(stopped(status, max_iterations, nc)?),
@@ -354,10 +371,10 @@ pub(crate) struct SlackSet {
 /// with μ; the solver never has to prove infeasibility, the problem that makes solves near μ*
 /// slow. Also returns the iterations taken.
 ///
-/// The balance is exact here, where [`worst_violation`] allows a residual: a contact that may
-/// carry next to no normal force but must carry a tangential one of 10⁻⁶ W̄ holds s* at that
-/// level over a range of μ where the least-squares set, balanced within the tolerance, passes.
-/// Relaxing the balance too (s* the least violation of any kind) was tried: near the tolerance
+/// The balance is exact here: a contact that may carry next to no normal force but must carry a
+/// tangential one of 10⁻⁶ W̄ holds s* at that level over a range of μ, where the pile is not
+/// admissible however small that force ([`certified`] holds every cone exactly; an absolute
+/// margin of 10⁻⁶ W̄ once let such piles pass, below their μ*). Relaxing the balance too (s* the least violation of any kind) was tried: near the tolerance
 /// the solver's answers were noise at 10⁻⁷ (its residuals scale with the forces, ~100 W̄ deep
 /// in a pile) and cost 30–40 iterations a solve.
 pub(crate) fn least_slack(
@@ -411,7 +428,14 @@ pub(crate) fn least_slack(
             let (normal, tangential) = balance.forces(x);
             Slack::Solved(SlackSet {
                 slack: x[s],
-                proven: solution.obj_val_dual,
+                // Only a solve to the full tolerances bounds s* by its dual: one that reached
+                // only the reduced ones returned s* = 0.99 where the pile stands (envelope C
+                // seed 83 at μ = 1.82), a false proof.
+                proven: if solution.status == SolverStatus::Solved {
+                    solution.obj_val_dual
+                } else {
+                    0.0
+                },
                 slope,
                 normal,
                 tangential,
@@ -442,41 +466,62 @@ fn mechanism(y: &[f64], disks: usize, torque_row: &[usize]) -> Vec<usize> {
     moved
 }
 
-/// The largest amount, N/m, by which `normal` and `tangential` miss a disk's balance (force or
-/// torque / radius), the sign of a normal force, or the friction cone of `bound`. Written apart
-/// from the solver's matrices, so that it checks them too.
-pub(crate) fn worst_violation(
+/// The force set projected onto the cones of `bound` (n ≥ 0, |t| ≤ μ n, each met exactly), if
+/// that set still balances every disk within [`RESIDUAL_TOLERANCE`] of the mean weight; `None`
+/// otherwise. An accepted set is admissible at its μ with no margin on any cone: a margin
+/// absolute in force let contacts carrying next to no normal force exceed their cone by any
+/// ratio (|t|/n = 1.97 at μ = 0.864), and put μ* below the truth. Projecting moves a set off
+/// balance by as much as it missed its cones, which the balance check then sees.
+pub(crate) fn certified(
     network: &Network,
     bound: Bound,
     normal: &[f64],
     tangential: &[f64],
-) -> f64 {
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let mut n: Vec<f64> = normal.iter().map(|&n| n.max(0.0)).collect();
+    let mut t = tangential.to_vec();
+    for (k, c) in network.contacts.iter().enumerate() {
+        n[k] = n[k].max(0.0);
+        if let Some(mu) = bound.mu(c) {
+            let limit = mu * n[k];
+            t[k] = t[k].clamp(-limit, limit);
+        }
+    }
+    balanced(network, &n, &t).then_some((n, t))
+}
+
+/// Whether `normal` and `tangential` balance every disk (force and torque / radius) within
+/// [`RESIDUAL_TOLERANCE`] of the mean weight, and [`ROUNDING`] of the largest force on that disk
+/// besides: floating point misses balance by about that much, and a wedged disk may carry 10⁹ W̄
+/// while its neighbours carry W̄. Written apart from the solver's matrices, so that it checks
+/// them too.
+fn balanced(network: &Network, normal: &[f64], tangential: &[f64]) -> bool {
     let nd = network.len();
     let mut force: Vec<[f64; 2]> = network.weights.iter().map(|&w| [0.0, -w]).collect();
     let mut torque = vec![0.0; nd];
-    let mut worst: f64 = 0.0;
+    let mut largest = network.weights.clone();
     for (k, c) in network.contacts.iter().enumerate() {
         let (n, t) = (normal[k], tangential[k]);
         let [nx, ny] = c.normal;
         let f = [-n * nx - t * ny, -n * ny + t * nx];
+        let size = n.abs().max(t.abs());
         force[c.a][0] += f[0];
         force[c.a][1] += f[1];
         torque[c.a] += t;
+        largest[c.a] = largest[c.a].max(size);
         if let ContactTarget::Particle(b) = c.b {
             force[b][0] -= f[0];
             force[b][1] -= f[1];
             torque[b] += t;
-        }
-        worst = worst.max(-n);
-        if let Some(mu) = bound.mu(c) {
-            worst = worst.max(t.abs() - mu * n);
+            largest[b] = largest[b].max(size);
         }
     }
-    for i in 0..nd {
-        worst = worst
-            .max(force[i][0].abs())
+    let tolerance = RESIDUAL_TOLERANCE * network.mean_weight();
+    (0..nd).all(|i| {
+        let miss = force[i][0]
+            .abs()
             .max(force[i][1].abs())
             .max(torque[i].abs());
-    }
-    worst
+        miss <= tolerance + ROUNDING * largest[i]
+    })
 }

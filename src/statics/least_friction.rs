@@ -12,30 +12,34 @@
 //! probe at 0.99 of it from the lower end closes the bracket. A step that lands admissible (s* not
 //! convex there) leaves a bracket that later steps bisect where Newton leaves it. The lower end
 //! is always a μ whose dual objective proves s* > 0, the upper end a μ whose force set
-//! [`worst_violation`] accepts; the reported forces are the least-squares set at the upper end.
+//! [`certified`] accepts (projected onto the cones exactly, and balanced); the reported forces are the least-squares set at the upper end.
 
 use std::time::Instant;
 
 use serde::Serialize;
 
-use super::admissible::{
-    least_slack, solve, worst_violation, Bound, Outcome, Slack, RESIDUAL_TOLERANCE,
-};
+use super::admissible::{certified, least_slack, solve, Bound, Outcome, Slack, RESIDUAL_TOLERANCE};
 use super::network::Network;
 use crate::error::{Result, StaticsLimit};
 
 /// The longest the whole search may take, s of wall time (about ten solves).
 pub const LEAST_FRICTION_TIME_LIMIT: f64 = 600.0;
 
-/// The resolution of μ*: the bracket [infeasible, feasible] ends narrower than this.
+/// The most probes of one search (they usually take about 10, 20 near a degenerate edge).
+const MAX_PROBES: usize = 200;
+
+/// The resolution of μ*: the bracket [infeasible, feasible] ends narrower than this, but where
+/// a μ inside it could not be decided (then it is as wide as the undecided stretch).
 pub const LEAST_FRICTION_RESOLUTION: f64 = 1e-3;
 
 /// The largest μ the search tries: a pile that needs more stands on its friction alone.
 pub const MAX_LEAST_FRICTION: f64 = 1024.0;
 
-/// s*(μ) above this (in units of the mean weight, proven by the dual objective) is clearly
-/// inadmissible; between it and an accepted set, the least-squares solve decides.
-const CLEARLY_INADMISSIBLE: f64 = 10.0 * RESIDUAL_TOLERANCE;
+/// s*(μ) above this (in units of the mean weight, proven by the dual objective) is proven
+/// inadmissible; between it and an accepted set, the least-squares solve decides. The solves
+/// run to 1e-11, so a dual bound of 1e-8 is a thousand times its error: the bracket's lower end
+/// is a proof, as its upper end is a certified set, and the true μ* lies between.
+const CLEARLY_INADMISSIBLE: f64 = RESIDUAL_TOLERANCE;
 
 /// The most iterations of the least-squares solve for the reported set, once the bracket is
 /// closed: it takes 40–60 within a resolution of μ*, and one on the very edge can run to the
@@ -160,7 +164,8 @@ fn next_mu(lo: f64, step: f64, hi: Option<(f64, Option<f64>)>) -> (f64, bool) {
 fn probe_outcome(outcome: &Outcome) -> ProbeOutcome {
     match outcome {
         Outcome::Admissible { .. } => ProbeOutcome::Admissible,
-        Outcome::Inadmissible { .. } => ProbeOutcome::Inadmissible,
+        Outcome::Inadmissible { proven: true, .. } => ProbeOutcome::Inadmissible,
+        Outcome::Inadmissible { proven: false, .. } => ProbeOutcome::Undecided,
         Outcome::Undecided(_) => ProbeOutcome::Undecided,
     }
 }
@@ -196,7 +201,6 @@ pub(crate) fn least_friction(
     max_iterations: u32,
 ) -> Result<Search> {
     let start = Instant::now();
-    let tolerance = RESIDUAL_TOLERANCE * network.mean_weight();
     let bound = |mu: f64| Bound::Coulomb {
         particle: mu,
         wall: wall.unwrap_or(mu),
@@ -214,14 +218,19 @@ pub(crate) fn least_friction(
     if let Outcome::Inadmissible { mechanism, .. } = unlimited.decided()? {
         return Ok(Search::AnyMu { mechanism });
     }
-    // The lower end and the Newton step from it; the upper end with its force set, and whether
-    // that set is the least-squares one.
+    // The lower end (proven inadmissible) and the Newton step from it; the upper end with its
+    // certified force set, and whether that set is the least-squares one.
     let (mut lo, mut step) = (0.0, f64::INFINITY);
     let mut hi: Option<(f64, Vec<f64>, Vec<f64>, bool)> = None;
+    // The least μ above `lo` that no solve decided, and the highest one the search has stepped
+    // past: neither is an end of the bracket, which holds only proofs and certified sets, so
+    // that the true μ* lies inside it whatever the solver could not decide.
+    let mut unknown: Option<f64> = None;
+    let mut passed = f64::NEG_INFINITY;
     // The Newton step that last overshot to the upper end, and whether μ is Newton's target.
     let mut overshoot = None;
     let (mut mu, mut from_newton) = (0.0, false);
-    loop {
+    for _ in 0..MAX_PROBES {
         if start.elapsed().as_secs_f64() > LEAST_FRICTION_TIME_LIMIT {
             return Err(StaticsLimit::SearchTime {
                 seconds: LEAST_FRICTION_TIME_LIMIT,
@@ -241,15 +250,16 @@ pub(crate) fn least_friction(
                     f64::INFINITY
                 },
             ),
-            Slack::Solved(set)
-                if worst_violation(network, bound(mu), &set.normal, &set.tangential)
-                    <= tolerance =>
-            {
-                hi = Some((mu, set.normal, set.tangential, false));
-                (ProbeOutcome::Admissible, Some(set.slack), f64::INFINITY)
+            Slack::Solved(set) => {
+                match certified(network, bound(mu), &set.normal, &set.tangential) {
+                    Some((normal, tangential)) => {
+                        hi = Some((mu, normal, tangential, false));
+                        (ProbeOutcome::Admissible, Some(set.slack), f64::INFINITY)
+                    }
+                    None => (ProbeOutcome::Undecided, Some(set.slack), f64::INFINITY),
+                }
             }
             Slack::Undecided(why) if mu == 0.0 => return Err(why.into()),
-            Slack::Solved(set) => (ProbeOutcome::Undecided, Some(set.slack), f64::INFINITY),
             Slack::Undecided(_) => (ProbeOutcome::Undecided, None, f64::INFINITY),
         };
         probes.push(Probe {
@@ -259,41 +269,64 @@ pub(crate) fn least_friction(
             iterations,
             slack: value,
         });
-        let inadmissible = match outcome {
-            ProbeOutcome::Inadmissible => true,
-            ProbeOutcome::Admissible => false,
-            // Within the tolerance of the edge: the least-squares set decides, as it would
-            // without the search (a set balanced within the tolerance may pass where the
-            // balanced ones miss a cone by 10⁻⁶ W̄). Undecided counts as inadmissible.
-            ProbeOutcome::Undecided => {
-                match least_squares_probe(
-                    network,
-                    Some(mu),
-                    bound(mu),
-                    max_iterations,
-                    &mut probes,
-                )? {
-                    Outcome::Admissible { normal, tangential } => {
-                        hi = Some((mu, normal, tangential, true));
-                        false
-                    }
-                    _ => true,
+        // Within the tolerance of the edge the least-squares solve may give a certified set;
+        // its certificate of infeasibility is no lower end: it proves s* > 0, not s* above the
+        // tolerance a certified set is held to (a pile with s* ≈ 1e-10 W̄ over 1.82-1.85 had
+        // its μ* put at 1.852 by such certificates), so anything but a set leaves μ undecided.
+        let outcome = match outcome {
+            ProbeOutcome::Undecided => match least_squares_probe(
+                network,
+                Some(mu),
+                bound(mu),
+                max_iterations,
+                &mut probes,
+            )? {
+                Outcome::Admissible { normal, tangential } => {
+                    hi = Some((mu, normal, tangential, true));
+                    ProbeOutcome::Admissible
                 }
-            }
+                _ => ProbeOutcome::Undecided,
+            },
+            decided => decided,
         };
-        if inadmissible {
-            (lo, step) = (mu, newton);
-        } else if from_newton {
-            overshoot = Some(mu - lo);
+        match outcome {
+            ProbeOutcome::Inadmissible => (lo, step) = (mu, newton),
+            ProbeOutcome::Admissible if from_newton => overshoot = Some(mu - lo),
+            ProbeOutcome::Admissible => {}
+            ProbeOutcome::Undecided => unknown = Some(unknown.map_or(mu, |u: f64| u.min(mu))),
         }
-        match &hi {
-            Some((h, ..)) if *h == 0.0 || h - lo <= LEAST_FRICTION_RESOLUTION => break,
+        let hi_mu = hi.as_ref().map(|h| h.0);
+        if unknown.is_some_and(|u| u <= lo || hi_mu.is_some_and(|h| u >= h)) {
+            unknown = None;
+        }
+        // Below an undecided μ, the search narrows to the resolution; past it (stepped over),
+        // it ends on the certified set above.
+        let floor = lo.max(passed);
+        match hi_mu {
+            Some(h) if h == 0.0 || h - floor <= LEAST_FRICTION_RESOLUTION => break,
             None if lo >= MAX_LEAST_FRICTION => return Ok(Search::Beyond),
             _ => {}
         }
-        (mu, from_newton) = next_mu(lo, step, hi.as_ref().map(|h| (h.0, overshoot)));
+        (mu, from_newton) = match unknown {
+            Some(u) if u - floor <= LEAST_FRICTION_RESOLUTION => {
+                // Nothing to decide between the proven end and an undecided μ: step past it.
+                (passed, unknown) = (u, None);
+                let next = u + 0.5 * LEAST_FRICTION_RESOLUTION;
+                (hi_mu.map_or(next, |h| next.min(0.5 * (u + h))), false)
+            }
+            Some(u) => next_mu(floor, f64::INFINITY, Some((u, None))),
+            None if floor > lo => next_mu(floor, f64::INFINITY, hi_mu.map(|h| (h, None))),
+            None => next_mu(lo, step, hi_mu.map(|h| (h, overshoot))),
+        };
     }
-    let (mu, normal, tangential, mut least_squares) = hi.expect("the loop ends with an upper end");
+    if hi.is_none() {
+        return Err(StaticsLimit::SearchProbes {
+            probes: MAX_PROBES,
+            lower: lo,
+        }
+        .into());
+    }
+    let (mu, normal, tangential, mut least_squares) = hi.expect("checked above");
     let lower = if mu == 0.0 { 0.0 } else { lo };
     // The reported set: the least-squares one at μ, a well-defined set (the least-slack LP's
     // optimum is not unique), when that solve confirms it.

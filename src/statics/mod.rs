@@ -51,6 +51,10 @@ use network::{hopeless, Network};
 pub const LEAST_SLACK_OBJECTIVE: &str =
     "least slack: the interior-point optimum of the μ* search's linear program (the least-squares solve at μ* did not decide)";
 
+/// Why a friction solve decided nothing although it ended: its force set, projected onto the
+/// cones, misses balance, or its certificate of infeasibility is not to the full tolerances.
+const UNPROVEN: &str = "the friction solver's answer could not be certified (a force set off balance once held to its cones, or infeasibility to reduced tolerances only): μ is on the edge of admissibility; --least-friction brackets μ*";
+
 /// The `format` value of forces files.
 pub const FORCES_FORMAT: &str = "grainpack-forces/1";
 
@@ -469,12 +473,19 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
                 summary.verdict = format!("stands at {at}");
                 (normal, tangential)
             }
-            Outcome::Inadmissible { mechanism, .. } => cannot_stand(
+            Outcome::Inadmissible {
+                mechanism,
+                proven: true,
+            } => cannot_stand(
                 &mut summary,
                 packing,
                 format!("cannot stand at {at}: no admissible force set"),
                 mechanism,
             ),
+            Outcome::Inadmissible { proven: false, .. } => {
+                summary.verdict = format!("undecided at {at}: {UNPROVEN}");
+                (vec![0.0; nc], vec![0.0; nc])
+            }
             Outcome::Undecided(why) => {
                 summary.verdict = format!("undecided at {at}: {why}");
                 (vec![0.0; nc], vec![0.0; nc])
@@ -560,7 +571,14 @@ fn whole_pile_without_friction(
             );
             Some((normal, tangential))
         }
-        Outcome::Inadmissible { mechanism } => {
+        Outcome::Inadmissible { proven: false, .. } => {
+            summary.verdict = format!(
+                "{}; not decided by the whole pile at μ = 0: {UNPROVEN}",
+                summary.verdict
+            );
+            None
+        }
+        Outcome::Inadmissible { mechanism, .. } => {
             forget_split(summary, disks);
             Some(cannot_stand(
                 summary,

@@ -4,6 +4,7 @@
 
 mod cli;
 mod phase;
+mod property;
 
 use std::f64::consts::PI;
 
@@ -1004,5 +1005,32 @@ fn mu_star_is_printed_rounded_up_to_the_resolution_and_the_lower_end_rounded_dow
     }
     for (lower, text) in [(0.0, "0.000"), (0.0259, "0.025"), (0.026, "0.026")] {
         assert_eq!(inadmissible_text(lower), text, "{lower}");
+    }
+}
+
+#[test]
+fn mu_star_of_rolling_a_seed_15_at_a_fine_tolerance_is_not_below_the_least_friction_it_needs() {
+    // At --tolerance 1e-7 the search reported μ* = 0.864 on a set that broke three cones
+    // (|t|/n = 1.97 on a contact with next to no normal force); the least slack is 7.5e-7 W̄ at
+    // 0.8639 and 0 only from 0.8662 on (an independent LP). Its bracket now holds that μ*.
+    let p = rolling_packing_of("A", 15);
+    let params = ForceParams {
+        least_friction: true,
+        tolerance: Some(1e-7),
+        ..ForceParams::default()
+    };
+    let f = forces(&p, &params).unwrap();
+    let lf = f.summary.least_friction.as_ref().expect("μ* found");
+    assert!(
+        lf.lower <= 0.8662 && lf.mu >= 0.8661,
+        "[{}, {}]: {}",
+        lf.lower,
+        lf.mu,
+        f.summary.verdict
+    );
+    assert!(lf.mu - lf.lower <= LEAST_FRICTION_RESOLUTION);
+    // Every reported contact within its cone exactly: the set was projected onto the cones.
+    for c in &f.contacts {
+        assert!(c.tangential_force.abs() <= lf.mu * c.normal_force, "{c:?}");
     }
 }
