@@ -83,11 +83,25 @@ pub const MAX_SOLVER_ITERATIONS: u32 = 200;
 /// about 1 s of CPU, but a shared machine can stretch wall time sevenfold.
 pub const SOLVER_TIME_LIMIT: f64 = 120.0;
 
-/// The balance a solve reaches relative to its largest force, beyond [`RESIDUAL_TOLERANCE`].
-const ROUNDING: f64 = 1e-10;
+/// The most contacts of a problem solved to 1e-11 (about 2,000 disks); larger ones are solved
+/// to clarabel's own 1e-8, which solves of 10⁴ disks reach and 1e-11 they stop short of (a μ*
+/// search of 10⁴ disks then proved nothing and ran past 600 s).
+pub(crate) const TIGHT_SOLVE_CONTACTS: usize = 5_000;
 
-/// The interior point's feasibility and gap tolerances (clarabel's default 1e-8).
-const SOLVER_FEASIBILITY_TOLERANCE: f64 = 1e-11;
+/// The interior point's feasibility and gap tolerances for a problem of `contacts` contacts:
+/// 1e-11 where it reaches them, so that wedged small piles (forces of 10⁹ W̄) certify and prove
+/// at the residual tolerance; clarabel's default 1e-8 past [`TIGHT_SOLVE_CONTACTS`].
+pub(crate) fn solver_tolerance(contacts: usize) -> f64 {
+    if contacts <= TIGHT_SOLVE_CONTACTS {
+        1e-11
+    } else {
+        1e-8
+    }
+}
+
+/// The balance a solve reaches relative to the largest force on a disk (the interior point's
+/// relative tolerance), beyond [`RESIDUAL_TOLERANCE`].
+const ROUNDING: f64 = 1e-10;
 
 /// How far, relative to the mean weight, a returned force set, projected onto its friction
 /// cones, may miss a disk's balance and still count as admissible (every cone is then met
@@ -248,14 +262,12 @@ impl Balance {
         };
         let a = CscMatrix::new_from_triplets(m, self.vars, ri, ci, vals);
         let cones = [ZeroConeT(self.rows), NonnegativeConeT(m - self.rows)];
-        // Tighter than clarabel's 1e-8: a set is believed only once projected onto its cones
-        // and balanced within RESIDUAL_TOLERANCE ([`certified`]), which a solve to 1e-8 of
-        // forces of up to ~100 W̄ deep in a pile misses.
+        let tolerance = solver_tolerance(self.t_index.len());
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
-            .tol_feas(SOLVER_FEASIBILITY_TOLERANCE)
-            .tol_gap_abs(SOLVER_FEASIBILITY_TOLERANCE)
-            .tol_gap_rel(SOLVER_FEASIBILITY_TOLERANCE)
+            .tol_feas(tolerance)
+            .tol_gap_abs(tolerance)
+            .tol_gap_rel(tolerance)
             .max_iter(max_iterations)
             .time_limit(SOLVER_TIME_LIMIT)
             .build()
@@ -492,7 +504,7 @@ pub(crate) fn certified(
 
 /// Whether `normal` and `tangential` balance every disk (force and torque / radius) within
 /// [`RESIDUAL_TOLERANCE`] of the mean weight, and [`ROUNDING`] of the largest force on that disk
-/// besides: floating point misses balance by about that much, and a wedged disk may carry 10⁹ W̄
+/// besides: the solver misses balance by about that much, and a wedged disk may carry 10⁹ W̄
 /// while its neighbours carry W̄. Written apart from the solver's matrices, so that it checks
 /// them too.
 fn balanced(network: &Network, normal: &[f64], tangential: &[f64]) -> bool {

@@ -18,7 +18,9 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::admissible::{certified, least_slack, solve, Bound, Outcome, Slack, RESIDUAL_TOLERANCE};
+use super::admissible::{
+    certified, least_slack, solve, solver_tolerance, Bound, Outcome, Slack, RESIDUAL_TOLERANCE,
+};
 use super::network::Network;
 use crate::error::{Result, StaticsLimit};
 
@@ -35,11 +37,18 @@ pub const LEAST_FRICTION_RESOLUTION: f64 = 1e-3;
 /// The largest μ the search tries: a pile that needs more stands on its friction alone.
 pub const MAX_LEAST_FRICTION: f64 = 1024.0;
 
-/// s*(μ) above this (in units of the mean weight, proven by the dual objective) is proven
-/// inadmissible; between it and an accepted set, the least-squares solve decides. The solves
-/// run to 1e-11, so a dual bound of 1e-8 is a thousand times its error: the bracket's lower end
-/// is a proof, as its upper end is a certified set, and the true μ* lies between.
-const CLEARLY_INADMISSIBLE: f64 = RESIDUAL_TOLERANCE;
+/// s*(μ) above this (in units of the mean weight, proven by the dual objective of a solve to
+/// its full tolerances) is proven inadmissible: 1e-8, a thousand times the error of a solve to
+/// 1e-11, and 1e-7 for the larger problems solved to 1e-8 ([`solver_tolerance`]). Between it
+/// and a certified set, the least-squares solve may certify one. The bracket's lower end is a
+/// proof, its upper end a certified set, and the true μ* lies between.
+fn clearly_inadmissible(contacts: usize) -> f64 {
+    if solver_tolerance(contacts) < 1e-8 {
+        RESIDUAL_TOLERANCE
+    } else {
+        10.0 * RESIDUAL_TOLERANCE
+    }
+}
 
 /// The most iterations of the least-squares solve for the reported set, once the bracket is
 /// closed: it takes 40–60 within a resolution of μ*, and one on the very edge can run to the
@@ -227,6 +236,8 @@ pub(crate) fn least_friction(
     // that the true μ* lies inside it whatever the solver could not decide.
     let mut unknown: Option<f64> = None;
     let mut passed = f64::NEG_INFINITY;
+    // Steps past undecided μ in a row double, so that a long undecided stretch costs a few.
+    let (mut stride, mut stepped) = (0.5 * LEAST_FRICTION_RESOLUTION, 0);
     // The Newton step that last overshot to the upper end, and whether μ is Newton's target.
     let mut overshoot = None;
     let (mut mu, mut from_newton) = (0.0, false);
@@ -241,7 +252,7 @@ pub(crate) fn least_friction(
         }
         let (slack, iterations) = least_slack(network, mu, wall, max_iterations)?;
         let (outcome, value, newton) = match slack {
-            Slack::Solved(set) if set.proven > CLEARLY_INADMISSIBLE => (
+            Slack::Solved(set) if set.proven > clearly_inadmissible(network.contacts.len()) => (
                 ProbeOutcome::Inadmissible,
                 Some(set.slack),
                 if set.slope < 0.0 {
@@ -278,7 +289,7 @@ pub(crate) fn least_friction(
                 network,
                 Some(mu),
                 bound(mu),
-                max_iterations,
+                max_iterations.min(FINAL_ITERATIONS),
                 &mut probes,
             )? {
                 Outcome::Admissible { normal, tangential } => {
@@ -294,6 +305,9 @@ pub(crate) fn least_friction(
             ProbeOutcome::Admissible if from_newton => overshoot = Some(mu - lo),
             ProbeOutcome::Admissible => {}
             ProbeOutcome::Undecided => unknown = Some(unknown.map_or(mu, |u: f64| u.min(mu))),
+        }
+        if outcome != ProbeOutcome::Undecided {
+            (stride, stepped) = (0.5 * LEAST_FRICTION_RESOLUTION, 0);
         }
         let hi_mu = hi.as_ref().map(|h| h.0);
         if unknown.is_some_and(|u| u <= lo || hi_mu.is_some_and(|h| u >= h)) {
@@ -311,7 +325,12 @@ pub(crate) fn least_friction(
             Some(u) if u - floor <= LEAST_FRICTION_RESOLUTION => {
                 // Nothing to decide between the proven end and an undecided μ: step past it.
                 (passed, unknown) = (u, None);
-                let next = u + 0.5 * LEAST_FRICTION_RESOLUTION;
+                let next = u + stride;
+                // Half a resolution at a time for the first few resolutions, then doubling.
+                stepped += 1;
+                if stepped >= 8 {
+                    stride *= 2.0;
+                }
                 (hi_mu.map_or(next, |h| next.min(0.5 * (u + h))), false)
             }
             Some(u) => next_mu(floor, f64::INFINITY, Some((u, None))),
