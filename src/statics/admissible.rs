@@ -386,7 +386,8 @@ pub(crate) struct SlackSet {
 /// The balance is exact here: a contact that may carry next to no normal force but must carry a
 /// tangential one of 10⁻⁶ W̄ holds s* at that level over a range of μ, where the pile is not
 /// admissible however small that force ([`certified`] holds every cone exactly; an absolute
-/// margin of 10⁻⁶ W̄ once let such piles pass, below their μ*). Relaxing the balance too (s* the least violation of any kind) was tried: near the tolerance
+/// margin of 10⁻⁶ W̄ once let such piles pass, below their μ*). Relaxing the balance too (s*
+/// the least violation of any kind) was tried: near the tolerance
 /// the solver's answers were noise at 10⁻⁷ (its residuals scale with the forces, ~100 W̄ deep
 /// in a pile) and cost 30–40 iterations a solve.
 pub(crate) fn least_slack(
@@ -490,10 +491,9 @@ pub(crate) fn certified(
     normal: &[f64],
     tangential: &[f64],
 ) -> Option<(Vec<f64>, Vec<f64>)> {
-    let mut n: Vec<f64> = normal.iter().map(|&n| n.max(0.0)).collect();
+    let n: Vec<f64> = normal.iter().map(|&n| n.max(0.0)).collect();
     let mut t = tangential.to_vec();
     for (k, c) in network.contacts.iter().enumerate() {
-        n[k] = n[k].max(0.0);
         if let Some(mu) = bound.mu(c) {
             let limit = mu * n[k];
             t[k] = t[k].clamp(-limit, limit);

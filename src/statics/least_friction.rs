@@ -12,7 +12,8 @@
 //! probe at 0.99 of it from the lower end closes the bracket. A step that lands admissible (s* not
 //! convex there) leaves a bracket that later steps bisect where Newton leaves it. The lower end
 //! is always a μ whose dual objective proves s* > 0, the upper end a μ whose force set
-//! [`certified`] accepts (projected onto the cones exactly, and balanced); the reported forces are the least-squares set at the upper end.
+//! [`certified`] accepts (projected onto the cones exactly, and balanced); the reported forces
+//! are the least-squares set at the upper end.
 
 use std::time::Instant;
 
@@ -338,14 +339,13 @@ pub(crate) fn least_friction(
             None => next_mu(lo, step, hi_mu.map(|h| (h, overshoot))),
         };
     }
-    if hi.is_none() {
+    let Some((mu, normal, tangential, mut least_squares)) = hi else {
         return Err(StaticsLimit::SearchProbes {
             probes: MAX_PROBES,
             lower: lo,
         }
         .into());
-    }
-    let (mu, normal, tangential, mut least_squares) = hi.expect("checked above");
+    };
     let lower = if mu == 0.0 { 0.0 } else { lo };
     // The reported set: the least-squares one at μ, a well-defined set (the least-slack LP's
     // optimum is not unique), when that solve confirms it.

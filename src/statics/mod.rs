@@ -607,13 +607,16 @@ fn contact_forces(
 ) -> Vec<ContactForce> {
     // A contact's force is set by the disk it supports, the later one; an undefined disk's are
     // no forces of the pile.
-    let undefined: std::collections::HashSet<usize> = summary.undefined.iter().copied().collect();
+    let mut undefined = vec![false; network.len()];
+    for &i in &summary.undefined {
+        undefined[i] = true;
+    }
     let between: Vec<f64> = network
         .contacts
         .iter()
         .zip(normal)
         .filter_map(|(c, &n)| match c.b {
-            ContactTarget::Particle(b) if !undefined.contains(&b) => Some(n),
+            ContactTarget::Particle(b) if !undefined[b] => Some(n),
             _ => None,
         })
         .collect();

@@ -9,7 +9,7 @@ use crate::packing::{Contact, ContactTarget, Packing};
 use crate::Mm;
 
 /// The least weight of a disk, N/m: the split's tolerance is 10⁻⁹ of a load, the friction
-/// solver's 10⁻⁶ of the mean weight, and both must stay normal floats (weights that underflowed
+/// solver's 10⁻⁸ of the mean weight, and both must stay normal floats (weights that underflowed
 /// turned standing piles into "cannot stand", and one needing a pull into "stands").
 pub const MIN_WEIGHT: f64 = 1e-290;
 
