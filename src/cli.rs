@@ -310,6 +310,24 @@ pub struct PackArgs {
     pub output: Option<PathBuf>,
 }
 
+/// `check --physics --engine`'s values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PhysicsEngine {
+    /// rapier2d, built in: soft contacts, a time step of 1/480 s
+    Rapier,
+    /// LAMMPS (GRANULAR package): stiff Hooke contacts with history, a time step from their stiffness
+    Lammps,
+}
+
+impl From<PhysicsEngine> for grainpack::validate::Engine {
+    fn from(e: PhysicsEngine) -> Self {
+        match e {
+            PhysicsEngine::Rapier => grainpack::validate::Engine::Rapier,
+            PhysicsEngine::Lammps => grainpack::validate::Engine::Lammps,
+        }
+    }
+}
+
 /// How `check --physics` frees the disks (its own modes; `pack --pile` says how a pile is made).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum PhysicsPile {
@@ -376,9 +394,24 @@ pub struct CheckArgs {
         allow_hyphen_values = true
     )]
     pub threshold: f64,
+    /// Friction coefficient of the floor and walls [default: --friction] (--physics).
+    #[arg(
+        long,
+        value_name = "F",
+        requires = "physics",
+        allow_hyphen_values = true
+    )]
+    pub wall_friction: Option<f64>,
     /// How the disks are freed (--physics).
     #[arg(long, value_enum, default_value_t = PhysicsCheckParams::default().pile.into(), requires = "physics")]
     pub pile: PhysicsPile,
+    /// The physics engine (--physics): rapier2d, built in, or LAMMPS, an external program (lmp
+    /// on PATH, or the executable GRAINPACK_LAMMPS names).
+    #[arg(long, value_enum, default_value_t = PhysicsEngine::Rapier, requires = "physics")]
+    pub engine: PhysicsEngine,
+    /// MPI ranks for --engine lammps, run through mpirun (GRAINPACK_MPIRUN names another launcher).
+    #[arg(long, value_name = "N", default_value_t = 1, requires = "physics")]
+    pub ranks: usize,
     /// Simulated time limit, s (--physics).
     #[arg(
         long,

@@ -87,6 +87,11 @@ pub enum Error {
         cause: DepositionFailure,
     },
 
+    /// An external physics engine (LAMMPS) is missing or failed: the message says how to
+    /// install it, or quotes the engine's own error.
+    #[error("{0}")]
+    Engine(String),
+
     /// A statics problem the solver could not decide within its limits (they are named).
     #[error(transparent)]
     Statics(#[from] StaticsLimit),

@@ -36,6 +36,7 @@ pub mod error;
 pub mod geometry;
 pub mod grading;
 pub mod io;
+pub mod lammps;
 pub mod packing;
 pub(crate) mod physics;
 pub mod render;

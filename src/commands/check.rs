@@ -27,12 +27,21 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn run_physics(args: CheckArgs) -> anyhow::Result<ExitCode> {
+    if args.engine == crate::cli::PhysicsEngine::Rapier && args.ranks != 1 {
+        return Err(Error::flag("--ranks", "applies to --engine lammps only").into());
+    }
     let params = PhysicsCheckParams {
+        engine: args.engine.into(),
         friction: args.friction,
+        wall_friction: args.wall_friction,
         threshold: args.threshold,
         time_limit: args.time_limit,
         nudge: args.nudge,
         pile: args.pile.into(),
+        lammps: grainpack::lammps::LammpsParams {
+            ranks: args.ranks,
+            ..Default::default()
+        },
         ..PhysicsCheckParams::default()
     };
     params.validate()?;

@@ -54,6 +54,10 @@ pub struct RigidBodyParams {
     /// Coulomb friction coefficient of every pair (`--friction`). Default 0, as the paper's disks
     /// slide down any slope (assumption 2).
     pub friction: f64,
+    /// Coulomb friction of the floor and walls, when it differs from [`Self::friction`]
+    /// (`check --physics --wall-friction`). Default `None`: the walls have the disks' μ.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_friction: Option<f64>,
     /// Fixed or dynamic pile (`--pile`). Default fixed, the paper's assumption 1. Measured with a
     /// dynamic pile (A–C, seeds 1–5, 0.6–1.8 s per packing): max overlap 0.004–0.009 mm in 14 of
     /// 15 packings but 0.43 mm in one (two floor disks squeezed together under a wedge), and in 4
@@ -142,6 +146,7 @@ impl Default for RigidBodyParams {
             contact_damping_ratio: 10.0,
             linear_damping: 300.0,
             friction: 0.0,
+            wall_friction: None,
             pile: PileMode::Fixed,
             settle_window: 24,
             settle_distance: 0.002,
@@ -212,6 +217,9 @@ impl RigidBodyParams {
         )?;
         non_negative("rigid-body parameter linear_damping", self.linear_damping)?;
         non_negative("--friction", self.friction)?;
+        if let Some(w) = self.wall_friction {
+            non_negative("--wall-friction", w)?;
+        }
         non_negative("rigid-body parameter settle_distance", self.settle_distance)?;
         non_negative("rigid-body parameter settle_speed", self.settle_speed)?;
         non_negative("rigid-body parameter release_gap", self.release_gap)?;

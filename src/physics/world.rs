@@ -2,8 +2,8 @@
 //! solver settings (`docs/rapier.md`).
 
 use rapier2d::prelude::{
-    ColliderBuilder, ColliderHandle, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
-    RigidBodyType, SharedShape, SpringCoefficients, Vector,
+    CoefficientCombineRule, ColliderBuilder, ColliderHandle, PhysicsWorld, RigidBodyBuilder,
+    RigidBodyHandle, RigidBodyType, SharedShape, SpringCoefficients, Vector,
 };
 
 use super::{RigidBodyParams, GRAVITY};
@@ -99,9 +99,19 @@ impl World {
         half: (f32, f32),
         centre: (f32, f32),
     ) {
+        // rapier combines two colliders' friction by the higher-priority rule of the two; the
+        // walls' rule makes the pair's μ the wall friction whatever the disk's.
+        let (friction, rule) = match params.wall_friction {
+            None => (params.friction, CoefficientCombineRule::Average),
+            Some(w) if params.friction > 0.0 => {
+                (w / params.friction, CoefficientCombineRule::Multiply)
+            }
+            Some(w) => (w, CoefficientCombineRule::Max),
+        };
         let wall = ColliderBuilder::cuboid(half.0, half.1)
             .translation(Vector::new(centre.0, centre.1))
-            .friction(params.friction as f32)
+            .friction(friction as f32)
+            .friction_combine_rule(rule)
             .restitution(0.0)
             .build();
         physics.insert_collider(wall, None);
@@ -192,7 +202,7 @@ impl World {
             .linear_damping(c)
             .angular_damping(c)
             .can_sleep(false);
-        if self.params.friction == 0.0 {
+        if self.params.friction == 0.0 && self.params.wall_friction.is_none_or(|w| w == 0.0) {
             // Frictionless contacts between disks exert no torque; locking rotation only spares
             // the solver its angular rows.
             body = body.lock_rotations();

@@ -9,8 +9,8 @@ mod verdict;
 
 pub use overlap::{check_geometry, GeometryReport, WorstPair};
 pub use physics::{
-    check_physics, jams, Displacement, LeftBox, PhysicsCheckParams, PhysicsReport, JAM_ANGLE_DEG,
-    MAX_TIME_LIMIT,
+    check_physics, check_with_lammps, jams, Displacement, Engine, LeftBox, PhysicsCheckParams,
+    PhysicsReport, JAM_ANGLE_DEG, MAX_TIME_LIMIT,
 };
 // The support test itself is geometry's (deposition and statics use it too).
 pub use crate::geometry::holds_up;

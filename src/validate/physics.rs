@@ -63,20 +63,37 @@
 //! ## References
 //! Konishi (1971) Fig. 14 (unrealistic packings); `docs/rapier.md`.
 
-use serde::Serialize;
+use serde::{Serialize, Serializer};
 
 use super::{holds_up, support_angles};
 use crate::error::{num, Error, Result};
 use crate::geometry::Disk;
+use crate::lammps::{free_disks, ContactModel, FreeRequest, Lammps, LammpsParams};
 use crate::packing::{Packing, Particle};
 use crate::physics::{PileMode, RigidBodyParams, World};
 use crate::Mm;
 
-/// Settings of [`check_physics`].
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+/// The physics engine that frees the disks (`--engine`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Engine {
+    /// rapier2d, the project's own rigid-body harness: soft contacts, a coarse time step.
+    #[default]
+    Rapier,
+    /// LAMMPS (an external program, found as [`crate::lammps::Lammps::find`] says): stiff Hooke
+    /// contacts with history, a fine time step ([`crate::lammps`]).
+    Lammps,
+}
+
+/// Settings of [`check_physics`]. A report records the settings of its engine only.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PhysicsCheckParams {
+    /// Which engine frees the disks (`--engine`, default rapier).
+    pub engine: Engine,
     /// Friction coefficient of every pair (`--friction`, default 0 like the deposition).
     pub friction: f64,
+    /// Friction of the floor and walls (`--wall-friction`, default `None`: [`Self::friction`]).
+    pub wall_friction: Option<f64>,
     /// A disk that moved more than this is unstable, mm (`--threshold`, default 0.5, the paper's
     /// grid step: far above the ≈ 0.01 mm that stable disks settle by under load).
     pub threshold: Mm,
@@ -92,19 +109,47 @@ pub struct PhysicsCheckParams {
     /// One disk at a time on the others held fixed (`--pile fixed`, default: the paper's own
     /// question) or all disks free at once (`dynamic`).
     pub pile: PileMode,
-    /// The solver settings (time step, contact stiffness, damping, settle window).
+    /// rapier's settings (time step, contact stiffness, damping, settle window), for the rapier
+    /// engine.
     pub solver: RigidBodyParams,
+    /// LAMMPS' settings (overlap target, damping, drag, ranks); in a report only with the LAMMPS
+    /// engine, whose derived contact model [`PhysicsReport::lammps_model`] gives.
+    pub lammps: LammpsParams,
+}
+
+impl Serialize for PhysicsCheckParams {
+    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut s = serializer.serialize_struct("PhysicsCheckParams", 8)?;
+        s.serialize_field("engine", &self.engine)?;
+        s.serialize_field("friction", &self.friction)?;
+        if let Some(w) = self.wall_friction {
+            s.serialize_field("wall_friction", &w)?;
+        }
+        s.serialize_field("threshold", &self.threshold)?;
+        s.serialize_field("time_limit", &self.time_limit)?;
+        s.serialize_field("nudge", &self.nudge)?;
+        s.serialize_field("pile", &self.pile)?;
+        match self.engine {
+            Engine::Rapier => s.serialize_field("solver", &self.solver)?,
+            Engine::Lammps => s.serialize_field("lammps", &self.lammps)?,
+        }
+        s.end()
+    }
 }
 
 impl Default for PhysicsCheckParams {
     fn default() -> Self {
         PhysicsCheckParams {
+            engine: Engine::Rapier,
             friction: 0.0,
+            wall_friction: None,
             threshold: 0.5,
             time_limit: 4.0,
             nudge: 0.03,
             pile: PileMode::Fixed,
             solver: RigidBodyParams::default(),
+            lammps: LammpsParams::default(),
         }
     }
 }
@@ -152,6 +197,17 @@ impl PhysicsCheckParams {
                 "--nudge",
                 "needs a positive linear damping, which turns the nudge into a distance",
             ));
+        }
+        if let Some(w) = self.wall_friction {
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(Error::flag(
+                    "--wall-friction",
+                    format!("must be a non-negative number, got {}", num(w)),
+                ));
+            }
+        }
+        if self.engine == Engine::Lammps {
+            return self.lammps.validate();
         }
         self.solver.validate()?;
         // A nudge is a speed; past rapier's speed cap it would carry the disk no farther.
@@ -216,6 +272,9 @@ impl Displacement {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PhysicsReport {
     pub params: PhysicsCheckParams,
+    /// The contact model LAMMPS ran with (kn, damping, time step), with the LAMMPS engine.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lammps_model: Option<ContactModel>,
     /// Whether every disk came to rest before the time limit.
     pub settled: bool,
     /// Simulated time, s (with `--pile fixed`: the longest of the one-disk runs).
@@ -270,7 +329,7 @@ impl PhysicsReport {
             labels(&self.unstable)
         };
         format!(
-            "{status}: {} particles, {} unstable (moved more than {} mm): {unstable}; max displacement {} mm after {:.2} s{}{}",
+            "{status}: {} particles, {} unstable (moved more than {} mm): {unstable}; max displacement {} mm after {:.2} s{}{}{}",
             self.displacements.len(),
             self.unstable.len(),
             num(self.params.threshold),
@@ -295,29 +354,100 @@ impl PhysicsReport {
                     self.jammed.len(),
                     labels(&self.jammed)
                 )
+            },
+            match &self.lammps_model {
+                Some(m) => format!(
+                    " (LAMMPS: Hooke contacts kn {:.3e}, time step {:.3e} s)",
+                    m.kn, m.dt
+                ),
+                None => String::new(),
             }
         )
     }
 }
 
-/// Runs the packing under gravity with every disk dynamic and reports each disk's displacement.
+/// Runs the packing under gravity with every disk dynamic and reports each disk's displacement,
+/// in the engine [`PhysicsCheckParams::engine`] names.
 pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<PhysicsReport> {
     params.validate()?;
     packing.box_spec.validate()?;
-    // The check's own friction and pile mode rule; the solver records them too, so the report
-    // does not carry two contradicting values.
-    let mut solver = params.solver;
-    solver.friction = params.friction;
-    solver.pile = params.pile;
-    let mut world = World::new(solver, packing.box_spec);
-    let max_steps = ((params.time_limit / solver.dt).ceil() as usize).max(1);
-    // A disk that leaves the box (through the floor of a deep pile of small disks, or tunnelling
-    // past a wall) is a verdict on the packing, not a failed run: it is unstable.
-    let mut left_box = Vec::new();
-    // Runs: every disk as recorded, then nudged sideways by +ε and by −ε; a disk's displacement
-    // is the largest over the runs that free it.
-    let offsets = params.nudge_offsets();
-    let mut displacements: Vec<Displacement> = packing
+    match params.engine {
+        Engine::Rapier => check_with_rapier(packing, params),
+        Engine::Lammps => check_with_lammps(packing, params, &Lammps::find(params.lammps.ranks)?),
+    }
+}
+
+/// [`check_physics`] in LAMMPS, found as `lammps`.
+pub fn check_with_lammps(
+    packing: &Packing,
+    params: &PhysicsCheckParams,
+    lammps: &Lammps,
+) -> Result<PhysicsReport> {
+    params.validate()?;
+    packing.box_spec.validate()?;
+    let request = FreeRequest {
+        pile: params.pile,
+        friction: params.friction,
+        wall_friction: params.wall_friction.unwrap_or(params.friction),
+        time_limit: params.time_limit,
+        nudge: params.nudge,
+        threshold: params.threshold,
+    };
+    let lammps_params = LammpsParams {
+        ranks: lammps.ranks,
+        ..params.lammps
+    };
+    let runs = free_disks(packing, &request, &lammps_params, lammps)?;
+    let mut displacements = at_rest(packing);
+    let mut left_box: Vec<(usize, String)> = Vec::new();
+    let b = packing.box_spec;
+    let mut last_run = None;
+    for end in &runs.ends {
+        // As rapier's whole-pile check stops at a disk that left the box, later runs count not.
+        if params.pile == PileMode::Dynamic
+            && !left_box.is_empty()
+            && last_run.is_some_and(|r| r < end.run)
+        {
+            break;
+        }
+        last_run = Some(end.run);
+        let p = &packing.particles[end.particle];
+        match end.centre {
+            None => left_box.push((end.particle, "left the box (lost by LAMMPS)".to_string())),
+            Some((x, y)) => {
+                if !(x.is_finite() && y.is_finite()) {
+                    left_box.push((end.particle, "got a non-finite position".to_string()));
+                } else if x < 0.0 || x > b.width || y < 0.0 {
+                    left_box.push((
+                        end.particle,
+                        format!(
+                            "left the box (centre at x = {}, y = {} mm)",
+                            crate::error::fixed(x, 3),
+                            crate::error::fixed(y, 3)
+                        ),
+                    ));
+                }
+                displacements[end.particle].keep_larger(p, end.nudge, (x, y));
+            }
+        }
+    }
+    Ok(finish(
+        packing,
+        PhysicsCheckParams {
+            lammps: lammps_params,
+            ..*params
+        },
+        displacements,
+        left_box,
+        runs.settled,
+        runs.time,
+        Some(runs.model),
+    ))
+}
+
+/// Every disk where the file has it, before any run.
+fn at_rest(packing: &Packing) -> Vec<Displacement> {
+    packing
         .particles
         .iter()
         .enumerate()
@@ -329,7 +459,26 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
             distance: 0.0,
             nudge: 0.0,
         })
-        .collect();
+        .collect()
+}
+
+/// [`check_physics`] in rapier.
+fn check_with_rapier(packing: &Packing, params: &PhysicsCheckParams) -> Result<PhysicsReport> {
+    // The check's own friction and pile mode rule; the solver records them too, so the report
+    // does not carry two contradicting values.
+    let mut solver = params.solver;
+    solver.friction = params.friction;
+    solver.wall_friction = params.wall_friction;
+    solver.pile = params.pile;
+    let mut world = World::new(solver, packing.box_spec);
+    let max_steps = ((params.time_limit / solver.dt).ceil() as usize).max(1);
+    // A disk that leaves the box (through the floor of a deep pile of small disks, or tunnelling
+    // past a wall) is a verdict on the packing, not a failed run: it is unstable.
+    let mut left_box = Vec::new();
+    // Runs: every disk as recorded, then nudged sideways by +ε and by −ε; a disk's displacement
+    // is the largest over the runs that free it.
+    let offsets = params.nudge_offsets();
+    let mut displacements = at_rest(packing);
     let (mut settled, mut steps) = (true, 0);
     match params.pile {
         PileMode::Dynamic => {
@@ -413,31 +562,61 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
             }
         }
     }
+    let left_box = left_box
+        .into_iter()
+        .map(|(i, escape)| (i, escape.describe()))
+        .collect();
+    Ok(finish(
+        packing,
+        PhysicsCheckParams { solver, ..*params },
+        displacements,
+        left_box,
+        settled,
+        steps as f64 * solver.dt,
+        None,
+    ))
+}
+
+/// The report from each disk's largest displacement and the disks that left the box: the
+/// unstable disks (moved past the threshold, or left, or ended nowhere) but for the jammed ones.
+fn finish(
+    packing: &Packing,
+    params: PhysicsCheckParams,
+    displacements: Vec<Displacement>,
+    left_box: Vec<(usize, String)>,
+    settled: bool,
+    time: f64,
+    lammps_model: Option<ContactModel>,
+) -> PhysicsReport {
     // A non-finite displacement (a run that blew up) is unstable, never silently fine.
     let moved: Vec<usize> = displacements
         .iter()
         .filter(|d| d.distance.is_nan() || d.distance > params.threshold)
         .map(|d| d.particle)
         .collect();
-    let (jammed, moved): (Vec<usize>, Vec<usize>) =
-        moved.into_iter().partition(|&i| is_jammed(packing, i));
+    // Only rapier's soft contacts let a jammed disk through; LAMMPS' stiff ones do not, so there
+    // a jammed disk that moved counts.
+    let (jammed, moved): (Vec<usize>, Vec<usize>) = moved
+        .into_iter()
+        .partition(|&i| lammps_model.is_none() && is_jammed(packing, i));
     let mut unstable: Vec<usize> = moved;
     unstable.extend(left_box.iter().map(|(i, _)| *i));
     unstable.sort_unstable();
     unstable.dedup();
     let left_box = left_box
         .into_iter()
-        .map(|(i, escape)| LeftBox {
+        .map(|(i, how)| LeftBox {
             particle: i,
             draw: packing.particles[i].draw,
-            how: escape.describe(),
+            how,
         })
         .collect();
-    Ok(PhysicsReport {
-        params: PhysicsCheckParams { solver, ..*params },
+    PhysicsReport {
+        params,
+        lammps_model,
         jammed,
         settled,
-        time: steps as f64 * solver.dt,
+        time,
         unstable,
         max_distance: displacements
             .iter()
@@ -446,7 +625,7 @@ pub fn check_physics(packing: &Packing, params: &PhysicsCheckParams) -> Result<P
             .fold(0.0, f64::max),
         displacements,
         left_box,
-    })
+    }
 }
 
 /// A nudged run is quiet only after this many times the settle window: a disk nudged x off a
