@@ -72,15 +72,8 @@ pub fn free_disks(
 ) -> Result<FreedRuns> {
     params.validate()?;
     let particles = &packing.particles;
-    let (r_min, r_max) = particles
-        .iter()
-        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), p| {
-            (lo.min(p.r), hi.max(p.r))
-        });
-    let top = particles
-        .iter()
-        .map(|p| p.y + p.r)
-        .fold(packing.box_spec.ceiling(), f64::max);
+    let (r_min, r_max) = radius_range(packing);
+    let top = top_of(packing);
     let model = ContactModel::for_scene(params, top, r_min, r_max);
     let nudges: Vec<Mm> = if request.nudge > 0.0 {
         vec![request.nudge, -request.nudge]
@@ -191,6 +184,59 @@ pub fn free_disks(
     write("check.in", &deck)?;
     lammps.run(dir, "check.in")?;
     read_ends(dir, packing, request.pile, &nudges, model, window)
+}
+
+/// The centres LAMMPS holds after reading `packing` and running no step, by particle: the data
+/// file and the set-up as [`free_disks`] writes them, read back through a dump. Equal to the
+/// file's centres to the last bit, or the engine is not checking this packing.
+pub fn centres_as_read(packing: &Packing, lammps: &Lammps) -> Result<Vec<Option<(f64, f64)>>> {
+    let params = LammpsParams {
+        ranks: lammps.ranks,
+        ..LammpsParams::default()
+    };
+    let (r_min, r_max) = radius_range(packing);
+    let model = ContactModel::for_scene(&params, packing.box_spec.ceiling(), r_min, r_max);
+    let folder = ScratchFolder::new("grainpack-lammps-")?;
+    let dir = folder.path();
+    let data = dir.join("pile.data");
+    std::fs::write(&data, packing_to_lammps(packing))
+        .map_err(|source| Error::Io { path: data, source })?;
+    let mut deck = set_up(
+        "pile.data",
+        &packing.box_spec,
+        top_of(packing),
+        (r_min, r_max),
+        &model,
+        &params,
+        Friction {
+            between_disks: 0.0,
+            walls: 0.0,
+        },
+    );
+    deck.push_str("run 0\nwrite_dump all custom read.dump id x y modify format float %.17g\n");
+    let path = dir.join("read.in");
+    std::fs::write(&path, deck).map_err(|source| Error::Io { path, source })?;
+    lammps.run(dir, "read.in")?;
+    read_centres(&dir.join("read.dump"), packing.particles.len())
+}
+
+/// The smallest and largest radius, mm.
+fn radius_range(packing: &Packing) -> (Mm, Mm) {
+    packing
+        .particles
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), p| {
+            (lo.min(p.r), hi.max(p.r))
+        })
+}
+
+/// The highest disk top or the box's H + ΔH, whichever is higher, mm.
+fn top_of(packing: &Packing) -> Mm {
+    packing
+        .particles
+        .iter()
+        .map(|p| p.y + p.r)
+        .fold(packing.box_spec.ceiling(), f64::max)
 }
 
 /// The per-disk block of a fixed-pile check: frees disk `${i}`, from `${x0} ${y0}`, once per

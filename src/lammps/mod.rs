@@ -28,6 +28,6 @@ mod dump;
 mod executable;
 mod model;
 
-pub use check::{free_disks, FreeRequest, FreedRuns, RunEnd};
+pub use check::{centres_as_read, free_disks, FreeRequest, FreedRuns, RunEnd};
 pub use executable::{Lammps, LAMMPS_VARIABLE, MPIRUN_VARIABLE};
 pub use model::{ContactModel, LammpsParams, MAX_LAMMPS_STEPS, MAX_RANKS};
