@@ -498,6 +498,22 @@ impl Scenario {
         // A library error (it names a flag or a grading field) restated under the scenario's field.
         let under = |field: String| move |e: Error| bad(&field, e.flag_message());
         self.statics.validate(bad)?;
+        for (i, g) in self.statics.lammps_gradings.iter().enumerate() {
+            if !self.gradings.contains(g) {
+                return Err(bad(
+                    &format!("statics.lammps_gradings[{i}]"),
+                    format!("{g} is not one of the scenario's gradings"),
+                ));
+            }
+        }
+        for (i, k) in self.statics.check_strategies.iter().enumerate() {
+            if !self.strategies.contains(k) {
+                return Err(bad(
+                    &format!("statics.check_strategies[{i}]"),
+                    format!("{} is not one of the scenario's strategies", k.name()),
+                ));
+            }
+        }
         if self.name.is_empty() || self.name.contains(['/', '\\']) {
             return Err(bad("name", "must be a plain non-empty name".into()));
         }

@@ -33,7 +33,9 @@ use crate::deposition::{PileMode, StrategyKind};
 use crate::error::{num, Error, Result};
 use crate::packing::{ContactTarget, Packing};
 use crate::statics::{forces, ForceParams, Forces, MAX_LEAST_FRICTION};
-use crate::validate::{check_physics, PhysicsCheckParams, MAX_TIME_LIMIT};
+use crate::validate::{
+    check_physics, check_with_lammps, Engine, PhysicsCheckParams, MAX_TIME_LIMIT,
+};
 
 /// The statics part's settings (`[statics]`).
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -45,8 +47,18 @@ pub struct StaticsSettings {
     pub seeds: usize,
     /// The μ the moving pile is tested at (default 0.05, 0.2, 0.4, 0.6, 0.9).
     pub frictions: Vec<f64>,
-    /// The moving-pile check runs on the rolling packings of the first this many seeds (default 2).
+    /// The moving-pile check runs on the packings of the first this many seeds (default 2).
     pub check_seeds: usize,
+    /// Also check each packing at μ* plus each of these (default none; e.g. -0.05, 0.05): where
+    /// the prediction is closest to its edge. A μ that comes out at 0 or below is skipped.
+    pub around_least_friction: Vec<f64>,
+    /// The strategies whose packings are checked (default rolling only).
+    pub check_strategies: Vec<StrategyKind>,
+    /// The same checks in LAMMPS too, on the first this many of the checked seeds (default 0:
+    /// rapier only). LAMMPS must be installed (`docs/lammps.md`).
+    pub lammps_seeds: usize,
+    /// The gradings LAMMPS checks (default empty: every grading of the scenario).
+    pub lammps_gradings: Vec<String>,
     /// Simulated time of each moving-pile check, s (default 1: a collapsing pile moves a disk past
     /// the 0.5 mm threshold within a few tenths of a second, a standing one settles sooner).
     pub time_limit: f64,
@@ -62,6 +74,10 @@ impl Default for StaticsSettings {
             seeds: 6,
             frictions: vec![0.05, 0.2, 0.4, 0.6, 0.9],
             check_seeds: 2,
+            around_least_friction: Vec::new(),
+            check_strategies: vec![StrategyKind::Rolling],
+            lammps_seeds: 0,
+            lammps_gradings: Vec::new(),
             time_limit: 1.0,
             near: 0.05,
         }
@@ -83,6 +99,41 @@ impl StaticsSettings {
                 format!(
                     "must be at most statics.seeds ({}), got {}",
                     self.seeds, self.check_seeds
+                ),
+            ));
+        }
+        if self.lammps_seeds > self.check_seeds {
+            return Err(bad(
+                "statics.lammps_seeds",
+                format!(
+                    "must be at most statics.check_seeds ({}), got {}",
+                    self.check_seeds, self.lammps_seeds
+                ),
+            ));
+        }
+        if self.around_least_friction.len() > MAX_LIST {
+            return Err(bad(
+                "statics.around_least_friction",
+                format!(
+                    "has {} entries, at most {MAX_LIST}",
+                    self.around_least_friction.len()
+                ),
+            ));
+        }
+        for (i, &d) in self.around_least_friction.iter().enumerate() {
+            if !(d.is_finite() && d.abs() <= 1.0) {
+                return Err(bad(
+                    &format!("statics.around_least_friction[{i}]"),
+                    format!("must be a number from -1 to 1, got {}", num(d)),
+                ));
+            }
+        }
+        if self.check_strategies.len() > MAX_LIST {
+            return Err(bad(
+                "statics.check_strategies",
+                format!(
+                    "has {} entries, at most {MAX_LIST}",
+                    self.check_strategies.len()
                 ),
             ));
         }
@@ -164,44 +215,153 @@ pub enum Standing {
     Undecided,
 }
 
-/// Why the moving pile and the prediction differ.
+/// Why an engine and the prediction "stands iff μ ≥ μ*" differ.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Disagreement {
     /// μ within [`StaticsSettings::near`] of μ*: a disk on the friction limit.
     OnTheLimit,
-    /// The check's time ran out with disks still moving, under the threshold.
+    /// Predicted to stand, and disks moved: an admissible force set exists, but it is only a
+    /// necessary condition; the pile has a way to move (a mechanism, a crest a nudge tips).
+    NotSufficient,
+    /// Predicted to fall, and no disk passed the threshold, but some still moved at the time
+    /// limit.
     TimeLimit,
-    /// Soft contacts: rapier's disks overlap and slide a little, and find (or lose) a nearby
-    /// configuration the rigid model does not have.
+    /// Predicted to fall, stood and settled, in rapier: its soft contacts (overlaps of a few
+    /// µm) support what rigid disks cannot.
     SoftContacts,
+    /// Predicted to fall, stood and settled, in LAMMPS (stiff contacts): the disks found a
+    /// configuration that stands within the threshold of the file's.
+    SettledNearby,
 }
 
 impl Disagreement {
     pub fn label(self) -> &'static str {
         match self {
             Disagreement::OnTheLimit => "a disk on the limit (μ near μ*)",
-            Disagreement::TimeLimit => "time limit",
-            Disagreement::SoftContacts => "soft contacts",
+            Disagreement::NotSufficient => "admissible but moved (μ* is necessary, not sufficient)",
+            Disagreement::TimeLimit => "still moving at the time limit",
+            Disagreement::SoftContacts => "stood on soft contacts",
+            Disagreement::SettledNearby => "settled nearby",
         }
     }
 }
 
-/// One packing at one μ: the prediction and the moving pile.
+/// Why rapier and LAMMPS differ on a pile (one stood, the other moved).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EngineSplit {
+    /// Both engines' largest moves within a factor 2 of the threshold: the same motion, cut
+    /// on either side of 0.5 mm.
+    NearThreshold,
+    /// rapier moved a disk past twice the threshold, LAMMPS held every disk (stiff contacts do
+    /// not let a disk through where soft ones do, or the coarse step overshoots).
+    RapierOnly,
+    /// LAMMPS moved a disk past twice the threshold, rapier held every disk (soft contacts
+    /// hold what stiff ones let go).
+    LammpsOnly,
+}
+
+impl EngineSplit {
+    pub fn label(self) -> &'static str {
+        match self {
+            EngineSplit::NearThreshold => "the same motion either side of the threshold",
+            EngineSplit::RapierOnly => "only rapier moved",
+            EngineSplit::LammpsOnly => "only LAMMPS moved",
+        }
+    }
+}
+
+/// One engine's whole-pile check of one packing at one μ.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EngineCheck {
+    /// No disk moved past the threshold.
+    pub stood: bool,
+    /// The disks that did (indices in `particles`).
+    pub unstable: Vec<usize>,
+    pub max_distance: f64,
+    pub settled: bool,
+    /// How it differs from the prediction.
+    pub disagreement: Option<Disagreement>,
+}
+
+/// One packing at one μ: the prediction, rapier's moving pile and (on the LAMMPS seeds)
+/// LAMMPS'.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CrossCheck {
     pub grading: String,
     pub seed: u64,
+    pub strategy: StrategyKind,
     pub friction: f64,
+    /// For a check at μ* + offset ([`StaticsSettings::around_least_friction`]), the offset.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub offset: Option<f64>,
     pub least_friction: Option<f64>,
     /// μ ≥ μ*.
     pub predicted: bool,
-    /// No disk moved past the threshold.
-    pub stood: bool,
-    pub unstable: usize,
-    pub max_distance: f64,
-    pub settled: bool,
-    pub disagreement: Option<Disagreement>,
+    pub rapier: EngineCheck,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lammps: Option<EngineCheck>,
+    /// Why rapier and LAMMPS differ, when they do.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub engines: Option<EngineSplit>,
+}
+
+impl CrossCheck {
+    /// rapier and LAMMPS give the same verdict (`None` without a LAMMPS run).
+    pub fn engines_agree(&self) -> Option<bool> {
+        self.lammps.as_ref().map(|l| l.stood == self.rapier.stood)
+    }
+}
+
+/// The engine check of `report` against the prediction.
+fn engine_check(
+    report: &crate::validate::PhysicsReport,
+    predicted: bool,
+    near_limit: bool,
+    soft: bool,
+) -> EngineCheck {
+    let stood = report.passes();
+    let kind = if near_limit {
+        Disagreement::OnTheLimit
+    } else if predicted {
+        Disagreement::NotSufficient
+    } else if !report.settled {
+        Disagreement::TimeLimit
+    } else if soft {
+        Disagreement::SoftContacts
+    } else {
+        Disagreement::SettledNearby
+    };
+    let disagreement = (predicted != stood).then_some(kind);
+    EngineCheck {
+        stood,
+        unstable: report.unstable.clone(),
+        max_distance: report.max_distance,
+        settled: report.settled,
+        disagreement,
+    }
+}
+
+/// Why rapier and LAMMPS differ, when one stood and the other moved, at `threshold` mm.
+fn engine_split(rapier: &EngineCheck, lammps: &EngineCheck, threshold: f64) -> Option<EngineSplit> {
+    if rapier.stood == lammps.stood {
+        return None;
+    }
+    let (moved, held) = if rapier.stood {
+        (lammps, rapier)
+    } else {
+        (rapier, lammps)
+    };
+    Some(
+        if moved.max_distance <= 2.0 * threshold && held.max_distance >= 0.5 * threshold {
+            EngineSplit::NearThreshold
+        } else if rapier.stood {
+            EngineSplit::LammpsOnly
+        } else {
+            EngineSplit::RapierOnly
+        },
+    )
 }
 
 /// One bin of P(f / ⟨f⟩).
@@ -254,6 +414,9 @@ pub struct StaticsSection {
     pub records: Vec<StaticsRecord>,
     pub checks: Vec<CrossCheck>,
     pub check_seeds: usize,
+    pub lammps_seeds: usize,
+    /// The gradings LAMMPS checked (empty: all).
+    pub lammps_gradings: Vec<String>,
     pub time_limit: f64,
     pub near: f64,
     pub distribution: ForceDistribution,
@@ -289,8 +452,21 @@ pub(crate) fn run_statics(
         .collect();
     let checked = |i: usize| {
         let r = &ensemble.records[i];
-        r.strategy == StrategyKind::Rolling
+        settings.check_strategies.contains(&r.strategy)
             && r.seed < scenario.seeds.first + settings.check_seeds as u64
+    };
+    let in_lammps = |i: usize| {
+        let r = &ensemble.records[i];
+        checked(i)
+            && r.seed < scenario.seeds.first + settings.lammps_seeds as u64
+            && (settings.lammps_gradings.is_empty()
+                || settings.lammps_gradings.contains(&r.grading))
+    };
+    // Found once, before any work: a missing engine fails the run at once, in one line.
+    let lammps = if tasks.iter().any(|&i| in_lammps(i)) {
+        Some(crate::lammps::Lammps::find(1)?)
+    } else {
+        None
     };
     progress.start("statics", tasks.len());
     type Done = (StaticsRecord, Vec<f64>, Vec<CrossCheck>);
@@ -321,38 +497,61 @@ pub(crate) fn run_statics(
             };
             let mut checks = Vec::new();
             if checked(i) {
-                for &friction in &settings.frictions {
-                    let report = check_physics(
-                        packing,
-                        &PhysicsCheckParams {
-                            friction,
-                            pile: PileMode::Dynamic,
-                            time_limit: settings.time_limit,
-                            ..PhysicsCheckParams::default()
-                        },
-                    )?;
+                let around = settings
+                    .around_least_friction
+                    .iter()
+                    .filter_map(|&d| mu.map(|m| (m + d, Some(d))))
+                    .filter(|&(f, _)| f > 0.0);
+                let tested: Vec<(f64, Option<f64>)> = settings
+                    .frictions
+                    .iter()
+                    .map(|&f| (f, None))
+                    .chain(around)
+                    .collect();
+                for (friction, offset) in tested {
+                    let params = PhysicsCheckParams {
+                        friction,
+                        pile: PileMode::Dynamic,
+                        time_limit: settings.time_limit,
+                        ..PhysicsCheckParams::default()
+                    };
                     let predicted = mu.is_some_and(|m| friction >= m);
-                    let stood = report.passes();
-                    let disagreement = (predicted != stood).then(|| {
-                        if mu.is_some_and(|m| (friction - m).abs() <= settings.near) {
-                            Disagreement::OnTheLimit
-                        } else if !report.settled && stood {
-                            Disagreement::TimeLimit
-                        } else {
-                            Disagreement::SoftContacts
-                        }
-                    });
+                    let near_limit = mu.is_some_and(|m| (friction - m).abs() <= settings.near);
+                    let rapier = engine_check(
+                        &check_physics(packing, &params)?,
+                        predicted,
+                        near_limit,
+                        true,
+                    );
+                    let lammps = match (&lammps, in_lammps(i)) {
+                        (Some(engine), true) => Some(engine_check(
+                            &check_with_lammps(
+                                packing,
+                                &PhysicsCheckParams {
+                                    engine: Engine::Lammps,
+                                    ..params
+                                },
+                                engine,
+                            )?,
+                            predicted,
+                            near_limit,
+                            false,
+                        )),
+                        _ => None,
+                    };
                     checks.push(CrossCheck {
                         grading: r.grading.clone(),
                         seed: r.seed,
+                        strategy: r.strategy,
                         friction,
+                        offset,
                         least_friction: mu,
                         predicted,
-                        stood,
-                        unstable: report.unstable.len(),
-                        max_distance: report.max_distance,
-                        settled: report.settled,
-                        disagreement,
+                        engines: lammps
+                            .as_ref()
+                            .and_then(|l| engine_split(&rapier, l, params.threshold)),
+                        rapier,
+                        lammps,
                     });
                 }
             }
@@ -423,6 +622,8 @@ pub(crate) fn run_statics(
         records,
         checks,
         check_seeds: settings.check_seeds,
+        lammps_seeds: settings.lammps_seeds,
+        lammps_gradings: settings.lammps_gradings.clone(),
         time_limit: settings.time_limit,
         near: settings.near,
         distribution: distribution(&ratios, admissible),

@@ -124,3 +124,21 @@ impl AxialMean {
         })
     }
 }
+
+/// The 95 % Wilson score interval of a proportion of `k` in `n` (`(0, 1)` for n = 0): unlike the
+/// normal approximation it stays inside [0, 1] and is not empty at k = 0 or k = n.
+///
+/// ## References
+/// E. B. Wilson (1927), *Probable inference, the law of succession, and statistical inference*,
+/// J. Am. Stat. Assoc. 22, 209.
+pub fn wilson_interval(k: usize, n: usize) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let (k, n) = (k as f64, n as f64);
+    let z = 1.959_963_984_540_054;
+    let p = k / n;
+    let centre = (p + z * z / (2.0 * n)) / (1.0 + z * z / n);
+    let half = z / (1.0 + z * z / n) * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt();
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}

@@ -51,13 +51,24 @@ pub fn summary_sentence(report: &ComparisonReport) -> Option<String> {
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &m| {
             (a.min(m), b.max(m))
         });
-    let agree = s.checks.iter().filter(|c| c.disagreement.is_none()).count();
+    let rapier = s
+        .checks
+        .iter()
+        .filter(|c| c.rapier.disagreement.is_none())
+        .count();
+    let lammps: Vec<_> = s.checks.iter().filter_map(|c| c.lammps.as_ref()).collect();
+    let lammps_agree = lammps.iter().filter(|l| l.disagreement.is_none()).count();
     let checks = if s.checks.is_empty() {
         String::new()
     } else {
         format!(
-            "; rapier's moving pile agreed with \"stands iff μ ≥ μ*\" in {agree} of {} runs",
-            s.checks.len()
+            "; \"stands iff μ ≥ μ*\" held in rapier's whole-pile check in {}{}",
+            rate(rapier, s.checks.len()),
+            if lammps.is_empty() {
+                String::new()
+            } else {
+                format!(" and in LAMMPS' in {}", rate(lammps_agree, lammps.len()))
+            }
         )
     };
     Some(format!(
@@ -149,76 +160,8 @@ pub(crate) fn section_statics(md: &mut String, report: &ComparisonReport) {
     }
 
     if !s.checks.is_empty() {
-        let frictions: Vec<f64> = {
-            let mut f: Vec<f64> = s.checks.iter().map(|c| c.friction).collect();
-            f.sort_by(f64::total_cmp);
-            f.dedup();
-            f
-        };
-        let _ = writeln!(
-            md,
-            "\n**The prediction against the moving pile.** \"Stands iff μ ≥ μ*\" against `check --physics --pile dynamic --friction μ` (rapier, every disk free, {} s of simulated time, a disk moving more than 0.5 mm fails it) on the rolling packings of the first {} seed{} of each grading: {} runs. The check is the costly part, hence the subset: away from μ* the prediction is decided by a wide margin, and every packing is tried at all {} μ, so each has tested μ on both sides of its μ* whenever 0.05 ≤ μ* ≤ 0.9.\n",
-            crate::error::num(s.time_limit),
-            s.check_seeds,
-            if s.check_seeds == 1 { "" } else { "s" },
-            s.checks.len(),
-            frictions.len()
-        );
-        let _ = write!(md, "| grading |");
-        for f in &frictions {
-            let _ = write!(md, " μ = {f} |");
-        }
-        let _ = writeln!(md);
-        let _ = writeln!(md, "|---|{}", "---|".repeat(frictions.len()));
-        for g in report.grading_names() {
-            let _ = write!(md, "| {g} |");
-            for &f in &frictions {
-                let of: Vec<_> = s
-                    .checks
-                    .iter()
-                    .filter(|c| c.grading == g && c.friction == f)
-                    .collect();
-                let agree = of.iter().filter(|c| c.disagreement.is_none()).count();
-                let _ = write!(md, " {agree} of {} agree |", of.len());
-            }
-            let _ = writeln!(md);
-        }
-        let wrong: Vec<_> = s
-            .checks
-            .iter()
-            .filter(|c| c.disagreement.is_some())
-            .collect();
-        if wrong.is_empty() {
-            let _ = writeln!(md, "\nNo disagreement.\n");
-        } else {
-            let _ = writeln!(md, "\nThe disagreements:\n");
-            for c in wrong {
-                let why = c.disagreement.expect("filtered");
-                let _ = writeln!(
-                    md,
-                    "- {} seed {}, μ = {} (μ* = {}): predicted to {}, the moving pile {} ({} disk{} past 0.5 mm, largest move {:.2} mm{}): {}.",
-                    c.grading,
-                    c.seed,
-                    c.friction,
-                    c.least_friction
-                        .map_or("none".to_string(), crate::statics::mu_star_text),
-                    if c.predicted { "stand" } else { "fall" },
-                    if c.stood { "stood" } else { "moved" },
-                    c.unstable,
-                    if c.unstable == 1 { "" } else { "s" },
-                    c.max_distance,
-                    if c.settled { "" } else { ", still moving at the time limit" },
-                    why.label()
-                );
-            }
-            let _ = writeln!(
-                md,
-                "\n\"On the limit\": |μ − μ*| ≤ {}, where a disk at the friction limit decides, and rapier's soft contacts (overlaps of a few µm, slip before the cone is reached) shift the threshold by about that much. \"Soft contacts\" further from μ*: the moving pile found or lost a nearby configuration the rigid disks do not have. \"Time limit\": still moving, under the threshold, when the simulated time ran out.\n",
-                s.near
-            );
-        }
+        section_cross_checks(md, s);
     }
-
     let d = &s.distribution;
     let _ = writeln!(
         md,
@@ -341,4 +284,280 @@ fn draw_distribution(
     draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     root.present()?;
     Ok(())
+}
+
+/// `k of n (p %, 95 % CI lo–hi %)`, the interval Wilson's.
+fn rate(k: usize, n: usize) -> String {
+    let (lo, hi) = crate::compare::stats::wilson_interval(k, n);
+    format!(
+        "{k} of {n} runs ({:.0} %, 95 % CI {:.0}–{:.0} %)",
+        100.0 * k as f64 / n.max(1) as f64,
+        100.0 * lo,
+        100.0 * hi
+    )
+}
+
+/// The prediction "stands iff μ ≥ μ*" against rapier's and LAMMPS' whole-pile checks, and the
+/// engines against each other: rates with intervals, the disagreements classified.
+fn section_cross_checks(md: &mut String, s: &crate::compare::statics::StaticsSection) {
+    use crate::compare::statics::{CrossCheck, Disagreement, EngineSplit};
+    let frictions: Vec<f64> = {
+        let mut f: Vec<f64> = s
+            .checks
+            .iter()
+            .filter(|c| c.offset.is_none())
+            .map(|c| c.friction)
+            .collect();
+        f.sort_by(f64::total_cmp);
+        f.dedup();
+        f
+    };
+    let offsets: Vec<f64> = {
+        let mut f: Vec<f64> = s.checks.iter().filter_map(|c| c.offset).collect();
+        f.sort_by(f64::total_cmp);
+        f.dedup();
+        f
+    };
+    let mut strategies: Vec<StrategyKind> = s.checks.iter().map(|c| c.strategy).collect();
+    strategies.dedup();
+    let names: Vec<&str> = strategies.iter().map(|k| k.name()).collect();
+    let lammps_runs = s.checks.iter().filter(|c| c.lammps.is_some()).count();
+    let _ = writeln!(
+        md,
+        "\n**The prediction against the engines.** \"Stands iff μ ≥ μ*\" against `check --physics --pile dynamic --friction μ` (every disk free, the same friction with the floor and walls, {} s of simulated time, a disk moving more than 0.5 mm fails the pile) on the {} packings of the first {} seed{} of each grading, at μ = {}: rapier in {} runs{}. μ* is a necessary condition (an admissible set of contact forces exists), not a sufficient one: an engine can find a way for the pile to move that the statics does not see.\n",
+        crate::error::num(s.time_limit),
+        names.join(", "),
+        s.check_seeds,
+        if s.check_seeds == 1 { "" } else { "s" },
+        frictions
+            .iter()
+            .map(|f| crate::error::num(*f))
+            .chain(offsets.iter().map(|d| format!("μ* {} {}", if *d < 0.0 { "−" } else { "+" }, crate::error::num(d.abs()))))
+            .collect::<Vec<_>>()
+            .join(", "),
+        s.checks.len(),
+        if lammps_runs == 0 {
+            String::new()
+        } else {
+            format!(
+                ", LAMMPS (stiff Hooke contacts, `--engine lammps`) in {lammps_runs} of them (seed{} {} of {})",
+                if s.lammps_seeds == 1 { "" } else { "s" },
+                if s.lammps_seeds == 1 {
+                    "1".to_string()
+                } else {
+                    format!("1–{}", s.lammps_seeds)
+                },
+                if s.lammps_gradings.is_empty() {
+                    "every grading".to_string()
+                } else {
+                    s.lammps_gradings.join(", ")
+                }
+            )
+        }
+    );
+    type Pair = (&'static str, fn(&CrossCheck) -> Option<bool>);
+    let pairs: [Pair; 3] = [
+        ("statics and rapier", |c| {
+            Some(c.rapier.disagreement.is_none())
+        }),
+        ("statics and LAMMPS", |c| {
+            c.lammps.as_ref().map(|l| l.disagreement.is_none())
+        }),
+        ("rapier and LAMMPS", |c| c.engines_agree()),
+    ];
+    let shown: Vec<&Pair> = pairs
+        .iter()
+        .filter(|(_, agree)| s.checks.iter().any(|c| agree(c).is_some()))
+        .collect();
+    let _ = write!(md, "| packings | μ |");
+    for (name, _) in &shown {
+        let _ = write!(md, " {name} agree |");
+    }
+    let _ = writeln!(md);
+    let _ = writeln!(md, "|---|---|{}", "---|".repeat(shown.len()));
+    let row = |md: &mut String, label: &str, mu: &str, of: &[&CrossCheck]| {
+        let _ = write!(md, "| {label} | {mu} |");
+        for (_, agree) in &shown {
+            let verdicts: Vec<bool> = of.iter().filter_map(|c| agree(c)).collect();
+            let k = verdicts.iter().filter(|&&a| a).count();
+            let _ = write!(
+                md,
+                " {} |",
+                if verdicts.is_empty() {
+                    "–".to_string()
+                } else {
+                    rate(k, verdicts.len())
+                }
+            );
+        }
+        let _ = writeln!(md);
+    };
+    for &k in &strategies {
+        for &f in &frictions {
+            let of: Vec<&CrossCheck> = s
+                .checks
+                .iter()
+                .filter(|c| c.strategy == k && c.offset.is_none() && c.friction == f)
+                .collect();
+            row(md, k.name(), &crate::error::num(f), &of);
+        }
+        for &d in &offsets {
+            let of: Vec<&CrossCheck> = s
+                .checks
+                .iter()
+                .filter(|c| c.strategy == k && c.offset == Some(d))
+                .collect();
+            let label = format!(
+                "μ* {} {}",
+                if d < 0.0 { "−" } else { "+" },
+                crate::error::num(d.abs())
+            );
+            row(md, k.name(), &label, &of);
+        }
+        let of: Vec<&CrossCheck> = s.checks.iter().filter(|c| c.strategy == k).collect();
+        row(md, &format!("**{}**", k.name()), "all", &of);
+    }
+    let all: Vec<&CrossCheck> = s.checks.iter().collect();
+    row(md, "**all**", "all", &all);
+
+    // The disagreements, counted by class for each pair.
+    let classes = |of: &mut dyn Iterator<Item = Disagreement>| -> String {
+        let mut counts: Vec<(Disagreement, usize)> = Vec::new();
+        for d in of {
+            match counts.iter_mut().find(|(c, _)| *c == d) {
+                Some((_, n)) => *n += 1,
+                None => counts.push((d, 1)),
+            }
+        }
+        if counts.is_empty() {
+            return "none".into();
+        }
+        counts
+            .iter()
+            .map(|(d, n)| format!("{n} {}", d.label()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let _ = writeln!(md, "\nThe disagreements, by kind:\n");
+    let _ = writeln!(
+        md,
+        "- statics and rapier: {}.",
+        classes(&mut s.checks.iter().filter_map(|c| c.rapier.disagreement))
+    );
+    if lammps_runs > 0 {
+        let _ = writeln!(
+            md,
+            "- statics and LAMMPS: {}.",
+            classes(
+                &mut s
+                    .checks
+                    .iter()
+                    .filter_map(|c| c.lammps.as_ref().and_then(|l| l.disagreement))
+            )
+        );
+        let mut split: Vec<(EngineSplit, usize)> = Vec::new();
+        for e in s.checks.iter().filter_map(|c| c.engines) {
+            match split.iter_mut().find(|(c, _)| *c == e) {
+                Some((_, n)) => *n += 1,
+                None => split.push((e, 1)),
+            }
+        }
+        let _ = writeln!(
+            md,
+            "- rapier and LAMMPS: {}.",
+            if split.is_empty() {
+                "none".to_string()
+            } else {
+                split
+                    .iter()
+                    .map(|(e, n)| format!("{n} {}", e.label()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\n\"On the limit\": |μ − μ*| ≤ {}, where a disk at the friction limit decides. \"Admissible but moved\": a force set balances every disk within its friction cone, yet the engine's pile moves; the statics proves only that the pile may stand. \"Stood on soft contacts\" (rapier): predicted to fall, yet it settled, held by overlaps of a few µm. \"Settled nearby\" (LAMMPS, overlaps below 1e-3 mm): it settled within 0.5 mm of the file's positions in a configuration that stands. \"Still moving at the time limit\": no disk past the threshold yet. Between the engines, \"the same motion either side of the threshold\": both engines' largest moves within a factor 2 of 0.5 mm.\n",
+        s.near
+    );
+    let wrong: Vec<&CrossCheck> = s
+        .checks
+        .iter()
+        .filter(|c| {
+            c.rapier.disagreement.is_some()
+                || c.lammps.as_ref().is_some_and(|l| l.disagreement.is_some())
+                || c.engines.is_some()
+        })
+        .collect();
+    const LISTED: usize = 24;
+    if !wrong.is_empty() {
+        let _ = writeln!(
+            md,
+            "Each pile where two opinions differ{}:\n",
+            if wrong.len() > LISTED {
+                format!(
+                    " (the first {LISTED} of {}; `report.json` lists all)",
+                    wrong.len()
+                )
+            } else {
+                String::new()
+            }
+        );
+        let engine = |name: &str, e: &crate::compare::statics::EngineCheck| {
+            format!(
+                "{name} {} ({} disk{} past 0.5 mm{}, largest move {:.2} mm{})",
+                if e.stood { "stood" } else { "moved" },
+                e.unstable.len(),
+                if e.unstable.len() == 1 { "" } else { "s" },
+                if e.unstable.is_empty() || e.unstable.len() > 6 {
+                    String::new()
+                } else {
+                    format!(
+                        ": particle{} {}",
+                        if e.unstable.len() == 1 { "" } else { "s" },
+                        e.unstable
+                            .iter()
+                            .map(|i| i.to_string())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                },
+                e.max_distance,
+                if e.settled { "" } else { ", still moving" }
+            )
+        };
+        for c in wrong.iter().take(LISTED) {
+            let why: Vec<String> = [
+                c.rapier
+                    .disagreement
+                    .map(|d| format!("rapier: {}", d.label())),
+                c.lammps
+                    .as_ref()
+                    .and_then(|l| l.disagreement)
+                    .map(|d| format!("LAMMPS: {}", d.label())),
+                c.engines.map(|e| format!("engines: {}", e.label())),
+            ]
+            .into_iter()
+            .flatten()
+            .collect();
+            let _ = writeln!(
+                md,
+                "- {} seed {} {}, μ = {} (μ* = {}, predicted to {}): {}{} — {}.",
+                c.grading,
+                c.seed,
+                c.strategy.name(),
+                crate::error::num((c.friction * 1000.0).round() / 1000.0),
+                c.least_friction
+                    .map_or("none".to_string(), crate::statics::mu_star_text),
+                if c.predicted { "stand" } else { "fall" },
+                engine("rapier", &c.rapier),
+                c.lammps
+                    .as_ref()
+                    .map_or(String::new(), |l| format!("; {}", engine("LAMMPS", l))),
+                why.join("; ")
+            );
+        }
+        let _ = writeln!(md);
+    }
 }

@@ -17,8 +17,11 @@ fn scenario(statics: &str) -> grainpack::error::Result<Scenario> {
 }
 
 #[test]
-fn the_statics_part_finds_mu_star_checks_it_against_the_moving_pile_and_draws_its_figures() {
-    let s = scenario("[statics]\nseeds = 2\ncheck_seeds = 1\nfrictions = [0.05, 0.9]\n").unwrap();
+fn the_statics_part_finds_mu_star_checks_it_against_rapier_and_lammps_and_draws_its_figures() {
+    let s = scenario(
+        "[statics]\nseeds = 2\ncheck_seeds = 1\nlammps_seeds = 1\nfrictions = [0.05, 0.9]\n",
+    )
+    .unwrap();
     let c = run_scenario(&s, &Progress::hidden()).unwrap();
     let part: &StaticsSection = c.report.statics.as_ref().expect("the part ran");
     assert_eq!(part.records.len(), 4, "2 seeds × 2 strategies");
@@ -51,7 +54,20 @@ fn the_statics_part_finds_mu_star_checks_it_against_the_moving_pile_and_draws_it
             .least_friction
             .expect("the rolling pile stands at some μ");
         assert_eq!(check.predicted, check.friction >= mu);
-        assert_eq!(check.disagreement.is_some(), check.predicted != check.stood);
+        assert_eq!(
+            check.rapier.disagreement.is_some(),
+            check.predicted != check.rapier.stood
+        );
+        // LAMMPS ran the same check (real LAMMPS, installed by .ci/run).
+        let lammps = check
+            .lammps
+            .as_ref()
+            .expect("lammps_seeds = 1 runs LAMMPS on seed 1");
+        assert_eq!(
+            lammps.disagreement.is_some(),
+            check.predicted != lammps.stood
+        );
+        assert_eq!(check.engines.is_some(), lammps.stood != check.rapier.stood);
     }
     // The table's mean is the mean of the records.
     let rolling: Vec<f64> = part
@@ -69,6 +85,8 @@ fn the_statics_part_finds_mu_star_checks_it_against_the_moving_pile_and_draws_it
     assert!((area - 1.0).abs() < 1e-9, "{area}");
     let md = report_markdown(&c.report);
     assert!(md.contains("Would the pile stand?"), "{md}");
+    assert!(md.contains("rapier and LAMMPS agree"), "{md}");
+    assert!(md.contains("95 % CI"), "{md}");
     assert!(
         md.contains(&format!("| A | rolling | 2 | {mean:.3} |")),
         "{md}"
@@ -86,7 +104,11 @@ fn the_statics_part_finds_mu_star_checks_it_against_the_moving_pile_and_draws_it
             "{r:?}"
         );
     }
-    assert!(summary_sentence(&c.report).unwrap().contains("agreed"));
+    let sentence = summary_sentence(&c.report).unwrap();
+    assert!(
+        sentence.contains("held in rapier") && sentence.contains("in LAMMPS"),
+        "{sentence}"
+    );
     let files = comparison_files(&s);
     assert!(files.contains(&FORCE_DISTRIBUTION_FIGURE.to_string()));
     assert!(files.contains(&"forces_rolling.svg".to_string()));
