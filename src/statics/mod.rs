@@ -413,12 +413,12 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
                 summary.verdict = if mu == 0.0 {
                     // No bracket to print: "μ* = 0.000 (inadmissible at 0.000)" read as both.
                     format!(
-                        "stands without friction between disks (μ* = 0{})",
+                        "admissible without friction between disks (μ* = 0{}): a necessary condition for standing",
                         wall_note(params.wall_friction)
                     )
                 } else {
                     format!(
-                        "stands from μ* = {} on (inadmissible at {}{}); {} contact{} at the friction limit",
+                        "admissible from μ* = {} on (inadmissible at {}{}), a necessary condition for standing; {} contact{} at the friction limit",
                         mu_star_text(mu),
                         inadmissible_text(lower),
                         wall_note(params.wall_friction),
@@ -450,7 +450,7 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
             Search::Beyond => {
                 summary.least_friction_above = Some(MAX_LEAST_FRICTION);
                 summary.verdict = format!(
-                    "needs a friction coefficient above {} (it stands only with unlimited friction)",
+                    "admissible only above μ = {} (with unlimited friction)",
                     num(MAX_LEAST_FRICTION)
                 );
                 (vec![0.0; nc], vec![0.0; nc])
@@ -470,7 +470,7 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
         match solve(&network, bound, params.max_iterations)?.0 {
             Outcome::Admissible { normal, tangential } => {
                 summary.feasible = true;
-                summary.verdict = format!("stands at {at}");
+                summary.verdict = format!("admissible at {at}: a necessary condition for standing");
                 (normal, tangential)
             }
             Outcome::Inadmissible {
@@ -567,7 +567,7 @@ fn whole_pile_without_friction(
             forget_split(summary, disks);
             summary.feasible = true;
             summary.verdict = format!(
-                "stands without friction: a frictionless force set balances the whole pile ({split})"
+                "admissible without friction: a frictionless force set balances the whole pile ({split}), a necessary condition for standing"
             );
             Some((normal, tangential))
         }
@@ -721,7 +721,7 @@ fn split_verdict(packing: &Packing, summary: &Summary) -> String {
         )
     };
     if summary.feasible {
-        return format!("stands without friction: the deposition-order split needs no pull{ties}");
+        return format!("admissible without friction: the deposition-order split needs no pull{ties}");
     }
     let lids = lid_note(packing, &summary.lids);
     let sideways =

@@ -52,7 +52,7 @@ fn forces_writes_json_csv_and_vtk_and_exits_by_the_verdict() {
     assert_eq!(lines[0], FORCES_CSV_HEADER);
     // Three disk pairs and two floor contacts, one line each.
     assert_eq!(lines.len(), 1 + 5, "{csv}");
-    assert!(stderr(&out).starts_with("stands at μ = 0.5"));
+    assert!(stderr(&out).starts_with("admissible at μ = 0.5"));
     let out = grainpack(
         dir.path(),
         &words("forces p.json --friction 0.5 --format vtk -o f.vtk"),
@@ -232,7 +232,7 @@ fn a_pile_whose_disks_moved_after_deposition_gets_one_frictionless_verdict_from_
     );
     if stands {
         assert!(
-            stdout(&least).starts_with("stands without friction between disks (μ* = 0)"),
+            stdout(&least).starts_with("admissible without friction between disks (μ* = 0)"),
             "{}",
             stdout(&least)
         );

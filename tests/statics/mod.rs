@@ -506,12 +506,12 @@ fn a_wall_friction_without_disk_friction_is_honoured_and_a_pile_standing_without
     assert!(f.summary.feasible);
     assert_eq!(
         f.summary.verdict,
-        "stands without friction between disks (μ* = 0)"
+        "admissible without friction between disks (μ* = 0): a necessary condition for standing"
     );
     let f = least_friction(&one, Some(0.3));
     assert_eq!(
         f.summary.verdict,
-        "stands without friction between disks (μ* = 0, floor and walls μ = 0.3)"
+        "admissible without friction between disks (μ* = 0, floor and walls μ = 0.3): a necessary condition for standing"
     );
 }
 
