@@ -259,9 +259,14 @@ pub struct PackArgs {
     /// point; for checking the fast walk and timing it against the paper's.
     #[arg(long)]
     pub reference: bool,
-    /// Friction coefficient of every pair (--method rapier only) [default: 0].
+    /// Friction coefficient of every pair, the floor and walls included (--method rapier or
+    /// lammps) [default: 0].
     #[arg(long, value_name = "F", allow_hyphen_values = true)]
     pub friction: Option<f64>,
+    /// Simulated seconds each disk's settle may take before it is recorded unsettled (--method
+    /// lammps only; at most 1000) [default: 10].
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    pub time_limit: Option<f64>,
     /// Deposited disks stay fixed (the paper's assumption) or stay dynamic (--method rapier only)
     /// [default: fixed].
     #[arg(long, value_parser = choice(PILES))]

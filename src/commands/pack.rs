@@ -9,6 +9,7 @@ use grainpack::deposition::{
     StopRule, Strategy, StrategyKind, StrategyParams, MAX_PARTICLES,
 };
 use grainpack::error::Error;
+use grainpack::lammps::{radii_of, LammpsDepositionParams};
 use grainpack::io::{
     packing_to_lammps, packing_to_vtk, read_packing, write_packing_csv, write_packing_json,
     Content, Output,
@@ -36,18 +37,40 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
         )
         .into());
     }
-    let mut strategy = strategy(&args)?;
     if let Some(path) = &args.replay {
+        let mut strategy = strategy(&args, &params(&args))?;
         let Some(fixed) = strategy.fixed_pile() else {
+            let (flag, what) = match args.method {
+                Method::Lammps => ("--method", "lammps moves its pile, so it"),
+                _ => ("--pile", "dynamic"),
+            };
             return Err(Error::flag(
-                "--pile",
-                "dynamic cannot be used with --replay, which holds the file's pile fixed",
+                flag,
+                format!("{what} cannot be used with --replay, which holds the file's pile fixed"),
             )
             .into());
         };
         return run_replay(&args, fixed, path, &output);
     }
-    let (input, width) = super::open_draws(&args.draws, args.box_args.width)?;
+    let (mut input, width) = super::open_draws(&args.draws, args.box_args.width)?;
+    let mut params = params(&args);
+    if args.method == Method::Lammps {
+        // LAMMPS' contact model is made for the run's radii: the grading's, else the draws'.
+        let radii = match &input.origin {
+            Some(origin) => radii_of(origin.grading.classes.iter().map(|c| c.diameter)),
+            None => {
+                let draws: Vec<_> = input.draws.by_ref().collect::<Result<_, _>>()?;
+                let radii = radii_of(draws.iter().map(|d| d.diameter));
+                input.draws = Box::new(draws.into_iter().map(Ok));
+                radii
+            }
+        };
+        if let Some((r_min, r_max)) = radii {
+            params.lammps.r_min = r_min;
+            params.lammps.r_max = r_max;
+        }
+    }
+    let mut strategy = strategy(&args, &params)?;
     let box_spec = BoxSpec {
         width,
         height: args.box_args.height,
@@ -173,30 +196,41 @@ fn params(args: &PackArgs) -> StrategyParams {
             max_events: args.max_events.unwrap_or(defaults.rolling.max_events),
             ..defaults.rolling
         },
+        lammps: LammpsDepositionParams {
+            friction: args.friction.unwrap_or(defaults.lammps.friction),
+            time_limit: args.time_limit.unwrap_or(defaults.lammps.time_limit),
+            ..defaults.lammps
+        },
     }
 }
 
-fn strategy(args: &PackArgs) -> grainpack::error::Result<Strategy> {
+fn strategy(args: &PackArgs, params: &StrategyParams) -> grainpack::error::Result<Strategy> {
     // Each strategy's own flags, refused with the others.
-    let own: &[(&'static str, bool, Method)] = &[
-        ("--dx", args.dx.is_some(), Method::Envelope),
-        ("--reference", args.reference, Method::Envelope),
-        ("--friction", args.friction.is_some(), Method::Rapier),
-        ("--pile", args.pile.is_some(), Method::Rapier),
-        ("--max-steps", args.max_steps.is_some(), Method::Rapier),
-        ("--roll-off", args.roll_off.is_some(), Method::Rolling),
-        ("--max-events", args.max_events.is_some(), Method::Rolling),
+    let own: &[(&'static str, bool, &[Method])] = &[
+        ("--dx", args.dx.is_some(), &[Method::Envelope]),
+        ("--reference", args.reference, &[Method::Envelope]),
+        (
+            "--friction",
+            args.friction.is_some(),
+            &[Method::Rapier, Method::Lammps],
+        ),
+        ("--pile", args.pile.is_some(), &[Method::Rapier]),
+        ("--max-steps", args.max_steps.is_some(), &[Method::Rapier]),
+        ("--time-limit", args.time_limit.is_some(), &[Method::Lammps]),
+        ("--roll-off", args.roll_off.is_some(), &[Method::Rolling]),
+        ("--max-events", args.max_events.is_some(), &[Method::Rolling]),
     ];
-    for &(flag, given, method) in own {
-        if given && method != args.method {
+    for &(flag, given, methods) in own {
+        if given && !methods.contains(&args.method) {
+            let names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
+            let only = if names.len() == 1 { " only" } else { "" };
             return Err(Error::flag(
                 flag,
-                format!("applies to --method {} only", method.name()),
+                format!("applies to --method {}{only}", names.join(" or ")),
             ));
         }
     }
-    let params = params(args);
-    StrategyKind::of(args.method, params.rigid_body.pile, args.reference).build(&params)
+    StrategyKind::of(args.method, params.rigid_body.pile, args.reference).build(params)
 }
 
 /// `pack --replay FILE`: the one-step cross-check, written as a replay report.

@@ -7,25 +7,28 @@ use super::{
     Trial, Work,
 };
 use crate::draws::Draw;
+use crate::lammps::LammpsDeposition;
 use crate::error::{DepositionFailure, Error, Result};
 use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Packing, Particle, RunInfo, StopReason};
 use crate::Mm;
 
 /// What [`deposit`] runs: any fixed-pile [`Deposition`] (a strategy of one's own included), the
-/// [`MovingPileDeposition`], or a [`Strategy`] from the registry. Sealed: a new strategy
+/// [`MovingPileDeposition`], the [`LammpsDeposition`], or a [`Strategy`] from the registry. Sealed: a new strategy
 /// implements [`Deposition`].
 pub trait Depositor: sealed::Driven {}
 
 impl<T: sealed::Driven + ?Sized> Depositor for T {}
 
 pub(crate) mod sealed {
-    use super::{Deposition, MovingPileDeposition, Strategy};
+    use super::{Deposition, LammpsDeposition, MovingPileDeposition, Strategy};
 
-    /// How the driver runs a strategy: on a pile it holds, or on the strategy's own.
+    /// How the driver runs a strategy: on a pile it holds, or on the strategy's own (rapier's
+    /// moving pile, LAMMPS').
     pub enum Engine<'a> {
         Fixed(&'a mut (dyn Deposition + 'a)),
         Moving(&'a mut MovingPileDeposition),
+        Lammps(&'a mut LammpsDeposition),
     }
 
     pub trait Driven {
@@ -56,18 +59,25 @@ pub(crate) mod sealed {
         }
     }
 
+    impl Driven for LammpsDeposition {
+        fn engine(&mut self) -> Engine<'_> {
+            Engine::Lammps(self)
+        }
+    }
+
     impl Driven for Strategy {
         fn engine(&mut self) -> Engine<'_> {
             match self {
                 Strategy::FixedPile(s) => Engine::Fixed(s.as_mut()),
                 Strategy::MovingPile(m) => Engine::Moving(m),
+                Strategy::Lammps(l) => Engine::Lammps(l),
             }
         }
     }
 }
 
 /// One run's pile as the loop sees it: where the next disk rests, and what becomes of it.
-pub(super) trait RunPile {
+pub(crate) trait RunPile {
     fn name(&self) -> &'static str;
     /// Where a disk of radius `r` dropped at `drop_x` comes to rest on the pile.
     fn settle(&mut self, r: Mm, drop_x: Mm) -> Result<Rest>;
@@ -159,6 +169,12 @@ where
         sealed::Engine::Moving(moving) => {
             moving.begin(box_spec);
             run(moving, box_spec, draws, stop_rule, on_trial)
+        }
+        sealed::Engine::Lammps(lammps) => {
+            lammps.begin(box_spec)?;
+            let ran = run(lammps, box_spec, draws, stop_rule, on_trial);
+            lammps.end();
+            ran
         }
     }
 }

@@ -10,6 +10,7 @@ use super::{
     RigidBodyDeposition, RigidBodyParams, RollingDeposition, RollingParams, DEFAULT_DX,
 };
 use crate::error::Result;
+use crate::lammps::{ContactModel, LammpsDeposition, LammpsDepositionParams};
 use crate::Mm;
 
 /// Contact tolerance for packings whose disks touch to within solver accuracy (rigid-body
@@ -39,11 +40,19 @@ pub enum Method {
     /// Exact frictionless deposition in closed form: each disk falls and rolls on the fixed pile
     /// to a stable equilibrium (no lid, no soft contacts).
     Rolling,
+    /// LAMMPS (soft Hooke contacts with friction): the moving pile, one disk at a time, every
+    /// disk integrated until it rests; small scenes.
+    Lammps,
 }
 
 impl Method {
     /// Every method, in `--method`'s order.
-    pub const ALL: [Method; 3] = [Method::Envelope, Method::Rapier, Method::Rolling];
+    pub const ALL: [Method; 4] = [
+        Method::Envelope,
+        Method::Rapier,
+        Method::Rolling,
+        Method::Lammps,
+    ];
 
     /// The name files, `--method` and [`Deposition::name`] use.
     pub fn name(self) -> &'static str {
@@ -51,6 +60,7 @@ impl Method {
             Method::Envelope => "envelope",
             Method::Rapier => "rapier",
             Method::Rolling => "rolling",
+            Method::Lammps => "lammps",
         }
     }
 
@@ -64,6 +74,10 @@ impl Method {
             Method::Rolling => {
                 "Exact frictionless deposition in closed form: each disk falls and rolls on the \
                  fixed pile to a stable equilibrium (no lid, no soft contacts)"
+            }
+            Method::Lammps => {
+                "LAMMPS: each disk falls onto the whole free pile (soft contacts, friction), \
+                 which may rearrange; small scenes"
             }
         }
     }
@@ -79,6 +93,7 @@ impl Method {
             Method::Envelope => StrategyKind::Envelope,
             Method::Rapier => StrategyKind::RapierFixed,
             Method::Rolling => StrategyKind::Rolling,
+            Method::Lammps => StrategyKind::Lammps,
         }
     }
 
@@ -92,7 +107,7 @@ impl Method {
                 .get("dx")
                 .and_then(serde_json::Value::as_f64)
                 .unwrap_or(DEFAULT_DX),
-            Method::Rapier | Method::Rolling => DEFAULT_CONTACT_TOLERANCE,
+            Method::Rapier | Method::Rolling | Method::Lammps => DEFAULT_CONTACT_TOLERANCE,
         }
     }
 
@@ -145,6 +160,22 @@ impl Method {
             Method::Envelope => parse(parameters, EnvelopeParams::validate),
             Method::Rapier => parse(parameters, RigidBodyParams::validate),
             Method::Rolling => parse(parameters, RollingParams::validate),
+            Method::Lammps => {
+                // The derived contact model beside the settings it was derived from.
+                let mut settings = parameters.clone();
+                let model = settings
+                    .as_object_mut()
+                    .and_then(|o| o.remove("contact_model"));
+                if let Some(model) = model {
+                    serde_path_to_error::deserialize::<_, ContactModel>(model).map_err(|e| {
+                        (
+                            format!("contact_model.{}", e.path()),
+                            e.into_inner().to_string(),
+                        )
+                    })?;
+                }
+                parse(&settings, LammpsDepositionParams::validate)
+            }
         }
     }
 }
@@ -177,16 +208,19 @@ pub enum StrategyKind {
     /// The envelope by its readable full scan, O(N) per grid point (`pack --reference`): the same
     /// packings, the naive cost.
     EnvelopeReference,
+    /// LAMMPS' moving pile (`--method lammps`): the reference rapier's moving pile is held to.
+    Lammps,
 }
 
 impl StrategyKind {
     /// Every strategy; a strategy's position is its colour in every figure.
-    pub const ALL: [StrategyKind; 5] = [
+    pub const ALL: [StrategyKind; 6] = [
         StrategyKind::Envelope,
         StrategyKind::RapierFixed,
         StrategyKind::RapierDynamic,
         StrategyKind::Rolling,
         StrategyKind::EnvelopeReference,
+        StrategyKind::Lammps,
     ];
 
     /// The name scenarios and reports use: `envelope`, `rapier-fixed`, …
@@ -197,6 +231,7 @@ impl StrategyKind {
             StrategyKind::RapierDynamic => "rapier-dynamic",
             StrategyKind::Rolling => "rolling",
             StrategyKind::EnvelopeReference => "envelope-reference",
+            StrategyKind::Lammps => "lammps",
         }
     }
 
@@ -227,6 +262,7 @@ impl StrategyKind {
             StrategyKind::Envelope | StrategyKind::EnvelopeReference => Method::Envelope,
             StrategyKind::RapierFixed | StrategyKind::RapierDynamic => Method::Rapier,
             StrategyKind::Rolling => Method::Rolling,
+            StrategyKind::Lammps => Method::Lammps,
         }
     }
 
@@ -241,6 +277,7 @@ impl StrategyKind {
                 PileMode::Dynamic => StrategyKind::RapierDynamic,
             },
             Method::Rolling => StrategyKind::Rolling,
+            Method::Lammps => StrategyKind::Lammps,
         }
     }
 
@@ -251,15 +288,15 @@ impl StrategyKind {
             StrategyKind::EnvelopeReference => flags.push("--reference"),
             StrategyKind::RapierFixed => flags.extend(["--pile", "fixed"]),
             StrategyKind::RapierDynamic => flags.extend(["--pile", "dynamic"]),
-            StrategyKind::Envelope | StrategyKind::Rolling => {}
+            StrategyKind::Envelope | StrategyKind::Rolling | StrategyKind::Lammps => {}
         }
         flags
     }
 
-    /// Whether deposited disks move as later ones arrive (rapier's dynamic pile): its disks are
-    /// then no longer where the disks before them held them.
+    /// Whether deposited disks move as later ones arrive (rapier's dynamic pile, LAMMPS'): its
+    /// disks are then no longer where the disks before them held them.
     pub fn moves_pile(self) -> bool {
-        self == StrategyKind::RapierDynamic
+        matches!(self, StrategyKind::RapierDynamic | StrategyKind::Lammps)
     }
 
     /// The deepest disk–disk overlap its packings are held to, mm; `None` for a moving pile,
@@ -270,7 +307,7 @@ impl StrategyKind {
                 Some(EXACT_OVERLAP_BOUND)
             }
             StrategyKind::RapierFixed => Some(RIGID_BODY_OVERLAP_BOUND),
-            StrategyKind::RapierDynamic => None,
+            StrategyKind::RapierDynamic | StrategyKind::Lammps => None,
         }
     }
 
@@ -279,13 +316,13 @@ impl StrategyKind {
     pub fn contact_tolerance(self, params: &StrategyParams) -> Mm {
         match self.method() {
             Method::Envelope => params.envelope.dx,
-            Method::Rapier | Method::Rolling => DEFAULT_CONTACT_TOLERANCE,
+            Method::Rapier | Method::Rolling | Method::Lammps => DEFAULT_CONTACT_TOLERANCE,
         }
     }
 
     /// The strategy, built from its method's parameters in `params` (the others are unused; the
-    /// kind sets the rigid-body pile): a fixed-pile [`Deposition`], or the
-    /// [`MovingPileDeposition`] for [`StrategyKind::RapierDynamic`].
+    /// kind sets the rigid-body pile): a fixed-pile [`Deposition`], the [`MovingPileDeposition`]
+    /// for [`StrategyKind::RapierDynamic`], or the [`LammpsDeposition`].
     pub fn build(self, params: &StrategyParams) -> Result<Strategy> {
         let fixed = |s: Box<dyn Deposition + Send>| Strategy::FixedPile(s);
         Ok(match self {
@@ -303,6 +340,7 @@ impl StrategyKind {
                 Strategy::MovingPile(Box::new(MovingPileDeposition::new(params.rigid_body)?))
             }
             StrategyKind::Rolling => fixed(Box::new(RollingDeposition::new(params.rolling)?)),
+            StrategyKind::Lammps => Strategy::Lammps(Box::new(LammpsDeposition::new(params.lammps)?)),
         })
     }
 
@@ -322,6 +360,8 @@ pub enum Strategy {
     FixedPile(Box<dyn Deposition + Send>),
     /// Rapier's moving pile.
     MovingPile(Box<MovingPileDeposition>),
+    /// LAMMPS' moving pile.
+    Lammps(Box<LammpsDeposition>),
 }
 
 impl Strategy {
@@ -330,6 +370,7 @@ impl Strategy {
         match self {
             Strategy::FixedPile(s) => s.name(),
             Strategy::MovingPile(_) => Method::Rapier.name(),
+            Strategy::Lammps(_) => Method::Lammps.name(),
         }
     }
 
@@ -338,6 +379,7 @@ impl Strategy {
         match self {
             Strategy::FixedPile(s) => s.parameters(),
             Strategy::MovingPile(m) => m.parameters(),
+            Strategy::Lammps(l) => l.parameters(),
         }
     }
 
@@ -346,15 +388,24 @@ impl Strategy {
     pub fn fixed_pile(&mut self) -> Option<&mut (dyn Deposition + Send)> {
         match self {
             Strategy::FixedPile(s) => Some(s.as_mut()),
-            Strategy::MovingPile(_) => None,
+            Strategy::MovingPile(_) | Strategy::Lammps(_) => None,
         }
     }
 
-    /// The moving pile (its record of first rests), `None` for a fixed-pile strategy.
+    /// Rapier's moving pile (its record of first rests), `None` for the others.
     pub fn moving_pile(&self) -> Option<&MovingPileDeposition> {
         match self {
             Strategy::MovingPile(m) => Some(m),
-            Strategy::FixedPile(_) => None,
+            Strategy::FixedPile(_) | Strategy::Lammps(_) => None,
+        }
+    }
+
+    /// LAMMPS' moving pile (its record of first rests, its contact model), `None` for the
+    /// others.
+    pub fn lammps(&self) -> Option<&LammpsDeposition> {
+        match self {
+            Strategy::Lammps(l) => Some(l),
+            Strategy::FixedPile(_) | Strategy::MovingPile(_) => None,
         }
     }
 }
@@ -380,4 +431,6 @@ pub struct StrategyParams {
     pub rigid_body: RigidBodyParams,
     /// The rolling strategy's (default [`RollingParams::default`]).
     pub rolling: RollingParams,
+    /// LAMMPS' moving pile's (default [`LammpsDepositionParams::default`]).
+    pub lammps: LammpsDepositionParams,
 }

@@ -29,6 +29,8 @@ mod rolling;
 mod surface;
 mod work;
 
+pub(crate) use driver::RunPile;
+
 pub use crate::physics::{
     PileMode, RigidBodyParams, DEFAULT_SLEEP_SPEED, DEFAULT_WAKE_THRESHOLD, GRAVITY,
     MAX_CONTACT_HZ, MAX_DT, MAX_STEPS, MIN_DT,

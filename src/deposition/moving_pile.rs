@@ -834,8 +834,7 @@ impl RunPile for MovingPileDeposition {
                 width: box_spec.width,
             }));
         }
-        let x0 = box_spec.clamp_to_walls(drop_x, r);
-        let y0 = self.pile.highest_boundary_line(r, x0) + self.params.release_gap;
+        let (x0, y0) = self.pile.release_point(r, drop_x, self.params.release_gap);
         let disk = Disk::new(x0, y0, r);
         if self.threshold() == 0.0 {
             self.settle_all(disk, drop_x)

@@ -424,6 +424,15 @@ impl Pile {
         self.lineage = Lineage::fresh();
     }
 
+    /// Where a physics strategy releases a disk of radius `r` dropped at `drop_x`: clamped
+    /// between the walls, `gap` mm above the highest boundary line there (rapier's
+    /// [`RigidBodyParams::release_gap`](crate::physics::RigidBodyParams::release_gap), LAMMPS'
+    /// the same), so that every engine starts each disk from the same point on the same pile.
+    pub fn release_point(&self, r: Mm, drop_x: Mm, gap: Mm) -> (Mm, Mm) {
+        let x = self.box_spec.clamp_to_walls(drop_x, r);
+        (x, self.highest_boundary_line(r, x) + gap)
+    }
+
     /// The highest boundary line for a disk of radius `r` at abscissa `x`: bit-identical to
     /// [`highest_boundary_line`] over [`Pile::disks`], from the columns within reach only.
     pub fn highest_boundary_line(&self, r: Mm, x: Mm) -> Mm {

@@ -275,8 +275,7 @@ impl Deposition for RigidBodyDeposition {
                 width: pile.box_spec.width,
             }));
         }
-        let x0 = pile.box_spec.clamp_to_walls(drop_x, r);
-        let y0 = pile.highest_boundary_line(r, x0) + self.params.release_gap;
+        let (x0, y0) = pile.release_point(r, drop_x, self.params.release_gap);
         let disk = Disk::new(x0, y0, r);
         let (settled, steps, nudges, (x, y)) = fall_in_local_frames(self.params, pile, &disk)
             .map_err(|escape| escaped(r, drop_x, None, &escape))?;

@@ -72,10 +72,9 @@ impl Lammps {
         })
     }
 
-    /// Runs the deck `deck` (a file name in `folder`) with `folder` as the current folder; its
-    /// screen output is discarded and its log kept as `log.lammps` there. A failed run is an
-    /// error quoting LAMMPS' own `ERROR` line.
-    pub(crate) fn run(&self, folder: &Path, deck: &str) -> Result<()> {
+    /// The command that starts LAMMPS (through `mpirun` for several ranks) in `folder`, killed
+    /// with grainpack; the caller adds LAMMPS' own arguments and the standard streams.
+    fn command(&self, folder: &Path) -> Command {
         let mut command = match &self.mpirun {
             Some(mpirun) => {
                 let mut c = Command::new(mpirun);
@@ -89,12 +88,7 @@ impl Lammps {
             }
             None => Command::new(&self.executable),
         };
-        command
-            .args(["-in", deck, "-log", "log.lammps", "-screen", "none"])
-            .current_dir(folder)
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped());
+        command.current_dir(folder);
         #[cfg(target_os = "linux")]
         // SAFETY: prctl(2) is async-signal-safe, as the time between fork and exec requires.
         unsafe {
@@ -105,6 +99,19 @@ impl Lammps {
                 Ok(())
             });
         }
+        command
+    }
+
+    /// Runs the deck `deck` (a file name in `folder`) with `folder` as the current folder; its
+    /// screen output is discarded and its log kept as `log.lammps` there. A failed run is an
+    /// error quoting LAMMPS' own `ERROR` line.
+    pub(crate) fn run(&self, folder: &Path, deck: &str) -> Result<()> {
+        let mut command = self.command(folder);
+        command
+            .args(["-in", deck, "-log", "log.lammps", "-screen", "none"])
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped());
         let output = command.output().map_err(|e| {
             Error::Engine(format!(
                 "could not start {}: {e}; {INSTALL_HINT}",
@@ -128,6 +135,140 @@ impl Lammps {
             self.executable.display(),
             output.status
         )))
+    }
+
+    /// Starts LAMMPS in `folder` reading its input from grainpack, line by line as it is sent
+    /// ([`Session::send`]): LAMMPS started without `-in` executes each line of its standard
+    /// input as it arrives. Its screen output comes back for [`Session::wait_for`]'s markers
+    /// only (results are read from files); its log is `log.lammps` and its standard error
+    /// `stderr.txt` in `folder`.
+    pub(crate) fn session(&self, folder: &Path) -> Result<Session> {
+        let stderr_path = folder.join("stderr.txt");
+        let stderr = std::fs::File::create(&stderr_path).map_err(|source| Error::Io {
+            path: stderr_path,
+            source,
+        })?;
+        let mut command = self.command(folder);
+        command
+            .args(["-log", "log.lammps", "-nocite"])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(stderr);
+        let mut child = command.spawn().map_err(|e| {
+            Error::Engine(format!(
+                "could not start {}: {e}; {INSTALL_HINT}",
+                self.executable.display()
+            ))
+        })?;
+        let stdin = child.stdin.take().expect("piped");
+        let stdout = std::io::BufReader::new(child.stdout.take().expect("piped"));
+        Ok(Session {
+            child,
+            stdin: Some(stdin),
+            stdout,
+            executable: self.executable.clone(),
+            folder: folder.to_path_buf(),
+        })
+    }
+}
+
+/// One LAMMPS process driven through its standard input ([`Lammps::session`]). Dropping it
+/// kills the process.
+pub(crate) struct Session {
+    child: std::process::Child,
+    stdin: Option<std::process::ChildStdin>,
+    stdout: std::io::BufReader<std::process::ChildStdout>,
+    executable: PathBuf,
+    folder: PathBuf,
+}
+
+impl Session {
+    /// Sends `lines` (LAMMPS commands, each ending in a newline) to be executed.
+    pub(crate) fn send(&mut self, lines: &str) -> Result<()> {
+        use std::io::Write;
+        let stdin = self.stdin.as_mut().expect("open until the session ends");
+        if stdin
+            .write_all(lines.as_bytes())
+            .and_then(|()| stdin.flush())
+            .is_err()
+        {
+            // LAMMPS stopped: say why.
+            return Err(self.failure(None));
+        }
+        Ok(())
+    }
+
+    /// Reads LAMMPS' screen output until a line that starts with `marker` (one the input
+    /// `print`ed), and returns the words after it. LAMMPS ending first (an `ERROR`) is an error
+    /// quoting its message.
+    pub(crate) fn wait_for(&mut self, marker: &str) -> Result<Vec<String>> {
+        use std::io::BufRead;
+        let mut line = String::new();
+        let mut error = None;
+        loop {
+            line.clear();
+            match self.stdout.read_line(&mut line) {
+                Ok(0) | Err(_) => return Err(self.failure(error)),
+                Ok(_) => {}
+            }
+            let text = line.trim();
+            if let Some(rest) = text.strip_prefix(marker) {
+                return Ok(rest.split_whitespace().map(str::to_string).collect());
+            }
+            if text.starts_with("ERROR") && error.is_none() {
+                error = Some(text.to_string());
+            }
+        }
+    }
+
+    /// Ends LAMMPS (`quit`) and waits for it.
+    pub(crate) fn finish(mut self) -> Result<()> {
+        self.send("quit\n")?;
+        drop(self.stdin.take());
+        match self.child.wait() {
+            Ok(status) if status.success() => Ok(()),
+            _ => Err(self.failure(None)),
+        }
+    }
+
+    /// The error of a LAMMPS that stopped: its `ERROR` line (`seen` on its screen, else from its
+    /// log or standard error), or its exit status.
+    fn failure(&mut self, seen: Option<String>) -> Error {
+        drop(self.stdin.take());
+        let status = self
+            .child
+            .wait()
+            .map_or_else(|e| e.to_string(), |s| s.to_string());
+        let read = |name: &str| std::fs::read_to_string(self.folder.join(name)).unwrap_or_default();
+        let (log, stderr) = (read("log.lammps"), read("stderr.txt"));
+        let said = seen
+            .or_else(|| {
+                log.lines()
+                    .chain(stderr.lines())
+                    .find(|l| l.starts_with("ERROR"))
+                    .map(|l| l.trim().to_string())
+            })
+            .or_else(|| {
+                stderr
+                    .lines()
+                    .map(str::trim)
+                    .find(|l| !l.is_empty())
+                    .map(str::to_string)
+            })
+            .unwrap_or_else(|| "no message".to_string());
+        Error::Engine(format!(
+            "LAMMPS ({}) failed ({status}): {said}",
+            self.executable.display()
+        ))
+    }
+}
+
+impl Drop for Session {
+    fn drop(&mut self) {
+        if self.stdin.is_some() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
     }
 }
 

@@ -14,6 +14,9 @@
 //!   temperature);
 //! - the settle test and the nudges of rapier's check, in windows of 0.05 s.
 //!
+//! It deposits too (`pack --method lammps`, [`LammpsDeposition`]): the moving pile, one disk
+//! at a time in one LAMMPS process, the reference rapier's is held to.
+//!
 //! It is a checker and a reference, not a deposition engine for large scenes: a step costs
 //! about 0.2–3 µs per free disk, and the time step is some 300 times finer than rapier's.
 //!
@@ -24,10 +27,14 @@
 
 mod check;
 mod deck;
+mod deposition;
 mod dump;
 mod executable;
 mod model;
 
 pub use check::{free_disks, FreeRequest, FreedRuns, RunEnd};
+pub use deposition::{
+    radii_of, LammpsDeposition, LammpsDepositionParams, MAX_LAMMPS_DISKS, MAX_TIME_LIMIT,
+};
 pub use executable::{Lammps, LAMMPS_VARIABLE, MPIRUN_VARIABLE};
 pub use model::{ContactModel, LammpsParams, MAX_LAMMPS_STEPS, MAX_RANKS};

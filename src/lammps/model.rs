@@ -1,7 +1,7 @@
 //! The contact model LAMMPS runs with, derived from the scene: stiffness from the pile's depth,
 //! damping about critical, the time step from the stiffness (`docs/lammps.md`).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{num, Error, Result};
 use crate::physics::GRAVITY;
@@ -10,7 +10,8 @@ use crate::Mm;
 /// Settings of the LAMMPS engine. The contact stiffness, damping and time step are not set
 /// directly: [`ContactModel::for_scene`] derives them from these and from the scene, so that a
 /// deeper pile gets stiffer contacts and a finer time step.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LammpsParams {
     /// The largest elastic overlap the pile's own weight may cause, mm. Default 1e-3: a fifth of
     /// rapier's 0.0045 mm, and 1/500 of the 0.5 mm the check calls a move. Sets the normal
@@ -120,7 +121,8 @@ impl LammpsParams {
 /// Units: mm, s, and a mass unit of one mm² of disk (density 1 per area, so a disk of radius r
 /// has mass π r²); forces are in that mass times mm/s². Only ratios reach the motion, so the
 /// displacements do not depend on the density.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ContactModel {
     /// Normal stiffness kn, force per mm.
     pub kn: f64,
