@@ -22,7 +22,8 @@ pub(crate) struct Friction {
     pub walls: f64,
 }
 
-/// The set-up: 2D, atoms read from `data` (a [`crate::io::packing_to_lammps`] file), the domain
+/// The set-up: 2D, atoms read from `data` (a [`crate::io::packing_to_lammps`] file, none for a
+/// deposition's empty box), the domain
 /// widened by 2 r_max around the box (disks that leave it are lost, not an error), Hooke
 /// contacts with history between disks and with the floor (y = 0) and walls (x = 0, B), all
 /// acting on the group `mobile` only, whose members gravity, drag and time integration move.
@@ -63,8 +64,12 @@ pub(crate) fn set_up(
         n(top + margin)
     );
     let _ = writeln!(w, "thermo_modify lost ignore");
-    // Mass π r² per disk: only ratios of mass reach the motion.
-    let _ = writeln!(w, "set group all density/disc 1.0");
+    // Mass π r² per disk: only ratios of mass reach the motion. `set` refuses an empty box
+    // (a deposition's start), whose disks get theirs as they are created.
+    let _ = writeln!(
+        w,
+        "if \"$(count(all)) > 0\" then \"set group all density/disc 1.0\""
+    );
     let hooke = |mu: f64| {
         format!(
             "{} {} {} {} {} 1",

@@ -16,7 +16,8 @@
 //!
 //! One LAMMPS process per packing, driven through its standard input: after each settle it
 //! writes every disk's centre to a dump (`write_dump … id x y`, 17 digits) and prints a marker
-//! line that grainpack waits for; the dump, not the screen, is what is read.
+//! line that grainpack waits for (to a file: this LAMMPS buffers its screen output to a pipe,
+//! see `Lammps::session`); the dump is what is read.
 //!
 //! ## Cost
 //! Every disk is integrated in every settle, so a packing of N disks costs about N²/2 disk-steps
@@ -34,7 +35,7 @@ use serde::{Deserialize, Serialize};
 
 use super::deck::{lammps_number, set_up, Friction, SETTLE_LOOP};
 use super::dump::read_centres;
-use super::executable::{Lammps, Session};
+use super::executable::{marker, Lammps, Session};
 use super::model::{ContactModel, LammpsParams};
 use crate::deposition::{Pile, Rest, RigidBodyParams, Work};
 use crate::error::{num, DepositionFailure, Error, Result};
@@ -284,8 +285,9 @@ impl LammpsDeposition {
         );
         let _ = writeln!(
             deck,
-            "variable window equal {window}\nvariable windows equal {windows}\nprint \"{READY}\""
+            "variable window equal {window}\nvariable windows equal {windows}"
         );
+        deck.push_str(&marker(READY));
         let mut session = lammps.session(dir)?;
         session.send(&deck)?;
         session.wait_for(READY)?;
@@ -346,11 +348,12 @@ impl crate::deposition::RunPile for LammpsDeposition {
         let mut commands = std::mem::take(&mut self.queued);
         let _ = writeln!(
             commands,
-            "create_atoms 1 single {} {} 0 units box\nset atom {k} diameter {} density/disc 1.0\ngroup mobile id {k}\ninclude settle.in\nwrite_dump all custom pile.dump id x y modify format float %.17g\nprint \"{DONE} {k} ${{settled}} ${{ran}}\"",
+            "create_atoms 1 single {} {} 0 units box\nset atom {k} diameter {} density/disc 1.0\ngroup mobile id {k}\ninclude settle.in\nwrite_dump all custom pile.dump id x y modify format float %.17g",
             n(x0),
             n(y0),
             n(2.0 * r)
         );
+        commands.push_str(&marker(&format!("{DONE} {k} ${{settled}} ${{ran}}")));
         let running = self.running()?;
         running.session.send(&commands)?;
         let words = running.session.wait_for(DONE)?;

@@ -139,9 +139,13 @@ impl Lammps {
 
     /// Starts LAMMPS in `folder` reading its input from grainpack, line by line as it is sent
     /// ([`Session::send`]): LAMMPS started without `-in` executes each line of its standard
-    /// input as it arrives. Its screen output comes back for [`Session::wait_for`]'s markers
-    /// only (results are read from files); its log is `log.lammps` and its standard error
-    /// `stderr.txt` in `folder`.
+    /// input as it arrives (measured with this version, 29 Sep 2021). What it says back is a
+    /// marker line the input `print`s to [`MARKERS`] ([`marker`], [`Session::wait_for`]): a
+    /// file, not the screen, because this LAMMPS has no `-nonbuf` and its screen output to a
+    /// pipe is block-buffered, so a marker printed there arrived only when the buffer filled or
+    /// LAMMPS ended; `print … append` closes the file after each line. Results are read from
+    /// their own files; the log is `log.lammps` and the standard error `stderr.txt` in
+    /// `folder`.
     pub(crate) fn session(&self, folder: &Path) -> Result<Session> {
         let stderr_path = folder.join("stderr.txt");
         let stderr = std::fs::File::create(&stderr_path).map_err(|source| Error::Io {
@@ -150,9 +154,9 @@ impl Lammps {
         })?;
         let mut command = self.command(folder);
         command
-            .args(["-log", "log.lammps", "-nocite"])
+            .args(["-log", "log.lammps", "-screen", "none", "-nocite"])
             .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
+            .stdout(Stdio::null())
             .stderr(stderr);
         let mut child = command.spawn().map_err(|e| {
             Error::Engine(format!(
@@ -161,23 +165,36 @@ impl Lammps {
             ))
         })?;
         let stdin = child.stdin.take().expect("piped");
-        let stdout = std::io::BufReader::new(child.stdout.take().expect("piped"));
         Ok(Session {
             child,
             stdin: Some(stdin),
-            stdout,
+            read: 0,
             executable: self.executable.clone(),
             folder: folder.to_path_buf(),
         })
     }
 }
 
+/// The file a [`Session`]'s markers are printed to, in its folder.
+pub(crate) const MARKERS: &str = "markers.txt";
+
+/// The LAMMPS command that prints the marker line `text` (variables in it substituted) for
+/// [`Session::wait_for`].
+pub(crate) fn marker(text: &str) -> String {
+    format!("print \"{text}\" append {MARKERS} screen no\n")
+}
+
+/// How often [`Session::wait_for`] looks for its marker: short beside a settle (≥ 0.05 s of
+/// simulated time, tens of milliseconds of LAMMPS').
+const POLL: std::time::Duration = std::time::Duration::from_millis(2);
+
 /// One LAMMPS process driven through its standard input ([`Lammps::session`]). Dropping it
 /// kills the process.
 pub(crate) struct Session {
     child: std::process::Child,
     stdin: Option<std::process::ChildStdin>,
-    stdout: std::io::BufReader<std::process::ChildStdout>,
+    /// Bytes of [`MARKERS`] already read.
+    read: usize,
     executable: PathBuf,
     folder: PathBuf,
 }
@@ -193,31 +210,36 @@ impl Session {
             .is_err()
         {
             // LAMMPS stopped: say why.
-            return Err(self.failure(None));
+            return Err(self.failure());
         }
         Ok(())
     }
 
-    /// Reads LAMMPS' screen output until a line that starts with `marker` (one the input
-    /// `print`ed), and returns the words after it. LAMMPS ending first (an `ERROR`) is an error
-    /// quoting its message.
-    pub(crate) fn wait_for(&mut self, marker: &str) -> Result<Vec<String>> {
-        use std::io::BufRead;
-        let mut line = String::new();
-        let mut error = None;
+    /// Waits for the next marker line ([`marker`]) and returns its words after `word`, which
+    /// must be its first. LAMMPS ending first (an `ERROR`) is an error quoting its message.
+    pub(crate) fn wait_for(&mut self, word: &str) -> Result<Vec<String>> {
+        let path = self.folder.join(MARKERS);
         loop {
-            line.clear();
-            match self.stdout.read_line(&mut line) {
-                Ok(0) | Err(_) => return Err(self.failure(error)),
-                Ok(_) => {}
+            let text = std::fs::read(&path).unwrap_or_default();
+            // Only whole lines: LAMMPS may be writing the next.
+            if let Some(end) = text[self.read.min(text.len())..]
+                .iter()
+                .position(|&b| b == b'\n')
+            {
+                let line = String::from_utf8_lossy(&text[self.read..self.read + end]).into_owned();
+                self.read += end + 1;
+                let mut words = line.split_whitespace();
+                if words.next() != Some(word) {
+                    return Err(Error::Engine(format!(
+                        "LAMMPS said `{line}`, expected `{word} …`"
+                    )));
+                }
+                return Ok(words.map(str::to_string).collect());
             }
-            let text = line.trim();
-            if let Some(rest) = text.strip_prefix(marker) {
-                return Ok(rest.split_whitespace().map(str::to_string).collect());
+            if !matches!(self.child.try_wait(), Ok(None)) {
+                return Err(self.failure());
             }
-            if text.starts_with("ERROR") && error.is_none() {
-                error = Some(text.to_string());
-            }
+            std::thread::sleep(POLL);
         }
     }
 
@@ -227,13 +249,13 @@ impl Session {
         drop(self.stdin.take());
         match self.child.wait() {
             Ok(status) if status.success() => Ok(()),
-            _ => Err(self.failure(None)),
+            _ => Err(self.failure()),
         }
     }
 
-    /// The error of a LAMMPS that stopped: its `ERROR` line (`seen` on its screen, else from its
-    /// log or standard error), or its exit status.
-    fn failure(&mut self, seen: Option<String>) -> Error {
+    /// The error of a LAMMPS that stopped: the `ERROR` line of its log or standard error, or
+    /// its exit status.
+    fn failure(&mut self) -> Error {
         drop(self.stdin.take());
         let status = self
             .child
@@ -241,21 +263,14 @@ impl Session {
             .map_or_else(|e| e.to_string(), |s| s.to_string());
         let read = |name: &str| std::fs::read_to_string(self.folder.join(name)).unwrap_or_default();
         let (log, stderr) = (read("log.lammps"), read("stderr.txt"));
-        let said = seen
-            .or_else(|| {
-                log.lines()
-                    .chain(stderr.lines())
-                    .find(|l| l.starts_with("ERROR"))
-                    .map(|l| l.trim().to_string())
-            })
-            .or_else(|| {
-                stderr
-                    .lines()
-                    .map(str::trim)
-                    .find(|l| !l.is_empty())
-                    .map(str::to_string)
-            })
-            .unwrap_or_else(|| "no message".to_string());
+        let said = log
+            .lines()
+            .chain(stderr.lines())
+            .find(|l| l.starts_with("ERROR"))
+            .map(str::trim)
+            .or_else(|| stderr.lines().map(str::trim).find(|l| !l.is_empty()))
+            .unwrap_or("no message")
+            .to_string();
         Error::Engine(format!(
             "LAMMPS ({}) failed ({status}): {said}",
             self.executable.display()
