@@ -3,7 +3,8 @@
 //! cause.
 //!
 //! `cargo run --release --example library [STRATEGY…]` (default: every strategy; names as
-//! scenarios give them: envelope, rapier-fixed, rapier-dynamic, rolling, envelope-reference).
+//! scenarios give them: envelope, rapier-fixed, rapier-dynamic, rolling, envelope-reference,
+//! lammps).
 
 use grainpack::analysis::default_contact_tolerance;
 use grainpack::prelude::*;

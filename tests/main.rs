@@ -16,6 +16,7 @@ mod grading_and_draws;
 mod hostile;
 mod hostile_io;
 mod hostile_scenario;
+mod lammps_deposition;
 mod library;
 mod middle_product;
 mod moving_pile;

@@ -41,8 +41,11 @@ fn the_registry_builds_a_moving_pile_exactly_for_the_kind_that_moves_its_pile() 
     for kind in StrategyKind::ALL {
         let strategy = kind.build_default().unwrap();
         let moving = matches!(strategy, Strategy::MovingPile(_));
-        assert_eq!(moving, kind.moves_pile(), "{kind}");
+        // LAMMPS' moving pile is a type of its own.
+        let lammps = matches!(strategy, Strategy::Lammps(_));
+        assert_eq!(moving || lammps, kind.moves_pile(), "{kind}");
         assert_eq!(strategy.moving_pile().is_some(), moving, "{kind}");
+        assert_eq!(strategy.lammps().is_some(), lammps, "{kind}");
     }
 }
 

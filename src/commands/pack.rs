@@ -9,11 +9,11 @@ use grainpack::deposition::{
     StopRule, Strategy, StrategyKind, StrategyParams, MAX_PARTICLES,
 };
 use grainpack::error::Error;
-use grainpack::lammps::{radii_of, LammpsDepositionParams};
 use grainpack::io::{
     packing_to_lammps, packing_to_vtk, read_packing, write_packing_csv, write_packing_json,
     Content, Output,
 };
+use grainpack::lammps::{radii_of, LammpsDepositionParams};
 use grainpack::packing::{scaled_discards, BoxSpec, StopReason};
 use grainpack::Mm;
 
@@ -218,7 +218,11 @@ fn strategy(args: &PackArgs, params: &StrategyParams) -> grainpack::error::Resul
         ("--max-steps", args.max_steps.is_some(), &[Method::Rapier]),
         ("--time-limit", args.time_limit.is_some(), &[Method::Lammps]),
         ("--roll-off", args.roll_off.is_some(), &[Method::Rolling]),
-        ("--max-events", args.max_events.is_some(), &[Method::Rolling]),
+        (
+            "--max-events",
+            args.max_events.is_some(),
+            &[Method::Rolling],
+        ),
     ];
     for &(flag, given, methods) in own {
         if given && !methods.contains(&args.method) {

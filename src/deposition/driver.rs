@@ -7,9 +7,9 @@ use super::{
     Trial, Work,
 };
 use crate::draws::Draw;
-use crate::lammps::LammpsDeposition;
 use crate::error::{DepositionFailure, Error, Result};
 use crate::geometry::Disk;
+use crate::lammps::LammpsDeposition;
 use crate::packing::{BoxSpec, Packing, Particle, RunInfo, StopReason};
 use crate::Mm;
 

@@ -340,7 +340,9 @@ impl StrategyKind {
                 Strategy::MovingPile(Box::new(MovingPileDeposition::new(params.rigid_body)?))
             }
             StrategyKind::Rolling => fixed(Box::new(RollingDeposition::new(params.rolling)?)),
-            StrategyKind::Lammps => Strategy::Lammps(Box::new(LammpsDeposition::new(params.lammps)?)),
+            StrategyKind::Lammps => {
+                Strategy::Lammps(Box::new(LammpsDeposition::new(params.lammps)?))
+            }
         })
     }
 

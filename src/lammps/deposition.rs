@@ -99,10 +99,7 @@ impl LammpsDepositionParams {
         if !(self.friction.is_finite() && self.friction >= 0.0) {
             return Err(Error::flag(
                 "--friction",
-                format!(
-                    "must be a non-negative number, got {}",
-                    num(self.friction)
-                ),
+                format!("must be a non-negative number, got {}", num(self.friction)),
             ));
         }
         if !(self.time_limit.is_finite()
@@ -364,16 +361,18 @@ impl crate::deposition::RunPile for LammpsDeposition {
         if id != &k.to_string() {
             return Err(bad(format!("disk {id} reported, {k} settled")));
         }
-        let ran: u64 = ran
-            .parse()
-            .map_err(|_| bad(format!("`{ran}` windows")))?;
+        let ran: u64 = ran.parse().map_err(|_| bad(format!("`{ran}` windows")))?;
         let steps = (ran * running.window) as usize;
         let centres = read_centres(&running.folder.path().join("pile.dump"), k)?;
         let disks = centres
             .iter()
             .enumerate()
             .map(|(i, c)| {
-                let r = if i + 1 == k { r } else { self.pile.disks()[i].r };
+                let r = if i + 1 == k {
+                    r
+                } else {
+                    self.pile.disks()[i].r
+                };
                 c.map(|(x, y)| Disk::new(x, y, r)).ok_or_else(|| {
                     Error::Engine(format!(
                         "LAMMPS lost disk {} of {k} (it left the box) while disk {k} settled",
