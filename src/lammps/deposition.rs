@@ -21,8 +21,9 @@
 //!
 //! ## Cost
 //! Every disk is integrated in every settle, so a packing of N disks costs about N²/2 disk-steps
-//! times the steps of a settle. Measured on the paper's box (250 × 125 mm, ΔH 10, pcg seed 1,
-//! μ 0, one rank, a machine shared with another session): see [`MAX_LAMMPS_DISKS`].
+//! times the steps of a settle (a time step of 6.1e-6 s for the presets' 20–50 mm disks in the
+//! paper's box, 8,170 steps a settle window of 0.05 s). Measured on the paper's box: 8–9 s of wall time a
+//! trial, 400–500 s a packing, where rapier's moving pile takes 1.5 s ([`MAX_LAMMPS_DISKS`]).
 //!
 //! ## References
 //! LAMMPS documentation: `create_atoms` (`single`), `set` (`diameter`, `density/disc`),
@@ -86,13 +87,16 @@ impl Default for LammpsDepositionParams {
 pub const MAX_TIME_LIMIT: f64 = 1000.0;
 
 /// The most disks of radius [`LammpsDepositionParams::r_min`] the box may hold (its area up to
-/// H + ΔH over π r_min²: an upper bound on what it can hold): with every disk integrated in
-/// every settle the cost grows as the square of the disks.
+/// H + ΔH over π r_min²: an upper bound on what it holds, stricter than the count by the mean
+/// disk area): every disk is integrated in every settle, so the cost grows about as the square
+/// of the disks.
 ///
-/// Measured (`pack --method lammps`, paper box 250 × 125 mm, ΔH 10, pcg seed 1, μ 0, one rank,
-/// shared machine): see the module docs; the paper's box holds at most 107 disks of 10 mm
-/// radius by this count, and 400 leaves room for a box about four times its area.
-pub const MAX_LAMMPS_DISKS: usize = 400;
+/// Measured (`pack --method lammps --grading A|B --seed 1`, the paper's box 250 × 125 mm, ΔH
+/// 10, μ 0, one rank, on 2 cores shared with another session and a build): A 41 disks in 51
+/// trials, 408 s (8.0 s a trial); B 47 disks in 57 trials, 493 s (8.6 s a trial). That box
+/// holds 107 disks of 10 mm by this count; 200, about twice its area, is some (77/41)² ≈ 3.5
+/// times A's cost, about 25 minutes.
+pub const MAX_LAMMPS_DISKS: usize = 200;
 
 impl LammpsDepositionParams {
     pub fn validate(&self) -> Result<()> {
