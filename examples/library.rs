@@ -2,9 +2,9 @@
 //! each packing checked with `grainpack check`'s verdict and analysed, and errors matched by
 //! cause.
 //!
-//! `cargo run --release --example library [STRATEGY…]` (default: every strategy; names as
-//! scenarios give them: envelope, rapier-fixed, rapier-dynamic, rolling, envelope-reference,
-//! lammps).
+//! `cargo run --release --example library [STRATEGY…]` (default: every strategy but lammps, which
+//! takes minutes on this box and needs LAMMPS installed; names as scenarios give them: envelope,
+//! rapier-fixed, rapier-dynamic, rolling, envelope-reference, lammps).
 
 use grainpack::analysis::default_contact_tolerance;
 use grainpack::prelude::*;
@@ -13,7 +13,10 @@ use grainpack::validate::{check, DEFAULT_CHECK_TOLERANCE};
 fn main() -> Result<()> {
     let names: Vec<String> = std::env::args().skip(1).collect();
     let kinds: Vec<StrategyKind> = if names.is_empty() {
-        StrategyKind::ALL.to_vec()
+        StrategyKind::ALL
+            .into_iter()
+            .filter(|&k| k != StrategyKind::Lammps)
+            .collect()
     } else {
         names
             .iter()

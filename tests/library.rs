@@ -414,7 +414,11 @@ fn the_library_example_runs_every_strategy_and_matches_errors_by_cause() {
         "{text}{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    for kind in StrategyKind::ALL {
+    // LAMMPS takes minutes on the example's box: it runs it only when named.
+    for kind in StrategyKind::ALL
+        .into_iter()
+        .filter(|&k| k != StrategyKind::Lammps)
+    {
         assert!(
             text.lines().any(|l| l.starts_with(kind.name())),
             "{kind} in:\n{text}"
