@@ -131,8 +131,12 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
         );
     }
     if !packing.unsettled.is_empty() {
+        let limit = match args.method {
+            Method::Lammps => "--time-limit",
+            _ => "--max-steps",
+        };
         say!(
-            "warning: {} disk(s) did not come to rest within --max-steps ({}); recorded in \"unsettled\"",
+            "warning: {} disk(s) did not come to rest within {limit} ({}); recorded in \"unsettled\"",
             packing.unsettled.len(),
             packing.labels_of_draws(&packing.unsettled)
         );
