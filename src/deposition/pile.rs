@@ -426,7 +426,7 @@ impl Pile {
 
     /// Where a physics strategy releases a disk of radius `r` dropped at `drop_x`: clamped
     /// between the walls, `gap` mm above the highest boundary line there (rapier's
-    /// [`RigidBodyParams::release_gap`](crate::physics::RigidBodyParams::release_gap), LAMMPS'
+    /// [`RigidBodyParams::release_gap`](crate::deposition::RigidBodyParams::release_gap), LAMMPS'
     /// the same), so that every engine starts each disk from the same point on the same pile.
     pub fn release_point(&self, r: Mm, drop_x: Mm, gap: Mm) -> (Mm, Mm) {
         let x = self.box_spec.clamp_to_walls(drop_x, r);
