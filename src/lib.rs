@@ -33,6 +33,7 @@ pub mod compare;
 pub mod deposition;
 pub mod draws;
 pub mod error;
+mod float_text;
 pub mod geometry;
 pub mod grading;
 pub mod io;
@@ -42,6 +43,7 @@ pub(crate) mod physics;
 pub mod render;
 pub mod report;
 pub mod rng;
+mod scratch;
 pub mod statics;
 pub mod validate;
 

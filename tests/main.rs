@@ -17,6 +17,7 @@ mod hostile;
 mod hostile_io;
 mod hostile_scenario;
 mod lammps;
+mod lammps_deposition;
 mod library;
 mod middle_product;
 mod moving_pile;

@@ -498,7 +498,14 @@ impl Scenario {
         // A library error (it names a flag or a grading field) restated under the scenario's field.
         let under = |field: String| move |e: Error| bad(&field, e.flag_message());
         self.statics.validate(bad)?;
-        for (i, g) in self.statics.lammps_gradings.iter().enumerate() {
+        let checking = self.statics.enabled && self.statics.check_seeds > 0;
+        for (i, g) in self
+            .statics
+            .lammps_gradings
+            .iter()
+            .enumerate()
+            .filter(|_| checking)
+        {
             if !self.gradings.contains(g) {
                 return Err(bad(
                     &format!("statics.lammps_gradings[{i}]"),
@@ -506,7 +513,15 @@ impl Scenario {
                 ));
             }
         }
-        for (i, k) in self.statics.check_strategies.iter().enumerate() {
+        // The default (rolling) need not be in a scenario; a strategy named must.
+        let default = super::statics::StaticsSettings::default().check_strategies;
+        for (i, k) in self
+            .statics
+            .check_strategies
+            .iter()
+            .enumerate()
+            .filter(|_| checking && self.statics.check_strategies != default)
+        {
             if !self.strategies.contains(k) {
                 return Err(bad(
                     &format!("statics.check_strategies[{i}]"),

@@ -21,6 +21,7 @@
 mod driver;
 mod envelope;
 mod kind;
+mod lammps_pile;
 mod moving_pile;
 mod pile;
 mod replay;
@@ -28,6 +29,8 @@ mod rigid_body;
 mod rolling;
 mod surface;
 mod work;
+
+pub(crate) use driver::RunPile;
 
 pub use crate::physics::{
     PileMode, RigidBodyParams, DEFAULT_SLEEP_SPEED, DEFAULT_WAKE_THRESHOLD, GRAVITY,
@@ -41,6 +44,9 @@ pub use envelope::{
 pub use kind::{
     Method, Strategy, StrategyKind, StrategyParams, DEFAULT_CONTACT_TOLERANCE, EXACT_OVERLAP_BOUND,
     RIGID_BODY_OVERLAP_BOUND,
+};
+pub use lammps_pile::{
+    radii_of, LammpsDeposition, LammpsDepositionParams, MAX_LAMMPS_DISKS, MAX_LAMMPS_TIME_LIMIT,
 };
 pub use moving_pile::MovingPileDeposition;
 pub use pile::{highest_boundary_line, offset_circle_height, FirstContact, Pile, MAX_COLUMNS};

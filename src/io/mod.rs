@@ -9,7 +9,6 @@
 
 mod contacts_csv;
 mod draws_json;
-mod float_text;
 mod folder;
 mod forces_csv;
 mod forces_json;
@@ -19,13 +18,13 @@ mod input;
 mod output;
 mod packing_csv;
 mod packing_json;
-mod packing_lammps;
 mod packing_vtk;
 mod terminal;
 
+pub use crate::float_text::push_f64;
+pub(crate) use crate::scratch::ScratchFolder;
 pub use contacts_csv::{contacts_to_csv, CONTACTS_CSV_HEADER};
 pub use draws_json::{draws_to_json, read_draws, write_draws_json};
-pub use float_text::push_f64;
 pub use folder::{check_report_folder, write_folder};
 pub use forces_csv::{forces_to_csv, FORCES_CSV_HEADER};
 pub use forces_json::forces_to_json;
@@ -34,7 +33,6 @@ pub use input::{
     parse_json, read_json, read_tagged_json, read_text, MAX_DATA_FILE_BYTES, MAX_SMALL_FILE_BYTES,
     MAX_TAG_OFFSET_BYTES,
 };
-pub(crate) use output::ScratchFolder;
 pub use output::{
     check_not_inputs, check_outputs, clean_up_pending, folder_of, write_atomically, write_output,
     write_output_content, write_outputs, write_stderr, write_stdout, write_stdout_content, Content,
@@ -42,7 +40,8 @@ pub use output::{
 };
 pub use packing_csv::{packing_to_csv, write_packing_csv};
 pub use packing_json::{packing_to_json, read_packing, write_packing_json};
-pub use packing_lammps::packing_to_lammps;
+// The LAMMPS data file is the one the LAMMPS engine reads its piles from.
+pub use crate::lammps::packing_to_lammps;
 pub use packing_vtk::packing_to_vtk;
 pub use terminal::{check_terminal_output, MAX_TERMINAL_DISKS};
 

@@ -816,56 +816,14 @@ fn undo(c: &Committed) {
     }
 }
 
-/// A folder of this process's own for scratch files (the scaling study's process runs write
-/// their packing there): made by `mkdtemp` (the `tempfile` crate), so its name cannot be
-/// predicted, it is new (never a folder of the user's or a link planted at the name) and only
-/// its owner may enter it (0700). An interruption removes it with everything in it
-/// ([`clean_up_pending`]), as dropping it does.
-#[derive(Debug)]
-pub(crate) struct ScratchFolder {
-    path: PathBuf,
-}
-
-impl ScratchFolder {
-    /// A new folder named `PREFIX` and random characters in the system's temporary folder.
-    pub(crate) fn new(prefix: &str) -> Result<ScratchFolder> {
-        let parent = std::env::temp_dir();
-        let mut pending = lock_pending();
-        // Made under the lock, so that an interruption cannot slip between making and registering.
-        let path = pending
-            .check_open()
-            .and_then(|()| {
-                use std::os::unix::fs::PermissionsExt;
-                tempfile::Builder::new()
-                    .prefix(prefix)
-                    .permissions(std::fs::Permissions::from_mode(0o700))
-                    .tempdir_in(&parent)
-            })
-            .map_err(io_error(&parent))?
-            .keep();
-        pending.entries.push(Entry::Remove(path.clone()));
-        Ok(ScratchFolder { path })
-    }
-
-    pub(crate) fn path(&self) -> &Path {
-        &self.path
-    }
-}
-
-impl Drop for ScratchFolder {
-    fn drop(&mut self) {
-        let mut pending = lock_pending();
-        remove_any(&self.path);
-        pending.forget(&self.path);
-    }
-}
-
 /// Removes every temporary file and staging folder this process has not put in place yet, and
 /// puts back the files of a command interrupted between its outputs; afterwards nothing more is
 /// created or renamed into place by this process. For a program's SIGINT/SIGTERM/SIGHUP
 /// handler, called on an ordinary thread (it takes a lock and removes files, which a bare
 /// signal handler may not) just before the program exits.
 pub fn clean_up_pending() {
+    // Scratch folders first: they hold no user file, and after this none is made.
+    crate::scratch::clean_up();
     let mut pending = lock_pending();
     pending.closed = true;
     for entry in std::mem::take(&mut pending.entries).iter().rev() {

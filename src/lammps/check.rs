@@ -2,14 +2,15 @@
 
 use std::fmt::Write;
 
+use super::data::packing_to_lammps;
 use super::deck::{lammps_number, set_up, Friction, SETTLE_LOOP};
 use super::dump::{read_centres, read_results};
 use super::executable::Lammps;
 use super::model::{ContactModel, LammpsParams, MAX_LAMMPS_STEPS};
 use crate::error::{num, Error, Result};
-use crate::io::{packing_to_lammps, ScratchFolder};
 use crate::packing::Packing;
 use crate::physics::PileMode;
+use crate::scratch::ScratchFolder;
 use crate::Mm;
 
 /// What to free and how: the engine-independent settings of `check --physics`.

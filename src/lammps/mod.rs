@@ -14,6 +14,9 @@
 //!   temperature);
 //! - the settle test and the nudges of rapier's check, in windows of 0.05 s.
 //!
+//! It deposits too (`pack --method lammps`, [`LammpsDeposition`]): the moving pile, one disk
+//! at a time in one LAMMPS process, the reference rapier's is held to.
+//!
 //! It is a checker and a reference, not a deposition engine for large scenes: a step costs
 //! about 0.2–3 µs per free disk, and the time step is some 300 times finer than rapier's.
 //!
@@ -23,11 +26,16 @@
 //! discrete numerical model for granular assemblies, Géotechnique 29(1).
 
 mod check;
+mod data;
 mod deck;
 mod dump;
 mod executable;
 mod model;
 
 pub use check::{centres_as_read, free_disks, FreeRequest, FreedRuns, RunEnd};
+pub use data::packing_to_lammps;
+pub(crate) use deck::{lammps_number, set_up, Friction, SETTLE_LOOP};
+pub(crate) use dump::read_centres;
+pub(crate) use executable::{marker, Session};
 pub use executable::{Lammps, LAMMPS_VARIABLE, MPIRUN_VARIABLE};
 pub use model::{ContactModel, LammpsParams, MAX_LAMMPS_STEPS, MAX_RANKS};

@@ -721,7 +721,9 @@ fn split_verdict(packing: &Packing, summary: &Summary) -> String {
         )
     };
     if summary.feasible {
-        return format!("admissible without friction: the deposition-order split needs no pull{ties}");
+        return format!(
+            "admissible without friction: the deposition-order split needs no pull{ties}"
+        );
     }
     let lids = lid_note(packing, &summary.lids);
     let sideways =

@@ -13,7 +13,7 @@
 
 use std::fmt::Write;
 
-use super::push_f64;
+use crate::float_text::push_f64;
 use crate::packing::Packing;
 
 /// The packing as a LAMMPS data file, atom style sphere, 2d.
