@@ -72,7 +72,7 @@ pub fn summary_sentence(report: &ComparisonReport) -> Option<String> {
         )
     };
     Some(format!(
-        "As a whole, the exact rolling piles need Coulomb friction μ* from {lo:.3} to {hi:.3} to stand{checks}."
+        "As a whole, the exact rolling piles are statically admissible (a necessary condition for standing) from a Coulomb friction μ* of {lo:.3} to {hi:.3} on{checks}."
     ))
 }
 
@@ -318,8 +318,13 @@ fn section_cross_checks(md: &mut String, s: &crate::compare::statics::StaticsSec
         f.dedup();
         f
     };
-    let mut strategies: Vec<StrategyKind> = s.checks.iter().map(|c| c.strategy).collect();
-    strategies.dedup();
+    // In the order of the scenario's strategies, each once (the checks interleave them).
+    let mut strategies: Vec<StrategyKind> = Vec::new();
+    for c in &s.checks {
+        if !strategies.contains(&c.strategy) {
+            strategies.push(c.strategy);
+        }
+    }
     let names: Vec<&str> = strategies.iter().map(|k| k.name()).collect();
     let lammps_runs = s.checks.iter().filter(|c| c.lammps.is_some()).count();
     let _ = writeln!(
