@@ -14,8 +14,9 @@
 //!   temperature);
 //! - the settle test and the nudges of rapier's check, in windows of 0.05 s.
 //!
-//! It deposits too (`pack --method lammps`, [`LammpsDeposition`]): the moving pile, one disk
-//! at a time in one LAMMPS process, the reference rapier's is held to.
+//! The moving pile in LAMMPS (`pack --method lammps`,
+//! [`LammpsDeposition`](crate::deposition::LammpsDeposition)) runs on this layer: one disk at a
+//! time in one LAMMPS process, the reference rapier's moving pile is held to.
 //!
 //! It is a checker and a reference, not a deposition engine for large scenes: a step costs
 //! about 0.2–3 µs per free disk, and the time step is some 300 times finer than rapier's.
