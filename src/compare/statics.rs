@@ -59,6 +59,9 @@ pub struct StaticsSettings {
     pub lammps_seeds: usize,
     /// The gradings LAMMPS checks (default empty: every grading of the scenario).
     pub lammps_gradings: Vec<String>,
+    /// The μ of [`Self::frictions`] LAMMPS checks at (default empty: all of them, and every μ*
+    /// offset).
+    pub lammps_frictions: Vec<f64>,
     /// Simulated time of each moving-pile check, s (default 1: a collapsing pile moves a disk past
     /// the 0.5 mm threshold within a few tenths of a second, a standing one settles sooner).
     pub time_limit: f64,
@@ -78,6 +81,7 @@ impl Default for StaticsSettings {
             check_strategies: vec![StrategyKind::Rolling],
             lammps_seeds: 0,
             lammps_gradings: Vec::new(),
+            lammps_frictions: Vec::new(),
             time_limit: 1.0,
             near: 0.05,
         }
@@ -110,6 +114,14 @@ impl StaticsSettings {
                     self.check_seeds, self.lammps_seeds
                 ),
             ));
+        }
+        for (i, mu) in self.lammps_frictions.iter().enumerate() {
+            if !self.frictions.contains(mu) {
+                return Err(bad(
+                    &format!("statics.lammps_frictions[{i}]"),
+                    format!("{} is not one of statics.frictions", num(*mu)),
+                ));
+            }
         }
         if self.around_least_friction.len() > MAX_LIST {
             return Err(bad(
@@ -523,7 +535,9 @@ pub(crate) fn run_statics(
                         near_limit,
                         true,
                     );
-                    let lammps = match (&lammps, in_lammps(i)) {
+                    let lammps_at = settings.lammps_frictions.is_empty()
+                        || (offset.is_none() && settings.lammps_frictions.contains(&friction));
+                    let lammps = match (&lammps, in_lammps(i) && lammps_at) {
                         (Some(engine), true) => Some(engine_check(
                             &check_with_lammps(
                                 packing,
