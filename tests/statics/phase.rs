@@ -138,11 +138,23 @@ fn bad_statics_settings_are_refused_naming_the_field() {
         ("time_limit = 0.0\n", "statics.time_limit"),
         ("time_limit = 1000.0\n", "statics.time_limit"),
         ("near = 2.0\n", "statics.near"),
-        ("check_seeds = 1\nlammps_seeds = 2\n", "statics.lammps_seeds"),
-        ("frictions = [0.2]\nlammps_frictions = [0.3]\n", "statics.lammps_frictions[0]"),
+        (
+            "check_seeds = 1\nlammps_seeds = 2\n",
+            "statics.lammps_seeds",
+        ),
+        (
+            "frictions = [0.2]\nlammps_frictions = [0.3]\n",
+            "statics.lammps_frictions[0]",
+        ),
         ("lammps_gradings = [\"B\"]\n", "statics.lammps_gradings[0]"),
-        ("check_strategies = [\"rapier-fixed\"]\n", "statics.check_strategies[0]"),
-        ("around_least_friction = [2.0]\n", "statics.around_least_friction[0]"),
+        (
+            "check_strategies = [\"rapier-fixed\"]\n",
+            "statics.check_strategies[0]",
+        ),
+        (
+            "around_least_friction = [2.0]\n",
+            "statics.around_least_friction[0]",
+        ),
         ("speed = 2.0\n", "speed"),
     ] {
         let e = scenario(&format!("[statics]\n{table}"))
