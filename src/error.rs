@@ -406,6 +406,18 @@ impl Error {
         }
     }
 
+    /// Checks a flag that may be zero: `--friction: must be a non-negative number, got -1`.
+    pub fn check_non_negative(flag: &'static str, value: f64) -> Result<()> {
+        if value.is_finite() && value >= 0.0 {
+            Ok(())
+        } else {
+            Err(Error::flag(
+                flag,
+                format!("must be a non-negative number, got {}", num(value)),
+            ))
+        }
+    }
+
     /// Checks a length flag that may be zero: `--tolerance: must be a non-negative number of mm`.
     pub fn check_non_negative_mm(flag: &'static str, value: f64) -> Result<()> {
         if value.is_finite() && value >= 0.0 {

@@ -8,7 +8,9 @@ use grainpack::lammps::{centres_as_read, Lammps};
 use grainpack::packing::{BoxSpec, Packing};
 use grainpack::validate::{check_physics, check_with_lammps, Engine, PhysicsCheckParams};
 
-use crate::common::{envelope_packing, hand_built, pcg_draws, stderr, stdout};
+use crate::common::{
+    envelope_packing, pcg_draws, stable_packing, stderr, stdout, unstable_packing,
+};
 use grainpack::deposition::PileMode;
 
 fn lammps(ranks: usize) -> Lammps {
@@ -31,29 +33,6 @@ fn in_lammps(pile: PileMode) -> PhysicsCheckParams {
         pile,
         ..PhysicsCheckParams::default()
     }
-}
-
-/// Three disks: two on the floor held apart by the walls, one on top; stable without friction.
-fn stable_packing() -> Packing {
-    let top = 10.0 + (400.0f64 - 100.0).sqrt();
-    hand_built(
-        "hand-built",
-        BoxSpec {
-            width: 40.0,
-            ..BoxSpec::default()
-        },
-        &[(10.0, 10.0, 10.0), (30.0, 10.0, 10.0), (20.0, top, 10.0)],
-    )
-}
-
-/// A floor disk and a small disk on its flank at 45°, touching nothing else.
-fn unstable_packing() -> Packing {
-    let s = 30.0 * std::f64::consts::FRAC_1_SQRT_2;
-    hand_built(
-        "hand-built",
-        BoxSpec::default(),
-        &[(100.0, 20.0, 20.0), (100.0 + s, 20.0 + s, 10.0)],
-    )
 }
 
 #[test]

@@ -16,7 +16,7 @@ use grainpack::packing::{BoxSpec, ContactTarget, Packing};
 use grainpack::rng::{RngKind, Seed};
 use grainpack::validate::{check_geometry, check_physics, PhysicsCheckParams};
 
-use crate::common::{hand_built, pcg_draws, up_to, words};
+use crate::common::{hand_built, pcg_draws, stable_packing, unstable_packing, up_to, words};
 
 /// The documented bound on disk–disk overlap of fixed-pile rapier packings, mm.
 const OVERLAP_BOUND: f64 = 0.02;
@@ -394,31 +394,6 @@ fn detected_contacts_agree_with_parry2d_and_serialise_with_named_walls() {
     let out = run(dir.path(), &["contacts", "p.json", "--tolerance=-1"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("--tolerance"));
-}
-
-/// A box 40 mm wide: two r 10 floor disks wedged between the walls and a third in their valley.
-/// Stable without friction, since the walls hold the floor disks apart.
-fn stable_packing() -> Packing {
-    let b = BoxSpec {
-        width: 40.0,
-        ..BoxSpec::default()
-    };
-    let top = 10.0 + (400.0f64 - 100.0).sqrt();
-    hand_built(
-        "hand-built",
-        b,
-        &[(10.0, 10.0, 10.0), (30.0, 10.0, 10.0), (20.0, top, 10.0)],
-    )
-}
-
-/// A floor disk and a small disk on its flank at 45°, touching nothing else.
-fn unstable_packing() -> Packing {
-    let s = 30.0 * std::f64::consts::FRAC_1_SQRT_2;
-    hand_built(
-        "hand-built",
-        BoxSpec::default(),
-        &[(100.0, 20.0, 20.0), (100.0 + s, 20.0 + s, 10.0)],
-    )
 }
 
 fn with_pile(pile: PileMode) -> PhysicsCheckParams {

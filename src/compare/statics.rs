@@ -97,23 +97,41 @@ impl StaticsSettings {
         if self.seeds == 0 {
             return Err(bad("statics.seeds", "must be at least 1".into()));
         }
-        if self.check_seeds > self.seeds {
-            return Err(bad(
-                "statics.check_seeds",
-                format!(
-                    "must be at most statics.seeds ({}), got {}",
-                    self.seeds, self.check_seeds
-                ),
-            ));
+        for (field, len) in [
+            ("statics.frictions", self.frictions.len()),
+            ("statics.lammps_frictions", self.lammps_frictions.len()),
+            ("statics.lammps_gradings", self.lammps_gradings.len()),
+            (
+                "statics.around_least_friction",
+                self.around_least_friction.len(),
+            ),
+            ("statics.check_strategies", self.check_strategies.len()),
+        ] {
+            if len > MAX_LIST {
+                return Err(bad(field, format!("has {len} entries, at most {MAX_LIST}")));
+            }
         }
-        if self.lammps_seeds > self.check_seeds {
-            return Err(bad(
+        // Each subset of seeds within the one it is taken from.
+        for (field, value, of, bound) in [
+            (
+                "statics.check_seeds",
+                self.check_seeds,
+                "statics.seeds",
+                self.seeds,
+            ),
+            (
                 "statics.lammps_seeds",
-                format!(
-                    "must be at most statics.check_seeds ({}), got {}",
-                    self.check_seeds, self.lammps_seeds
-                ),
-            ));
+                self.lammps_seeds,
+                "statics.check_seeds",
+                self.check_seeds,
+            ),
+        ] {
+            if value > bound {
+                return Err(bad(
+                    field,
+                    format!("must be at most {of} ({bound}), got {value}"),
+                ));
+            }
         }
         for (i, mu) in self.lammps_frictions.iter().enumerate() {
             if !self.frictions.contains(mu) {
@@ -123,15 +141,6 @@ impl StaticsSettings {
                 ));
             }
         }
-        if self.around_least_friction.len() > MAX_LIST {
-            return Err(bad(
-                "statics.around_least_friction",
-                format!(
-                    "has {} entries, at most {MAX_LIST}",
-                    self.around_least_friction.len()
-                ),
-            ));
-        }
         for (i, &d) in self.around_least_friction.iter().enumerate() {
             if !(d.is_finite() && d.abs() <= 1.0) {
                 return Err(bad(
@@ -140,25 +149,10 @@ impl StaticsSettings {
                 ));
             }
         }
-        if self.check_strategies.len() > MAX_LIST {
-            return Err(bad(
-                "statics.check_strategies",
-                format!(
-                    "has {} entries, at most {MAX_LIST}",
-                    self.check_strategies.len()
-                ),
-            ));
-        }
         if self.frictions.is_empty() && self.check_seeds > 0 {
             return Err(bad(
                 "statics.frictions",
                 "needs at least one μ when check_seeds > 0".into(),
-            ));
-        }
-        if self.frictions.len() > MAX_LIST {
-            return Err(bad(
-                "statics.frictions",
-                format!("has {} entries, at most {MAX_LIST}", self.frictions.len()),
             ));
         }
         for (i, &mu) in self.frictions.iter().enumerate() {

@@ -100,12 +100,7 @@ pub const MAX_LAMMPS_DISKS: usize = 200;
 
 impl LammpsDepositionParams {
     pub fn validate(&self) -> Result<()> {
-        if !(self.friction.is_finite() && self.friction >= 0.0) {
-            return Err(Error::flag(
-                "--friction",
-                format!("must be a non-negative number, got {}", num(self.friction)),
-            ));
-        }
+        Error::check_non_negative("--friction", self.friction)?;
         if !(self.time_limit.is_finite()
             && self.time_limit > 0.0
             && self.time_limit <= MAX_LAMMPS_TIME_LIMIT)
@@ -225,12 +220,7 @@ impl LammpsDeposition {
 
     /// How far each disk of the last run's pile is from where it first came to rest, mm.
     pub fn displacements(&self) -> Vec<Mm> {
-        self.pile
-            .disks()
-            .iter()
-            .zip(&self.first_rest)
-            .map(|(d, rest)| (d.x - rest.x).hypot(d.y - rest.y))
-            .collect()
+        super::moved_since_rest(self.pile.disks(), &self.first_rest)
     }
 
     /// Starts a run in `box_spec`: refuses a box too large for it ([`MAX_LAMMPS_DISKS`]),

@@ -76,6 +76,16 @@ pub struct Rest {
     pub work: Work,
 }
 
+/// How far each of a moving pile's `disks` is from its `first_rest`, mm, in pile order (both
+/// moving piles' `displacements`).
+pub(crate) fn moved_since_rest(disks: &[crate::geometry::Disk], first_rest: &[Rest]) -> Vec<Mm> {
+    disks
+        .iter()
+        .zip(first_rest)
+        .map(|(d, rest)| (d.x - rest.x).hypot(d.y - rest.y))
+        .collect()
+}
+
 /// A deposition strategy.
 pub trait Deposition {
     /// Stable id used in files, reports and `--method`.

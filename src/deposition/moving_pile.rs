@@ -331,12 +331,7 @@ impl MovingPileDeposition {
     /// How far each disk of the last run's pile is now from where it first came to rest, mm,
     /// in pile order (the packing's particles' order after [`deposit`](super::deposit)).
     pub fn displacements(&self) -> Vec<Mm> {
-        self.pile
-            .disks()
-            .iter()
-            .zip(&self.first_rest)
-            .map(|(d, rest)| (d.x - rest.x).hypot(d.y - rest.y))
-            .collect()
+        super::moved_since_rest(self.pile.disks(), &self.first_rest)
     }
 
     /// For each disk of the last run's pile, in pile order, in how many later disks' settles it

@@ -122,19 +122,12 @@ impl Lammps {
             return Ok(());
         }
         let log = std::fs::read_to_string(folder.join("log.lammps")).unwrap_or_default();
-        let stderr = String::from_utf8_lossy(&output.stderr);
-        let said = log
-            .lines()
-            .chain(stderr.lines())
-            .find(|l| l.starts_with("ERROR"))
-            .map(str::trim)
-            .or_else(|| stderr.lines().map(str::trim).find(|l| !l.is_empty()))
-            .unwrap_or("no message");
-        Err(Error::Engine(format!(
-            "LAMMPS ({}) failed ({}): {said}",
-            self.executable.display(),
-            output.status
-        )))
+        Err(engine_failure(
+            &self.executable,
+            &output.status.to_string(),
+            &log,
+            &String::from_utf8_lossy(&output.stderr),
+        ))
     }
 
     /// Starts LAMMPS in `folder` reading its input from grainpack, line by line as it is sent
@@ -262,19 +255,12 @@ impl Session {
             .wait()
             .map_or_else(|e| e.to_string(), |s| s.to_string());
         let read = |name: &str| std::fs::read_to_string(self.folder.join(name)).unwrap_or_default();
-        let (log, stderr) = (read("log.lammps"), read("stderr.txt"));
-        let said = log
-            .lines()
-            .chain(stderr.lines())
-            .find(|l| l.starts_with("ERROR"))
-            .map(str::trim)
-            .or_else(|| stderr.lines().map(str::trim).find(|l| !l.is_empty()))
-            .unwrap_or("no message")
-            .to_string();
-        Error::Engine(format!(
-            "LAMMPS ({}) failed ({status}): {said}",
-            self.executable.display()
-        ))
+        engine_failure(
+            &self.executable,
+            &status,
+            &read("log.lammps"),
+            &read("stderr.txt"),
+        )
     }
 }
 
@@ -285,6 +271,22 @@ impl Drop for Session {
             let _ = self.child.wait();
         }
     }
+}
+
+/// The error of a LAMMPS run that failed with `status`: the first `ERROR` line of its `log` or
+/// `stderr`, else stderr's first line.
+fn engine_failure(executable: &Path, status: &str, log: &str, stderr: &str) -> Error {
+    let said = log
+        .lines()
+        .chain(stderr.lines())
+        .find(|l| l.starts_with("ERROR"))
+        .map(str::trim)
+        .or_else(|| stderr.lines().map(str::trim).find(|l| !l.is_empty()))
+        .unwrap_or("no message");
+    Error::Engine(format!(
+        "LAMMPS ({}) failed ({status}): {said}",
+        executable.display()
+    ))
 }
 
 /// `name` as an executable file: a path as given, or a bare name looked up on `PATH`.

@@ -161,12 +161,7 @@ pub const MAX_TIME_LIMIT: f64 = 60.0;
 
 impl PhysicsCheckParams {
     pub fn validate(&self) -> Result<()> {
-        if !(self.friction.is_finite() && self.friction >= 0.0) {
-            return Err(Error::flag(
-                "--friction",
-                format!("must be a non-negative number, got {}", num(self.friction)),
-            ));
-        }
+        Error::check_non_negative("--friction", self.friction)?;
         if let Some(reason) = crate::error::length_problem(self.threshold, false) {
             return Err(Error::flag("--threshold", reason));
         }
@@ -199,12 +194,7 @@ impl PhysicsCheckParams {
             ));
         }
         if let Some(w) = self.wall_friction {
-            if !(w.is_finite() && w >= 0.0) {
-                return Err(Error::flag(
-                    "--wall-friction",
-                    format!("must be a non-negative number, got {}", num(w)),
-                ));
-            }
+            Error::check_non_negative("--wall-friction", w)?;
         }
         if self.engine == Engine::Lammps {
             return self.lammps.validate();

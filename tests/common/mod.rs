@@ -151,3 +151,28 @@ pub fn five_disk_packing(dir: &Path, name: &str) {
     let line = format!("pack --grading A --seed 1 --max-particles 5 -o {name}");
     ok(dir, &words(&line));
 }
+
+/// A box 40 mm wide: two r 10 floor disks wedged between the walls and a third in their valley.
+/// Stable without friction, since the walls hold the floor disks apart.
+pub fn stable_packing() -> Packing {
+    let b = BoxSpec {
+        width: 40.0,
+        ..BoxSpec::default()
+    };
+    let top = 10.0 + (400.0f64 - 100.0).sqrt();
+    hand_built(
+        "hand-built",
+        b,
+        &[(10.0, 10.0, 10.0), (30.0, 10.0, 10.0), (20.0, top, 10.0)],
+    )
+}
+
+/// A floor disk and a small disk on its flank at 45°, touching nothing else.
+pub fn unstable_packing() -> Packing {
+    let s = 30.0 * std::f64::consts::FRAC_1_SQRT_2;
+    hand_built(
+        "hand-built",
+        BoxSpec::default(),
+        &[(100.0, 20.0, 20.0), (100.0 + s, 20.0 + s, 10.0)],
+    )
+}
