@@ -435,7 +435,6 @@ impl Packing {
                 return Err(bad(field.into(), reason));
             }
         }
-        let mut draws = std::collections::HashSet::new();
         for (i, p) in self.particles.iter().enumerate() {
             // The command line's limit on lengths holds for coordinates too: beyond it the
             // solver's index and the pictures overflow.
@@ -454,15 +453,24 @@ impl Packing {
             if let Some(reason) = length_problem(p.r, false) {
                 return Err(bad(format!("particles[{i}].r"), reason));
             }
-            if !draws.insert(p.draw) {
+        }
+        // Sorted rather than hashed: a tenth of the time at 10⁶ disks (files list them in order).
+        let mut draws: Vec<usize> = self.particles.iter().map(|p| p.draw).collect();
+        draws.sort_unstable();
+        if draws.windows(2).any(|w| w[0] == w[1]) {
+            let mut seen = std::collections::HashSet::new();
+            if let Some((i, p)) =
+                (self.particles.iter().enumerate()).find(|(_, p)| !seen.insert(p.draw))
+            {
                 return Err(bad(
                     format!("particles[{i}].draw"),
                     format!("draw {} appears twice", p.draw),
                 ));
             }
         }
+        let is_particle = |d: &usize| draws.binary_search(d).is_ok();
         for (i, d) in self.discarded.iter().enumerate() {
-            if draws.contains(d) {
+            if is_particle(d) {
                 return Err(bad(
                     format!("discarded[{i}]"),
                     format!("draw {d} is also a deposited particle"),
@@ -470,7 +478,7 @@ impl Packing {
             }
         }
         for (i, d) in self.unsettled.iter().enumerate() {
-            if !draws.contains(d) {
+            if !is_particle(d) {
                 return Err(bad(
                     format!("unsettled[{i}]"),
                     format!("draw {d} is not a particle in the file"),

@@ -376,3 +376,42 @@ fn render_refuses_an_svg_of_more_than_200000_disks_and_draws_them_as_png() {
     let (w, h, _) = read_stored_png(&fs::read(dir.path().join("big.png")).unwrap());
     assert!(w <= 2048 && h <= 2048 && w.max(h) == 2048, "{w} x {h}");
 }
+
+#[test]
+fn the_forces_file_is_serde_jsons_pretty_printing_of_the_forces_byte_for_byte() {
+    use grainpack::io::{forces_to_json, write_forces_json};
+    use grainpack::statics::{forces, ForceParams};
+    // Every shape of record the file holds: the split's kinds and a pull, μ* with contacts at
+    // the limit, a verdict without a solve (no contacts), walls and the floor as `b`.
+    let frictionless = ForceParams::default();
+    let least = ForceParams {
+        least_friction: true,
+        ..ForceParams::default()
+    };
+    let cases = [
+        (crate::common::envelope_packing("A", 1), &frictionless),
+        (crate::common::envelope_packing("B", 2), &least),
+        (crate::common::stable_packing(), &frictionless),
+        (crate::common::unstable_packing(), &frictionless),
+        (
+            crate::common::packing_in(100.0, 100.0, &[(50.0, 50.0, 10.0)]),
+            &frictionless,
+        ),
+    ];
+    let mut kinds = std::collections::BTreeSet::new();
+    for (packing, params) in &cases {
+        let result = forces(packing, params).unwrap();
+        kinds.extend(result.disks.iter().map(|d| format!("{:?}", d.split)));
+        let expected = serde_json::to_string_pretty(&result).unwrap() + "\n";
+        assert_eq!(
+            forces_to_json(&result),
+            expected,
+            "{}",
+            result.summary.verdict
+        );
+        let mut streamed = Vec::new();
+        write_forces_json(&result, &mut streamed).unwrap();
+        assert_eq!(streamed, expected.as_bytes());
+    }
+    assert!(kinds.len() >= 3, "too few kinds of disk record: {kinds:?}");
+}

@@ -3,7 +3,9 @@
 
 use std::process::ExitCode;
 
-use grainpack::io::{forces_to_csv, forces_to_json, forces_to_vtk, read_packing, Output};
+use grainpack::io::{
+    read_packing, write_forces_csv, write_forces_json, write_forces_vtk, Content, Output,
+};
 use grainpack::statics::{forces, ForceParams};
 
 use crate::cli::{ForcesArgs, ForcesFormat};
@@ -22,23 +24,30 @@ pub fn run(args: ForcesArgs) -> anyhow::Result<ExitCode> {
     super::check_outputs(&[("--output", &output)], &[&args.file])?;
     let packing = read_packing(&args.file)?;
     let result = forces(&packing, &params)?;
-    let text = match args.format {
-        ForcesFormat::Json => forces_to_json(&result),
-        ForcesFormat::Csv => forces_to_csv(&result),
-        ForcesFormat::Vtk => forces_to_vtk(&packing, &result),
+    let format = args.format;
+    // Streamed: a 10⁶-disk pile's forces are 840 MB of JSON that need not be held in memory.
+    let write = |w: &mut dyn std::io::Write| match format {
+        ForcesFormat::Json => write_forces_json(&result, w),
+        ForcesFormat::Csv => write_forces_csv(&result, w),
+        ForcesFormat::Vtk => write_forces_vtk(&packing, &result, w),
     };
+    let data = ("--output", &output, Content::Streamed(&write));
     let verdict = format!("{}\n", result.summary.verdict);
     if output == Output::Stdout {
-        super::write_outputs(&[("--output", &output, text.as_bytes())])?;
+        super::write_contents(&[data])?;
         // The verdict beside the data on stdout goes to stderr, where a lost line (a closed or
         // full stderr) costs nothing of the result.
         let _ = grainpack::io::write_stderr(&verdict);
     } else {
         // The verdict printed in the same all-or-none write: a stdout that fails puts the file
         // back as it was.
-        super::write_outputs(&[
-            ("--output", &output, text.as_bytes()),
-            ("standard output", &Output::Stdout, verdict.as_bytes()),
+        super::write_contents(&[
+            data,
+            (
+                "standard output",
+                &Output::Stdout,
+                Content::Bytes(verdict.as_bytes()),
+            ),
         ])?;
     }
     Ok(if result.summary.feasible {

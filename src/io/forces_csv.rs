@@ -4,7 +4,7 @@
 //! points from a to b; forces in N per metre of thickness; `ratio` is f / ⟨f⟩; `at_limit` is 1 for
 //! the contacts at the friction limit at μ* (`--least-friction`), `tension` 1 for a pull.
 
-use std::fmt::Write;
+use std::io::{self, Write};
 
 use super::push_f64;
 
@@ -15,18 +15,30 @@ use crate::statics::Forces;
 pub const FORCES_CSV_HEADER: &str =
     "a,a_draw,b,b_draw,normal_x,normal_y,gap_mm,normal_force_n_per_m,tangential_force_n_per_m,ratio,at_limit,tension";
 
-/// The contacts of `forces` as CSV.
-pub fn forces_to_csv(forces: &Forces) -> String {
-    let mut text = format!("{FORCES_CSV_HEADER}\n");
+/// Bytes gathered before each write to the output.
+const CHUNK_BYTES: usize = 1 << 16;
+
+/// Streams the contacts of `forces` as CSV, the bytes of [`forces_to_csv`].
+pub fn write_forces_csv(forces: &Forces, w: &mut dyn Write) -> io::Result<()> {
+    let mut out = String::with_capacity(2 * CHUNK_BYTES);
+    out.push_str(FORCES_CSV_HEADER);
+    out.push('\n');
+    let mut digits = itoa::Buffer::new();
     for c in &forces.contacts {
-        let b = match c.b {
-            ContactTarget::Particle(j) => j.to_string(),
-            ContactTarget::Floor => "floor".into(),
-            ContactTarget::Left => "left".into(),
-            ContactTarget::Right => "right".into(),
-        };
-        let b_draw = c.b_draw.map(|d| d.to_string()).unwrap_or_default();
-        let _ = write!(text, "{},{},{b},{b_draw}", c.a, c.a_draw);
+        out.push_str(digits.format(c.a));
+        out.push(',');
+        out.push_str(digits.format(c.a_draw));
+        out.push(',');
+        match c.b {
+            ContactTarget::Particle(j) => out.push_str(digits.format(j)),
+            ContactTarget::Floor => out.push_str("floor"),
+            ContactTarget::Left => out.push_str("left"),
+            ContactTarget::Right => out.push_str("right"),
+        }
+        out.push(',');
+        if let Some(d) = c.b_draw {
+            out.push_str(digits.format(d));
+        }
         for x in [
             c.normal[0],
             c.normal[1],
@@ -35,15 +47,22 @@ pub fn forces_to_csv(forces: &Forces) -> String {
             c.tangential_force,
             c.normal_force_ratio,
         ] {
-            text.push(',');
-            push_f64(&mut text, x);
+            out.push(',');
+            push_f64(&mut out, x);
         }
-        let _ = writeln!(
-            text,
-            ",{},{}",
-            u8::from(c.at_limit),
-            u8::from(c.normal_force < 0.0)
-        );
+        out.push_str(if c.at_limit { ",1" } else { ",0" });
+        out.push_str(if c.normal_force < 0.0 { ",1\n" } else { ",0\n" });
+        if out.len() >= CHUNK_BYTES {
+            w.write_all(out.as_bytes())?;
+            out.clear();
+        }
     }
-    text
+    w.write_all(out.as_bytes())
+}
+
+/// The contacts of `forces` as CSV.
+pub fn forces_to_csv(forces: &Forces) -> String {
+    let mut bytes = Vec::new();
+    write_forces_csv(forces, &mut bytes).expect("CSV written into memory");
+    String::from_utf8(bytes).expect("CSV is UTF-8")
 }

@@ -10,14 +10,19 @@
 //! VTK file formats, "Simple Legacy Formats" (VTK User's Guide, Kitware): `DATASET POLYDATA`
 //! with `POINTS`, `LINES`, `POINT_DATA` and `CELL_DATA`.
 
-use std::fmt::Write;
+use std::fmt::Write as _;
+use std::io::{self, Write};
 
 use super::push_f64;
 use crate::packing::{ContactTarget, Packing};
 use crate::statics::Forces;
 
-/// The contact network of `packing` with `forces` as a legacy VTK polydata file.
-pub fn forces_to_vtk(packing: &Packing, forces: &Forces) -> String {
+/// Bytes gathered before each write to the output.
+const CHUNK_BYTES: usize = 1 << 16;
+
+/// Streams the contact network of `packing` with `forces` as a legacy VTK polydata file, the
+/// bytes of [`forces_to_vtk`].
+pub fn write_forces_vtk(packing: &Packing, forces: &Forces, w: &mut dyn Write) -> io::Result<()> {
     let n = packing.particles.len();
     // Floor and wall contacts end at the touching point on the boundary.
     let ends: Vec<[f64; 2]> = forces
@@ -34,17 +39,23 @@ pub fn forces_to_vtk(packing: &Packing, forces: &Forces) -> String {
         .collect();
     let points = n + ends.len();
     let lines = forces.contacts.len();
-    let mut text = String::new();
-    let w = &mut text;
-    let _ = writeln!(w, "# vtk DataFile Version 3.0");
+    let mut out = String::with_capacity(2 * CHUNK_BYTES);
+    let mut flush = |out: &mut String| -> io::Result<()> {
+        if out.len() >= CHUNK_BYTES {
+            w.write_all(out.as_bytes())?;
+            out.clear();
+        }
+        Ok(())
+    };
+    let _ = writeln!(out, "# vtk DataFile Version 3.0");
     let _ = writeln!(
-        w,
+        out,
         "grainpack forces: method {}, {n} disks, {lines} contacts, N per m of thickness",
         packing.method.replace(['\n', '\r'], " ")
     );
-    let _ = writeln!(w, "ASCII");
-    let _ = writeln!(w, "DATASET POLYDATA");
-    let _ = writeln!(w, "POINTS {points} double");
+    let _ = writeln!(out, "ASCII");
+    let _ = writeln!(out, "DATASET POLYDATA");
+    let _ = writeln!(out, "POINTS {points} double");
     // Floats through push_f64: `{}`'s bytes at a fraction of its cost.
     for [x, y] in packing
         .particles
@@ -52,12 +63,14 @@ pub fn forces_to_vtk(packing: &Packing, forces: &Forces) -> String {
         .map(|p| [p.x, p.y])
         .chain(ends.iter().copied())
     {
-        push_f64(w, x);
-        w.push(' ');
-        push_f64(w, y);
-        w.push_str(" 0\n");
+        push_f64(&mut out, x);
+        out.push(' ');
+        push_f64(&mut out, y);
+        out.push_str(" 0\n");
+        flush(&mut out)?;
     }
-    let _ = writeln!(w, "LINES {lines} {}", 3 * lines);
+    let _ = writeln!(out, "LINES {lines} {}", 3 * lines);
+    let mut digits = itoa::Buffer::new();
     let mut next_end = n;
     for c in &forces.contacts {
         let b = match c.b {
@@ -67,42 +80,56 @@ pub fn forces_to_vtk(packing: &Packing, forces: &Forces) -> String {
                 next_end - 1
             }
         };
-        let _ = writeln!(w, "2 {} {b}", c.a);
+        out.push_str("2 ");
+        out.push_str(digits.format(c.a));
+        out.push(' ');
+        out.push_str(digits.format(b));
+        out.push('\n');
+        flush(&mut out)?;
     }
-    let _ = writeln!(w, "POINT_DATA {points}");
-    let mut point_scalars = |name: &str, values: &dyn Fn(usize) -> f64| {
-        let _ = writeln!(w, "SCALARS {name} double 1");
-        let _ = writeln!(w, "LOOKUP_TABLE default");
+    let _ = writeln!(out, "POINT_DATA {points}");
+    let point_scalars: [(&str, &dyn Fn(usize) -> f64); 3] = [
+        ("radius", &|i| packing.particles[i].r),
+        ("weight", &|i| forces.disks[i].weight),
+        ("load", &|i| forces.disks[i].load),
+    ];
+    for (name, value) in point_scalars {
+        let _ = writeln!(out, "SCALARS {name} double 1");
+        let _ = writeln!(out, "LOOKUP_TABLE default");
         for i in 0..points {
-            push_f64(w, if i < n { values(i) } else { 0.0 });
-            w.push('\n');
+            push_f64(&mut out, if i < n { value(i) } else { 0.0 });
+            out.push('\n');
+            flush(&mut out)?;
         }
-    };
-    point_scalars("radius", &|i| packing.particles[i].r);
-    point_scalars("weight", &|i| forces.disks[i].weight);
-    point_scalars("load", &|i| forces.disks[i].load);
-    let _ = writeln!(w, "CELL_DATA {lines}");
-    let mut cell_scalars = |name: &str, ty: &str, values: &dyn Fn(usize) -> String| {
-        let _ = writeln!(w, "SCALARS {name} {ty} 1");
-        let _ = writeln!(w, "LOOKUP_TABLE default");
-        for k in 0..lines {
-            let _ = writeln!(w, "{}", values(k));
-        }
-    };
+    }
+    let _ = writeln!(out, "CELL_DATA {lines}");
     let c = &forces.contacts;
-    let float = |x: f64| {
-        let mut s = String::new();
-        push_f64(&mut s, x);
-        s
-    };
-    cell_scalars("normal_force", "double", &|k| float(c[k].normal_force));
-    cell_scalars("tangential_force", "double", &|k| {
-        float(c[k].tangential_force)
-    });
-    cell_scalars("ratio", "double", &|k| float(c[k].normal_force_ratio));
-    cell_scalars("at_limit", "int", &|k| u8::from(c[k].at_limit).to_string());
-    cell_scalars("tension", "int", &|k| {
-        u8::from(c[k].normal_force < 0.0).to_string()
-    });
-    text
+    // Every cell scalar as a float; the flags are written as the integers they are.
+    type CellScalar<'a> = (&'a str, &'a str, &'a dyn Fn(usize) -> f64);
+    let cell_scalars: [CellScalar; 5] = [
+        ("normal_force", "double", &|k| c[k].normal_force),
+        ("tangential_force", "double", &|k| c[k].tangential_force),
+        ("ratio", "double", &|k| c[k].normal_force_ratio),
+        ("at_limit", "int", &|k| f64::from(u8::from(c[k].at_limit))),
+        ("tension", "int", &|k| {
+            f64::from(u8::from(c[k].normal_force < 0.0))
+        }),
+    ];
+    for (name, ty, value) in cell_scalars {
+        let _ = writeln!(out, "SCALARS {name} {ty} 1");
+        let _ = writeln!(out, "LOOKUP_TABLE default");
+        for k in 0..lines {
+            push_f64(&mut out, value(k));
+            out.push('\n');
+            flush(&mut out)?;
+        }
+    }
+    w.write_all(out.as_bytes())
+}
+
+/// The contact network of `packing` with `forces` as a legacy VTK polydata file.
+pub fn forces_to_vtk(packing: &Packing, forces: &Forces) -> String {
+    let mut bytes = Vec::new();
+    write_forces_vtk(packing, forces, &mut bytes).expect("VTK written into memory");
+    String::from_utf8(bytes).expect("VTK is UTF-8")
 }

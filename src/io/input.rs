@@ -1,8 +1,8 @@
 //! Reading input files, bounded: a size cap on every file, and data files (draws, packings)
 //! parsed straight into their typed structs from a buffered stream, after their `format` tag.
 //!
-//! Memory is the parsed structs (about 40 bytes a particle, 16 a draw), not the file text or a
-//! JSON tree of it; a file of the wrong kind is named as such as soon as its tag is read (the
+//! Memory is the parsed structs (about 40 bytes a particle, 16 a draw) and, for a regular file up
+//! to [`MAX_READ_WHOLE_BYTES`], the file's bytes while they are parsed; never a JSON tree of it; a file of the wrong kind is named as such as soon as its tag is read (the
 //! first field of every file grainpack writes), without parsing the rest.
 
 use std::cell::{Cell, RefCell};
@@ -206,6 +206,21 @@ pub fn read_tagged_json<T: DeserializeOwned>(path: &Path, expected: &str) -> Res
         check_tag(path, expected, peek.map_err(|e| not_json(path, &e))?)?;
         reader.inner.rewind().map_err(io_error(path))?;
         reader.left = MAX_DATA_FILE_BYTES;
+        let size = reader.inner.metadata().map_or(u64::MAX, |m| m.len());
+        let mut bytes = Vec::new();
+        // Where memory is short (a data-segment limit), the stream's parse needs none of it.
+        if size <= MAX_READ_WHOLE_BYTES && bytes.try_reserve_exact(size as usize).is_ok() {
+            match reader.read_to_end(&mut bytes) {
+                Ok(_) => return parse_tagged_slice(path, &bytes),
+                Err(_) if exceeded.get() => return Err(too_large(path, MAX_DATA_FILE_BYTES)),
+                Err(source) => {
+                    return Err(Error::Io {
+                        path: path.to_path_buf(),
+                        source,
+                    })
+                }
+            }
+        }
         Box::new(reader)
     } else {
         let mut recorder = Recorder {
@@ -241,6 +256,25 @@ pub fn read_tagged_json<T: DeserializeOwned>(path: &Path, expected: &str) -> Res
     let parsed = serde_path_to_error::deserialize(&mut de)
         .map_err(|e| too_large_or(field_error(path, e)))?;
     de.end().map_err(|e| too_large_or(not_json(path, &e)))?;
+    Ok(parsed)
+}
+
+/// The largest regular data file read whole before it is parsed, bytes (512 MiB, a 3·10⁶-disk
+/// packing): parsing from memory takes a third of the time of parsing from a stream (1.85 s
+/// against 0.75 s for a 10⁶-disk packing), for a moment's copy of the file in memory; a larger
+/// file, or one whose copy cannot be allocated, is parsed from its stream, in the memory of its
+/// structs alone.
+const MAX_READ_WHOLE_BYTES: u64 = 512 << 20;
+
+/// Parses a whole data file's bytes. The fast parse keeps no field path; only a file that fails
+/// it is parsed again, tracked, to name the field.
+fn parse_tagged_slice<T: DeserializeOwned>(path: &Path, bytes: &[u8]) -> Result<T> {
+    if let Ok(parsed) = serde_json::from_slice(bytes) {
+        return Ok(parsed);
+    }
+    let mut de = serde_json::Deserializer::from_slice(bytes);
+    let parsed = serde_path_to_error::deserialize(&mut de).map_err(|e| field_error(path, e))?;
+    de.end().map_err(|e| not_json(path, &e))?;
     Ok(parsed)
 }
 

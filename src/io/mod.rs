@@ -26,9 +26,9 @@ pub(crate) use crate::scratch::ScratchFolder;
 pub use contacts_csv::{contacts_to_csv, CONTACTS_CSV_HEADER};
 pub use draws_json::{draws_to_json, read_draws, write_draws_json};
 pub use folder::{check_report_folder, write_folder};
-pub use forces_csv::{forces_to_csv, FORCES_CSV_HEADER};
-pub use forces_json::forces_to_json;
-pub use forces_vtk::forces_to_vtk;
+pub use forces_csv::{forces_to_csv, write_forces_csv, FORCES_CSV_HEADER};
+pub use forces_json::{forces_to_json, write_forces_json};
+pub use forces_vtk::{forces_to_vtk, write_forces_vtk};
 pub use input::{
     parse_json, read_json, read_tagged_json, read_text, MAX_DATA_FILE_BYTES, MAX_SMALL_FILE_BYTES,
     MAX_TAG_OFFSET_BYTES,
