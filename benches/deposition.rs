@@ -17,7 +17,7 @@ use grainpack::deposition::{
 use grainpack::draws::DrawSource;
 use grainpack::grading::Grading;
 use grainpack::packing::BoxSpec;
-use grainpack::rng::{RngKind, Seed};
+use grainpack::rng::Seed;
 
 /// Each trial's time (the clock read as the driver ends each one) and steps, with the crest
 /// nudges given and the trials that needed one.
@@ -109,7 +109,6 @@ fn paper_box() {
             let box_spec = BoxSpec::default();
             let source = DrawSource::new(
                 Grading::preset(preset).expect("preset"),
-                RngKind::Pcg,
                 Seed::Pcg(seed),
                 box_spec.width,
             )
@@ -150,7 +149,6 @@ fn wide_box() {
     };
     let source = DrawSource::new(
         Grading::preset("A").expect("preset A"),
-        RngKind::Pcg,
         Seed::Pcg(1),
         box_spec.width,
     )

@@ -28,7 +28,7 @@ use grainpack::draws::DrawSource;
 use grainpack::geometry::Disk;
 use grainpack::grading::{Grading, SizeClass, PRESETS};
 use grainpack::packing::{BoxSpec, Packing};
-use grainpack::rng::{RngKind, Seed};
+use grainpack::rng::Seed;
 use grainpack::validate::{check_geometry, holds_up, support_angles, unsupported_disks};
 use grainpack::Mm;
 
@@ -61,7 +61,7 @@ impl TrialClock {
 }
 
 fn draws(grading: Grading, seed: u64, width: Mm) -> DrawSource {
-    DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(seed), width).expect("valid draws")
+    DrawSource::new(grading, Seed::Pcg(seed), width).expect("valid draws")
 }
 
 fn main() {

@@ -20,15 +20,15 @@ fn main() -> Result<()> {
     } else {
         names
             .iter()
-            .map(|n| StrategyKind::from_name(n).unwrap_or_else(|| panic!("no strategy {n:?}")))
-            .collect()
+            .map(|n| n.parse::<StrategyKind>())
+            .collect::<Result<_>>()?
     };
 
     // The same 60 draws for every strategy: the sizes and drop points of preset B in the paper's
     // box.
     let box_spec = BoxSpec::default();
     let grading = Grading::preset("B").expect("a preset");
-    let draws: Vec<Draw> = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(7), box_spec.width)?
+    let draws: Vec<Draw> = DrawSource::new(grading, Seed::Pcg(7), box_spec.width)?
         .take(60)
         .collect::<Result<_>>()?;
 
@@ -63,7 +63,6 @@ fn main() -> Result<()> {
     // Errors by cause: draws made for a box twice as wide, and a bad parameter.
     let wide = DrawSource::new(
         Grading::preset("B").expect("a preset"),
-        RngKind::Pcg,
         Seed::Pcg(7),
         2.0 * box_spec.width,
     )?;

@@ -213,7 +213,7 @@ fn method_parser() -> impl clap::builder::TypedValueParser<Value = Method> {
     let values =
         Method::ALL.map(|m| clap::builder::PossibleValue::new(m.name()).help(m.description()));
     clap::builder::PossibleValuesParser::new(values)
-        .map(|name: String| Method::from_name(&name).expect("one of the possible values"))
+        .map(|name: String| name.parse::<Method>().expect("one of the possible values"))
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

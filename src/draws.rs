@@ -54,15 +54,17 @@ pub struct DrawSource {
 }
 
 impl DrawSource {
-    /// Validates the grading against the box width and starts the generator.
-    pub fn new(grading: Grading, kind: RngKind, seed: Seed, width: Mm) -> Result<Self> {
+    /// Validates the grading against the box width and starts the generator the seed is for
+    /// (PCG for [`Seed::Pcg`], the paper's middle-product generator for [`Seed::Konishi`]),
+    /// recorded in [`DrawOrigin::rng`].
+    pub fn new(grading: Grading, seed: Seed, width: Mm) -> Result<Self> {
         grading.validate()?;
         grading.check_fits_width(width)?;
         let cumulative = grading.cumulative_number_fractions();
         Ok(DrawSource {
             origin: DrawOrigin {
                 grading,
-                rng: kind,
+                rng: seed.kind(),
                 seed: seed.to_string(),
                 width,
             },

@@ -193,6 +193,17 @@ pub enum DepositionFailure {
         /// mm.
         depth: f64,
     },
+    /// The rest a strategy returned breaks the [`Deposition`](crate::deposition::Deposition)
+    /// contract: the driver checks every rest before it reaches a packing.
+    BrokenContract {
+        /// The strategy's name.
+        strategy: &'static str,
+        /// The disk's radius, mm.
+        radius: f64,
+        /// The rest's centre, mm.
+        at: [f64; 2],
+        breach: Breach,
+    },
     /// A rapier body left the box (its centre `centre`) or got a non-finite position (`centre`
     /// `None`): the falling disk (`pile_disk` `None`) or, in a moving pile, pile disk
     /// `pile_disk`.
@@ -271,8 +282,64 @@ impl DepositionFailure {
                 pile_disk,
                 centre,
             } => escaped(*radius, *drop_x, *pile_disk, *centre),
+            DepositionFailure::BrokenContract {
+                strategy,
+                radius,
+                at,
+                breach,
+            } => {
+                let what = match breach {
+                    Breach::NotFinite => "is not a finite point".to_string(),
+                    Breach::OutsideBox { depth, bound } => format!(
+                        "reaches {} mm outside the box, more than its overlap bound of {} mm",
+                        num(*depth),
+                        num(*bound)
+                    ),
+                    Breach::Overlaps {
+                        pile_disk,
+                        depth,
+                        bound,
+                    } => format!(
+                        "overlaps pile disk {pile_disk} by {} mm, more than its overlap bound of {} mm",
+                        num(*depth),
+                        num(*bound)
+                    ),
+                };
+                format!(
+                    "{strategy} broke the deposition contract: the rest at ({}, {}) mm of a disk of radius {} mm {what}",
+                    num(at[0]),
+                    num(at[1]),
+                    num(*radius)
+                )
+            }
         }
     }
+}
+
+/// How a rest broke the [`Deposition`](crate::deposition::Deposition) contract
+/// ([`DepositionFailure::BrokenContract`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Breach {
+    /// A coordinate is NaN or infinite.
+    NotFinite,
+    /// The disk reaches through the floor or a wall by `depth` mm, more than the strategy's
+    /// overlap bound `bound` (mm).
+    OutsideBox {
+        /// mm.
+        depth: f64,
+        /// mm.
+        bound: f64,
+    },
+    /// The disk overlaps pile disk `pile_disk` by `depth` mm, more than the strategy's overlap
+    /// bound `bound` (mm).
+    Overlaps {
+        pile_disk: usize,
+        /// mm.
+        depth: f64,
+        /// mm.
+        bound: f64,
+    },
 }
 
 impl std::fmt::Display for DepositionFailure {

@@ -68,7 +68,23 @@ impl Grading {
     /// A preset: `A` = 20/25/25/30, `B` = 30/25/25/20, `C` = 65/20/10/5 mass percent at
     /// 20/30/40/50 mm, reconstructions of the paper's Fig. 2 chosen so the expected counts land
     /// near its reported ranges.
-    pub fn preset(name: &str) -> Option<Grading> {
+    ///
+    /// A name that is not a preset is an [`Error::InvalidGrading`] listing the presets.
+    pub fn preset(name: &str) -> Result<Grading> {
+        Grading::find_preset(name).ok_or_else(|| Error::InvalidGrading {
+            source_name: name.to_string(),
+            field: String::new(),
+            reason: format!("not a preset; the presets are {}", PRESETS.join(", ")),
+        })
+    }
+
+    /// Whether `name` is a preset's ([`PRESETS`]).
+    pub fn is_preset(name: &str) -> bool {
+        PRESETS.contains(&name)
+    }
+
+    /// [`Grading::preset`], `None` for another name.
+    pub(crate) fn find_preset(name: &str) -> Option<Grading> {
         let percents = match name {
             "A" => [20.0, 25.0, 25.0, 30.0],
             "B" => [30.0, 25.0, 25.0, 20.0],

@@ -21,8 +21,8 @@
 //! use grainpack::prelude::*;
 //!
 //! let box_spec = BoxSpec::default(); // 250 × 125 mm, ΔH 10 mm
-//! let grading = Grading::preset("A").expect("A is a preset");
-//! let draws = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(1), box_spec.width)?;
+//! let grading = Grading::preset("A")?;
+//! let draws = DrawSource::new(grading, Seed::Pcg(1), box_spec.width)?;
 //! let packing = deposit(&mut EnvelopeDeposition::default(), box_spec, draws, &StopRule::default())?;
 //! assert_eq!(packing.particles.len(), 39);
 //! # Ok::<(), grainpack::Error>(())
@@ -60,18 +60,19 @@ pub fn generator_string() -> String {
 
 /// The commonly used items in one import.
 pub mod prelude {
-    pub use crate::analysis::{analyze, Analysis, Window};
+    pub use crate::analysis::{analyze, detect_contacts, Analysis, Window};
     pub use crate::deposition::{
         deposit, deposit_with, Deposited, Deposition, EnvelopeDeposition, EnvelopeParams, Method,
         MovingPileDeposition, Pile, PileMode, Rest, RigidBodyDeposition, RigidBodyParams,
         RollingDeposition, RollingParams, StopRule, StrategyKind, StrategyParams, Trial, Work,
     };
     pub use crate::draws::{Draw, DrawSource};
-    pub use crate::error::{DepositionFailure, Error, Result};
+    pub use crate::error::{Breach, DepositionFailure, Error, Result};
     pub use crate::geometry::Disk;
     pub use crate::grading::Grading;
-    pub use crate::packing::{BoxSpec, Packing, Particle};
+    pub use crate::packing::{BoxSpec, Contact, ContactTarget, Packing, Particle};
     pub use crate::rng::{RngKind, Seed};
-    pub use crate::validate::{check_geometry, GeometryReport};
+    pub use crate::statics::{forces, ForceParams, Forces};
+    pub use crate::validate::{check, check_geometry, GeometryReport};
     pub use crate::Mm;
 }

@@ -66,6 +66,14 @@ pub enum Seed {
 }
 
 impl Seed {
+    /// The generator this seed starts.
+    pub fn kind(&self) -> RngKind {
+        match self {
+            Seed::Pcg(_) => RngKind::Pcg,
+            Seed::Konishi(..) => RngKind::Konishi,
+        }
+    }
+
     /// Parses `--seed` for the chosen generator: `N` for pcg, `X0,X1` for konishi.
     pub fn parse(kind: RngKind, text: &str) -> Result<Seed> {
         let text = text.trim();

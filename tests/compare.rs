@@ -13,7 +13,7 @@ use grainpack::deposition::{RigidBodyDeposition, RigidBodyParams, StopRule};
 use grainpack::grading::Grading;
 use grainpack::packing::BoxSpec;
 use grainpack::report::{report_json, report_markdown, write_comparison};
-use grainpack::rng::{RngKind, Seed};
+use grainpack::rng::Seed;
 use grainpack::validate::check_geometry;
 
 fn tiny() -> Scenario {
@@ -268,7 +268,6 @@ fn too_coarse_a_time_step_and_too_soft_contacts_are_reported_as_overlap_and_tunn
     let packing = grainpack::compare::ensemble::make_packing(
         &mut RigidBodyDeposition::new(params).unwrap(),
         &Grading::preset("A").unwrap(),
-        RngKind::Pcg,
         Seed::Pcg(1),
         BoxSpec {
             width: 150.0,
@@ -298,7 +297,6 @@ fn a_disk_sinking_through_the_floor_stops_the_run_with_an_error_naming_it() {
     let err = grainpack::compare::ensemble::make_packing(
         &mut RigidBodyDeposition::new(params).unwrap(),
         &Grading::preset("A").unwrap(),
-        RngKind::Pcg,
         Seed::Pcg(2),
         BoxSpec::default(),
         &StopRule::default(),

@@ -12,7 +12,7 @@ use grainpack::draws::DrawSource;
 use grainpack::geometry::Disk;
 use grainpack::grading::Grading;
 use grainpack::packing::{BoxSpec, Packing};
-use grainpack::rng::{RngKind, Seed};
+use grainpack::rng::Seed;
 use grainpack::validate::{check_physics, PhysicsCheckParams};
 
 use crate::common::{hand_built, words};
@@ -118,7 +118,6 @@ fn rapier_packing(preset: &str, seed: u64, params: RigidBodyParams) -> Packing {
     let box_spec = BoxSpec::default();
     let draws = DrawSource::new(
         Grading::preset(preset).unwrap(),
-        RngKind::Pcg,
         Seed::Pcg(seed),
         box_spec.width,
     )
@@ -254,7 +253,7 @@ fn a_disk_jammed_between_a_wall_and_a_disk_is_not_reported_unstable() {
 fn rolling_packing(preset: &str, seed: u64) -> Packing {
     let box_spec = BoxSpec::default();
     let grading = Grading::preset(preset).unwrap();
-    let draws = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(seed), box_spec.width).unwrap();
+    let draws = DrawSource::new(grading, Seed::Pcg(seed), box_spec.width).unwrap();
     deposit(
         &mut grainpack::deposition::RollingDeposition::default(),
         box_spec,

@@ -10,7 +10,7 @@ use grainpack::geometry::Disk;
 use grainpack::grading::{Grading, PRESETS};
 use grainpack::io::packing_to_json;
 use grainpack::packing::BoxSpec;
-use grainpack::rng::{RngKind, Seed};
+use grainpack::rng::Seed;
 use grainpack::validate::check_geometry;
 
 use crate::common::envelope_packing;
@@ -214,13 +214,7 @@ fn fast_and_reference_files(
     seed: u64,
 ) -> (String, String) {
     let run = |strategy: &mut EnvelopeDeposition| {
-        let source = DrawSource::new(
-            grading.clone(),
-            RngKind::Pcg,
-            Seed::Pcg(seed),
-            box_spec.width,
-        )
-        .unwrap();
+        let source = DrawSource::new(grading.clone(), Seed::Pcg(seed), box_spec.width).unwrap();
         packing_to_json(&deposit(strategy, box_spec, source, &StopRule::default()).unwrap())
     };
     let params = EnvelopeParams { dx };

@@ -154,20 +154,15 @@ fn the_first_rests_the_driver_reports_are_those_the_moving_pile_records() {
     use grainpack::draws::DrawSource;
     use grainpack::grading::Grading;
     use grainpack::packing::BoxSpec;
-    use grainpack::rng::{RngKind, Seed};
+    use grainpack::rng::Seed;
 
     let box_spec = BoxSpec {
         width: 150.0,
         height: 60.0,
         overfill: 10.0,
     };
-    let draws = DrawSource::new(
-        Grading::preset("A").unwrap(),
-        RngKind::Pcg,
-        Seed::Pcg(1),
-        box_spec.width,
-    )
-    .unwrap();
+    let draws =
+        DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), box_spec.width).unwrap();
     let mut moving = MovingPileDeposition::new(RigidBodyParams::default()).unwrap();
     let mut first = Vec::new();
     let stop = StopRule {

@@ -2,7 +2,7 @@
 
 use grainpack::draws::DrawSource;
 use grainpack::grading::{Grading, SizeClass, PRESETS};
-use grainpack::rng::{RngKind, Seed};
+use grainpack::rng::Seed;
 
 #[test]
 fn mass_percents_become_number_fractions_proportional_to_mass_over_diameter_squared() {
@@ -56,8 +56,7 @@ fn sample_frequencies_converge_to_the_number_fractions() {
     for preset in PRESETS {
         let grading = Grading::preset(preset).unwrap();
         let expected = grading.number_fractions();
-        let mut source =
-            DrawSource::new(grading.clone(), RngKind::Pcg, Seed::Pcg(7), 250.0).unwrap();
+        let mut source = DrawSource::new(grading.clone(), Seed::Pcg(7), 250.0).unwrap();
         let n = 200_000;
         let draws = source.next_draws(n).unwrap();
         for (class, p) in grading.classes.iter().zip(expected) {
@@ -86,13 +85,8 @@ fn sample_frequencies_converge_to_the_number_fractions() {
 fn each_trial_takes_the_size_from_the_first_number_and_the_drop_point_from_the_second() {
     let grading = Grading::preset("A").unwrap();
     let cum = grading.cumulative_number_fractions();
-    let mut source = DrawSource::new(
-        grading.clone(),
-        RngKind::Konishi,
-        Seed::Konishi(123456, 654321),
-        250.0,
-    )
-    .unwrap();
+    let mut source =
+        DrawSource::new(grading.clone(), Seed::Konishi(123456, 654321), 250.0).unwrap();
     let draws = source.next_draws(3).unwrap();
     let u = [0.779853, 0.274194, 0.831013, 0.858778, 0.655682, 0.085276];
     for (i, d) in draws.iter().enumerate() {

@@ -12,7 +12,7 @@ use grainpack::deposition::{LammpsDeposition, LammpsDepositionParams, MAX_LAMMPS
 use grainpack::draws::DrawSource;
 use grainpack::grading::Grading;
 use grainpack::packing::{BoxSpec, Packing, StopRule};
-use grainpack::rng::{RngKind, Seed};
+use grainpack::rng::Seed;
 use grainpack::validate::check_geometry;
 
 use crate::common::{fails_with, grainpack, ok, words};
@@ -27,7 +27,7 @@ const NARROW: BoxSpec = BoxSpec {
 /// Grading A's pcg draws for seed 1 across `width`.
 fn draws(width: f64) -> DrawSource {
     let grading = Grading::preset("A").expect("preset exists");
-    DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(1), width).unwrap()
+    DrawSource::new(grading, Seed::Pcg(1), width).unwrap()
 }
 
 /// LAMMPS' packing of the narrow box (the paper's stop rule) with the rests it reported, made
@@ -99,7 +99,7 @@ fn a_lammps_pile_is_overlap_free_to_a_hundredth_of_a_mm_and_inside_its_box() {
 
 #[test]
 fn the_registry_builds_lammps_from_its_method_and_records_its_contact_model() {
-    let kind = StrategyKind::from_name("lammps").expect("a strategy");
+    let kind = "lammps".parse::<StrategyKind>().expect("a strategy");
     assert!(kind.moves_pile());
     let strategy = kind.build(&StrategyParams::default()).unwrap();
     assert!(matches!(strategy, Strategy::Lammps(_)));

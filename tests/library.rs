@@ -8,23 +8,18 @@ use crate::common::{grainpack, stderr, words};
 /// `n` draws of preset A for the paper's box, the same for every strategy.
 fn draws_a(seed: u64, n: usize) -> Vec<Draw> {
     let grading = Grading::preset("A").expect("a preset");
-    DrawSource::new(
-        grading,
-        RngKind::Pcg,
-        Seed::Pcg(seed),
-        BoxSpec::default().width,
-    )
-    .expect("pcg draws")
-    .take(n)
-    .collect::<Result<_>>()
-    .expect("draws")
+    DrawSource::new(grading, Seed::Pcg(seed), BoxSpec::default().width)
+        .expect("pcg draws")
+        .take(n)
+        .collect::<Result<_>>()
+        .expect("draws")
 }
 
 #[test]
 fn every_strategy_is_found_by_its_name_and_its_packings_record_its_method() {
     let draws = draws_a(3, 6);
     for kind in StrategyKind::ALL {
-        assert_eq!(StrategyKind::from_name(kind.name()), Some(kind));
+        assert_eq!(kind.name().parse::<StrategyKind>().unwrap(), kind);
         let json = serde_json::to_string(&kind).expect("serialises");
         assert_eq!(
             json,
@@ -33,7 +28,7 @@ fn every_strategy_is_found_by_its_name_and_its_packings_record_its_method() {
         );
         let mut strategy = kind.build_default().expect("defaults are valid");
         assert_eq!(strategy.name(), kind.method().name());
-        assert_eq!(Method::from_name(kind.method().name()), Some(kind.method()));
+        assert_eq!(packing_method(kind), kind.method());
         let packing = deposit(
             &mut strategy,
             BoxSpec::default(),
@@ -52,11 +47,28 @@ fn every_strategy_is_found_by_its_name_and_its_packings_record_its_method() {
             );
         }
     }
-    assert_eq!(
-        StrategyKind::from_name("rapier"),
-        None,
-        "a method, not a strategy"
+    // A method, not a strategy: the error lists the strategies.
+    let err = "rapier".parse::<StrategyKind>().unwrap_err();
+    assert_eq!(err.parameter(), Some("strategy"));
+    for kind in StrategyKind::ALL {
+        assert!(err.to_string().contains(kind.name()), "{err}");
+    }
+    let err = "Envelope".parse::<Method>().unwrap_err();
+    assert_eq!(err.parameter(), Some("method"));
+    assert!(
+        err.to_string()
+            .contains("envelope, rapier, rolling, lammps"),
+        "{err}"
     );
+    let err = Grading::preset("D").unwrap_err();
+    assert!(err.to_string().contains("A, B, C"), "{err}");
+}
+
+fn packing_method(kind: StrategyKind) -> Method {
+    kind.method()
+        .name()
+        .parse()
+        .expect("a method parses from its name")
 }
 
 #[test]
@@ -120,7 +132,7 @@ fn pack_method_offers_the_methods_of_the_registry() {
 fn rolling_packing(seed: u64) -> Packing {
     let mut strategy = StrategyKind::Rolling.build_default().expect("valid");
     let grading = Grading::preset("A").expect("a preset");
-    let draws = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(seed), 250.0).expect("draws");
+    let draws = DrawSource::new(grading, Seed::Pcg(seed), 250.0).expect("draws");
     deposit(
         &mut strategy,
         BoxSpec::default(),
@@ -177,7 +189,7 @@ fn the_library_gives_checks_whole_verdict_unsettled_disks_included() {
 #[test]
 fn draws_made_for_a_wider_box_are_refused_naming_the_draw() {
     let grading = Grading::preset("A").unwrap();
-    let draws = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(1), 500.0).unwrap();
+    let draws = DrawSource::new(grading, Seed::Pcg(1), 500.0).unwrap();
     let mut strategy = StrategyKind::Envelope.build_default().unwrap();
     let err = deposit(
         &mut strategy,
@@ -293,19 +305,104 @@ impl Deposition for Floor {
     }
 
     fn settle(&mut self, pile: &Pile, r: Mm, _drop_x: Mm) -> Result<Rest> {
-        Ok(Rest {
-            x: pile.box_spec.width / 2.0,
-            y: r,
-            settled: true,
-            work: Work::default(),
+        Ok(Rest::at(pile.box_spec.width / 2.0, r))
+    }
+
+    /// Any overlap: so that the driver's last guard, the covered area, is what stops it.
+    fn overlap_bound(&self) -> Mm {
+        f64::INFINITY
+    }
+}
+
+/// Where a contract-breaking strategy puts a disk of radius r dropped at x, on a pile.
+type BreakingRest = fn(&Pile, Mm, Mm) -> Rest;
+
+/// A strategy that breaks the contract in one of the ways the driver checks, at its third disk.
+struct Breaks(BreakingRest);
+
+impl Deposition for Breaks {
+    fn name(&self) -> &'static str {
+        "breaks"
+    }
+
+    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
+        let x = pile.box_spec.clamp_to_walls(drop_x, r);
+        Ok(if pile.len() < 2 {
+            // Side by side on the floor, each far from the last.
+            Rest::at(30.0 + 100.0 * pile.len() as f64, r)
+        } else {
+            (self.0)(pile, r, x)
         })
+    }
+}
+
+#[test]
+fn a_strategy_whose_rest_breaks_the_contract_fails_with_a_typed_error_naming_the_draw() {
+    let cases: [(BreakingRest, &str); 5] = [
+        (|_, _, _| Rest::at(f64::NAN, f64::NAN), "not finite"),
+        (|_, r, x| Rest::at(x, r - 0.5), "through the floor"),
+        (
+            |p, r, _| Rest::at(p.box_spec.width - r + 0.5, 60.0),
+            "through a wall",
+        ),
+        (
+            |p, r, _| {
+                let d = p.disks()[1];
+                Rest::at(d.x, d.y + d.r + r - 3.0)
+            },
+            "into a disk",
+        ),
+        (
+            |_, r, x| Rest::at(x, r + 200.0).unsettled(),
+            "in the air, unsettled: allowed",
+        ),
+    ];
+    for (rest, what) in cases {
+        let draws = DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), 250.0).unwrap();
+        let stop = StopRule {
+            max_particles: Some(3),
+            ..StopRule::default()
+        };
+        let result = deposit(&mut Breaks(rest), BoxSpec::default(), draws, &stop);
+        if what.ends_with("allowed") {
+            assert!(result.is_ok(), "{what}: {result:?}");
+            continue;
+        }
+        match &result {
+            Err(Error::Deposition {
+                draw: Some(2),
+                cause:
+                    DepositionFailure::BrokenContract {
+                        strategy: "breaks",
+                        breach,
+                        ..
+                    },
+            }) => {
+                let expected = match what {
+                    "not finite" => matches!(breach, Breach::NotFinite),
+                    "into a disk" => {
+                        matches!(breach, Breach::Overlaps { pile_disk: 1, depth, .. } if (*depth - 3.0).abs() < 1e-9)
+                    }
+                    _ => {
+                        matches!(breach, Breach::OutsideBox { depth, .. } if (*depth - 0.5).abs() < 1e-9)
+                    }
+                };
+                assert!(expected, "{what}: {breach:?}");
+            }
+            other => panic!("{what}: not refused as a broken contract: {other:?}"),
+        }
+        let message = result.unwrap_err().to_string();
+        assert!(
+            message.starts_with("draw 2: breaks broke the deposition contract"),
+            "{message}"
+        );
     }
 }
 
 #[test]
 fn a_strategy_that_never_reaches_the_ceiling_still_stops() {
     let grading = Grading::preset("A").unwrap();
-    let draws = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(1), 250.0).unwrap();
+    let draws = DrawSource::new(grading, Seed::Pcg(1), 250.0).unwrap();
     let err = deposit(&mut Floor, BoxSpec::default(), draws, &StopRule::default()).unwrap_err();
     match &err {
         Error::Overfilled {

@@ -27,7 +27,7 @@ fn the_fixed_pile_rigid_body_strategy_refuses_to_be_built_as_a_moving_pile() {
 
 #[test]
 fn the_registry_builds_the_moving_pile_from_its_name_and_records_it_as_dynamic() {
-    let moving = StrategyKind::from_name("rapier-dynamic").unwrap();
+    let moving = "rapier-dynamic".parse::<StrategyKind>().unwrap();
     let strategy = moving.build(&StrategyParams::default()).unwrap();
     assert_eq!(strategy.name(), "rapier");
     assert_eq!(strategy.parameters()["pile"], "dynamic");
@@ -448,7 +448,6 @@ fn with_the_load_test_each_disk_of_a_wide_pile_is_woken_about_once_whatever_the_
     };
     let draws = grainpack::draws::DrawSource::new(
         grainpack::grading::Grading::preset("A").unwrap(),
-        grainpack::rng::RngKind::Pcg,
         grainpack::rng::Seed::Pcg(1),
         box_spec.width,
     )

@@ -13,7 +13,7 @@ use grainpack::draws::DrawSource;
 use grainpack::geometry::Disk;
 use grainpack::grading::Grading;
 use grainpack::packing::{BoxSpec, ContactTarget, Packing};
-use grainpack::rng::{RngKind, Seed};
+use grainpack::rng::Seed;
 use grainpack::validate::{check_geometry, check_physics, PhysicsCheckParams};
 
 use crate::common::{hand_built, pcg_draws, stable_packing, unstable_packing, up_to, words};
@@ -489,7 +489,7 @@ fn a_pile_far_from_the_origin_of_a_million_millimetre_box_settles_as_well_as_in_
         height: 2_000.0,
         overfill: 10.0,
     };
-    let draws: Vec<_> = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(5), 250.0)
+    let draws: Vec<_> = DrawSource::new(grading, Seed::Pcg(5), 250.0)
         .unwrap()
         .take(150)
         .map(|d| d.unwrap())

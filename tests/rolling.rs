@@ -11,7 +11,7 @@ use grainpack::error::{DepositionFailure, Error};
 use grainpack::geometry::Disk;
 use grainpack::grading::{Grading, SizeClass, PRESETS};
 use grainpack::packing::{BoxSpec, Packing};
-use grainpack::rng::{RngKind, Seed};
+use grainpack::rng::Seed;
 use grainpack::validate::{check_geometry, support_angles, unsupported_disks};
 
 use crate::common::{grainpack, stderr, words};
@@ -60,7 +60,7 @@ fn in_stable_equilibrium(disk: &Disk, before: &[Disk], box_spec: &BoxSpec, toler
 }
 
 fn rolling_packing(grading: Grading, seed: u64, box_spec: BoxSpec, max: Option<usize>) -> Packing {
-    let source = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(seed), box_spec.width).unwrap();
+    let source = DrawSource::new(grading, Seed::Pcg(seed), box_spec.width).unwrap();
     let stop = StopRule {
         max_particles: max,
         ..StopRule::default()
@@ -336,13 +336,7 @@ fn an_event_cap_too_small_fails_naming_the_draw() {
         max_events: 1,
         ..RollingParams::default()
     };
-    let source = DrawSource::new(
-        Grading::preset("A").unwrap(),
-        RngKind::Pcg,
-        Seed::Pcg(1),
-        250.0,
-    )
-    .unwrap();
+    let source = DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), 250.0).unwrap();
     let err = deposit(
         &mut RollingDeposition::new(params).unwrap(),
         BoxSpec::default(),
@@ -479,13 +473,7 @@ fn rolling_puts_every_disk_of_the_recorded_packings_where_it_did_before_it_was_m
             height,
             overfill: 10.0,
         };
-        let source = DrawSource::new(
-            grading,
-            RngKind::Pcg,
-            Seed::Pcg(seed as u64),
-            box_spec.width,
-        )
-        .unwrap();
+        let source = DrawSource::new(grading, Seed::Pcg(seed as u64), box_spec.width).unwrap();
         let stop = StopRule {
             max_discards: discards as usize,
             max_particles: None,

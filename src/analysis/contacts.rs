@@ -6,7 +6,6 @@
 //! Geometry is evaluated in f64 (the packings carry 1e-9 mm resolution; parry2d's ball–ball
 //! contact is the same formula in f32).
 
-use crate::deposition::Method;
 use crate::error::{num, Error, Result};
 use crate::geometry::try_for_each_close_pair;
 use crate::geometry::Disk;
@@ -34,9 +33,11 @@ pub use crate::deposition::DEFAULT_CONTACT_TOLERANCE;
 /// It is never more than [`max_contact_tolerance`], so detection with it always runs.
 pub fn default_contact_tolerance(packing: &Packing) -> Mm {
     let parameters = packing.run.as_ref().map(|run| &run.parameters);
-    let tolerance = Method::from_name(&packing.method).map_or(DEFAULT_CONTACT_TOLERANCE, |m| {
-        m.contact_tolerance(parameters.unwrap_or(&serde_json::Value::Null))
-    });
+    let tolerance = packing
+        .known_method()
+        .map_or(DEFAULT_CONTACT_TOLERANCE, |m| {
+            m.contact_tolerance(parameters.unwrap_or(&serde_json::Value::Null))
+        });
     tolerance.min(max_contact_tolerance(packing))
 }
 

@@ -82,7 +82,7 @@ pub struct Analysis {
 /// ```
 /// use grainpack::prelude::*;
 ///
-/// let draws = DrawSource::new(Grading::preset("A").unwrap(), RngKind::Pcg, Seed::Pcg(1), 250.0)?;
+/// let draws = DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), 250.0)?;
 /// let mut rolling = StrategyKind::Rolling.build_default()?;
 /// let packing = deposit(&mut rolling, BoxSpec::default(), draws, &StopRule::default())?;
 /// let tolerance = grainpack::analysis::default_contact_tolerance(&packing);

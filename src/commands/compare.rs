@@ -137,7 +137,7 @@ fn scenario_inputs(scenario: &Scenario, path: Option<&Path>) -> Vec<std::path::P
             &scenario.boundary.grading,
             &scenario.friction_axis.grading,
         ])
-        .filter(|g| grainpack::grading::Grading::preset(g).is_none())
+        .filter(|g| !grainpack::grading::Grading::is_preset(g))
         .map(|g| scenario.base_dir.join(g));
     path.map(Path::to_path_buf)
         .into_iter()

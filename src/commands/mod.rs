@@ -133,9 +133,7 @@ pub fn read_nonempty_packing(path: &Path) -> Result<grainpack::packing::Packing>
 /// The grading file `--grading` names, if it names a file rather than a preset: an input that
 /// no output may overwrite.
 pub fn grading_file(grading: Option<&str>) -> Option<&Path> {
-    grading
-        .filter(|g| Grading::preset(g).is_none())
-        .map(Path::new)
+    grading.filter(|g| !Grading::is_preset(g)).map(Path::new)
 }
 
 /// A draw source from the flags' text.
@@ -148,7 +146,7 @@ pub fn draw_source(
     Error::check_length("--width", width, false)?;
     let grading = Grading::from_preset_or_file_for_width(grading, width)?;
     let seed = Seed::parse(rng, seed)?;
-    DrawSource::new(grading, rng, seed, width)
+    DrawSource::new(grading, seed, width)
 }
 
 /// One output of a command: the flag that names it and where it goes.

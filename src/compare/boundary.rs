@@ -93,7 +93,6 @@ pub fn run_boundary(scenario: &Scenario, progress: &Progress) -> Result<Boundary
             let packing = make_packing(
                 &mut strategy.build(&SolverSetting::strategy_params(settings.solver.as_ref()))?,
                 &grading,
-                scenario.rng,
                 Seed::Pcg(seed),
                 box_spec,
                 &stop_rule(width),

@@ -14,40 +14,30 @@ use crate::draws::DrawSource;
 use crate::error::Result;
 use crate::grading::Grading;
 use crate::packing::{BoxSpec, Packing};
-use crate::rng::{RngKind, Seed};
+use crate::rng::Seed;
 use crate::validate::{check_geometry, check_physics, unsupported_disks, PhysicsCheckParams};
 
 /// One packing, made from `grading`'s draws with pcg `seed`, by `strategy`.
 pub fn make_packing<S: Depositor + ?Sized>(
     strategy: &mut S,
     grading: &Grading,
-    rng: RngKind,
     seed: Seed,
     box_spec: BoxSpec,
     stop_rule: &StopRule,
 ) -> Result<Packing> {
-    make_packing_with(
-        strategy,
-        grading,
-        rng,
-        seed,
-        box_spec,
-        stop_rule,
-        &mut |_| {},
-    )
+    make_packing_with(strategy, grading, seed, box_spec, stop_rule, &mut |_| {})
 }
 
 /// [`make_packing`], telling `on_trial` about each trial as it ends.
 pub(crate) fn make_packing_with<S: Depositor + ?Sized>(
     strategy: &mut S,
     grading: &Grading,
-    rng: RngKind,
     seed: Seed,
     box_spec: BoxSpec,
     stop_rule: &StopRule,
     on_trial: &mut dyn FnMut(&Trial),
 ) -> Result<Packing> {
-    let draws = DrawSource::new(grading.clone(), rng, seed, box_spec.width)?;
+    let draws = DrawSource::new(grading.clone(), seed, box_spec.width)?;
     let origin = draws.origin().clone();
     let mut packing = deposit_with(strategy, box_spec, draws, stop_rule, on_trial)?.packing;
     if let Some(run) = packing.run.as_mut() {
@@ -184,7 +174,6 @@ pub(crate) fn run_ensemble(scenario: &Scenario, progress: &Progress) -> Result<E
             let packing = make_packing(
                 &mut deposition,
                 grading,
-                scenario.rng,
                 Seed::Pcg(seed),
                 scenario.box_spec,
                 &stop_rule,

@@ -21,7 +21,7 @@ use crate::geometry::for_each_close_pair;
 use crate::geometry::Disk;
 use crate::grading::Grading;
 use crate::packing::Packing;
-use crate::rng::{MiddleProduct, RngKind, Seed};
+use crate::rng::{MiddleProduct, Seed};
 use crate::validate::{check_geometry, unsupported_disks};
 use crate::Mm;
 
@@ -175,7 +175,6 @@ fn probe(
                 make_packing(
                     &mut strategy,
                     grading,
-                    scenario.rng,
                     Seed::Pcg(seed),
                     scenario.box_spec,
                     &stop_rule,
@@ -264,7 +263,7 @@ fn degeneration(settings: &super::scenario::FailureSettings) -> GeneratorDegener
     let example_error = shortest.and_then(|(_, x0, x1)| {
         let grading = Grading::preset("A").expect("preset");
         let seed = Seed::Konishi(x0, x1);
-        let mut source = DrawSource::new(grading, RngKind::Konishi, seed, 250.0).ok()?;
+        let mut source = DrawSource::new(grading, seed, 250.0).ok()?;
         source
             .next_draws(settings.konishi_numbers_needed as usize / 2)
             .err()
@@ -330,7 +329,6 @@ pub fn run_failures(
             let envelope = make_packing(
                 &mut EnvelopeDeposition::default(),
                 &extreme_grading,
-                scenario.rng,
                 Seed::Pcg(seed),
                 scenario.box_spec,
                 &stop_rule,
@@ -339,7 +337,6 @@ pub fn run_failures(
             let rapier = make_packing(
                 &mut rigid,
                 &extreme_grading,
-                scenario.rng,
                 Seed::Pcg(seed),
                 scenario.box_spec,
                 &stop_rule,

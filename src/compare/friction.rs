@@ -285,7 +285,6 @@ pub(crate) fn run_friction(scenario: &Scenario, progress: &Progress) -> Result<F
             let packing = make_packing_with(
                 &mut strategy.build(&params)?,
                 &grading,
-                scenario.rng,
                 Seed::Pcg(seed),
                 box_spec,
                 &stop_rule,

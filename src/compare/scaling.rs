@@ -28,7 +28,7 @@ use crate::deposition::{StopRule, StrategyKind};
 use crate::error::{length_problem, num, Error, Result};
 use crate::grading::Grading;
 use crate::packing::BoxSpec;
-use crate::rng::{RngKind, Seed};
+use crate::rng::Seed;
 use crate::validate::check_geometry;
 use crate::Mm;
 
@@ -213,7 +213,7 @@ impl ScalingScenario {
         self.scaling
             .series
             .iter()
-            .filter(|s| Grading::preset(&s.grading).is_none())
+            .filter(|s| !Grading::is_preset(&s.grading))
             .map(|s| self.base_dir.join(&s.grading))
             .collect()
     }
@@ -313,7 +313,7 @@ impl ScalingScenario {
     }
 
     fn grading(&self, series: &SeriesSettings) -> Result<Grading> {
-        if let Some(preset) = Grading::preset(&series.grading) {
+        if let Some(preset) = Grading::find_preset(&series.grading) {
             return Ok(preset);
         }
         let file = self.base_dir.join(&series.grading);
@@ -558,7 +558,6 @@ fn measure(
     let packing = make_packing_with(
         &mut strategy,
         grading,
-        RngKind::Pcg,
         Seed::Pcg(scenario.scaling.seed),
         box_spec,
         &stop,
@@ -620,7 +619,7 @@ fn process_runs(
     // Removed (with the packing in it) when the runs end, fail or are interrupted.
     let dir = crate::io::ScratchFolder::new("grainpack-scaling-")?;
     let file = dir.path().join("packing.json");
-    let grading = if Grading::preset(&series.grading).is_some() {
+    let grading = if Grading::is_preset(&series.grading) {
         series.grading.clone()
     } else {
         scenario

@@ -437,7 +437,7 @@ impl Scenario {
 
     /// Resolves a grading name of the scenario: a preset, or a file relative to the scenario.
     pub fn grading(&self, spec: &str) -> Result<Grading> {
-        if let Some(g) = Grading::preset(spec) {
+        if let Some(g) = Grading::find_preset(spec) {
             return Ok(g);
         }
         Grading::from_preset_or_file(&self.base_dir.join(spec).to_string_lossy())
@@ -446,7 +446,7 @@ impl Scenario {
     /// [`Scenario::grading`] checked against a box of `width`, a file's class too wide named by
     /// the file.
     fn grading_for_width(&self, spec: &str, width: Mm) -> Result<Grading> {
-        match Grading::preset(spec) {
+        match Grading::find_preset(spec) {
             Some(g) => g.check_fits_width(width).map(|_| g),
             None => Grading::from_preset_or_file_for_width(
                 &self.base_dir.join(spec).to_string_lossy(),

@@ -158,7 +158,7 @@ fn errors(rests: &[Disk], reference: &[Disk]) -> (Mm, Mm, Mm, f64) {
 
 /// What a method's `cost` counts, for axis labels.
 pub(crate) fn cost_unit(method: &str) -> &'static str {
-    match Method::from_name(method) {
+    match method.parse::<Method>().ok() {
         Some(Method::Envelope) => "grid points per mm (1 / Δx)",
         Some(Method::Rapier) => "solver steps per disk",
         Some(Method::Rolling) => "events per disk",
@@ -242,7 +242,6 @@ pub(crate) fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Swee
             make_packing(
                 &mut RollingDeposition::default(),
                 &grading,
-                scenario.rng,
                 Seed::Pcg(seed),
                 scenario.box_spec,
                 &stop_rule,

@@ -8,7 +8,7 @@ use super::{
     Trial, Work,
 };
 use crate::draws::Draw;
-use crate::error::{DepositionFailure, Error, Result};
+use crate::error::{Breach, DepositionFailure, Error, Result};
 use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Packing, Particle, RunInfo, StopReason};
 use crate::Mm;
@@ -86,6 +86,12 @@ pub(crate) trait RunPile {
     /// The pile's disks, in the order they were kept, where they are now.
     fn disks(&self) -> &[Disk];
     fn parameters(&self) -> serde_json::Value;
+    /// How `rest`, for a disk of radius `r`, breaks the [`Deposition`] contract, if it does. An
+    /// engine that owns its pile (the moving piles) is held to a finite centre: its own escape
+    /// checks keep its disks in the box, and its soft contacts overlap without a fixed bound.
+    fn breach(&self, _r: Mm, rest: &Rest) -> Option<Breach> {
+        (!(rest.x.is_finite() && rest.y.is_finite())).then_some(Breach::NotFinite)
+    }
 }
 
 /// A fixed-pile strategy on the pile the driver holds and grows.
@@ -115,6 +121,40 @@ impl RunPile for FixedPile<'_> {
 
     fn parameters(&self) -> serde_json::Value {
         self.strategy.parameters()
+    }
+
+    fn breach(&self, r: Mm, rest: &Rest) -> Option<Breach> {
+        let (x, y) = (rest.x, rest.y);
+        if !(x.is_finite() && y.is_finite()) {
+            return Some(Breach::NotFinite);
+        }
+        let bound = self.strategy.overlap_bound();
+        let outside = (r - x).max(x + r - self.pile.box_spec.width).max(r - y);
+        // A centre outside the box breaks the contract at any bound.
+        if outside > bound.min(r) {
+            return Some(Breach::OutsideBox {
+                depth: outside,
+                bound,
+            });
+        }
+        // The deepest overlap with a pile disk, through the index: only disks near the rest.
+        let mut deepest: Option<(usize, Mm)> = None;
+        self.pile.for_each_near(x - r, x + r, y - r, y + r, |k, d| {
+            // Squared distances first: most neighbours are clear, and hypot is dear.
+            let (dx, dy, reach) = (d.x - x, d.y - y, d.r + r - bound);
+            if reach <= 0.0 || dx * dx + dy * dy >= reach * reach * (1.0 + 1e-9) {
+                return;
+            }
+            let depth = d.r + r - dx.hypot(dy);
+            if depth > bound && deepest.is_none_or(|(_, most)| depth > most) {
+                deepest = Some((k, depth));
+            }
+        });
+        deepest.map(|(pile_disk, depth)| Breach::Overlaps {
+            pile_disk,
+            depth,
+            bound,
+        })
     }
 }
 
@@ -256,6 +296,15 @@ fn run(
         let rest = pile
             .settle(r, draw.drop_x)
             .map_err(|e| e.with_draw(index))?;
+        if let Some(breach) = pile.breach(r, &rest) {
+            return Err(Error::deposition(DepositionFailure::BrokenContract {
+                strategy: pile.name(),
+                radius: r,
+                at: [rest.x, rest.y],
+                breach,
+            })
+            .with_draw(index));
+        }
         work += rest.work;
         if exceeds_ceiling(&box_spec, rest.y, r) {
             pile.end_trial(None);

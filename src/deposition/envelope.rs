@@ -103,7 +103,7 @@ pub const MAX_GRID_POINTS: u64 = 1_000_000;
 /// ```
 /// use grainpack::prelude::*;
 ///
-/// let draws = DrawSource::new(Grading::preset("A").unwrap(), RngKind::Pcg, Seed::Pcg(1), 250.0)?;
+/// let draws = DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), 250.0)?;
 /// let mut envelope = EnvelopeDeposition::new(EnvelopeParams { dx: 0.25 })?;
 /// let packing = deposit(&mut envelope, BoxSpec::default(), draws, &StopRule::default())?;
 /// assert_eq!(packing.method, "envelope");

@@ -10,7 +10,7 @@ use super::{
     RigidBodyDeposition, RigidBodyParams, RollingDeposition, RollingParams, DEFAULT_DX,
 };
 use super::{LammpsDeposition, LammpsDepositionParams};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::lammps::ContactModel;
 use crate::Mm;
 
@@ -81,11 +81,6 @@ impl Method {
                  which may rearrange; small scenes"
             }
         }
-    }
-
-    /// The method of this name, if there is one.
-    pub fn from_name(name: &str) -> Option<Method> {
-        Method::ALL.into_iter().find(|m| m.name() == name)
     }
 
     /// The strategy of this method with its default parameters.
@@ -187,7 +182,7 @@ impl Method {
 /// ```
 /// use grainpack::prelude::*;
 ///
-/// let kind = StrategyKind::from_name("rapier-fixed").expect("a strategy");
+/// let kind: StrategyKind = "rapier-fixed".parse()?;
 /// let mut strategy = kind.build(&StrategyParams::default())?;
 /// assert_eq!(strategy.name(), "rapier");
 /// assert_eq!(kind.overlap_bound(), Some(0.02));
@@ -214,7 +209,7 @@ pub enum StrategyKind {
 }
 
 impl StrategyKind {
-    /// Every strategy; a strategy's position is its colour in every figure.
+    /// Every strategy, in the order reports list them.
     pub const ALL: [StrategyKind; 6] = [
         StrategyKind::Envelope,
         StrategyKind::RapierFixed,
@@ -234,11 +229,6 @@ impl StrategyKind {
             StrategyKind::EnvelopeReference => "envelope-reference",
             StrategyKind::Lammps => "lammps",
         }
-    }
-
-    /// The strategy of this name, if there is one.
-    pub fn from_name(name: &str) -> Option<StrategyKind> {
-        StrategyKind::ALL.into_iter().find(|k| k.name() == name)
     }
 
     /// How reports label it: its name, or the `pack` flags for the full scan.
@@ -436,4 +426,53 @@ pub struct StrategyParams {
     pub rolling: RollingParams,
     /// LAMMPS' moving pile's (default [`LammpsDepositionParams::default`]).
     pub lammps: LammpsDepositionParams,
+}
+
+/// `name` among `names`, or an [`Error::InvalidParameter`] on `parameter` listing them all.
+fn by_name<T: Copy>(
+    parameter: &'static str,
+    name: &str,
+    all: &[T],
+    name_of: impl Fn(T) -> &'static str,
+) -> Result<T> {
+    all.iter()
+        .copied()
+        .find(|&t| name_of(t) == name)
+        .ok_or_else(|| {
+            let names: Vec<&str> = all.iter().map(|&t| name_of(t)).collect();
+            Error::flag(
+                parameter,
+                format!(
+                    "unknown {parameter} '{name}'; expected one of {}",
+                    names.join(", ")
+                ),
+            )
+        })
+}
+
+impl std::str::FromStr for Method {
+    type Err = Error;
+
+    /// A method by [`Method::name`]; another name is an error listing them.
+    fn from_str(name: &str) -> Result<Method> {
+        by_name("method", name, &Method::ALL, Method::name)
+    }
+}
+
+impl std::str::FromStr for StrategyKind {
+    type Err = Error;
+
+    /// A strategy by [`StrategyKind::name`]; another name is an error listing them.
+    fn from_str(name: &str) -> Result<StrategyKind> {
+        by_name("strategy", name, &StrategyKind::ALL, StrategyKind::name)
+    }
+}
+
+// Here rather than in packing: the packing module does not know the methods.
+impl crate::packing::Packing {
+    /// The grainpack method that made it, `None` for a strategy of a library user's own (which
+    /// names itself in [`Packing::method`](crate::packing::Packing::method)).
+    pub fn known_method(&self) -> Option<Method> {
+        self.method.parse().ok()
+    }
 }

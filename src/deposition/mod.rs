@@ -63,8 +63,10 @@ use crate::error::Result;
 use crate::packing::BoxSpec;
 use crate::Mm;
 
-/// Where a strategy put a disk.
+/// Where a strategy put a disk. Made by [`Rest::at`] (fields may be added: it is
+/// `#[non_exhaustive]`).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Rest {
     /// Centre, mm.
     pub x: Mm,
@@ -74,6 +76,32 @@ pub struct Rest {
     pub settled: bool,
     /// What finding the rest took.
     pub work: Work,
+}
+
+impl Rest {
+    /// A disk at rest with its centre at (`x`, `y`), mm, found at no recorded cost.
+    pub fn at(x: Mm, y: Mm) -> Rest {
+        Rest {
+            x,
+            y,
+            settled: true,
+            work: Work::default(),
+        }
+    }
+
+    /// The same rest with what finding it took.
+    pub fn with_work(self, work: Work) -> Rest {
+        Rest { work, ..self }
+    }
+
+    /// The same position, recorded as where the disk was when the strategy gave up (it had not
+    /// come to rest).
+    pub fn unsettled(self) -> Rest {
+        Rest {
+            settled: false,
+            ..self
+        }
+    }
 }
 
 /// How far each of a moving pile's `disks` is from its `first_rest`, mm, in pile order (both
@@ -86,7 +114,48 @@ pub(crate) fn moved_since_rest(disks: &[crate::geometry::Disk], first_rest: &[Re
         .collect()
 }
 
-/// A deposition strategy.
+/// A deposition strategy on a fixed pile: where each dropped disk comes to rest.
+///
+/// # The contract
+/// [`settle`](Deposition::settle) is given the pile (the disks kept so far, which never move),
+/// the disk's radius `r` (mm, positive, less than half the box width) and its drop point
+/// `drop_x` (mm, within `[0, width]`: the driver refuses other draws before asking). It returns
+/// a [`Rest`] whose centre
+/// - is finite;
+/// - keeps the disk inside the box: `r ≤ x ≤ width − r` and `y ≥ r`, to within
+///   [`overlap_bound`](Deposition::overlap_bound) (the strategy applies the paper's wall rule,
+///   [`BoxSpec::clamp_to_walls`], itself: only it knows its grid);
+/// - overlaps no pile disk by more than [`overlap_bound`](Deposition::overlap_bound).
+///
+/// The rest may lie above the box's H + ΔH: the driver then discards the disk (the paper's stop
+/// rule). The driver checks all three properties of every rest, through the pile's index, and
+/// ends the run with [`DepositionFailure::BrokenContract`](crate::error::DepositionFailure)
+/// naming the draw where one fails; a strategy's own error ends it the same way.
+///
+/// ```
+/// use grainpack::prelude::*;
+///
+/// /// Every disk straight down onto the floor, wherever it was dropped: it ignores the pile.
+/// struct Floor;
+///
+/// impl Deposition for Floor {
+///     fn name(&self) -> &'static str {
+///         "floor"
+///     }
+///     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
+///         Ok(Rest::at(pile.box_spec.clamp_to_walls(drop_x, r), r))
+///     }
+/// }
+///
+/// let box_spec = BoxSpec::default();
+/// let draws = DrawSource::new(Grading::preset("A")?, Seed::Pcg(1), box_spec.width)?;
+/// // The second disk lands on the first one's spot more often than not: the driver says so.
+/// match deposit(&mut Floor, box_spec, draws, &StopRule::default()) {
+///     Err(Error::Deposition { draw: Some(_), cause: DepositionFailure::BrokenContract { .. } }) => {}
+///     other => panic!("{other:?}"),
+/// }
+/// # Ok::<(), grainpack::Error>(())
+/// ```
 pub trait Deposition {
     /// Stable id used in files, reports and `--method`.
     fn name(&self) -> &'static str;
@@ -94,12 +163,18 @@ pub trait Deposition {
     /// Where a disk of radius `r`, dropped at `drop_x` (before any snapping or wall rule), comes to
     /// rest on `pile`, which it does not move, and the [`Work`] that took. Strategies may cache
     /// what they learn from a pile that only grows, but must give the same answer for the same
-    /// pile.
+    /// pile. See the trait's contract.
     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest>;
 
     /// The strategy's parameters, recorded in packing files.
     fn parameters(&self) -> serde_json::Value {
         serde_json::Value::Null
+    }
+
+    /// The deepest overlap its rests may have with a pile disk, the floor or a wall, mm (default
+    /// [`EXACT_OVERLAP_BOUND`], rounding: an exact geometric strategy's).
+    fn overlap_bound(&self) -> Mm {
+        EXACT_OVERLAP_BOUND
     }
 }
 

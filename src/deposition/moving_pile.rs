@@ -92,7 +92,7 @@ use crate::Mm;
 /// ```
 /// use grainpack::prelude::*;
 ///
-/// let draws = DrawSource::new(Grading::preset("A").unwrap(), RngKind::Pcg, Seed::Pcg(1), 250.0)?;
+/// let draws = DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), 250.0)?;
 /// let mut moving = MovingPileDeposition::new(RigidBodyParams::default())?;
 /// let stop = StopRule { max_particles: Some(10), ..StopRule::default() };
 /// let packing = deposit(&mut moving, BoxSpec::default(), draws, &stop)?;

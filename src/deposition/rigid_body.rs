@@ -216,7 +216,7 @@ pub fn crest_nudge_direction(disk: &Disk, pile: &Pile) -> Option<f64> {
 /// ```
 /// use grainpack::prelude::*;
 ///
-/// let draws = DrawSource::new(Grading::preset("A").unwrap(), RngKind::Pcg, Seed::Pcg(1), 250.0)?;
+/// let draws = DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), 250.0)?;
 /// let mut rapier = RigidBodyDeposition::new(RigidBodyParams::default())?; // fixed pile
 /// let stop = StopRule { max_particles: Some(10), ..StopRule::default() };
 /// let packing = deposit(&mut rapier, BoxSpec::default(), draws, &stop)?;
@@ -279,19 +279,27 @@ impl Deposition for RigidBodyDeposition {
         let disk = Disk::new(x0, y0, r);
         let (settled, steps, nudges, (x, y)) = fall_in_local_frames(self.params, pile, &disk)
             .map_err(|escape| escaped(r, drop_x, None, &escape))?;
-        Ok(Rest {
-            x,
-            y,
-            settled,
-            work: Work {
-                steps,
-                nudges,
-                ..Work::default()
-            },
-        })
+        let rest = Rest::at(x, y).with_work(Work {
+            steps,
+            nudges,
+            ..Work::default()
+        });
+        Ok(if settled { rest } else { rest.unsettled() })
     }
 
     fn parameters(&self) -> serde_json::Value {
         serde_json::to_value(self.params).expect("plain struct serialises")
+    }
+
+    /// With the default settings [`RIGID_BODY_OVERLAP_BOUND`](super::RIGID_BODY_OVERLAP_BOUND),
+    /// the contacts' allowed error with room for the settle test (the tests hold it). Other
+    /// settings (coarser steps, softer contacts) are run to measure the overlaps they give
+    /// (`compare`'s failure probes), so nothing bounds them but the box and a finite centre.
+    fn overlap_bound(&self) -> Mm {
+        if self.params == RigidBodyParams::default() {
+            super::RIGID_BODY_OVERLAP_BOUND
+        } else {
+            f64::INFINITY
+        }
     }
 }

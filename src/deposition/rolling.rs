@@ -148,7 +148,7 @@ impl RollingParams {
 /// ```
 /// use grainpack::prelude::*;
 ///
-/// let draws = DrawSource::new(Grading::preset("A").unwrap(), RngKind::Pcg, Seed::Pcg(1), 250.0)?;
+/// let draws = DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), 250.0)?;
 /// let mut rolling = RollingDeposition::new(RollingParams::default())?;
 /// let packing = deposit(&mut rolling, BoxSpec::default(), draws, &StopRule::default())?;
 /// assert!(packing.unsettled.is_empty() && check_geometry(&packing, 1e-9).passes());

@@ -10,7 +10,7 @@ use crate::Mm;
 impl Grading {
     /// A preset name or the path of a grading JSON file, as `--grading` takes it.
     pub fn from_preset_or_file(spec: &str) -> Result<Grading> {
-        if let Some(preset) = Grading::preset(spec) {
+        if let Some(preset) = Grading::find_preset(spec) {
             return Ok(preset);
         }
         let path = Path::new(spec);
@@ -41,7 +41,7 @@ impl Grading {
     pub fn from_preset_or_file_for_width(spec: &str, width: Mm) -> Result<Grading> {
         let grading = Grading::from_preset_or_file(spec)?;
         let fits = grading.check_fits_width(width);
-        match Grading::preset(spec) {
+        match Grading::find_preset(spec) {
             Some(_) => fits,
             None => fits.map_err(in_file(Path::new(spec))),
         }?;

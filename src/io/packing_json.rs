@@ -2,7 +2,6 @@
 
 use std::path::Path;
 
-use crate::deposition::Method;
 use crate::error::{Error, Result};
 use crate::packing::Packing;
 
@@ -12,7 +11,7 @@ pub fn read_packing(path: &Path) -> Result<Packing> {
     let packing: Packing = super::read_tagged_json(path, crate::packing::PACKING_FORMAT)?;
     packing.validate(path)?;
     // A method grainpack does not know (a library user's own strategy) keeps its bounded tree.
-    if let (Some(run), Some(method)) = (&packing.run, Method::from_name(&packing.method)) {
+    if let (Some(run), Some(method)) = (&packing.run, packing.known_method()) {
         method
             .check_parameters(&run.parameters)
             .map_err(|(field, reason)| {

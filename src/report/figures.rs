@@ -260,7 +260,7 @@ fn draw_void_ratio(
 
 /// The colour of a sweep's method: the colour of the strategy it measures.
 fn method_colour(method: &str, index: usize) -> RGBColor {
-    match Method::from_name(method) {
+    match method.parse::<Method>().ok() {
         Some(method) => strategy_colour(method.kind()),
         None => PALETTE[index % PALETTE.len()],
     }

@@ -11,7 +11,7 @@ use grainpack::draws::DrawSource;
 use grainpack::geometry::Disk;
 use grainpack::grading::Grading;
 use grainpack::packing::{BoxSpec, Contact, ContactTarget, Packing, Particle};
-use grainpack::rng::{RngKind, Seed};
+use grainpack::rng::Seed;
 
 /// The built `grainpack` binary with `args`, run in `dir`.
 pub fn grainpack(dir: &Path, args: &[&str]) -> Output {
@@ -99,13 +99,7 @@ pub fn packing_in(width: f64, height: f64, disks: &[(f64, f64, f64)]) -> Packing
 /// The pcg draws of a preset for the paper's box.
 pub fn pcg_draws(preset: &str, seed: u64) -> DrawSource {
     let grading = Grading::preset(preset).expect("preset exists");
-    DrawSource::new(
-        grading,
-        RngKind::Pcg,
-        Seed::Pcg(seed),
-        BoxSpec::default().width,
-    )
-    .unwrap()
+    DrawSource::new(grading, Seed::Pcg(seed), BoxSpec::default().width).unwrap()
 }
 
 /// The paper's stop rule, or at most `n` disks.

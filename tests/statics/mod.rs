@@ -12,7 +12,7 @@ use grainpack::deposition::{deposit, RollingDeposition, StopRule};
 use grainpack::draws::DrawSource;
 use grainpack::grading::Grading;
 use grainpack::packing::{BoxSpec, ContactTarget, Packing};
-use grainpack::rng::{RngKind, Seed};
+use grainpack::rng::Seed;
 use grainpack::statics::{
     forces, ContactForce, ForceParams, Forces, ProbeObjective, ProbeOutcome, SplitKind, GRAVITY,
     LEAST_FRICTION_RESOLUTION, QUARTZ_DENSITY,
@@ -423,13 +423,8 @@ fn the_frictionless_split_gives_no_force_below_a_disk_it_cannot_balance() {
         height: 1e6,
         overfill: 10.0,
     };
-    let source = DrawSource::new(
-        Grading::preset("A").unwrap(),
-        RngKind::Pcg,
-        Seed::Pcg(1),
-        box_spec.width,
-    )
-    .unwrap();
+    let source =
+        DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), box_spec.width).unwrap();
     let stop = StopRule {
         max_particles: Some(30_000),
         ..StopRule::default()
@@ -843,7 +838,7 @@ pub fn rolling_packing(seed: u64) -> Packing {
 fn rolling_packing_of(preset: &str, seed: u64) -> Packing {
     let box_spec = BoxSpec::default();
     let grading = Grading::preset(preset).unwrap();
-    let source = DrawSource::new(grading, RngKind::Pcg, Seed::Pcg(seed), box_spec.width).unwrap();
+    let source = DrawSource::new(grading, Seed::Pcg(seed), box_spec.width).unwrap();
     deposit(
         &mut RollingDeposition::default(),
         box_spec,

@@ -7,7 +7,7 @@ use grainpack::compare::ensemble::make_packing;
 use grainpack::deposition::{StopRule, StrategyKind};
 use grainpack::grading::Grading;
 use grainpack::packing::{BoxSpec, ContactTarget, Packing};
-use grainpack::rng::{RngKind, Seed};
+use grainpack::rng::Seed;
 use grainpack::statics::{
     forces, ForceParams, Forces, LEAST_FRICTION_RESOLUTION, MAX_LEAST_FRICTION,
 };
@@ -207,7 +207,6 @@ fn holds_on_100_piles(kind: StrategyKind) {
         let p = make_packing(
             &mut strategy,
             &grading,
-            RngKind::Pcg,
             Seed::Pcg(seed),
             BoxSpec::default(),
             &StopRule::default(),
