@@ -35,12 +35,7 @@ fn main() -> Result<()> {
     let stop = StopRule::default();
     for kind in kinds {
         let mut strategy = kind.build(&StrategyParams::default())?;
-        let packing = deposit(
-            &mut strategy,
-            box_spec,
-            draws.iter().copied().map(Ok),
-            &stop,
-        )?;
+        let packing = deposit(&mut strategy, box_spec, &draws, &stop)?;
         // `grainpack check`'s verdict, at the overlap the strategy promises (rounding for the
         // exact ones, 0.02 mm for rapier's fixed pile; the CLI's default for a moving pile).
         let tolerance = kind.overlap_bound().unwrap_or(DEFAULT_CHECK_TOLERANCE);
@@ -95,7 +90,7 @@ fn main() -> Result<()> {
         ..StrategyParams::default()
     };
     let mut capped = StrategyKind::Rolling.build(&params)?;
-    match deposit(&mut capped, box_spec, draws.iter().copied().map(Ok), &stop) {
+    match deposit(&mut capped, box_spec, &draws, &stop) {
         Err(Error::Deposition {
             draw: Some(draw),
             cause: DepositionFailure::NoRest { max_events, .. },

@@ -8,13 +8,15 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// A parameter's value is out of range or inconsistent: `dx: must be positive, got -1`.
-    /// `parameter` is the name of the flag that sets it without its dashes (`dx`, `max-discards`)
-    /// or, for a parameter no flag sets, a description (`rigid-body parameter dt`); the command
-    /// line writes it as the flag ([`Error::flag_message`]).
+    /// A parameter's value is out of range or inconsistent. It displays as
+    /// `max-discards: must be within 1-1000000, got 0`; the command line writes a parameter a
+    /// flag sets as that flag, `--max-discards: …` ([`Error::flag_message`]).
     #[error("{parameter}: {reason}")]
     InvalidParameter {
+        /// The parameter: the name of the flag that sets it without its dashes (`dx`,
+        /// `max-discards`), or, for one no flag sets, a description (`rigid-body parameter dt`).
         parameter: &'static str,
+        /// What is wrong with its value.
         reason: String,
         /// Whether a flag `--{parameter}` sets it (made by [`Error::flag`] from a `--` name).
         by_flag: bool,
@@ -27,22 +29,36 @@ pub enum Error {
         source_name: String,
         /// The offending field, e.g. `classes[2].diameter`.
         field: String,
+        /// What is wrong with it.
         reason: String,
     },
 
     /// A file (draws, packing, grading, scenario) is malformed or inconsistent.
     #[error("{}: {}{reason}", path.display(), field_prefix(field))]
     InvalidFile {
+        /// The file, as it was named.
         path: PathBuf,
         /// The offending field, e.g. `particles[3].r`; empty when the file as a whole is wrong.
         field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+
+    /// A packing in memory is malformed or inconsistent ([`Packing::validate`](crate::packing::Packing::validate)).
+    #[error("packing: {}{reason}", field_prefix(field))]
+    InvalidPacking {
+        /// The offending field, e.g. `particles[3].r`.
+        field: String,
+        /// What is wrong with it.
         reason: String,
     },
 
     /// Reading or writing a file failed.
     #[error("{}: {source}", path.display())]
     Io {
+        /// The file, as it was named.
         path: PathBuf,
+        /// The operating system's error.
         #[source]
         source: std::io::Error,
     },
@@ -51,14 +67,18 @@ pub enum Error {
     /// give a packing of repeated draws.
     #[error("--seed {seed}: the middle-product generator degenerated after {numbers} number{} ({what}); choose other seeds", if *numbers == 1 { "" } else { "s" })]
     DegenerateGenerator {
+        /// The seed, as `--seed` takes it (`X0,X1`).
         seed: String,
+        /// How many numbers it gave before it degenerated.
         numbers: u64,
+        /// How it degenerated (a fixed point, a cycle of some length).
         what: String,
     },
 
     /// A draw's drop point is outside the box it is deposited in: draws made for a wider box.
     #[error("draw {draw}: the drop point {} mm is outside the box width [0, {}] (draws made for a box {} mm wide or more?)", num(*drop_x), num(*width), num(*drop_x))]
     DrawOutsideBox {
+        /// The draw's index in the draw sequence.
         draw: usize,
         /// The drop point, mm.
         drop_x: f64,
@@ -70,6 +90,7 @@ pub enum Error {
     /// them, and its runs would never reach H + ΔH to stop.
     #[error("draw {draw}: the disks kept by {strategy} cover {} mm², more than the box's {} mm² up to H + ΔH: the strategy overlaps disks", num(*area), num(*box_area))]
     Overfilled {
+        /// The draw whose disk passed the box's area.
         draw: usize,
         /// The strategy's name.
         strategy: &'static str,
@@ -83,7 +104,9 @@ pub enum Error {
     /// knows it.
     #[error("{}{cause}", draw.map(|d| format!("draw {d}: ")).unwrap_or_default())]
     Deposition {
+        /// The draw being placed (`None` when a strategy is called outside the driver).
         draw: Option<usize>,
+        /// Why it could not be placed.
         cause: DepositionFailure,
     },
 
@@ -107,22 +130,37 @@ pub enum StaticsLimit {
     Undecided {
         /// The solver's status, as clarabel names it.
         status: String,
+        /// The iteration limit it had.
         max_iterations: u32,
+        /// Contacts in the problem.
         contacts: usize,
     },
     /// One solve passed its wall-time limit, s.
     #[error("the friction solver did not decide within its time limit of {} s ({contacts} contacts)", num(*seconds))]
-    SolveTime { seconds: f64, contacts: usize },
+    SolveTime {
+        /// The limit, s.
+        seconds: f64,
+        /// Contacts in the problem.
+        contacts: usize,
+    },
     /// The least-friction search passed its wall-time limit, s, with μ* in [lower, upper].
     #[error("the least-friction search passed its time limit of {} s with μ* in [{lower:.4}, {upper:.4}]", num(*seconds))]
     SearchTime {
+        /// The limit, s.
         seconds: f64,
+        /// The largest μ found inadmissible.
         lower: f64,
+        /// The least μ found admissible.
         upper: f64,
     },
     /// The least-friction search made its most solves without a certified force set.
     #[error("the least-friction search found no certified force set in {probes} solves, with μ* in [{lower:.4}, ∞)")]
-    SearchProbes { probes: usize, lower: f64 },
+    SearchProbes {
+        /// Solves made.
+        probes: usize,
+        /// The largest μ found inadmissible.
+        lower: f64,
+    },
     /// The solver refused the problem's data.
     #[error("the friction problem was refused by the solver: {0}")]
     Refused(String),
@@ -179,6 +217,7 @@ pub enum DepositionFailure {
         radius: f64,
         /// mm.
         drop_x: f64,
+        /// The limit it met.
         max_events: usize,
         /// The disk's centre after the last event, mm.
         last: [f64; 2],
@@ -189,6 +228,7 @@ pub enum DepositionFailure {
     RestOverlaps {
         /// The rest's centre, mm.
         at: [f64; 2],
+        /// The pile disk it overlaps, `None` for the floor or a wall.
         pile_disk: Option<usize>,
         /// mm.
         depth: f64,
@@ -202,6 +242,7 @@ pub enum DepositionFailure {
         radius: f64,
         /// The rest's centre, mm.
         at: [f64; 2],
+        /// Which part of the contract it broke.
         breach: Breach,
     },
     /// A rapier body left the box (its centre `centre`) or got a non-finite position (`centre`
@@ -212,6 +253,7 @@ pub enum DepositionFailure {
         radius: f64,
         /// Its drop point, mm.
         drop_x: f64,
+        /// The pile disk that escaped, `None` for the falling disk.
         pile_disk: Option<usize>,
         /// mm.
         centre: Option<[f64; 2]>,
@@ -334,6 +376,7 @@ pub enum Breach {
     /// The disk overlaps pile disk `pile_disk` by `depth` mm, more than the strategy's overlap
     /// bound `bound` (mm).
     Overlaps {
+        /// The pile disk it overlaps most.
         pile_disk: usize,
         /// mm.
         depth: f64,
@@ -536,6 +579,17 @@ impl Error {
     }
 
     /// Names the draw in a [`Error::Deposition`]; other errors pass unchanged.
+    /// An [`Error::InvalidPacking`] as the complaint of the file `path` it was read from
+    /// ([`Error::InvalidFile`]); other errors unchanged.
+    pub fn in_file(self, path: &std::path::Path) -> Self {
+        match self {
+            Error::InvalidPacking { field, reason } => Error::file(path, field, reason),
+            other => other,
+        }
+    }
+
+    /// An [`Error::Deposition`] with the draw it happened at filled in (the driver knows it);
+    /// other errors unchanged.
     pub fn with_draw(self, index: usize) -> Self {
         match self {
             Error::Deposition { cause, .. } => Error::Deposition {

@@ -10,12 +10,22 @@
 //! 1. [`grading`]: a weight-based grading curve, turned into number fractions (§2.1);
 //! 2. [`rng`] and [`draws`]: the Monte Carlo particle draws, one size and one drop point per trial;
 //! 3. [`deposition`]: one [`Deposition`](deposition::Deposition) trait, the driver loop with the
-//!    paper's stop rule, and one file per strategy (the paper's highest boundary line first);
-//! 4. [`packing`]: the result, with its file format ([`io`] reads and writes it);
-//! 5. [`validate`]: is a packing overlap-free and inside its box?
-//! 6. [`render`]: pictures like the paper's Figs. 5–13.
+//!    paper's stop rule, and one file per strategy (the paper's highest boundary line first,
+//!    rapier's rigid bodies, exact rolling, LAMMPS' moving pile);
+//! 4. [`packing`]: the result, with its file format ([`io`] reads and writes every file);
+//! 5. [`analysis`]: void ratio, contacts, coordination and fabric, grading (the paper's
+//!    Figs. 15–19);
+//! 6. [`validate`]: is a packing overlap-free and inside its box, and does it stand under
+//!    gravity (rapier or LAMMPS)?
+//! 7. [`statics`]: the contact forces of a whole pile under its weight, and the least friction
+//!    μ* at which a statically admissible set exists;
+//! 8. [`render`]: pictures like the paper's Figs. 5–13;
+//! 9. [`compare`] and [`report`]: the comparison harness (scenarios, runs, agreement rates) and
+//!    the report it writes.
 //!
-//! All lengths are millimetres ([`Mm`]).
+//! [`geometry`] holds the disks and the one neighbour search; [`lammps`] the LAMMPS engine
+//! (data files, decks, runs); [`error`] the typed errors. All lengths are millimetres ([`Mm`]),
+//! forces newtons per metre of thickness.
 //!
 //! ```
 //! use grainpack::prelude::*;
@@ -27,6 +37,8 @@
 //! assert_eq!(packing.particles.len(), 39);
 //! # Ok::<(), grainpack::Error>(())
 //! ```
+
+#![warn(missing_docs)]
 
 pub mod analysis;
 pub mod compare;
@@ -48,6 +60,9 @@ pub mod statics;
 pub mod validate;
 
 pub use error::Error;
+// A strategy's parameters are a JSON value (`Deposition::parameters`, a packing's
+// `run.parameters`): the crate that makes them is part of the API.
+pub use serde_json;
 
 /// A length in millimetres, the unit of every length in files, flags and the API.
 pub type Mm = f64;

@@ -65,8 +65,9 @@ impl BoxSpec {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Particle {
-    /// Centre, mm.
+    /// Centre x, mm (0 at the left wall).
     pub x: Mm,
+    /// Centre y, mm (0 at the floor).
     pub y: Mm,
     /// Radius, mm.
     pub r: Mm,
@@ -77,6 +78,7 @@ pub struct Particle {
 }
 
 impl Particle {
+    /// Its disk: centre and radius.
     pub fn disk(&self) -> Disk {
         Disk::new(self.x, self.y, self.r)
     }
@@ -93,8 +95,11 @@ pub const MAX_CONTACTS_PER_DISK: usize = 32;
 pub enum ContactTarget {
     /// Another particle, by its index in `particles`.
     Particle(usize),
+    /// The floor, y = 0.
     Floor,
+    /// The left wall, x = 0.
     Left,
+    /// The right wall, x = width.
     Right,
 }
 
@@ -136,8 +141,11 @@ impl<'de> Deserialize<'de> for ContactTarget {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Contact {
+    /// The first particle, by index (for a pair, the lower index).
     pub a: usize,
+    /// What it touches: a later particle, the floor or a wall.
     pub b: ContactTarget,
+    /// Unit normal from `a` towards `b`.
     pub normal: [f64; 2],
     /// mm; negative means overlap.
     pub gap: Mm,
@@ -167,12 +175,14 @@ pub struct RunInfo {
     /// The draws file the run consumed, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub draws_file: Option<String>,
+    /// The stop rule the run had (a run stopped at the particle limit records it).
     pub stop_rule: StopRule,
     /// The strategy's parameters (`--dx`, time step, ...): a small tree, read within
     /// [`MAX_PARAMETER_VALUES`] values, and typed by [`crate::io::read_packing`] for the
     /// strategies grainpack knows.
     #[serde(deserialize_with = "bounded_parameters")]
     pub parameters: serde_json::Value,
+    /// Which rule ended the run.
     pub stop_reason: StopReason,
     /// Trials consumed (deposited + discarded).
     pub trials: usize,
@@ -321,9 +331,11 @@ impl<'de> serde::de::Visitor<'de> for BoundedValue<'_> {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Packing {
+    /// `grainpack-packing/1` ([`PACKING_FORMAT`]).
     pub format: String,
     /// The strategy that made it (`envelope`, `rapier`, ...).
     pub method: String,
+    /// The box it was deposited in.
     #[serde(rename = "box")]
     pub box_spec: BoxSpec,
     /// In deposition order.
@@ -334,6 +346,8 @@ pub struct Packing {
     /// Draw indices of disks that did not come to rest (rigid-body strategies).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub unsettled: Vec<usize>,
+    /// How the run went: its generator, draws, stop rule, parameters and trials (`None` for a
+    /// hand-built packing).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub run: Option<RunInfo>,
     /// Detected contacts, when a contact detection has been run on the packing.
@@ -417,9 +431,11 @@ impl Packing {
     /// unique draw indices, unsettled draws that are particles, contacts that refer to existing
     /// particles with unit normals and finite gaps, each pair once and at most
     /// [`MAX_CONTACTS_PER_DISK`] particle pairs per particle, and a positive
-    /// `run.parameters.dx`.
-    pub fn validate(&self, path: &std::path::Path) -> Result<()> {
-        let bad = |field: String, reason: String| Error::file(path, field, reason);
+    /// `run.parameters.dx`. A packing in memory that fails is an [`Error::InvalidPacking`]
+    /// naming the field; read from a file, the reader names the file instead
+    /// ([`Error::InvalidFile`]).
+    pub fn validate(&self) -> Result<()> {
+        let bad = |field: String, reason: String| Error::InvalidPacking { field, reason };
         if self.format != PACKING_FORMAT {
             return Err(bad(
                 "format".into(),

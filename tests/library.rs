@@ -32,7 +32,7 @@ fn every_strategy_is_found_by_its_name_and_its_packings_record_its_method() {
         let packing = deposit(
             &mut strategy,
             BoxSpec::default(),
-            draws.iter().cloned().map(Ok),
+            &draws,
             &StopRule::default(),
         )
         .expect("deposits");
@@ -82,7 +82,7 @@ fn a_packings_contact_tolerance_is_the_one_its_strategy_names() {
         let packing = deposit(
             &mut strategy,
             BoxSpec::default(),
-            draws_a(1, 8).into_iter().map(Ok),
+            draws_a(1, 8),
             &StopRule::default(),
         )
         .expect("deposits");
@@ -220,7 +220,7 @@ fn a_disk_wider_than_the_box_is_matched_as_not_fitting_and_the_command_line_name
         let err = deposit(
             &mut strategy,
             BoxSpec::default(),
-            draws.into_iter().map(Ok),
+            draws,
             &StopRule::default(),
         )
         .unwrap_err();
@@ -546,13 +546,7 @@ fn the_pack_flags_of_each_strategy_make_the_packing_the_library_makes() {
             max_particles: Some(4),
             ..StopRule::default()
         };
-        let packing = deposit(
-            &mut strategy,
-            BoxSpec::default(),
-            draws.iter().cloned().map(Ok),
-            &stop,
-        )
-        .unwrap();
+        let packing = deposit(&mut strategy, BoxSpec::default(), &draws, &stop).unwrap();
         assert_eq!(file.method, kind.method().name(), "{kind}");
         assert_eq!(file.particles, packing.particles, "{kind}");
     }

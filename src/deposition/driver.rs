@@ -13,6 +13,31 @@ use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Packing, Particle, RunInfo, StopReason};
 use crate::Mm;
 
+/// A draw as [`deposit`] takes it: a [`Draw`] (a `Vec<Draw>` by value or by reference) or a
+/// draw source's `Result<Draw>` ([`DrawSource`](crate::draws::DrawSource), a draws file).
+pub trait DrawItem {
+    /// The draw, or the error that ends the run.
+    fn into_draw(self) -> Result<Draw>;
+}
+
+impl DrawItem for Draw {
+    fn into_draw(self) -> Result<Draw> {
+        Ok(self)
+    }
+}
+
+impl DrawItem for &Draw {
+    fn into_draw(self) -> Result<Draw> {
+        Ok(*self)
+    }
+}
+
+impl DrawItem for Result<Draw> {
+    fn into_draw(self) -> Result<Draw> {
+        self
+    }
+}
+
 /// What [`deposit`] runs: any fixed-pile [`Deposition`] (a strategy of one's own included), the
 /// [`MovingPileDeposition`], the [`LammpsDeposition`], or a [`Strategy`] from the registry. Sealed: a new strategy
 /// implements [`Deposition`].
@@ -174,7 +199,8 @@ pub fn deposit<S, I>(
 ) -> Result<Packing>
 where
     S: Depositor + ?Sized,
-    I: IntoIterator<Item = Result<Draw>>,
+    I: IntoIterator,
+    I::Item: DrawItem,
 {
     Ok(deposit_with(strategy, box_spec, draws, stop_rule, &mut |_| {})?.packing)
 }
@@ -190,11 +216,12 @@ pub fn deposit_with<S, I>(
 ) -> Result<Deposited>
 where
     S: Depositor + ?Sized,
-    I: IntoIterator<Item = Result<Draw>>,
+    I: IntoIterator,
+    I::Item: DrawItem,
 {
     box_spec.validate()?;
     stop_rule.validate()?;
-    let draws = draws.into_iter();
+    let draws = draws.into_iter().map(DrawItem::into_draw);
     match strategy.engine() {
         sealed::Engine::Fixed(strategy) => run(
             &mut FixedPile {

@@ -62,6 +62,7 @@ impl Default for EnvelopeParams {
 }
 
 impl EnvelopeParams {
+    /// Checks that Δx is a positive number of mm (parameter `dx`).
     pub fn validate(&self) -> Result<()> {
         if !(self.dx.is_finite() && self.dx > 0.0) {
             return Err(Error::flag(
@@ -112,6 +113,7 @@ pub const MAX_GRID_POINTS: u64 = 1_000_000;
 /// ```
 #[derive(Clone, Debug, Default)]
 pub struct EnvelopeDeposition {
+    /// Its grid.
     pub params: EnvelopeParams,
     /// Walk by the readable full-scan specification instead of the pile's index (`pack
     /// --reference`). Default false. The packing is the same, bit for bit; only the time differs,
@@ -122,6 +124,7 @@ pub struct EnvelopeDeposition {
 }
 
 impl EnvelopeDeposition {
+    /// The envelope on the grid of `params`, checked ([`EnvelopeParams::validate`]).
     pub fn new(params: EnvelopeParams) -> Result<Self> {
         params.validate()?;
         Ok(EnvelopeDeposition {

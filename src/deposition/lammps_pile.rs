@@ -99,6 +99,7 @@ pub const MAX_LAMMPS_TIME_LIMIT: f64 = 1000.0;
 pub const MAX_LAMMPS_DISKS: usize = 200;
 
 impl LammpsDepositionParams {
+    /// Checks every field against its range, naming the parameter.
     pub fn validate(&self) -> Result<()> {
         Error::check_non_negative("--friction", self.friction)?;
         if !(self.time_limit.is_finite()
@@ -178,6 +179,7 @@ const DONE: &str = "GRAINPACK-DONE";
 const READY: &str = "GRAINPACK-READY";
 
 impl LammpsDeposition {
+    /// The LAMMPS moving pile with `params`, checked; LAMMPS itself is found when a run begins.
     pub fn new(params: LammpsDepositionParams) -> Result<Self> {
         params.validate()?;
         Ok(LammpsDeposition {
@@ -191,6 +193,7 @@ impl LammpsDeposition {
         })
     }
 
+    /// Its parameters.
     pub fn params(&self) -> &LammpsDepositionParams {
         &self.params
     }

@@ -33,10 +33,10 @@ mod work;
 pub(crate) use driver::RunPile;
 
 pub use crate::physics::{
-    PileMode, RigidBodyParams, DEFAULT_SLEEP_SPEED, DEFAULT_WAKE_THRESHOLD, GRAVITY,
+    PileMode, RigidBodyParams, DEFAULT_SLEEP_SPEED, DEFAULT_WAKE_THRESHOLD, GRAVITY_MM_S2,
     MAX_CONTACT_HZ, MAX_DT, MAX_STEPS, MIN_DT,
 };
-pub use driver::{deposit, deposit_with, Depositor};
+pub use driver::{deposit, deposit_with, Depositor, DrawItem};
 pub use envelope::{
     downhill_step, grid_limits, start_index, EnvelopeDeposition, EnvelopeParams, DEFAULT_DX,
     MAX_GRID_POINTS,
@@ -68,8 +68,9 @@ use crate::Mm;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct Rest {
-    /// Centre, mm.
+    /// Centre x, mm.
     pub x: Mm,
+    /// Centre y, mm.
     pub y: Mm,
     /// False when the strategy gave up before the disk came to rest (rigid-body strategies'
     /// step limit); the disk is recorded where it was.

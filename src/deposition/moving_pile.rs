@@ -82,7 +82,7 @@ use crate::geometry::Disk;
 use crate::packing::BoxSpec;
 use crate::physics::{
     PileMode, Quiet, RigidBodyParams, Stop, World, DEFAULT_SLEEP_SPEED, DEFAULT_WAKE_THRESHOLD,
-    GRAVITY,
+    GRAVITY_MM_S2,
 };
 use crate::Mm;
 
@@ -178,7 +178,7 @@ pub(crate) const WAKE_DISTANCE: Mm = 0.005;
 
 /// A disk's weight m·g (density 1, as its body), mass·mm/s².
 fn weight(r: Mm) -> f64 {
-    std::f64::consts::PI * r * r * GRAVITY
+    std::f64::consts::PI * r * r * GRAVITY_MM_S2
 }
 
 /// What the awake disks do to one sleeping disk `s` in a wake test: the felt change of its
@@ -305,6 +305,7 @@ impl MovingPileDeposition {
         })
     }
 
+    /// Its rigid-body parameters.
     pub fn params(&self) -> &RigidBodyParams {
         &self.params
     }

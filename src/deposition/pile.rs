@@ -334,6 +334,7 @@ impl PartialEq for Lineage {
 /// The deposited disks a new disk falls onto, in deposition order, their box, and the index.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pile {
+    /// The box the pile stands in.
     pub box_spec: BoxSpec,
     disks: Vec<Disk>,
     index: ColumnIndex,
@@ -341,6 +342,7 @@ pub struct Pile {
 }
 
 impl Pile {
+    /// No disks yet: the bare floor of `box_spec`.
     pub fn empty(box_spec: BoxSpec) -> Self {
         Pile {
             box_spec,
@@ -372,10 +374,12 @@ impl Pile {
         &self.disks
     }
 
+    /// How many disks it holds.
     pub fn len(&self) -> usize {
         self.disks.len()
     }
 
+    /// Whether it holds no disk.
     pub fn is_empty(&self) -> bool {
         self.disks.is_empty()
     }

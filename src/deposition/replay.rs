@@ -52,12 +52,15 @@ fn is_true(b: &bool) -> bool {
 /// Agreement over the replayed disks.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ReplaySummary {
+    /// Disks replayed.
     pub disks: usize,
     /// Fraction of disks replayed within 0.5 mm (the paper's grid step) of the file's position.
     pub within_0_5_mm: f64,
     /// Fraction within 0.05 mm.
     pub within_0_05_mm: f64,
+    /// Mean distance between a replayed rest and the file's position, mm.
     pub mean_distance: Mm,
+    /// The largest such distance, mm.
     pub max_distance: Mm,
     /// Disks the replaying strategy could not settle.
     pub unsettled: usize,
@@ -68,6 +71,7 @@ pub struct ReplaySummary {
 /// A replay: which strategy replayed which packing, per disk and in summary.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ReplayReport {
+    /// `grainpack-replay/1` ([`REPLAY_FORMAT`]).
     pub format: String,
     /// The replaying strategy (`rapier`, `envelope`, ...).
     pub method: String,
@@ -75,6 +79,7 @@ pub struct ReplayReport {
     pub parameters: serde_json::Value,
     /// The strategy that made the replayed packing.
     pub reference_method: String,
+    /// Agreement over all disks.
     pub summary: ReplaySummary,
     /// In the file's deposition order.
     pub disks: Vec<ReplayDisk>,

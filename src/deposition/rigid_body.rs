@@ -244,6 +244,7 @@ impl RigidBodyDeposition {
         Ok(RigidBodyDeposition { params })
     }
 
+    /// Its rigid-body parameters.
     pub fn params(&self) -> &RigidBodyParams {
         &self.params
     }

@@ -122,6 +122,7 @@ impl Default for RollingParams {
 }
 
 impl RollingParams {
+    /// Checks the event limit (parameter `max-events`).
     pub fn validate(&self) -> Result<()> {
         let tiny = |name: &'static str, v: f64, max: f64| {
             if v.is_finite() && v > 0.0 && v <= max {
@@ -156,6 +157,7 @@ impl RollingParams {
 /// ```
 #[derive(Clone, Debug, Default)]
 pub struct RollingDeposition {
+    /// Its walk's limits.
     pub params: RollingParams,
     /// The walk's buffers, kept from disk to disk so that a disk allocates nothing.
     scratch: Scratch,
@@ -171,6 +173,7 @@ struct Scratch {
 }
 
 impl RollingDeposition {
+    /// The rolling walk with `params`, checked ([`RollingParams::validate`]).
     pub fn new(params: RollingParams) -> Result<Self> {
         params.validate()?;
         Ok(RollingDeposition {

@@ -65,6 +65,8 @@ pub struct Trial {
 /// discarded disks alike). The work is not part of the packing: packing files stay what they are.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Deposited {
+    /// The packing formed.
     pub packing: Packing,
+    /// The work of all trials, discarded ones included.
     pub work: Work,
 }

@@ -259,6 +259,29 @@ pub fn read_tagged_json<T: DeserializeOwned>(path: &Path, expected: &str) -> Res
     Ok(parsed)
 }
 
+/// [`read_tagged_json`] of whatever `reader` yields (bytes in memory, a socket), at most
+/// [`MAX_DATA_FILE_BYTES`]; `name` stands for the file in messages.
+pub(crate) fn read_tagged_json_from<T: DeserializeOwned>(
+    reader: impl Read,
+    name: &Path,
+    expected: &str,
+) -> Result<T> {
+    let mut bytes = Vec::new();
+    reader
+        .take(MAX_DATA_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io_error(name))?;
+    if bytes.len() as u64 > MAX_DATA_FILE_BYTES {
+        return Err(too_large(name, MAX_DATA_FILE_BYTES));
+    }
+    check_tag(
+        name,
+        expected,
+        peek_tag(&bytes[..]).map_err(|e| not_json(name, &e))?,
+    )?;
+    parse_tagged_slice(name, &bytes)
+}
+
 /// The largest regular data file read whole before it is parsed, bytes (512 MiB, a 3·10⁶-disk
 /// packing): parsing from memory takes a third of the time of parsing from a stream (1.85 s
 /// against 0.75 s for a 10⁶-disk packing), for a moment's copy of the file in memory; a larger

@@ -35,11 +35,14 @@ const MAX_LINKS: usize = 40;
 /// Where a command's output goes: `-o FILE` or standard output.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Output {
+    /// Standard output.
     Stdout,
+    /// A file (replaced atomically), or a device or FIFO (written in place).
     File(PathBuf),
 }
 
 impl Output {
+    /// `-o FILE` when given, else standard output (`-o -` is standard output too).
     pub fn from_option(path: Option<PathBuf>) -> Self {
         match path {
             Some(p) if p.as_os_str() != "-" => Output::File(p),
@@ -59,7 +62,9 @@ fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
 /// is 715 MB of text that need not be held in memory).
 #[derive(Clone, Copy)]
 pub enum Content<'a> {
+    /// The bytes, rendered.
     Bytes(&'a [u8]),
+    /// A function that writes them to the writer it is given.
     Streamed(&'a (dyn Fn(&mut dyn Write) -> std::io::Result<()> + Sync)),
 }
 

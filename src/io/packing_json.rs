@@ -8,8 +8,34 @@ use crate::packing::Packing;
 /// Reads and validates a packing file ([`Packing::validate`]), its run's parameters typed by the
 /// strategy's own parameter struct.
 pub fn read_packing(path: &Path) -> Result<Packing> {
-    let packing: Packing = super::read_tagged_json(path, crate::packing::PACKING_FORMAT)?;
-    packing.validate(path)?;
+    let packing = super::read_tagged_json(path, crate::packing::PACKING_FORMAT)?;
+    checked(packing, path)
+}
+
+/// [`read_packing`] from any reader (bytes in memory, a socket), at most
+/// [`MAX_DATA_FILE_BYTES`](super::MAX_DATA_FILE_BYTES); `name` stands for the file in messages.
+///
+/// ```
+/// use grainpack::io::{packing_to_json, read_packing_from};
+/// use grainpack::prelude::*;
+///
+/// let mut packing = Packing::new("hand", BoxSpec::default());
+/// packing.particles.push(Particle { x: 20.0, y: 10.0, r: 10.0, drop_x: 20.0, draw: 0 });
+/// let text = packing_to_json(&packing);
+/// assert_eq!(read_packing_from(text.as_bytes(), "in memory")?, packing);
+/// let err = read_packing_from(&text.as_bytes()[..40], "cut short").unwrap_err();
+/// assert!(err.to_string().starts_with("cut short: is not a JSON file"), "{err}");
+/// # Ok::<(), grainpack::Error>(())
+/// ```
+pub fn read_packing_from(reader: impl std::io::Read, name: &str) -> Result<Packing> {
+    let path = Path::new(name);
+    let packing = super::read_tagged_json_from(reader, path, crate::packing::PACKING_FORMAT)?;
+    checked(packing, path)
+}
+
+/// A parsed packing validated, its run's parameters checked, any complaint named by `path`.
+fn checked(packing: Packing, path: &Path) -> Result<Packing> {
+    packing.validate().map_err(|e| e.in_file(path))?;
     // A method grainpack does not know (a library user's own strategy) keeps its bounded tree.
     if let (Some(run), Some(method)) = (&packing.run, packing.known_method()) {
         method

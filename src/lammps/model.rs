@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{num, Error, Result};
-use crate::physics::GRAVITY;
+use crate::physics::GRAVITY_MM_S2;
 use crate::Mm;
 
 /// Settings of the LAMMPS engine. The contact stiffness, damping and time step are not set
@@ -144,7 +144,7 @@ impl ContactModel {
     /// `2 r_max` presses a contact by [`LammpsParams::overlap`], γn for the damping ratio of the
     /// two lightest disks, dt a [`LammpsParams::steps_per_contact`]-th of their contact time.
     pub fn for_scene(params: &LammpsParams, depth: Mm, r_min: Mm, r_max: Mm) -> ContactModel {
-        let column_weight = GRAVITY * depth.max(2.0 * r_max) * 2.0 * r_max;
+        let column_weight = GRAVITY_MM_S2 * depth.max(2.0 * r_max) * 2.0 * r_max;
         let kn = column_weight / params.overlap;
         let lightest = std::f64::consts::PI * r_min * r_min;
         let m_eff = lightest / 2.0;
@@ -157,7 +157,7 @@ impl ContactModel {
             gamma_n,
             gamma_t: gamma_n / 2.0,
             dt: contact_time / params.steps_per_contact,
-            gravity: GRAVITY,
+            gravity: GRAVITY_MM_S2,
         }
     }
 

@@ -14,7 +14,7 @@ mod params;
 mod world;
 
 pub use params::{
-    PileMode, RigidBodyParams, DEFAULT_SLEEP_SPEED, DEFAULT_WAKE_THRESHOLD, GRAVITY,
+    PileMode, RigidBodyParams, DEFAULT_SLEEP_SPEED, DEFAULT_WAKE_THRESHOLD, GRAVITY_MM_S2,
     MAX_CONTACT_HZ, MAX_DT, MAX_STEPS, MIN_DT,
 };
 pub(crate) use world::{max_nudge, max_nudge_shown, nudge_speed, Escape, Quiet, Stop, World};

@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 use crate::Mm;
 
 /// Standard gravity in mm/s².
-pub const GRAVITY: f64 = 9810.0;
+pub const GRAVITY_MM_S2: f64 = 9810.0;
 
 /// Whether deposited disks stay put (`--pile`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

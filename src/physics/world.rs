@@ -6,7 +6,7 @@ use rapier2d::prelude::{
     RigidBodyHandle, RigidBodyType, SharedShape, SpringCoefficients, Vector,
 };
 
-use super::{RigidBodyParams, GRAVITY};
+use super::{RigidBodyParams, GRAVITY_MM_S2};
 use crate::geometry::Disk;
 use crate::packing::BoxSpec;
 use crate::Mm;
@@ -125,7 +125,7 @@ impl World {
     /// An empty world with the project's solver settings.
     fn physics(params: &RigidBodyParams) -> PhysicsWorld {
         let mut physics = PhysicsWorld {
-            gravity: Vector::new(0.0, -GRAVITY as f32),
+            gravity: Vector::new(0.0, -GRAVITY_MM_S2 as f32),
             ..PhysicsWorld::default()
         };
         let ip = &mut physics.integration_parameters;

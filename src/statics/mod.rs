@@ -13,7 +13,7 @@
 //!   (`least_friction`), and the contacts at the friction limit there.
 //!
 //! Forces are in newtons per metre of thickness (the disks are cylinders of unit length) at
-//! [`ForceParams::density`] and g = [`GRAVITY`], and also as f / ⟨f⟩ with ⟨f⟩ the mean normal
+//! [`ForceParams::density`] and g = [`GRAVITY_M_S2`], and also as f / ⟨f⟩ with ⟨f⟩ the mean normal
 //! force of the disk–disk contacts.
 //!
 //! ## References
@@ -62,7 +62,7 @@ pub const FORCES_FORMAT: &str = "grainpack-forces/1";
 pub const QUARTZ_DENSITY: f64 = 2650.0;
 
 /// g, m/s².
-pub const GRAVITY: f64 = 9.81;
+pub const GRAVITY_M_S2: f64 = 9.81;
 
 /// The largest density accepted, kg/m³ (osmium is 22,590).
 pub const MAX_DENSITY: f64 = 1e5;
@@ -294,7 +294,7 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
     let tolerance = params
         .tolerance
         .unwrap_or_else(|| default_contact_tolerance(packing));
-    let network = Network::new(packing, tolerance, params.density, GRAVITY)?;
+    let network = Network::new(packing, tolerance, params.density, GRAVITY_M_S2)?;
     // A rough floor or walls under frictionless disks is a friction problem, not the split
     // (which has no tangential force anywhere).
     let frictionless = params.friction == 0.0
@@ -328,7 +328,7 @@ pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
             Some(wall.unwrap_or(params.friction))
         },
         density_kg_m3: params.density,
-        gravity_m_s2: GRAVITY,
+        gravity_m_s2: GRAVITY_M_S2,
         tolerance_mm: tolerance,
         particles: network.len(),
         contacts: network.contacts.len(),

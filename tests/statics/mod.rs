@@ -14,8 +14,8 @@ use grainpack::grading::Grading;
 use grainpack::packing::{BoxSpec, ContactTarget, Packing};
 use grainpack::rng::Seed;
 use grainpack::statics::{
-    forces, ContactForce, ForceParams, Forces, ProbeObjective, ProbeOutcome, SplitKind, GRAVITY,
-    LEAST_FRICTION_RESOLUTION, QUARTZ_DENSITY,
+    forces, ContactForce, ForceParams, Forces, ProbeObjective, ProbeOutcome, SplitKind,
+    GRAVITY_M_S2, LEAST_FRICTION_RESOLUTION, QUARTZ_DENSITY,
 };
 
 /// A packing of `disks` (x, y, r) in a box `width` × 200 mm.
@@ -25,7 +25,7 @@ pub fn packing_of(width: f64, disks: &[(f64, f64, f64)]) -> Packing {
 
 /// The weight of a quartz disk of radius `r` mm, N per metre of thickness.
 fn weight(r: f64) -> f64 {
-    QUARTZ_DENSITY * GRAVITY * PI * (r * 1e-3).powi(2)
+    QUARTZ_DENSITY * GRAVITY_M_S2 * PI * (r * 1e-3).powi(2)
 }
 
 fn assert_close(actual: f64, expected: f64, what: &str) {
