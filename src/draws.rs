@@ -28,6 +28,7 @@ pub struct Draw {
 }
 
 impl Draw {
+    /// Radius, mm: half the diameter.
     pub fn radius(&self) -> Mm {
         self.diameter / 2.0
     }
@@ -38,7 +39,9 @@ impl Draw {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DrawOrigin {
+    /// The grading the sizes are drawn from.
     pub grading: Grading,
+    /// The uniform generator that made the draws.
     pub rng: RngKind,
     /// The seed as given to `--seed` (normalised).
     pub seed: String,
@@ -73,6 +76,7 @@ impl DrawSource {
         })
     }
 
+    /// The grading, generator, seed and width these draws come from.
     pub fn origin(&self) -> &DrawOrigin {
         &self.origin
     }
@@ -116,16 +120,20 @@ impl Iterator for DrawSource {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DrawsFile {
+    /// The format tag, [`DRAWS_FORMAT`].
     pub format: String,
     /// The program and version that wrote the file.
     #[serde(default)]
     pub generator: String,
+    /// Where the draws came from; `None` when the file does not say (one written by hand).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub origin: Option<DrawOrigin>,
+    /// The trials, in draw order.
     pub draws: Vec<Draw>,
 }
 
 impl DrawsFile {
+    /// A draws file of `draws` from `origin`, tagged [`DRAWS_FORMAT`] and this program's version.
     pub fn new(origin: DrawOrigin, draws: Vec<Draw>) -> Self {
         DrawsFile {
             format: DRAWS_FORMAT.to_string(),

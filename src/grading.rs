@@ -56,6 +56,7 @@ pub struct Grading {
     /// Fig. 2").
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
+    /// The size classes, in strictly ascending diameter.
     pub classes: Vec<SizeClass>,
 }
 

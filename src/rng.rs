@@ -60,6 +60,7 @@ impl std::fmt::Display for RngKind {
 /// A parsed `--seed`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Seed {
+    /// A seed of the PCG generator (`--rng pcg`).
     Pcg(u64),
     /// x(0), x(1), each within 0–999999.
     Konishi(u32, u32),

@@ -74,6 +74,7 @@ pub fn bin_center_deg(angle_deg: f64) -> f64 {
 pub struct AngleBin {
     /// −75, −60, …, 75, 90.
     pub center_deg: f64,
+    /// Contacts whose contact-plane angle falls in this bin.
     pub count: usize,
 }
 
@@ -81,6 +82,7 @@ pub struct AngleBin {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(transparent)]
 pub struct AngleHistogram {
+    /// The 12 bins, centres −75° … 90° ascending.
     pub bins: Vec<AngleBin>,
 }
 

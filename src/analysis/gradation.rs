@@ -18,6 +18,7 @@ pub const DIAMETER_RESOLUTION: Mm = 1e-6;
 /// One diameter of the comparison.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct GradingPoint {
+    /// Diameter, mm.
     pub diameter_mm: Mm,
     /// Particles of this diameter in the packing.
     pub count: usize,

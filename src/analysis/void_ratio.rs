@@ -20,9 +20,13 @@ use crate::Mm;
 /// Serialised as `[x0, y0, x1, y1]`, the order `--window` takes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Window {
+    /// Left edge, mm.
     pub x0: Mm,
+    /// Bottom edge, mm.
     pub y0: Mm,
+    /// Right edge, mm.
     pub x1: Mm,
+    /// Top edge, mm.
     pub y1: Mm,
 }
 

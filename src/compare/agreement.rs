@@ -52,14 +52,20 @@ const SUPPORT_TOLERANCE: Mm = 0.5;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Disagreement {
+    /// Under the highest boundary line, in the space the paper's lid covers (Fig. 14), or an envelope rest its supports cannot hold up.
     Lid,
+    /// On a crest or a disk's top, a balance the method and the exact walk broke to opposite sides (rapier).
     UnstableBalance,
+    /// The envelope's grid snap moved the walk's start past a peak, or the two rests share their supports.
     Grid,
+    /// Rapier's soft contacts let the disk squeeze through a jam, or the two rests share their supports.
     SoftContact,
+    /// Anything else: the method and the exact walk chose different rest points.
     DifferentValley,
 }
 
 impl Disagreement {
+    /// Every class, in the order they are tested.
     pub const ALL: [Disagreement; 5] = [
         Disagreement::Lid,
         Disagreement::UnstableBalance,
@@ -204,15 +210,19 @@ pub(crate) fn classify(
 pub struct ReplayedDisk {
     /// The method that replayed the disk.
     pub method: StrategyKind,
+    /// Position of the packing's grading in the scenario's list.
     pub grading_index: usize,
+    /// The pcg seed of the packing.
     pub seed: u64,
     /// Index in the reference packing.
     pub particle: usize,
     /// Its trial in the draw sequence.
     pub draw: usize,
+    /// Distance between the method's rest and the reference's, mm.
     pub distance: Mm,
     /// The method's rest and the reference's (the rolling rest when classified).
     pub rest: Disk,
+    /// The disk where the reference packing has it.
     pub reference: Disk,
     /// Why the method missed the rolling rest by more than [`ACCURACY_DISTANCE`]; `None` when it
     /// did not, or when the reference is not a rolling packing.
@@ -259,13 +269,19 @@ pub(crate) fn replay_classified(
 /// Agreement over many replayed disks.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct AgreementSummary {
+    /// Number of disks replayed.
     pub disks: usize,
+    /// Share of them within 0.5 mm (the paper's grid step) of the reference rest, 0–1.
     pub within_0_5_mm: f64,
+    /// Share of them within [`ACCURACY_DISTANCE`] (0.05 mm) of the reference rest, 0–1.
     pub within_0_05_mm: f64,
     /// Distance quantiles, mm: median, 95 %, 99 %, max.
     pub median: Mm,
+    /// 95 % quantile of the distance, mm.
     pub p95: Mm,
+    /// 99 % quantile of the distance, mm.
     pub p99: Mm,
+    /// Largest distance, mm.
     pub max: Mm,
     /// Counts of distances in [0, 0.05], (0.05, 0.5], (0.5, 5], (5, 50], (50, ∞) mm: the same
     /// closed upper edges as the "within" fractions.
@@ -278,6 +294,7 @@ pub struct AgreementSummary {
 pub(crate) const DISTANCE_EDGES: [Mm; 4] = [0.05, 0.5, 5.0, 50.0];
 
 impl AgreementSummary {
+    /// The agreement of `disks`: the shares, quantiles, histogram and class counts.
     pub fn of(disks: &[ReplayedDisk]) -> AgreementSummary {
         let n = disks.len().max(1) as f64;
         let d = sorted(disks.iter().map(|d| d.distance));

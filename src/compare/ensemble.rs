@@ -49,19 +49,29 @@ pub(crate) fn make_packing_with<S: Depositor + ?Sized>(
 /// What the report keeps of one packing (everything but its time).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RunRecord {
+    /// Grading label, as in the scenario.
     pub grading: String,
+    /// The pcg seed of the draws.
     pub seed: u64,
+    /// The strategy that made the packing.
     pub strategy: StrategyKind,
+    /// Particles deposited.
     pub particles: usize,
+    /// Trials discarded by the stop rule.
     pub discarded: usize,
+    /// Void ratio e of the window [0, B] × [0, H].
     pub void_ratio: f64,
+    /// Coordination number: 2 × disk–disk contacts / particles.
     pub coordination_number: f64,
     /// The contact tolerance the analysis used, mm (the method's default).
     pub contact_tolerance: f64,
+    /// Fabric anisotropy a = 2 (l1 − l2) / (l1 + l2).
     pub anisotropy: f64,
+    /// Principal direction of the contact normals, degrees in [0°, 180°); `None` when isotropic.
     pub principal_direction_deg: Option<f64>,
     /// Deepest disk–disk overlap, mm.
     pub max_overlap: f64,
+    /// Disks that did not come to rest (rigid-body strategies).
     pub unsettled: usize,
     /// Particles (indices) that moved under `check --physics`; `None` when not run.
     pub unstable: Option<Vec<usize>>,
@@ -69,13 +79,17 @@ pub struct RunRecord {
     /// envelope the Fig. 14 lid, for rapier-fixed disks balanced on a single disk's top; `None`
     /// for a moving pile, whose disks are no longer where their predecessors held them.
     pub unsupported: Option<Vec<usize>>,
+    /// The 15° histogram of contact-plane angles.
     pub contact_angles: AngleHistogram,
 }
 
 /// An ensemble's records, packings (same order) and wall-clock seconds per packing.
 pub struct Ensemble {
+    /// What the report keeps of each packing.
     pub records: Vec<RunRecord>,
+    /// The packings, in the order of `records`.
     pub packings: Vec<Packing>,
+    /// Wall-clock time to make each packing, s, in the order of `records`.
     pub seconds: Vec<f64>,
 }
 

@@ -65,38 +65,55 @@ pub(crate) fn paper_particle_range(grading: &str) -> Option<&'static str> {
 /// What the scenario was.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ScenarioSummary {
+    /// The scenario's short name.
     pub name: String,
+    /// The report's title line.
     pub title: String,
+    /// The box of every ensemble packing.
     #[serde(rename = "box")]
     pub box_spec: BoxSpec,
     /// Grading labels (presets say they are reconstructions).
     pub gradings: Vec<String>,
+    /// The first and last pcg seed of the ensemble.
     pub seeds: [u64; 2],
+    /// The generator of the draws.
     pub rng: RngKind,
+    /// The ensemble's strategies, in the report's order.
     pub strategies: Vec<StrategyKind>,
     /// Strategies run on only the first N seeds.
     pub strategy_seeds: std::collections::BTreeMap<StrategyKind, usize>,
+    /// The stop rule: a packing ends once this many disks have been discarded.
     pub max_discards: usize,
 }
 
 /// One grading × strategy line of the ensemble table.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct EnsembleRow {
+    /// Grading label, as in the scenario.
     pub grading: String,
+    /// The strategy that made the packings.
     pub strategy: StrategyKind,
+    /// The particle counts the paper reports for this grading (§4); `None` for a grading not in the paper.
     pub paper_particles: Option<&'static str>,
+    /// Particles per packing.
     pub particles: Summary,
+    /// Void ratio e of the window [0, B] × [0, H], per packing.
     pub void_ratio: Summary,
+    /// Coordination number (2 × disk–disk contacts / particles), per packing.
     pub coordination_number: Summary,
+    /// Fabric anisotropy a, per packing.
     pub anisotropy: Summary,
     /// Over the packings that have a principal direction.
     pub principal_direction_deg: Option<AxialMean>,
+    /// The deepest disk–disk overlap of any packing, mm.
     pub max_overlap: f64,
+    /// Disks that did not come to rest, over all packings (rigid-body strategies).
     pub unsettled: usize,
     /// Disks that moved under `check --physics`, over all packings; `None` when not run.
     pub unstable: Option<usize>,
     /// Disks their predecessors cannot hold up (the lid); `None` for a moving pile.
     pub unsupported: Option<usize>,
+    /// The contact tolerance of the analysis, mm (the method's default, from the first packing).
     pub contact_tolerance: f64,
 }
 
@@ -107,12 +124,14 @@ pub struct AgreementRow {
     pub method: StrategyKind,
     /// A grading name, or `all`.
     pub grading: String,
+    /// The disks' one-step errors and their classes.
     pub summary: AgreementSummary,
 }
 
 /// Report part 2: accuracy against the rolling rests.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct AgreementSection {
+    /// One row per method and grading, each method's rows followed by its `all` row.
     pub rows: Vec<AgreementRow>,
     /// The worst errors of each method, worst first within each (the gallery).
     pub worst: Vec<ReplayedDisk>,
@@ -121,14 +140,23 @@ pub struct AgreementSection {
 /// Everything deterministic a comparison found: `report.json`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ComparisonReport {
+    /// The format tag, [`REPORT_FORMAT`].
     pub format: &'static str,
+    /// The program and version that wrote the report.
     pub generator: String,
+    /// What the scenario was.
     pub scenario: ScenarioSummary,
+    /// One row per grading × strategy, in the scenario's order.
     pub ensemble: Vec<EnsembleRow>,
+    /// Every packing of the ensemble, in (grading, seed, strategy) order.
     pub runs: Vec<RunRecord>,
+    /// Report part 2, accuracy against the rolling rests; `None` when not run.
     pub agreement: Option<AgreementSection>,
+    /// Report part 4, speed against accuracy, one point per setting; `None` when not run.
     pub sweep: Option<Vec<SweepPoint>>,
+    /// Report part 5, where methods fail; `None` when not run.
     pub failures: Option<FailureModes>,
+    /// Report part 6, the boundary effect; `None` when not run.
     pub boundary: Option<BoundaryStudy>,
     /// Part 7, whole-pile statics; absent unless the scenario has a `[statics]` table.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -153,18 +181,26 @@ impl ComparisonReport {
 /// Wall-clock time of one packing.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RunTiming {
+    /// Grading label.
     pub grading: String,
+    /// The pcg seed of the draws.
     pub seed: u64,
+    /// The strategy that made it.
     pub strategy: StrategyKind,
+    /// Wall-clock time to make the packing, s.
     pub seconds: f64,
+    /// That time per particle, s.
     pub seconds_per_disk: f64,
 }
 
 /// Mean time per packing and per disk of one strategy.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct StrategyTiming {
+    /// The strategy.
     pub strategy: StrategyKind,
+    /// Mean wall-clock time per packing, s.
     pub seconds_per_packing: f64,
+    /// Total time over total particles, s per disk.
     pub seconds_per_disk: f64,
 }
 
@@ -172,9 +208,13 @@ pub struct StrategyTiming {
 /// it, so that a regenerated report differs from the committed one only where results do.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Timings {
+    /// rayon's thread count.
     pub threads: usize,
+    /// Wall-clock time of the whole run, s.
     pub total_seconds: f64,
+    /// Per strategy, in the scenario's order.
     pub strategies: Vec<StrategyTiming>,
+    /// Per ensemble packing, in the report's order.
     pub runs: Vec<RunTiming>,
     /// Per sweep point, in the report's sweep order.
     pub sweep_seconds_per_disk: Vec<f64>,
@@ -186,8 +226,11 @@ pub struct Timings {
 
 /// A finished comparison: the report, its timings, and what the figures are drawn from.
 pub struct Comparison {
+    /// Everything deterministic: `report.json`.
     pub report: ComparisonReport,
+    /// The wall-clock times: `timings.json`.
     pub timings: Timings,
+    /// The ensemble's packings, which the figures draw.
     pub ensemble: Ensemble,
 }
 

@@ -38,11 +38,14 @@ pub(crate) const MAX_KONISHI_SEED_PAIRS: usize = 100_000;
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SeedRange {
+    /// The first seed.
     pub first: u64,
+    /// How many seeds.
     pub count: usize,
 }
 
 impl SeedRange {
+    /// The seeds, ascending.
     pub fn seeds(&self) -> impl Iterator<Item = u64> {
         self.first..self.first + self.count as u64
     }
@@ -110,6 +113,7 @@ impl SolverSetting {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SweepSettings {
+    /// Run them (default true).
     pub enabled: bool,
     /// The grading whose envelope packings serve as the replayed piles (default "A").
     pub grading: String,
@@ -154,6 +158,7 @@ impl Default for SweepSettings {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FailureSettings {
+    /// Run them (default true).
     pub enabled: bool,
     /// Seeds for the rigid-body and extreme-grading probes (default 1–3).
     pub seeds: SeedRange,
@@ -191,6 +196,7 @@ impl Default for FailureSettings {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BoundarySettings {
+    /// Run it (default true).
     pub enabled: bool,
     /// Grading (default "B").
     pub grading: String,
@@ -253,12 +259,14 @@ pub struct Scenario {
     /// Default pcg.
     #[serde(default = "default_rng")]
     pub rng: RngKind,
+    /// The ensemble's strategies, in the report's order.
     pub strategies: Vec<StrategyKind>,
     /// Seeds per strategy: a strategy listed here runs only the first N of `seeds` (default:
     /// every strategy runs every seed), e.g. `strategy_seeds = { rapier-dynamic = 8 }` for a
     /// strategy whose packings cost a hundred times the others'.
     #[serde(default)]
     pub strategy_seeds: std::collections::BTreeMap<StrategyKind, usize>,
+    /// The box, `[box]` (default B = 250, H = 125, ΔH = 10 mm, the paper's).
     #[serde(default, rename = "box")]
     pub box_spec: BoxSpec,
     /// Default 10, the paper's.
@@ -281,12 +289,16 @@ pub struct Scenario {
     /// time measured, so a phase that outgrows its share of the main job shows.
     #[serde(default)]
     pub budget_seconds: std::collections::BTreeMap<String, f64>,
+    /// The one-step replays, `[agreement]`.
     #[serde(default)]
     pub agreement: AgreementSettings,
+    /// The speed–accuracy sweeps, `[sweep]`.
     #[serde(default)]
     pub sweep: SweepSettings,
+    /// The failure modes, `[failures]`.
     #[serde(default)]
     pub failures: FailureSettings,
+    /// The boundary-effect study, `[boundary]`.
     #[serde(default)]
     pub boundary: BoundarySettings,
     /// Whole-pile statics (report part 7): run when the scenario has a `[statics]` table.

@@ -27,14 +27,18 @@ fn t_975(dof: usize) -> f64 {
 /// Mean, spread and range of a sample.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Summary {
+    /// Sample size.
     pub n: usize,
+    /// Arithmetic mean.
     pub mean: f64,
     /// Sample standard deviation (n − 1); 0 for a single value.
     pub sd: f64,
     /// Half-width of the 95 % confidence interval of the mean (Student t); `None` (null) for a
     /// single value, which has no spread to estimate it from.
     pub ci95: Option<f64>,
+    /// Smallest value.
     pub min: f64,
+    /// Largest value.
     pub max: f64,
 }
 
@@ -88,6 +92,7 @@ pub(crate) fn sorted(values: impl IntoIterator<Item = f64>) -> Vec<f64> {
 /// near the fold, where 89° and −89° (or 1° and 179°) are 2° apart, not 178°.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct AxialMean {
+    /// Number of directions.
     pub n: usize,
     /// Mean direction, degrees in [0°, 180°) ([`crate::analysis::fold_normal_deg`]).
     pub mean_deg: f64,

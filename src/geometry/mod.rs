@@ -15,12 +15,16 @@ use crate::Mm;
 /// A disk (the paper's circular cylinder seen end-on): centre and radius, all in mm.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Disk {
+    /// Centre x, mm.
     pub x: Mm,
+    /// Centre y, mm.
     pub y: Mm,
+    /// Radius, mm.
     pub r: Mm,
 }
 
 impl Disk {
+    /// The disk centred at (x, y) with radius r, mm.
     pub fn new(x: Mm, y: Mm, r: Mm) -> Self {
         Disk { x, y, r }
     }

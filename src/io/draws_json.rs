@@ -19,6 +19,7 @@ pub fn write_draws_json(file: &DrawsFile, w: &mut dyn std::io::Write) -> std::io
     w.write_all(b"\n")
 }
 
+/// The draws file as pretty JSON with a final newline.
 pub fn draws_to_json(file: &DrawsFile) -> String {
     let mut text = serde_json::to_string_pretty(file).expect("draws serialise");
     text.push('\n');

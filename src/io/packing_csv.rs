@@ -3,6 +3,7 @@
 use super::push_f64;
 use crate::packing::Packing;
 
+/// The packing as CSV: the header `x,y,r`, then one disk per line in mm, in deposition order.
 pub fn packing_to_csv(packing: &Packing) -> String {
     let mut text = String::from("x,y,r\n");
     for p in &packing.particles {

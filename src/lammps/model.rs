@@ -66,6 +66,7 @@ pub const MAX_RANKS: usize = 1024;
 pub const MAX_LAMMPS_STEPS: f64 = 2e9;
 
 impl LammpsParams {
+    /// Checks every setting is in range, naming the parameter (or `--ranks`) it is wrong in.
     pub fn validate(&self) -> Result<()> {
         let positive = |flag: &'static str, v: f64, what: &str| {
             if v.is_finite() && v > 0.0 {

@@ -107,9 +107,11 @@ pub fn panels_svg(panels: &[Panel], per_row: usize) -> String {
 /// A drawn packing without the document around it, to be placed beside others.
 #[derive(Clone, Debug)]
 pub struct Panel {
+    /// The SVG elements of the drawing, in the panel's own px coordinates.
     pub body: String,
     /// px.
     pub width: f64,
+    /// Height, px.
     pub height: f64,
 }
 

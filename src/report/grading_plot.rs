@@ -12,6 +12,7 @@ use crate::analysis::GradingComparison;
 pub struct GradingSeries<'a> {
     /// Legend text, e.g. `result (envelope, 34 particles)`.
     pub label: &'a str,
+    /// The result's grading next to the target's.
     pub grading: &'a GradingComparison,
     /// Its colour (default: the palette's, by position).
     pub colour: Option<RGBColor>,
@@ -24,6 +25,7 @@ pub struct GradingPlotOptions {
     pub title: String,
     /// Figure size, px (default 720 × 480).
     pub width: u32,
+    /// Figure height, px (default 480).
     pub height: u32,
     /// A line under the caption, e.g. why the result departs from the target (default none).
     pub note: Option<String>,

@@ -19,6 +19,7 @@ use crate::analysis::{fold_axial_deg, AngleHistogram, BIN_WIDTH_DEG};
 pub struct RoseSeries<'a> {
     /// Legend text, e.g. `envelope, 52 contacts`.
     pub label: &'a str,
+    /// The contact-plane angles to draw.
     pub histogram: &'a AngleHistogram,
     /// Its colour (default: the palette's, by position).
     pub colour: Option<RGBColor>,

@@ -105,7 +105,9 @@ pub enum ProbeOutcome {
 pub struct Probe {
     /// μ between disks; `None`: unlimited friction.
     pub mu: Option<f64>,
+    /// Which problem the solve minimised.
     pub objective: ProbeObjective,
+    /// Whether the force set it found is admissible at `mu`.
     pub outcome: ProbeOutcome,
     /// Interior-point iterations.
     pub iterations: u32,

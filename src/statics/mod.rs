@@ -167,6 +167,7 @@ pub enum Model {
 pub struct ContactForce {
     /// Particle index.
     pub a: usize,
+    /// Its draw index.
     pub a_draw: usize,
     /// A particle index, `floor`, `left` or `right`.
     pub b: ContactTarget,
@@ -190,7 +191,9 @@ pub struct ContactForce {
 /// One disk's weight and load.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DiskLoad {
+    /// Particle index.
     pub particle: usize,
+    /// Its draw index.
     pub draw: usize,
     /// N/m.
     pub weight: f64,
@@ -209,6 +212,7 @@ pub struct LeastFriction {
     pub mu: f64,
     /// The largest μ found inadmissible (μ − lower ≤ the resolution; 0 when μ = 0).
     pub lower: f64,
+    /// The resolution μ* was searched to, [`LEAST_FRICTION_RESOLUTION`].
     pub resolution: f64,
     /// Indices in `contacts` of those beyond `lower`'s friction cone: the contacts at the limit.
     pub limit_contacts: Vec<usize>,
@@ -223,6 +227,7 @@ pub struct Summary {
     pub feasible: bool,
     /// One line, naming disks by particle and draw.
     pub verdict: String,
+    /// The problem that was solved.
     pub model: Model,
     /// Which force set is reported, of the many admissible ones.
     pub objective: &'static str,
@@ -230,10 +235,15 @@ pub struct Summary {
     pub friction: Option<f64>,
     /// μ with the floor and the walls.
     pub wall_friction: Option<f64>,
+    /// Density of the disks, kg/m³.
     pub density_kg_m3: f64,
+    /// g, m/s².
     pub gravity_m_s2: f64,
+    /// The contact tolerance used, mm: surfaces closer than this are in contact.
     pub tolerance_mm: Mm,
+    /// Number of particles.
     pub particles: usize,
+    /// Number of contacts, disk–disk and with the floor and walls.
     pub contacts: usize,
     /// Particles whose frictionless split needs a pull (or has no earlier support).
     pub tension: Vec<usize>,
@@ -253,6 +263,7 @@ pub struct Summary {
     pub indeterminate: Vec<usize>,
     /// When infeasible with friction: the particles the solver's certificate moves.
     pub mechanism: Vec<usize>,
+    /// μ* and the weak spots, when the `--least-friction` search found μ* (`None` otherwise).
     pub least_friction: Option<LeastFriction>,
     /// With `--least-friction`, when the pile stands with unlimited friction but not at the
     /// search's cap: μ* > this ([`MAX_LEAST_FRICTION`]).
@@ -260,6 +271,7 @@ pub struct Summary {
     pub least_friction_above: Option<f64>,
     /// N/m.
     pub largest_normal_force: f64,
+    /// The largest |tangential force| of any contact, N/m.
     pub largest_tangential_force: f64,
     /// ⟨f⟩: the mean normal force of the disk–disk contacts, N/m.
     pub mean_normal_force: f64,
@@ -268,13 +280,16 @@ pub struct Summary {
 /// Everything `grainpack forces` writes (`grainpack-forces/1`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Forces {
+    /// The format tag, [`FORCES_FORMAT`].
     pub format: &'static str,
     /// The strategy that made the packing.
     pub method: String,
+    /// What the verdict and the figures are about.
     pub summary: Summary,
     /// Every contact with its forces; empty when the verdict needed no solve (no support,
     /// overlap).
     pub contacts: Vec<ContactForce>,
+    /// Every disk's weight and load, in particle order.
     pub disks: Vec<DiskLoad>,
 }
 

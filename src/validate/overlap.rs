@@ -16,6 +16,7 @@ use crate::Mm;
 pub struct WorstPair {
     /// Particle indices (positions in `particles`).
     pub a: usize,
+    /// The other particle.
     pub b: usize,
     /// Overlap depth, mm (positive = overlap).
     pub overlap: Mm,
@@ -24,9 +25,11 @@ pub struct WorstPair {
 /// The result of [`check_geometry`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct GeometryReport {
+    /// Number of particles.
     pub particles: usize,
     /// Deepest disk–disk overlap, mm (0 when none overlap).
     pub max_overlap: Mm,
+    /// The pair with the deepest overlap; `None` when no disks overlap.
     pub worst_pair: Option<WorstPair>,
     /// The draw of each particle, to name disks as every command does.
     #[serde(skip)]

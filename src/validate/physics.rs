@@ -160,6 +160,7 @@ impl Default for PhysicsCheckParams {
 pub const MAX_TIME_LIMIT: f64 = 60.0;
 
 impl PhysicsCheckParams {
+    /// Checks every setting, naming the flag that is wrong.
     pub fn validate(&self) -> Result<()> {
         Error::check_non_negative("--friction", self.friction)?;
         if let Some(reason) = crate::error::length_problem(self.threshold, false) {
@@ -233,7 +234,9 @@ pub struct Displacement {
     pub draw: usize,
     /// Displacement in the run that moved it most, mm.
     pub dx: Mm,
+    /// Displacement in y, mm.
     pub dy: Mm,
+    /// Length of the displacement, mm.
     pub distance: Mm,
     /// That run's sideways nudge of the disk, mm: 0 as recorded, +ε or −ε.
     pub nudge: Mm,
@@ -261,6 +264,7 @@ impl Displacement {
 /// The result of [`check_physics`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PhysicsReport {
+    /// The settings of the check.
     pub params: PhysicsCheckParams,
     /// The contact model LAMMPS ran with (kn, damping, time step), with the LAMMPS engine.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -271,6 +275,7 @@ pub struct PhysicsReport {
     pub time: f64,
     /// Indices (in `particles`) of the disks that moved more than the threshold.
     pub unstable: Vec<usize>,
+    /// The largest displacement of any disk, mm (runs that ended nowhere left out).
     pub max_distance: Mm,
     /// Every disk, in file order.
     pub displacements: Vec<Displacement>,
@@ -290,12 +295,14 @@ pub struct PhysicsReport {
 pub struct LeftBox {
     /// Index in `particles`.
     pub particle: usize,
+    /// Its draw index.
     pub draw: usize,
     /// Where it went, e.g. `left the box (centre at x = 12.000, y = -0.001 mm)`.
     pub how: String,
 }
 
 impl PhysicsReport {
+    /// Whether no disk is unstable.
     pub fn passes(&self) -> bool {
         self.unstable.is_empty()
     }
