@@ -52,13 +52,17 @@ const SUPPORT_TOLERANCE: Mm = 0.5;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Disagreement {
-    /// Under the highest boundary line, in the space the paper's lid covers (Fig. 14), or an envelope rest its supports cannot hold up.
+    /// Under the highest boundary line, in the space the paper's lid covers (Fig. 14), or an
+    /// envelope rest its supports cannot hold up.
     Lid,
-    /// On a crest or a disk's top, a balance the method and the exact walk broke to opposite sides (rapier).
+    /// On a crest or a disk's top, a balance the method and the exact walk broke to opposite
+    /// sides (rapier).
     UnstableBalance,
-    /// The envelope's grid snap moved the walk's start past a peak, or the two rests share their supports.
+    /// The envelope's grid snap moved the walk's start past a peak, or the two rests share
+    /// their supports.
     Grid,
-    /// Rapier's soft contacts let the disk squeeze through a jam, or the two rests share their supports.
+    /// Rapier's soft contacts let the disk squeeze through a jam, or the two rests share their
+    /// supports.
     SoftContact,
     /// Anything else: the method and the exact walk chose different rest points.
     DifferentValley,

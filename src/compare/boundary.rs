@@ -36,8 +36,11 @@ use crate::Mm;
 /// One width of the study, for one strategy.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BoundaryRow {
+    /// The strategy that made the packings.
     pub strategy: StrategyKind,
+    /// Box width B, mm.
     pub width: Mm,
+    /// Particles per packing, over the seeds.
     pub particles: Summary,
     /// Void ratio of the interior [band, B − band] × [0, H].
     pub interior: Summary,
@@ -54,10 +57,13 @@ pub struct BoundaryRow {
 /// effect is negligible.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BoundaryStudy {
+    /// The study's grading label.
     pub grading: String,
+    /// Width of the band left out at each wall for the interior window, mm.
     pub wall_band: Mm,
     /// The rigid-body runs' time step and contact stiffness, when not the strategies' defaults.
     pub solver: Option<String>,
+    /// One row per strategy and width, widths ascending within each strategy.
     pub rows: Vec<BoundaryRow>,
     /// (strategy, width, mean particles) for each strategy run at the widest width; `None` width
     /// when no width below the widest qualifies.

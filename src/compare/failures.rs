@@ -28,8 +28,11 @@ use crate::Mm;
 /// Lid disks of the envelope in one grading's ensemble.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct LidCount {
+    /// The grading's name, as in the scenario.
     pub grading: String,
+    /// Envelope packings of that grading.
     pub packings: usize,
+    /// Particles in them.
     pub disks: usize,
     /// Envelope disks the disks before them cannot hold up.
     pub lids: usize,
@@ -44,8 +47,11 @@ pub struct LidCount {
 /// A rigid-body probe with a deliberately bad setting.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SolverProbe {
+    /// The setting and the grading, e.g. `1/30 s, 30 Hz, grading A`.
     pub setting: String,
+    /// Packings made (runs that stopped with an error are left out).
     pub packings: usize,
+    /// Particles in them.
     pub disks: usize,
     /// Deepest disk–disk overlap, mm.
     pub max_overlap: Mm,
@@ -54,6 +60,7 @@ pub struct SolverProbe {
     /// Disk pairs overlapping by more than half the smaller radius: one disk has passed into the
     /// other (tunnelling), not merely compressed a soft contact.
     pub interpenetrations: usize,
+    /// Disks recorded as unsettled, over the packings.
     pub unsettled: usize,
     /// Runs that stopped with an error (a disk left the box, a non-finite position).
     pub errors: Vec<String>,
@@ -62,12 +69,19 @@ pub struct SolverProbe {
 /// Both strategies on an extreme grading.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ExtremeGrading {
+    /// The extreme grading's classes, e.g. `2 mm 0.2 %, 50 mm 99.8 %`.
     pub grading: String,
+    /// Largest over smallest diameter.
     pub size_ratio: f64,
+    /// Particles of the envelope packings.
     pub envelope_disks: usize,
+    /// Lid disks of the envelope packings: disks the disks before them cannot hold up.
     pub envelope_lids: usize,
+    /// Particles of the rigid-body packings.
     pub rapier_disks: usize,
+    /// Deepest disk–disk overlap of the rigid-body packings, mm.
     pub rapier_max_overlap: Mm,
+    /// Disks of the rigid-body packings recorded as unsettled.
     pub rapier_unsettled: usize,
     /// Rapier replaying the envelope packings.
     pub agreement: AgreementSummary,
@@ -76,6 +90,7 @@ pub struct ExtremeGrading {
 /// The middle-product generator over random seed pairs.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct GeneratorDegeneration {
+    /// Seed pairs tried, drawn from pcg seed 0.
     pub seed_pairs: usize,
     /// Numbers a paper-sized packing draws.
     pub numbers_needed: u64,
@@ -83,6 +98,7 @@ pub struct GeneratorDegeneration {
     pub degenerate_early: usize,
     /// Pairs that fell to 0 / entered a cycle within 200,000 numbers.
     pub fell_to_zero: usize,
+    /// Pairs that entered a cycle within 200,000 numbers.
     pub cycled: usize,
     /// Median count of numbers before degeneration (over pairs that degenerate in the limit).
     pub median_life: Option<u64>,
@@ -90,12 +106,19 @@ pub struct GeneratorDegeneration {
     pub example_error: Option<String>,
 }
 
+/// Report part 5: each failure mode, provoked on purpose and detected.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FailureModes {
+    /// The envelope's lid disks, per grading of the ensemble.
     pub lids: Vec<LidCount>,
+    /// Rapier with too coarse a time step and too soft contacts, on the scenario's first grading.
     pub coarse_solver: SolverProbe,
+    /// Rapier with too small a step limit (`failures.short_max_steps`), on the scenario's first
+    /// grading.
     pub short_step_limit: SolverProbe,
+    /// Both strategies on the extreme grading.
     pub extreme: ExtremeGrading,
+    /// The middle-product generator falling to 0 or into a cycle.
     pub generator: GeneratorDegeneration,
 }
 

@@ -109,16 +109,23 @@ pub(crate) fn check_frictions(values: &[f64]) -> std::result::Result<(), (Option
 /// One packing of the friction axis.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FrictionRun {
+    /// The strategy that made the packing.
     pub strategy: StrategyKind,
     /// μ of the rapier runs; `None` for the frictionless fixed piles.
     pub friction: Option<f64>,
+    /// The pcg seed of the draws.
     pub seed: u64,
+    /// Particles deposited.
     pub particles: usize,
+    /// Void ratio e of the window [0, B] × [0, H].
     pub void_ratio: f64,
+    /// Coordination number: 2 × disk–disk contacts / particles.
     pub coordination_number: f64,
+    /// Fabric anisotropy a.
     pub anisotropy: f64,
     /// Deepest disk–disk overlap, mm.
     pub max_overlap: f64,
+    /// Disks that did not come to rest.
     pub unsettled: usize,
     /// Each disk's distance from where it first came to rest to where the run left it, mm
     /// (summarised in the rows; not in report.json).
@@ -135,17 +142,23 @@ pub struct FrictionRun {
 /// One strategy at one μ over the seeds.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FrictionRow {
+    /// The strategy that made the packings.
     pub strategy: StrategyKind,
     /// `None` for the frictionless fixed piles (envelope, rolling).
     pub friction: Option<f64>,
+    /// Particles per packing.
     pub particles: Summary,
+    /// Void ratio e of the window [0, B] × [0, H], per packing.
     pub void_ratio: Summary,
+    /// Coordination number, per packing.
     pub coordination_number: Summary,
+    /// Fabric anisotropy a, per packing.
     pub anisotropy: Summary,
     /// Mean over every disk of every seed of its displacement after first rest, mm.
     pub displacement_mean: Mm,
     /// The 95th percentile of those displacements, mm.
     pub displacement_p95: Mm,
+    /// The largest of those displacements, mm.
     pub displacement_max: Mm,
     /// μ* over the packings that have one.
     pub least_friction: Option<Summary>,
@@ -153,7 +166,9 @@ pub struct FrictionRow {
     pub least_friction_missing: usize,
     /// Packings whose search stopped undecided.
     pub least_friction_undecided: usize,
+    /// The deepest disk–disk overlap of any packing, mm.
     pub max_overlap: f64,
+    /// Disks that did not come to rest, over all packings.
     pub unsettled: usize,
 }
 
@@ -161,10 +176,13 @@ pub struct FrictionRow {
 /// reproduces it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FrictionStudy {
+    /// The axis's grading label.
     pub grading: String,
+    /// The first and last pcg seed.
     pub seeds: [u64; 2],
     /// The rapier runs' time step and contact stiffness, when not the strategies' defaults.
     pub solver: Option<String>,
+    /// The friction coefficients μ of the axis, ascending.
     pub frictions: Vec<f64>,
     /// The frictionless fixed piles, then rapier-fixed and rapier-dynamic at each μ.
     pub rows: Vec<FrictionRow>,
@@ -180,8 +198,11 @@ pub struct FrictionStudy {
 /// The moving pile's void ratio less a fixed pile's on the same draws, over the seeds.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PairedDifference {
+    /// The fixed pile compared with the moving pile.
     pub fixed: StrategyKind,
+    /// μ of the moving pile (and of rapier-fixed when that is the fixed pile).
     pub friction: f64,
+    /// Moving pile's void ratio less the fixed pile's, over the seeds paired by draws.
     pub difference: Summary,
 }
 

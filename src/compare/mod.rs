@@ -93,7 +93,8 @@ pub struct EnsembleRow {
     pub grading: String,
     /// The strategy that made the packings.
     pub strategy: StrategyKind,
-    /// The particle counts the paper reports for this grading (§4); `None` for a grading not in the paper.
+    /// The particle counts the paper reports for this grading (§4); `None` for a grading not in
+    /// the paper.
     pub paper_particles: Option<&'static str>,
     /// Particles per packing.
     pub particles: Summary,

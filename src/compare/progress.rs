@@ -62,9 +62,11 @@ impl ProgressMode {
 /// Wall-clock cost of one phase of a run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PhaseTiming {
+    /// The phase's name, e.g. `ensemble` or `replays` (a series' label in a scaling study).
     pub phase: String,
     /// The units of work the phase counted (packings, replays, settings…).
     pub tasks: usize,
+    /// Wall-clock time of the phase, s.
     pub seconds: f64,
 }
 
@@ -92,6 +94,7 @@ pub struct Progress {
 }
 
 impl Progress {
+    /// Progress shown the way `mode` says, with a heartbeat line every 10 s off a terminal.
     pub fn new(mode: ProgressMode) -> Self {
         Progress {
             mode,

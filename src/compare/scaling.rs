@@ -41,6 +41,7 @@ pub const SCALING_FORMAT: &str = "grainpack-scaling/1";
 pub struct SeriesSettings {
     /// The legend's label.
     pub label: String,
+    /// The strategy that forms the packings.
     pub strategy: StrategyKind,
     /// A preset or a grading file (relative to the scenario file).
     pub grading: String,
@@ -123,6 +124,7 @@ pub struct ScalingSettings {
     /// run of N deposits N disks).
     #[serde(default = "default_height")]
     pub height: Mm,
+    /// The curves, in the order the report shows them.
     pub series: Vec<SeriesSettings>,
     /// Bounds on what the series measure, reported met or not (default none).
     #[serde(default)]
@@ -166,7 +168,9 @@ fn default_height() -> Mm {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ScalingScenario {
+    /// Short name, used in file names.
     pub name: String,
+    /// One line for the report's title.
     pub title: String,
     /// Markdown the report prints beside the figure: what the figures mean, what bounds a
     /// target not met (default none).
@@ -175,7 +179,9 @@ pub struct ScalingScenario {
     /// Where the report goes, relative to the scenario file's folder (default: the name).
     #[serde(default)]
     pub output: Option<PathBuf>,
+    /// The `[scaling]` table.
     pub scaling: ScalingSettings,
+    /// The folder of the scenario file (grading files and the output are relative to it).
     #[serde(skip)]
     pub base_dir: PathBuf,
 }
@@ -361,15 +367,20 @@ fn label_problem(label: &str, earlier: &[SeriesSettings]) -> Option<String> {
 pub struct ScalingPoint {
     /// The N asked for, and the disks deposited (fewer only if the box filled).
     pub requested: usize,
+    /// Disks deposited.
     pub particles: usize,
     /// CPU time of the deposition, s (draws included, no output written); of the statics for a
     /// statics series ([`SeriesKind`]).
     pub cpu_seconds: f64,
+    /// Wall-clock time of the same work, s.
     pub wall_seconds: f64,
     /// CPU time per disk, µs: over the whole run, its first tenth of trials and its last.
     pub per_disk_us: f64,
+    /// CPU time per disk over the first tenth of the trials, µs.
     pub first_tenth_us: f64,
+    /// CPU time per disk over the last tenth of the trials, µs.
     pub last_tenth_us: f64,
+    /// Disks recorded as unsettled.
     pub unsettled: usize,
     /// Deepest disk–disk overlap, mm.
     pub max_overlap: f64,
@@ -399,7 +410,9 @@ impl ScalingPoint {
 /// One series' results.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SeriesResult {
+    /// The series' settings, as the scenario gives them.
     pub settings: SeriesSettings,
+    /// One point per N of the series' counts, ascending.
     pub points: Vec<ScalingPoint>,
 }
 
@@ -409,6 +422,7 @@ impl SeriesResult {
         self.points.iter().find(|p| p.particles == n)
     }
 
+    /// The point of the largest N that ran.
     pub fn largest(&self) -> Option<&ScalingPoint> {
         self.points.last()
     }
@@ -423,29 +437,45 @@ pub struct ProcessRun {
     pub command: String,
     /// The command line, as a user would type it (file names shortened).
     pub command_line: String,
+    /// Disks in the packing the command makes or reads.
     pub particles: usize,
+    /// User + system CPU time, s.
     pub cpu_seconds: f64,
+    /// Wall-clock time, s.
     pub wall_seconds: f64,
+    /// Peak resident memory, MB.
     pub peak_memory_mb: f64,
+    /// The process's exit code; `None` when a signal ended it.
     pub exit_code: Option<i32>,
 }
 
 /// The scaling study's findings: report.json.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ScalingReport {
+    /// The format tag, [`SCALING_FORMAT`].
     pub format: &'static str,
+    /// The program and version that wrote the report.
     pub generator: String,
+    /// The scenario's short name.
     pub name: String,
+    /// The scenario's title line.
     pub title: String,
+    /// The scenario's notes (Markdown), trimmed.
     pub notes: String,
+    /// The pcg seed of every run.
     pub seed: u64,
+    /// Box height H of every run, mm.
     pub height: Mm,
     /// One-minute load average at the start and the end of the run (/proc/loadavg; `None`
     /// where unavailable): how shared the machine was.
     pub load_average: [Option<f64>; 2],
+    /// Logical cores the machine offers.
     pub cores: usize,
+    /// Every series' results, in the scenario's order.
     pub series: Vec<SeriesResult>,
+    /// The process runs, series by series, each series' commands in order.
     pub processes: Vec<ProcessRun>,
+    /// Wall-clock time of the whole study, s.
     pub total_wall_seconds: f64,
     /// The scenario's targets against this run's figures.
     pub targets: Vec<TargetCheck>,
@@ -687,6 +717,7 @@ fn process_runs(
 pub struct Measured {
     /// User + system CPU time, s.
     pub cpu_seconds: f64,
+    /// Wall-clock time, s.
     pub wall_seconds: f64,
     /// Peak resident memory, MB.
     pub peak_memory_mb: f64,

@@ -107,6 +107,7 @@ pub struct Target {
     pub what: Option<String>,
     /// The label of the series it bounds.
     pub series: String,
+    /// The quantity bounded.
     pub quantity: Quantity,
     /// The N it bounds, one of the series' counts (default: the largest); a process run is at
     /// the largest.
@@ -125,6 +126,7 @@ pub struct Target {
     /// The bound: exactly one of `at_most` and `at_least`.
     #[serde(default)]
     pub at_most: Option<f64>,
+    /// The lower bound (see `at_most`).
     #[serde(default)]
     pub at_least: Option<f64>,
     /// Draw the bound on the chart as a dashed line of time per disk labelled `target: <line>`
@@ -271,9 +273,13 @@ impl Target {
 /// One target with what the study measured for it.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TargetCheck {
+    /// The target's name: `what`, or the series, N and quantity.
     pub what: String,
+    /// The bound as the report prints it, e.g. `at most 2 µs per disk`.
     pub target: String,
+    /// The value measured, as the report prints it.
     pub measured: String,
+    /// Whether the study ran the target's point and the value is within the bound.
     pub met: bool,
 }
 

@@ -193,9 +193,13 @@ impl StaticsSettings {
 /// One packing's whole-pile statics.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct StaticsRecord {
+    /// The grading's name, as in the scenario.
     pub grading: String,
+    /// The pcg seed of the draws.
     pub seed: u64,
+    /// The strategy that made the packing.
     pub strategy: StrategyKind,
+    /// Particles in the packing.
     pub particles: usize,
     /// Disks the frictionless split needs a pull (or a sideways force) at.
     pub tension: usize,
@@ -242,6 +246,7 @@ pub enum Disagreement {
 }
 
 impl Disagreement {
+    /// The class as the report names it.
     pub fn label(self) -> &'static str {
         match self {
             Disagreement::OnTheLimit => "a disk on the limit (μ near μ*)",
@@ -269,6 +274,7 @@ pub enum EngineSplit {
 }
 
 impl EngineSplit {
+    /// The class as the report names it.
     pub fn label(self) -> &'static str {
         match self {
             EngineSplit::NearThreshold => "the same motion either side of the threshold",
@@ -285,7 +291,9 @@ pub struct EngineCheck {
     pub stood: bool,
     /// The disks that did (indices in `particles`).
     pub unstable: Vec<usize>,
+    /// The farthest any disk moved, mm.
     pub max_distance: f64,
+    /// Whether every disk came to rest before the time limit.
     pub settled: bool,
     /// How it differs from the prediction.
     pub disagreement: Option<Disagreement>,
@@ -295,17 +303,24 @@ pub struct EngineCheck {
 /// LAMMPS'.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CrossCheck {
+    /// The grading's name, as in the scenario.
     pub grading: String,
+    /// The pcg seed of the draws.
     pub seed: u64,
+    /// The strategy that made the packing.
     pub strategy: StrategyKind,
+    /// The μ the engines ran at, between disks and with the floor and walls.
     pub friction: f64,
     /// For a check at μ* + offset ([`StaticsSettings::around_least_friction`]), the offset.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub offset: Option<f64>,
+    /// μ* of the packing; `None` when it has none.
     pub least_friction: Option<f64>,
     /// μ ≥ μ*.
     pub predicted: bool,
+    /// rapier's moving pile (`check --physics --pile dynamic`).
     pub rapier: EngineCheck,
+    /// LAMMPS' moving pile, on the LAMMPS seeds, gradings and μ; `None` elsewhere.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lammps: Option<EngineCheck>,
     /// Why rapier and LAMMPS differ, when they do.
@@ -375,7 +390,9 @@ fn engine_split(rapier: &EngineCheck, lammps: &EngineCheck, threshold: f64) -> O
 pub struct ForceBin {
     /// The bin's lower edge, f / ⟨f⟩.
     pub from: f64,
+    /// The bin's upper edge, f / ⟨f⟩.
     pub to: f64,
+    /// Disk–disk contacts whose f / ⟨f⟩ falls in the bin.
     pub count: usize,
     /// Probability density: count / (all × width).
     pub density: f64,
@@ -384,8 +401,11 @@ pub struct ForceBin {
 /// P(f / ⟨f⟩) of the disk–disk normal forces of the admissible packings at μ*.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ForceDistribution {
+    /// Packings pooled: those with a μ*.
     pub packings: usize,
+    /// Disk–disk contacts pooled.
     pub contacts: usize,
+    /// Bins of width 0.25 from 0 up to the largest f / ⟨f⟩.
     pub bins: Vec<ForceBin>,
     /// β of a least-squares fit P ∝ exp(−β f / ⟨f⟩) over the bins above f = ⟨f⟩ (`None` with
     /// fewer than three such bins).
@@ -397,8 +417,11 @@ pub struct ForceDistribution {
 /// μ* of one grading × strategy.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct StaticsRow {
+    /// The grading's name, as in the scenario.
     pub grading: String,
+    /// The strategy that made the packings.
     pub strategy: StrategyKind,
+    /// Packings whose μ* was sought.
     pub packings: usize,
     /// Over the packings that stand at some μ.
     pub least_friction: Option<Summary>,
@@ -407,7 +430,9 @@ pub struct StaticsRow {
     /// Packings that stand only above the search's cap (μ* > [`MAX_LEAST_FRICTION`]) and whose
     /// search stopped undecided: no μ* either.
     pub above_cap: usize,
+    /// Packings whose search stopped undecided.
     pub undecided: usize,
+    /// Per packing, disks the frictionless split needs a pull or a sideways force at.
     pub tension: Summary,
 }
 
@@ -416,23 +441,34 @@ pub struct StaticsRow {
 pub struct StaticsSection {
     /// The first and the last seed.
     pub seeds: [u64; 2],
+    /// μ* per grading × strategy, in the scenario's order.
     pub rows: Vec<StaticsRow>,
+    /// Every packing's statics, in the ensemble's order.
     pub records: Vec<StaticsRecord>,
+    /// Every moving-pile check, packing by packing, each packing's μ in order.
     pub checks: Vec<CrossCheck>,
+    /// [`StaticsSettings::check_seeds`].
     pub check_seeds: usize,
+    /// [`StaticsSettings::lammps_seeds`].
     pub lammps_seeds: usize,
     /// The gradings LAMMPS checked (empty: all).
     pub lammps_gradings: Vec<String>,
+    /// [`StaticsSettings::time_limit`], s.
     pub time_limit: f64,
+    /// [`StaticsSettings::near`].
     pub near: f64,
+    /// P(f / ⟨f⟩) of the disk–disk normal forces, pooled over the packings at μ*.
     pub distribution: ForceDistribution,
 }
 
 /// The force set drawn per strategy (first grading, first seed): at μ* when it stands, else the
 /// frictionless split (its pulls marked).
 pub struct ForceFigure {
+    /// The panel's title: grading, seed, strategy and which forces.
     pub title: String,
+    /// The strategy that made the packing.
     pub strategy: StrategyKind,
+    /// The force set drawn.
     pub forces: Forces,
 }
 

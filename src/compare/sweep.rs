@@ -40,7 +40,9 @@ pub struct SweepPoint {
     pub cost: f64,
     /// Median, 95 % and max one-step distance from the rolling rests, mm.
     pub median_error: Mm,
+    /// 95 % quantile of that distance, mm.
     pub p95_error: Mm,
+    /// Largest of that distance, mm.
     pub max_error: Mm,
     /// Share of rests within 0.05 mm of the rolling rests.
     pub within_0_05_mm: f64,
@@ -69,7 +71,9 @@ pub const TIMING_REPEATS: usize = 3;
 /// A sweep's points and the time per disk of each (kept apart: machine-dependent): CPU time of
 /// the depositing thread replaying the first pile, the least of [`TIMING_REPEATS`].
 pub struct Sweep {
+    /// One point per setting, in the report's sweep order.
     pub points: Vec<SweepPoint>,
+    /// CPU seconds per disk of each point, in the order of `points`.
     pub seconds_per_disk: Vec<f64>,
 }
 
