@@ -65,8 +65,9 @@ pub struct BoundaryStudy {
     pub solver: Option<String>,
     /// One row per strategy and width, widths ascending within each strategy.
     pub rows: Vec<BoundaryRow>,
-    /// (strategy, width, mean particles) for each strategy run at the widest width; `None` width
-    /// when no width below the widest qualifies.
+    /// (strategy, width, mean particles) for each strategy run at the widest width: the narrowest
+    /// width from which on every wider box's wall effect is negligible (the widest itself may be
+    /// it); `None` when not even the widest is.
     pub threshold: Vec<(StrategyKind, Option<Mm>, Option<f64>)>,
 }
 

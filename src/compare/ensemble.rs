@@ -17,7 +17,7 @@ use crate::packing::{BoxSpec, Packing};
 use crate::rng::Seed;
 use crate::validate::{check_geometry, check_physics, unsupported_disks, PhysicsCheckParams};
 
-/// One packing, made from `grading`'s draws with pcg `seed`, by `strategy`.
+/// One packing, made from `grading`'s draws with `seed` (its generator), by `strategy`.
 pub fn make_packing<S: Depositor + ?Sized>(
     strategy: &mut S,
     grading: &Grading,

@@ -4,7 +4,7 @@
 //! one when it ends with its duration, and a heartbeat line on long phases, so that a log shows
 //! the run is alive and where its time went. Every phase's duration is recorded either way
 //! ([`Progress::phases`]), for the report's timings. A run whose length is not known beforehand
-//! (`pack`) shows an open-ended count ([`Progress::start_open`]).
+//! (`pack`) shows an open-ended count ([`Progress::start_counting`]).
 
 /// `eprintln!` that cannot panic: a progress line lost to a full or closed stderr must not cost
 /// the run.

@@ -427,8 +427,7 @@ pub struct StaticsRow {
     pub least_friction: Option<Summary>,
     /// Packings that cannot stand at any μ (a lid, a disk on one off-centre contact).
     pub never: usize,
-    /// Packings that stand only above the search's cap (μ* > [`MAX_LEAST_FRICTION`]) and whose
-    /// search stopped undecided: no μ* either.
+    /// Packings that stand only above the search's cap (μ* > [`MAX_LEAST_FRICTION`]): no μ*.
     pub above_cap: usize,
     /// Packings whose search stopped undecided.
     pub undecided: usize,
