@@ -6,7 +6,7 @@
 /// not cost the run its result or its exit status.
 macro_rules! say {
     ($($arg:tt)*) => {{
-        let _ = grainpack::io::write_stderr(&format!("{}\n", format_args!($($arg)*)));
+        let _ = grainpack::io::command_line::write_stderr(&format!("{}\n", format_args!($($arg)*)));
     }};
 }
 
@@ -32,7 +32,7 @@ fn main() -> ExitCode {
                     } else {
                         e.render().to_string()
                     };
-                    return match grainpack::io::write_stdout(text.as_bytes()) {
+                    return match grainpack::io::command_line::write_stdout(text.as_bytes()) {
                         Ok(()) => ExitCode::SUCCESS,
                         Err(err) => {
                             say!("error: {}", one_line(&err.to_string()));
@@ -96,7 +96,7 @@ fn one_line(message: &str) -> String {
 /// SIGINT, SIGTERM and SIGHUP, from the start of the run: blocked in every thread (the mask is
 /// set before any thread exists and threads inherit it) and taken by one thread with `sigwait`,
 /// which removes the temporary files and staging folders of unfinished writes
-/// ([`grainpack::io::clean_up_pending`]) and exits 128 + the signal's number (130, 143, 129), as a
+/// ([`grainpack::io::command_line::clean_up_pending`]) and exits 128 + the signal's number (130, 143, 129), as a
 /// shell reports a signal. A signal the process inherited ignored (`nohup`, `trap '' HUP`) stays
 /// ignored. Child processes (the scaling study's runs) start with an empty mask (std resets it)
 /// and are passed the signal, and waited for, before the clean-up.
@@ -125,7 +125,7 @@ fn handle_signals() {
         if unsafe { libc::sigwait(&set, &mut signal) } == 0 {
             // The children first: their files are in folders the clean-up removes.
             commands::stop_children(signal);
-            grainpack::io::clean_up_pending();
+            grainpack::io::command_line::clean_up_pending();
             std::process::exit(128 + signal);
         }
     });

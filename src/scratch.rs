@@ -1,6 +1,6 @@
 //! Scratch folders of this process's own (the scaling study's process runs write their packing
 //! there, LAMMPS runs its decks there), removed on drop and by an interruption's clean-up
-//! ([`crate::io::clean_up_pending`] calls [`clean_up`]).
+//! ([`crate::io::command_line::clean_up_pending`] calls [`clean_up`]).
 //!
 //! A leaf module, apart from the output staging in `io`, so that the engine layers (LAMMPS)
 //! that the strategies use need nothing of the file formats, which know the strategies.

@@ -247,7 +247,7 @@ fn floats_are_written_byte_for_byte_as_the_standard_formatter_writes_them() {
     }
     for x in cases {
         let mut text = String::new();
-        grainpack::io::push_f64(&mut text, x);
+        grainpack::io::command_line::push_f64(&mut text, x);
         assert_eq!(text, format!("{x}"), "bits {:#x}", x.to_bits());
     }
 }

@@ -662,8 +662,8 @@ fn writing_an_output_through_the_library_leaves_the_hosts_signals_alone() {
     // As the host had them, which under nohup or in a background job is not the default.
     let signals = [libc::SIGINT, libc::SIGTERM, libc::SIGHUP];
     let before = signals.map(disposition);
-    let output = grainpack::io::Output::File(dir.path().join("x.txt"));
-    grainpack::io::write_output(&output, b"x").unwrap();
+    let output = grainpack::io::command_line::Output::File(dir.path().join("x.txt"));
+    grainpack::io::command_line::write_output(&output, b"x").unwrap();
     grainpack::io::write_folder(&dir.path().join("f"), &[("a".into(), "b".into())]).unwrap();
     assert_eq!(signals.map(disposition), before);
 }

@@ -5,7 +5,8 @@ use std::fs;
 
 use grainpack::compare::agreement::Disagreement;
 use grainpack::compare::ProgressMode;
-use grainpack::io::{check_terminal_output, read_packing, MAX_TERMINAL_DISKS};
+use grainpack::io::command_line::{check_terminal_output, MAX_TERMINAL_DISKS};
+use grainpack::io::read_packing;
 use tempfile::TempDir;
 
 use crate::common::{grainpack, stderr, stdout, words};

@@ -8,7 +8,7 @@ use grainpack::analysis::{
     analyze, analyze_detected, default_contact_tolerance, Analysis, ContactSource, Window,
 };
 use grainpack::error::{fixed, num};
-use grainpack::io::Output;
+use grainpack::io::command_line::Output;
 use grainpack::report::{
     grading_plot_svg, rose_svg, GradingPlotOptions, GradingSeries, RoseOptions, RoseSeries,
 };

@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 
 use grainpack::error::Error;
-use grainpack::io::Output;
+use grainpack::io::command_line::Output;
 use grainpack::validate::{check, check_physics, PhysicsCheckParams};
 
 use crate::cli::CheckArgs;

@@ -6,7 +6,8 @@ use std::process::ExitCode;
 use grainpack::compare::scaling::{run_scaling, ScalingScenario};
 use grainpack::compare::{run_scenario, Scenario, BUILT_IN_OUTPUT, DEFAULT_SCENARIO};
 use grainpack::error::Error;
-use grainpack::io::{check_not_inputs, check_report_folder, read_text, Output};
+use grainpack::io::command_line::{check_not_inputs, check_report_folder, Output};
+use grainpack::io::read_text;
 use grainpack::report::{comparison_files, write_comparison, write_scaling, SCALING_FILES};
 
 use crate::cli::CompareArgs;

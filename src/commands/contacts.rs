@@ -5,9 +5,9 @@ use std::process::ExitCode;
 
 use grainpack::analysis::{default_contact_tolerance, detect_contacts};
 use grainpack::error::Error;
+use grainpack::io::command_line::{Content, Output};
 use grainpack::io::{
-    contacts_to_csv, packing_to_lammps, packing_to_vtk, read_packing, write_packing_json, Content,
-    Output,
+    contacts_to_csv, packing_to_lammps, packing_to_vtk, read_packing, write_packing_json,
 };
 
 use crate::cli::{ContactsArgs, ContactsFormat};

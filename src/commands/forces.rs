@@ -3,9 +3,8 @@
 
 use std::process::ExitCode;
 
-use grainpack::io::{
-    read_packing, write_forces_csv, write_forces_json, write_forces_vtk, Content, Output,
-};
+use grainpack::io::command_line::{Content, Output};
+use grainpack::io::{read_packing, write_forces_csv, write_forces_json, write_forces_vtk};
 use grainpack::statics::{forces, ForceParams};
 
 use crate::cli::{ForcesArgs, ForcesFormat};
@@ -37,7 +36,7 @@ pub fn run(args: ForcesArgs) -> anyhow::Result<ExitCode> {
         super::write_contents(&[data])?;
         // The verdict beside the data on stdout goes to stderr, where a lost line (a closed or
         // full stderr) costs nothing of the result.
-        let _ = grainpack::io::write_stderr(&verdict);
+        let _ = grainpack::io::command_line::write_stderr(&verdict);
     } else {
         // The verdict printed in the same all-or-none write: a stdout that fails puts the file
         // back as it was.

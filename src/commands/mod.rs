@@ -18,7 +18,8 @@ use std::process::ExitCode;
 use grainpack::draws::{Draw, DrawOrigin, DrawSource};
 use grainpack::error::{num, Error, Result};
 use grainpack::grading::Grading;
-use grainpack::io::{read_draws, Content, Output};
+use grainpack::io::command_line::{Content, Output};
+use grainpack::io::read_draws;
 use grainpack::rng::Seed;
 use grainpack::Mm;
 
@@ -152,9 +153,9 @@ pub fn draw_source(
 /// One output of a command: the flag that names it and where it goes.
 pub type OutputFlag<'a> = (&'static str, &'a Output);
 
-/// Checks the outputs before any work is done (see [`grainpack::io::check_outputs`]).
+/// Checks the outputs before any work is done (see [`grainpack::io::command_line::check_outputs`]).
 pub fn check_outputs(outputs: &[OutputFlag], inputs: &[&Path]) -> Result<()> {
-    grainpack::io::check_outputs(outputs, inputs)
+    grainpack::io::command_line::check_outputs(outputs, inputs)
 }
 
 /// Writes every output, all or none of the files (see [`write_contents`]).
@@ -166,13 +167,13 @@ pub fn write_outputs(outputs: &[(&'static str, &Output, &[u8])]) -> Result<()> {
     write_contents(&contents)
 }
 
-/// Writes every output, all or none of the files (see [`grainpack::io::write_outputs`]).
+/// Writes every output, all or none of the files (see [`grainpack::io::command_line::write_outputs`]).
 pub fn write_contents(outputs: &[(&'static str, &Output, Content)]) -> Result<()> {
     let outputs: Vec<(&Output, Content)> = outputs.iter().map(|(_, o, c)| (*o, *c)).collect();
-    grainpack::io::write_outputs(&outputs)
+    grainpack::io::command_line::write_outputs(&outputs)
 }
 
 /// Prints `text` on standard output; a failed write (a closed or full stdout) is an error.
 pub fn print(text: &str) -> Result<()> {
-    grainpack::io::write_stdout(text.as_bytes())
+    grainpack::io::command_line::write_stdout(text.as_bytes())
 }

@@ -10,9 +10,9 @@ use grainpack::deposition::{
 };
 use grainpack::deposition::{radii_of, LammpsDepositionParams};
 use grainpack::error::Error;
+use grainpack::io::command_line::{Content, Output};
 use grainpack::io::{
     packing_to_lammps, packing_to_vtk, read_packing, write_packing_csv, write_packing_json,
-    Content, Output,
 };
 use grainpack::packing::{scaled_discards, BoxSpec, StopReason};
 use grainpack::Mm;
@@ -151,7 +151,7 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     };
     if output == Output::Stdout {
         use std::io::IsTerminal;
-        grainpack::io::check_terminal_output(
+        grainpack::io::command_line::check_terminal_output(
             packing.particles.len(),
             std::io::stdout().is_terminal(),
         )?;

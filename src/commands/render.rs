@@ -4,7 +4,8 @@
 use std::process::ExitCode;
 
 use grainpack::error::{num, Error};
-use grainpack::io::{read_packing, Output};
+use grainpack::io::command_line::Output;
+use grainpack::io::read_packing;
 use grainpack::packing::Packing;
 use grainpack::render::{
     diameters_present, legend_panel, packing_panel, panels_svg, particle_count, scale_bar_mm,

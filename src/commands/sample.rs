@@ -3,7 +3,8 @@
 use std::process::ExitCode;
 
 use grainpack::draws::DrawsFile;
-use grainpack::io::{write_draws_json, Content, Output};
+use grainpack::io::command_line::{Content, Output};
+use grainpack::io::write_draws_json;
 
 use crate::cli::SampleArgs;
 

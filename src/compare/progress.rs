@@ -10,7 +10,7 @@
 /// the run.
 macro_rules! say {
     ($($arg:tt)*) => {{
-        let _ = crate::io::write_stderr(&format!("{}\n", format_args!($($arg)*)));
+        let _ = crate::io::command_line::write_stderr(&format!("{}\n", format_args!($($arg)*)));
     }};
 }
 

@@ -1,5 +1,5 @@
 //! Figures and reports of analyses and comparisons, one file per output. Figures are SVG drawn
-//! with `plotters`; write them with [`crate::io::write_atomically`].
+//! with `plotters`; write them with [`crate::io::command_line::write_atomically`].
 
 mod comparison;
 pub mod figures;
