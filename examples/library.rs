@@ -1,6 +1,7 @@
 //! grainpack as a dependency uses it: every strategy built by name and run on the same draws,
-//! each packing checked with `grainpack check`'s verdict and analysed, and errors matched by
-//! cause.
+//! each packing checked with `grainpack check`'s verdict and analysed, a strategy of its own
+//! through the same driver, contacts and whole-pile statics (frictionless forces and μ*), and
+//! errors matched by cause and by parameter.
 //!
 //! `cargo run --release --example library [STRATEGY…]` (default: every strategy but lammps, which
 //! takes minutes on this box and needs LAMMPS installed; names as scenarios give them: envelope,
@@ -97,5 +98,65 @@ fn main() -> Result<()> {
         }) => println!("failed: draw {draw} found no rest within {max_events} event"),
         other => panic!("the event cap did not stop the walk: {other:?}"),
     }
+
+    // A strategy of one's own, through the same driver: each disk straight down the line of its
+    // drop point onto the highest disk below it (no rolling: it stops at first contact).
+    let mut first_contact = FirstContact;
+    let packing = deposit(&mut first_contact, box_spec, &draws, &stop)?;
+    let verdict = check(&packing, first_contact.overlap_bound())?;
+    assert!(verdict.passes(), "{}", verdict.verdict());
+    println!(
+        "{:<20} {:>3} disks (a strategy of this example's own), check: {}",
+        packing.method,
+        packing.particles.len(),
+        verdict.verdict().lines().next().unwrap_or_default()
+    );
+
+    // Contacts and whole-pile statics of the rolling packing: the frictionless forces, then μ*.
+    let mut rolling = StrategyKind::Rolling.build_default()?;
+    let packing = deposit(&mut rolling, box_spec, &draws, &stop)?;
+    let contacts = detect_contacts(&packing, default_contact_tolerance(&packing))?;
+    let floor = contacts
+        .iter()
+        .filter(|c| c.b == ContactTarget::Floor)
+        .count();
+    let frictionless = forces(&packing, &ForceParams::default())?;
+    let least = forces(
+        &packing,
+        &ForceParams {
+            least_friction: true,
+            ..ForceParams::default()
+        },
+    )?;
+    println!(
+        "rolling: {} contacts ({floor} with the floor); without friction: {}; {}",
+        contacts.len(),
+        frictionless.summary.verdict,
+        least.summary.verdict
+    );
+    // Errors by parameter: a negative friction names it.
+    let bad = ForceParams {
+        friction: -0.5,
+        ..ForceParams::default()
+    };
+    match forces(&packing, &bad) {
+        Err(e) if e.parameter() == Some("friction") => println!("refused: {e}"),
+        other => panic!("a negative friction was not refused by name: {other:?}"),
+    }
     Ok(())
+}
+
+/// Each disk falls straight down from its drop point (the wall rule applied) onto the first pile
+/// disk or the floor it meets, and stays there: the pile's index finds that first contact.
+struct FirstContact;
+
+impl Deposition for FirstContact {
+    fn name(&self) -> &'static str {
+        "first-contact"
+    }
+
+    fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
+        let x = pile.box_spec.clamp_to_walls(drop_x, r);
+        Ok(Rest::at(x, pile.highest_boundary_line(r, x)))
+    }
 }

@@ -525,6 +525,10 @@ fn the_library_example_runs_every_strategy_and_matches_errors_by_cause() {
         "refused: draw 1",
         "refused: the grid spacing",
         "failed: draw",
+        "(a strategy of this example's own), check: ok",
+        "contacts (",
+        "admissible from μ* = ",
+        "refused: friction: ",
     ] {
         assert!(text.contains(needle), "{needle} in:\n{text}");
     }
