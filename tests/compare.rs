@@ -49,7 +49,7 @@ fn the_tiny_scenario_produces_every_table_and_figure() {
         "report.json",
         "timings.json",
         "timings.md",
-        "speed_accuracy_time.svg",
+        "timings_speed_accuracy.svg",
         "packings_A.svg",
         "packings_C.svg",
         "rose_A.svg",
@@ -408,27 +408,32 @@ fn the_report_opens_with_what_the_run_found_in_the_runs_own_numbers() {
 }
 
 #[test]
-fn the_written_report_gives_time_per_disk_in_its_summary_and_its_sweep_table() {
+fn the_written_report_holds_no_time_and_the_timings_files_hold_the_sweeps_times() {
     let comparison = two_threads();
-    let md = grainpack::report::report_markdown_with_times(&comparison.report, &comparison.timings);
-    let found = md.find("## What the run found").unwrap();
-    let summary = &md[found..md.find("## How it was made").unwrap()];
-    assert!(
-        summary.contains("µs per disk against the envelope's"),
-        "{summary}"
-    );
-    let sweep = &md[md.find("## 4.").unwrap()..md.find("## 5.").unwrap()];
-    let rows: Vec<&str> = sweep
-        .lines()
-        .filter(|l| l.starts_with("| rolling"))
-        .collect();
-    assert_eq!(rows.len(), 1, "{sweep}");
-    assert!(rows[0].contains(" µs |"), "{}", rows[0]);
-    assert!(sweep.contains("![error against measured time per disk"));
-    // The deterministic report shows the same table with the time left out.
-    let plain = report_markdown(&comparison.report);
-    assert!(plain.contains("| rolling | exact | 1"), "rolling's row");
-    assert!(!plain.contains(" µs |"));
+    let dir = tempfile::TempDir::new().unwrap();
+    write_comparison(comparison, dir.path()).unwrap();
+    let read = |f: &str| std::fs::read_to_string(dir.path().join(f)).unwrap();
+    // A checkout stays clean after the main job only if report.md is what the code decides.
+    let md = read("report.md");
+    assert_eq!(md, report_markdown(&comparison.report));
+    for unit in [" µs", " ms per disk", "× the envelope"] {
+        assert!(!md.contains(unit), "{unit:?} in report.md");
+    }
+    // The measured times go to the files git ignores (`/compare/*/timings.*`, `timings_*`),
+    // one row per sweep setting, on a named machine.
+    let timings = read("timings.md");
+    let points = comparison.report.sweep.as_ref().unwrap();
+    for p in points {
+        let row = format!("| {} | {} |", p.method, p.setting);
+        assert!(timings.contains(&row), "{row}: {timings}");
+    }
+    assert!(timings.contains(&comparison.timings.machine));
+    assert!(comparison.timings.machine.contains("core"));
+    assert!(read("timings_speed_accuracy.svg").contains(&comparison.timings.machine));
+    let ignore =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/.gitignore")).unwrap();
+    assert!(ignore.lines().any(|l| l == "/compare/*/timings_*"));
+    assert!(ignore.lines().any(|l| l == "/compare/*/timings.*"));
 }
 
 #[test]

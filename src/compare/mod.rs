@@ -172,6 +172,8 @@ pub struct StrategyTiming {
 /// it, so that a regenerated report differs from the committed one only where results do.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Timings {
+    /// The machine that measured them: its CPU and core count ("AMD EPYC, 2 cores").
+    pub machine: String,
     pub threads: usize,
     pub total_seconds: f64,
     pub strategies: Vec<StrategyTiming>,
@@ -182,6 +184,25 @@ pub struct Timings {
     pub phases: Vec<PhaseTiming>,
     /// The scenario's budget per phase, s (`budget_seconds`).
     pub budget_seconds: std::collections::BTreeMap<String, f64>,
+}
+
+/// The CPU's model name (Linux's /proc/cpuinfo; "unknown CPU" elsewhere) and the cores the
+/// process may use: times mean nothing without the machine they were measured on.
+pub fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|info| {
+            info.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, name)| name.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!(
+        "{cpu}, {cores} {}",
+        if cores == 1 { "core" } else { "cores" }
+    )
 }
 
 /// A finished comparison: the report, its timings, and what the figures are drawn from.
@@ -413,6 +434,7 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         friction,
     };
     let timings = Timings {
+        machine: machine(),
         threads: rayon::current_num_threads(),
         total_seconds: start.elapsed().as_secs_f64(),
         strategies,

@@ -1,7 +1,7 @@
-//! Writes a finished comparison into its folder: report.json and the SVG figures, which depend on
-//! the scenario and the code alone; report.md, the same but for its time-per-disk column and
-//! summary costs, and speed_accuracy_time.svg; and timings.md and timings.json, which depend on
-//! the machine; all drawn before the first is written, the folder swapped in as a whole ([`crate::io::write_folder`]).
+//! Writes a finished comparison into its folder: report.md, report.json and the SVG figures,
+//! which depend on the scenario and the code alone (a checkout stays clean after the main job);
+//! and timings.md, timings.json and timings_speed_accuracy.svg, which depend on the machine and
+//! which git ignores; all drawn before the first is written, the folder swapped in as a whole ([`crate::io::write_folder`]).
 
 use std::path::Path;
 
@@ -10,7 +10,7 @@ use super::figures::{
     strategy_colour, void_ratio_per_seed_svg,
 };
 use super::markdown::{
-    grading_figure, packings_figure, report_markdown_with_times, rose_figure, timings_markdown,
+    grading_figure, packings_figure, report_markdown, rose_figure, timings_markdown,
     BOUNDARY_FIGURE, GALLERY_FIGURE, SPEED_ACCURACY_FIGURE, SPEED_TIME_FIGURE, TIMINGS_MARKDOWN,
     VOID_RATIO_FIGURE,
 };
@@ -162,7 +162,11 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
         write(SPEED_ACCURACY_FIGURE, speed_accuracy_svg(points));
         write(
             SPEED_TIME_FIGURE,
-            speed_accuracy_timed_svg(points, &comparison.timings.sweep_seconds_per_disk),
+            speed_accuracy_timed_svg(
+                points,
+                &comparison.timings.sweep_seconds_per_disk,
+                &comparison.timings.machine,
+            ),
         );
     }
     if let Some(agreement) = &report.agreement {
@@ -218,11 +222,8 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
         write(super::FRICTION_FIGURE, super::friction_svg(friction));
     }
     write("report.json", super::json::report_json(report));
-    write(
-        "report.md",
-        report_markdown_with_times(report, &comparison.timings),
-    );
-    // Machine-dependent, apart from the report (ignored by git: `/compare/*/timings*`).
+    write("report.md", report_markdown(report));
+    // Machine-dependent, apart from the report (ignored by git: `/compare/*/timings.*`).
     write(
         "timings.json",
         super::json::timings_json(&comparison.timings),

@@ -346,7 +346,11 @@ pub(crate) fn speed_accuracy_svg(points: &[SweepPoint]) -> String {
 
 /// The same points against measured time per disk, every method on one axis: CPU time of the
 /// deposition, the least of [`crate::compare::sweep::TIMING_REPEATS`] (machine-dependent).
-pub(crate) fn speed_accuracy_timed_svg(points: &[SweepPoint], seconds_per_disk: &[f64]) -> String {
+pub(crate) fn speed_accuracy_timed_svg(
+    points: &[SweepPoint],
+    seconds_per_disk: &[f64],
+    machine: &str,
+) -> String {
     let methods = sweep_methods(points);
     let curves: Vec<Curve<'_>> = methods
         .iter()
@@ -369,7 +373,7 @@ pub(crate) fn speed_accuracy_timed_svg(points: &[SweepPoint], seconds_per_disk: 
             &root,
             &curves,
             &format!(
-                "CPU time per disk, µs (deposition only, least of {}; this machine)",
+                "CPU time per disk, µs (deposition only, least of {}; {machine})",
                 crate::compare::sweep::TIMING_REPEATS
             ),
             "Error against time per disk, every method on one axis (one-step replays)",

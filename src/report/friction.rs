@@ -118,7 +118,7 @@ pub(crate) fn section(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(
         md,
         "## {}. Friction: when does the fixed pile hold?\n",
-        7 + usize::from(report.statics.is_some())
+        super::markdown::friction_part(report)
     );
     if let Some(sentence) = summary_sentence(study) {
         let _ = writeln!(md, "**In short**: {sentence}\n");

@@ -24,9 +24,9 @@ pub(crate) const VOID_RATIO_FIGURE: &str = "void_ratio_per_seed.svg";
 pub(crate) const SPEED_ACCURACY_FIGURE: &str = "speed_accuracy.svg";
 pub(crate) const GALLERY_FIGURE: &str = "disagreements.svg";
 pub(crate) const BOUNDARY_FIGURE: &str = "boundary.svg";
-/// The speed chart against measured time per disk: every method on one axis, the one figure of
-/// the report that changes from run to run.
-pub(crate) const SPEED_TIME_FIGURE: &str = "speed_accuracy_time.svg";
+/// The speed chart against measured time per disk: every method on one axis.
+/// Machine-dependent like `timings.md`, hence its name: git ignores `compare/*/timings_*`.
+pub(crate) const SPEED_TIME_FIGURE: &str = "timings_speed_accuracy.svg";
 
 /// A grading name fit for a file name (grading files are named by their path).
 fn file_stem(grading: &str) -> String {
@@ -84,23 +84,14 @@ fn pct(f: f64) -> String {
     format!("{:.1} %", 100.0 * f)
 }
 
-/// The report as Markdown without its time columns (shown as —): what the scenario and the code
-/// alone decide, identical on every machine and thread count (the snapshot tests read this).
+/// The report as Markdown: what the scenario and the code alone decide, identical on every
+/// machine and thread count, so that a checkout stays clean after the main job. The measured
+/// times go to `timings.md` and its figure, which git ignores.
 pub fn report_markdown(report: &ComparisonReport) -> String {
-    markdown(report, None)
-}
-
-/// The report as `grainpack compare` writes it: [`report_markdown`] with the time per disk of
-/// each sweep setting (the only figures that change from run to run) and the summary's costs.
-pub fn report_markdown_with_times(report: &ComparisonReport, timings: &Timings) -> String {
-    markdown(report, Some(timings))
-}
-
-fn markdown(report: &ComparisonReport, timings: Option<&Timings>) -> String {
     let mut md = String::new();
     let s = &report.scenario;
     let _ = writeln!(md, "# {}\n", s.title);
-    section_summary(&mut md, report, timings);
+    section_summary(&mut md, report);
     let _ = writeln!(md, "## How it was made\n");
     let _ = writeln!(
         md,
@@ -134,26 +125,13 @@ fn markdown(report: &ComparisonReport, timings: Option<&Timings>) -> String {
     section_ensemble(&mut md, report);
     section_agreement(&mut md, report);
     section_figures(&mut md, report);
-    section_sweep(&mut md, report, timings);
+    section_sweep(&mut md, report);
     section_failures(&mut md, report);
     section_boundary(&mut md, report);
     super::statics::section_statics(&mut md, report);
     super::friction::section(&mut md, report);
     section_cost(&mut md, report);
     md
-}
-
-/// The time per disk of each sweep point, in the report's sweep order, when measured.
-fn sweep_times<'a>(
-    points: &'a [SweepPoint],
-    timings: Option<&Timings>,
-) -> Vec<(&'a SweepPoint, Option<f64>)> {
-    let times = timings.map(|t| t.sweep_seconds_per_disk.as_slice());
-    points
-        .iter()
-        .enumerate()
-        .map(|(i, p)| (p, times.and_then(|t| t.get(i).copied())))
-        .collect()
 }
 
 /// A time per disk with three significant figures, in µs below 1 ms.
@@ -177,9 +155,17 @@ fn range(values: &[f64], digits: usize) -> String {
     }
 }
 
-/// The first screen: what the run found, which method to use for what and at what cost, every
-/// number from this run. Each report part that has a finding adds its sentence here.
-fn section_summary(md: &mut String, report: &ComparisonReport, timings: Option<&Timings>) {
+/// The number of the statics part, when the scenario runs it (after the six fixed parts).
+pub(crate) const STATICS_PART: usize = 7;
+
+/// The number of the friction part: after the statics part when that runs.
+pub(crate) fn friction_part(report: &ComparisonReport) -> usize {
+    STATICS_PART + usize::from(report.statics.is_some())
+}
+
+/// The first screen: what the run found and which method to use for what, each statement with
+/// the part and the number it rests on, every number from this run.
+fn section_summary(md: &mut String, report: &ComparisonReport) {
     let mut found: Vec<String> = Vec::new();
     let row = |g: &str, k: StrategyKind| {
         report
@@ -212,14 +198,27 @@ fn section_summary(md: &mut String, report: &ComparisonReport, timings: Option<&
             .and_then(|a| a.rows.iter().find(|r| r.method == k && r.grading == "all"))
             .map(|r| &r.summary)
     };
-    let sweep: Vec<(&SweepPoint, Option<f64>)> = report
-        .sweep
-        .as_deref()
-        .map(|p| sweep_times(p, timings))
-        .unwrap_or_default();
-    let default_point = |method: &str| sweep.iter().find(|(p, _)| p.method == method && p.default);
-    let envelope_time = default_point(Method::Envelope.name()).and_then(|(_, t)| *t);
+    let default_point = |method: &str| {
+        report
+            .sweep
+            .as_deref()
+            .and_then(|p| p.iter().find(|p| p.method == method && p.default))
+    };
     let has = |k| report.scenario.strategies.contains(&k);
+    let friction = report.friction.as_ref();
+    let friction_part = friction_part(report);
+    // The void ratio's mean over the seeds at each μ of one strategy of the friction part.
+    let friction_means = |k: StrategyKind| -> Vec<f64> {
+        friction
+            .map(|f| {
+                f.rows
+                    .iter()
+                    .filter(|r| r.strategy == k && r.friction.is_some())
+                    .map(|r| r.void_ratio.mean)
+                    .collect()
+            })
+            .unwrap_or_default()
+    };
 
     if has(StrategyKind::Rolling) {
         let unstable: usize = report
@@ -234,40 +233,47 @@ fn section_summary(md: &mut String, report: &ComparisonReport, timings: Option<&
             .filter(|r| r.strategy == StrategyKind::Rolling)
             .map(|r| r.particles)
             .sum();
-        let mut text = format!("**rolling**, the ground truth: the exact frictionless rest of every disk, in closed form; {unstable} of its {disks} disks move under `check --physics`");
-        if let Some((p, t)) = default_point(Method::Rolling.name()) {
-            let _ = write!(text, "; {} events per disk", format_cost(p.cost));
-            if let (Some(t), Some(e)) = (t, envelope_time) {
-                let _ = write!(
-                    text,
-                    ", {} per disk against the envelope's {} ({:.1}×)",
-                    per_disk(*t),
-                    per_disk(e),
-                    t / e
-                );
-            }
+        let mut text = format!("**rolling**, the ground truth: the exact frictionless rest of every disk, in closed form; {unstable} of its {disks} disks move under `check --physics` (part 1b)");
+        if let Some(p) = default_point(Method::Rolling.name()) {
+            let _ = write!(text, "; {} events per disk (part 4)", format_cost(p.cost));
         }
-        text.push_str(". Use it for frictionless deposition.");
+        text.push_str(". Use it for frictionless deposition on a fixed pile.");
         found.push(text);
     }
     if let Some(a) = accuracy(StrategyKind::RapierFixed) {
         let mut text = format!(
-            "**rapier-fixed**, at its default setting: within {ACCURACY_DISTANCE} mm of the exact rest for {} of the disks (within 0.5 mm for {})",
+            "**rapier-fixed**, rigid bodies on a fixed pile: within {ACCURACY_DISTANCE} mm of the exact rest for {} of the disks (within 0.5 mm for {}; part 2)",
             pct(a.within_0_05_mm),
             pct(a.within_0_5_mm)
         );
-        if let Some((p, t)) = default_point(Method::Rapier.name()) {
-            let _ = write!(text, ", at {} solver steps per disk", format_cost(p.cost));
-            if let (Some(t), Some(e)) = (t, envelope_time) {
-                let _ = write!(
-                    text,
-                    " ({} per disk, {:.0}× the envelope's)",
-                    per_disk(*t),
-                    t / e
-                );
-            }
+        if let Some(p) = default_point(Method::Rapier.name()) {
+            let _ = write!(
+                text,
+                ", at {} solver steps per disk (part 4)",
+                format_cost(p.cost)
+            );
         }
-        text.push_str(". Use it where the physics must be real: friction, a moving pile.");
+        let e = excess(StrategyKind::RapierFixed);
+        if !e.is_empty() {
+            let _ = write!(
+                text,
+                "; its void ratio is rolling's within {:.3} per grading (part 1a)",
+                e.iter().map(|x| x.1.abs()).fold(0.0, f64::max)
+            );
+        }
+        let means = friction_means(StrategyKind::RapierFixed);
+        if let (Some(f), false) = (friction, means.is_empty()) {
+            let _ = write!(
+                text,
+                "; friction does not change it: e {} at every μ from {} to {} (part {friction_part}), since on supports that never move a disk rolls whatever μ",
+                range(&means, 3),
+                crate::error::num(f.frictions[0]),
+                crate::error::num(*f.frictions.last().expect("a friction study has a μ")),
+            );
+        }
+        text.push_str(
+            ". Use it as an independent rigid-body check of the exact rests, not for friction.",
+        );
         found.push(text);
     }
     if let Some(a) = accuracy(StrategyKind::Envelope) {
@@ -282,19 +288,23 @@ fn section_summary(md: &mut String, report: &ComparisonReport, timings: Option<&
             })
             .collect();
         let mut text = format!(
-            "**envelope**, the paper's method: within {ACCURACY_DISTANCE} mm of the exact rest for {} of the disks (within 0.5 mm for {}; the rest of its errors are the grid and the lid)",
+            "**envelope**, the paper's method: within {ACCURACY_DISTANCE} mm of the exact rest for {} of the disks (within 0.5 mm for {}; part 2; the rest of its errors are the grid and the lid)",
             pct(a.within_0_05_mm),
             pct(a.within_0_5_mm)
         );
         if !lids.is_empty() {
-            let _ = write!(text, "; lids on {} % of its disks", range(&lids, 1));
+            let _ = write!(
+                text,
+                "; lid disks are {} % of its disks (part 1b)",
+                range(&lids, 1)
+            );
         }
         let e = excess(StrategyKind::Envelope);
         if !e.is_empty() {
             let mean = e.iter().map(|x| x.1).sum::<f64>() / e.len() as f64;
             let _ = write!(
                 text,
-                "; void ratio {} than the exact rests' by {:.3} on average (per grading {})",
+                "; void ratio {} than the exact rests' by {:.3} on average (per grading {}; part 1a)",
                 if mean >= 0.0 { "higher" } else { "lower" },
                 mean.abs(),
                 per_grading(&e)
@@ -306,12 +316,25 @@ fn section_summary(md: &mut String, report: &ComparisonReport, timings: Option<&
     let moving = excess(StrategyKind::RapierDynamic);
     if !moving.is_empty() {
         let mean = moving.iter().map(|x| x.1).sum::<f64>() / moving.len() as f64;
-        found.push(format!(
-            "**rapier-dynamic**, a moving pile, is a different process: its void ratio is {} than the exact fixed pile's by {:.3} on average (per grading {}), the pile rearranging under each new disk. Use it only for that process.",
+        let mut text = format!(
+            "**rapier-dynamic**, a moving pile, is a different process: frictionless, its void ratio is {} than the exact fixed pile's by {:.3} on average (per grading {}; part 1a), the pile rearranging under each new disk",
             if mean <= 0.0 { "lower" } else { "higher" },
             mean.abs(),
             per_grading(&moving)
-        ));
+        );
+        let means = friction_means(StrategyKind::RapierDynamic);
+        if let (Some(f), false) = (friction, means.is_empty()) {
+            let _ = write!(
+                text,
+                "; with friction its void ratio moves (e {} over μ {}–{}, grading {}; part {friction_part})",
+                range(&means, 3),
+                crate::error::num(f.frictions[0]),
+                crate::error::num(*f.frictions.last().expect("a friction study has a μ")),
+                f.grading.split(' ').next().unwrap_or(""),
+            );
+        }
+        text.push_str(". Use it for friction and for a pile that may rearrange.");
+        found.push(text);
     }
     if let Some(b) = &report.boundary {
         let widths: Vec<f64> = b.threshold.iter().filter_map(|t| t.1).collect();
@@ -336,16 +359,13 @@ fn section_summary(md: &mut String, report: &ComparisonReport, timings: Option<&
             ));
         }
     }
-    // The report parts with a finding of their own add it here.
-    if let Some(s) = report
-        .friction
-        .as_ref()
-        .and_then(super::friction::summary_sentence)
-    {
-        found.push(format!("**Friction** (its part): {s}"));
-    }
     if let Some(s) = super::statics::summary_sentence(report) {
-        found.push(format!("**Would the pile stand?** (its part): {s}"));
+        found.push(format!(
+            "**Would the pile stand?** (part {STATICS_PART}): {s}"
+        ));
+    }
+    if let Some(s) = friction.and_then(super::friction::summary_sentence) {
+        found.push(format!("**Friction** (part {friction_part}): {s}"));
     }
     if found.is_empty() {
         return;
@@ -355,8 +375,8 @@ fn section_summary(md: &mut String, report: &ComparisonReport, timings: Option<&
         let _ = writeln!(md, "- {line}");
     }
     let _ = writeln!(md);
-    if timings.is_some() {
-        let _ = writeln!(md, "Times are CPU time of the deposition alone, the least of {} interleaved repetitions, on the machine that made this report (part 4); everything else is the same on any machine.\n", TIMING_REPEATS);
+    if report.sweep.is_some() {
+        let _ = writeln!(md, "Costs here are machine-independent counts (part 4); the measured CPU times per disk are in `{TIMINGS_MARKDOWN}` beside this report, which git ignores. Everything in this report is the same on any machine.\n");
     }
 }
 
@@ -574,7 +594,7 @@ fn section_figures(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(md, "![void ratio per seed]({VOID_RATIO_FIGURE})\n");
 }
 
-fn section_sweep(md: &mut String, report: &ComparisonReport, timings: Option<&Timings>) {
+fn section_sweep(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(md, "## 4. Speed against accuracy\n");
     let Some(points) = &report.sweep else {
         let _ = writeln!(md, "Not run.\n");
@@ -582,7 +602,7 @@ fn section_sweep(md: &mut String, report: &ComparisonReport, timings: Option<&Ti
     };
     let _ = writeln!(
         md,
-        "Each setting replays the same rolling piles one disk at a time; its error is the distance of its rests from the rolling rests, the exact answer on those piles. Self-convergence (the 95 % distance to a converged reference of the same method: {}) is the second error column: it shows what a finer setting can still change, not how right it is — the envelope converges as Δx → 0, but to a packing that keeps its lids. Also the deepest overlap with the pile. Two costs: the deterministic one — grid points per mm (envelope), solver steps per disk (rapier) or events per disk (rolling), the x axis of [{SPEED_ACCURACY_FIGURE}]({SPEED_ACCURACY_FIGURE}), one panel per method with settings to sweep (rolling has one setting, at error 0), and what the knee is chosen on — and the measured time per disk, CPU time of the deposition alone (replay bookkeeping left out) on the first pile, the least of {TIMING_REPEATS} repetitions taken in turn across the settings, which puts every method on one axis ([{SPEED_TIME_FIGURE}]({SPEED_TIME_FIGURE})) and is the one column that differs from run to run and machine to machine. The knee is the point furthest below the chord of the log–log curve of error against deterministic cost.\n",
+        "Each setting replays the same rolling piles one disk at a time; its error is the distance of its rests from the rolling rests, the exact answer on those piles. Self-convergence (the 95 % distance to a converged reference of the same method: {}) is the second error column: it shows what a finer setting can still change, not how right it is — the envelope converges as Δx → 0, but to a packing that keeps its lids. Also the deepest overlap with the pile. Two costs: the deterministic one — grid points per mm (envelope), solver steps per disk (rapier) or events per disk (rolling), the x axis of [{SPEED_ACCURACY_FIGURE}]({SPEED_ACCURACY_FIGURE}), one panel per method with settings to sweep (rolling has one setting, at error 0), and what the knee is chosen on — and the measured CPU time per disk, which differs from machine to machine and so is not in this report: every run writes it to `{TIMINGS_MARKDOWN}` and `{SPEED_TIME_FIGURE}` (every method on one axis) beside the report, files git ignores. The knee is the point furthest below the chord of the log–log curve of error against deterministic cost.\n",
         {
             let mut seen: Vec<String> = Vec::new();
             for p in points {
@@ -596,9 +616,9 @@ fn section_sweep(md: &mut String, report: &ComparisonReport, timings: Option<&Ti
             seen.join("; ")
         },
     );
-    let _ = writeln!(md, "| method | setting | cost | time per disk | median error | 95 % error | max error | within 0.05 mm | 95 % self-convergence | max overlap | unsettled | mark |");
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for (p, time) in sweep_times(points, timings) {
+    let _ = writeln!(md, "| method | setting | cost | median error | 95 % error | max error | within 0.05 mm | 95 % self-convergence | max overlap | unsettled | mark |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
+    for p in points {
         let mut marks = Vec::new();
         if p.knee {
             marks.push("knee");
@@ -611,11 +631,10 @@ fn section_sweep(md: &mut String, report: &ComparisonReport, timings: Option<&Ti
         }
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {:.4} | {:.4} | {:.3} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {:.4} | {:.4} | {:.3} | {} | {} | {} | {} | {} |",
             p.method,
             p.setting,
             format_cost(p.cost),
-            time.map_or("—".into(), per_disk),
             p.median_error,
             p.p95_error,
             p.max_error,
@@ -660,9 +679,6 @@ fn section_sweep(md: &mut String, report: &ComparisonReport, timings: Option<&Ti
         md,
         "\n![speed against accuracy, deterministic costs]({SPEED_ACCURACY_FIGURE})\n"
     );
-    if timings.is_some() {
-        let _ = writeln!(md, "![error against measured time per disk, every method on one axis]({SPEED_TIME_FIGURE})\n");
-    }
 }
 
 fn section_failures(md: &mut String, report: &ComparisonReport) {
@@ -829,7 +845,7 @@ fn section_cost(md: &mut String, report: &ComparisonReport) {
         md,
         "## {}. What each phase costs\n",
         // The statics and friction parts, when the scenario runs them, come before this one.
-        7 + usize::from(report.statics.is_some()) + usize::from(report.friction.is_some())
+        friction_part(report) + usize::from(report.friction.is_some())
     );
     let _ = writeln!(
         md,
@@ -915,7 +931,7 @@ fn section_cost(md: &mut String, report: &ComparisonReport) {
 /// The machine-dependent companion of the report: `timings.md`.
 pub(crate) const TIMINGS_MARKDOWN: &str = "timings.md";
 
-/// `timings.md`: wall-clock time of each phase and strategy of one run, on this machine.
+/// `timings.md`: wall-clock time of each phase and strategy of one run, on the machine it names.
 pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {
     let mut md = String::new();
     let _ = writeln!(
@@ -925,8 +941,8 @@ pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {
     );
     let _ = writeln!(
         md,
-        "{} threads, {:.1} s in all, by {}. Written by every run beside [report.md](report.md) (which holds no phase times, only the CPU time per disk its speed parts need) and not committed. Also in `timings.json`.\n",
-        t.threads, t.total_seconds, report.generator
+        "{}; {} threads, {:.1} s in all, by {}. Written by every run beside [report.md](report.md) (which holds nothing machine-dependent) and ignored by git. Also in `timings.json`.\n",
+        t.machine, t.threads, t.total_seconds, report.generator
     );
     let _ = writeln!(md, "| phase | tasks | seconds | share | budget, s |");
     let _ = writeln!(md, "|---|---|---|---|---|");
@@ -968,15 +984,15 @@ pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {
             1e3 * s.seconds_per_disk
         );
     }
-    let per_disk = |name: StrategyKind| {
+    let strategy_per_disk = |name: StrategyKind| {
         t.strategies
             .iter()
             .find(|s| s.strategy == name)
             .map(|s| s.seconds_per_disk)
     };
     if let (Some(e), Some(r)) = (
-        per_disk(StrategyKind::Envelope),
-        per_disk(StrategyKind::RapierFixed),
+        strategy_per_disk(StrategyKind::Envelope),
+        strategy_per_disk(StrategyKind::RapierFixed),
     ) {
         let _ = writeln!(
             md,
@@ -984,7 +1000,7 @@ pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {
             r / e
         );
     }
-    if let Some(o) = per_disk(StrategyKind::Rolling) {
+    if let Some(o) = strategy_per_disk(StrategyKind::Rolling) {
         let _ = writeln!(
             md,
             "\nRolling: {:.0} disks per second in the paper's box (whole packings, analysis excluded).",
@@ -993,11 +1009,21 @@ pub fn timings_markdown(report: &ComparisonReport, t: &Timings) -> String {
     }
     if let Some(points) = &report.sweep {
         if !t.sweep_seconds_per_disk.is_empty() {
-            let _ = writeln!(md, "\nSweep of report part 4, time per disk ([{SPEED_TIME_FIGURE}]({SPEED_TIME_FIGURE})):\n");
-            let _ = writeln!(md, "| method | setting | µs per disk |");
-            let _ = writeln!(md, "|---|---|---|");
+            let _ = writeln!(md, "\nSweep of report part 4: CPU time per disk of the deposition alone on the first pile, the least of {TIMING_REPEATS} repetitions taken in turn across the settings ([{SPEED_TIME_FIGURE}]({SPEED_TIME_FIGURE})):\n");
+            let _ = writeln!(
+                md,
+                "| method | setting | deterministic cost | time per disk |"
+            );
+            let _ = writeln!(md, "|---|---|---|---|");
             for (p, s) in points.iter().zip(&t.sweep_seconds_per_disk) {
-                let _ = writeln!(md, "| {} | {} | {:.1} |", p.method, p.setting, s * 1e6);
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {} | {} |",
+                    p.method,
+                    p.setting,
+                    format_cost(p.cost),
+                    per_disk(*s)
+                );
             }
         }
     }
