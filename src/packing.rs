@@ -592,7 +592,7 @@ impl Default for StopRule {
 
 /// The most disks a packing may hold (`--max-particles`, and where no count is given): at the
 /// limit a packing file is about 1 GB, and `analyze`, `check` and `render` stay within a few GB
-/// (README, Limits). Without it a 1 mm grading in a tall box grew until the allocator aborted.
+/// (docs/manual.md, Limits). Without it a 1 mm grading in a tall box grew until the allocator aborted.
 pub const MAX_PARTICLES: usize = 10_000_000;
 
 /// The largest discard count (`--max-discards`, a scenario's `max_discards`).

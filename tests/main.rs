@@ -8,6 +8,7 @@ mod bounds;
 mod cli;
 mod compare;
 mod crest;
+mod docs;
 mod driver;
 mod envelope;
 mod exports;

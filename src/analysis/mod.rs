@@ -38,7 +38,7 @@ pub enum ContactSource {
     Geometric,
 }
 
-/// Everything `grainpack analyze` reports; its JSON keys are a contract (see the README).
+/// Everything `grainpack analyze` reports; its JSON keys are a contract (docs/manual.md).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Analysis {
     /// Number of disks in the packing (all of them, not only those in the window).

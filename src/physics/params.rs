@@ -27,7 +27,7 @@ pub enum PileMode {
 /// disk–disk overlap 0.0018 / 0.0038 / 0.0068 mm (A / B / C), 495 / 459 / 416 steps per trial
 /// (460 / 419 / 375 without the crest nudge), no disk unsettled, in local worlds (any width, see
 /// the module docs; 1.5–2.3 ms per trial of wall time on a machine shared with other sessions);
-/// one-step agreement with the exact rolling rests in the comparison report (README).
+/// one-step agreement with the exact rolling rests in the comparison report (compare/paper/report.md, part 4).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RigidBodyParams {
