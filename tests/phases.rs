@@ -79,7 +79,7 @@ fn a_boundary_strategy_kept_to_the_narrowest_widths_runs_only_those_and_has_no_w
         "{md}"
     );
     assert!(
-        md.contains("**rolling**: run up to 300 mm wide only (`strategy_widths`)"),
+        md.contains("**rolling**: run up to 300 mm wide only, so it has no bulk value"),
         "{md}"
     );
     let svg = boundary_svg(&part);

@@ -26,10 +26,6 @@ pub const MAX_SVG_DISKS: usize = 200_000;
 /// contacts are bounded per particle, not in all, so 200,000 disks could list millions.
 pub const MAX_SVG_CONTACTS: usize = 400_000;
 
-/// The ring around a disk its earlier disks and the box cannot hold up (a lid, Fig. 14): a
-/// magenta no strategy's colour or the size shading uses.
-const UNSUPPORTED_RING: &str = "#d6007c";
-
 pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let output = Output::File(args.output.clone());
     super::check_outputs(&[("--output", &output)], &[&args.file])?;
@@ -126,7 +122,12 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         outlines: unsupported
             .iter()
             .flatten()
-            .map(|u| (packing.particles[u.particle].disk(), UNSUPPORTED_RING))
+            .map(|u| {
+                (
+                    packing.particles[u.particle].disk(),
+                    grainpack::render::LID_RING,
+                )
+            })
             .collect(),
         size_range: Some(size_range),
         ..RenderOptions::default()
@@ -182,7 +183,7 @@ fn packing_with_key(
     }
     if marks_lids {
         key.push(LegendItem::Ring(
-            UNSUPPORTED_RING,
+            grainpack::render::LID_RING,
             "unsupported (a lid): the disks before it and the box cannot hold it up".into(),
         ));
     }

@@ -77,6 +77,9 @@ pub struct ScenarioSummary {
     /// Strategies run on only the first N seeds.
     pub strategy_seeds: std::collections::BTreeMap<StrategyKind, usize>,
     pub max_discards: usize,
+    /// The grading and first and last seed of the rolling piles the speed sweep (part 4)
+    /// replays: fewer than part 2's, which is why their rows differ.
+    pub sweep_piles: Option<(String, [u64; 2])>,
 }
 
 /// One grading × strategy line of the ensemble table.
@@ -423,6 +426,13 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
             strategies: scenario.strategies.clone(),
             strategy_seeds: scenario.strategy_seeds.clone(),
             max_discards: scenario.max_discards,
+            sweep_piles: scenario.sweep.enabled.then(|| {
+                let s = &scenario.sweep.seeds;
+                (
+                    scenario.sweep.grading.clone(),
+                    [s.first, s.first + s.count as u64 - 1],
+                )
+            }),
         },
         ensemble: ensemble_rows(scenario, &ensemble),
         runs: ensemble.records.clone(),

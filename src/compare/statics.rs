@@ -728,7 +728,22 @@ pub(crate) fn force_figures(
                 least,
                 format!("forces at μ* = {}", crate::statics::mu_star_text(mu)),
             ),
-            None if least.contacts.is_empty() => (least, "no force set at any μ".into()),
+            // A blank picture says why it is blank: the verdict's first clause names the disk
+            // no friction can hold (a lid disk, ringed in the figure).
+            None if least.contacts.is_empty() => {
+                let why = least
+                    .summary
+                    .verdict
+                    .split(';')
+                    .next()
+                    .unwrap_or("")
+                    .trim_start_matches("infeasible at any μ: ")
+                    .to_string();
+                (
+                    least,
+                    format!("no force set at any μ, so no force lines:\n{why}"),
+                )
+            }
             None => (
                 forces(packing, &ForceParams::default())?,
                 "forces frictionless".into(),

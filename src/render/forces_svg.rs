@@ -83,7 +83,7 @@ fn is_pull(forces: &Forces, c: &crate::statics::ContactForce) -> bool {
 }
 
 /// Width of the legend panel, px.
-const LEGEND_PX: f64 = 260.0;
+pub(crate) const LEGEND_PX: f64 = 260.0;
 
 /// The force scale (three widths), the colours of the marks drawn, the model, and the key of the
 /// packing's own marks (disk shading, the H line): only what the picture draws.
@@ -168,14 +168,15 @@ fn legend(
     let range = options
         .size_range
         .unwrap_or_else(|| super::packing_svg::radius_range(packing));
-    let key = legend_panel(
-        &[
-            LegendItem::Sizes(diameters_present(&[packing]).0, range),
-            LegendItem::Line("#c03", "6 4", "H, the box height".into()),
-        ],
-        LEGEND_PX,
-        options.scale,
-    );
+    let mut items = vec![
+        LegendItem::Sizes(diameters_present(&[packing]).0, range),
+        LegendItem::Line("#c03", "6 4", "H, the box height".into()),
+    ];
+    // Outlines over a force picture are the lid disks its caller rings (`render`, the report).
+    if options.outlines.iter().any(|o| o.1 == super::LID_RING) {
+        items.push(LegendItem::Ring(super::LID_RING, "lid disk".into()));
+    }
+    let key = legend_panel(&items, LEGEND_PX, options.scale);
     let _ = writeln!(
         svg,
         r#"<g transform="translate(0,{y:.1})">{}</g>"#,

@@ -44,6 +44,10 @@ impl Default for RenderOptions {
     }
 }
 
+/// The ring around a lid disk, one its earlier disks and the box cannot hold up (Fig. 14): a
+/// magenta no strategy's colour or the size shading uses, the same in `render` and the report.
+pub const LID_RING: &str = "#d6007c";
+
 /// A fill colour per diameter class, from small (light) to large (dark), so size segregation is
 /// visible at a glance.
 pub fn fill_for(r: f64, r_min: f64, r_max: f64) -> String {

@@ -208,8 +208,31 @@ pub fn write_comparison(comparison: &Comparison, dir: &Path) -> Result<()> {
                     figure.strategy,
                 )
                 .expect("the figure's packing is in the ensemble");
+            // Lid disks ringed as in the packing figures: they are why a pile has no force set.
+            let outlines = if packing.pile_moved() {
+                Vec::new()
+            } else {
+                crate::validate::unsupported_disks(
+                    packing,
+                    crate::analysis::default_contact_tolerance(packing),
+                )
+                .iter()
+                .map(|u| {
+                    (
+                        packing.particles[u.particle].disk(),
+                        crate::render::LID_RING,
+                    )
+                })
+                .collect()
+            };
+            // The picture, its 40 px of margins and the legend fill a page's width, so that its
+            // text reads at the size of the other figures' (12 px and more at 900 px).
+            let scale = (super::figures::PAGE_WIDTH - 40.0 - crate::render::FORCES_LEGEND_PX)
+                / packing.box_spec.width;
             let options = crate::render::RenderOptions {
                 title: Some(figure.title),
+                outlines,
+                scale: scale.min(crate::render::RenderOptions::default().scale),
                 ..crate::render::RenderOptions::default()
             };
             write(

@@ -5,7 +5,7 @@
 
 use plotters::prelude::*;
 
-use super::{draw_legend, PALETTE, PALETTE_HEX, SVG_INFALLIBLE, TEXT_SIZE};
+use super::{counted, draw_legend, PALETTE, PALETTE_HEX, SVG_INFALLIBLE, TEXT_SIZE};
 use crate::compare::agreement::ReplayedDisk;
 use crate::compare::boundary::BoundaryStudy;
 use crate::compare::sweep::SweepPoint;
@@ -14,7 +14,7 @@ use crate::deposition::{Method, StrategyKind};
 use crate::packing::Packing;
 use crate::render::{
     diameters_present, legend_panel, packing_panel, panels_svg, particle_count, scale_bar_mm,
-    LegendItem, RenderOptions,
+    LegendItem, RenderOptions, LID_RING,
 };
 
 /// The palette index of a strategy, the same in every figure.
@@ -36,7 +36,7 @@ const GALLERY_SCALE: f64 = 1.6;
 const PANELS_PER_ROW: usize = 2;
 /// The width a figure is drawn for, px: about what a rendered page shows it at, so that its
 /// 13–14 px text reads at 12 px or more.
-const PAGE_WIDTH: f64 = 900.0;
+pub(crate) const PAGE_WIDTH: f64 = 900.0;
 
 /// A panel's title broken into lines that fit a panel of a box `width` mm at `scale` px per mm
 /// (14 px text, about 8 px a character).
@@ -63,10 +63,26 @@ pub(crate) fn side_by_side_svg(panels: &[(String, &Packing)]) -> String {
     let (diameters, size_range) = diameters_present(&packings);
     let box_width = packings.first().map_or(250.0, |p| p.box_spec.width);
     let scale = page_scale(box_width, PACKING_SCALE);
+    // The lid count of part 1b and `render`: against the disks before each disk, which holds
+    // only where those stayed put (not in a moving pile).
+    let lids: Vec<_> = packings
+        .iter()
+        .map(|p| {
+            (!p.pile_moved()).then(|| {
+                crate::validate::unsupported_disks(p, crate::analysis::default_contact_tolerance(p))
+            })
+        })
+        .collect();
+    let any_lid = lids.iter().flatten().any(|l| !l.is_empty());
     let mut drawn: Vec<_> = panels
         .iter()
-        .map(|(title, packing)| {
+        .zip(&lids)
+        .map(|((title, packing), lids)| {
             let tolerance = crate::analysis::default_contact_tolerance(packing);
+            let lid_text = match lids {
+                Some(l) => counted(l.len(), "lid disk", "lid disks"),
+                None => "no lid count: the pile moved".into(),
+            };
             packing_panel(
                 packing,
                 &RenderOptions {
@@ -74,7 +90,7 @@ pub(crate) fn side_by_side_svg(panels: &[(String, &Packing)]) -> String {
                     scale,
                     title: Some(panel_title(
                         &format!(
-                            "{title} ({})\ncontacts: gap below {} mm",
+                            "{title} ({}; {lid_text})\ncontacts: gap below {} mm",
                             particle_count(packing.particles.len()),
                             crate::error::num(tolerance)
                         ),
@@ -82,30 +98,38 @@ pub(crate) fn side_by_side_svg(panels: &[(String, &Packing)]) -> String {
                         scale,
                     )),
                     size_range: Some(size_range),
+                    outlines: lids
+                        .iter()
+                        .flatten()
+                        .map(|u| (packing.particles[u.particle].disk(), LID_RING))
+                        .collect(),
                     ..RenderOptions::default()
                 },
             )
         })
         .collect();
     let width = drawn.first().map_or(400.0, |p| p.width);
-    drawn.push(legend_panel(
-        &[
-            LegendItem::ScaleBar(scale_bar_mm(box_width)),
-            LegendItem::Sizes(diameters, size_range),
-            LegendItem::Line(
-                "#036",
-                "",
-                "contact: centre to centre (or to the wall)".into(),
-            ),
-            LegendItem::Line(
-                "#c03",
-                "6 4",
-                "H, the box height; the walls reach H + ΔH".into(),
-            ),
-        ],
-        width,
-        scale,
-    ));
+    let mut key = vec![
+        LegendItem::ScaleBar(scale_bar_mm(box_width)),
+        LegendItem::Sizes(diameters, size_range),
+        LegendItem::Line(
+            "#036",
+            "",
+            "contact: centre to centre (or to the wall)".into(),
+        ),
+        LegendItem::Line(
+            "#c03",
+            "6 4",
+            "H, the box height; the walls reach H + ΔH".into(),
+        ),
+    ];
+    if any_lid {
+        key.push(LegendItem::Ring(
+            LID_RING,
+            "lid disk: the disks before it and the box cannot hold it up".into(),
+        ));
+    }
+    drawn.push(legend_panel(&key, width, scale));
     panels_svg(&drawn, PANELS_PER_ROW)
 }
 
@@ -503,6 +527,10 @@ fn draw_sweep_panel(
             .iter()
             .flat_map(|c| c.2.iter().filter(|s| pick(s.1)).map(|s| s.0))
             .collect();
+        // A legend entry only for a mark the panel draws.
+        if chosen.is_empty() {
+            continue;
+        }
         chart
             .draw_series(
                 chosen.iter().map(|&p| {

@@ -168,7 +168,44 @@ pub(crate) fn section(md: &mut String, report: &ComparisonReport) {
     for line in statements(study) {
         let _ = writeln!(md, "- {line}");
     }
+    if let Some(line) = frictionless_on_more_seeds(report, study) {
+        let _ = writeln!(md, "- {line}");
+    }
     let _ = writeln!(md, "\n![void ratio against friction]({FRICTION_FIGURE})\n");
+}
+
+/// Where this part's few seeds leave μ = 0 unresolved, part 1a's whole ensemble may resolve it:
+/// the moving and the rolling pile of the same grading, each with its 95 % CI.
+fn frictionless_on_more_seeds(report: &ComparisonReport, study: &FrictionStudy) -> Option<String> {
+    let unresolved = study
+        .paired
+        .iter()
+        .any(|p| p.friction == 0.0 && p.fixed == StrategyKind::Rolling && p.sign() == 0);
+    if !unresolved {
+        return None;
+    }
+    let grading = grading_name(study);
+    let row = |k: StrategyKind| {
+        report
+            .ensemble
+            .iter()
+            .find(|r| r.grading == grading && r.strategy == k)
+    };
+    let (m, f) = (row(MOVING)?, row(StrategyKind::Rolling)?);
+    let (hm, hf) = (m.void_ratio.ci95?, f.void_ratio.ci95?);
+    let apart = m.void_ratio.mean + hm < f.void_ratio.mean - hf
+        || f.void_ratio.mean + hf < m.void_ratio.mean - hm;
+    Some(format!(
+        "**At μ = 0 on more seeds**: part 1a's {} packings of grading {grading} {}: the moving pile's e {:.3} (95 % CI {:.3}–{:.3}) against rolling's {:.3} ({:.3}–{:.3}).",
+        m.void_ratio.n.min(f.void_ratio.n),
+        if apart { "resolve it" } else { "do not resolve it either" },
+        m.void_ratio.mean,
+        m.void_ratio.mean - hm,
+        m.void_ratio.mean + hm,
+        f.void_ratio.mean,
+        f.void_ratio.mean - hf,
+        f.void_ratio.mean + hf,
+    ))
 }
 
 /// μ*'s cell: the mean and how many packings it is over, and those without one.
@@ -193,6 +230,9 @@ fn least_friction_cell(r: &FrictionRow) -> String {
 /// The part's findings, each computed from the rows.
 fn statements(study: &FrictionStudy) -> Vec<String> {
     let mut lines = Vec::new();
+    // Fixed piles with the same finding and the same numbers (envelope, rolling and rapier's
+    // fixed pile often share their void ratios) get one sentence, not one each.
+    let mut findings: Vec<(Vec<StrategyKind>, String)> = Vec::new();
     let moving = |mu: f64| study.row(MOVING, Some(mu));
     for &(fixed, threshold) in &study.thresholds {
         let within: Vec<f64> = study
@@ -204,11 +244,7 @@ fn statements(study: &FrictionStudy) -> Vec<String> {
                 _ => false,
             })
             .collect();
-        let against = if fixed == StrategyKind::RapierFixed {
-            "rapier's fixed pile at the same μ".to_string()
-        } else {
-            format!("the frictionless {} pile", fixed.label())
-        };
+        let against = "{against}";
         let closest = study
             .frictions
             .iter()
@@ -231,8 +267,7 @@ fn statements(study: &FrictionStudy) -> Vec<String> {
             Some(mu) => {
                 let earlier: Vec<f64> = within.iter().copied().filter(|&m| m < mu).collect();
                 format!(
-                    "**{}**: the moving pile reproduces {against} from μ = {} on, its mean void ratio within the larger seed-to-seed sd of the two at every μ from there{}{detail}.",
-                    fixed.label(),
+                    "the moving pile reproduces {against} from μ = {} on, its mean void ratio within the larger seed-to-seed sd of the two at every μ from there{}{detail}.",
                     num(mu),
                     if earlier.is_empty() {
                         String::new()
@@ -242,16 +277,40 @@ fn statements(study: &FrictionStudy) -> Vec<String> {
                 )
             }
             None if within.is_empty() => format!(
-                "**{}**: the moving pile reproduces {against} at no μ measured{detail}.",
-                fixed.label()
+                "the moving pile reproduces {against} at no μ measured{detail}."
             ),
             None => format!(
-                "**{}**: the moving pile comes within the scatter of {against} at μ = {} only, not at every larger μ{detail}.",
-                fixed.label(),
+                "the moving pile comes within the scatter of {against} at μ = {} only, not at every larger μ{detail}.",
                 mu_list(&within)
             ),
         };
-        lines.push(text);
+        match findings.iter_mut().find(|f| f.1 == text) {
+            Some(f) => f.0.push(fixed),
+            None => findings.push((vec![fixed], text)),
+        }
+    }
+    for (piles, text) in findings {
+        let name = |k: StrategyKind| {
+            if k == StrategyKind::RapierFixed {
+                "rapier's fixed pile at the same μ".to_string()
+            } else {
+                format!("the frictionless {} pile", k.label())
+            }
+        };
+        let (labels, against) = match piles.as_slice() {
+            [one] => (format!("**{}**", one.label()), name(*one)),
+            many => (
+                many.iter()
+                    .map(|k| format!("**{}**", k.label()))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                format!(
+                    "each of these piles ({})",
+                    many.iter().map(|&k| name(k)).collect::<Vec<_>>().join("; ")
+                ),
+            ),
+        };
+        lines.push(format!("{labels}: {}", text.replace("{against}", &against)));
     }
     let mut against = Vec::new();
     for geometric in [StrategyKind::Envelope, StrategyKind::Rolling] {
@@ -354,6 +413,8 @@ fn draw(svg: &mut String, study: &FrictionStudy) -> Result<(), Box<dyn std::erro
     let (top, bottom) = root.split_vertically(600);
     let largest = study.frictions.last().copied().unwrap_or(1.0).max(1e-3);
     let x_range = -0.04 * largest..1.04 * largest;
+    // Panel (a) has room beyond the largest μ for the frictionless piles' CI bars.
+    let x_range_a = x_range.start..1.08 * largest;
     let grading = grading_name(study);
 
     // (a) void ratio.
@@ -389,7 +450,7 @@ fn draw(svg: &mut String, study: &FrictionStudy) -> Result<(), Box<dyn std::erro
         .x_label_area_size(44)
         .y_label_area_size(64)
         // Room above the data for the legend's rows.
-        .build_cartesian_2d(x_range.clone(), lo - pad..hi + 10.0 * pad)?;
+        .build_cartesian_2d(x_range_a.clone(), lo - pad..hi + 10.0 * pad)?;
     chart
         .configure_mesh()
         .label_style(("sans-serif", TEXT_SIZE))
@@ -398,35 +459,47 @@ fn draw(svg: &mut String, study: &FrictionStudy) -> Result<(), Box<dyn std::erro
         .y_desc("void ratio e")
         .light_line_style(WHITE)
         .draw()?;
-    for strategy in [StrategyKind::Envelope, StrategyKind::Rolling] {
+    // The fixed piles' void ratios nearly coincide (rapier-fixed repeats rolling's), so no band
+    // of one hides another: the frictionless piles are dashed means with their 95 % CI as a bar
+    // of their own beyond the largest μ, rapier-fixed squares with bars set off to the left.
+    for (i, (strategy, dash)) in [
+        (StrategyKind::Envelope, (7, 4)),
+        (StrategyKind::Rolling, (2, 3)),
+    ]
+    .into_iter()
+    .enumerate()
+    {
         let Some(row) = study.row(strategy, None) else {
             continue;
         };
         let colour = strategy_colour(strategy);
         let (m, h) = (row.void_ratio.mean, ci(&row.void_ratio));
-        let fill = colour.mix(0.18).filled();
         let line = colour.stroke_width(2);
+        let x_bar = largest * (1.03 + 0.025 * i as f64);
         chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(x_range.start, m - h), (x_range.end, m + h)],
-                fill,
-            )))?
+            .draw_series(DashedLineSeries::new(
+                [(x_range_a.start, m), (x_range_a.end, m)],
+                dash.0,
+                dash.1,
+                line,
+            ))?
             .label(format!(
-                "{} (frictionless fixed pile): mean (dashed) ± 95 % CI",
+                "{} (frictionless fixed pile): mean, bar 95 % CI at the right",
                 strategy.label()
             ))
             .legend(move |(x, y)| {
                 EmptyElement::at((x, y))
-                    + Rectangle::new([(0, -6), (18, 6)], fill)
-                    + PathElement::new(vec![(0, 0), (7, 0)], line)
-                    + PathElement::new(vec![(11, 0), (18, 0)], line)
+                    + PathElement::new(vec![(0, 0), (dash.0, 0)], line)
+                    + PathElement::new(vec![(dash.0 + dash.1, 0), (18, 0)], line)
             });
-        chart.draw_series(DashedLineSeries::new(
-            [(x_range.start, m), (x_range.end, m)],
-            7,
-            4,
+        chart.draw_series(std::iter::once(ErrorBar::new_vertical(
+            x_bar,
+            m - h,
+            m,
+            m + h,
             line,
-        ))?;
+            8,
+        )))?;
     }
     let fixed: Vec<&FrictionRow> = study
         .frictions
@@ -435,30 +508,21 @@ fn draw(svg: &mut String, study: &FrictionStudy) -> Result<(), Box<dyn std::erro
         .collect();
     if !fixed.is_empty() {
         let colour = strategy_colour(StrategyKind::RapierFixed);
-        let mu = |r: &FrictionRow| r.friction.unwrap_or(0.0);
-        let band: Vec<(f64, f64)> = fixed
-            .iter()
-            .map(|r| (mu(r), r.void_ratio.mean + ci(&r.void_ratio)))
-            .chain(
-                fixed
-                    .iter()
-                    .rev()
-                    .map(|r| (mu(r), r.void_ratio.mean - ci(&r.void_ratio))),
-            )
-            .collect();
-        let fill = colour.mix(0.22).filled();
+        let x = |r: &FrictionRow| r.friction.unwrap_or(0.0) - 0.015 * largest;
         let line = colour.stroke_width(2);
+        let points: Vec<(f64, f64)> = fixed.iter().map(|r| (x(r), r.void_ratio.mean)).collect();
         chart
-            .draw_series(std::iter::once(Polygon::new(band, fill)))?
-            .label("rapier-fixed at μ: mean (squares) ± 95 % CI")
+            .draw_series(LineSeries::new(points.clone(), line))?
+            .label("rapier-fixed at μ: mean (squares), bar 95 % CI (set off to the left)")
             .legend(move |(x, y)| {
                 EmptyElement::at((x, y))
-                    + Rectangle::new([(0, -6), (18, 6)], fill)
                     + PathElement::new(vec![(0, 0), (18, 0)], line)
                     + Rectangle::new([(5, -4), (13, 4)], colour.filled())
             });
-        let points: Vec<(f64, f64)> = fixed.iter().map(|r| (mu(r), r.void_ratio.mean)).collect();
-        chart.draw_series(LineSeries::new(points.clone(), line))?;
+        chart.draw_series(fixed.iter().map(|r| {
+            let (m, h) = (r.void_ratio.mean, ci(&r.void_ratio));
+            ErrorBar::new_vertical(x(r), m - h, m, m + h, line, 8)
+        }))?;
         chart.draw_series(
             points.iter().map(|&p| {
                 EmptyElement::at(p) + Rectangle::new([(-4, -4), (4, 4)], colour.filled())

@@ -85,6 +85,13 @@ fn series_style(i: usize) -> (u32, usize) {
     (7u32.saturating_sub(2 * i as u32).max(1), i % 4)
 }
 
+/// The factor the i-th of n result series' diameters are drawn at: the same draws packed by
+/// several strategies give nearly the same grading, and curves drawn on one another hide all but
+/// the top one; set off by 2 % apart (on the log axis, about 10 px), each stays visible.
+fn dodge(i: usize, n: usize) -> f64 {
+    1.0 + 0.02 * (i as f64 - (n as f64 - 1.0) / 2.0)
+}
+
 /// The outline of marker `shape` (circle, square, triangle, diamond) of half-size `s` px around
 /// (dx, 0), as a polygon, so that every marker is one element type.
 fn marker_points(shape: usize, s: i32, dx: i32) -> Vec<(i32, i32)> {
@@ -138,7 +145,11 @@ fn draw_grading(
         )?;
     chart
         .configure_mesh()
-        .x_desc("diameter d (mm, log scale)")
+        .x_desc(if series.len() > 1 {
+            "diameter d (mm, log scale; the results set off up to ±3 % sideways, so none hides another)"
+        } else {
+            "diameter d (mm, log scale)"
+        })
         .y_desc("percent finer by mass (%)")
         .x_label_formatter(&|d| format!("{d}"))
         .y_label_formatter(&|p| format!("{p:.0}"))
@@ -158,7 +169,12 @@ fn draw_grading(
             .points
             .iter()
             .filter(|p| p.count > 0 || p.result_percent_finer > 0.0)
-            .map(|p| (p.diameter_mm, p.result_percent_finer))
+            .map(|p| {
+                (
+                    p.diameter_mm * dodge(i, series.len()),
+                    p.result_percent_finer,
+                )
+            })
             .collect();
         let line = colour.stroke_width(width);
         let size = 3 + width as i32 / 2;

@@ -413,7 +413,7 @@ fn section_ensemble(md: &mut String, report: &ComparisonReport) {
         format!("**max overlap**: the deepest disk–disk overlap over all packings. A fixed pile stays below {OVERLAP_BOUND} mm (the envelope's 0 is exact but for rounding, below 1e-13 mm). A moving pile has no such bound: loads add up down the pile and squeeze disks into each other{moving_overlap}."),
         "**unsettled**: disks the rigid body gave up on after `max_steps`.".to_string(),
         format!("**unstable**: disks that moved more than {threshold} mm under `check --physics --pile fixed`, each disk freed alone on the others held fixed, frictionless: the paper's assumption 1. Each is let go from where it is and nudged {nudge} mm to either side, so that a disk balanced on a crest rolls off; a disk jammed between two nearly opposite side contacts, which rapier's soft contacts squeeze through, is not counted. With every disk freed at once, any packing made on a fixed pile spreads, because frictionless floor disks slide apart under the disks they carry.", threshold = crate::error::num(physics.threshold), nudge = crate::error::num(physics.nudge)),
-        "**unsupported**: disks the disks before them cannot hold up without friction. For the envelope these are the paper's Fig. 14 lid; for rapier-fixed, a disk balanced on the very top of a single disk, which its settle test nudges off (`crest_nudge`); for rolling, none by construction. Not counted for a moving pile.".to_string(),
+        "**lid**: lid disks, those the disks before them cannot hold up without friction: the paper's Fig. 14 lid for the envelope, ringed in part 3's pictures; for rapier-fixed, a disk balanced on the very top of a single disk, which its settle test nudges off; for rolling, none by construction. Not counted for a moving pile.".to_string(),
     ] {
         let _ = writeln!(md, "- {line}");
     }
@@ -440,7 +440,7 @@ fn section_ensemble(md: &mut String, report: &ComparisonReport) {
         );
     }
     let _ = writeln!(md, "\n### 1b. Contacts, fabric and soundness\n");
-    let _ = writeln!(md, "| grading | strategy | coordination | anisotropy | principal dir. | max overlap | unsettled | unstable | unsupported |");
+    let _ = writeln!(md, "| grading | strategy | coordination | anisotropy | principal dir. | max overlap | unsettled | unstable | lid |");
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
     for r in &report.ensemble {
         let _ = writeln!(
@@ -579,7 +579,7 @@ fn section_agreement(md: &mut String, report: &ComparisonReport) {
 
 fn section_figures(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(md, "## 3. Figures\n");
-    let _ = writeln!(md, "The same draws packed by each strategy (first seed; like the paper's Figs. 5–13), the contact-plane rose of all seeds (Figs. 17–19), the grading of the result against the target (Fig. 15), and the void ratio per seed (Fig. 16).\n");
+    let _ = writeln!(md, "The same draws packed by each strategy (first seed; like the paper's Figs. 5–13; lid disks ringed), the contact-plane rose of all seeds (Figs. 17–19), the grading of the result against the target (Fig. 15), and the void ratio per seed (Fig. 16).\n");
     let names = report.grading_names();
     for g in names {
         let _ = writeln!(md, "### Grading {g}\n");
@@ -602,7 +602,11 @@ fn section_sweep(md: &mut String, report: &ComparisonReport) {
     };
     let _ = writeln!(
         md,
-        "Each setting replays the same rolling piles one disk at a time; its error is the distance of its rests from the rolling rests, the exact answer on those piles. Self-convergence (the 95 % distance to a converged reference of the same method: {}) is the second error column: it shows what a finer setting can still change, not how right it is — the envelope converges as Δx → 0, but to a packing that keeps its lids. Also the deepest overlap with the pile. Two costs: the deterministic one — grid points per mm (envelope), solver steps per disk (rapier) or events per disk (rolling), the x axis of [{SPEED_ACCURACY_FIGURE}]({SPEED_ACCURACY_FIGURE}), one panel per method with settings to sweep (rolling has one setting, at error 0), and what the knee is chosen on — and the measured CPU time per disk, which differs from machine to machine and so is not in this report: every run writes it to `{TIMINGS_MARKDOWN}` and `{SPEED_TIME_FIGURE}` (every method on one axis) beside the report, files git ignores. The knee is the point furthest below the chord of the log–log curve of error against deterministic cost.\n",
+        "{}Each setting replays the same rolling piles one disk at a time; its error is the distance of its rests from the rolling rests, the exact answer on those piles. Self-convergence (the 95 % distance to a converged reference of the same method: {}) is the second error column: it shows what a finer setting can still change, not how right it is — the envelope converges as Δx → 0, but to a packing that keeps its lids. Also the deepest overlap with the pile. Two costs: the deterministic one — grid points per mm (envelope), solver steps per disk (rapier) or events per disk (rolling), the x axis of [{SPEED_ACCURACY_FIGURE}]({SPEED_ACCURACY_FIGURE}), one panel per method with settings to sweep (rolling has one setting, at error 0), and what the knee is chosen on — and the measured CPU time per disk, which differs from machine to machine and so is not in this report: every run writes it to `{TIMINGS_MARKDOWN}` and `{SPEED_TIME_FIGURE}` (every method on one axis) beside the report, files git ignores. The knee is the point furthest below the chord of the log–log curve of error against deterministic cost.\n",
+        report.scenario.sweep_piles.as_ref().map_or(String::new(), |(g, [a, b])| {
+            let seeds = if a == b { format!("seed {a}") } else { format!("seeds {a}–{b}") };
+            format!("The piles: the rolling packings of grading {g}, {seeds}, a subset of part 2's, which replays every rolling packing of every grading; so the default settings' rows here differ from part 2's. ")
+        }),
         {
             let mut seen: Vec<String> = Vec::new();
             for p in points {
@@ -687,10 +691,7 @@ fn section_failures(md: &mut String, report: &ComparisonReport) {
         let _ = writeln!(md, "Not run.\n");
         return;
     };
-    let _ = writeln!(
-        md,
-        "Each mode is provoked on purpose, detected, and has a test (`tests/compare.rs`).\n"
-    );
+    let _ = writeln!(md, "Each mode is provoked on purpose and detected.\n");
     let _ = writeln!(
         md,
         "| failure mode | provoked by | what happens | detected by |"
@@ -709,7 +710,7 @@ fn section_failures(md: &mut String, report: &ComparisonReport) {
         };
         let _ = writeln!(
             md,
-            "| envelope lid (Fig. 14) | grading {}, {} packings | {} of {} disks ({}) rest against an imaginary wall{} | static support check; `check --physics --pile fixed` |",
+            "| envelope lid (Fig. 14) | grading {}, {} packings | {} of {} disks ({}) are lid disks{} | static support check; `check --physics --pile fixed` |",
             lid.grading, lid.packings, lid.lids, lid.disks, pct(lid.lids as f64 / lid.disks.max(1) as f64), confirmed
         );
     }
@@ -831,7 +832,7 @@ fn section_boundary(md: &mut String, report: &ComparisonReport) {
     for (strategy, width) in partial {
         let _ = writeln!(
             md,
-            "\n- **{}**: run up to {width} mm wide only (`strategy_widths`), so it has no bulk value and no wall effect of its own; its rows read beside the others' at the same widths, on the same draws.",
+            "\n- **{}**: run up to {width} mm wide only, so it has no bulk value and no wall effect of its own; its rows read beside the others' at the same widths, on the same draws.",
             strategy.label()
         );
     }

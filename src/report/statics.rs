@@ -481,11 +481,34 @@ fn section_cross_checks(md: &mut String, s: &crate::compare::statics::StaticsSec
             }
         );
     }
-    let _ = writeln!(
-        md,
-        "\n\"On the limit\": |μ − μ*| ≤ {}, where a disk at the friction limit decides. \"Admissible but moved\": a force set balances every disk within its friction cone, yet the engine's pile moves; the statics proves only that the pile may stand. \"Stood on soft contacts\" (rapier): predicted to fall, yet it settled, held by overlaps of a few µm. \"Settled nearby\" (LAMMPS, overlaps below 1e-3 mm): it settled within 0.5 mm of the file's positions in a configuration that stands. \"Still moving at the time limit\": no disk past the threshold yet. Between the engines, \"the same motion either side of the threshold\": both engines' largest moves within a factor 2 of 0.5 mm.\n",
-        s.near
-    );
+    // Only the kinds that occur are defined: a definition of what never happened is noise.
+    let occurs = |d: Disagreement| {
+        s.checks.iter().any(|c| {
+            c.rapier.disagreement == Some(d)
+                || c.lammps.as_ref().is_some_and(|l| l.disagreement == Some(d))
+        })
+    };
+    let mut defined: Vec<String> = Vec::new();
+    for (kind, text) in [
+        (Disagreement::OnTheLimit, format!("\"On the limit\": |μ − μ*| ≤ {}, where a disk at the friction limit decides.", s.near)),
+        (Disagreement::NotSufficient, "\"Admissible but moved\": a force set balances every disk within its friction cone, yet the engine's pile moves; the statics proves only that the pile may stand.".into()),
+        (Disagreement::SoftContacts, "\"Stood on soft contacts\" (rapier): predicted to fall, yet it settled, held by overlaps of a few µm.".into()),
+        (Disagreement::SettledNearby, "\"Settled nearby\" (LAMMPS, overlaps below 1e-3 mm): it settled within 0.5 mm of the file's positions in a configuration that stands.".into()),
+        (Disagreement::TimeLimit, "\"Still moving at the time limit\": no disk past the threshold yet.".into()),
+    ] {
+        if occurs(kind) {
+            defined.push(text);
+        }
+    }
+    if s.checks
+        .iter()
+        .any(|c| c.engines == Some(EngineSplit::NearThreshold))
+    {
+        defined.push("Between the engines, \"the same motion either side of the threshold\": both engines' largest moves within a factor 2 of 0.5 mm.".into());
+    }
+    if !defined.is_empty() {
+        let _ = writeln!(md, "\n{}\n", defined.join(" "));
+    }
     let wrong: Vec<&CrossCheck> = s
         .checks
         .iter()
