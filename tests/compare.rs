@@ -393,7 +393,12 @@ fn the_report_opens_with_what_the_run_found_in_the_runs_own_numbers() {
             .clone()
     };
     for k in [StrategyKind::Envelope, StrategyKind::RapierFixed] {
-        let share = format!("{:.1} % of the disks", 100.0 * all(k).within_0_05_mm);
+        let a = all(k);
+        let share = format!(
+            "{:.1} % of the {} disks (95 % CI",
+            100.0 * a.within_0_05_mm,
+            a.disks
+        );
         assert!(summary.contains(&share), "{share}: {summary}");
     }
     // Without times (the deterministic report) it names no time and no speed ratio.

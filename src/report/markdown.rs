@@ -80,6 +80,20 @@ fn grouped(n: u64) -> String {
     out
 }
 
+/// A share of `n` disks with its sample and Wilson 95 % interval: "99.1 % of the 2742 disks
+/// (95 % CI 98.7–99.4 %)". Disks of one pile are not independent, so the interval is the least
+/// the uncertainty can be, not all of it.
+fn share_of_disks(fraction: f64, n: usize) -> String {
+    let k = (fraction * n as f64).round() as usize;
+    let (lo, hi) = crate::compare::stats::wilson_interval(k, n);
+    format!(
+        "{} of the {n} disks (95 % CI {:.1}–{:.1} %)",
+        pct(fraction),
+        100.0 * lo,
+        100.0 * hi
+    )
+}
+
 fn pct(f: f64) -> String {
     format!("{:.1} %", 100.0 * f)
 }
@@ -233,7 +247,8 @@ fn section_summary(md: &mut String, report: &ComparisonReport) {
             .filter(|r| r.strategy == StrategyKind::Rolling)
             .map(|r| r.particles)
             .sum();
-        let mut text = format!("**rolling**, the ground truth: the exact frictionless rest of every disk, in closed form; {unstable} of its {disks} disks move under `check --physics` (part 1b)");
+        let (_, hi) = crate::compare::stats::wilson_interval(unstable, disks);
+        let mut text = format!("**rolling**, the ground truth: the exact frictionless rest of every disk, in closed form; {unstable} of its {disks} disks move under `check --physics` (95 % CI up to {:.1} %; part 1b)", 100.0 * hi);
         if let Some(p) = default_point(Method::Rolling.name()) {
             let _ = write!(text, "; {} events per disk (part 4)", format_cost(p.cost));
         }
@@ -242,8 +257,8 @@ fn section_summary(md: &mut String, report: &ComparisonReport) {
     }
     if let Some(a) = accuracy(StrategyKind::RapierFixed) {
         let mut text = format!(
-            "**rapier-fixed**, rigid bodies on a fixed pile: within {ACCURACY_DISTANCE} mm of the exact rest for {} of the disks (within 0.5 mm for {}; part 2)",
-            pct(a.within_0_05_mm),
+            "**rapier-fixed**, rigid bodies on a fixed pile: within {ACCURACY_DISTANCE} mm of the exact rest for {}, within 0.5 mm for {} (part 2)",
+            share_of_disks(a.within_0_05_mm, a.disks),
             pct(a.within_0_5_mm)
         );
         if let Some(p) = default_point(Method::Rapier.name()) {
@@ -288,8 +303,8 @@ fn section_summary(md: &mut String, report: &ComparisonReport) {
             })
             .collect();
         let mut text = format!(
-            "**envelope**, the paper's method: within {ACCURACY_DISTANCE} mm of the exact rest for {} of the disks (within 0.5 mm for {}; part 2; the rest of its errors are the grid and the lid)",
-            pct(a.within_0_05_mm),
+            "**envelope**, the paper's method: within {ACCURACY_DISTANCE} mm of the exact rest for {}, within 0.5 mm for {} (part 2; the rest of its errors are the grid and the lid)",
+            share_of_disks(a.within_0_05_mm, a.disks),
             pct(a.within_0_5_mm)
         );
         if !lids.is_empty() {
