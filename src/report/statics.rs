@@ -133,6 +133,28 @@ pub(crate) fn section_statics(md: &mut String, report: &ComparisonReport) {
             "\n\"No μ*\": the pile cannot stand at any friction, e.g. \"{example}\".\n"
         );
     }
+    // A moving pile came to rest in rapier, so its "no μ*" needs its reason beside it: the statics
+    // takes rigid disks on the contacts it detects, which a squeezed or shifted pile may defeat.
+    let moving: Vec<String> = s
+        .records
+        .iter()
+        .filter(|r| r.strategy == StrategyKind::RapierDynamic && r.standing == Standing::Never)
+        .map(|r| {
+            format!(
+                "{} seed {}: {}",
+                r.grading,
+                r.seed,
+                r.verdict.split(';').next().unwrap_or("")
+            )
+        })
+        .collect();
+    if !moving.is_empty() {
+        let _ = writeln!(
+            md,
+            "The moving pile's piles without a μ* came to rest in rapier; the statics, which takes rigid disks on the contacts within the tolerance, gives each its reason: {}.\n",
+            moving.join("; ")
+        );
+    }
     let above: Vec<String> = s
         .records
         .iter()
