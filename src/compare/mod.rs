@@ -84,6 +84,9 @@ pub struct ScenarioSummary {
     pub strategy_seeds: std::collections::BTreeMap<StrategyKind, usize>,
     /// The stop rule: a packing ends once this many disks have been discarded.
     pub max_discards: usize,
+    /// The grading and first and last seed of the rolling piles the speed sweep (part 4)
+    /// replays: fewer than part 2's, which is why their rows differ.
+    pub sweep_piles: Option<(String, [u64; 2])>,
 }
 
 /// One grading × strategy line of the ensemble table.
@@ -209,6 +212,8 @@ pub struct StrategyTiming {
 /// it, so that a regenerated report differs from the committed one only where results do.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Timings {
+    /// The machine that measured them: its CPU and core count ("AMD EPYC, 2 cores").
+    pub machine: String,
     /// rayon's thread count.
     pub threads: usize,
     /// Wall-clock time of the whole run, s.
@@ -223,6 +228,25 @@ pub struct Timings {
     pub phases: Vec<PhaseTiming>,
     /// The scenario's budget per phase, s (`budget_seconds`).
     pub budget_seconds: std::collections::BTreeMap<String, f64>,
+}
+
+/// The CPU's model name (Linux's /proc/cpuinfo; "unknown CPU" elsewhere) and the cores the
+/// process may use: times mean nothing without the machine they were measured on.
+pub fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|info| {
+            info.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, name)| name.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!(
+        "{cpu}, {cores} {}",
+        if cores == 1 { "core" } else { "cores" }
+    )
 }
 
 /// A finished comparison: the report, its timings, and what the figures are drawn from.
@@ -446,6 +470,13 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
             strategies: scenario.strategies.clone(),
             strategy_seeds: scenario.strategy_seeds.clone(),
             max_discards: scenario.max_discards,
+            sweep_piles: scenario.sweep.enabled.then(|| {
+                let s = &scenario.sweep.seeds;
+                (
+                    scenario.sweep.grading.clone(),
+                    [s.first, s.first + s.count as u64 - 1],
+                )
+            }),
         },
         ensemble: ensemble_rows(scenario, &ensemble),
         runs: ensemble.records.clone(),
@@ -457,6 +488,7 @@ pub fn run_scenario(scenario: &Scenario, progress: &Progress) -> Result<Comparis
         friction,
     };
     let timings = Timings {
+        machine: machine(),
         threads: rayon::current_num_threads(),
         total_seconds: start.elapsed().as_secs_f64(),
         strategies,
