@@ -321,14 +321,18 @@ pub fn check(report: &ScalingReport, target: &Target) -> TargetCheck {
                 Quantity::PeakMemoryMb => run.peak_memory_mb,
                 _ => run.cpu_seconds,
             };
+            // `forces` exits 1 on a pile that cannot stand: its verdict, not a failed run.
+            let verdict = command.starts_with("forces") && run.exit_code == Some(1);
             let exit = match run.exit_code {
                 Some(0) => String::new(),
-                code => format!(" (exit {code:?})"),
+                Some(1) if verdict => " (exit 1: the verdict, cannot stand)".to_string(),
+                Some(code) => format!(" (exit {code})"),
+                None => " (ended by a signal)".to_string(),
             };
             (
                 value,
                 format!("{}{exit}", q.show(value)),
-                run.exit_code == Some(0),
+                run.exit_code == Some(0) || verdict,
             )
         }
         (None, Some(against)) => {
