@@ -15,12 +15,9 @@ use crate::statics::Forces;
 pub const FORCES_CSV_HEADER: &str =
     "a,a_draw,b,b_draw,normal_x,normal_y,gap_mm,normal_force_n_per_m,tangential_force_n_per_m,ratio,at_limit,tension";
 
-/// Bytes gathered before each write to the output.
-const CHUNK_BYTES: usize = 1 << 16;
-
 /// Streams the contacts of `forces` as CSV, the bytes of [`forces_to_csv`].
 pub fn write_forces_csv(forces: &Forces, w: &mut dyn Write) -> io::Result<()> {
-    let mut out = String::with_capacity(2 * CHUNK_BYTES);
+    let mut out = super::chunk::chunk_buffer();
     out.push_str(FORCES_CSV_HEADER);
     out.push('\n');
     let mut digits = itoa::Buffer::new();
@@ -52,10 +49,7 @@ pub fn write_forces_csv(forces: &Forces, w: &mut dyn Write) -> io::Result<()> {
         }
         out.push_str(if c.at_limit { ",1" } else { ",0" });
         out.push_str(if c.normal_force < 0.0 { ",1\n" } else { ",0\n" });
-        if out.len() >= CHUNK_BYTES {
-            w.write_all(out.as_bytes())?;
-            out.clear();
-        }
+        super::chunk::write_if_full(&mut out, w)?;
     }
     w.write_all(out.as_bytes())
 }

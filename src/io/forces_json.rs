@@ -11,12 +11,9 @@ use std::io::{self, Write};
 use crate::packing::ContactTarget;
 use crate::statics::{ContactForce, DiskLoad, Forces};
 
-/// Bytes gathered before each write to the output.
-const CHUNK_BYTES: usize = 1 << 16;
-
 /// Streams the forces as pretty JSON with a final newline, the bytes of [`forces_to_json`].
 pub fn write_forces_json(forces: &Forces, w: &mut dyn Write) -> io::Result<()> {
-    let mut out = String::with_capacity(2 * CHUNK_BYTES);
+    let mut out = super::chunk::chunk_buffer();
     out.push_str("{\n  \"format\": ");
     push_json(&mut out, &forces.format)?;
     out.push_str(",\n  \"method\": ");
@@ -63,10 +60,7 @@ fn push_list<T>(
         out.push_str(if k == 0 { "\n    {" } else { ",\n    {" });
         push(out, item);
         out.push_str("\n    }");
-        if out.len() >= CHUNK_BYTES {
-            w.write_all(out.as_bytes())?;
-            out.clear();
-        }
+        super::chunk::write_if_full(out, w)?;
     }
     out.push_str("\n  ]");
     Ok(())

@@ -17,9 +17,6 @@ use super::push_f64;
 use crate::packing::{ContactTarget, Packing};
 use crate::statics::Forces;
 
-/// Bytes gathered before each write to the output.
-const CHUNK_BYTES: usize = 1 << 16;
-
 /// Streams the contact network of `packing` with `forces` as a legacy VTK polydata file, the
 /// bytes of [`forces_to_vtk`].
 pub fn write_forces_vtk(packing: &Packing, forces: &Forces, w: &mut dyn Write) -> io::Result<()> {
@@ -39,14 +36,8 @@ pub fn write_forces_vtk(packing: &Packing, forces: &Forces, w: &mut dyn Write) -
         .collect();
     let points = n + ends.len();
     let lines = forces.contacts.len();
-    let mut out = String::with_capacity(2 * CHUNK_BYTES);
-    let mut flush = |out: &mut String| -> io::Result<()> {
-        if out.len() >= CHUNK_BYTES {
-            w.write_all(out.as_bytes())?;
-            out.clear();
-        }
-        Ok(())
-    };
+    let mut out = super::chunk::chunk_buffer();
+    let mut flush = |out: &mut String| super::chunk::write_if_full(out, w);
     let _ = writeln!(out, "# vtk DataFile Version 3.0");
     let _ = writeln!(
         out,

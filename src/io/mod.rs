@@ -7,6 +7,7 @@
 //! through [`write_folder`] (a staging folder swapped in with one rename). Every reader is capped
 //! in size ([`MAX_DATA_FILE_BYTES`], [`MAX_SMALL_FILE_BYTES`]).
 
+mod chunk;
 mod contacts_csv;
 mod draws_json;
 mod folder;
