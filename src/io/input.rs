@@ -196,6 +196,16 @@ impl<'de> Visitor<'de> for TagPeek<'_> {
 /// another grainpack file, or no JSON at all, is named as such before any field is looked at.
 /// The file is at most [`MAX_DATA_FILE_BYTES`].
 pub fn read_tagged_json<T: DeserializeOwned>(path: &Path, expected: &str) -> Result<T> {
+    read_tagged_json_with(path, expected, |_| None)
+}
+
+/// [`read_tagged_json`] that first tries `fast` on a file read whole (a parse that gives up,
+/// `None`, on anything it does not know, leaving the file to serde).
+pub(crate) fn read_tagged_json_with<T: DeserializeOwned>(
+    path: &Path,
+    expected: &str,
+    fast: fn(&[u8]) -> Option<T>,
+) -> Result<T> {
     let (mut reader, exceeded) = open_capped(path, MAX_DATA_FILE_BYTES)?;
     let seekable = reader.inner.metadata().is_ok_and(|m| m.is_file());
     let stream: Box<dyn Read> = if seekable {
@@ -211,7 +221,7 @@ pub fn read_tagged_json<T: DeserializeOwned>(path: &Path, expected: &str) -> Res
         // Where memory is short (a data-segment limit), the stream's parse needs none of it.
         if size <= MAX_READ_WHOLE_BYTES && bytes.try_reserve_exact(size as usize).is_ok() {
             match reader.read_to_end(&mut bytes) {
-                Ok(_) => return parse_tagged_slice(path, &bytes),
+                Ok(_) => return parse_tagged_slice(path, &bytes, fast),
                 Err(_) if exceeded.get() => return Err(too_large(path, MAX_DATA_FILE_BYTES)),
                 Err(source) => {
                     return Err(Error::Io {
@@ -265,6 +275,7 @@ pub(crate) fn read_tagged_json_from<T: DeserializeOwned>(
     reader: impl Read,
     name: &Path,
     expected: &str,
+    fast: fn(&[u8]) -> Option<T>,
 ) -> Result<T> {
     let mut bytes = Vec::new();
     reader
@@ -279,7 +290,7 @@ pub(crate) fn read_tagged_json_from<T: DeserializeOwned>(
         expected,
         peek_tag(&bytes[..]).map_err(|e| not_json(name, &e))?,
     )?;
-    parse_tagged_slice(name, &bytes)
+    parse_tagged_slice(name, &bytes, fast)
 }
 
 /// The largest regular data file read whole before it is parsed, bytes (512 MiB, a 3·10⁶-disk
@@ -289,9 +300,16 @@ pub(crate) fn read_tagged_json_from<T: DeserializeOwned>(
 /// structs alone.
 const MAX_READ_WHOLE_BYTES: u64 = 512 << 20;
 
-/// Parses a whole data file's bytes. The fast parse keeps no field path; only a file that fails
-/// it is parsed again, tracked, to name the field.
-fn parse_tagged_slice<T: DeserializeOwned>(path: &Path, bytes: &[u8]) -> Result<T> {
+/// Parses a whole data file's bytes: by `fast`, else by serde. serde's first parse keeps no
+/// field path; only a file that fails it is parsed again, tracked, to name the field.
+fn parse_tagged_slice<T: DeserializeOwned>(
+    path: &Path,
+    bytes: &[u8],
+    fast: fn(&[u8]) -> Option<T>,
+) -> Result<T> {
+    if let Some(parsed) = fast(bytes) {
+        return Ok(parsed);
+    }
     if let Ok(parsed) = serde_json::from_slice(bytes) {
         return Ok(parsed);
     }

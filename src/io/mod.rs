@@ -19,6 +19,7 @@ mod input;
 mod output;
 mod packing_csv;
 mod packing_json;
+mod packing_scan;
 mod packing_vtk;
 mod terminal;
 
@@ -30,11 +31,11 @@ pub use folder::write_folder;
 pub use forces_csv::{forces_to_csv, write_forces_csv, FORCES_CSV_HEADER};
 pub use forces_json::{forces_to_json, write_forces_json};
 pub use forces_vtk::{forces_to_vtk, write_forces_vtk};
-pub(crate) use input::read_tagged_json_from;
 pub use input::{
     parse_json, read_json, read_tagged_json, read_text, MAX_DATA_FILE_BYTES, MAX_SMALL_FILE_BYTES,
     MAX_TAG_OFFSET_BYTES,
 };
+pub(crate) use input::{read_tagged_json_from, read_tagged_json_with};
 pub use packing_csv::{packing_to_csv, write_packing_csv};
 pub use packing_json::{packing_to_json, read_packing, read_packing_from, write_packing_json};
 // The LAMMPS data file is the one the LAMMPS engine reads its piles from.

@@ -2,13 +2,15 @@
 
 use std::path::Path;
 
+use super::packing_scan::parse_packing;
 use crate::error::{Error, Result};
 use crate::packing::Packing;
 
 /// Reads and validates a packing file ([`Packing::validate`]), its run's parameters typed by the
 /// strategy's own parameter struct.
 pub fn read_packing(path: &Path) -> Result<Packing> {
-    let packing = super::read_tagged_json(path, crate::packing::PACKING_FORMAT)?;
+    let packing =
+        super::read_tagged_json_with(path, crate::packing::PACKING_FORMAT, parse_packing)?;
     checked(packing, path)
 }
 
@@ -29,7 +31,8 @@ pub fn read_packing(path: &Path) -> Result<Packing> {
 /// ```
 pub fn read_packing_from(reader: impl std::io::Read, name: &str) -> Result<Packing> {
     let path = Path::new(name);
-    let packing = super::read_tagged_json_from(reader, path, crate::packing::PACKING_FORMAT)?;
+    let packing =
+        super::read_tagged_json_from(reader, path, crate::packing::PACKING_FORMAT, parse_packing)?;
     checked(packing, path)
 }
 
