@@ -593,7 +593,7 @@ targets = [
         "reference A",
         "rapier A",
         "dynamic A",
-        "target: envelope in 1000 s (25 s per disk)",
+        "target A: envelope in 1000 s (25 s per disk)",
     ] {
         assert!(svg.contains(label), "{label} in the chart's legend");
     }

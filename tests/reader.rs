@@ -44,14 +44,14 @@ fn render_names_how_the_packing_was_made_and_keys_its_sizes_scale_and_lids() {
         grainpack::analysis::default_contact_tolerance(&packing),
     );
     assert!(!lids.is_empty(), "seed 1 of grading A has envelope lids");
-    assert!(svg.contains(&format!("{} unsupported, ringed", lids.len())));
+    assert!(svg.contains(&format!("{} lid disks, ringed", lids.len())));
     let rings = svg.matches(r##"fill="none" stroke="#d6007c""##).count();
     assert_eq!(
         rings,
         lids.len() + 1,
         "one ring per lid and one in the legend"
     );
-    assert!(svg.contains("unsupported (a lid)"));
+    assert!(svg.contains(grainpack::render::LID_LEGEND));
 }
 
 #[test]
@@ -71,7 +71,7 @@ fn render_of_a_moving_pile_says_it_has_no_lid_count() {
     );
     assert!(svg.contains("no lid count: the pile moved"));
     assert!(
-        !svg.contains("unsupported (a lid)"),
+        !svg.contains(grainpack::render::LID_LEGEND),
         "no legend entry without marks"
     );
 }

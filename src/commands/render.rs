@@ -185,7 +185,7 @@ fn packing_with_key(
     if marks_lids {
         key.push(LegendItem::Ring(
             grainpack::render::LID_RING,
-            "unsupported (a lid): the disks before it and the box cannot hold it up".into(),
+            grainpack::render::LID_LEGEND.into(),
         ));
     }
     let legend = legend_panel(&key, picture.width, args.scale);
@@ -214,7 +214,8 @@ fn title(
         }
     }
     let lids = match unsupported {
-        Some(u) => format!("{} unsupported, ringed", u.len()),
+        Some([_]) => "1 lid disk, ringed".to_string(),
+        Some(u) => format!("{} lid disks, ringed", u.len()),
         None => "no lid count: the pile moved".to_string(),
     };
     format!(

@@ -129,7 +129,7 @@ pub struct Target {
     /// The lower bound (see `at_most`).
     #[serde(default)]
     pub at_least: Option<f64>,
-    /// Draw the bound on the chart as a dashed line of time per disk labelled `target: <line>`
+    /// Draw the bound on the chart as a dashed line of time per disk labelled `target A: <line>` (B, C, … for the next)
     /// (default none). Only a deposition's `cpu-seconds`, `per-disk-us` or `disks-per-second`
     /// without `against`.
     #[serde(default)]
@@ -266,7 +266,7 @@ impl Target {
         let bounded = named(series, &self.series).ok()?;
         let n = self.n.or(bounded.counts.last().copied())?;
         let us = self.quantity.per_disk_us(self.bound(), n)?;
-        Some((format!("target: {label}"), us))
+        Some((label.clone(), us))
     }
 }
 

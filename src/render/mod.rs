@@ -12,7 +12,7 @@ pub use key::{diameters_present, scale_bar_mm};
 pub use packing_png::{packing_png, PNG_MAX_SIDE};
 pub use packing_svg::{
     fill_for, legend_panel, packing_panel, packing_panel_frame, packing_svg, panels_svg,
-    radius_range, LegendItem, Panel, RenderOptions, LID_RING,
+    radius_range, LegendItem, Panel, RenderOptions, LID_LEGEND, LID_RING,
 };
 
 /// `1 particle`, `39 particles`: the count in a picture's caption.

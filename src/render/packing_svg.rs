@@ -48,6 +48,9 @@ impl Default for RenderOptions {
 /// magenta no strategy's colour or the size shading uses, the same in `render` and the report.
 pub const LID_RING: &str = "#d6007c";
 
+/// The legend entry of [`LID_RING`], one name for those disks wherever they are drawn.
+pub const LID_LEGEND: &str = "lid disk: the disks before it and the box cannot hold it up";
+
 /// A fill colour per diameter class, from small (light) to large (dark), so size segregation is
 /// visible at a glance.
 pub fn fill_for(r: f64, r_min: f64, r_max: f64) -> String {

@@ -14,7 +14,7 @@ use crate::deposition::{Method, StrategyKind};
 use crate::packing::Packing;
 use crate::render::{
     diameters_present, legend_panel, packing_panel, panels_svg, particle_count, scale_bar_mm,
-    LegendItem, RenderOptions, LID_RING,
+    LegendItem, RenderOptions, LID_LEGEND, LID_RING,
 };
 
 /// The palette index of a strategy, the same in every figure.
@@ -124,10 +124,7 @@ pub(crate) fn side_by_side_svg(panels: &[(String, &Packing)]) -> String {
         ),
     ];
     if any_lid {
-        key.push(LegendItem::Ring(
-            LID_RING,
-            "lid disk: the disks before it and the box cannot hold it up".into(),
-        ));
+        key.push(LegendItem::Ring(LID_RING, LID_LEGEND.into()));
     }
     drawn.push(legend_panel(&key, width, scale));
     panels_svg(&drawn, PANELS_PER_ROW)

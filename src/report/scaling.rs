@@ -4,6 +4,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{SVG_INFALLIBLE, TEXT_SIZE};
 use crate::compare::scaling::ScalingReport;
@@ -32,8 +33,9 @@ pub fn write_scaling(report: &ScalingReport, dir: &Path) -> Result<()> {
 }
 
 /// Colours of the chart's series, in scenario order: twelve distinct hues (Tableau 10, darkened
-/// where light, then a deep violet and black: the shipped study has twelve series, so no two
-/// share a colour), more than the shared palette has; each series also gets its own marker shape.
+/// where light, then a deep violet and a dark teal: the shipped study has twelve series, so no
+/// two share a colour), more than the shared palette has; each series also gets its own marker
+/// shape ([`MARKERS`]), so that two series of similar hue still differ.
 const SERIES_COLOURS: [RGBColor; 12] = [
     RGBColor(78, 121, 167),
     RGBColor(242, 142, 43),
@@ -44,65 +46,146 @@ const SERIES_COLOURS: [RGBColor; 12] = [
     RGBColor(176, 122, 161),
     RGBColor(255, 120, 140),
     RGBColor(156, 117, 95),
-    RGBColor(110, 110, 110),
+    RGBColor(0, 100, 110),
     RGBColor(106, 61, 154),
-    RGBColor(20, 20, 20),
+    RGBColor(120, 120, 0),
 ];
 
-/// The targets' dashed lines: grey, a colour no series has.
-const TARGET_COLOUR: RGBColor = RGBColor(80, 80, 80);
+/// The marker shapes, one per series in turn: six, so that with the twelve colours no two of
+/// a dozen series look alike, even without colour (the second six are drawn hollow).
+const MARKERS: usize = 6;
+
+/// The targets' lines: black, a colour no series has, each with its own dash pattern (dash,
+/// gap, px) and a letter written on the chart beside it and in its legend entry.
+const TARGET_COLOUR: RGBColor = RGBColor(0, 0, 0);
+const TARGET_DASHES: [(u32, u32); 3] = [(10, 5), (2, 4), (16, 4)];
 
 /// Width of the chart, px: about the width a page shows it at, so that its 14 px text reads.
 const WIDTH: u32 = 900;
+/// Height of the overview panel and of the zoom below it, px.
+const OVERVIEW_HEIGHT: u32 = 520;
+const ZOOM_HEIGHT: u32 = 380;
 /// Height of one legend row below the chart, px.
 const LEGEND_ROW: u32 = 24;
+/// The zoom panel shows the series whose every point costs less than this per disk, µs (the
+/// fast strategies, which the overview crowds into one band).
+const ZOOM_BELOW_US: f64 = 20.0;
 
 /// The log–log chart of CPU time per disk against N, one line per series, with the targets
-/// the scenario draws (`line`) as dashed lines.
+/// the scenario draws (`line`) as dashed lines; below it, where several series cost less than
+/// [`ZOOM_BELOW_US`], the same axes zoomed on them.
 pub fn scaling_svg(report: &ScalingReport) -> String {
     let mut svg = String::new();
     draw_scaling(&mut svg, report).expect(SVG_INFALLIBLE);
     svg
 }
 
+/// What one panel shows: its title, its series (by index into the report's), its y range.
+struct PanelView {
+    caption: String,
+    series: Vec<usize>,
+    y_range: (f64, f64),
+}
+
 fn draw_scaling(
     svg: &mut String,
     report: &ScalingReport,
 ) -> std::result::Result<(), Box<dyn std::error::Error>> {
-    // The legend below the chart, in two columns, so that it covers no data.
+    let all: Vec<usize> = (0..report.series.len()).collect();
+    let fast: Vec<usize> = all
+        .iter()
+        .copied()
+        .filter(|&i| {
+            let points = &report.series[i].points;
+            !points.is_empty() && points.iter().all(|p| p.per_disk_us < ZOOM_BELOW_US)
+        })
+        .collect();
+    let mut n_range = (100.0f64, 100.0f64);
+    for p in report.series.iter().flat_map(|s| s.points.iter()) {
+        n_range.0 = n_range.0.min(p.particles.max(1) as f64);
+        n_range.1 = n_range.1.max(p.particles as f64);
+    }
+    let y_range = |series: &[usize], with_targets: bool| {
+        let mut values: Vec<f64> = series
+            .iter()
+            .flat_map(|&i| report.series[i].points.iter().map(|p| p.per_disk_us))
+            .collect();
+        if with_targets {
+            values.extend(report.target_lines.iter().map(|t| t.1));
+        }
+        let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = values.iter().copied().fold(0.0f64, f64::max);
+        if lo.is_finite() && hi > 0.0 {
+            (lo, hi)
+        } else {
+            (1.0, 10.0)
+        }
+    };
+    let mut views = vec![PanelView {
+        caption: "CPU time per disk against the number of disks N".into(),
+        series: all.clone(),
+        y_range: {
+            let (lo, hi) = y_range(&all, true);
+            (lo / 2.0, hi * 2.0)
+        },
+    }];
+    // A zoom only where the overview crowds several series together.
+    if fast.len() >= 3 && fast.len() < all.len() {
+        let in_zoom = |us: f64| us < ZOOM_BELOW_US;
+        let targets_in: Vec<f64> = report
+            .target_lines
+            .iter()
+            .map(|t| t.1)
+            .filter(|&us| in_zoom(us))
+            .collect();
+        let (mut lo, mut hi) = y_range(&fast, false);
+        for us in targets_in {
+            (lo, hi) = (lo.min(us), hi.max(us));
+        }
+        views.push(PanelView {
+            caption: format!(
+                "Zoom: the series below {} per disk",
+                format_us(ZOOM_BELOW_US)
+            ),
+            series: fast,
+            y_range: (lo / 1.25, hi * 1.25),
+        });
+    }
     let entries = report.series.len() + report.target_lines.len();
     let legend_height = 16 + LEGEND_ROW * entries.div_ceil(2) as u32;
-    let root = SVGBackend::with_string(svg, (WIDTH, 560 + legend_height)).into_drawing_area();
+    let charts_height = OVERVIEW_HEIGHT + if views.len() > 1 { ZOOM_HEIGHT } else { 0 };
+    let root =
+        SVGBackend::with_string(svg, (WIDTH, charts_height + legend_height)).into_drawing_area();
     root.fill(&WHITE)?;
-    let (root, legend) = root.split_vertically(560);
-    let mut keys: Vec<Key> = Vec::new();
-    let points = report.series.iter().flat_map(|s| s.points.iter());
-    let (mut n_lo, mut n_hi, mut y_lo, mut y_hi) = (100.0f64, 100.0f64, f64::INFINITY, 0.0f64);
-    for p in points {
-        n_lo = n_lo.min(p.particles.max(1) as f64);
-        n_hi = n_hi.max(p.particles as f64);
-        y_lo = y_lo.min(p.per_disk_us);
-        y_hi = y_hi.max(p.per_disk_us);
+    let (charts, legend) = root.split_vertically(charts_height);
+    let (overview, zoom) = charts.split_vertically(OVERVIEW_HEIGHT);
+    for (view, area) in views.iter().zip([overview, zoom]) {
+        draw_panel(&area, report, view, n_range)?;
     }
-    for &(_, us) in &report.target_lines {
-        y_lo = y_lo.min(us);
-        y_hi = y_hi.max(us);
-    }
-    if !y_lo.is_finite() {
-        (y_lo, y_hi) = (1.0, 10.0);
-    }
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "CPU time per disk against the number of disks N",
-            ("sans-serif", 20),
-        )
+    draw_keys(&legend, report)?;
+    root.present()?;
+    Ok(())
+}
+
+/// One log–log panel: `view`'s series and the targets within its y range.
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    report: &ScalingReport,
+    view: &PanelView,
+    (n_lo, n_hi): (f64, f64),
+) -> std::result::Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let (y_lo, y_hi) = view.y_range;
+    let mut chart = ChartBuilder::on(area)
+        .caption(&view.caption, ("sans-serif", 20))
         .margin(16)
         .x_label_area_size(50)
         .y_label_area_size(80)
         .build_cartesian_2d(
             (n_lo / 1.6..n_hi * 1.6).log_scale(),
-            // The data and the targets, with a little room.
-            (y_lo / 2.0..y_hi * 2.0).log_scale(),
+            (y_lo..y_hi).log_scale(),
         )?;
     chart
         .configure_mesh()
@@ -113,108 +196,157 @@ fn draw_scaling(
         .x_label_formatter(&|x| format_count(*x))
         .y_label_formatter(&|y| format_us(*y))
         .draw()?;
-    let n_range = (n_lo / 1.3, n_hi * 1.3);
-    for (label, us) in &report.target_lines {
-        let (us, colour) = (*us, TARGET_COLOUR);
+    let line_from = n_lo / 1.5;
+    for (t, (_, us)) in report.target_lines.iter().enumerate() {
+        let us = *us;
+        if !(y_lo..=y_hi).contains(&us) {
+            continue;
+        }
+        let (dash, gap) = TARGET_DASHES[t % TARGET_DASHES.len()];
         chart.draw_series(DashedLineSeries::new(
-            [(n_range.0, us), (n_range.1, us)],
-            8,
-            5,
-            colour.mix(0.7).stroke_width(1),
+            [(line_from, us), (n_hi * 1.3, us)],
+            dash,
+            gap,
+            TARGET_COLOUR.stroke_width(1),
         ))?;
-        keys.push(Key {
-            label: format!("{label} ({} per disk)", format_us(us)),
-            colour,
-            dashed: true,
-            shape: None,
-        });
+        // The letter on the line's left end, where no series starts (they begin at N ≥ 100
+        // or at the smallest N, to its right).
+        chart.draw_series(std::iter::once(Text::new(
+            target_letter(t),
+            (line_from, us),
+            ("sans-serif", TEXT_SIZE)
+                .into_font()
+                .style(FontStyle::Bold)
+                .color(&TARGET_COLOUR)
+                .pos(Pos::new(HPos::Left, VPos::Bottom)),
+        )))?;
     }
-    for (i, s) in report.series.iter().enumerate() {
+    for &i in &view.series {
+        let s = &report.series[i];
         let colour = SERIES_COLOURS[i % SERIES_COLOURS.len()];
         let data: Vec<(f64, f64)> = s
             .points
             .iter()
             .map(|p| (p.particles as f64, p.per_disk_us))
             .collect();
-        let dashed = s.settings.strategy == StrategyKind::EnvelopeReference;
         let style = colour.stroke_width(2);
-        if dashed {
+        if series_dashed(report, i) {
             chart.draw_series(DashedLineSeries::new(data.clone(), 6, 4, style))?;
         } else {
             chart.draw_series(LineSeries::new(data.clone(), style))?;
         }
-        // Each series also has its own marker shape (circle, square, triangle), for readers
-        // without colour.
-        let shape = i % 3;
-        let fill = colour.filled();
-        match shape {
-            0 => chart.draw_series(
-                data.iter()
-                    .map(|&at| EmptyElement::at(at) + Circle::new((0, 0), 4, fill)),
-            )?,
-            1 => {
-                chart
-                    .draw_series(data.iter().map(|&at| {
-                        EmptyElement::at(at) + Rectangle::new([(-4, -4), (4, 4)], fill)
-                    }))?
-            }
-            _ => chart.draw_series(data.iter().map(|&at| {
-                EmptyElement::at(at) + Polygon::new(vec![(0, -5), (5, 4), (-5, 4)], fill)
-            }))?,
-        };
-        keys.push(Key {
-            label: s.settings.label.clone(),
-            colour,
-            dashed,
-            shape: Some(shape),
-        });
+        let plot = chart.plotting_area();
+        let (base, pixels) = (plot.get_base_pixel(), plot.strip_coord_spec());
+        for at in &data {
+            let (u, v) = plot.map_coordinate(at);
+            draw_marker(&pixels, (u - base.0, v - base.1), i, colour)?;
+        }
     }
+    Ok(())
+}
+
+/// The legend below the charts, in two columns, so that it covers no data: the targets first,
+/// then the series.
+fn draw_keys<DB: DrawingBackend>(
+    legend: &DrawingArea<DB, plotters::coord::Shift>,
+    report: &ScalingReport,
+) -> std::result::Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
     let (column, left) = ((WIDTH as i32 - 40) / 2, 96);
-    for (k, key) in keys.iter().enumerate() {
-        let (x, y) = (
+    let place = |k: usize| {
+        (
             left / 2 + column * (k % 2) as i32,
             12 + (LEGEND_ROW as i32) * (k / 2) as i32 + LEGEND_ROW as i32 / 2,
-        );
-        let style = if key.shape.is_some() {
-            key.colour.stroke_width(2)
-        } else {
-            key.colour.mix(0.7).stroke_width(1)
-        };
-        if key.dashed {
+        )
+    };
+    let font = ("sans-serif", TEXT_SIZE).into_font();
+    for (t, (label, us)) in report.target_lines.iter().enumerate() {
+        let (x, y) = place(t);
+        let (dash, gap) = TARGET_DASHES[t % TARGET_DASHES.len()];
+        let style = TARGET_COLOUR.stroke_width(1);
+        let mut from = x;
+        while from < x + 22 {
+            let to = (from + dash as i32).min(x + 22);
+            legend.draw(&PathElement::new([(from, y), (to, y)], style))?;
+            from = to + gap as i32;
+        }
+        legend.draw(&Text::new(
+            format!(
+                "target {}: {label} ({} per disk)",
+                target_letter(t),
+                format_us(*us)
+            ),
+            (x + 32, y - 8),
+            font.clone(),
+        ))?;
+    }
+    for (i, s) in report.series.iter().enumerate() {
+        let (x, y) = place(report.target_lines.len() + i);
+        let colour = SERIES_COLOURS[i % SERIES_COLOURS.len()];
+        let style = colour.stroke_width(2);
+        if series_dashed(report, i) {
             legend.draw(&PathElement::new([(x, y), (x + 8, y)], style))?;
             legend.draw(&PathElement::new([(x + 14, y), (x + 22, y)], style))?;
         } else {
             legend.draw(&PathElement::new([(x, y), (x + 22, y)], style))?;
         }
-        let (at, fill) = ((x + 11, y), key.colour.filled());
-        match key.shape {
-            Some(0) => legend.draw(&(EmptyElement::at(at) + Circle::new((0, 0), 4, fill)))?,
-            Some(1) => {
-                legend.draw(&(EmptyElement::at(at) + Rectangle::new([(-4, -4), (4, 4)], fill)))?
-            }
-            Some(_) => legend.draw(
-                &(EmptyElement::at(at) + Polygon::new(vec![(0, -5), (5, 4), (-5, 4)], fill)),
-            )?,
-            None => {}
-        }
+        draw_marker(legend, (x + 11, y), i, colour)?;
         legend.draw(&Text::new(
-            key.label.clone(),
+            s.settings.label.clone(),
             (x + 32, y - 8),
-            ("sans-serif", TEXT_SIZE).into_font(),
+            font.clone(),
         ))?;
     }
-    root.present()?;
     Ok(())
 }
 
-/// One legend entry below the chart.
-struct Key {
-    label: String,
+/// The full-scan reference is drawn dashed: it is the baseline, not a strategy.
+fn series_dashed(report: &ScalingReport, i: usize) -> bool {
+    report.series[i].settings.strategy == StrategyKind::EnvelopeReference
+}
+
+/// Target t's letter: A, B, C, …
+fn target_letter(t: usize) -> String {
+    char::from(b'A' + (t % 26) as u8).to_string()
+}
+
+/// Draws series i's marker at `at` (pixels of `area`): circle, square, triangle, diamond,
+/// inverted triangle, cross, in turn; filled for the first six series, hollow for the next six.
+fn draw_marker<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    (x, y): (i32, i32),
+    i: usize,
     colour: RGBColor,
-    dashed: bool,
-    /// The series' marker: a circle, a square or a triangle (0, 1, 2); `None` for a target
-    /// line.
-    shape: Option<usize>,
+) -> std::result::Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let style = if (i / MARKERS).is_multiple_of(2) {
+        colour.filled()
+    } else {
+        colour.stroke_width(2)
+    };
+    let at = |points: &[(i32, i32)]| -> Vec<(i32, i32)> {
+        points.iter().map(|&(u, v)| (x + u, y + v)).collect()
+    };
+    match i % MARKERS {
+        0 => area.draw(&Circle::new((x, y), 4, style))?,
+        1 => area.draw(&Rectangle::new([(x - 4, y - 4), (x + 4, y + 4)], style))?,
+        2 => area.draw(&Polygon::new(at(&[(0, -5), (5, 4), (-5, 4)]), style))?,
+        3 => area.draw(&Polygon::new(
+            at(&[(0, -5), (5, 0), (0, 5), (-5, 0)]),
+            style,
+        ))?,
+        4 => area.draw(&Polygon::new(at(&[(0, 5), (5, -4), (-5, -4)]), style))?,
+        _ => {
+            let line = colour.stroke_width(2);
+            area.draw(&PathElement::new(at(&[(-4, -4), (4, 4)]), line))?;
+            area.draw(&PathElement::new(at(&[(-4, 4), (4, -4)]), line))?;
+        }
+    }
+    Ok(())
 }
 
 /// 100, 1k, 10k, 1M.
