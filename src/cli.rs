@@ -492,7 +492,7 @@ pub struct ForcesArgs {
     /// Friction with the floor and the walls [default: --friction, or μ* with --least-friction].
     #[arg(long, value_name = "MU", allow_hyphen_values = true)]
     pub wall_friction: Option<f64>,
-    /// Search μ*, the least friction at which the pile stands (to 1e-3), and its weak contacts.
+    /// Search μ*, the least friction at which the pile can stand (its forces admissible, to 1e-3), and its weak contacts.
     #[arg(long, conflicts_with = "friction")]
     pub least_friction: bool,
     /// Density of the disks, kg/m³ (forces are N per metre of thickness, g = 9.81 m/s²).
@@ -529,7 +529,7 @@ pub struct RenderArgs {
         requires = "forces"
     )]
     pub friction: f64,
-    /// With --forces: the forces at μ*, the least friction at which the pile stands.
+    /// With --forces: the forces at μ*, the least friction at which the pile can stand.
     #[arg(long, requires = "forces", conflicts_with = "friction")]
     pub least_friction: bool,
     /// Pixels per mm.

@@ -214,6 +214,7 @@ fn title(
         }
     }
     let lids = match unsupported {
+        Some([]) => "no lid disk".to_string(),
         Some([_]) => "1 lid disk, ringed".to_string(),
         Some(u) => format!("{} lid disks, ringed", u.len()),
         None => "no lid count: the pile moved".to_string(),

@@ -157,13 +157,17 @@ fn legend(
         (Model::LeastFriction, None) => "μ* searched: none found".to_string(),
     };
     text(&mut svg, x0, y + 6.0, &model);
-    let verdict = match (s.feasible, s.model) {
-        (true, _) => "stands",
-        (false, Model::LeastFriction) => "cannot stand at any μ tried",
-        (false, _) => "cannot stand",
+    // A force set proves only a necessary condition: the verdict `forces` prints, shortened.
+    let verdict: &[&str] = match (s.feasible, s.model) {
+        (true, _) => &["admissible: necessary,", "not sufficient, to stand"],
+        (false, Model::LeastFriction) => &["cannot stand at any μ tried"],
+        (false, _) => &["cannot stand"],
     };
-    text(&mut svg, x0, y + 26.0, verdict);
-    y += 44.0;
+    for line in verdict {
+        text(&mut svg, x0, y + 26.0, line);
+        y += 18.0;
+    }
+    y += 26.0;
     // The packing's marks, keyed as the report's packing figures key them.
     let range = options
         .size_range

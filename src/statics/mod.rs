@@ -9,8 +9,9 @@
 //!   and O(N) (`split`); disks that would need a pulling support force are listed;
 //! - with Coulomb friction μ: static admissibility of the whole pile, a sparse linear program
 //!   solved by `clarabel` (`admissible`);
-//! - [`ForceParams::least_friction`]: μ*, the least μ at which it stands, to 1e-3
-//!   (`least_friction`), and the contacts at the friction limit there.
+//! - [`ForceParams::least_friction`]: μ*, the least μ at which it can stand (its forces
+//!   admissible: necessary, not sufficient), to 1e-3 (`least_friction`), and the contacts at
+//!   the friction limit there.
 //!
 //! Forces are in newtons per metre of thickness (the disks are cylinders of unit length) at
 //! [`ForceParams::density`] and g = [`GRAVITY_M_S2`], and also as f / ⟨f⟩ with ⟨f⟩ the mean normal
@@ -74,7 +75,7 @@ pub struct ForceParams {
     pub friction: f64,
     /// Friction with the floor and the walls (default `None`: the same as [`Self::friction`]).
     pub wall_friction: Option<f64>,
-    /// Search μ*, the least friction at which the pile stands (default false); with
+    /// Search μ*, the least friction at which the pile can stand (default false); with
     /// [`Self::wall_friction`] the floor and walls keep that μ, else they share the searched one.
     pub least_friction: bool,
     /// Density of the disks, kg/m³ (default 2650, quartz).
