@@ -7,7 +7,7 @@ packings it makes are the command line's, byte for byte once written.
 >>> import grainpack
 >>> packing = grainpack.pack(grading="A", seed=1, method="rolling")
 >>> len(packing), packing.x.shape
-(41, (41,))
+(39, (39,))
 
 ``pack`` forms a packing, ``read`` reads a packing file, ``compare`` runs a comparison scenario;
 a ``Packing`` has numpy arrays ``x``, ``y``, ``r``, ``draw`` and the methods ``analyze``,

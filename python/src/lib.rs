@@ -8,7 +8,7 @@
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc};
 use std::time::Duration;
 
@@ -37,11 +37,6 @@ const SIGNAL_POLL: Duration = Duration::from_millis(50);
 /// Worker threads get the main thread's usual stack (8 MiB), on which the binary runs the same
 /// code: std's default of 2 MiB is not what the library was exercised on.
 const WORKER_STACK_BYTES: usize = 8 << 20;
-
-/// Runs that were interrupted and are still unwinding or finishing on their worker: while any
-/// is, the panic hook stays silent (a cancelled comparison's rayon tasks can trip on the lock the
-/// first one poisoned, which is no news to a user who pressed Ctrl-C).
-static ABANDONED: AtomicUsize = AtomicUsize::new(0);
 
 /// The payload a cancelled run unwinds with (by `resume_unwind`, which runs no panic hook).
 struct Cancelled;
@@ -94,9 +89,6 @@ where
         .stack_size(WORKER_STACK_BYTES)
         .spawn(move || {
             let result = catch_unwind(AssertUnwindSafe(|| work(&flag)));
-            if flag.is_set() {
-                ABANDONED.fetch_sub(1, Ordering::SeqCst);
-            }
             let _ = send.send(result);
         })
         .map_err(|e| PyRuntimeError::new_err(format!("cannot start a worker thread: {e}")))?;
@@ -106,7 +98,6 @@ where
             Ok(result) => return Ok(result),
             Err(mpsc::RecvTimeoutError::Timeout) => {
                 if let Err(e) = Python::attach(|py| py.check_signals()) {
-                    ABANDONED.fetch_add(1, Ordering::SeqCst);
                     cancel.0.store(true, Ordering::SeqCst);
                     return Err(e);
                 }
@@ -1077,26 +1068,20 @@ fn read(py: Python<'_>, path: PathBuf) -> PyResult<PyPacking> {
     })
 }
 
-/// A comparison's progress as lines on standard error, and the point where Ctrl-C stops it:
-/// each finished task looks at the cancel flag and unwinds the run when it is set.
+/// A comparison's progress as lines on standard error, and the point where Ctrl-C stops it: the
+/// start of each phase looks at the cancel flag and unwinds the run when it is set. Not a task's
+/// tick, which the library calls holding the progress lock: unwinding there poisons it, and the
+/// next tick's panic, in a destructor during that unwinding, aborts the process.
 struct StopOnCancel(Cancel);
 
 impl PhaseDisplay for StopOnCancel {
     fn start(&self, _phase: &str, _total: Option<usize>, _unit: &str) {
-        self.stop_if_cancelled();
-    }
-    fn tick(&self) {
-        self.stop_if_cancelled();
-    }
-    fn finish(&self) {}
-}
-
-impl StopOnCancel {
-    fn stop_if_cancelled(&self) {
         if self.0.is_set() {
             std::panic::resume_unwind(Box::new(Cancelled));
         }
     }
+    fn tick(&self) {}
+    fn finish(&self) {}
 }
 
 /// Runs a comparison scenario (a TOML file, as `grainpack compare SCENARIO`) and writes its
@@ -1105,7 +1090,8 @@ impl StopOnCancel {
 /// `friction`: the friction axis's values, as `--friction`. A scaling scenario times the
 /// `grainpack` binary and is refused here: run `grainpack compare` for it.
 ///
-/// The GIL is released; Ctrl-C raises KeyboardInterrupt, stops the runs and writes no report.
+/// The GIL is released; Ctrl-C raises KeyboardInterrupt at once, writes no report, and stops
+/// the runs at the start of the next phase of the comparison.
 #[pyfunction]
 #[pyo3(signature = (scenario_path, output_dir=None, *, threads=None, friction=None))]
 fn compare(
@@ -1154,14 +1140,6 @@ fn compare(
 /// The native module: `pack`, `read`, `compare` and `Packing`, re-exported by `grainpack`.
 #[pymodule]
 fn _grainpack(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    // A cancelled run's leftover panics (see ABANDONED) are not reported; every other panic is,
-    // by the hook that was there before.
-    let previous = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        if ABANDONED.load(Ordering::SeqCst) == 0 {
-            previous(info);
-        }
-    }));
     m.add_function(wrap_pyfunction!(pack, m)?)?;
     m.add_function(wrap_pyfunction!(read, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;

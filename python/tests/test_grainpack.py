@@ -252,29 +252,54 @@ def test_the_gil_is_released_during_deposition():
     assert len(ticks) > 0.2 * elapsed * 1000
 
 
-def test_ctrl_c_interrupts_a_long_deposition_within_a_second():
+def interrupted(call, after=1.5, setup="pass"):
+    """Runs ``setup`` then ``call`` (Python source using ``grainpack``) in a child interpreter,
+    sends it SIGINT ``after`` seconds into the call, and returns how long after the signal
+    KeyboardInterrupt came."""
     script = textwrap.dedent(
-        """
-        import sys, time, grainpack
+        f"""
+        import pathlib, sys, time, grainpack
+        {setup}
         print("ready", flush=True)
         try:
-            grainpack.pack(grading="C", seed=1, method="rolling", width=200000.0, height=20000.0)
+            {call}
         except KeyboardInterrupt:
             print("interrupted", time.monotonic(), flush=True)
             sys.exit(0)
-        print("finished", flush=True)
+        print("finished 0", flush=True)
         """
     )
     child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
     assert child.stdout.readline().strip() == "ready"
-    time.sleep(1.5)
+    time.sleep(after)
     sent = time.monotonic()
     child.send_signal(signal.SIGINT)
-    out, _ = child.communicate(timeout=30)
+    out, _ = child.communicate(timeout=60)
     assert child.returncode == 0, out
     word, when = out.split()
-    assert word == "interrupted"
-    assert float(when) - sent < 1.0
+    assert word == "interrupted", "the call finished before the signal"
+    return float(when) - sent
+
+
+def test_ctrl_c_interrupts_a_long_deposition_within_a_second():
+    call = 'grainpack.pack(grading="C", seed=1, method="rolling", width=200000.0, height=20000.0)'
+    assert interrupted(call) < 1.0
+
+
+def test_ctrl_c_interrupts_forces_within_a_second():
+    # The frictionless forces of 10⁶ disks: about 2 s of contact detection and split.
+    setup = (
+        'p = grainpack.pack(grading="A", seed=1, method="rolling", width=25000.0, height=1e6, '
+        "max_particles=1000000)"
+    )
+    assert interrupted("p.forces()", after=0.5, setup=setup) < 1.0
+
+
+def test_ctrl_c_stops_a_comparison_and_writes_no_report(tmp_path):
+    scenario = HERE.parents[1] / "compare" / "tiny.toml"
+    out = tmp_path / "tiny"
+    assert interrupted(f'grainpack.compare(r"{scenario}", r"{out}")', after=1.0) < 1.0
+    assert not out.exists()
 
 
 def test_compare_writes_the_report(tmp_path):
