@@ -42,7 +42,7 @@ const WORKER_STACK_BYTES: usize = 8 << 20;
 struct Cancelled;
 
 /// Set when the caller stopped waiting (Ctrl-C): the work polls it where the library lets it
-/// (between trials of a deposition, between tasks of a comparison) and stops.
+/// (between trials of a deposition, between phases of a comparison) and stops.
 #[derive(Clone, Default)]
 struct Cancel(Arc<AtomicBool>);
 
@@ -52,7 +52,7 @@ impl Cancel {
     }
 }
 
-/// An error of the worker: the library's, or another (a thread that could not start).
+/// An error of the work: the library's, or one already a Python exception.
 enum Failure {
     Library(Error),
     Python(PyErr),
