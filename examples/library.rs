@@ -75,7 +75,7 @@ fn main() -> Result<()> {
     };
     match StrategyKind::Envelope.build(&params) {
         Err(Error::InvalidParameter {
-            parameter: "dx",
+            parameter: Parameter::Dx,
             reason,
             ..
         }) => println!("refused: the grid spacing {reason}"),
@@ -140,7 +140,7 @@ fn main() -> Result<()> {
         ..ForceParams::default()
     };
     match forces(&packing, &bad) {
-        Err(e) if e.parameter() == Some("friction") => println!("refused: {e}"),
+        Err(e) if e.parameter() == Some(Parameter::Friction) => println!("refused: {e}"),
         other => panic!("a negative friction was not refused by name: {other:?}"),
     }
     Ok(())

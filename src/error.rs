@@ -1,7 +1,9 @@
-//! Typed errors. Every message names what the user has to fix: the flag, the file and field, or
-//! the disk, in one line.
+//! Typed errors. Every message names what the user has to fix: the parameter, the file and
+//! field, or the disk, in one line.
 
 use std::path::PathBuf;
+
+use crate::parameter::{Parameter, Reason};
 
 /// Everything that can go wrong in grainpack. Match a cause by its variant; new variants may
 /// come.
@@ -9,17 +11,14 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum Error {
     /// A parameter's value is out of range or inconsistent. It displays as
-    /// `max-discards: must be within 1-1000000, got 0`; the command line writes a parameter a
-    /// flag sets as that flag, `--max-discards: …` ([`Error::flag_message`]).
+    /// `max_discards: must be within 1-1000000, got 0`; the command line writes each parameter
+    /// as the flag that sets it, `--max-discards: …` ([`Error::naming`]).
     #[error("{parameter}: {reason}")]
     InvalidParameter {
-        /// The parameter: the name of the flag that sets it without its dashes (`dx`,
-        /// `max-discards`), or, for one no flag sets, a description (`rigid-body parameter dt`).
-        parameter: &'static str,
+        /// The parameter.
+        parameter: Parameter,
         /// What is wrong with its value.
-        reason: String,
-        /// Whether a flag `--{parameter}` sets it (made by [`Error::flag`] from a `--` name).
-        by_flag: bool,
+        reason: Reason,
     },
 
     /// A grading (preset or file) is not usable.
@@ -30,7 +29,7 @@ pub enum Error {
         /// The offending field, e.g. `classes[2].diameter`.
         field: String,
         /// What is wrong with it.
-        reason: String,
+        reason: Reason,
     },
 
     /// A file (draws, packing, grading, scenario) is malformed or inconsistent.
@@ -41,7 +40,7 @@ pub enum Error {
         /// The offending field, e.g. `particles[3].r`; empty when the file as a whole is wrong.
         field: String,
         /// What is wrong with it.
-        reason: String,
+        reason: Reason,
     },
 
     /// A packing in memory is malformed or inconsistent ([`Packing::validate`](crate::packing::Packing::validate)).
@@ -65,9 +64,9 @@ pub enum Error {
 
     /// The paper's middle-product generator fell into a fixed point or a cycle; continuing would
     /// give a packing of repeated draws.
-    #[error("--seed {seed}: the middle-product generator degenerated after {numbers} number{} ({what}); choose other seeds", if *numbers == 1 { "" } else { "s" })]
+    #[error("{}", degenerate(seed, *numbers, what, &library_name))]
     DegenerateGenerator {
-        /// The seed, as `--seed` takes it (`X0,X1`).
+        /// The seed, as [`Seed::parse`](crate::rng::Seed::parse) takes it (`X0,X1`).
         seed: String,
         /// How many numbers it gave before it degenerated.
         numbers: u64,
@@ -118,6 +117,44 @@ pub enum Error {
     /// A statics problem the solver could not decide within its limits (they are named).
     #[error(transparent)]
     Statics(#[from] StaticsLimit),
+
+    /// A command-line argument is wrong: made by the `grainpack` binary and by the checks of
+    /// [`io::command_line`](crate::io::command_line), which name the flag (`--output`) or the
+    /// argument (`standard output`). The library's own functions never return it.
+    #[error("{argument}: {reason}")]
+    CommandLine {
+        /// The flag or argument, as the command line spells it.
+        argument: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
+}
+
+/// [`Error::DegenerateGenerator`]'s message, the seed's parameter written by `name`.
+fn degenerate(seed: &str, numbers: u64, what: &str, name: &dyn Fn(Parameter) -> String) -> String {
+    format!(
+        "{} {seed}: the middle-product generator degenerated after {numbers} number{} ({what}); choose other seeds",
+        name(Parameter::Seed),
+        if numbers == 1 { "" } else { "s" }
+    )
+}
+
+/// [`StaticsLimit::Undecided`]'s message, the least-friction parameter written by `name`.
+fn undecided(
+    status: &str,
+    max_iterations: u32,
+    contacts: usize,
+    name: &dyn Fn(Parameter) -> String,
+) -> String {
+    format!(
+        "the friction solver stopped undecided ({status}, at most {max_iterations} iterations, {contacts} contacts): μ is on the edge of admissibility; {} brackets μ*",
+        name(Parameter::LeastFriction)
+    )
+}
+
+/// A parameter as the library writes it: its name.
+fn library_name(parameter: Parameter) -> String {
+    parameter.name().to_string()
 }
 
 /// Which limit stopped a statics solve ([`Error::Statics`]). Match a cause by its variant.
@@ -126,7 +163,7 @@ pub enum Error {
 pub enum StaticsLimit {
     /// The interior point stopped at its iteration limit or without progress: μ within about the
     /// resolution of μ* makes the problem degenerate.
-    #[error("the friction solver stopped undecided ({status}, at most {max_iterations} iterations, {contacts} contacts): μ is on the edge of admissibility; --least-friction brackets μ*")]
+    #[error("{}", undecided(status, *max_iterations, *contacts, &library_name))]
     Undecided {
         /// The solver's status, as clarabel names it.
         status: String,
@@ -168,7 +205,7 @@ pub enum StaticsLimit {
 
 /// Why a strategy could not place a disk ([`Error::Deposition`]). Match a cause by its variant;
 /// new variants may come. A parameter that would cure it is named as the library names it
-/// (`width`, `dx`, `max-events`; [`DepositionFailure::parameter`]); the command line writes it
+/// (`width`, `dx`, `max_events`; [`DepositionFailure::parameter`]); the command line writes it
 /// as its flag.
 ///
 /// ```
@@ -211,7 +248,7 @@ pub enum DepositionFailure {
         /// The grid spacing, mm.
         dx: f64,
     },
-    /// The rolling walk found no rest within `max_events` events (parameter `max-events`).
+    /// The rolling walk found no rest within `max_events` events (parameter `max_events`).
     NoRest {
         /// mm.
         radius: f64,
@@ -261,24 +298,25 @@ pub enum DepositionFailure {
 }
 
 impl DepositionFailure {
-    /// The parameter that would cure the failure, as the library names it (`width`, `dx`,
-    /// `max-events`); `None` when no parameter does.
-    pub fn parameter(&self) -> Option<&'static str> {
+    /// The parameter that would cure the failure ([`Parameter::Width`], [`Parameter::Dx`],
+    /// [`Parameter::MaxEvents`]); `None` when no parameter does.
+    pub fn parameter(&self) -> Option<Parameter> {
         match self {
-            DepositionFailure::DoesNotFit { .. } => Some("width"),
-            DepositionFailure::NoGridPoint { .. } => Some("dx"),
-            DepositionFailure::NoRest { .. } => Some("max-events"),
+            DepositionFailure::DoesNotFit { .. } => Some(Parameter::Width),
+            DepositionFailure::NoGridPoint { .. } => Some(Parameter::Dx),
+            DepositionFailure::NoRest { .. } => Some(Parameter::MaxEvents),
             _ => None,
         }
     }
 
-    /// The message, each parameter written by `name` (as itself, or as its flag).
-    fn message(&self, name: impl Fn(&'static str) -> String) -> String {
+    /// The message with each parameter it names written by `name`: [`Display`](std::fmt::Display)
+    /// writes the library's names (`width 250`), the command line its flags (`--width 250`).
+    pub fn naming(&self, name: impl Fn(Parameter) -> String) -> String {
         match self {
             DepositionFailure::DoesNotFit { radius, width } => format!(
                 "a disk of radius {} mm does not fit between the walls ({} {})",
                 num(*radius),
-                name("width"),
+                name(Parameter::Width),
                 num(*width)
             ),
             DepositionFailure::DropNotFinite { drop_x } => {
@@ -287,9 +325,9 @@ impl DepositionFailure {
             DepositionFailure::NoGridPoint { radius, width, dx } => format!(
                 "a disk of radius {} mm has no grid point between the walls ({} {}, {} {})",
                 num(*radius),
-                name("width"),
+                name(Parameter::Width),
                 num(*width),
-                name("dx"),
+                name(Parameter::Dx),
                 num(*dx)
             ),
             DepositionFailure::NoRest {
@@ -300,7 +338,7 @@ impl DepositionFailure {
             } => format!(
                 "rolling: no rest after {max_events} events ({}) for a disk of radius {} mm \
                  dropped at {} mm, last at ({}, {}) mm",
-                name("max-events"),
+                name(Parameter::MaxEvents),
                 num(*radius),
                 num(*drop_x),
                 num(last[0]),
@@ -387,7 +425,7 @@ pub enum Breach {
 
 impl std::fmt::Display for DepositionFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.message(str::to_string))
+        f.write_str(&self.naming(library_name))
     }
 }
 
@@ -470,90 +508,132 @@ fn field_prefix(field: &str) -> String {
 }
 
 impl Error {
-    /// The parameter an [`Error::InvalidParameter`] is about (`width`, `max-discards`), or the
-    /// one that would cure an [`Error::Deposition`] ([`DepositionFailure::parameter`]); `None`
-    /// for other errors.
+    /// The parameter an [`Error::InvalidParameter`] is about, or the one that would cure an
+    /// [`Error::Deposition`] ([`DepositionFailure::parameter`]); `None` for other errors.
     ///
     /// ```
     /// use grainpack::prelude::*;
     ///
     /// let rule = StopRule { max_discards: 0, max_particles: None };
-    /// assert_eq!(rule.validate().unwrap_err().parameter(), Some("max-discards"));
+    /// assert_eq!(rule.validate().unwrap_err().parameter(), Some(Parameter::MaxDiscards));
     /// ```
-    pub fn parameter(&self) -> Option<&'static str> {
+    pub fn parameter(&self) -> Option<Parameter> {
         match self {
-            Error::InvalidParameter { parameter, .. } => Some(parameter),
+            Error::InvalidParameter { parameter, .. } => Some(*parameter),
             Error::Deposition { cause, .. } => cause.parameter(),
             _ => None,
         }
     }
 
-    /// The message as the command line prints it: a parameter a flag sets written as that flag
-    /// (`--dx: must be …`, `… (--width 250)`); other errors as they display.
-    pub fn flag_message(&self) -> String {
+    /// The message with each parameter it names written by `name`:
+    /// [`Display`](std::fmt::Display) writes the library's names (`dx: must be …`, `… (width
+    /// 250)`); the command line writes its flags (`--dx: must be …`, `… (--width 250)`).
+    ///
+    /// ```
+    /// use grainpack::prelude::*;
+    ///
+    /// let rule = StopRule { max_discards: 0, max_particles: None };
+    /// let error = rule.validate().unwrap_err();
+    /// assert_eq!(error.to_string(), "max_discards: must be within 1-1000000, got 0");
+    /// assert_eq!(
+    ///     error.naming(|p| format!("<{p}>")),
+    ///     "<max_discards>: must be within 1-1000000, got 0"
+    /// );
+    /// ```
+    pub fn naming(&self, name: impl Fn(Parameter) -> String) -> String {
         match self {
-            Error::InvalidParameter {
-                parameter,
+            Error::InvalidParameter { parameter, reason } => {
+                format!("{}: {}", name(*parameter), reason.naming(&name))
+            }
+            Error::InvalidGrading {
+                source_name,
+                field,
                 reason,
-                by_flag: true,
-            } => format!("--{parameter}: {reason}"),
+            } => format!("grading {source_name}: {field}: {}", reason.naming(&name)),
+            Error::InvalidFile {
+                path,
+                field,
+                reason,
+            } => format!(
+                "{}: {}{}",
+                path.display(),
+                field_prefix(field),
+                reason.naming(&name)
+            ),
+            Error::DegenerateGenerator {
+                seed,
+                numbers,
+                what,
+            } => degenerate(seed, *numbers, what, &name),
             Error::Deposition { draw, cause } => format!(
                 "{}{}",
                 draw.map(|d| format!("draw {d}: ")).unwrap_or_default(),
-                cause.message(|p| format!("--{p}"))
+                cause.naming(name)
             ),
+            Error::Statics(StaticsLimit::Undecided {
+                status,
+                max_iterations,
+                contacts,
+            }) => undecided(status, *max_iterations, *contacts, &name),
             other => other.to_string(),
         }
     }
 
-    /// An [`Error::InvalidParameter`] about the parameter `flag` sets (`--dx`, or a description
-    /// for a parameter without a flag).
-    pub fn flag(flag: &'static str, reason: impl Into<String>) -> Self {
+    /// An [`Error::InvalidParameter`] about `parameter`.
+    pub fn invalid(parameter: Parameter, reason: impl Into<Reason>) -> Self {
         Error::InvalidParameter {
-            parameter: flag.strip_prefix("--").unwrap_or(flag),
+            parameter,
             reason: reason.into(),
-            by_flag: flag.starts_with("--"),
         }
     }
 
-    /// Checks a flag that may be zero: `--friction: must be a non-negative number, got -1`.
-    pub fn check_non_negative(flag: &'static str, value: f64) -> Result<()> {
+    /// An [`Error::CommandLine`] about `argument` (`--output`).
+    pub fn command_line(argument: &'static str, reason: impl Into<String>) -> Self {
+        Error::CommandLine {
+            argument,
+            reason: reason.into(),
+        }
+    }
+
+    /// Checks a parameter that may be zero: `friction: must be a non-negative number, got -1`.
+    pub fn check_non_negative(parameter: Parameter, value: f64) -> Result<()> {
         if value.is_finite() && value >= 0.0 {
             Ok(())
         } else {
-            Err(Error::flag(
-                flag,
+            Err(Error::invalid(
+                parameter,
                 format!("must be a non-negative number, got {}", num(value)),
             ))
         }
     }
 
-    /// Checks a length flag that may be zero: `--tolerance: must be a non-negative number of mm`.
-    pub fn check_non_negative_mm(flag: &'static str, value: f64) -> Result<()> {
+    /// Checks a length that may be zero: `tolerance: must be a non-negative number of mm, got -1`.
+    pub fn check_non_negative_mm(parameter: Parameter, value: f64) -> Result<()> {
         if value.is_finite() && value >= 0.0 {
             Ok(())
         } else {
-            Err(Error::flag(
-                flag,
+            Err(Error::invalid(
+                parameter,
                 format!("must be a non-negative number of mm, got {}", num(value)),
             ))
         }
     }
 
-    /// Checks a length flag against [`length_problem`]: `--width: must be a positive number of mm
-    /// up to 1e6, got 1e300`.
-    pub fn check_length(flag: &'static str, value: f64, allow_zero: bool) -> Result<()> {
+    /// Checks a length against [`length_problem`]: `width: must be a positive number of mm up
+    /// to 1e6, got 1e300`.
+    pub fn check_length(parameter: Parameter, value: f64, allow_zero: bool) -> Result<()> {
         match length_problem(value, allow_zero) {
-            Some(reason) => Err(Error::flag(flag, reason)),
+            Some(reason) => Err(Error::invalid(parameter, reason)),
             None => Ok(()),
         }
     }
 
-    /// The same complaint about a value given under another flag's name (a library check that
-    /// says `--tolerance` for `analyze --contact-tolerance`); other errors pass unchanged.
-    pub fn for_flag(self, flag: &'static str) -> Self {
+    /// The same complaint about a value given as another parameter (a check of
+    /// [`detect_contacts`](crate::analysis::detect_contacts)' `tolerance` made for
+    /// [`analyze`](crate::analysis::analyze)'s `contact_tolerance`); other errors pass unchanged.
+    pub fn for_parameter(self, parameter: Parameter) -> Self {
         match self {
-            Error::InvalidParameter { reason, .. } => Error::flag(flag, reason),
+            Error::InvalidParameter { reason, .. } => Error::InvalidParameter { parameter, reason },
             other => other,
         }
     }
@@ -562,7 +642,7 @@ impl Error {
     pub fn file(
         path: impl Into<PathBuf>,
         field: impl Into<String>,
-        reason: impl Into<String>,
+        reason: impl Into<Reason>,
     ) -> Self {
         Error::InvalidFile {
             path: path.into(),
@@ -578,7 +658,6 @@ impl Error {
         Error::Deposition { draw: None, cause }
     }
 
-    /// Names the draw in a [`Error::Deposition`]; other errors pass unchanged.
     /// An [`Error::InvalidPacking`] as the complaint of the file `path` it was read from
     /// ([`Error::InvalidFile`]); other errors unchanged.
     pub fn in_file(self, path: &std::path::Path) -> Self {

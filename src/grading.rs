@@ -13,6 +13,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{num, Error, Result, MAX_MM};
+use crate::parameter::{Parameter, Reason};
 use crate::Mm;
 
 /// Percent sums may differ from 100 by this much (rounding in hand-made files).
@@ -75,7 +76,7 @@ impl Grading {
         Grading::find_preset(name).ok_or_else(|| Error::InvalidGrading {
             source_name: name.to_string(),
             field: String::new(),
-            reason: format!("not a preset; the presets are {}", PRESETS.join(", ")),
+            reason: format!("not a preset; the presets are {}", PRESETS.join(", ")).into(),
         })
     }
 
@@ -120,7 +121,7 @@ impl Grading {
         let bad = |field: String, reason: String| Error::InvalidGrading {
             source_name: self.name.clone(),
             field,
-            reason,
+            reason: reason.into(),
         };
         if self.classes.is_empty() {
             return Err(bad(
@@ -172,11 +173,12 @@ impl Grading {
             Some(i) => Err(Error::InvalidGrading {
                 source_name: self.name.clone(),
                 field: format!("classes[{i}].diameter"),
-                reason: format!(
-                    "{} mm is not narrower than the box (--width {})",
-                    num(self.classes[i].diameter),
-                    num(width)
-                ),
+                reason: Reason::from(format!(
+                    "{} mm is not narrower than the box (",
+                    num(self.classes[i].diameter)
+                ))
+                .cite(Parameter::Width)
+                .then(format!(" {})", num(width))),
             }),
             None => Ok(()),
         }

@@ -24,7 +24,8 @@
 //!    the report it writes.
 //!
 //! [`geometry`] holds the disks and the one neighbour search; [`lammps`] the LAMMPS engine
-//! (data files, decks, runs); [`error`] the typed errors. All lengths are millimetres ([`Mm`]),
+//! (data files, decks, runs); [`error`] the typed errors, [`parameter`] the names of the
+//! parameters they are about. All lengths are millimetres ([`Mm`]),
 //! forces newtons per metre of thickness.
 //!
 //! ```
@@ -51,6 +52,7 @@ pub mod grading;
 pub mod io;
 pub mod lammps;
 pub mod packing;
+pub mod parameter;
 pub(crate) mod physics;
 pub mod render;
 pub mod report;
@@ -60,6 +62,7 @@ pub mod statics;
 pub mod validate;
 
 pub use error::Error;
+pub use parameter::{Parameter, Reason};
 // A strategy's parameters are a JSON value (`Deposition::parameters`, a packing's
 // `run.parameters`): the crate that makes them is part of the API.
 pub use serde_json;
@@ -86,6 +89,7 @@ pub mod prelude {
     pub use crate::geometry::Disk;
     pub use crate::grading::Grading;
     pub use crate::packing::{BoxSpec, Contact, ContactTarget, Packing, Particle};
+    pub use crate::parameter::{Parameter, Reason};
     pub use crate::rng::{RngKind, Seed};
     pub use crate::statics::{forces, ForceParams, Forces};
     pub use crate::validate::{check, check_geometry, GeometryReport};

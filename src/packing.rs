@@ -6,6 +6,7 @@
 //! width B = 250 mm and prescribed height H = 125 mm; disks may stick out above H by up to ΔH
 //! before they are discarded (the stop rule, see [`crate::deposition`]).
 
+use crate::parameter::Parameter;
 use serde::{Deserialize, Serialize};
 
 use crate::draws::DrawOrigin;
@@ -45,9 +46,9 @@ impl BoxSpec {
     /// Checks each dimension is positive (ΔH: non-negative), finite and at most
     /// [`crate::error::MAX_MM`], naming the flag.
     pub fn validate(&self) -> Result<()> {
-        Error::check_length("--width", self.width, false)?;
-        Error::check_length("--height", self.height, false)?;
-        Error::check_length("--overfill", self.overfill, true)
+        Error::check_length(Parameter::Width, self.width, false)?;
+        Error::check_length(Parameter::Height, self.height, false)?;
+        Error::check_length(Parameter::Overfill, self.overfill, true)
     }
 
     /// The highest a disk's top may reach: H + ΔH.
@@ -619,15 +620,18 @@ impl StopRule {
     /// [`MAX_PARTICLES`].
     pub fn validate(&self) -> Result<()> {
         if !(1..=MAX_DISCARDS).contains(&self.max_discards) {
-            return Err(Error::flag(
-                "--max-discards",
+            return Err(Error::invalid(
+                Parameter::MaxDiscards,
                 format!("must be within 1-{MAX_DISCARDS}, got {}", self.max_discards),
             ));
         }
         match self.max_particles {
-            Some(0) => Err(Error::flag("--max-particles", "must be at least 1")),
-            Some(n) if n > MAX_PARTICLES => Err(Error::flag(
-                "--max-particles",
+            Some(0) => Err(Error::invalid(
+                Parameter::MaxParticles,
+                "must be at least 1",
+            )),
+            Some(n) if n > MAX_PARTICLES => Err(Error::invalid(
+                Parameter::MaxParticles,
                 format!("must be at most {MAX_PARTICLES}, got {n}"),
             )),
             _ => Ok(()),

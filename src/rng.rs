@@ -12,6 +12,7 @@
 //! a packing. The memory is 8 bytes a number; the generator rarely lives past 10⁵ numbers (of
 //! 2000 random seed pairs, every one degenerated within 200,000).
 
+use crate::parameter::{Parameter, Reason};
 use std::collections::HashSet;
 
 /// A fixed, fast hash for the generator's seen states: SipHash (std's default) was most of the
@@ -80,8 +81,8 @@ impl Seed {
         let text = text.trim();
         match kind {
             RngKind::Pcg => text.parse::<u64>().map(Seed::Pcg).map_err(|_| {
-                Error::flag(
-                    "--seed",
+                Error::invalid(
+                    Parameter::Seed,
                     format!(
                         "'{text}' is not an unsigned integer (the pcg generator takes one number)"
                     ),
@@ -94,14 +95,18 @@ impl Seed {
                 match parts.as_slice() {
                     [a, b] => match (parse(a), parse(b)) {
                         (Some(x0), Some(x1)) => Ok(Seed::Konishi(x0, x1)),
-                        _ => Err(Error::flag(
-                            "--seed",
+                        _ => Err(Error::invalid(
+                            Parameter::Seed,
                             format!("'{text}': konishi seeds must be two numbers within 0-999999"),
                         )),
                     },
-                    _ => Err(Error::flag(
-                        "--seed",
-                        format!("'{text}': the konishi generator takes two seeds, e.g. --seed 123456,654321"),
+                    _ => Err(Error::invalid(
+                        Parameter::Seed,
+                        Reason::from(format!(
+                            "'{text}': the konishi generator takes two seeds, e.g. "
+                        ))
+                        .cite(Parameter::Seed)
+                        .then(" 123456,654321"),
                     )),
                 }
             }

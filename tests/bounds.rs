@@ -1,6 +1,7 @@
 //! Work bounded by what it needs: the neighbour search whatever the sizes, typed and bounded
 //! inputs, limits checked before the work, numbers printed in full nowhere.
 
+use grainpack::io::command_line::flag_message;
 use std::fs;
 use std::path::Path;
 
@@ -276,9 +277,9 @@ fn every_scenario_count_is_bounded_and_checked_before_the_run() {
         (format!("{head}{seeds}[sweep]\nseeds = {{ first = 1, count = 20000 }}\n"), "sweep.seeds.count"),
         (format!("{head}{seeds}[failures]\nkonishi_seed_pairs = 9000000000000000000\n"), "failures.konishi_seed_pairs: must be at most 100000"),
         (format!("{head}{seeds}[failures]\nkonishi_numbers_needed = 1000000000000\n"), "failures.konishi_numbers_needed: must be at most 200000"),
-        // The one validator of --max-steps.
-        (format!("{head}{seeds}[failures]\nshort_max_steps = 1000001\n"), "failures.short_max_steps: --max-steps: must be within 1-1000000"),
-        (format!("{head}{seeds}max_discards = 1000001\n"), "max_discards: --max-discards: must be within 1-1000000"),
+        // The one validator of --max-steps, naming the field (not the flag) in a scenario file.
+        (format!("{head}{seeds}[failures]\nshort_max_steps = 1000001\n"), "failures.short_max_steps: max_steps: must be within 1-1000000"),
+        (format!("{head}{seeds}max_discards = 1000001\n"), "s5.toml: max_discards: must be within 1-1000000, got 1000001"),
         (format!("{head}{seeds}[agreement]\ngallery = 1000000000\n"), "agreement.gallery: must be at most 100"),
         (format!("{head}{seeds}{many_dx}"), "sweep.dx: has 101 entries, at most 100"),
         (format!("{head}{seeds}[failures]\ncoarse_solver = {{ steps_per_second = 30.0, contact_hz = 1e300 }}\n"), "contact_hz: must be at most 1000000 Hz (the finest time step's rate), got 1e300"),
@@ -336,10 +337,7 @@ fn a_run_without_a_particle_count_stops_at_the_documented_limit() {
         max_particles: Some(MAX_PARTICLES + 1),
         ..StopRule::default()
     };
-    assert!(over
-        .validate()
-        .unwrap_err()
-        .flag_message()
+    assert!(flag_message(&over.validate().unwrap_err())
         .contains("--max-particles: must be at most 10000000"));
 }
 

@@ -446,7 +446,7 @@ fn a_scenario_with_bad_fields_is_an_error_naming_the_field() {
         ("name = \"x\"\ntitle = \"t\"\ngradings = []\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n", "gradings"),
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 0 }\nstrategies = [\"envelope\"]\n", "seeds.count"),
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"magic\"]\n", "line 5"),
-        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"Q\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n", "--grading"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"Q\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n", "gradings[0]: grading: "),
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n[boundary]\nwidths = [500.0, 250.0]\n", "boundary.widths"),
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\nrng = \"konishi\"\n", "rng"),
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\", \"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n", "gradings[1]"),

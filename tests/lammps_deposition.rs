@@ -2,6 +2,7 @@
 //! where rapier's rests them, overlap-free, read back, deterministic, refused for a box too
 //! large. These run the real engine (`lmp`) on narrow boxes of a few disks.
 
+use grainpack::Parameter;
 use std::sync::OnceLock;
 
 use grainpack::deposition::{
@@ -157,7 +158,7 @@ fn a_box_too_large_for_lammps_is_refused_in_one_line_naming_the_width() {
     };
     let mut lammps = LammpsDeposition::new(LammpsDepositionParams::default()).unwrap();
     let err = deposit(&mut lammps, wide, draws(wide.width), &StopRule::default()).unwrap_err();
-    assert_eq!(err.parameter(), Some("width"));
+    assert_eq!(err.parameter(), Some(Parameter::Width));
     // Its own flags go with --method lammps only, and the others' not with it.
     let out = grainpack(
         dir.path(),

@@ -1,6 +1,7 @@
 //! grainpack as a dependency sees it: strategies by name, defaults, errors by cause.
 
 use grainpack::analysis::default_contact_tolerance;
+use grainpack::io::command_line::flag_message;
 use grainpack::prelude::*;
 
 use crate::common::{grainpack, stderr, words};
@@ -49,12 +50,12 @@ fn every_strategy_is_found_by_its_name_and_its_packings_record_its_method() {
     }
     // A method, not a strategy: the error lists the strategies.
     let err = "rapier".parse::<StrategyKind>().unwrap_err();
-    assert_eq!(err.parameter(), Some("strategy"));
+    assert_eq!(err.parameter(), Some(Parameter::Strategy));
     for kind in StrategyKind::ALL {
         assert!(err.to_string().contains(kind.name()), "{err}");
     }
     let err = "Envelope".parse::<Method>().unwrap_err();
-    assert_eq!(err.parameter(), Some("method"));
+    assert_eq!(err.parameter(), Some(Parameter::Method));
     assert!(
         err.to_string()
             .contains("envelope, rapier, rolling, lammps"),
@@ -231,9 +232,9 @@ fn a_disk_wider_than_the_box_is_matched_as_not_fitting_and_the_command_line_name
             } => assert_eq!((*radius, *width), (150.0, 250.0), "{kind}"),
             other => panic!("{kind}: not matched as not fitting: {other:?}"),
         }
-        assert_eq!(err.parameter(), Some("width"));
+        assert_eq!(err.parameter(), Some(Parameter::Width));
         assert!(err.to_string().ends_with("(width 250)"), "{err}");
-        assert!(err.flag_message().ends_with("(--width 250)"), "{err}");
+        assert!(flag_message(&err).ends_with("(--width 250)"), "{err}");
     }
     // Each fixed-pile strategy checks what it is given when called without the driver.
     let pile = Pile::empty(BoxSpec::default());
@@ -291,9 +292,9 @@ fn a_grid_too_coarse_for_a_disk_between_the_walls_is_matched_by_its_cause_naming
         } => assert_eq!((*radius, *width, *dx), (10.2, 21.0, 4.0)),
         other => panic!("{other:?}"),
     }
-    assert_eq!(err.parameter(), Some("dx"));
+    assert_eq!(err.parameter(), Some(Parameter::Dx));
     assert!(err.to_string().contains("(width 21, dx 4)"), "{err}");
-    assert!(err.flag_message().contains("(--width 21, --dx 4)"), "{err}");
+    assert!(flag_message(&err).contains("(--width 21, --dx 4)"), "{err}");
 }
 
 /// A strategy that puts every disk on the floor at the middle: its disks never rise.
@@ -429,8 +430,11 @@ fn a_bad_parameter_is_matched_by_its_name_and_the_command_line_names_its_flag() 
         Error::InvalidParameter {
             parameter, reason, ..
         } => {
-            assert_eq!(*parameter, "dx");
-            assert_eq!(reason, "must be a positive number of mm, got -1");
+            assert_eq!(*parameter, Parameter::Dx);
+            assert_eq!(
+                reason.to_string(),
+                "must be a positive number of mm, got -1"
+            );
         }
         other => panic!("another cause: {other}"),
     }
@@ -438,17 +442,29 @@ fn a_bad_parameter_is_matched_by_its_name_and_the_command_line_names_its_flag() 
         err.to_string(),
         "dx: must be a positive number of mm, got -1"
     );
-    // A name that is not a flag stays as it is spelt.
-    let not_a_flag = Error::flag("RAYON_NUM_THREADS", "must be a count");
-    assert_eq!(not_a_flag.parameter(), Some("RAYON_NUM_THREADS"));
+    // A parameter no flag sets is described; an argument of the command line's own is spelt
+    // as it is and is no library parameter.
+    let dt = RigidBodyParams {
+        dt: -1.0,
+        ..RigidBodyParams::default()
+    };
+    let dt = RigidBodyDeposition::new(dt).err().expect("refused");
+    assert_eq!(dt.parameter(), Some(Parameter::Dt));
+    assert!(dt.to_string().starts_with("dt: "), "{dt}");
+    assert!(
+        flag_message(&dt).starts_with("rigid-body parameter dt: "),
+        "{dt}"
+    );
+    let not_a_flag = Error::command_line("RAYON_NUM_THREADS", "must be a count");
+    assert_eq!(not_a_flag.parameter(), None);
     assert_eq!(
-        not_a_flag.flag_message(),
+        flag_message(&not_a_flag),
         "RAYON_NUM_THREADS: must be a count"
     );
     let dir = tempfile::tempdir().unwrap();
     let out = grainpack(dir.path(), &words("pack --grading A --seed 1 --dx -1"));
     assert_eq!(out.status.code(), Some(2));
-    assert_eq!(stderr(&out), format!("error: {}\n", err.flag_message()));
+    assert_eq!(stderr(&out), format!("error: {}\n", flag_message(&err)));
     assert_eq!(
         stderr(&out),
         "error: --dx: must be a positive number of mm, got -1\n"

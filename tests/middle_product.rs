@@ -1,7 +1,9 @@
 //! The paper's middle-product generator (§2.1).
 
 use grainpack::error::Error;
+use grainpack::io::command_line::flag_message;
 use grainpack::rng::{MiddleProduct, RngKind, Seed, UniformSource};
+use grainpack::Parameter;
 
 #[test]
 fn the_middle_product_generator_gives_the_hand_worked_numbers() {
@@ -56,8 +58,8 @@ fn konishi_seeds_are_two_six_digit_numbers() {
     );
     for bad in ["123456", "1000000,1", "a,b", "1,2,3", "-1,5"] {
         let err = Seed::parse(RngKind::Konishi, bad).unwrap_err();
-        assert!(err.flag_message().starts_with("--seed"), "{bad}: {err}");
-        assert_eq!(err.parameter(), Some("seed"), "{bad}");
+        assert!(flag_message(&err).starts_with("--seed"), "{bad}: {err}");
+        assert_eq!(err.parameter(), Some(Parameter::Seed), "{bad}");
     }
     assert!(Seed::parse(RngKind::Pcg, "1,2").is_err());
 }

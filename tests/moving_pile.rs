@@ -10,6 +10,7 @@ use grainpack::deposition::{
 use grainpack::draws::Draw;
 use grainpack::packing::BoxSpec;
 use grainpack::validate::check_geometry;
+use grainpack::Parameter;
 
 use crate::common::{pcg_draws, up_to};
 
@@ -21,7 +22,7 @@ fn the_fixed_pile_rigid_body_strategy_refuses_to_be_built_as_a_moving_pile() {
     })
     .err()
     .expect("a fixed-pile strategy with a dynamic pile is refused");
-    assert_eq!(err.parameter(), Some("pile"));
+    assert_eq!(err.parameter(), Some(Parameter::Pile));
     assert!(err.to_string().contains("MovingPileDeposition"), "{err}");
 }
 
@@ -145,8 +146,8 @@ fn the_wake_threshold_and_the_sleep_speed_must_be_non_negative_numbers_and_error
             let err = MovingPileDeposition::new(params)
                 .err()
                 .unwrap_or_else(|| panic!("{name} = {v} was accepted"));
-            let expected = format!("rigid-body parameter {name}");
-            assert_eq!(err.parameter(), Some(expected.as_str()), "{err}");
+            let parameter = err.parameter().map(|p| p.to_string());
+            assert_eq!(parameter.as_deref(), Some(name), "{err}");
         }
         assert_eq!(get(moving.params()), Some(default), "{name}");
         assert_eq!(moving.parameters()[name], default, "{name}");

@@ -122,7 +122,7 @@ fn pack_off_a_terminal_keeps_a_heartbeat_and_a_short_run_prints_nothing() {
 fn a_large_packing_is_refused_on_a_terminal_and_the_refusal_names_o() {
     let err = check_terminal_output(MAX_TERMINAL_DISKS + 1, true)
         .unwrap_err()
-        .flag_message();
+        .to_string();
     assert!(err.starts_with("--output:"), "{err}");
     assert!(err.contains("-o FILE"), "{err}");
     assert!(check_terminal_output(MAX_TERMINAL_DISKS, true).is_ok());

@@ -1,6 +1,8 @@
 //! Exact frictionless deposition (`--method rolling`): hand-worked cases at their analytic rest
 //! points, degenerate inputs, and properties over many packings.
 
+use grainpack::io::command_line::flag_message;
+use grainpack::Parameter;
 use std::f64::consts::PI;
 
 use grainpack::deposition::{
@@ -351,9 +353,9 @@ fn an_event_cap_too_small_fails_naming_the_draw() {
         } => {}
         other => panic!("not matched as no rest: {other:?}"),
     }
-    assert_eq!(err.parameter(), Some("max-events"));
-    assert!(err.to_string().contains("(max-events)"), "{err}");
-    assert!(err.flag_message().contains("(--max-events)"), "{err}");
+    assert_eq!(err.parameter(), Some(Parameter::MaxEvents));
+    assert!(err.to_string().contains("(max_events)"), "{err}");
+    assert!(flag_message(&err).contains("(--max-events)"), "{err}");
     let dir = tempfile::tempdir().unwrap();
     let out = grainpack(
         dir.path(),

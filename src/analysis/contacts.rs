@@ -10,6 +10,7 @@ use crate::error::{num, Error, Result};
 use crate::geometry::try_for_each_close_pair;
 use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Contact, ContactTarget, Packing};
+use crate::parameter::Parameter;
 use crate::Mm;
 
 pub use crate::deposition::DEFAULT_CONTACT_TOLERANCE;
@@ -72,11 +73,11 @@ pub use crate::packing::MAX_CONTACTS_PER_DISK;
 /// # Ok::<(), grainpack::Error>(())
 /// ```
 pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Result<Vec<Contact>> {
-    Error::check_non_negative_mm("--tolerance", tolerance)?;
+    Error::check_non_negative_mm(Parameter::Tolerance, tolerance)?;
     let most = max_contact_tolerance(packing);
     if tolerance > most && !packing.particles.is_empty() {
-        return Err(Error::flag(
-            "--tolerance",
+        return Err(Error::invalid(
+            Parameter::Tolerance,
             format!(
                 "{} mm is more than the largest diameter in the packing ({} mm); surfaces that far apart do not touch",
                 num(tolerance),
@@ -106,8 +107,8 @@ pub fn detect_contacts(packing: &Packing, tolerance: Mm) -> Result<Vec<Contact>>
         std::ops::ControlFlow::Continue(())
     });
     if search.is_break() {
-        return Err(Error::flag(
-            "--tolerance",
+        return Err(Error::invalid(
+            Parameter::Tolerance,
             format!(
                 "more than {MAX_CONTACTS_PER_DISK} contacts per disk within {} mm: the packing overlaps heavily; use a smaller tolerance or `check` it",
                 num(tolerance)

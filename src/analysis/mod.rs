@@ -22,6 +22,7 @@ pub use fabric::{
 pub use gradation::{grading_comparison, GradingComparison, GradingPoint, DIAMETER_RESOLUTION};
 pub use void_ratio::{disk_rectangle_area, void_ratio, VoidRatio, Window};
 
+use crate::parameter::Parameter;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
@@ -109,8 +110,8 @@ pub fn analyze(packing: &Packing, window: &Window, tolerance: Mm) -> Result<Anal
 /// the file has its own: the way to compare strategies under one contact definition.
 pub fn analyze_detected(packing: &Packing, window: &Window, tolerance: Mm) -> Result<Analysis> {
     check_tolerance(tolerance)?;
-    let contacts =
-        detect_contacts(packing, tolerance).map_err(|e| e.for_flag("--contact-tolerance"))?;
+    let contacts = detect_contacts(packing, tolerance)
+        .map_err(|e| e.for_parameter(Parameter::ContactTolerance))?;
     analyze_with_contacts(
         packing,
         window,
@@ -121,7 +122,7 @@ pub fn analyze_detected(packing: &Packing, window: &Window, tolerance: Mm) -> Re
 }
 
 fn check_tolerance(tolerance: Mm) -> Result<()> {
-    Error::check_non_negative_mm("--contact-tolerance", tolerance)
+    Error::check_non_negative_mm(Parameter::ContactTolerance, tolerance)
 }
 
 fn analyze_with_contacts(
@@ -133,8 +134,8 @@ fn analyze_with_contacts(
 ) -> Result<Analysis> {
     let n = packing.particles.len();
     if n == 0 {
-        return Err(Error::flag(
-            "FILE",
+        return Err(Error::invalid(
+            Parameter::Packing,
             "the packing has no particles; there is nothing to analyse",
         ));
     }

@@ -7,6 +7,7 @@
 //! window [0, B] × [0, H] with disks clipped at H. Interior windows, away from the walls and the
 //! ragged top, measure how large the boundary effect is.
 
+use crate::parameter::Parameter;
 use std::str::FromStr;
 
 use serde::{Serialize, Serializer};
@@ -49,7 +50,7 @@ impl Window {
     /// Checks the window is finite, not empty and inside [0, B] × [0, H], naming `--window`.
     /// Beyond the walls there is no medium, and above H the ragged top would count as void.
     pub fn validate_in(&self, box_spec: &BoxSpec) -> Result<()> {
-        let bad = |reason: String| Err(Error::flag("--window", reason));
+        let bad = |reason: String| Err(Error::invalid(Parameter::Window, reason));
         let [x0, y0, x1, y1] = self.to_array();
         if ![x0, y0, x1, y1].iter().all(|v| v.is_finite()) {
             return bad(format!("must be four finite numbers of mm, got {self}"));
@@ -151,8 +152,8 @@ pub fn void_ratio(packing: &Packing, window: &Window) -> Result<VoidRatio> {
         .map(|p| disk_rectangle_area(&p.disk(), window))
         .sum();
     if solid_area <= 0.0 {
-        return Err(Error::flag(
-            "--window",
+        return Err(Error::invalid(
+            Parameter::Window,
             format!("{window} holds no solid, so the void ratio is undefined"),
         ));
     }

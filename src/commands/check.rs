@@ -1,6 +1,7 @@
 //! `grainpack check`: the geometric verdict, or with `--physics` the stability verdict (exit 0
 //! ok, 1 not).
 
+use grainpack::Parameter;
 use std::process::ExitCode;
 
 use grainpack::error::Error;
@@ -14,7 +15,7 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
         return run_physics(args);
     }
     // The flag before the file, as every command checks its values before reading.
-    Error::check_non_negative_mm("--tolerance", args.tolerance)?;
+    Error::check_non_negative_mm(Parameter::Tolerance, args.tolerance)?;
     super::check_outputs(&[("standard output", &Output::Stdout)], &[&args.file])?;
     let packing = super::read_nonempty_packing(&args.file)?;
     let report = check(&packing, args.tolerance)?;
@@ -28,7 +29,7 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
 
 fn run_physics(args: CheckArgs) -> anyhow::Result<ExitCode> {
     if args.engine == crate::cli::PhysicsEngine::Rapier && args.ranks != 1 {
-        return Err(Error::flag("--ranks", "applies to --engine lammps only").into());
+        return Err(Error::invalid(Parameter::Ranks, "applies to --engine lammps only").into());
     }
     let params = PhysicsCheckParams {
         engine: args.engine.into(),

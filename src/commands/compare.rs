@@ -1,5 +1,6 @@
 //! `grainpack compare`: run a scenario and write its report.
 
+use grainpack::Parameter;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -26,8 +27,8 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
             if ScalingScenario::is_scaling_toml(&text) {
                 let scenario = ScalingScenario::from_toml(&text, path)?;
                 if args.friction.is_some() {
-                    return Err(Error::flag(
-                        "--friction",
+                    return Err(Error::invalid(
+                        Parameter::Friction,
                         "does not apply to a scaling scenario, which has no friction axis",
                     )
                     .into());
@@ -58,7 +59,7 @@ pub fn run(args: CompareArgs) -> anyhow::Result<ExitCode> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| Error::flag("--threads", e.to_string()))?;
+        .map_err(|e| Error::command_line("--threads", e.to_string()))?;
     let progress = super::progress_bar::for_stderr();
     let comparison = pool.install(|| run_scenario(&scenario, &progress))?;
     write_comparison(&comparison, &output)?;
@@ -102,7 +103,7 @@ fn run_scaling_study(
     threads: Option<usize>,
 ) -> anyhow::Result<ExitCode> {
     if threads.is_some() {
-        return Err(Error::flag(
+        return Err(Error::command_line(
             "--threads",
             "does not apply to a scaling scenario, whose runs are timed one at a time",
         )

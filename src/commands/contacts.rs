@@ -1,6 +1,7 @@
 //! `grainpack contacts`: detect contacts in any packing file and write it back with them, or
 //! export them (CSV, VTK) or the disks (LAMMPS).
 
+use grainpack::Parameter;
 use std::process::ExitCode;
 
 use grainpack::analysis::{default_contact_tolerance, detect_contacts};
@@ -14,7 +15,7 @@ use crate::cli::{ContactsArgs, ContactsFormat};
 
 pub fn run(args: ContactsArgs) -> anyhow::Result<ExitCode> {
     if let Some(t) = args.tolerance {
-        Error::check_non_negative_mm("--tolerance", t)?;
+        Error::check_non_negative_mm(Parameter::Tolerance, t)?;
     }
     let output = Output::from_option(args.output);
     super::check_outputs(&[("--output", &output)], &[&args.file])?;

@@ -12,13 +12,14 @@ mod progress_bar;
 mod render;
 mod sample;
 
+use grainpack::Parameter;
 use std::path::Path;
 use std::process::ExitCode;
 
 use grainpack::draws::{Draw, DrawOrigin, DrawSource};
 use grainpack::error::{num, Error, Result};
 use grainpack::grading::Grading;
-use grainpack::io::command_line::{Content, Output};
+use grainpack::io::command_line::{flag_message, Content, Output};
 use grainpack::io::read_draws;
 use grainpack::rng::Seed;
 use grainpack::Mm;
@@ -38,10 +39,7 @@ pub fn run(command: Command) -> anyhow::Result<ExitCode> {
     };
     // The library names a parameter; the command line names the flag that sets it.
     result.map_err(|e| match e.downcast::<Error>() {
-        Ok(e @ (Error::InvalidParameter { .. } | Error::Deposition { .. })) => {
-            anyhow::anyhow!(e.flag_message())
-        }
-        Ok(other) => other.into(),
+        Ok(e) => anyhow::anyhow!(flag_message(&e)),
         Err(e) => e,
     })
 }
@@ -57,15 +55,15 @@ pub struct DrawInput {
 /// file's own width when `width` is `None`). Returns the draws and the width to use.
 pub fn open_draws(args: &DrawArgs, width: Option<Mm>) -> Result<(DrawInput, Mm)> {
     if let Some(w) = width {
-        Error::check_length("--width", w, false)?;
+        Error::check_length(Parameter::Width, w, false)?;
     }
     if let Some(path) = &args.draws {
         let file = read_draws(path)?;
         let file_width = file.origin.as_ref().map(|o| o.width);
         let width = match (width, file_width) {
             (Some(w), Some(fw)) if w != fw => {
-                return Err(Error::flag(
-                    "--width",
+                return Err(Error::invalid(
+                    Parameter::Width,
                     format!(
                         "{} differs from the width {} the draws file {} was drawn for",
                         num(w),
@@ -93,14 +91,14 @@ pub fn open_draws(args: &DrawArgs, width: Option<Mm>) -> Result<(DrawInput, Mm)>
     let (grading, seed) = match (&args.grading, &args.seed) {
         (Some(g), Some(s)) => (g, s),
         (Some(_), None) => {
-            return Err(Error::flag(
-                "--seed",
+            return Err(Error::invalid(
+                Parameter::Seed,
                 "--grading needs a seed (N for --rng pcg, X0,X1 for --rng konishi)",
             ))
         }
         _ => {
-            return Err(Error::flag(
-                "--grading",
+            return Err(Error::invalid(
+                Parameter::Grading,
                 "give --grading and --seed, or --draws",
             ))
         }
@@ -144,7 +142,7 @@ pub fn draw_source(
     seed: &str,
     width: Mm,
 ) -> Result<DrawSource> {
-    Error::check_length("--width", width, false)?;
+    Error::check_length(Parameter::Width, width, false)?;
     let grading = Grading::from_preset_or_file_for_width(grading, width)?;
     let seed = Seed::parse(rng, seed)?;
     DrawSource::new(grading, seed, width)

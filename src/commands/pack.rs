@@ -10,7 +10,7 @@ use grainpack::deposition::{
 };
 use grainpack::deposition::{radii_of, LammpsDepositionParams};
 use grainpack::error::Error;
-use grainpack::io::command_line::{Content, Output};
+use grainpack::io::command_line::{as_flag, Content, Output};
 use grainpack::io::{
     packing_to_lammps, packing_to_vtk, read_packing, write_packing_csv, write_packing_json,
 };
@@ -31,7 +31,7 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     .collect();
     super::check_outputs(&[("--output", &output)], &inputs)?;
     if args.contacts && args.format == PackingFormat::Csv {
-        return Err(Error::flag(
+        return Err(Error::command_line(
             "--contacts",
             "the CSV format has no contacts (x,y,r per disk); use --format json",
         )
@@ -44,7 +44,7 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
                 Method::Lammps => ("--method", "lammps moves its pile, so it"),
                 _ => ("--pile", "dynamic"),
             };
-            return Err(Error::flag(
+            return Err(Error::command_line(
                 flag,
                 format!("{what} cannot be used with --replay, which holds the file's pile fixed"),
             )
@@ -118,7 +118,7 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     if args.contacts {
         let tolerance = default_contact_tolerance(&packing);
         packing.contacts =
-            Some(detect_contacts(&packing, tolerance).map_err(|e| e.for_flag("--contacts"))?);
+            Some(detect_contacts(&packing, tolerance).map_err(|e| as_flag(e, "--contacts"))?);
         packing.contact_tolerance = Some(tolerance);
     }
     let stopped_at_limit = packing
@@ -145,7 +145,7 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     let vtk_contacts = match (args.format, &packing.contacts) {
         (PackingFormat::Vtk, None) => Some(
             detect_contacts(&packing, default_contact_tolerance(&packing))
-                .map_err(|e| e.for_flag("--format"))?,
+                .map_err(|e| as_flag(e, "--format"))?,
         ),
         _ => None,
     };
@@ -232,7 +232,7 @@ fn strategy(args: &PackArgs, params: &StrategyParams) -> grainpack::error::Resul
         if given && !methods.contains(&args.method) {
             let names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
             let only = if names.len() == 1 { " only" } else { "" };
-            return Err(Error::flag(
+            return Err(Error::command_line(
                 flag,
                 format!("applies to --method {}{only}", names.join(" or ")),
             ));

@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 
 use grainpack::error::{num, Error};
-use grainpack::io::command_line::Output;
+use grainpack::io::command_line::{as_flag, Output};
 use grainpack::io::read_packing;
 use grainpack::packing::Packing;
 use grainpack::render::{
@@ -31,7 +31,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     let output = Output::File(args.output.clone());
     super::check_outputs(&[("--output", &output)], &[&args.file])?;
     if !(args.scale.is_finite() && args.scale > 0.0 && args.scale <= MAX_SCALE) {
-        return Err(Error::flag(
+        return Err(Error::command_line(
             "--scale",
             format!(
                 "must be a positive number of pixels per mm up to {}, got {}",
@@ -48,7 +48,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
     };
     let (is_svg, is_png) = (is("svg"), is("png"));
     if !is_svg && !is_png {
-        return Err(Error::flag(
+        return Err(Error::command_line(
             "--output",
             format!(
                 "{}: the picture is SVG or PNG; name the file *.svg or *.png",
@@ -63,7 +63,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         } else {
             "--forces"
         };
-        return Err(Error::flag(
+        return Err(Error::command_line(
             flag,
             "is drawn in an SVG only; a PNG shows the disks (name the file *.svg)",
         )
@@ -76,7 +76,7 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     if packing.particles.len() > MAX_SVG_DISKS {
-        return Err(Error::flag(
+        return Err(Error::command_line(
             "--output",
             format!(
                 "{}: {} disks make an SVG of about {} MB that few viewers open (the limit is {MAX_SVG_DISKS}); name the file *.png for a bitmap",
@@ -92,12 +92,12 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         let tolerance = grainpack::analysis::default_contact_tolerance(&packing);
         packing.contacts = Some(
             grainpack::analysis::detect_contacts(&packing, tolerance)
-                .map_err(|e| e.for_flag("--contacts"))?,
+                .map_err(|e| as_flag(e, "--contacts"))?,
         );
     }
     let drawn = packing.contacts.as_ref().map_or(0, Vec::len);
     if args.contacts && drawn > MAX_SVG_CONTACTS {
-        return Err(Error::flag(
+        return Err(Error::command_line(
             "--contacts",
             format!(
                 "{}: {drawn} contacts make an SVG of about {} MB that few viewers open (the limit is {MAX_SVG_CONTACTS}); render the disks alone",

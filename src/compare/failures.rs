@@ -290,7 +290,7 @@ fn degeneration(settings: &super::scenario::FailureSettings) -> GeneratorDegener
         source
             .next_draws(settings.konishi_numbers_needed as usize / 2)
             .err()
-            .map(|e| e.to_string())
+            .map(|e| crate::io::command_line::flag_message(&e))
     });
     GeneratorDegeneration {
         seed_pairs: settings.konishi_seed_pairs,

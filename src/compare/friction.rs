@@ -23,6 +23,7 @@
 //! (their critical angle is a rolling friction; rapier's μ is sliding friction with free
 //! rolling).
 
+use crate::parameter::Parameter;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -483,7 +484,7 @@ impl Scenario {
     /// Puts `values` in place of the scenario's `friction` list (`compare --friction`), checked
     /// as the field is and named by the flag.
     pub fn set_friction(&mut self, values: Vec<f64>) -> Result<()> {
-        let flag = |reason: String| crate::error::Error::flag("--friction", reason);
+        let flag = |reason: String| crate::error::Error::invalid(Parameter::Friction, reason);
         if values.is_empty() {
             return Err(flag("needs at least one friction coefficient".into()));
         }

@@ -279,7 +279,7 @@ impl ScalingScenario {
             }
             let grading = self
                 .grading(series)
-                .map_err(|e| Error::file(path, field("grading"), e.flag_message()))?;
+                .map_err(|e| Error::file(path, field("grading"), e.to_string()))?;
             // The box must hold a disk of every size the grading draws, across and upright.
             let largest = grading
                 .classes

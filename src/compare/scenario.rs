@@ -507,8 +507,8 @@ impl Scenario {
 
     fn validate(&self, path: &Path) -> Result<()> {
         let bad = |field: &str, reason: String| Error::file(path, field, reason);
-        // A library error (it names a flag or a grading field) restated under the scenario's field.
-        let under = |field: String| move |e: Error| bad(&field, e.flag_message());
+        // A library error restated under the scenario's field.
+        let under = |field: String| move |e: Error| bad(&field, restated(&field, &e));
         self.statics.validate(bad)?;
         let checking = self.statics.enabled && self.statics.check_seeds > 0;
         for (i, g) in self
@@ -689,7 +689,7 @@ impl Scenario {
                 Error::InvalidParameter { parameter, .. } => format!("box.{parameter}"),
                 _ => "box".into(),
             };
-            bad(&field, e.flag_message())
+            bad(&field, restated(&field, &e))
         })?;
         let narrowest = self
             .boundary
@@ -863,5 +863,18 @@ impl Scenario {
             }
         }
         Ok(())
+    }
+}
+
+/// A library error's message under the scenario field `field`: without the parameter's name
+/// when the field is that parameter (`box.width: must be …`, not `box.width: width: must be …`).
+fn restated(field: &str, error: &Error) -> String {
+    match error {
+        Error::InvalidParameter { parameter, reason }
+            if field.rsplit('.').next() == Some(parameter.name()) =>
+        {
+            reason.to_string()
+        }
+        other => other.to_string(),
     }
 }

@@ -11,6 +11,7 @@ use crate::draws::Draw;
 use crate::error::{Breach, DepositionFailure, Error, Result};
 use crate::geometry::Disk;
 use crate::packing::{BoxSpec, Packing, Particle, RunInfo, StopReason};
+use crate::parameter::{Parameter, Reason};
 use crate::Mm;
 
 /// A draw as [`deposit`] takes it: a [`Draw`] (a `Vec<Draw>` by value or by reference) or a
@@ -269,14 +270,16 @@ fn reserve_for_as_many_more(particles: &mut Vec<Particle>) -> Result<()> {
         return Ok(());
     }
     let per_disk = HELD_PER_DISK_BYTES + std::mem::size_of::<Particle>();
-    Err(Error::flag(
-        "--max-particles",
-        format!(
-            "out of memory at {} disks: {} more need about {} MB, more than this process may have (about {per_disk} bytes a disk); lower --max-particles or make the box smaller",
+    Err(Error::invalid(
+        Parameter::MaxParticles,
+        Reason::from(format!(
+            "out of memory at {} disks: {} more need about {} MB, more than this process may have (about {per_disk} bytes a disk); lower ",
             particles.len(),
             more,
             more * per_disk / 1_000_000
-        ),
+        ))
+        .cite(Parameter::MaxParticles)
+        .then(" or make the box smaller"),
     ))
 }
 

@@ -33,6 +33,7 @@
 //! Konishi (1971) §3 ("highest boundary line", the walk, the wall rule) and Fig. 14 (the lid);
 //! `docs/paper.md` for the grid reading of "rises / falls to the right".
 
+use crate::parameter::{Parameter, Reason};
 use std::cell::Cell;
 
 use serde::{Deserialize, Serialize};
@@ -65,8 +66,8 @@ impl EnvelopeParams {
     /// Checks that Δx is a positive number of mm (parameter `dx`).
     pub fn validate(&self) -> Result<()> {
         if !(self.dx.is_finite() && self.dx > 0.0) {
-            return Err(Error::flag(
-                "--dx",
+            return Err(Error::invalid(
+                Parameter::Dx,
                 format!("must be a positive number of mm, got {}", num(self.dx)),
             ));
         }
@@ -82,14 +83,15 @@ impl EnvelopeParams {
         // (An infinite quotient saturates to u64::MAX.)
         let points = (width / self.dx).floor() as u64;
         if points > MAX_GRID_POINTS {
-            return Err(Error::flag(
-                "--dx",
-                format!(
-                    "{} mm puts more than {MAX_GRID_POINTS} grid points across the {} mm box; use --dx {} or more",
+            return Err(Error::invalid(
+                Parameter::Dx,
+                Reason::from(format!(
+                    "{} mm puts more than {MAX_GRID_POINTS} grid points across the {} mm box; use ",
                     num(self.dx),
                     num(width),
-                    num(width / MAX_GRID_POINTS as f64)
-                ),
+                ))
+                .cite(Parameter::Dx)
+                .then(format!(" {} or more", num(width / MAX_GRID_POINTS as f64))),
             ));
         }
         Ok(())

@@ -3,6 +3,7 @@
 //! the scenarios, the scaling study, the analysis and the report all name strategies through it,
 //! so adding a strategy touches this file (and the strategy's own).
 
+use crate::parameter::Parameter;
 use serde::{Deserialize, Serialize};
 
 use super::{
@@ -123,16 +124,10 @@ impl Method {
             let typed = serde_path_to_error::deserialize::<_, T>(v)
                 .map_err(|e| (e.path().to_string(), e.into_inner().to_string()))?;
             validate(&typed).map_err(|e| match e {
-                // `--max-events`, `rigid-body parameter dt`: the field the flag or name sets.
-                crate::Error::InvalidParameter {
-                    parameter, reason, ..
-                } => (
-                    parameter
-                        .strip_prefix("rigid-body parameter ")
-                        .unwrap_or(parameter)
-                        .replace('-', "_"),
-                    reason,
-                ),
+                // A parameter's library name is the field that holds it.
+                crate::Error::InvalidParameter { parameter, reason } => {
+                    (parameter.to_string(), reason.to_string())
+                }
                 other => (".".to_string(), other.to_string()),
             })
         }
@@ -430,7 +425,7 @@ pub struct StrategyParams {
 
 /// `name` among `names`, or an [`Error::InvalidParameter`] on `parameter` listing them all.
 fn by_name<T: Copy>(
-    parameter: &'static str,
+    parameter: Parameter,
     name: &str,
     all: &[T],
     name_of: impl Fn(T) -> &'static str,
@@ -440,7 +435,7 @@ fn by_name<T: Copy>(
         .find(|&t| name_of(t) == name)
         .ok_or_else(|| {
             let names: Vec<&str> = all.iter().map(|&t| name_of(t)).collect();
-            Error::flag(
+            Error::invalid(
                 parameter,
                 format!(
                     "unknown {parameter} '{name}'; expected one of {}",
@@ -455,7 +450,7 @@ impl std::str::FromStr for Method {
 
     /// A method by [`Method::name`]; another name is an error listing them.
     fn from_str(name: &str) -> Result<Method> {
-        by_name("method", name, &Method::ALL, Method::name)
+        by_name(Parameter::Method, name, &Method::ALL, Method::name)
     }
 }
 
@@ -464,7 +459,12 @@ impl std::str::FromStr for StrategyKind {
 
     /// A strategy by [`StrategyKind::name`]; another name is an error listing them.
     fn from_str(name: &str) -> Result<StrategyKind> {
-        by_name("strategy", name, &StrategyKind::ALL, StrategyKind::name)
+        by_name(
+            Parameter::Strategy,
+            name,
+            &StrategyKind::ALL,
+            StrategyKind::name,
+        )
     }
 }
 

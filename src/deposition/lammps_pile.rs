@@ -30,6 +30,7 @@
 //! `delete_atoms` (`compress no`), `write_dump`, `print`, `include`, and "Command-line options"
 //! (input read from standard input without `-in`); Konishi (1971) §3 (the stop rule).
 
+use crate::parameter::{Parameter, Reason};
 use std::fmt::Write;
 
 use serde::{Deserialize, Serialize};
@@ -101,13 +102,13 @@ pub const MAX_LAMMPS_DISKS: usize = 200;
 impl LammpsDepositionParams {
     /// Checks every field against its range, naming the parameter.
     pub fn validate(&self) -> Result<()> {
-        Error::check_non_negative("--friction", self.friction)?;
+        Error::check_non_negative(Parameter::Friction, self.friction)?;
         if !(self.time_limit.is_finite()
             && self.time_limit > 0.0
             && self.time_limit <= MAX_LAMMPS_TIME_LIMIT)
         {
-            return Err(Error::flag(
-                "--time-limit",
+            return Err(Error::invalid(
+                Parameter::TimeLimit,
                 format!(
                     "must be a positive number of s up to {}, got {}",
                     num(MAX_LAMMPS_TIME_LIMIT),
@@ -116,8 +117,8 @@ impl LammpsDepositionParams {
             ));
         }
         if !(self.release_gap.is_finite() && self.release_gap >= 0.0) {
-            return Err(Error::flag(
-                "LAMMPS parameter release_gap",
+            return Err(Error::invalid(
+                Parameter::LammpsReleaseGap,
                 format!(
                     "must be a non-negative number of mm, got {}",
                     num(self.release_gap)
@@ -125,14 +126,14 @@ impl LammpsDepositionParams {
             ));
         }
         if !(self.r_min.is_finite() && self.r_min > 0.0) {
-            return Err(Error::flag(
-                "LAMMPS parameter r_min",
+            return Err(Error::invalid(
+                Parameter::LammpsRMin,
                 format!("must be a positive number of mm, got {}", num(self.r_min)),
             ));
         }
         if !(self.r_max.is_finite() && self.r_max >= self.r_min) {
-            return Err(Error::flag(
-                "LAMMPS parameter r_max",
+            return Err(Error::invalid(
+                Parameter::LammpsRMax,
                 format!(
                     "must be a number of mm at least r_min ({}), got {}",
                     num(self.r_min),
@@ -234,14 +235,19 @@ impl LammpsDeposition {
         p.validate()?;
         let capacity = p.capacity(&box_spec);
         if capacity > MAX_LAMMPS_DISKS as f64 {
-            return Err(Error::flag(
-                "--width",
-                format!(
-                    "a box of {} × {} mm holds up to {capacity:.0} disks of radius {} mm, more than the {MAX_LAMMPS_DISKS} --method lammps takes (every disk is integrated in every settle: the cost grows as their square); use a smaller --width or --height",
+            return Err(Error::invalid(
+                Parameter::Width,
+                Reason::from(format!(
+                    "a box of {} × {} mm holds up to {capacity:.0} disks of radius {} mm, more than the {MAX_LAMMPS_DISKS} ",
                     num(box_spec.width),
                     num(box_spec.ceiling()),
                     num(p.r_min)
-                ),
+                ))
+                .cite(Parameter::Method)
+                .then(" lammps takes (every disk is integrated in every settle: the cost grows as their square); use a smaller ")
+                .cite(Parameter::Width)
+                .then(" or ")
+                .cite(Parameter::Height),
             ));
         }
         self.pile = Pile::empty(box_spec);

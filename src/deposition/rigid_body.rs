@@ -45,6 +45,7 @@
 use super::{Deposition, Pile, Rest, Work};
 use crate::error::{DepositionFailure, Error, Result};
 use crate::geometry::{holds_up, Disk};
+use crate::parameter::Parameter;
 use crate::physics::{nudge_speed, Escape, PileMode, Quiet, RigidBodyParams, Stop, World};
 use crate::Mm;
 
@@ -235,8 +236,8 @@ impl RigidBodyDeposition {
     pub fn new(params: RigidBodyParams) -> Result<Self> {
         params.validate()?;
         if params.pile != PileMode::Fixed {
-            return Err(Error::flag(
-                "--pile",
+            return Err(Error::invalid(
+                Parameter::Pile,
                 "a moving pile is MovingPileDeposition's (StrategyKind::RapierDynamic); \
                  RigidBodyDeposition holds its pile fixed",
             ));

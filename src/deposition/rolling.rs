@@ -65,6 +65,7 @@
 //!   J. Comput. Phys. 308, 421–437 (event-driven, gather-every-contact decisions).
 //! - `docs/rolling.md` (design notes and how a published implementation fails).
 
+use crate::parameter::Parameter;
 use std::cmp::Ordering;
 
 use serde::{Deserialize, Serialize};
@@ -122,23 +123,27 @@ impl Default for RollingParams {
 }
 
 impl RollingParams {
-    /// Checks the event limit (parameter `max-events`).
+    /// Checks the event limit (parameter `max_events`).
     pub fn validate(&self) -> Result<()> {
-        let tiny = |name: &'static str, v: f64, max: f64| {
+        let tiny = |name: Parameter, v: f64, max: f64| {
             if v.is_finite() && v > 0.0 && v <= max {
                 Ok(())
             } else {
-                Err(Error::flag(
+                Err(Error::invalid(
                     name,
                     format!("must be in (0, {}], got {}", num(max), num(v)),
                 ))
             }
         };
-        tiny("contact_tolerance", self.contact_tolerance, 1e-3)?;
-        tiny("angle_tolerance", self.angle_tolerance, 1e-3)?;
-        tiny("min_drop", self.min_drop, 1e-3)?;
+        tiny(
+            Parameter::RollingContactTolerance,
+            self.contact_tolerance,
+            1e-3,
+        )?;
+        tiny(Parameter::AngleTolerance, self.angle_tolerance, 1e-3)?;
+        tiny(Parameter::MinDrop, self.min_drop, 1e-3)?;
         if self.max_events == 0 {
-            return Err(Error::flag("--max-events", "must be at least 1"));
+            return Err(Error::invalid(Parameter::MaxEvents, "must be at least 1"));
         }
         Ok(())
     }

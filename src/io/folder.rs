@@ -37,7 +37,7 @@ pub fn check_report_folder(flag: &'static str, dir: &Path) -> Result<()> {
         Err(_) => return Ok(()),
     };
     if !meta.is_dir() {
-        return Err(Error::flag(
+        return Err(Error::command_line(
             flag,
             format!("{} exists and is not a folder", real.display()),
         ));
@@ -49,7 +49,7 @@ pub fn check_report_folder(flag: &'static str, dir: &Path) -> Result<()> {
     for entry in entries.flatten() {
         let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
         if is_dir {
-            return Err(Error::flag(
+            return Err(Error::command_line(
                 flag,
                 format!(
                     "{} holds the folder {}; the report replaces its folder as a whole, so give it a folder of its own",

@@ -1,5 +1,6 @@
 //! Grading files (JSON, a [`Grading`]): read where `--grading` names a file instead of a preset.
 
+use crate::parameter::Parameter;
 use std::path::Path;
 
 use crate::error::{Error, Result};
@@ -22,8 +23,8 @@ impl Grading {
                 .map_or(String::new(), |p| {
                     format!(" (tip: a similar value exists: '{p}')")
                 });
-            return Err(Error::flag(
-                "--grading",
+            return Err(Error::invalid(
+                Parameter::Grading,
                 format!(
                     "'{spec}' is neither a preset ({}) nor an existing file{tip}",
                     PRESETS.join(", ")

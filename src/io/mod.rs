@@ -10,6 +10,7 @@
 mod chunk;
 mod contacts_csv;
 mod draws_json;
+mod flags;
 mod folder;
 mod forces_csv;
 mod forces_json;
@@ -50,6 +51,7 @@ pub use crate::generator_string;
 /// binary and its tests, not part of the library's API: a library user writes files with the
 /// formats' own functions (`write_packing_json`, `forces_to_csv`, …) and needs none of it.
 pub mod command_line {
+    pub use super::flags::{as_flag, flag, flag_message};
     pub use super::folder::check_report_folder;
     pub use super::output::{
         check_not_inputs, check_outputs, clean_up_pending, folder_of, write_atomically,

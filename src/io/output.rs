@@ -428,7 +428,7 @@ fn check(outputs: &[(&'static str, &Output)], inputs: &[&Path], folders: bool) -
             } else {
                 format!(" {}", input.display())
             };
-            return Err(Error::flag(
+            return Err(Error::command_line(
                 flag,
                 format!(
                     "{name}is the input file{input}; writing it would destroy the input, choose another file"
@@ -436,7 +436,7 @@ fn check(outputs: &[(&'static str, &Output)], inputs: &[&Path], folders: bool) -
             ));
         }
         if let Some((other, _)) = seen.iter().find(|(_, id)| *id == identity) {
-            return Err(Error::flag(
+            return Err(Error::command_line(
                 flag,
                 format!("{name}is also the file of {other}"),
             ));
@@ -450,9 +450,12 @@ fn check(outputs: &[(&'static str, &Output)], inputs: &[&Path], folders: bool) -
 fn check_target(flag: &'static str, path: &Path, folders: bool) -> Result<Target> {
     let shown = path.display();
     if path.file_name().is_none() {
-        return Err(Error::flag(flag, format!("{shown} is not a file name")));
+        return Err(Error::command_line(
+            flag,
+            format!("{shown} is not a file name"),
+        ));
     }
-    let target = resolve(path).map_err(|e| Error::flag(flag, format!("{shown}: {e}")))?;
+    let target = resolve(path).map_err(|e| Error::command_line(flag, format!("{shown}: {e}")))?;
     let Target::Rename(real) = &target else {
         return Ok(target);
     };
@@ -468,10 +471,13 @@ fn check_target(flag: &'static str, path: &Path, folders: bool) -> Result<Target
 pub(crate) fn check_name(flag: &'static str, path: &Path, real: &Path) -> Result<()> {
     let shown = path.display();
     let Some(name) = real.file_name() else {
-        return Err(Error::flag(flag, format!("{shown} is not a file name")));
+        return Err(Error::command_line(
+            flag,
+            format!("{shown} is not a file name"),
+        ));
     };
     if name.len() > MAX_NAME_BYTES {
-        return Err(Error::flag(
+        return Err(Error::command_line(
             flag,
             format!(
                 "{shown}: the file name is {} bytes, more than the {MAX_NAME_BYTES} a folder entry holds",
@@ -481,7 +487,7 @@ pub(crate) fn check_name(flag: &'static str, path: &Path, real: &Path) -> Result
     }
     let tmp = temp_beside(real)?;
     if tmp.as_os_str().len() > MAX_PATH_BYTES {
-        return Err(Error::flag(
+        return Err(Error::command_line(
             flag,
             format!("{shown}: the path is longer than the {MAX_PATH_BYTES} bytes the system takes"),
         ));
@@ -493,7 +499,7 @@ pub(crate) fn check_name(flag: &'static str, path: &Path, real: &Path) -> Result
 pub(crate) fn check_writable_folder(flag: &'static str, path: &Path, dir: &Path) -> Result<()> {
     let shown = path.display();
     if !dir.is_dir() {
-        return Err(Error::flag(
+        return Err(Error::command_line(
             flag,
             format!("{shown}: the folder {} does not exist", dir.display()),
         ));
@@ -506,7 +512,7 @@ pub(crate) fn check_writable_folder(flag: &'static str, path: &Path, dir: &Path)
         } else {
             format!("the folder {}", dir.display())
         };
-        return Err(Error::flag(
+        return Err(Error::command_line(
             flag,
             format!("{shown}: {which} has been removed"),
         ));
@@ -516,7 +522,7 @@ pub(crate) fn check_writable_folder(flag: &'static str, path: &Path, dir: &Path)
         unsafe { libc::access(c.as_ptr(), libc::W_OK | libc::X_OK) == 0 }
     });
     if !writable {
-        return Err(Error::flag(
+        return Err(Error::command_line(
             flag,
             format!("{shown}: the folder {} is not writable", dir.display()),
         ));

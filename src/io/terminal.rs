@@ -11,7 +11,7 @@ pub const MAX_TERMINAL_DISKS: usize = 2000;
 /// Refuses a packing of `disks` disks bound for standard output when `to_terminal`, naming `-o`.
 pub fn check_terminal_output(disks: usize, to_terminal: bool) -> Result<()> {
     if to_terminal && disks > MAX_TERMINAL_DISKS {
-        return Err(Error::flag(
+        return Err(Error::command_line(
             "--output",
             format!(
                 "the packing has {disks} disks, more than the {MAX_TERMINAL_DISKS} printed on a \

@@ -1,5 +1,6 @@
 //! Freeing a packing's disks in LAMMPS under gravity, for `check --physics --engine lammps`.
 
+use crate::parameter::{Parameter, Reason};
 use std::fmt::Write;
 
 use super::data::packing_to_lammps;
@@ -92,14 +93,15 @@ pub fn free_disks(
         PileMode::Fixed => particles.len() as u64 * runs_per_disk * window * windows,
     } as f64;
     if steps > MAX_LAMMPS_STEPS {
-        return Err(Error::flag(
-            "--time-limit",
-            format!(
-                "{} s at LAMMPS' time step of {} s for these {} disks would take up to {steps:.2e} steps, more than the {MAX_LAMMPS_STEPS:.0e} one check may: lower --time-limit",
+        return Err(Error::invalid(
+            Parameter::TimeLimit,
+            Reason::from(format!(
+                "{} s at LAMMPS' time step of {} s for these {} disks would take up to {steps:.2e} steps, more than the {MAX_LAMMPS_STEPS:.0e} one check may: lower ",
                 num(request.time_limit),
                 num(model.dt),
                 particles.len()
-            ),
+            ))
+            .cite(Parameter::TimeLimit),
         ));
     }
     let folder = ScratchFolder::new("grainpack-lammps-")?;

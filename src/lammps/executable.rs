@@ -1,5 +1,6 @@
 //! Finding LAMMPS and running it on a deck in a scratch folder.
 
+use crate::parameter::Parameter;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
@@ -54,8 +55,8 @@ impl Lammps {
                 .filter(|v| !v.is_empty())
                 .map_or_else(|| PathBuf::from("mpirun"), PathBuf::from);
             Some(executable_named(&named).ok_or_else(|| {
-                Error::flag(
-                    "--ranks",
+                Error::invalid(
+                    Parameter::Ranks,
                     format!(
                         "{ranks} ranks need an MPI launcher, and {} was not found (apt-get install openmpi-bin, or set {MPIRUN_VARIABLE})",
                         named.display()

@@ -1,6 +1,7 @@
 //! The contact model LAMMPS runs with, derived from the scene: stiffness from the pile's depth,
 //! damping about critical, the time step from the stiffness (`docs/lammps.md`).
 
+use crate::parameter::Parameter;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{num, Error, Result};
@@ -66,40 +67,32 @@ pub const MAX_RANKS: usize = 1024;
 pub const MAX_LAMMPS_STEPS: f64 = 2e9;
 
 impl LammpsParams {
-    /// Checks every setting is in range, naming the parameter (or `--ranks`) it is wrong in.
+    /// Checks every setting is in range, naming the parameter it is wrong in ([`Parameter`]).
     pub fn validate(&self) -> Result<()> {
-        let positive = |flag: &'static str, v: f64, what: &str| {
+        let positive = |parameter: Parameter, v: f64, what: &str| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(Error::flag(
-                    flag,
+                Err(Error::invalid(
+                    parameter,
                     format!("must be a positive number{what}, got {}", num(v)),
                 ))
             }
         };
-        positive("LAMMPS parameter overlap", self.overlap, " of mm")?;
-        positive("LAMMPS parameter damping_ratio", self.damping_ratio, "")?;
-        positive("LAMMPS parameter drag", self.drag, " of 1/s")?;
+        positive(Parameter::LammpsOverlap, self.overlap, " of mm")?;
+        positive(Parameter::LammpsDampingRatio, self.damping_ratio, "")?;
+        positive(Parameter::LammpsDrag, self.drag, " of 1/s")?;
+        positive(Parameter::LammpsSettleWindow, self.settle_window, " of s")?;
         positive(
-            "LAMMPS parameter settle_window",
-            self.settle_window,
-            " of s",
-        )?;
-        positive(
-            "LAMMPS parameter settle_distance",
+            Parameter::LammpsSettleDistance,
             self.settle_distance,
             " of mm",
         )?;
-        positive(
-            "LAMMPS parameter settle_speed",
-            self.settle_speed,
-            " of mm/s",
-        )?;
+        positive(Parameter::LammpsSettleSpeed, self.settle_speed, " of mm/s")?;
         if !(self.steps_per_contact.is_finite() && (5.0..=1000.0).contains(&self.steps_per_contact))
         {
-            return Err(Error::flag(
-                "LAMMPS parameter steps_per_contact",
+            return Err(Error::invalid(
+                Parameter::LammpsStepsPerContact,
                 format!(
                     "must be a number from 5 to 1000, got {}",
                     num(self.steps_per_contact)
@@ -107,8 +100,8 @@ impl LammpsParams {
             ));
         }
         if !(1..=MAX_RANKS).contains(&self.ranks) {
-            return Err(Error::flag(
-                "--ranks",
+            return Err(Error::invalid(
+                Parameter::Ranks,
                 format!("must be from 1 to {MAX_RANKS}, got {}", self.ranks),
             ));
         }

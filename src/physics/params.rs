@@ -1,5 +1,6 @@
 //! The rapier settings of the rigid-body strategies and of `check --physics`, with their bounds.
 
+use crate::parameter::Parameter;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -162,23 +163,23 @@ impl Default for RigidBodyParams {
 }
 
 impl RigidBodyParams {
-    /// Checks every field; the message names the flag, or the field for those without one.
+    /// Checks every field; the error names the field ([`Parameter`]).
     pub fn validate(&self) -> Result<()> {
-        let positive = |name: &'static str, v: f64| -> Result<()> {
+        let positive = |name: Parameter, v: f64| -> Result<()> {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(Error::flag(
+                Err(Error::invalid(
                     name,
                     format!("must be a positive number, got {}", crate::error::num(v)),
                 ))
             }
         };
-        let non_negative = |name: &'static str, v: f64| -> Result<()> {
+        let non_negative = |name: Parameter, v: f64| -> Result<()> {
             if v.is_finite() && v >= 0.0 {
                 Ok(())
             } else {
-                Err(Error::flag(
+                Err(Error::invalid(
                     name,
                     format!(
                         "must be a non-negative number, got {}",
@@ -187,12 +188,12 @@ impl RigidBodyParams {
                 ))
             }
         };
-        positive("rigid-body parameter dt", self.dt)?;
+        positive(Parameter::Dt, self.dt)?;
         // One validator for flags and scenario fields alike: a step beyond these bounds either
         // skips whole disks per step or never lets a disk fall within the step limit.
         if !(MIN_DT..=MAX_DT).contains(&self.dt) {
-            return Err(Error::flag(
-                "rigid-body parameter dt",
+            return Err(Error::invalid(
+                Parameter::Dt,
                 format!(
                     "must be within {} to 1/30 s (30 to 1e6 steps per second), got {}",
                     crate::error::num(MIN_DT),
@@ -200,10 +201,10 @@ impl RigidBodyParams {
                 ),
             ));
         }
-        positive("rigid-body parameter contact_hz", self.contact_hz)?;
+        positive(Parameter::ContactHz, self.contact_hz)?;
         if self.contact_hz > MAX_CONTACT_HZ {
-            return Err(Error::flag(
-                "rigid-body parameter contact_hz",
+            return Err(Error::invalid(
+                Parameter::ContactHz,
                 format!(
                     "must be at most {} Hz (the finest time step's rate), got {}",
                     crate::error::num(MAX_CONTACT_HZ),
@@ -211,34 +212,31 @@ impl RigidBodyParams {
                 ),
             ));
         }
-        positive(
-            "rigid-body parameter contact_damping_ratio",
-            self.contact_damping_ratio,
-        )?;
-        non_negative("rigid-body parameter linear_damping", self.linear_damping)?;
-        non_negative("--friction", self.friction)?;
+        positive(Parameter::ContactDampingRatio, self.contact_damping_ratio)?;
+        non_negative(Parameter::LinearDamping, self.linear_damping)?;
+        non_negative(Parameter::Friction, self.friction)?;
         if let Some(w) = self.wall_friction {
-            non_negative("--wall-friction", w)?;
+            non_negative(Parameter::WallFriction, w)?;
         }
-        non_negative("rigid-body parameter settle_distance", self.settle_distance)?;
-        non_negative("rigid-body parameter settle_speed", self.settle_speed)?;
-        non_negative("rigid-body parameter release_gap", self.release_gap)?;
-        non_negative("rigid-body parameter crest_nudge", self.crest_nudge)?;
+        non_negative(Parameter::SettleDistance, self.settle_distance)?;
+        non_negative(Parameter::SettleSpeed, self.settle_speed)?;
+        non_negative(Parameter::ReleaseGap, self.release_gap)?;
+        non_negative(Parameter::CrestNudge, self.crest_nudge)?;
         if let Some(tau) = self.wake_threshold {
-            non_negative("rigid-body parameter wake_threshold", tau)?;
+            non_negative(Parameter::WakeThreshold, tau)?;
         }
         if let Some(v) = self.sleep_speed {
-            non_negative("rigid-body parameter sleep_speed", v)?;
+            non_negative(Parameter::SleepSpeed, v)?;
         }
         if self.crest_nudge > 0.0 && self.linear_damping == 0.0 {
-            return Err(Error::flag(
-                "rigid-body parameter crest_nudge",
+            return Err(Error::invalid(
+                Parameter::CrestNudge,
                 "needs a positive linear_damping, which turns the nudge into a distance",
             ));
         }
         if self.crest_nudge > 0.0 && self.crest_nudge > super::max_nudge(self) {
-            return Err(Error::flag(
-                "rigid-body parameter crest_nudge",
+            return Err(Error::invalid(
+                Parameter::CrestNudge,
                 format!(
                     "at most {} mm: a nudge is a speed, and rapier's cap of 400 mm/s carries a disk no farther; got {}",
                     super::max_nudge_shown(self),
@@ -247,20 +245,17 @@ impl RigidBodyParams {
             ));
         }
         if self.substeps == 0 {
-            return Err(Error::flag(
-                "rigid-body parameter substeps",
-                "must be at least 1",
-            ));
+            return Err(Error::invalid(Parameter::Substeps, "must be at least 1"));
         }
         if self.settle_window == 0 {
-            return Err(Error::flag(
-                "rigid-body parameter settle_window",
+            return Err(Error::invalid(
+                Parameter::SettleWindow,
                 "must be at least 1",
             ));
         }
         if !(1..=MAX_STEPS).contains(&self.max_steps) {
-            return Err(Error::flag(
-                "--max-steps",
+            return Err(Error::invalid(
+                Parameter::MaxSteps,
                 format!("must be within 1-{MAX_STEPS}, got {}", self.max_steps),
             ));
         }

@@ -8,6 +8,7 @@
 //! is the admissible set that spreads the load most evenly). Every answer the solver calls
 //! feasible is checked here again, equation by equation, before it is believed.
 
+use crate::parameter::{Parameter, Reason};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, ZeroConeT,
@@ -111,12 +112,14 @@ pub const RESIDUAL_TOLERANCE: f64 = 1e-8;
 /// Refuses a problem larger than [`MAX_LP_CONTACTS`], naming the limit.
 pub(crate) fn check_size(network: &Network) -> Result<()> {
     if network.contacts.len() > MAX_LP_CONTACTS {
-        return Err(Error::flag(
-            "--friction",
-            format!(
-                "the packing has {} contacts, more than the {MAX_LP_CONTACTS} contacts the friction solver takes (about 10^5 disks); use --friction 0 (the frictionless split has no limit)",
+        return Err(Error::invalid(
+            Parameter::Friction,
+            Reason::from(format!(
+                "the packing has {} contacts, more than the {MAX_LP_CONTACTS} contacts the friction solver takes (about 10^5 disks); use ",
                 network.contacts.len()
-            ),
+            ))
+            .cite(Parameter::Friction)
+            .then(" 0 (the frictionless split has no limit)"),
         ));
     }
     Ok(())

@@ -35,6 +35,7 @@ pub use least_friction::{
 };
 pub use split::SplitKind;
 
+use crate::parameter::Parameter;
 use serde::Serialize;
 
 use crate::analysis::default_contact_tolerance;
@@ -100,15 +101,15 @@ impl Default for ForceParams {
 }
 
 impl ForceParams {
-    /// Checks every value, naming its flag.
+    /// Checks every value; the error names the field ([`Parameter`]).
     pub fn validate(&self) -> Result<()> {
-        check_friction("--friction", self.friction)?;
+        check_friction(Parameter::Friction, self.friction)?;
         if let Some(mu) = self.wall_friction {
-            check_friction("--wall-friction", mu)?;
+            check_friction(Parameter::WallFriction, mu)?;
         }
         if !(self.density.is_finite() && self.density > 0.0 && self.density <= MAX_DENSITY) {
-            return Err(Error::flag(
-                "--density",
+            return Err(Error::invalid(
+                Parameter::Density,
                 format!(
                     "must be a positive number of kg/m³ up to {}, got {}",
                     num(MAX_DENSITY),
@@ -117,11 +118,11 @@ impl ForceParams {
             ));
         }
         if let Some(t) = self.tolerance {
-            Error::check_non_negative_mm("--tolerance", t)?;
+            Error::check_non_negative_mm(Parameter::Tolerance, t)?;
         }
         if !(1..=MAX_SOLVER_ITERATIONS).contains(&self.max_iterations) {
-            return Err(Error::flag(
-                "ForceParams::max_iterations",
+            return Err(Error::invalid(
+                Parameter::MaxIterations,
                 format!(
                     "must be from 1 to {MAX_SOLVER_ITERATIONS} solver iterations, got {}",
                     self.max_iterations
@@ -132,12 +133,12 @@ impl ForceParams {
     }
 }
 
-fn check_friction(flag: &'static str, mu: f64) -> Result<()> {
+fn check_friction(parameter: Parameter, mu: f64) -> Result<()> {
     if mu.is_finite() && (0.0..=MAX_LEAST_FRICTION).contains(&mu) {
         Ok(())
     } else {
-        Err(Error::flag(
-            flag,
+        Err(Error::invalid(
+            parameter,
             format!(
                 "must be a friction coefficient from 0 to {}, got {}",
                 num(MAX_LEAST_FRICTION),
@@ -301,8 +302,8 @@ pub struct Forces {
 pub fn forces(packing: &Packing, params: &ForceParams) -> Result<Forces> {
     params.validate()?;
     if packing.particles.is_empty() {
-        return Err(Error::flag(
-            "FILE",
+        return Err(Error::invalid(
+            Parameter::Packing,
             "the packing has no particles; there are no forces to compute",
         ));
     }

@@ -6,6 +6,7 @@ use crate::analysis::{detect_contacts, ByDisk};
 use crate::error::{num, Error, Result};
 use crate::geometry::holds_up;
 use crate::packing::{Contact, ContactTarget, Packing};
+use crate::parameter::Parameter;
 use crate::Mm;
 
 /// The least weight of a disk, N/m: the split's tolerance is 10⁻⁹ of a load, the friction
@@ -42,8 +43,8 @@ impl Network {
             let (p, label) = (&packing.particles[i], packing.label(i));
             // The problem is scale-free: the same pile at any density stands or not alike.
             return Err(if weight(p.r, super::QUARTZ_DENSITY) >= MIN_WEIGHT {
-                Error::flag(
-                    "--density",
+                Error::invalid(
+                    Parameter::Density,
                     format!(
                         "{} kg/m³ makes {label} weigh {} N/m, below the {} N/m the solvers' tolerances need to stay normal numbers; the verdict does not depend on the density, so any ordinary one gives it",
                         num(density),
@@ -52,8 +53,8 @@ impl Network {
                     ),
                 )
             } else {
-                Error::flag(
-                    "FILE",
+                Error::invalid(
+                    Parameter::Packing,
                     format!(
                         "{label} of radius {} mm weighs {} N/m, below the {} N/m the solvers' tolerances need to stay normal numbers; the verdict does not depend on the scale, so the packing scaled up gives it",
                         num(p.r),

@@ -63,6 +63,7 @@
 //! ## References
 //! Konishi (1971) Fig. 14 (unrealistic packings); `docs/rapier.md`.
 
+use crate::parameter::{Parameter, Reason};
 use serde::{Serialize, Serializer};
 
 use super::{holds_up, support_angles};
@@ -162,16 +163,16 @@ pub const MAX_TIME_LIMIT: f64 = 60.0;
 impl PhysicsCheckParams {
     /// Checks every setting, naming the flag that is wrong.
     pub fn validate(&self) -> Result<()> {
-        Error::check_non_negative("--friction", self.friction)?;
+        Error::check_non_negative(Parameter::Friction, self.friction)?;
         if let Some(reason) = crate::error::length_problem(self.threshold, false) {
-            return Err(Error::flag("--threshold", reason));
+            return Err(Error::invalid(Parameter::Threshold, reason));
         }
         if !(self.time_limit.is_finite()
             && self.time_limit > 0.0
             && self.time_limit <= MAX_TIME_LIMIT)
         {
-            return Err(Error::flag(
-                "--time-limit",
+            return Err(Error::invalid(
+                Parameter::TimeLimit,
                 format!(
                     "must be a positive number of s up to {MAX_TIME_LIMIT}, got {}",
                     num(self.time_limit)
@@ -179,23 +180,25 @@ impl PhysicsCheckParams {
             ));
         }
         if !(self.nudge.is_finite() && self.nudge >= 0.0 && self.nudge < self.threshold) {
-            return Err(Error::flag(
-                "--nudge",
-                format!(
-                    "must be a non-negative number of mm below --threshold ({}), got {}",
-                    num(self.threshold),
-                    num(self.nudge)
-                ),
+            return Err(Error::invalid(
+                Parameter::Nudge,
+                Reason::from("must be a non-negative number of mm below ")
+                    .cite(Parameter::Threshold)
+                    .then(format!(
+                        " ({}), got {}",
+                        num(self.threshold),
+                        num(self.nudge)
+                    )),
             ));
         }
         if self.nudge > 0.0 && self.solver.linear_damping <= 0.0 {
-            return Err(Error::flag(
-                "--nudge",
+            return Err(Error::invalid(
+                Parameter::Nudge,
                 "needs a positive linear damping, which turns the nudge into a distance",
             ));
         }
         if let Some(w) = self.wall_friction {
-            Error::check_non_negative("--wall-friction", w)?;
+            Error::check_non_negative(Parameter::WallFriction, w)?;
         }
         if self.engine == Engine::Lammps {
             return self.lammps.validate();
@@ -203,8 +206,8 @@ impl PhysicsCheckParams {
         self.solver.validate()?;
         // A nudge is a speed; past rapier's speed cap it would carry the disk no farther.
         if self.nudge > crate::physics::max_nudge(&self.solver) {
-            return Err(Error::flag(
-                "--nudge",
+            return Err(Error::invalid(
+                Parameter::Nudge,
                 format!(
                     "at most {} mm: a nudge is a speed, and rapier's cap of 400 mm/s carries a disk no farther; got {}",
                     crate::physics::max_nudge_shown(&self.solver),

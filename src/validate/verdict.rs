@@ -1,6 +1,7 @@
 //! `grainpack check`'s whole verdict as a library call: the geometry, and whether every disk came
 //! to rest.
 
+use crate::parameter::Parameter;
 use serde::Serialize;
 
 use super::{check_geometry, GeometryReport};
@@ -59,7 +60,7 @@ impl CheckReport {
 /// # Ok::<(), grainpack::Error>(())
 /// ```
 pub fn check(packing: &Packing, tolerance: Mm) -> Result<CheckReport> {
-    Error::check_non_negative_mm("--tolerance", tolerance)?;
+    Error::check_non_negative_mm(Parameter::Tolerance, tolerance)?;
     Ok(CheckReport {
         geometry: check_geometry(packing, tolerance),
         unsettled: packing.unsettled.clone(),

@@ -3,6 +3,8 @@
 
 mod cli;
 
+use grainpack::io::command_line::flag_message;
+use grainpack::Parameter;
 use std::f64::consts::PI;
 
 use grainpack::analysis::{
@@ -390,7 +392,7 @@ fn the_file_contacts_are_used_when_present_and_an_explicit_detection_replaces_th
 fn bad_windows_tolerances_and_empty_packings_are_refused_naming_the_flag() {
     let packing = packing_of(100.0, 50.0, &[(20.0, 10.0, 10.0)]);
     // The library names the parameter; the command line (`flag_message`) its flag.
-    let error = |w: Window, t: f64| analyze(&packing, &w, t).unwrap_err().flag_message();
+    let error = |w: Window, t: f64| flag_message(&analyze(&packing, &w, t).unwrap_err());
     let w = |x0, y0, x1, y1| Window { x0, y0, x1, y1 };
     for (what, window) in [
         ("beyond the right wall", w(0.0, 0.0, 101.0, 50.0)),
@@ -403,7 +405,7 @@ fn bad_windows_tolerances_and_empty_packings_are_refused_naming_the_flag() {
         let e = error(window, 0.05);
         assert!(e.starts_with("--window: "), "{what}: {e}");
         let parameter = analyze(&packing, &window, 0.05).unwrap_err().parameter();
-        assert_eq!(parameter, Some("window"), "{what}");
+        assert_eq!(parameter, Some(Parameter::Window), "{what}");
     }
     let e = error(Window::of_box(&packing.box_spec), -0.1);
     assert!(e.starts_with("--contact-tolerance: "), "{e}");

@@ -6,6 +6,7 @@ mod cli;
 mod phase;
 mod property;
 
+use grainpack::io::command_line::flag_message;
 use std::f64::consts::PI;
 
 use grainpack::deposition::{deposit, RollingDeposition, StopRule};
@@ -546,7 +547,7 @@ fn weights_too_small_for_the_solvers_are_refused_naming_the_density_or_the_radiu
             ..ForceParams::default()
         };
         for p in [pyramid(), leaning(PI / 6.0, true)] {
-            let e = forces(&p, &params).unwrap_err().flag_message();
+            let e = flag_message(&forces(&p, &params).unwrap_err());
             assert!(e.starts_with("--density: "), "{density}: {e}");
             assert!(e.contains("any ordinary one gives it"), "{e}");
         }
@@ -559,9 +560,7 @@ fn weights_too_small_for_the_solvers_are_refused_naming_the_density_or_the_radiu
     assert!(forces(&packing_of(100.0, &[(50.0, 1e-3, 1e-3)]), &params).is_ok());
     // Radii of 1e-160 mm weigh 1e-322 N/m at quartz's density: the file is named.
     let tiny = packing_of(1e-158, &[(5e-161, 1e-160, 1e-160)]);
-    let e = forces(&tiny, &ForceParams::default())
-        .unwrap_err()
-        .flag_message();
+    let e = flag_message(&forces(&tiny, &ForceParams::default()).unwrap_err());
     assert!(
         e.starts_with("FILE: particle 0 (draw 0) of radius 1e-160 mm weighs "),
         "{e}"
@@ -729,12 +728,10 @@ fn bad_friction_density_tolerance_and_an_empty_packing_are_refused_naming_the_fl
     ];
     for (params, flag) in cases {
         // The library names the parameter; `flag_message` is what the command line prints.
-        let e = forces(&p, &params).unwrap_err().flag_message();
+        let e = flag_message(&forces(&p, &params).unwrap_err());
         assert!(e.starts_with(&format!("{flag}: ")), "{e}");
     }
-    let e = forces(&packing_of(100.0, &[]), &ForceParams::default())
-        .unwrap_err()
-        .flag_message();
+    let e = flag_message(&forces(&packing_of(100.0, &[]), &ForceParams::default()).unwrap_err());
     assert!(e.contains("the packing has no particles"), "{e}");
 }
 
