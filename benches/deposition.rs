@@ -46,7 +46,7 @@ impl TrialClock {
             self.nudged_trials += usize::from(work.nudges > 0);
             last = now;
         };
-        deposit_with(strategy, box_spec, draws, stop, &mut on_trial)
+        deposit_with(strategy, &box_spec, draws, stop, &mut on_trial)
             .expect("runs")
             .packing
     }

@@ -50,7 +50,7 @@ impl TrialClock {
         };
         deposit_with(
             &mut RollingDeposition::default(),
-            box_spec,
+            &box_spec,
             draws,
             stop,
             &mut on_trial,
@@ -97,7 +97,7 @@ fn wide_box_speed() {
         let start = Instant::now();
         let packing = deposit(
             &mut RollingDeposition::default(),
-            box_spec,
+            &box_spec,
             draws(Grading::preset("A").unwrap(), 1, box_spec.width),
             &stop,
         )

@@ -36,7 +36,7 @@ fn main() -> Result<()> {
     let stop = StopRule::default();
     for kind in kinds {
         let mut strategy = kind.build(&StrategyParams::default())?;
-        let packing = deposit(&mut strategy, box_spec, &draws, &stop)?;
+        let packing = deposit(&mut strategy, &box_spec, &draws, &stop)?;
         // `grainpack check`'s verdict, at the overlap the strategy promises (rounding for the
         // exact ones, 0.02 mm for rapier's fixed pile; the CLI's default for a moving pile).
         let tolerance = kind.overlap_bound().unwrap_or(DEFAULT_CHECK_TOLERANCE);
@@ -63,7 +63,7 @@ fn main() -> Result<()> {
         2.0 * box_spec.width,
     )?;
     let mut envelope = StrategyKind::Envelope.build_default()?;
-    match deposit(&mut envelope, box_spec, wide, &StopRule::default()) {
+    match deposit(&mut envelope, &box_spec, wide, &StopRule::default()) {
         Err(Error::DrawOutsideBox { draw, drop_x, .. }) => {
             println!("refused: draw {draw} drops at {drop_x:.1} mm, outside the 250 mm box")
         }
@@ -91,7 +91,7 @@ fn main() -> Result<()> {
         ..StrategyParams::default()
     };
     let mut capped = StrategyKind::Rolling.build(&params)?;
-    match deposit(&mut capped, box_spec, &draws, &stop) {
+    match deposit(&mut capped, &box_spec, &draws, &stop) {
         Err(Error::Deposition {
             draw: Some(draw),
             cause: DepositionFailure::NoRest { max_events, .. },
@@ -102,7 +102,7 @@ fn main() -> Result<()> {
     // A strategy of one's own, through the same driver: each disk straight down the line of its
     // drop point onto the highest disk below it (no rolling: it stops at first contact).
     let mut first_contact = FirstContact;
-    let packing = deposit(&mut first_contact, box_spec, &draws, &stop)?;
+    let packing = deposit(&mut first_contact, &box_spec, &draws, &stop)?;
     let verdict = check(&packing, first_contact.overlap_bound())?;
     assert!(verdict.passes(), "{}", verdict.verdict());
     println!(
@@ -114,7 +114,7 @@ fn main() -> Result<()> {
 
     // Contacts and whole-pile statics of the rolling packing: the frictionless forces, then μ*.
     let mut rolling = StrategyKind::Rolling.build_default()?;
-    let packing = deposit(&mut rolling, box_spec, &draws, &stop)?;
+    let packing = deposit(&mut rolling, &box_spec, &draws, &stop)?;
     let contacts = detect_contacts(&packing, default_contact_tolerance(&packing))?;
     let floor = contacts
         .iter()

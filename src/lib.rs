@@ -34,7 +34,7 @@
 //! let box_spec = BoxSpec::default(); // 250 × 125 mm, ΔH 10 mm
 //! let grading = Grading::preset("A")?;
 //! let draws = DrawSource::new(grading, Seed::Pcg(1), box_spec.width)?;
-//! let packing = deposit(&mut EnvelopeDeposition::default(), box_spec, draws, &StopRule::default())?;
+//! let packing = deposit(&mut EnvelopeDeposition::default(), &box_spec, draws, &StopRule::default())?;
 //! assert_eq!(packing.particles.len(), 39);
 //! # Ok::<(), grainpack::Error>(())
 //! ```

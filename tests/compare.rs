@@ -269,7 +269,7 @@ fn too_coarse_a_time_step_and_too_soft_contacts_are_reported_as_overlap_and_tunn
         &mut RigidBodyDeposition::new(params).unwrap(),
         &Grading::preset("A").unwrap(),
         Seed::Pcg(1),
-        BoxSpec {
+        &BoxSpec {
             width: 150.0,
             height: 80.0,
             overfill: 10.0,
@@ -298,7 +298,7 @@ fn a_disk_sinking_through_the_floor_stops_the_run_with_an_error_naming_it() {
         &mut RigidBodyDeposition::new(params).unwrap(),
         &Grading::preset("A").unwrap(),
         Seed::Pcg(2),
-        BoxSpec::default(),
+        &BoxSpec::default(),
         &StopRule::default(),
     )
     .unwrap_err()

@@ -123,7 +123,7 @@ fn rapier_packing(preset: &str, seed: u64, params: RigidBodyParams) -> Packing {
     )
     .unwrap();
     let mut strategy = RigidBodyDeposition::new(params).unwrap();
-    deposit(&mut strategy, box_spec, draws, &StopRule::default()).unwrap()
+    deposit(&mut strategy, &box_spec, draws, &StopRule::default()).unwrap()
 }
 
 #[test]
@@ -256,7 +256,7 @@ fn rolling_packing(preset: &str, seed: u64) -> Packing {
     let draws = DrawSource::new(grading, Seed::Pcg(seed), box_spec.width).unwrap();
     deposit(
         &mut grainpack::deposition::RollingDeposition::default(),
-        box_spec,
+        &box_spec,
         draws,
         &StopRule::default(),
     )

@@ -34,7 +34,7 @@ fn a_disk_whose_top_would_rise_above_h_plus_overfill_is_discarded_and_consumes_i
     };
     let packing = deposit(
         &mut EnvelopeDeposition::default(),
-        box_spec,
+        &box_spec,
         draws(&list),
         &stop,
     )
@@ -66,7 +66,7 @@ fn the_run_stops_when_the_draws_run_out_or_at_max_particles() {
     let strategy = &mut EnvelopeDeposition::default();
     let packing = deposit(
         strategy,
-        BoxSpec::default(),
+        &BoxSpec::default(),
         draws(&list),
         &StopRule::default(),
     )
@@ -78,7 +78,7 @@ fn the_run_stops_when_the_draws_run_out_or_at_max_particles() {
         max_discards: 10,
         max_particles: Some(2),
     };
-    let packing = deposit(strategy, BoxSpec::default(), draws(&list), &stop).unwrap();
+    let packing = deposit(strategy, &BoxSpec::default(), draws(&list), &stop).unwrap();
     assert_eq!(packing.particles.len(), 2);
     assert_eq!(packing.run.unwrap().stop_reason, StopReason::MaxParticles);
 }
@@ -88,7 +88,7 @@ fn a_draw_as_wide_as_the_box_is_an_error_that_names_the_draw() {
     let list = [(20.0, 50.0), (250.0, 100.0)];
     let err = deposit(
         &mut EnvelopeDeposition::default(),
-        BoxSpec::default(),
+        &BoxSpec::default(),
         draws(&list),
         &StopRule::default(),
     )

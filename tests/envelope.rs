@@ -215,7 +215,7 @@ fn fast_and_reference_files(
 ) -> (String, String) {
     let run = |strategy: &mut EnvelopeDeposition| {
         let source = DrawSource::new(grading.clone(), Seed::Pcg(seed), box_spec.width).unwrap();
-        packing_to_json(&deposit(strategy, box_spec, source, &StopRule::default()).unwrap())
+        packing_to_json(&deposit(strategy, &box_spec, source, &StopRule::default()).unwrap())
     };
     let params = EnvelopeParams { dx };
     (

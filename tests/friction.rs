@@ -169,7 +169,7 @@ fn the_first_rests_the_driver_reports_are_those_the_moving_pile_records() {
         max_particles: Some(8),
         ..StopRule::default()
     };
-    deposit_with(&mut moving, box_spec, draws, &stop, &mut |t| {
+    deposit_with(&mut moving, &box_spec, draws, &stop, &mut |t| {
         if t.kept {
             first.push((t.rest.x, t.rest.y));
         }

@@ -20,7 +20,7 @@ fn lammps(ranks: usize) -> Lammps {
 fn rolling_packing(preset: &str, seed: u64) -> Packing {
     deposit(
         &mut RollingDeposition::default(),
-        BoxSpec::default(),
+        &BoxSpec::default(),
         pcg_draws(preset, seed),
         &StopRule::default(),
     )

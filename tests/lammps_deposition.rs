@@ -40,7 +40,7 @@ fn lammps_packing() -> &'static (Packing, Vec<Rest>) {
         let mut rests = Vec::new();
         let deposited = deposit_with(
             &mut lammps,
-            NARROW,
+            &NARROW,
             draws(NARROW.width),
             &StopRule::default(),
             &mut |trial| {
@@ -61,7 +61,7 @@ fn lammps_deposits_the_same_draws_as_rapiers_moving_pile_and_rests_them_near_whe
     let mut rapier = MovingPileDeposition::new(RigidBodyParams::default()).unwrap();
     let reference = deposit(
         &mut rapier,
-        NARROW,
+        &NARROW,
         draws(NARROW.width),
         &StopRule::default(),
     )
@@ -157,7 +157,7 @@ fn a_box_too_large_for_lammps_is_refused_in_one_line_naming_the_width() {
         ..BoxSpec::default()
     };
     let mut lammps = LammpsDeposition::new(LammpsDepositionParams::default()).unwrap();
-    let err = deposit(&mut lammps, wide, draws(wide.width), &StopRule::default()).unwrap_err();
+    let err = deposit(&mut lammps, &wide, draws(wide.width), &StopRule::default()).unwrap_err();
     assert_eq!(err.parameter(), Some(Parameter::Width));
     // Its own flags go with --method lammps only, and the others' not with it.
     let out = grainpack(

@@ -32,7 +32,7 @@ fn every_strategy_is_found_by_its_name_and_its_packings_record_its_method() {
         assert_eq!(packing_method(kind), kind.method());
         let packing = deposit(
             &mut strategy,
-            BoxSpec::default(),
+            &BoxSpec::default(),
             &draws,
             &StopRule::default(),
         )
@@ -82,7 +82,7 @@ fn a_packings_contact_tolerance_is_the_one_its_strategy_names() {
         let mut strategy = kind.build(&params).expect("valid");
         let packing = deposit(
             &mut strategy,
-            BoxSpec::default(),
+            &BoxSpec::default(),
             draws_a(1, 8),
             &StopRule::default(),
         )
@@ -136,7 +136,7 @@ fn rolling_packing(seed: u64) -> Packing {
     let draws = DrawSource::new(grading, Seed::Pcg(seed), 250.0).expect("draws");
     deposit(
         &mut strategy,
-        BoxSpec::default(),
+        &BoxSpec::default(),
         draws,
         &StopRule::default(),
     )
@@ -194,7 +194,7 @@ fn draws_made_for_a_wider_box_are_refused_naming_the_draw() {
     let mut strategy = StrategyKind::Envelope.build_default().unwrap();
     let err = deposit(
         &mut strategy,
-        BoxSpec::default(),
+        &BoxSpec::default(),
         draws,
         &StopRule::default(),
     )
@@ -220,7 +220,7 @@ fn a_disk_wider_than_the_box_is_matched_as_not_fitting_and_the_command_line_name
         }];
         let err = deposit(
             &mut strategy,
-            BoxSpec::default(),
+            &BoxSpec::default(),
             draws,
             &StopRule::default(),
         )
@@ -364,7 +364,7 @@ fn a_strategy_whose_rest_breaks_the_contract_fails_with_a_typed_error_naming_the
             max_particles: Some(3),
             ..StopRule::default()
         };
-        let result = deposit(&mut Breaks(rest), BoxSpec::default(), draws, &stop);
+        let result = deposit(&mut Breaks(rest), &BoxSpec::default(), draws, &stop);
         if what.ends_with("allowed") {
             assert!(result.is_ok(), "{what}: {result:?}");
             continue;
@@ -404,7 +404,7 @@ fn a_strategy_whose_rest_breaks_the_contract_fails_with_a_typed_error_naming_the
 fn a_strategy_that_never_reaches_the_ceiling_still_stops() {
     let grading = Grading::preset("A").unwrap();
     let draws = DrawSource::new(grading, Seed::Pcg(1), 250.0).unwrap();
-    let err = deposit(&mut Floor, BoxSpec::default(), draws, &StopRule::default()).unwrap_err();
+    let err = deposit(&mut Floor, &BoxSpec::default(), draws, &StopRule::default()).unwrap_err();
     match &err {
         Error::Overfilled {
             strategy, box_area, ..
@@ -566,7 +566,7 @@ fn the_pack_flags_of_each_strategy_make_the_packing_the_library_makes() {
             max_particles: Some(4),
             ..StopRule::default()
         };
-        let packing = deposit(&mut strategy, BoxSpec::default(), &draws, &stop).unwrap();
+        let packing = deposit(&mut strategy, &BoxSpec::default(), &draws, &stop).unwrap();
         assert_eq!(file.method, kind.method().name(), "{kind}");
         assert_eq!(file.particles, packing.particles, "{kind}");
     }

@@ -55,7 +55,7 @@ fn kept_rests(strategy: &mut Strategy, preset: &str, n: usize) -> (Vec<Rest>, Ve
     let mut rests = Vec::new();
     let deposited = deposit_with(
         strategy,
-        BoxSpec::default(),
+        &BoxSpec::default(),
         pcg_draws(preset, 2),
         &up_to(n),
         &mut |trial| {
@@ -167,7 +167,8 @@ fn a_disk_far_from_where_later_disks_fall_is_never_simulated_again() {
     disks.extend((0..12).map(|i| (16.0 + (i % 3) as f64 * 4.0, 700.0 + (i % 4) as f64 * 9.0)));
     for (tau, woken) in [(DEFAULT_WAKE_THRESHOLD, 0), (0.0, disks.len() - 1)] {
         let mut moving = with_threshold(tau);
-        let packing = deposit(&mut moving, box_spec, dropped(&disks), &up_to(disks.len())).unwrap();
+        let packing =
+            deposit(&mut moving, &box_spec, dropped(&disks), &up_to(disks.len())).unwrap();
         assert_eq!(packing.particles.len(), disks.len());
         assert_eq!(moving.wakes()[0], woken, "τ = {tau}");
         // The heap's disks disturbed one another: the awake set grew beyond the new disk.
@@ -193,7 +194,7 @@ fn the_awake_set_pile_rests_where_the_reference_does_when_nothing_else_is_distur
     let disks = [(20.0, 60.0), (20.0, 200.0), (20.0, 340.0), (8.0, 203.0)];
     let run = |tau: f64| {
         let mut moving = with_threshold(tau);
-        let packing = deposit(&mut moving, box_spec, dropped(&disks), &up_to(4)).unwrap();
+        let packing = deposit(&mut moving, &box_spec, dropped(&disks), &up_to(4)).unwrap();
         (packing, moving.first_rest().to_vec())
     };
     // The small disk weighs 0.16 of the middle one: τ = 0.1 wakes the middle one, the default
@@ -233,7 +234,7 @@ fn the_awake_set_pile_keeps_its_overlaps_within_the_rigid_body_bound() {
         let mut moving = with_threshold(DEFAULT_WAKE_THRESHOLD);
         let packing = deposit(
             &mut moving,
-            BoxSpec::default(),
+            &BoxSpec::default(),
             pcg_draws(preset, seed),
             &up_to(25),
         )
@@ -254,7 +255,7 @@ fn trial_rests(params: RigidBodyParams, preset: &str, n: usize) -> Vec<Rest> {
     let mut rests = Vec::new();
     deposit_with(
         &mut moving,
-        BoxSpec::default(),
+        &BoxSpec::default(),
         pcg_draws(preset, 3),
         &up_to(n),
         &mut |trial| rests.push(trial.rest),
@@ -316,7 +317,7 @@ fn woken_disks_that_no_longer_touch_the_new_disk_go_back_to_sleep_and_cost_no_mo
         let mut body_steps = 0;
         deposit_with(
             &mut moving,
-            box_spec,
+            &box_spec,
             dropped(&disks),
             &up_to(disks.len()),
             &mut |trial| body_steps += trial.rest.work.body_steps,
@@ -354,7 +355,7 @@ fn row_under_a_small_disk(friction: f64, gaps: [f64; 4]) -> Vec<usize> {
         ..RigidBodyParams::default()
     })
     .unwrap();
-    let packing = deposit(&mut moving, box_spec, dropped(&disks), &up_to(disks.len())).unwrap();
+    let packing = deposit(&mut moving, &box_spec, dropped(&disks), &up_to(disks.len())).unwrap();
     assert_eq!(packing.particles.len(), disks.len());
     assert!(packing.unsettled.is_empty());
     moving.wakes().to_vec()
@@ -405,7 +406,7 @@ fn two_disks_on_a_row_then(last: Option<(f64, usize, f64)>) -> Vec<usize> {
         overfill: 10.0,
     };
     let mut moving = MovingPileDeposition::new(carrying_load()).unwrap();
-    let packing = deposit(&mut moving, box_spec, dropped(&disks), &up_to(disks.len())).unwrap();
+    let packing = deposit(&mut moving, &box_spec, dropped(&disks), &up_to(disks.len())).unwrap();
     assert_eq!(packing.particles.len(), disks.len());
     assert!(packing.unsettled.is_empty());
     let geometry = check_geometry(&packing, RIGID_BODY_OVERLAP_BOUND);
@@ -455,7 +456,7 @@ fn with_the_load_test_each_disk_of_a_wide_pile_is_woken_about_once_whatever_the_
     .unwrap();
     let mut moving = MovingPileDeposition::new(carrying_load()).unwrap();
     let mut body_steps = Vec::new();
-    deposit_with(&mut moving, box_spec, draws, &up_to(100), &mut |trial| {
+    deposit_with(&mut moving, &box_spec, draws, &up_to(100), &mut |trial| {
         body_steps.push(trial.rest.work.body_steps)
     })
     .unwrap();
@@ -479,7 +480,7 @@ fn with_the_load_test_no_floor_disk_is_squeezed_into_its_neighbour_under_a_wedge
     let mut moving = MovingPileDeposition::new(carrying_load()).unwrap();
     let packing = deposit(
         &mut moving,
-        BoxSpec::default(),
+        &BoxSpec::default(),
         pcg_draws("A", 9),
         &grainpack::deposition::StopRule::default(),
     )

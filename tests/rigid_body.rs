@@ -53,7 +53,7 @@ fn rapier_packing(preset: &str, seed: u64, params: RigidBodyParams, stop: StopRu
     let mut strategy = RigidBodyDeposition::new(params).unwrap();
     deposit(
         &mut strategy,
-        BoxSpec::default(),
+        &BoxSpec::default(),
         pcg_draws(preset, seed),
         &stop,
     )
@@ -255,7 +255,7 @@ fn a_dynamic_pile_records_where_its_disks_ended_and_its_mode() {
     let mut moving = MovingPileDeposition::new(params).unwrap();
     let p = deposit(
         &mut moving,
-        BoxSpec::default(),
+        &BoxSpec::default(),
         pcg_draws("B", 2),
         &up_to(12),
     )
@@ -465,7 +465,7 @@ fn check_physics_with_a_fixed_pile_finds_envelope_disks_resting_against_nothing(
     for seed in 1..=3 {
         let e = deposit(
             &mut EnvelopeDeposition::default(),
-            BoxSpec::default(),
+            &BoxSpec::default(),
             pcg_draws("A", seed),
             &StopRule::default(),
         )
@@ -501,7 +501,7 @@ fn a_pile_far_from_the_origin_of_a_million_millimetre_box_settles_as_well_as_in_
                 ..*d
             })
         });
-        deposit(&mut rapier(), box_spec, shifted, &StopRule::default()).unwrap()
+        deposit(&mut rapier(), &box_spec, shifted, &StopRule::default()).unwrap()
     };
     let paper = pack(near_box(250.0), 0.0);
     let far = pack(near_box(1.0e6), 1.0e6 - 250.0);

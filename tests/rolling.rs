@@ -67,7 +67,7 @@ fn rolling_packing(grading: Grading, seed: u64, box_spec: BoxSpec, max: Option<u
         max_particles: max,
         ..StopRule::default()
     };
-    deposit(&mut RollingDeposition::default(), box_spec, source, &stop).unwrap()
+    deposit(&mut RollingDeposition::default(), &box_spec, source, &stop).unwrap()
 }
 
 /// Overlap-free to 1e-9 mm, inside the box, and every disk in stable equilibrium on the disks
@@ -341,7 +341,7 @@ fn an_event_cap_too_small_fails_naming_the_draw() {
     let source = DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), 250.0).unwrap();
     let err = deposit(
         &mut RollingDeposition::new(params).unwrap(),
-        BoxSpec::default(),
+        &BoxSpec::default(),
         source,
         &StopRule::default(),
     )
@@ -480,7 +480,7 @@ fn rolling_puts_every_disk_of_the_recorded_packings_where_it_did_before_it_was_m
             max_discards: discards as usize,
             max_particles: None,
         };
-        let packing = deposit(&mut RollingDeposition::default(), box_spec, source, &stop).unwrap();
+        let packing = deposit(&mut RollingDeposition::default(), &box_spec, source, &stop).unwrap();
         let want: Vec<(f64, f64)> = lines
             .map(|l| {
                 let (x, y) = l.split_once(',').unwrap();

@@ -11,7 +11,7 @@ fn run(kind: StrategyKind, seed: u64) -> (Deposited, Vec<Trial>) {
     let mut trials = Vec::new();
     let deposited = deposit_with(
         &mut strategy,
-        BoxSpec::default(),
+        &BoxSpec::default(),
         pcg_draws("A", seed),
         &StopRule::default(),
         &mut |t| trials.push(*t),

@@ -85,7 +85,7 @@ pub struct Analysis {
 ///
 /// let draws = DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), 250.0)?;
 /// let mut rolling = StrategyKind::Rolling.build_default()?;
-/// let packing = deposit(&mut rolling, BoxSpec::default(), draws, &StopRule::default())?;
+/// let packing = deposit(&mut rolling, &BoxSpec::default(), draws, &StopRule::default())?;
 /// let tolerance = grainpack::analysis::default_contact_tolerance(&packing);
 /// let analysis = analyze(&packing, &Window::of_box(&packing.box_spec), tolerance)?;
 /// assert!(analysis.void_ratio > 0.2 && analysis.void_ratio < 0.6);

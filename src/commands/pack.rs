@@ -100,7 +100,7 @@ pub fn run(args: PackArgs) -> anyhow::Result<ExitCode> {
     // --max-particles.
     let deposited = deposit_with(
         &mut strategy,
-        box_spec,
+        &box_spec,
         input.draws,
         &stop_rule,
         &mut |trial| {

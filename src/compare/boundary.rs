@@ -101,7 +101,7 @@ pub fn run_boundary(scenario: &Scenario, progress: &Progress) -> Result<Boundary
                 &mut strategy.build(&SolverSetting::strategy_params(settings.solver.as_ref()))?,
                 &grading,
                 Seed::Pcg(seed),
-                box_spec,
+                &box_spec,
                 &stop_rule(width),
             )?;
             let interior = Window {

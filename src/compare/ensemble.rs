@@ -22,7 +22,7 @@ pub fn make_packing<S: Depositor + ?Sized>(
     strategy: &mut S,
     grading: &Grading,
     seed: Seed,
-    box_spec: BoxSpec,
+    box_spec: &BoxSpec,
     stop_rule: &StopRule,
 ) -> Result<Packing> {
     make_packing_with(strategy, grading, seed, box_spec, stop_rule, &mut |_| {})
@@ -33,7 +33,7 @@ pub(crate) fn make_packing_with<S: Depositor + ?Sized>(
     strategy: &mut S,
     grading: &Grading,
     seed: Seed,
-    box_spec: BoxSpec,
+    box_spec: &BoxSpec,
     stop_rule: &StopRule,
     on_trial: &mut dyn FnMut(&Trial),
 ) -> Result<Packing> {
@@ -189,7 +189,7 @@ pub(crate) fn run_ensemble(scenario: &Scenario, progress: &Progress) -> Result<E
                 &mut deposition,
                 grading,
                 Seed::Pcg(seed),
-                scenario.box_spec,
+                &scenario.box_spec,
                 &stop_rule,
             )?;
             let seconds = start.elapsed().as_secs_f64();

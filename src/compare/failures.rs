@@ -199,7 +199,7 @@ fn probe(
                     &mut strategy,
                     grading,
                     Seed::Pcg(seed),
-                    scenario.box_spec,
+                    &scenario.box_spec,
                     &stop_rule,
                 )
             });
@@ -353,7 +353,7 @@ pub fn run_failures(
                 &mut EnvelopeDeposition::default(),
                 &extreme_grading,
                 Seed::Pcg(seed),
-                scenario.box_spec,
+                &scenario.box_spec,
                 &stop_rule,
             )?;
             let mut rigid = RigidBodyDeposition::new(RigidBodyParams::default())?;
@@ -361,7 +361,7 @@ pub fn run_failures(
                 &mut rigid,
                 &extreme_grading,
                 Seed::Pcg(seed),
-                scenario.box_spec,
+                &scenario.box_spec,
                 &stop_rule,
             )?;
             let mut rigid = RigidBodyDeposition::new(RigidBodyParams::default())?;

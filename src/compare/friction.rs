@@ -308,7 +308,7 @@ pub(crate) fn run_friction(scenario: &Scenario, progress: &Progress) -> Result<F
                 &mut strategy.build(&params)?,
                 &grading,
                 Seed::Pcg(seed),
-                box_spec,
+                &box_spec,
                 &stop_rule,
                 &mut |t: &Trial| {
                     if t.kept {

@@ -589,7 +589,7 @@ fn measure(
         &mut strategy,
         grading,
         Seed::Pcg(scenario.scaling.seed),
-        box_spec,
+        &box_spec,
         &stop,
         &mut |_| {
             trials += 1;

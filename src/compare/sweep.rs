@@ -247,7 +247,7 @@ pub(crate) fn run_sweep(scenario: &Scenario, progress: &Progress) -> Result<Swee
                 &mut RollingDeposition::default(),
                 &grading,
                 Seed::Pcg(seed),
-                scenario.box_spec,
+                &scenario.box_spec,
                 &stop_rule,
             )
         })

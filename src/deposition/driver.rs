@@ -194,7 +194,7 @@ impl RunPile for FixedPile<'_> {
 /// ([`Error::DrawOutsideBox`]).
 pub fn deposit<S, I>(
     strategy: &mut S,
-    box_spec: BoxSpec,
+    box_spec: &BoxSpec,
     draws: I,
     stop_rule: &StopRule,
 ) -> Result<Packing>
@@ -210,7 +210,7 @@ where
 /// between trials) and returning the work of all of them with the packing.
 pub fn deposit_with<S, I>(
     strategy: &mut S,
-    box_spec: BoxSpec,
+    box_spec: &BoxSpec,
     draws: I,
     stop_rule: &StopRule,
     on_trial: &mut dyn FnMut(&Trial),
@@ -222,6 +222,7 @@ where
 {
     box_spec.validate()?;
     stop_rule.validate()?;
+    let box_spec = *box_spec;
     let draws = draws.into_iter().map(DrawItem::into_draw);
     match strategy.engine() {
         sealed::Engine::Fixed(strategy) => run(

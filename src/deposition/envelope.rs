@@ -108,7 +108,7 @@ pub const MAX_GRID_POINTS: u64 = 1_000_000;
 ///
 /// let draws = DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), 250.0)?;
 /// let mut envelope = EnvelopeDeposition::new(EnvelopeParams { dx: 0.25 })?;
-/// let packing = deposit(&mut envelope, BoxSpec::default(), draws, &StopRule::default())?;
+/// let packing = deposit(&mut envelope, &BoxSpec::default(), draws, &StopRule::default())?;
 /// assert_eq!(packing.method, "envelope");
 /// assert!(check_geometry(&packing, 1e-9).passes());
 /// # Ok::<(), grainpack::Error>(())

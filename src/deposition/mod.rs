@@ -151,7 +151,7 @@ pub(crate) fn moved_since_rest(disks: &[crate::geometry::Disk], first_rest: &[Re
 /// let box_spec = BoxSpec::default();
 /// let draws = DrawSource::new(Grading::preset("A")?, Seed::Pcg(1), box_spec.width)?;
 /// // The second disk lands on the first one's spot more often than not: the driver says so.
-/// match deposit(&mut Floor, box_spec, draws, &StopRule::default()) {
+/// match deposit(&mut Floor, &box_spec, draws, &StopRule::default()) {
 ///     Err(Error::Deposition { draw: Some(_), cause: DepositionFailure::BrokenContract { .. } }) => {}
 ///     other => panic!("{other:?}"),
 /// }

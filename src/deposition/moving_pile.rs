@@ -95,7 +95,7 @@ use crate::Mm;
 /// let draws = DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), 250.0)?;
 /// let mut moving = MovingPileDeposition::new(RigidBodyParams::default())?;
 /// let stop = StopRule { max_particles: Some(10), ..StopRule::default() };
-/// let packing = deposit(&mut moving, BoxSpec::default(), draws, &stop)?;
+/// let packing = deposit(&mut moving, &BoxSpec::default(), draws, &stop)?;
 /// // Where each disk first came to rest, and how far it moved after.
 /// assert_eq!(moving.first_rest().len(), packing.particles.len());
 /// assert_eq!(moving.displacements().len(), packing.particles.len());

@@ -220,7 +220,7 @@ pub fn crest_nudge_direction(disk: &Disk, pile: &Pile) -> Option<f64> {
 /// let draws = DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), 250.0)?;
 /// let mut rapier = RigidBodyDeposition::new(RigidBodyParams::default())?; // fixed pile
 /// let stop = StopRule { max_particles: Some(10), ..StopRule::default() };
-/// let packing = deposit(&mut rapier, BoxSpec::default(), draws, &stop)?;
+/// let packing = deposit(&mut rapier, &BoxSpec::default(), draws, &stop)?;
 /// assert_eq!(packing.particles.len(), 10);
 /// assert!(check_geometry(&packing, 0.02).max_overlap <= 0.02);
 /// # Ok::<(), grainpack::Error>(())

@@ -156,7 +156,7 @@ impl RollingParams {
 ///
 /// let draws = DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), 250.0)?;
 /// let mut rolling = RollingDeposition::new(RollingParams::default())?;
-/// let packing = deposit(&mut rolling, BoxSpec::default(), draws, &StopRule::default())?;
+/// let packing = deposit(&mut rolling, &BoxSpec::default(), draws, &StopRule::default())?;
 /// assert!(packing.unsettled.is_empty() && check_geometry(&packing, 1e-9).passes());
 /// # Ok::<(), grainpack::Error>(())
 /// ```

@@ -54,7 +54,7 @@ impl CheckReport {
 ///
 /// let mut strategy = StrategyKind::Rolling.build_default()?;
 /// let draws = DrawSource::new(Grading::preset("B").unwrap(), Seed::Pcg(2), 250.0)?;
-/// let packing = deposit(&mut strategy, BoxSpec::default(), draws, &StopRule::default())?;
+/// let packing = deposit(&mut strategy, &BoxSpec::default(), draws, &StopRule::default())?;
 /// let report = check(&packing, DEFAULT_CHECK_TOLERANCE)?;
 /// assert!(report.passes(), "{}", report.verdict());
 /// # Ok::<(), grainpack::Error>(())

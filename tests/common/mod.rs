@@ -61,7 +61,7 @@ pub fn stdout(out: &Output) -> String {
 pub fn envelope_packing(preset: &str, seed: u64) -> Packing {
     deposit(
         &mut EnvelopeDeposition::default(),
-        BoxSpec::default(),
+        &BoxSpec::default(),
         pcg_draws(preset, seed),
         &StopRule::default(),
     )

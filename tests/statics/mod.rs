@@ -430,7 +430,7 @@ fn the_frictionless_split_gives_no_force_below_a_disk_it_cannot_balance() {
         max_particles: Some(30_000),
         ..StopRule::default()
     };
-    let p = deposit(&mut RollingDeposition::default(), box_spec, source, &stop).unwrap();
+    let p = deposit(&mut RollingDeposition::default(), &box_spec, source, &stop).unwrap();
     assert_eq!(p.particles.len(), 30_000);
     let f = frictionless(&p);
     let pile: f64 = f.disks.iter().map(|d| d.weight).sum();
@@ -838,7 +838,7 @@ fn rolling_packing_of(preset: &str, seed: u64) -> Packing {
     let source = DrawSource::new(grading, Seed::Pcg(seed), box_spec.width).unwrap();
     deposit(
         &mut RollingDeposition::default(),
-        box_spec,
+        &box_spec,
         source,
         &StopRule::default(),
     )

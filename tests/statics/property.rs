@@ -208,7 +208,7 @@ fn holds_on_100_piles(kind: StrategyKind) {
             &mut strategy,
             &grading,
             Seed::Pcg(seed),
-            BoxSpec::default(),
+            &BoxSpec::default(),
             &StopRule::default(),
         )
         .unwrap();
