@@ -157,6 +157,6 @@ impl Deposition for FirstContact {
 
     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
         let x = pile.box_spec.clamp_to_walls(drop_x, r);
-        Ok(Rest::at(x, pile.highest_boundary_line(r, x)))
+        Ok(Rest::at(Point::new(x, pile.highest_boundary_line(r, x))))
     }
 }

@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use crate::geometry::Point;
 use crate::parameter::{Parameter, Reason};
 
 /// Everything that can go wrong in grainpack. Match a cause by its variant; new variants may
@@ -256,15 +257,15 @@ pub enum DepositionFailure {
         drop_x: f64,
         /// The limit it met.
         max_events: usize,
-        /// The disk's centre after the last event, mm.
-        last: [f64; 2],
+        /// The disk's centre after the last event.
+        last: Point,
     },
     /// The rest the rolling walk found overlaps pile disk `pile_disk` (`None`: the box) by more
     /// than 100 × the contact tolerance: a broken invariant, reported rather than written into a
     /// packing.
     RestOverlaps {
-        /// The rest's centre, mm.
-        at: [f64; 2],
+        /// The rest's centre.
+        at: Point,
         /// The pile disk it overlaps, `None` for the floor or a wall.
         pile_disk: Option<usize>,
         /// mm.
@@ -277,8 +278,8 @@ pub enum DepositionFailure {
         strategy: &'static str,
         /// The disk's radius, mm.
         radius: f64,
-        /// The rest's centre, mm.
-        at: [f64; 2],
+        /// The rest's centre.
+        at: Point,
         /// Which part of the contract it broke.
         breach: Breach,
     },
@@ -292,8 +293,8 @@ pub enum DepositionFailure {
         drop_x: f64,
         /// The pile disk that escaped, `None` for the falling disk.
         pile_disk: Option<usize>,
-        /// mm.
-        centre: Option<[f64; 2]>,
+        /// Where it was.
+        centre: Option<Point>,
     },
 }
 
@@ -341,8 +342,8 @@ impl DepositionFailure {
                 name(Parameter::MaxEvents),
                 num(*radius),
                 num(*drop_x),
-                num(last[0]),
-                num(last[1])
+                num(last.x),
+                num(last.y)
             ),
             DepositionFailure::RestOverlaps {
                 at,
@@ -351,8 +352,8 @@ impl DepositionFailure {
             } => format!(
                 "rolling: the rest at ({}, {}) mm overlaps {} by {} mm (more than 100 × the \
                  contact tolerance)",
-                num(at[0]),
-                num(at[1]),
+                num(at.x),
+                num(at.y),
                 pile_disk.map_or("the box".to_string(), |k| format!("pile disk {k}")),
                 num(*depth)
             ),
@@ -387,8 +388,8 @@ impl DepositionFailure {
                 };
                 format!(
                     "{strategy} broke the deposition contract: the rest at ({}, {}) mm of a disk of radius {} mm {what}",
-                    num(at[0]),
-                    num(at[1]),
+                    num(at.x),
+                    num(at.y),
                     num(*radius)
                 )
             }
@@ -432,9 +433,9 @@ impl std::fmt::Display for DepositionFailure {
 impl std::error::Error for DepositionFailure {}
 
 /// [`DepositionFailure::Escaped`]'s message.
-fn escaped(radius: f64, drop_x: f64, pile_disk: Option<usize>, centre: Option<[f64; 2]>) -> String {
+fn escaped(radius: f64, drop_x: f64, pile_disk: Option<usize>, centre: Option<Point>) -> String {
     let how = match centre {
-        Some([x, y]) => format!(
+        Some(Point { x, y }) => format!(
             "left the box (centre at x = {}, y = {} mm)",
             fixed(x, 3),
             fixed(y, 3)

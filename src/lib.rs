@@ -86,7 +86,7 @@ pub mod prelude {
     };
     pub use crate::draws::{Draw, DrawSource};
     pub use crate::error::{Breach, DepositionFailure, Error, Result};
-    pub use crate::geometry::Disk;
+    pub use crate::geometry::{Disk, Point};
     pub use crate::grading::Grading;
     pub use crate::packing::{BoxSpec, Contact, ContactTarget, Packing, Particle};
     pub use crate::parameter::{Parameter, Reason};

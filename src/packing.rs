@@ -83,6 +83,11 @@ impl Particle {
     pub fn disk(&self) -> Disk {
         Disk::new(self.x, self.y, self.r)
     }
+
+    /// Its centre.
+    pub fn centre(&self) -> crate::geometry::Point {
+        crate::geometry::Point::new(self.x, self.y)
+    }
 }
 
 /// The most contacts [`detect_contacts`](crate::analysis::detect_contacts) lists per disk on

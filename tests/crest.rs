@@ -135,8 +135,8 @@ fn rapier_does_not_leave_a_disk_on_a_crest_of_the_wall_column() {
     assert!(rest.settled);
     assert!(rest.work.nudges >= 1);
     // Nudged away from the wall, it rolls down the floor disk's flank to the floor beside it.
-    assert!((rest.x - 30.0).abs() < 0.05, "x = {}", rest.x);
-    assert!((rest.y - 10.0).abs() < 0.05, "y = {}", rest.y);
+    assert!((rest.centre.x - 30.0).abs() < 0.05, "x = {}", rest.centre.x);
+    assert!((rest.centre.y - 10.0).abs() < 0.05, "y = {}", rest.centre.y);
     // Without the nudge the settle test accepts the balance on the crest.
     let mut accepting = RigidBodyDeposition::new(RigidBodyParams {
         crest_nudge: 0.0,
@@ -144,16 +144,20 @@ fn rapier_does_not_leave_a_disk_on_a_crest_of_the_wall_column() {
     })
     .unwrap();
     let balanced = accepting.settle(&floor, 10.0, 3.0).unwrap();
-    assert!((balanced.x - 10.0).abs() < 0.01, "x = {}", balanced.x);
-    assert!(balanced.y > 29.9, "y = {}", balanced.y);
+    assert!(
+        (balanced.centre.x - 10.0).abs() < 0.01,
+        "x = {}",
+        balanced.centre.x
+    );
+    assert!(balanced.centre.y > 29.9, "y = {}", balanced.centre.y);
     let wall = RigidBodyDeposition::new(RigidBodyParams::default())
         .unwrap()
         .settle(&pile(&[(240.0, 10.0, 10.0)]), 10.0, 249.0)
         .unwrap();
     assert!(
-        (wall.x - 220.0).abs() < 0.05,
+        (wall.centre.x - 220.0).abs() < 0.05,
         "away from the right wall: x = {}",
-        wall.x
+        wall.centre.x
     );
 }
 
@@ -165,8 +169,12 @@ fn rapier_rolls_a_disk_dropped_exactly_on_a_crest_off_to_the_right() {
         .settle(&floor, 10.0, 100.0)
         .unwrap();
     assert!(rest.settled);
-    assert!((rest.x - 120.0).abs() < 0.05, "x = {}", rest.x);
-    assert!((rest.y - 10.0).abs() < 0.05, "y = {}", rest.y);
+    assert!(
+        (rest.centre.x - 120.0).abs() < 0.05,
+        "x = {}",
+        rest.centre.x
+    );
+    assert!((rest.centre.y - 10.0).abs() < 0.05, "y = {}", rest.centre.y);
 }
 
 #[test]

@@ -27,7 +27,7 @@ fn settle(disks: &[(f64, f64, f64)], r: f64, drop_x: f64) -> (f64, f64) {
         .settle(&pile(disks), r, drop_x)
         .unwrap();
     assert!(rest.settled);
-    (rest.x, rest.y)
+    (rest.centre.x, rest.centre.y)
 }
 
 #[test]
@@ -326,9 +326,9 @@ fn a_grid_too_fine_to_keep_is_walked_through_the_index_to_the_full_scan_rest() {
         let a = fast.settle(&pile, r, drop_x).unwrap();
         let b = reference.settle(&pile, r, drop_x).unwrap();
         assert_eq!(
-            (a.x.to_bits(), a.y.to_bits()),
-            (b.x.to_bits(), b.y.to_bits())
+            (a.centre.x.to_bits(), a.centre.y.to_bits()),
+            (b.centre.x.to_bits(), b.centre.y.to_bits())
         );
-        assert!(a.y > r, "it rests on the two disks");
+        assert!(a.centre.y > r, "it rests on the two disks");
     }
 }

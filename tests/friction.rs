@@ -171,10 +171,14 @@ fn the_first_rests_the_driver_reports_are_those_the_moving_pile_records() {
     };
     deposit_with(&mut moving, &box_spec, draws, &stop, &mut |t| {
         if t.kept {
-            first.push((t.rest.x, t.rest.y));
+            first.push((t.rest.centre.x, t.rest.centre.y));
         }
     })
     .unwrap();
-    let recorded: Vec<(f64, f64)> = moving.first_rest().iter().map(|r| (r.x, r.y)).collect();
+    let recorded: Vec<(f64, f64)> = moving
+        .first_rest()
+        .iter()
+        .map(|r| (r.centre.x, r.centre.y))
+        .collect();
     assert_eq!(first, recorded);
 }

@@ -41,7 +41,7 @@ fn an_exported_pile_reads_into_lammps_to_the_last_bit_on_one_rank_and_on_two() {
     for ranks in [1, 2] {
         let centres = centres_as_read(&packing, &lammps(ranks)).unwrap();
         for (p, c) in packing.particles.iter().zip(&centres) {
-            assert_eq!(*c, Some((p.x, p.y)), "{ranks} ranks");
+            assert_eq!(*c, Some(p.centre()), "{ranks} ranks");
         }
     }
 }

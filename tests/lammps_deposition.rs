@@ -95,7 +95,7 @@ fn a_lammps_pile_is_overlap_free_to_a_hundredth_of_a_mm_and_inside_its_box() {
     assert!(rests
         .iter()
         .zip(&packing.particles)
-        .all(|(rest, p)| rest.y + p.r <= NARROW.ceiling()));
+        .all(|(rest, p)| rest.centre.y + p.r <= NARROW.ceiling()));
 }
 
 #[test]

@@ -306,7 +306,7 @@ impl Deposition for Floor {
     }
 
     fn settle(&mut self, pile: &Pile, r: Mm, _drop_x: Mm) -> Result<Rest> {
-        Ok(Rest::at(pile.box_spec.width / 2.0, r))
+        Ok(Rest::at(Point::new(pile.box_spec.width / 2.0, r)))
     }
 
     /// Any overlap: so that the driver's last guard, the covered area, is what stops it.
@@ -330,7 +330,7 @@ impl Deposition for Breaks {
         let x = pile.box_spec.clamp_to_walls(drop_x, r);
         Ok(if pile.len() < 2 {
             // Side by side on the floor, each far from the last.
-            Rest::at(30.0 + 100.0 * pile.len() as f64, r)
+            Rest::at(Point::new(30.0 + 100.0 * pile.len() as f64, r))
         } else {
             (self.0)(pile, r, x)
         })
@@ -340,21 +340,27 @@ impl Deposition for Breaks {
 #[test]
 fn a_strategy_whose_rest_breaks_the_contract_fails_with_a_typed_error_naming_the_draw() {
     let cases: [(BreakingRest, &str); 5] = [
-        (|_, _, _| Rest::at(f64::NAN, f64::NAN), "not finite"),
-        (|_, r, x| Rest::at(x, r - 0.5), "through the floor"),
         (
-            |p, r, _| Rest::at(p.box_spec.width - r + 0.5, 60.0),
+            |_, _, _| Rest::at(Point::new(f64::NAN, f64::NAN)),
+            "not finite",
+        ),
+        (
+            |_, r, x| Rest::at(Point::new(x, r - 0.5)),
+            "through the floor",
+        ),
+        (
+            |p, r, _| Rest::at(Point::new(p.box_spec.width - r + 0.5, 60.0)),
             "through a wall",
         ),
         (
             |p, r, _| {
                 let d = p.disks()[1];
-                Rest::at(d.x, d.y + d.r + r - 3.0)
+                Rest::at(Point::new(d.x, d.y + d.r + r - 3.0))
             },
             "into a disk",
         ),
         (
-            |_, r, x| Rest::at(x, r + 200.0).unsettled(),
+            |_, r, x| Rest::at(Point::new(x, r + 200.0)).unsettled(),
             "in the air, unsettled: allowed",
         ),
     ];

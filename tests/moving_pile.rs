@@ -79,7 +79,7 @@ fn a_fixed_pile_strategy_leaves_every_disk_where_it_came_to_rest() {
     for kind in StrategyKind::ALL.into_iter().filter(|k| !k.moves_pile()) {
         let mut strategy = kind.build_default().unwrap();
         let (rests, ended) = kept_rests(&mut strategy, "B", 12);
-        let rested: Vec<(f64, f64)> = rests.iter().map(|r| (r.x, r.y)).collect();
+        let rested: Vec<(f64, f64)> = rests.iter().map(|r| (r.centre.x, r.centre.y)).collect();
         assert_eq!(rested, ended, "{kind}");
     }
 }
@@ -95,7 +95,7 @@ fn a_moving_pile_records_where_each_disk_first_came_to_rest_and_how_far_it_moved
     let moved = moving.displacements();
     assert_eq!(moved.len(), ended.len());
     for ((d, rest), (x, y)) in moved.iter().zip(&rests).zip(&ended) {
-        assert!((d - (x - rest.x).hypot(y - rest.y)).abs() < 1e-12);
+        assert!((d - (x - rest.centre.x).hypot(y - rest.centre.y)).abs() < 1e-12);
     }
     // Frictionless, later disks push earlier ones along the floor: the pile moved.
     assert!(moved.iter().any(|&d| d > 0.01), "{moved:?}");
@@ -215,13 +215,14 @@ fn the_awake_set_pile_rests_where_the_reference_does_when_nothing_else_is_distur
         );
         let (a, b) = (&awake_rests[i], &reference_rests[i]);
         assert!(
-            (a.x - b.x).abs() < tolerance && (a.y - b.y).abs() < tolerance,
+            (a.centre.x - b.centre.x).abs() < tolerance
+                && (a.centre.y - b.centre.y).abs() < tolerance,
             "{a:?} {b:?}"
         );
         assert!(a.settled && b.settled);
     }
     assert!(
-        (reference.particles[1].x - reference_rests[1].x).abs() > 0.1,
+        (reference.particles[1].x - reference_rests[1].centre.x).abs() > 0.1,
         "the middle disk was pushed"
     );
     // The small disk did not stay on top.

@@ -46,7 +46,7 @@ fn settle(disks: &[(f64, f64, f64)], r: f64, drop_x: f64) -> (f64, f64) {
         .settle(&pile(BoxSpec::default(), disks), r, drop_x)
         .unwrap();
     assert!(rest.settled, "the disk came to rest");
-    (rest.x, rest.y)
+    (rest.centre.x, rest.centre.y)
 }
 
 fn rapier_packing(preset: &str, seed: u64, params: RigidBodyParams, stop: StopRule) -> Packing {

@@ -36,7 +36,7 @@ fn settle_with(
         .settle(&pile(disks), r, drop_x)
         .unwrap();
     assert!(rest.settled);
-    (rest.x, rest.y)
+    (rest.centre.x, rest.centre.y)
 }
 
 fn settle(disks: &[(f64, f64, f64)], r: f64, drop_x: f64) -> (f64, f64) {

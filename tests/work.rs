@@ -96,7 +96,7 @@ fn the_indexed_envelope_walk_evaluates_each_grid_point_once() {
             .unwrap();
         let limits = grid_limits(&pile.box_spec, p.r, dx).unwrap();
         let start = start_index(p.drop_x, dx, limits);
-        let end = (t.rest.x / dx).round() as i64;
+        let end = (t.rest.centre.x / dx).round() as i64;
         // The start and its two neighbours, then one new point per step, where in the box.
         let points = (start.min(end) - 1..=start.max(end) + 1)
             .filter(|m| (limits.0..=limits.1).contains(m))

@@ -312,7 +312,7 @@ pub(crate) fn run_friction(scenario: &Scenario, progress: &Progress) -> Result<F
                 &stop_rule,
                 &mut |t: &Trial| {
                     if t.kept {
-                        first.push((t.rest.x, t.rest.y));
+                        first.push((t.rest.centre.x, t.rest.centre.y));
                     }
                 },
             )?;

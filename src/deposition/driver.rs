@@ -9,7 +9,7 @@ use super::{
 };
 use crate::draws::Draw;
 use crate::error::{Breach, DepositionFailure, Error, Result};
-use crate::geometry::Disk;
+use crate::geometry::{Disk, Point};
 use crate::packing::{BoxSpec, Packing, Particle, RunInfo, StopReason};
 use crate::parameter::{Parameter, Reason};
 use crate::Mm;
@@ -116,7 +116,7 @@ pub(crate) trait RunPile {
     /// engine that owns its pile (the moving piles) is held to a finite centre: its own escape
     /// checks keep its disks in the box, and its soft contacts overlap without a fixed bound.
     fn breach(&self, _r: Mm, rest: &Rest) -> Option<Breach> {
-        (!(rest.x.is_finite() && rest.y.is_finite())).then_some(Breach::NotFinite)
+        (!rest.centre.is_finite()).then_some(Breach::NotFinite)
     }
 }
 
@@ -150,10 +150,10 @@ impl RunPile for FixedPile<'_> {
     }
 
     fn breach(&self, r: Mm, rest: &Rest) -> Option<Breach> {
-        let (x, y) = (rest.x, rest.y);
-        if !(x.is_finite() && y.is_finite()) {
+        if !rest.centre.is_finite() {
             return Some(Breach::NotFinite);
         }
+        let Point { x, y } = rest.centre;
         let bound = self.strategy.overlap_bound();
         let outside = (r - x).max(x + r - self.pile.box_spec.width).max(r - y);
         // A centre outside the box breaks the contract at any bound.
@@ -331,13 +331,13 @@ fn run(
             return Err(Error::deposition(DepositionFailure::BrokenContract {
                 strategy: pile.name(),
                 radius: r,
-                at: [rest.x, rest.y],
+                at: rest.centre,
                 breach,
             })
             .with_draw(index));
         }
         work += rest.work;
-        if exceeds_ceiling(&box_spec, rest.y, r) {
+        if exceeds_ceiling(&box_spec, rest.centre.y, r) {
             pile.end_trial(None);
             on_trial(&Trial {
                 draw: index,
@@ -357,13 +357,13 @@ fn run(
             reserve_for_as_many_more(&mut packing.particles)?;
         }
         packing.particles.push(Particle {
-            x: rest.x,
-            y: rest.y,
+            x: rest.centre.x,
+            y: rest.centre.y,
             r,
             drop_x: draw.drop_x,
             draw: index,
         });
-        pile.end_trial(Some(Disk::new(rest.x, rest.y, r)));
+        pile.end_trial(Some(Disk::at(rest.centre, r)));
         on_trial(&Trial {
             draw: index,
             rest,

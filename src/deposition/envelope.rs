@@ -41,7 +41,7 @@ use serde::{Deserialize, Serialize};
 use super::surface::Surfaces;
 use super::{highest_boundary_line, offset_circle_height, Deposition, Pile, Rest, Work};
 use crate::error::{num, DepositionFailure, Error, Result};
-use crate::geometry::Disk;
+use crate::geometry::{Disk, Point};
 use crate::packing::BoxSpec;
 use crate::Mm;
 
@@ -366,8 +366,7 @@ impl Deposition for EnvelopeDeposition {
             walk_by_index(pile, r, dx, (lo, hi), start)
         };
         Ok(Rest {
-            x: m as f64 * dx,
-            y,
+            centre: Point::new(m as f64 * dx, y),
             settled: true,
             work: Work {
                 grid_points,

@@ -342,15 +342,15 @@ impl crate::deposition::RunPile for LammpsDeposition {
                 num(p.r_max)
             )));
         }
-        let (x0, y0) = self.pile.release_point(r, drop_x, p.release_gap);
+        let release = self.pile.release_point(r, drop_x, p.release_gap);
         let k = self.pile.len() + 1;
         let n = lammps_number;
         let mut commands = std::mem::take(&mut self.queued);
         let _ = writeln!(
             commands,
             "create_atoms 1 single {} {} 0 units box\nset atom {k} diameter {} density/disc 1.0\ngroup mobile id {k}\ninclude settle.in\nwrite_dump all custom pile.dump id x y modify format float %.17g",
-            n(x0),
-            n(y0),
+            n(release.x),
+            n(release.y),
             n(2.0 * r)
         );
         commands.push_str(&marker(&format!("{DONE} {k} ${{settled}} ${{ran}}")));
@@ -376,7 +376,7 @@ impl crate::deposition::RunPile for LammpsDeposition {
                 } else {
                     self.pile.disks()[i].r
                 };
-                c.map(|(x, y)| Disk::new(x, y, r)).ok_or_else(|| {
+                c.map(|centre| Disk::at(centre, r)).ok_or_else(|| {
                     Error::Engine(format!(
                         "LAMMPS lost disk {} of {k} (it left the box) while disk {k} settled",
                         i + 1
@@ -386,8 +386,7 @@ impl crate::deposition::RunPile for LammpsDeposition {
             .collect::<Result<Vec<Disk>>>()?;
         let new = disks[k - 1];
         let rest = Rest {
-            x: new.x,
-            y: new.y,
+            centre: new.centre(),
             settled: settled == "1",
             work: Work {
                 steps,

@@ -60,6 +60,7 @@ pub use work::{Deposited, Trial, Work};
 pub use crate::packing::{StopRule, MAX_DISCARDS, MAX_PARTICLES};
 
 use crate::error::Result;
+use crate::geometry::Point;
 use crate::packing::BoxSpec;
 use crate::Mm;
 
@@ -68,10 +69,8 @@ use crate::Mm;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct Rest {
-    /// Centre x, mm.
-    pub x: Mm,
-    /// Centre y, mm.
-    pub y: Mm,
+    /// The disk's centre.
+    pub centre: Point,
     /// False when the strategy gave up before the disk came to rest (rigid-body strategies'
     /// step limit); the disk is recorded where it was.
     pub settled: bool,
@@ -80,11 +79,10 @@ pub struct Rest {
 }
 
 impl Rest {
-    /// A disk at rest with its centre at (`x`, `y`), mm, found at no recorded cost.
-    pub fn at(x: Mm, y: Mm) -> Rest {
+    /// A disk at rest with its centre at `centre`, found at no recorded cost.
+    pub fn at(centre: Point) -> Rest {
         Rest {
-            x,
-            y,
+            centre,
             settled: true,
             work: Work::default(),
         }
@@ -111,7 +109,7 @@ pub(crate) fn moved_since_rest(disks: &[crate::geometry::Disk], first_rest: &[Re
     disks
         .iter()
         .zip(first_rest)
-        .map(|(d, rest)| (d.x - rest.x).hypot(d.y - rest.y))
+        .map(|(d, rest)| d.centre().distance(rest.centre))
         .collect()
 }
 
@@ -144,7 +142,7 @@ pub(crate) fn moved_since_rest(disks: &[crate::geometry::Disk], first_rest: &[Re
 ///         "floor"
 ///     }
 ///     fn settle(&mut self, pile: &Pile, r: Mm, drop_x: Mm) -> Result<Rest> {
-///         Ok(Rest::at(pile.box_spec.clamp_to_walls(drop_x, r), r))
+///         Ok(Rest::at(Point::new(pile.box_spec.clamp_to_walls(drop_x, r), r)))
 ///     }
 /// }
 ///

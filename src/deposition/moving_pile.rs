@@ -78,7 +78,7 @@ use super::driver::RunPile;
 use super::rigid_body::escaped;
 use super::{Pile, Rest, Work};
 use crate::error::{DepositionFailure, Error, Result};
-use crate::geometry::Disk;
+use crate::geometry::{Disk, Point};
 use crate::packing::BoxSpec;
 use crate::physics::{
     PileMode, Quiet, RigidBodyParams, Stop, World, DEFAULT_SLEEP_SPEED, DEFAULT_WAKE_THRESHOLD,
@@ -381,7 +381,7 @@ impl MovingPileDeposition {
             }
         };
         let (x, y) = world.position(h);
-        let rest = rest(x, y, settled, steps, steps * tracked.len());
+        let rest = rest(Point::new(x, y), settled, steps, steps * tracked.len());
         self.pending = Some((rest, Pending::Body(h)));
         self.wakes.iter_mut().for_each(|w| *w += 1);
         Ok(rest)
@@ -475,7 +475,7 @@ impl MovingPileDeposition {
                 continue;
             }
             let now = self.record(a, now, |s| awake.iter().any(|b| b.index == s));
-            self.pile.move_disk(a.index, (a.disk.x, a.disk.y));
+            self.pile.move_disk(a.index, a.disk.centre());
             self.set_contacts(a.index, now);
         }
         woken.sort_unstable();
@@ -484,7 +484,7 @@ impl MovingPileDeposition {
             self.wakes[i] += 1;
         }
         let d = awake[0].disk;
-        let rest = rest(d.x, d.y, settled, steps, body_steps);
+        let rest = rest(d.centre(), settled, steps, body_steps);
         self.pending = Some((rest, Pending::Contacts(new_contacts)));
         Ok(rest)
     }
@@ -563,7 +563,7 @@ impl MovingPileDeposition {
             quiet.forget(j);
             frame.world.sleep(h);
             frame.asleep.insert(a.index, h);
-            self.pile.move_disk(a.index, (a.disk.x, a.disk.y));
+            self.pile.move_disk(a.index, a.disk.centre());
             self.set_contacts(a.index, now);
         }
         !restless[new_group]
@@ -804,10 +804,9 @@ fn frame_half_side(awake: &[Awake], r_max: Mm) -> Mm {
     (x1 - x0).max(y1 - y0) / 2.0 + 4.0 * (r + r_max) + FRAME_MARGIN
 }
 
-fn rest(x: Mm, y: Mm, settled: bool, steps: usize, body_steps: usize) -> Rest {
+fn rest(centre: Point, settled: bool, steps: usize, body_steps: usize) -> Rest {
     Rest {
-        x,
-        y,
+        centre,
         settled,
         work: Work {
             steps,
@@ -830,8 +829,10 @@ impl RunPile for MovingPileDeposition {
                 width: box_spec.width,
             }));
         }
-        let (x0, y0) = self.pile.release_point(r, drop_x, self.params.release_gap);
-        let disk = Disk::new(x0, y0, r);
+        let disk = Disk::at(
+            self.pile.release_point(r, drop_x, self.params.release_gap),
+            r,
+        );
         if self.threshold() == 0.0 {
             self.settle_all(disk, drop_x)
         } else {

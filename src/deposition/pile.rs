@@ -23,7 +23,7 @@
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use crate::geometry::Disk;
+use crate::geometry::{Disk, Point};
 use crate::packing::{BoxSpec, Packing, Particle};
 use crate::Mm;
 
@@ -419,9 +419,9 @@ impl Pile {
     /// Moves disk `i` to the centre of `to` (its radius stays): O(1) in the pile's size but for
     /// the shift within its column, so that moving k disks costs O(k) where
     /// [`Pile::move_disks`] rebuilds the whole index.
-    pub fn move_disk(&mut self, i: usize, to: (Mm, Mm)) {
+    pub fn move_disk(&mut self, i: usize, to: Point) {
         let old = self.disks[i];
-        let disk = Disk::new(to.0, to.1, old.r);
+        let disk = Disk::at(to, old.r);
         self.index.take(i, &old);
         self.index.put(Entry { index: i, disk });
         self.disks[i] = disk;
@@ -432,9 +432,9 @@ impl Pile {
     /// between the walls, `gap` mm above the highest boundary line there (rapier's
     /// [`RigidBodyParams::release_gap`](crate::deposition::RigidBodyParams::release_gap), LAMMPS'
     /// the same), so that every engine starts each disk from the same point on the same pile.
-    pub fn release_point(&self, r: Mm, drop_x: Mm, gap: Mm) -> (Mm, Mm) {
+    pub fn release_point(&self, r: Mm, drop_x: Mm, gap: Mm) -> Point {
         let x = self.box_spec.clamp_to_walls(drop_x, r);
-        (x, self.highest_boundary_line(r, x) + gap)
+        Point::new(x, self.highest_boundary_line(r, x) + gap)
     }
 
     /// The highest boundary line for a disk of radius `r` at abscissa `x`: bit-identical to
@@ -853,7 +853,7 @@ mod tests {
         // Every third disk, some twice, to places across the box.
         for (i, t) in targets.iter().enumerate().filter(|(i, _)| i % 3 == 0) {
             let j = (i * 7) % disks.len();
-            moved.move_disk(j, (t.x, t.y));
+            moved.move_disk(j, t.centre());
             ended[j] = Disk::new(t.x, t.y, ended[j].r);
         }
         assert_eq!(moved.disks(), &ended[..]);

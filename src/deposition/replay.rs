@@ -99,7 +99,7 @@ pub fn replay(strategy: &mut dyn Deposition, packing: &Packing) -> Result<Replay
             .settle(&pile, p.r, p.drop_x)
             .map_err(|e| e.with_draw(p.draw))?;
         work += rest.work;
-        let (dx, dy) = (rest.x - p.x, rest.y - p.y);
+        let (dx, dy) = (rest.centre.x - p.x, rest.centre.y - p.y);
         disks.push(ReplayDisk {
             draw: p.draw,
             dx,

@@ -44,7 +44,7 @@
 
 use super::{Deposition, Pile, Rest, Work};
 use crate::error::{DepositionFailure, Error, Result};
-use crate::geometry::{holds_up, Disk};
+use crate::geometry::{holds_up, Disk, Point};
 use crate::parameter::Parameter;
 use crate::physics::{nudge_speed, Escape, PileMode, Quiet, RigidBodyParams, Stop, World};
 use crate::Mm;
@@ -259,7 +259,7 @@ pub(crate) fn escaped(r: Mm, drop_x: Mm, pile_disk: Option<usize>, escape: &Esca
         drop_x,
         pile_disk,
         centre: match *escape {
-            Escape::LeftBox { x, y } => Some([x, y]),
+            Escape::LeftBox { x, y } => Some(Point::new(x, y)),
             Escape::NonFinite => None,
         },
     })
@@ -277,11 +277,10 @@ impl Deposition for RigidBodyDeposition {
                 width: pile.box_spec.width,
             }));
         }
-        let (x0, y0) = pile.release_point(r, drop_x, self.params.release_gap);
-        let disk = Disk::new(x0, y0, r);
+        let disk = Disk::at(pile.release_point(r, drop_x, self.params.release_gap), r);
         let (settled, steps, nudges, (x, y)) = fall_in_local_frames(self.params, pile, &disk)
             .map_err(|escape| escaped(r, drop_x, None, &escape))?;
-        let rest = Rest::at(x, y).with_work(Work {
+        let rest = Rest::at(Point::new(x, y)).with_work(Work {
             steps,
             nudges,
             ..Work::default()

@@ -72,7 +72,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Deposition, Pile, Rest, Work};
 use crate::error::{num, DepositionFailure, Error, Result};
-use crate::geometry::Disk;
+use crate::geometry::{Disk, Point};
 use crate::Mm;
 
 /// The side an unstable balance (one support straight below) rolls off to when both are free.
@@ -888,8 +888,7 @@ impl Deposition for RollingDeposition {
                 Motion::Rest => {
                     check_rest(&walk, p, deepest)?;
                     return Ok(Rest {
-                        x: p[0],
-                        y: p[1],
+                        centre: Point::new(p[0], p[1]),
                         settled: true,
                         work: Work {
                             events,
@@ -920,7 +919,7 @@ impl Deposition for RollingDeposition {
             radius: r,
             drop_x,
             max_events: params.max_events,
-            last: p,
+            last: Point::new(p[0], p[1]),
         }))
     }
 
@@ -968,7 +967,7 @@ fn check_rest(walk: &Walk, p: [Mm; 2], deepest: Option<(Mm, usize)>) -> Result<(
     };
     if worst > limit {
         return Err(Error::deposition(DepositionFailure::RestOverlaps {
-            at: p,
+            at: Point::new(p[0], p[1]),
             pile_disk,
             depth: worst,
         }));

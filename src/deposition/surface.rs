@@ -378,7 +378,7 @@ mod tests {
             .max_by(|&i, &j| pile.disks()[i].y.total_cmp(&pile.disks()[j].y))
             .unwrap();
         let d = pile.disks()[top];
-        pile.move_disk(top, (d.x, d.r));
+        pile.move_disk(top, crate::geometry::Point::new(d.x, d.r));
         assert_full_scan_line(&mut surfaces, &pile, 0.5);
         // A clone grown otherwise is another pile, as is one of fewer disks.
         let mut other = pile.clone();

@@ -9,6 +9,7 @@ use super::dump::{read_centres, read_results};
 use super::executable::Lammps;
 use super::model::{ContactModel, LammpsParams, MAX_LAMMPS_STEPS};
 use crate::error::{num, Error, Result};
+use crate::geometry::Point;
 use crate::packing::Packing;
 use crate::physics::PileMode;
 use crate::scratch::ScratchFolder;
@@ -41,7 +42,7 @@ pub struct RunEnd {
     /// The disk's sideways nudge in that run, mm (0, +ε or −ε).
     pub nudge: Mm,
     /// Its centre at the end, mm; `None` if it left the simulated domain (LAMMPS lost it).
-    pub centre: Option<(f64, f64)>,
+    pub centre: Option<Point>,
 }
 
 /// The runs of one check.
@@ -192,7 +193,7 @@ pub fn free_disks(
 /// The centres LAMMPS holds after reading `packing` and running no step, by particle: the data
 /// file and the set-up as [`free_disks`] writes them, read back through a dump. Equal to the
 /// file's centres to the last bit, or the engine is not checking this packing.
-pub fn centres_as_read(packing: &Packing, lammps: &Lammps) -> Result<Vec<Option<(f64, f64)>>> {
+pub fn centres_as_read(packing: &Packing, lammps: &Lammps) -> Result<Vec<Option<Point>>> {
     let params = LammpsParams {
         ranks: lammps.ranks,
         ..LammpsParams::default()
@@ -335,7 +336,7 @@ fn read_ends(
                 let centre = if x == "lost" {
                     None
                 } else {
-                    Some((number(x)?, number(y)?))
+                    Some(Point::new(number(x)?, number(y)?))
                 };
                 ends.push(RunEnd {
                     run,

@@ -4,10 +4,11 @@
 use std::path::Path;
 
 use crate::error::{Error, Result};
+use crate::geometry::Point;
 
 /// The centres in a dump of `atoms` atoms with IDs 1..=atoms, by ID − 1; `None` for an atom the
 /// dump lacks (lost: it left the simulated domain).
-pub(crate) fn read_centres(path: &Path, atoms: usize) -> Result<Vec<Option<(f64, f64)>>> {
+pub(crate) fn read_centres(path: &Path, atoms: usize) -> Result<Vec<Option<Point>>> {
     let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
@@ -34,7 +35,10 @@ pub(crate) fn read_centres(path: &Path, atoms: usize) -> Result<Vec<Option<(f64,
             s.parse::<f64>()
                 .map_err(|_| bad(format!("atom {id}: `{s}` is not a number")))
         };
-        if centres[id - 1].replace((number(x)?, number(y)?)).is_some() {
+        if centres[id - 1]
+            .replace(Point::new(number(x)?, number(y)?))
+            .is_some()
+        {
             return Err(bad(format!("atom {id} listed twice")));
         }
     }

@@ -68,7 +68,7 @@ use serde::{Serialize, Serializer};
 
 use super::{holds_up, support_angles};
 use crate::error::{num, Error, Result};
-use crate::geometry::Disk;
+use crate::geometry::{Disk, Point};
 use crate::lammps::{free_disks, ContactModel, FreeRequest, Lammps, LammpsParams};
 use crate::packing::{Packing, Particle};
 use crate::physics::{PileMode, RigidBodyParams, World};
@@ -414,7 +414,7 @@ pub fn check_with_lammps(
         let p = &packing.particles[end.particle];
         match end.centre {
             None => left_box.push((end.particle, "left the box (lost by LAMMPS)".to_string())),
-            Some((x, y)) => {
+            Some(Point { x, y }) => {
                 if !(x.is_finite() && y.is_finite()) {
                     left_box.push((end.particle, "got a non-finite position".to_string()));
                 } else if x < 0.0 || x > b.width || y < 0.0 {
