@@ -190,7 +190,7 @@ pub struct ScalingScenario {
 pub(crate) const MAX_SCALING_COUNT: usize = 10_000_000;
 
 /// The most bytes of a series' label.
-pub const MAX_LABEL: usize = 100;
+pub(crate) const MAX_LABEL: usize = 100;
 
 impl ScalingScenario {
     /// Whether scenario `text` is a scaling scenario (has a `[scaling]` table); false when it is

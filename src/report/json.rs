@@ -11,7 +11,7 @@ pub fn report_json(report: &ComparisonReport) -> String {
 }
 
 /// `timings.json`: the wall-clock times as pretty JSON with a final newline.
-pub fn timings_json(timings: &Timings) -> String {
+pub(crate) fn timings_json(timings: &Timings) -> String {
     let mut text = serde_json::to_string_pretty(timings).expect("timings serialise");
     text.push('\n');
     text

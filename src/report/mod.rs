@@ -14,7 +14,7 @@ pub mod statics;
 pub use comparison::{comparison_files, write_comparison};
 pub use friction::{friction_svg, FRICTION_FIGURE};
 pub use grading_plot::{grading_plot_svg, GradingPlotOptions, GradingSeries};
-pub use json::{report_json, timings_json};
+pub use json::report_json;
 pub use markdown::report_markdown;
 pub use rose::{rose_svg, RoseOptions, RoseSeries};
 pub use scaling::{write_scaling, SCALING_FILES};

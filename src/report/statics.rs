@@ -23,7 +23,7 @@ use crate::statics::MAX_LEAST_FRICTION;
 /// The fewest packings whose μ* gets a 95 % CI in the table: below it the t quantile (12.7 at
 /// n = 2, 4.3 at n = 3) makes the interval wider than the spread of μ itself, and the range
 /// (shown beside it) says more.
-pub const MIN_CI_PACKINGS: usize = 4;
+pub(crate) const MIN_CI_PACKINGS: usize = 4;
 
 /// The P(f / ⟨f⟩) figure's file.
 pub const FORCE_DISTRIBUTION_FIGURE: &str = "force_distribution.svg";
