@@ -269,7 +269,7 @@ fn too_coarse_a_time_step_and_too_soft_contacts_are_reported_as_overlap_and_tunn
         &mut RigidBodyDeposition::new(params).unwrap(),
         &Grading::preset("A").unwrap(),
         Seed::Pcg(1),
-        BoxSpec {
+        &BoxSpec {
             width: 150.0,
             height: 80.0,
             overfill: 10.0,
@@ -298,7 +298,7 @@ fn a_disk_sinking_through_the_floor_stops_the_run_with_an_error_naming_it() {
         &mut RigidBodyDeposition::new(params).unwrap(),
         &Grading::preset("A").unwrap(),
         Seed::Pcg(2),
-        BoxSpec::default(),
+        &BoxSpec::default(),
         &StopRule::default(),
     )
     .unwrap_err()
@@ -446,7 +446,7 @@ fn a_scenario_with_bad_fields_is_an_error_naming_the_field() {
         ("name = \"x\"\ntitle = \"t\"\ngradings = []\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n", "gradings"),
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 0 }\nstrategies = [\"envelope\"]\n", "seeds.count"),
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"magic\"]\n", "line 5"),
-        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"Q\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n", "--grading"),
+        ("name = \"x\"\ntitle = \"t\"\ngradings = [\"Q\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n", "gradings[0]: grading: "),
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n[boundary]\nwidths = [500.0, 250.0]\n", "boundary.widths"),
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\nrng = \"konishi\"\n", "rng"),
         ("name = \"x\"\ntitle = \"t\"\ngradings = [\"A\", \"A\"]\nseeds = { first = 1, count = 2 }\nstrategies = [\"envelope\"]\n", "gradings[1]"),

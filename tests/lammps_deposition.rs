@@ -2,6 +2,7 @@
 //! where rapier's rests them, overlap-free, read back, deterministic, refused for a box too
 //! large. These run the real engine (`lmp`) on narrow boxes of a few disks.
 
+use grainpack::Parameter;
 use std::sync::OnceLock;
 
 use grainpack::deposition::{
@@ -39,7 +40,7 @@ fn lammps_packing() -> &'static (Packing, Vec<Rest>) {
         let mut rests = Vec::new();
         let deposited = deposit_with(
             &mut lammps,
-            NARROW,
+            &NARROW,
             draws(NARROW.width),
             &StopRule::default(),
             &mut |trial| {
@@ -60,7 +61,7 @@ fn lammps_deposits_the_same_draws_as_rapiers_moving_pile_and_rests_them_near_whe
     let mut rapier = MovingPileDeposition::new(RigidBodyParams::default()).unwrap();
     let reference = deposit(
         &mut rapier,
-        NARROW,
+        &NARROW,
         draws(NARROW.width),
         &StopRule::default(),
     )
@@ -94,7 +95,7 @@ fn a_lammps_pile_is_overlap_free_to_a_hundredth_of_a_mm_and_inside_its_box() {
     assert!(rests
         .iter()
         .zip(&packing.particles)
-        .all(|(rest, p)| rest.y + p.r <= NARROW.ceiling()));
+        .all(|(rest, p)| rest.centre.y + p.r <= NARROW.ceiling()));
 }
 
 #[test]
@@ -156,8 +157,8 @@ fn a_box_too_large_for_lammps_is_refused_in_one_line_naming_the_width() {
         ..BoxSpec::default()
     };
     let mut lammps = LammpsDeposition::new(LammpsDepositionParams::default()).unwrap();
-    let err = deposit(&mut lammps, wide, draws(wide.width), &StopRule::default()).unwrap_err();
-    assert_eq!(err.parameter(), Some("width"));
+    let err = deposit(&mut lammps, &wide, draws(wide.width), &StopRule::default()).unwrap_err();
+    assert_eq!(err.parameter(), Some(Parameter::Width));
     // Its own flags go with --method lammps only, and the others' not with it.
     let out = grainpack(
         dir.path(),

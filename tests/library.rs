@@ -1,6 +1,7 @@
 //! grainpack as a dependency sees it: strategies by name, defaults, errors by cause.
 
 use grainpack::analysis::default_contact_tolerance;
+use grainpack::io::command_line::flag_message;
 use grainpack::prelude::*;
 
 use crate::common::{grainpack, stderr, words};
@@ -31,7 +32,7 @@ fn every_strategy_is_found_by_its_name_and_its_packings_record_its_method() {
         assert_eq!(packing_method(kind), kind.method());
         let packing = deposit(
             &mut strategy,
-            BoxSpec::default(),
+            &BoxSpec::default(),
             &draws,
             &StopRule::default(),
         )
@@ -49,12 +50,12 @@ fn every_strategy_is_found_by_its_name_and_its_packings_record_its_method() {
     }
     // A method, not a strategy: the error lists the strategies.
     let err = "rapier".parse::<StrategyKind>().unwrap_err();
-    assert_eq!(err.parameter(), Some("strategy"));
+    assert_eq!(err.parameter(), Some(Parameter::Strategy));
     for kind in StrategyKind::ALL {
         assert!(err.to_string().contains(kind.name()), "{err}");
     }
     let err = "Envelope".parse::<Method>().unwrap_err();
-    assert_eq!(err.parameter(), Some("method"));
+    assert_eq!(err.parameter(), Some(Parameter::Method));
     assert!(
         err.to_string()
             .contains("envelope, rapier, rolling, lammps"),
@@ -81,7 +82,7 @@ fn a_packings_contact_tolerance_is_the_one_its_strategy_names() {
         let mut strategy = kind.build(&params).expect("valid");
         let packing = deposit(
             &mut strategy,
-            BoxSpec::default(),
+            &BoxSpec::default(),
             draws_a(1, 8),
             &StopRule::default(),
         )
@@ -135,7 +136,7 @@ fn rolling_packing(seed: u64) -> Packing {
     let draws = DrawSource::new(grading, Seed::Pcg(seed), 250.0).expect("draws");
     deposit(
         &mut strategy,
-        BoxSpec::default(),
+        &BoxSpec::default(),
         draws,
         &StopRule::default(),
     )
@@ -193,7 +194,7 @@ fn draws_made_for_a_wider_box_are_refused_naming_the_draw() {
     let mut strategy = StrategyKind::Envelope.build_default().unwrap();
     let err = deposit(
         &mut strategy,
-        BoxSpec::default(),
+        &BoxSpec::default(),
         draws,
         &StopRule::default(),
     )
@@ -219,7 +220,7 @@ fn a_disk_wider_than_the_box_is_matched_as_not_fitting_and_the_command_line_name
         }];
         let err = deposit(
             &mut strategy,
-            BoxSpec::default(),
+            &BoxSpec::default(),
             draws,
             &StopRule::default(),
         )
@@ -231,9 +232,9 @@ fn a_disk_wider_than_the_box_is_matched_as_not_fitting_and_the_command_line_name
             } => assert_eq!((*radius, *width), (150.0, 250.0), "{kind}"),
             other => panic!("{kind}: not matched as not fitting: {other:?}"),
         }
-        assert_eq!(err.parameter(), Some("width"));
+        assert_eq!(err.parameter(), Some(Parameter::Width));
         assert!(err.to_string().ends_with("(width 250)"), "{err}");
-        assert!(err.flag_message().ends_with("(--width 250)"), "{err}");
+        assert!(flag_message(&err).ends_with("(--width 250)"), "{err}");
     }
     // Each fixed-pile strategy checks what it is given when called without the driver.
     let pile = Pile::empty(BoxSpec::default());
@@ -291,9 +292,9 @@ fn a_grid_too_coarse_for_a_disk_between_the_walls_is_matched_by_its_cause_naming
         } => assert_eq!((*radius, *width, *dx), (10.2, 21.0, 4.0)),
         other => panic!("{other:?}"),
     }
-    assert_eq!(err.parameter(), Some("dx"));
+    assert_eq!(err.parameter(), Some(Parameter::Dx));
     assert!(err.to_string().contains("(width 21, dx 4)"), "{err}");
-    assert!(err.flag_message().contains("(--width 21, --dx 4)"), "{err}");
+    assert!(flag_message(&err).contains("(--width 21, --dx 4)"), "{err}");
 }
 
 /// A strategy that puts every disk on the floor at the middle: its disks never rise.
@@ -305,7 +306,7 @@ impl Deposition for Floor {
     }
 
     fn settle(&mut self, pile: &Pile, r: Mm, _drop_x: Mm) -> Result<Rest> {
-        Ok(Rest::at(pile.box_spec.width / 2.0, r))
+        Ok(Rest::at(Point::new(pile.box_spec.width / 2.0, r)))
     }
 
     /// Any overlap: so that the driver's last guard, the covered area, is what stops it.
@@ -329,7 +330,7 @@ impl Deposition for Breaks {
         let x = pile.box_spec.clamp_to_walls(drop_x, r);
         Ok(if pile.len() < 2 {
             // Side by side on the floor, each far from the last.
-            Rest::at(30.0 + 100.0 * pile.len() as f64, r)
+            Rest::at(Point::new(30.0 + 100.0 * pile.len() as f64, r))
         } else {
             (self.0)(pile, r, x)
         })
@@ -339,21 +340,27 @@ impl Deposition for Breaks {
 #[test]
 fn a_strategy_whose_rest_breaks_the_contract_fails_with_a_typed_error_naming_the_draw() {
     let cases: [(BreakingRest, &str); 5] = [
-        (|_, _, _| Rest::at(f64::NAN, f64::NAN), "not finite"),
-        (|_, r, x| Rest::at(x, r - 0.5), "through the floor"),
         (
-            |p, r, _| Rest::at(p.box_spec.width - r + 0.5, 60.0),
+            |_, _, _| Rest::at(Point::new(f64::NAN, f64::NAN)),
+            "not finite",
+        ),
+        (
+            |_, r, x| Rest::at(Point::new(x, r - 0.5)),
+            "through the floor",
+        ),
+        (
+            |p, r, _| Rest::at(Point::new(p.box_spec.width - r + 0.5, 60.0)),
             "through a wall",
         ),
         (
             |p, r, _| {
                 let d = p.disks()[1];
-                Rest::at(d.x, d.y + d.r + r - 3.0)
+                Rest::at(Point::new(d.x, d.y + d.r + r - 3.0))
             },
             "into a disk",
         ),
         (
-            |_, r, x| Rest::at(x, r + 200.0).unsettled(),
+            |_, r, x| Rest::at(Point::new(x, r + 200.0)).unsettled(),
             "in the air, unsettled: allowed",
         ),
     ];
@@ -363,7 +370,7 @@ fn a_strategy_whose_rest_breaks_the_contract_fails_with_a_typed_error_naming_the
             max_particles: Some(3),
             ..StopRule::default()
         };
-        let result = deposit(&mut Breaks(rest), BoxSpec::default(), draws, &stop);
+        let result = deposit(&mut Breaks(rest), &BoxSpec::default(), draws, &stop);
         if what.ends_with("allowed") {
             assert!(result.is_ok(), "{what}: {result:?}");
             continue;
@@ -403,7 +410,7 @@ fn a_strategy_whose_rest_breaks_the_contract_fails_with_a_typed_error_naming_the
 fn a_strategy_that_never_reaches_the_ceiling_still_stops() {
     let grading = Grading::preset("A").unwrap();
     let draws = DrawSource::new(grading, Seed::Pcg(1), 250.0).unwrap();
-    let err = deposit(&mut Floor, BoxSpec::default(), draws, &StopRule::default()).unwrap_err();
+    let err = deposit(&mut Floor, &BoxSpec::default(), draws, &StopRule::default()).unwrap_err();
     match &err {
         Error::Overfilled {
             strategy, box_area, ..
@@ -429,8 +436,11 @@ fn a_bad_parameter_is_matched_by_its_name_and_the_command_line_names_its_flag() 
         Error::InvalidParameter {
             parameter, reason, ..
         } => {
-            assert_eq!(*parameter, "dx");
-            assert_eq!(reason, "must be a positive number of mm, got -1");
+            assert_eq!(*parameter, Parameter::Dx);
+            assert_eq!(
+                reason.to_string(),
+                "must be a positive number of mm, got -1"
+            );
         }
         other => panic!("another cause: {other}"),
     }
@@ -438,17 +448,29 @@ fn a_bad_parameter_is_matched_by_its_name_and_the_command_line_names_its_flag() 
         err.to_string(),
         "dx: must be a positive number of mm, got -1"
     );
-    // A name that is not a flag stays as it is spelt.
-    let not_a_flag = Error::flag("RAYON_NUM_THREADS", "must be a count");
-    assert_eq!(not_a_flag.parameter(), Some("RAYON_NUM_THREADS"));
+    // A parameter no flag sets is described; an argument of the command line's own is spelt
+    // as it is and is no library parameter.
+    let dt = RigidBodyParams {
+        dt: -1.0,
+        ..RigidBodyParams::default()
+    };
+    let dt = RigidBodyDeposition::new(dt).err().expect("refused");
+    assert_eq!(dt.parameter(), Some(Parameter::Dt));
+    assert!(dt.to_string().starts_with("dt: "), "{dt}");
+    assert!(
+        flag_message(&dt).starts_with("rigid-body parameter dt: "),
+        "{dt}"
+    );
+    let not_a_flag = Error::command_line("RAYON_NUM_THREADS", "must be a count");
+    assert_eq!(not_a_flag.parameter(), None);
     assert_eq!(
-        not_a_flag.flag_message(),
+        flag_message(&not_a_flag),
         "RAYON_NUM_THREADS: must be a count"
     );
     let dir = tempfile::tempdir().unwrap();
     let out = grainpack(dir.path(), &words("pack --grading A --seed 1 --dx -1"));
     assert_eq!(out.status.code(), Some(2));
-    assert_eq!(stderr(&out), format!("error: {}\n", err.flag_message()));
+    assert_eq!(stderr(&out), format!("error: {}\n", flag_message(&err)));
     assert_eq!(
         stderr(&out),
         "error: --dx: must be a positive number of mm, got -1\n"
@@ -550,7 +572,7 @@ fn the_pack_flags_of_each_strategy_make_the_packing_the_library_makes() {
             max_particles: Some(4),
             ..StopRule::default()
         };
-        let packing = deposit(&mut strategy, BoxSpec::default(), &draws, &stop).unwrap();
+        let packing = deposit(&mut strategy, &BoxSpec::default(), &draws, &stop).unwrap();
         assert_eq!(file.method, kind.method().name(), "{kind}");
         assert_eq!(file.particles, packing.particles, "{kind}");
     }

@@ -10,6 +10,7 @@ use grainpack::deposition::{
 use grainpack::draws::Draw;
 use grainpack::packing::BoxSpec;
 use grainpack::validate::check_geometry;
+use grainpack::Parameter;
 
 use crate::common::{pcg_draws, up_to};
 
@@ -21,7 +22,7 @@ fn the_fixed_pile_rigid_body_strategy_refuses_to_be_built_as_a_moving_pile() {
     })
     .err()
     .expect("a fixed-pile strategy with a dynamic pile is refused");
-    assert_eq!(err.parameter(), Some("pile"));
+    assert_eq!(err.parameter(), Some(Parameter::Pile));
     assert!(err.to_string().contains("MovingPileDeposition"), "{err}");
 }
 
@@ -54,7 +55,7 @@ fn kept_rests(strategy: &mut Strategy, preset: &str, n: usize) -> (Vec<Rest>, Ve
     let mut rests = Vec::new();
     let deposited = deposit_with(
         strategy,
-        BoxSpec::default(),
+        &BoxSpec::default(),
         pcg_draws(preset, 2),
         &up_to(n),
         &mut |trial| {
@@ -78,7 +79,7 @@ fn a_fixed_pile_strategy_leaves_every_disk_where_it_came_to_rest() {
     for kind in StrategyKind::ALL.into_iter().filter(|k| !k.moves_pile()) {
         let mut strategy = kind.build_default().unwrap();
         let (rests, ended) = kept_rests(&mut strategy, "B", 12);
-        let rested: Vec<(f64, f64)> = rests.iter().map(|r| (r.x, r.y)).collect();
+        let rested: Vec<(f64, f64)> = rests.iter().map(|r| (r.centre.x, r.centre.y)).collect();
         assert_eq!(rested, ended, "{kind}");
     }
 }
@@ -94,7 +95,7 @@ fn a_moving_pile_records_where_each_disk_first_came_to_rest_and_how_far_it_moved
     let moved = moving.displacements();
     assert_eq!(moved.len(), ended.len());
     for ((d, rest), (x, y)) in moved.iter().zip(&rests).zip(&ended) {
-        assert!((d - (x - rest.x).hypot(y - rest.y)).abs() < 1e-12);
+        assert!((d - (x - rest.centre.x).hypot(y - rest.centre.y)).abs() < 1e-12);
     }
     // Frictionless, later disks push earlier ones along the floor: the pile moved.
     assert!(moved.iter().any(|&d| d > 0.01), "{moved:?}");
@@ -145,8 +146,8 @@ fn the_wake_threshold_and_the_sleep_speed_must_be_non_negative_numbers_and_error
             let err = MovingPileDeposition::new(params)
                 .err()
                 .unwrap_or_else(|| panic!("{name} = {v} was accepted"));
-            let expected = format!("rigid-body parameter {name}");
-            assert_eq!(err.parameter(), Some(expected.as_str()), "{err}");
+            let parameter = err.parameter().map(|p| p.to_string());
+            assert_eq!(parameter.as_deref(), Some(name), "{err}");
         }
         assert_eq!(get(moving.params()), Some(default), "{name}");
         assert_eq!(moving.parameters()[name], default, "{name}");
@@ -166,7 +167,8 @@ fn a_disk_far_from_where_later_disks_fall_is_never_simulated_again() {
     disks.extend((0..12).map(|i| (16.0 + (i % 3) as f64 * 4.0, 700.0 + (i % 4) as f64 * 9.0)));
     for (tau, woken) in [(DEFAULT_WAKE_THRESHOLD, 0), (0.0, disks.len() - 1)] {
         let mut moving = with_threshold(tau);
-        let packing = deposit(&mut moving, box_spec, dropped(&disks), &up_to(disks.len())).unwrap();
+        let packing =
+            deposit(&mut moving, &box_spec, dropped(&disks), &up_to(disks.len())).unwrap();
         assert_eq!(packing.particles.len(), disks.len());
         assert_eq!(moving.wakes()[0], woken, "τ = {tau}");
         // The heap's disks disturbed one another: the awake set grew beyond the new disk.
@@ -192,7 +194,7 @@ fn the_awake_set_pile_rests_where_the_reference_does_when_nothing_else_is_distur
     let disks = [(20.0, 60.0), (20.0, 200.0), (20.0, 340.0), (8.0, 203.0)];
     let run = |tau: f64| {
         let mut moving = with_threshold(tau);
-        let packing = deposit(&mut moving, box_spec, dropped(&disks), &up_to(4)).unwrap();
+        let packing = deposit(&mut moving, &box_spec, dropped(&disks), &up_to(4)).unwrap();
         (packing, moving.first_rest().to_vec())
     };
     // The small disk weighs 0.16 of the middle one: τ = 0.1 wakes the middle one, the default
@@ -213,13 +215,14 @@ fn the_awake_set_pile_rests_where_the_reference_does_when_nothing_else_is_distur
         );
         let (a, b) = (&awake_rests[i], &reference_rests[i]);
         assert!(
-            (a.x - b.x).abs() < tolerance && (a.y - b.y).abs() < tolerance,
+            (a.centre.x - b.centre.x).abs() < tolerance
+                && (a.centre.y - b.centre.y).abs() < tolerance,
             "{a:?} {b:?}"
         );
         assert!(a.settled && b.settled);
     }
     assert!(
-        (reference.particles[1].x - reference_rests[1].x).abs() > 0.1,
+        (reference.particles[1].x - reference_rests[1].centre.x).abs() > 0.1,
         "the middle disk was pushed"
     );
     // The small disk did not stay on top.
@@ -232,7 +235,7 @@ fn the_awake_set_pile_keeps_its_overlaps_within_the_rigid_body_bound() {
         let mut moving = with_threshold(DEFAULT_WAKE_THRESHOLD);
         let packing = deposit(
             &mut moving,
-            BoxSpec::default(),
+            &BoxSpec::default(),
             pcg_draws(preset, seed),
             &up_to(25),
         )
@@ -253,7 +256,7 @@ fn trial_rests(params: RigidBodyParams, preset: &str, n: usize) -> Vec<Rest> {
     let mut rests = Vec::new();
     deposit_with(
         &mut moving,
-        BoxSpec::default(),
+        &BoxSpec::default(),
         pcg_draws(preset, 3),
         &up_to(n),
         &mut |trial| rests.push(trial.rest),
@@ -315,7 +318,7 @@ fn woken_disks_that_no_longer_touch_the_new_disk_go_back_to_sleep_and_cost_no_mo
         let mut body_steps = 0;
         deposit_with(
             &mut moving,
-            box_spec,
+            &box_spec,
             dropped(&disks),
             &up_to(disks.len()),
             &mut |trial| body_steps += trial.rest.work.body_steps,
@@ -353,7 +356,7 @@ fn row_under_a_small_disk(friction: f64, gaps: [f64; 4]) -> Vec<usize> {
         ..RigidBodyParams::default()
     })
     .unwrap();
-    let packing = deposit(&mut moving, box_spec, dropped(&disks), &up_to(disks.len())).unwrap();
+    let packing = deposit(&mut moving, &box_spec, dropped(&disks), &up_to(disks.len())).unwrap();
     assert_eq!(packing.particles.len(), disks.len());
     assert!(packing.unsettled.is_empty());
     moving.wakes().to_vec()
@@ -404,7 +407,7 @@ fn two_disks_on_a_row_then(last: Option<(f64, usize, f64)>) -> Vec<usize> {
         overfill: 10.0,
     };
     let mut moving = MovingPileDeposition::new(carrying_load()).unwrap();
-    let packing = deposit(&mut moving, box_spec, dropped(&disks), &up_to(disks.len())).unwrap();
+    let packing = deposit(&mut moving, &box_spec, dropped(&disks), &up_to(disks.len())).unwrap();
     assert_eq!(packing.particles.len(), disks.len());
     assert!(packing.unsettled.is_empty());
     let geometry = check_geometry(&packing, RIGID_BODY_OVERLAP_BOUND);
@@ -454,7 +457,7 @@ fn with_the_load_test_each_disk_of_a_wide_pile_is_woken_about_once_whatever_the_
     .unwrap();
     let mut moving = MovingPileDeposition::new(carrying_load()).unwrap();
     let mut body_steps = Vec::new();
-    deposit_with(&mut moving, box_spec, draws, &up_to(100), &mut |trial| {
+    deposit_with(&mut moving, &box_spec, draws, &up_to(100), &mut |trial| {
         body_steps.push(trial.rest.work.body_steps)
     })
     .unwrap();
@@ -478,7 +481,7 @@ fn with_the_load_test_no_floor_disk_is_squeezed_into_its_neighbour_under_a_wedge
     let mut moving = MovingPileDeposition::new(carrying_load()).unwrap();
     let packing = deposit(
         &mut moving,
-        BoxSpec::default(),
+        &BoxSpec::default(),
         pcg_draws("A", 9),
         &grainpack::deposition::StopRule::default(),
     )

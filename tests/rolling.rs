@@ -1,6 +1,8 @@
 //! Exact frictionless deposition (`--method rolling`): hand-worked cases at their analytic rest
 //! points, degenerate inputs, and properties over many packings.
 
+use grainpack::io::command_line::flag_message;
+use grainpack::Parameter;
 use std::f64::consts::PI;
 
 use grainpack::deposition::{
@@ -34,7 +36,7 @@ fn settle_with(
         .settle(&pile(disks), r, drop_x)
         .unwrap();
     assert!(rest.settled);
-    (rest.x, rest.y)
+    (rest.centre.x, rest.centre.y)
 }
 
 fn settle(disks: &[(f64, f64, f64)], r: f64, drop_x: f64) -> (f64, f64) {
@@ -65,7 +67,7 @@ fn rolling_packing(grading: Grading, seed: u64, box_spec: BoxSpec, max: Option<u
         max_particles: max,
         ..StopRule::default()
     };
-    deposit(&mut RollingDeposition::default(), box_spec, source, &stop).unwrap()
+    deposit(&mut RollingDeposition::default(), &box_spec, source, &stop).unwrap()
 }
 
 /// Overlap-free to 1e-9 mm, inside the box, and every disk in stable equilibrium on the disks
@@ -339,7 +341,7 @@ fn an_event_cap_too_small_fails_naming_the_draw() {
     let source = DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), 250.0).unwrap();
     let err = deposit(
         &mut RollingDeposition::new(params).unwrap(),
-        BoxSpec::default(),
+        &BoxSpec::default(),
         source,
         &StopRule::default(),
     )
@@ -351,9 +353,9 @@ fn an_event_cap_too_small_fails_naming_the_draw() {
         } => {}
         other => panic!("not matched as no rest: {other:?}"),
     }
-    assert_eq!(err.parameter(), Some("max-events"));
-    assert!(err.to_string().contains("(max-events)"), "{err}");
-    assert!(err.flag_message().contains("(--max-events)"), "{err}");
+    assert_eq!(err.parameter(), Some(Parameter::MaxEvents));
+    assert!(err.to_string().contains("(max_events)"), "{err}");
+    assert!(flag_message(&err).contains("(--max-events)"), "{err}");
     let dir = tempfile::tempdir().unwrap();
     let out = grainpack(
         dir.path(),
@@ -478,7 +480,7 @@ fn rolling_puts_every_disk_of_the_recorded_packings_where_it_did_before_it_was_m
             max_discards: discards as usize,
             max_particles: None,
         };
-        let packing = deposit(&mut RollingDeposition::default(), box_spec, source, &stop).unwrap();
+        let packing = deposit(&mut RollingDeposition::default(), &box_spec, source, &stop).unwrap();
         let want: Vec<(f64, f64)> = lines
             .map(|l| {
                 let (x, y) = l.split_once(',').unwrap();

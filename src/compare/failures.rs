@@ -199,7 +199,7 @@ fn probe(
                     &mut strategy,
                     grading,
                     Seed::Pcg(seed),
-                    scenario.box_spec,
+                    &scenario.box_spec,
                     &stop_rule,
                 )
             });
@@ -290,7 +290,7 @@ fn degeneration(settings: &super::scenario::FailureSettings) -> GeneratorDegener
         source
             .next_draws(settings.konishi_numbers_needed as usize / 2)
             .err()
-            .map(|e| e.to_string())
+            .map(|e| crate::io::command_line::flag_message(&e))
     });
     GeneratorDegeneration {
         seed_pairs: settings.konishi_seed_pairs,
@@ -353,7 +353,7 @@ pub fn run_failures(
                 &mut EnvelopeDeposition::default(),
                 &extreme_grading,
                 Seed::Pcg(seed),
-                scenario.box_spec,
+                &scenario.box_spec,
                 &stop_rule,
             )?;
             let mut rigid = RigidBodyDeposition::new(RigidBodyParams::default())?;
@@ -361,7 +361,7 @@ pub fn run_failures(
                 &mut rigid,
                 &extreme_grading,
                 Seed::Pcg(seed),
-                scenario.box_spec,
+                &scenario.box_spec,
                 &stop_rule,
             )?;
             let mut rigid = RigidBodyDeposition::new(RigidBodyParams::default())?;

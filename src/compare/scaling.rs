@@ -190,7 +190,7 @@ pub struct ScalingScenario {
 pub(crate) const MAX_SCALING_COUNT: usize = 10_000_000;
 
 /// The most bytes of a series' label.
-pub const MAX_LABEL: usize = 100;
+pub(crate) const MAX_LABEL: usize = 100;
 
 impl ScalingScenario {
     /// Whether scenario `text` is a scaling scenario (has a `[scaling]` table); false when it is
@@ -279,7 +279,7 @@ impl ScalingScenario {
             }
             let grading = self
                 .grading(series)
-                .map_err(|e| Error::file(path, field("grading"), e.flag_message()))?;
+                .map_err(|e| Error::file(path, field("grading"), e.to_string()))?;
             // The box must hold a disk of every size the grading draws, across and upright.
             let largest = grading
                 .classes
@@ -589,7 +589,7 @@ fn measure(
         &mut strategy,
         grading,
         Seed::Pcg(scenario.scaling.seed),
-        box_spec,
+        &box_spec,
         &stop,
         &mut |_| {
             trials += 1;

@@ -30,6 +30,7 @@
 //! `delete_atoms` (`compress no`), `write_dump`, `print`, `include`, and "Command-line options"
 //! (input read from standard input without `-in`); Konishi (1971) §3 (the stop rule).
 
+use crate::parameter::{Parameter, Reason};
 use std::fmt::Write;
 
 use serde::{Deserialize, Serialize};
@@ -101,13 +102,13 @@ pub const MAX_LAMMPS_DISKS: usize = 200;
 impl LammpsDepositionParams {
     /// Checks every field against its range, naming the parameter.
     pub fn validate(&self) -> Result<()> {
-        Error::check_non_negative("--friction", self.friction)?;
+        Error::check_non_negative(Parameter::Friction, self.friction)?;
         if !(self.time_limit.is_finite()
             && self.time_limit > 0.0
             && self.time_limit <= MAX_LAMMPS_TIME_LIMIT)
         {
-            return Err(Error::flag(
-                "--time-limit",
+            return Err(Error::invalid(
+                Parameter::TimeLimit,
                 format!(
                     "must be a positive number of s up to {}, got {}",
                     num(MAX_LAMMPS_TIME_LIMIT),
@@ -116,8 +117,8 @@ impl LammpsDepositionParams {
             ));
         }
         if !(self.release_gap.is_finite() && self.release_gap >= 0.0) {
-            return Err(Error::flag(
-                "LAMMPS parameter release_gap",
+            return Err(Error::invalid(
+                Parameter::LammpsReleaseGap,
                 format!(
                     "must be a non-negative number of mm, got {}",
                     num(self.release_gap)
@@ -125,14 +126,14 @@ impl LammpsDepositionParams {
             ));
         }
         if !(self.r_min.is_finite() && self.r_min > 0.0) {
-            return Err(Error::flag(
-                "LAMMPS parameter r_min",
+            return Err(Error::invalid(
+                Parameter::LammpsRMin,
                 format!("must be a positive number of mm, got {}", num(self.r_min)),
             ));
         }
         if !(self.r_max.is_finite() && self.r_max >= self.r_min) {
-            return Err(Error::flag(
-                "LAMMPS parameter r_max",
+            return Err(Error::invalid(
+                Parameter::LammpsRMax,
                 format!(
                     "must be a number of mm at least r_min ({}), got {}",
                     num(self.r_min),
@@ -234,14 +235,19 @@ impl LammpsDeposition {
         p.validate()?;
         let capacity = p.capacity(&box_spec);
         if capacity > MAX_LAMMPS_DISKS as f64 {
-            return Err(Error::flag(
-                "--width",
-                format!(
-                    "a box of {} × {} mm holds up to {capacity:.0} disks of radius {} mm, more than the {MAX_LAMMPS_DISKS} --method lammps takes (every disk is integrated in every settle: the cost grows as their square); use a smaller --width or --height",
+            return Err(Error::invalid(
+                Parameter::Width,
+                Reason::from(format!(
+                    "a box of {} × {} mm holds up to {capacity:.0} disks of radius {} mm, more than the {MAX_LAMMPS_DISKS} ",
                     num(box_spec.width),
                     num(box_spec.ceiling()),
                     num(p.r_min)
-                ),
+                ))
+                .cite(Parameter::Method)
+                .then(" lammps takes (every disk is integrated in every settle: the cost grows as their square); use a smaller ")
+                .cite(Parameter::Width)
+                .then(" or ")
+                .cite(Parameter::Height),
             ));
         }
         self.pile = Pile::empty(box_spec);
@@ -336,15 +342,15 @@ impl crate::deposition::RunPile for LammpsDeposition {
                 num(p.r_max)
             )));
         }
-        let (x0, y0) = self.pile.release_point(r, drop_x, p.release_gap);
+        let release = self.pile.release_point(r, drop_x, p.release_gap);
         let k = self.pile.len() + 1;
         let n = lammps_number;
         let mut commands = std::mem::take(&mut self.queued);
         let _ = writeln!(
             commands,
             "create_atoms 1 single {} {} 0 units box\nset atom {k} diameter {} density/disc 1.0\ngroup mobile id {k}\ninclude settle.in\nwrite_dump all custom pile.dump id x y modify format float %.17g",
-            n(x0),
-            n(y0),
+            n(release.x),
+            n(release.y),
             n(2.0 * r)
         );
         commands.push_str(&marker(&format!("{DONE} {k} ${{settled}} ${{ran}}")));
@@ -370,7 +376,7 @@ impl crate::deposition::RunPile for LammpsDeposition {
                 } else {
                     self.pile.disks()[i].r
                 };
-                c.map(|(x, y)| Disk::new(x, y, r)).ok_or_else(|| {
+                c.map(|centre| Disk::at(centre, r)).ok_or_else(|| {
                     Error::Engine(format!(
                         "LAMMPS lost disk {} of {k} (it left the box) while disk {k} settled",
                         i + 1
@@ -380,8 +386,7 @@ impl crate::deposition::RunPile for LammpsDeposition {
             .collect::<Result<Vec<Disk>>>()?;
         let new = disks[k - 1];
         let rest = Rest {
-            x: new.x,
-            y: new.y,
+            centre: new.centre(),
             settled: settled == "1",
             work: Work {
                 steps,

@@ -65,13 +65,14 @@
 //!   J. Comput. Phys. 308, 421–437 (event-driven, gather-every-contact decisions).
 //! - `docs/rolling.md` (design notes and how a published implementation fails).
 
+use crate::parameter::Parameter;
 use std::cmp::Ordering;
 
 use serde::{Deserialize, Serialize};
 
 use super::{Deposition, Pile, Rest, Work};
 use crate::error::{num, DepositionFailure, Error, Result};
-use crate::geometry::Disk;
+use crate::geometry::{Disk, Point};
 use crate::Mm;
 
 /// The side an unstable balance (one support straight below) rolls off to when both are free.
@@ -122,23 +123,27 @@ impl Default for RollingParams {
 }
 
 impl RollingParams {
-    /// Checks the event limit (parameter `max-events`).
+    /// Checks the event limit (parameter `max_events`).
     pub fn validate(&self) -> Result<()> {
-        let tiny = |name: &'static str, v: f64, max: f64| {
+        let tiny = |name: Parameter, v: f64, max: f64| {
             if v.is_finite() && v > 0.0 && v <= max {
                 Ok(())
             } else {
-                Err(Error::flag(
+                Err(Error::invalid(
                     name,
                     format!("must be in (0, {}], got {}", num(max), num(v)),
                 ))
             }
         };
-        tiny("contact_tolerance", self.contact_tolerance, 1e-3)?;
-        tiny("angle_tolerance", self.angle_tolerance, 1e-3)?;
-        tiny("min_drop", self.min_drop, 1e-3)?;
+        tiny(
+            Parameter::RollingContactTolerance,
+            self.contact_tolerance,
+            1e-3,
+        )?;
+        tiny(Parameter::AngleTolerance, self.angle_tolerance, 1e-3)?;
+        tiny(Parameter::MinDrop, self.min_drop, 1e-3)?;
         if self.max_events == 0 {
-            return Err(Error::flag("--max-events", "must be at least 1"));
+            return Err(Error::invalid(Parameter::MaxEvents, "must be at least 1"));
         }
         Ok(())
     }
@@ -151,7 +156,7 @@ impl RollingParams {
 ///
 /// let draws = DrawSource::new(Grading::preset("A").unwrap(), Seed::Pcg(1), 250.0)?;
 /// let mut rolling = RollingDeposition::new(RollingParams::default())?;
-/// let packing = deposit(&mut rolling, BoxSpec::default(), draws, &StopRule::default())?;
+/// let packing = deposit(&mut rolling, &BoxSpec::default(), draws, &StopRule::default())?;
 /// assert!(packing.unsettled.is_empty() && check_geometry(&packing, 1e-9).passes());
 /// # Ok::<(), grainpack::Error>(())
 /// ```
@@ -883,8 +888,7 @@ impl Deposition for RollingDeposition {
                 Motion::Rest => {
                     check_rest(&walk, p, deepest)?;
                     return Ok(Rest {
-                        x: p[0],
-                        y: p[1],
+                        centre: Point::new(p[0], p[1]),
                         settled: true,
                         work: Work {
                             events,
@@ -915,7 +919,7 @@ impl Deposition for RollingDeposition {
             radius: r,
             drop_x,
             max_events: params.max_events,
-            last: p,
+            last: Point::new(p[0], p[1]),
         }))
     }
 
@@ -963,7 +967,7 @@ fn check_rest(walk: &Walk, p: [Mm; 2], deepest: Option<(Mm, usize)>) -> Result<(
     };
     if worst > limit {
         return Err(Error::deposition(DepositionFailure::RestOverlaps {
-            at: p,
+            at: Point::new(p[0], p[1]),
             pile_disk,
             depth: worst,
         }));

@@ -1,5 +1,6 @@
 //! Freeing a packing's disks in LAMMPS under gravity, for `check --physics --engine lammps`.
 
+use crate::parameter::{Parameter, Reason};
 use std::fmt::Write;
 
 use super::data::packing_to_lammps;
@@ -8,6 +9,7 @@ use super::dump::{read_centres, read_results};
 use super::executable::Lammps;
 use super::model::{ContactModel, LammpsParams, MAX_LAMMPS_STEPS};
 use crate::error::{num, Error, Result};
+use crate::geometry::Point;
 use crate::packing::Packing;
 use crate::physics::PileMode;
 use crate::scratch::ScratchFolder;
@@ -40,7 +42,7 @@ pub struct RunEnd {
     /// The disk's sideways nudge in that run, mm (0, +ε or −ε).
     pub nudge: Mm,
     /// Its centre at the end, mm; `None` if it left the simulated domain (LAMMPS lost it).
-    pub centre: Option<(f64, f64)>,
+    pub centre: Option<Point>,
 }
 
 /// The runs of one check.
@@ -92,14 +94,15 @@ pub fn free_disks(
         PileMode::Fixed => particles.len() as u64 * runs_per_disk * window * windows,
     } as f64;
     if steps > MAX_LAMMPS_STEPS {
-        return Err(Error::flag(
-            "--time-limit",
-            format!(
-                "{} s at LAMMPS' time step of {} s for these {} disks would take up to {steps:.2e} steps, more than the {MAX_LAMMPS_STEPS:.0e} one check may: lower --time-limit",
+        return Err(Error::invalid(
+            Parameter::TimeLimit,
+            Reason::from(format!(
+                "{} s at LAMMPS' time step of {} s for these {} disks would take up to {steps:.2e} steps, more than the {MAX_LAMMPS_STEPS:.0e} one check may: lower ",
                 num(request.time_limit),
                 num(model.dt),
                 particles.len()
-            ),
+            ))
+            .cite(Parameter::TimeLimit),
         ));
     }
     let folder = ScratchFolder::new("grainpack-lammps-")?;
@@ -190,7 +193,7 @@ pub fn free_disks(
 /// The centres LAMMPS holds after reading `packing` and running no step, by particle: the data
 /// file and the set-up as [`free_disks`] writes them, read back through a dump. Equal to the
 /// file's centres to the last bit, or the engine is not checking this packing.
-pub fn centres_as_read(packing: &Packing, lammps: &Lammps) -> Result<Vec<Option<(f64, f64)>>> {
+pub fn centres_as_read(packing: &Packing, lammps: &Lammps) -> Result<Vec<Option<Point>>> {
     let params = LammpsParams {
         ranks: lammps.ranks,
         ..LammpsParams::default()
@@ -333,7 +336,7 @@ fn read_ends(
                 let centre = if x == "lost" {
                     None
                 } else {
-                    Some((number(x)?, number(y)?))
+                    Some(Point::new(number(x)?, number(y)?))
                 };
                 ends.push(RunEnd {
                     run,

@@ -1,6 +1,7 @@
 //! `grainpack check`'s whole verdict as a library call: the geometry, and whether every disk came
 //! to rest.
 
+use crate::parameter::Parameter;
 use serde::Serialize;
 
 use super::{check_geometry, GeometryReport};
@@ -53,13 +54,13 @@ impl CheckReport {
 ///
 /// let mut strategy = StrategyKind::Rolling.build_default()?;
 /// let draws = DrawSource::new(Grading::preset("B").unwrap(), Seed::Pcg(2), 250.0)?;
-/// let packing = deposit(&mut strategy, BoxSpec::default(), draws, &StopRule::default())?;
+/// let packing = deposit(&mut strategy, &BoxSpec::default(), draws, &StopRule::default())?;
 /// let report = check(&packing, DEFAULT_CHECK_TOLERANCE)?;
 /// assert!(report.passes(), "{}", report.verdict());
 /// # Ok::<(), grainpack::Error>(())
 /// ```
 pub fn check(packing: &Packing, tolerance: Mm) -> Result<CheckReport> {
-    Error::check_non_negative_mm("--tolerance", tolerance)?;
+    Error::check_non_negative_mm(Parameter::Tolerance, tolerance)?;
     Ok(CheckReport {
         geometry: check_geometry(packing, tolerance),
         unsettled: packing.unsettled.clone(),
