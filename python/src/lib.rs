@@ -56,6 +56,20 @@ impl Cancel {
 enum Failure {
     Library(Error),
     Python(PyErr),
+    /// A keyword checked by the bindings themselves (`draws`, `rng`, `threads`, a keyword that
+    /// belongs to another method), named as Python spells it.
+    Keyword {
+        keyword: &'static str,
+        reason: String,
+    },
+}
+
+/// A `ParameterError` about the bindings' own keyword `keyword`.
+fn keyword(keyword: &'static str, reason: impl Into<String>) -> Failure {
+    Failure::Keyword {
+        keyword,
+        reason: reason.into(),
+    }
 }
 
 impl From<Error> for Failure {
@@ -134,6 +148,14 @@ where
 fn to_py(py: Python<'_>, failure: Failure) -> PyErr {
     let e = match failure {
         Failure::Python(e) => return e,
+        Failure::Keyword { keyword, reason } => {
+            return raise(
+                py,
+                "ParameterError",
+                format!("{keyword}: {reason}"),
+                Some(keyword.to_string()),
+            )
+        }
         Failure::Library(e) => e,
     };
     let message = e.to_string();
@@ -221,13 +243,13 @@ fn named<T: serde::Serialize + Copy>(
         .find(|t| name(t).as_deref() == Some(value))
         .ok_or_else(|| {
             let names: Vec<String> = all.iter().filter_map(name).collect();
-            Failure::Library(Error::flag(
+            keyword(
                 parameter,
                 format!(
                     "unknown {parameter} '{value}'; expected one of {}",
                     names.join(", ")
                 ),
-            ))
+            )
         })
 }
 
@@ -541,7 +563,7 @@ impl PyPacking {
                 None => defaults.engine,
             };
             if engine == Engine::Rapier && ranks.is_some_and(|n| n != 1) {
-                return Err(Error::flag("--ranks", "applies to engine lammps only").into());
+                return Err(keyword("ranks", "applies to engine lammps only"));
             }
             let params = PhysicsCheckParams {
                 engine,
@@ -706,26 +728,28 @@ fn open_draws(
 ) -> Outcome<DrawInput> {
     let default_width = BoxSpec::default().width;
     if let Some(w) = width {
-        Error::check_length("--width", w, false)?;
+        Error::check_length(grainpack::Parameter::Width, w, false)?;
     }
     if let Some(path) = draws {
         if grading.is_some() || seed.is_some() {
-            return Err(Error::flag("--draws", "give grading and seed, or draws, not both").into());
+            return Err(keyword(
+                "draws",
+                "give grading and seed, or draws, not both",
+            ));
         }
         let file = grainpack::io::read_draws(path)?;
         let file_width = file.origin.as_ref().map(|o| o.width);
         let width = match (width, file_width) {
             (Some(w), Some(fw)) if w != fw => {
-                return Err(Error::flag(
-                    "--width",
+                return Err(keyword(
+                    "width",
                     format!(
                         "{} differs from the width {} the draws file {} was drawn for",
                         num(w),
                         num(fw),
                         path.display()
                     ),
-                )
-                .into())
+                ))
             }
             (Some(w), _) => w,
             (None, Some(fw)) => fw,
@@ -744,13 +768,12 @@ fn open_draws(
     let (grading, seed) = match (grading, seed) {
         (Some(g), Some(s)) => (g, s),
         (Some(_), None) => {
-            return Err(Error::flag(
-                "--seed",
+            return Err(keyword(
+                "seed",
                 "grading needs a seed (N for rng pcg, \"X0,X1\" for rng konishi)",
-            )
-            .into())
+            ))
         }
-        _ => return Err(Error::flag("--grading", "give grading and seed, or draws").into()),
+        _ => return Err(keyword("grading", "give grading and seed, or draws")),
     };
     let grading = grainpack::grading::Grading::from_preset_or_file_for_width(grading, width)?;
     let seed = Seed::parse(rng, &seed)?;
@@ -796,15 +819,14 @@ impl PackOptions {
             };
             if let (Some(named), Some(given)) = (pile, self.pile) {
                 if named != given {
-                    return Err(Error::flag(
-                        "--pile",
+                    return Err(keyword(
+                        "pile",
                         format!("contradicts method '{}'", self.method),
-                    )
-                    .into());
+                    ));
                 }
             }
             if self.reference && kind != StrategyKind::Envelope {
-                return Err(Error::flag("--reference", "applies to method envelope only").into());
+                return Err(keyword("reference", "applies to method envelope only"));
             }
             return Ok(if self.reference {
                 StrategyKind::EnvelopeReference
@@ -818,8 +840,8 @@ impl PackOptions {
                 .map(|k| k.name())
                 .chain(["rapier"])
                 .collect();
-            Error::flag(
-                "--method",
+            keyword(
+                "method",
                 format!(
                     "unknown method '{}'; expected one of {}",
                     self.method,
@@ -840,41 +862,36 @@ impl PackOptions {
     fn params(&self, kind: StrategyKind) -> Outcome<StrategyParams> {
         let method = kind.method();
         let own: &[(&'static str, bool, &[Method])] = &[
-            ("--dx", self.dx.is_some(), &[Method::Envelope]),
+            ("dx", self.dx.is_some(), &[Method::Envelope]),
             (
-                "--friction",
+                "friction",
                 self.friction.is_some(),
                 &[Method::Rapier, Method::Lammps],
             ),
-            ("--pile", self.pile.is_some(), &[Method::Rapier]),
-            ("--max-steps", self.max_steps.is_some(), &[Method::Rapier]),
-            ("--time-limit", self.time_limit.is_some(), &[Method::Lammps]),
-            ("--roll-off", self.roll_off.is_some(), &[Method::Rolling]),
-            (
-                "--max-events",
-                self.max_events.is_some(),
-                &[Method::Rolling],
-            ),
+            ("pile", self.pile.is_some(), &[Method::Rapier]),
+            ("max_steps", self.max_steps.is_some(), &[Method::Rapier]),
+            ("time_limit", self.time_limit.is_some(), &[Method::Lammps]),
+            ("roll_off", self.roll_off.is_some(), &[Method::Rolling]),
+            ("max_events", self.max_events.is_some(), &[Method::Rolling]),
         ];
         for &(flag, given, methods) in own {
             if given && !methods.contains(&method) {
                 let names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
                 let only = if names.len() == 1 { " only" } else { "" };
-                return Err(Error::flag(
+                return Err(keyword(
                     flag,
                     format!("applies to method {}{only}", names.join(" or ")),
-                )
-                .into());
+                ));
             }
         }
         for (flag, count) in [
-            ("--max-steps", self.max_steps),
-            ("--max-events", self.max_events),
-            ("--max-discards", self.max_discards),
-            ("--max-particles", self.max_particles),
+            ("max_steps", self.max_steps),
+            ("max_events", self.max_events),
+            ("max_discards", self.max_discards),
+            ("max_particles", self.max_particles),
         ] {
             if count == Some(0) {
-                return Err(Error::flag(flag, "must be a count of at least 1, got 0").into());
+                return Err(keyword(flag, "must be a count of at least 1, got 0"));
             }
         }
         let defaults = StrategyParams::default();
@@ -957,7 +974,7 @@ fn run_pack(
         };
     let draws = draws.map(|d| if cancel.is_set() { interrupted() } else { d });
     let mut packing =
-        deposit_with(&mut strategy, box_spec, draws, &stop_rule, &mut |_| {})?.packing;
+        deposit_with(&mut strategy, &box_spec, draws, &stop_rule, &mut |_| {})?.packing;
     if let Some(run) = packing.run.as_mut() {
         run.draws = input.origin;
         run.draws_file = input.draws_file;
@@ -965,8 +982,10 @@ fn run_pack(
     if options.contacts {
         let tolerance = default_contact_tolerance(&packing);
         packing.contacts = Some(
-            grainpack::analysis::detect_contacts(&packing, tolerance)
-                .map_err(|e| e.for_flag("--contacts"))?,
+            grainpack::analysis::detect_contacts(&packing, tolerance).map_err(|e| match e {
+                Error::InvalidParameter { reason, .. } => keyword("contacts", reason.to_string()),
+                other => other.into(),
+            })?,
         );
         packing.contact_tolerance = Some(tolerance);
     }
@@ -1104,11 +1123,9 @@ fn compare(
     let report = interruptible(py, move |cancel| {
         let text = grainpack::io::read_text(&scenario_path)?;
         if grainpack::compare::scaling::ScalingScenario::is_scaling_toml(&text) {
-            return Err(Error::flag(
-                "scenario_path",
+            return Err(keyword("scenario_path",
                 "is a scaling scenario, which times the grainpack binary: run `grainpack compare` for it",
-            )
-            .into());
+            ));
         }
         let mut scenario = Scenario::from_toml(&text, &scenario_path)?;
         if let Some(values) = friction {
@@ -1117,14 +1134,14 @@ fn compare(
         let output = output_dir.unwrap_or_else(|| scenario.output_dir());
         grainpack::io::command_line::check_report_folder("--output", &output)?;
         let threads = match threads {
-            Some(0) => return Err(Error::flag("--threads", "must be at least 1, got 0").into()),
+            Some(0) => return Err(keyword("threads", "must be at least 1, got 0")),
             Some(n) => n,
             None => std::thread::available_parallelism().map_or(1, |n| n.get()),
         };
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
-            .map_err(|e| Error::flag("--threads", e.to_string()))?;
+            .map_err(|e| keyword("threads", e.to_string()))?;
         let progress =
             Progress::new(ProgressMode::Bars).with_display(Box::new(StopOnCancel(cancel.clone())));
         let comparison = pool.install(|| run_scenario(&scenario, &progress))?;
