@@ -73,7 +73,7 @@ const ZOOM_BELOW_US: f64 = 20.0;
 
 /// The log–log chart of CPU time per disk against N, one line per series, with the targets
 /// the scenario draws (`line`) as dashed lines; below it, where several series cost less than
-/// [`ZOOM_BELOW_US`], the same axes zoomed on them.
+/// 20 µs per disk, the same axes zoomed on them.
 pub fn scaling_svg(report: &ScalingReport) -> String {
     let mut svg = String::new();
     draw_scaling(&mut svg, report).expect(SVG_INFALLIBLE);

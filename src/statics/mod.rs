@@ -55,7 +55,7 @@ pub const LEAST_SLACK_OBJECTIVE: &str =
 
 /// Why a friction solve decided nothing although it ended: its force set, projected onto the
 /// cones, misses balance, or its certificate of infeasibility is not to the full tolerances.
-const UNPROVEN: &str = "the friction solver's answer could not be certified (a force set off balance once held to its cones, or infeasibility to reduced tolerances only): μ is on the edge of admissibility; --least-friction brackets μ*";
+const UNPROVEN: &str = "the friction solver's answer could not be certified (a force set off balance once held to its cones, or infeasibility to reduced tolerances only): μ is on the edge of admissibility; the least-friction search brackets μ*";
 
 /// The `format` value of forces files.
 pub const FORCES_FORMAT: &str = "grainpack-forces/1";
