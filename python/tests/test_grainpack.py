@@ -258,7 +258,10 @@ def interrupted(call, after=1.5, setup="pass"):
     KeyboardInterrupt came."""
     script = textwrap.dedent(
         f"""
-        import pathlib, sys, time, grainpack
+        import pathlib, signal, sys, time, grainpack
+        # Ctrl-C as at a terminal, whatever the test runner inherited (a job started in the
+        # background of a shell without job control ignores SIGINT, and so would the child).
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         {setup}
         print("ready", flush=True)
         try:
