@@ -187,6 +187,32 @@ impl DrawsFile {
         }
     }
 
+    /// The box width the draws of the file at `path` are used at: `requested` (`None`: the
+    /// width they were drawn for, else `default`), refused where it differs from the width
+    /// they were drawn for.
+    pub fn width_for(
+        &self,
+        path: &std::path::Path,
+        requested: Option<Mm>,
+        default: Mm,
+    ) -> Result<Mm> {
+        let drawn_for = self.origin.as_ref().map(|o| o.width);
+        match (requested, drawn_for) {
+            (Some(w), Some(fw)) if w != fw => Err(Error::invalid(
+                crate::Parameter::Width,
+                format!(
+                    "{} differs from the width {} the draws file {} was drawn for",
+                    num(w),
+                    num(fw),
+                    path.display()
+                ),
+            )),
+            (Some(w), _) => Ok(w),
+            (None, Some(fw)) => Ok(fw),
+            (None, None) => Ok(default),
+        }
+    }
+
     /// Checks that every drop point lies in [0, `width`], the box the draws are used in.
     pub fn check_drop_points(&self, path: &std::path::Path, width: Mm) -> Result<()> {
         for (i, d) in self.draws.iter().enumerate() {

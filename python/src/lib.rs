@@ -738,23 +738,7 @@ fn open_draws(
             ));
         }
         let file = grainpack::io::read_draws(path)?;
-        let file_width = file.origin.as_ref().map(|o| o.width);
-        let width = match (width, file_width) {
-            (Some(w), Some(fw)) if w != fw => {
-                return Err(keyword(
-                    "width",
-                    format!(
-                        "{} differs from the width {} the draws file {} was drawn for",
-                        num(w),
-                        num(fw),
-                        path.display()
-                    ),
-                ))
-            }
-            (Some(w), _) => w,
-            (None, Some(fw)) => fw,
-            (None, None) => default_width,
-        };
+        let width = file.width_for(path, width, default_width)?;
         file.check_drop_points(path, width)?;
         return Ok(DrawInput {
             draws: file.draws,

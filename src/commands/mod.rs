@@ -17,7 +17,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use grainpack::draws::{Draw, DrawOrigin, DrawSource};
-use grainpack::error::{num, Error, Result};
+use grainpack::error::{Error, Result};
 use grainpack::grading::Grading;
 use grainpack::io::command_line::{flag_message, Content, Output};
 use grainpack::io::read_draws;
@@ -59,23 +59,7 @@ pub fn open_draws(args: &DrawArgs, width: Option<Mm>) -> Result<(DrawInput, Mm)>
     }
     if let Some(path) = &args.draws {
         let file = read_draws(path)?;
-        let file_width = file.origin.as_ref().map(|o| o.width);
-        let width = match (width, file_width) {
-            (Some(w), Some(fw)) if w != fw => {
-                return Err(Error::invalid(
-                    Parameter::Width,
-                    format!(
-                        "{} differs from the width {} the draws file {} was drawn for",
-                        num(w),
-                        num(fw),
-                        path.display()
-                    ),
-                ))
-            }
-            (Some(w), _) => w,
-            (None, Some(fw)) => fw,
-            (None, None) => 250.0,
-        };
+        let width = file.width_for(path, width, 250.0)?;
         // A file without its origin says nothing of the width its drop points span: they must
         // fit the box they are used in.
         file.check_drop_points(path, width)?;
