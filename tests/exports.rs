@@ -399,8 +399,38 @@ fn the_forces_file_is_serde_jsons_pretty_printing_of_the_forces_byte_for_byte() 
         ),
     ];
     let mut kinds = std::collections::BTreeSet::new();
-    for (packing, params) in &cases {
-        let result = forces(packing, params).unwrap();
+    let mut extreme = 0;
+    for (k, (packing, params)) in cases.iter().enumerate() {
+        let mut result = forces(packing, params).unwrap();
+        if k % 2 == 0 && !result.contacts.is_empty() {
+            extreme += 1;
+            // The numbers the writer lays out by itself: signed zeros, non-finite values (null),
+            // the longest digits and exponents, the largest integers.
+            let extremes = [
+                -0.0,
+                0.0,
+                f64::NAN,
+                f64::NEG_INFINITY,
+                -1.2345678901234567e-300,
+                f64::MIN_POSITIVE / 3.0,
+                -f64::MAX,
+                1e16,
+                123456789012345680.0,
+            ];
+            for (i, c) in result.contacts.iter_mut().enumerate() {
+                let x = |o: usize| extremes[(i + o) % extremes.len()];
+                c.normal = [x(0), x(1)];
+                (c.gap_mm, c.normal_force) = (x(2), x(3));
+                (c.tangential_force, c.normal_force_ratio) = (x(4), x(5));
+                c.at_limit = i % 2 == 0;
+            }
+            result.contacts[0].a = usize::MAX;
+            result.contacts[0].a_draw = usize::MAX;
+            result.contacts[0].b_draw = Some(usize::MAX);
+            for (i, d) in result.disks.iter_mut().enumerate() {
+                (d.weight, d.load) = (extremes[i % 9], extremes[(i + 4) % 9]);
+            }
+        }
         kinds.extend(result.disks.iter().map(|d| format!("{:?}", d.split)));
         let expected = serde_json::to_string_pretty(&result).unwrap() + "\n";
         assert_eq!(
@@ -414,4 +444,8 @@ fn the_forces_file_is_serde_jsons_pretty_printing_of_the_forces_byte_for_byte() 
         assert_eq!(streamed, expected.as_bytes());
     }
     assert!(kinds.len() >= 3, "too few kinds of disk record: {kinds:?}");
+    assert!(
+        extreme > 0,
+        "no case with contacts took the extreme numbers"
+    );
 }

@@ -9,7 +9,7 @@
 use std::io::{self, Write};
 
 use crate::packing::ContactTarget;
-use crate::statics::{ContactForce, DiskLoad, Forces};
+use crate::statics::{ContactForce, DiskLoad, Forces, SplitKind};
 
 /// Streams the forces as pretty JSON with a final newline, the bytes of [`forces_to_json`].
 pub fn write_forces_json(forces: &Forces, w: &mut dyn Write) -> io::Result<()> {
@@ -26,7 +26,19 @@ pub fn write_forces_json(forces: &Forces, w: &mut dyn Write) -> io::Result<()> {
     out.push_str(",\n  \"contacts\": ");
     push_list(&mut out, w, &forces.contacts, push_contact)?;
     out.push_str(",\n  \"disks\": ");
-    push_list(&mut out, w, &forces.disks, push_disk)?;
+    // Each split kind's name once, from serde (a `to_string` per disk was 10⁶ allocations).
+    let mut names: Vec<(SplitKind, String)> = Vec::new();
+    for kind in forces.disks.iter().filter_map(|d| d.split) {
+        if !names.iter().any(|(k, _)| *k == kind) {
+            names.push((
+                kind,
+                serde_json::to_string(&kind).map_err(io::Error::other)?,
+            ));
+        }
+    }
+    push_list(&mut out, w, &forces.disks, |out, d| {
+        push_disk(out, d, &names)
+    })?;
     out.push_str("\n}\n");
     w.write_all(out.as_bytes())
 }
@@ -49,7 +61,7 @@ fn push_list<T>(
     out: &mut String,
     w: &mut dyn Write,
     items: &[T],
-    push: fn(&mut String, &T),
+    mut push: impl FnMut(&mut String, &T),
 ) -> io::Result<()> {
     if items.is_empty() {
         out.push_str("[]");
@@ -66,20 +78,28 @@ fn push_list<T>(
     Ok(())
 }
 
-/// `"key": ` at a record's field level; `first` opens the record without a comma.
-fn key(out: &mut String, name: &str, first: bool) {
-    out.push_str(if first { "\n      \"" } else { ",\n      \"" });
-    out.push_str(name);
-    out.push_str("\": ");
+/// A field's `,\n      "name": ` (or, opening a record, without the comma) as one literal, so
+/// that each is one inlined copy rather than three calls: the record's layout was half of the
+/// file's writing time, in `memcpy` calls of a few bytes each.
+macro_rules! key {
+    (first $name:literal) => {
+        concat!("\n      \"", $name, "\": ")
+    };
+    ($name:literal) => {
+        concat!(",\n      \"", $name, "\": ")
+    };
 }
 
 fn push_usize(out: &mut String, n: usize) {
     out.push_str(itoa::Buffer::new().format(n));
 }
 
-/// A float as serde_json writes it: its shortest digits, `null` when not finite.
+/// A float as serde_json writes it: its shortest digits, `null` when not finite. Zero, most
+/// forces below a pull, skips the digit search.
 fn push_float(out: &mut String, x: f64) {
-    if x.is_finite() {
+    if x == 0.0 {
+        out.push_str(if x.is_sign_negative() { "-0.0" } else { "0.0" });
+    } else if x.is_finite() {
         out.push_str(zmij::Buffer::new().format_finite(x));
     } else {
         out.push_str("null");
@@ -87,53 +107,58 @@ fn push_float(out: &mut String, x: f64) {
 }
 
 fn push_contact(out: &mut String, c: &ContactForce) {
-    key(out, "a", true);
+    out.push_str(key!(first "a"));
     push_usize(out, c.a);
-    key(out, "a_draw", false);
+    out.push_str(key!("a_draw"));
     push_usize(out, c.a_draw);
-    key(out, "b", false);
+    out.push_str(key!("b"));
     match c.b {
         ContactTarget::Particle(j) => push_usize(out, j),
         ContactTarget::Floor => out.push_str("\"floor\""),
         ContactTarget::Left => out.push_str("\"left\""),
         ContactTarget::Right => out.push_str("\"right\""),
     }
-    key(out, "b_draw", false);
+    out.push_str(key!("b_draw"));
     match c.b_draw {
         Some(d) => push_usize(out, d),
         None => out.push_str("null"),
     }
-    key(out, "normal", false);
-    out.push_str("[\n        ");
+    out.push_str(concat!(key!("normal"), "[\n        "));
     push_float(out, c.normal[0]);
     out.push_str(",\n        ");
     push_float(out, c.normal[1]);
-    out.push_str("\n      ]");
-    for (name, x) in [
-        ("gap_mm", c.gap_mm),
-        ("normal_force", c.normal_force),
-        ("tangential_force", c.tangential_force),
-        ("normal_force_ratio", c.normal_force_ratio),
-    ] {
-        key(out, name, false);
-        push_float(out, x);
-    }
-    key(out, "at_limit", false);
-    out.push_str(if c.at_limit { "true" } else { "false" });
+    out.push_str(concat!("\n      ]", key!("gap_mm")));
+    push_float(out, c.gap_mm);
+    out.push_str(key!("normal_force"));
+    push_float(out, c.normal_force);
+    out.push_str(key!("tangential_force"));
+    push_float(out, c.tangential_force);
+    out.push_str(key!("normal_force_ratio"));
+    push_float(out, c.normal_force_ratio);
+    out.push_str(if c.at_limit {
+        concat!(key!("at_limit"), "true")
+    } else {
+        concat!(key!("at_limit"), "false")
+    });
 }
 
-fn push_disk(out: &mut String, d: &DiskLoad) {
-    key(out, "particle", true);
+/// A disk's record; `names` holds the JSON text of every split kind the disks have.
+fn push_disk(out: &mut String, d: &DiskLoad, names: &[(SplitKind, String)]) {
+    out.push_str(key!(first "particle"));
     push_usize(out, d.particle);
-    key(out, "draw", false);
+    out.push_str(key!("draw"));
     push_usize(out, d.draw);
-    key(out, "weight", false);
+    out.push_str(key!("weight"));
     push_float(out, d.weight);
-    key(out, "load", false);
+    out.push_str(key!("load"));
     push_float(out, d.load);
     if let Some(kind) = d.split {
-        key(out, "split", false);
-        // A unit enum: its kebab-case name, as serde writes it.
-        let _ = push_json(out, &kind);
+        out.push_str(key!("split"));
+        match names.iter().find(|(k, _)| *k == kind) {
+            Some((_, name)) => out.push_str(name),
+            None => {
+                let _ = push_json(out, &kind);
+            }
+        }
     }
 }
