@@ -105,6 +105,8 @@ fn partition_from(keyed: &[Keyed], hint: usize, less: impl Fn(&Keyed) -> bool) -
 
 /// A disk with its grid key, in the search's sorted order.
 struct Keyed {
+    /// (level, row, column): each level's cells row by row, so the three cells of a row around a
+    /// disk are one run.
     key: (i32, i64, i64),
     index: usize,
     disk: Disk,
@@ -114,73 +116,184 @@ fn cell_size(level: i32) -> f64 {
     2f64.powi(level)
 }
 
+/// A disk's cell as (row, column).
 fn cell_of(d: &Disk, size: f64) -> (i64, i64) {
-    ((d.x / size).floor() as i64, (d.y / size).floor() as i64)
+    ((d.y / size).floor() as i64, (d.x / size).floor() as i64)
+}
+
+/// A level's cells can be tabled while there are at most this many per disk of the level (plus
+/// [`DENSE_EXTRA_CELLS`]): a pile in a box has one or two, so its table is a few bytes a disk,
+/// while a few small disks strewn over a large box fall back to galloping.
+const DENSE_CELLS_PER_DISK: usize = 4;
+const DENSE_EXTRA_CELLS: usize = 1024;
+
+/// Where a level's runs are found: a table of every cell of the level's bounding box, or
+/// galloping through the sorted disks.
+enum Runs {
+    /// `start[(row − row0) · columns + (column − column0)]` is the position of the cell's first
+    /// disk in the sorted order, with one more entry that ends the last cell.
+    Table {
+        row0: i64,
+        rows: i64,
+        column0: i64,
+        columns: i64,
+        start: Vec<usize>,
+    },
+    /// The last run found in each of the three rows, where the next search starts.
+    Gallop { hints: [usize; 3] },
+}
+
+impl Runs {
+    /// The index of the level's disks at `keyed[from..to]`, a table when it has at most
+    /// `dense_limit(disks)` cells.
+    fn new(keyed: &[Keyed], from: usize, to: usize, dense_limit: impl Fn(usize) -> usize) -> Self {
+        let gallop = Runs::Gallop { hints: [from; 3] };
+        let level = &keyed[from..to];
+        let (Some(first), Some(last)) = (level.first(), level.last()) else {
+            return gallop;
+        };
+        let (row0, row1) = (first.key.1, last.key.1);
+        let column0 = level.iter().map(|e| e.key.2).min().unwrap_or(0);
+        let column1 = level.iter().map(|e| e.key.2).max().unwrap_or(0);
+        let span = |a: i64, b: i64| b.checked_sub(a).and_then(|d| d.checked_add(1));
+        let (Some(rows), Some(columns)) = (span(row0, row1), span(column0, column1)) else {
+            return gallop;
+        };
+        let cells = rows
+            .checked_mul(columns)
+            .and_then(|c| usize::try_from(c).ok());
+        let Some(cells) = cells.filter(|&c| c <= dense_limit(level.len())) else {
+            return gallop;
+        };
+        let mut start = Vec::with_capacity(cells + 1);
+        for (k, e) in level.iter().enumerate() {
+            // Row-major cell number; the sort makes it non-decreasing.
+            let cell = ((e.key.1 - row0) * columns + (e.key.2 - column0)) as usize;
+            start.resize(cell + 1, from + k);
+        }
+        start.resize(cells + 1, to);
+        Runs::Table {
+            row0,
+            rows,
+            column0,
+            columns,
+            start,
+        }
+    }
+
+    /// The positions of the level's disks in `row`, columns `c0..=c1`; `slot` (0 to 2) names the
+    /// row among the three a disk looks in, for the gallop's hint.
+    fn run(
+        &mut self,
+        keyed: &[Keyed],
+        level: i32,
+        slot: usize,
+        row: i64,
+        (c0, c1): (i64, i64),
+    ) -> std::ops::Range<usize> {
+        match self {
+            Runs::Table {
+                row0,
+                rows,
+                column0,
+                columns,
+                start,
+            } => {
+                let (c0, c1) = (c0.max(*column0), c1.min(*column0 + *columns - 1));
+                let r = row.checked_sub(*row0).filter(|r| (0..*rows).contains(r));
+                let Some(r) = r.filter(|_| c0 <= c1) else {
+                    return 0..0;
+                };
+                // Within the table: r < rows and column0 ≤ c0 ≤ c1 < column0 + columns.
+                let cell = |c: i64| (r * *columns + (c - *column0)) as usize;
+                start[cell(c0)]..start[cell(c1) + 1]
+            }
+            Runs::Gallop { hints } => {
+                let from = partition_from(keyed, hints[slot], |e| e.key < (level, row, c0));
+                let to = partition_from(keyed, from, |e| e.key <= (level, row, c1));
+                hints[slot] = from;
+                from..to
+            }
+        }
+    }
 }
 
 fn search(
     disks: &[Disk],
     max_gap: Mm,
+    budget: usize,
+    f: impl FnMut(usize, usize, Mm, Mm) -> ControlFlow<()>,
+) -> ControlFlow<()> {
+    search_with(disks, max_gap, budget, f, |n| {
+        n.saturating_mul(DENSE_CELLS_PER_DISK)
+            .saturating_add(DENSE_EXTRA_CELLS)
+    })
+}
+
+/// [`search`] with the largest cell table of a level of n disks given by `dense_limit(n)`.
+fn search_with(
+    disks: &[Disk],
+    max_gap: Mm,
     mut budget: usize,
     mut f: impl FnMut(usize, usize, Mm, Mm) -> ControlFlow<()>,
+    dense_limit: impl Fn(usize) -> usize,
 ) -> ControlFlow<()> {
     let gap = max_gap.max(0.0);
-    let levels: Vec<i32> = disks.iter().map(|d| level(d.r, gap)).collect();
-    // The disks sorted by (level, cell), with their geometry beside the key: the cells of one
-    // column (level, cx) are consecutive, so the three cells cy − 1..=cy + 1 of a column are one
-    // run, found by a binary search, and its candidates are read in order rather than from all
-    // over `disks` (at 10⁶ disks the scattered reads were most of the search). No hash map: at
-    // 10⁷ disks one took about 700 MB.
+    // The disks sorted by (level, row, column), with their geometry beside the key: the three
+    // cells of a row around a disk are consecutive, one run, and its candidates are read in
+    // order rather than from all over `disks` (at 10⁶ disks the scattered reads were most of
+    // the search). No hash map: at 10⁷ disks one took about 700 MB.
     let mut keyed: Vec<Keyed> = disks
         .iter()
-        .zip(&levels)
         .enumerate()
-        .map(|(i, (d, &l))| Keyed {
-            key: {
-                let (cx, cy) = cell_of(d, cell_size(l));
-                (l, cx, cy)
-            },
-            index: i,
-            disk: *d,
+        .map(|(i, d)| {
+            let l = level(d.r, gap);
+            let (cy, cx) = cell_of(d, cell_size(l));
+            Keyed {
+                key: (l, cy, cx),
+                index: i,
+                disk: *d,
+            }
         })
         .collect();
     keyed.sort_unstable_by_key(|e| (e.key, e.index));
-    let mut occupied: Vec<i32> = levels.clone();
-    occupied.sort_unstable();
-    occupied.dedup();
-    // Each occupied level with its cell size, computed once rather than per disk and level.
-    let occupied: Vec<(i32, f64)> = occupied.into_iter().map(|l| (l, cell_size(l))).collect();
-    // The disks are visited in cell order, so each query's runs lie near the last query's at
-    // the same level and column offset: a gallop from there finds them in a few probes, where a
-    // binary search over the whole array missed the cache at every probe (most of the search at
-    // 10⁶ disks).
-    let mut hints: Vec<[usize; 3]> = vec![[0; 3]; occupied.len()];
+    // Each occupied level with its cell size and its runs, computed once rather than per disk.
+    let mut levels: Vec<(i32, f64, Runs)> = Vec::new();
+    let mut from = 0;
+    while from < keyed.len() {
+        let l = keyed[from].key.0;
+        let to = from + keyed[from..].partition_point(|e| e.key.0 == l);
+        levels.push((l, cell_size(l), Runs::new(&keyed, from, to, &dense_limit)));
+        from = to;
+    }
     for (position, entry) in keyed.iter().enumerate() {
         let (i, d) = (entry.index, &entry.disk);
         let own = entry.key.0;
-        for (slot, &(level, size)) in occupied.iter().enumerate().filter(|&(_, l)| l.0 >= own) {
-            let (cx, cy) = cell_of(d, size);
-            let (y0, y1) = (cy.saturating_sub(1), cy.saturating_add(1));
-            let columns = [cx.saturating_sub(1), cx, cx.saturating_add(1)];
-            let mut runs = [0..0, 0..0, 0..0];
-            for (k, &gx) in columns.iter().enumerate() {
+        let first = levels.partition_point(|l| l.0 < own);
+        for (level, size, runs) in &mut levels[first..] {
+            let (level, size) = (*level, *size);
+            let (cy, cx) = cell_of(d, size);
+            let (left, right) = (cx.saturating_sub(1), cx.saturating_add(1));
+            let mut found = [0..0, 0..0, 0..0];
+            if level == own {
                 // In its own level a disk looks only forward in the sorted order: the disks
-                // after it in its own cell, the cell above, and the next column's three cells;
-                // every pair of the level lies in one of those of its earlier disk, so each is
-                // found once and half the candidates are never read.
-                if level == own && k == 0 {
-                    continue;
+                // after it in its own cell, the next cell of its row, and the row above; every
+                // pair of the level lies in one of those of its earlier disk, so each is found
+                // once and half the candidates are never read.
+                let row = runs.run(&keyed, level, 1, cy, (cx, right));
+                found[1] = position + 1..row.end;
+                if let Some(above) = cy.checked_add(1) {
+                    found[2] = runs.run(&keyed, level, 2, above, (left, right));
                 }
-                let from = partition_from(&keyed, hints[slot][k], |e| e.key < (level, gx, y0));
-                let to = partition_from(&keyed, from, |e| e.key <= (level, gx, y1));
-                hints[slot][k] = from;
-                runs[k] = if level == own && k == 1 {
-                    position + 1..to
-                } else {
-                    from..to
-                };
+            } else {
+                for (slot, run) in found.iter_mut().enumerate() {
+                    // Rows cy − 1, cy, cy + 1, those that exist.
+                    if let Some(row) = cy.checked_add(slot as i64 - 1) {
+                        *run = runs.run(&keyed, level, slot, row, (left, right));
+                    }
+                }
             }
-            for run in runs {
+            for run in found {
                 for other in &keyed[run] {
                     let j = other.index;
                     if budget == 0 {
@@ -210,4 +323,68 @@ fn search(
         }
     }
     ControlFlow::Continue(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every close pair, by table and by gallop, against a scan of all pairs: a pile of touching
+    /// disks of two levels (rows of equal disks, some smaller between them) and a scatter.
+    #[test]
+    fn tables_and_gallops_find_the_same_pairs_as_a_scan_of_every_pair() {
+        let mut state = 7u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut disks = Vec::new();
+        for row in 0..12 {
+            for k in 0..30 {
+                let r = if (row + k) % 3 == 0 { 4.0 } else { 10.0 };
+                disks.push(Disk::new(
+                    20.0 * k as f64 + 10.0,
+                    19.0 * row as f64 + 10.0,
+                    r,
+                ));
+            }
+        }
+        for _ in 0..300 {
+            disks.push(Disk::new(
+                600.0 * next(),
+                240.0 * next(),
+                0.5 + 12.0 * next(),
+            ));
+        }
+        for gap in [0.0, 0.3, 5.0] {
+            let mut all = Vec::new();
+            for i in 0..disks.len() {
+                for j in i + 1..disks.len() {
+                    if disks[i].gap(&disks[j]) < gap {
+                        all.push((i, j));
+                    }
+                }
+            }
+            let pairs = |limit: fn(usize) -> usize| {
+                let mut found = Vec::new();
+                let _ = search_with(
+                    &disks,
+                    gap,
+                    usize::MAX,
+                    |i, j, _, _| {
+                        found.push((i, j));
+                        ControlFlow::Continue(())
+                    },
+                    limit,
+                );
+                found.sort_unstable();
+                found
+            };
+            assert!(!all.is_empty());
+            assert_eq!(pairs(|_| usize::MAX), all, "tables, gap {gap}");
+            assert_eq!(pairs(|_| 0), all, "gallops, gap {gap}");
+        }
+    }
 }
