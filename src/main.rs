@@ -18,6 +18,7 @@ use std::process::ExitCode;
 use clap::Parser;
 
 fn main() -> ExitCode {
+    reuse_freed_memory();
     handle_signals();
     let cli = match cli::Cli::try_parse() {
         Ok(cli) => cli,
@@ -91,6 +92,22 @@ fn one_line(message: &str) -> String {
             }
         })
         .collect()
+}
+
+/// Large buffers from the heap, and freed memory kept there for the next phase: glibc maps
+/// every buffer above 32 MiB afresh and unmaps it when freed, so each phase of a 10⁶-disk
+/// `forces` run (the file, the neighbour search, the contacts, their forces) faulted in new
+/// zeroed pages, 231,000 minor faults and 0.44 s of system time; with the heap, 120,000 and
+/// 0.25–0.30 s, at a peak 40 MB higher (docs/performance.md). A short-lived process gives its
+/// memory back when it exits. Elsewhere than glibc, nothing changes.
+fn reuse_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets two allocator parameters; allocations made before it are
+    // unaffected.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_MAX, 0);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, libc::c_int::MAX);
+    }
 }
 
 /// SIGINT, SIGTERM and SIGHUP, from the start of the run: blocked in every thread (the mask is
