@@ -199,7 +199,8 @@ impl<'a> Scanner<'a> {
     ///
     /// The digits are gathered as they are checked; a mantissa up to 2⁵³ with a power of ten
     /// up to 10²² is exact in f64, so one product or quotient rounds correctly (Clinger 1990,
-    /// the fast path of every correct parser). Other numbers go to the standard parser.
+    /// the fast path of every correct parser); a longer mantissa with decimals is divided exactly
+    /// ([`exact_quotient`]). Other numbers go to the standard parser.
     fn float(&mut self) -> Option<f64> {
         const POWERS: [f64; 23] = [
             1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
@@ -283,6 +284,15 @@ impl<'a> Scanner<'a> {
             } else {
                 v
             }
+        } else if let Some(v) = (!long && exponent < 0)
+            .then(|| exact_quotient(mantissa, exponent.unsigned_abs()))
+            .flatten()
+        {
+            if negative {
+                -v
+            } else {
+                v
+            }
         } else {
             // The grammar above admits ASCII only.
             std::str::from_utf8(&self.bytes[start..self.at])
@@ -311,6 +321,35 @@ impl<'a> Scanner<'a> {
         }
         Some(n)
     }
+}
+
+/// m / 10^k correctly rounded (to nearest, ties to even) for the numbers Clinger's fast path
+/// leaves out that a packing file is full of: 17-digit mantissas above 2⁵³ (half the shortest
+/// digits of a random coordinate) with up to 21 decimals. Exact integer arithmetic: the quotient
+/// m·2^s / 10^k to 55 or 56 bits, its low bits and the remainder deciding the rounding, where
+/// the standard parser read the digits again (0.15 s of a 10⁶-disk file). `None` for m = 0,
+/// m ≥ 2⁵⁷, k = 0 or k > 21, which the standard parser takes.
+fn exact_quotient(m: u64, k: u64) -> Option<f64> {
+    if m == 0 || m >> 57 != 0 || k == 0 || k > 21 {
+        return None;
+    }
+    let bits = |x: u128| 128 - x.leading_zeros();
+    let d = 10u128.pow(k as u32); // below 2⁷⁰
+                                  // m·2^s / d lies in (2⁵⁴, 2⁵⁶); m·2^s stays below 2^(55 + bits(d)) ≤ 2¹²⁵.
+    let s = 55 + bits(d) - bits(u128::from(m));
+    let n = u128::from(m) << s;
+    let (q, r) = (n / d, n % d);
+    let extra = bits(q) - 53; // 2 or 3 bits below the 53 kept
+    let mut significand = (q >> extra) as u64;
+    let (rest, half) = (q & ((1 << extra) - 1), 1u128 << (extra - 1));
+    if rest > half || (rest == half && (r != 0 || significand & 1 == 1)) {
+        significand += 1; // at most 2⁵³, still exact
+    }
+    // significand · 2^(extra − s): a power of two scales exactly, and the value, at least
+    // 2⁵³ / 10²¹, is far from the subnormals.
+    // 2^(extra − s) built from its exponent bits (powi is a library call).
+    let scale = f64::from_bits(((1023 + extra as i64 - s as i64) as u64) << 52);
+    Some(significand as f64 * scale)
 }
 
 #[cfg(test)]
@@ -409,6 +448,46 @@ mod tests {
                 ),
             }
         }
+    }
+
+    #[test]
+    fn long_mantissas_are_divided_exactly_ties_to_even() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut texts = Vec::new();
+        for _ in 0..200_000 {
+            // Above 2⁵³, below 2⁵⁷, with 1 to 21 decimals: the exact division's range.
+            let m = (1u64 << 53) + next() % ((1 << 57) - (1 << 53));
+            let k = 1 + next() % 21;
+            texts.push((m, k));
+        }
+        // Exactly halfway between two doubles: (2a + 1) · 2⁻¹ · 10 / 10 with 2a + 1 of 54 bits,
+        // written with one decimal; and its neighbours a unit of the last digit away.
+        for _ in 0..20_000 {
+            let odd = ((1u64 << 53) + next() % (1 << 53)) | 1;
+            for m in [odd * 5 - 1, odd * 5, odd * 5 + 1] {
+                texts.push((m, 1));
+            }
+        }
+        for (m, k) in texts {
+            let digits = format!("{m:0>width$}", width = k as usize + 1);
+            let (int, frac) = digits.split_at(digits.len() - k as usize);
+            let text = format!("{int}.{frac}");
+            let std: f64 = text.parse().unwrap();
+            assert_eq!(
+                exact_quotient(m, k).map(f64::to_bits),
+                Some(std.to_bits()),
+                "{text}"
+            );
+        }
+        assert_eq!(exact_quotient(0, 3), None);
+        assert_eq!(exact_quotient(1 << 57, 3), None);
+        assert_eq!(exact_quotient(1 << 54, 22), None);
     }
 
     #[test]
