@@ -104,6 +104,7 @@ fn partition_from(keyed: &[Keyed], hint: usize, less: impl Fn(&Keyed) -> bool) -
 }
 
 /// A disk with its grid key, in the search's sorted order.
+#[derive(Clone, Copy)]
 struct Keyed {
     /// (level, row, column): each level's cells row by row, so the three cells of a row around a
     /// disk are one run.
@@ -144,34 +145,38 @@ enum Runs {
 }
 
 impl Runs {
-    /// The index of the level's disks at `keyed[from..to]`, a table when it has at most
-    /// `dense_limit(disks)` cells.
-    fn new(keyed: &[Keyed], from: usize, to: usize, dense_limit: impl Fn(usize) -> usize) -> Self {
-        let gallop = Runs::Gallop { hints: [from; 3] };
-        let level = &keyed[from..to];
-        let (Some(first), Some(last)) = (level.first(), level.last()) else {
-            return gallop;
+    /// Sorts one level's disks, `level` (at `from` in the whole order), by (row, column, index)
+    /// and indexes them: a table where the level's bounding box has at most
+    /// `dense_limit(disks)` cells, found by counting the disks of each cell (O(n), where the
+    /// comparison sort of all the disks was a twentieth of a 10⁶-disk `forces` run), else a
+    /// comparison sort and galloping.
+    fn sort(level: &mut [Keyed], from: usize, dense_limit: impl Fn(usize) -> usize) -> Self {
+        let table = Self::table_shape(level, dense_limit);
+        let Some((row0, rows, column0, columns, cells)) = table else {
+            level.sort_unstable_by_key(|e| (e.key, e.index));
+            return Runs::Gallop { hints: [from; 3] };
         };
-        let (row0, row1) = (first.key.1, last.key.1);
-        let column0 = level.iter().map(|e| e.key.2).min().unwrap_or(0);
-        let column1 = level.iter().map(|e| e.key.2).max().unwrap_or(0);
-        let span = |a: i64, b: i64| b.checked_sub(a).and_then(|d| d.checked_add(1));
-        let (Some(rows), Some(columns)) = (span(row0, row1), span(column0, column1)) else {
-            return gallop;
-        };
-        let cells = rows
-            .checked_mul(columns)
-            .and_then(|c| usize::try_from(c).ok());
-        let Some(cells) = cells.filter(|&c| c <= dense_limit(level.len())) else {
-            return gallop;
-        };
-        let mut start = Vec::with_capacity(cells + 1);
-        for (k, e) in level.iter().enumerate() {
-            // Row-major cell number; the sort makes it non-decreasing.
-            let cell = ((e.key.1 - row0) * columns + (e.key.2 - column0)) as usize;
-            start.resize(cell + 1, from + k);
+        // Row-major cell number.
+        let cell = |e: &Keyed| ((e.key.1 - row0) * columns + (e.key.2 - column0)) as usize;
+        let mut start = vec![0usize; cells + 1];
+        for e in level.iter() {
+            start[cell(e) + 1] += 1;
         }
-        start.resize(cells + 1, to);
+        let mut next = from;
+        for count in start.iter_mut() {
+            next += *count;
+            *count = next;
+        }
+        // start[c] is where cell c begins: place each disk at its cell's next free position, in
+        // the order the level's disks arrive (index order), which each cell keeps.
+        let mut sorted = level.to_vec();
+        let mut free = start.clone();
+        for e in level.iter() {
+            let c = cell(e);
+            sorted[free[c] - from] = *e;
+            free[c] += 1;
+        }
+        level.copy_from_slice(&sorted);
         Runs::Table {
             row0,
             rows,
@@ -179,6 +184,24 @@ impl Runs {
             columns,
             start,
         }
+    }
+
+    /// (row0, rows, column0, columns, cells) of the level's bounding box in cells, where a
+    /// table of them is small enough.
+    fn table_shape(
+        level: &[Keyed],
+        dense_limit: impl Fn(usize) -> usize,
+    ) -> Option<(i64, i64, i64, i64, usize)> {
+        let (mut row0, mut row1) = (i64::MAX, i64::MIN);
+        let (mut column0, mut column1) = (i64::MAX, i64::MIN);
+        for e in level {
+            (row0, row1) = (row0.min(e.key.1), row1.max(e.key.1));
+            (column0, column1) = (column0.min(e.key.2), column1.max(e.key.2));
+        }
+        let span = |a: i64, b: i64| b.checked_sub(a).and_then(|d| d.checked_add(1));
+        let (rows, columns) = (span(row0, row1)?, span(column0, column1)?);
+        let cells = usize::try_from(rows.checked_mul(columns)?).ok()?;
+        (cells <= dense_limit(level.len())).then_some((row0, rows, column0, columns, cells))
     }
 
     /// The positions of the level's disks in `row`, columns `c0..=c1`; `slot` (0 to 2) names the
@@ -243,7 +266,7 @@ fn search_with(
     // cells of a row around a disk are consecutive, one run, and its candidates are read in
     // order rather than from all over `disks` (at 10⁶ disks the scattered reads were most of
     // the search). No hash map: at 10⁷ disks one took about 700 MB.
-    let mut keyed: Vec<Keyed> = disks
+    let keyed: Vec<Keyed> = disks
         .iter()
         .enumerate()
         .map(|(i, d)| {
@@ -256,15 +279,34 @@ fn search_with(
             }
         })
         .collect();
-    keyed.sort_unstable_by_key(|e| (e.key, e.index));
+    // By level first, counting the disks of each (few levels: a pile of grading A has two),
+    // keeping index order within each; then each level by cell.
+    let mut occupied: Vec<i32> = keyed.iter().map(|e| e.key.0).collect();
+    occupied.sort_unstable();
+    occupied.dedup();
+    let slot_of = |e: &Keyed| occupied.partition_point(|&l| l < e.key.0);
+    let mut ends = vec![0usize; occupied.len() + 1];
+    for e in &keyed {
+        ends[slot_of(e) + 1] += 1;
+    }
+    for k in 1..ends.len() {
+        ends[k] += ends[k - 1];
+    }
+    let mut by_level = keyed.clone();
+    let mut free = ends.clone();
+    for e in &keyed {
+        let k = slot_of(e);
+        by_level[free[k]] = *e;
+        free[k] += 1;
+    }
+    drop(keyed);
+    let mut keyed = by_level;
     // Each occupied level with its cell size and its runs, computed once rather than per disk.
-    let mut levels: Vec<(i32, f64, Runs)> = Vec::new();
-    let mut from = 0;
-    while from < keyed.len() {
-        let l = keyed[from].key.0;
-        let to = from + keyed[from..].partition_point(|e| e.key.0 == l);
-        levels.push((l, cell_size(l), Runs::new(&keyed, from, to, &dense_limit)));
-        from = to;
+    let mut levels: Vec<(i32, f64, Runs)> = Vec::with_capacity(occupied.len());
+    for (k, &l) in occupied.iter().enumerate() {
+        let (from, to) = (ends[k], ends[k + 1]);
+        let runs = Runs::sort(&mut keyed[from..to], from, &dense_limit);
+        levels.push((l, cell_size(l), runs));
     }
     for (position, entry) in keyed.iter().enumerate() {
         let (i, d) = (entry.index, &entry.disk);
