@@ -24,7 +24,10 @@ pub fn write_forces_json(forces: &Forces, w: &mut dyn Write) -> io::Result<()> {
     let summary = serde_json::to_string_pretty(&forces.summary).map_err(io::Error::other)?;
     out.push_str(&summary.replace('\n', "\n  "));
     out.push_str(",\n  \"contacts\": ");
-    push_list(&mut out, w, &forces.contacts, push_contact)?;
+    let mut recent = Recent::new();
+    push_list(&mut out, w, &forces.contacts, |out, c| {
+        push_contact(out, c, &mut recent)
+    })?;
     out.push_str(",\n  \"disks\": ");
     // Each split kind's name once, from serde (a `to_string` per disk was 10⁶ allocations).
     let mut names: Vec<(SplitKind, String)> = Vec::new();
@@ -37,7 +40,7 @@ pub fn write_forces_json(forces: &Forces, w: &mut dyn Write) -> io::Result<()> {
         }
     }
     push_list(&mut out, w, &forces.disks, |out, d| {
-        push_disk(out, d, &names)
+        push_disk(out, d, &names, &mut recent)
     })?;
     out.push_str("\n}\n");
     w.write_all(out.as_bytes())
@@ -106,7 +109,39 @@ fn push_float(out: &mut String, x: f64) {
     }
 }
 
-fn push_contact(out: &mut String, c: &ContactForce) {
+/// The text of recently written floats, by bit pattern, for the fields whose values repeat: a
+/// pile's weights are those of its few disk sizes (four in grading A), most loads equal them,
+/// and most gaps are one of a few rounding residues (1.4210854715202004e-14 mm), so a table of
+/// 256 skips most of their digit searches. Normals and forces rarely repeat and are not kept.
+struct Recent {
+    slots: Vec<(u64, String)>,
+}
+
+impl Recent {
+    fn new() -> Self {
+        Recent {
+            slots: vec![(0, String::new()); 256],
+        }
+    }
+
+    /// [`push_float`], from the table where x was written lately.
+    fn push(&mut self, out: &mut String, x: f64) {
+        if x == 0.0 || !x.is_finite() {
+            return push_float(out, x);
+        }
+        let bits = x.to_bits();
+        // Fibonacci hashing: the top byte of the bits times 2⁶⁴/φ.
+        let slot = &mut self.slots[(bits.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 56) as usize];
+        if slot.0 != bits || slot.1.is_empty() {
+            slot.0 = bits;
+            slot.1.clear();
+            push_float(&mut slot.1, x);
+        }
+        out.push_str(&slot.1);
+    }
+}
+
+fn push_contact(out: &mut String, c: &ContactForce, recent: &mut Recent) {
     out.push_str(key!(first "a"));
     push_usize(out, c.a);
     out.push_str(key!("a_draw"));
@@ -128,7 +163,7 @@ fn push_contact(out: &mut String, c: &ContactForce) {
     out.push_str(",\n        ");
     push_float(out, c.normal[1]);
     out.push_str(concat!("\n      ]", key!("gap_mm")));
-    push_float(out, c.gap_mm);
+    recent.push(out, c.gap_mm);
     out.push_str(key!("normal_force"));
     push_float(out, c.normal_force);
     out.push_str(key!("tangential_force"));
@@ -143,15 +178,15 @@ fn push_contact(out: &mut String, c: &ContactForce) {
 }
 
 /// A disk's record; `names` holds the JSON text of every split kind the disks have.
-fn push_disk(out: &mut String, d: &DiskLoad, names: &[(SplitKind, String)]) {
+fn push_disk(out: &mut String, d: &DiskLoad, names: &[(SplitKind, String)], recent: &mut Recent) {
     out.push_str(key!(first "particle"));
     push_usize(out, d.particle);
     out.push_str(key!("draw"));
     push_usize(out, d.draw);
     out.push_str(key!("weight"));
-    push_float(out, d.weight);
+    recent.push(out, d.weight);
     out.push_str(key!("load"));
-    push_float(out, d.load);
+    recent.push(out, d.load);
     if let Some(kind) = d.split {
         out.push_str(key!("split"));
         match names.iter().find(|(k, _)| *k == kind) {
