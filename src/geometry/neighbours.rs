@@ -5,7 +5,8 @@
 //! cells are the smallest power of two at least its diameter plus the gap, keyed by its centre.
 //! A disk looks for partners in the 3 × 3 cells around it in its own grid and in every coarser
 //! one, whose cells are at least as wide as both diameters plus the gap, so no pair is missed and
-//! each is found once. The cost does not depend on the spread of sizes: one r = 10⁶ mm disk among
+//! each is found once. A level's cells are tabled (where each one's disks begin) when its
+//! bounding box has few empty cells, as a pile's has, and galloped through otherwise. The cost does not depend on the spread of sizes: one r = 10⁶ mm disk among
 //! 40,000 of 1 mm sits alone in its coarse grid instead of making every cell 2·10⁶ mm wide. It is
 //! linear in the disks as long as the disks do not pile on each other; a heap (thousands of
 //! coincident disks) would make it quadratic, so the candidates are counted and the search stops
