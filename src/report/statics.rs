@@ -201,7 +201,7 @@ pub(crate) fn section_statics(md: &mut String, report: &ComparisonReport) {
     let _ = writeln!(md, "![P(f / ⟨f⟩)]({FORCE_DISTRIBUTION_FIGURE})\n");
     let _ = writeln!(
         md,
-        "Force chains (first grading, first seed; line width ∝ normal force; at μ* where the pile stands, else the frictionless split with its pulls marked, or no lines where no force set exists at any μ):\n"
+        "Force chains (first grading, first seed; line width ∝ normal force; at μ* where some μ admits a force set (necessary, not sufficient, for standing), else the frictionless split with its pulls marked, or no lines where no force set exists at any μ):\n"
     );
     for &strategy in &report.scenario.strategies {
         let _ = writeln!(
