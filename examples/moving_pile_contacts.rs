@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release --example moving_pile_contacts [SETTING…]` with settings among
 //! `default` (dt 1/480 s, 4 substeps, contacts 960 Hz), `substeps8`, `hz1920` and
-//! `dt960-hz1920`; all four by default (about 20 minutes on one core). Prints one line a pile,
+//! `dt960-hz1920`, all four by default (about 20 minutes on one core), or `hz3840-substeps8`. Prints one line a pile,
 //! then one a setting and μ.
 
 use grainpack::prelude::*;
@@ -49,6 +49,10 @@ fn main() -> Result<()> {
                 "dt960-hz1920" => {
                     params.rigid_body.dt = 1.0 / 960.0;
                     params.rigid_body.contact_hz = 1920.0;
+                }
+                "hz3840-substeps8" => {
+                    params.rigid_body.contact_hz = 3840.0;
+                    params.rigid_body.substeps = 8;
                 }
                 other => {
                     eprintln!("error: unknown setting {other:?}");
