@@ -7,8 +7,8 @@
 //! contact is the same formula in f32).
 
 use crate::error::{num, Error, Result};
-use crate::geometry::try_for_each_close_pair;
 use crate::geometry::Disk;
+use crate::geometry::{try_for_each_close_pair, ByDisk};
 use crate::packing::{BoxSpec, Contact, ContactTarget, Packing};
 use crate::parameter::Parameter;
 use crate::Mm;
@@ -134,64 +134,6 @@ fn sorted_by_pair(contacts: Vec<Contact>, disks: usize) -> Vec<Contact> {
         by_a.of_mut(i).sort_unstable_by_key(|c| c.b);
     }
     by_a.into_items()
-}
-
-/// Items of the contacts (or anything else) grouped by a disk index in one flat array, each
-/// disk's in their input order: a counting pass, O(N), and no `Vec` per disk (which was a tenth
-/// of a 10⁶-disk frictionless forces pass).
-pub(crate) struct ByDisk<T> {
-    /// Disk i's items are `items[start[i]..start[i + 1]]`.
-    start: Vec<usize>,
-    items: Vec<T>,
-}
-
-impl<T: Copy> ByDisk<T> {
-    /// `items` (disk, item), every disk below `disks`, grouped; read twice (count, then place).
-    pub(crate) fn new<I>(disks: usize, items: I) -> Self
-    where
-        I: Iterator<Item = (usize, T)> + Clone,
-    {
-        let mut start = vec![0usize; disks + 1];
-        let mut first = None;
-        for (i, t) in items.clone() {
-            start[i + 1] += 1;
-            first.get_or_insert(t);
-        }
-        for i in 0..disks {
-            start[i + 1] += start[i];
-        }
-        let Some(first) = first else {
-            return ByDisk {
-                start,
-                items: Vec::new(),
-            };
-        };
-        let mut fill = start.clone();
-        let mut grouped = vec![first; start[disks]];
-        for (i, t) in items {
-            grouped[fill[i]] = t;
-            fill[i] += 1;
-        }
-        ByDisk {
-            start,
-            items: grouped,
-        }
-    }
-
-    /// Disk i's items.
-    pub(crate) fn of(&self, i: usize) -> &[T] {
-        &self.items[self.start[i]..self.start[i + 1]]
-    }
-
-    /// Disk i's items, to reorder.
-    pub(crate) fn of_mut(&mut self, i: usize) -> &mut [T] {
-        &mut self.items[self.start[i]..self.start[i + 1]]
-    }
-
-    /// All the items, disk by disk.
-    pub(crate) fn into_items(self) -> Vec<T> {
-        self.items
-    }
 }
 
 /// The floor and the two walls as seen from `disk`: each with the gap to it (mm, negative =

@@ -10,7 +10,6 @@ mod fabric;
 mod gradation;
 mod void_ratio;
 
-pub(crate) use contacts::ByDisk;
 pub use contacts::{
     boundary_contacts, default_contact_tolerance, detect_contacts, max_contact_tolerance,
     DEFAULT_CONTACT_TOLERANCE, MAX_CONTACTS_PER_DISK,

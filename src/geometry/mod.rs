@@ -1,9 +1,11 @@
 //! Plane geometry of disks in millimetres: the disk type and overlaps, the one neighbour search
 //! of the packings and the frictionless support test.
 
+mod by_disk;
 mod neighbours;
 mod support;
 
+pub(crate) use by_disk::ByDisk;
 pub use neighbours::MAX_CANDIDATES_PER_DISK;
 pub(crate) use neighbours::{for_each_close_pair, try_for_each_close_pair};
 pub use support::holds_up;

@@ -14,7 +14,7 @@
 
 use std::ops::ControlFlow;
 
-use super::Disk;
+use super::{ByDisk, Disk};
 use crate::Mm;
 
 /// The most candidate pairs the search tests per disk on average before it stops. A packing of
@@ -157,27 +157,12 @@ impl Runs {
             level.sort_unstable_by_key(|e| (e.key, e.index));
             return Runs::Gallop { hints: [from; 3] };
         };
-        // Row-major cell number.
+        // By row-major cell number, each cell in the order the level's disks arrive (index
+        // order); `start` in the whole order.
         let cell = |e: &Keyed| ((e.key.1 - row0) * columns + (e.key.2 - column0)) as usize;
-        let mut start = vec![0usize; cells + 1];
-        for e in level.iter() {
-            start[cell(e) + 1] += 1;
-        }
-        let mut next = from;
-        for count in start.iter_mut() {
-            next += *count;
-            *count = next;
-        }
-        // start[c] is where cell c begins: place each disk at its cell's next free position, in
-        // the order the level's disks arrive (index order), which each cell keeps.
-        let mut sorted = level.to_vec();
-        let mut free = start.clone();
-        for e in level.iter() {
-            let c = cell(e);
-            sorted[free[c] - from] = *e;
-            free[c] += 1;
-        }
-        level.copy_from_slice(&sorted);
+        let by_cell = ByDisk::new(cells, level.iter().map(|e| (cell(e), *e)));
+        let start = by_cell.starts().iter().map(|s| from + s).collect();
+        level.copy_from_slice(&by_cell.into_items());
         Runs::Table {
             row0,
             rows,
@@ -286,22 +271,10 @@ fn search_with(
     occupied.sort_unstable();
     occupied.dedup();
     let slot_of = |e: &Keyed| occupied.partition_point(|&l| l < e.key.0);
-    let mut ends = vec![0usize; occupied.len() + 1];
-    for e in &keyed {
-        ends[slot_of(e) + 1] += 1;
-    }
-    for k in 1..ends.len() {
-        ends[k] += ends[k - 1];
-    }
-    let mut by_level = keyed.clone();
-    let mut free = ends.clone();
-    for e in &keyed {
-        let k = slot_of(e);
-        by_level[free[k]] = *e;
-        free[k] += 1;
-    }
+    let by_level = ByDisk::new(occupied.len(), keyed.iter().map(|e| (slot_of(e), *e)));
     drop(keyed);
-    let mut keyed = by_level;
+    let ends = by_level.starts().to_vec();
+    let mut keyed = by_level.into_items();
     // Each occupied level with its cell size and its runs, computed once rather than per disk.
     let mut levels: Vec<(i32, f64, Runs)> = Vec::with_capacity(occupied.len());
     for (k, &l) in occupied.iter().enumerate() {

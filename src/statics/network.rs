@@ -2,9 +2,10 @@
 //! each disk's weight, and the screening that turns hopeless inputs into verdicts before any
 //! solver runs.
 
-use crate::analysis::{detect_contacts, ByDisk};
+use crate::analysis::detect_contacts;
 use crate::error::{num, Error, Result};
 use crate::geometry::holds_up;
+use crate::geometry::ByDisk;
 use crate::packing::{Contact, ContactTarget, Packing};
 use crate::parameter::Parameter;
 use crate::Mm;

@@ -12,7 +12,7 @@
 use serde::Serialize;
 
 use super::network::Network;
-use crate::analysis::ByDisk;
+use crate::geometry::ByDisk;
 use crate::packing::ContactTarget;
 
 /// How a disk's load was split onto its supports.
