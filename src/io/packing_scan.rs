@@ -356,6 +356,16 @@ fn exact_quotient(m: u64, k: u64) -> Option<f64> {
 mod tests {
     use super::*;
 
+    /// Marsaglia's xorshift64 from `state`: reproducible test numbers without a dependency.
+    fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        }
+    }
+
     /// The fast parse and serde agree, or the fast parse gives up.
     fn agrees(text: &str) {
         let serde: Option<Packing> = serde_json::from_str(text).ok();
@@ -399,13 +409,7 @@ mod tests {
 
     #[test]
     fn numbers_are_read_as_the_standard_parser_reads_them() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15u64);
         let mut texts: Vec<String> = Vec::new();
         for _ in 0..20_000 {
             let bits = next();
@@ -452,13 +456,7 @@ mod tests {
 
     #[test]
     fn long_mantissas_are_divided_exactly_ties_to_even() {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = xorshift(0x2545_f491_4f6c_dd1du64);
         let mut texts = Vec::new();
         for _ in 0..200_000 {
             // Above 2⁵³, below 2⁵⁷, with 1 to 21 decimals: the exact division's range.
